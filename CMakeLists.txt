@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+project(nytr VERSION 0.1.0 LANGUAGES C CXX)
+
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_BINARY_DIR)
+  message(FATAL_ERROR "nytr: in-tree builds are not supported; use cmake -S . -B build")
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(NYTR_BUILD_TESTS "Build the test suite" ON)
+option(NYTR_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(NYTR_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+include(cmake/NytrDependencies.cmake)
+
+# Warning flags, carried by every nytr target.
+add_library(nytr_warnings INTERFACE)
+add_library(nytr::warnings ALIAS nytr_warnings)
+target_compile_options(nytr_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter)
+
+if(NYTR_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+# nytr_add_test(name SOURCES... LIBS ...): one GoogleTest binary registered with CTest.
+function(nytr_add_test name)
+  if(NOT NYTR_BUILD_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main nytr::warnings)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "NYTR_SOURCE_DIR=${PROJECT_SOURCE_DIR};NYTR_BINARY_DIR=${PROJECT_BINARY_DIR}")
+endfunction()
+
+add_subdirectory(modules)
+add_subdirectory(formats)
+add_subdirectory(polatsk)
+add_subdirectory(tools)
+if(NYTR_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,1 @@
+# polatsk: see polatsk/README.md

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages nytr builds and tests with, if any are missing.
+# As root it runs apt-get; otherwise it prints the exact command to run.
+# Usage: scripts/setup.sh [--with-blender]   (Blender only for the comparison benchmark)
+set -euo pipefail
+packages=(
+  build-essential cmake ninja-build ccache pkg-config
+  libembree-dev libopenexr-dev libimath-dev libopenimageio-dev openimageio-tools
+  libcgal-dev libgmp-dev libmpfr-dev libglm-dev libtbb-dev
+  nlohmann-json3-dev libcli11-dev libassimp-dev libxxhash-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  clang libclang-rt-14-dev python3
+)
+if [[ "${1:-}" == "--with-blender" ]]; then packages+=(blender); fi
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [[ ${#missing[@]} -eq 0 ]]; then exit 0; fi
+cmd=(apt-get install -y --no-install-recommends "${missing[@]}")
+if [[ $(id -u) -ne 0 ]]; then
+  echo "setup: missing Debian packages; run:" >&2
+  echo "  sudo apt-get update && sudo ${cmd[*]}" >&2
+  exit 1
+fi
+echo "setup: installing ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+"${cmd[@]}"
