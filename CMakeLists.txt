@@ -44,7 +44,7 @@ function(nytr_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main nytr::warnings)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${name}."
     PROPERTIES ENVIRONMENT "NYTR_SOURCE_DIR=${PROJECT_SOURCE_DIR};NYTR_BINARY_DIR=${PROJECT_BINARY_DIR}")
 endfunction()
 

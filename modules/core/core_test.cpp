@@ -1,0 +1,107 @@
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.h"
+#include "core/file.h"
+#include "core/log.h"
+#include "core/math.h"
+#include "core/progress.h"
+#include "core/tool.h"
+
+using namespace nytr;
+namespace fs = std::filesystem;
+
+TEST(Error, LocationAndExitCodes) {
+  InputError e("scene.json", "/film/spp", "expected an integer");
+  EXPECT_STREQ(e.what(), "scene.json:/film/spp: expected an integer");
+  EXPECT_EQ(e.code(), ExitCode::bad_input);
+  EXPECT_EQ(UsageError("x").code(), ExitCode::usage);
+  EXPECT_EQ(OutputError("o.exr", "no").code(), ExitCode::output);
+  EXPECT_EQ(RuntimeError("x").code(), ExitCode::runtime);
+  EXPECT_EQ(format_location("f", "", "m"), "f: m");
+}
+
+TEST(AtomicOutput, CommitRenamesAndAbandonRemoves) {
+  fs::path dir = fs::temp_directory_path() / "nytr_core_test";
+  fs::create_directories(dir);
+  std::string target = (dir / "out.txt").string();
+  fs::remove(target);
+  {
+    AtomicOutput out(target);
+    std::ofstream(out.temp_path()) << "hello";
+    EXPECT_FALSE(fs::exists(target));
+  }
+  EXPECT_FALSE(fs::exists(target));  // abandoned: no file under the real name, no temp left
+  for (auto& e : fs::directory_iterator(dir)) ADD_FAILURE() << "left behind: " << e.path();
+  {
+    AtomicOutput out(target);
+    std::ofstream(out.temp_path()) << "hello";
+    out.commit();
+  }
+  EXPECT_EQ(read_file_text(target), "hello");
+  EXPECT_THROW(AtomicOutput((dir / "missing" / "x").string()), OutputError);
+  fs::remove_all(dir);
+}
+
+TEST(AtomicOutput, UnwritableDirectory) {
+  if (geteuid() == 0) GTEST_SKIP() << "root can write anywhere";
+  EXPECT_THROW(AtomicOutput("/proc/x.exr"), OutputError);
+}
+
+TEST(Files, PathsAndHashes) {
+  EXPECT_EQ(file_extension("a/b/C.OBJ"), "obj");
+  EXPECT_EQ(file_extension("noext"), "");
+  EXPECT_EQ(parent_directory("file.json"), ".");
+  EXPECT_EQ(resolve_path("/a/b", "c/../d.png"), "/a/b/d.png");
+  EXPECT_EQ(resolve_path("/a/b", "/x.png"), "/x.png");
+  EXPECT_EQ(hash_hex(hash_bytes("abc", 3)), hash_hex(hash_bytes("abc", 3)));
+  EXPECT_NE(hash_bytes("abc", 3), hash_bytes("abd", 3));
+  EXPECT_EQ(hash_hex(0x1234), "0000000000001234");
+  EXPECT_THROW(read_file_bytes("/no/such/file"), InputError);
+}
+
+TEST(Progress, ScaledProgressMapsSubSteps) {
+  double last = -1;
+  ProgressFn parent = [&](double f, const std::string&) {
+    last = f;
+    return f < 0.9;
+  };
+  auto sub = scaled_progress(parent, 0.5, 1.0);
+  EXPECT_TRUE(sub(0.5, "x"));
+  EXPECT_DOUBLE_EQ(last, 0.75);
+  EXPECT_FALSE(sub(1.0, "x"));  // cancellation passes through
+}
+
+TEST(Math, FrameIsOrthonormal) {
+  for (Vec3 n : {Vec3(0, 0, 1), Vec3(0, 0, -1), glm::normalize(Vec3(1, 2, 3)), Vec3(1, 0, 0)}) {
+    Frame f(n);
+    EXPECT_NEAR(glm::dot(f.s, f.t), 0.f, 1e-6f);
+    EXPECT_NEAR(glm::dot(f.s, f.n), 0.f, 1e-6f);
+    EXPECT_NEAR(glm::length(f.s), 1.f, 1e-6f);
+    Vec3 v(0.3f, -0.2f, 0.9f);
+    Vec3 back = f.to_local(f.to_world(v));
+    EXPECT_NEAR(back.x, v.x, 1e-6f);
+    EXPECT_NEAR(back.z, v.z, 1e-6f);
+  }
+}
+
+TEST(Tool, ExitCodes) {
+  auto run = [](std::vector<std::string> args, std::function<int()> body) {
+    CLI::App app;
+    CommonOptions o;
+    add_common_options(app, o);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    return run_tool("t", app, int(argv.size()), argv.data(), o, body);
+  };
+  EXPECT_EQ(run({"t"}, [] { return 0; }), 0);
+  EXPECT_EQ(run({"t", "--bogus"}, [] { return 0; }), 2);
+  EXPECT_EQ(run({"t"}, []() -> int { throw InputError("f", "1", "bad"); }), 3);
+  EXPECT_EQ(run({"t"}, []() -> int { throw OutputError("f", "bad"); }), 4);
+  EXPECT_EQ(run({"t"}, []() -> int { throw std::runtime_error("x"); }), 1);
+  EXPECT_EQ(run({"t", "--help"}, [] { return 5; }), 0);
+}

@@ -1,0 +1,173 @@
+// film/film.h — the multi-channel frame buffer and its OpenEXR layout (DESIGN.md §5).
+//
+// A Film accumulates, per pixel, the sums of everything a camera sample produced (beauty, alpha,
+// emission/direct/indirect, light groups, primary-hit data, object and material coverage) with a
+// box filter one pixel wide (DESIGN.md §8: each sample lands in its own pixel). Sums are kept in
+// double so a pixel with millions of samples stays exact to float precision; resolved values are the
+// means. Pixel coordinates are always those of the full image, also in a tile.
+//
+// Tiles: Film::tile() makes an independent, empty buffer over a rectangle of the image; a tile task
+// renders into it, serialize()s it (it may run on another machine), and the owner merge_tile()s it.
+// Merging disjoint tiles into an empty film gives the same bits as accumulating directly, because
+// every sum starts from zero and per-pixel coverage lists are kept in a canonical order (by id).
+//
+// Threads: different pixels may be written concurrently; one pixel's samples must arrive in a fixed
+// order (sample-index order) so the image is deterministic.
+//
+// Memory: 8 bytes per accumulated value (23 + 3 per light group) plus two 8-byte counts and two
+// 24-byte coverage lists per pixel (two entries inline, heap only for pixels that see more
+// objects). 1920x1080 without light groups is about 0.5 GB; each light group adds 50 MB.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "core/math.h"
+
+namespace nytr::film {
+
+struct FilmLayout {
+  int width = 0, height = 0;
+  // Light-group names: non-empty, unique, without '.' (they become EXR layers light.<group>).
+  std::vector<std::string> light_groups;
+};
+
+// What one camera sample produced; filled by the integrator.
+struct SampleRecord {
+  Color L{0.f};      // beauty radiance
+  float alpha = 0.f; // 1 if the camera ray hit a surface, 0 if it escaped
+  Color emission{0.f}, direct{0.f}, indirect{0.f};  // direct + indirect + emission == L
+  const Color* light_groups = nullptr;  // layout().light_groups.size() entries summing to L; nullptr = none
+  bool hit = false;                     // the primary-hit data below is valid only when hit
+  float depth = 0.f;
+  Vec3 P{0.f}, N{0.f};
+  Color albedo{0.f};
+  uint32_t object_id = 0, material_id = 0;  // indices into the name lists given to write_exr
+};
+
+// Half-open pixel rectangle [x0, x1) x [y0, y1) in full-image coordinates.
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  int width() const { return x1 - x0; }
+  int height() const { return y1 - y0; }
+  bool contains(int x, int y) const { return x >= x0 && x < x1 && y >= y0 && y < y1; }
+  bool operator==(const PixelRect&) const = default;
+};
+
+// Id written to id.object / id.material where no sample hit anything.
+inline constexpr uint32_t kBackgroundId = 0xFFFFFFFFu;
+
+class Film {
+ public:
+  // The whole image. Throws UsageError for an invalid layout (size not positive or above 65536,
+  // bad light-group names).
+  explicit Film(const FilmLayout& layout);
+  Film(const Film& other);
+  Film(Film&&) noexcept;
+  Film& operator=(const Film& other);
+  Film& operator=(Film&&) noexcept;
+  ~Film();
+
+  const FilmLayout& layout() const { return layout_; }
+  // The pixels this buffer holds: the whole image, or a tile's rectangle.
+  const PixelRect& rect() const { return rect_; }
+
+  // Adds one sample to pixel (x, y), which must lie inside rect() (NYTR_CHECK).
+  void add_sample(int x, int y, const SampleRecord& s);
+
+  // An empty film over [x0, x1) x [y0, y1) (inside rect(), not empty; NYTR_CHECK), same layout.
+  Film tile(int x0, int y0, int x1, int y1) const;
+  // Self-describing little-endian bytes with a checksum; deserialize() validates everything and
+  // throws InputError ("film data", "byte N", ...) on bad bytes.
+  std::vector<uint8_t> serialize() const;
+  static Film deserialize(const uint8_t* data, size_t size);
+  // Adds a tile's sums into this film. Throws RuntimeError if the tile's layout differs or its
+  // rectangle is not inside rect().
+  void merge_tile(const Film& tile);
+
+  // Resolved values. Radiance channels are means over all samples of the pixel (0 without samples);
+  // primary-hit channels are means over the samples that hit (depth +inf, others 0 if none hit).
+  Color beauty(int x, int y) const;
+  float alpha(int x, int y) const;
+  float depth(int x, int y) const;
+  // "beauty", "alpha", "emission", "direct", "indirect", "albedo", "P", "N", "depth",
+  // "light.<group>"; scalars are repeated in the three components. Throws UsageError naming the
+  // valid channels for an unknown name.
+  Color channel(std::string_view name, int x, int y) const;
+  uint64_t sample_count(int x, int y) const;
+  uint64_t hit_count(int x, int y) const;
+
+  // Coverage of one id: the fraction of the pixel's samples whose primary hit had that id.
+  struct Coverage {
+    uint32_t id;
+    float coverage;
+  };
+  // Ids seen in the pixel, most coverage first, ties to the smaller id.
+  std::vector<Coverage> object_coverage(int x, int y) const;
+  std::vector<Coverage> material_coverage(int x, int y) const;
+  // The id covering most of the pixel (escaped samples count for kBackgroundId; ties go to the
+  // smaller id, so to an object when it covers as much as the background).
+  uint32_t object_id(int x, int y) const;
+  uint32_t material_id(int x, int y) const;
+
+  struct Attribute {
+    std::string name;
+    std::variant<std::string, double, int> value;
+  };
+  // One scanline, ZIP-compressed OpenEXR file of rect(), all channels float except the UINT id
+  // channels:
+  //   R G B A; depth.Z; P.X P.Y P.Z; N.X N.Y N.Z; albedo.R/G/B; id.object id.material;
+  //   direct.R/G/B; indirect.R/G/B; emission.R/G/B; light.<group>.R/G/B;
+  //   CryptoObject00..02.R/G/B/A and CryptoMaterial00..02.R/G/B/A (6 ranks of (id, coverage)),
+  // with the Cryptomatte header keys cryptomatte/<key>/{name,hash,conversion,manifest}, the
+  // attributes, and nytr/object_names and nytr/material_names (JSON arrays). An id without a name
+  // in the list (id >= size) is named "object<id>" / "material<id>". Written through AtomicOutput;
+  // OutputError on failure, UsageError for an attribute name OpenEXR reserves.
+  void write_exr(const std::string& path, const std::vector<std::string>& object_names,
+                 const std::vector<std::string>& material_names,
+                 const std::vector<Attribute>& attributes) const;
+  // 8-bit RGB PNG of the beauty: clamped to [0, 1], sRGB transfer curve, rounded; alpha ignored.
+  void write_png(const std::string& path) const;
+
+ private:
+  class IdList;  // sorted small list of (id, sample count), defined in film_internal.h
+  Film(const FilmLayout& layout, const PixelRect& rect);
+  size_t index(int x, int y) const;
+  const double* sums(int x, int y) const;
+
+  FilmLayout layout_;
+  PixelRect rect_;
+  size_t stride_ = 0;           // doubles per pixel
+  std::vector<double> sums_;    // rect_ pixels x stride_
+  std::vector<uint64_t> counts_;  // per pixel: samples, samples that hit
+  std::vector<IdList> objects_, materials_;
+};
+
+// An OpenEXR file read back: every channel as float (HALF widened, UINT converted, exactly below
+// 2^24), UINT channels also as uint32, and the header attributes as strings (numbers printed so
+// they read back exactly). Pixels row by row from the top of the data window.
+struct ExrImage {
+  int width = 0, height = 0;
+  std::map<std::string, std::vector<float>> channels;
+  std::map<std::string, std::vector<uint32_t>> uint_channels;
+  std::map<std::string, std::string> attributes;
+};
+// Throws InputError naming the file on failure.
+ExrImage read_exr(const std::string& path);
+
+// Cryptomatte (Psyop Cryptomatte specification 1.1.0): MurmurHash3_x86_32 of the name, seed 0 ...
+uint32_t cryptomatte_hash(std::string_view name);
+// ... its float form (a bit copy with the exponent clamped to [1, 254], so never denormal, inf or
+// NaN), the value stored in the pixels ...
+float cryptomatte_id_float(uint32_t hash);
+// ... the 8 hex digits of that float's bits, the manifest's value for the name ...
+std::string cryptomatte_manifest_hex(uint32_t hash);
+// ... and the metadata key of a layer: the first 7 hex digits of the hash of its name.
+std::string cryptomatte_layer_key(std::string_view layer_name);
+
+}  // namespace nytr::film

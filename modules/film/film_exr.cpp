@@ -1,0 +1,378 @@
+// The film's OpenEXR file (DESIGN.md §5) and its reader.
+#include <ImathBox.h>
+#include <ImfBoxAttribute.h>
+#include <ImfChannelList.h>
+#include <ImfCompressionAttribute.h>
+#include <ImfDoubleAttribute.h>
+#include <ImfFloatAttribute.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfIO.h>
+#include <ImfInputFile.h>
+#include <ImfIntAttribute.h>
+#include <ImfLineOrderAttribute.h>
+#include <ImfOutputFile.h>
+#include <ImfStringAttribute.h>
+#include <ImfStringVectorAttribute.h>
+#include <ImfVecAttribute.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <unordered_map>
+
+#include "core/check.h"
+#include "core/error.h"
+#include "core/file.h"
+#include "film/film.h"
+#include "film/film_internal.h"
+
+namespace nytr::film {
+
+namespace {
+
+constexpr int kCryptoRanks = 6;  // the specification's suggested default: 3 RGBA layers
+constexpr int kBandRows = 64;    // scanlines converted and handed to OpenEXR at a time
+
+// An Imf::OStream on a FILE* that remembers any failure: OpenEXR writes the line-offset table in
+// ~OutputFile, where it swallows exceptions, so the caller checks failed() after closing.
+class FileOStream : public Imf::OStream {
+ public:
+  explicit FileOStream(const std::string& path) : Imf::OStream(path.c_str()) {
+    file_ = std::fopen(path.c_str(), "wb");
+    if (!file_) error_ = std::strerror(errno);
+  }
+  ~FileOStream() override {
+    if (file_) std::fclose(file_);
+  }
+  bool is_open() const { return file_ != nullptr; }
+  const std::string& error() const { return error_; }
+
+  void write(const char c[], int n) override {
+    if (!error_.empty()) throw std::runtime_error(error_);
+    if (std::fwrite(c, 1, size_t(n), file_) != size_t(n)) fail();
+  }
+  uint64_t tellp() override {
+    off_t p = ftello(file_);
+    if (p < 0) fail();
+    return uint64_t(p);
+  }
+  void seekp(uint64_t pos) override {
+    if (fseeko(file_, off_t(pos), SEEK_SET) != 0) fail();
+  }
+  // Flushes and closes; returns false (with error()) if anything failed since opening.
+  bool close() {
+    if (file_) {
+      if (std::fclose(file_) != 0 && error_.empty()) error_ = std::strerror(errno);
+      file_ = nullptr;
+    }
+    return error_.empty();
+  }
+
+ private:
+  [[noreturn]] void fail() {
+    if (error_.empty()) error_ = std::strerror(errno);
+    throw std::runtime_error(error_);
+  }
+  std::string error_;
+  FILE* file_ = nullptr;
+};
+
+const std::set<std::string>& reserved_attribute_names() {
+  static const std::set<std::string> names = {
+      "channels", "compression", "dataWindow", "displayWindow", "lineOrder", "pixelAspectRatio",
+      "screenWindowCenter", "screenWindowWidth", "tiles", "type", "name", "version", "chunkCount",
+      "maxSamplesPerPixel", "view", "multiView"};
+  return names;
+}
+
+std::string json_text(const nlohmann::json& j) {
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+// Per id of one kind (objects or materials): its name and Cryptomatte hash, names given by the
+// caller or made up for ids beyond the list.
+class IdNames {
+ public:
+  IdNames(const std::vector<std::string>& names, std::string fallback_prefix)
+      : names_(names), prefix_(std::move(fallback_prefix)) {
+    hashes_.reserve(names.size());
+    for (const auto& n : names) hashes_.push_back(cryptomatte_hash(n));
+  }
+  std::string name(uint32_t id) const { return id < names_.size() ? names_[id] : prefix_ + std::to_string(id); }
+  uint32_t hash(uint32_t id) {
+    if (id < hashes_.size()) return hashes_[id];
+    auto it = extra_.find(id);
+    if (it == extra_.end()) it = extra_.emplace(id, cryptomatte_hash(name(id))).first;
+    return it->second;
+  }
+  // name -> hex of the id float, for every listed name and every extra id seen.
+  nlohmann::json manifest() {
+    nlohmann::json m = nlohmann::json::object();
+    for (size_t i = 0; i < names_.size(); ++i) m[names_[i]] = cryptomatte_manifest_hex(hashes_[i]);
+    for (const auto& [id, h] : extra_) m[name(id)] = cryptomatte_manifest_hex(h);
+    return m;
+  }
+
+ private:
+  const std::vector<std::string>& names_;
+  std::string prefix_;
+  std::vector<uint32_t> hashes_;
+  std::unordered_map<uint32_t, uint32_t> extra_;
+};
+
+// The Cryptomatte ranks of one pixel: ids of equal names merged (the specification combines
+// them), most coverage first, ties to the smaller hash; missing ranks are (0, 0).
+void crypto_ranks(const IdEntry* begin, const IdEntry* end, uint64_t samples, IdNames& names, float* out) {
+  struct H {
+    uint32_t hash;
+    uint64_t count;
+  };
+  H small[16];
+  std::vector<H> big;
+  size_t n = size_t(end - begin);
+  H* h = n <= 16 ? small : (big.resize(n), big.data());
+  size_t m = 0;
+  for (const IdEntry* e = begin; e != end; ++e) {
+    uint32_t hash = names.hash(e->id);
+    size_t k = 0;
+    while (k < m && h[k].hash != hash) ++k;
+    if (k == m) h[m++] = H{hash, 0};
+    h[k].count += e->count;
+  }
+  std::sort(h, h + m, [](const H& a, const H& b) { return a.count != b.count ? a.count > b.count : a.hash < b.hash; });
+  for (int r = 0; r < kCryptoRanks; ++r) {
+    if (size_t(r) < m) {
+      out[2 * r] = cryptomatte_id_float(h[r].hash);
+      out[2 * r + 1] = float(double(h[r].count) / double(samples));
+    } else {
+      out[2 * r] = 0.f;
+      out[2 * r + 1] = 0.f;
+    }
+  }
+}
+
+}  // namespace
+
+void Film::write_exr(const std::string& path, const std::vector<std::string>& object_names,
+                     const std::vector<std::string>& material_names, const std::vector<Attribute>& attributes) const {
+  const int w = rect_.width();
+  Imath::Box2i display(Imath::V2i(0, 0), Imath::V2i(layout_.width - 1, layout_.height - 1));
+  Imath::Box2i data(Imath::V2i(rect_.x0, rect_.y0), Imath::V2i(rect_.x1 - 1, rect_.y1 - 1));
+  Imf::Header header(display, data, 1.f, Imath::V2f(0, 0), 1.f, Imf::INCREASING_Y, Imf::ZIP_COMPRESSION);
+
+  // Channel order of the per-pixel value array below; OpenEXR sorts the names in the file.
+  std::vector<std::string> names = {"R", "G", "B", "A", "depth.Z", "P.X", "P.Y", "P.Z", "N.X", "N.Y", "N.Z",
+                                    "albedo.R", "albedo.G", "albedo.B"};
+  for (const char* layer : {"direct", "indirect", "emission"})
+    for (const char* c : {".R", ".G", ".B"}) names.push_back(std::string(layer) + c);
+  for (const auto& g : layout_.light_groups)
+    for (const char* c : {".R", ".G", ".B"}) names.push_back("light." + g + c);
+  [[maybe_unused]] const size_t crypto_first = names.size();
+  for (const char* layer : {"CryptoObject", "CryptoMaterial"})
+    for (int l = 0; l < kCryptoRanks / 2; ++l)
+      for (const char* c : {".R", ".G", ".B", ".A"}) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%s%02d%s", layer, l, c);
+        names.push_back(buf);
+      }
+  const size_t nf = names.size();
+  const std::vector<std::string> uint_names = {"id.object", "id.material"};
+  for (const auto& n : names) header.channels().insert(n, Imf::Channel(Imf::FLOAT));
+  for (const auto& n : uint_names) header.channels().insert(n, Imf::Channel(Imf::UINT));
+
+  // Cryptomatte metadata, with manifests covering every listed name and any unnamed id in use.
+  IdNames objects(object_names, "object"), materials(material_names, "material");
+  for (const IdList& l : objects_)
+    for (const IdEntry& e : l) objects.hash(e.id);
+  for (const IdList& l : materials_)
+    for (const IdEntry& e : l) materials.hash(e.id);
+  auto crypto_meta = [&](const std::string& layer, IdNames& ids) {
+    std::string prefix = "cryptomatte/" + cryptomatte_layer_key(layer) + "/";
+    header.insert(prefix + "name", Imf::StringAttribute(layer));
+    header.insert(prefix + "hash", Imf::StringAttribute("MurmurHash3_32"));
+    header.insert(prefix + "conversion", Imf::StringAttribute("uint32_to_float32"));
+    header.insert(prefix + "manifest", Imf::StringAttribute(json_text(ids.manifest())));
+  };
+  crypto_meta("CryptoObject", objects);
+  crypto_meta("CryptoMaterial", materials);
+  header.insert("nytr/object_names", Imf::StringAttribute(json_text(nlohmann::json(object_names))));
+  header.insert("nytr/material_names", Imf::StringAttribute(json_text(nlohmann::json(material_names))));
+
+  const auto& reserved = reserved_attribute_names();
+  std::set<std::string> given;
+  for (const Attribute& a : attributes) {
+    if (a.name.empty() || reserved.count(a.name) || header.find(a.name) != header.end() || !given.insert(a.name).second)
+      throw UsageError("film: EXR attribute name '" + a.name + "' is empty, reserved by OpenEXR or nytr, or repeated");
+    if (const auto* s = std::get_if<std::string>(&a.value)) header.insert(a.name, Imf::StringAttribute(*s));
+    else if (const auto* d = std::get_if<double>(&a.value)) header.insert(a.name, Imf::DoubleAttribute(*d));
+    else header.insert(a.name, Imf::IntAttribute(std::get<int>(a.value)));
+  }
+
+  AtomicOutput out(path);
+  {
+    FileOStream stream(out.temp_path());
+    if (!stream.is_open()) throw OutputError(path, "cannot create temporary file: " + stream.error());
+    try {
+      Imf::OutputFile file(stream, header);
+      std::vector<float> fbuf(nf * size_t(w) * kBandRows);
+      std::vector<uint32_t> ubuf(2 * size_t(w) * kBandRows);
+      std::vector<float> v(nf);
+      for (int yb = rect_.y0; yb < rect_.y1; yb += kBandRows) {
+        const int rows = std::min(kBandRows, rect_.y1 - yb);
+        const size_t plane = size_t(w) * size_t(rows);
+        for (int y = yb; y < yb + rows; ++y) {
+          for (int x = rect_.x0; x < rect_.x1; ++x) {
+            const size_t i = index(x, y);
+            const double* d = &sums_[i * stride_];
+            const uint64_t n = counts_[2 * i], hits = counts_[2 * i + 1];
+            const double inv_n = n ? 1.0 / double(n) : 0.0, inv_h = hits ? 1.0 / double(hits) : 0.0;
+            size_t c = 0;
+            auto mean = [&](size_t s, double inv) { v[c++] = float(d[s] * inv); };
+            for (size_t k = 0; k < 4; ++k) mean(slot::L + k, inv_n);  // R G B, then alpha (slot 3)
+            v[c++] = hits ? float(d[slot::depth] * inv_h) : kInfinity;
+            for (size_t k = 0; k < 9; ++k) mean(slot::P + k, inv_h);  // P, N, albedo are contiguous
+            for (size_t s : {slot::direct, slot::indirect, slot::emission})
+              for (size_t k = 0; k < 3; ++k) mean(s + k, inv_n);
+            for (size_t k = 0; k < 3 * layout_.light_groups.size(); ++k) mean(slot::light_groups + k, inv_n);
+            NYTR_DCHECK(c == crypto_first);
+            crypto_ranks(objects_[i].begin(), objects_[i].end(), n, objects, &v[c]);
+            crypto_ranks(materials_[i].begin(), materials_[i].end(), n, materials, &v[c + 2 * kCryptoRanks]);
+            const size_t p = size_t(y - yb) * size_t(w) + size_t(x - rect_.x0);
+            for (size_t k = 0; k < nf; ++k) fbuf[k * plane + p] = v[k];
+            ubuf[p] = majority_id(objects_[i].begin(), objects_[i].end(), n, hits);
+            ubuf[plane + p] = majority_id(materials_[i].begin(), materials_[i].end(), n, hits);
+          }
+        }
+        Imf::FrameBuffer fb;
+        const Imath::V2i origin(rect_.x0, yb);
+        for (size_t k = 0; k < nf; ++k)
+          fb.insert(names[k], Imf::Slice::Make(Imf::FLOAT, &fbuf[k * plane], origin, w, rows));
+        for (size_t k = 0; k < 2; ++k)
+          fb.insert(uint_names[k], Imf::Slice::Make(Imf::UINT, &ubuf[k * plane], origin, w, rows));
+        file.setFrameBuffer(fb);
+        file.writePixels(rows);
+      }
+    } catch (const std::exception& e) {
+      throw OutputError(path, std::string("cannot write OpenEXR: ") + (stream.error().empty() ? e.what() : stream.error()));
+    }
+    if (!stream.close()) throw OutputError(path, "cannot write OpenEXR: " + stream.error());
+  }
+  out.commit();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading
+
+namespace {
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+std::string number_text(float v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", double(v));
+  return buf;
+}
+
+const char* compression_name(Imf::Compression c) {
+  switch (c) {
+    case Imf::NO_COMPRESSION: return "none";
+    case Imf::RLE_COMPRESSION: return "rle";
+    case Imf::ZIPS_COMPRESSION: return "zips";
+    case Imf::ZIP_COMPRESSION: return "zip";
+    case Imf::PIZ_COMPRESSION: return "piz";
+    case Imf::PXR24_COMPRESSION: return "pxr24";
+    case Imf::B44_COMPRESSION: return "b44";
+    case Imf::B44A_COMPRESSION: return "b44a";
+    case Imf::DWAA_COMPRESSION: return "dwaa";
+    case Imf::DWAB_COMPRESSION: return "dwab";
+    default: return "unknown";
+  }
+}
+
+// The header attribute as text, or false for types not worth printing (the channel list).
+bool attribute_text(const Imf::Attribute& a, std::string& out) {
+  if (auto* s = dynamic_cast<const Imf::StringAttribute*>(&a)) out = s->value();
+  else if (auto* d = dynamic_cast<const Imf::DoubleAttribute*>(&a)) out = number_text(d->value());
+  else if (auto* f = dynamic_cast<const Imf::FloatAttribute*>(&a)) out = number_text(f->value());
+  else if (auto* i = dynamic_cast<const Imf::IntAttribute*>(&a)) out = std::to_string(i->value());
+  else if (auto* v = dynamic_cast<const Imf::V2iAttribute*>(&a))
+    out = std::to_string(v->value().x) + " " + std::to_string(v->value().y);
+  else if (auto* v2 = dynamic_cast<const Imf::V2fAttribute*>(&a))
+    out = number_text(v2->value().x) + " " + number_text(v2->value().y);
+  else if (auto* b = dynamic_cast<const Imf::Box2iAttribute*>(&a))
+    out = std::to_string(b->value().min.x) + " " + std::to_string(b->value().min.y) + " " +
+          std::to_string(b->value().max.x) + " " + std::to_string(b->value().max.y);
+  else if (auto* c = dynamic_cast<const Imf::CompressionAttribute*>(&a)) out = compression_name(c->value());
+  else if (auto* l = dynamic_cast<const Imf::LineOrderAttribute*>(&a))
+    out = l->value() == Imf::INCREASING_Y ? "increasingY" : l->value() == Imf::DECREASING_Y ? "decreasingY" : "randomY";
+  else if (auto* sv = dynamic_cast<const Imf::StringVectorAttribute*>(&a)) out = json_text(nlohmann::json(sv->value()));
+  else return false;
+  return true;
+}
+
+}  // namespace
+
+ExrImage read_exr(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "no such file");
+  ExrImage img;
+  try {
+    Imf::InputFile file(path.c_str());
+    const Imf::Header& header = file.header();
+    const Imath::Box2i dw = header.dataWindow();
+    const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, h = int64_t(dw.max.y) - dw.min.y + 1;
+    if (w <= 0 || h <= 0) throw InputError(path, "", "empty data window");
+    size_t channels = 0;
+    for (auto it = header.channels().begin(); it != header.channels().end(); ++it) ++channels;
+    // Refuse sizes no real frame has before allocating for them (a hostile header).
+    if (w > (1 << 20) || h > (1 << 20) || double(w) * double(h) * double(channels) * 4.0 > double(int64_t(1) << 36))
+      throw InputError(path, "", "image of " + std::to_string(w) + "x" + std::to_string(h) + " pixels and " +
+                                     std::to_string(channels) + " channels is too large");
+    img.width = int(w);
+    img.height = int(h);
+    const size_t n = size_t(w) * size_t(h);
+    Imf::FrameBuffer fb;
+    for (auto it = header.channels().begin(); it != header.channels().end(); ++it) {
+      const std::string name = it.name();
+      const Imf::Channel& c = it.channel();
+      if (c.xSampling != 1 || c.ySampling != 1)
+        throw InputError(path, "channel " + name, "subsampled channels are not supported");
+      if (c.type == Imf::UINT) {
+        auto& u = img.uint_channels[name];
+        u.resize(n);
+        fb.insert(name, Imf::Slice::Make(Imf::UINT, u.data(), dw));
+      } else {
+        auto& f = img.channels[name];
+        f.resize(n);
+        fb.insert(name, Imf::Slice::Make(Imf::FLOAT, f.data(), dw));
+      }
+    }
+    file.setFrameBuffer(fb);
+    file.readPixels(dw.min.y, dw.max.y);
+    for (const auto& [name, u] : img.uint_channels) {
+      auto& f = img.channels[name];
+      f.resize(n);
+      for (size_t i = 0; i < n; ++i) f[i] = float(u[i]);
+    }
+    for (auto it = header.begin(); it != header.end(); ++it) {
+      std::string text;
+      if (attribute_text(it.attribute(), text)) img.attributes[it.name()] = std::move(text);
+    }
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(path, "", std::string("not a readable OpenEXR file: ") + e.what());
+  }
+  return img;
+}
+
+}  // namespace nytr::film

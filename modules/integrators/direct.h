@@ -1,0 +1,48 @@
+// integrators/direct.h — direct lighting: next-event estimation with multiple importance sampling.
+//
+// Shared by every integrator that connects surface points to lights (path tracing today; the final
+// gather and irradiance cache later). Veach 1997, ch. 9: power heuristic with β = 2.
+#pragma once
+
+#include "core/math.h"
+#include "lights/lights.h"
+#include "pbs/bsdf.h"
+#include "render/world.h"
+
+namespace nytr::integrators {
+
+inline float power_heuristic(float pdf_a, float pdf_b) {
+  float a = pdf_a * pdf_a, b = pdf_b * pdf_b;
+  if (std::isinf(a)) return 1.f;
+  return a + b > 0.f ? a / (a + b) : 0.f;
+}
+
+struct DirectSample {
+  Color L{0.f};       // contribution to add (already divided by the pdfs, MIS-weighted)
+  int light = -1;     // index of the light
+  bool valid = false;
+};
+
+// One light sample at a surface point: chooses a light by power, samples it, traces the shadow ray.
+inline DirectSample sample_direct(const render::World& w, const render::SurfaceInteraction& si, const pbs::BSDF& bsdf,
+                                  const Vec3& wo, float u_light, Vec2 u, uint64_t& rays) {
+  DirectSample out;
+  float pmf = 0.f;
+  int li = w.lights.choose(u_light, &pmf);
+  if (li < 0 || !(pmf > 0.f)) return out;
+  const lights::Light& light = w.lights[size_t(li)];
+  auto ls = w.lights.sample_Li(light, si.P, u);
+  if (!ls || !(ls->pdf > 0.f) || is_black(ls->L)) return out;
+  Color f = bsdf.f(wo, ls->wi) * std::abs(glm::dot(ls->wi, si.N));
+  if (is_black(f)) return out;
+  ++rays;
+  if (w.intersector->occluded(w.spawn_to(si.P, si.Ng, ls->wi, ls->dist))) return out;
+  float light_pdf = pmf * ls->pdf;
+  float weight = ls->delta ? 1.f : power_heuristic(light_pdf, bsdf.pdf(wo, ls->wi));
+  out.L = f * ls->L * (weight / light_pdf);
+  out.light = li;
+  out.valid = true;
+  return out;
+}
+
+}  // namespace nytr::integrators

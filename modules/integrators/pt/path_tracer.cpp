@@ -1,0 +1,160 @@
+#include "integrators/pt/path_tracer.h"
+
+#include <vector>
+
+#include "core/check.h"
+#include "film/film.h"
+#include "integrators/direct.h"
+#include "sampling/sampler.h"
+
+namespace nytr::integrators {
+
+PathTracer::PathTracer(const render::World&) {}
+
+namespace {
+
+// Accumulates one camera sample's contributions into its categories.
+struct Contributions {
+  Color L{0.f}, emission{0.f}, direct{0.f}, indirect{0.f};
+  std::vector<Color>& groups;
+  const render::World& w;
+  float clamp;
+
+  void add(Color c, int light, int scatterings) {
+    if (!is_finite(c)) return;  // a NaN/inf here is a bug; NYTR_DCHECK catches it in debug builds
+    if (clamp > 0.f) {
+      float m = max_component(c);
+      if (m > clamp) c *= clamp / m;
+    }
+    L += c;
+    if (scatterings == 0) emission += c;
+    else if (scatterings == 1) direct += c;
+    else indirect += c;
+    if (!groups.empty() && light >= 0) groups[w.lights[size_t(light)].group] += c;
+  }
+};
+
+}  // namespace
+
+void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Film& film, TileStats& stats) const {
+  const scene::IntegratorDesc& cfg = w.desc.integrator;
+  sampling::Sampler sampler(w.desc.seed, uint32_t(w.desc.film.spp));
+  std::vector<Color> groups(w.light_group_names.size());
+  const std::vector<int>& escaped = w.lights.escaped_lights();
+  const int env_light = w.lights.environment_index();
+  CheckContext& ctx = check_context();
+  uint64_t rays = 0;
+
+  for (int y = tile.y0; y < tile.y1; ++y) {
+    for (int x = tile.x0; x < tile.x1; ++x) {
+      for (uint32_t s = tile.sample_begin; s < tile.sample_end; ++s) {
+        ctx.pixel_x = x;
+        ctx.pixel_y = y;
+        ctx.sample = int(s);
+        sampler.start(IVec2(x, y), s);
+        std::fill(groups.begin(), groups.end(), Color(0.f));
+        Contributions acc{Color(0.f), Color(0.f), Color(0.f), Color(0.f), groups, w, cfg.clamp};
+        film::SampleRecord rec;
+
+        Vec2 film_pos = Vec2(float(x), float(y)) + sampler.get_pixel_2d();
+        intersect::Ray ray = w.camera.generate(film_pos);
+        Color beta(1.f);
+        float eta_scale = 1.f;
+        bool specular_bounce = false;
+        float prev_pdf = 0.f;
+        Vec3 prev_P(0.f);
+
+        for (int depth = 0;; ++depth) {
+          ctx.bounce = depth;
+          intersect::Hit hit;
+          ++rays;
+          if (!w.intersector->intersect(ray, hit)) {
+            for (int li : escaped) {
+              Color Le = w.lights.escaped_Le(w.lights[size_t(li)], ray.d);
+              if (is_black(Le)) continue;
+              float weight = 1.f;
+              if (depth > 0 && !specular_bounce) {
+                float light_pdf = w.lights.choice_pmf(li) * w.lights.pdf_Li(w.lights[size_t(li)], prev_P, ray.d, kInfinity);
+                weight = power_heuristic(prev_pdf, light_pdf);
+              }
+              acc.add(beta * Le * weight, li, depth);
+            }
+            (void)env_light;
+            break;
+          }
+          render::SurfaceInteraction si = w.interaction(ray, hit);
+          const Vec3 wo = -ray.d;
+          if (depth == 0) {
+            rec.hit = true;
+            rec.alpha = 1.f;
+            rec.depth = w.camera.depth_of(si.P);
+            rec.P = si.P;
+            rec.N = si.N;
+            rec.object_id = si.object_id;
+            rec.material_id = si.material_id;
+          }
+          const pbs::CompiledMaterial& mat = *si.material;
+          pbs::ShadingPoint sp{si.P, si.N, si.uv, si.object_id};
+          if (si.light >= 0) {
+            Color Le = mat.emission(sp, glm::dot(wo, si.Ng) > 0.f);
+            if (!is_black(Le)) {
+              float weight = 1.f;
+              if (depth > 0 && !specular_bounce) {
+                float light_pdf = w.lights.choice_pmf(si.light) *
+                                  w.lights.pdf_Li(w.lights[size_t(si.light)], prev_P, ray.d, hit.t);
+                weight = power_heuristic(prev_pdf, light_pdf);
+              }
+              acc.add(beta * Le * weight, si.light, depth);
+            }
+          }
+          if (depth + 1 >= cfg.max_depth) break;
+
+          pbs::BSDF bsdf(Frame(si.N), si.Ng);
+          mat.build_bsdf(sp, bsdf);
+          if (depth == 0) rec.albedo = bsdf.albedo();
+          if (bsdf.lobe_count() == 0) break;
+
+          // Next-event estimation. Dimensions are drawn even when unused so that every bounce
+          // consumes the same sample dimensions.
+          float u_light = sampler.get_1d();
+          Vec2 u_ls = sampler.get_2d();
+          if (bsdf.has_non_specular() && w.lights.size() > 0) {
+            DirectSample ds = sample_direct(w, si, bsdf, wo, u_light, u_ls, rays);
+            if (ds.valid) acc.add(beta * ds.L, ds.light, depth + 1);
+          }
+
+          float uc = sampler.get_1d();
+          Vec2 u = sampler.get_2d();
+          auto bs = bsdf.sample(wo, uc, u);
+          if (!bs || is_black(bs->weight)) break;
+          beta *= bs->weight;
+          specular_bounce = bs->is_specular();
+          prev_pdf = bs->pdf;
+          prev_P = si.P;
+          if (bs->flags & pbs::kTransmission) eta_scale *= sqr(bs->eta);
+          ray = w.spawn(si.P, si.Ng, bs->wi);
+
+          // Russian roulette (pbrt-v4): survival ∝ throughput with the η² radiance scaling undone.
+          float u_rr = sampler.get_1d();
+          Color rr_beta = beta * eta_scale;
+          if (depth + 1 >= cfg.rr_depth && max_component(rr_beta) < 1.f) {
+            float q = std::max(0.f, 1.f - max_component(rr_beta));
+            if (u_rr < q) break;
+            beta /= 1.f - q;
+          }
+        }
+        rec.L = acc.L;
+        rec.emission = acc.emission;
+        rec.direct = acc.direct;
+        rec.indirect = acc.indirect;
+        rec.light_groups = groups.empty() ? nullptr : groups.data();
+        film.add_sample(x, y, rec);
+        ++stats.camera_samples;
+      }
+    }
+  }
+  ctx = CheckContext{};
+  stats.rays += rays;
+}
+
+}  // namespace nytr::integrators

@@ -1,0 +1,29 @@
+#include "core/error.h"
+#include "integrators/integrator.h"
+#include "integrators/pt/path_tracer.h"
+
+namespace nytr::integrators {
+
+const std::vector<IntegratorInfo>& integrator_registry() {
+  static const std::vector<IntegratorInfo> registry = {
+      {"pt",
+       "unidirectional path tracing with next-event estimation, multiple importance sampling of BSDF and "
+       "light samples (power heuristic) and Russian roulette",
+       [](const render::World& w) { return std::make_unique<PathTracer>(w); }},
+  };
+  return registry;
+}
+
+std::string integrator_names() {
+  std::string s;
+  for (const IntegratorInfo& i : integrator_registry()) s += (s.empty() ? "" : ", ") + i.name;
+  return s;
+}
+
+std::unique_ptr<Integrator> make_integrator(const std::string& name, const render::World& world) {
+  for (const IntegratorInfo& i : integrator_registry())
+    if (i.name == name) return i.make(world);
+  throw UsageError("unknown integrator '" + name + "'; valid integrators: " + integrator_names());
+}
+
+}  // namespace nytr::integrators

@@ -1,0 +1,59 @@
+// intersect/intersector.h — the intersector interface (DESIGN.md §4).
+//
+// The renderer only sees this: rays in, hits out. Implementations (Embree triangle meshes with
+// instancing today; the heightmap's min-max-mipmap traversal as Embree user geometry later) are
+// interchangeable; Embree's headers stay in their .cpp files.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "core/math.h"
+
+namespace nytr::intersect {
+
+struct Ray {
+  Vec3 o, d;
+  float tmin = 0.f, tmax = kInfinity;
+};
+
+struct Hit {
+  float t = kInfinity;
+  uint32_t instance = 0;   // index of the instance (scene object) hit
+  uint32_t primitive = 0;  // triangle index within its mesh
+  float u = 0.f, v = 0.f;  // barycentrics of vertices 1 and 2
+};
+
+class Intersector {
+ public:
+  virtual ~Intersector() = default;
+  virtual bool intersect(const Ray& ray, Hit& hit) const = 0;
+  // Any hit in (tmin, tmax): for shadow rays.
+  virtual bool occluded(const Ray& ray) const = 0;
+  virtual Bounds3 bounds() const = 0;
+};
+
+// Triangle meshes in Embree, instanced with affine transforms. Vertex and index arrays are shared
+// with Embree (not copied) and must outlive the scene; `positions` must be readable 16 bytes past
+// the last vertex (the .nyg layout guarantees it).
+class EmbreeScene : public Intersector {
+ public:
+  EmbreeScene();
+  ~EmbreeScene() override;
+  EmbreeScene(const EmbreeScene&) = delete;
+  EmbreeScene& operator=(const EmbreeScene&) = delete;
+
+  uint32_t add_mesh(const float* positions, uint32_t vertex_count, const uint32_t* indices, uint32_t triangle_count);
+  uint32_t add_instance(uint32_t mesh, const Mat4& object_to_world);
+  void commit();
+
+  bool intersect(const Ray& ray, Hit& hit) const override;
+  bool occluded(const Ray& ray) const override;
+  Bounds3 bounds() const override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace nytr::intersect

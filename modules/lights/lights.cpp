@@ -1,0 +1,227 @@
+#include "lights/lights.h"
+
+#include <algorithm>
+
+#include "core/error.h"
+#include "sampling/distribution.h"
+#include "sampling/spherical.h"
+#include "sampling/warps.h"
+
+namespace nytr::lights {
+
+// ---- environment map ----
+
+EnvironmentMap::EnvironmentMap(std::shared_ptr<const pbs::Image> image, Color scale, const Mat4& rotation)
+    : image_(std::move(image)), scale_(scale) {
+  to_world_ = glm::mat3(rotation);
+  to_map_ = glm::transpose(to_world_);
+  const int w = image_->width, h = image_->height;
+  std::vector<float> weights(size_t(w) * size_t(h));
+  for (int y = 0; y < h; ++y) {
+    float sin_theta = std::sin((float(y) + 0.5f) / float(h) * kPi);
+    for (int x = 0; x < w; ++x) {
+      const float* p = &image_->rgb[(size_t(y) * size_t(w) + size_t(x)) * 3];
+      weights[size_t(y) * size_t(w) + size_t(x)] = luminance(Color(p[0], p[1], p[2]) * scale_) * sin_theta;
+    }
+  }
+  dist_ = std::make_unique<sampling::Distribution2D>(weights, w, h);
+}
+
+EnvironmentMap::~EnvironmentMap() = default;
+
+Vec2 EnvironmentMap::to_uv(const Vec3& world_dir) const { return sampling::direction_to_latlong(to_map_ * world_dir); }
+
+Color EnvironmentMap::eval(const Vec3& world_dir) const {
+  Vec2 uv = to_uv(world_dir);
+  int x = std::clamp(int(uv.x * float(image_->width)), 0, image_->width - 1);
+  int y = std::clamp(int(uv.y * float(image_->height)), 0, image_->height - 1);
+  const float* p = &image_->rgb[(size_t(y) * size_t(image_->width) + size_t(x)) * 3];
+  return Color(p[0], p[1], p[2]) * scale_;
+}
+
+Vec3 EnvironmentMap::sample(Vec2 u, float* pdf) const {
+  float pdf_uv = 0.f;
+  Vec2 uv = dist_->sample(u, &pdf_uv);
+  (void)pdf_uv;
+  Vec3 dir = to_world_ * sampling::latlong_to_direction(uv);
+  // The density of the direction as pdf() computes it, so MIS weights agree exactly.
+  *pdf = this->pdf(dir);
+  return dir;
+}
+
+float EnvironmentMap::pdf(const Vec3& world_dir) const {
+  Vec2 uv = to_uv(world_dir);
+  float sin_theta = std::sin(uv.y * kPi);
+  return sin_theta > 0.f ? dist_->pdf(uv) / (2.f * kPi * kPi * sin_theta) : 0.f;
+}
+
+Color EnvironmentMap::average() const { return image_->average() * scale_; }
+
+// ---- light set ----
+
+LightSet::LightSet() = default;
+LightSet::~LightSet() = default;
+LightSet::LightSet(LightSet&&) noexcept = default;
+LightSet& LightSet::operator=(LightSet&&) noexcept = default;
+
+void LightSet::add(Light light) {
+  if (light.is_environment()) {
+    if (env_index_ >= 0) throw RuntimeError("a scene has at most one environment light");
+    env_index_ = int(lights_.size());
+  }
+  if (light.type == LightType::triangle) {
+    Vec3 c = glm::cross(light.v1 - light.v0, light.v2 - light.v0);
+    light.area = 0.5f * glm::length(c);
+    light.normal = light.area > 0.f ? glm::normalize(c) : Vec3(0, 0, 1);
+  }
+  lights_.push_back(std::move(light));
+}
+
+float LightSet::power(const Light& l) const {
+  switch (l.type) {
+    case LightType::point: return 4.f * kPi * luminance(l.intensity);
+    case LightType::spot: return 2.f * kPi * (1.f - 0.5f * (l.cos_inner + l.cos_outer)) * luminance(l.intensity);
+    case LightType::directional: return kPi * radius_ * radius_ * luminance(l.irradiance);
+    case LightType::constant_environment: return 4.f * kPi * kPi * radius_ * radius_ * luminance(l.radiance);
+    case LightType::image_environment: return 4.f * kPi * kPi * radius_ * radius_ * luminance(l.env->average());
+    default: return (l.two_sided ? 2.f : 1.f) * kPi * l.area * luminance(l.material->average_emission());
+  }
+}
+
+void LightSet::finalize(const Bounds3& b) {
+  if (!b.empty()) {
+    center_ = b.center();
+    radius_ = std::max(1e-3f, 0.5f * glm::length(b.extent()));
+  }
+  std::vector<float> w;
+  for (const Light& l : lights_) w.push_back(std::max(0.f, power(l)));
+  if (w.empty()) w.push_back(0.f);
+  escaped_.clear();
+  for (size_t i = 0; i < lights_.size(); ++i)
+    if (lights_[i].is_environment() || (lights_[i].type == LightType::directional && lights_[i].cos_max < 1.f))
+      escaped_.push_back(int(i));
+  choice_ = std::make_unique<sampling::Distribution1D>(w);
+}
+
+int LightSet::choose(float u, float* pmf) const {
+  if (lights_.empty()) return -1;
+  return choice_->sample_discrete(u, pmf);
+}
+
+float LightSet::choice_pmf(int index) const { return lights_.empty() ? 0.f : choice_->pmf(size_t(index)); }
+
+std::optional<LightSample> LightSet::sample_Li(const Light& l, const Vec3& p, Vec2 u) const {
+  LightSample s;
+  switch (l.type) {
+    case LightType::point:
+    case LightType::spot: {
+      Vec3 d = l.position - p;
+      float d2 = glm::dot(d, d);
+      if (!(d2 > 0.f)) return std::nullopt;
+      s.dist = std::sqrt(d2);
+      s.wi = d / s.dist;
+      s.L = l.intensity / d2;
+      if (l.type == LightType::spot) {
+        // Smooth fall-off between the inner and outer cone (smoothstep, as pbrt-v4).
+        float c = glm::dot(-s.wi, l.axis);
+        if (c <= l.cos_outer) return std::nullopt;
+        if (c < l.cos_inner) {
+          float t = (c - l.cos_outer) / (l.cos_inner - l.cos_outer);
+          s.L *= t * t * (3.f - 2.f * t);
+        }
+      }
+      s.pdf = 1.f;
+      s.delta = true;
+      return s;
+    }
+    case LightType::directional: {
+      s.dist = kInfinity;
+      if (l.cos_max >= 1.f) {
+        s.wi = l.axis;
+        s.L = l.irradiance;
+        s.pdf = 1.f;
+        s.delta = true;
+        return s;
+      }
+      Frame f(l.axis);
+      s.wi = f.to_world(sampling::square_to_uniform_cone(u, l.cos_max));
+      s.pdf = sampling::uniform_cone_pdf(l.cos_max);
+      // Uniform disk of radiance L gives irradiance E = L π sin²θmax at normal incidence.
+      s.L = l.irradiance / (kPi * (1.f - l.cos_max * l.cos_max));
+      return s;
+    }
+    case LightType::constant_environment: {
+      s.wi = sampling::square_to_uniform_sphere(u);
+      s.pdf = sampling::uniform_sphere_pdf();
+      s.L = l.radiance;
+      s.dist = kInfinity;
+      return s;
+    }
+    case LightType::image_environment: {
+      s.wi = l.env->sample(u, &s.pdf);
+      if (!(s.pdf > 0.f)) return std::nullopt;
+      s.L = l.env->eval(s.wi);
+      s.dist = kInfinity;
+      return s;
+    }
+    case LightType::triangle: {
+      Vec3 b = sampling::square_to_uniform_triangle(u);
+      Vec3 q = l.v0 * b.x + l.v1 * b.y + l.v2 * b.z;
+      Vec3 d = q - p;
+      float d2 = glm::dot(d, d);
+      if (!(d2 > 0.f)) return std::nullopt;
+      s.dist = std::sqrt(d2);
+      s.wi = d / s.dist;
+      float cos_l = -glm::dot(s.wi, l.normal);
+      bool front = cos_l > 0.f;
+      if (!front && !l.two_sided) return std::nullopt;
+      cos_l = std::abs(cos_l);
+      if (!(cos_l > 1e-7f)) return std::nullopt;
+      pbs::ShadingPoint sp;
+      sp.P = q;
+      sp.N = l.normal;
+      sp.uv = l.uv0 * b.x + l.uv1 * b.y + l.uv2 * b.z;
+      sp.object_id = l.object_id;
+      s.L = l.material->emission(sp, front);
+      s.pdf = d2 / (cos_l * l.area);
+      return s;
+    }
+  }
+  return std::nullopt;
+}
+
+float LightSet::pdf_Li(const Light& l, const Vec3& p, const Vec3& wi, float dist) const {
+  switch (l.type) {
+    case LightType::directional:
+      if (l.cos_max >= 1.f) return 0.f;
+      return glm::dot(wi, l.axis) >= l.cos_max ? sampling::uniform_cone_pdf(l.cos_max) : 0.f;
+    case LightType::constant_environment: return sampling::uniform_sphere_pdf();
+    case LightType::image_environment: return l.env->pdf(wi);
+    case LightType::triangle: {
+      float cos_l = std::abs(glm::dot(wi, l.normal));
+      if (!(cos_l > 1e-7f)) return 0.f;
+      return dist * dist / (cos_l * l.area);
+    }
+    default: return 0.f;
+  }
+}
+
+Color LightSet::environment_Le(const Vec3& dir) const {
+  if (env_index_ < 0) return Color(0.f);
+  const Light& l = lights_[size_t(env_index_)];
+  return l.type == LightType::constant_environment ? l.radiance : l.env->eval(dir);
+}
+
+Color LightSet::escaped_Le(const Light& l, const Vec3& dir) const {
+  switch (l.type) {
+    case LightType::constant_environment: return l.radiance;
+    case LightType::image_environment: return l.env->eval(dir);
+    case LightType::directional:
+      if (l.cos_max < 1.f && glm::dot(dir, l.axis) >= l.cos_max)
+        return l.irradiance / (kPi * (1.f - l.cos_max * l.cos_max));
+      return Color(0.f);
+    default: return Color(0.f);
+  }
+}
+
+}  // namespace nytr::lights

@@ -1,0 +1,124 @@
+// lights/lights.h — the light sources of the physical renderer and their sampling.
+//
+// A closed family dispatched by value (STYLE.md): point, spot, directional/sun with an angular
+// diameter, constant and image-based environment, and emissive triangles (area lights made from
+// shade trees with an emission node). Every light answers: sample an incident direction at a point
+// (with its solid-angle density, or a delta), evaluate the density of a direction found by BSDF
+// sampling (for multiple importance sampling), and its power (for choosing a light).
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/math.h"
+#include "pbs/material.h"
+
+namespace nytr::sampling {
+class Distribution1D;
+class Distribution2D;
+}  // namespace nytr::sampling
+
+namespace nytr::lights {
+
+// A lat-long environment map (convention of sampling/spherical.h) with importance sampling by
+// luminance × sin θ. Radiance is piecewise constant per texel, exactly the density's support.
+class EnvironmentMap {
+ public:
+  EnvironmentMap(std::shared_ptr<const pbs::Image> image, Color scale, const Mat4& rotation);
+  ~EnvironmentMap();
+  Color eval(const Vec3& world_dir) const;
+  // Direction with density w.r.t. solid angle.
+  Vec3 sample(Vec2 u, float* pdf) const;
+  float pdf(const Vec3& world_dir) const;
+  Color average() const;
+
+ private:
+  Vec2 to_uv(const Vec3& world_dir) const;
+  std::shared_ptr<const pbs::Image> image_;
+  Color scale_;
+  glm::mat3 to_map_, to_world_;
+  std::unique_ptr<sampling::Distribution2D> dist_;
+};
+
+enum class LightType : uint8_t { point, spot, directional, constant_environment, image_environment, triangle };
+
+struct Light {
+  LightType type = LightType::point;
+  uint32_t group = 0;  // light group index
+  // point / spot: position, intensity (W/sr); spot: axis and cone cosines.
+  Vec3 position{0.f}, axis{0.f, -1.f, 0.f};
+  Color intensity{0.f};
+  float cos_inner = 1.f, cos_outer = 1.f;
+  // directional: `axis` points TOWARDS the light; `irradiance` on a surface facing it (W/m²);
+  // cos_max = cos(angular radius) (1 = a delta light).
+  Color irradiance{0.f};
+  float cos_max = 1.f;
+  // environment
+  Color radiance{0.f};
+  const EnvironmentMap* env = nullptr;
+  // triangle: world-space vertices, uvs and the emitting material.
+  Vec3 v0{0.f}, v1{0.f}, v2{0.f}, normal{0.f, 0.f, 1.f};
+  Vec2 uv0{0.f}, uv1{0.f}, uv2{0.f};
+  float area = 0.f;
+  uint32_t object_id = 0;
+  const pbs::CompiledMaterial* material = nullptr;
+  bool two_sided = false;
+
+  bool is_delta() const {
+    return type == LightType::point || type == LightType::spot || (type == LightType::directional && cos_max >= 1.f);
+  }
+  bool is_environment() const { return type == LightType::constant_environment || type == LightType::image_environment; }
+};
+
+struct LightSample {
+  Color L{0.f};      // radiance arriving along wi (for delta lights: intensity / distance² or irradiance)
+  Vec3 wi{0.f};      // towards the light
+  float dist = 0.f;  // distance to the light point (infinity for distant lights)
+  float pdf = 0.f;   // solid-angle density (1 for delta lights); excludes the light-choice probability
+  bool delta = false;
+};
+
+class LightSet {
+ public:
+  LightSet();
+  ~LightSet();
+  LightSet(LightSet&&) noexcept;
+  LightSet& operator=(LightSet&&) noexcept;
+
+  // Call once all lights are added; `scene_bounds` sizes distant lights' power estimates.
+  void add(Light light);
+  void finalize(const Bounds3& scene_bounds);
+
+  size_t size() const { return lights_.size(); }
+  const Light& operator[](size_t i) const { return lights_[i]; }
+  // -1 when there is none (at most one environment light per scene).
+  int environment_index() const { return env_index_; }
+
+  // Chooses a light in proportion to its power; returns its index and probability.
+  int choose(float u, float* pmf) const;
+  float choice_pmf(int index) const;
+
+  std::optional<LightSample> sample_Li(const Light& light, const Vec3& p, Vec2 u) const;
+  // Solid-angle density of sample_Li producing direction wi that hits `light`: for a triangle at
+  // distance `dist` (the hit found by the BSDF ray), for the environment along wi.
+  float pdf_Li(const Light& light, const Vec3& p, const Vec3& wi, float dist) const;
+  // Radiance from the environment along a ray that escaped the scene.
+  Color environment_Le(const Vec3& dir) const;
+  // Lights a ray that escapes the scene can reach: the environment and suns of non-zero size.
+  const std::vector<int>& escaped_lights() const { return escaped_; }
+  // Radiance of one of those along an escaping direction.
+  Color escaped_Le(const Light& light, const Vec3& dir) const;
+  float power(const Light& light) const;
+
+ private:
+  std::vector<Light> lights_;
+  std::unique_ptr<sampling::Distribution1D> choice_;
+  int env_index_ = -1;
+  std::vector<int> escaped_;
+  Vec3 center_{0.f};
+  float radius_ = 1.f;
+};
+
+}  // namespace nytr::lights

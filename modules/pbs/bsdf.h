@@ -1,0 +1,168 @@
+// pbs/bsdf.h — the BSDF contract of light-integration nodes, in the local shading frame.
+//
+// Directions are unit vectors in the shading frame (z = shading normal), both pointing away from the
+// surface. `f` does NOT include the cosine factor. Every call takes the transport mode (radiance for
+// camera paths, importance for light paths: the adjoint "light response", which differs for
+// refraction) and a lobe mask. A BSDF is a small fixed array of weighted lobes — the compiled form of
+// a shade tree's light-integration part — dispatched by value (no virtual call per bounce). The
+// degenerate-sample checks are done once here, not in every lobe (as pbrt-v4's BSDF::Sample_f).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+
+#include "core/math.h"
+
+namespace nytr::pbs {
+
+enum class TransportMode : uint8_t { radiance, importance };
+
+// Lobe description used by integrators (DESIGN.md §2).
+enum LobeFlags : uint8_t {
+  kReflection = 1 << 0,
+  kTransmission = 1 << 1,
+  kDiffuse = 1 << 2,
+  kGlossy = 1 << 3,
+  kSpecular = 1 << 4,  // a Dirac delta: never evaluated, only sampled
+  kAllLobes = 0xff,
+};
+
+inline float cos_theta(const Vec3& w) { return w.z; }
+inline float abs_cos_theta(const Vec3& w) { return std::abs(w.z); }
+inline bool same_hemisphere(const Vec3& a, const Vec3& b) { return a.z * b.z > 0.f; }
+inline Vec3 reflect_z(const Vec3& wo) { return Vec3(-wo.x, -wo.y, wo.z); }
+
+struct BSDFSample {
+  Color weight{0.f};  // f * |cos θi| / pdf (for specular lobes: the lobe's throughput)
+  Vec3 wi{0.f};
+  float pdf = 0.f;    // solid-angle density; for specular lobes the discrete selection probability
+  uint8_t flags = 0;  // flags of the sampled lobe
+  float eta = 1.f;    // relative IOR crossed (1 for reflection)
+  bool is_specular() const { return flags & kSpecular; }
+};
+
+// Classical description for the effector's Whitted renderer (view response, DESIGN.md §2 item 1).
+struct ViewResponse {
+  Color diffuse{0.f}, specular{0.f};
+  float exponent = 1.f;
+  Color reflection{0.f}, transmission{0.f};
+  float ior = 1.f;
+};
+
+// ---- Lobes (closed family) -------------------------------------------------------------------
+
+// Lambert: f = R / π, cosine-weighted sampling.
+struct LambertLobe {
+  Color R;
+  uint8_t flags() const { return kReflection | kDiffuse; }
+  Color f(const Vec3& wo, const Vec3& wi) const;
+  float pdf(const Vec3& wo, const Vec3& wi) const;
+  std::optional<BSDFSample> sample(const Vec3& wo, float uc, Vec2 u, TransportMode mode) const;
+  Color albedo() const { return R; }
+};
+
+// Modified Phong of Lafortune & Willems (1994), energy-normalised:
+//   f = kd / π + ks (n + 2) / (2π) cos^n α,  α = angle between wi and the mirror direction of wo.
+// kd + ks ≤ 1 per channel keeps it energy-conserving; sampled by choosing the diffuse or the
+// specular part by their luminance and drawing the specular part ∝ cos^n α (power-cosine lobe).
+struct PhongLobe {
+  Color kd, ks;
+  float n;
+  uint8_t flags() const { return kReflection | kDiffuse | kGlossy; }
+  Color f(const Vec3& wo, const Vec3& wi) const;
+  float pdf(const Vec3& wo, const Vec3& wi) const;
+  std::optional<BSDFSample> sample(const Vec3& wo, float uc, Vec2 u, TransportMode mode) const;
+  Color albedo() const { return kd + ks; }
+  float specular_probability() const;
+};
+
+// Perfect mirror: reflects R of the incident light into the mirror direction.
+struct MirrorLobe {
+  Color R;
+  uint8_t flags() const { return kReflection | kSpecular; }
+  Color f(const Vec3&, const Vec3&) const { return Color(0.f); }
+  float pdf(const Vec3&, const Vec3&) const { return 0.f; }
+  std::optional<BSDFSample> sample(const Vec3& wo, float uc, Vec2 u, TransportMode mode) const;
+  Color albedo() const { return R; }
+};
+
+// Smooth dielectric interface (exact Fresnel, Snell refraction). The radiance scaling of refraction
+// (1/η²) applies in radiance mode only — that is the difference of the light response (Veach 1997,
+// §5.2). `T` tints transmission.
+struct DielectricLobe {
+  float eta;  // interior IOR / exterior IOR
+  Color T;
+  uint8_t flags() const { return kReflection | kTransmission | kSpecular; }
+  Color f(const Vec3&, const Vec3&) const { return Color(0.f); }
+  float pdf(const Vec3&, const Vec3&) const { return 0.f; }
+  std::optional<BSDFSample> sample(const Vec3& wo, float uc, Vec2 u, TransportMode mode) const;
+  Color albedo() const { return T; }
+};
+
+// Unpolarised Fresnel reflectance of a dielectric interface; cos_i on the side of the incident ray
+// (negative: the ray comes from inside).
+float fresnel_dielectric(float cos_i, float eta);
+
+enum class LobeType : uint8_t { lambert, phong, mirror, dielectric };
+
+struct Lobe {
+  LobeType type;
+  union {
+    LambertLobe lambert;
+    PhongLobe phong;
+    MirrorLobe mirror;
+    DielectricLobe dielectric;
+  };
+  Lobe() : type(LobeType::lambert), lambert{Color(0.f)} {}
+  template <class F>
+  decltype(auto) visit(F&& fn) const {
+    switch (type) {
+      case LobeType::lambert: return fn(lambert);
+      case LobeType::phong: return fn(phong);
+      case LobeType::mirror: return fn(mirror);
+      default: return fn(dielectric);
+    }
+  }
+};
+
+// A weighted sum of lobes at one shading point, in its shading frame.
+class BSDF {
+ public:
+  static constexpr int kMaxLobes = 8;
+
+  BSDF() = default;
+  BSDF(const Frame& frame, const Vec3& ng) : frame_(frame), ng_(ng) {}
+  void add(const Lobe& lobe, const Color& weight);
+
+  int lobe_count() const { return count_; }
+  uint8_t flags() const { return flags_; }
+  bool has_non_specular() const { return flags_ & (kDiffuse | kGlossy); }
+  const Frame& frame() const { return frame_; }
+
+  Vec3 to_local(const Vec3& w) const { return frame_.to_local(w); }
+  Vec3 to_world(const Vec3& w) const { return frame_.to_world(w); }
+
+  // World-space directions. f excludes the cosine. Zero for directions on the wrong side of the
+  // geometric normal for reflection-only configurations (no light leaks through the horizon).
+  Color f(const Vec3& wo_world, const Vec3& wi_world, TransportMode mode = TransportMode::radiance,
+          uint8_t mask = kAllLobes) const;
+  float pdf(const Vec3& wo_world, const Vec3& wi_world, uint8_t mask = kAllLobes) const;
+  std::optional<BSDFSample> sample(const Vec3& wo_world, float uc, Vec2 u,
+                                   TransportMode mode = TransportMode::radiance, uint8_t mask = kAllLobes) const;
+  // Directional-hemispherical reflectance estimate (the albedo output channel).
+  Color albedo() const;
+
+ private:
+  float selection_weight(int i) const { return sel_[i]; }
+  Frame frame_;
+  Vec3 ng_{0, 0, 1};
+  std::array<Lobe, kMaxLobes> lobes_;
+  std::array<Color, kMaxLobes> weights_;
+  std::array<float, kMaxLobes> sel_{};
+  float sel_total_ = 0.f;
+  int count_ = 0;
+  uint8_t flags_ = 0;
+};
+
+}  // namespace nytr::pbs

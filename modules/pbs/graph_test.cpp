@@ -1,0 +1,146 @@
+// Shade-tree graph rules (DESIGN.md §2) and their messages.
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "pbs/graph.h"
+
+using namespace nytr;
+using namespace nytr::pbs;
+using json = nlohmann::json;
+
+namespace {
+
+std::string error_of(const json& tree) {
+  try {
+    ImageCache images;
+    compile_material(tree, "m", "scene.json", "/materials/m", ".", images);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+CompiledMaterial ok(const json& tree) {
+  ImageCache images;
+  return compile_material(tree, "m", "scene.json", "/materials/m", ".", images);
+}
+
+}  // namespace
+
+TEST(Graph, CompilesLambert) {
+  auto m = ok(json::parse(R"({"nodes": {"d": {"type": "lambert", "color": [0.2, 0.4, 0.6]}}, "output": "d"})"));
+  ASSERT_EQ(m.terms.size(), 1u);
+  EXPECT_EQ(m.terms[0].kind, ClosureTerm::Kind::lambert);
+  EXPECT_FLOAT_EQ(m.terms[0].color.value.g, 0.4f);
+  EXPECT_TRUE(m.has_bsdf());
+  EXPECT_FALSE(m.has_emission());
+}
+
+TEST(Graph, AddAndMixDistribute) {
+  auto m = ok(json::parse(R"({"nodes": {
+      "a": {"type": "lambert", "color": 0.5},
+      "b": {"type": "mirror"},
+      "e": {"type": "emission", "color": [17, 12, 4]},
+      "mx": {"type": "mix", "a": "a", "b": "b", "factor": 0.25},
+      "out": {"type": "add", "a": "mx", "b": "e"}}, "output": "out"})"));
+  ASSERT_EQ(m.terms.size(), 3u);
+  EXPECT_FLOAT_EQ(m.terms[0].weight.r, 0.75f);
+  EXPECT_FLOAT_EQ(m.terms[1].weight.r, 0.25f);
+  EXPECT_TRUE(m.has_emission());
+  ShadingPoint sp;
+  EXPECT_FLOAT_EQ(m.emission(sp, true).r, 17.f);
+  EXPECT_FLOAT_EQ(m.emission(sp, false).r, 0.f);  // front face only
+  EXPECT_NEAR(m.average_emission().g, 12.f, 1e-5f);
+  BSDF b(Frame(), Vec3(0, 0, 1));
+  m.build_bsdf(sp, b);
+  EXPECT_EQ(b.lobe_count(), 2);
+  EXPECT_NEAR(b.albedo().r, 0.75f * 0.5f + 0.25f, 1e-6f);
+}
+
+TEST(Graph, PhongIsRenormalisedWhenItWouldCreateEnergy) {
+  auto m = ok(json::parse(R"({"nodes": {"p": {"type": "phong", "diffuse": 0.8, "specular": 0.6, "exponent": 10}}, "output": "p"})"));
+  BSDF b(Frame(), Vec3(0, 0, 1));
+  m.build_bsdf(ShadingPoint{}, b);
+  EXPECT_NEAR(b.albedo().r, 1.f, 1e-6f);
+}
+
+TEST(Graph, UnknownTypeListsValidOnes) {
+  std::string e = error_of(json::parse(R"({"nodes": {"x": {"type": "lamberd"}}, "output": "x"})"));
+  EXPECT_NE(e.find("scene.json:/materials/m/nodes/x/type"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown node type 'lamberd'"), std::string::npos) << e;
+  EXPECT_NE(e.find("lambert, phong"), std::string::npos) << e;
+}
+
+TEST(Graph, CycleNamesTheNodes) {
+  std::string e = error_of(json::parse(R"({"nodes": {
+      "a": {"type": "add", "a": "b", "b": "c"},
+      "b": {"type": "add", "a": "a", "b": "c"},
+      "c": {"type": "lambert"}}, "output": "a"})"));
+  EXPECT_NE(e.find("cycle in the shade tree: a -> b -> a"), std::string::npos) << e;
+}
+
+TEST(Graph, IlluminationIntoReflectanceIsAnError) {
+  std::string e = error_of(json::parse(R"({"nodes": {
+      "paint": {"type": "lambert"},
+      "bad": {"type": "lambert", "color": "paint"}}, "output": "bad"})"));
+  EXPECT_NE(e.find("illumination fed back into reflectance"), std::string::npos) << e;
+  EXPECT_NE(e.find("paint -> bad"), std::string::npos) << e;
+  EXPECT_NE(e.find("/materials/m/nodes/bad/color"), std::string::npos) << e;
+}
+
+TEST(Graph, TextureIntoClosureSocketIsAnError) {
+  std::string e = error_of(json::parse(R"({"nodes": {
+      "t": {"type": "constant", "value": 0.5},
+      "s": {"type": "add", "a": "t", "b": "t"}}, "output": "s"})"));
+  EXPECT_NE(e.find("needs a light-integration result"), std::string::npos) << e;
+}
+
+TEST(Graph, OtherRules) {
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"t": {"type": "constant", "value": 1}}, "output": "t"})")).find("is a texture node"),
+            std::string::npos);
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "lambert"}}, "output": "zz"})")).find("output node 'zz' does not exist"),
+            std::string::npos);
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "add", "a": "q", "b": "q"}}, "output": "a"})")).find("unknown node 'q'"),
+            std::string::npos);
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "lambert", "color": "x y"}}, "output": "a"})")).find("unknown node"),
+            std::string::npos);
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "lambert", "color": [1, 2]}}, "output": "a"})")).find("expected a number, [r, g, b]"),
+            std::string::npos);
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "add", "a": 1, "b": 2}}, "output": "a"})")).find("a constant cannot be"),
+            std::string::npos);
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "dielectric", "ior": -1}}, "output": "a"})")).find("outside"),
+            std::string::npos);
+  EXPECT_NE(error_of(json::parse(R"({"output": "a"})")).find("/materials/m/nodes"), std::string::npos);
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"i": {"type": "image_texture", "file": "/no/such.png"}, "a": {"type": "lambert", "color": "i"}}, "output": "a"})")).find("cannot read texture"),
+            std::string::npos);
+}
+
+TEST(Graph, UnknownParameterWarns) {
+  int before = log::warning_count();
+  ok(json::parse(R"({"nodes": {"a": {"type": "lambert", "colour": 0.3}}, "output": "a"})"));
+  EXPECT_EQ(log::warning_count(), before + 1);
+}
+
+TEST(Graph, SplitByKind) {
+  json tree = json::parse(R"({"nodes": {
+      "t": {"type": "constant", "value": 0.5},
+      "a": {"type": "lambert", "color": "t"},
+      "b": {"type": "mirror"},
+      "m": {"type": "mix", "a": "a", "b": "b", "factor": "t"}}, "output": "m"})");
+  Graph g = Graph::parse(tree, "m", "f", "", ".");
+  auto li = g.reachable(NodeKind::light_integration);
+  auto tx = g.reachable(NodeKind::texture);
+  EXPECT_EQ(li.size(), 3u);
+  EXPECT_EQ(tx.size(), 1u);
+  EXPECT_TRUE(g.reachable(NodeKind::effector).empty());
+}
+
+TEST(Registry, ListAndDescribeComeFromTheRegistry) {
+  std::string list = list_nodes_text();
+  for (const NodeSpec& s : node_specs()) EXPECT_NE(list.find(s.type), std::string::npos);
+  std::string d = describe_node_text("phong");
+  EXPECT_NE(d.find("exponent"), std::string::npos);
+  EXPECT_NE(d.find("Lafortune"), std::string::npos);
+  EXPECT_THROW(describe_node_text("nope"), UsageError);
+}

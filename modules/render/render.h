@@ -1,0 +1,44 @@
+// render/render.h — the physical renderer as a library (nytr-render's main only parses and calls).
+//
+// Cuts the image into tile tasks that go through a polatsk pool (DESIGN.md §6), merges the tile
+// films in a fixed order, and writes the multi-channel EXR (§5) and its PNG preview.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/progress.h"
+#include "render/world.h"
+
+namespace nytr::film {
+class Film;
+}
+
+namespace nytr::render {
+
+struct RenderOptions {
+  int threads = 0;
+  std::string cluster;  // "" = local
+  int tile_size = 32;
+};
+
+struct RenderStats {
+  double load_seconds = 0, render_seconds = 0;
+  uint64_t camera_samples = 0, rays = 0;
+  int threads = 0;
+  bool cancelled = false;  // interrupted: the film holds whole tiles only
+};
+
+// Renders the world's film with its integrator. `film` must be sized like the world's film.
+RenderStats render(const World& world, film::Film& film, const RenderOptions& options, const ProgressFn& progress);
+
+// Renders `world` and writes `exr_path` (+ `png_path` when not empty) atomically; on SIGINT/SIGTERM
+// the tiles finished so far go to "<stem>.partial.exr" and RuntimeError is thrown.
+RenderStats render_to_files(const World& world, const std::string& exr_path, const std::string& png_path,
+                            const RenderOptions& options, const ProgressFn& progress, double load_seconds);
+
+// Registers the "render.tile" polatsk task (idempotent).
+void register_render_tasks();
+
+}  // namespace nytr::render

@@ -1,0 +1,294 @@
+#include "render/world.h"
+
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "core/error.h"
+#include "core/file.h"
+#include "core/log.h"
+#include "geometry/nyg.h"
+#include "pbs/graph.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+
+namespace nytr::render {
+
+Camera::Camera(const scene::CameraDesc& d, int w, int h) : position(d.position), width(w), height(h) {
+  forward = glm::normalize(d.look_at - d.position);
+  right = glm::normalize(glm::cross(forward, d.up));
+  up = glm::cross(right, forward);
+  tan_half_fov = std::tan(glm::radians(d.fov) * 0.5f);
+  aspect = float(w) / float(h);
+}
+
+intersect::Ray Camera::generate(Vec2 film) const {
+  float sx = (2.f * film.x / float(width) - 1.f) * tan_half_fov * aspect;
+  float sy = (1.f - 2.f * film.y / float(height)) * tan_half_fov;
+  intersect::Ray r;
+  r.o = position;
+  r.d = glm::normalize(forward + sx * right + sy * up);
+  return r;
+}
+
+World::~World() = default;
+
+SurfaceInteraction World::interaction(const intersect::Ray& ray, const intersect::Hit& hit) const {
+  const Instance& inst = instances[hit.instance];
+  const geometry::GeometryFile& g = *inst.geometry;
+  const uint32_t* idx = g.indices() + size_t(hit.primitive) * 3;
+  const float* pos = g.positions();
+  auto vertex = [&](uint32_t i) { return Vec3(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]); };
+  Vec3 p0 = vertex(idx[0]), p1 = vertex(idx[1]), p2 = vertex(idx[2]);
+  if (!inst.identity) {
+    p0 = Vec3(inst.to_world * Vec4(p0, 1.f));
+    p1 = Vec3(inst.to_world * Vec4(p1, 1.f));
+    p2 = Vec3(inst.to_world * Vec4(p2, 1.f));
+  }
+  const float b1 = hit.u, b2 = hit.v, b0 = 1.f - b1 - b2;
+  SurfaceInteraction si;
+  // Barycentric interpolation is more precise than o + t d far from the origin.
+  si.P = p0 * b0 + p1 * b1 + p2 * b2;
+  Vec3 ng = glm::cross(p1 - p0, p2 - p0);
+  float len = glm::length(ng);
+  si.Ng = len > 0.f ? ng / len : -ray.d;
+  si.N = si.Ng;
+  if (const float* n = g.normals()) {
+    auto normal = [&](uint32_t i) { return Vec3(n[3 * i], n[3 * i + 1], n[3 * i + 2]); };
+    Vec3 ns = normal(idx[0]) * b0 + normal(idx[1]) * b1 + normal(idx[2]) * b2;
+    if (!inst.identity) ns = inst.normal_to_world * ns;
+    float l = glm::length(ns);
+    if (l > 0.f) {
+      ns /= l;
+      si.N = glm::dot(ns, si.Ng) < 0.f ? -ns : ns;
+    }
+  }
+  if (const float* uv = g.uvs()) {
+    auto tex = [&](uint32_t i) { return Vec2(uv[2 * i], uv[2 * i + 1]); };
+    si.uv = tex(idx[0]) * b0 + tex(idx[1]) * b1 + tex(idx[2]) * b2;
+  } else {
+    si.uv = Vec2(b1, b2);
+  }
+  si.object_id = inst.object_id_base + g.triangle_object()[hit.primitive];
+  si.material_id = inst.material_ids[g.triangle_material()[hit.primitive]];
+  si.material = &materials[si.material_id];
+  si.light = inst.triangle_light.empty() ? -1 : inst.triangle_light[hit.primitive];
+  return si;
+}
+
+intersect::Ray World::spawn(const Vec3& P, const Vec3& Ng, const Vec3& dir) const {
+  float scale = ray_epsilon * (1.f + max_component(glm::abs(P)));
+  intersect::Ray r;
+  r.o = P + Ng * (glm::dot(dir, Ng) > 0.f ? scale : -scale);
+  r.d = dir;
+  return r;
+}
+
+intersect::Ray World::spawn_to(const Vec3& P, const Vec3& Ng, const Vec3& dir, float dist) const {
+  intersect::Ray r = spawn(P, Ng, dir);
+  float scale = ray_epsilon * (1.f + max_component(glm::abs(P)));
+  r.tmax = std::isinf(dist) ? kInfinity : std::max(0.f, dist * (1.f - 1e-4f) - 2.f * scale);
+  return r;
+}
+
+namespace {
+
+std::string stem_of(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+
+std::string unique_name(std::string name, std::set<std::string>& taken) {
+  if (taken.insert(name).second) return name;
+  for (int i = 2;; ++i) {
+    std::string n = name + "#" + std::to_string(i);
+    if (taken.insert(n).second) return n;
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& progress) {
+  auto world = std::make_unique<World>();
+  World& w = *world;
+  w.desc = std::move(desc);
+  const scene::SceneDesc& d = w.desc;
+  w.camera = Camera(d.camera, d.film.width, d.film.height);
+  auto embree = std::make_unique<intersect::EmbreeScene>();
+  pbs::ImageCache images;
+
+  // Scene materials first, so their ids are stable.
+  std::map<std::string, uint32_t> scene_material;
+  std::set<std::string> material_names_taken, object_names_taken;
+  for (const auto& [name, m] : d.materials) {
+    w.materials.push_back(pbs::compile_material(m.tree, name, d.file, m.json_path, d.base_dir, images));
+    scene_material[name] = uint32_t(w.materials.size() - 1);
+    w.material_names.push_back(unique_name(name, material_names_taken));
+  }
+
+  // Geometry files, each loaded and handed to the intersector once however often it is instanced.
+  struct Loaded {
+    size_t file;
+    uint32_t mesh;
+    std::vector<int64_t> imported;  // the file's material index -> World::materials index (lazily)
+  };
+  std::map<std::string, Loaded> loaded;
+  for (size_t oi = 0; oi < d.objects.size(); ++oi) {
+    const scene::ObjectDesc& o = d.objects[oi];
+    if (progress) progress(0.8 * double(oi) / double(d.objects.size()), "loading geometry");
+    auto it = loaded.find(o.geometry);
+    if (it == loaded.end()) {
+      if (file_extension(o.geometry) != "nyg")
+        throw InputError(d.file, o.json_path + "/geometry",
+                         "'" + o.geometry + "' is not a .nyg geometry file (build one with nytr-mesh)");
+      auto g = std::make_unique<geometry::GeometryFile>(geometry::GeometryFile::open(o.geometry));
+      Loaded l;
+      l.mesh = embree->add_mesh(g->positions(), g->vertex_count(), g->indices(), g->triangle_count());
+      l.imported.assign(g->materials().size(), -1);
+      l.file = w.geometry_files.size();
+      w.geometry_files.push_back(std::move(g));
+      it = loaded.emplace(o.geometry, std::move(l)).first;
+    }
+    Loaded& l = it->second;
+    const geometry::GeometryFile& g = *w.geometry_files[l.file];
+    Instance inst;
+    inst.geometry = &g;
+    inst.to_world = o.transform;
+    inst.identity = o.transform == Mat4(1.f);
+    inst.normal_to_world = glm::transpose(glm::inverse(glm::mat3(o.transform)));
+    inst.object_id_base = uint32_t(w.object_names.size());
+    for (const std::string& gname : g.object_names()) {
+      std::string name = o.name.empty() ? gname : (g.object_names().size() == 1 ? o.name : o.name + "/" + gname);
+      w.object_names.push_back(unique_name(name, object_names_taken));
+    }
+    for (const auto& [from, to] : o.material_map) {
+      bool found = false;
+      for (const auto& m : g.materials()) found = found || m.name == from;
+      if (!found) throw InputError(d.file, o.json_path + "/materials/" + from, "'" + o.geometry + "' has no material '" + from + "'");
+    }
+    for (size_t mi = 0; mi < g.materials().size(); ++mi) {
+      const auto& rec = g.materials()[mi];
+      if (!o.material.empty()) {
+        inst.material_ids.push_back(scene_material.at(o.material));
+      } else if (auto mm = o.material_map.find(rec.name); mm != o.material_map.end()) {
+        inst.material_ids.push_back(scene_material.at(mm->second));
+      } else {
+        if (l.imported[mi] < 0) {
+          nlohmann::json tree = nlohmann::json::parse(rec.tree_json);
+          w.materials.push_back(pbs::compile_material(tree, rec.name, o.geometry, "/materials/" + rec.name,
+                                                      parent_directory(o.geometry), images));
+          l.imported[mi] = int64_t(w.materials.size() - 1);
+          w.material_names.push_back(unique_name(rec.name, material_names_taken));
+        }
+        inst.material_ids.push_back(uint32_t(l.imported[mi]));
+      }
+    }
+    embree->add_instance(l.mesh, o.transform);
+    w.instances.push_back(std::move(inst));
+  }
+  if (progress) progress(0.8, "building acceleration structure");
+  embree->commit();
+  w.bounds = embree->bounds();
+  w.intersector = std::move(embree);
+
+  // Light groups: every light belongs to exactly one group, so the groups sum to the beauty.
+  std::map<std::string, uint32_t> group_of;
+  for (const auto& [group, members] : d.light_groups) {
+    w.light_group_names.push_back(group);
+    for (const std::string& m : members) group_of[m] = uint32_t(w.light_group_names.size() - 1);
+  }
+  bool used_default = false;
+  auto group_for = [&](const std::string& name, const std::string& alt) -> uint32_t {
+    if (auto g = group_of.find(name); g != group_of.end()) return g->second;
+    if (auto g = group_of.find(alt); g != group_of.end()) return g->second;
+    used_default = true;
+    return UINT32_MAX;  // patched below
+  };
+
+  for (const scene::LightDesc& ld : d.lights) {
+    lights::Light l;
+    if (ld.type == "point") {
+      l.type = lights::LightType::point;
+      l.position = ld.position;
+      l.intensity = ld.intensity;
+    } else if (ld.type == "spot") {
+      l.type = lights::LightType::spot;
+      l.position = ld.position;
+      l.axis = ld.direction;
+      l.intensity = ld.intensity;
+      l.cos_outer = std::cos(glm::radians(ld.cone_angle));
+      l.cos_inner = std::cos(glm::radians(ld.cone_angle - ld.cone_falloff));
+    } else if (ld.type == "directional") {
+      l.type = lights::LightType::directional;
+      l.axis = -ld.direction;
+      l.irradiance = ld.irradiance;
+      l.cos_max = ld.angular_diameter > 0.f ? std::cos(glm::radians(0.5f * ld.angular_diameter)) : 1.f;
+    } else if (!ld.file.empty()) {
+      l.type = lights::LightType::image_environment;
+      auto img = images.load(ld.file, "linear", d.file, ld.json_path + "/file");
+      w.environment_maps.push_back(std::make_unique<lights::EnvironmentMap>(
+          img, Color(ld.scale), glm::rotate(Mat4(1.f), glm::radians(ld.rotation), Vec3(0, 1, 0))));
+      l.env = w.environment_maps.back().get();
+    } else {
+      l.type = lights::LightType::constant_environment;
+      l.radiance = ld.radiance;
+    }
+    if (l.is_environment() && w.lights.environment_index() >= 0)
+      throw InputError(d.file, ld.json_path, "a scene has at most one environment light");
+    l.group = group_for(ld.name, ld.name);
+    w.light_names.push_back(ld.name);
+    w.lights.add(l);
+  }
+  // Emissive triangles become area lights.
+  for (size_t ii = 0; ii < w.instances.size(); ++ii) {
+    Instance& inst = w.instances[ii];
+    const geometry::GeometryFile& g = *inst.geometry;
+    bool any = false;
+    for (uint32_t m : inst.material_ids) any = any || w.materials[m].has_emission();
+    if (!any) continue;
+    inst.triangle_light.assign(g.triangle_count(), -1);
+    for (uint32_t t = 0; t < g.triangle_count(); ++t) {
+      const pbs::CompiledMaterial& mat = w.materials[inst.material_ids[g.triangle_material()[t]]];
+      if (!mat.has_emission()) continue;
+      lights::Light l;
+      l.type = lights::LightType::triangle;
+      const uint32_t* idx = g.indices() + size_t(t) * 3;
+      Vec3 v[3];
+      Vec2 uv[3];
+      for (int k = 0; k < 3; ++k) {
+        const float* p = g.positions() + size_t(idx[k]) * 3;
+        v[k] = Vec3(inst.to_world * Vec4(p[0], p[1], p[2], 1.f));
+        uv[k] = g.uvs() ? Vec2(g.uvs()[2 * idx[k]], g.uvs()[2 * idx[k] + 1]) : Vec2(k == 1, k == 2);
+      }
+      l.v0 = v[0];
+      l.v1 = v[1];
+      l.v2 = v[2];
+      l.uv0 = uv[0];
+      l.uv1 = uv[1];
+      l.uv2 = uv[2];
+      l.material = &mat;
+      l.two_sided = mat.emission_two_sided();
+      l.object_id = inst.object_id_base + g.triangle_object()[t];
+      if (!(glm::length(glm::cross(v[1] - v[0], v[2] - v[0])) > 0.f)) continue;  // degenerate: never hit
+      const std::string& oname = w.object_names[l.object_id];
+      l.group = group_for(oname, d.objects[ii].name);
+      inst.triangle_light[t] = int32_t(w.lights.size());
+      w.light_names.push_back(oname);
+      w.lights.add(l);
+    }
+  }
+  if (!d.light_groups.empty() && used_default) w.light_group_names.push_back("default");
+  // Patch lights without a group (they were added before the default group existed).
+  {
+    lights::LightSet patched;
+    for (size_t i = 0; i < w.lights.size(); ++i) {
+      lights::Light l = w.lights[i];
+      if (l.group == UINT32_MAX) l.group = d.light_groups.empty() ? 0 : uint32_t(w.light_group_names.size() - 1);
+      patched.add(l);
+    }
+    w.lights = std::move(patched);
+  }
+  w.lights.finalize(w.bounds);
+  if (w.lights.size() == 0) log::warn(d.file + ": the scene has no lights; the image will be black");
+  if (progress) progress(1.0, "scene ready");
+  return world;
+}
+
+}  // namespace nytr::render

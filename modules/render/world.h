@@ -1,0 +1,83 @@
+// render/world.h — the runtime scene that integrators trace: geometry files mapped and handed to
+// the intersector, instances, compiled materials, lights and camera.
+//
+// Built once from a SceneDesc; read-only and shared by every render task afterwards.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/math.h"
+#include "core/progress.h"
+#include "intersect/intersector.h"
+#include "lights/lights.h"
+#include "pbs/material.h"
+#include "scene/scene.h"
+
+namespace nytr::geometry {
+class GeometryFile;
+}
+
+namespace nytr::render {
+
+// A pinhole perspective camera with a vertical field of view; pixel (0, 0) is the top-left.
+struct Camera {
+  Vec3 position{0.f}, forward{0.f, 0.f, -1.f}, right{1.f, 0.f, 0.f}, up{0.f, 1.f, 0.f};
+  float tan_half_fov = 0.5f, aspect = 1.f;
+  int width = 1, height = 1;
+  Camera() = default;
+  Camera(const scene::CameraDesc& d, int width, int height);
+  // Ray through film position (x, y) in pixels (continuous).
+  intersect::Ray generate(Vec2 film) const;
+  // Distance along the viewing axis (the depth.Z channel).
+  float depth_of(const Vec3& p) const { return glm::dot(p - position, forward); }
+};
+
+struct Instance {
+  const geometry::GeometryFile* geometry = nullptr;
+  Mat4 to_world{1.f};
+  glm::mat3 normal_to_world{1.f};
+  bool identity = true;
+  uint32_t object_id_base = 0;          // global object id = base + the file's per-triangle object id
+  std::vector<uint32_t> material_ids;   // the file's material index -> World::materials index
+  std::vector<int32_t> triangle_light;  // per triangle: index into World::lights, or -1 (empty: none)
+};
+
+// What integrators need at a hit.
+struct SurfaceInteraction {
+  Vec3 P{0.f}, Ng{0.f}, N{0.f};  // Ng: unit geometric normal by the winding (front side); N: shading, same side as Ng
+  Vec2 uv{0.f};
+  uint32_t object_id = 0, material_id = 0;
+  int32_t light = -1;  // light index when the triangle emits
+  const pbs::CompiledMaterial* material = nullptr;
+};
+
+struct World {
+  scene::SceneDesc desc;
+  Camera camera;
+  std::vector<std::unique_ptr<geometry::GeometryFile>> geometry_files;
+  std::unique_ptr<intersect::Intersector> intersector;
+  std::vector<Instance> instances;
+  std::vector<pbs::CompiledMaterial> materials;
+  std::vector<std::unique_ptr<lights::EnvironmentMap>> environment_maps;
+  lights::LightSet lights;
+  std::vector<std::string> object_names, material_names, light_names, light_group_names;
+  Bounds3 bounds;
+  // Spawned rays start this far off the surface, times (1 + the largest coordinate): about a hundred
+  // float ulps at any magnitude, so they do not re-hit their own triangle.
+  float ray_epsilon = 1e-5f;
+
+  ~World();
+  SurfaceInteraction interaction(const intersect::Ray& ray, const intersect::Hit& hit) const;
+  // A ray leaving P (offset along Ng to the side of `dir`).
+  intersect::Ray spawn(const Vec3& P, const Vec3& Ng, const Vec3& dir) const;
+  // A shadow ray from P towards a point at distance `dist` along `dir` (infinite for distant lights).
+  intersect::Ray spawn_to(const Vec3& P, const Vec3& Ng, const Vec3& dir, float dist) const;
+};
+
+// Loads geometry, compiles materials, builds lights and the acceleration structure. Errors name the
+// scene file and JSON path (or the geometry file).
+std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& progress = {});
+
+}  // namespace nytr::render

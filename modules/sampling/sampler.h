@@ -1,0 +1,145 @@
+// sampling/sampler.h — the deterministic low-discrepancy sampler of the path tracer.
+//
+// Padded, Owen-scrambled Sobol' (the scheme of pbrt-v4's PaddedSobolSampler, after Burley 2020,
+// "Practical Hash-based Owen Scrambling", JCGT 9(4)). Every 1D or 2D request is served by the first
+// one or two Sobol' dimensions, evaluated at a per-(seed, pixel, dimension) pseudo-random permutation
+// of the sample index and then Owen-scrambled with per-(seed, pixel, dimension) hashes. So:
+//
+//  * a sample is a pure function of (seed, pixel, sample index, dimension): no state survives
+//    start(), and the image does not depend on thread count, tile order or cluster node
+//    (DESIGN.md §4);
+//  * for any sample count the points of one dimension pair over a pixel's samples are the first
+//    samples_per_pixel points of a scrambled (0,2)-sequence; at a power of two they are a (0,m,2)-net
+//    (one point in every elementary interval of area 1/spp, e.g. each cell of an 8x8 grid at 64 spp),
+//    and every power-of-two prefix of the sample indices is a net as well;
+//  * distinct dimensions are decorrelated by their independent permutations ("padding").
+//
+// The sampler is a cheap value type: copy one per thread or per pixel, call start() for each sample.
+//
+//   Sampler s(seed, spp);
+//   s.start(pixel, i);
+//   Vec2 film = s.get_pixel_2d();   // position in the pixel
+//   float lobe = s.get_1d(); Vec2 dir = s.get_2d(); ...
+#pragma once
+
+#include <cstdint>
+
+#include "core/check.h"
+#include "core/math.h"
+#include "sampling/hash.h"
+
+namespace nytr::sampling {
+
+namespace detail {
+
+// Base-2 nested uniform scrambling of a *bit-reversed* value: bit k of the result is bit k of v
+// flipped by a hash of the seed and of bits 0..k-1 only. This is the Laine & Karras (2011)
+// construction with the constants of Vegdahl 2021 ("Building a better LK hash"), which Burley 2020
+// §3 shows is an Owen scramble when applied to reversed bits.
+inline constexpr uint32_t lk_scramble(uint32_t v, uint32_t seed) {
+  v ^= v * 0x3d20adeau;
+  v += seed;
+  v *= (seed >> 16) | 1u;
+  v ^= v * 0x05526c56u;
+  v ^= v * 0x53a22864u;
+  return v;
+}
+
+// Owen scrambling of a value in the usual (most significant bit first) order.
+inline constexpr uint32_t owen_scramble(uint32_t v, uint32_t seed) {
+  return reverse_bits32(lk_scramble(reverse_bits32(v), seed));
+}
+
+// Generator of the second Sobol' dimension (the upper-triangular Pascal matrix mod 2, Joe & Kuo's
+// dimension 2): column j is the previous one xor itself shifted right by one.
+struct SobolDim1 {
+  uint32_t v[32]{};
+  constexpr SobolDim1() {
+    v[0] = 0x80000000u;
+    for (int i = 1; i < 32; ++i) v[i] = v[i - 1] ^ (v[i - 1] >> 1);
+  }
+};
+inline constexpr SobolDim1 kSobolDim1{};
+
+// First Sobol' dimension: the van der Corput radical inverse of the index.
+inline constexpr uint32_t sobol0(uint32_t index) { return reverse_bits32(index); }
+inline constexpr uint32_t sobol1(uint32_t index) {
+  uint32_t r = 0;
+  for (int i = 0; index != 0; index >>= 1, ++i)
+    if (index & 1u) r ^= kSobolDim1.v[i];
+  return r;
+}
+
+// A pseudo-random permutation of [0, n) evaluated at i < n: Burley's shuffling, an Owen scramble of
+// the index itself, so that bit j is flipped by a hash of the bits above it. Masked to the k bits of
+// [0, 2^k) it is a bijection, and it maps every aligned block of 2^m indices onto another aligned
+// block; a block of consecutive Sobol' indices is a digitally shifted (0,m,2)-net, so every
+// power-of-two prefix of a pixel's samples stays stratified. Other n cycle-walk (Black & Rogaway
+// 2002) until the value falls in [0, n); each step lands there with probability > 1/2.
+inline constexpr uint32_t permute_index(uint32_t i, uint32_t n, uint32_t mask, uint32_t seed) {
+  do {
+    i = owen_scramble(i, seed) & mask;
+  } while (i >= n);
+  return i;
+}
+
+}  // namespace detail
+
+class Sampler {
+ public:
+  Sampler(uint32_t seed, uint32_t samples_per_pixel) : seed_(seed), spp_(samples_per_pixel) {
+    NYTR_CHECK(samples_per_pixel > 0);
+    uint32_t m = samples_per_pixel - 1;
+    m |= m >> 1, m |= m >> 2, m |= m >> 4, m |= m >> 8, m |= m >> 16;
+    mask_ = m;
+  }
+
+  // Begins sample `sample_index` (< samples_per_pixel) of `pixel`; later requests continue from
+  // `dimension` (each get_1d takes one dimension, each get_2d two).
+  void start(IVec2 pixel, uint32_t sample_index, uint32_t dimension = 0) {
+    NYTR_DCHECK(sample_index < spp_);
+    pixel_ = pixel;
+    index_ = sample_index;
+    dimension_ = dimension;
+  }
+
+  // All values are in [0, 1), never 1.0.
+  float get_1d() {
+    uint64_t h = dimension_hash(dimension_++);
+    uint32_t i = detail::permute_index(index_, spp_, mask_, static_cast<uint32_t>(h));
+    return bits_to_unit_float(detail::owen_scramble(detail::sobol0(i), static_cast<uint32_t>(h >> 32)));
+  }
+  Vec2 get_2d() {
+    uint64_t h = dimension_hash(dimension_);
+    dimension_ += 2;
+    return sample_2d(h);
+  }
+  // The position inside the pixel. It has a dimension of its own, outside the numbered ones, so it
+  // is the same whenever in the sample it is requested and does not shift the other dimensions.
+  Vec2 get_pixel_2d() const { return sample_2d(dimension_hash(kPixelDimension)); }
+
+  uint32_t samples_per_pixel() const { return spp_; }
+  uint32_t seed() const { return seed_; }
+  // The next dimension that get_1d / get_2d will use.
+  uint32_t dimension() const { return dimension_; }
+
+ private:
+  static constexpr uint32_t kPixelDimension = 0xffffffffu;
+
+  uint64_t dimension_hash(uint32_t dimension) const {
+    uint64_t xy = static_cast<uint32_t>(pixel_.x) | (static_cast<uint64_t>(static_cast<uint32_t>(pixel_.y)) << 32);
+    return hash(xy, dimension | (static_cast<uint64_t>(seed_) << 32));
+  }
+  Vec2 sample_2d(uint64_t h) const {
+    uint64_t h2 = mix64(h ^ 0x2545f4914f6cdd1dULL);
+    uint32_t i = detail::permute_index(index_, spp_, mask_, static_cast<uint32_t>(h));
+    return Vec2(bits_to_unit_float(detail::owen_scramble(detail::sobol0(i), static_cast<uint32_t>(h >> 32))),
+                bits_to_unit_float(detail::owen_scramble(detail::sobol1(i), static_cast<uint32_t>(h2))));
+  }
+
+  uint32_t seed_ = 0, spp_ = 1, mask_ = 0;
+  IVec2 pixel_{0, 0};
+  uint32_t index_ = 0, dimension_ = 0;
+};
+
+}  // namespace nytr::sampling

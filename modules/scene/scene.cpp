@@ -1,0 +1,232 @@
+#include "scene/scene.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "core/error.h"
+#include "core/file.h"
+#include "core/log.h"
+#include "scene/params.h"
+
+namespace nytr::scene {
+
+using json = nlohmann::json;
+
+json parse_json_text(const std::string& text, const std::string& file) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    // Turn the byte offset into a line and column.
+    size_t line = 1, col = 1;
+    for (size_t i = 0; i < std::min(text.size(), size_t(e.byte > 0 ? e.byte - 1 : 0)); ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        col = 1;
+      } else {
+        ++col;
+      }
+    }
+    std::string what = e.what();
+    auto pos = what.find("parse error");
+    throw InputError(file, "line " + std::to_string(line) + ", column " + std::to_string(col),
+                     "invalid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
+  }
+}
+
+namespace {
+
+Mat4 parse_transform(const Params& obj, const std::string& key) {
+  const json* t = obj.get_json(key);
+  if (!t) return Mat4(1.f);
+  const std::string where = obj.path_of(key);
+  auto fail = [&](const std::string& w, const std::string& m) { throw InputError(obj.file(), w, m); };
+  auto vec3 = [&](const json& v, const std::string& w) {
+    if (!v.is_array() || v.size() != 3) fail(w, "expected [x, y, z]");
+    for (const json& c : v)
+      if (!c.is_number() || !std::isfinite(c.get<double>())) fail(w, "expected finite numbers");
+    return Vec3(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
+  };
+  if (t->is_array() && t->size() == 16 && (*t)[0].is_number()) {
+    Mat4 m;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) {
+        const json& v = (*t)[size_t(r * 4 + c)];
+        if (!v.is_number() || !std::isfinite(v.get<double>())) fail(where, "expected 16 finite numbers (row-major)");
+        m[c][r] = v.get<float>();
+      }
+    if (m[0][3] != 0.f || m[1][3] != 0.f || m[2][3] != 0.f || m[3][3] != 1.f)
+      fail(where, "the last row of a transform must be [0, 0, 0, 1]");
+    if (!(std::abs(glm::determinant(glm::mat3(m))) > 1e-12f)) fail(where, "the transform is singular");
+    return m;
+  }
+  if (!t->is_array()) fail(where, "expected 16 numbers (row-major matrix) or a list of {translate|rotate|scale} steps");
+  // Steps apply in order to the object's points: [{"scale":2},{"rotate":{"axis":[0,1,0],"angle":90}},{"translate":[..]}]
+  Mat4 m(1.f);
+  for (size_t i = 0; i < t->size(); ++i) {
+    const json& step = (*t)[i];
+    const std::string w = where + "/" + std::to_string(i);
+    if (!step.is_object() || step.size() != 1) fail(w, "expected one of {\"translate\": [x,y,z]}, {\"rotate\": {\"axis\": [x,y,z], \"angle\": deg}}, {\"scale\": s or [x,y,z]}");
+    const std::string op = step.begin().key();
+    const json& v = step.begin().value();
+    Mat4 s(1.f);
+    if (op == "translate") {
+      s = glm::translate(Mat4(1.f), vec3(v, w + "/translate"));
+    } else if (op == "scale") {
+      Vec3 k = v.is_number() ? Vec3(v.get<float>()) : vec3(v, w + "/scale");
+      if (!(std::abs(k.x * k.y * k.z) > 0.f) || !is_finite(k)) fail(w + "/scale", "scale must be finite and non-zero");
+      s = glm::scale(Mat4(1.f), k);
+    } else if (op == "rotate") {
+      if (!v.is_object() || !v.contains("axis") || !v.contains("angle") || !v["angle"].is_number())
+        fail(w + "/rotate", "expected {\"axis\": [x, y, z], \"angle\": degrees}");
+      Vec3 axis = vec3(v["axis"], w + "/rotate/axis");
+      if (!(glm::length(axis) > 0.f)) fail(w + "/rotate/axis", "axis must be non-zero");
+      s = glm::rotate(Mat4(1.f), glm::radians(v["angle"].get<float>()), glm::normalize(axis));
+    } else {
+      fail(w, "unknown transform step '" + op + "' (translate, rotate, scale)");
+    }
+    m = s * m;
+  }
+  return m;
+}
+
+}  // namespace
+
+SceneDesc parse_scene(json document, const std::string& file, const std::string& base_dir) {
+  SceneDesc s;
+  s.file = file;
+  s.base_dir = base_dir;
+  s.document = std::move(document);
+  std::string dumped = s.document.dump();
+  s.source_hash = hash_hex(hash_bytes(dumped.data(), dumped.size()));
+  Params root(s.document, file, "");
+
+  if (root.has("camera")) {
+    Params c = root.child("camera");
+    s.camera.type = c.get_string("type", "perspective");
+    if (s.camera.type != "perspective") c.fail("type", "unknown camera type '" + s.camera.type + "' (valid: perspective)");
+    s.camera.position = c.get_vec3("position");
+    s.camera.look_at = c.get_vec3("look_at");
+    s.camera.up = c.get_vec3("up", Vec3(0, 1, 0));
+    s.camera.fov = c.get_float("fov", 40.f, 1e-3f, 179.f);
+    Vec3 fwd = s.camera.look_at - s.camera.position;
+    if (!(glm::length(fwd) > 0.f)) c.fail("look_at", "look_at equals position");
+    if (!(glm::length(glm::cross(fwd, s.camera.up)) > 1e-6f * glm::length(fwd) * glm::length(s.camera.up)))
+      c.fail("up", "up is parallel to the viewing direction (or zero)");
+    c.report_unused();
+  } else {
+    root.fail("camera", "missing camera");
+  }
+  if (root.has("film")) {
+    Params f = root.child("film");
+    s.film.width = f.get_int("width", 640, 1, 65536);
+    s.film.height = f.get_int("height", 480, 1, 65536);
+    s.film.spp = f.get_int("spp", 64, 1, 1 << 24);
+    f.report_unused();
+  }
+  if (root.has("integrator")) {
+    Params g = root.child("integrator");
+    s.integrator.type = g.get_string("type", "pt");
+    s.integrator.max_depth = g.get_int("max_depth", 1024, 1, 1 << 16);
+    s.integrator.rr_depth = g.get_int("rr_depth", 3, 0, 1 << 16);
+    s.integrator.clamp = g.get_float("clamp", 0.f, 0.f);
+    g.report_unused();
+  }
+  s.seed = uint32_t(root.get_int("seed", 0, 0, INT32_MAX));
+
+  int index = 0;
+  for (const Params& l : root.children("lights")) {
+    LightDesc d;
+    d.json_path = l.path();
+    d.type = l.get_string("type");
+    d.name = l.get_string("name", d.type + std::to_string(index++));
+    if (d.type == "point") {
+      d.position = l.get_vec3("position");
+      d.intensity = l.get_color("intensity") * l.get_float("power_scale", 1.f, 0.f);
+    } else if (d.type == "spot") {
+      d.position = l.get_vec3("position");
+      Vec3 target = l.has("look_at") ? l.get_vec3("look_at") : d.position + l.get_vec3("direction");
+      d.direction = target - d.position;
+      if (!(glm::length(d.direction) > 0.f)) l.fail("direction", "spot direction is zero");
+      d.direction = glm::normalize(d.direction);
+      d.intensity = l.get_color("intensity");
+      d.cone_angle = l.get_float("cone_angle", 30.f, 0.01f, 90.f);
+      d.cone_falloff = l.get_float("cone_falloff", 5.f, 0.f, d.cone_angle);
+    } else if (d.type == "directional") {
+      d.direction = l.get_vec3("direction");
+      if (!(glm::length(d.direction) > 0.f)) l.fail("direction", "direction is zero");
+      d.direction = glm::normalize(d.direction);
+      d.irradiance = l.get_color("irradiance");
+      d.angular_diameter = l.get_float("angular_diameter", 0.f, 0.f, 90.f);
+    } else if (d.type == "environment") {
+      if (l.has("file")) {
+        d.file = resolve_path(base_dir, l.get_string("file"));
+        d.scale = l.get_float("scale", 1.f, 0.f);
+        d.rotation = l.get_float("rotation", 0.f);
+      } else {
+        d.radiance = l.get_color("radiance");
+      }
+    } else {
+      l.fail("type", "unknown light type '" + d.type + "' (valid: point, spot, directional, environment)");
+    }
+    l.report_unused();
+    s.lights.push_back(std::move(d));
+  }
+
+  index = 0;
+  for (const Params& o : root.children("objects")) {
+    ObjectDesc d;
+    d.json_path = o.path();
+    d.geometry = resolve_path(base_dir, o.get_string("geometry"));
+    d.name = o.get_string("name", "");
+    ++index;
+    d.transform = parse_transform(o, "transform");
+    if (o.has("material")) d.material = o.get_string("material");
+    if (const json* mm = o.get_json("materials")) {
+      if (!mm->is_object()) o.fail("materials", "expected an object: geometry material name -> scene material name");
+      for (auto it = mm->begin(); it != mm->end(); ++it) {
+        if (!it.value().is_string()) o.fail("materials", "value for '" + it.key() + "' must be a material name");
+        d.material_map[it.key()] = it.value().get<std::string>();
+      }
+    }
+    o.report_unused();
+    s.objects.push_back(std::move(d));
+  }
+  if (s.objects.empty()) root.fail("objects", "the scene has no objects");
+
+  if (const json* mats = root.get_json("materials")) {
+    if (!mats->is_object()) root.fail("materials", "expected an object of named materials");
+    for (auto it = mats->begin(); it != mats->end(); ++it)
+      s.materials[it.key()] = MaterialDesc{it.key(), "/materials/" + it.key(), it.value()};
+  }
+  for (const ObjectDesc& o : s.objects) {
+    if (!o.material.empty() && !s.materials.count(o.material))
+      throw InputError(file, o.json_path + "/material", "unknown material '" + o.material + "'");
+    for (const auto& [from, to] : o.material_map)
+      if (!s.materials.count(to)) throw InputError(file, o.json_path + "/materials/" + from, "unknown material '" + to + "'");
+  }
+
+  if (const json* groups = root.get_json("light_groups")) {
+    if (!groups->is_object()) root.fail("light_groups", "expected an object: group name -> [light or object names]");
+    for (auto it = groups->begin(); it != groups->end(); ++it) {
+      std::vector<std::string> members;
+      const std::string w = "/light_groups/" + it.key();
+      if (!it.value().is_array()) throw InputError(file, w, "expected an array of light or object names");
+      for (const json& m : it.value()) {
+        if (!m.is_string()) throw InputError(file, w, "expected names (strings)");
+        members.push_back(m.get<std::string>());
+      }
+      s.light_groups.emplace_back(it.key(), std::move(members));
+    }
+  }
+  root.get_json("outputs");  // reserved for the effector's channel requests
+  root.report_unused();
+  return s;
+}
+
+SceneDesc load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  json doc = parse_json_text(read_file_text(path), path);
+  if (!doc.is_object()) throw InputError(path, "/", "a scene file must be a JSON object");
+  for (const std::string& o : overrides) apply_override(doc, o);
+  return parse_scene(std::move(doc), path, parent_directory(path));
+}
+
+}  // namespace nytr::scene

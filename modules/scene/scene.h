@@ -1,0 +1,77 @@
+// scene/scene.h — the scene file (formats/scene/SPEC.md) parsed into plain descriptions.
+//
+// Nothing here opens geometry or images: the render module turns a SceneDesc into the runtime
+// scene. Relative file names are resolved against the scene file's directory.
+#pragma once
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/math.h"
+
+namespace nytr::scene {
+
+struct CameraDesc {
+  std::string type = "perspective";
+  Vec3 position{0.f, 0.f, 0.f}, look_at{0.f, 0.f, -1.f}, up{0.f, 1.f, 0.f};
+  float fov = 40.f;  // vertical, degrees
+};
+
+struct FilmDesc {
+  int width = 640, height = 480, spp = 64;
+};
+
+struct IntegratorDesc {
+  std::string type = "pt";
+  int max_depth = 1024;  // safety limit only; Russian roulette ends paths
+  int rr_depth = 3;      // bounces before Russian roulette starts
+  float clamp = 0.f;     // 0 = no clamping (unbiased default)
+};
+
+struct LightDesc {
+  std::string name, type;  // point | spot | directional | environment
+  std::string json_path;
+  Vec3 position{0.f}, direction{0.f, -1.f, 0.f};
+  Color intensity{0.f}, irradiance{0.f}, radiance{0.f};
+  float cone_angle = 30.f, cone_falloff = 5.f;  // spot, degrees (outer half-angle, soft edge width)
+  float angular_diameter = 0.f;                 // directional, degrees
+  std::string file;                             // image environment
+  float scale = 1.f, rotation = 0.f;            // image environment: multiplier, degrees about +Y
+};
+
+struct ObjectDesc {
+  std::string name, geometry, json_path;
+  Mat4 transform{1.f};
+  std::string material;                             // overrides every material of the geometry
+  std::map<std::string, std::string> material_map;  // geometry material name -> scene material
+};
+
+struct MaterialDesc {
+  std::string name, json_path;
+  nlohmann::json tree;
+};
+
+struct SceneDesc {
+  std::string file, base_dir;
+  std::string source_hash;  // xxHash64 of the final JSON document (after --set)
+  CameraDesc camera;
+  FilmDesc film;
+  IntegratorDesc integrator;
+  uint32_t seed = 0;
+  std::vector<LightDesc> lights;
+  std::vector<ObjectDesc> objects;
+  std::map<std::string, MaterialDesc> materials;
+  std::vector<std::pair<std::string, std::vector<std::string>>> light_groups;  // group -> members
+  nlohmann::json document;  // the JSON as read, after overrides
+};
+
+// Parses a scene document. `file` names it in messages, `base_dir` resolves relative paths.
+SceneDesc parse_scene(nlohmann::json document, const std::string& file, const std::string& base_dir);
+// Reads and parses a scene file, applying --set overrides first.
+SceneDesc load_scene(const std::string& path, const std::vector<std::string>& overrides);
+// Parses JSON text with a line/column message on a syntax error.
+nlohmann::json parse_json_text(const std::string& text, const std::string& file);
+
+}  // namespace nytr::scene

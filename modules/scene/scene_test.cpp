@@ -1,0 +1,99 @@
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "scene/params.h"
+#include "scene/scene.h"
+
+using namespace nytr;
+using namespace nytr::scene;
+using json = nlohmann::json;
+
+namespace {
+const char* kScene = R"({
+  "camera": {"position": [0, 1, 5], "look_at": [0, 1, 0], "fov": 45},
+  "film": {"width": 64, "height": 32, "spp": 16},
+  "lights": [{"name": "key", "type": "point", "position": [1, 2, 3], "intensity": [10, 10, 10]},
+             {"type": "directional", "direction": [0, -1, 0], "irradiance": 2, "angular_diameter": 0.53},
+             {"type": "environment", "radiance": 0.5}],
+  "objects": [{"geometry": "box.nyg", "transform": [{"scale": 2}, {"translate": [1, 0, 0]}], "material": "red"}],
+  "materials": {"red": {"nodes": {"d": {"type": "lambert", "color": [0.8, 0.1, 0.1]}}, "output": "d"}},
+  "light_groups": {"keys": ["key"]}
+})";
+
+std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    json doc = parse_json_text(text, "s.json");
+    for (const auto& s : sets) apply_override(doc, s);
+    parse_scene(doc, "s.json", "/base");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Scene, ParsesEveryPart) {
+  SceneDesc s = parse_scene(json::parse(kScene), "s.json", "/base");
+  EXPECT_EQ(s.film.width, 64);
+  EXPECT_FLOAT_EQ(s.camera.fov, 45.f);
+  ASSERT_EQ(s.lights.size(), 3u);
+  EXPECT_EQ(s.lights[0].name, "key");
+  EXPECT_NEAR(s.lights[1].angular_diameter, 0.53f, 1e-6f);
+  EXPECT_EQ(s.objects[0].geometry, "/base/box.nyg");
+  Vec4 p = s.objects[0].transform * Vec4(1, 1, 1, 1);
+  EXPECT_FLOAT_EQ(p.x, 3.f);  // scale then translate
+  EXPECT_FLOAT_EQ(p.y, 2.f);
+  EXPECT_EQ(s.materials.count("red"), 1u);
+  ASSERT_EQ(s.light_groups.size(), 1u);
+  EXPECT_EQ(s.light_groups[0].second[0], "key");
+  EXPECT_EQ(s.integrator.type, "pt");
+  EXPECT_EQ(s.source_hash.size(), 16u);
+}
+
+TEST(Scene, OverridesApplyBeforeParsing) {
+  json doc = json::parse(kScene);
+  apply_override(doc, "film.spp=4");
+  apply_override(doc, "lights.0.intensity=[1,2,3]");
+  apply_override(doc, "integrator.type=pt");
+  SceneDesc s = parse_scene(doc, "s.json", ".");
+  EXPECT_EQ(s.film.spp, 4);
+  EXPECT_FLOAT_EQ(s.lights[0].intensity.b, 3.f);
+  EXPECT_THROW(apply_override(doc, "nokey"), UsageError);
+  EXPECT_THROW(apply_override(doc, "lights.9.x=1"), UsageError);
+}
+
+TEST(Scene, WrongTypesNameTheJsonPath) {
+  EXPECT_NE(error_of(kScene, {"film.spp=\"many\""}).find("s.json:/film/spp: expected an integer"), std::string::npos);
+  EXPECT_NE(error_of(kScene, {"camera.position=[1,2]"}).find("/camera/position"), std::string::npos);
+  EXPECT_NE(error_of(kScene, {"lights.0.type=laser"}).find("/lights/0/type: unknown light type 'laser'"), std::string::npos);
+  EXPECT_NE(error_of(kScene, {"objects.0.material=blue"}).find("unknown material 'blue'"), std::string::npos);
+  EXPECT_NE(error_of(kScene, {"camera.up=[0,0,-1]"}).find("parallel"), std::string::npos);
+  EXPECT_NE(error_of(kScene, {"film.width=0"}).find("outside"), std::string::npos);
+  EXPECT_NE(error_of(kScene, {"objects.0.transform=[{\"shear\": 1}]"}).find("unknown transform step"), std::string::npos);
+  EXPECT_NE(error_of("{\"camera\": [1,\n 2,, ]}").find("s.json:line 2, column 4"), std::string::npos) << error_of("{\"camera\": [1,\n 2,, ]}");
+}
+
+TEST(Scene, UnknownKeysWarn) {
+  int before = log::warning_count();
+  json doc = json::parse(kScene);
+  doc["flim"] = 1;
+  doc["camera"]["zoom"] = 2;
+  parse_scene(doc, "s.json", ".");
+  EXPECT_EQ(log::warning_count(), before + 2);
+}
+
+TEST(Params, TypedGetters) {
+  json j = json::parse(R"({"a": 1.5, "b": [1, 2, 3], "c": "x", "d": true, "n": 3})");
+  Params p(j, "f", "/p");
+  EXPECT_FLOAT_EQ(p.get_float("a"), 1.5f);
+  EXPECT_FLOAT_EQ(p.get_vec3("b").z, 3.f);
+  EXPECT_EQ(p.get_string("c"), "x");
+  EXPECT_TRUE(p.get_bool("d"));
+  EXPECT_EQ(p.get_int("n", std::nullopt, 0, 5), 3);
+  EXPECT_FLOAT_EQ(p.get_float("missing", 7.f), 7.f);
+  EXPECT_THROW(p.get_float("c"), InputError);
+  EXPECT_THROW(p.get_int("a"), InputError);
+  EXPECT_THROW(p.get_float("zz"), InputError);
+  EXPECT_THROW(p.get_color("b", std::nullopt).r == 0 ? throw InputError("", "", "") : p.get_color("c"), InputError);
+}

@@ -1,0 +1,29 @@
+// nytr-mesh INPUT -o OUT.nyg — imports OBJ+MTL, PLY or glTF 2.0 into a .nyg geometry file.
+#include <CLI/CLI.hpp>
+
+#include "core/progress.h"
+#include "core/tool.h"
+#include "mesh_lib.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Imports a triangle mesh (Wavefront OBJ+MTL, PLY, glTF 2.0 .gltf/.glb) into a .nyg geometry file.",
+               "nytr-mesh"};
+  nytr::CommonOptions common;
+  nytr::add_common_options(app, common, /*with_set=*/false);
+  std::string input, output;
+  nytr::mesh::MeshOptions options;
+  app.add_option("INPUT", input, "Mesh to import (.obj, .ply, .gltf, .glb)")->required();
+  app.add_option("-o,--output", output, "Geometry file to write (.nyg)")->required();
+  app.add_option("--crease-angle", options.crease_angle_deg,
+                 "Where the file has no normals: edges whose faces meet at more than DEG stay sharp "
+                 "(0 = flat, 180 = smooth)")
+      ->type_name("DEG")
+      ->check(CLI::Range(0.0, 180.0))
+      ->capture_default_str();
+  return nytr::run_tool("nytr-mesh", app, argc, argv, common, [&] {
+    nytr::TerminalProgress progress("nytr-mesh");
+    nytr::mesh::build_geometry(input, output, options, progress.fn());
+    progress.finish();
+    return 0;
+  });
+}

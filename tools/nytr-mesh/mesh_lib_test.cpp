@@ -1,0 +1,432 @@
+#include "mesh_lib.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "core/error.h"
+#include "mesh_test_files.h"
+
+namespace fs = std::filesystem;
+using namespace nytr;
+using namespace nytr::mesh;
+using namespace nytr::mesh::testfiles;
+using nlohmann::json;
+
+namespace {
+
+ImportResult import_text(const std::string& dir, const std::string& name, const std::string& text, double crease = 30) {
+  write_text(dir + "/" + name, text);
+  MeshOptions o;
+  o.crease_angle_deg = crease;
+  return import_mesh(dir + "/" + name, dir + "/out.nyg", o);
+}
+
+std::set<std::array<float, 3>> distinct_normals(const geometry::MeshData& m) {
+  std::set<std::array<float, 3>> s;
+  for (size_t i = 0; i < m.normals.size(); i += 3) s.insert({m.normals[i], m.normals[i + 1], m.normals[i + 2]});
+  return s;
+}
+
+// The shade tree of material `name`.
+json tree_of(const geometry::MeshData& m, const std::string& name) {
+  for (const auto& r : m.materials)
+    if (r.name == name) return json::parse(r.tree_json);
+  ADD_FAILURE() << "no material " << name;
+  return {};
+}
+
+json output_node(const json& t) { return t["nodes"][t["output"].get<std::string>()]; }
+
+MtlMaterial mtl(std::function<void(MtlMaterial&)> f) {
+  MtlMaterial m;
+  m.name = "m";
+  f(m);
+  return m;
+}
+
+}  // namespace
+
+// --- MTL mapping ---
+
+TEST(MtlMapping, KdIsLambert) {
+  json t = json::parse(mtl_shade_tree(mtl([](MtlMaterial& m) { m.kd = Rgb{0.5, 0.25, 1}; })));
+  EXPECT_EQ(output_node(t)["type"], "lambert");
+  EXPECT_EQ(output_node(t)["color"], json::array({0.5, 0.25, 1}));
+  // Without Kd: 0.8 grey.
+  EXPECT_EQ(output_node(json::parse(mtl_shade_tree(mtl([](MtlMaterial&) {}))))["color"], json::array({0.8, 0.8, 0.8}));
+}
+
+TEST(MtlMapping, KsAndNsArePhong) {
+  json t = json::parse(mtl_shade_tree(mtl([](MtlMaterial& m) {
+    m.kd = Rgb{0.5, 0.5, 0.5};
+    m.ks = Rgb{0.2, 0.2, 0.2};
+    m.ns = 80;
+  })));
+  json n = output_node(t);
+  EXPECT_EQ(n["type"], "phong");
+  EXPECT_EQ(n["diffuse"], json::array({0.5, 0.5, 0.5}));
+  EXPECT_EQ(n["specular"], json::array({0.2, 0.2, 0.2}));
+  EXPECT_EQ(n["exponent"], 80);
+  // illum 1 is "no highlights": Ks is ignored. Ns 0 or black Ks: no lobe to make.
+  for (auto f : std::vector<std::function<void(MtlMaterial&)>>{
+           [](MtlMaterial& m) { m.ks = Rgb{0.2, 0.2, 0.2}; m.ns = 80; m.illum = 1; },
+           [](MtlMaterial& m) { m.ks = Rgb{0.2, 0.2, 0.2}; m.ns = 0; },
+           [](MtlMaterial& m) { m.ks = Rgb{0, 0, 0}; m.ns = 80; }})
+    EXPECT_EQ(output_node(json::parse(mtl_shade_tree(mtl(f))))["type"], "lambert");
+}
+
+TEST(MtlMapping, KeIsEmissionAddedWhenTheMaterialAlsoReflects) {
+  json t = json::parse(mtl_shade_tree(mtl([](MtlMaterial& m) {
+    m.kd = Rgb{0.5, 0.5, 0.5};
+    m.ke = Rgb{4, 3, 2};
+  })));
+  EXPECT_EQ(output_node(t)["type"], "add");
+  EXPECT_EQ(t["nodes"][output_node(t)["a"].get<std::string>()]["type"], "lambert");
+  json e = t["nodes"][output_node(t)["b"].get<std::string>()];
+  EXPECT_EQ(e["type"], "emission");
+  EXPECT_EQ(e["color"], json::array({4, 3, 2}));
+  EXPECT_EQ(e["strength"], 1);
+  // A black diffuse emitter is emission alone.
+  t = json::parse(mtl_shade_tree(mtl([](MtlMaterial& m) {
+    m.kd = Rgb{0, 0, 0};
+    m.ke = Rgb{10, 10, 10};
+  })));
+  EXPECT_EQ(output_node(t)["type"], "emission");
+  EXPECT_EQ(t["nodes"].size(), 1u);
+}
+
+TEST(MtlMapping, MapKdFeedsTheDiffuseInput) {
+  json t = json::parse(mtl_shade_tree(mtl([](MtlMaterial& m) {
+    m.kd = Rgb{1, 1, 1};
+    m.ks = Rgb{0.1, 0.1, 0.1};
+    m.ns = 10;
+    m.map_kd = "/textures/wood.png";
+  })));
+  json n = output_node(t);
+  EXPECT_EQ(n["type"], "phong");
+  ASSERT_TRUE(n["diffuse"].is_string());
+  json tex = t["nodes"][n["diffuse"].get<std::string>()];
+  EXPECT_EQ(tex["type"], "image_texture");
+  EXPECT_EQ(tex["file"], "/textures/wood.png");
+}
+
+TEST(MtlMapping, TransparencyWithNiAndIllum4to7AreDielectric) {
+  json n = output_node(json::parse(mtl_shade_tree(mtl([](MtlMaterial& m) {
+    m.ni = 1.33;
+    m.d = 0.2;
+  }))));
+  EXPECT_EQ(n["type"], "dielectric");
+  EXPECT_EQ(n["ior"], 1.33);
+  for (int illum : {4, 6, 7}) {
+    n = output_node(json::parse(mtl_shade_tree(mtl([&](MtlMaterial& m) { m.illum = illum; }))));
+    EXPECT_EQ(n["type"], "dielectric") << illum;
+    EXPECT_EQ(n["ior"], 1.5) << illum;
+  }
+  // d < 1 without Ni, or Ni with d = 1: not glass.
+  EXPECT_EQ(output_node(json::parse(mtl_shade_tree(mtl([](MtlMaterial& m) { m.d = 0.5; }))))["type"], "lambert");
+  EXPECT_EQ(output_node(json::parse(mtl_shade_tree(mtl([](MtlMaterial& m) { m.ni = 1.5; m.d = 1; }))))["type"], "lambert");
+}
+
+TEST(MtlMapping, Illum3And5AreMirrors) {
+  json n = output_node(json::parse(mtl_shade_tree(mtl([](MtlMaterial& m) {
+    m.illum = 3;
+    m.ks = Rgb{0.9, 0.8, 0.7};
+  }))));
+  EXPECT_EQ(n["type"], "mirror");
+  EXPECT_EQ(n["color"], json::array({0.9, 0.8, 0.7}));
+  n = output_node(json::parse(mtl_shade_tree(mtl([](MtlMaterial& m) { m.illum = 5; }))));
+  EXPECT_EQ(n["type"], "mirror");
+  EXPECT_EQ(n["color"], json::array({1, 1, 1}));
+}
+
+TEST(MtlParse, ReadsEveryFieldTheMappingNeeds) {
+  std::string dir = fresh_dir("mtl_parse");
+  write_text(dir + "/a.mtl",
+             "# comment\nnewmtl glass\nKd 1 1 1\nKs 0.5\nNs 10\nNi 1.45\nTr 0.75\nillum 7\nKe 0 0 0\n"
+             "newmtl lamp shade\nKe 1 2 3\nmap_Kd -s 1 1 1 -bm 0.5 tex/my wood.png\n");
+  auto list = parse_mtl(dir + "/a.mtl");
+  ASSERT_EQ(list.size(), 2u);
+  EXPECT_EQ(list[0].name, "glass");
+  EXPECT_EQ(*list[0].ks, (Rgb{0.5, 0.5, 0.5}));
+  EXPECT_EQ(*list[0].ni, 1.45);
+  EXPECT_DOUBLE_EQ(*list[0].d, 0.25);  // from Tr
+  EXPECT_EQ(*list[0].illum, 7);
+  EXPECT_EQ(list[1].name, "lamp shade");
+  EXPECT_EQ(*list[1].ke, (Rgb{1, 2, 3}));
+  EXPECT_EQ(list[1].map_kd, (fs::path(dir) / "tex/my wood.png").lexically_normal().string());
+  EXPECT_EQ(list[1].map_kd_line, 12);
+}
+
+TEST(MtlParse, ErrorsNameTheLine) {
+  std::string dir = fresh_dir("mtl_errors");
+  for (auto [text, message] : std::vector<std::pair<std::string, std::string>>{
+           {"newmtl a\nKd 1 x 1\n", "found 'x'"},
+           {"newmtl a\n\nNs nan\n", "NaN"},
+           {"newmtl a\nKd -1 0 0\n", "negative"},
+           {"newmtl a\nillum 12\n", "illumination model"},
+           {"Kd 1 1 1\n", "before the first 'newmtl'"}}) {
+    write_text(dir + "/e.mtl", text);
+    try {
+      parse_mtl(dir + "/e.mtl");
+      ADD_FAILURE() << text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), dir + "/e.mtl");
+      EXPECT_EQ(e.where(), message == "NaN" ? "line 3" : (message.find("before") != std::string::npos ? "line 1" : "line 2"));
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
+}
+
+// --- glTF mapping ---
+
+TEST(GltfMapping, MetalsAndDielectrics) {
+  PbrMaterial m;
+  m.base_color = {1, 0.5, 0};
+  m.metallic = 1;
+  m.roughness = 0.05;
+  json n = output_node(json::parse(gltf_shade_tree(m)));
+  EXPECT_EQ(n["type"], "mirror");
+  EXPECT_EQ(n["color"], json::array({1, 0.5, 0}));
+  m.roughness = 0.5;  // alpha = 0.25, exponent = 2/0.0625 - 2 = 30
+  n = output_node(json::parse(gltf_shade_tree(m)));
+  EXPECT_EQ(n["type"], "phong");
+  EXPECT_EQ(n["specular"], json::array({1, 0.5, 0}));
+  EXPECT_EQ(n["diffuse"], json::array({0, 0, 0}));
+  EXPECT_DOUBLE_EQ(n["exponent"].get<double>(), 30.0);
+  m.metallic = 0;
+  m.roughness = 0.7;
+  n = output_node(json::parse(gltf_shade_tree(m)));
+  EXPECT_EQ(n["type"], "lambert");
+  m.roughness = 0.3;
+  n = output_node(json::parse(gltf_shade_tree(m)));
+  EXPECT_EQ(n["type"], "phong");
+  EXPECT_EQ(n["specular"], json::array({0.04, 0.04, 0.04}));
+  EXPECT_DOUBLE_EQ(n["diffuse"][0].get<double>(), 0.96);
+  EXPECT_DOUBLE_EQ(n["exponent"].get<double>(), 2.0 / std::pow(0.09, 2) - 2.0);
+  m.roughness = 0.95;  // exponent would be < 1
+  m.metallic = 1;
+  EXPECT_EQ(output_node(json::parse(gltf_shade_tree(m)))["exponent"], 1.0);
+}
+
+TEST(GltfMapping, EmissionAndTexture) {
+  PbrMaterial m;
+  m.metallic = 0;
+  m.emissive = {1, 1, 0};
+  m.emissive_strength = 5;
+  m.base_color_texture = "/t/base.png";
+  json t = json::parse(gltf_shade_tree(m));
+  EXPECT_EQ(output_node(t)["type"], "add");
+  json e = t["nodes"]["emission"];
+  EXPECT_EQ(e["strength"], 5);
+  EXPECT_EQ(t["nodes"]["bsdf"]["color"], "base_color");
+  EXPECT_EQ(t["nodes"]["base_color"]["file"], "/t/base.png");
+  EXPECT_EQ(t["nodes"]["base_color"]["colorspace"], "srgb");
+}
+
+// --- Normals ---
+
+TEST(CreaseNormals, CubeAt30DegreesIsFlat) {
+  std::string dir = fresh_dir("cube");
+  ImportResult r = import_text(dir, "cube.obj", cube_obj(), 30);
+  EXPECT_EQ(r.mesh.indices.size(), 36u);
+  EXPECT_EQ(r.mesh.positions.size() / 3, 24u);
+  auto normals = distinct_normals(r.mesh);
+  EXPECT_EQ(normals.size(), 6u);  // 24 vertex normals, one of 6 axis directions each
+  for (const auto& n : normals) EXPECT_FLOAT_EQ(std::abs(n[0]) + std::abs(n[1]) + std::abs(n[2]), 1.f);
+  // Every face's normal points outwards.
+  for (size_t t = 0; t < r.mesh.indices.size() / 3; ++t) {
+    uint32_t v = r.mesh.indices[3 * t];
+    Vec3 p(r.mesh.positions[3 * v], r.mesh.positions[3 * v + 1], r.mesh.positions[3 * v + 2]);
+    Vec3 n(r.mesh.normals[3 * v], r.mesh.normals[3 * v + 1], r.mesh.normals[3 * v + 2]);
+    EXPECT_GT(glm::dot(n, p - Vec3(0.5f)), 0.f);
+  }
+}
+
+TEST(CreaseNormals, CreaseAngleSemantics) {
+  std::string dir = fresh_dir("cube_angles");
+  // 90-degree edges: sharp below 90, smooth above.
+  EXPECT_EQ(import_text(dir, "cube.obj", cube_obj(), 89).mesh.positions.size() / 3, 24u);
+  ImportResult smooth = import_text(dir, "cube.obj", cube_obj(), 91);
+  EXPECT_EQ(smooth.mesh.positions.size() / 3, 8u);
+  for (size_t v = 0; v < 8; ++v) {
+    Vec3 p(smooth.mesh.positions[3 * v], smooth.mesh.positions[3 * v + 1], smooth.mesh.positions[3 * v + 2]);
+    Vec3 n(smooth.mesh.normals[3 * v], smooth.mesh.normals[3 * v + 1], smooth.mesh.normals[3 * v + 2]);
+    EXPECT_NEAR(glm::dot(n, glm::normalize(p - Vec3(0.5f))), 1.f, 1e-5f);  // symmetric corner: the diagonal
+  }
+  EXPECT_EQ(import_text(dir, "cube.obj", cube_obj(), 180).mesh.positions.size() / 3, 8u);
+  // 0 = flat: even the two triangles of one quad keep their own (equal) normals per face.
+  EXPECT_EQ(distinct_normals(import_text(dir, "cube.obj", cube_obj(), 0).mesh).size(), 6u);
+}
+
+TEST(CreaseNormals, FineSphereIsSmooth) {
+  std::string dir = fresh_dir("sphere");
+  ImportResult r = import_text(dir, "sphere.obj", sphere_obj(32, 64), 30);
+  const size_t unique_points = 2 + 31 * 64;
+  EXPECT_EQ(r.mesh.positions.size() / 3, unique_points);  // no vertex split
+  for (size_t v = 0; v < unique_points; ++v) {
+    Vec3 p(r.mesh.positions[3 * v], r.mesh.positions[3 * v + 1], r.mesh.positions[3 * v + 2]);
+    Vec3 n(r.mesh.normals[3 * v], r.mesh.normals[3 * v + 1], r.mesh.normals[3 * v + 2]);
+    EXPECT_GT(glm::dot(n, glm::normalize(p)), 0.999f) << v;
+  }
+}
+
+TEST(CreaseNormals, FileNormalsAreKept) {
+  std::string dir = fresh_dir("file_normals");
+  ImportResult r = import_text(dir, "t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 2\nvn 0 1 0\nf 1//1 2//2 3//1\n");
+  ASSERT_EQ(r.mesh.normals.size(), 9u);
+  EXPECT_EQ(r.mesh.normals[2], 1.f);  // normalised
+  EXPECT_EQ(r.mesh.normals[4], 1.f);
+}
+
+// --- OBJ structure ---
+
+TEST(ObjImport, ObjectAndMaterialNamesAndUvs) {
+  std::string dir = fresh_dir("names");
+  write_text(dir + "/m.mtl", "newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\n");
+  ImportResult r = import_text(dir, "scene.obj",
+                               "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+                               "f 1 2 3\n"                           // before any o/g/usemtl
+                               "o table\nusemtl red\nf 1/1 2/2 3/3 4/4\n"  // a quad
+                               "g leg one\nusemtl blue\nf 1 2 4\n"
+                               "o table\nf 2 3 4\n");                 // back to table, still blue
+  const auto& m = r.mesh;
+  EXPECT_EQ(m.object_names, (std::vector<std::string>{"scene", "table", "leg one"}));
+  ASSERT_EQ(m.materials.size(), 3u);
+  EXPECT_EQ(m.materials[0].name, "default");
+  EXPECT_EQ(m.materials[1].name, "red");
+  EXPECT_EQ(m.materials[2].name, "blue");
+  EXPECT_EQ(m.triangle_object, (std::vector<uint32_t>{0, 1, 1, 2, 1}));
+  EXPECT_EQ(m.triangle_material, (std::vector<uint32_t>{0, 1, 1, 2, 2}));
+  EXPECT_EQ(tree_of(m, "default")["nodes"]["bsdf"]["color"], json::array({0.8, 0.8, 0.8}));
+  // uvs: kept where given, (0, 0) elsewhere.
+  ASSERT_EQ(m.uvs.size(), 2 * m.positions.size() / 3);
+  // The quad's corner at (1, 1, 0) has vt 1 1.
+  int found = 0;
+  for (size_t c = 3; c < 9; ++c) {
+    uint32_t v = m.indices[c];
+    if (m.positions[3 * v] == 1.f && m.positions[3 * v + 1] == 1.f) {
+      EXPECT_EQ(m.uvs[2 * v], 1.f);
+      EXPECT_EQ(m.uvs[2 * v + 1], 1.f);
+      ++found;
+    }
+  }
+  EXPECT_GE(found, 1);
+  EXPECT_EQ(m.source_hash.size(), 16u);
+  EXPECT_EQ(json::parse(m.settings_json)["crease_angle_deg"], 30.0);
+}
+
+TEST(ObjImport, ConcavePolygonIsTriangulatedInside) {
+  std::string dir = fresh_dir("concave");
+  // An L-shaped hexagon: a fan from vertex 1 would leave the polygon.
+  ImportResult r = import_text(dir, "l.obj", "v 0 0 0\nv 2 0 0\nv 2 1 0\nv 1 1 0\nv 1 2 0\nv 0 2 0\nf 1 2 3 4 5 6\n");
+  ASSERT_EQ(r.mesh.indices.size(), 12u);
+  double area = 0;
+  for (size_t t = 0; t < 4; ++t) {
+    auto P = [&](int k) {
+      uint32_t v = r.mesh.indices[3 * t + k];
+      return glm::dvec3(r.mesh.positions[3 * v], r.mesh.positions[3 * v + 1], r.mesh.positions[3 * v + 2]);
+    };
+    double a = glm::cross(P(1) - P(0), P(2) - P(0)).z / 2;
+    EXPECT_GT(a, 0);  // same winding as the polygon
+    area += a;
+  }
+  EXPECT_DOUBLE_EQ(area, 3.0);
+}
+
+// --- PLY and glTF through assimp ---
+
+TEST(PlyImport, AsciiAndBinary) {
+  std::string dir = fresh_dir("ply");
+  write_text(dir + "/tri_a.ply", triangle_ply_ascii());
+  write_bytes(dir + "/tri_b.ply", triangle_ply_binary());
+  for (const char* name : {"tri_a", "tri_b"}) {
+    ImportResult r = import_mesh(dir + "/" + name + ".ply", dir + "/o.nyg", {});
+    EXPECT_EQ(r.mesh.indices.size(), 3u);
+    EXPECT_EQ(r.mesh.positions.size(), 9u);
+    EXPECT_EQ(r.mesh.object_names, std::vector<std::string>{name});
+    ASSERT_EQ(r.mesh.materials.size(), 1u);
+    EXPECT_EQ(r.mesh.materials[0].name, "default");
+    EXPECT_EQ(r.mesh.normals[2], 1.f);  // counter-clockwise in the xy plane: +z
+  }
+}
+
+TEST(GltfImport, NodeTransformNamesUvsAndMaterial) {
+  std::string dir = fresh_dir("gltf");
+  write_text(dir + "/t.gltf", triangle_gltf());
+  ImportResult r = import_mesh(dir + "/t.gltf", dir + "/o.nyg", {});
+  const auto& m = r.mesh;
+  EXPECT_EQ(m.object_names, std::vector<std::string>{"tri_node"});
+  ASSERT_EQ(m.positions.size(), 9u);
+  // translation 10, scale 2: (1,0,0) -> (12,0,0)
+  std::set<std::array<float, 3>> pts;
+  for (size_t i = 0; i < 9; i += 3) pts.insert({m.positions[i], m.positions[i + 1], m.positions[i + 2]});
+  EXPECT_EQ(pts, (std::set<std::array<float, 3>>{{10, 0, 0}, {12, 0, 0}, {10, 2, 0}}));
+  EXPECT_EQ(m.uvs.size(), 6u);
+  ASSERT_EQ(m.materials.size(), 1u);
+  EXPECT_EQ(m.materials[0].name, "gold");
+  json n = output_node(tree_of(m, "gold"));
+  EXPECT_EQ(n["type"], "mirror");
+  EXPECT_EQ(n["color"], json::array({1, 0.8, 0.2}));
+}
+
+TEST(GltfImport, MirroringTransformKeepsNormalsOutward) {
+  std::string dir = fresh_dir("gltf_mirror");
+  GltfOptions o;
+  o.scale = "[-1, 1, 1]";
+  write_text(dir + "/t.gltf", triangle_gltf(o));
+  ImportResult r = import_mesh(dir + "/t.gltf", dir + "/o.nyg", {});
+  // Winding flipped with the mirror, so the geometric normal still agrees with the +z shading normal.
+  auto P = [&](int k) {
+    uint32_t v = r.mesh.indices[k];
+    return Vec3(r.mesh.positions[3 * v], r.mesh.positions[3 * v + 1], r.mesh.positions[3 * v + 2]);
+  };
+  Vec3 ng = glm::cross(P(1) - P(0), P(2) - P(0));
+  EXPECT_GT(ng.z, 0.f);
+  EXPECT_EQ(r.mesh.normals[2], 1.f);
+}
+
+TEST(GltfImport, GlbEmbeddedTextureIsExtractedNextToTheOutput) {
+  std::string dir = fresh_dir("glb");
+  GltfOptions o;
+  o.texture = true;
+  o.material_json = R"({"name": "painted", "pbrMetallicRoughness": {"metallicFactor": 0, "roughnessFactor": 0.9}, "emissiveFactor": [0.5, 0.5, 0.5]})";
+  write_bytes(dir + "/t.glb", triangle_glb(o));
+  build_geometry(dir + "/t.glb", dir + "/scene.nyg", {});
+  geometry::GeometryFile f = geometry::GeometryFile::open(dir + "/scene.nyg");
+  ASSERT_EQ(f.materials().size(), 1u);
+  json t = json::parse(f.materials()[0].tree_json);
+  EXPECT_EQ(output_node(t)["type"], "add");
+  std::string file = t["nodes"]["base_color"]["file"];
+  EXPECT_EQ(file, (fs::path(dir) / "scene.tex0.png").string());
+  ASSERT_TRUE(fs::exists(file));
+  EXPECT_EQ(fs::file_size(file), kTinyPng.size());
+  EXPECT_EQ(t["nodes"]["bsdf"]["type"], "lambert");
+  EXPECT_EQ(t["nodes"]["bsdf"]["color"], "base_color");
+}
+
+TEST(GltfImport, ExternalTexturePathIsAbsolute) {
+  std::string dir = fresh_dir("gltf_tex");
+  GltfOptions o;
+  o.texture = true;
+  o.external_image = "base.png";
+  write_bytes(dir + "/base.png", kTinyPng);
+  write_text(dir + "/t.gltf", triangle_gltf(o));
+  ImportResult r = import_mesh(dir + "/t.gltf", dir + "/o.nyg", {});
+  EXPECT_TRUE(r.textures.empty());
+  EXPECT_EQ(json::parse(r.mesh.materials[0].tree_json)["nodes"]["base_color"]["file"], dir + "/base.png");
+}
+
+TEST(BuildGeometry, WritesAFileTheReaderAccepts) {
+  std::string dir = fresh_dir("build");
+  write_text(dir + "/cube.obj", cube_obj());
+  build_geometry(dir + "/cube.obj", dir + "/cube.nyg", {});
+  geometry::GeometryFile f = geometry::GeometryFile::open(dir + "/cube.nyg");
+  EXPECT_EQ(f.triangle_count(), 12u);
+  EXPECT_EQ(f.bounds().hi, Vec3(1.f));
+  EXPECT_EQ(f.source_path(), dir + "/cube.obj");
+  EXPECT_EQ(f.object_names(), std::vector<std::string>{"cube"});
+}

@@ -1,0 +1,409 @@
+// Wavefront OBJ and MTL. Read directly rather than through assimp: assimp 5.2's OBJ importer drops
+// `illum` (3..10 all become Gouraud), gives faces before the first `usemtl` the wrong material and
+// sends a repeated `o` name's faces to the previous object; and reading the text ourselves gives
+// every error its line number.
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <filesystem>
+#include <map>
+#include <string_view>
+
+#include "core/error.h"
+#include "core/file.h"
+#include "import.h"
+
+namespace fs = std::filesystem;
+
+namespace nytr::mesh {
+namespace {
+
+struct Line {
+  int number = 0;
+  std::string_view text;                 // without comment and line ending
+  std::vector<std::string_view> tokens;  // whitespace-separated
+  // Everything after the first token, trimmed: names and file names may contain spaces.
+  std::string rest() const {
+    if (tokens.size() < 2) return {};
+    size_t begin = size_t(tokens[1].data() - text.data());
+    size_t end = text.find_last_not_of(" \t");
+    return std::string(text.substr(begin, end + 1 - begin));
+  }
+};
+
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+
+// Calls fn(line) for each non-empty line; a trailing backslash continues a line.
+template <class Fn>
+void for_each_line(const std::string& path, const std::string& text, Fn&& fn) {
+  if (size_t nul = text.find('\0'); nul != std::string::npos)
+    throw InputError(path, "byte " + std::to_string(nul), "not a text file (NUL byte)");
+  size_t pos = 0;
+  int number = 0;
+  std::string joined;
+  while (pos < text.size()) {
+    size_t eol = text.find('\n', pos);
+    if (eol == std::string::npos) eol = text.size();
+    ++number;
+    std::string_view raw(text.data() + pos, eol - pos);
+    pos = eol + 1;
+    int first_number = number;
+    joined.assign(raw);
+    while (!joined.empty() && (joined.back() == '\r' || is_space(joined.back()))) joined.pop_back();
+    while (!joined.empty() && joined.back() == '\\' && pos < text.size()) {
+      joined.pop_back();
+      size_t e2 = text.find('\n', pos);
+      if (e2 == std::string::npos) e2 = text.size();
+      joined.append(text, pos, e2 - pos);
+      pos = e2 + 1;
+      ++number;
+      while (!joined.empty() && (joined.back() == '\r' || is_space(joined.back()))) joined.pop_back();
+    }
+    Line line;
+    line.number = first_number;
+    line.text = joined;
+    size_t start = line.text.find_first_not_of(" \t\v\f");
+    if (start == std::string_view::npos || line.text[start] == '#') continue;
+    line.text = line.text.substr(start);
+    for (size_t i = 0; i < line.text.size();) {
+      while (i < line.text.size() && is_space(line.text[i])) ++i;
+      size_t j = i;
+      while (j < line.text.size() && !is_space(line.text[j])) ++j;
+      if (j > i) line.tokens.push_back(line.text.substr(i, j - i));
+      i = j;
+    }
+    fn(line);
+  }
+}
+
+std::string where(const Line& l) { return "line " + std::to_string(l.number); }
+
+bool parse_number(std::string_view s, double& out) {
+  if (!s.empty() && s[0] == '+') s.remove_prefix(1);
+  auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+  return ec == std::errc() && end == s.data() + s.size();
+}
+
+// Token i of `line` as a finite number.
+double number_at(const std::string& path, const Line& line, size_t i, const char* what) {
+  double v;
+  if (i >= line.tokens.size())
+    throw InputError(path, where(line), std::string("'") + std::string(line.tokens[0]) + "': expected " + what);
+  if (!parse_number(line.tokens[i], v))
+    throw InputError(path, where(line),
+                     std::string("'") + std::string(line.tokens[0]) + "': expected " + what + ", found '" +
+                         std::string(line.tokens[i]) + "'");
+  if (!std::isfinite(v))
+    throw InputError(path, where(line),
+                     std::string("'") + std::string(line.tokens[0]) + "': " + (std::isnan(v) ? "NaN" : "infinite") +
+                         " value '" + std::string(line.tokens[i]) + "'");
+  return v;
+}
+
+bool equals_ci(std::string_view a, std::string_view b) {
+  return a.size() == b.size() &&
+         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) { return std::tolower(x) == std::tolower(y); });
+}
+
+Rgb parse_color(const std::string& path, const Line& line) {
+  if (line.tokens.size() >= 2 && (line.tokens[1] == "spectral" || line.tokens[1] == "xyz"))
+    throw InputError(path, where(line), "'" + std::string(line.tokens[0]) + "': only RGB colours are supported");
+  Rgb c;
+  c[0] = number_at(path, line, 1, "an RGB colour");
+  // One value means grey (MTL spec: g and b default to r).
+  c[1] = line.tokens.size() > 2 ? number_at(path, line, 2, "an RGB colour") : c[0];
+  c[2] = line.tokens.size() > 3 ? number_at(path, line, 3, "an RGB colour") : c[0];
+  if (c[0] < 0 || c[1] < 0 || c[2] < 0)
+    throw InputError(path, where(line), "'" + std::string(line.tokens[0]) + "': colour components must not be negative");
+  return c;
+}
+
+// The file name of a map_* statement, after its options (MTL spec: -blendu on, -o u v w, ...).
+std::string map_file(const std::string& path, const Line& line) {
+  static const std::map<std::string, int> fixed_args = {{"-blendu", 1}, {"-blendv", 1}, {"-boost", 1},
+                                                        {"-mm", 2},     {"-texres", 1}, {"-clamp", 1},
+                                                        {"-bm", 1},     {"-imfchan", 1}, {"-type", 1},
+                                                        {"-cc", 1}};
+  size_t i = 1;
+  while (i < line.tokens.size() && line.tokens[i].size() > 1 && line.tokens[i][0] == '-') {
+    std::string opt(line.tokens[i]);
+    ++i;
+    if (opt == "-o" || opt == "-s" || opt == "-t") {
+      double v;
+      for (int k = 0; k < 3 && i < line.tokens.size() && parse_number(line.tokens[i], v); ++k) ++i;
+    } else if (auto it = fixed_args.find(opt); it != fixed_args.end()) {
+      i += size_t(it->second);
+    } else {
+      throw InputError(path, where(line), "'" + std::string(line.tokens[0]) + "': unknown option '" + opt + "'");
+    }
+  }
+  if (i >= line.tokens.size()) throw InputError(path, where(line), "'" + std::string(line.tokens[0]) + "': expected a file name");
+  size_t begin = size_t(line.tokens[i].data() - line.text.data());
+  return std::string(line.text.substr(begin));
+}
+
+std::string absolute_near(const std::string& base_file, const std::string& name) {
+  fs::path p(name);
+  if (p.is_relative()) p = fs::absolute(fs::path(base_file)).parent_path() / p;
+  return p.lexically_normal().string();
+}
+
+// Ear clipping in the polygon's best-fit plane (Newell normal); a fan when that fails.
+std::vector<std::array<int, 3>> triangulate(const std::vector<Vec3>& p) {
+  const int n = int(p.size());
+  std::vector<std::array<int, 3>> out;
+  if (n == 3) return {{0, 1, 2}};
+  glm::dvec3 normal(0.0);
+  for (int i = 0; i < n; ++i) {
+    glm::dvec3 a(p[i]), b(p[(i + 1) % n]);
+    normal += glm::dvec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+  }
+  glm::dvec3 an = glm::abs(normal);
+  int drop = an.x > an.y ? (an.x > an.z ? 0 : 2) : (an.y > an.z ? 1 : 2);
+  auto fan = [&](std::vector<int> idx) {
+    for (size_t i = 1; i + 1 < idx.size(); ++i) out.push_back({idx[0], idx[i], idx[i + 1]});
+  };
+  if (an[drop] == 0) {
+    std::vector<int> all(n);
+    for (int i = 0; i < n; ++i) all[i] = i;
+    fan(all);
+    return out;
+  }
+  const int u = (drop + 1) % 3, v = (drop + 2) % 3;
+  const double sign = normal[drop] > 0 ? 1.0 : -1.0;
+  std::vector<glm::dvec2> q(n);
+  for (int i = 0; i < n; ++i) q[i] = glm::dvec2(p[i][u], p[i][v]);
+  auto cross = [&](int a, int b, int c) {
+    return sign * ((q[b].x - q[a].x) * (q[c].y - q[a].y) - (q[b].y - q[a].y) * (q[c].x - q[a].x));
+  };
+  std::vector<int> idx(n);
+  for (int i = 0; i < n; ++i) idx[i] = i;
+  while (idx.size() > 3) {
+    const int m = int(idx.size());
+    bool clipped = false;
+    for (int i = 0; i < m && !clipped; ++i) {
+      int a = idx[(i + m - 1) % m], b = idx[i], c = idx[(i + 1) % m];
+      if (cross(a, b, c) <= 0) continue;  // reflex or degenerate corner
+      bool inside = false;
+      for (int k : idx) {
+        if (k == a || k == b || k == c) continue;
+        if (cross(a, b, k) >= 0 && cross(b, c, k) >= 0 && cross(c, a, k) >= 0) {
+          inside = true;
+          break;
+        }
+      }
+      if (inside) continue;
+      out.push_back({a, b, c});
+      idx.erase(idx.begin() + i);
+      clipped = true;
+    }
+    if (!clipped) break;
+  }
+  fan(idx);
+  return out;
+}
+
+}  // namespace
+
+std::vector<MtlMaterial> parse_mtl(const std::string& path) {
+  std::string text = read_file_text(path);
+  std::vector<MtlMaterial> out;
+  std::optional<double> tr;
+  auto close = [&]() {
+    if (!out.empty() && !out.back().d && tr) out.back().d = 1.0 - *tr;
+    tr.reset();
+  };
+  for_each_line(path, text, [&](const Line& line) {
+    std::string_view key = line.tokens[0];
+    if (key == "newmtl") {
+      close();
+      MtlMaterial m;
+      m.name = line.rest();
+      if (m.name.empty()) throw InputError(path, where(line), "'newmtl': expected a material name");
+      m.file = path;
+      m.line = line.number;
+      out.push_back(std::move(m));
+      return;
+    }
+    bool known = equals_ci(key, "Kd") || equals_ci(key, "Ks") || equals_ci(key, "Ke") || equals_ci(key, "Tf") ||
+                 equals_ci(key, "Ns") || equals_ci(key, "Ni") || equals_ci(key, "d") || equals_ci(key, "Tr") ||
+                 equals_ci(key, "illum") || equals_ci(key, "map_Kd");
+    if (!known) return;  // Ka, map_Bump, ... are not used by the mapping
+    if (out.empty())
+      throw InputError(path, where(line), "'" + std::string(key) + "' before the first 'newmtl'");
+    MtlMaterial& m = out.back();
+    if (equals_ci(key, "Kd")) m.kd = parse_color(path, line);
+    else if (equals_ci(key, "Ks")) m.ks = parse_color(path, line);
+    else if (equals_ci(key, "Ke")) m.ke = parse_color(path, line);
+    else if (equals_ci(key, "Tf")) m.tf = parse_color(path, line);
+    else if (equals_ci(key, "Ns")) {
+      m.ns = number_at(path, line, 1, "a number");
+      if (*m.ns < 0) throw InputError(path, where(line), "'Ns': the exponent must not be negative");
+    } else if (equals_ci(key, "Ni")) {
+      m.ni = number_at(path, line, 1, "a number");
+      if (*m.ni <= 0) throw InputError(path, where(line), "'Ni': the index of refraction must be positive");
+    } else if (equals_ci(key, "d") || equals_ci(key, "Tr")) {
+      size_t i = line.tokens.size() > 1 && line.tokens[1] == "-halo" ? 2 : 1;
+      double v = number_at(path, line, i, "a number in [0, 1]");
+      if (v < 0 || v > 1) throw InputError(path, where(line), "'" + std::string(key) + "': expected a number in [0, 1]");
+      if (equals_ci(key, "d")) m.d = v;
+      else tr = v;
+    } else if (equals_ci(key, "illum")) {
+      double v = number_at(path, line, 1, "an illumination model 0-10");
+      if (v != std::floor(v) || v < 0 || v > 10)
+        throw InputError(path, where(line), "'illum': expected an illumination model 0-10");
+      m.illum = int(v);
+    } else if (equals_ci(key, "map_Kd")) {
+      m.map_kd = absolute_near(path, map_file(path, line));
+      m.map_kd_line = line.number;
+    }
+  });
+  close();
+  return out;
+}
+
+Imported read_obj(const std::string& path) {
+  const std::string text = read_file_text(path);
+  Imported out;
+  std::map<std::string, MtlMaterial> library;
+  std::vector<std::string> library_files;
+  std::map<std::string, uint32_t> material_slot;  // name -> index in out.materials
+  std::map<std::string, uint32_t> object_slot;
+  uint32_t object = 0, material = 0;
+  bool have_object = false, have_material = false;
+
+  auto set_object = [&](const std::string& name) {
+    auto [it, added] = object_slot.emplace(name, uint32_t(out.object_names.size()));
+    if (added) out.object_names.push_back(name);
+    object = it->second;
+    have_object = true;
+  };
+  auto use_default_material = [&]() {
+    auto [it, added] = material_slot.emplace("", uint32_t(out.materials.size()));  // "" is no usemtl name
+    if (added) out.materials.push_back({"default", default_shade_tree()});
+    material = it->second;
+  };
+
+  std::vector<Vec3> polygon;
+  std::vector<Imported::Corner> polygon_corners;
+  for_each_line(path, text, [&](const Line& line) {
+    std::string_view key = line.tokens[0];
+    if (key == "v") {
+      Vec3 p;
+      for (int k = 0; k < 3; ++k) p[k] = float(number_at(path, line, size_t(1 + k), "3 coordinates"));
+      if (!is_finite(p)) throw InputError(path, where(line), "'v': coordinate out of float range");
+      out.positions.push_back(p);
+    } else if (key == "vt") {
+      Vec2 t;
+      t.x = float(number_at(path, line, 1, "a texture coordinate"));
+      t.y = line.tokens.size() > 2 ? float(number_at(path, line, 2, "a texture coordinate")) : 0.f;
+      if (!std::isfinite(t.x) || !std::isfinite(t.y)) throw InputError(path, where(line), "'vt': out of float range");
+      out.uvs.push_back(t);
+    } else if (key == "vn") {
+      Vec3 n;
+      for (int k = 0; k < 3; ++k) n[k] = float(number_at(path, line, size_t(1 + k), "3 normal components"));
+      if (!is_finite(n)) throw InputError(path, where(line), "'vn': out of float range");
+      float l = glm::length(n);
+      out.normals.push_back(l > 0 && std::isfinite(l) ? n / l : n);
+    } else if (key == "f" || key == "fo") {
+      if (line.tokens.size() < 4)
+        throw InputError(path, where(line),
+                         "face with " + std::to_string(line.tokens.size() - 1) + " vertices (at least 3 needed)");
+      polygon.clear();
+      polygon_corners.clear();
+      for (size_t i = 1; i < line.tokens.size(); ++i) {
+        std::string_view ref = line.tokens[i];
+        Imported::Corner c;
+        std::string_view parts[3];
+        int np = 0;
+        size_t s = 0;
+        while (np < 3) {
+          size_t slash = ref.find('/', s);
+          parts[np++] = ref.substr(s, slash == std::string_view::npos ? std::string_view::npos : slash - s);
+          if (slash == std::string_view::npos) break;
+          s = slash + 1;
+        }
+        const size_t counts[3] = {out.positions.size(), out.uvs.size(), out.normals.size()};
+        const char* names[3] = {"vertex", "texture coordinate", "normal"};
+        const char* plurals[3] = {"vertices", "texture coordinates", "normals"};
+        int64_t resolved[3] = {-1, -1, -1};
+        for (int k = 0; k < np; ++k) {
+          if (parts[k].empty()) {
+            if (k == 0) throw InputError(path, where(line), "face vertex '" + std::string(ref) + "' has no position index");
+            continue;
+          }
+          int64_t v;
+          auto [end, ec] = std::from_chars(parts[k].data(), parts[k].data() + parts[k].size(), v);
+          if (ec != std::errc() || end != parts[k].data() + parts[k].size())
+            throw InputError(path, where(line), "face vertex '" + std::string(ref) + "': expected v, v/vt, v//vn or v/vt/vn");
+          int64_t idx = v > 0 ? v - 1 : int64_t(counts[k]) + v;  // negative: relative to the end
+          if (v == 0 || idx < 0 || idx >= int64_t(counts[k]))
+            throw InputError(path, where(line),
+                             std::string(names[k]) + " index " + std::to_string(v) + " is out of range (" +
+                                 std::to_string(counts[k]) + " " + (counts[k] == 1 ? names[k] : plurals[k]) +
+                                 " defined so far)");
+          resolved[k] = idx;
+        }
+        c.p = uint32_t(resolved[0]);
+        c.uv = int32_t(resolved[1]);
+        c.n = int32_t(resolved[2]);
+        polygon.push_back(out.positions[c.p]);
+        polygon_corners.push_back(c);
+      }
+      if (!have_object) set_object(file_stem(path));
+      if (!have_material) {
+        use_default_material();
+        have_material = true;
+      }
+      for (const auto& tri : triangulate(polygon)) {
+        for (int k : tri) out.corners.push_back(polygon_corners[size_t(k)]);
+        out.tri_object.push_back(object);
+        out.tri_material.push_back(material);
+      }
+    } else if (key == "o" || key == "g") {
+      std::string name = key == "o" ? line.rest() : "";
+      if (key == "g")  // several group names: one object named by all of them
+        for (size_t i = 1; i < line.tokens.size(); ++i) name += (i > 1 ? " " : "") + std::string(line.tokens[i]);
+      if (name.empty()) name = file_stem(path);
+      set_object(name);
+    } else if (key == "mtllib") {
+      if (line.tokens.size() < 2) throw InputError(path, where(line), "'mtllib': expected a file name");
+      // One name with spaces, or several names.
+      std::vector<std::string> files;
+      std::string whole = absolute_near(path, line.rest());
+      if (fs::is_regular_file(whole)) files.push_back(whole);
+      else
+        for (size_t i = 1; i < line.tokens.size(); ++i) files.push_back(absolute_near(path, std::string(line.tokens[i])));
+      for (const std::string& f : files) {
+        if (!fs::is_regular_file(f))
+          throw InputError(path, where(line), "material library '" + f + "' not found");
+        library_files.push_back(f);
+        for (MtlMaterial& m : parse_mtl(f)) library.emplace(m.name, std::move(m));  // first definition wins
+      }
+    } else if (key == "usemtl") {
+      std::string name = line.rest();
+      if (name.empty()) throw InputError(path, where(line), "'usemtl': expected a material name");
+      auto it = library.find(name);
+      if (it == library.end()) {
+        std::string libs;
+        for (const std::string& f : library_files) libs += (libs.empty() ? "" : ", ") + f;
+        throw InputError(path, where(line),
+                         "material '" + name + "' is not defined" +
+                             (libs.empty() ? std::string(" (no 'mtllib' before this line)") : " in " + libs));
+      }
+      auto [slot, added] = material_slot.emplace(name, uint32_t(out.materials.size()));
+      if (added) {
+        const MtlMaterial& m = it->second;
+        if (!m.map_kd.empty() && !fs::is_regular_file(m.map_kd))
+          throw InputError(m.file, "line " + std::to_string(m.map_kd_line), "texture '" + m.map_kd + "' not found");
+        out.materials.push_back({name, mtl_shade_tree(m)});
+      }
+      material = slot->second;
+      have_material = true;
+    }
+    // Everything else (s, l, p, vp, curves, ...) does not make triangles.
+  });
+  return out;
+}
+
+}  // namespace nytr::mesh

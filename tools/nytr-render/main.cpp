@@ -1,0 +1,73 @@
+// nytr-render: the physical renderer (path B). See README.md and formats/scene/SPEC.md.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "core/error.h"
+#include "core/tool.h"
+#include "integrators/integrator.h"
+#include "pbs/node.h"
+#include "render_tool.h"
+
+namespace {
+
+nytr::Vec3 parse_vec3(const std::string& s, const std::string& flag) {
+  float x, y, z;
+  char extra;
+  if (std::sscanf(s.c_str(), "%f,%f,%f%c", &x, &y, &z, &extra) != 3)
+    throw nytr::UsageError(flag + " expects X,Y,Z (got '" + s + "')");
+  return {x, y, z};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"nytr-render: physically based rendering of a scene (.json) or a geometry file (.nyg)"};
+  nytr::CommonOptions common;
+  nytr::add_common_options(app, common);
+  nytr::tools::RenderCommand cmd;
+  std::string pos, look, up, list, describe;
+  float fov = 0;
+  int spp = 0;
+  int64_t seed = -1;
+  std::string size, integrator;
+  app.add_option("input", cmd.input, "Scene file (.json) or geometry file (.nyg, quick form)");
+  app.add_option("-o,--output", cmd.output, "Output multi-channel EXR; a PNG preview is written beside it");
+  app.add_option("--camera-pos", pos, "Camera position X,Y,Z");
+  app.add_option("--camera-look", look, "Point the camera looks at X,Y,Z");
+  app.add_option("--camera-up", up, "Camera up vector X,Y,Z");
+  app.add_option("--fov", fov, "Vertical field of view in degrees");
+  app.add_option("--size", size, "Image size WxH");
+  app.add_option("--spp", spp, "Samples per pixel")->check(CLI::PositiveNumber);
+  app.add_option("--seed", seed, "Sampler seed")->check(CLI::NonNegativeNumber);
+  app.add_option("--integrator", integrator, "Light-transport algorithm: " + nytr::integrators::integrator_names());
+  app.add_option("--tile-size", cmd.tile_size, "Tile edge in pixels (work unit of a task)")->check(CLI::Range(8, 1024));
+  app.add_flag("--no-preview", cmd.no_preview, "Do not write the PNG preview");
+  app.add_option("--list", list, "List things and exit: nodes | integrators");
+  app.add_option("--describe", describe, "Print the manual of a shade-tree node and exit");
+  return nytr::run_tool("nytr-render", app, argc, argv, common, [&]() -> int {
+    if (!list.empty()) {
+      if (list == "nodes") std::fputs(nytr::pbs::list_nodes_text().c_str(), stdout);
+      else if (list == "integrators")
+        for (const auto& i : nytr::integrators::integrator_registry()) std::printf("%-8s %s\n", i.name.c_str(), i.doc.c_str());
+      else throw nytr::UsageError("--list takes nodes or integrators");
+      return 0;
+    }
+    if (!describe.empty()) {
+      std::fputs(nytr::pbs::describe_node_text(describe).c_str(), stdout);
+      return 0;
+    }
+    if (cmd.input.empty()) throw nytr::UsageError("no input given (a scene .json or a .nyg); see --help");
+    if (cmd.output.empty()) throw nytr::UsageError("no output given (-o OUT.exr)");
+    if (!pos.empty()) cmd.camera_pos = parse_vec3(pos, "--camera-pos");
+    if (!look.empty()) cmd.camera_look = parse_vec3(look, "--camera-look");
+    if (!up.empty()) cmd.camera_up = parse_vec3(up, "--camera-up");
+    if (fov > 0) cmd.fov = fov;
+    if (!size.empty()) cmd.size = size;
+    if (spp > 0) cmd.spp = spp;
+    if (seed >= 0) cmd.seed = seed;
+    if (!integrator.empty()) cmd.integrator = integrator;
+    cmd.sets = common.sets;
+    cmd.threads = common.threads;
+    return nytr::tools::run_render(cmd);
+  });
+}
