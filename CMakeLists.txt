@@ -48,6 +48,16 @@ function(nytr_add_test name)
     PROPERTIES ENVIRONMENT "NYTR_SOURCE_DIR=${PROJECT_SOURCE_DIR};NYTR_BINARY_DIR=${PROJECT_BINARY_DIR}")
 endfunction()
 
+# The render hot path spans several libraries (BSDF, lights, sampling, world, integrators):
+# link-time optimisation lets it inline across them.
+include(CheckIPOSupported)
+check_ipo_supported(RESULT NYTR_IPO_SUPPORTED OUTPUT _ipo_msg)
+function(nytr_hot_path target)
+  if(NYTR_IPO_SUPPORTED AND CMAKE_BUILD_TYPE STREQUAL "Release")
+    set_property(TARGET ${target} PROPERTY INTERPROCEDURAL_OPTIMIZATION TRUE)
+  endif()
+endfunction()
+
 add_subdirectory(modules)
 add_subdirectory(formats)
 add_subdirectory(polatsk)

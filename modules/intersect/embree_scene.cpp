@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/check.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "intersect/intersector.h"
@@ -24,6 +25,19 @@ struct EmbreeScene::Impl {
   RTCDevice device = nullptr;
   RTCScene top = nullptr;
   std::vector<RTCScene> meshes;
+  struct MeshSource {
+    const float* positions;
+    uint32_t vertex_count;
+    const uint32_t* indices;
+    uint32_t triangle_count;
+  };
+  std::vector<MeshSource> sources;
+  struct Placement {
+    uint32_t mesh;
+    Mat4 xf;
+  };
+  std::vector<Placement> placements;
+  std::vector<uint32_t> instance_of_geom;  // top-level geometry id -> instance index
   Bounds3 bounds;
 };
 
@@ -36,48 +50,83 @@ EmbreeScene::EmbreeScene() : impl_(std::make_unique<Impl>()) {
 }
 
 EmbreeScene::~EmbreeScene() {
-  for (RTCScene s : impl_->meshes) rtcReleaseScene(s);
+  for (RTCScene s : impl_->meshes)
+    if (s) rtcReleaseScene(s);
   if (impl_->top) rtcReleaseScene(impl_->top);
   if (impl_->device) rtcReleaseDevice(impl_->device);
 }
 
-uint32_t EmbreeScene::add_mesh(const float* positions, uint32_t vertex_count, const uint32_t* indices,
-                               uint32_t triangle_count) {
-  RTCScene s = rtcNewScene(impl_->device);
-  rtcSetSceneBuildQuality(s, RTC_BUILD_QUALITY_HIGH);
-  RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+namespace {
+RTCGeometry triangle_geometry(RTCDevice device, const float* positions, uint32_t vertex_count, const uint32_t* indices,
+                              uint32_t triangle_count) {
+  RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, positions, 0, 3 * sizeof(float),
                              vertex_count);
   rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, indices, 0, 3 * sizeof(uint32_t),
                              triangle_count);
   rtcSetGeometryBuildQuality(g, RTC_BUILD_QUALITY_HIGH);
   rtcCommitGeometry(g);
-  rtcAttachGeometryByID(s, g, 0);
-  rtcReleaseGeometry(g);
-  rtcCommitScene(s);
-  impl_->meshes.push_back(s);
+  return g;
+}
+}  // namespace
+
+uint32_t EmbreeScene::add_mesh(const float* positions, uint32_t vertex_count, const uint32_t* indices,
+                               uint32_t triangle_count) {
+  impl_->sources.push_back({positions, vertex_count, indices, triangle_count});
+  impl_->meshes.push_back(nullptr);
   return uint32_t(impl_->meshes.size() - 1);
 }
 
-uint32_t EmbreeScene::add_instance(uint32_t mesh, const Mat4& xf) {
-  RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_INSTANCE);
-  rtcSetGeometryInstancedScene(g, impl_->meshes.at(mesh));
-  rtcSetGeometryTimeStepCount(g, 1);
-  rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, glm::value_ptr(xf));
-  rtcCommitGeometry(g);
-  unsigned id = rtcAttachGeometry(impl_->top, g);
+static RTCScene build_prototype(RTCDevice device, const float* positions, uint32_t vertex_count, const uint32_t* indices,
+                                uint32_t triangle_count) {
+  RTCScene s = rtcNewScene(device);
+  rtcSetSceneBuildQuality(s, RTC_BUILD_QUALITY_HIGH);
+  RTCGeometry g = triangle_geometry(device, positions, vertex_count, indices, triangle_count);
+  rtcAttachGeometryByID(s, g, 0);
   rtcReleaseGeometry(g);
-  return id;
+  rtcCommitScene(s);
+  return s;
+}
+
+uint32_t EmbreeScene::add_instance(uint32_t mesh, const Mat4& xf) {
+  NYTR_CHECK(mesh < impl_->sources.size());
+  impl_->placements.push_back({mesh, xf});
+  return uint32_t(impl_->placements.size() - 1);
 }
 
 void EmbreeScene::commit() {
-  rtcCommitScene(impl_->top);
+  Impl& m = *impl_;
+  std::vector<int> uses(m.sources.size(), 0);
+  for (const auto& p : m.placements) ++uses[p.mesh];
+  for (uint32_t i = 0; i < m.placements.size(); ++i) {
+    const Impl::Placement& p = m.placements[i];
+    const Impl::MeshSource& src = m.sources[p.mesh];
+    unsigned id;
+    if (uses[p.mesh] == 1 && p.xf == Mat4(1.f)) {
+      RTCGeometry g = triangle_geometry(m.device, src.positions, src.vertex_count, src.indices, src.triangle_count);
+      id = rtcAttachGeometry(m.top, g);
+      rtcReleaseGeometry(g);
+    } else {
+      if (!m.meshes[p.mesh])
+        m.meshes[p.mesh] = build_prototype(m.device, src.positions, src.vertex_count, src.indices, src.triangle_count);
+      RTCGeometry g = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_INSTANCE);
+      rtcSetGeometryInstancedScene(g, m.meshes[p.mesh]);
+      rtcSetGeometryTimeStepCount(g, 1);
+      rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, glm::value_ptr(p.xf));
+      rtcCommitGeometry(g);
+      id = rtcAttachGeometry(m.top, g);
+      rtcReleaseGeometry(g);
+    }
+    if (m.instance_of_geom.size() <= id) m.instance_of_geom.resize(id + 1, UINT32_MAX);
+    m.instance_of_geom[id] = i;
+  }
+  rtcCommitScene(m.top);
   RTCBounds b;
-  rtcGetSceneBounds(impl_->top, &b);
-  impl_->bounds = Bounds3{};
+  rtcGetSceneBounds(m.top, &b);
+  m.bounds = Bounds3{};
   if (b.lower_x <= b.upper_x) {
-    impl_->bounds.extend(Vec3(b.lower_x, b.lower_y, b.lower_z));
-    impl_->bounds.extend(Vec3(b.upper_x, b.upper_y, b.upper_z));
+    m.bounds.extend(Vec3(b.lower_x, b.lower_y, b.lower_z));
+    m.bounds.extend(Vec3(b.upper_x, b.upper_y, b.upper_z));
   }
 }
 
@@ -102,7 +151,8 @@ bool EmbreeScene::intersect(const Ray& ray, Hit& hit) const {
   rtcIntersect1(impl_->top, &ctx, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
   hit.t = rh.ray.tfar;
-  hit.instance = rh.hit.instID[0];
+  unsigned top = rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID ? rh.hit.instID[0] : rh.hit.geomID;
+  hit.instance = impl_->instance_of_geom[top];
   hit.primitive = rh.hit.primID;
   hit.u = rh.hit.u;
   hit.v = rh.hit.v;

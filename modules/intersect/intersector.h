@@ -44,6 +44,9 @@ class EmbreeScene : public Intersector {
   EmbreeScene& operator=(const EmbreeScene&) = delete;
 
   uint32_t add_mesh(const float* positions, uint32_t vertex_count, const uint32_t* indices, uint32_t triangle_count);
+  // Places a mesh in the scene; returns the instance index that hits report. A mesh placed once
+  // with the identity transform is put in the top-level scene directly (no instance traversal,
+  // noticeably faster for single-object scenes); others become Embree instances.
   uint32_t add_instance(uint32_t mesh, const Mat4& object_to_world);
   void commit();
 

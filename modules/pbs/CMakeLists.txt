@@ -4,3 +4,4 @@ target_link_libraries(nytr_pbs PUBLIC nytr::core nytr::sampling nlohmann_json::n
                       PRIVATE OpenImageIO::OpenImageIO nytr::warnings)
 
 nytr_add_test(pbs_test SOURCES bsdf_test.cpp graph_test.cpp LIBS nytr::pbs nytr::chi2)
+nytr_hot_path(nytr_pbs)

@@ -202,7 +202,12 @@ std::optional<BSDFSample> BSDF::sample(const Vec3& wo_w, float uc, Vec2 u, Trans
     s->weight = weights_[chosen] * s->weight / (sel_[chosen] / total);
     return s;
   }
-  // Non-specular: combine with every other non-specular lobe (one-sample MIS over lobes).
+  // A lone lobe's own pdf and weight are exact; otherwise combine with every other non-specular
+  // lobe (one-sample MIS over lobes).
+  if (count_ == 1) {
+    s->weight *= weights_[0];
+    return s;
+  }
   s->pdf = pdf(wo_w, wi_w, mask);
   if (!(s->pdf > 0.f)) return std::nullopt;
   s->weight = f(wo_w, wi_w, mode, mask) * std::abs(glm::dot(wi_w, frame_.n)) / s->pdf;

@@ -6,5 +6,6 @@ target_link_libraries(nytr_render_world PUBLIC nytr::core nytr::scene nytr::inte
 
 add_library(nytr_render render.cpp)
 add_library(nytr::render ALIAS nytr_render)
-target_link_libraries(nytr_render PUBLIC nytr::render_world PRIVATE nytr::integrators nytr::film polatsk::polatsk
+target_link_libraries(nytr_render PUBLIC nytr::render_world PRIVATE nytr::format_geometry nytr::integrators nytr::film polatsk::polatsk
                       nytr::warnings)
+nytr_hot_path(nytr_render_world)

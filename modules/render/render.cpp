@@ -10,6 +10,7 @@
 #include "core/log.h"
 #include "core/tool.h"
 #include "film/film.h"
+#include "geometry/nyg.h"
 #include "integrators/integrator.h"
 #include "polatsk/interrupt.h"
 #include "polatsk/pool.h"

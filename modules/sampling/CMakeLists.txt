@@ -10,3 +10,4 @@ target_link_libraries(nytr_chi2 PUBLIC nytr::sampling PRIVATE nytr::warnings)
 
 nytr_add_test(sampling_test SOURCES sampling_test.cpp LIBS nytr::sampling nytr::chi2)
 nytr_add_test(chi2_test SOURCES chi2_test.cpp LIBS nytr::chi2)
+nytr_hot_path(nytr_sampling)

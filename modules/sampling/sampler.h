@@ -63,11 +63,24 @@ inline constexpr SobolDim1 kSobolDim1{};
 
 // First Sobol' dimension: the van der Corput radical inverse of the index.
 inline constexpr uint32_t sobol0(uint32_t index) { return reverse_bits32(index); }
+// The product with the generator matrix, a byte of the index at a time: four lookups in 4 KiB of
+// tables instead of a loop over the index's bits (the loop was the sampler's hot spot).
+struct SobolDim1Bytes {
+  uint32_t t[4][256]{};
+  constexpr SobolDim1Bytes() {
+    for (int b = 0; b < 4; ++b)
+      for (uint32_t x = 0; x < 256; ++x) {
+        uint32_t r = 0;
+        for (int i = 0; i < 8; ++i)
+          if (x & (1u << i)) r ^= kSobolDim1.v[8 * b + i];
+        t[b][x] = r;
+      }
+  }
+};
+inline constexpr SobolDim1Bytes kSobolDim1Bytes{};
 inline constexpr uint32_t sobol1(uint32_t index) {
-  uint32_t r = 0;
-  for (int i = 0; index != 0; index >>= 1, ++i)
-    if (index & 1u) r ^= kSobolDim1.v[i];
-  return r;
+  return kSobolDim1Bytes.t[0][index & 0xffu] ^ kSobolDim1Bytes.t[1][(index >> 8) & 0xffu] ^
+         kSobolDim1Bytes.t[2][(index >> 16) & 0xffu] ^ kSobolDim1Bytes.t[3][index >> 24];
 }
 
 // A pseudo-random permutation of [0, n) evaluated at i < n: Burley's shuffling, an Owen scramble of

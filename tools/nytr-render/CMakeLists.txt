@@ -5,3 +5,4 @@ target_link_libraries(nytr_render_tool PUBLIC nytr::render nytr::scene nytr::for
 add_executable(nytr-render main.cpp)
 target_link_libraries(nytr-render PRIVATE nytr_render_tool nytr::integrators nytr::pbs CLI11::CLI11 nytr::warnings)
 set_target_properties(nytr-render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+nytr_hot_path(nytr-render)
