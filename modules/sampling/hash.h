@@ -40,11 +40,11 @@ inline constexpr uint64_t hash(Ts... values) {
 }
 
 inline constexpr uint32_t reverse_bits32(uint32_t v) {
+  // Bytes by one bswap instruction, then the bits within each byte (it is on the sampler's hot path).
+  v = __builtin_bswap32(v);
   v = ((v >> 1) & 0x55555555u) | ((v & 0x55555555u) << 1);
   v = ((v >> 2) & 0x33333333u) | ((v & 0x33333333u) << 2);
-  v = ((v >> 4) & 0x0f0f0f0fu) | ((v & 0x0f0f0f0fu) << 4);
-  v = ((v >> 8) & 0x00ff00ffu) | ((v & 0x00ff00ffu) << 8);
-  return (v >> 16) | (v << 16);
+  return ((v >> 4) & 0x0f0f0f0fu) | ((v & 0x0f0f0f0fu) << 4);
 }
 
 // The top 24 bits of v as a float in [0, 1): exact, and never 1.0.

@@ -127,6 +127,9 @@ class Sampler {
     dimension_ += 2;
     return sample_2d(h);
   }
+  // Moves past `n` dimensions without computing them: a path that does not need a value still
+  // consumes its dimension, so later bounces keep their dimensions.
+  void skip(uint32_t n) { dimension_ += n; }
   // The position inside the pixel. It has a dimension of its own, outside the numbered ones, so it
   // is the same whenever in the sample it is requested and does not shift the other dimensions.
   Vec2 get_pixel_2d() const { return sample_2d(dimension_hash(kPixelDimension)); }

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <glm/gtc/type_ptr.hpp>
 #include <map>
+#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/file.h"
@@ -27,6 +28,7 @@ void check_signature(const std::string& path, const std::string& format) {
   auto starts = [&](const char* s) { return b.size() >= std::strlen(s) && std::memcmp(b.data(), s, std::strlen(s)) == 0; };
   if (format == "ply") {
     if (!(starts("ply\n") || starts("ply\r\n"))) throw InputError(path, "byte 0", "not a PLY file (no 'ply' line at the start)");
+    check_ply(path, b);
   } else if (format == "glb") {
     if (!starts("glTF")) throw InputError(path, "byte 0", "not a binary glTF file (no 'glTF' magic)");
     if (b.size() < 20) throw InputError(path, "byte " + std::to_string(b.size()), "truncated GLB header");
@@ -34,6 +36,14 @@ void check_signature(const std::string& path, const std::string& format) {
     size_t i = starts("\xef\xbb\xbf") ? 3 : 0;
     while (i < b.size() && std::isspace(b[i])) ++i;
     if (i >= b.size() || b[i] != '{') throw InputError(path, "byte " + std::to_string(i), "not a glTF file (expected a JSON object)");
+    // assimp says only "no suitable reader" for broken JSON; nlohmann says where.
+    try {
+      (void)nlohmann::json::parse(b.begin(), b.end());
+    } catch (const nlohmann::json::parse_error& e) {
+      std::string what = e.what();
+      if (size_t colon = what.find("parse error"); colon != std::string::npos) what = what.substr(colon);
+      throw InputError(path, "byte " + std::to_string(e.byte), "not valid JSON: " + what);
+    }
   }
 }
 

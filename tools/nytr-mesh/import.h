@@ -42,4 +42,8 @@ CornerNormals crease_normals(const std::vector<Vec3>& points, const std::vector<
 
 std::string file_stem(const std::string& path);
 
+// Throws InputError (line or byte) for a PLY file that assimp would hang on or misreport: no
+// end_header, a truncated body, non-finite vertex coordinates, face indices out of range.
+void check_ply(const std::string& path, const std::vector<uint8_t>& bytes);
+
 }  // namespace nytr::mesh

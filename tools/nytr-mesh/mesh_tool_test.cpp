@@ -31,7 +31,8 @@ std::string slurp(const std::string& p) {
 }
 
 ToolRun run(const std::string& dir, const std::string& args) {
-  std::string cmd = std::string(NYTR_MESH_EXE) + " " + args + " >" + dir + "/stdout.txt 2>" + dir + "/stderr.txt";
+  // timeout: a hang in an importer fails the test instead of blocking the suite.
+  std::string cmd = "timeout 60 " + std::string(NYTR_MESH_EXE) + " " + args + " >" + dir + "/stdout.txt 2>" + dir + "/stderr.txt";
   int status = std::system(cmd.c_str());
   ToolRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir + "/stdout.txt"), slurp(dir + "/stderr.txt")};
   fs::remove(dir + "/stdout.txt");
@@ -120,10 +121,16 @@ TEST(MeshTool, BadInputsExitWith3AndLeaveNoOutput) {
       {"empty obj", "e.obj", "v 0 0 0\nv 1 0 0\n", "e.obj: empty mesh"},
       {"empty file", "z.obj", "", "z.obj: empty mesh"},
       {"garbage ply", "g.ply", "this is not a ply file\n", "g.ply:byte 0: not a PLY file"},
-      {"truncated binary ply", "t.ply", bytes_str(triangle_ply_binary()).substr(0, 200), "t.ply"},
-      {"nan binary ply", "n.ply", bytes_str(triangle_ply_binary(2, nan)), "NaN coordinate"},
-      {"index ply", "x.ply", triangle_ply_ascii("", 7), "x.ply"},
-      {"garbage gltf", "g.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [ {", "g.gltf"},
+      {"truncated ply header", "h.ply", triangle_ply_ascii().substr(0, triangle_ply_ascii().find("element face")),
+       "h.ply:line 6: the header has no 'end_header' line"},
+      {"truncated ascii ply", "t.ply", triangle_ply_ascii().substr(0, triangle_ply_ascii().size() - 4),
+       "t.ply:line 13: file ends in face 0 of 1 (truncated)"},
+      {"truncated binary ply", "t.ply", bytes_str(triangle_ply_binary()).substr(0, 200), "t.ply:byte 200: file ends in vertex"},
+      {"nan binary ply", "n.ply", bytes_str(triangle_ply_binary(2, nan)), "n.ply:byte 169: NaN coordinate in vertex 0"},
+      {"nan ascii ply", "n.ply", triangle_ply_ascii("nan 0 0"), "n.ply:line 10: NaN coordinate in vertex 0"},
+      {"index ply", "x.ply", triangle_ply_ascii("", 7), "x.ply:line 13: face 0: vertex index 7 is out of range (3 vertices)"},
+      {"index binary ply", "x.ply", bytes_str(triangle_ply_binary(3)), "face 0: vertex index 3 is out of range"},
+      {"garbage gltf", "g.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [ {", "g.gltf:byte 44: not valid JSON"},
       {"not json gltf", "g.gltf", "PK\x03\x04", "g.gltf:byte 0: not a glTF file"},
       {"nan gltf", "n.gltf", triangle_gltf(nan_gltf), "NaN coordinate"},
       {"missing gltf texture", "mt.gltf", triangle_gltf(missing_tex), "mt.gltf:material 'gold': texture"},
@@ -149,7 +156,8 @@ TEST(MeshTool, BadInputsExitWith3AndLeaveNoOutput) {
     EXPECT_EQ(error_line.rfind("nytr-mesh: error: " + dir + "/", 0), 0u) << r.err;
     EXPECT_NE(error_line.find(c.expected), std::string::npos) << "expected '" << c.expected << "' in: " << r.err;
     size_t errors = 0;
-    for (size_t at = r.err.find("error"); at != std::string::npos; at = r.err.find("error", at + 1)) ++errors;
+    for (size_t at = r.err.find("nytr-mesh: error:"); at != std::string::npos; at = r.err.find("nytr-mesh: error:", at + 1))
+      ++errors;
     EXPECT_EQ(errors, 1u) << r.err;
     expect_only(dir, inputs);
   }

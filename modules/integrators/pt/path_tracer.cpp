@@ -116,14 +116,18 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
 
           // Next-event estimation. Dimensions are drawn even when unused so that every bounce
           // consumes the same sample dimensions.
-          float u_light = sampler.get_1d();
-          Vec2 u_ls = sampler.get_2d();
           if (bsdf.has_non_specular() && w.lights.size() > 0) {
+            float u_light = w.lights.size() > 1 ? sampler.get_1d() : (sampler.skip(1), 0.5f);
+            Vec2 u_ls = sampler.get_2d();
             DirectSample ds = sample_direct(w, si, bsdf, wo, u_light, u_ls, rays);
             if (ds.valid) acc.add(beta * ds.L, ds.light, depth + 1);
+          } else {
+            sampler.skip(3);
           }
 
-          float uc = sampler.get_1d();
+          // A lone Lambert lobe ignores the lobe-choice number: do not compute it.
+          bool needs_uc = bsdf.lobe_count() > 1 || (bsdf.flags() & (pbs::kGlossy | pbs::kSpecular));
+          float uc = needs_uc ? sampler.get_1d() : (sampler.skip(1), 0.5f);
           Vec2 u = sampler.get_2d();
           auto bs = bsdf.sample(wo, uc, u);
           if (!bs || is_black(bs->weight)) break;
@@ -135,12 +139,13 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
           ray = w.spawn(si.P, si.Ng, bs->wi);
 
           // Russian roulette (pbrt-v4): survival ∝ throughput with the η² radiance scaling undone.
-          float u_rr = sampler.get_1d();
           Color rr_beta = beta * eta_scale;
           if (depth + 1 >= cfg.rr_depth && max_component(rr_beta) < 1.f) {
             float q = std::max(0.f, 1.f - max_component(rr_beta));
-            if (u_rr < q) break;
+            if (sampler.get_1d() < q) break;
             beta /= 1.f - q;
+          } else {
+            sampler.skip(1);
           }
         }
         rec.L = acc.L;

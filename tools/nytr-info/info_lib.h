@@ -1,0 +1,21 @@
+// nytr-info as a library: what an intermediate file holds (version, counts, bounds, names, what
+// it was made from), as iinfo does for images. One function per file type, found by extension.
+#pragma once
+
+#include <ostream>
+#include <string>
+
+namespace nytr::info {
+
+struct InfoOptions {
+  bool sections = false;  // also list the file's section table / internal layout
+};
+
+// Prints a description of `path` to `out`. Throws InputError for a bad file or an unsupported
+// file type (exit 3).
+void print_info(const std::string& path, std::ostream& out, const InfoOptions& options = {});
+
+// The per-format printers (print_info dispatches on the extension).
+void print_geometry_info(const std::string& path, std::ostream& out, const InfoOptions& options);
+
+}  // namespace nytr::info

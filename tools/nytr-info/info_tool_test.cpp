@@ -1,0 +1,79 @@
+// Runs the real nytr-info binary on a file written by write_geometry.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "geometry/nyg.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ToolRun {
+  int code;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+ToolRun run(const fs::path& dir, const std::string& args) {
+  std::string cmd = "timeout 60 " + std::string(NYTR_INFO_EXE) + " " + args + " >" + (dir / "o.txt").string() + " 2>" +
+                    (dir / "e.txt").string();
+  int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "o.txt"), slurp(dir / "e.txt")};
+}
+
+fs::path fresh_dir() {
+  fs::path d = fs::temp_directory_path() / ("nytr_info_test_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(InfoTool, DescribesAGeometryFile) {
+  fs::path dir = fresh_dir();
+  nytr::geometry::MeshData m;
+  m.positions = {0, 0, 0, 1, 0, 0, 0, 2, 0};
+  m.normals = {0, 0, 1, 0, 0, 1, 0, 0, 1};
+  m.indices = {0, 1, 2};
+  m.triangle_object = {0};
+  m.triangle_material = {0};
+  m.object_names = {"wedge"};
+  m.materials = {{"clay", R"({"nodes":{"b":{"type":"lambert","color":0.5}},"output":"b"})"}};
+  m.source_path = "/src/wedge.obj";
+  m.source_hash = "00112233445566ff";
+  m.settings_json = R"({"crease_angle_deg":30})";
+  nytr::geometry::write_geometry((dir / "w.nyg").string(), m);
+  ToolRun r = run(dir, (dir / "w.nyg").string() + " --sections");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  for (const char* expected :
+       {"nytr geometry (.nyg) version 1", "vertices:  3", "triangles: 1", "normals:   yes", "uvs:       no",
+        "bounds:    (0, 0, 0) - (1, 2, 0)", "0 wedge (1 triangles)", "0 clay (1 triangles): {\"nodes\"",
+        "source:    /src/wedge.obj", "00112233445566ff", "crease_angle_deg", "made by:   nytr", "positions (id 1)"})
+    EXPECT_NE(r.out.find(expected), std::string::npos) << "missing '" << expected << "' in:\n" << r.out;
+}
+
+TEST(InfoTool, BadAndUnsupportedFilesExitWith3) {
+  fs::path dir = fresh_dir();
+  std::ofstream(dir / "x.exr") << "not yet";
+  ToolRun r = run(dir, (dir / "x.exr").string());
+  EXPECT_EQ(r.code, 3);
+  EXPECT_EQ(r.out, "");
+  EXPECT_NE(r.err.find("x.exr: unsupported file type '.exr'"), std::string::npos) << r.err;
+  std::ofstream(dir / "bad.nyg") << "garbage";
+  r = run(dir, (dir / "bad.nyg").string());
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("bad.nyg:byte 0"), std::string::npos) << r.err;
+}

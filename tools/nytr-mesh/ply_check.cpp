@@ -1,0 +1,225 @@
+// A walk over a PLY file before assimp reads it: assimp 5.2 hangs on a header without
+// `end_header` and reports a truncated body as "index out of range". This checks the header, the
+// body's length, the vertex coordinates and the face indices, with a line (ASCII) or byte
+// (binary) for each error.
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <string_view>
+
+#include "core/error.h"
+#include "import.h"
+
+namespace nytr::mesh {
+namespace {
+
+struct Property {
+  std::string name;
+  bool list = false;
+  std::string count_type, type;
+};
+struct Element {
+  std::string name;
+  uint64_t count = 0;
+  std::vector<Property> properties;
+};
+
+int type_size(const std::string& t) {
+  if (t == "char" || t == "int8" || t == "uchar" || t == "uint8") return 1;
+  if (t == "short" || t == "int16" || t == "ushort" || t == "uint16") return 2;
+  if (t == "int" || t == "int32" || t == "uint" || t == "uint32" || t == "float" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+bool is_coordinate(const Element& e, const Property& p) {
+  return e.name == "vertex" && !p.list && (p.name == "x" || p.name == "y" || p.name == "z");
+}
+bool is_face_indices(const Element& e, const Property& p) {
+  return e.name == "face" && p.list && (p.name == "vertex_indices" || p.name == "vertex_index");
+}
+
+// A binary value of type t at p as a double.
+double load(const uint8_t* p, const std::string& t, bool swap) {
+  uint8_t b[8];
+  int n = type_size(t);
+  std::memcpy(b, p, size_t(n));
+  if (swap) std::reverse(b, b + n);
+  auto as = [&](auto v) {
+    std::memcpy(&v, b, sizeof v);
+    return double(v);
+  };
+  if (t == "char" || t == "int8") return as(int8_t());
+  if (t == "uchar" || t == "uint8") return as(uint8_t());
+  if (t == "short" || t == "int16") return as(int16_t());
+  if (t == "ushort" || t == "uint16") return as(uint16_t());
+  if (t == "int" || t == "int32") return as(int32_t());
+  if (t == "uint" || t == "uint32") return as(uint32_t());
+  if (t == "float" || t == "float32") return as(float());
+  return as(double());
+}
+
+}  // namespace
+
+void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
+  const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  size_t pos = 0;
+  int line_no = 0;
+  std::string format;
+  std::vector<Element> elements;
+  bool ended = false;
+  auto line_error = [&](const std::string& m) { throw InputError(path, "line " + std::to_string(line_no), m); };
+  while (pos < text.size() && !ended) {
+    size_t eol = text.find('\n', pos);
+    if (eol == std::string_view::npos) eol = text.size();
+    std::string_view line = text.substr(pos, eol - pos);
+    pos = eol + 1;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    std::vector<std::string> t;
+    for (size_t i = 0; i < line.size();) {
+      while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+      size_t j = i;
+      while (j < line.size() && line[j] != ' ' && line[j] != '\t') ++j;
+      if (j > i) t.emplace_back(line.substr(i, j - i));
+      i = j;
+    }
+    if (line_no == 1) {
+      if (t.size() != 1 || t[0] != "ply") line_error("not a PLY file (no 'ply' line at the start)");
+      continue;
+    }
+    if (t.empty() || t[0] == "comment" || t[0] == "obj_info") continue;
+    if (t[0] == "format") {
+      if (t.size() < 3 || (t[1] != "ascii" && t[1] != "binary_little_endian" && t[1] != "binary_big_endian"))
+        line_error("expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
+      format = t[1];
+    } else if (t[0] == "element") {
+      Element e;
+      uint64_t n = 0;
+      if (t.size() != 3 || std::from_chars(t[2].data(), t[2].data() + t[2].size(), n).ec != std::errc())
+        line_error("expected 'element NAME COUNT'");
+      e.name = t[1];
+      e.count = n;
+      elements.push_back(e);
+    } else if (t[0] == "property") {
+      if (elements.empty()) line_error("'property' before the first 'element'");
+      Property p;
+      if (t.size() == 5 && t[1] == "list") {
+        p.list = true;
+        p.count_type = t[2];
+        p.type = t[3];
+        p.name = t[4];
+        if (!type_size(p.count_type) || !type_size(p.type)) line_error("unknown property type");
+      } else if (t.size() == 3) {
+        p.type = t[1];
+        p.name = t[2];
+        if (!type_size(p.type)) line_error("unknown property type '" + p.type + "'");
+      } else {
+        line_error("expected 'property TYPE NAME' or 'property list COUNT_TYPE TYPE NAME'");
+      }
+      elements.back().properties.push_back(p);
+    } else if (t[0] == "end_header") {
+      ended = true;
+    } else {
+      line_error("unexpected '" + t[0] + "' in the header");
+    }
+  }
+  if (!ended) throw InputError(path, "line " + std::to_string(line_no), "the header has no 'end_header' line (truncated file?)");
+  if (format.empty()) throw InputError(path, "line 2", "no 'format' line in the header");
+  uint64_t vertex_count = 0;
+  for (const Element& e : elements)
+    if (e.name == "vertex") vertex_count = e.count;
+
+  if (format == "ascii") {
+    // A stream of numbers; items need not keep to one line.
+    auto next = [&](const Element& e, uint64_t item, double& v) {
+      for (;;) {
+        while (pos < text.size() && (text[pos] == ' ' || text[pos] == '\t' || text[pos] == '\r')) ++pos;
+        if (pos >= text.size())
+          throw InputError(path, "line " + std::to_string(line_no),
+                           "file ends in " + e.name + " " + std::to_string(item) + " of " + std::to_string(e.count) +
+                               " (truncated)");
+        if (text[pos] == '\n') {
+          ++pos;
+          ++line_no;
+          continue;
+        }
+        size_t j = pos;
+        while (j < text.size() && !std::isspace(static_cast<unsigned char>(text[j]))) ++j;
+        std::string_view tok = text.substr(pos, j - pos);
+        pos = j;
+        if (!tok.empty() && tok[0] == '+') tok.remove_prefix(1);
+        auto [end, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+        if (ec != std::errc() || end != tok.data() + tok.size())
+          throw InputError(path, "line " + std::to_string(line_no), "expected a number, found '" + std::string(tok) + "'");
+        return;
+      }
+    };
+    ++line_no;  // the first body line
+    for (const Element& e : elements)
+      for (uint64_t i = 0; i < e.count; ++i)
+        for (const Property& p : e.properties) {
+          double v;
+          next(e, i, v);
+          if (!p.list) {
+            if (is_coordinate(e, p) && !std::isfinite(float(v)))
+              throw InputError(path, "line " + std::to_string(line_no),
+                               std::string(std::isnan(v) ? "NaN" : "infinite") + " coordinate in vertex " + std::to_string(i));
+            continue;
+          }
+          if (v < 0 || v != std::floor(v)) throw InputError(path, "line " + std::to_string(line_no), "bad list length");
+          for (uint64_t k = 0, n = uint64_t(v); k < n; ++k) {
+            double x;
+            next(e, i, x);
+            if (is_face_indices(e, p) && (x < 0 || x >= double(vertex_count)))
+              throw InputError(path, "line " + std::to_string(line_no),
+                               "face " + std::to_string(i) + ": vertex index " + std::to_string(int64_t(x)) +
+                                   " is out of range (" + std::to_string(vertex_count) + " vertices)");
+          }
+        }
+    return;
+  }
+
+  const bool swap = (format == "binary_big_endian") != (std::endian::native == std::endian::big);
+  auto need = [&](const Element& e, uint64_t item, uint64_t n) {
+    if (bytes.size() - pos < n)
+      throw InputError(path, "byte " + std::to_string(bytes.size()),
+                       "file ends in " + e.name + " " + std::to_string(item) + " of " + std::to_string(e.count) +
+                           " (truncated)");
+  };
+  if (pos > bytes.size()) pos = bytes.size();
+  for (const Element& e : elements)
+    for (uint64_t i = 0; i < e.count; ++i)
+      for (const Property& p : e.properties) {
+        if (!p.list) {
+          int s = type_size(p.type);
+          need(e, i, uint64_t(s));
+          if (is_coordinate(e, p)) {
+            double v = load(bytes.data() + pos, p.type, swap);
+            if (!std::isfinite(float(v)))
+              throw InputError(path, "byte " + std::to_string(pos),
+                               std::string(std::isnan(v) ? "NaN" : "infinite") + " coordinate in vertex " + std::to_string(i));
+          }
+          pos += size_t(s);
+          continue;
+        }
+        int cs = type_size(p.count_type), s = type_size(p.type);
+        need(e, i, uint64_t(cs));
+        double n = load(bytes.data() + pos, p.count_type, swap);
+        if (n < 0) throw InputError(path, "byte " + std::to_string(pos), "negative list length");
+        pos += size_t(cs);
+        need(e, i, uint64_t(n) * uint64_t(s));
+        for (uint64_t k = 0; k < uint64_t(n); ++k, pos += size_t(s)) {
+          if (!is_face_indices(e, p)) continue;
+          double x = load(bytes.data() + pos, p.type, swap);
+          if (x < 0 || x >= double(vertex_count))
+            throw InputError(path, "byte " + std::to_string(pos),
+                             "face " + std::to_string(i) + ": vertex index " + std::to_string(int64_t(x)) +
+                                 " is out of range (" + std::to_string(vertex_count) + " vertices)");
+        }
+      }
+}
+
+}  // namespace nytr::mesh
