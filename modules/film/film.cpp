@@ -96,6 +96,9 @@ Film::Film(const FilmLayout& layout) : Film(layout, PixelRect{0, 0, layout.width
 Film::Film(const FilmLayout& layout, const PixelRect& rect) : layout_(layout), rect_(rect) {
   static_assert(sizeof(IdList) == 24, "coverage lists are per pixel: keep them small");
   if (std::string p = layout_problem(layout_); !p.empty()) throw UsageError("film: " + p);
+  NYTR_CHECK_MSG(rect_.width() > 0 && rect_.height() > 0 && rect_.x0 >= 0 && rect_.y0 >= 0 &&
+                     rect_.x1 <= layout_.width && rect_.y1 <= layout_.height,
+                 "film: rectangle empty or outside the image");
   stride_ = slot::light_groups + 3 * layout_.light_groups.size();
   size_t n = size_t(rect_.width()) * size_t(rect_.height());
   sums_.assign(n * stride_, 0.0);

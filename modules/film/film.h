@@ -67,6 +67,8 @@ class Film {
   // The whole image. Throws UsageError for an invalid layout (size not positive or above 65536,
   // bad light-group names).
   explicit Film(const FilmLayout& layout);
+  // An empty tile of the image: rect must lie inside the layout's image (NYTR_CHECK).
+  Film(const FilmLayout& layout, const PixelRect& rect);
   Film(const Film& other);
   Film(Film&&) noexcept;
   Film& operator=(const Film& other);
@@ -136,7 +138,6 @@ class Film {
 
  private:
   class IdList;  // sorted small list of (id, sample count), defined in film_internal.h
-  Film(const FilmLayout& layout, const PixelRect& rect);
   size_t index(int x, int y) const;
   const double* sums(int x, int y) const;
 

@@ -42,3 +42,26 @@ TEST(Embree, HitsMissesAndInstances) {
   Bounds3 b = s.bounds();
   EXPECT_NEAR(b.hi.z, 5.f, 1e-5f);
 }
+
+TEST(Embree, SinglePlacementsAreDirectGeometryWithStableInstanceIndices) {
+  // Mesh 0 placed once with the identity (attached directly), mesh 1 twice (instanced): the hit's
+  // instance index is always the add_instance() order.
+  EmbreeScene s;
+  uint32_t a = s.add_mesh(kPositions, 4, kIndices, 2);
+  uint32_t b = s.add_mesh(kPositions, 4, kIndices, 2);
+  uint32_t i0 = s.add_instance(b, glm::translate(Mat4(1.f), Vec3(0, 0, 2)));
+  uint32_t i1 = s.add_instance(a, Mat4(1.f));
+  uint32_t i2 = s.add_instance(b, glm::translate(Mat4(1.f), Vec3(0, 0, 4)));
+  s.commit();
+  EXPECT_EQ(i0, 0u);
+  EXPECT_EQ(i1, 1u);
+  EXPECT_EQ(i2, 2u);
+  Hit h;
+  ASSERT_TRUE(s.intersect(Ray{Vec3(0.5f, 0.4f, -1.f), Vec3(0, 0, 1)}, h));
+  EXPECT_EQ(h.instance, 1u);
+  ASSERT_TRUE(s.intersect(Ray{Vec3(0.5f, 0.4f, 1.f), Vec3(0, 0, 1)}, h));
+  EXPECT_EQ(h.instance, 0u);
+  ASSERT_TRUE(s.intersect(Ray{Vec3(0.5f, 0.4f, 3.f), Vec3(0, 0, 1)}, h));
+  EXPECT_EQ(h.instance, 2u);
+  EXPECT_NEAR(h.t, 1.f, 1e-5f);
+}

@@ -28,7 +28,7 @@ struct TileArgs {
 struct RenderJob {
   const World* world;
   std::unique_ptr<integrators::Integrator> integrator;
-  std::unique_ptr<film::Film> empty;  // full-size and empty: tiles are cut from it
+  film::FilmLayout layout;
 };
 
 std::vector<uint8_t> render_tile_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
@@ -39,7 +39,7 @@ std::vector<uint8_t> render_tile_task(polatsk::TaskContext& ctx, const polatsk::
     throw RuntimeError("render.tile: the scene is not available in this process");
   });
   const World& w = *job->world;
-  film::Film tile = job->empty->tile(a.tile.x0, a.tile.y0, a.tile.x1, a.tile.y1);
+  film::Film tile(job->layout, film::PixelRect{a.tile.x0, a.tile.y0, a.tile.x1, a.tile.y1});
   integrators::TileStats stats;
   job->integrator->render_tile(w, a.tile, tile, stats);
   std::vector<uint8_t> out(sizeof(stats));
@@ -73,7 +73,7 @@ RenderStats render(const World& world, film::Film& film, const RenderOptions& op
   auto job = std::make_shared<RenderJob>();
   job->world = &world;
   job->integrator = integrators::make_integrator(world.desc.integrator.type, world);
-  job->empty = std::make_unique<film::Film>(film.layout());
+  job->layout = film.layout();
   pool->blobs().put_materialised<RenderJob>(id, job);
 
   const int W = world.desc.film.width, H = world.desc.film.height, T = std::max(8, options.tile_size);

@@ -16,7 +16,9 @@
 namespace nytr::test {
 namespace {
 
-constexpr int kSize = 32, kSpp = 64, kSeeds = 40;
+// Each nytr-render run costs ~0.5 s of start-up, so K is a compromise: 15 degrees of freedom
+// per pixel standard error.
+constexpr int kSize = 32, kSpp = 32, kSeeds = 16;
 
 struct FurnaceResult {
   int W = kSize, H = kSize;
@@ -64,22 +66,6 @@ FurnaceResult render_furnace(const ScratchDir& dir, double albedo) {
   return r;
 }
 
-// The per-pixel standard error pooled over the 3x3 neighbourhood (9 (K-1) degrees of freedom
-// instead of K-1, so a 5σ bound is not at the mercy of one pixel's small-sample variance).
-double pooled_se(const FurnaceResult& r, int x, int y, int c) {
-  double v = 0;
-  int m = 0;
-  for (int dy = -1; dy <= 1; ++dy)
-    for (int dx = -1; dx <= 1; ++dx) {
-      int xx = x + dx, yy = y + dy;
-      if (xx < 0 || yy < 0 || xx >= r.W || yy >= r.H) continue;
-      double s = r.se[3 * (size_t(yy) * r.W + xx) + c];
-      v += s * s;
-      ++m;
-    }
-  return std::sqrt(v / m);
-}
-
 // Float rounding of one sample's radiance through the path (a few dozen float operations).
 constexpr double kFloatEps = 1e-5;
 
@@ -87,8 +73,11 @@ void check_furnace(double albedo) {
   ScratchDir dir;
   FurnaceResult r = render_furnace(dir, albedo);
   const size_t n = size_t(r.W) * r.H;
+  // Every pixel: its t statistic against the closed form, at a family-wise false-alarm rate of
+  // 1e-3 over all pixel-channels (Bonferroni), with K-1 degrees of freedom.
+  const double t_every = student_t_two_sided_quantile(1e-3 / double(3 * n), kSeeds - 1);
   int sphere_pixels = 0, background = 0, within4 = 0, checked = 0;
-  double sum_res[3] = {0, 0, 0}, sum_var[3] = {0, 0, 0}, max_z = 0, se_sum = 0;
+  double sum_res[3] = {0, 0, 0}, sum_var[3] = {0, 0, 0}, max_t = 0, se_sum = 0;
   for (int y = 0; y < r.H; ++y)
     for (int x = 0; x < r.W; ++x) {
       size_t i = size_t(y) * r.W + x;
@@ -103,15 +92,14 @@ void check_furnace(double albedo) {
       }
       ++sphere_pixels;
       for (int c = 0; c < 3; ++c) {
-        double m = r.mean[3 * i + c], se = r.se[3 * i + c], pse = pooled_se(r, x, y, c);
+        double m = r.mean[3 * i + c], se = r.se[3 * i + c];
         ++checked;
         if (std::abs(m) <= 4 * se + kFloatEps) ++within4;
-        max_z = std::max(max_z, std::abs(m) / (pse + kFloatEps));
-        if (std::getenv("NYTR_TEST_VERBOSE") && std::abs(m) > 3 * pse)
-          std::printf("  pixel %d,%d c%d alpha %.3f residual %.5f se %.5f pooled %.5f\n", x, y, c, r.alpha[i], m, se, pse);
-        EXPECT_LE(std::abs(m), 5.5 * pse + kFloatEps)
-            << "pixel " << x << "," << y << " channel " << c << ": mean " << m + 1.0 << " vs the closed form, alpha "
-            << r.alpha[i] << ", pooled standard error " << pse;
+        max_t = std::max(max_t, std::abs(m) / (se + kFloatEps));
+        EXPECT_LE(std::abs(m), t_every * se + kFloatEps)
+            << "pixel " << x << "," << y << " channel " << c << ": mean " << m + 1.0 - (1.0 - albedo) * r.alpha[i]
+            << " vs the closed form " << 1.0 - (1.0 - albedo) * r.alpha[i] << ", alpha " << r.alpha[i]
+            << ", standard error " << se;
         sum_res[c] += m;
         sum_var[c] += se * se;
         se_sum += se;
@@ -120,17 +108,27 @@ void check_furnace(double albedo) {
   ASSERT_GT(sphere_pixels, n / 8) << "the sphere should cover a good part of the image";
   ASSERT_GT(background, n / 4);
   // The mean residual over the sphere: the sharpest test of a bias (an energy loss of 0.1 % shows).
+  double worst_mean_z = 0;
   for (int c = 0; c < 3; ++c) {
     double mean = sum_res[c] / sphere_pixels, sigma = std::sqrt(sum_var[c]) / sphere_pixels;
+    worst_mean_z = std::max(worst_mean_z, std::abs(mean) / sigma);
     EXPECT_LE(std::abs(mean), 4 * sigma + kFloatEps)
         << "albedo " << albedo << ", channel " << c << ": mean residual over the sphere " << mean << ", σ " << sigma;
   }
-  // Fraction of pixel-channels within 4 of their own standard errors (t with K-1 = 7 dof: 0.5 %
+  // Fraction of pixel-channels within 4 of their own standard errors (t with 15 dof: 0.1 %
   // expected outside).
   double frac = double(within4) / checked;
-  EXPECT_GE(frac, 0.98);
-  std::printf("[furnace albedo %.2f] %d sphere pixels, mean per-pixel standard error %.4g, %.2f%% within 4σ, max |z| (pooled) %.2f\n",
-              albedo, sphere_pixels, se_sum / checked, 100 * frac, max_z);
+  EXPECT_GE(frac, 0.99);
+  std::printf("[furnace albedo %.2f] %d sphere pixels, mean per-pixel standard error %.4g (%d seeds x %d spp), "
+              "%.2f%% within 4σ, max |t| %.2f (bound %.2f), sphere-mean |z| %.2f\n",
+              albedo, sphere_pixels, se_sum / checked, kSeeds, kSpp, 100 * frac, max_t, t_every, worst_mean_z);
+}
+
+TEST(StudentT, KnownValues) {
+  EXPECT_NEAR(student_t_two_sided_p(1.0, 1.0), 0.5, 1e-9);                            // Cauchy
+  EXPECT_NEAR(student_t_two_sided_p(2.0, 2.0), 1.0 - 2.0 / std::sqrt(6.0), 1e-9);     // closed form for 2 dof
+  EXPECT_NEAR(student_t_two_sided_p(4.0, 1e7), 6.334248e-5, 1e-9);                    // normal limit
+  EXPECT_NEAR(student_t_two_sided_quantile(0.05, 1e7), 1.959964, 1e-5);
 }
 
 TEST(Furnace, WhiteSphereIsOneEverywhere) { check_furnace(1.0); }

@@ -195,4 +195,45 @@ inline SeedStats seed_stats(const std::vector<film::ExrImage>& imgs, const std::
   return s;
 }
 
+// ---- Student's t: the distribution of (mean - truth) / (standard error estimated from K samples) --
+
+// Regularised incomplete beta function I_x(a, b) (continued fraction, modified Lentz; Numerical
+// Recipes 3rd ed. §6.4).
+inline double incomplete_beta(double a, double b, double x) {
+  if (x <= 0) return 0;
+  if (x >= 1) return 1;
+  if (x > (a + 1) / (a + b + 2)) return 1 - incomplete_beta(b, a, 1 - x);
+  double ln_front = std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
+  const double tiny = 1e-300;
+  double c = 1, d = 1 - (a + b) * x / (a + 1);
+  d = 1 / (std::abs(d) < tiny ? tiny : d);
+  double f = d;
+  for (int m = 1; m < 500; ++m) {
+    for (int k = 0; k < 2; ++k) {
+      double num = k == 0 ? m * (b - m) * x / ((a + 2 * m - 1) * (a + 2 * m))
+                          : -(a + m) * (a + b + m) * x / ((a + 2 * m) * (a + 2 * m + 1));
+      d = 1 + num * d;
+      d = 1 / (std::abs(d) < tiny ? tiny : d);
+      c = 1 + num / c;
+      if (std::abs(c) < tiny) c = tiny;
+      f *= c * d;
+    }
+    if (std::abs(c * d - 1) < 1e-14) break;
+  }
+  return std::exp(ln_front) * f / a;
+}
+
+// P(|T| > t) for Student's t with `dof` degrees of freedom.
+inline double student_t_two_sided_p(double t, double dof) { return incomplete_beta(dof / 2, 0.5, dof / (dof + t * t)); }
+
+// The t such that P(|T| > t) = p (bisection; p in (0, 1)).
+inline double student_t_two_sided_quantile(double p, double dof) {
+  double lo = 0, hi = 1e3;
+  for (int i = 0; i < 200; ++i) {
+    double mid = 0.5 * (lo + hi);
+    (student_t_two_sided_p(mid, dof) > p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 }  // namespace nytr::test

@@ -38,7 +38,8 @@ void check_signature(const std::string& path, const std::string& format) {
     if (i >= b.size() || b[i] != '{') throw InputError(path, "byte " + std::to_string(i), "not a glTF file (expected a JSON object)");
     // assimp says only "no suitable reader" for broken JSON; nlohmann says where.
     try {
-      (void)nlohmann::json::parse(b.begin(), b.end());
+      nlohmann::json parsed = nlohmann::json::parse(b.begin(), b.end());
+      (void)parsed;
     } catch (const nlohmann::json::parse_error& e) {
       std::string what = e.what();
       if (size_t colon = what.find("parse error"); colon != std::string::npos) what = what.substr(colon);
