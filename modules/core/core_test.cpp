@@ -48,8 +48,13 @@ TEST(AtomicOutput, CommitRenamesAndAbandonRemoves) {
 }
 
 TEST(AtomicOutput, UnwritableDirectory) {
-  if (geteuid() == 0) GTEST_SKIP() << "root can write anywhere";
+  // Works as root too: /proc refuses new files whatever the permission bits say, and a regular
+  // file cannot be a directory.
   EXPECT_THROW(AtomicOutput("/proc/x.exr"), OutputError);
+  fs::path f = fs::temp_directory_path() / "nytr_core_test_file";
+  std::ofstream(f) << "x";
+  EXPECT_THROW(AtomicOutput((f / "x.exr").string()), OutputError);
+  fs::remove(f);
 }
 
 TEST(Files, PathsAndHashes) {

@@ -1,0 +1,9 @@
+# Whole-renderer tests through the real nytr-render: determinism, output-channel identities, a
+# statistical comparison with a converged reference (regenerate it with make_reference.sh), and the
+# registry listings.
+include(${PROJECT_SOURCE_DIR}/tests/support/nytr_test.cmake)
+
+nytr_integration_test(render_determinism_test SOURCES determinism_test.cpp)
+nytr_integration_test(render_channels_test SOURCES channels_test.cpp)
+nytr_integration_test(render_cornell_reference_test SOURCES cornell_reference_test.cpp)
+nytr_integration_test(render_registry_test SOURCES registry_test.cpp LIBS nytr::pbs nytr::integrators)
