@@ -1,5 +1,6 @@
 #include "core/file.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 #include <xxhash.h>
 
@@ -29,6 +30,11 @@ AtomicOutput::AtomicOutput(std::string target) : target_(std::move(target)) {
   temp_ = (dir / ("." + p.stem().string() + ".tmp" + std::to_string(getpid()) + "-" +
                   std::to_string(counter++) + p.extension().string()))
               .string();
+  // Create the temporary file now: the only reliable writability test (root passes access() even
+  // where the file system refuses new files), and it reserves the name.
+  int fd = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw OutputError(target_, "cannot create a file in '" + dir.string() + "': " + std::strerror(errno));
+  ::close(fd);
 }
 
 AtomicOutput::~AtomicOutput() {

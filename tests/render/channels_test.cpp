@@ -132,22 +132,37 @@ TEST_F(Channels, DirectIndirectEmissionSumToBeauty) {
   }
 }
 
-TEST_F(Channels, EmissionOnlyOnTheLight) {
-  const uint32_t light = id_of("light");
-  const double Ke[3] = {17, 12, 4};  // cornell-box.mtl
-  int interior_light = 0;
-  for (int y = 0; y < kH; ++y)
-    for (int x = 0; x < kW; ++x) {
-      size_t i = size_t(y) * kW + x;
-      const char* rgb[3] = {"R", "G", "B"};
-      for (int c = 0; c < 3; ++c) {
-        float e = ch(std::string("emission.") + rgb[c])[i];
-        if (e != 0.f) EXPECT_TRUE(near_id(x, y, light)) << "emission " << e << " at pixel " << x << "," << y << " far from the light";
-        if (interior(x, y, light)) EXPECT_FLOAT_EQ(e, float(Ke[c])) << "pixel " << x << "," << y;
-      }
-      interior_light += interior(x, y, light);
+// The coverage of object `name` in every pixel, from the Cryptomatte ranks (id, coverage) pairs.
+std::vector<double> cryptomatte_coverage(const film::ExrImage& img, const std::string& name) {
+  const float id = film::cryptomatte_id_float(film::cryptomatte_hash(name));
+  std::vector<double> cov(size_t(img.width) * size_t(img.height), 0.0);
+  for (const char* layer : {"CryptoObject00", "CryptoObject01", "CryptoObject02"})
+    for (auto [idc, covc] : {std::pair{"R", "G"}, std::pair{"B", "A"}}) {
+      const auto& ids = channel(img, std::string(layer) + "." + idc);
+      const auto& c = channel(img, std::string(layer) + "." + covc);
+      for (size_t i = 0; i < cov.size(); ++i)
+        if (ids[i] == id) cov[i] += c[i];
     }
-  EXPECT_GT(interior_light, 4) << "the light should be seen by the camera";
+  return cov;
+}
+
+TEST_F(Channels, EmissionOnlyOnTheLight) {
+  // Only the light emits, the camera sees its front, and what a camera ray sees first is counted
+  // as emission: emission = Ke × (fraction of the pixel's samples hitting the light), exactly.
+  const double Ke[3] = {17, 12, 4};  // cornell-box.mtl
+  std::vector<double> cov = cryptomatte_coverage(*img_, "light");
+  int lit = 0;
+  const char* rgb[3] = {"R", "G", "B"};
+  for (size_t i = 0; i < cov.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      double e = ch(std::string("emission.") + rgb[c])[i];
+      EXPECT_LE(std::abs(e - Ke[c] * cov[i]), kRel * Ke[c]) << "pixel " << i % kW << "," << i / kW << " channel " << c
+                                                            << ": emission " << e << ", light coverage " << cov[i];
+      EXPECT_LE(e, ch(rgb[c])[i] * (1 + kRel)) << "emission exceeds the beauty";
+    }
+    lit += cov[i] > 0;
+  }
+  EXPECT_GT(lit, 2) << "the light should be seen by the camera";
 }
 
 struct Expected {
@@ -207,6 +222,7 @@ TEST_F(Channels, AlbedoNormalPositionDepth) {
       EXPECT_LE(std::sqrt(n2), 1.0 + 1e-5) << at;
       EXPECT_GT(facing, 0.0) << "N faces away from the camera" << at;
       uint32_t id = ids()[i];
+      if (id == film::kBackgroundId) continue;
       ASSERT_LT(id, names.size()) << at;
       if (!interior(x, y, id) || A[i] != 1.f) continue;
       const Expected& e = kBox.at(names[id]);
@@ -220,7 +236,8 @@ TEST_F(Channels, AlbedoNormalPositionDepth) {
       }
     }
   EXPECT_GT(hits, kW * kH / 2);
-  for (const auto& [name, e] : kBox) EXPECT_GT(interior_count[name], 0) << name << " is never seen well inside";
+  for (const auto& [name, e] : kBox)
+    if (name != "light") EXPECT_GT(interior_count[name], 0) << name << " is never seen well inside";  // the light is a sliver at 64x64
   std::printf("[channels] %d pixels hit, %d escaped\n", hits, misses);
 }
 
@@ -233,7 +250,8 @@ TEST_F(Channels, ObjectIdsIndexTheNamesInTheHeader) {
   std::set<uint32_t> seen;
   for (size_t i = 0; i < ids().size(); ++i) {
     uint32_t id = ids()[i];
-    if (A[i] == 0.f) EXPECT_EQ(id, film::kBackgroundId) << "pixel " << i;
+    // The id covering most of the pixel; escaped samples count for the background.
+    if (A[i] < 0.5f) EXPECT_EQ(id, film::kBackgroundId) << "pixel " << i;
     if (A[i] == 1.f) EXPECT_NE(id, film::kBackgroundId) << "pixel " << i;
     if (id != film::kBackgroundId) {
       ASSERT_LT(id, names.size()) << "pixel " << i;
