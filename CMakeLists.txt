@@ -52,10 +52,12 @@ endfunction()
 # link-time optimisation lets it inline across them.
 include(CheckIPOSupported)
 check_ipo_supported(RESULT NYTR_IPO_SUPPORTED OUTPUT _ipo_msg)
+# -fno-math-errno lets sqrt and friends compile to single instructions (nytr never reads errno).
 function(nytr_hot_path target)
   if(NYTR_IPO_SUPPORTED AND CMAKE_BUILD_TYPE STREQUAL "Release")
     set_property(TARGET ${target} PROPERTY INTERPROCEDURAL_OPTIMIZATION TRUE)
   endif()
+  target_compile_options(${target} PRIVATE -fno-math-errno)
 endfunction()
 
 add_subdirectory(modules)

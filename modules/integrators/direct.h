@@ -33,12 +33,13 @@ inline DirectSample sample_direct(const render::World& w, const render::SurfaceI
   const lights::Light& light = w.lights[size_t(li)];
   auto ls = w.lights.sample_Li(light, si.P, u);
   if (!ls || !(ls->pdf > 0.f) || is_black(ls->L)) return out;
-  Color f = bsdf.f(wo, ls->wi) * std::abs(glm::dot(ls->wi, si.N));
+  float bsdf_pdf = 0.f;
+  Color f = bsdf.f_pdf(wo, ls->wi, &bsdf_pdf) * std::abs(glm::dot(ls->wi, si.N));
   if (is_black(f)) return out;
   ++rays;
   if (w.intersector->occluded(w.spawn_to(si.P, si.Ng, ls->wi, ls->dist))) return out;
   float light_pdf = pmf * ls->pdf;
-  float weight = ls->delta ? 1.f : power_heuristic(light_pdf, bsdf.pdf(wo, ls->wi));
+  float weight = ls->delta ? 1.f : power_heuristic(light_pdf, bsdf_pdf);
   out.L = f * ls->L * (weight / light_pdf);
   out.light = li;
   out.valid = true;

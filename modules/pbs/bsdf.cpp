@@ -158,6 +158,25 @@ Color BSDF::f(const Vec3& wo_w, const Vec3& wi_w, TransportMode, uint8_t mask) c
   return sum;
 }
 
+Color BSDF::f_pdf(const Vec3& wo_w, const Vec3& wi_w, float* pdf_out, TransportMode) const {
+  *pdf_out = 0.f;
+  Vec3 wo = to_local(wo_w), wi = to_local(wi_w);
+  if (wo.z == 0.f || !(sel_total_ > 0.f)) return Color(0.f);
+  bool reflect = glm::dot(wi_w, ng_) * glm::dot(wo_w, ng_) > 0.f;
+  Color sum(0.f);
+  float p = 0.f;
+  for (int i = 0; i < count_; ++i) {
+    lobes_[i].visit([&](const auto& l) {
+      uint8_t fl = l.flags();
+      if (fl & kSpecular) return;
+      p += sel_[i] * l.pdf(wo, wi);
+      if ((reflect && (fl & kReflection)) || (!reflect && (fl & kTransmission))) sum += weights_[i] * l.f(wo, wi);
+    });
+  }
+  *pdf_out = p / sel_total_;
+  return sum;
+}
+
 float BSDF::pdf(const Vec3& wo_w, const Vec3& wi_w, uint8_t mask) const {
   Vec3 wo = to_local(wo_w), wi = to_local(wi_w);
   if (wo.z == 0.f) return 0.f;

@@ -148,6 +148,8 @@ class BSDF {
   Color f(const Vec3& wo_world, const Vec3& wi_world, TransportMode mode = TransportMode::radiance,
           uint8_t mask = kAllLobes) const;
   float pdf(const Vec3& wo_world, const Vec3& wi_world, uint8_t mask = kAllLobes) const;
+  // f and pdf together (one pass over the lobes): what next-event estimation needs.
+  Color f_pdf(const Vec3& wo_world, const Vec3& wi_world, float* pdf, TransportMode mode = TransportMode::radiance) const;
   std::optional<BSDFSample> sample(const Vec3& wo_world, float uc, Vec2 u,
                                    TransportMode mode = TransportMode::radiance, uint8_t mask = kAllLobes) const;
   // Directional-hemispherical reflectance estimate (the albedo output channel).

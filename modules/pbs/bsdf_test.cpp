@@ -121,6 +121,10 @@ TEST(Bsdf, SampleWeightAgreesWithEvalAndPdf) {
         if (!s) continue;
         float pdf = b.pdf(wo, s->wi);
         Color f = b.f(wo, s->wi);
+        float pdf2 = 0.f;
+        Color f2 = b.f_pdf(wo, s->wi, &pdf2);
+        ASSERT_FLOAT_EQ(pdf2, pdf) << c.name;
+        for (int k = 0; k < 3; ++k) ASSERT_FLOAT_EQ(f2[k], f[k]) << c.name;
         ASSERT_NEAR(s->pdf, pdf, 1e-4f * std::max(1.f, pdf)) << c.name;
         Color expect = f * std::abs(s->wi.z) / pdf;
         for (int k = 0; k < 3; ++k) ASSERT_NEAR(s->weight[k], expect[k], 1e-3f * std::max(1.f, expect[k])) << c.name;

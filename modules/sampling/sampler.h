@@ -82,6 +82,19 @@ inline constexpr uint32_t sobol1(uint32_t index) {
   return kSobolDim1Bytes.t[0][index & 0xffu] ^ kSobolDim1Bytes.t[1][(index >> 8) & 0xffu] ^
          kSobolDim1Bytes.t[2][(index >> 16) & 0xffu] ^ kSobolDim1Bytes.t[3][index >> 24];
 }
+// The same, bit-reversed (what Owen scrambling works on), from tables of reversed columns.
+struct SobolDim1BytesReversed {
+  uint32_t t[4][256]{};
+  constexpr SobolDim1BytesReversed() {
+    for (int b = 0; b < 4; ++b)
+      for (uint32_t x = 0; x < 256; ++x) t[b][x] = reverse_bits32(kSobolDim1Bytes.t[b][x]);
+  }
+};
+inline constexpr SobolDim1BytesReversed kSobolDim1BytesReversed{};
+inline constexpr uint32_t sobol1_reversed(uint32_t index) {
+  return kSobolDim1BytesReversed.t[0][index & 0xffu] ^ kSobolDim1BytesReversed.t[1][(index >> 8) & 0xffu] ^
+         kSobolDim1BytesReversed.t[2][(index >> 16) & 0xffu] ^ kSobolDim1BytesReversed.t[3][index >> 24];
+}
 
 // A pseudo-random permutation of [0, n) evaluated at i < n: Burley's shuffling, an Owen scramble of
 // the index itself, so that bit j is flipped by a hash of the bits above it. Masked to the k bits of
@@ -111,6 +124,11 @@ class Sampler {
   // `dimension` (each get_1d takes one dimension, each get_2d two).
   void start(IVec2 pixel, uint32_t sample_index, uint32_t dimension = 0) {
     NYTR_DCHECK(sample_index < spp_);
+    if (pixel != pixel_ || !pixel_hash_valid_) {
+      uint64_t xy = static_cast<uint32_t>(pixel.x) | (static_cast<uint64_t>(static_cast<uint32_t>(pixel.y)) << 32);
+      pixel_hash_ = hash(xy, static_cast<uint64_t>(seed_));
+      pixel_hash_valid_ = true;
+    }
     pixel_ = pixel;
     index_ = sample_index;
     dimension_ = dimension;
@@ -120,7 +138,8 @@ class Sampler {
   float get_1d() {
     uint64_t h = dimension_hash(dimension_++);
     uint32_t i = detail::permute_index(index_, spp_, mask_, static_cast<uint32_t>(h));
-    return bits_to_unit_float(detail::owen_scramble(detail::sobol0(i), static_cast<uint32_t>(h >> 32)));
+    // owen_scramble(sobol0(i)) = reverse(lk(reverse(reverse(i)))) = reverse(lk(i)).
+    return bits_to_unit_float(reverse_bits32(detail::lk_scramble(i, static_cast<uint32_t>(h >> 32))));
   }
   Vec2 get_2d() {
     uint64_t h = dimension_hash(dimension_);
@@ -142,19 +161,21 @@ class Sampler {
  private:
   static constexpr uint32_t kPixelDimension = 0xffffffffu;
 
+  // One mix per request: the (seed, pixel) part is hashed once per pixel in start().
   uint64_t dimension_hash(uint32_t dimension) const {
-    uint64_t xy = static_cast<uint32_t>(pixel_.x) | (static_cast<uint64_t>(static_cast<uint32_t>(pixel_.y)) << 32);
-    return hash(xy, dimension | (static_cast<uint64_t>(seed_) << 32));
+    return mix64(pixel_hash_ ^ (static_cast<uint64_t>(dimension) * 0x9e3779b97f4a7c15ULL + 0x632be59bd9b4e019ULL));
   }
   Vec2 sample_2d(uint64_t h) const {
     uint64_t h2 = mix64(h ^ 0x2545f4914f6cdd1dULL);
     uint32_t i = detail::permute_index(index_, spp_, mask_, static_cast<uint32_t>(h));
-    return Vec2(bits_to_unit_float(detail::owen_scramble(detail::sobol0(i), static_cast<uint32_t>(h >> 32))),
-                bits_to_unit_float(detail::owen_scramble(detail::sobol1(i), static_cast<uint32_t>(h2))));
+    return Vec2(bits_to_unit_float(reverse_bits32(detail::lk_scramble(i, static_cast<uint32_t>(h >> 32)))),
+                bits_to_unit_float(reverse_bits32(detail::lk_scramble(detail::sobol1_reversed(i), static_cast<uint32_t>(h2)))));
   }
 
   uint32_t seed_ = 0, spp_ = 1, mask_ = 0;
   IVec2 pixel_{0, 0};
+  uint64_t pixel_hash_ = 0;
+  bool pixel_hash_valid_ = false;
   uint32_t index_ = 0, dimension_ = 0;
 };
 

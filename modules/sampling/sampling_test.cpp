@@ -588,3 +588,14 @@ TEST(Sampler, Chi2UniformOverManyPixels) {
 
 }  // namespace
 }  // namespace nytr::sampling
+
+TEST(SamplerTables, ByteTablesEqualTheBitLoop) {
+  // The table-driven second Sobol' dimension equals the definition (xor of generator columns).
+  for (uint32_t i : {0u, 1u, 2u, 3u, 255u, 256u, 12345u, 0x80000000u, 0xdeadbeefu, 0xffffffffu}) {
+    uint32_t r = 0;
+    for (int b = 0; b < 32; ++b)
+      if (i & (1u << b)) r ^= nytr::sampling::detail::kSobolDim1.v[b];
+    EXPECT_EQ(nytr::sampling::detail::sobol1(i), r) << i;
+    EXPECT_EQ(nytr::sampling::detail::sobol1_reversed(i), nytr::sampling::reverse_bits32(r)) << i;
+  }
+}

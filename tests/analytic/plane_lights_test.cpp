@@ -194,6 +194,48 @@ TEST(PlaneLights, DirectionalLightOfZeroSize) {
   EXPECT_LE(c.max_rel_err, kFloatEps);
 }
 
+// A sun of angular diameter 20° straight overhead: a uniform disk of radiance E / (π sin²θmax)
+// gives irradiance exactly E on a facing surface, so every pixel on the plane has the expectation
+// ρE/π. All pixels are identically distributed (and independent), so the spread over the image is
+// the per-pixel standard deviation: the image mean within 4 standard errors of ρE/π, and 99% of
+// the pixels within 4σ (a normal law leaves 0.006% outside; the per-pixel law of a 16-spp estimate
+// is not quite normal, so no bound on the single worst pixel).
+TEST(PlaneLights, DirectionalLightWithAngularSize) {
+  const std::array<double, 3> E = {2.0, 1.5, 4.0};
+  ScratchDir dir;
+  Img img = render_plane(
+      dir, R"({"type": "directional", "direction": [0, -1, 0], "irradiance": [2, 1.5, 4], "angular_diameter": 20})");
+  const char* rgb[3] = {"R", "G", "B"};
+  for (int c = 0; c < 3; ++c) {
+    const double expected = kRho[size_t(c)] / kPi * E[size_t(c)];
+    std::vector<double> v;
+    for (const auto& im : img.seeds)
+      for (int y = 1; y + 1 < kSize; ++y)
+        for (int x = 1; x + 1 < kSize; ++x) {
+          bool on_plane = true;
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) on_plane = on_plane && channel(im, "A")[size_t(y + dy) * kSize + x + dx] == 1.f;
+          if (on_plane) v.push_back(channel(im, rgb[c])[size_t(y) * kSize + x]);
+        }
+    ASSERT_GT(v.size(), size_t(kSize * kSize));
+    double m = 0, var = 0;
+    for (double a : v) m += a / double(v.size());
+    for (double a : v) var += (a - m) * (a - m) / double(v.size() - 1);
+    double sd = std::sqrt(var), se = sd / std::sqrt(double(v.size()));
+    EXPECT_LE(std::abs(m - expected), 4 * se + kFloatEps * expected)
+        << "channel " << c << ": image mean " << m << " vs ρE/π = " << expected << ", standard error " << se;
+    double worst = 0;
+    size_t within4 = 0;
+    for (double a : v) {
+      worst = std::max(worst, std::abs(a - expected));
+      within4 += std::abs(a - expected) <= 4 * sd;
+    }
+    EXPECT_GE(double(within4) / double(v.size()), 0.99) << "channel " << c;
+    std::printf("[sun 20°, channel %d] %zu pixels: mean %.6f vs %.6f (z = %.2f), per-pixel σ %.3g (%.2g relative), worst %.2f σ\n",
+                c, v.size(), m, expected, (m - expected) / se, sd, sd / expected, worst / sd);
+  }
+}
+
 TEST(PlaneLights, SpotLightOnAxis) {
   const double I = 4.0, h = 1.2, cone = 40.0, falloff = 10.0;
   ScratchDir dir;
