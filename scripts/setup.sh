@@ -7,7 +7,7 @@ packages=(
   build-essential cmake ninja-build ccache pkg-config
   libembree-dev libopenexr-dev libimath-dev libopenimageio-dev openimageio-tools
   libcgal-dev libgmp-dev libmpfr-dev libglm-dev libtbb-dev
-  nlohmann-json3-dev libcli11-dev libassimp-dev libxxhash-dev
+  nlohmann-json3-dev libcli11-dev libassimp-dev libxxhash-dev libgdal-dev gdal-bin
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev python3
 )
