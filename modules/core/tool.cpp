@@ -32,8 +32,9 @@ int run_tool(const std::string& name, CLI::App& app, int argc, char** argv, cons
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    int rc = app.exit(e);
-    return rc == 0 ? 0 : int(ExitCode::usage);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    log::error(std::string(e.what()) + " (see " + name + " --help)");
+    return int(ExitCode::usage);
   }
   apply_common_options(options);
   try {

@@ -93,8 +93,6 @@ intersect::Ray World::spawn_to(const Vec3& P, const Vec3& Ng, const Vec3& dir, f
 
 namespace {
 
-std::string stem_of(const std::string& path) { return std::filesystem::path(path).stem().string(); }
-
 std::string unique_name(std::string name, std::set<std::string>& taken) {
   if (taken.insert(name).second) return name;
   for (int i = 2;; ++i) {
@@ -138,6 +136,10 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
       if (file_extension(o.geometry) != "nyg")
         throw InputError(d.file, o.json_path + "/geometry",
                          "'" + o.geometry + "' is not a .nyg geometry file (build one with nytr-mesh)");
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(o.geometry, ec))
+        throw InputError(d.file, o.json_path + "/geometry", "cannot open geometry file '" + o.geometry + "': " +
+                                                               (std::filesystem::exists(o.geometry, ec) ? "not a regular file" : "No such file or directory"));
       auto g = std::make_unique<geometry::GeometryFile>(geometry::GeometryFile::open(o.geometry));
       Loaded l;
       l.mesh = embree->add_mesh(g->positions(), g->vertex_count(), g->indices(), g->triangle_count());

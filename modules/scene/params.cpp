@@ -26,7 +26,8 @@ const json& Params::at(const std::string& key) const {
 }
 
 namespace {
-bool finite_number(const json& v) { return v.is_number() && std::isfinite(v.get<double>()); }
+// A number that is finite as the float it will be stored in (1e39 is finite as a double only).
+bool finite_number(const json& v) { return v.is_number() && std::isfinite(static_cast<float>(v.get<double>())); }
 }  // namespace
 
 float Params::get_float(const std::string& key, std::optional<float> def, float lo, float hi) const {
@@ -36,7 +37,7 @@ float Params::get_float(const std::string& key, std::optional<float> def, float 
     return *def;
   }
   const json& v = at(key);
-  if (!finite_number(v)) fail(key, "expected a finite number, got " + v.dump());
+  if (!finite_number(v)) fail(key, "expected a finite number (within the float range), got " + v.dump());
   float f = v.get<float>();
   if (f < lo || f > hi) fail(key, "value " + v.dump() + " outside [" + json(lo).dump() + ", " + json(hi).dump() + "]");
   return f;

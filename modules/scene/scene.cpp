@@ -42,7 +42,7 @@ Mat4 parse_transform(const Params& obj, const std::string& key) {
   auto vec3 = [&](const json& v, const std::string& w) {
     if (!v.is_array() || v.size() != 3) fail(w, "expected [x, y, z]");
     for (const json& c : v)
-      if (!c.is_number() || !std::isfinite(c.get<double>())) fail(w, "expected finite numbers");
+      if (!c.is_number() || !std::isfinite(float(c.get<double>()))) fail(w, "expected finite numbers (within the float range)");
     return Vec3(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
   };
   if (t->is_array() && t->size() == 16 && (*t)[0].is_number()) {
@@ -50,7 +50,7 @@ Mat4 parse_transform(const Params& obj, const std::string& key) {
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) {
         const json& v = (*t)[size_t(r * 4 + c)];
-        if (!v.is_number() || !std::isfinite(v.get<double>())) fail(where, "expected 16 finite numbers (row-major)");
+        if (!v.is_number() || !std::isfinite(float(v.get<double>()))) fail(where, "expected 16 finite numbers (row-major)");
         m[c][r] = v.get<float>();
       }
     if (m[0][3] != 0.f || m[1][3] != 0.f || m[2][3] != 0.f || m[3][3] != 1.f)

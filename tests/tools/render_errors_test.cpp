@@ -296,10 +296,8 @@ TEST_F(RenderErrors, OutputIsADirectory) {
 }
 
 TEST_F(RenderErrors, OutputDirectoryNotWritable) {
-  if (geteuid() == 0) GTEST_SKIP() << "root writes into read-only directories";
-  fs::permissions(out_dir(), fs::perms::owner_read | fs::perms::owner_exec);
-  expect_error({write_scene(base_scene()), "-o", out(), "-q"}, 4, {out()});
-  fs::permissions(out_dir(), fs::perms::owner_all);
+  // /proc refuses new files whoever asks (a chmod'ed directory would not stop root).
+  expect_error({write_scene(base_scene()), "-o", "/proc/out.exr", "-q"}, 4, {"/proc/out.exr", "cannot create a file"});
 }
 
 // ---- usage ----

@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   nytr::add_common_options(app, common);
   nytr::tools::RenderCommand cmd;
   std::string pos, look, up, list, describe;
-  float fov = 0;
+  float fov = -1;
   int spp = 0;
   int64_t seed = -1;
   std::string size, integrator;
@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   app.add_option("--camera-up", up, "Camera up vector X,Y,Z");
   app.add_option("--fov", fov, "Vertical field of view in degrees");
   app.add_option("--size", size, "Image size WxH");
-  app.add_option("--spp", spp, "Samples per pixel")->check(CLI::PositiveNumber);
+  app.add_option("--spp", spp, "Samples per pixel")->check(CLI::Range(1, 1 << 24));
   app.add_option("--seed", seed, "Sampler seed")->check(CLI::NonNegativeNumber);
   app.add_option("--integrator", integrator, "Light-transport algorithm: " + nytr::integrators::integrator_names());
   app.add_option("--tile-size", cmd.tile_size, "Tile edge in pixels (work unit of a task)")->check(CLI::Range(8, 1024));
@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
     if (!pos.empty()) cmd.camera_pos = parse_vec3(pos, "--camera-pos");
     if (!look.empty()) cmd.camera_look = parse_vec3(look, "--camera-look");
     if (!up.empty()) cmd.camera_up = parse_vec3(up, "--camera-up");
-    if (fov > 0) cmd.fov = fov;
+    if (fov != -1) cmd.fov = fov;  // range checked with the scene (camera.fov)
     if (!size.empty()) cmd.size = size;
     if (spp > 0) cmd.spp = spp;
     if (seed >= 0) cmd.seed = seed;
