@@ -1,7 +1,7 @@
 # nytr-info: describes intermediate files. The library does the work; main.cpp only parses.
 add_library(nytr_info_lib info_lib.cpp)
 target_include_directories(nytr_info_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(nytr_info_lib PUBLIC nytr::core PRIVATE nytr::format_geometry nytr::warnings)
+target_link_libraries(nytr_info_lib PUBLIC nytr::core PRIVATE nytr::format_geometry nytr::film nytr::warnings)
 
 add_executable(nytr-info main.cpp)
 target_link_libraries(nytr-info PRIVATE nytr_info_lib CLI11::CLI11 nytr::warnings)
@@ -10,5 +10,6 @@ set_target_properties(nytr-info PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINA
 nytr_add_test(info_tool_test SOURCES info_tool_test.cpp LIBS nytr::format_geometry)
 if(TARGET info_tool_test)
   add_dependencies(info_tool_test nytr-info)
-  target_compile_definitions(info_tool_test PRIVATE NYTR_INFO_EXE="$<TARGET_FILE:nytr-info>")
+  target_compile_definitions(info_tool_test PRIVATE NYTR_INFO_EXE="$<TARGET_FILE:nytr-info>"
+                             NYTR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/file.h"
+#include "film/film.h"
 #include "geometry/nyg.h"
 
 namespace nytr::info {
@@ -17,6 +18,7 @@ using Printer = std::function<void(const std::string&, std::ostream&, const Info
 const std::map<std::string, Printer>& printers() {
   static const std::map<std::string, Printer> table = {
       {"nyg", print_geometry_info},
+      {"exr", print_image_info},
   };
   return table;
 }
@@ -70,6 +72,35 @@ void print_geometry_info(const std::string& path, std::ostream& out, const InfoO
     for (const auto& s : f.sections())
       out << "    " << s.name << " (id " << s.id << "): offset " << s.offset << ", " << s.size << " bytes, " << s.count
           << " elements\n";
+  }
+}
+
+void print_image_info(const std::string& path, std::ostream& out, const InfoOptions&) {
+  film::ExrImage img = film::read_exr(path);
+  size_t count = img.uint_channels.size();
+  for (const auto& [name, v] : img.channels) count += !img.uint_channels.count(name);
+  out << path << ": OpenEXR " << img.width << "x" << img.height << ", " << count << " channels\n";
+  // Channels grouped by layer ("light.key.R" -> layer "light.key").
+  std::map<std::string, std::vector<std::string>> layers;
+  auto add = [&](const std::string& name, const char* type) {
+    auto dot = name.rfind('.');
+    std::string layer = dot == std::string::npos ? "(beauty)" : name.substr(0, dot);
+    layers[layer].push_back((dot == std::string::npos ? name : name.substr(dot + 1)) + type);
+  };
+  for (const auto& [name, v] : img.channels)
+    if (!img.uint_channels.count(name)) add(name, "");
+  for (const auto& [name, v] : img.uint_channels) add(name, " (uint)");
+  out << "  layers:\n";
+  for (const auto& [layer, chans] : layers) {
+    out << "    " << layer << ":";
+    for (const auto& ch : chans) out << " " << ch;
+    out << "\n";
+  }
+  out << "  attributes:\n";
+  for (const auto& [key, value] : img.attributes) {
+    if (key.rfind("nytr/", 0) != 0 && key.rfind("cryptomatte/", 0) != 0) continue;
+    std::string v = value.size() > 100 ? value.substr(0, 97) + "..." : value;
+    out << "    " << key << ": " << v << "\n";
   }
 }
 

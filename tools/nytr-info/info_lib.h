@@ -17,5 +17,7 @@ void print_info(const std::string& path, std::ostream& out, const InfoOptions& o
 
 // The per-format printers (print_info dispatches on the extension).
 void print_geometry_info(const std::string& path, std::ostream& out, const InfoOptions& options);
+// A multi-channel EXR from nytr-render: size, channels grouped by layer, render settings and timing.
+void print_image_info(const std::string& path, std::ostream& out, const InfoOptions& options);
 
 }  // namespace nytr::info

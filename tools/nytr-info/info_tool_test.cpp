@@ -67,13 +67,28 @@ TEST(InfoTool, DescribesAGeometryFile) {
 
 TEST(InfoTool, BadAndUnsupportedFilesExitWith3) {
   fs::path dir = fresh_dir();
-  std::ofstream(dir / "x.exr") << "not yet";
-  ToolRun r = run(dir, (dir / "x.exr").string());
+  std::ofstream(dir / "x.abc") << "what";
+  ToolRun r = run(dir, (dir / "x.abc").string());
   EXPECT_EQ(r.code, 3);
   EXPECT_EQ(r.out, "");
-  EXPECT_NE(r.err.find("x.exr: unsupported file type '.exr'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("x.abc: unsupported file type '.abc'"), std::string::npos) << r.err;
+  std::ofstream(dir / "x.exr") << "not an image";
+  r = run(dir, (dir / "x.exr").string());
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("x.exr"), std::string::npos) << r.err;
   std::ofstream(dir / "bad.nyg") << "garbage";
   r = run(dir, (dir / "bad.nyg").string());
   EXPECT_EQ(r.code, 3);
   EXPECT_NE(r.err.find("bad.nyg:byte 0"), std::string::npos) << r.err;
+}
+
+TEST(InfoTool, DescribesARenderedImage) {
+  // The committed Cornell reference carries the renderer's header.
+  std::string ref = std::string(NYTR_SOURCE_DIR) + "/tests/render/ref/cornell-64.exr";
+  fs::path dir = fresh_dir();
+  ToolRun r = run(dir, ref);
+  EXPECT_EQ(r.code, 0) << r.err;
+  for (const char* expected : {"OpenEXR 64x64, 49 channels", "CryptoObject00: A B G R", "id: material (uint) object (uint)",
+                               "depth: Z", "nytr/integrator: pt", "nytr/spp: 16384", "cryptomatte/"})
+    EXPECT_NE(r.out.find(expected), std::string::npos) << "missing '" << expected << "' in:\n" << r.out;
 }
