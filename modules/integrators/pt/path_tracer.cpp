@@ -41,7 +41,6 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
   sampling::Sampler sampler(w.desc.seed, uint32_t(w.desc.film.spp));
   std::vector<Color> groups(w.light_group_names.size());
   const std::vector<int>& escaped = w.lights.escaped_lights();
-  const int env_light = w.lights.environment_index();
   CheckContext& ctx = check_context();
   uint64_t rays = 0;
 
@@ -79,7 +78,6 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
               }
               acc.add(beta * Le * weight, li, depth);
             }
-            (void)env_light;
             break;
           }
           render::SurfaceInteraction si = w.interaction(ray, hit);
