@@ -48,9 +48,13 @@ camera=()
 if [[ -n "$CAMERA_POS" ]]; then
   camera=(--camera-pos "$CAMERA_POS" --camera-look "$CAMERA_LOOK" --camera-up "$CAMERA_UP" --fov "$FOV")
 fi
-if newer "$exr" "$nyg" "$bin/nytr-render" && [[ "${FORCE:-0}" != 1 ]]; then
+render=("$bin/nytr-render" "$nyg" "${camera[@]}" --size "$size" --spp "$spp" -o "$exr")
+# The command is kept beside the image: other settings make the image stale too.
+stamp="$exr.cmd"
+if newer "$exr" "$nyg" "$bin/nytr-render" && [[ -f "$stamp" && "$(cat "$stamp")" == "${render[*]}" && "${FORCE:-0}" != 1 ]]; then
   echo "path-b: $exr is up to date (FORCE=1 re-renders)" >&2
 else
-  run "$bin/nytr-render" "$nyg" "${camera[@]}" --size "$size" --spp "$spp" -o "$exr"
+  run "${render[@]}"
+  printf '%s' "${render[*]}" > "$stamp"
 fi
 echo "path-b: wrote $exr and ${exr%.exr}.png" >&2
