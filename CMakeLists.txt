@@ -60,6 +60,18 @@ function(nytr_hot_path target)
   target_compile_options(${target} PRIVATE -fno-math-errno)
 endfunction()
 
+# Adds every sub-folder of the current source folder that has a CMakeLists.txt (formats, tools,
+# test groups: adding one is adding its folder).
+function(nytr_add_subfolders)
+  file(GLOB _children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+  list(SORT _children)
+  foreach(child ${_children})
+    if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
+      add_subdirectory(${child})
+    endif()
+  endforeach()
+endfunction()
+
 add_subdirectory(modules)
 add_subdirectory(formats)
 add_subdirectory(polatsk)
