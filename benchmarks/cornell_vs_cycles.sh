@@ -135,6 +135,11 @@ if [[ $do_nytr -eq 1 && -x "$bin/nytr-render" ]]; then
   t1=$(now)
   nytr_wall="$(calc "$t1 - $t0")"
   echo "nytr: wall $nytr_wall s, samples/s $(calc "$samples / $nytr_wall" 0)"
+  nytr_render_wall="$(sed -nE 's/.*: render ([0-9.]+) s .*/\1/p' "$out/nytr.log" | tail -n 1)"
+  nytr_cpu="$(sed -nE 's/.*; cpu ([0-9.]+) s.*/\1/p' "$out/nytr.log" | tail -n 1)"
+  nytr_rays="$(sed -nE 's/.* ([0-9.]+) Mrays\/s.*/\1/p' "$out/nytr.log" | tail -n 1)"
+  [[ -n "$nytr_render_wall" ]] && echo "nytr: render wall $nytr_render_wall s, samples/s $(calc "$samples / $nytr_render_wall" 0), rays/s ${nytr_rays}M"
+  [[ -n "$nytr_cpu" ]] && echo "nytr: render cpu $nytr_cpu s ($(calc "$nytr_cpu / $nytr_render_wall" 2) of $threads threads busy on average)"
 elif [[ $do_nytr -eq 1 ]]; then
   echo "nytr: skipped ($bin/nytr-render not built)" >&2
 fi
@@ -175,6 +180,9 @@ if [[ -n "$cycles_wall" && -n "$nytr_wall" ]]; then
   # nytr: whole nytr-render process; Cycles: render call only (Blender start-up excluded)
   echo "throughput ratio nytr/cycles: $(calc "$cycles_wall / $nytr_wall")"
   echo "throughput ratio nytr/cycles (whole processes): $(calc "$cycles_proc / $nytr_wall")"
+  # On a shared machine wall time depends on what else runs; CPU time per sample much less so.
+  [[ -n "${nytr_cpu:-}" && -n "${cycles_cpu:-}" ]] && \
+    echo "throughput ratio nytr/cycles (render cpu time per sample): $(calc "$cycles_cpu / $nytr_cpu")"
 else
   echo "throughput ratio nytr/cycles: n/a (needs both renders)"
 fi

@@ -73,6 +73,12 @@ void LightSet::add(Light light) {
     Vec3 c = glm::cross(light.v1 - light.v0, light.v2 - light.v0);
     light.area = 0.5f * glm::length(c);
     light.normal = light.area > 0.f ? glm::normalize(c) : Vec3(0, 0, 1);
+    light.constant_emission = light.material->textures.empty();
+    if (light.constant_emission) {
+      pbs::ShadingPoint sp;
+      light.emission_front = light.material->emission(sp, true);
+      light.emission_back = light.material->emission(sp, false);
+    }
   }
   lights_.push_back(std::move(light));
 }
@@ -177,12 +183,16 @@ std::optional<LightSample> LightSet::sample_Li(const Light& l, const Vec3& p, Ve
       if (!front && !l.two_sided) return std::nullopt;
       cos_l = std::abs(cos_l);
       if (!(cos_l > 1e-7f)) return std::nullopt;
-      pbs::ShadingPoint sp;
-      sp.P = q;
-      sp.N = l.normal;
-      sp.uv = l.uv0 * b.x + l.uv1 * b.y + l.uv2 * b.z;
-      sp.object_id = l.object_id;
-      s.L = l.material->emission(sp, front);
+      if (l.constant_emission) {
+        s.L = front ? l.emission_front : l.emission_back;
+      } else {
+        pbs::ShadingPoint sp;
+        sp.P = q;
+        sp.N = l.normal;
+        sp.uv = l.uv0 * b.x + l.uv1 * b.y + l.uv2 * b.z;
+        sp.object_id = l.object_id;
+        s.L = l.material->emission(sp, front);
+      }
       s.pdf = d2 / (cos_l * l.area);
       return s;
     }

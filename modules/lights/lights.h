@@ -65,6 +65,10 @@ struct Light {
   uint32_t object_id = 0;
   const pbs::CompiledMaterial* material = nullptr;
   bool two_sided = false;
+  // Emitted radiance when it does not vary over the triangle (no textures): no shade-tree
+  // evaluation per light sample. Set by LightSet::add.
+  bool constant_emission = false;
+  Color emission_front{0.f}, emission_back{0.f};
 
   bool is_delta() const {
     return type == LightType::point || type == LightType::spot || (type == LightType::directional && cos_max >= 1.f);

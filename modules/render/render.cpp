@@ -1,5 +1,7 @@
 #include "render/render.h"
 
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -17,6 +19,12 @@
 
 namespace nytr::render {
 namespace {
+
+double process_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 // The argument record of one tile task (well under polatsk's 512 bytes).
 struct TileArgs {
@@ -63,6 +71,7 @@ RenderStats render(const World& world, film::Film& film, const RenderOptions& op
   register_render_tasks();
   RenderStats stats;
   auto start = std::chrono::steady_clock::now();
+  double cpu_start = process_cpu_seconds();
   auto pool = polatsk::make_pool({options.threads, options.cluster, nullptr});
   stats.threads = pool->worker_count();
 
@@ -99,6 +108,7 @@ RenderStats render(const World& world, film::Film& film, const RenderOptions& op
       [&](double f, const std::string& label) { return progress ? progress(f, label) : true; });
   stats.cancelled = status == polatsk::RunStatus::cancelled;
   stats.render_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats.render_cpu_seconds = process_cpu_seconds() - cpu_start;
   return stats;
 }
 
@@ -120,6 +130,7 @@ std::vector<film::Film::Attribute> header(const World& w, const RenderStats& s) 
       {"nytr/threads", s.threads},
       {"nytr/load_seconds", s.load_seconds},
       {"nytr/render_seconds", s.render_seconds},
+      {"nytr/render_cpu_seconds", s.render_cpu_seconds},
       {"nytr/camera_samples", double(s.camera_samples)},
       {"nytr/rays", double(s.rays)},
       {"nytr/light_groups", nlohmann::json(w.light_group_names).dump()},

@@ -25,6 +25,7 @@ struct RenderOptions {
 
 struct RenderStats {
   double load_seconds = 0, render_seconds = 0;
+  double render_cpu_seconds = 0;  // process CPU time (user + system) spent rendering, all threads
   uint64_t camera_samples = 0, rays = 0;
   int threads = 0;
   bool cancelled = false;  // interrupted: the film holds whole tiles only

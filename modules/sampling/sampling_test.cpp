@@ -599,3 +599,13 @@ TEST(SamplerTables, ByteTablesEqualTheBitLoop) {
     EXPECT_EQ(nytr::sampling::detail::sobol1_reversed(i), nytr::sampling::reverse_bits32(r)) << i;
   }
 }
+
+TEST(Warps, PolynomialSinCosMatchesLibm) {
+  // The concentric map's cos/sin polynomial, over its whole range [-pi/4, pi/4].
+  for (int i = -1000; i <= 1000; ++i) {
+    float t = float(i) / 1000.f * nytr::kPi / 4.f;
+    nytr::Vec2 cs = nytr::sampling::detail::cos_sin_quarter(t);
+    EXPECT_NEAR(cs.x, std::cos(double(t)), 2e-7) << t;
+    EXPECT_NEAR(cs.y, std::sin(double(t)), 2e-7) << t;
+  }
+}

@@ -19,18 +19,27 @@ namespace nytr::sampling {
 
 // Shirley & Chiu 1997, "A low distortion map between disk and square": concentric squares to
 // concentric circles, area preserving up to the constant pi/4. Unit disk, pdf 1/pi.
+namespace detail {
+// cos and sin of t in [-pi/4, pi/4] by their Taylor series to degree 10 / 11: error below 1e-9,
+// far under float precision, and no libm call (this is on the BSDF-sampling hot path).
+inline Vec2 cos_sin_quarter(float t) {
+  float t2 = t * t;
+  float c = 1.f + t2 * (-1.f / 2 + t2 * (1.f / 24 + t2 * (-1.f / 720 + t2 * (1.f / 40320 + t2 * (-1.f / 3628800)))));
+  float s = t * (1.f + t2 * (-1.f / 6 + t2 * (1.f / 120 + t2 * (-1.f / 5040 + t2 * (1.f / 362880 + t2 * (-1.f / 39916800))))));
+  return Vec2(c, s);
+}
+}  // namespace detail
+
 inline Vec2 square_to_concentric_disk(Vec2 u) {
   float ox = 2.f * u.x - 1.f, oy = 2.f * u.y - 1.f;
   if (ox == 0.f && oy == 0.f) return Vec2(0.f);
-  float r, theta;
   if (std::abs(ox) > std::abs(oy)) {
-    r = ox;
-    theta = (kPi / 4.f) * (oy / ox);
-  } else {
-    r = oy;
-    theta = kPi / 2.f - (kPi / 4.f) * (ox / oy);
+    // theta = (pi/4)(oy/ox)
+    return ox * detail::cos_sin_quarter((kPi / 4.f) * (oy / ox));
   }
-  return r * Vec2(std::cos(theta), std::sin(theta));
+  // theta = pi/2 - (pi/4)(ox/oy): cos and sin swap.
+  Vec2 cs = detail::cos_sin_quarter((kPi / 4.f) * (ox / oy));
+  return oy * Vec2(cs.y, cs.x);
 }
 inline float concentric_disk_pdf(Vec2 p) { return glm::dot(p, p) <= 1.f ? kInvPi : 0.f; }
 inline Vec2 concentric_disk_to_square(Vec2 p) {

@@ -108,10 +108,12 @@ int run_render(const RenderCommand& cmd) {
   progress.finish();
   char line[256];
   std::snprintf(line, sizeof line,
-                "%dx%d, %d spp, %s, %d threads: render %.3f s (load %.3f s), %.3f Msamples/s, %.2f Mrays/s",
+                "%dx%d, %d spp, %s, %d threads: render %.3f s (load %.3f s), %.3f Msamples/s, %.2f Mrays/s; "
+                "cpu %.3f s, %.3f Msamples per cpu-second",
                 world->desc.film.width, world->desc.film.height, world->desc.film.spp,
                 world->desc.integrator.type.c_str(), s.threads, s.render_seconds, load_s,
-                double(s.camera_samples) / s.render_seconds * 1e-6, double(s.rays) / s.render_seconds * 1e-6);
+                double(s.camera_samples) / s.render_seconds * 1e-6, double(s.rays) / s.render_seconds * 1e-6,
+                s.render_cpu_seconds, double(s.camera_samples) / std::max(1e-9, s.render_cpu_seconds) * 1e-6);
   log::info(line);
   return 0;
 }
