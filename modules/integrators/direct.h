@@ -34,7 +34,8 @@ inline DirectSample sample_direct(const render::World& w, const render::SurfaceI
   auto ls = w.lights.sample_Li(light, si.P, u);
   if (!ls || !(ls->pdf > 0.f) || is_black(ls->L)) return out;
   float bsdf_pdf = 0.f;
-  Color f = bsdf.f_pdf(wo, ls->wi, &bsdf_pdf) * std::abs(glm::dot(ls->wi, si.N));
+  // The BSDF's own frame: a normal map may have perturbed it away from si.N.
+  Color f = bsdf.f_pdf(wo, ls->wi, &bsdf_pdf) * std::abs(glm::dot(ls->wi, bsdf.frame().n));
   if (is_black(f)) return out;
   ++rays;
   if (w.intersector->occluded(w.spawn_to(si.P, si.Ng, ls->wi, ls->dist))) return out;

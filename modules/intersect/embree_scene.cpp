@@ -30,6 +30,7 @@ struct EmbreeScene::Impl {
     uint32_t vertex_count;
     const uint32_t* indices;
     uint32_t triangle_count;
+    GeometryFactory factory;  // set for add_geometry() sources
   };
   std::vector<MeshSource> sources;
   struct Placement {
@@ -72,16 +73,29 @@ RTCGeometry triangle_geometry(RTCDevice device, const float* positions, uint32_t
 
 uint32_t EmbreeScene::add_mesh(const float* positions, uint32_t vertex_count, const uint32_t* indices,
                                uint32_t triangle_count) {
-  impl_->sources.push_back({positions, vertex_count, indices, triangle_count});
+  impl_->sources.push_back({positions, vertex_count, indices, triangle_count, {}});
   impl_->meshes.push_back(nullptr);
   return uint32_t(impl_->meshes.size() - 1);
 }
 
-static RTCScene build_prototype(RTCDevice device, const float* positions, uint32_t vertex_count, const uint32_t* indices,
-                                uint32_t triangle_count) {
+uint32_t EmbreeScene::add_geometry(GeometryFactory make) {
+  NYTR_CHECK(make);
+  impl_->sources.push_back({nullptr, 0, nullptr, 0, std::move(make)});
+  impl_->meshes.push_back(nullptr);
+  return uint32_t(impl_->meshes.size() - 1);
+}
+
+static RTCGeometry source_geometry(RTCDevice device, const EmbreeScene::GeometryFactory& factory, const float* positions,
+                                   uint32_t vertex_count, const uint32_t* indices, uint32_t triangle_count) {
+  if (factory) return static_cast<RTCGeometry>(factory(device));
+  return triangle_geometry(device, positions, vertex_count, indices, triangle_count);
+}
+
+static RTCScene build_prototype(RTCDevice device, const EmbreeScene::GeometryFactory& factory, const float* positions,
+                                uint32_t vertex_count, const uint32_t* indices, uint32_t triangle_count) {
   RTCScene s = rtcNewScene(device);
   rtcSetSceneBuildQuality(s, RTC_BUILD_QUALITY_HIGH);
-  RTCGeometry g = triangle_geometry(device, positions, vertex_count, indices, triangle_count);
+  RTCGeometry g = source_geometry(device, factory, positions, vertex_count, indices, triangle_count);
   rtcAttachGeometryByID(s, g, 0);
   rtcReleaseGeometry(g);
   rtcCommitScene(s);
@@ -103,12 +117,13 @@ void EmbreeScene::commit() {
     const Impl::MeshSource& src = m.sources[p.mesh];
     unsigned id;
     if (uses[p.mesh] == 1 && p.xf == Mat4(1.f)) {
-      RTCGeometry g = triangle_geometry(m.device, src.positions, src.vertex_count, src.indices, src.triangle_count);
+      RTCGeometry g = source_geometry(m.device, src.factory, src.positions, src.vertex_count, src.indices, src.triangle_count);
       id = rtcAttachGeometry(m.top, g);
       rtcReleaseGeometry(g);
     } else {
       if (!m.meshes[p.mesh])
-        m.meshes[p.mesh] = build_prototype(m.device, src.positions, src.vertex_count, src.indices, src.triangle_count);
+        m.meshes[p.mesh] =
+            build_prototype(m.device, src.factory, src.positions, src.vertex_count, src.indices, src.triangle_count);
       RTCGeometry g = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_INSTANCE);
       rtcSetGeometryInstancedScene(g, m.meshes[p.mesh]);
       rtcSetGeometryTimeStepCount(g, 1);

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 
 #include "core/math.h"
@@ -48,6 +49,12 @@ class EmbreeScene : public Intersector {
   // with the identity transform is put in the top-level scene directly (no instance traversal,
   // noticeably faster for single-object scenes); others become Embree instances.
   uint32_t add_instance(uint32_t mesh, const Mat4& object_to_world);
+  // Geometry implemented outside this file (the heightmap's Embree user geometry). At commit(),
+  // `make(device)` is called with the RTCDevice once per placement and returns a new, committed
+  // RTCGeometry in object space (both as void*, so Embree's headers stay out of this one); the
+  // factory, and whatever it owns, lives as long as the scene. Returns a mesh id for add_instance().
+  using GeometryFactory = std::function<void*(void* rtc_device)>;
+  uint32_t add_geometry(GeometryFactory make);
   void commit();
 
   bool intersect(const Ray& ray, Hit& hit) const override;

@@ -7,7 +7,7 @@
 namespace nytr::pbs {
 
 // ---- Lambert ----
-Color LambertLobe::f(const Vec3& wo, const Vec3& wi) const {
+Color LambertLobe::f(const Vec3& wo, const Vec3& wi, TransportMode) const {
   if (!same_hemisphere(wo, wi)) return Color(0.f);
   return R * kInvPi;
 }
@@ -32,7 +32,7 @@ float PhongLobe::specular_probability() const {
   float d = luminance(kd), s = luminance(ks);
   return d + s > 0.f ? s / (d + s) : 0.f;
 }
-Color PhongLobe::f(const Vec3& wo, const Vec3& wi) const {
+Color PhongLobe::f(const Vec3& wo, const Vec3& wi, TransportMode) const {
   if (!same_hemisphere(wo, wi)) return Color(0.f);
   Vec3 r = reflect_z(wo);
   float c = std::max(0.f, glm::dot(r, wi));
@@ -142,7 +142,7 @@ void BSDF::add(const Lobe& lobe, const Color& weight) {
   ++count_;
 }
 
-Color BSDF::f(const Vec3& wo_w, const Vec3& wi_w, TransportMode, uint8_t mask) const {
+Color BSDF::f(const Vec3& wo_w, const Vec3& wi_w, TransportMode mode, uint8_t mask) const {
   Vec3 wo = to_local(wo_w), wi = to_local(wi_w);
   if (wo.z == 0.f) return Color(0.f);
   // Geometric-normal side test: reflection only when both lie on the same side of the true surface.
@@ -152,13 +152,13 @@ Color BSDF::f(const Vec3& wo_w, const Vec3& wi_w, TransportMode, uint8_t mask) c
     lobes_[i].visit([&](const auto& l) {
       uint8_t fl = l.flags();
       if ((fl & mask) != fl || (fl & kSpecular)) return;
-      if ((reflect && (fl & kReflection)) || (!reflect && (fl & kTransmission))) sum += weights_[i] * l.f(wo, wi);
+      if ((reflect && (fl & kReflection)) || (!reflect && (fl & kTransmission))) sum += weights_[i] * l.f(wo, wi, mode);
     });
   }
   return sum;
 }
 
-Color BSDF::f_pdf(const Vec3& wo_w, const Vec3& wi_w, float* pdf_out, TransportMode) const {
+Color BSDF::f_pdf(const Vec3& wo_w, const Vec3& wi_w, float* pdf_out, TransportMode mode) const {
   *pdf_out = 0.f;
   Vec3 wo = to_local(wo_w), wi = to_local(wi_w);
   if (wo.z == 0.f || !(sel_total_ > 0.f)) return Color(0.f);
@@ -170,7 +170,7 @@ Color BSDF::f_pdf(const Vec3& wo_w, const Vec3& wi_w, float* pdf_out, TransportM
       uint8_t fl = l.flags();
       if (fl & kSpecular) return;
       p += sel_[i] * l.pdf(wo, wi);
-      if ((reflect && (fl & kReflection)) || (!reflect && (fl & kTransmission))) sum += weights_[i] * l.f(wo, wi);
+      if ((reflect && (fl & kReflection)) || (!reflect && (fl & kTransmission))) sum += weights_[i] * l.f(wo, wi, mode);
     });
   }
   *pdf_out = p / sel_total_;
@@ -237,6 +237,12 @@ Color BSDF::albedo() const {
   Color a(0.f);
   for (int i = 0; i < count_; ++i) a += weights_[i] * lobes_[i].visit([](const auto& l) { return l.albedo(); });
   return a;
+}
+
+ViewResponse BSDF::view_response() const {
+  ViewResponse v;
+  for (int i = 0; i < count_; ++i) v.accumulate(lobes_[i].visit([](const auto& l) { return l.view(); }), weights_[i]);
+  return v;
 }
 
 }  // namespace nytr::pbs

@@ -13,42 +13,12 @@
 #include <optional>
 
 #include "core/math.h"
+#include "pbs/bsdf_contract.h"
+#include "pbs/lobes/conductor.h"
+#include "pbs/lobes/lafortune.h"
+#include "pbs/lobes/microfacet.h"
 
 namespace nytr::pbs {
-
-enum class TransportMode : uint8_t { radiance, importance };
-
-// Lobe description used by integrators (DESIGN.md §2).
-enum LobeFlags : uint8_t {
-  kReflection = 1 << 0,
-  kTransmission = 1 << 1,
-  kDiffuse = 1 << 2,
-  kGlossy = 1 << 3,
-  kSpecular = 1 << 4,  // a Dirac delta: never evaluated, only sampled
-  kAllLobes = 0xff,
-};
-
-inline float cos_theta(const Vec3& w) { return w.z; }
-inline float abs_cos_theta(const Vec3& w) { return std::abs(w.z); }
-inline bool same_hemisphere(const Vec3& a, const Vec3& b) { return a.z * b.z > 0.f; }
-inline Vec3 reflect_z(const Vec3& wo) { return Vec3(-wo.x, -wo.y, wo.z); }
-
-struct BSDFSample {
-  Color weight{0.f};  // f * |cos θi| / pdf (for specular lobes: the lobe's throughput)
-  Vec3 wi{0.f};
-  float pdf = 0.f;    // solid-angle density; for specular lobes the discrete selection probability
-  uint8_t flags = 0;  // flags of the sampled lobe
-  float eta = 1.f;    // relative IOR crossed (1 for reflection)
-  bool is_specular() const { return flags & kSpecular; }
-};
-
-// Classical description for the effector's Whitted renderer (view response, DESIGN.md §2 item 1).
-struct ViewResponse {
-  Color diffuse{0.f}, specular{0.f};
-  float exponent = 1.f;
-  Color reflection{0.f}, transmission{0.f};
-  float ior = 1.f;
-};
 
 // ---- Lobes (closed family) -------------------------------------------------------------------
 
@@ -56,10 +26,11 @@ struct ViewResponse {
 struct LambertLobe {
   Color R;
   uint8_t flags() const { return kReflection | kDiffuse; }
-  Color f(const Vec3& wo, const Vec3& wi) const;
+  Color f(const Vec3& wo, const Vec3& wi, TransportMode = TransportMode::radiance) const;
   float pdf(const Vec3& wo, const Vec3& wi) const;
   std::optional<BSDFSample> sample(const Vec3& wo, float uc, Vec2 u, TransportMode mode) const;
   Color albedo() const { return R; }
+  ViewResponse view() const { return {R, Color(0.f), 1.f, Color(0.f), Color(0.f), 1.f}; }
 };
 
 // Modified Phong of Lafortune & Willems (1994), energy-normalised:
@@ -70,10 +41,11 @@ struct PhongLobe {
   Color kd, ks;
   float n;
   uint8_t flags() const { return kReflection | kDiffuse | kGlossy; }
-  Color f(const Vec3& wo, const Vec3& wi) const;
+  Color f(const Vec3& wo, const Vec3& wi, TransportMode = TransportMode::radiance) const;
   float pdf(const Vec3& wo, const Vec3& wi) const;
   std::optional<BSDFSample> sample(const Vec3& wo, float uc, Vec2 u, TransportMode mode) const;
   Color albedo() const { return kd + ks; }
+  ViewResponse view() const { return {kd, ks, n, Color(0.f), Color(0.f), 1.f}; }
   float specular_probability() const;
 };
 
@@ -81,10 +53,11 @@ struct PhongLobe {
 struct MirrorLobe {
   Color R;
   uint8_t flags() const { return kReflection | kSpecular; }
-  Color f(const Vec3&, const Vec3&) const { return Color(0.f); }
+  Color f(const Vec3&, const Vec3&, TransportMode = TransportMode::radiance) const { return Color(0.f); }
   float pdf(const Vec3&, const Vec3&) const { return 0.f; }
   std::optional<BSDFSample> sample(const Vec3& wo, float uc, Vec2 u, TransportMode mode) const;
   Color albedo() const { return R; }
+  ViewResponse view() const { return {Color(0.f), Color(0.f), 1.f, R, Color(0.f), 1.f}; }
 };
 
 // Smooth dielectric interface (exact Fresnel, Snell refraction). The radiance scaling of refraction
@@ -94,18 +67,24 @@ struct DielectricLobe {
   float eta;  // interior IOR / exterior IOR
   Color T;
   uint8_t flags() const { return kReflection | kTransmission | kSpecular; }
-  Color f(const Vec3&, const Vec3&) const { return Color(0.f); }
+  Color f(const Vec3&, const Vec3&, TransportMode = TransportMode::radiance) const { return Color(0.f); }
   float pdf(const Vec3&, const Vec3&) const { return 0.f; }
   std::optional<BSDFSample> sample(const Vec3& wo, float uc, Vec2 u, TransportMode mode) const;
   Color albedo() const { return T; }
+  ViewResponse view() const {
+    return {Color(0.f), Color(0.f), 1.f, Color(fresnel_dielectric(1.f, eta)), T, eta};
+  }
 };
 
-// Unpolarised Fresnel reflectance of a dielectric interface; cos_i on the side of the incident ray
-// (negative: the ray comes from inside).
-float fresnel_dielectric(float cos_i, float eta);
 
-enum class LobeType : uint8_t { lambert, phong, mirror, dielectric };
+enum class LobeType : uint8_t {
+  lambert, phong, mirror, dielectric, conductor, rough_conductor, rough_dielectric, lafortune
+};
 
+// The closed family of lobes, dispatched by a switch (STYLE.md: values in the hot loop). Every member
+// has flags(), f(wo, wi, mode), pdf(wo, wi), sample(wo, uc, u, mode), albedo() and view() (the four
+// responses of DESIGN.md §2: view response, BSDF value, sampler + density, and the light response as
+// f / sample in TransportMode::importance).
 struct Lobe {
   LobeType type;
   union {
@@ -113,15 +92,25 @@ struct Lobe {
     PhongLobe phong;
     MirrorLobe mirror;
     DielectricLobe dielectric;
+    ConductorLobe conductor;
+    RoughConductorLobe rough_conductor;
+    RoughDielectricLobe rough_dielectric;
+    LafortuneLobe lafortune;
   };
-  Lobe() : type(LobeType::lambert), lambert{Color(0.f)} {}
+  // The union is left uninitialised: a BSDF holds kMaxLobes of these and reads only the ones add()
+  // wrote, so constructing a BSDF per bounce costs nothing per unused lobe.
+  Lobe() : type(LobeType::lambert) {}
   template <class F>
   decltype(auto) visit(F&& fn) const {
     switch (type) {
       case LobeType::lambert: return fn(lambert);
       case LobeType::phong: return fn(phong);
       case LobeType::mirror: return fn(mirror);
-      default: return fn(dielectric);
+      case LobeType::dielectric: return fn(dielectric);
+      case LobeType::conductor: return fn(conductor);
+      case LobeType::rough_conductor: return fn(rough_conductor);
+      case LobeType::rough_dielectric: return fn(rough_dielectric);
+      default: return fn(lafortune);
     }
   }
 };
@@ -154,6 +143,11 @@ class BSDF {
                                    TransportMode mode = TransportMode::radiance, uint8_t mask = kAllLobes) const;
   // Directional-hemispherical reflectance estimate (the albedo output channel).
   Color albedo() const;
+  // The classical description of all lobes together (view response, for the Whitted effector).
+  ViewResponse view_response() const;
+  // Replaces the shading frame (normal mapping); the geometric normal stays.
+  void set_frame(const Frame& frame) { frame_ = frame; }
+  const Vec3& geometric_normal() const { return ng_; }
 
  private:
   float selection_weight(int i) const { return sel_[i]; }

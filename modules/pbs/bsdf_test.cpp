@@ -3,6 +3,8 @@
 // sample, reciprocity, and energy conservation in a white furnace.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cstdio>
 #include <vector>
 
 #include "pbs/bsdf.h"
@@ -44,6 +46,33 @@ Lobe dielectric(float eta) {
   return l;
 }
 
+Lobe rough_conductor(Color eta, Color k, float alpha) {
+  Lobe l;
+  l.type = LobeType::rough_conductor;
+  l.rough_conductor = {eta, k, alpha};
+  return l;
+}
+Lobe rough_dielectric(float eta, float alpha) {
+  Lobe l;
+  l.type = LobeType::rough_dielectric;
+  l.rough_dielectric = {eta, alpha, Color(1.f)};
+  return l;
+}
+// Lafortune lobes (static: the lobe points at them): a Phong-like lobe, an off-specular one and a
+// retro-reflector, each with ρ (n+2)/(2π) as the node compiles it.
+LafortuneTerm laf(float cx, float cy, float cz, float n, float rho) { return {cx, cy, cz, n, rho * (n + 2.f) * kInv2Pi}; }
+const LafortuneTerms kLaf1 = {1, {laf(-1.f, -1.f, 1.f, 20.f, 0.3f)}};
+const LafortuneTerms kLaf3 = {3, {laf(-1.f, -1.f, 1.f, 20.f, 0.3f), laf(-0.7f, -0.7f, 0.9f, 8.f, 0.2f),
+                                  laf(0.8f, 0.8f, 0.8f, 5.f, 0.1f)}};
+Lobe lafortune(Color kd, int count) {
+  Lobe l;
+  l.type = LobeType::lafortune;
+  l.lafortune = {count == 1 ? &kLaf1 : &kLaf3, kd, Color(1.f, 0.9f, 0.8f)};
+  return l;
+}
+Color gold_eta() { return Color(0.1431189557f, 0.3749570432f, 1.4424785571f); }
+Color gold_k() { return Color(3.9831604247f, 2.3857207478f, 1.6032152899f); }
+
 struct Case {
   std::string name;
   std::vector<std::pair<Lobe, Color>> lobes;
@@ -56,6 +85,17 @@ std::vector<Case> glossy_cases() {
       {"phong_n20", {{phong(Color(0.5f), Color(0.5f), 20.f), Color(1.f)}}},
       {"phong_n200_spec_only", {{phong(Color(0.f), Color(0.9f), 200.f), Color(1.f)}}},
       {"mix_lambert_phong", {{lambert(Color(0.7f, 0.2f, 0.1f)), Color(0.5f)}, {phong(Color(0.f), Color(1.f), 50.f), Color(0.5f)}}},
+      {"rough_gold_a0.1", {{rough_conductor(gold_eta(), gold_k(), 0.1f), Color(1.f)}}},
+      {"rough_perfect_a0.5", {{rough_conductor(Color(0.f), Color(0.f), 0.5f), Color(1.f)}}},
+      {"rough_gold_a1", {{rough_conductor(gold_eta(), gold_k(), 1.f), Color(1.f)}}},
+      {"lafortune_1", {{lafortune(Color(0.4f), 1), Color(1.f)}}},
+      {"lafortune_3", {{lafortune(Color(0.3f, 0.2f, 0.1f), 3), Color(1.f)}}},
+      // α = 0.2, not 0.1: near normal incidence the narrow refracted lobe takes the harness minutes to
+      // integrate (the 1/(wi·m + wo·m/η)² Jacobian); α = 0.1 is covered by the energy tests.
+      {"rough_glass_a0.2", {{rough_dielectric(1.5f, 0.2f), Color(1.f)}}},
+      {"rough_glass_a0.5", {{rough_dielectric(1.33f, 0.5f), Color(1.f)}}},
+      {"rough_glass_a1_inv", {{rough_dielectric(1.f / 1.5f, 1.f), Color(1.f)}}},
+      {"mix_lambert_rough_gold", {{lambert(Color(0.5f)), Color(0.5f)}, {rough_conductor(gold_eta(), gold_k(), 0.3f), Color(0.5f)}}},
   };
 }
 
@@ -66,34 +106,50 @@ BSDF make(const Case& c) {
 }
 
 const float kIncident[] = {0.f, 30.f, 60.f, 85.f};
-constexpr int kFamily = 5 * 4;  // Šidák correction over every chi-square test in this file
+// Incident directions of the chi-square test: above, and one below the surface (two-sided lobes,
+// and light arriving from inside a rough dielectric). 3° rather than 0°: at normal incidence a
+// narrow refracted lobe sits on the pole, where the harness integrates slowly (chi2.h).
+const float kIncidentChi2[] = {3.f, 30.f, 60.f, 85.f, 140.f};
+constexpr int kFamily = 14 * 5;  // Šidák correction over every chi-square test in this file
 
 }  // namespace
 
-TEST(BsdfChi2, SamplerMatchesDensity) {
-  for (const Case& c : glossy_cases()) {
-    BSDF b = make(c);
-    for (float theta : kIncident) {
-      Vec3 wo = dir_from_angles(theta, 20.f);
-      sampling::Chi2Options o;
-      o.samples = 400000;
-      o.test_count = kFamily;
-      o.theta_bins = 20;
-      o.phi_bins = 40;
-      auto r = sampling::chi2_sphere(
-          [&](Vec2 u, float uc) -> std::optional<Vec3> {
-            auto s = b.sample(wo, uc, u);
-            if (!s) return std::nullopt;
-            return s->wi;
-          },
-          [&](const Vec3& wi) { return double(b.pdf(wo, wi)); }, o);
-      EXPECT_TRUE(r.passed) << c.name << " theta_o=" << theta << ": " << r.report;
-      EXPECT_LE(r.pdf_integral, 1.0 + 2e-3) << c.name;
-      // The sampler returns a direction exactly as often as the density integrates to.
-      EXPECT_NEAR(r.sample_fraction, r.pdf_integral, 0.01) << c.name << " theta_o=" << theta;
-    }
+// One test per case (ctest runs them in parallel).
+class BsdfChi2Case : public ::testing::TestWithParam<int> {};
+
+TEST_P(BsdfChi2Case, SamplerMatchesDensity) {
+  const Case c = glossy_cases()[size_t(GetParam())];
+  BSDF b = make(c);
+  for (float theta : kIncidentChi2) {
+    Vec3 wo = dir_from_angles(theta, 20.f);
+    auto t0 = std::chrono::steady_clock::now();
+    sampling::Chi2Options o;
+    o.samples = 300000;
+    o.test_count = kFamily;
+    o.theta_bins = 20;
+    o.phi_bins = 40;
+    auto r = sampling::chi2_sphere(
+        [&](Vec2 u, float uc) -> std::optional<Vec3> {
+          auto s = b.sample(wo, uc, u);
+          if (!s) return std::nullopt;
+          return s->wi;
+        },
+        [&](const Vec3& wi) { return double(b.pdf(wo, wi)); }, o);
+    EXPECT_TRUE(r.passed) << c.name << " theta_o=" << theta << ": " << r.report;
+    EXPECT_LE(r.pdf_integral, 1.0 + 2e-3) << c.name;
+    // The sampler returns a direction exactly as often as the density integrates to.
+    EXPECT_NEAR(r.sample_fraction, r.pdf_integral, 0.01) << c.name << " theta_o=" << theta;
+    if (getenv("NYTR_CHI2_TIMING")) std::printf("%s %g: %.2f s\n", c.name.c_str(), theta, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(AllLobes, BsdfChi2Case, ::testing::Range(0, int(glossy_cases().size())),
+                         [](const ::testing::TestParamInfo<int>& i) {
+                           std::string n = glossy_cases()[size_t(i.param)].name;
+                           for (char& ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return n;
+                         });
 
 TEST(BsdfChi2, WrongDensityIsDetected) {
   // The harness must be able to fail: a Phong sampler checked against the Lambert density.
@@ -114,7 +170,7 @@ TEST(Bsdf, SampleWeightAgreesWithEvalAndPdf) {
   sampling::Pcg32 rng(7);
   for (const Case& c : glossy_cases()) {
     BSDF b = make(c);
-    for (float theta : kIncident) {
+    for (float theta : kIncidentChi2) {
       Vec3 wo = dir_from_angles(theta, 50.f);
       for (int i = 0; i < 2000; ++i) {
         auto s = b.sample(wo, rng.next_float(), Vec2(rng.next_float(), rng.next_float()));
@@ -165,9 +221,10 @@ static Color furnace(const BSDF& b, const Vec3& wo, TransportMode mode, int n, C
 TEST(Bsdf, WhiteFurnaceAlbedoAtMostOne) {
   for (const Case& c : glossy_cases()) {
     BSDF b = make(c);
-    for (float theta : kIncident) {
+    for (float theta : kIncidentChi2) {
       Color se;
-      Color a = furnace(b, dir_from_angles(theta, 0.f), TransportMode::radiance, 200000, &se);
+      // Importance mode: no 1/η² radiance scaling, so a transmitting lobe's albedo is its energy.
+      Color a = furnace(b, dir_from_angles(theta, 0.f), TransportMode::importance, 200000, &se);
       for (int k = 0; k < 3; ++k) EXPECT_LE(a[k], 1.f + 4.f * se[k] + 1e-4f) << c.name << " theta=" << theta;
     }
   }

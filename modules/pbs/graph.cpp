@@ -82,6 +82,21 @@ Graph Graph::parse(const json& tree, const std::string& material_name, const std
             if (!v.is_boolean()) throw fail(pwhere, "expected true or false");
             in.value = v;
             break;
+          case SocketType::lobes: {
+            if (!v.is_array() || v.empty() || v.size() > 4)
+              throw fail(pwhere, "expected 1 to 4 lobes, each [Cx, Cy, Cz, n] or [Cx, Cy, Cz, n, rho]");
+            for (size_t i = 0; i < v.size(); ++i) {
+              const json& l = v[i];
+              bool good = l.is_array() && (l.size() == 4 || l.size() == 5);
+              for (size_t j = 0; good && j < l.size(); ++j) good = l[j].is_number() && std::isfinite(l[j].get<double>());
+              if (good) good = l[3].get<double>() >= 0.0 && l[3].get<double>() <= 1e4 && (l.size() == 4 || l[4].get<double>() >= 0.0);
+              if (!good)
+                throw fail(pwhere + "/" + std::to_string(i),
+                           "expected [Cx, Cy, Cz, n] or [Cx, Cy, Cz, n, rho] with finite numbers, 0 <= n <= 1e4, rho >= 0");
+            }
+            in.value = v;
+            break;
+          }
           case SocketType::closure:
             if (!v.is_string())
               throw fail(pwhere, "expected the name of a light-integration node (a constant cannot be a light-integration result)");
@@ -237,6 +252,13 @@ class Compiler {
     return v;
   }
 
+  // GGX width: `alpha` when >= 0, else roughness² (lobes/microfacet.h).
+  void alpha(const Node& n, ClosureTerm& t) {
+    float a = scalar(n, "alpha", -1.f, 1.f);
+    float a_eff = a >= 0.f ? a : roughness_to_alpha(scalar(n, "roughness", 0.f, 1.f));
+    t.alpha = std::max(a_eff, 1e-3f);
+  }
+
   // Flattens the closure rooted at `name` into weighted terms.
   void closure(const std::string& name, Color weight, std::vector<WeightFactor> factors) {
     const Node& n = g_.nodes.at(name);
@@ -281,6 +303,39 @@ class Compiler {
       t.kind = ClosureTerm::Kind::dielectric;
       t.color = slot(n, "color");
       t.ior = scalar(n, "ior", 1e-3f, 100.f);
+    } else if (type == "conductor" || type == "rough_conductor") {
+      t.kind = type == "conductor" ? ClosureTerm::Kind::conductor : ClosureTerm::Kind::rough_conductor;
+      std::string preset = n.inputs.at("preset").value.get<std::string>();
+      if (preset == "custom") {
+        t.eta = slot(n, "eta");
+        t.k = slot(n, "k");
+      } else {
+        Color eta, k;
+        if (!conductor_preset(preset, &eta, &k))
+          throw InputError(g_.file, where + "/preset", "unknown conductor preset '" + preset + "'; valid: " +
+                                                           conductor_preset_names() + ", custom");
+        t.eta.value = eta;
+        t.k.value = k;
+      }
+      t.specular = slot(n, "color");
+      if (type == "rough_conductor") alpha(n, t);
+    } else if (type == "rough_dielectric") {
+      t.kind = ClosureTerm::Kind::rough_dielectric;
+      t.color = slot(n, "color");
+      t.ior = scalar(n, "ior", 1e-3f, 100.f);
+      alpha(n, t);
+    } else if (type == "lafortune") {
+      t.kind = ClosureTerm::Kind::lafortune;
+      t.color = slot(n, "diffuse");
+      t.specular = slot(n, "specular");
+      LafortuneTerms terms;
+      for (const json& l : n.inputs.at("lobes").value) {
+        float nn = l[3].get<float>();
+        float rho = l.size() == 5 ? l[4].get<float>() : 1.f;
+        terms.t[terms.count++] = {l[0].get<float>(), l[1].get<float>(), l[2].get<float>(), nn, rho * (nn + 2.f) * kInv2Pi};
+      }
+      t.lafortune = uint32_t(m_.lafortune_terms.size());
+      m_.lafortune_terms.push_back(terms);
     } else if (type == "emission") {
       t.kind = ClosureTerm::Kind::emission;
       t.color = slot(n, "color");

@@ -144,3 +144,43 @@ TEST(Registry, ListAndDescribeComeFromTheRegistry) {
   EXPECT_NE(d.find("Lafortune"), std::string::npos);
   EXPECT_THROW(describe_node_text("nope"), UsageError);
 }
+
+TEST(Graph, CompilesMetalsGlassAndLafortune) {
+  auto m = ok(json::parse(R"({"nodes": {
+      "au": {"type": "conductor", "preset": "gold"},
+      "cu": {"type": "rough_conductor", "preset": "custom", "eta": [0.2, 0.9, 1.1], "k": [3.9, 2.4, 2.1], "roughness": 0.5},
+      "g": {"type": "rough_dielectric", "ior": 1.33, "alpha": 0.2},
+      "l": {"type": "lafortune", "diffuse": 0.2, "specular": 0.3, "lobes": [[-1, -1, 1, 20], [0.5, 0.5, 0.5, 4, 0.5]]},
+      "a1": {"type": "add", "a": "au", "b": "cu"}, "a2": {"type": "add", "a": "g", "b": "l"},
+      "out": {"type": "add", "a": "a1", "b": "a2"}}, "output": "out"})"));
+  ASSERT_EQ(m.terms.size(), 4u);
+  EXPECT_EQ(m.terms[0].kind, ClosureTerm::Kind::conductor);
+  EXPECT_NEAR(m.terms[0].eta.value.r, 0.1431f, 1e-4f);
+  EXPECT_NEAR(m.terms[1].alpha, 0.25f, 1e-6f);  // alpha = roughness²
+  EXPECT_NEAR(m.terms[2].alpha, 0.2f, 1e-6f);   // alpha given directly
+  ASSERT_EQ(m.lafortune_terms.size(), 1u);
+  EXPECT_EQ(m.lafortune_terms[0].count, 2u);
+  EXPECT_NEAR(m.lafortune_terms[0].t[1].rho, 0.5f * 6.f * kInv2Pi, 1e-6f);
+  ShadingPoint sp;
+  sp.N = Vec3(0, 0, 1);
+  BSDF b(Frame(), Vec3(0, 0, 1));
+  m.build_bsdf(sp, b);
+  EXPECT_EQ(b.lobe_count(), 4);
+  EXPECT_TRUE(b.flags() & kSpecular);
+  EXPECT_TRUE(b.flags() & kTransmission);
+  ViewResponse v = m.view_response(sp);
+  EXPECT_GT(v.reflection.r, 0.9f);
+  EXPECT_NEAR(v.ior, 1.33f, 1e-6f);
+}
+
+TEST(Graph, MetalAndLobeErrors) {
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"m": {"type": "conductor", "preset": "mithril"}}, "output": "m"})"))
+                .find("unknown conductor preset 'mithril'; valid: gold, silver, copper, aluminium, perfect, custom"),
+            std::string::npos);
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"m": {"type": "lafortune", "lobes": [[1, 2, 3]]}}, "output": "m"})"))
+                .find("/materials/m/nodes/m/lobes/0"),
+            std::string::npos);
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"m": {"type": "rough_conductor", "roughness": 2}}, "output": "m"})"))
+                .find("outside [0"),
+            std::string::npos);
+}

@@ -136,10 +136,34 @@ void CompiledMaterial::build_bsdf(const ShadingPoint& sp, BSDF& bsdf) const {
         lobe.type = LobeType::dielectric;
         lobe.dielectric = {t.ior, c};
         break;
+      case ClosureTerm::Kind::conductor:
+        lobe.type = LobeType::conductor;
+        lobe.conductor = {glm::max(eval(t.eta, sp), Color(0.f)), glm::max(eval(t.k, sp), Color(0.f))};
+        w *= glm::max(eval(t.specular, sp), Color(0.f));
+        break;
+      case ClosureTerm::Kind::rough_conductor:
+        lobe.type = LobeType::rough_conductor;
+        lobe.rough_conductor = {glm::max(eval(t.eta, sp), Color(0.f)), glm::max(eval(t.k, sp), Color(0.f)), t.alpha};
+        w *= glm::max(eval(t.specular, sp), Color(0.f));
+        break;
+      case ClosureTerm::Kind::rough_dielectric:
+        lobe.type = LobeType::rough_dielectric;
+        lobe.rough_dielectric = {t.ior, t.alpha, c};
+        break;
+      case ClosureTerm::Kind::lafortune:
+        lobe.type = LobeType::lafortune;
+        lobe.lafortune = {&lafortune_terms[t.lafortune], c, glm::max(eval(t.specular, sp), Color(0.f))};
+        break;
       default: break;
     }
     bsdf.add(lobe, w);
   }
+}
+
+ViewResponse CompiledMaterial::view_response(const ShadingPoint& sp) const {
+  BSDF b(Frame(sp.N), sp.N);
+  build_bsdf(sp, b);
+  return b.view_response();
 }
 
 Color CompiledMaterial::emission(const ShadingPoint& sp, bool front) const {

@@ -52,10 +52,14 @@ struct WeightFactor {
 };
 
 struct ClosureTerm {
-  enum class Kind : uint8_t { lambert, phong, mirror, dielectric, emission } kind;
-  TexSlot color;     // lambert/mirror reflectance, phong diffuse, dielectric tint, emitted colour
-  TexSlot specular;  // phong specular
-  float exponent = 1.f, ior = 1.5f, strength = 1.f;
+  enum class Kind : uint8_t {
+    lambert, phong, mirror, dielectric, emission, conductor, rough_conductor, rough_dielectric, lafortune
+  } kind;
+  TexSlot color;     // lambert/mirror reflectance, phong/lafortune diffuse, dielectric tint, emitted colour
+  TexSlot specular;  // phong specular, lafortune lobe colour, conductor tint
+  TexSlot eta, k;    // conductor complex IOR
+  float exponent = 1.f, ior = 1.5f, strength = 1.f, alpha = 0.1f;
+  uint32_t lafortune = 0;  // index into CompiledMaterial::lafortune_terms
   bool two_sided = false;
   Color weight{1.f};  // constant part of the term's weight
   std::vector<WeightFactor> factors;
@@ -66,6 +70,7 @@ class CompiledMaterial {
   std::string name;
   std::vector<ClosureTerm> terms;
   std::vector<Texture> textures;
+  std::vector<LafortuneTerms> lafortune_terms;
 
   bool has_emission() const;
   bool has_bsdf() const;
@@ -73,6 +78,8 @@ class CompiledMaterial {
   void build_bsdf(const ShadingPoint& sp, BSDF& bsdf) const;
   // Radiance emitted towards `wo`; `front` tells whether wo leaves the front face.
   Color emission(const ShadingPoint& sp, bool front) const;
+  // The classical description at a point (view response, for the effector's Whitted renderer).
+  ViewResponse view_response(const ShadingPoint& sp) const;
   // Emitted radiance averaged over textures (for light power estimates).
   Color average_emission() const;
   bool emission_two_sided() const;

@@ -19,6 +19,7 @@ const char* to_string(SocketType type) {
     case SocketType::color: return "color";
     case SocketType::closure: return "light-integration";
     case SocketType::string: return "string";
+    case SocketType::lobes: return "lobe list";
     default: return "boolean";
   }
 }
@@ -57,6 +58,43 @@ const std::vector<NodeSpec>& node_specs() {
        "A smooth dielectric interface (glass, water): exact Fresnel reflection and Snell refraction.",
        {{"ior", S::scalar, "1.5", "index of refraction of the inside relative to the outside (> 0)"},
         {"color", S::color, "1", "transmission tint"}}},
+      {"conductor", K::light_integration, S::closure,
+       "A smooth metal: mirror reflection weighted by the Fresnel reflectance of a complex index of "
+       "refraction eta + i k (per RGB channel). Specular lobe (lobes/conductor.h).",
+       {{"preset", S::string, "\"gold\"",
+         "gold | silver | copper | aluminium | perfect (F = 1, lossless) | custom (use eta and k)"},
+        {"eta", S::color, "[0.2, 0.92, 1.1]", "real part of the IOR per channel (preset custom only)"},
+        {"k", S::color, "[3.9, 2.45, 2.14]", "imaginary part (extinction) per channel (preset custom only)"},
+        {"color", S::color, "1", "tint multiplying the reflectance (1 = physical)"}}},
+      {"rough_conductor", K::light_integration, S::closure,
+       "A rough metal: GGX (Trowbridge-Reitz) microfacets with Smith height-correlated masking, "
+       "Fresnel for a complex IOR, sampled by visible normals (Heitz 2018). Single scattering: with "
+       "F = 1 the albedo is below 1 at high roughness (0.99 at alpha 0.1, 0.69 at 0.5, 0.31 at 1.0, normal "
+       "incidence). Glossy lobe (lobes/microfacet.h).",
+       {{"preset", S::string, "\"gold\"",
+         "gold | silver | copper | aluminium | perfect (F = 1) | custom (use eta and k)"},
+        {"eta", S::color, "[0.2, 0.92, 1.1]", "real part of the IOR per channel (preset custom only)"},
+        {"k", S::color, "[3.9, 2.45, 2.14]", "imaginary part per channel (preset custom only)"},
+        {"color", S::color, "1", "tint multiplying the reflectance"},
+        {"roughness", S::scalar, "0.3", "perceptual roughness r in [0, 1]; alpha = r^2"},
+        {"alpha", S::scalar, "-1", "GGX width alpha in [0, 1] directly (overrides roughness when >= 0)"}}},
+      {"rough_dielectric", K::light_integration, S::closure,
+       "Rough glass: GGX microfacets (Walter et al. 2007) with Fresnel reflection and refraction, "
+       "sampled by visible normals. The light response omits the 1/eta^2 radiance scaling. Glossy "
+       "reflection + transmission lobe (lobes/microfacet.h).",
+       {{"ior", S::scalar, "1.5", "index of refraction of the inside relative to the outside (> 0)"},
+        {"color", S::color, "1", "transmission tint"},
+        {"roughness", S::scalar, "0.3", "perceptual roughness r in [0, 1]; alpha = r^2"},
+        {"alpha", S::scalar, "-1", "GGX width alpha directly (overrides roughness when >= 0)"}}},
+      {"lafortune", K::light_integration, S::closure,
+       "The generalised cosine-lobe model of Lafortune et al. (1997): f = diffuse/pi + specular "
+       "sum_j (n_j+2)/(2 pi) [Cx wo.x wi.x + Cy wo.y wi.y + Cz wo.z wi.z]^n_j (local frame). Reciprocal. "
+       "Cx = Cy = -1, Cz = 1 is a Phong lobe; Cx = Cy > 0 retro-reflects; |Cx| < Cz is off-specular. "
+       "Energy-conserving when diffuse + specular x (number of lobes) <= 1 and |C| <= 1 (lobes/lafortune.h).",
+       {{"diffuse", S::color, "0.3", "diffuse reflectance"},
+        {"specular", S::color, "0.5", "colour of the lobes (multiplies every lobe)"},
+        {"lobes", S::lobes, "[[-1, -1, 1, 20]]",
+         "1 to 4 lobes, each [Cx, Cy, Cz, n] or [Cx, Cy, Cz, n, rho] (rho: the lobe's weight, default 1; n >= 0)"}}},
       {"emission", K::light_integration, S::closure,
        "Emits radiance color x strength from the front face (counter-clockwise winding).",
        {{"color", S::color, "1", "emitted radiance (W sr^-1 m^-2 per unit strength)"},

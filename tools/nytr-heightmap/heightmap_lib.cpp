@@ -1,0 +1,250 @@
+#include "heightmap_lib.h"
+
+#include <cpl_conv.h>
+#include <cpl_error.h>
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
+
+#include <OpenImageIO/imageio.h>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/file.h"
+#include "core/log.h"
+
+namespace nytr::heightmap_tool {
+namespace {
+
+using heightmap::HeightmapData;
+
+bool is_image_extension(const std::string& ext) {
+  for (const char* e : {"exr", "png", "jpg", "jpeg", "hdr", "pfm", "tga", "bmp", "pgm", "ppm", "pnm"})
+    if (ext == e) return true;
+  return false;
+}
+
+void check_size(const std::string& path, uint64_t w, uint64_t h) {
+  if (w < 2 || h < 2)
+    throw InputError(path, "", std::to_string(w) + " x " + std::to_string(h) + " samples: a height grid needs at least 2 x 2");
+  if (w > heightmap::kMaxSide || h > heightmap::kMaxSide || w * h > heightmap::kMaxSamples)
+    throw InputError(path, "", std::to_string(w) + " x " + std::to_string(h) +
+                                   " samples: larger than a .nyh holds (at most 2^20 per side and 2^31 samples)");
+}
+
+// Keeps GDAL quiet on stderr; the last message is put into our own errors.
+struct GdalSession {
+  GdalSession() {
+    static std::once_flag once;
+    std::call_once(once, [] { GDALAllRegister(); });
+    CPLPushErrorHandler(CPLQuietErrorHandler);
+    CPLErrorReset();
+  }
+  ~GdalSession() { CPLPopErrorHandler(); }
+  static std::string last() {
+    const char* m = CPLGetLastErrorMsg();
+    return m && *m ? std::string(": ") + m : std::string();
+  }
+};
+
+// Sets the mask bit where the value is NaN or equals the no-data value; returns the count of valid samples.
+uint64_t apply_nodata(HeightmapData& d, std::optional<double> nodata) {
+  const uint64_t n = d.heights.size();
+  d.nodata.assign(heightmap::mask_bytes(n), 0);
+  uint64_t valid = 0, holes = 0;
+  const float nd = nodata ? float(*nodata) : 0.f;
+  const bool nd_nan = nodata && std::isnan(*nodata);
+  for (uint64_t i = 0; i < n; ++i) {
+    float v = d.heights[i];
+    bool hole = !std::isfinite(v) || (nodata && !nd_nan && v == nd);
+    if (hole) {
+      heightmap::set_nodata(d.nodata, i);
+      ++holes;
+    } else
+      ++valid;
+  }
+  if (holes == 0) d.nodata.clear();
+  return valid;
+}
+
+HeightmapData read_gdal(const std::string& path, const HeightmapOptions& o, const ProgressFn& progress,
+                        nlohmann::json& settings) {
+  GdalSession session;
+  std::unique_ptr<GDALDataset> ds(GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY));
+  if (!ds) throw InputError(path, "", "cannot read as a raster (GDAL)" + GdalSession::last());
+  if (ds->GetRasterCount() < 1) throw InputError(path, "", "the raster has no band");
+  const uint64_t w = uint64_t(ds->GetRasterXSize()), h = uint64_t(ds->GetRasterYSize());
+  check_size(path, w, h);
+  settings["input_format"] = std::string("gdal:") + ds->GetDriver()->GetDescription();
+  GDALRasterBand* band = ds->GetRasterBand(1);
+
+  HeightmapData d;
+  d.width = uint32_t(w);
+  d.height = uint32_t(h);
+  heightmap::Georeference& g = d.geo;
+  double gt[6];
+  const bool has_gt = ds->GetGeoTransform(gt) == CE_None;
+  const OGRSpatialReference* srs = ds->GetSpatialRef();
+  bool flip = true;  // raster row 0 is north unless the geotransform says otherwise
+  if (has_gt) {
+    if (gt[2] != 0 || gt[4] != 0)
+      throw InputError(path, "geotransform", "rotated or sheared rasters are not supported (warp it first: gdalwarp)");
+    if (!(gt[1] > 0) || !std::isfinite(gt[1]))
+      throw InputError(path, "geotransform", "pixel width " + std::to_string(gt[1]) + " is not positive");
+    if (gt[5] == 0 || !std::isfinite(gt[5]))
+      throw InputError(path, "geotransform", "pixel height is zero");
+    flip = gt[5] < 0;
+    g.step_x = gt[1];
+    g.step_y = std::fabs(gt[5]);
+    // GDAL reports pixel-corner geotransforms even for pixel-is-point GeoTIFFs, so sample centres
+    // are half a pixel in.
+    g.origin_x = gt[0] + 0.5 * gt[1];
+    g.origin_y = gt[3] + (flip ? (double(h) - 0.5) : 0.5) * gt[5];
+    if (o.scale) log::warn("--scale ignored: " + path + " is georeferenced");
+  } else {
+    double s = o.scale.value_or(1.0);
+    g.step_x = g.step_y = s;
+    g.origin_x = g.origin_y = 0;
+  }
+  g.spacing_x_m = g.step_x;
+  g.spacing_y_m = g.step_y;
+  if (srs && has_gt) {
+    char* wkt = nullptr;
+    const char* opts[] = {"FORMAT=WKT2_2018", "MULTILINE=NO", nullptr};
+    if (srs->exportToWkt(&wkt, opts) == OGRERR_NONE && wkt) g.crs_wkt = wkt;
+    CPLFree(wkt);
+    if (srs->IsGeographic()) {
+      g.geographic = true;
+      const double to_rad = srs->GetAngularUnits(nullptr);
+      const double lat = (g.origin_y + 0.5 * double(h - 1) * g.step_y) * to_rad;
+      if (!(std::fabs(lat) < 0.5 * M_PI))
+        throw InputError(path, "geotransform", "latitudes outside (-90, 90) degrees");
+      OGRErr err = OGRERR_NONE;
+      const double a = srs->GetSemiMajor(&err), inv_f = srs->GetInvFlattening(&err);
+      MetresPerRadian m = metres_per_radian(lat, a, inv_f);
+      g.spacing_x_m = g.step_x * to_rad * m.east;
+      g.spacing_y_m = g.step_y * to_rad * m.north;
+    } else {
+      const double unit = srs->GetLinearUnits();
+      if (unit > 0) {
+        g.spacing_x_m *= unit;
+        g.spacing_y_m *= unit;
+      }
+    }
+  }
+  const char* aop = ds->GetMetadataItem("AREA_OR_POINT");
+  g.pixel_is_point = aop && EQUAL(aop, "Point");
+
+  int has_nd = 0;
+  double file_nd = band->GetNoDataValue(&has_nd);
+  std::optional<double> nodata = o.nodata;
+  if (!nodata && has_nd) nodata = file_nd;
+  int has_scale = 0, has_offset = 0;
+  double vscale = band->GetScale(&has_scale), voffset = band->GetOffset(&has_offset);
+  if (!has_scale) vscale = 1;
+  if (!has_offset) voffset = 0;
+  std::string unit = band->GetUnitType() ? band->GetUnitType() : "";
+  double to_metres = 1;
+  if (unit == "ft" || unit == "foot" || unit == "feet") to_metres = 0.3048;
+  else if (unit == "US survey foot" || unit == "ftUS") to_metres = 1200.0 / 3937.0;
+
+  d.heights.resize(w * h);
+  std::vector<float> row(w);
+  for (uint64_t r = 0; r < h; ++r) {
+    if (band->RasterIO(GF_Read, 0, int(r), int(w), 1, row.data(), int(w), 1, GDT_Float32, 0, 0) != CE_None)
+      throw InputError(path, "row " + std::to_string(r), "cannot read the raster" + GdalSession::last());
+    float* out = d.heights.data() + (flip ? h - 1 - r : r) * w;
+    for (uint64_t x = 0; x < w; ++x) {
+      float v = row[x];
+      // No-data is compared on the stored value, before scale/offset (GDAL's convention).
+      if (nodata && !std::isnan(*nodata) && v == float(*nodata)) v = NAN;
+      out[x] = std::isnan(v) ? NAN : float((double(v) * vscale + voffset) * to_metres);
+    }
+    if (progress && r % 64 == 0 && !progress(0.8 * double(r) / double(h), "reading")) throw RuntimeError("cancelled");
+  }
+  if (nodata) settings["nodata"] = std::isnan(*nodata) ? nlohmann::json("nan") : nlohmann::json(*nodata);
+  if (apply_nodata(d, std::nullopt) == 0) throw InputError(path, "", "every sample is no-data: nothing to ray-trace");
+  return d;
+}
+
+HeightmapData read_oiio(const std::string& path, const HeightmapOptions& o, const ProgressFn& progress,
+                        nlohmann::json& settings) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw InputError(path, "", "cannot read as an image: " + OIIO::geterror());
+  const OIIO::ImageSpec& spec = in->spec();
+  check_size(path, uint64_t(std::max(spec.width, 0)), uint64_t(std::max(spec.height, 0)));
+  settings["input_format"] = std::string("oiio:") + in->format_name();
+  const uint64_t w = uint64_t(spec.width), h = uint64_t(spec.height);
+  std::vector<float> img(w * h);
+  if (!in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, img.data()))
+    throw InputError(path, "", "cannot read the image: " + in->geterror());
+  HeightmapData d;
+  d.width = uint32_t(w);
+  d.height = uint32_t(h);
+  d.heights.resize(w * h);
+  for (uint64_t r = 0; r < h; ++r)  // image row 0 is the top, i.e. north
+    std::copy(img.begin() + r * w, img.begin() + (r + 1) * w, d.heights.begin() + (h - 1 - r) * w);
+  if (o.nodata) {
+    for (float& v : d.heights)
+      if (v == float(*o.nodata)) v = NAN;
+    settings["nodata"] = *o.nodata;
+  }
+  const double s = o.scale.value_or(1.0);
+  d.geo.step_x = d.geo.step_y = d.geo.spacing_x_m = d.geo.spacing_y_m = s;
+  if (progress) progress(0.8, "reading");
+  if (apply_nodata(d, std::nullopt) == 0) throw InputError(path, "", "every sample is no-data: nothing to ray-trace");
+  return d;
+}
+
+}  // namespace
+
+MetresPerRadian metres_per_radian(double lat, double a, double inv_f) {
+  const double f = inv_f > 0 ? 1.0 / inv_f : 0.0, e2 = f * (2 - f);
+  const double s = std::sin(lat), w = 1 - e2 * s * s;
+  return {a * (1 - e2) / (w * std::sqrt(w)), a / std::sqrt(w) * std::cos(lat)};
+}
+
+HeightmapData import_heightmap(const std::string& input, const HeightmapOptions& o, const ProgressFn& progress) {
+  if (!(o.exaggeration > 0) || !std::isfinite(o.exaggeration))
+    throw UsageError("--exaggeration must be positive, got " + std::to_string(o.exaggeration));
+  if (o.scale && (!(*o.scale > 0) || !std::isfinite(*o.scale)))
+    throw UsageError("--scale must be positive, got " + std::to_string(*o.scale));
+  if (o.tile_level < 1 || o.tile_level > heightmap::kMaxTileLevel) throw UsageError("--tile-level must be in [1, 12]");
+  nlohmann::json settings = {{"tool", "nytr-heightmap"}, {"exaggeration", o.exaggeration}};
+  HeightmapData d;
+  std::string source;
+  if (!o.points.empty()) {
+    if (!(o.spacing > 0) || !std::isfinite(o.spacing))
+      throw UsageError("--points needs --spacing with a positive value in metres, got " + std::to_string(o.spacing));
+    source = o.points;
+    d = rasterise_points(o.points, o.spacing, scaled_progress(progress, 0, 0.8));
+    settings["input_format"] = "points";
+    settings["spacing"] = o.spacing;
+  } else {
+    source = input;
+    if (is_image_extension(file_extension(input)))
+      d = read_oiio(input, o, progress, settings);
+    else
+      d = read_gdal(input, o, progress, settings);
+  }
+  if (o.scale) settings["scale"] = *o.scale;
+  d.geo.exaggeration = o.exaggeration;
+  d.tile_level = o.tile_level;
+  d.source_path = std::filesystem::absolute(source).lexically_normal().string();
+  d.source_hash = hash_file_hex(source);
+  d.settings_json = settings.dump();
+  return d;
+}
+
+void build_heightmap(const std::string& input, const std::string& output, const HeightmapOptions& options,
+                     const ProgressFn& progress) {
+  HeightmapData d = import_heightmap(input, options, progress);
+  if (progress && !progress(0.85, "writing")) throw RuntimeError("cancelled");
+  heightmap::write_heightmap(output, d);
+  if (progress) progress(1.0, "done");
+}
+
+}  // namespace nytr::heightmap_tool
