@@ -108,6 +108,13 @@ inline constexpr uint32_t permute_index(uint32_t i, uint32_t n, uint32_t mask, u
   } while (i >= n);
   return i;
 }
+// The same with reverse_bits32(i) given (the sampler reverses the sample index once per sample,
+// not once per dimension).
+inline constexpr uint32_t permute_index_reversed(uint32_t i, uint32_t reversed_i, uint32_t n, uint32_t mask,
+                                                 uint32_t seed) {
+  uint32_t j = reverse_bits32(lk_scramble(reversed_i, seed)) & mask;
+  return j < n ? j : permute_index(j, n, mask, seed);
+}
 
 }  // namespace detail
 
@@ -131,13 +138,14 @@ class Sampler {
     }
     pixel_ = pixel;
     index_ = sample_index;
+    reversed_index_ = reverse_bits32(sample_index);
     dimension_ = dimension;
   }
 
   // All values are in [0, 1), never 1.0.
   float get_1d() {
     uint64_t h = dimension_hash(dimension_++);
-    uint32_t i = detail::permute_index(index_, spp_, mask_, static_cast<uint32_t>(h));
+    uint32_t i = detail::permute_index_reversed(index_, reversed_index_, spp_, mask_, static_cast<uint32_t>(h));
     // owen_scramble(sobol0(i)) = reverse(lk(reverse(reverse(i)))) = reverse(lk(i)).
     return bits_to_unit_float(reverse_bits32(detail::lk_scramble(i, static_cast<uint32_t>(h >> 32))));
   }
@@ -166,8 +174,9 @@ class Sampler {
     return mix64(pixel_hash_ ^ (static_cast<uint64_t>(dimension) * 0x9e3779b97f4a7c15ULL + 0x632be59bd9b4e019ULL));
   }
   Vec2 sample_2d(uint64_t h) const {
-    uint64_t h2 = mix64(h ^ 0x2545f4914f6cdd1dULL);
-    uint32_t i = detail::permute_index(index_, spp_, mask_, static_cast<uint32_t>(h));
+    // A third 32-bit seed from the same hash: one multiply (the high half of h * odd constant).
+    uint64_t h2 = (h * 0x2545f4914f6cdd1dULL) >> 32;
+    uint32_t i = detail::permute_index_reversed(index_, reversed_index_, spp_, mask_, static_cast<uint32_t>(h));
     return Vec2(bits_to_unit_float(reverse_bits32(detail::lk_scramble(i, static_cast<uint32_t>(h >> 32)))),
                 bits_to_unit_float(reverse_bits32(detail::lk_scramble(detail::sobol1_reversed(i), static_cast<uint32_t>(h2)))));
   }
@@ -176,7 +185,7 @@ class Sampler {
   IVec2 pixel_{0, 0};
   uint64_t pixel_hash_ = 0;
   bool pixel_hash_valid_ = false;
-  uint32_t index_ = 0, dimension_ = 0;
+  uint32_t index_ = 0, reversed_index_ = 0, dimension_ = 0;
 };
 
 }  // namespace nytr::sampling

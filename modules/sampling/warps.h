@@ -33,13 +33,13 @@ inline Vec2 cos_sin_quarter(float t) {
 inline Vec2 square_to_concentric_disk(Vec2 u) {
   float ox = 2.f * u.x - 1.f, oy = 2.f * u.y - 1.f;
   if (ox == 0.f && oy == 0.f) return Vec2(0.f);
-  if (std::abs(ox) > std::abs(oy)) {
-    // theta = (pi/4)(oy/ox)
-    return ox * detail::cos_sin_quarter((kPi / 4.f) * (oy / ox));
-  }
-  // theta = pi/2 - (pi/4)(ox/oy): cos and sin swap.
-  Vec2 cs = detail::cos_sin_quarter((kPi / 4.f) * (ox / oy));
-  return oy * Vec2(cs.y, cs.x);
+  // theta = (pi/4)(oy/ox) when |ox| > |oy|, else pi/2 - (pi/4)(ox/oy) (cos and sin swap). Written
+  // with selects, not branches: which case applies is a coin flip for random input.
+  bool x_major = std::abs(ox) > std::abs(oy);
+  float r = x_major ? ox : oy;
+  float num = x_major ? oy : ox;
+  Vec2 cs = detail::cos_sin_quarter((kPi / 4.f) * (num / r));
+  return r * (x_major ? cs : Vec2(cs.y, cs.x));
 }
 inline float concentric_disk_pdf(Vec2 p) { return glm::dot(p, p) <= 1.f ? kInvPi : 0.f; }
 inline Vec2 concentric_disk_to_square(Vec2 p) {
