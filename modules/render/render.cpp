@@ -13,6 +13,7 @@
 #include "core/tool.h"
 #include "film/film.h"
 #include "geometry/nyg.h"
+#include "heightmap/nyh.h"
 #include "integrators/integrator.h"
 #include "polatsk/interrupt.h"
 #include "polatsk/pool.h"
@@ -78,6 +79,7 @@ RenderStats render(const World& world, film::Film& film, const RenderOptions& op
   // The world blob names the scene by content: the final document and the geometry it uses.
   std::string identity = world.desc.document.dump();
   for (const auto& g : world.geometry_files) identity += "|" + g->source_hash();
+  for (const auto& h : world.heightmap_files) identity += "|" + h->source_hash();
   polatsk::BlobId id = pool->blobs().put(identity.data(), identity.size());
   auto job = std::make_shared<RenderJob>();
   job->world = &world;

@@ -8,6 +8,8 @@
 #include "core/file.h"
 #include "core/log.h"
 #include "geometry/nyg.h"
+#include "heightmap/nyh.h"
+#include "intersect/heightmap.h"
 #include "pbs/graph.h"
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -33,8 +35,28 @@ intersect::Ray Camera::generate(Vec2 film) const {
 
 World::~World() = default;
 
+namespace {
+
+// A hit on a height grid: the heightfield gives the local surface; the instance places it.
+SurfaceInteraction heightfield_interaction(const World& w, const Instance& inst, const intersect::Hit& hit) {
+  intersect::HeightfieldSurface hs = intersect::heightfield_surface(*inst.heightfield, hit);
+  SurfaceInteraction si;
+  si.P = Vec3(inst.to_world * Vec4(hs.P, 1.f));
+  si.Ng = glm::normalize(inst.normal_to_world * hs.Ng);
+  si.N = glm::normalize(inst.normal_to_world * hs.N);
+  if (glm::dot(si.N, si.Ng) < 0.f) si.N = -si.N;
+  si.uv = hs.uv;
+  si.object_id = inst.object_id_base;
+  si.material_id = inst.material_ids[0];
+  si.material = &w.materials[si.material_id];
+  return si;
+}
+
+}  // namespace
+
 SurfaceInteraction World::interaction(const intersect::Ray& ray, const intersect::Hit& hit) const {
   const Instance& inst = instances[hit.instance];
+  if (inst.heightfield) return heightfield_interaction(*this, inst, hit);
   const geometry::GeometryFile& g = *inst.geometry;
   const uint32_t* idx = g.indices() + size_t(hit.primitive) * 3;
   const float* pos = g.positions();
@@ -131,11 +153,44 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
   for (size_t oi = 0; oi < d.objects.size(); ++oi) {
     const scene::ObjectDesc& o = d.objects[oi];
     if (progress) progress(0.8 * double(oi) / double(d.objects.size()), "loading geometry");
+    if (file_extension(o.geometry) == "nyh") {
+      // A height grid: one object with one material (the scene's, or a grey default).
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(o.geometry, ec))
+        throw InputError(d.file, o.json_path + "/geometry", "cannot open heightmap file '" + o.geometry + "': No such file or directory");
+      w.heightmap_files.push_back(std::make_unique<heightmap::HeightmapFile>(heightmap::HeightmapFile::open(o.geometry)));
+      w.heightfields.push_back(std::make_unique<intersect::HeightField>(
+          intersect::HeightField::from_file(*w.heightmap_files.back(), o.smooth_normals)));
+      Instance inst;
+      inst.heightfield = w.heightfields.back().get();
+      inst.to_world = o.transform;
+      inst.identity = o.transform == Mat4(1.f);
+      inst.normal_to_world = glm::transpose(glm::inverse(glm::mat3(o.transform)));
+      inst.object_id_base = uint32_t(w.object_names.size());
+      w.object_names.push_back(unique_name(o.name.empty() ? std::filesystem::path(o.geometry).stem().string() : o.name,
+                                           object_names_taken));
+      if (!o.material_map.empty())
+        throw InputError(d.file, o.json_path + "/materials", "a heightmap has no materials of its own to map; use \"material\"");
+      if (!o.material.empty()) {
+        inst.material_ids.push_back(scene_material.at(o.material));
+      } else {
+        nlohmann::json tree = nlohmann::json::parse(R"({"nodes": {"ground": {"type": "lambert", "color": 0.5}}, "output": "ground"})");
+        w.materials.push_back(pbs::compile_material(tree, "terrain", d.file, o.json_path, d.base_dir, images));
+        inst.material_ids.push_back(uint32_t(w.materials.size() - 1));
+        w.material_names.push_back(unique_name("terrain", material_names_taken));
+      }
+      if (w.materials[inst.material_ids[0]].has_emission())
+        throw InputError(d.file, o.json_path + "/material", "emissive heightmaps are not supported (use a mesh as the light)");
+      uint32_t mesh = intersect::HeightfieldGeometry::add_to(*embree, *inst.heightfield);
+      embree->add_instance(mesh, o.transform);
+      w.instances.push_back(std::move(inst));
+      continue;
+    }
     auto it = loaded.find(o.geometry);
     if (it == loaded.end()) {
       if (file_extension(o.geometry) != "nyg")
         throw InputError(d.file, o.json_path + "/geometry",
-                         "'" + o.geometry + "' is not a .nyg geometry file (build one with nytr-mesh)");
+                         "'" + o.geometry + "' is neither a .nyg geometry file (nytr-mesh) nor a .nyh heightmap (nytr-heightmap)");
       std::error_code ec;
       if (!std::filesystem::is_regular_file(o.geometry, ec))
         throw InputError(d.file, o.json_path + "/geometry", "cannot open geometry file '" + o.geometry + "': " +
@@ -241,6 +296,7 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
   // Emissive triangles become area lights.
   for (size_t ii = 0; ii < w.instances.size(); ++ii) {
     Instance& inst = w.instances[ii];
+    if (!inst.geometry) continue;  // heightfields never emit (checked above)
     const geometry::GeometryFile& g = *inst.geometry;
     bool any = false;
     for (uint32_t m : inst.material_ids) any = any || w.materials[m].has_emission();

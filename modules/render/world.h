@@ -18,6 +18,12 @@
 namespace nytr::geometry {
 class GeometryFile;
 }
+namespace nytr::heightmap {
+class HeightmapFile;
+}
+namespace nytr::intersect {
+struct HeightField;
+}
 
 namespace nytr::render {
 
@@ -35,7 +41,8 @@ struct Camera {
 };
 
 struct Instance {
-  const geometry::GeometryFile* geometry = nullptr;
+  const geometry::GeometryFile* geometry = nullptr;  // a triangle mesh, or
+  const intersect::HeightField* heightfield = nullptr;  // a height grid (one object, one material)
   Mat4 to_world{1.f};
   glm::mat3 normal_to_world{1.f};
   bool identity = true;
@@ -57,6 +64,8 @@ struct World {
   scene::SceneDesc desc;
   Camera camera;
   std::vector<std::unique_ptr<geometry::GeometryFile>> geometry_files;
+  std::vector<std::unique_ptr<heightmap::HeightmapFile>> heightmap_files;
+  std::vector<std::unique_ptr<intersect::HeightField>> heightfields;
   std::unique_ptr<intersect::Intersector> intersector;
   std::vector<Instance> instances;
   std::vector<pbs::CompiledMaterial> materials;

@@ -180,6 +180,7 @@ SceneDesc parse_scene(json document, const std::string& file, const std::string&
     ++index;
     d.transform = parse_transform(o, "transform");
     if (o.has("material")) d.material = o.get_string("material");
+    d.smooth_normals = o.get_bool("smooth_normals", true);
     if (const json* mm = o.get_json("materials")) {
       if (!mm->is_object()) o.fail("materials", "expected an object: geometry material name -> scene material name");
       for (auto it = mm->begin(); it != mm->end(); ++it) {

@@ -46,6 +46,7 @@ struct ObjectDesc {
   Mat4 transform{1.f};
   std::string material;                             // overrides every material of the geometry
   std::map<std::string, std::string> material_map;  // geometry material name -> scene material
+  bool smooth_normals = true;                       // heightmaps: interpolated normals (false: flat cells)
 };
 
 struct MaterialDesc {

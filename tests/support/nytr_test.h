@@ -50,6 +50,7 @@ class ScratchDir {
     path_ = p;
   }
   ~ScratchDir() {
+    if (std::getenv("NYTR_KEEP")) return;
     std::error_code ec;
     fs::permissions(path_, fs::perms::owner_all, fs::perm_options::add, ec);
     fs::remove_all(path_, ec);
