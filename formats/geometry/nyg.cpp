@@ -18,6 +18,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "core/mapped_file.h"
 #include "core/file.h"
 #include "core/tool.h"
 
@@ -28,20 +29,12 @@ namespace nytr::geometry {
 
 // Owns the bytes a GeometryFile points into: a read-only mapping, a 64-byte-aligned heap copy, or
 // (for the writer's self-check) someone else's buffer.
+// The file's bytes: mapped, or an aligned copy (core/mapped_file.h).
 struct GeometryFile::Storage {
-  const uint8_t* data = nullptr;
-  size_t size = 0;
-  void* map = nullptr;
-  size_t map_size = 0;
-  uint8_t* heap = nullptr;
-
-  Storage() = default;
-  Storage(const Storage&) = delete;
-  Storage& operator=(const Storage&) = delete;
-  ~Storage() {
-    if (map) munmap(map, map_size);
-    if (heap) ::operator delete[](heap, std::align_val_t(64));
-  }
+  explicit Storage(MappedFile f) : file(std::move(f)), data(file.data()), size(file.size()) {}
+  MappedFile file;
+  const uint8_t* data;
+  size_t size;
 };
 
 namespace {
@@ -244,43 +237,16 @@ GeometryFile& GeometryFile::operator=(GeometryFile&&) noexcept = default;
 GeometryFile::~GeometryFile() = default;
 
 GeometryFile GeometryFile::open(const std::string& path) {
-  auto storage = std::make_unique<Storage>();
-  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw InputError(path, "", std::string("cannot open: ") + std::strerror(errno));
-  struct stat st {};
-  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    throw InputError(path, "", "not a regular file");
-  }
-  storage->size = size_t(st.st_size);
-  if (storage->size > 0) {
-    void* m = mmap(nullptr, storage->size, PROT_READ, MAP_PRIVATE, fd, 0);
-    if (m == MAP_FAILED) {
-      int err = errno;
-      ::close(fd);
-      throw InputError(path, "", std::string("cannot map: ") + std::strerror(err));
-    }
-    storage->map = m;
-    storage->map_size = storage->size;
-    storage->data = static_cast<const uint8_t*>(m);
-  }
-  ::close(fd);
   GeometryFile f;
-  f.storage_ = std::move(storage);
+  f.storage_ = std::make_unique<Storage>(MappedFile::map(path));
   f.path_ = path;
   f.validate();
   return f;
 }
 
 GeometryFile GeometryFile::from_memory(const void* data, size_t size, const std::string& name) {
-  auto storage = std::make_unique<Storage>();
-  size_t alloc = std::max<size_t>(kAlignment, (size + kAlignment - 1) / kAlignment * kAlignment);
-  storage->heap = static_cast<uint8_t*>(::operator new[](alloc, std::align_val_t(64)));
-  if (size) std::memcpy(storage->heap, data, size);
-  storage->data = storage->heap;
-  storage->size = size;
   GeometryFile f;
-  f.storage_ = std::move(storage);
+  f.storage_ = std::make_unique<Storage>(MappedFile::copy(data, size));
   f.path_ = name;
   f.validate();
   return f;

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/mapped_file.h"
 #include "core/file.h"
 #include "core/tool.h"
 
@@ -25,20 +26,12 @@ static_assert(std::endian::native == std::endian::little,
 
 namespace nytr::heightmap {
 
+// The file's bytes: mapped, or an aligned copy (core/mapped_file.h).
 struct HeightmapFile::Storage {
-  const uint8_t* data = nullptr;
-  size_t size = 0;
-  void* map = nullptr;
-  size_t map_size = 0;
-  uint8_t* heap = nullptr;
-
-  Storage() = default;
-  Storage(const Storage&) = delete;
-  Storage& operator=(const Storage&) = delete;
-  ~Storage() {
-    if (map) munmap(map, map_size);
-    if (heap) ::operator delete[](heap, std::align_val_t(64));
-  }
+  explicit Storage(MappedFile f) : file(std::move(f)), data(file.data()), size(file.size()) {}
+  MappedFile file;
+  const uint8_t* data;
+  size_t size;
 };
 
 namespace {
@@ -228,43 +221,16 @@ HeightmapFile& HeightmapFile::operator=(HeightmapFile&&) noexcept = default;
 HeightmapFile::~HeightmapFile() = default;
 
 HeightmapFile HeightmapFile::open(const std::string& path) {
-  auto storage = std::make_unique<Storage>();
-  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw InputError(path, "", std::string("cannot open: ") + std::strerror(errno));
-  struct stat st {};
-  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    throw InputError(path, "", "not a regular file");
-  }
-  storage->size = size_t(st.st_size);
-  if (storage->size > 0) {
-    void* m = mmap(nullptr, storage->size, PROT_READ, MAP_PRIVATE, fd, 0);
-    if (m == MAP_FAILED) {
-      int err = errno;
-      ::close(fd);
-      throw InputError(path, "", std::string("cannot map: ") + std::strerror(err));
-    }
-    storage->map = m;
-    storage->map_size = storage->size;
-    storage->data = static_cast<const uint8_t*>(m);
-  }
-  ::close(fd);
   HeightmapFile f;
-  f.storage_ = std::move(storage);
+  f.storage_ = std::make_unique<Storage>(MappedFile::map(path));
   f.path_ = path;
   f.validate();
   return f;
 }
 
 HeightmapFile HeightmapFile::from_memory(const void* data, size_t size, const std::string& name) {
-  auto storage = std::make_unique<Storage>();
-  size_t alloc = std::max<size_t>(kAlignment, (size + kAlignment - 1) / kAlignment * kAlignment);
-  storage->heap = static_cast<uint8_t*>(::operator new[](alloc, std::align_val_t(64)));
-  if (size) std::memcpy(storage->heap, data, size);
-  storage->data = storage->heap;
-  storage->size = size;
   HeightmapFile f;
-  f.storage_ = std::move(storage);
+  f.storage_ = std::make_unique<Storage>(MappedFile::copy(data, size));
   f.path_ = name;
   f.validate();
   return f;

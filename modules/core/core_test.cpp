@@ -110,3 +110,25 @@ TEST(Tool, ExitCodes) {
   EXPECT_EQ(run({"t"}, []() -> int { throw std::runtime_error("x"); }), 1);
   EXPECT_EQ(run({"t", "--help"}, [] { return 5; }), 0);
 }
+
+#include "core/mapped_file.h"
+
+TEST(MappedFile, MapsCopiesAndRefuses) {
+  fs::path f = fs::temp_directory_path() / "nytr_core_test_mapped";
+  std::ofstream(f) << "hello bytes";
+  MappedFile m = MappedFile::map(f.string());
+  ASSERT_EQ(m.size(), 11u);
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(m.data()), m.size()), "hello bytes");
+  MappedFile c = MappedFile::copy("abc", 3);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(c.data()) % 64, 0u);
+  EXPECT_EQ(c.size(), 3u);
+  EXPECT_EQ(c.data()[3], 0u);  // zero padding after the copy
+  MappedFile moved = std::move(m);
+  EXPECT_EQ(moved.size(), 11u);
+  EXPECT_EQ(m.data(), nullptr);
+  std::ofstream(f, std::ios::trunc).close();
+  EXPECT_EQ(MappedFile::map(f.string()).size(), 0u);
+  fs::remove(f);
+  EXPECT_THROW(MappedFile::map(f.string()), InputError);
+  EXPECT_THROW(MappedFile::map(fs::temp_directory_path().string()), InputError);  // a directory
+}
