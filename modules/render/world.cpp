@@ -22,12 +22,20 @@ Camera::Camera(const scene::CameraDesc& d, int w, int h) : position(d.position),
   up = glm::cross(right, forward);
   tan_half_fov = std::tan(glm::radians(d.fov) * 0.5f);
   aspect = float(w) / float(h);
+  orthographic = d.type == "orthographic";
+  half_height = 0.5f * d.ortho_height;
 }
 
 intersect::Ray Camera::generate(Vec2 film) const {
-  float sx = (2.f * film.x / float(width) - 1.f) * tan_half_fov * aspect;
-  float sy = (1.f - 2.f * film.y / float(height)) * tan_half_fov;
+  float nx = 2.f * film.x / float(width) - 1.f, ny = 1.f - 2.f * film.y / float(height);
   intersect::Ray r;
+  if (orthographic) {
+    r.o = position + right * (nx * half_height * aspect) + up * (ny * half_height);
+    r.d = forward;
+    return r;
+  }
+  float sx = nx * tan_half_fov * aspect;
+  float sy = ny * tan_half_fov;
   r.o = position;
   r.d = glm::normalize(forward + sx * right + sy * up);
   return r;

@@ -27,10 +27,13 @@ struct HeightField;
 
 namespace nytr::render {
 
-// A pinhole perspective camera with a vertical field of view; pixel (0, 0) is the top-left.
+// A pinhole perspective camera with a vertical field of view, or an orthographic one whose view is
+// `ortho_height` scene units tall (map views); pixel (0, 0) is the top-left.
 struct Camera {
   Vec3 position{0.f}, forward{0.f, 0.f, -1.f}, right{1.f, 0.f, 0.f}, up{0.f, 1.f, 0.f};
   float tan_half_fov = 0.5f, aspect = 1.f;
+  bool orthographic = false;
+  float half_height = 0.5f;  // orthographic: half the view's height
   int width = 1, height = 1;
   Camera() = default;
   Camera(const scene::CameraDesc& d, int width, int height);

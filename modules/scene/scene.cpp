@@ -102,11 +102,13 @@ SceneDesc parse_scene(json document, const std::string& file, const std::string&
   if (root.has("camera")) {
     Params c = root.child("camera");
     s.camera.type = c.get_string("type", "perspective");
-    if (s.camera.type != "perspective") c.fail("type", "unknown camera type '" + s.camera.type + "' (valid: perspective)");
+    if (s.camera.type != "perspective" && s.camera.type != "orthographic")
+      c.fail("type", "unknown camera type '" + s.camera.type + "' (valid: perspective, orthographic)");
+    if (s.camera.type == "orthographic") s.camera.ortho_height = c.get_float("height", std::nullopt, 1e-30f);
     s.camera.position = c.get_vec3("position");
     s.camera.look_at = c.get_vec3("look_at");
     s.camera.up = c.get_vec3("up", Vec3(0, 1, 0));
-    s.camera.fov = c.get_float("fov", 40.f, 1e-3f, 179.f);
+    if (s.camera.type == "perspective") s.camera.fov = c.get_float("fov", 40.f, 1e-3f, 179.f);
     Vec3 fwd = s.camera.look_at - s.camera.position;
     if (!(glm::length(fwd) > 0.f)) c.fail("look_at", "look_at equals position");
     if (!(glm::length(glm::cross(fwd, s.camera.up)) > 1e-6f * glm::length(fwd) * glm::length(s.camera.up)))

@@ -16,7 +16,8 @@ namespace nytr::scene {
 struct CameraDesc {
   std::string type = "perspective";
   Vec3 position{0.f, 0.f, 0.f}, look_at{0.f, 0.f, -1.f}, up{0.f, 1.f, 0.f};
-  float fov = 40.f;  // vertical, degrees
+  float fov = 40.f;           // perspective: vertical field of view, degrees
+  float ortho_height = 1.f;   // orthographic: height of the view in scene units (map views)
 };
 
 struct FilmDesc {

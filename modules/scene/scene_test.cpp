@@ -69,6 +69,10 @@ TEST(Scene, WrongTypesNameTheJsonPath) {
   EXPECT_NE(error_of(kScene, {"lights.0.type=laser"}).find("/lights/0/type: unknown light type 'laser'"), std::string::npos);
   EXPECT_NE(error_of(kScene, {"objects.0.material=blue"}).find("unknown material 'blue'"), std::string::npos);
   EXPECT_NE(error_of(kScene, {"camera.up=[0,0,-1]"}).find("parallel"), std::string::npos);
+  EXPECT_NE(error_of(kScene, {"camera.type=orthographic"}).find("s.json:/camera/height: missing required number"),
+            std::string::npos);
+  EXPECT_NE(error_of(kScene, {"camera.type=fisheye"}).find("valid: perspective, orthographic"), std::string::npos);
+  EXPECT_EQ(error_of(kScene, {"camera.type=orthographic", "camera.height=10"}), "");
   EXPECT_NE(error_of(kScene, {"film.width=0"}).find("outside"), std::string::npos);
   EXPECT_NE(error_of(kScene, {"objects.0.transform=[{\"shear\": 1}]"}).find("unknown transform step"), std::string::npos);
   EXPECT_NE(error_of("{\"camera\": [1,\n 2,, ]}").find("s.json:line 2, column 4"), std::string::npos) << error_of("{\"camera\": [1,\n 2,, ]}");
