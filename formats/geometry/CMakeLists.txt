@@ -2,7 +2,7 @@
 add_library(nytr_format_geometry nyg.cpp)
 add_library(nytr::format_geometry ALIAS nytr_format_geometry)
 target_include_directories(nytr_format_geometry PUBLIC ${PROJECT_SOURCE_DIR}/formats)
-target_link_libraries(nytr_format_geometry PUBLIC nytr::core PRIVATE nlohmann_json::nlohmann_json nytr::warnings)
+target_link_libraries(nytr_format_geometry PUBLIC nytr::core PRIVATE nytr::format_common nlohmann_json::nlohmann_json nytr::warnings)
 
 nytr_add_test(nyg_test SOURCES nyg_test.cpp LIBS nytr::format_geometry)
 # The fuzz entry point over thousands of mutated and truncated files, so every ctest run fuzzes a
@@ -18,6 +18,6 @@ if(NYTR_BUILD_FUZZERS)
   target_compile_definitions(nyg_fuzz PRIVATE NYTR_LIBFUZZER=1)
   target_compile_options(nyg_fuzz PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer -g)
   target_link_options(nyg_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(nyg_fuzz PRIVATE nytr::core nlohmann_json::nlohmann_json nytr::warnings)
+  target_link_libraries(nyg_fuzz PRIVATE nytr::core nytr::format_common nlohmann_json::nlohmann_json nytr::warnings)
   set_target_properties(nyg_fuzz PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endif()

@@ -19,6 +19,7 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "core/mapped_file.h"
+#include "common/binary.h"
 #include "core/file.h"
 #include "core/tool.h"
 
@@ -26,6 +27,13 @@ static_assert(std::endian::native == std::endian::little,
               ".nyg is little-endian and the reader hands out its arrays in place");
 
 namespace nytr::geometry {
+
+using formats::find_bad_utf8;
+using formats::is_hex16;
+using formats::load_f32;
+using formats::load_u32;
+using formats::load_u64;
+using formats::put_u32;
 
 // Owns the bytes a GeometryFile points into: a read-only mapping, a 64-byte-aligned heap copy, or
 // (for the writer's self-check) someone else's buffer.
@@ -86,54 +94,6 @@ constexpr SectionRule kRules[kLastKnownId + 1] = {
 
 const char* section_name(uint32_t id) { return id <= kLastKnownId ? kRules[id].name : "unknown"; }
 
-uint32_t load_u32(const uint8_t* p) {
-  uint32_t v;
-  std::memcpy(&v, p, 4);
-  return v;
-}
-uint64_t load_u64(const uint8_t* p) {
-  uint64_t v;
-  std::memcpy(&v, p, 8);
-  return v;
-}
-float load_f32(const uint8_t* p) {
-  float v;
-  std::memcpy(&v, p, 4);
-  return v;
-}
-
-// Offset of the first byte that breaks UTF-8 (or is NUL), or npos.
-size_t find_bad_utf8(const uint8_t* s, size_t n) {
-  size_t i = 0;
-  while (i < n) {
-    uint8_t c = s[i];
-    if (c == 0) return i;
-    if (c < 0x80) {
-      ++i;
-      continue;
-    }
-    size_t len;
-    uint8_t lo = 0x80, hi = 0xbf;  // allowed range of the second byte
-    if (c >= 0xc2 && c <= 0xdf) len = 2;
-    else if (c >= 0xe0 && c <= 0xef) {
-      len = 3;
-      if (c == 0xe0) lo = 0xa0;  // overlong
-      if (c == 0xed) hi = 0x9f;  // surrogates
-    } else if (c >= 0xf0 && c <= 0xf4) {
-      len = 4;
-      if (c == 0xf0) lo = 0x90;
-      if (c == 0xf4) hi = 0x8f;
-    } else
-      return i;
-    if (n - i < len) return i;
-    if (s[i + 1] < lo || s[i + 1] > hi) return i + 1;
-    for (size_t k = 2; k < len; ++k)
-      if ((s[i + k] & 0xc0) != 0x80) return i + k;
-    i += len;
-  }
-  return std::string::npos;
-}
-
 std::string vec_str(const float* v) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "[%.9g, %.9g, %.9g]", v[0], v[1], v[2]);
@@ -164,50 +124,10 @@ std::string check_shade_tree(const std::string& text) {
   return {};
 }
 
-bool is_hex16(const std::string& s) {
-  if (s.size() != 16) return false;
-  for (char c : s)
-    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
-  return true;
-}
-
-struct Validator {
-  const std::string& name;
-  const uint8_t* base;
-  uint64_t size;
-
-  [[noreturn]] void fail(uint64_t byte, const char* section, const std::string& message) const {
-    std::string where = "byte " + std::to_string(byte);
-    if (section) where += std::string(" (section ") + section + ")";
-    throw InputError(name, where, message);
-  }
-
+// The shared byte checks (common/binary.h) plus this format's own.
+struct Validator : formats::ByteValidator {
   std::vector<std::string> strings(const SectionInfo& s) const {
-    const char* sec = section_name(s.id);
-    if (s.count > s.size / 4)
-      fail(s.offset, sec,
-           std::to_string(s.count) + " strings cannot fit in " + std::to_string(s.size) + " bytes");
-    std::vector<std::string> out;
-    out.reserve(s.count);
-    uint64_t pos = s.offset, end = s.offset + s.size;
-    for (uint32_t i = 0; i < s.count; ++i) {
-      if (end - pos < 4) fail(pos, sec, "string " + std::to_string(i) + ": length runs past the end of the section");
-      uint32_t len = load_u32(base + pos);
-      if (len > end - pos - 4)
-        fail(pos, sec,
-             "string " + std::to_string(i) + ": length " + std::to_string(len) + " runs past the end of the section (" +
-                 std::to_string(end - pos - 4) + " bytes left)");
-      pos += 4;
-      size_t bad = find_bad_utf8(base + pos, len);
-      if (bad != std::string::npos)
-        fail(pos + bad, sec,
-             "string " + std::to_string(i) + (base[pos + bad] == 0 ? " contains a NUL byte" : " is not valid UTF-8"));
-      out.emplace_back(reinterpret_cast<const char*>(base + pos), len);
-      pos += len;
-    }
-    if (pos != end)
-      fail(pos, sec, std::to_string(end - pos) + " stray bytes after the last of " + std::to_string(s.count) + " strings");
-    return out;
+    return ByteValidator::strings(s.offset, s.size, s.count, section_name(s.id));
   }
 
   void names(const SectionInfo& s, const std::vector<std::string>& list, const char* what) const {
@@ -255,7 +175,7 @@ GeometryFile GeometryFile::from_memory(const void* data, size_t size, const std:
 void GeometryFile::validate() {
   const uint8_t* b = storage_->data;
   const uint64_t n = storage_->size;
-  Validator v{path_, b, n};
+  Validator v{{path_, b}};
 
   // Header.
   if (n < sizeof kMagic || std::memcmp(b, kMagic, sizeof kMagic) != 0) {
@@ -436,22 +356,6 @@ void GeometryFile::validate() {
 
 namespace {
 
-void put_u32(std::vector<uint8_t>& out, uint32_t v) {
-  uint8_t b[4];
-  std::memcpy(b, &v, 4);
-  out.insert(out.end(), b, b + 4);
-}
-
-std::vector<uint8_t> string_table(const std::vector<std::string>& list) {
-  std::vector<uint8_t> out;
-  for (const std::string& s : list) {
-    NYTR_CHECK(s.size() <= std::numeric_limits<uint32_t>::max());
-    put_u32(out, uint32_t(s.size()));
-    out.insert(out.end(), s.begin(), s.end());
-  }
-  return out;
-}
-
 [[noreturn]] void bad_mesh(const std::string& message) {
   throw RuntimeError("write_geometry: invalid mesh data: " + message);
 }
@@ -478,9 +382,9 @@ std::vector<uint8_t> encode_geometry(const MeshData& m) {
     material_names.push_back(r.name);
     trees.push_back(r.tree_json);
   }
-  const std::vector<uint8_t> objects = string_table(m.object_names), names = string_table(material_names),
-                             tree_bytes = string_table(trees),
-                             provenance = string_table({m.source_path, m.source_hash,
+  const std::vector<uint8_t> objects = formats::encode_string_table(m.object_names), names = formats::encode_string_table(material_names),
+                             tree_bytes = formats::encode_string_table(trees),
+                             provenance = formats::encode_string_table({m.source_path, m.source_hash,
                                                         m.settings_json.empty() ? "{}" : m.settings_json,
                                                         version_string()});
   struct Out {

@@ -18,6 +18,7 @@
 
 #include "core/error.h"
 #include "core/mapped_file.h"
+#include "common/binary.h"
 #include "core/file.h"
 #include "core/tool.h"
 
@@ -25,6 +26,13 @@ static_assert(std::endian::native == std::endian::little,
               ".nyh is little-endian and the reader hands out its arrays in place");
 
 namespace nytr::heightmap {
+
+using formats::find_bad_utf8;
+using formats::is_hex16;
+using formats::load_f64;
+using formats::load_u32;
+using formats::load_u64;
+using formats::put_u32;
 
 // The file's bytes: mapped, or an aligned copy (core/mapped_file.h).
 struct HeightmapFile::Storage {
@@ -59,94 +67,16 @@ constexpr SectionRule kRules[kLastKnownId + 1] = {
 };
 const char* section_name(uint32_t id) { return id <= kLastKnownId ? kRules[id].name : "unknown"; }
 
-uint32_t load_u32(const uint8_t* p) {
-  uint32_t v;
-  std::memcpy(&v, p, 4);
-  return v;
-}
-uint64_t load_u64(const uint8_t* p) {
-  uint64_t v;
-  std::memcpy(&v, p, 8);
-  return v;
-}
-double load_f64(const uint8_t* p) {
-  double v;
-  std::memcpy(&v, p, 8);
-  return v;
-}
-
-size_t find_bad_utf8(const uint8_t* s, size_t n) {
-  size_t i = 0;
-  while (i < n) {
-    uint8_t c = s[i];
-    if (c == 0) return i;
-    if (c < 0x80) {
-      ++i;
-      continue;
-    }
-    size_t len;
-    uint8_t lo = 0x80, hi = 0xbf;
-    if (c >= 0xc2 && c <= 0xdf) len = 2;
-    else if (c >= 0xe0 && c <= 0xef) {
-      len = 3;
-      if (c == 0xe0) lo = 0xa0;
-      if (c == 0xed) hi = 0x9f;
-    } else if (c >= 0xf0 && c <= 0xf4) {
-      len = 4;
-      if (c == 0xf0) lo = 0x90;
-      if (c == 0xf4) hi = 0x8f;
-    } else
-      return i;
-    if (n - i < len) return i;
-    if (s[i + 1] < lo || s[i + 1] > hi) return i + 1;
-    for (size_t k = 2; k < len; ++k)
-      if ((s[i + k] & 0xc0) != 0x80) return i + k;
-    i += len;
-  }
-  return std::string::npos;
-}
-
-bool is_hex16(const std::string& s) {
-  if (s.size() != 16) return false;
-  for (char c : s)
-    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
-  return true;
-}
-
 std::string num(double x) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.9g", x);
   return buf;
 }
 
-struct Validator {
-  const std::string& name;
-  const uint8_t* base;
-
-  [[noreturn]] void fail(uint64_t byte, const char* section, const std::string& message) const {
-    std::string where = "byte " + std::to_string(byte);
-    if (section) where += std::string(" (section ") + section + ")";
-    throw InputError(name, where, message);
-  }
-
+// The shared byte checks (common/binary.h) with this format's section names.
+struct Validator : formats::ByteValidator {
   std::vector<std::string> strings(const SectionInfo& s) const {
-    const char* sec = section_name(s.id);
-    std::vector<std::string> out;
-    uint64_t pos = s.offset, end = s.offset + s.size;
-    for (uint32_t i = 0; i < s.count; ++i) {
-      if (end - pos < 4) fail(pos, sec, "string " + std::to_string(i) + ": length runs past the end of the section");
-      uint32_t len = load_u32(base + pos);
-      if (len > end - pos - 4)
-        fail(pos, sec, "string " + std::to_string(i) + ": length " + std::to_string(len) + " runs past the end of the section");
-      pos += 4;
-      size_t bad = find_bad_utf8(base + pos, len);
-      if (bad != std::string::npos)
-        fail(pos + bad, sec, "string " + std::to_string(i) + (base[pos + bad] == 0 ? " contains a NUL byte" : " is not valid UTF-8"));
-      out.emplace_back(reinterpret_cast<const char*>(base + pos), len);
-      pos += len;
-    }
-    if (pos != end) fail(pos, sec, std::to_string(end - pos) + " stray bytes after the last string");
-    return out;
+    return ByteValidator::strings(s.offset, s.size, s.count, section_name(s.id));
   }
 };
 
@@ -239,7 +169,7 @@ HeightmapFile HeightmapFile::from_memory(const void* data, size_t size, const st
 void HeightmapFile::validate() {
   const uint8_t* b = storage_->data;
   const uint64_t n = storage_->size;
-  Validator v{path_, b};
+  Validator v{{path_, b}};
 
   // 1. Header.
   for (size_t i = 0; i < sizeof kMagic; ++i)
@@ -423,20 +353,10 @@ namespace {
 
 [[noreturn]] void bad_data(const std::string& message) { throw RuntimeError("write_heightmap: invalid heightmap data: " + message); }
 
-void put_u32(std::vector<uint8_t>& out, uint32_t v) {
-  uint8_t b[4];
-  std::memcpy(b, &v, 4);
-  out.insert(out.end(), b, b + 4);
-}
-
 std::vector<uint8_t> string_table(const std::vector<std::string>& list) {
-  std::vector<uint8_t> out;
-  for (const std::string& s : list) {
+  for (const std::string& s : list)
     if (s.size() > std::numeric_limits<uint32_t>::max()) bad_data("string too long");
-    put_u32(out, uint32_t(s.size()));
-    out.insert(out.end(), s.begin(), s.end());
-  }
-  return out;
+  return formats::encode_string_table(list);
 }
 
 // Emits the file as (offset, bytes, size) chunks in increasing offset order; the gaps are zero.
