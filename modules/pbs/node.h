@@ -37,6 +37,8 @@ struct NodeSpec {
 };
 
 const std::vector<NodeSpec>& node_specs();
+// The effector half's nodes (registry_effector.cpp), appended to node_specs().
+std::vector<NodeSpec> effector_node_specs();
 const NodeSpec* find_node_spec(const std::string& type);
 // "lambert, phong, ..." for error messages.
 std::string node_type_list();

@@ -30,10 +30,12 @@ const ParamSpec* NodeSpec::find_param(const std::string& name) const {
   return nullptr;
 }
 
-const std::vector<NodeSpec>& node_specs() {
+namespace {
+
+std::vector<NodeSpec> physical_node_specs() {
   using K = NodeKind;
   using S = SocketType;
-  static const std::vector<NodeSpec> specs = {
+  return {
       {"constant", K::texture, S::color, "A constant value: a number (grey) or [r, g, b].",
        {{"value", S::color, "", "the value"}}},
       {"image_texture", K::texture, S::color,
@@ -107,6 +109,16 @@ const std::vector<NodeSpec>& node_specs() {
         {"b", S::closure, "", "result where factor = 1"},
         {"factor", S::scalar, "0.5", "blend factor in [0, 1] (a texture gives a spatially varying blend)"}}},
   };
+}
+
+}  // namespace
+
+const std::vector<NodeSpec>& node_specs() {
+  static const std::vector<NodeSpec> specs = [] {
+    std::vector<NodeSpec> all = physical_node_specs();
+    for (NodeSpec& s : effector_node_specs()) all.push_back(std::move(s));
+    return all;
+  }();
   return specs;
 }
 
