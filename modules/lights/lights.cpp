@@ -73,7 +73,7 @@ void LightSet::add(Light light) {
     Vec3 c = glm::cross(light.v1 - light.v0, light.v2 - light.v0);
     light.area = 0.5f * glm::length(c);
     light.normal = light.area > 0.f ? glm::normalize(c) : Vec3(0, 0, 1);
-    light.constant_emission = light.material->textures.empty();
+    light.constant_emission = !light.material->has_textured_emission();
     if (light.constant_emission) {
       pbs::ShadingPoint sp;
       light.emission_front = light.material->emission(sp, true);

@@ -64,9 +64,8 @@ TEST(Lights, EnvironmentMapSamplingMatchesDensity) {
 }
 
 TEST(Lights, TriangleLightSolidAngleDensity) {
-  pbs::ImageCache images;
   auto mat = pbs::compile_material(nlohmann::json::parse(R"({"nodes": {"e": {"type": "emission", "color": 2}}, "output": "e"})"),
-                                   "e", "t", "", ".", images);
+                                   "e", "t", "", ".");
   Light l;
   l.type = LightType::triangle;
   l.v0 = Vec3(-1, 1, -1);

@@ -1,4 +1,4 @@
-add_library(nytr_pbs registry.cpp registry_effector.cpp graph.cpp material.cpp bsdf.cpp
+add_library(nytr_pbs registry.cpp registry_effector.cpp graph.cpp material.cpp texture.cpp bsdf.cpp
             lobes/conductor.cpp lobes/microfacet.cpp lobes/lafortune.cpp)
 add_library(nytr::pbs ALIAS nytr_pbs)
 target_link_libraries(nytr_pbs PUBLIC nytr::core nytr::sampling nlohmann_json::nlohmann_json

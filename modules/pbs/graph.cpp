@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <limits>
 #include <set>
 
 #include "core/error.h"
@@ -94,6 +95,21 @@ Graph Graph::parse(const json& tree, const std::string& material_name, const std
                 throw fail(pwhere + "/" + std::to_string(i),
                            "expected [Cx, Cy, Cz, n] or [Cx, Cy, Cz, n, rho] with finite numbers, 0 <= n <= 1e4, rho >= 0");
             }
+            in.value = v;
+            break;
+          }
+          case SocketType::stops: {
+            bool good = v.is_array() && !v.empty() && v.size() <= 64;
+            double last = -std::numeric_limits<double>::infinity();
+            for (size_t i = 0; good && i < v.size(); ++i) {
+              const json& st = v[i];
+              good = st.is_array() && st.size() == 2 && st[0].is_number() && std::isfinite(st[0].get<double>()) &&
+                     is_color_value(st[1]) && st[0].get<double>() >= last;
+              if (good) last = st[0].get<double>();
+            }
+            if (!good)
+              throw fail(pwhere, "expected 1 to 64 stops [position, colour] with finite, ascending positions "
+                                 "(colour: a number or [r, g, b])");
             in.value = v;
             break;
           }
@@ -205,58 +221,204 @@ std::vector<std::string> Graph::reachable(NodeKind kind) const {
 
 namespace {
 
-class Compiler {
- public:
-  Compiler(const Graph& g, ImageCache& images, CompiledMaterial& m) : g_(g), images_(images), m_(m) {}
+int choice(const Graph& g, const Node& n, const std::string& param, const std::vector<std::string>& valid) {
+  const std::string v = n.inputs.at(param).value.get<std::string>();
+  for (size_t i = 0; i < valid.size(); ++i)
+    if (valid[i] == v) return int(i);
+  std::string list;
+  for (const std::string& s : valid) list += (list.empty() ? "" : ", ") + s;
+  throw InputError(g.file, g.json_path + "/nodes/" + n.name + "/" + param,
+                   "'" + v + "' is not a valid " + param + "; valid: " + list);
+}
 
-  TexSlot slot(const Node& n, const std::string& param) {
-    const Input& in = n.inputs.at(param);
-    TexSlot s;
-    if (!in.connected) {
-      if (in.value.is_number()) s.value = Color(in.value.get<float>());
-      else s.value = Color(in.value[0].get<float>(), in.value[1].get<float>(), in.value[2].get<float>());
-      return s;
-    }
-    auto cached = tex_index_.find(in.node);
-    if (cached != tex_index_.end()) return cached->second;
-    const Node& t = g_.nodes.at(in.node);
-    const std::string where = g_.json_path + "/nodes/" + t.name;
-    if (t.spec->type == "constant") {
-      s = slot(t, "value");
-    } else if (t.spec->type == "image_texture") {
-      Texture tex;
-      tex.kind = Texture::Kind::image;
-      tex.image = images_.load(t.inputs.at("file").value.get<std::string>(),
-                               t.inputs.at("colorspace").value.get<std::string>(), g_.file, where + "/file");
-      TexSlot sc = slot(t, "scale");
-      if (!sc.is_constant())
-        throw InputError(g_.file, where + "/scale", "a texture-valued scale is not supported by image_texture yet");
-      tex.scale = sc.value;
-      s.texture = int32_t(m_.textures.size());
-      m_.textures.push_back(std::move(tex));
-    } else {
-      throw InputError(g_.file, where, "node type '" + t.spec->type + "' cannot be evaluated as a texture");
-    }
-    tex_index_[in.node] = s;
+// Hypsometric tints (a conventional lowland-green to snow-white progression over [0, 1]).
+const std::vector<std::pair<float, Color>>& hypsometric_ramp() {
+  static const std::vector<std::pair<float, Color>> r = {
+      {0.00f, Color(0.005f, 0.100f, 0.030f)}, {0.15f, Color(0.050f, 0.250f, 0.050f)},
+      {0.35f, Color(0.450f, 0.500f, 0.150f)}, {0.55f, Color(0.500f, 0.300f, 0.100f)},
+      {0.75f, Color(0.300f, 0.180f, 0.100f)}, {0.90f, Color(0.600f, 0.600f, 0.600f)},
+      {1.00f, Color(0.950f, 0.950f, 0.950f)}};
+  return r;
+}
+
+}  // namespace
+
+TextureCompiler::TextureCompiler(const Graph& g, TextureFiles& files, TextureProgram& program)
+    : g_(g), files_(files), program_(program) {
+  program_.files = &files_;
+}
+
+TexSlot TextureCompiler::slot(const Node& n, const std::string& param) {
+  const Input& in = n.inputs.at(param);
+  TexSlot s;
+  if (!in.connected) {
+    if (in.value.is_number()) s.value = Color(in.value.get<float>());
+    else s.value = Color(in.value[0].get<float>(), in.value[1].get<float>(), in.value[2].get<float>());
     return s;
   }
+  return texture(in.node);
+}
 
-  float scalar(const Node& n, const std::string& param, float lo, float hi) {
-    TexSlot s = slot(n, param);
-    const std::string where = g_.json_path + "/nodes/" + n.name + "/" + param;
-    if (!s.is_constant()) throw InputError(g_.file, where, "this parameter must be a constant number");
-    float v = s.value.r;
+float TextureCompiler::constant(const Node& n, const std::string& param, float lo, float hi) {
+  const Input& in = n.inputs.at(param);
+  const std::string where = g_.json_path + "/nodes/" + n.name + "/" + param;
+  TexSlot s = slot(n, param);
+  if (!s.is_constant()) throw InputError(g_.file, where, "this parameter must be a constant number");
+  check_range(n, param, s, lo, hi);
+  (void)in;
+  return s.value.r;
+}
+
+TexSlot TextureCompiler::ranged(const Node& n, const std::string& param, float lo, float hi) {
+  TexSlot s = slot(n, param);
+  check_range(n, param, s, lo, hi);
+  return s;
+}
+
+void TextureCompiler::check_range(const Node& n, const std::string& param, const TexSlot& s, float lo, float hi) const {
+  if (!s.is_constant()) return;  // texture values are clamped where they are used
+  for (int c = 0; c < 3; ++c) {
+    float v = s.value[c];
     if (!(v >= lo && v <= hi))
-      throw InputError(g_.file, where, "value " + std::to_string(v) + " outside [" + std::to_string(lo) + ", " +
-                                           std::to_string(hi) + "]");
-    return v;
+      throw InputError(g_.file, g_.json_path + "/nodes/" + n.name + "/" + param,
+                       "value " + std::to_string(v) + " outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
+}
+
+TexSlot TextureCompiler::texture(const std::string& name) {
+  if (auto cached = regs_.find(name); cached != regs_.end()) return cached->second;
+  const Node& t = g_.nodes.at(name);
+  const std::string where = g_.json_path + "/nodes/" + t.name;
+  const std::string& type = t.spec->type;
+  if (type == "constant") return regs_[name] = slot(t, "value");
+  if (t.spec->kind != NodeKind::texture)
+    throw InputError(g_.file, where, "node type '" + type + "' cannot be evaluated as a texture");
+  static const std::vector<std::string> kCoords = {"uv", "world", "object"};
+  TexOp op;
+  auto emit_input = [&](TexOpKind kind) {
+    TexOp u;
+    u.kind = kind;
+    return push(u, where);
+  };
+  if (type == "image_texture") {
+    op.kind = TexOpKind::image;
+    op.data = files_.open(t.inputs.at("file").value.get<std::string>(), t.inputs.at("colorspace").value.get<std::string>(),
+                          g_.file, where + "/file");
+    op.mode = uint8_t(choice(g_, t, "wrap", {"periodic", "clamp", "black", "mirror"}));
+    op.in[0] = slot(t, "scale");
+    const Input& uv = t.inputs.at("uv");
+    op.in[1] = uv.connected || !uv.value.is_null() ? slot(t, "uv") : emit_input(TexOpKind::uv);
+  } else if (type == "checker" || type == "grid") {
+    op.kind = type == "checker" ? TexOpKind::checker : TexOpKind::grid;
+    op.mode = uint8_t(choice(g_, t, "coordinates", kCoords));
+    op.in[0] = slot(t, type == "checker" ? "color1" : "line_color");
+    op.in[1] = slot(t, type == "checker" ? "color2" : "fill_color");
+    op.in[2] = slot(t, "scale");
+    if (type == "grid") op.in[3] = ranged(t, "line_width", 0.f, 1.f);
+  } else if (type == "value_noise" || type == "fractal_noise") {
+    op.kind = type == "value_noise" ? TexOpKind::value_noise : TexOpKind::fractal_noise;
+    op.mode = uint8_t(choice(g_, t, "coordinates", kCoords));
+    op.in[0] = slot(t, "scale");
+    op.p[0] = constant(t, "seed", 0.f, 65535.f);
+    if (op.kind == TexOpKind::fractal_noise) {
+      op.in[1] = ranged(t, "octaves", 1.f, 16.f);
+      op.in[2] = ranged(t, "lacunarity", 1.f, 8.f);
+      op.in[3] = ranged(t, "gain", 0.f, 1.f);
+    }
+  } else if (type == "blend") {
+    op.kind = TexOpKind::blend;
+    op.in[0] = slot(t, "a");
+    op.in[1] = slot(t, "b");
+    op.in[2] = ranged(t, "factor", 0.f, 1.f);
+  } else if (type == "math") {
+    op.kind = TexOpKind::math;
+    op.mode = uint8_t(choice(g_, t, "operation",
+                             {"add", "subtract", "multiply", "divide", "power", "minimum", "maximum", "clamp", "remap",
+                              "abs", "one_minus"}));
+    const char* names[] = {"a", "b", "min", "max", "to_min", "to_max"};
+    for (int i = 0; i < 6; ++i) op.in[size_t(i)] = slot(t, names[i]);
+  } else if (type == "ramp") {
+    op.kind = TexOpKind::ramp;
+    op.in[0] = slot(t, "input");
+    op.in[1] = slot(t, "min");
+    op.in[2] = slot(t, "max");
+    ColorRamp ramp;
+    ramp.interpolation = Interpolation(choice(g_, t, "interpolation", {"linear", "constant", "smooth"}));
+    int preset = choice(g_, t, "preset", {"custom", "hypsometric", "grey"});
+    if (preset == 1) {
+      for (const auto& [pos, c] : hypsometric_ramp()) {
+        ramp.positions.push_back(pos);
+        ramp.colors.push_back(c);
+      }
+    } else if (preset == 2) {
+      ramp.positions = {0.f, 1.f};
+      ramp.colors = {Color(0.f), Color(1.f)};
+    } else {
+      for (const nlohmann::json& stop : t.inputs.at("stops").value) {
+        ramp.positions.push_back(stop[0].get<float>());
+        const nlohmann::json& c = stop[1];
+        ramp.colors.push_back(c.is_number() ? Color(c.get<float>())
+                                            : Color(c[0].get<float>(), c[1].get<float>(), c[2].get<float>()));
+      }
+    }
+    op.data = uint32_t(program_.ramps.size());
+    program_.ramps.push_back(std::move(ramp));
+  } else if (type == "separate") {
+    op.kind = TexOpKind::separate;
+    op.mode = uint8_t(choice(g_, t, "channel", {"r", "g", "b", "luminance", "average"}));
+    op.in[0] = slot(t, "input");
+  } else if (type == "uv") {
+    op.kind = TexOpKind::uv;
+  } else if (type == "position" || type == "normal") {
+    op.kind = type == "position" ? TexOpKind::position : TexOpKind::normal;
+    op.mode = uint8_t(choice(g_, t, "space", {"object", "world"}));
+  } else if (type == "object_id") {
+    op.kind = TexOpKind::object_id;
+    op.mode = uint8_t(choice(g_, t, "output", {"id", "random"}));
+    op.p[0] = constant(t, "seed", 0.f, 65535.f);
+  } else if (type == "elevation" || type == "slope" || type == "aspect") {
+    op.kind = type == "elevation" ? TexOpKind::elevation : type == "slope" ? TexOpKind::slope : TexOpKind::aspect;
+    int axis = choice(g_, t, "up", {"x", "y", "z"});
+    if (type == "aspect" && axis == 0)
+      throw InputError(g_.file, where + "/up", "aspect needs up = z (north +y) or up = y (north -z)");
+    op.mode = uint8_t(axis | (choice(g_, t, "space", {"object", "world"}) ? 4 : 0));
+  } else if (type == "facing_ratio") {
+    op.kind = TexOpKind::facing_ratio;
+  } else {
+    throw InputError(g_.file, where, "node type '" + type + "' cannot be evaluated as a texture");
+  }
+  return regs_[name] = push(op, where);
+}
+
+TexSlot TextureCompiler::push(const TexOp& op, const std::string& where) {
+  if (program_.ops.size() >= size_t(TextureProgram::kMaxOps))
+    throw InputError(g_.file, where, "too many texture nodes in one tree (at most " +
+                                         std::to_string(TextureProgram::kMaxOps) + ")");
+  TexSlot s;
+  s.reg = int32_t(program_.ops.size());
+  program_.ops.push_back(op);
+  return s;
+}
+
+namespace {
+
+class Compiler {
+ public:
+  Compiler(const Graph& g, TextureFiles& files, CompiledMaterial& m) : g_(g), m_(m), tex_(g, files, m.program) {}
+
+  TexSlot slot(const Node& n, const std::string& param) { return tex_.slot(n, param); }
+  float scalar(const Node& n, const std::string& param, float lo, float hi) { return tex_.constant(n, param, lo, hi); }
+  TexSlot ranged(const Node& n, const std::string& param, float lo, float hi) { return tex_.ranged(n, param, lo, hi); }
 
   // GGX width: `alpha` when >= 0, else roughness² (lobes/microfacet.h).
   void alpha(const Node& n, ClosureTerm& t) {
-    float a = scalar(n, "alpha", -1.f, 1.f);
-    float a_eff = a >= 0.f ? a : roughness_to_alpha(scalar(n, "roughness", 0.f, 1.f));
-    t.alpha = std::max(a_eff, 1e-3f);
+    TexSlot a = ranged(n, "alpha", -1.f, 1.f);
+    if (!a.is_constant() || a.value.r >= 0.f) {
+      t.scalar = a;
+    } else {
+      t.scalar = ranged(n, "roughness", 0.f, 1.f);
+      t.alpha_from_roughness = true;
+    }
   }
 
   // Flattens the closure rooted at `name` into weighted terms.
@@ -288,6 +450,21 @@ class Compiler {
       }
       return;
     }
+    if (type == "normal_map" || type == "bump") {
+      const NormalPerturbation::Kind kind =
+          type == "bump" ? NormalPerturbation::Kind::bump : NormalPerturbation::Kind::normal_map;
+      if (m_.normal.kind != NormalPerturbation::Kind::none && m_.normal.node != name)
+        throw InputError(g_.file, where, "a material has one shading normal, but both '" + m_.normal.node + "' and '" +
+                                             name + "' perturb it");
+      m_.normal.kind = kind;
+      m_.normal.node = name;
+      m_.normal.input = slot(n, type == "bump" ? "height" : "color");
+      m_.normal.strength = ranged(n, "strength", type == "bump" ? -1e30f : 0.f, 1e30f);
+      size_t before = m_.terms.size();
+      closure(n.inputs.at("input").node, weight, factors);
+      covered_ += m_.terms.size() - before;
+      return;
+    }
     if (type == "lambert") {
       t.kind = ClosureTerm::Kind::lambert;
       t.color = slot(n, "color");
@@ -295,14 +472,14 @@ class Compiler {
       t.kind = ClosureTerm::Kind::phong;
       t.color = slot(n, "diffuse");
       t.specular = slot(n, "specular");
-      t.exponent = scalar(n, "exponent", 0.f, 1e6f);
+      t.scalar = ranged(n, "exponent", 0.f, 1e6f);
     } else if (type == "mirror") {
       t.kind = ClosureTerm::Kind::mirror;
       t.color = slot(n, "color");
     } else if (type == "dielectric") {
       t.kind = ClosureTerm::Kind::dielectric;
       t.color = slot(n, "color");
-      t.ior = scalar(n, "ior", 1e-3f, 100.f);
+      t.eta = ranged(n, "ior", 1e-3f, 100.f);
     } else if (type == "conductor" || type == "rough_conductor") {
       t.kind = type == "conductor" ? ClosureTerm::Kind::conductor : ClosureTerm::Kind::rough_conductor;
       std::string preset = n.inputs.at("preset").value.get<std::string>();
@@ -322,7 +499,7 @@ class Compiler {
     } else if (type == "rough_dielectric") {
       t.kind = ClosureTerm::Kind::rough_dielectric;
       t.color = slot(n, "color");
-      t.ior = scalar(n, "ior", 1e-3f, 100.f);
+      t.eta = ranged(n, "ior", 1e-3f, 100.f);
       alpha(n, t);
     } else if (type == "lafortune") {
       t.kind = ClosureTerm::Kind::lafortune;
@@ -339,7 +516,7 @@ class Compiler {
     } else if (type == "emission") {
       t.kind = ClosureTerm::Kind::emission;
       t.color = slot(n, "color");
-      t.strength = scalar(n, "strength", 0.f, 1e30f);
+      t.scalar = ranged(n, "strength", 0.f, 1e30f);
       t.two_sided = n.inputs.at("two_sided").value.get<bool>();
     } else {
       throw InputError(g_.file, where, "node type '" + type + "' is not evaluated by the physical renderer");
@@ -349,24 +526,30 @@ class Compiler {
     m_.terms.push_back(std::move(t));
   }
 
+  // Terms under the normal_map/bump node: all of them must be (one shading frame per BSDF).
+  size_t covered_ = 0;
+
  private:
   const Graph& g_;
-  ImageCache& images_;
   CompiledMaterial& m_;
-  std::map<std::string, TexSlot> tex_index_;
+  TextureCompiler tex_;
 };
 
 }  // namespace
 
-CompiledMaterial compile(const Graph& graph, ImageCache& images) {
+CompiledMaterial compile(const Graph& graph, TextureFiles& files) {
   CompiledMaterial m;
   m.name = graph.material_name;
-  Compiler c(graph, images, m);
+  Compiler c(graph, files, m);
   const Node& out = graph.nodes.at(graph.output);
   if (out.spec->kind != NodeKind::light_integration)
     throw InputError(graph.file, graph.json_path + "/output",
                      "effector nodes are evaluated by nytr-effect; the physical renderer needs a light-integration output");
   c.closure(graph.output, Color(1.f), {});
+  if (m.normal.kind != NormalPerturbation::Kind::none && c.covered_ != m.terms.size())
+    throw InputError(graph.file, graph.json_path + "/nodes/" + m.normal.node,
+                     "'" + m.normal.node + "' perturbs the shading normal of part of the material only; a BSDF has one "
+                     "shading frame, so put it where it covers every light-integration node (e.g. at the output)");
   int lobes = 0;
   for (const ClosureTerm& t : m.terms) lobes += t.kind != ClosureTerm::Kind::emission;
   if (lobes > BSDF::kMaxLobes)
@@ -376,8 +559,8 @@ CompiledMaterial compile(const Graph& graph, ImageCache& images) {
 }
 
 CompiledMaterial compile_material(const nlohmann::json& tree, const std::string& material_name, const std::string& file,
-                                  const std::string& json_path, const std::string& base_dir, ImageCache& images) {
-  return compile(Graph::parse(tree, material_name, file, json_path, base_dir), images);
+                                  const std::string& json_path, const std::string& base_dir, TextureFiles& files) {
+  return compile(Graph::parse(tree, material_name, file, json_path, base_dir), files);
 }
 
 }  // namespace nytr::pbs

@@ -46,7 +46,7 @@ struct Graph {
   std::vector<std::string> reachable(NodeKind kind) const;
 };
 
-// Shares decoded images between materials (by resolved path).
+// Shares decoded images (environment maps) between lights, by resolved path.
 class ImageCache {
  public:
   std::shared_ptr<const Image> load(const std::string& path, const std::string& colorspace,
@@ -56,12 +56,35 @@ class ImageCache {
   std::map<std::string, std::shared_ptr<const Image>> images_;
 };
 
+// Compiles the texture inputs of a graph's nodes into one TextureProgram: the physical part's
+// compiler uses it for light-integration parameters, the effector for effect-node parameters.
+// Each texture node becomes one op, once, however many parameters read it.
+class TextureCompiler {
+ public:
+  TextureCompiler(const Graph& g, TextureFiles& files, TextureProgram& program);
+  // A scalar or colour parameter: its constant, or the register of the connected texture node.
+  TexSlot slot(const Node& n, const std::string& param);
+  // As slot(), but a constant must lie in [lo, hi] (texture values are clamped where used).
+  TexSlot ranged(const Node& n, const std::string& param, float lo, float hi);
+  // A parameter that must be a constant in [lo, hi] (an error names it otherwise).
+  float constant(const Node& n, const std::string& param, float lo, float hi);
+
+ private:
+  TexSlot texture(const std::string& name);
+  TexSlot push(const TexOp& op, const std::string& where);
+  void check_range(const Node& n, const std::string& param, const TexSlot& s, float lo, float hi) const;
+  const Graph& g_;
+  TextureFiles& files_;
+  TextureProgram& program_;
+  std::map<std::string, TexSlot> regs_;
+};
+
 // Compiles the physical (light-integration) part of a validated graph.
-CompiledMaterial compile(const Graph& graph, ImageCache& images);
+CompiledMaterial compile(const Graph& graph, TextureFiles& files);
 
 // parse + compile in one step.
 CompiledMaterial compile_material(const nlohmann::json& tree, const std::string& material_name,
                                   const std::string& file, const std::string& json_path,
-                                  const std::string& base_dir, ImageCache& images);
+                                  const std::string& base_dir, TextureFiles& files = TextureFiles::shared());
 
 }  // namespace nytr::pbs

@@ -13,8 +13,7 @@ namespace {
 
 std::string error_of(const json& tree) {
   try {
-    ImageCache images;
-    compile_material(tree, "m", "scene.json", "/materials/m", ".", images);
+    compile_material(tree, "m", "scene.json", "/materials/m", ".");
   } catch (const InputError& e) {
     return e.what();
   }
@@ -22,8 +21,7 @@ std::string error_of(const json& tree) {
 }
 
 CompiledMaterial ok(const json& tree) {
-  ImageCache images;
-  return compile_material(tree, "m", "scene.json", "/materials/m", ".", images);
+  return compile_material(tree, "m", "scene.json", "/materials/m", ".");
 }
 
 }  // namespace
@@ -156,8 +154,10 @@ TEST(Graph, CompilesMetalsGlassAndLafortune) {
   ASSERT_EQ(m.terms.size(), 4u);
   EXPECT_EQ(m.terms[0].kind, ClosureTerm::Kind::conductor);
   EXPECT_NEAR(m.terms[0].eta.value.r, 0.1431f, 1e-4f);
-  EXPECT_NEAR(m.terms[1].alpha, 0.25f, 1e-6f);  // alpha = roughness²
-  EXPECT_NEAR(m.terms[2].alpha, 0.2f, 1e-6f);   // alpha given directly
+  EXPECT_NEAR(m.terms[1].scalar.value.r, 0.5f, 1e-6f);  // a roughness: alpha = roughness²
+  EXPECT_TRUE(m.terms[1].alpha_from_roughness);
+  EXPECT_NEAR(m.terms[2].scalar.value.r, 0.2f, 1e-6f);  // alpha given directly
+  EXPECT_FALSE(m.terms[2].alpha_from_roughness);
   ASSERT_EQ(m.lafortune_terms.size(), 1u);
   EXPECT_EQ(m.lafortune_terms[0].count, 2u);
   EXPECT_NEAR(m.lafortune_terms[0].t[1].rho, 0.5f * 6.f * kInv2Pi, 1e-6f);

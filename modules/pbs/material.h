@@ -1,9 +1,11 @@
 // pbs/material.h — a shade tree compiled for the path loop.
 //
 // At load, a material's light-integration part is flattened into a short list of weighted terms
-// (add and mix distribute over their inputs) whose parameters are texture slots: a constant or an
-// index into the material's texture array. At a hit, build_bsdf() evaluates the slots and fills a
-// BSDF value; there is no virtual call and no allocation per bounce.
+// (add and mix distribute over their inputs) whose parameters are texture slots: a constant or a
+// register of the material's texture program (texture.h). At a hit the program runs once
+// (eval_textures), then build_bsdf() fills a BSDF value and emission() reads the emitted radiance;
+// there is no virtual call and no allocation per bounce. A normal_map or bump node perturbs the
+// shading frame of the whole BSDF.
 #pragma once
 
 #include <memory>
@@ -12,37 +14,19 @@
 
 #include "core/math.h"
 #include "pbs/bsdf.h"
+#include "pbs/texture.h"
 
 namespace nytr::pbs {
 
-// What texture nodes may read about the shading point.
-struct ShadingPoint {
-  Vec3 P{0.f};   // world position
-  Vec3 N{0.f};   // shading normal
-  Vec2 uv{0.f};
-  uint32_t object_id = 0;
-};
-
-// A float RGB image held in memory, bilinear and repeating (uv (0,0) = bottom-left).
+// A float RGB image held in memory, bilinear and repeating (uv (0,0) = bottom-left): environment
+// maps, which the lights module importance-samples texel by texel. Surface textures go through
+// TextureFiles (texture.h) instead.
 struct Image {
   int width = 0, height = 0;
   std::vector<float> rgb;  // linear, row 0 = top
   std::string path;
   Color lookup(Vec2 uv) const;
   Color average() const;
-};
-
-struct Texture {
-  enum class Kind : uint8_t { image } kind = Kind::image;
-  std::shared_ptr<const Image> image;
-  Color scale{1.f};
-  Color eval(const ShadingPoint& sp) const;
-};
-
-struct TexSlot {
-  Color value{0.f};
-  int32_t texture = -1;  // index into CompiledMaterial::textures, or -1 for the constant
-  bool is_constant() const { return texture < 0; }
 };
 
 // A scalar weight factor from a mix node: value or 1 - value.
@@ -57,38 +41,64 @@ struct ClosureTerm {
   } kind;
   TexSlot color;     // lambert/mirror reflectance, phong/lafortune diffuse, dielectric tint, emitted colour
   TexSlot specular;  // phong specular, lafortune lobe colour, conductor tint
-  TexSlot eta, k;    // conductor complex IOR
-  float exponent = 1.f, ior = 1.5f, strength = 1.f, alpha = 0.1f;
+  TexSlot eta, k;    // conductor complex IOR; eta: the dielectrics' IOR
+  TexSlot scalar;    // phong exponent, emission strength, GGX alpha or roughness
+  bool alpha_from_roughness = false;  // rough lobes: `scalar` is a roughness r and alpha = r²
   uint32_t lafortune = 0;  // index into CompiledMaterial::lafortune_terms
   bool two_sided = false;
   Color weight{1.f};  // constant part of the term's weight
   std::vector<WeightFactor> factors;
 };
 
+// A perturbation of the shading normal (normal_map or bump node) for the whole BSDF.
+struct NormalPerturbation {
+  enum class Kind : uint8_t { none, normal_map, bump } kind = Kind::none;
+  TexSlot input;     // normal_map: tangent-space colour; bump: height
+  TexSlot strength;  // normal_map: tilt factor; bump: height scale in scene units
+  std::string node;  // the node's name, for messages
+};
+
 class CompiledMaterial {
  public:
+  using Registers = TextureProgram::Registers;
+
   std::string name;
   std::vector<ClosureTerm> terms;
-  std::vector<Texture> textures;
+  TextureProgram program;
+  NormalPerturbation normal;
   std::vector<LafortuneTerms> lafortune_terms;
 
   bool has_emission() const;
   bool has_bsdf() const;
-  // Fills `bsdf` (already constructed with the shading frame) with this material's lobes.
+  bool has_textures() const { return !program.empty(); }
+  // Whether the emitted radiance depends on the shading point.
+  bool has_textured_emission() const;
+  // What the shading point must carry for this material (the rest may stay default).
+  bool needs_differentials() const { return program.needs_differentials() || normal.kind == NormalPerturbation::Kind::bump; }
+  bool needs_object_space() const { return program.needs_object_space(); }
+
+  // Runs the texture program at `sp` (nothing to do for an untextured material).
+  void eval_textures(const ShadingPoint& sp, Registers& regs) const {
+    if (!program.empty()) program.run(sp, regs);
+  }
+  // Fills `bsdf` (constructed with the interpolated shading frame and the geometric normal) with this
+  // material's lobes, and applies its normal perturbation. `regs` from eval_textures(sp).
+  void build_bsdf(const ShadingPoint& sp, const Registers& regs, BSDF& bsdf) const;
   void build_bsdf(const ShadingPoint& sp, BSDF& bsdf) const;
-  // Radiance emitted towards `wo`; `front` tells whether wo leaves the front face.
+  // Radiance emitted towards the viewer; `front` tells whether it leaves the front face.
+  Color emission(const Registers& regs, bool front) const;
   Color emission(const ShadingPoint& sp, bool front) const;
   // The classical description at a point (view response, for the effector's Whitted renderer).
   ViewResponse view_response(const ShadingPoint& sp) const;
-  // Emitted radiance averaged over textures (for light power estimates).
+  // Emitted radiance averaged over the surface's textures (for light power estimates).
   Color average_emission() const;
   bool emission_two_sided() const;
+  // The shading normal after the material's normal_map or bump (sp.N when it has none), kept on
+  // the viewer's side of the geometric normal `ng` so that no reflection leaves below the surface.
+  Vec3 shading_normal(const ShadingPoint& sp, const Registers& regs, const Vec3& ng) const;
 
  private:
-  Color eval(const TexSlot& s, const ShadingPoint& sp) const {
-    return s.texture < 0 ? s.value : textures[size_t(s.texture)].eval(sp);
-  }
-  Color term_weight(const ClosureTerm& t, const ShadingPoint& sp) const;
+  Color term_weight(const ClosureTerm& t, const Registers& regs) const;
 };
 
 }  // namespace nytr::pbs

@@ -13,7 +13,7 @@ namespace nytr::pbs {
 
 // DESIGN.md §2: the kind decides which half of the architecture evaluates a node.
 enum class NodeKind { texture, light_integration, effector };
-enum class SocketType { scalar, color, closure, string, boolean, lobes };
+enum class SocketType { scalar, color, closure, string, boolean, lobes, stops };
 
 const char* to_string(NodeKind kind);
 const char* to_string(SocketType type);
@@ -24,7 +24,9 @@ struct ParamSpec {
   std::string default_json;  // JSON text of the default; empty = required
   std::string doc;
   // scalar and colour parameters accept texture connections; closure parameters accept only
-  // light-integration connections; string, boolean and lobe-list parameters take constants only.
+  // light-integration connections; string, boolean, lobe-list and ramp-stop parameters take
+  // constants only. A default of "null" means "not given": the node uses an implicit input (the
+  // image texture's uv is then the surface's).
 };
 
 struct NodeSpec {

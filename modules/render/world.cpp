@@ -54,9 +54,18 @@ SurfaceInteraction heightfield_interaction(const World& w, const Instance& inst,
   si.N = glm::normalize(inst.normal_to_world * hs.N);
   if (glm::dot(si.N, si.Ng) < 0.f) si.N = -si.N;
   si.uv = hs.uv;
+  si.instance = hit.instance;
   si.object_id = inst.object_id_base;
   si.material_id = inst.material_ids[0];
   si.material = &w.materials[si.material_id];
+  if (si.material->needs_differentials()) {
+    // uv spans the grid: u east over (W-1) cells, v north over (H-1) (heights ignored: the footprint
+    // only needs the tangent plane's scale).
+    const intersect::HeightField& hf = *inst.heightfield;
+    glm::mat3 m(inst.to_world);
+    si.dpdu = m * Vec3(float(hf.width - 1) * hf.spacing_x, 0.f, 0.f);
+    si.dpdv = m * Vec3(0.f, float(hf.height - 1) * hf.spacing_y, 0.f);
+  }
   return si;
 }
 
@@ -93,17 +102,77 @@ SurfaceInteraction World::interaction(const intersect::Ray& ray, const intersect
       si.N = glm::dot(ns, si.Ng) < 0.f ? -ns : ns;
     }
   }
+  Vec2 uv0(0.f, 0.f), uv1(1.f, 0.f), uv2(0.f, 1.f);  // without uvs: the barycentrics
   if (const float* uv = g.uvs()) {
     auto tex = [&](uint32_t i) { return Vec2(uv[2 * i], uv[2 * i + 1]); };
-    si.uv = tex(idx[0]) * b0 + tex(idx[1]) * b1 + tex(idx[2]) * b2;
-  } else {
-    si.uv = Vec2(b1, b2);
+    uv0 = tex(idx[0]);
+    uv1 = tex(idx[1]);
+    uv2 = tex(idx[2]);
   }
+  si.uv = uv0 * b0 + uv1 * b1 + uv2 * b2;
+  si.instance = hit.instance;
   si.object_id = inst.object_id_base + g.triangle_object()[hit.primitive];
   si.material_id = inst.material_ids[g.triangle_material()[hit.primitive]];
   si.material = &materials[si.material_id];
+  if (si.material->needs_differentials()) {
+    // dP/du and dP/dv of the triangle's affine uv parameterisation (pbrt-v4, Triangle::InteractionFromIntersection).
+    Vec2 d02 = uv0 - uv2, d12 = uv1 - uv2;
+    Vec3 p02 = p0 - p2, p12 = p1 - p2;
+    float det = d02.x * d12.y - d02.y * d12.x;
+    if (std::abs(det) > 1e-12f) {
+      float inv = 1.f / det;
+      si.dpdu = (d12.y * p02 - d02.y * p12) * inv;
+      si.dpdv = (d02.x * p12 - d12.x * p02) * inv;
+    }
+    if (!is_finite(si.dpdu) || !is_finite(si.dpdv) || glm::length(glm::cross(si.dpdu, si.dpdv)) == 0.f) {
+      Frame f(si.Ng);  // degenerate uvs: any tangent frame
+      si.dpdu = f.s;
+      si.dpdv = f.t;
+    }
+  }
   si.light = inst.triangle_light.empty() ? -1 : inst.triangle_light[hit.primitive];
   return si;
+}
+
+pbs::ShadingPoint World::shading_point(const SurfaceInteraction& si, const intersect::Ray& ray, float footprint) const {
+  pbs::ShadingPoint sp;
+  sp.P = si.P;
+  sp.N = si.N;
+  sp.uv = si.uv;
+  sp.object_id = si.object_id;
+  sp.wo = -ray.d;
+  const pbs::CompiledMaterial& m = *si.material;
+  if (m.needs_object_space()) {
+    const Instance& inst = instances[si.instance];
+    sp.P_object = inst.identity ? si.P : Vec3(inst.to_object * Vec4(si.P, 1.f));
+    sp.N_object = inst.identity ? si.N : glm::normalize(inst.normal_to_object * si.N);
+  }
+  if (m.needs_differentials()) {
+    sp.dpdu = si.dpdu;
+    sp.dpdv = si.dpdv;
+    if (footprint > 0.f) {
+      // Two offsets of the cone's width across the ray, carried along the ray onto the tangent plane,
+      // then written in the (dP/du, dP/dv) basis by least squares: the footprint's uv axes
+      // (the ray-differential construction of Igehy 1999 with a cone's width).
+      Frame across(ray.d);
+      float cos_n = glm::dot(ray.d, si.Ng);
+      if (std::abs(cos_n) < 0.05f) cos_n = std::copysign(0.05f, cos_n);  // bound the grazing stretch
+      auto on_plane = [&](const Vec3& e) { return e - ray.d * (glm::dot(e, si.Ng) / cos_n); };
+      Vec3 dpdx = on_plane(across.s * footprint), dpdy = on_plane(across.t * footprint);
+      float a = glm::dot(sp.dpdu, sp.dpdu), b = glm::dot(sp.dpdu, sp.dpdv), c = glm::dot(sp.dpdv, sp.dpdv);
+      float det = a * c - b * b;
+      if (det > 0.f) {
+        auto solve = [&](const Vec3& d) {
+          float pu = glm::dot(d, sp.dpdu), pv = glm::dot(d, sp.dpdv);
+          return Vec2((c * pu - b * pv) / det, (a * pv - b * pu) / det);
+        };
+        sp.duv_dx = solve(dpdx);
+        sp.duv_dy = solve(dpdy);
+        if (!std::isfinite(sp.duv_dx.x + sp.duv_dx.y + sp.duv_dy.x + sp.duv_dy.y)) sp.duv_dx = sp.duv_dy = Vec2(0.f);
+      }
+    }
+  }
+  return sp;
 }
 
 intersect::Ray World::spawn(const Vec3& P, const Vec3& Ng, const Vec3& dir) const {
@@ -146,7 +215,7 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
   std::map<std::string, uint32_t> scene_material;
   std::set<std::string> material_names_taken, object_names_taken;
   for (const auto& [name, m] : d.materials) {
-    w.materials.push_back(pbs::compile_material(m.tree, name, d.file, m.json_path, d.base_dir, images));
+    w.materials.push_back(pbs::compile_material(m.tree, name, d.file, m.json_path, d.base_dir));
     scene_material[name] = uint32_t(w.materials.size() - 1);
     w.material_names.push_back(unique_name(name, material_names_taken));
   }
@@ -174,6 +243,8 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
       inst.to_world = o.transform;
       inst.identity = o.transform == Mat4(1.f);
       inst.normal_to_world = glm::transpose(glm::inverse(glm::mat3(o.transform)));
+      inst.to_object = glm::inverse(o.transform);
+      inst.normal_to_object = glm::transpose(glm::mat3(o.transform));
       inst.object_id_base = uint32_t(w.object_names.size());
       w.object_names.push_back(unique_name(o.name.empty() ? std::filesystem::path(o.geometry).stem().string() : o.name,
                                            object_names_taken));
@@ -183,7 +254,7 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
         inst.material_ids.push_back(scene_material.at(o.material));
       } else {
         nlohmann::json tree = nlohmann::json::parse(R"({"nodes": {"ground": {"type": "lambert", "color": 0.5}}, "output": "ground"})");
-        w.materials.push_back(pbs::compile_material(tree, "terrain", d.file, o.json_path, d.base_dir, images));
+        w.materials.push_back(pbs::compile_material(tree, "terrain", d.file, o.json_path, d.base_dir));
         inst.material_ids.push_back(uint32_t(w.materials.size() - 1));
         w.material_names.push_back(unique_name("terrain", material_names_taken));
       }
@@ -218,6 +289,8 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
     inst.to_world = o.transform;
     inst.identity = o.transform == Mat4(1.f);
     inst.normal_to_world = glm::transpose(glm::inverse(glm::mat3(o.transform)));
+    inst.to_object = glm::inverse(o.transform);
+    inst.normal_to_object = glm::transpose(glm::mat3(o.transform));
     inst.object_id_base = uint32_t(w.object_names.size());
     for (const std::string& gname : g.object_names()) {
       std::string name = o.name.empty() ? gname : (g.object_names().size() == 1 ? o.name : o.name + "/" + gname);
@@ -238,7 +311,7 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
         if (l.imported[mi] < 0) {
           nlohmann::json tree = nlohmann::json::parse(rec.tree_json);
           w.materials.push_back(pbs::compile_material(tree, rec.name, o.geometry, "/materials/" + rec.name,
-                                                      parent_directory(o.geometry), images));
+                                                      parent_directory(o.geometry)));
           l.imported[mi] = int64_t(w.materials.size() - 1);
           w.material_names.push_back(unique_name(rec.name, material_names_taken));
         }

@@ -39,6 +39,10 @@ struct Camera {
   Camera(const scene::CameraDesc& d, int width, int height);
   // Ray through film position (x, y) in pixels (continuous).
   intersect::Ray generate(Vec2 film) const;
+  // The ray cone through one pixel (docs/RENDERING.md, texture filtering): its width at the camera
+  // (orthographic: a pixel) and its spread angle (perspective: a pixel's angle at the centre).
+  float cone_width() const { return orthographic ? 2.f * half_height / float(height) : 0.f; }
+  float cone_spread() const { return orthographic ? 0.f : 2.f * tan_half_fov / float(height); }
   // Distance along the viewing axis (the depth.Z channel).
   float depth_of(const Vec3& p) const { return glm::dot(p - position, forward); }
 };
@@ -46,8 +50,8 @@ struct Camera {
 struct Instance {
   const geometry::GeometryFile* geometry = nullptr;  // a triangle mesh, or
   const intersect::HeightField* heightfield = nullptr;  // a height grid (one object, one material)
-  Mat4 to_world{1.f};
-  glm::mat3 normal_to_world{1.f};
+  Mat4 to_world{1.f}, to_object{1.f};
+  glm::mat3 normal_to_world{1.f}, normal_to_object{1.f};
   bool identity = true;
   uint32_t object_id_base = 0;          // global object id = base + the file's per-triangle object id
   std::vector<uint32_t> material_ids;   // the file's material index -> World::materials index
@@ -58,7 +62,8 @@ struct Instance {
 struct SurfaceInteraction {
   Vec3 P{0.f}, Ng{0.f}, N{0.f};  // Ng: unit geometric normal by the winding (front side); N: shading, same side as Ng
   Vec2 uv{0.f};
-  uint32_t object_id = 0, material_id = 0;
+  Vec3 dpdu{0.f}, dpdv{0.f};  // world-space dP/du, dP/dv: filled when the material needs differentials
+  uint32_t instance = 0, object_id = 0, material_id = 0;
   int32_t light = -1;  // light index when the triangle emits
   const pbs::CompiledMaterial* material = nullptr;
 };
@@ -82,6 +87,10 @@ struct World {
 
   ~World();
   SurfaceInteraction interaction(const intersect::Ray& ray, const intersect::Hit& hit) const;
+  // The shading point of a hit, seen along `ray`: position, normal, uv and viewer direction always;
+  // the uv footprint of a ray cone `footprint` wide at the hit (world units; docs/RENDERING.md) and
+  // the object-space position and normal only when the material reads them.
+  pbs::ShadingPoint shading_point(const SurfaceInteraction& si, const intersect::Ray& ray, float footprint) const;
   // A ray leaving P (offset along Ng to the side of `dir`).
   intersect::Ray spawn(const Vec3& P, const Vec3& Ng, const Vec3& dir) const;
   // A shadow ray from P towards a point at distance `dist` along `dir` (infinite for distant lights).

@@ -13,6 +13,11 @@ PathTracer::PathTracer(const render::World&) {}
 
 namespace {
 
+// Spread angle (radians) of the ray cone after a diffuse or glossy bounce: textures seen through
+// such bounces are integrated over a wide lobe anyway, so they are looked up blurred (cheaper, and
+// no aliasing); 0.1 rad is a lobe a few degrees wide.
+constexpr float kRoughSpread = 0.1f;
+
 // Accumulates one camera sample's contributions into its categories.
 struct Contributions {
   Color L{0.f}, emission{0.f}, direct{0.f}, indirect{0.f};
@@ -60,6 +65,9 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
         Color beta(1.f);
         float eta_scale = 1.f;
         bool specular_bounce = false;
+        // The ray cone that sets the texture filter width: it keeps its spread through specular
+        // bounces and widens to at least kRoughSpread after rough ones (docs/RENDERING.md).
+        float cone_width = w.camera.cone_width(), cone_spread = w.camera.cone_spread();
         float prev_pdf = 0.f;
         Vec3 prev_P(0.f);
 
@@ -92,9 +100,12 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
             rec.material_id = si.material_id;
           }
           const pbs::CompiledMaterial& mat = *si.material;
-          pbs::ShadingPoint sp{si.P, si.N, si.uv, si.object_id};
+          const float footprint = cone_width + cone_spread * hit.t;
+          const pbs::ShadingPoint sp = w.shading_point(si, ray, footprint);
+          pbs::CompiledMaterial::Registers regs;
+          mat.eval_textures(sp, regs);
           if (si.light >= 0) {
-            Color Le = mat.emission(sp, glm::dot(wo, si.Ng) > 0.f);
+            Color Le = mat.emission(regs, glm::dot(wo, si.Ng) > 0.f);
             if (!is_black(Le)) {
               float weight = 1.f;
               if (depth > 0 && !specular_bounce) {
@@ -108,7 +119,7 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
           if (depth + 1 >= cfg.max_depth) break;
 
           pbs::BSDF bsdf(Frame(si.N), si.Ng);
-          mat.build_bsdf(sp, bsdf);
+          mat.build_bsdf(sp, regs, bsdf);
           if (depth == 0) rec.albedo = bsdf.albedo();
           if (bsdf.lobe_count() == 0) break;
 
@@ -131,6 +142,8 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
           if (!bs || is_black(bs->weight)) break;
           beta *= bs->weight;
           specular_bounce = bs->is_specular();
+          cone_width = footprint;
+          if (!specular_bounce) cone_spread = std::max(cone_spread, kRoughSpread);
           prev_pdf = bs->pdf;
           prev_P = si.P;
           if (bs->flags & pbs::kTransmission) eta_scale *= sqr(bs->eta);

@@ -1,0 +1,342 @@
+#include "pbs/texture.h"
+
+#include <OpenImageIO/texture.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <mutex>
+
+#include "core/check.h"
+#include "core/error.h"
+#include "sampling/hash.h"
+
+namespace nytr::pbs {
+
+// ---- noise ----------------------------------------------------------------------------------
+
+namespace {
+
+float lattice(int x, int y, int z, uint32_t seed) {
+  uint64_t h = sampling::hash(uint32_t(x), uint32_t(y), uint32_t(z), seed);
+  return float(h >> 40) * 0x1p-24f;
+}
+
+// Perlin's quintic fade: C2 continuous, zero first and second derivative at the lattice.
+float fade(float t) { return t * t * t * (t * (t * 6.f - 15.f) + 10.f); }
+
+float lerp(float a, float b, float t) { return a + (b - a) * t; }
+
+}  // namespace
+
+float value_noise(const Vec3& p, uint32_t seed) {
+  float fx = std::floor(p.x), fy = std::floor(p.y), fz = std::floor(p.z);
+  // Coordinates beyond ±2^31 wrap (the pattern repeats there); finite input never traps.
+  auto cell = [](float f) { return int(int64_t(std::clamp(f, -2.1e9f, 2.1e9f))); };
+  int x = cell(fx), y = cell(fy), z = cell(fz);
+  float tx = fade(p.x - fx), ty = fade(p.y - fy), tz = fade(p.z - fz);
+  float c[2][2][2];
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 2; ++i) c[k][j][i] = lattice(x + i, y + j, z + k, seed);
+  float z0 = lerp(lerp(c[0][0][0], c[0][0][1], tx), lerp(c[0][1][0], c[0][1][1], tx), ty);
+  float z1 = lerp(lerp(c[1][0][0], c[1][0][1], tx), lerp(c[1][1][0], c[1][1][1], tx), ty);
+  return lerp(z0, z1, tz);
+}
+
+float fractal_noise(const Vec3& p, float octaves, float lacunarity, float gain, uint32_t seed) {
+  octaves = std::clamp(octaves, 1.f, 16.f);
+  float sum = 0.f, norm = 0.f, amp = 1.f, freq = 1.f;
+  int whole = int(octaves);
+  for (int i = 0; i < whole; ++i) {
+    sum += amp * value_noise(p * freq, seed + uint32_t(i));
+    norm += amp;
+    amp *= gain;
+    freq *= lacunarity;
+  }
+  float frac = octaves - float(whole);
+  if (frac > 0.f) {  // a fractional last octave fades in, so octaves can be animated smoothly
+    sum += frac * amp * value_noise(p * freq, seed + uint32_t(whole));
+    norm += frac * amp;
+  }
+  return norm > 0.f ? sum / norm : 0.f;
+}
+
+// ---- colour ramp --------------------------------------------------------------------------------
+
+Color ColorRamp::eval(float t) const {
+  NYTR_DCHECK(!positions.empty());
+  if (!(t > positions.front())) return colors.front();  // also NaN
+  if (t >= positions.back()) return colors.back();
+  size_t i = size_t(std::upper_bound(positions.begin(), positions.end(), t) - positions.begin());
+  float a = positions[i - 1], b = positions[i];
+  float f = b > a ? (t - a) / (b - a) : 1.f;
+  switch (interpolation) {
+    case Interpolation::constant: return colors[i - 1];
+    case Interpolation::smooth: f = f * f * (3.f - 2.f * f); break;
+    default: break;
+  }
+  return colors[i - 1] * (1.f - f) + colors[i] * f;
+}
+
+// ---- image files ----------------------------------------------------------------------------------
+
+namespace {
+float srgb_to_linear(float v) { return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f); }
+}  // namespace
+
+struct TextureFiles::Impl {
+  OIIO::TextureSystem* ts = nullptr;
+  struct File {
+    std::string path;
+    OIIO::TextureSystem::TextureHandle* handle = nullptr;
+    int channels = 3;
+    bool srgb = false;
+  };
+  std::vector<File> files;
+  std::map<std::string, uint32_t> by_key;
+  std::mutex mutex;
+};
+
+TextureFiles::TextureFiles() : impl_(std::make_unique<Impl>()) {
+  impl_->ts = OIIO::TextureSystem::create(false);
+  // Plain (untiled, un-mip-mapped) images work too: OIIO builds their mip levels in memory.
+  impl_->ts->attribute("automip", 1);
+  impl_->ts->attribute("autotile", 64);
+  impl_->ts->attribute("max_memory_MB", 2048.f);
+}
+
+TextureFiles::~TextureFiles() { OIIO::TextureSystem::destroy(impl_->ts); }
+
+TextureFiles& TextureFiles::shared() {
+  // Never destroyed: OpenImageIO's own statics may be gone by the time ours would be.
+  static TextureFiles* files = new TextureFiles;
+  return *files;
+}
+
+uint32_t TextureFiles::open(const std::string& path, const std::string& colorspace, const std::string& file,
+                            const std::string& where) {
+  if (colorspace != "auto" && colorspace != "srgb" && colorspace != "linear")
+    throw InputError(file, where, "colorspace must be auto, srgb or linear (got '" + colorspace + "')");
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::string key = path + "|" + colorspace;
+  if (auto it = impl_->by_key.find(key); it != impl_->by_key.end()) return it->second;
+  OIIO::ustring name(path);
+  OIIO::ImageSpec spec;
+  if (!impl_->ts->get_imagespec(name, 0, spec)) {
+    std::string err = impl_->ts->geterror();
+    throw InputError(file, where, "cannot read texture '" + path + "'" + (err.empty() ? "" : ": " + err));
+  }
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+    throw InputError(file, where, "texture '" + path + "' has an unusable size");
+  Impl::File f;
+  f.path = path;
+  f.handle = impl_->ts->get_texture_handle(name);
+  f.channels = spec.nchannels >= 3 ? 3 : 1;
+  f.srgb = colorspace == "srgb";
+  if (colorspace == "auto") {
+    std::string cs = spec.get_string_attribute("oiio:ColorSpace");
+    bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF ||
+                    spec.format.basetype == OIIO::TypeDesc::DOUBLE;
+    if (cs.empty()) f.srgb = !is_float;
+    else f.srgb = cs == "sRGB" || cs == "srgb" || cs == "srgb_rec709_scene";
+  }
+  uint32_t index = uint32_t(impl_->files.size());
+  impl_->files.push_back(f);
+  impl_->by_key[key] = index;
+  return index;
+}
+
+const std::string& TextureFiles::path(uint32_t image) const { return impl_->files.at(image).path; }
+
+Color TextureFiles::lookup(uint32_t image, Vec2 uv, Vec2 duv_dx, Vec2 duv_dy, Wrap wrap) const {
+  const Impl::File& f = impl_->files[image];
+  OIIO::TextureOpt opt;
+  static constexpr OIIO::TextureOpt::Wrap kWrap[] = {OIIO::TextureOpt::WrapPeriodic, OIIO::TextureOpt::WrapClamp,
+                                                     OIIO::TextureOpt::WrapBlack, OIIO::TextureOpt::WrapMirror};
+  opt.swrap = opt.twrap = kWrap[int(wrap)];
+  float out[3] = {0.f, 0.f, 0.f};
+  // OIIO's t runs down the image; our v runs up (OBJ/glTF convention).
+  OIIO::TextureSystem::Perthread* thread = impl_->ts->get_perthread_info();
+  if (!impl_->ts->texture(f.handle, thread, opt, uv.x, 1.f - uv.y, duv_dx.x, -duv_dx.y, duv_dy.x, -duv_dy.y,
+                          f.channels, out))
+    return Color(0.f);
+  Color c = f.channels == 3 ? Color(out[0], out[1], out[2]) : Color(out[0]);
+  if (f.srgb)
+    for (int i = 0; i < 3; ++i) c[i] = srgb_to_linear(std::max(0.f, c[i]));
+  return c;
+}
+
+Color TextureFiles::average(uint32_t image) const {
+  // A footprint as large as the image selects the coarsest mip level: the image's mean.
+  return lookup(image, Vec2(0.5f), Vec2(1.f, 0.f), Vec2(0.f, 1.f), Wrap::periodic);
+}
+
+// ---- the program ------------------------------------------------------------------------------------
+
+namespace {
+
+Vec3 coordinates(Coordinates c, const ShadingPoint& sp) {
+  switch (c) {
+    case Coordinates::uv: return Vec3(sp.uv, 0.f);
+    case Coordinates::world: return sp.P;
+    default: return sp.P_object;
+  }
+}
+
+float apply_math(MathOp op, float a, float b, float lo, float hi, float to_lo, float to_hi) {
+  switch (op) {
+    case MathOp::add: return a + b;
+    case MathOp::subtract: return a - b;
+    case MathOp::multiply: return a * b;
+    case MathOp::divide: return b != 0.f ? a / b : 0.f;
+    case MathOp::power: {
+      float r = std::pow(a, b);
+      return std::isfinite(r) ? r : 0.f;  // negative base with a fractional exponent
+    }
+    case MathOp::minimum: return std::min(a, b);
+    case MathOp::maximum: return std::max(a, b);
+    case MathOp::clamp: return std::clamp(a, std::min(lo, hi), std::max(lo, hi));
+    case MathOp::remap: return hi != lo ? to_lo + (a - lo) * (to_hi - to_lo) / (hi - lo) : to_lo;
+    case MathOp::abs: return std::abs(a);
+    default: return 1.f - a;  // one_minus
+  }
+}
+
+// The axis index (0 x, 1 y, 2 z) of "up" for elevation, slope and aspect.
+int up_axis(uint8_t mode) { return mode & 3; }
+bool uses_world(uint8_t mode) { return mode & 4; }
+
+}  // namespace
+
+void TextureProgram::run(const ShadingPoint& sp, Registers& regs) const {
+  for (size_t i = 0; i < ops.size(); ++i) {
+    const TexOp& op = ops[i];
+    auto in = [&](int k) { return get(op.in[size_t(k)], regs); };
+    auto sc = [&](int k) { return get(op.in[size_t(k)], regs).r; };
+    Color r(0.f);
+    switch (op.kind) {
+      case TexOpKind::image: {
+        Color uvw = in(1);
+        float s = sp.duv_dx == Vec2(0.f) && sp.duv_dy == Vec2(0.f) ? 0.f : 1.f;
+        r = files->lookup(op.data, Vec2(uvw.x, uvw.y), sp.duv_dx * s, sp.duv_dy * s, Wrap(op.mode)) * in(0);
+        break;
+      }
+      case TexOpKind::checker: {
+        Vec3 p = coordinates(Coordinates(op.mode), sp) * sc(2);
+        int64_t sum = int64_t(std::floor(p.x)) + int64_t(std::floor(p.y)) +
+                      (Coordinates(op.mode) == Coordinates::uv ? 0 : int64_t(std::floor(p.z)));
+        r = (sum & 1) ? in(1) : in(0);
+        break;
+      }
+      case TexOpKind::grid: {
+        Vec3 p = coordinates(Coordinates(op.mode), sp) * sc(2);
+        float half = 0.5f * std::clamp(sc(3), 0.f, 1.f);
+        int axes = Coordinates(op.mode) == Coordinates::uv ? 2 : 3;
+        bool line = false;
+        for (int a = 0; a < axes; ++a) {
+          float f = p[a] - std::floor(p[a]);
+          line = line || f < half || f > 1.f - half;
+        }
+        r = line ? in(0) : in(1);
+        break;
+      }
+      case TexOpKind::value_noise:
+        r = Color(value_noise(coordinates(Coordinates(op.mode), sp) * sc(0), uint32_t(op.p[0])));
+        break;
+      case TexOpKind::fractal_noise:
+        r = Color(fractal_noise(coordinates(Coordinates(op.mode), sp) * sc(0), sc(1), sc(2), sc(3), uint32_t(op.p[0])));
+        break;
+      case TexOpKind::blend: {
+        float f = std::clamp(sc(2), 0.f, 1.f);
+        r = in(0) * (1.f - f) + in(1) * f;
+        break;
+      }
+      case TexOpKind::math: {
+        Color a = in(0), b = in(1), lo = in(2), hi = in(3), tlo = in(4), thi = in(5);
+        for (int c = 0; c < 3; ++c) r[c] = apply_math(MathOp(op.mode), a[c], b[c], lo[c], hi[c], tlo[c], thi[c]);
+        break;
+      }
+      case TexOpKind::ramp: {
+        float lo = sc(1), hi = sc(2);
+        float t = hi != lo ? (sc(0) - lo) / (hi - lo) : 0.f;
+        r = ramps[op.data].eval(t);
+        break;
+      }
+      case TexOpKind::separate: {
+        Color c = in(0);
+        switch (op.mode) {
+          case 0: case 1: case 2: r = Color(c[op.mode]); break;
+          case 3: r = Color(luminance(c)); break;
+          default: r = Color((c.r + c.g + c.b) / 3.f); break;
+        }
+        break;
+      }
+      case TexOpKind::uv: r = Color(sp.uv, 0.f); break;
+      case TexOpKind::position: r = op.mode ? sp.P : sp.P_object; break;
+      case TexOpKind::normal: r = op.mode ? sp.N : sp.N_object; break;
+      case TexOpKind::object_id:
+        if (op.mode == 0) {
+          r = Color(float(sp.object_id));
+        } else {
+          uint64_t h = sampling::hash(sp.object_id, uint32_t(op.p[0]));
+          r = Color(float(h & 0xffff), float((h >> 16) & 0xffff), float((h >> 32) & 0xffff)) * (1.f / 65535.f);
+        }
+        break;
+      case TexOpKind::elevation: {
+        const Vec3& p = uses_world(op.mode) ? sp.P : sp.P_object;
+        r = Color(p[up_axis(op.mode)]);
+        break;
+      }
+      case TexOpKind::slope: {
+        const Vec3& n = uses_world(op.mode) ? sp.N : sp.N_object;
+        r = Color(std::acos(std::clamp(std::abs(n[up_axis(op.mode)]), 0.f, 1.f)) * (180.f / kPi));
+        break;
+      }
+      case TexOpKind::aspect: {
+        // The compass direction the slope faces (downhill), clockwise from north. Z up: north +y,
+        // east +x. Y up: north -z, east +x.
+        const Vec3& n = uses_world(op.mode) ? sp.N : sp.N_object;
+        float east = n.x, north = up_axis(op.mode) == 2 ? n.y : -n.z;
+        float deg = east == 0.f && north == 0.f ? 0.f : std::atan2(east, north) * (180.f / kPi);
+        r = Color(deg < 0.f ? deg + 360.f : deg);
+        break;
+      }
+      case TexOpKind::facing_ratio: r = Color(std::abs(glm::dot(sp.N, sp.wo))); break;
+    }
+    regs[i] = r;
+  }
+}
+
+bool TextureProgram::needs_differentials() const {
+  for (const TexOp& op : ops)
+    if (op.kind == TexOpKind::image) return true;
+  return false;
+}
+
+bool TextureProgram::needs_object_space() const {
+  for (const TexOp& op : ops) {
+    switch (op.kind) {
+      case TexOpKind::checker: case TexOpKind::grid: case TexOpKind::value_noise: case TexOpKind::fractal_noise:
+        if (Coordinates(op.mode) == Coordinates::object) return true;
+        break;
+      case TexOpKind::position: case TexOpKind::normal:
+        if (op.mode == 0) return true;
+        break;
+      case TexOpKind::elevation: case TexOpKind::slope: case TexOpKind::aspect:
+        if (!uses_world(op.mode)) return true;
+        break;
+      default: break;
+    }
+  }
+  return false;
+}
+
+Color TextureProgram::eval(const TexSlot& s, const ShadingPoint& sp) const {
+  if (s.is_constant()) return s.value;
+  Registers regs;
+  run(sp, regs);
+  return regs[size_t(s.reg)];
+}
+
+}  // namespace nytr::pbs
