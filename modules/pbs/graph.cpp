@@ -305,6 +305,7 @@ TexSlot TextureCompiler::texture(const std::string& name) {
     op.data = files_.open(t.inputs.at("file").value.get<std::string>(), t.inputs.at("colorspace").value.get<std::string>(),
                           g_.file, where + "/file");
     op.mode = uint8_t(choice(g_, t, "wrap", {"periodic", "clamp", "black", "mirror"}));
+    op.mode2 = uint8_t(choice(g_, t, "interpolation", {"smartcubic", "cubic", "linear", "closest"}));
     op.in[0] = slot(t, "scale");
     const Input& uv = t.inputs.at("uv");
     op.in[1] = uv.connected || !uv.value.is_null() ? slot(t, "uv") : emit_input(TexOpKind::uv);

@@ -48,6 +48,8 @@ std::vector<NodeSpec> physical_node_specs() {
        {{"file", S::string, "", "image file (any format OpenImageIO reads); relative to the scene file"},
         {"colorspace", S::string, "\"auto\"", "auto | srgb | linear: how the file's values are encoded"},
         {"wrap", S::string, "\"periodic\"", "periodic | clamp | black | mirror: outside [0, 1]"},
+        {"interpolation", S::string, "\"smartcubic\"",
+         "smartcubic (bicubic when magnified, else bilinear) | cubic | linear | closest: texel interpolation"},
         {"scale", S::color, "1", "multiplies the looked-up colour"},
         {"uv", S::color, "null", "lookup coordinates (x, y used); default: the surface uv"}}},
       {"checker", K::texture, S::color,

@@ -149,9 +149,13 @@ uint32_t TextureFiles::open(const std::string& path, const std::string& colorspa
 
 const std::string& TextureFiles::path(uint32_t image) const { return impl_->files.at(image).path; }
 
-Color TextureFiles::lookup(uint32_t image, Vec2 uv, Vec2 duv_dx, Vec2 duv_dy, Wrap wrap) const {
+Color TextureFiles::lookup(uint32_t image, Vec2 uv, Vec2 duv_dx, Vec2 duv_dy, Wrap wrap, TexelFilter filter) const {
   const Impl::File& f = impl_->files[image];
   OIIO::TextureOpt opt;
+  static constexpr OIIO::TextureOpt::InterpMode kInterp[] = {
+      OIIO::TextureOpt::InterpSmartBicubic, OIIO::TextureOpt::InterpBicubic, OIIO::TextureOpt::InterpBilinear,
+      OIIO::TextureOpt::InterpClosest};
+  opt.interpmode = kInterp[int(filter)];
   static constexpr OIIO::TextureOpt::Wrap kWrap[] = {OIIO::TextureOpt::WrapPeriodic, OIIO::TextureOpt::WrapClamp,
                                                      OIIO::TextureOpt::WrapBlack, OIIO::TextureOpt::WrapMirror};
   opt.swrap = opt.twrap = kWrap[int(wrap)];
@@ -218,8 +222,9 @@ void TextureProgram::run(const ShadingPoint& sp, Registers& regs) const {
     switch (op.kind) {
       case TexOpKind::image: {
         Color uvw = in(1);
-        float s = sp.duv_dx == Vec2(0.f) && sp.duv_dy == Vec2(0.f) ? 0.f : 1.f;
-        r = files->lookup(op.data, Vec2(uvw.x, uvw.y), sp.duv_dx * s, sp.duv_dy * s, Wrap(op.mode)) * in(0);
+        r = files->lookup(op.data, Vec2(uvw.x, uvw.y), sp.duv_dx, sp.duv_dy, Wrap(op.mode),
+                          TexelFilter(op.mode2)) *
+            in(0);
         break;
       }
       case TexOpKind::checker: {

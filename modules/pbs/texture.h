@@ -53,10 +53,13 @@ enum class Coordinates : uint8_t { uv, world, object };
 // Image wrap modes (as OpenImageIO's).
 enum class Wrap : uint8_t { periodic, clamp, black, mirror };
 enum class Interpolation : uint8_t { linear, constant, smooth };
+// Image texel interpolation (as OpenImageIO's).
+enum class TexelFilter : uint8_t { smartcubic, cubic, linear, closest };
 
 struct TexOp {
   TexOpKind kind;
-  uint8_t mode = 0;  // MathOp, Coordinates, channel, axis or interpolation, by kind
+  uint8_t mode = 0;  // MathOp, Coordinates, Wrap, channel or axis, by kind
+  uint8_t mode2 = 0;  // image: TexelFilter
   std::array<TexSlot, 6> in{};
   std::array<float, 4> p{};  // constant parameters, by kind
   uint32_t data = 0;         // image or ramp index
@@ -81,7 +84,8 @@ class TextureFiles {
   // `colorspace`: auto (8/16-bit files sRGB unless the file says linear; float files linear) | srgb | linear.
   uint32_t open(const std::string& path, const std::string& colorspace, const std::string& file, const std::string& where);
   // Filtered lookup at uv (v = 0 at the image's bottom) with the footprint's two uv axes.
-  Color lookup(uint32_t image, Vec2 uv, Vec2 duv_dx, Vec2 duv_dy, Wrap wrap) const;
+  Color lookup(uint32_t image, Vec2 uv, Vec2 duv_dx, Vec2 duv_dy, Wrap wrap,
+               TexelFilter filter = TexelFilter::smartcubic) const;
   // The average colour of the whole image (its coarsest mip level).
   Color average(uint32_t image) const;
   const std::string& path(uint32_t image) const;
