@@ -11,7 +11,7 @@ add_executable(nytr-mesh main.cpp)
 target_link_libraries(nytr-mesh PRIVATE nytr_mesh_lib CLI11::CLI11 nytr::warnings)
 set_target_properties(nytr-mesh PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-nytr_add_test(mesh_lib_test SOURCES mesh_lib_test.cpp mesh_test_files.cpp LIBS nytr_mesh_lib nlohmann_json::nlohmann_json)
+nytr_add_test(mesh_lib_test SOURCES mesh_lib_test.cpp mesh_test_files.cpp LIBS nytr_mesh_lib nlohmann_json::nlohmann_json nytr::pbs)
 nytr_add_test(mesh_tool_test SOURCES mesh_tool_test.cpp mesh_test_files.cpp LIBS nytr_mesh_lib)
 if(TARGET mesh_tool_test)
   add_dependencies(mesh_tool_test nytr-mesh)

@@ -174,6 +174,11 @@ class AssimpReader {
     if (mat->GetTexture(aiTextureType_BASE_COLOR, 0, &tex) == AI_SUCCESS ||
         mat->GetTexture(aiTextureType_DIFFUSE, 0, &tex) == AI_SUCCESS)
       pbr.base_color_texture = texture_file(tex.C_Str(), name);
+    // glTF's metallicRoughnessTexture (assimp 5.2 also files it under METALNESS).
+    if (mat->GetTexture(AI_MATKEY_GLTF_PBRMETALLICROUGHNESS_METALLICROUGHNESS_TEXTURE, &tex) == AI_SUCCESS ||
+        mat->GetTexture(aiTextureType_METALNESS, 0, &tex) == AI_SUCCESS)
+      pbr.metallic_roughness_texture = texture_file(tex.C_Str(), name);
+    if (mat->GetTexture(aiTextureType_NORMALS, 0, &tex) == AI_SUCCESS) pbr.normal_texture = texture_file(tex.C_Str(), name);
     return {name, gltf_shade_tree(pbr)};
   }
 

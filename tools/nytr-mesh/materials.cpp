@@ -33,12 +33,19 @@ std::string finish(Json& nodes, bool reflects, const Rgb& emission, double stren
   return tree(nodes, "surface");
 }
 
-// Phong exponent of the same lobe width as a GGX lobe of the given roughness (Walter et al. 2007,
-// the Beckmann-Phong correspondence exponent = 2/alpha^2 - 2, with alpha = roughness^2).
-double phong_exponent(double roughness) {
-  double alpha = roughness * roughness;
-  if (alpha <= 0) return 1e4;
-  return std::clamp(2.0 / (alpha * alpha) - 2.0, 1.0, 1e4);
+
+// Puts a normal_map or bump node over "bsdf" (renaming the BSDF to "base_bsdf").
+void perturb(Json& nodes, const std::string& normal_map, double normal_strength, const std::string& bump, double bump_strength) {
+  if (normal_map.empty() && bump.empty()) return;
+  nodes["base_bsdf"] = nodes["bsdf"];
+  if (!normal_map.empty()) {
+    nodes["normal_texture"] = texture_node(normal_map, "linear");
+    nodes["bsdf"] = Json{{"type", "normal_map"}, {"input", "base_bsdf"}, {"color", "normal_texture"}, {"strength", normal_strength}};
+  } else {
+    nodes["bump_texture"] = texture_node(bump, "linear");
+    nodes["bump_height"] = Json{{"type", "separate"}, {"input", "bump_texture"}, {"channel", "r"}};
+    nodes["bsdf"] = Json{{"type", "bump"}, {"input", "base_bsdf"}, {"height", "bump_height"}, {"strength", bump_strength}};
+  }
 }
 
 }  // namespace
@@ -59,13 +66,22 @@ std::string mtl_shade_tree(const MtlMaterial& m) {
       nodes["diffuse_texture"] = texture_node(m.map_kd, "auto");
       diffuse = "diffuse_texture";
     }
-    const bool specular = illum != 0 && illum != 1 && !is_black(ks) && m.ns.value_or(0) > 0;
+    const bool spec_map = !m.map_ks.empty() && illum != 0 && illum != 1;
+    const bool specular = illum != 0 && illum != 1 && ((!is_black(ks) && m.ns.value_or(0) > 0) || spec_map);
+    Json spec = rgb(ks);
+    if (spec_map) {
+      Json tex = texture_node(m.map_ks, "auto");
+      tex["scale"] = rgb(m.ks.value_or(Rgb{1, 1, 1}));
+      nodes["specular_texture"] = tex;
+      spec = "specular_texture";
+    }
     if (specular)
-      nodes["bsdf"] = Json{{"type", "phong"}, {"diffuse", diffuse}, {"specular", rgb(ks)}, {"exponent", *m.ns}};
+      nodes["bsdf"] = Json{{"type", "phong"}, {"diffuse", diffuse}, {"specular", spec}, {"exponent", m.ns.value_or(32)}};
     else
       nodes["bsdf"] = Json{{"type", "lambert"}, {"color", diffuse}};
     reflects = specular || !m.map_kd.empty() || !is_black(kd);
   }
+  if (reflects) perturb(nodes, m.norm, 1.0, m.bump, 0.01 * m.bump_multiplier);
   return finish(nodes, reflects, m.ke.value_or(Rgb{0, 0, 0}), 1.0);
 }
 
@@ -74,25 +90,38 @@ std::string gltf_shade_tree(const PbrMaterial& m) {
   Json base = rgb(m.base_color);
   const bool textured = !m.base_color_texture.empty();
   if (textured) {
-    nodes["base_color"] = texture_node(m.base_color_texture, "srgb");
+    Json tex = texture_node(m.base_color_texture, "srgb");
+    if (m.base_color != Rgb{1, 1, 1}) tex["scale"] = rgb(m.base_color);
+    nodes["base_color"] = tex;
     base = "base_color";
   }
-  const double exponent = phong_exponent(m.roughness);
-  bool reflects = true;
-  if (m.metallic >= 0.5) {
-    if (m.roughness < 0.1)
-      nodes["bsdf"] = Json{{"type", "mirror"}, {"color", base}};
-    else
-      nodes["bsdf"] = Json{{"type", "phong"}, {"diffuse", rgb({0, 0, 0})}, {"specular", base}, {"exponent", exponent}};
-    reflects = textured || !is_black(m.base_color);
-  } else if (m.roughness >= 0.5) {
-    nodes["bsdf"] = Json{{"type", "lambert"}, {"color", base}};
-    reflects = textured || !is_black(m.base_color);
-  } else {
-    // The 4% Fresnel reflectance of a dielectric at normal incidence goes to the specular lobe.
-    Json diffuse = textured ? Json("base_color") : rgb(scaled(m.base_color, 0.96));
-    nodes["bsdf"] = Json{{"type", "phong"}, {"diffuse", diffuse}, {"specular", rgb({0.04, 0.04, 0.04})}, {"exponent", exponent}};
+  Json rough = m.roughness, metal = m.metallic;
+  const bool mr_map = !m.metallic_roughness_texture.empty();
+  if (mr_map) {
+    nodes["metallic_roughness"] = texture_node(m.metallic_roughness_texture, "linear");
+    nodes["roughness_map"] = Json{{"type", "separate"}, {"input", "metallic_roughness"}, {"channel", "g"}};
+    nodes["metallic_map"] = Json{{"type", "separate"}, {"input", "metallic_roughness"}, {"channel", "b"}};
+    nodes["roughness"] = Json{{"type", "math"}, {"operation", "multiply"}, {"a", "roughness_map"}, {"b", m.roughness}};
+    nodes["metallic"] = Json{{"type", "math"}, {"operation", "multiply"}, {"a", "metallic_map"}, {"b", m.metallic}};
+    rough = "roughness";
+    metal = "metallic";
   }
+  const bool metal_only = !mr_map && m.metallic >= 1;
+  const bool dielectric_only = !mr_map && m.metallic <= 0;
+  if (!dielectric_only)
+    nodes["metal"] = Json{{"type", "rough_conductor"}, {"preset", "perfect"}, {"color", base}, {"roughness", rough}};
+  if (!metal_only) {
+    Json diffuse = textured ? Json("diffuse_color") : rgb(scaled(m.base_color, 0.96));
+    if (textured) nodes["diffuse_color"] = Json{{"type", "math"}, {"operation", "multiply"}, {"a", "base_color"}, {"b", 0.96}};
+    nodes["diffuse"] = Json{{"type", "lambert"}, {"color", diffuse}};
+    nodes["coat"] = Json{{"type", "rough_conductor"}, {"preset", "custom"}, {"eta", 1.5}, {"k", 0}, {"roughness", rough}};
+    nodes["dielectric"] = Json{{"type", "add"}, {"a", "diffuse"}, {"b", "coat"}};
+  }
+  if (metal_only) nodes["bsdf"] = nodes["metal"], nodes.erase("metal");
+  else if (dielectric_only) nodes["bsdf"] = nodes["dielectric"], nodes.erase("dielectric");
+  else nodes["bsdf"] = Json{{"type", "mix"}, {"a", "dielectric"}, {"b", "metal"}, {"factor", metal}};
+  perturb(nodes, m.normal_texture, m.normal_scale, "", 0);
+  const bool reflects = textured || !is_black(m.base_color) || !metal_only;
   return finish(nodes, reflects, m.emissive, m.emissive_strength);
 }
 

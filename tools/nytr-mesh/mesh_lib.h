@@ -56,8 +56,12 @@ struct MtlMaterial {
   std::optional<double> ns, ni, d;  // d from `d`, or 1 - `Tr`
   std::optional<int> illum;
   std::string map_kd;  // absolute path; empty if none
+  std::string map_ks;  // specular colour texture
+  std::string bump;    // map_Bump / bump: a height map
+  double bump_multiplier = 1;  // its -bm option
+  std::string norm;    // norm: a tangent-space normal map
   std::string file;    // the MTL file, and the lines, for error messages
-  int line = 0, map_kd_line = 0;
+  int line = 0, map_kd_line = 0, map_ks_line = 0, bump_line = 0, norm_line = 0;
 };
 
 // Parses an MTL file; throws InputError(path, "line N", ...) on malformed statements.
@@ -69,6 +73,13 @@ std::vector<MtlMaterial> parse_mtl(const std::string& path);
 //   Ks and Ns nonzero, illum not 0/1  -> phong {diffuse Kd, specular Ks, exponent Ns}
 //   otherwise                         -> lambert {color Kd}     (Kd absent: 0.8)
 //   map_Kd                            -> image_texture {file, colorspace auto} feeding color/diffuse
+//   map_Ks                            -> image_texture {file, colorspace auto} x Ks feeding specular
+//                                        (phong; Ks defaults to 1 and Ns to 32 when only map_Ks is given)
+//   norm                              -> normal_map {color image_texture {file, colorspace linear}}
+//                                        over the BSDF
+//   map_Bump / bump (-bm b)           -> bump {height: the map's red channel, strength 0.01 b}
+//                                        over the BSDF (heights in [0, 1] of the file times 1% of a
+//                                        scene unit per unit of -bm; norm wins when both are given)
 //   Ke nonzero                        -> emission {color Ke, strength 1}, add-ed to the BSDF
 //                                        when that reflects anything, alone otherwise
 std::string mtl_shade_tree(const MtlMaterial& m);
@@ -80,14 +91,23 @@ struct PbrMaterial {
   Rgb emissive{0, 0, 0};
   double emissive_strength = 1;   // KHR_materials_emissive_strength
   std::string base_color_texture;  // absolute path; empty if none
+  std::string metallic_roughness_texture;  // G = roughness, B = metallic (glTF), linear
+  std::string normal_texture;              // tangent-space normals, linear
+  double normal_scale = 1;
 };
 
-// glTF -> nearest shade tree, with alpha = roughness^2 and exponent = 2/alpha^2 - 2 in [1, 10^4]:
-//   metallic >= 0.5: roughness < 0.1 -> mirror {color base}; else phong {diffuse 0, specular base}
-//   dielectric:      roughness >= 0.5 -> lambert {color base};
-//                    else phong {diffuse 0.96 base, specular 0.04}
+// glTF metallic-roughness -> shade tree (the glTF 2.0 appendix B BRDF, as nodes):
+//   base     = baseColorFactor (x baseColorTexture, sRGB)
+//   rough    = roughnessFactor (x metallicRoughnessTexture.g), metal = metallicFactor (x .b)
+//   metal part      = rough_conductor {preset perfect, color base, roughness rough}
+//                     (F0 = base, without the grazing whitening of Schlick's F)
+//   dielectric part = add(lambert {color 0.96 base},
+//                         rough_conductor {custom eta 1.5, k 0, roughness rough}): the exact Fresnel
+//                     reflectance of an IOR-1.5 coat over the diffuse base (energy not exchanged
+//                     between the two: up to the coat's reflectance too bright at grazing angles)
+//   bsdf = mix(dielectric part, metal part, factor metal); a constant metal of 0 or 1 keeps one part
+//   normalTexture   -> normal_map {color the texture (linear), strength normal scale} over the BSDF
 //   emissive nonzero -> emission {color emissive, strength} add-ed to the BSDF
-//   base colour texture -> image_texture {file, colorspace srgb} in place of the base colour
 std::string gltf_shade_tree(const PbrMaterial& m);
 
 // Lambert 0.8, for triangles without a material; named "default".

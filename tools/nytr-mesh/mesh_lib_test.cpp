@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "mesh_test_files.h"
+#include "pbs/graph.h"
 
 namespace fs = std::filesystem;
 using namespace nytr;
@@ -159,6 +160,13 @@ TEST(MtlParse, ReadsEveryFieldTheMappingNeeds) {
   EXPECT_EQ(*list[1].ke, (Rgb{1, 2, 3}));
   EXPECT_EQ(list[1].map_kd, (fs::path(dir) / "tex/my wood.png").lexically_normal().string());
   EXPECT_EQ(list[1].map_kd_line, 12);
+  write_text(dir + "/b.mtl", "newmtl m\nmap_Ks s.png\nmap_Bump -bm 2.5 h.png\nnorm n.png\n");
+  auto b = parse_mtl(dir + "/b.mtl");
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(b[0].map_ks, (fs::path(dir) / "s.png").lexically_normal().string());
+  EXPECT_EQ(b[0].bump, (fs::path(dir) / "h.png").lexically_normal().string());
+  EXPECT_EQ(b[0].bump_multiplier, 2.5);
+  EXPECT_EQ(b[0].norm_line, 4);
 }
 
 TEST(MtlParse, ErrorsNameTheLine) {
@@ -183,33 +191,71 @@ TEST(MtlParse, ErrorsNameTheLine) {
 
 // --- glTF mapping ---
 
-TEST(GltfMapping, MetalsAndDielectrics) {
+// A mapped tree compiles as a shade tree (texture files are checked at compile time, so only
+// trees without textures are compiled here).
+pbs::CompiledMaterial compiled(const std::string& tree) {
+  return pbs::compile_material(json::parse(tree), "m", "test", "/m", ".");
+}
+
+TEST(GltfMapping, MetalsAreTintedPerfectRoughConductors) {
   PbrMaterial m;
   m.base_color = {1, 0.5, 0};
   m.metallic = 1;
-  m.roughness = 0.05;
-  json n = output_node(json::parse(gltf_shade_tree(m)));
-  EXPECT_EQ(n["type"], "mirror");
+  m.roughness = 0.4;
+  std::string tree = gltf_shade_tree(m);
+  json n = output_node(json::parse(tree));
+  EXPECT_EQ(n["type"], "rough_conductor");
+  EXPECT_EQ(n["preset"], "perfect");
   EXPECT_EQ(n["color"], json::array({1, 0.5, 0}));
-  m.roughness = 0.5;  // alpha = 0.25, exponent = 2/0.0625 - 2 = 30
-  n = output_node(json::parse(gltf_shade_tree(m)));
-  EXPECT_EQ(n["type"], "phong");
-  EXPECT_EQ(n["specular"], json::array({1, 0.5, 0}));
-  EXPECT_EQ(n["diffuse"], json::array({0, 0, 0}));
-  EXPECT_DOUBLE_EQ(n["exponent"].get<double>(), 30.0);
+  EXPECT_DOUBLE_EQ(n["roughness"].get<double>(), 0.4);
+  auto c = compiled(tree);
+  ASSERT_EQ(c.terms.size(), 1u);
+  EXPECT_EQ(c.terms[0].kind, pbs::ClosureTerm::Kind::rough_conductor);
+}
+
+TEST(GltfMapping, DielectricsAreADiffuseBaseUnderAnIor15Coat) {
+  PbrMaterial m;
+  m.base_color = {0.5, 0.5, 0.5};
   m.metallic = 0;
-  m.roughness = 0.7;
-  n = output_node(json::parse(gltf_shade_tree(m)));
-  EXPECT_EQ(n["type"], "lambert");
   m.roughness = 0.3;
-  n = output_node(json::parse(gltf_shade_tree(m)));
-  EXPECT_EQ(n["type"], "phong");
-  EXPECT_EQ(n["specular"], json::array({0.04, 0.04, 0.04}));
-  EXPECT_DOUBLE_EQ(n["diffuse"][0].get<double>(), 0.96);
-  EXPECT_DOUBLE_EQ(n["exponent"].get<double>(), 2.0 / std::pow(0.09, 2) - 2.0);
-  m.roughness = 0.95;  // exponent would be < 1
-  m.metallic = 1;
-  EXPECT_EQ(output_node(json::parse(gltf_shade_tree(m)))["exponent"], 1.0);
+  std::string tree = gltf_shade_tree(m);
+  json t = json::parse(tree);
+  EXPECT_EQ(output_node(t)["type"], "add");
+  EXPECT_DOUBLE_EQ(t["nodes"]["diffuse"]["color"][0].get<double>(), 0.48);  // 0.96 x base
+  EXPECT_EQ(t["nodes"]["coat"]["eta"], 1.5);
+  EXPECT_EQ(t["nodes"]["coat"]["k"], 0);
+  auto c = compiled(tree);
+  ASSERT_EQ(c.terms.size(), 2u);
+  // The coat is the Fresnel reflectance of IOR 1.5: 4% at normal incidence (before masking).
+  pbs::BSDF b(Frame(), Vec3(0, 0, 1));
+  c.build_bsdf(pbs::ShadingPoint{}, b);
+  EXPECT_EQ(b.lobe_count(), 2);
+  EXPECT_NEAR(b.albedo().r, 0.48f + 0.04f, 0.02f);
+}
+
+TEST(GltfMapping, PartialMetalsMixAndTexturesFeedEveryInput) {
+  PbrMaterial m;
+  m.metallic = 0.5;
+  m.roughness = 0.8;
+  json t = json::parse(gltf_shade_tree(m));
+  EXPECT_EQ(output_node(t)["type"], "mix");
+  EXPECT_EQ(output_node(t)["factor"], 0.5);
+  m.base_color_texture = "/t/base.png";
+  m.metallic_roughness_texture = "/t/mr.png";
+  m.normal_texture = "/t/n.png";
+  m.normal_scale = 0.7;
+  t = json::parse(gltf_shade_tree(m));
+  EXPECT_EQ(output_node(t)["type"], "normal_map");
+  EXPECT_EQ(output_node(t)["strength"], 0.7);
+  EXPECT_EQ(t["nodes"]["normal_texture"]["colorspace"], "linear");
+  EXPECT_EQ(t["nodes"]["base_bsdf"]["type"], "mix");
+  EXPECT_EQ(t["nodes"]["base_bsdf"]["factor"], "metallic");
+  EXPECT_EQ(t["nodes"]["metallic_map"]["channel"], "b");
+  EXPECT_EQ(t["nodes"]["roughness_map"]["channel"], "g");
+  EXPECT_EQ(t["nodes"]["metal"]["roughness"], "roughness");
+  EXPECT_EQ(t["nodes"]["metal"]["color"], "base_color");
+  EXPECT_EQ(t["nodes"]["diffuse_color"]["a"], "base_color");
+  EXPECT_EQ(t["nodes"]["metallic_roughness"]["colorspace"], "linear");
 }
 
 TEST(GltfMapping, EmissionAndTexture) {
@@ -222,9 +268,36 @@ TEST(GltfMapping, EmissionAndTexture) {
   EXPECT_EQ(output_node(t)["type"], "add");
   json e = t["nodes"]["emission"];
   EXPECT_EQ(e["strength"], 5);
-  EXPECT_EQ(t["nodes"]["bsdf"]["color"], "base_color");
   EXPECT_EQ(t["nodes"]["base_color"]["file"], "/t/base.png");
   EXPECT_EQ(t["nodes"]["base_color"]["colorspace"], "srgb");
+  auto c = compiled(gltf_shade_tree([] {
+    PbrMaterial p;
+    p.emissive = {1, 1, 0};
+    p.emissive_strength = 5;
+    return p;
+  }()));
+  EXPECT_NEAR(c.emission(pbs::ShadingPoint{}, true).r, 5.f, 1e-6f);
+}
+
+TEST(MtlMapping, SpecularBumpAndNormalMaps) {
+  json t = json::parse(mtl_shade_tree(mtl([](MtlMaterial& m) {
+    m.kd = Rgb{0.5, 0.5, 0.5};
+    m.map_ks = "/t/spec.png";
+    m.bump = "/t/h.png";
+    m.bump_multiplier = 3;
+  })));
+  EXPECT_EQ(output_node(t)["type"], "bump");
+  EXPECT_DOUBLE_EQ(output_node(t)["strength"].get<double>(), 0.03);
+  EXPECT_EQ(t["nodes"]["base_bsdf"]["type"], "phong");
+  EXPECT_EQ(t["nodes"]["base_bsdf"]["specular"], "specular_texture");
+  EXPECT_EQ(t["nodes"]["base_bsdf"]["exponent"], 32);
+  EXPECT_EQ(t["nodes"]["bump_height"]["input"], "bump_texture");
+  t = json::parse(mtl_shade_tree(mtl([](MtlMaterial& m) {
+    m.norm = "/t/n.png";
+    m.bump = "/t/h.png";
+  })));
+  EXPECT_EQ(output_node(t)["type"], "normal_map");  // norm wins over bump
+  EXPECT_EQ(t["nodes"]["normal_texture"]["file"], "/t/n.png");
 }
 
 // --- Normals ---
@@ -369,7 +442,7 @@ TEST(GltfImport, NodeTransformNamesUvsAndMaterial) {
   ASSERT_EQ(m.materials.size(), 1u);
   EXPECT_EQ(m.materials[0].name, "gold");
   json n = output_node(tree_of(m, "gold"));
-  EXPECT_EQ(n["type"], "mirror");
+  EXPECT_EQ(n["type"], "rough_conductor");
   EXPECT_EQ(n["color"], json::array({1, 0.8, 0.2}));
 }
 
@@ -404,8 +477,8 @@ TEST(GltfImport, GlbEmbeddedTextureIsExtractedNextToTheOutput) {
   EXPECT_EQ(file, (fs::path(dir) / "scene.tex0.png").string());
   ASSERT_TRUE(fs::exists(file));
   EXPECT_EQ(fs::file_size(file), kTinyPng.size());
-  EXPECT_EQ(t["nodes"]["bsdf"]["type"], "lambert");
-  EXPECT_EQ(t["nodes"]["bsdf"]["color"], "base_color");
+  EXPECT_EQ(t["nodes"]["bsdf"]["type"], "add");  // a dielectric: diffuse base + coat
+  EXPECT_EQ(t["nodes"]["diffuse_color"]["a"], "base_color");
 }
 
 TEST(GltfImport, ExternalTexturePathIsAbsolute) {

@@ -227,8 +227,9 @@ std::vector<MtlMaterial> parse_mtl(const std::string& path) {
     }
     bool known = equals_ci(key, "Kd") || equals_ci(key, "Ks") || equals_ci(key, "Ke") || equals_ci(key, "Tf") ||
                  equals_ci(key, "Ns") || equals_ci(key, "Ni") || equals_ci(key, "d") || equals_ci(key, "Tr") ||
-                 equals_ci(key, "illum") || equals_ci(key, "map_Kd");
-    if (!known) return;  // Ka, map_Bump, ... are not used by the mapping
+                 equals_ci(key, "illum") || equals_ci(key, "map_Kd") || equals_ci(key, "map_Ks") ||
+                 equals_ci(key, "map_Bump") || equals_ci(key, "bump") || equals_ci(key, "norm");
+    if (!known) return;  // Ka, map_d, ... are not used by the mapping
     if (out.empty())
       throw InputError(path, where(line), "'" + std::string(key) + "' before the first 'newmtl'");
     MtlMaterial& m = out.back();
@@ -256,6 +257,17 @@ std::vector<MtlMaterial> parse_mtl(const std::string& path) {
     } else if (equals_ci(key, "map_Kd")) {
       m.map_kd = absolute_near(path, map_file(path, line));
       m.map_kd_line = line.number;
+    } else if (equals_ci(key, "map_Ks")) {
+      m.map_ks = absolute_near(path, map_file(path, line));
+      m.map_ks_line = line.number;
+    } else if (equals_ci(key, "norm")) {
+      m.norm = absolute_near(path, map_file(path, line));
+      m.norm_line = line.number;
+    } else {  // map_Bump, bump
+      m.bump = absolute_near(path, map_file(path, line));
+      m.bump_line = line.number;
+      for (size_t i = 1; i + 1 < line.tokens.size(); ++i)
+        if (line.tokens[i] == "-bm") m.bump_multiplier = number_at(path, line, i + 1, "a bump multiplier");
     }
   });
   close();
@@ -394,8 +406,10 @@ Imported read_obj(const std::string& path) {
       auto [slot, added] = material_slot.emplace(name, uint32_t(out.materials.size()));
       if (added) {
         const MtlMaterial& m = it->second;
-        if (!m.map_kd.empty() && !fs::is_regular_file(m.map_kd))
-          throw InputError(m.file, "line " + std::to_string(m.map_kd_line), "texture '" + m.map_kd + "' not found");
+        for (const auto& [tex, tex_line] : {std::pair{&m.map_kd, m.map_kd_line}, std::pair{&m.map_ks, m.map_ks_line},
+                                             std::pair{&m.bump, m.bump_line}, std::pair{&m.norm, m.norm_line}})
+          if (!tex->empty() && !fs::is_regular_file(*tex))
+            throw InputError(m.file, "line " + std::to_string(tex_line), "texture '" + *tex + "' not found");
         out.materials.push_back({name, mtl_shade_tree(m)});
       }
       material = slot->second;
