@@ -551,6 +551,7 @@ CompiledMaterial compile(const Graph& graph, TextureFiles& files) {
     throw InputError(graph.file, graph.json_path + "/nodes/" + m.normal.node,
                      "'" + m.normal.node + "' perturbs the shading normal of part of the material only; a BSDF has one "
                      "shading frame, so put it where it covers every light-integration node (e.g. at the output)");
+  m.finalize();
   int lobes = 0;
   for (const ClosureTerm& t : m.terms) lobes += t.kind != ClosureTerm::Kind::emission;
   if (lobes > BSDF::kMaxLobes)

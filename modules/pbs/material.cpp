@@ -199,6 +199,15 @@ void CompiledMaterial::build_bsdf(const ShadingPoint& sp, const Registers& regs,
     if (glm::dot(n, bsdf.frame().n) < 0.f) n = -n;  // keep the caller's orientation
     bsdf.set_frame(glm::dot(sp.dpdu, sp.dpdu) > 0.f ? Frame(n, sp.dpdu) : Frame(n));
   }
+  if (constant_) {
+    for (const auto& [lobe, w] : constant_lobes_) bsdf.add(lobe, w);
+    return;
+  }
+  lobes(regs, [&](const Lobe& lobe, const Color& w) { bsdf.add(lobe, w); });
+}
+
+template <class Sink>
+void CompiledMaterial::lobes(const Registers& regs, Sink&& sink) const {
   auto get = [&](const TexSlot& s) { return TextureProgram::get(s, regs); };
   for (const ClosureTerm& t : terms) {
     if (t.kind == ClosureTerm::Kind::emission) continue;
@@ -256,7 +265,21 @@ void CompiledMaterial::build_bsdf(const ShadingPoint& sp, const Registers& regs,
         break;
       default: break;
     }
-    bsdf.add(lobe, w);
+    sink(lobe, w);
+  }
+}
+
+void CompiledMaterial::finalize() {
+  needs_differentials_ = program.needs_differentials() || normal.kind != NormalPerturbation::Kind::none;
+  needs_object_space_ = program.needs_object_space();
+  // Constant folding: without textures every lobe is known at load, so build_bsdf only copies them.
+  constant_ = program.empty();
+  // (Lafortune lobes point into lafortune_terms, which a copy of the material would not share.)
+  for (const ClosureTerm& t : terms) constant_ = constant_ && t.factors.empty() && t.kind != ClosureTerm::Kind::lafortune;
+  constant_lobes_.clear();
+  if (constant_) {
+    Registers none{};
+    lobes(none, [&](const Lobe& lobe, const Color& w) { constant_lobes_.emplace_back(lobe, w); });
   }
 }
 

@@ -71,11 +71,15 @@ class CompiledMaterial {
   bool has_emission() const;
   bool has_bsdf() const;
   bool has_textures() const { return !program.empty(); }
+  // Whether build_bsdf() and emission() read the shading point at all (not for a constant BSDF).
+  bool reads_shading_point() const { return !program.empty() || normal.kind != NormalPerturbation::Kind::none; }
   // Whether the emitted radiance depends on the shading point.
   bool has_textured_emission() const;
-  // What the shading point must carry for this material (the rest may stay default).
-  bool needs_differentials() const { return program.needs_differentials() || normal.kind == NormalPerturbation::Kind::bump; }
-  bool needs_object_space() const { return program.needs_object_space(); }
+  // What the shading point must carry for this material (the rest may stay default); set by
+  // finalize() once the terms and the program are complete.
+  bool needs_differentials() const { return needs_differentials_; }
+  bool needs_object_space() const { return needs_object_space_; }
+  void finalize();
 
   // Runs the texture program at `sp` (nothing to do for an untextured material).
   void eval_textures(const ShadingPoint& sp, Registers& regs) const {
@@ -99,6 +103,12 @@ class CompiledMaterial {
 
  private:
   Color term_weight(const ClosureTerm& t, const Registers& regs) const;
+  // Calls sink(lobe, weight) for every BSDF term at the shading point of `regs`.
+  template <class Sink>
+  void lobes(const Registers& regs, Sink&& sink) const;
+  bool needs_differentials_ = false, needs_object_space_ = false;
+  bool constant_ = false;  // no texture: the lobes below are the whole BSDF everywhere
+  std::vector<std::pair<Lobe, Color>> constant_lobes_;
 };
 
 }  // namespace nytr::pbs

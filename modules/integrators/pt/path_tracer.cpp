@@ -101,9 +101,12 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
           }
           const pbs::CompiledMaterial& mat = *si.material;
           const float footprint = cone_width + cone_spread * hit.t;
-          const pbs::ShadingPoint sp = w.shading_point(si, ray, footprint);
+          pbs::ShadingPoint sp;
           pbs::CompiledMaterial::Registers regs;
-          mat.eval_textures(sp, regs);
+          if (mat.reads_shading_point()) {
+            sp = w.shading_point(si, ray, footprint);
+            mat.eval_textures(sp, regs);
+          }
           if (si.light >= 0) {
             Color Le = mat.emission(regs, glm::dot(wo, si.Ng) > 0.f);
             if (!is_black(Le)) {
