@@ -320,7 +320,7 @@ TexSlot TextureCompiler::texture(const std::string& name) {
     op.kind = type == "value_noise" ? TexOpKind::value_noise : TexOpKind::fractal_noise;
     op.mode = uint8_t(choice(g_, t, "coordinates", kCoords));
     op.in[0] = slot(t, "scale");
-    op.p[0] = constant(t, "seed", 0.f, 65535.f);
+    op.in[4] = ranged(t, "seed", 0.f, 65535.f);
     if (op.kind == TexOpKind::fractal_noise) {
       op.in[1] = ranged(t, "octaves", 1.f, 16.f);
       op.in[2] = ranged(t, "lacunarity", 1.f, 8.f);
@@ -376,7 +376,7 @@ TexSlot TextureCompiler::texture(const std::string& name) {
   } else if (type == "object_id") {
     op.kind = TexOpKind::object_id;
     op.mode = uint8_t(choice(g_, t, "output", {"id", "random"}));
-    op.p[0] = constant(t, "seed", 0.f, 65535.f);
+    op.in[0] = ranged(t, "seed", 0.f, 65535.f);
   } else if (type == "elevation" || type == "slope" || type == "aspect") {
     op.kind = type == "elevation" ? TexOpKind::elevation : type == "slope" ? TexOpKind::slope : TexOpKind::aspect;
     int axis = choice(g_, t, "up", {"x", "y", "z"});
@@ -408,7 +408,6 @@ class Compiler {
   Compiler(const Graph& g, TextureFiles& files, CompiledMaterial& m) : g_(g), m_(m), tex_(g, files, m.program) {}
 
   TexSlot slot(const Node& n, const std::string& param) { return tex_.slot(n, param); }
-  float scalar(const Node& n, const std::string& param, float lo, float hi) { return tex_.constant(n, param, lo, hi); }
   TexSlot ranged(const Node& n, const std::string& param, float lo, float hi) { return tex_.ranged(n, param, lo, hi); }
 
   // GGX width: `alpha` when >= 0, else roughness² (lobes/microfacet.h).

@@ -207,6 +207,9 @@ float apply_math(MathOp op, float a, float b, float lo, float hi, float to_lo, f
   }
 }
 
+// A pattern seed from a parameter value (texture-valued seeds are clamped to [0, 65535] and floored).
+uint32_t seed(float v) { return uint32_t(std::clamp(v, 0.f, 65535.f)); }
+
 // The axis index (0 x, 1 y, 2 z) of "up" for elevation, slope and aspect.
 int up_axis(uint8_t mode) { return mode & 3; }
 bool uses_world(uint8_t mode) { return mode & 4; }
@@ -247,10 +250,10 @@ void TextureProgram::run(const ShadingPoint& sp, Registers& regs) const {
         break;
       }
       case TexOpKind::value_noise:
-        r = Color(value_noise(coordinates(Coordinates(op.mode), sp) * sc(0), uint32_t(op.p[0])));
+        r = Color(value_noise(coordinates(Coordinates(op.mode), sp) * sc(0), seed(sc(4))));
         break;
       case TexOpKind::fractal_noise:
-        r = Color(fractal_noise(coordinates(Coordinates(op.mode), sp) * sc(0), sc(1), sc(2), sc(3), uint32_t(op.p[0])));
+        r = Color(fractal_noise(coordinates(Coordinates(op.mode), sp) * sc(0), sc(1), sc(2), sc(3), seed(sc(4))));
         break;
       case TexOpKind::blend: {
         float f = std::clamp(sc(2), 0.f, 1.f);
@@ -284,7 +287,7 @@ void TextureProgram::run(const ShadingPoint& sp, Registers& regs) const {
         if (op.mode == 0) {
           r = Color(float(sp.object_id));
         } else {
-          uint64_t h = sampling::hash(sp.object_id, uint32_t(op.p[0]));
+          uint64_t h = sampling::hash(sp.object_id, seed(sc(0)));
           r = Color(float(h & 0xffff), float((h >> 16) & 0xffff), float((h >> 32) & 0xffff)) * (1.f / 65535.f);
         }
         break;

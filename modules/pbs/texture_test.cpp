@@ -406,3 +406,41 @@ TEST(ImageTexture, AverageIsTheImageMean) {
   EXPECT_NEAR(files.average(id).r, 2.f, 1e-4f);
   EXPECT_EQ(files.path(id), path);
 }
+
+TEST(TextureCompiler, SlotsRangesAndConstantsForAnyNode) {
+  // The compiler other parts (the effector) use for their own nodes' parameters.
+  Graph g = Graph::parse(json::parse(R"({"nodes": {"c": {"type": "checker", "scale": 2},
+      "d": {"type": "phong", "diffuse": "c", "specular": 0.25, "exponent": 7}}, "output": "d"})"),
+                         "m", "s.json", "/materials/m", ".");
+  TextureProgram program;
+  TextureCompiler tc(g, TextureFiles::shared(), program);
+  const Node& d = g.nodes.at("d");
+  TexSlot diffuse = tc.slot(d, "diffuse");
+  EXPECT_FALSE(diffuse.is_constant());
+  EXPECT_EQ(program.ops.size(), 1u);
+  EXPECT_EQ(tc.slot(d, "diffuse").reg, diffuse.reg);  // one op per node, however often it is read
+  EXPECT_EQ(program.eval(diffuse, at_uv(0.1f, 0.1f)), Color(0.8f));
+  EXPECT_EQ(tc.constant(d, "exponent", 0, 10), 7.f);
+  EXPECT_FLOAT_EQ(tc.ranged(d, "specular", 0, 1).value.r, 0.25f);
+  try {
+    tc.constant(d, "diffuse", 0, 1);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/materials/m/nodes/d/diffuse: this parameter must be a constant number"),
+              std::string::npos);
+  }
+  try {
+    tc.ranged(d, "exponent", 0, 5);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nodes/d/exponent: value 7"), std::string::npos);
+  }
+}
+
+TEST(Texture, SeedsTakeTexturesToo) {
+  auto m = with_texture(R"("s": {"type": "checker", "scale": 1, "color1": 3, "color2": 4},
+      "tex": {"type": "value_noise", "seed": "s", "coordinates": "world"})");
+  ShadingPoint sp;
+  sp.P = Vec3(0.5f, 0.5f, 0.5f);
+  EXPECT_FLOAT_EQ(value_at(m, sp).r, value_noise(Vec3(0.5f) * 4.f, 3));  // even cell: seed 3
+}
