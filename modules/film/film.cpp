@@ -99,7 +99,7 @@ Film::Film(const FilmLayout& layout, const PixelRect& rect) : layout_(layout), r
   NYTR_CHECK_MSG(rect_.width() > 0 && rect_.height() > 0 && rect_.x0 >= 0 && rect_.y0 >= 0 &&
                      rect_.x1 <= layout_.width && rect_.y1 <= layout_.height,
                  "film: rectangle empty or outside the image");
-  stride_ = slot::light_groups + 3 * layout_.light_groups.size();
+  stride_ = slot::fx_base(layout_) + (layout_.effect_channels ? 3 * slot::fx_count : 0);
   size_t n = size_t(rect_.width()) * size_t(rect_.height());
   sums_.assign(n * stride_, 0.0);
   counts_.assign(n * 2, 0);
@@ -142,6 +142,15 @@ void Film::add_sample(int x, int y, const SampleRecord& s) {
   if (s.light_groups) {
     for (size_t g = 0; g < layout_.light_groups.size(); ++g) add3(d + slot::light_groups + 3 * g, s.light_groups[g]);
   }
+  if (layout_.effect_channels && s.fx) {
+    double* f = d + slot::fx_base(layout_);
+    add3(f, s.fx->direct_diffuse);
+    add3(f + 3, s.fx->direct_specular);
+    add3(f + 6, s.fx->indirect_diffuse);
+    add3(f + 9, s.fx->indirect_specular);
+    add3(f + 12, s.fx->unshadowed);
+    if (s.hit) add3(f + 15, s.fx->diffuse_albedo);
+  }
   counts_[2 * i] += 1;
   if (s.hit) {
     counts_[2 * i + 1] += 1;
@@ -167,7 +176,7 @@ Film Film::tile(int x0, int y0, int x1, int y1) const {
 
 void Film::merge_tile(const Film& t) {
   if (t.layout_.width != layout_.width || t.layout_.height != layout_.height ||
-      t.layout_.light_groups != layout_.light_groups)
+      t.layout_.light_groups != layout_.light_groups || t.layout_.effect_channels != layout_.effect_channels)
     throw RuntimeError("film: cannot merge a tile of a different film layout (" + std::to_string(t.layout_.width) +
                        "x" + std::to_string(t.layout_.height) + ", " +
                        std::to_string(t.layout_.light_groups.size()) + " light groups)");
@@ -202,7 +211,7 @@ namespace {
 static_assert(std::endian::native == std::endian::little, "film serialization assumes a little-endian host");
 
 constexpr char kMagic[8] = {'N', 'Y', 'T', 'R', 'F', 'I', 'L', 'M'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;  // 2: the effect-channels flag
 constexpr uint32_t kMaxLightGroups = 4096;
 constexpr uint32_t kMaxNameLength = 4096;
 const char* const kDataName = "film data";
@@ -264,6 +273,7 @@ std::vector<uint8_t> Film::serialize() const {
     w.put(uint32_t(g.size()));
     w.put_bytes(g.data(), g.size());
   }
+  w.put(uint32_t(layout_.effect_channels ? 1 : 0));
   w.put_bytes(sums_.data(), sums_.size() * sizeof(double));
   w.put_bytes(counts_.data(), counts_.size() * sizeof(uint64_t));
   for (const auto* lists : {&objects_, &materials_}) {
@@ -308,6 +318,9 @@ Film Film::deserialize(const uint8_t* data, size_t size) {
     r.get_bytes(name.data(), n, "light-group name");
     layout.light_groups.push_back(std::move(name));
   }
+  uint32_t fx = r.get<uint32_t>("effect-channels flag");
+  if (fx > 1) r.fail("bad effect-channels flag " + std::to_string(fx));
+  layout.effect_channels = fx == 1;
   if (std::string p = layout_problem(layout); !p.empty()) r.fail(p);
   if (rect.width() <= 0 || rect.height() <= 0 || rect.x0 < 0 || rect.y0 < 0 || rect.x1 > layout.width ||
       rect.y1 > layout.height)
@@ -391,8 +404,13 @@ Color Film::channel(std::string_view name, int x, int y) const {
     for (size_t g = 0; g < layout_.light_groups.size(); ++g)
       if (layout_.light_groups[g] == group) return mean3(d + slot::light_groups + 3 * g, n);
   }
+  if (layout_.effect_channels)
+    for (size_t k = 0; k < slot::fx_count; ++k)
+      if (name == slot::fx_names[k]) return mean3(d + slot::fx_base(layout_) + 3 * k, k + 1 == slot::fx_count ? hits : n);
   std::string valid = "beauty, alpha, emission, direct, indirect, albedo, P, N, depth";
   for (const auto& g : layout_.light_groups) valid += ", light." + g;
+  if (layout_.effect_channels)
+    for (const char* f : slot::fx_names) valid += std::string(", ") + f;
   throw UsageError("film: no channel '" + std::string(name) + "' (valid: " + valid + ")");
 }
 

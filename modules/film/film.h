@@ -14,7 +14,7 @@
 // Threads: different pixels may be written concurrently; one pixel's samples must arrive in a fixed
 // order (sample-index order) so the image is deterministic.
 //
-// Memory: 8 bytes per accumulated value (23 + 3 per light group) plus two 8-byte counts and two
+// Memory: 8 bytes per accumulated value (23 + 3 per light group + 18 with effect channels) plus two 8-byte counts and two
 // 24-byte coverage lists per pixel (two entries inline, heap only for pixels that see more
 // objects). 1920x1080 without light groups is about 0.5 GB; each light group adds 50 MB.
 #pragma once
@@ -35,6 +35,18 @@ struct FilmLayout {
   int width = 0, height = 0;
   // Light-group names: non-empty, unique, without '.' (they become EXR layers light.<group>).
   std::vector<std::string> light_groups;
+  // The light breakdown path C's effector reads (modules/effector/README.md): fx.direct_diffuse,
+  // fx.direct_specular, fx.indirect_diffuse, fx.indirect_specular, fx.unshadowed, fx.albedo.
+  bool effect_channels = false;
+};
+
+// The light breakdown of one camera sample at its primary hit (film layouts with effect_channels):
+// radiance split by the lobes of the first surface (diffuse vs glossy/specular) and by scattering
+// count; direct_* + indirect_* == direct + indirect. `unshadowed` is the direct light without
+// shadow rays, `diffuse_albedo` the view response's diffuse reflectance (primary-hit data).
+struct EffectSample {
+  Color direct_diffuse{0.f}, direct_specular{0.f}, indirect_diffuse{0.f}, indirect_specular{0.f};
+  Color unshadowed{0.f}, diffuse_albedo{0.f};
 };
 
 // What one camera sample produced; filled by the integrator.
@@ -48,6 +60,7 @@ struct SampleRecord {
   Vec3 P{0.f}, N{0.f};
   Color albedo{0.f};
   uint32_t object_id = 0, material_id = 0;  // indices into the name lists given to write_exr
+  const EffectSample* fx = nullptr;  // layouts with effect_channels: the breakdown (nullptr = zero)
 };
 
 // Half-open pixel rectangle [x0, x1) x [y0, y1) in full-image coordinates.
@@ -98,7 +111,9 @@ class Film {
   float alpha(int x, int y) const;
   float depth(int x, int y) const;
   // "beauty", "alpha", "emission", "direct", "indirect", "albedo", "P", "N", "depth",
-  // "light.<group>"; scalars are repeated in the three components. Throws UsageError naming the
+  // "light.<group>", and with effect channels "fx.direct_diffuse", "fx.direct_specular",
+  // "fx.indirect_diffuse", "fx.indirect_specular", "fx.unshadowed", "fx.albedo"; scalars are
+  // repeated in the three components. Throws UsageError naming the
   // valid channels for an unknown name.
   Color channel(std::string_view name, int x, int y) const;
   uint64_t sample_count(int x, int y) const;
@@ -124,7 +139,7 @@ class Film {
   // One scanline, ZIP-compressed OpenEXR file of rect(), all channels float except the UINT id
   // channels:
   //   R G B A; depth.Z; P.X P.Y P.Z; N.X N.Y N.Z; albedo.R/G/B; id.object id.material;
-  //   direct.R/G/B; indirect.R/G/B; emission.R/G/B; light.<group>.R/G/B;
+  //   direct.R/G/B; indirect.R/G/B; emission.R/G/B; light.<group>.R/G/B; fx.<part>.R/G/B;
   //   CryptoObject00..02.R/G/B/A and CryptoMaterial00..02.R/G/B/A (6 ranks of (id, coverage)),
   // with the Cryptomatte header keys cryptomatte/<key>/{name,hash,conversion,manifest}, the
   // attributes, and nytr/object_names and nytr/material_names (JSON arrays). An id without a name

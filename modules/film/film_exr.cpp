@@ -173,6 +173,9 @@ void Film::write_exr(const std::string& path, const std::vector<std::string>& ob
     for (const char* c : {".R", ".G", ".B"}) names.push_back(std::string(layer) + c);
   for (const auto& g : layout_.light_groups)
     for (const char* c : {".R", ".G", ".B"}) names.push_back("light." + g + c);
+  if (layout_.effect_channels)
+    for (const char* f : slot::fx_names)
+      for (const char* c : {".R", ".G", ".B"}) names.push_back(std::string(f) + c);
   [[maybe_unused]] const size_t crypto_first = names.size();
   for (const char* layer : {"CryptoObject", "CryptoMaterial"})
     for (int l = 0; l < kCryptoRanks / 2; ++l)
@@ -240,6 +243,9 @@ void Film::write_exr(const std::string& path, const std::vector<std::string>& ob
             for (size_t s : {slot::direct, slot::indirect, slot::emission})
               for (size_t k = 0; k < 3; ++k) mean(s + k, inv_n);
             for (size_t k = 0; k < 3 * layout_.light_groups.size(); ++k) mean(slot::light_groups + k, inv_n);
+            if (layout_.effect_channels)
+              for (size_t k = 0; k < 3 * slot::fx_count; ++k)
+                mean(slot::fx_base(layout_) + k, k >= 3 * (slot::fx_count - 1) ? inv_h : inv_n);
             NYTR_DCHECK(c == crypto_first);
             crypto_ranks(objects_[i].begin(), objects_[i].end(), n, objects, &v[c]);
             crypto_ranks(materials_[i].begin(), materials_[i].end(), n, materials, &v[c + 2 * kCryptoRanks]);

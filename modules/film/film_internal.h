@@ -14,6 +14,12 @@ namespace slot {
 inline constexpr size_t L = 0, alpha = 3, emission = 4, direct = 7, indirect = 10;
 inline constexpr size_t depth = 13, P = 14, N = 17, albedo = 20;
 inline constexpr size_t light_groups = 23;  // 3 per group
+// Effect channels follow the light groups (offset fx_base(layout)), 3 each, in this order; the
+// last (fx.albedo) is primary-hit data.
+inline constexpr size_t fx_count = 6;
+inline constexpr const char* fx_names[fx_count] = {"fx.direct_diffuse",   "fx.direct_specular", "fx.indirect_diffuse",
+                                                   "fx.indirect_specular", "fx.unshadowed",      "fx.albedo"};
+inline size_t fx_base(const FilmLayout& l) { return light_groups + 3 * l.light_groups.size(); }
 }  // namespace slot
 
 struct IdEntry {

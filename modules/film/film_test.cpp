@@ -581,3 +581,42 @@ TEST(Film, ReadExrNamesTheFile) {
   std::fclose(f);
   EXPECT_THROW(read_exr(junk), InputError);
 }
+
+TEST(Film, EffectChannelsAccumulateSerializeAndWrite) {
+  FilmLayout layout{3, 2, {"key"}, true};
+  Film film(layout);
+  EffectSample fx;
+  fx.direct_diffuse = Color(1.f, 2.f, 3.f);
+  fx.direct_specular = Color(0.5f);
+  fx.indirect_diffuse = Color(0.25f);
+  fx.indirect_specular = Color(0.125f);
+  fx.unshadowed = Color(4.f);
+  fx.diffuse_albedo = Color(0.75f);
+  SampleRecord hit;
+  hit.hit = true;
+  hit.fx = &fx;
+  SampleRecord miss;  // escaped: no breakdown, counts as zero
+  film.add_sample(2, 1, hit);
+  film.add_sample(2, 1, miss);
+  EXPECT_EQ(film.channel("fx.direct_diffuse", 2, 1), Color(0.5f, 1.f, 1.5f));  // mean over all samples
+  EXPECT_EQ(film.channel("fx.unshadowed", 2, 1), Color(2.f));
+  EXPECT_EQ(film.channel("fx.albedo", 2, 1), Color(0.75f));  // primary-hit data: mean over hits
+  // Tiles carry the flag; a film without it refuses them.
+  Film tile = film.tile(2, 1, 3, 2);
+  tile.add_sample(2, 1, hit);
+  std::vector<uint8_t> bytes = tile.serialize();
+  Film back = Film::deserialize(bytes.data(), bytes.size());
+  EXPECT_TRUE(back.layout().effect_channels);
+  film.merge_tile(back);
+  EXPECT_EQ(film.channel("fx.indirect_specular", 2, 1), Color(0.25f / 3.f));
+  Film plain(FilmLayout{3, 2, {"key"}});
+  EXPECT_THROW(plain.merge_tile(back), RuntimeError);
+  EXPECT_THROW(plain.channel("fx.unshadowed", 0, 0), UsageError);
+  std::string path = (std::filesystem::temp_directory_path() / "nytr_film_fx_test.exr").string();
+  film.write_exr(path, {}, {}, {});
+  ExrImage img = read_exr(path);
+  EXPECT_FLOAT_EQ(img.channels.at("fx.direct_specular.G")[1 * 3 + 2], film.channel("fx.direct_specular", 2, 1).g);
+  EXPECT_FLOAT_EQ(img.channels.at("fx.albedo.B")[1 * 3 + 2], 0.75f);
+  EXPECT_EQ(img.channels.count("fx.unshadowed.R"), 1u);
+  std::filesystem::remove(path);
+}

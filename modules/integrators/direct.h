@@ -21,6 +21,11 @@ struct DirectSample {
   Color L{0.f};       // contribution to add (already divided by the pdfs, MIS-weighted)
   int light = -1;     // index of the light
   bool valid = false;
+  // What the light breakdown needs: the light's direction, and the contribution as if nothing
+  // shadowed it, by light sampling alone (f Li cos / pdf, unbiased on its own); set whenever the
+  // light sample reached the shadow test, occluded or not.
+  Vec3 wi{0.f};
+  Color unshadowed{0.f};
 };
 
 // One light sample at a surface point: chooses a light by power, samples it, traces the shadow ray.
@@ -37,9 +42,11 @@ inline DirectSample sample_direct(const render::World& w, const render::SurfaceI
   // The BSDF's own frame: a normal map may have perturbed it away from si.N.
   Color f = bsdf.f_pdf(wo, ls->wi, &bsdf_pdf) * std::abs(glm::dot(ls->wi, bsdf.frame().n));
   if (is_black(f)) return out;
+  float light_pdf = pmf * ls->pdf;
+  out.wi = ls->wi;
+  out.unshadowed = f * ls->L / light_pdf;
   ++rays;
   if (w.intersector->occluded(w.spawn_to(si.P, si.Ng, ls->wi, ls->dist))) return out;
-  float light_pdf = pmf * ls->pdf;
   float weight = ls->delta ? 1.f : power_heuristic(light_pdf, bsdf_pdf);
   out.L = f * ls->L * (weight / light_pdf);
   out.light = li;

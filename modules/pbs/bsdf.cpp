@@ -177,6 +177,23 @@ Color BSDF::f_pdf(const Vec3& wo_w, const Vec3& wi_w, float* pdf_out, TransportM
   return sum;
 }
 
+Color BSDF::f_diffuse(const Vec3& wo_w, const Vec3& wi_w) const {
+  Vec3 wo = to_local(wo_w), wi = to_local(wi_w);
+  if (wo.z == 0.f || !same_hemisphere(wo, wi)) return Color(0.f);
+  if (!(glm::dot(wi_w, ng_) * glm::dot(wo_w, ng_) > 0.f)) return Color(0.f);  // reflection only
+  Color sum(0.f);
+  for (int i = 0; i < count_; ++i) {
+    const Lobe& l = lobes_[i];
+    switch (l.type) {
+      case LobeType::lambert: sum += weights_[i] * l.lambert.R * kInvPi; break;
+      case LobeType::phong: sum += weights_[i] * l.phong.kd * kInvPi; break;
+      case LobeType::lafortune: sum += weights_[i] * l.lafortune.kd * kInvPi; break;
+      default: break;
+    }
+  }
+  return sum;
+}
+
 float BSDF::pdf(const Vec3& wo_w, const Vec3& wi_w, uint8_t mask) const {
   Vec3 wo = to_local(wo_w), wi = to_local(wi_w);
   if (wo.z == 0.f) return 0.f;

@@ -141,6 +141,9 @@ class BSDF {
   Color f_pdf(const Vec3& wo_world, const Vec3& wi_world, float* pdf, TransportMode mode = TransportMode::radiance) const;
   std::optional<BSDFSample> sample(const Vec3& wo_world, float uc, Vec2 u,
                                    TransportMode mode = TransportMode::radiance, uint8_t mask = kAllLobes) const;
+  // The diffuse part of f (Lambert lobes, and the kd / pi term of Phong and Lafortune lobes): what
+  // the light breakdown calls diffuse; f - f_diffuse is the glossy part. Same conventions as f.
+  Color f_diffuse(const Vec3& wo_world, const Vec3& wi_world) const;
   // Directional-hemispherical reflectance estimate (the albedo output channel).
   Color albedo() const;
   // The classical description of all lobes together (view response, for the Whitted effector).

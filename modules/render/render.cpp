@@ -149,7 +149,8 @@ RenderStats render_to_files(const World& world, const std::string& exr_path, con
   std::unique_ptr<AtomicOutput> png_probe;
   if (!png_path.empty()) png_probe = std::make_unique<AtomicOutput>(png_path);
 
-  film::Film film(film::FilmLayout{world.desc.film.width, world.desc.film.height, world.light_group_names});
+  film::Film film(film::FilmLayout{world.desc.film.width, world.desc.film.height, world.light_group_names,
+                                   world.desc.film.effect_channels});
   polatsk::InterruptGuard interrupt;
   RenderStats stats = render(world, film, options, [&](double f, const std::string& label) {
     if (interrupt.requested()) return false;

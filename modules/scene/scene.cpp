@@ -122,6 +122,7 @@ SceneDesc parse_scene(json document, const std::string& file, const std::string&
     s.film.width = f.get_int("width", 640, 1, 65536);
     s.film.height = f.get_int("height", 480, 1, 65536);
     s.film.spp = f.get_int("spp", 64, 1, 1 << 24);
+    s.film.effect_channels = f.get_bool("effect_channels", false);
     f.report_unused();
   }
   if (root.has("integrator")) {

@@ -22,6 +22,7 @@ struct CameraDesc {
 
 struct FilmDesc {
   int width = 640, height = 480, spp = 64;
+  bool effect_channels = false;  // write the fx.* light breakdown (path C's cached input)
 };
 
 struct IntegratorDesc {

@@ -11,3 +11,4 @@ nytr_integration_test(render_heightmap_test SOURCES heightmap_render_test.cpp LI
 nytr_integration_test(render_ortho_camera_test SOURCES ortho_camera_test.cpp)
 nytr_integration_test(render_texture_filter_test SOURCES texture_filter_test.cpp LIBS OpenImageIO::OpenImageIO)
 nytr_integration_test(render_terrain_texture_test SOURCES terrain_texture_test.cpp LIBS nytr::format_heightmap OpenImageIO::OpenImageIO)
+nytr_integration_test(render_breakdown_test SOURCES breakdown_test.cpp)

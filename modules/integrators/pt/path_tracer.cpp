@@ -24,6 +24,11 @@ struct Contributions {
   std::vector<Color>& groups;
   const render::World& w;
   float clamp;
+  // The light breakdown (film effect channels), or null. Contributions that scattered at the
+  // primary hit are split into its diffuse and glossy parts by `diffuse_share`: the ratio
+  // f_diffuse / f of the primary hit at the direction the path (or the light sample) left it.
+  film::EffectSample* fx = nullptr;
+  Color diffuse_share{0.f};
 
   void add(Color c, int light, int scatterings) {
     if (!is_finite(c)) return;  // a NaN/inf here is a bug; NYTR_DCHECK catches it in debug builds
@@ -36,8 +41,20 @@ struct Contributions {
     else if (scatterings == 1) direct += c;
     else indirect += c;
     if (!groups.empty() && light >= 0) groups[w.lights[size_t(light)].group] += c;
+    if (fx && scatterings > 0) {
+      Color d = c * diffuse_share, g = c - d;
+      (scatterings == 1 ? fx->direct_diffuse : fx->indirect_diffuse) += d;
+      (scatterings == 1 ? fx->direct_specular : fx->indirect_specular) += g;
+    }
   }
 };
+
+// Per channel a / b, 0 where b is 0, clamped to [0, 1].
+Color share(const Color& a, const Color& b) {
+  Color r(0.f);
+  for (int i = 0; i < 3; ++i) r[i] = b[i] > 0.f ? std::clamp(a[i] / b[i], 0.f, 1.f) : 0.f;
+  return r;
+}
 
 }  // namespace
 
@@ -48,6 +65,7 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
   const std::vector<int>& escaped = w.lights.escaped_lights();
   CheckContext& ctx = check_context();
   uint64_t rays = 0;
+  const bool breakdown = film.layout().effect_channels;
 
   for (int y = tile.y0; y < tile.y1; ++y) {
     for (int x = tile.x0; x < tile.x1; ++x) {
@@ -59,6 +77,11 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
         std::fill(groups.begin(), groups.end(), Color(0.f));
         Contributions acc{Color(0.f), Color(0.f), Color(0.f), Color(0.f), groups, w, cfg.clamp};
         film::SampleRecord rec;
+        film::EffectSample fx;
+        if (breakdown) {
+          acc.fx = &fx;
+          rec.fx = &fx;
+        }
 
         Vec2 film_pos = Vec2(float(x), float(y)) + sampler.get_pixel_2d();
         intersect::Ray ray = w.camera.generate(film_pos);
@@ -123,7 +146,10 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
 
           pbs::BSDF bsdf(Frame(si.N), si.Ng);
           mat.build_bsdf(sp, regs, bsdf);
-          if (depth == 0) rec.albedo = bsdf.albedo();
+          if (depth == 0) {
+            rec.albedo = bsdf.albedo();
+            if (breakdown) fx.diffuse_albedo = bsdf.view_response().diffuse;
+          }
           if (bsdf.lobe_count() == 0) break;
 
           // Next-event estimation. Dimensions are drawn even when unused so that every bounce
@@ -132,6 +158,10 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
             float u_light = w.lights.size() > 1 ? sampler.get_1d() : (sampler.skip(1), 0.5f);
             Vec2 u_ls = sampler.get_2d();
             DirectSample ds = sample_direct(w, si, bsdf, wo, u_light, u_ls, rays);
+            if (breakdown && depth == 0) {
+              if (ds.valid) acc.diffuse_share = share(bsdf.f_diffuse(wo, ds.wi), bsdf.f(wo, ds.wi));
+              fx.unshadowed += beta * ds.unshadowed;
+            }
             if (ds.valid) acc.add(beta * ds.L, ds.light, depth + 1);
           } else {
             sampler.skip(3);
@@ -143,6 +173,8 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
           Vec2 u = sampler.get_2d();
           auto bs = bsdf.sample(wo, uc, u);
           if (!bs || is_black(bs->weight)) break;
+          if (breakdown && depth == 0)  // the rest of the path leaves the primary hit along bs->wi
+            acc.diffuse_share = bs->is_specular() ? Color(0.f) : share(bsdf.f_diffuse(wo, bs->wi), bsdf.f(wo, bs->wi));
           beta *= bs->weight;
           specular_bounce = bs->is_specular();
           cone_width = footprint;
