@@ -9,7 +9,7 @@
 
 namespace nytr::integrators {
 
-PathTracer::PathTracer(const render::World&) {}
+
 
 namespace {
 
@@ -56,13 +56,131 @@ Color share(const Color& a, const Color& b) {
   return r;
 }
 
+// One path from `ray` (a camera ray, or the ray whose first hit is a light query's point): its
+// contributions go to `acc`, the first hit to `rec`. The ray cone (cone_width, cone_spread) sets the
+// texture filter width; it keeps its spread through specular bounces and widens to at least
+// kRoughSpread after rough ones (docs/RENDERING.md).
+void trace_path(const render::World& w, intersect::Ray ray, float cone_width, float cone_spread,
+                sampling::Sampler& sampler, Contributions& acc, film::SampleRecord& rec, uint64_t& rays) {
+  const scene::IntegratorDesc& cfg = w.desc.integrator;
+  const std::vector<int>& escaped = w.lights.escaped_lights();
+  CheckContext& ctx = check_context();
+  const bool breakdown = acc.fx != nullptr;
+  Color beta(1.f);
+  float eta_scale = 1.f;
+  bool specular_bounce = false;
+  float prev_pdf = 0.f;
+  Vec3 prev_P(0.f);
+
+  for (int depth = 0;; ++depth) {
+    ctx.bounce = depth;
+    intersect::Hit hit;
+    ++rays;
+    if (!w.intersector->intersect(ray, hit)) {
+      for (int li : escaped) {
+        Color Le = w.lights.escaped_Le(w.lights[size_t(li)], ray.d);
+        if (is_black(Le)) continue;
+        float weight = 1.f;
+        if (depth > 0 && !specular_bounce) {
+          float light_pdf = w.lights.choice_pmf(li) * w.lights.pdf_Li(w.lights[size_t(li)], prev_P, ray.d, kInfinity);
+          weight = power_heuristic(prev_pdf, light_pdf);
+        }
+        acc.add(beta * Le * weight, li, depth);
+      }
+      break;
+    }
+    render::SurfaceInteraction si = w.interaction(ray, hit);
+    const Vec3 wo = -ray.d;
+    if (depth == 0) {
+      rec.hit = true;
+      rec.alpha = 1.f;
+      rec.depth = w.camera.depth_of(si.P);
+      rec.P = si.P;
+      rec.N = si.N;
+      rec.object_id = si.object_id;
+      rec.material_id = si.material_id;
+    }
+    const pbs::CompiledMaterial& mat = *si.material;
+    const float footprint = cone_width + cone_spread * hit.t;
+    pbs::ShadingPoint sp;
+    pbs::CompiledMaterial::Registers regs;
+    if (mat.reads_shading_point()) {
+      sp = w.shading_point(si, ray, footprint);
+      mat.eval_textures(sp, regs);
+    }
+    if (si.light >= 0) {
+      Color Le = mat.emission(regs, glm::dot(wo, si.Ng) > 0.f);
+      if (!is_black(Le)) {
+        float weight = 1.f;
+        if (depth > 0 && !specular_bounce) {
+          float light_pdf = w.lights.choice_pmf(si.light) *
+                            w.lights.pdf_Li(w.lights[size_t(si.light)], prev_P, ray.d, hit.t);
+          weight = power_heuristic(prev_pdf, light_pdf);
+        }
+        acc.add(beta * Le * weight, si.light, depth);
+      }
+    }
+    if (depth + 1 >= cfg.max_depth) break;
+
+    pbs::BSDF bsdf(Frame(si.N), si.Ng);
+    mat.build_bsdf(sp, regs, bsdf);
+    if (depth == 0) {
+      rec.albedo = bsdf.albedo();
+      if (breakdown) acc.fx->diffuse_albedo = bsdf.view_response().diffuse;
+    }
+    if (bsdf.lobe_count() == 0) break;
+
+    // Next-event estimation. Dimensions are drawn even when unused so that every bounce
+    // consumes the same sample dimensions.
+    if (bsdf.has_non_specular() && w.lights.size() > 0) {
+      float u_light = w.lights.size() > 1 ? sampler.get_1d() : (sampler.skip(1), 0.5f);
+      Vec2 u_ls = sampler.get_2d();
+      DirectSample ds = sample_direct(w, si, bsdf, wo, u_light, u_ls, rays);
+      if (breakdown && depth == 0) {
+        if (ds.valid) acc.diffuse_share = share(bsdf.f_diffuse(wo, ds.wi), bsdf.f(wo, ds.wi));
+        acc.fx->unshadowed += beta * ds.unshadowed;
+      }
+      if (ds.valid) acc.add(beta * ds.L, ds.light, depth + 1);
+    } else {
+      sampler.skip(3);
+    }
+
+    // A lone Lambert lobe ignores the lobe-choice number: do not compute it.
+    bool needs_uc = bsdf.lobe_count() > 1 || (bsdf.flags() & (pbs::kGlossy | pbs::kSpecular));
+    float uc = needs_uc ? sampler.get_1d() : (sampler.skip(1), 0.5f);
+    Vec2 u = sampler.get_2d();
+    auto bs = bsdf.sample(wo, uc, u);
+    if (!bs || is_black(bs->weight)) break;
+    if (breakdown && depth == 0)  // the rest of the path leaves the primary hit along bs->wi
+      acc.diffuse_share = bs->is_specular() ? Color(0.f) : share(bsdf.f_diffuse(wo, bs->wi), bsdf.f(wo, bs->wi));
+    beta *= bs->weight;
+    specular_bounce = bs->is_specular();
+    cone_width = footprint;
+    if (!specular_bounce) cone_spread = std::max(cone_spread, kRoughSpread);
+    prev_pdf = bs->pdf;
+    prev_P = si.P;
+    if (bs->flags & pbs::kTransmission) eta_scale *= sqr(bs->eta);
+    ray = w.spawn(si.P, si.Ng, bs->wi);
+
+    // Russian roulette (pbrt-v4): survival ∝ throughput with the η² radiance scaling undone.
+    Color rr_beta = beta * eta_scale;
+    if (depth + 1 >= cfg.rr_depth && max_component(rr_beta) < 1.f) {
+      float q = std::max(0.f, 1.f - max_component(rr_beta));
+      if (sampler.get_1d() < q) break;
+      beta /= 1.f - q;
+    } else {
+      sampler.skip(1);
+    }
+  }
+}
+
 }  // namespace
 
+PathTracer::PathTracer(const render::World&) {}
+
 void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Film& film, TileStats& stats) const {
-  const scene::IntegratorDesc& cfg = w.desc.integrator;
   sampling::Sampler sampler(w.desc.seed, uint32_t(w.desc.film.spp));
   std::vector<Color> groups(w.light_group_names.size());
-  const std::vector<int>& escaped = w.lights.escaped_lights();
   CheckContext& ctx = check_context();
   uint64_t rays = 0;
   const bool breakdown = film.layout().effect_channels;
@@ -75,125 +193,15 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
         ctx.sample = int(s);
         sampler.start(IVec2(x, y), s);
         std::fill(groups.begin(), groups.end(), Color(0.f));
-        Contributions acc{Color(0.f), Color(0.f), Color(0.f), Color(0.f), groups, w, cfg.clamp};
+        Contributions acc{Color(0.f), Color(0.f), Color(0.f), Color(0.f), groups, w, w.desc.integrator.clamp};
         film::SampleRecord rec;
         film::EffectSample fx;
         if (breakdown) {
           acc.fx = &fx;
           rec.fx = &fx;
         }
-
         Vec2 film_pos = Vec2(float(x), float(y)) + sampler.get_pixel_2d();
-        intersect::Ray ray = w.camera.generate(film_pos);
-        Color beta(1.f);
-        float eta_scale = 1.f;
-        bool specular_bounce = false;
-        // The ray cone that sets the texture filter width: it keeps its spread through specular
-        // bounces and widens to at least kRoughSpread after rough ones (docs/RENDERING.md).
-        float cone_width = w.camera.cone_width(), cone_spread = w.camera.cone_spread();
-        float prev_pdf = 0.f;
-        Vec3 prev_P(0.f);
-
-        for (int depth = 0;; ++depth) {
-          ctx.bounce = depth;
-          intersect::Hit hit;
-          ++rays;
-          if (!w.intersector->intersect(ray, hit)) {
-            for (int li : escaped) {
-              Color Le = w.lights.escaped_Le(w.lights[size_t(li)], ray.d);
-              if (is_black(Le)) continue;
-              float weight = 1.f;
-              if (depth > 0 && !specular_bounce) {
-                float light_pdf = w.lights.choice_pmf(li) * w.lights.pdf_Li(w.lights[size_t(li)], prev_P, ray.d, kInfinity);
-                weight = power_heuristic(prev_pdf, light_pdf);
-              }
-              acc.add(beta * Le * weight, li, depth);
-            }
-            break;
-          }
-          render::SurfaceInteraction si = w.interaction(ray, hit);
-          const Vec3 wo = -ray.d;
-          if (depth == 0) {
-            rec.hit = true;
-            rec.alpha = 1.f;
-            rec.depth = w.camera.depth_of(si.P);
-            rec.P = si.P;
-            rec.N = si.N;
-            rec.object_id = si.object_id;
-            rec.material_id = si.material_id;
-          }
-          const pbs::CompiledMaterial& mat = *si.material;
-          const float footprint = cone_width + cone_spread * hit.t;
-          pbs::ShadingPoint sp;
-          pbs::CompiledMaterial::Registers regs;
-          if (mat.reads_shading_point()) {
-            sp = w.shading_point(si, ray, footprint);
-            mat.eval_textures(sp, regs);
-          }
-          if (si.light >= 0) {
-            Color Le = mat.emission(regs, glm::dot(wo, si.Ng) > 0.f);
-            if (!is_black(Le)) {
-              float weight = 1.f;
-              if (depth > 0 && !specular_bounce) {
-                float light_pdf = w.lights.choice_pmf(si.light) *
-                                  w.lights.pdf_Li(w.lights[size_t(si.light)], prev_P, ray.d, hit.t);
-                weight = power_heuristic(prev_pdf, light_pdf);
-              }
-              acc.add(beta * Le * weight, si.light, depth);
-            }
-          }
-          if (depth + 1 >= cfg.max_depth) break;
-
-          pbs::BSDF bsdf(Frame(si.N), si.Ng);
-          mat.build_bsdf(sp, regs, bsdf);
-          if (depth == 0) {
-            rec.albedo = bsdf.albedo();
-            if (breakdown) fx.diffuse_albedo = bsdf.view_response().diffuse;
-          }
-          if (bsdf.lobe_count() == 0) break;
-
-          // Next-event estimation. Dimensions are drawn even when unused so that every bounce
-          // consumes the same sample dimensions.
-          if (bsdf.has_non_specular() && w.lights.size() > 0) {
-            float u_light = w.lights.size() > 1 ? sampler.get_1d() : (sampler.skip(1), 0.5f);
-            Vec2 u_ls = sampler.get_2d();
-            DirectSample ds = sample_direct(w, si, bsdf, wo, u_light, u_ls, rays);
-            if (breakdown && depth == 0) {
-              if (ds.valid) acc.diffuse_share = share(bsdf.f_diffuse(wo, ds.wi), bsdf.f(wo, ds.wi));
-              fx.unshadowed += beta * ds.unshadowed;
-            }
-            if (ds.valid) acc.add(beta * ds.L, ds.light, depth + 1);
-          } else {
-            sampler.skip(3);
-          }
-
-          // A lone Lambert lobe ignores the lobe-choice number: do not compute it.
-          bool needs_uc = bsdf.lobe_count() > 1 || (bsdf.flags() & (pbs::kGlossy | pbs::kSpecular));
-          float uc = needs_uc ? sampler.get_1d() : (sampler.skip(1), 0.5f);
-          Vec2 u = sampler.get_2d();
-          auto bs = bsdf.sample(wo, uc, u);
-          if (!bs || is_black(bs->weight)) break;
-          if (breakdown && depth == 0)  // the rest of the path leaves the primary hit along bs->wi
-            acc.diffuse_share = bs->is_specular() ? Color(0.f) : share(bsdf.f_diffuse(wo, bs->wi), bsdf.f(wo, bs->wi));
-          beta *= bs->weight;
-          specular_bounce = bs->is_specular();
-          cone_width = footprint;
-          if (!specular_bounce) cone_spread = std::max(cone_spread, kRoughSpread);
-          prev_pdf = bs->pdf;
-          prev_P = si.P;
-          if (bs->flags & pbs::kTransmission) eta_scale *= sqr(bs->eta);
-          ray = w.spawn(si.P, si.Ng, bs->wi);
-
-          // Russian roulette (pbrt-v4): survival ∝ throughput with the η² radiance scaling undone.
-          Color rr_beta = beta * eta_scale;
-          if (depth + 1 >= cfg.rr_depth && max_component(rr_beta) < 1.f) {
-            float q = std::max(0.f, 1.f - max_component(rr_beta));
-            if (sampler.get_1d() < q) break;
-            beta /= 1.f - q;
-          } else {
-            sampler.skip(1);
-          }
-        }
+        trace_path(w, w.camera.generate(film_pos), w.camera.cone_width(), w.camera.cone_spread(), sampler, acc, rec, rays);
         rec.L = acc.L;
         rec.emission = acc.emission;
         rec.direct = acc.direct;
@@ -206,6 +214,54 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
   }
   ctx = CheckContext{};
   stats.rays += rays;
+}
+
+LightEstimate estimate_light(const render::World& w, const intersect::Ray& ray, float cone_width, float cone_spread,
+                             uint32_t query, uint32_t samples) {
+  LightEstimate out;
+  out.groups.assign(w.light_group_names.size(), Color(0.f));
+  if (samples == 0) return out;
+  sampling::Sampler sampler(w.desc.seed, samples);
+  std::vector<Color> groups(out.groups.size());
+  uint64_t rays = 0;
+  for (uint32_t s = 0; s < samples; ++s) {
+    // Queries number their own "pixels" (row -1, below every camera pixel); dimensions 0-1 are the
+    // camera's film position, so paths use the same dimensions as a camera path after its ray.
+    sampler.start(IVec2(int(query & 0x7fffffffu), -1), s);
+    sampler.skip(2);
+    std::fill(groups.begin(), groups.end(), Color(0.f));
+    film::EffectSample fx;
+    Contributions acc{Color(0.f), Color(0.f), Color(0.f), Color(0.f), groups, w, w.desc.integrator.clamp};
+    acc.fx = &fx;
+    film::SampleRecord rec;
+    trace_path(w, ray, cone_width, cone_spread, sampler, acc, rec, rays);
+    out.hit = out.hit || rec.hit;
+    out.L += acc.L;
+    out.emission += acc.emission;
+    out.direct += acc.direct;
+    out.indirect += acc.indirect;
+    out.fx.direct_diffuse += fx.direct_diffuse;
+    out.fx.direct_specular += fx.direct_specular;
+    out.fx.indirect_diffuse += fx.indirect_diffuse;
+    out.fx.indirect_specular += fx.indirect_specular;
+    out.fx.unshadowed += fx.unshadowed;
+    out.fx.diffuse_albedo += fx.diffuse_albedo;
+    for (size_t g = 0; g < groups.size(); ++g) out.groups[g] += groups[g];
+  }
+  const float inv = 1.f / float(samples);
+  out.L *= inv;
+  out.emission *= inv;
+  out.direct *= inv;
+  out.indirect *= inv;
+  out.fx.direct_diffuse *= inv;
+  out.fx.direct_specular *= inv;
+  out.fx.indirect_diffuse *= inv;
+  out.fx.indirect_specular *= inv;
+  out.fx.unshadowed *= inv;
+  out.fx.diffuse_albedo *= inv;
+  for (Color& g : out.groups) g *= inv;
+  out.rays = rays;
+  return out;
 }
 
 }  // namespace nytr::integrators
