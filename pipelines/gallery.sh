@@ -17,13 +17,8 @@ size="${3:-960x720}"
 bin="${NYTR_BIN:-$root/build/bin}"
 src="$root/pipelines/scenes/gallery"
 
-run() { printf '+ %s\n' "$*" >&2; "$@"; }
-newer() {
-  local target="$1"; shift
-  [[ -e "$target" ]] || return 1
-  for f in "$@"; do [[ -e "$f" && "$f" -nt "$target" ]] && return 1; done
-  return 0
-}
+# shellcheck source=lib.sh
+source "$root/pipelines/lib.sh"
 
 mkdir -p "$out"
 for mesh in sphere ground; do

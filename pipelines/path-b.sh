@@ -22,14 +22,8 @@ CAMERA_LOOK="${CAMERA_LOOK:-278,273,0}"
 CAMERA_UP="${CAMERA_UP:-0,1,0}"
 FOV="${FOV:-39.3077}"
 
-run() { printf '+ %s\n' "$*" >&2; "$@"; }
-# newer OUT IN...: true when OUT exists and is newer than every IN.
-newer() {
-  local target="$1"; shift
-  [[ -e "$target" ]] || return 1
-  for f in "$@"; do [[ -e "$f" && "$f" -nt "$target" ]] && return 1; done
-  return 0
-}
+# shellcheck source=lib.sh
+source "$root/pipelines/lib.sh"
 
 mkdir -p "$out"
 name="$(basename "${model%.*}")"

@@ -161,19 +161,18 @@ Vec3 CompiledMaterial::shading_normal(const ShadingPoint& sp, const Registers& r
       if (!(dv > 1e-6f)) dv = 1e-3f;
       float k = TextureProgram::get(normal.strength, regs).r;
       float h = TextureProgram::get(normal.input, regs).r * k;
-      Registers shifted;
-      ShadingPoint su = sp;
-      su.uv.x += du;
-      su.P += sp.dpdu * du;
-      su.P_object += sp.dpdu * du;
-      program.run(su, shifted);
-      float hu = TextureProgram::get(normal.input, shifted).r * k;
-      ShadingPoint sv = sp;
-      sv.uv.y += dv;
-      sv.P += sp.dpdv * dv;
-      sv.P_object += sp.dpdv * dv;
-      program.run(sv, shifted);
-      float hv = TextureProgram::get(normal.input, shifted).r * k;
+      // The height one step along u (axis 0) or v (axis 1).
+      auto height_after = [&](int axis, float step) {
+        ShadingPoint s = sp;
+        s.uv[axis] += step;
+        const Vec3 dp = (axis == 0 ? sp.dpdu : sp.dpdv) * step;
+        s.P += dp;
+        s.P_object += dp;
+        Registers shifted;
+        program.run(s, shifted);
+        return TextureProgram::get(normal.input, shifted).r * k;
+      };
+      float hu = height_after(0, du), hv = height_after(1, dv);
       Vec3 dpdu = sp.dpdu + n_base * ((hu - h) / du);
       Vec3 dpdv = sp.dpdv + n_base * ((hv - h) / dv);
       Vec3 m = glm::cross(dpdu, dpdv);
