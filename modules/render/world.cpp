@@ -1,5 +1,6 @@
 #include "render/world.h"
 
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -10,6 +11,8 @@
 #include "geometry/nyg.h"
 #include "heightmap/nyh.h"
 #include "intersect/heightmap.h"
+#include "lights/sky.h"
+#include "lights/solar_position.h"
 #include "pbs/graph.h"
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -200,6 +203,60 @@ std::string unique_name(std::string name, std::set<std::string>& taken) {
   }
 }
 
+// A physical sky light (formats/scene/SPEC.md, "sky"): Preetham's sky tabulated into an
+// environment map in the sky frame (up, north), and the sun as a directional light of 0.53°.
+template <class GroupFor>
+void add_sky(World& w, const scene::LightDesc& ld, GroupFor& group_for) {
+  const scene::SceneDesc& d = w.desc;
+  if (w.lights.environment_index() >= 0)
+    throw InputError(d.file, ld.json_path, "a scene has at most one environment light (a sky is one)");
+  double azimuth = ld.sun.azimuth, elevation = ld.sun.elevation;
+  if (ld.sun.from_time) {
+    const scene::SunPositionDesc& s = ld.sun;
+    lights::SunAngles a = lights::solar_position(
+        s.latitude, s.longitude, lights::SolarTime{s.year, s.month, s.day, s.hour, s.minute, s.second, s.utc_offset});
+    azimuth = a.azimuth_deg;
+    elevation = a.elevation_deg;
+    char line[160];
+    std::snprintf(line, sizeof line, "%s: sun at azimuth %.3f°, elevation %.3f°", (d.file + ":" + ld.json_path).c_str(),
+                  azimuth, elevation);
+    log::debug(line);
+  }
+  if (elevation < 0.0) {
+    char msg[160];
+    std::snprintf(msg, sizeof msg, "the sun is below the horizon (elevation %.2f°): the Preetham sky models daylight only",
+                  elevation);
+    throw InputError(d.file, ld.json_path + "/sun", msg);
+  }
+  lights::SkySettings ss;
+  ss.turbidity = ld.turbidity;
+  ss.sun_azimuth_deg = azimuth;
+  ss.sun_elevation_deg = elevation;
+  ss.ground_albedo = ld.ground_albedo;
+  ss.sun_scale = ld.sun_scale;
+  ss.width = ld.resolution;
+  lights::Sky sky = lights::make_sky(ss);
+  const Mat4 frame = lights::sky_to_world(ld.up, ld.north);
+  w.environment_maps.push_back(std::make_unique<lights::EnvironmentMap>(sky.map, Color(ld.scale), frame));
+  lights::Light env;
+  env.type = lights::LightType::image_environment;
+  env.env = w.environment_maps.back().get();
+  env.group = group_for(ld.name, ld.name);
+  w.light_names.push_back(ld.name);
+  w.lights.add(env);
+  if (ld.sun_scale > 0.f && !is_black(sky.sun_irradiance)) {
+    lights::Light sun;
+    sun.type = lights::LightType::directional;
+    sun.axis = glm::normalize(Vec3(frame * Vec4(sky.sun_direction, 0.f)));
+    sun.irradiance = sky.sun_irradiance * (ld.scale * ld.sun_scale);
+    sun.cos_max = float(std::cos(glm::radians(0.5 * lights::kSunAngularDiameterDeg)));
+    const std::string name = ld.name + "/sun";
+    sun.group = group_for(name, ld.name);
+    w.light_names.push_back(name);
+    w.lights.add(sun);
+  }
+}
+
 }  // namespace
 
 std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& progress) {
@@ -342,6 +399,10 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
 
   for (const scene::LightDesc& ld : d.lights) {
     lights::Light l;
+    if (ld.type == "sky") {
+      add_sky(w, ld, group_for);
+      continue;
+    }
     if (ld.type == "point") {
       l.type = lights::LightType::point;
       l.position = ld.position;

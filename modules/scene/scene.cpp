@@ -1,5 +1,6 @@
 #include "scene/scene.h"
 
+#include <regex>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "core/error.h"
@@ -88,6 +89,79 @@ Mat4 parse_transform(const Params& obj, const std::string& key) {
   return m;
 }
 
+bool leap_year(int y) { return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0; }
+
+// "YYYY-MM-DD" (years 1800-2100, the solar-position algorithm's range).
+void parse_date(const Params& p, const std::string& key, SunPositionDesc& s) {
+  const std::string v = p.get_string(key);
+  static const std::regex re(R"(^(\d{4})-(\d{2})-(\d{2})$)");
+  std::smatch m;
+  if (!std::regex_match(v, m, re)) p.fail(key, "expected a date \"YYYY-MM-DD\", got \"" + v + "\"");
+  const int y = std::stoi(m[1]), mo = std::stoi(m[2]), d = std::stoi(m[3]);
+  static const int days[12] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  if (mo < 1 || mo > 12 || d < 1 || d > days[mo - 1] + (mo == 2 && leap_year(y))) p.fail(key, "no such date: \"" + v + "\"");
+  if (y < 1800 || y > 2100) p.fail(key, "years 1800 to 2100 only (the solar-position algorithm's range), got " + std::to_string(y));
+  s.year = y;
+  s.month = mo;
+  s.day = d;
+}
+
+// "HH:MM", "HH:MM:SS" or "HH:MM:SS.sss", local clock time.
+void parse_time(const Params& p, const std::string& key, SunPositionDesc& s) {
+  const std::string v = p.get_string(key);
+  static const std::regex re(R"(^(\d{2}):(\d{2})(:(\d{2}(\.\d+)?))?$)");
+  std::smatch m;
+  if (!std::regex_match(v, m, re)) p.fail(key, "expected a time \"HH:MM\" or \"HH:MM:SS\", got \"" + v + "\"");
+  const int h = std::stoi(m[1]), mi = std::stoi(m[2]);
+  const double sec = m[4].matched ? std::stod(m[4]) : 0.0;
+  if (h > 23 || mi > 59 || !(sec < 60)) p.fail(key, "no such time of day: \"" + v + "\"");
+  s.hour = h;
+  s.minute = mi;
+  s.second = sec;
+}
+
+void parse_sky(const Params& l, LightDesc& d) {
+  d.turbidity = l.get_float("turbidity", 3.f, 1.7f, 10.f);
+  d.scale = l.get_float("scale", 1.f, 0.f);
+  d.sun_scale = l.get_float("sun_scale", 1.f, 0.f);
+  d.resolution = l.get_int("resolution", 512, 16, 16384);
+  if (d.resolution % 2) l.fail("resolution", "the lat-long width must be even (the height is half of it)");
+  d.ground_albedo = l.get_color("ground_albedo", Color(0.f));
+  if (max_component(d.ground_albedo) > 1.f) l.fail("ground_albedo", "an albedo is at most 1");
+  d.up = l.get_vec3("up", Vec3(0, 1, 0));
+  if (!(glm::length(d.up) > 0.f)) l.fail("up", "up is zero");
+  d.up = glm::normalize(d.up);
+  if (l.has("north")) {
+    d.north = l.get_vec3("north");
+  } else if (glm::length(d.up - Vec3(0, 1, 0)) < 1e-6f) {
+    d.north = Vec3(0, 0, -1);
+  } else if (glm::length(d.up - Vec3(0, 0, 1)) < 1e-6f) {
+    d.north = Vec3(0, 1, 0);
+  } else {
+    l.fail("north", "give \"north\" for an up other than [0, 1, 0] or [0, 0, 1]");
+  }
+  if (!(glm::length(glm::cross(d.up, d.north)) > 1e-6f * glm::length(d.north)))
+    l.fail("north", "north is zero or parallel to up");
+  if (!l.has("sun"))
+    l.fail("sun", "missing sun position: {\"azimuth\", \"elevation\"} or {\"latitude\", \"longitude\", \"date\", \"time\", \"utc_offset\"}");
+  Params sun = l.child("sun");
+  SunPositionDesc& s = d.sun;
+  if (sun.has("azimuth") || sun.has("elevation")) {
+    s.azimuth = sun.get_float("azimuth", std::nullopt, -360.f, 360.f);
+    s.elevation = sun.get_float("elevation", std::nullopt, -90.f, 90.f);
+    for (const char* k : {"latitude", "longitude", "date", "time", "utc_offset"})
+      if (sun.has(k)) sun.fail(k, "give either azimuth and elevation or latitude, longitude, date and time, not both");
+  } else {
+    s.from_time = true;
+    s.latitude = sun.get_float("latitude", std::nullopt, -90.f, 90.f);
+    s.longitude = sun.get_float("longitude", std::nullopt, -180.f, 180.f);
+    parse_date(sun, "date", s);
+    parse_time(sun, "time", s);
+    s.utc_offset = sun.get_float("utc_offset", 0.f, -18.f, 18.f);
+  }
+  sun.report_unused();
+}
+
 }  // namespace
 
 SceneDesc parse_scene(json document, const std::string& file, const std::string& base_dir) {
@@ -167,8 +241,10 @@ SceneDesc parse_scene(json document, const std::string& file, const std::string&
       } else {
         d.radiance = l.get_color("radiance");
       }
+    } else if (d.type == "sky") {
+      parse_sky(l, d);
     } else {
-      l.fail("type", "unknown light type '" + d.type + "' (valid: point, spot, directional, environment)");
+      l.fail("type", "unknown light type '" + d.type + "' (valid: point, spot, directional, environment, sky)");
     }
     l.report_unused();
     s.lights.push_back(std::move(d));

@@ -32,15 +32,31 @@ struct IntegratorDesc {
   float clamp = 0.f;     // 0 = no clamping (unbiased default)
 };
 
+// A physical sky's sun position: given, or computed from a place and a time (lights/solar_position.h).
+struct SunPositionDesc {
+  bool from_time = false;
+  double azimuth = 180, elevation = 45;  // degrees: clockwise from north, above the horizon
+  double latitude = 0, longitude = 0;    // degrees, north and east positive
+  int year = 2000, month = 1, day = 1, hour = 12, minute = 0;
+  double second = 0, utc_offset = 0;     // utc_offset in hours east of UTC
+};
+
 struct LightDesc {
-  std::string name, type;  // point | spot | directional | environment
+  std::string name, type;  // point | spot | directional | environment | sky
   std::string json_path;
   Vec3 position{0.f}, direction{0.f, -1.f, 0.f};
   Color intensity{0.f}, irradiance{0.f}, radiance{0.f};
   float cone_angle = 30.f, cone_falloff = 5.f;  // spot, degrees (outer half-angle, soft edge width)
   float angular_diameter = 0.f;                 // directional, degrees
   std::string file;                             // image environment
-  float scale = 1.f, rotation = 0.f;            // image environment: multiplier, degrees about +Y
+  float scale = 1.f, rotation = 0.f;            // image environment, sky: multiplier; image: degrees about +Y
+  // sky (Preetham 1999 + sun disk)
+  float turbidity = 3.f;
+  SunPositionDesc sun;
+  Vec3 up{0.f, 1.f, 0.f}, north{0.f, 0.f, -1.f};
+  Color ground_albedo{0.f};
+  float sun_scale = 1.f;
+  int resolution = 512;
 };
 
 struct ObjectDesc {

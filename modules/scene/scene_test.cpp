@@ -101,3 +101,92 @@ TEST(Params, TypedGetters) {
   EXPECT_THROW(p.get_float("zz"), InputError);
   EXPECT_THROW(p.get_color("b", std::nullopt).r == 0 ? throw InputError("", "", "") : p.get_color("c"), InputError);
 }
+
+namespace {
+std::string sky_scene(const std::string& light) {
+  return R"({"camera": {"position": [0, 1, 5], "look_at": [0, 1, 0]}, "objects": [{"geometry": "box.nyg"}], "lights": [)" +
+         light + "]}";
+}
+}  // namespace
+
+TEST(Scene, SkyLights) {
+  SceneDesc s = parse_scene(json::parse(sky_scene(R"({"name": "day", "type": "sky", "turbidity": 4,
+      "sun": {"azimuth": 135, "elevation": 30}, "up": [0, 0, 1], "ground_albedo": 0.2, "scale": 0.5,
+      "sun_scale": 2, "resolution": 256})")),
+                            "s.json", "/base");
+  ASSERT_EQ(s.lights.size(), 1u);
+  const LightDesc& l = s.lights[0];
+  EXPECT_EQ(l.type, "sky");
+  EXPECT_FLOAT_EQ(l.turbidity, 4.f);
+  EXPECT_FALSE(l.sun.from_time);
+  EXPECT_DOUBLE_EQ(l.sun.azimuth, 135.0);
+  EXPECT_DOUBLE_EQ(l.sun.elevation, 30.0);
+  EXPECT_EQ(l.up, Vec3(0, 0, 1));
+  EXPECT_EQ(l.north, Vec3(0, 1, 0));  // z-up default: +Y north (the .nyh frame)
+  EXPECT_EQ(l.ground_albedo, Color(0.2f));
+  EXPECT_FLOAT_EQ(l.scale, 0.5f);
+  EXPECT_FLOAT_EQ(l.sun_scale, 2.f);
+  EXPECT_EQ(l.resolution, 256);
+  // Defaults: +Y up, north -Z, turbidity 3, black ground; the sun from a place and a time.
+  s = parse_scene(json::parse(sky_scene(R"({"type": "sky", "sun": {"latitude": 39.742476, "longitude": -105.1786,
+      "date": "2003-10-17", "time": "12:30:30", "utc_offset": -7}})")),
+                  "s.json", "/base");
+  const LightDesc& t = s.lights[0];
+  EXPECT_EQ(t.name, "sky0");
+  EXPECT_EQ(t.up, Vec3(0, 1, 0));
+  EXPECT_EQ(t.north, Vec3(0, 0, -1));
+  EXPECT_FLOAT_EQ(t.turbidity, 3.f);
+  EXPECT_EQ(t.ground_albedo, Color(0.f));
+  EXPECT_TRUE(t.sun.from_time);
+  EXPECT_NEAR(t.sun.latitude, 39.742476, 1e-5);
+  EXPECT_EQ(t.sun.year, 2003);
+  EXPECT_EQ(t.sun.month, 10);
+  EXPECT_EQ(t.sun.day, 17);
+  EXPECT_EQ(t.sun.hour, 12);
+  EXPECT_EQ(t.sun.minute, 30);
+  EXPECT_DOUBLE_EQ(t.sun.second, 30.0);
+  EXPECT_DOUBLE_EQ(t.sun.utc_offset, -7.0);
+  s = parse_scene(json::parse(sky_scene(R"({"type": "sky", "sun": {"latitude": 0, "longitude": 0, "date": "2024-02-29",
+      "time": "06:05"}})")),
+                  "s.json", "/base");
+  EXPECT_EQ(s.lights[0].sun.minute, 5);
+  EXPECT_DOUBLE_EQ(s.lights[0].sun.second, 0.0);
+  EXPECT_DOUBLE_EQ(s.lights[0].sun.utc_offset, 0.0);
+}
+
+TEST(Scene, SkyErrorsNameThePlace) {
+  auto err = [](const std::string& light) { return error_of(sky_scene(light)); };
+  EXPECT_NE(err(R"({"type": "sky"})").find("/lights/0/sun"), std::string::npos) << err(R"({"type": "sky"})");
+  EXPECT_NE(err(R"({"type": "sky", "turbidity": 12, "sun": {"azimuth": 0, "elevation": 10}})").find("/lights/0/turbidity"),
+            std::string::npos);
+  EXPECT_NE(err(R"({"type": "sky", "sun": {"azimuth": 0}})").find("/lights/0/sun/elevation"), std::string::npos);
+  EXPECT_NE(err(R"({"type": "sky", "sun": {"azimuth": 0, "elevation": 10, "date": "2020-01-01"}})").find("not both"),
+            std::string::npos);
+  const std::string bad_date = err(R"({"type": "sky", "sun": {"latitude": 0, "longitude": 0, "date": "2023-02-29", "time": "12:00"}})");
+  EXPECT_NE(bad_date.find("/lights/0/sun/date: no such date"), std::string::npos) << bad_date;
+  EXPECT_NE(err(R"({"type": "sky", "sun": {"latitude": 0, "longitude": 0, "date": "17.10.2003", "time": "12:00"}})")
+                .find("expected a date \"YYYY-MM-DD\""),
+            std::string::npos);
+  EXPECT_NE(err(R"({"type": "sky", "sun": {"latitude": 0, "longitude": 0, "date": "2003-10-17", "time": "25:00"}})")
+                .find("/lights/0/sun/time: no such time"),
+            std::string::npos);
+  EXPECT_NE(err(R"({"type": "sky", "sun": {"latitude": 0, "longitude": 0, "date": "2003-10-17", "time": "noon"}})")
+                .find("expected a time"),
+            std::string::npos);
+  EXPECT_NE(err(R"({"type": "sky", "sun": {"latitude": 91, "longitude": 0, "date": "2003-10-17", "time": "12:00"}})")
+                .find("/lights/0/sun/latitude"),
+            std::string::npos);
+  EXPECT_NE(err(R"({"type": "sky", "sun": {"latitude": 0, "longitude": 0, "date": "1700-10-17", "time": "12:00"}})")
+                .find("1800 to 2100"),
+            std::string::npos);
+  EXPECT_NE(err(R"({"type": "sky", "up": [1, 0, 0], "sun": {"azimuth": 0, "elevation": 10}})").find("/lights/0/north"),
+            std::string::npos);
+  EXPECT_NE(err(R"({"type": "sky", "up": [0, 0, 1], "north": [0, 0, 2], "sun": {"azimuth": 0, "elevation": 10}})")
+                .find("parallel"),
+            std::string::npos);
+  EXPECT_NE(err(R"({"type": "sky", "ground_albedo": 1.5, "sun": {"azimuth": 0, "elevation": 10}})").find("at most 1"),
+            std::string::npos);
+  EXPECT_NE(err(R"({"type": "sky", "resolution": 101, "sun": {"azimuth": 0, "elevation": 10}})").find("even"),
+            std::string::npos);
+  EXPECT_NE(err(R"({"type": "cloud"})").find("sky)"), std::string::npos);  // the list of valid types names it
+}
