@@ -1,0 +1,4 @@
+# Geodata end to end: the physical sky, GeoTIFF map output, the real DEM, pipelines/geodata.sh.
+include(${PROJECT_SOURCE_DIR}/tests/support/nytr_test.cmake)
+
+nytr_integration_test(geodata_sky_render_test SOURCES sky_render_test.cpp LIBS nytr::lights nytr::format_heightmap)
