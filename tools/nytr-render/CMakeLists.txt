@@ -1,6 +1,15 @@
-add_library(nytr_render_tool render_tool.cpp)
+find_package(GDAL CONFIG QUIET)
+if(NOT GDAL_FOUND)
+  find_package(GDAL QUIET)
+endif()
+if(NOT TARGET GDAL::GDAL)
+  message(FATAL_ERROR "nytr: GDAL not found; install the Debian package 'libgdal-dev' (scripts/setup.sh does)")
+endif()
+
+add_library(nytr_render_tool render_tool.cpp geotiff.cpp)
 target_include_directories(nytr_render_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(nytr_render_tool PUBLIC nytr::render nytr::scene nytr::format_geometry PRIVATE nytr::warnings)
+target_link_libraries(nytr_render_tool PUBLIC nytr::render nytr::scene nytr::format_geometry
+                      PRIVATE nytr::film nytr::format_heightmap nytr::intersect_heightmap GDAL::GDAL nytr::warnings)
 
 add_executable(nytr-render main.cpp)
 target_link_libraries(nytr-render PRIVATE nytr_render_tool nytr::integrators nytr::pbs CLI11::CLI11 nytr::warnings)

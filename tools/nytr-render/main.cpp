@@ -41,6 +41,10 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "Sampler seed")->check(CLI::NonNegativeNumber);
   app.add_option("--integrator", integrator, "Light-transport algorithm: " + nytr::integrators::integrator_names());
   app.add_option("--tile-size", cmd.tile_size, "Tile edge in pixels (work unit of a task)")->check(CLI::Range(8, 1024));
+  app.add_option("--geotiff", cmd.geotiff,
+                 "Also write the image as a GeoTIFF with the heightmap's georeference (orthographic top-down view of one "
+                 "georeferenced .nyh, north up)")
+      ->type_name("FILE.tif");
   app.add_flag("--no-preview", cmd.no_preview, "Do not write the PNG preview");
   app.add_option("--list", list, "List things and exit: nodes | integrators");
   app.add_option("--describe", describe, "Print the manual of a shade-tree node and exit");

@@ -7,7 +7,9 @@
 #include "core/error.h"
 #include "core/file.h"
 #include "core/log.h"
+#include "film/film.h"
 #include "geometry/nyg.h"
+#include "geotiff.h"
 #include "render/render.h"
 #include "scene/params.h"
 #include "scene/scene.h"
@@ -91,13 +93,18 @@ int run_render(const RenderCommand& cmd) {
     std::filesystem::path p(cmd.output);
     png = (p.parent_path() / (p.stem().string() + ".png")).string();
   }
+  if (!cmd.geotiff.empty() && file_extension(cmd.geotiff) != "tif" && file_extension(cmd.geotiff) != "tiff")
+    throw UsageError("--geotiff must name a .tif file (got '" + cmd.geotiff + "')");
   {
     // Fail on an unwritable output before loading anything heavy.
     AtomicOutput probe(cmd.output);
+    if (!cmd.geotiff.empty()) AtomicOutput geotiff_probe(cmd.geotiff);
   }
   TerminalProgress load_progress("loading");
   auto world = render::build_world(std::move(desc), load_progress.fn());
   load_progress.finish();
+  std::optional<GeoTiffPlan> geotiff;
+  if (!cmd.geotiff.empty()) geotiff = plan_geotiff(*world);  // refuses before anything is rendered
   double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   render::RenderOptions opts;
@@ -106,6 +113,7 @@ int run_render(const RenderCommand& cmd) {
   TerminalProgress progress("rendering");
   render::RenderStats s = render::render_to_files(*world, cmd.output, png, opts, progress.fn(), load_s);
   progress.finish();
+  if (geotiff) write_geotiff(cmd.geotiff, film::read_exr(cmd.output), *geotiff);
   char line[256];
   std::snprintf(line, sizeof line,
                 "%dx%d, %d spp, %s, %d threads: render %.3f s (load %.3f s), %.3f Msamples/s, %.2f Mrays/s; "

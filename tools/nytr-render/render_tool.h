@@ -19,6 +19,7 @@ struct RenderCommand {
   std::optional<int64_t> seed;
   std::optional<std::string> integrator;
   std::vector<std::string> sets;
+  std::string geotiff;  // also write the beauty as a GeoTIFF (top-down orthographic view of a georeferenced .nyh)
   bool no_preview = false;
   int threads = 0;
   int tile_size = 32;
