@@ -1,13 +1,13 @@
 # nytr-info: describes intermediate files. The library does the work; main.cpp only parses.
 add_library(nytr_info_lib info_lib.cpp)
 target_include_directories(nytr_info_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(nytr_info_lib PUBLIC nytr::core PRIVATE nytr::format_geometry nytr::film nytr::warnings)
+target_link_libraries(nytr_info_lib PUBLIC nytr::core PRIVATE nytr::format_geometry nytr::format_heightmap nytr::film nytr::warnings)
 
 add_executable(nytr-info main.cpp)
 target_link_libraries(nytr-info PRIVATE nytr_info_lib CLI11::CLI11 nytr::warnings)
 set_target_properties(nytr-info PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-nytr_add_test(info_tool_test SOURCES info_tool_test.cpp LIBS nytr::format_geometry)
+nytr_add_test(info_tool_test SOURCES info_tool_test.cpp LIBS nytr::format_geometry nytr::format_heightmap nytr_info_lib)
 if(TARGET info_tool_test)
   add_dependencies(info_tool_test nytr-info)
   target_compile_definitions(info_tool_test PRIVATE NYTR_INFO_EXE="$<TARGET_FILE:nytr-info>"

@@ -8,6 +8,7 @@
 #include "core/file.h"
 #include "film/film.h"
 #include "geometry/nyg.h"
+#include "heightmap/nyh.h"
 
 namespace nytr::info {
 namespace {
@@ -19,6 +20,7 @@ const std::map<std::string, Printer>& printers() {
   static const std::map<std::string, Printer> table = {
       {"nyg", print_geometry_info},
       {"exr", print_image_info},
+      {"nyh", print_heightmap_info},
   };
   return table;
 }
@@ -29,7 +31,21 @@ std::string vec3(const Vec3& v) {
   return buf;
 }
 
+std::string num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  return buf;
+}
+
 }  // namespace
+
+std::string crs_summary(const std::string& wkt) {
+  if (wkt.empty()) return "none";
+  const size_t bracket = wkt.find('[');
+  const size_t q0 = wkt.find('"'), q1 = q0 == std::string::npos ? q0 : wkt.find('"', q0 + 1);
+  if (bracket == std::string::npos || q1 == std::string::npos || q0 < bracket) return "(unparsed WKT, " + std::to_string(wkt.size()) + " characters)";
+  return wkt.substr(q0 + 1, q1 - q0 - 1) + " (" + wkt.substr(0, bracket) + ")";
+}
 
 void print_info(const std::string& path, std::ostream& out, const InfoOptions& options) {
   const std::string ext = file_extension(path);
@@ -101,6 +117,41 @@ void print_image_info(const std::string& path, std::ostream& out, const InfoOpti
     if (key.rfind("nytr/", 0) != 0 && key.rfind("cryptomatte/", 0) != 0) continue;
     std::string v = value.size() > 100 ? value.substr(0, 97) + "..." : value;
     out << "    " << key << ": " << v << "\n";
+  }
+}
+
+void print_heightmap_info(const std::string& path, std::ostream& out, const InfoOptions& options) {
+  heightmap::HeightmapFile f = heightmap::HeightmapFile::open(path);
+  const heightmap::Georeference& g = f.georeference();
+  const uint64_t n = f.sample_count(), holes = n - f.valid_count();
+  out << path << ": nytr heightmap (.nyh) version " << f.version() << ", " << f.file_size() << " bytes\n";
+  out << "  size:         " << f.width() << " x " << f.height() << " samples (" << (f.width() - 1) << " x " << (f.height() - 1)
+      << " cells), tiles of 2^" << f.tile_level() << " cells\n";
+  out << "  spacing:      " << num(g.spacing_x_m) << " m east, " << num(g.spacing_y_m) << " m north\n";
+  out << "  extent:       " << num((f.width() - 1) * g.spacing_x_m) << " m x " << num((f.height() - 1) * g.spacing_y_m)
+      << " m (sample centres)\n";
+  out << "  exaggeration: " << num(g.exaggeration) << "\n";
+  out << "  heights:      " << num(f.height_min()) << " .. " << num(f.height_max()) << " m (valid samples, before exaggeration)\n";
+  char pct[32];
+  std::snprintf(pct, sizeof pct, "%.3g", 100.0 * double(holes) / double(n));
+  out << "  no-data:      " << holes << " of " << n << " samples (" << pct << " %)\n";
+  out << "  CRS:          " << crs_summary(g.crs_wkt) << (g.geographic ? ", geographic" : "") << "\n";
+  const char* unit = g.geographic ? " degrees" : g.crs_wkt.empty() ? " (no CRS: metres)" : " CRS units";
+  out << "  origin:       (" << num(g.origin_x) << ", " << num(g.origin_y) << ") south-west sample\n";
+  out << "  step:         (" << num(g.step_x) << ", " << num(g.step_y) << ")" << unit << " between samples\n";
+  out << "  north-east:   (" << num(g.origin_x + (f.width() - 1) * g.step_x) << ", " << num(g.origin_y + (f.height() - 1) * g.step_y)
+      << ") north-east sample\n";
+  out << "  samples are:  " << (g.pixel_is_point ? "points (pixel-is-point)" : "pixel centres (pixel-is-area)") << "\n";
+  out << "  source:       " << f.source_path() << "\n";
+  out << "  source hash (xxh64): " << (f.source_hash().empty() ? "-" : f.source_hash()) << "\n";
+  out << "  settings:     " << f.settings_json() << "\n";
+  out << "  made by:      " << f.tool_version() << "\n";
+  if (options.sections) {
+    out << "  sections (" << f.sections().size() << "):\n";
+    for (const auto& sec : f.sections())
+      out << "    " << sec.name << " (id " << sec.id << "): offset " << sec.offset << ", " << sec.size << " bytes, " << sec.count
+          << " elements\n";
+    if (!g.crs_wkt.empty()) out << "  CRS WKT:      " << g.crs_wkt << "\n";
   }
 }
 

@@ -20,4 +20,10 @@ void print_geometry_info(const std::string& path, std::ostream& out, const InfoO
 // A multi-channel EXR from nytr-render: size, channels grouped by layer, render settings and timing.
 void print_image_info(const std::string& path, std::ostream& out, const InfoOptions& options);
 
+// A height grid from nytr-heightmap: size, spacing, georeference, CRS, no-data count, height
+// range, provenance (--sections adds the section table and the full CRS WKT).
+void print_heightmap_info(const std::string& path, std::ostream& out, const InfoOptions& options);
+// "name (KEYWORD)" of a WKT CRS ("WGS 84 / UTM zone 32N (PROJCRS)"), or "none" when empty.
+std::string crs_summary(const std::string& wkt);
+
 }  // namespace nytr::info

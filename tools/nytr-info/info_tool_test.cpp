@@ -92,3 +92,55 @@ TEST(InfoTool, DescribesARenderedImage) {
                                "depth: Z", "nytr/integrator: pt", "nytr/spp: 16384", "cryptomatte/"})
     EXPECT_NE(r.out.find(expected), std::string::npos) << "missing '" << expected << "' in:\n" << r.out;
 }
+
+#include "heightmap/nyh.h"
+#include "info_lib.h"
+
+TEST(InfoTool, DescribesAHeightmap) {
+  fs::path dir = fresh_dir();
+  nytr::heightmap::HeightmapData d;
+  d.width = 5;
+  d.height = 4;
+  for (int i = 0; i < 20; ++i) d.heights.push_back(100.f + float(i));
+  d.nodata.assign(nytr::heightmap::mask_bytes(20), 0);
+  nytr::heightmap::set_nodata(d.nodata, 0);  // the lowest and the highest samples are holes
+  nytr::heightmap::set_nodata(d.nodata, 19);
+  d.geo.spacing_x_m = 63.5;
+  d.geo.spacing_y_m = 92.5;
+  d.geo.exaggeration = 2;
+  d.geo.origin_x = 7.5;
+  d.geo.origin_y = 46.25;
+  d.geo.step_x = d.geo.step_y = 0.00083333333333333339;
+  d.geo.geographic = true;
+  d.geo.pixel_is_point = true;
+  d.geo.crs_wkt = R"(GEOGCRS["WGS 84",DATUM["World Geodetic System 1984",ELLIPSOID["WGS 84",6378137,298.257223563]]])";
+  d.source_path = "/src/N46E007.hgt";
+  d.source_hash = "0123456789abcdef";
+  d.settings_json = R"({"tool":"nytr-heightmap","nodata":-32768})";
+  nytr::heightmap::write_heightmap((dir / "t.nyh").string(), d);
+  ToolRun r = run(dir, (dir / "t.nyh").string());
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  for (const char* expected :
+       {"nytr heightmap (.nyh) version 1", "size:         5 x 4 samples (4 x 3 cells), tiles of 2^4 cells",
+        "spacing:      63.5 m east, 92.5 m north", "extent:       254 m x 277.5 m", "exaggeration: 2",
+        "heights:      101 .. 118 m", "no-data:      2 of 20 samples (10 %)", "CRS:          WGS 84 (GEOGCRS), geographic",
+        "origin:       (7.5, 46.25) south-west sample", "step:         (0.000833333333333, 0.000833333333333) degrees",
+        "north-east:   (7.50333333333, 46.2525)", "points (pixel-is-point)", "source:       /src/N46E007.hgt",
+        "0123456789abcdef", "\"nodata\":-32768", "made by:      nytr"})
+    EXPECT_NE(r.out.find(expected), std::string::npos) << "missing '" << expected << "' in:\n" << r.out;
+  EXPECT_EQ(r.out.find("CRS WKT"), std::string::npos);
+  r = run(dir, "--sections " + (dir / "t.nyh").string());
+  EXPECT_NE(r.out.find("heights (id 1)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("CRS WKT:      GEOGCRS[\"WGS 84\",DATUM"), std::string::npos) << r.out;
+  std::ofstream(dir / "bad.nyh") << "garbage";
+  r = run(dir, (dir / "bad.nyh").string());
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("bad.nyh:byte 0"), std::string::npos) << r.err;
+}
+
+TEST(InfoTool, CrsSummary) {
+  EXPECT_EQ(nytr::info::crs_summary(""), "none");
+  EXPECT_EQ(nytr::info::crs_summary(R"(PROJCRS["WGS 84 / UTM zone 32N",BASEGEOGCRS["WGS 84"]])"), "WGS 84 / UTM zone 32N (PROJCRS)");
+  EXPECT_EQ(nytr::info::crs_summary("garbage"), "(unparsed WKT, 7 characters)");
+}
