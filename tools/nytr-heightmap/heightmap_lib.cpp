@@ -207,6 +207,28 @@ MetresPerRadian metres_per_radian(double lat, double a, double inv_f) {
   return {a * (1 - e2) / (w * std::sqrt(w)), a / std::sqrt(w) * std::cos(lat)};
 }
 
+std::string points_crs_wkt(const std::string& text) {
+  GdalSession session;
+  OGRSpatialReference srs;
+  if (text.empty() || srs.SetFromUserInput(text.c_str()) != OGRERR_NONE)
+    throw UsageError("--crs: cannot read '" + text + "' as a CRS (give EPSG:code, WKT or a PROJ string)" + GdalSession::last());
+  if (srs.IsGeographic())
+    throw UsageError("--crs: '" + text + "' is geographic; --points takes x y in metres, so give a projected CRS");
+  const char* unit_name = nullptr;
+  const double unit = srs.GetLinearUnits(&unit_name);
+  if (std::fabs(unit - 1.0) > 1e-12)
+    throw UsageError("--crs: the linear unit of '" + text + "' is " + (unit_name ? unit_name : "?") + ", not the metre the points are in");
+  char* wkt = nullptr;
+  const char* opts[] = {"FORMAT=WKT2_2018", "MULTILINE=NO", nullptr};
+  if (srs.exportToWkt(&wkt, opts) != OGRERR_NONE || !wkt) {
+    CPLFree(wkt);
+    throw UsageError("--crs: '" + text + "' cannot be written as WKT" + GdalSession::last());
+  }
+  std::string out = wkt;
+  CPLFree(wkt);
+  return out;
+}
+
 HeightmapData import_heightmap(const std::string& input, const HeightmapOptions& o, const ProgressFn& progress) {
   if (!(o.exaggeration > 0) || !std::isfinite(o.exaggeration))
     throw UsageError("--exaggeration must be positive, got " + std::to_string(o.exaggeration));
@@ -220,10 +242,14 @@ HeightmapData import_heightmap(const std::string& input, const HeightmapOptions&
     if (!(o.spacing > 0) || !std::isfinite(o.spacing))
       throw UsageError("--points needs --spacing with a positive value in metres, got " + std::to_string(o.spacing));
     source = o.points;
+    const std::string wkt = o.crs.empty() ? std::string() : points_crs_wkt(o.crs);  // a usage error before any work
     d = rasterise_points(o.points, o.spacing, scaled_progress(progress, 0, 0.8));
+    d.geo.crs_wkt = wkt;
     settings["input_format"] = "points";
     settings["spacing"] = o.spacing;
+    if (!o.crs.empty()) settings["crs"] = o.crs;
   } else {
+    if (!o.crs.empty()) throw UsageError("--crs is for --points; a raster's CRS comes from the raster");
     source = input;
     if (is_image_extension(file_extension(input)))
       d = read_oiio(input, o, progress, settings);

@@ -23,6 +23,7 @@ struct HeightmapOptions {
   std::optional<double> scale;         // metres per pixel for inputs without georeference (default 1)
   std::string points;                  // scattered x y z points (metres) instead of a raster
   double spacing = 0.0;                // grid spacing in metres for --points (> 0)
+  std::string crs;                     // --points: their CRS (EPSG:code, WKT, PROJ string; projected, in metres)
   uint32_t tile_level = heightmap::kDefaultTileLevel;
 };
 
@@ -44,6 +45,11 @@ struct MetresPerRadian {
   double north, east;
 };
 MetresPerRadian metres_per_radian(double lat_rad, double a, double inv_f);
+
+// The WKT 2 of a CRS given as anything GDAL's SetFromUserInput takes (EPSG:32633, WKT, a PROJ
+// string) for points in metres: UsageError (exit 2) when it cannot be read, is geographic, or its
+// linear unit is not the metre.
+std::string points_crs_wkt(const std::string& user_input);
 
 // The point-cloud path (points.cpp, the only file that includes CGAL).
 heightmap::HeightmapData rasterise_points(const std::string& path, double spacing, const ProgressFn& progress);

@@ -283,3 +283,51 @@ TEST(HeightmapTool, BadInputIsRefusedWithExitCode3AndNoOutput) {
   expect_only(dir, {"garbage.tif", "full.tif", "truncated.tif", "allnodata.tif", "zero.vrt", "negative.vrt", "rotated.vrt",
                     "absurd.vrt", "tiny.vrt", "bad.xyz", "line.xyz"});
 }
+
+TEST(HeightmapTool, PointsWithACrs) {
+  std::string dir = fresh_dir("pts_crs");
+  std::ofstream(dir + "/p.xyz") << "500000 4000000 10\n500100 4000000 20\n500000 4000100 30\n500100 4000100 40\n";
+  ToolRun r = run(dir, "--points " + dir + "/p.xyz --spacing 10 --crs EPSG:32633 -o " + dir + "/p.nyh -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  HeightmapFile f = HeightmapFile::open(dir + "/p.nyh");
+  OGRSpatialReference stored, expected;
+  ASSERT_EQ(stored.importFromWkt(f.georeference().crs_wkt.c_str()), OGRERR_NONE) << f.georeference().crs_wkt;
+  expected.importFromEPSG(32633);
+  EXPECT_TRUE(stored.IsSame(&expected));
+  EXPECT_EQ(f.georeference().crs_wkt.rfind("PROJCRS[\"WGS 84 / UTM zone 33N\"", 0), 0u);
+  EXPECT_FALSE(f.georeference().geographic);
+  EXPECT_DOUBLE_EQ(f.georeference().origin_x, 500000.0);
+  EXPECT_DOUBLE_EQ(f.georeference().origin_y, 4000000.0);
+  EXPECT_NE(f.settings_json().find("\"crs\":\"EPSG:32633\""), std::string::npos) << f.settings_json();
+  // A PROJ string is accepted too; without --crs the file has none.
+  r = run(dir, "--points " + dir + "/p.xyz --spacing 10 --crs '+proj=utm +zone=33 +datum=WGS84 +units=m' -o " + dir + "/q.nyh -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  OGRSpatialReference q;
+  ASSERT_EQ(q.importFromWkt(HeightmapFile::open(dir + "/q.nyh").georeference().crs_wkt.c_str()), OGRERR_NONE);
+  EXPECT_TRUE(q.IsSame(&expected));
+  r = run(dir, "--points " + dir + "/p.xyz --spacing 10 -o " + dir + "/n.nyh -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(HeightmapFile::open(dir + "/n.nyh").georeference().crs_wkt, "");
+  // Refused as usage errors, nothing written: unreadable, geographic, not in metres, with a raster.
+  struct Case {
+    std::string args, expected;
+  } cases[] = {
+      {"--crs EPSG:999999", "--crs: cannot read 'EPSG:999999' as a CRS"},
+      {"--crs nonsense", "cannot read 'nonsense'"},
+      {"--crs EPSG:4326", "is geographic"},
+      {"--crs EPSG:2263", "not the metre"},  // NAD83 / New York Long Island (ftUS)
+  };
+  for (const Case& c : cases) {
+    r = run(dir, "--points " + dir + "/p.xyz --spacing 10 " + c.args + " -o " + dir + "/bad.nyh");
+    EXPECT_EQ(r.code, 2) << c.args << ": " << r.err;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << c.args << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/bad.nyh")) << c.args;
+  }
+  double gt[6] = {0, 1, 0, 2, 0, -1};
+  write_geotiff(dir + "/r.tif", 2, 2, {1, 2, 3, 4}, gt, 32633, GDT_Float32, std::nullopt);
+  r = run(dir, dir + "/r.tif --crs EPSG:32633 -o " + dir + "/bad.nyh");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--crs is for --points"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/bad.nyh"));
+}

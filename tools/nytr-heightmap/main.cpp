@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   app.add_option("--exaggeration", o.exaggeration, "Vertical exaggeration K (> 0)")->type_name("K")->capture_default_str();
   auto* sc = app.add_option("--scale", scale, "Metres per pixel for inputs without georeference (default 1)")->type_name("M");
   app.add_option("--points", o.points, "Scattered points, one 'x y z' per line (metres), instead of INPUT")->type_name("FILE");
+  app.add_option("--crs", o.crs, "CRS of the --points coordinates: EPSG:code, WKT or a PROJ string (projected, metres); kept in the .nyh")
+      ->type_name("CRS");
   app.add_option("--spacing", o.spacing, "Grid spacing in metres for --points")->type_name("M");
   app.add_option("--tile-level", o.tile_level, "Tiles of 2^L x 2^L cells for the intersector")->type_name("L")->capture_default_str();
   return nytr::run_tool("nytr-heightmap", app, argc, argv, common, [&] {
