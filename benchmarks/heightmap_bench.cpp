@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -65,13 +66,16 @@ struct Workload {
 
 struct Result {
   double rays_per_s = 0, primary_hits = 0, shadowed = 0;
+  double rays_per_cpu_s = 0;  // per second of the tracing threads' own CPU time: steadier on a loaded machine
 };
 
 Result trace(const std::function<bool(const intersect::Ray&, intersect::Hit&)>& intersect,
              const std::function<bool(const intersect::Ray&)>& occluded, const Workload& w) {
   std::atomic<uint32_t> next_row{0};
-  std::atomic<uint64_t> rays{0}, hits{0}, shadowed{0};
+  std::atomic<uint64_t> rays{0}, hits{0}, shadowed{0}, cpu_ns{0};
   auto worker = [&] {
+    timespec c0{}, c1{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
     uint64_t r = 0, h = 0, s = 0;
     for (uint32_t row; (row = next_row++) < w.res;) {
       for (uint32_t col = 0; col < w.res; ++col) {
@@ -90,6 +94,8 @@ Result trace(const std::function<bool(const intersect::Ray&, intersect::Hit&)>& 
     rays += r;
     hits += h;
     shadowed += s;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+    cpu_ns += uint64_t((c1.tv_sec - c0.tv_sec) * 1000000000ll + (c1.tv_nsec - c0.tv_nsec));
   };
   const unsigned n = std::max(1u, std::thread::hardware_concurrency());
   auto t0 = Clock::now();
@@ -97,7 +103,7 @@ Result trace(const std::function<bool(const intersect::Ray&, intersect::Hit&)>& 
   for (unsigned i = 0; i < n; ++i) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   const double dt = seconds_since(t0);
-  return {double(rays) / dt, double(hits), double(shadowed)};
+  return {double(rays) / dt, double(hits), double(shadowed), double(rays) / (double(cpu_ns) * 1e-9)};
 }
 
 struct Raw {
@@ -133,9 +139,9 @@ struct Raw {
 };
 
 void report(const char* name, double mem, double samples, double build, const Result& r, double ref_rate) {
-  std::printf("%-22s %8.2f B/sample  build %7.2f s  %8.3f Mrays/s  (%.2fx grid)  hits %.0f shadowed %.0f\n", name,
-              mem / samples, build, r.rays_per_s / 1e6, ref_rate > 0 ? r.rays_per_s / ref_rate : 1.0, r.primary_hits,
-              r.shadowed);
+  std::printf("%-22s %8.2f B/sample  build %7.2f s  %8.3f Mrays/s  (%.2fx grid)  %8.3f Mrays/cpu-s  hits %.0f shadowed %.0f\n",
+              name, mem / samples, build, r.rays_per_s / 1e6, ref_rate > 0 ? r.rays_per_s / ref_rate : 1.0,
+              r.rays_per_cpu_s / 1e6, r.primary_hits, r.shadowed);
   std::fflush(stdout);
 }
 

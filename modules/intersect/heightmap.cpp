@@ -37,6 +37,7 @@ struct Geometry {
   std::vector<heightmap::PyramidLevel> levels;  // index k-1 = level k
   uint32_t tile_level = 1;                      // clamped to the pyramid's depth
   std::vector<uint32_t> tiles;                  // non-empty tile nodes (j * nx + i at the tile level)
+  std::vector<uint8_t> tile_holes;              // per tile node: 1 if one of its samples is no-data
   float pad_xy = 0, pad_z = 0;                  // conservative padding of the culling boxes
 
   float z(uint32_t x, uint32_t y) const { return hf.heights[uint64_t(y) * hf.width + x] * hf.z_scale; }
@@ -119,11 +120,17 @@ struct CellHit {
 };
 
 // Both triangles of cell (x, y); keeps the nearer hit below `tfar`.
+// `holes`: the cell's tile has no-data samples, so the mask must be read (most tiles have none, and
+// the mask is a cache miss per row of the tile).
 bool intersect_cell(const Geometry& g, const RayPre& r, uint32_t x, uint32_t y, float tnear, float& tfar, CellHit& hit,
-                    bool any) {
+                    bool any, bool holes) {
   const float sx = g.hf.spacing_x, sy = g.hf.spacing_y;
-  const bool v00 = g.valid(x, y), v10 = g.valid(x + 1, y), v01 = g.valid(x, y + 1), v11 = g.valid(x + 1, y + 1);
-  if (!v00 || !v11) return false;  // both triangles use the diagonal
+  bool v10 = true, v01 = true;
+  if (holes) {
+    if (!g.valid(x, y) || !g.valid(x + 1, y + 1)) return false;  // both triangles use the diagonal
+    v10 = g.valid(x + 1, y);
+    v01 = g.valid(x, y + 1);
+  }
   const float x0 = float(x) * sx, x1 = float(x + 1) * sx, y0 = float(y) * sy, y1 = float(y + 1) * sy;
   const Vec3 p00(x0, y0, g.z(x, y)), p11(x1, y1, g.z(x + 1, y + 1));
   bool found = false;
@@ -164,6 +171,7 @@ bool traverse_tile(const Geometry& g, const RayPre& r, uint32_t tile, float tnea
   const float sx = g.hf.spacing_x, sy = g.hf.spacing_y;
   // Children order, nearest first: the ray's x and y signs pick the near half of each axis.
   const uint32_t fx = r.d[0] < 0.f, fy = r.d[1] < 0.f;
+  const bool holes = g.tile_holes[tile];
   bool found = false;
   while (top > 0) {
     const Entry e = stack[--top];
@@ -176,7 +184,7 @@ bool traverse_tile(const Geometry& g, const RayPre& r, uint32_t tile, float tnea
       for (int q = 3; q >= 0; --q) {
         const uint32_t ci = 2 * e.i + order[q][0], cj = 2 * e.j + order[q][1];
         if (ci >= cw || cj >= ch) continue;
-        if (intersect_cell(g, r, ci, cj, tnear, tfar, hit, any)) {
+        if (intersect_cell(g, r, ci, cj, tnear, tfar, hit, any, holes)) {
           found = true;
           if (any) return true;
         }
@@ -289,6 +297,23 @@ std::shared_ptr<Geometry> make_geometry(const HeightField& hf) {
       g->tiles.push_back(j * T.nx + i);
       zmax = std::max({zmax, std::fabs(lo), std::fabs(hi)});
     }
+  // Tiles that hold a no-data sample (a tile's samples reach one past its cells on each axis).
+  g->tile_holes.assign(size_t(T.nx) * T.ny, 0);
+  if (hf.nodata) {
+    const uint32_t s = 1u << g->tile_level;
+    const uint64_t n = uint64_t(hf.width) * hf.height;
+    for (uint64_t byte = 0; byte < heightmap::mask_bytes(n); ++byte) {
+      if (!hf.nodata[byte]) continue;
+      for (uint64_t i = byte * 8; i < std::min(n, byte * 8 + 8); ++i) {
+        if (!is_nodata(hf.nodata, i)) continue;
+        const uint32_t x = uint32_t(i % hf.width), y = uint32_t(i / hf.width);
+        const uint32_t tx1 = std::min(x / s, T.nx - 1), ty1 = std::min(y / s, T.ny - 1);
+        const uint32_t tx0 = x % s == 0 && x > 0 ? (x - 1) / s : tx1, ty0 = y % s == 0 && y > 0 ? (y - 1) / s : ty1;
+        for (uint32_t ty = ty0; ty <= ty1; ++ty)
+          for (uint32_t tx = tx0; tx <= tx1; ++tx) g->tile_holes[size_t(ty) * T.nx + tx] = 1;
+      }
+    }
+  }
   // Float rounding of the culling boxes must never cull a triangle the exact test would hit.
   const float extent = std::max(float(hf.width) * hf.spacing_x, float(hf.height) * hf.spacing_y);
   g->pad_xy = 1e-6f * extent + 1e-4f * std::min(hf.spacing_x, hf.spacing_y);

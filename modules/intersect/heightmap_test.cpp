@@ -115,7 +115,8 @@ TEST(HeightmapIntersect, AgreesWithBruteForceOnRandomGrids) {
   for (int grid = 0; grid < 24; ++grid) {
     std::uniform_int_distribution<uint32_t> side(2, 48);
     const uint32_t w = side(rng), h = side(rng);
-    Grid g = random_grid(rng, w, h, grid % 3 == 0 ? 0.0 : 0.15, 1 + grid % 4);
+    // No holes, sparse holes (most tiles have none: the mask is skipped there) and dense holes.
+    Grid g = random_grid(rng, w, h, grid % 3 == 0 ? 0.0 : grid % 3 == 1 ? 0.01 : 0.15, 1 + grid % 4);
     g.hf.smooth_normals = grid % 2 == 0;
     EmbreeScene scene;
     scene.add_instance(HeightfieldGeometry::add_to(scene, g.hf), Mat4(1.f));
