@@ -38,6 +38,14 @@ struct Geometry {
   uint32_t tile_level = 1;                      // clamped to the pyramid's depth
   std::vector<uint32_t> tiles;                  // non-empty tile nodes (j * nx + i at the tile level)
   std::vector<uint8_t> tile_holes;              // per tile node: 1 if one of its samples is no-data
+  // The min-max nodes of levels 1 .. tile_level-1 below each tile, copied next to each other per
+  // tile (primitive) and quantised to 8 bits of the tile's height range, rounded outwards: the
+  // file's levels lie row after row across the whole grid, so a walk inside one tile touched a
+  // cache line (and at 16385² a page) per node row; this block is a few lines.
+  uint32_t sub_nodes = 0;                       // nodes per tile below the tile level
+  uint32_t sub_offset[16] = {};                 // index k: first node of level k in a tile's block
+  std::vector<uint8_t> sub;                     // per primitive: sub_nodes (lo, hi) byte pairs
+  std::vector<float> sub_base, sub_step;        // per primitive: height = base + q * step
   float pad_xy = 0, pad_z = 0;                  // conservative padding of the culling boxes
 
   float z(uint32_t x, uint32_t y) const { return hf.heights[uint64_t(y) * hf.width + x] * hf.z_scale; }
@@ -52,6 +60,21 @@ struct Geometry {
     return true;
   }
 };
+
+// Height of quantisation level q (the one expression used both to build and to read the codes).
+inline float dequantise(float base, float step, uint32_t q) { return base + float(q) * step; }
+
+// Range of level-k node (i, j), 1 <= k < tile level, of the tile of primitive `prim` whose tile
+// node is (ti, tj), from the compact block; false when the node has no valid sample.
+inline bool sub_range(const Geometry& g, uint32_t prim, uint32_t ti, uint32_t tj, uint32_t k, uint32_t i, uint32_t j,
+                      float& lo, float& hi) {
+  const uint32_t side = 1u << (g.tile_level - k);
+  const uint8_t* q = g.sub.data() + 2 * (size_t(prim) * g.sub_nodes + g.sub_offset[k] + (j - tj * side) * side + (i - ti * side));
+  if (q[0] > q[1]) return false;
+  lo = dequantise(g.sub_base[prim], g.sub_step[prim], q[0]);
+  hi = dequantise(g.sub_base[prim], g.sub_step[prim], q[1]);
+  return true;
+}
 
 // Per-ray constants of the watertight test and the slab tests.
 struct RayPre {
@@ -157,7 +180,8 @@ bool intersect_cell(const Geometry& g, const RayPre& r, uint32_t x, uint32_t y, 
 }
 
 // Front-to-back walk of the min-max quadtree below tile node (ti, tj). `tfar` shrinks with each hit.
-bool traverse_tile(const Geometry& g, const RayPre& r, uint32_t tile, float tnear, float& tfar, CellHit& hit, bool any) {
+bool traverse_tile(const Geometry& g, const RayPre& r, uint32_t prim, float tnear, float& tfar, CellHit& hit, bool any) {
+  const uint32_t tile = g.tiles[prim];
   struct Entry {
     float t;
     uint32_t k, i, j;
@@ -166,7 +190,8 @@ bool traverse_tile(const Geometry& g, const RayPre& r, uint32_t tile, float tnea
   int top = 0;
   const uint32_t kt = g.tile_level;
   const uint32_t tnx = g.levels[kt - 1].nx;
-  stack[top++] = {tnear, kt, tile % tnx, tile / tnx};
+  const uint32_t ti = tile % tnx, tj = tile / tnx;
+  stack[top++] = {tnear, kt, ti, tj};
   const uint32_t cw = g.hf.width - 1, ch = g.hf.height - 1;
   const float sx = g.hf.spacing_x, sy = g.hf.spacing_y;
   // Children order, nearest first: the ray's x and y signs pick the near half of each axis.
@@ -198,7 +223,7 @@ bool traverse_tile(const Geometry& g, const RayPre& r, uint32_t tile, float tnea
       float lo[3], hi[3];
       {
         float zl, zh;
-        if (!g.node_range(ck, ci, cj, zl, zh)) continue;
+        if (!sub_range(g, prim, ti, tj, ck, ci, cj, zl, zh)) continue;
         const uint32_t s = 1u << ck;
         lo[0] = float(ci * s) * sx - g.pad_xy;
         hi[0] = float(std::min((ci + 1) * s, cw)) * sx + g.pad_xy;
@@ -253,7 +278,7 @@ void intersect_fn(const RTCIntersectFunctionNArguments* args) {
     const RayPre r(o, d);
     float tfar = RTCRayN_tfar(ray, args->N, i);
     CellHit h;
-    if (!traverse_tile(g, r, g.tiles[args->primID], RTCRayN_tnear(ray, args->N, i), tfar, h, false)) continue;
+    if (!traverse_tile(g, r, args->primID, RTCRayN_tnear(ray, args->N, i), tfar, h, false)) continue;
     RTCRayN_tfar(ray, args->N, i) = h.t;
     RTCHitN_Ng_x(hitn, args->N, i) = h.Ng.x;
     RTCHitN_Ng_y(hitn, args->N, i) = h.Ng.y;
@@ -276,7 +301,7 @@ void occluded_fn(const RTCOccludedFunctionNArguments* args) {
     const RayPre r(o, d);
     float tfar = RTCRayN_tfar(ray, args->N, i);
     CellHit h;
-    if (traverse_tile(g, r, g.tiles[args->primID], RTCRayN_tnear(ray, args->N, i), tfar, h, true))
+    if (traverse_tile(g, r, args->primID, RTCRayN_tnear(ray, args->N, i), tfar, h, true))
       RTCRayN_tfar(ray, args->N, i) = -kInfinity;
   }
 }
@@ -297,6 +322,48 @@ std::shared_ptr<Geometry> make_geometry(const HeightField& hf) {
       g->tiles.push_back(j * T.nx + i);
       zmax = std::max({zmax, std::fabs(lo), std::fabs(hi)});
     }
+  // The compact sub-pyramids (see Geometry::sub).
+  const uint32_t kt = g->tile_level;
+  g->sub_nodes = 0;
+  for (uint32_t k = kt - 1; k >= 1; --k) {
+    g->sub_offset[k] = g->sub_nodes;
+    g->sub_nodes += (1u << (kt - k)) * (1u << (kt - k));
+  }
+  g->sub.assign(2 * size_t(g->sub_nodes) * g->tiles.size(), 0);
+  g->sub_base.assign(g->tiles.size(), 0.f);
+  g->sub_step.assign(g->tiles.size(), 0.f);
+  for (size_t prim = 0; prim < g->tiles.size(); ++prim) {
+    const uint32_t ti = g->tiles[prim] % T.nx, tj = g->tiles[prim] / T.nx;
+    float zmin = 0, zmax = 0;
+    g->node_range(kt, ti, tj, zmin, zmax);
+    float step = (zmax - zmin) / 255.f;
+    while (dequantise(zmin, step, 255) < zmax) step = std::nextafter(step, INFINITY);
+    g->sub_base[prim] = zmin;
+    g->sub_step[prim] = step;
+    for (uint32_t k = 1; k < kt; ++k) {
+      const uint32_t side = 1u << (kt - k);
+      const heightmap::PyramidLevel& L = g->levels[k - 1];
+      for (uint32_t lj = 0; lj < side; ++lj)
+        for (uint32_t li = 0; li < side; ++li) {
+          uint8_t* q = &g->sub[2 * (prim * g->sub_nodes + g->sub_offset[k] + lj * side + li)];
+          const uint32_t i = ti * side + li, j = tj * side + lj;
+          float lo, hi;
+          if (i >= L.nx || j >= L.ny || !g->node_range(k, i, j, lo, hi)) {
+            q[0] = 255;  // empty: lo > hi
+            q[1] = 0;
+            continue;
+          }
+          // Outward rounding, checked on the very expression the traversal evaluates.
+          uint32_t a = step > 0.f ? uint32_t(std::clamp(std::floor((lo - zmin) / step), 0.f, 255.f)) : 0u;
+          while (a > 0 && dequantise(zmin, step, a) > lo) --a;
+          uint32_t b = step > 0.f ? uint32_t(std::clamp(std::ceil((hi - zmin) / step), 0.f, 255.f)) : 0u;
+          while (b < 255 && dequantise(zmin, step, b) < hi) ++b;
+          NYTR_CHECK(dequantise(zmin, step, a) <= lo && dequantise(zmin, step, b) >= hi && a <= b);
+          q[0] = uint8_t(a);
+          q[1] = uint8_t(b);
+        }
+    }
+  }
   // Tiles that hold a no-data sample (a tile's samples reach one past its cells on each axis).
   g->tile_holes.assign(size_t(T.nx) * T.ny, 0);
   if (hf.nodata) {

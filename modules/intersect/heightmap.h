@@ -6,7 +6,9 @@
 // diagonal from (x, y) to (x+1, y+1) into triangle 0 (p00, p10, p11) and triangle 1 (p00, p11, p01),
 // counter-clockwise from above; a triangle with a no-data corner is a hole. Each tile (a pyramid node
 // of the file's tile level) is one Embree primitive bounded by its min-max box; inside a tile the
-// quadtree of min-max nodes is walked front to back and each cell met is tested as two triangles
+// quadtree of min-max nodes is walked front to back (its levels below the tile copied per tile into
+// one small block, quantised outwards to 8 bits of the tile's range: 0.66 bytes per sample, a few
+// cache lines per tile instead of one per node row) and each cell met is tested as two triangles
 // with the watertight test of Woop, Benthin and Wald 2013 (shared edges computed from the same
 // vertices, so no ray slips between triangles). Shadow rays stop at the first triangle found.
 //
