@@ -22,7 +22,8 @@ double lobe(double x, double mu, double s_left, double s_right) {
 }  // namespace
 
 Color xyz_to_rec709(double X, double Y, double Z) {
-  return Color(float(3.2404542 * X - 1.5371385 * Y - 0.4985314 * Z), float(-0.9692660 * X + 1.8760108 * Y + 0.0415560 * Z),
+  return Color(float(3.2404542 * X - 1.5371385 * Y - 0.4985314 * Z),
+               float(-0.9692660 * X + 1.8760108 * Y + 0.0415560 * Z),
                float(0.0556434 * X - 0.2040259 * Y + 1.0572252 * Z));
 }
 
@@ -32,7 +33,8 @@ Color xyY_to_rec709(double x, double y, double Y) {
 }
 
 Vec3 cie_xyz_bar(double l) {
-  const double x = 1.056 * lobe(l, 599.8, 37.9, 31.0) + 0.362 * lobe(l, 442.0, 16.0, 26.7) - 0.065 * lobe(l, 501.1, 20.4, 26.2);
+  const double x =
+      1.056 * lobe(l, 599.8, 37.9, 31.0) + 0.362 * lobe(l, 442.0, 16.0, 26.7) - 0.065 * lobe(l, 501.1, 20.4, 26.2);
   const double y = 0.821 * lobe(l, 568.8, 46.9, 40.5) + 0.286 * lobe(l, 530.9, 16.3, 31.1);
   const double z = 1.217 * lobe(l, 437.0, 11.8, 36.0) + 0.681 * lobe(l, 459.0, 26.0, 13.8);
   return Vec3(float(x), float(y), float(z));
@@ -80,9 +82,11 @@ PreethamSky::PreethamSky(double T, double theta_s) : T_(T), theta_s_(theta_s) {
   const double chi = (4.0 / 9.0 - T / 120.0) * (kPiD - 2.0 * theta_s);
   Yz_ = ((4.0453 * T - 4.9710) * std::tan(chi) - 0.2155 * T + 2.4192) * 1000.0;
   const double t1 = theta_s, t2 = t1 * t1, t3 = t2 * t1, T2 = T * T;
-  xz_ = T2 * (0.00166 * t3 - 0.00375 * t2 + 0.00209 * t1) + T * (-0.02903 * t3 + 0.06377 * t2 - 0.03202 * t1 + 0.00394) +
+  xz_ = T2 * (0.00166 * t3 - 0.00375 * t2 + 0.00209 * t1) +
+        T * (-0.02903 * t3 + 0.06377 * t2 - 0.03202 * t1 + 0.00394) +
         (0.11693 * t3 - 0.21196 * t2 + 0.06052 * t1 + 0.25886);
-  yz_ = T2 * (0.00275 * t3 - 0.00610 * t2 + 0.00317 * t1) + T * (-0.04214 * t3 + 0.08970 * t2 - 0.04153 * t1 + 0.00516) +
+  yz_ = T2 * (0.00275 * t3 - 0.00610 * t2 + 0.00317 * t1) +
+        T * (-0.04214 * t3 + 0.08970 * t2 - 0.04153 * t1 + 0.00516) +
         (0.15346 * t3 - 0.26756 * t2 + 0.06670 * t1 + 0.26688);
   denY_ = perez(cY_, 0.0, theta_s);
   denx_ = perez(cx_, 0.0, theta_s);
@@ -160,7 +164,8 @@ Sky make_sky(const SkySettings& s) {
     }
   }
   sky.sky_irradiance = Color(E);
-  const Color E_ground = sky.sky_irradiance + sky.sun_irradiance * float(s.sun_scale * std::sin(s.sun_elevation_deg * kDeg));
+  const Color E_ground =
+      sky.sky_irradiance + sky.sun_irradiance * float(s.sun_scale * std::sin(s.sun_elevation_deg * kDeg));
   sky.ground_radiance = s.ground_albedo * E_ground * float(1.0 / kPiD);
   for (int j = 0; j < h; ++j)
     for (int i = 0; i < w; ++i) {

@@ -1,11 +1,12 @@
 // Solar position against published reference values, the Preetham sky against its defining
 // equations and against physical magnitudes, and the tabulated sky map's frame and ground.
+#include "lights/sky.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "lights/lights.h"
-#include "lights/sky.h"
 #include "lights/solar_position.h"
 #include "pbs/material.h"
 #include "sampling/spherical.h"
@@ -144,9 +145,10 @@ TEST(Sky, SunThroughTheAtmosphere) {
   // Direct normal illuminance at sea level under a clear sky with the sun overhead is about
   // 100 klux (for T = 3 the transmittance at 550 nm is exp(-(0.100 + 0.20)) = 0.74).
   const double omega = 3.14159265358979 * std::pow(std::sin(0.5 * kSunAngularDiameterDeg * kDeg), 2);
-  EXPECT_NEAR(luminance(high) / luminance(top), std::exp(-(0.008735 * std::pow(0.55, -4.08) +
-                                                          (0.04608365822050 * 3 - 0.04586025928522) * std::pow(0.55, -1.3))),
-              0.03);
+  EXPECT_NEAR(
+      luminance(high) / luminance(top),
+      std::exp(-(0.008735 * std::pow(0.55, -4.08) + (0.04608365822050 * 3 - 0.04586025928522) * std::pow(0.55, -1.3))),
+      0.03);
   EXPECT_GT(luminance(high) * 683 * omega, 80e3);
   EXPECT_LT(luminance(high) * 683 * omega, 110e3);
   // Low suns are dimmer and redder; hazier skies dimmer.
@@ -192,7 +194,8 @@ TEST(Sky, FrameFollowsUpAndNorth) {
   EXPECT_NEAR(glm::determinant(glm::mat3(m)), 1.f, 1e-6f);
   // +Y up with north −Z is the identity; a north not perpendicular to up is projected.
   EXPECT_EQ(sky_to_world(Vec3(0, 1, 0), Vec3(0, 0, -1)), Mat4(1.f));
-  EXPECT_NEAR(glm::distance(Vec3(sky_to_world(Vec3(0, 2, 0), Vec3(0, 1, -3)) * Vec4(0, 0, -1, 0)), Vec3(0, 0, -1)), 0.f, 1e-6f);
+  EXPECT_NEAR(glm::distance(Vec3(sky_to_world(Vec3(0, 2, 0), Vec3(0, 1, -3)) * Vec4(0, 0, -1, 0)), Vec3(0, 0, -1)), 0.f,
+              1e-6f);
   // Azimuth 90 (east) at elevation 0 is +X; azimuth 0 at elevation 0 is north (−Z); 90° up is +Y.
   EXPECT_NEAR(glm::distance(sky_direction(90, 0), Vec3(1, 0, 0)), 0.f, 1e-6f);
   EXPECT_NEAR(glm::distance(sky_direction(0, 0), Vec3(0, 0, -1)), 0.f, 1e-6f);
@@ -224,7 +227,8 @@ TEST(Sky, TabulatedMapAndGround) {
     if (luminance(Color(sky.map->rgb[3 * k], sky.map->rgb[3 * k + 1], sky.map->rgb[3 * k + 2])) >
         luminance(Color(sky.map->rgb[3 * best], sky.map->rgb[3 * best + 1], sky.map->rgb[3 * best + 2])))
       best = k;
-  Vec3 brightest = sampling::latlong_to_direction(Vec2((float(best % 256) + 0.5f) / 256.f, (float(best / 256) + 0.5f) / 128.f));
+  Vec3 brightest =
+      sampling::latlong_to_direction(Vec2((float(best % 256) + 0.5f) / 256.f, (float(best / 256) + 0.5f) / 128.f));
   EXPECT_GT(glm::dot(brightest, sky.sun_direction), std::cos(4 * kDeg));
   // The horizontal irradiance of the tabulated sky against a fine quadrature of the model itself.
   double E = 0;
@@ -249,7 +253,8 @@ TEST(Sky, TabulatedMapAndGround) {
   EXPECT_NEAR(lit.ground_radiance.g, 0.2f * Eg.g / kPi, 1e-5f * Eg.g);
   EXPECT_EQ(lit.map->rgb.back(), lit.ground_radiance.b);
   // Sun disk: E = L π sin²(0.265°).
-  EXPECT_NEAR(lit.sun_irradiance.g, lit.sun_radiance.g * kPi * std::pow(std::sin(0.265 * kDeg), 2), 1e-3f * lit.sun_irradiance.g);
+  EXPECT_NEAR(lit.sun_irradiance.g, lit.sun_radiance.g * kPi * std::pow(std::sin(0.265 * kDeg), 2),
+              1e-3f * lit.sun_irradiance.g);
 }
 
 TEST(Sky, EnvironmentLightInAZUpWorld) {
@@ -261,7 +266,8 @@ TEST(Sky, EnvironmentLightInAZUpWorld) {
   s.width = 128;
   Sky sky = make_sky(s);
   EnvironmentMap env(sky.map, Color(1.f), sky_to_world(Vec3(0, 0, 1), Vec3(0, 1, 0)));
-  const Vec3 east_low(std::cos(25 * kDeg), 0, std::sin(25 * kDeg)), west_low(-std::cos(25 * kDeg), 0, std::sin(25 * kDeg));
+  const Vec3 east_low(std::cos(25 * kDeg), 0, std::sin(25 * kDeg)),
+      west_low(-std::cos(25 * kDeg), 0, std::sin(25 * kDeg));
   EXPECT_GT(luminance(env.eval(east_low)), 2.f * luminance(env.eval(west_low)));
   EXPECT_EQ(env.eval(Vec3(0, 0, -1)), Color(0.f));  // below the horizon: black ground
   EXPECT_GT(luminance(env.eval(Vec3(0, 0, 1))), 0.f);

@@ -67,8 +67,8 @@ SolarCoordinates solar_coordinates(double jd) {
   const double yv = std::tan(eps * kDeg / 2) * std::tan(eps * kDeg / 2);
   const double eot = 4.0 / kDeg *
                      (yv * std::sin(2 * L0 * kDeg) - 2 * e * std::sin(M * kDeg) +
-                      4 * e * yv * std::sin(M * kDeg) * std::cos(2 * L0 * kDeg) - 0.5 * yv * yv * std::sin(4 * L0 * kDeg) -
-                      1.25 * e * e * std::sin(2 * M * kDeg));
+                      4 * e * yv * std::sin(M * kDeg) * std::cos(2 * L0 * kDeg) -
+                      0.5 * yv * yv * std::sin(4 * L0 * kDeg) - 1.25 * e * e * std::sin(2 * M * kDeg));
   SolarCoordinates c;
   c.apparent_longitude_deg = wrap360(lambda);
   c.declination_deg = decl / kDeg;
@@ -84,11 +84,11 @@ SunAngles solar_position(double latitude_deg, double longitude_deg, const SolarT
   const double tst = std::fmod(clock_min + eot + 4.0 * longitude_deg - 60.0 * t.utc_offset_hours, 1440.0);
   const double H = (tst < 0 ? tst + 1440.0 : tst) / 4.0 - 180.0;
   const double phi = latitude_deg * kDeg;
-  const double cos_zen =
-      std::sin(phi) * std::sin(decl) + std::cos(phi) * std::cos(decl) * std::cos(H * kDeg);
+  const double cos_zen = std::sin(phi) * std::sin(decl) + std::cos(phi) * std::cos(decl) * std::cos(H * kDeg);
   const double zen = std::acos(std::fmax(-1.0, std::fmin(1.0, cos_zen))) / kDeg;
   // Azimuth from north, clockwise (Meeus 13.5 measures from south; add 180).
-  const double az = std::atan2(std::sin(H * kDeg), std::cos(H * kDeg) * std::sin(phi) - std::tan(decl) * std::cos(phi)) / kDeg;
+  const double az =
+      std::atan2(std::sin(H * kDeg), std::cos(H * kDeg) * std::sin(phi) - std::tan(decl) * std::cos(phi)) / kDeg;
   SunAngles s;
   s.azimuth_deg = wrap360(az + 180.0);
   s.elevation_deg = 90.0 - zen + refraction_deg(90.0 - zen);

@@ -40,12 +40,15 @@ void write_dem(const std::string& path, const heightmap::Georeference& geo) {
   heightmap::write_heightmap(path, d);
 }
 
-std::string scene(const std::string& camera, const std::string& transform = "[]", const std::string& extra_objects = "") {
+std::string scene(const std::string& camera, const std::string& transform = "[]",
+                  const std::string& extra_objects = "") {
   return R"({
-    "camera": )" + camera + R"(,
+    "camera": )" +
+         camera + R"(,
     "film": {"width": 32, "height": 24, "spp": 4},
     "lights": [{"type": "sky", "up": [0, 0, 1], "scale": 0.02, "sun": {"azimuth": 315, "elevation": 40}}],
-    "objects": [{"geometry": "dem.nyh", "transform": )" + transform + "}" + extra_objects + R"(]
+    "objects": [{"geometry": "dem.nyh", "transform": )" +
+         transform + "}" + extra_objects + R"(]
   })";
 }
 
@@ -145,9 +148,11 @@ TEST(GeoTiff, GeographicCrsAndARotatedHeightmap) {
   write_dem(dir / "dem.nyh", g);
   // The heightmap turned into a +Y-up scene (north = -Z): the camera looks down -Y with up -Z.
   // Centre: local (500, 600) m -> scene (500, 0, -600); 480 m tall, 20 m pixels.
-  write_text(dir / "s.json",
-             scene(R"({"type": "orthographic", "position": [500, 100, -600], "look_at": [500, 0, -600], "up": [0, 0, -1], "height": 480})",
-                   R"([{"rotate": {"axis": [1, 0, 0], "angle": -90}}])"));
+  write_text(
+      dir / "s.json",
+      scene(
+          R"({"type": "orthographic", "position": [500, 100, -600], "look_at": [500, 0, -600], "up": [0, 0, -1], "height": 480})",
+          R"([{"rotate": {"axis": [1, 0, 0], "angle": -90}}])"));
   ToolRun r = render({dir / "s.json", "-o", dir / "map.exr", "--geotiff", dir / "map.tif", "-q"});
   ASSERT_EQ(r.code, 0) << r.err;
   Corners c = read_back(dir / "map.tif");
@@ -168,14 +173,19 @@ TEST(GeoTiff, RefusesViewsThatAreNotGeoreferencedMaps) {
   write_dem(dir / "dem.nyh", g);
   heightmap::Georeference plain;  // no CRS
   write_dem(dir / "plain.nyh", plain);
-  const std::string down = R"({"type": "orthographic", "position": [8, 6, 50], "look_at": [8, 6, 0], "up": [0, 1, 0], "height": 10})";
+  const std::string down =
+      R"({"type": "orthographic", "position": [8, 6, 50], "look_at": [8, 6, 0], "up": [0, 1, 0], "height": 10})";
   struct Case {
     std::string name, scene, message;
   } cases[] = {
       {"perspective", scene(R"({"position": [8, 6, 50], "look_at": [8, 6, 0], "up": [0, 1, 0]})"), "orthographic"},
-      {"tilted", scene(R"({"type": "orthographic", "position": [8, 0, 50], "look_at": [8, 6, 0], "up": [0, 1, 0], "height": 10})"),
+      {"tilted",
+       scene(
+           R"({"type": "orthographic", "position": [8, 0, 50], "look_at": [8, 6, 0], "up": [0, 1, 0], "height": 10})"),
        "straight down"},
-      {"east up", scene(R"({"type": "orthographic", "position": [8, 6, 50], "look_at": [8, 6, 0], "up": [1, 0, 0], "height": 10})"),
+      {"east up",
+       scene(
+           R"({"type": "orthographic", "position": [8, 6, 50], "look_at": [8, 6, 0], "up": [1, 0, 0], "height": 10})"),
        "north up"},
       {"rotated heightmap", scene(down, R"([{"rotate": {"axis": [0, 0, 1], "angle": 10}}])"), "north up"},
       {"two heightmaps", scene(down, "[]", R"(, {"geometry": "dem.nyh", "transform": [{"translate": [100, 0, 0]}]})"),
@@ -198,6 +208,7 @@ TEST(GeoTiff, RefusesViewsThatAreNotGeoreferencedMaps) {
   EXPECT_NE(r.err.find("--geotiff must name a .tif file"), std::string::npos) << r.err;
   // The directory holds only what the test wrote.
   size_t n = 0;
-  for (auto& e : fs::directory_iterator(dir.path())) n += e.path().filename() != "s.json" && e.path().extension() != ".nyh";
+  for (auto& e : fs::directory_iterator(dir.path()))
+    n += e.path().filename() != "s.json" && e.path().extension() != ".nyh";
   EXPECT_EQ(n, 0u);
 }

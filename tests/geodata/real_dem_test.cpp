@@ -120,6 +120,7 @@ TEST(RealDem, SrtmTileThroughNytrHeightmap) {
   ToolRun info = run_tool(NYTR_INFO_BIN, {dir / "holes.nyh"});
   ASSERT_EQ(info.code, 0) << info.err;
   EXPECT_NE(info.out.find("size:         144 x 44 samples"), std::string::npos) << info.out;
-  EXPECT_NE(info.out.find("no-data:      " + std::to_string(n2500) + " of 6336 samples"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("no-data:      " + std::to_string(n2500) + " of 6336 samples"), std::string::npos)
+      << info.out;
   EXPECT_NE(info.out.find("CRS:          WGS 84 (GEOGCRS), geographic"), std::string::npos) << info.out;
 }

@@ -30,9 +30,11 @@ std::string scene(const std::string& sun, int seed) {
   return R"({
     "camera": {"type": "orthographic", "position": [400, 400, 100], "look_at": [400, 400, 0], "up": [0, 1, 0], "height": 300},
     "film": {"width": 12, "height": 12, "spp": 64},
-    "seed": )" + std::to_string(seed) + R"(,
+    "seed": )" +
+         std::to_string(seed) + R"(,
     "lights": [{"name": "day", "type": "sky", "turbidity": 3, "up": [0, 0, 1], "scale": 0.01, "resolution": 256,
-                "sun": )" + sun + R"(}],
+                "sun": )" +
+         sun + R"(}],
     "objects": [{"geometry": "flat.nyh", "material": "white"}],
     "materials": {"white": {"nodes": {"d": {"type": "lambert", "color": 0.5}}, "output": "d"}},
     "light_groups": {"skylight": ["day"], "sunlight": ["day/sun"]}
@@ -103,15 +105,19 @@ TEST(SkyRender, SunFromPlaceAndTime) {
   write_flat(dir / "flat.nyh");
   const lights::SunAngles a = lights::solar_position(39.742476, -105.1786, {2003, 10, 17, 12, 30, 30, -7});
   expect_plane_radiance(
-      render_seeds(dir, R"({"latitude": 39.742476, "longitude": -105.1786, "date": "2003-10-17", "time": "12:30:30", "utc_offset": -7})"),
+      render_seeds(
+          dir,
+          R"({"latitude": 39.742476, "longitude": -105.1786, "date": "2003-10-17", "time": "12:30:30", "utc_offset": -7})"),
       a.elevation_deg);
 }
 
 TEST(SkyRender, SunBelowTheHorizonIsAnInputError) {
   ScratchDir dir;
   write_flat(dir / "flat.nyh");
-  write_text(dir / "s.json",
-             scene(R"({"latitude": 39.74, "longitude": -105.18, "date": "2003-10-17", "time": "02:00", "utc_offset": -7})", 0));
+  write_text(
+      dir / "s.json",
+      scene(R"({"latitude": 39.74, "longitude": -105.18, "date": "2003-10-17", "time": "02:00", "utc_offset": -7})",
+            0));
   ToolRun r = render({dir / "s.json", "-o", dir / "o.exr", "-q"});
   EXPECT_EQ(r.code, 3);
   EXPECT_NE(r.err.find("s.json:/lights/0/sun: the sun is below the horizon"), std::string::npos) << r.err;

@@ -31,7 +31,8 @@ uint8_t to_srgb8(float linear) {
 GeoTiffPlan plan_geotiff(const render::World& w) {
   const render::Camera& cam = w.camera;
   if (!cam.orthographic)
-    throw UsageError("--geotiff needs an orthographic top-down camera (camera.type \"orthographic\"), not a perspective one");
+    throw UsageError(
+        "--geotiff needs an orthographic top-down camera (camera.type \"orthographic\"), not a perspective one");
   const render::Instance* inst = nullptr;
   int count = 0;
   for (const render::Instance& i : w.instances)
@@ -40,7 +41,8 @@ GeoTiffPlan plan_geotiff(const render::World& w) {
       ++count;
     }
   if (count != 1)
-    throw UsageError("--geotiff needs exactly one heightmap (.nyh) object in the scene, found " + std::to_string(count));
+    throw UsageError("--geotiff needs exactly one heightmap (.nyh) object in the scene, found " +
+                     std::to_string(count));
   size_t index = 0;
   while (w.heightfields[index].get() != inst->heightfield) ++index;
   const heightmap::HeightmapFile& hm = *w.heightmap_files[index];
@@ -52,16 +54,20 @@ GeoTiffPlan plan_geotiff(const render::World& w) {
   // scene's values (the renderer's float camera agrees to float precision).
   const scene::CameraDesc& cd = w.desc.camera;
   const glm::dvec3 position(cd.position), forward = glm::normalize(glm::dvec3(cd.look_at) - position);
-  const glm::dvec3 cam_right = glm::normalize(glm::cross(forward, glm::dvec3(cd.up))), cam_up = glm::cross(cam_right, forward);
+  const glm::dvec3 cam_right = glm::normalize(glm::cross(forward, glm::dvec3(cd.up))),
+                   cam_up = glm::cross(cam_right, forward);
   const glm::dmat4 to_local = glm::inverse(glm::dmat4(inst->to_world));
   const glm::dmat3 r(to_local);
-  const glm::dvec3 f = glm::normalize(r * forward), right = glm::normalize(r * cam_right), up = glm::normalize(r * cam_up);
+  const glm::dvec3 f = glm::normalize(r * forward), right = glm::normalize(r * cam_right),
+                   up = glm::normalize(r * cam_up);
   const double tol = 1e-5;  // radians, about 2 arc seconds
   if (glm::length(f - glm::dvec3(0, 0, -1)) > tol)
     throw UsageError("--geotiff needs the camera to look straight down onto the heightmap (its -z); it looks along (" +
-                     std::to_string(f.x) + ", " + std::to_string(f.y) + ", " + std::to_string(f.z) + ") in the heightmap's frame");
+                     std::to_string(f.x) + ", " + std::to_string(f.y) + ", " + std::to_string(f.z) +
+                     ") in the heightmap's frame");
   if (glm::length(up - glm::dvec3(0, 1, 0)) > tol || glm::length(right - glm::dvec3(1, 0, 0)) > tol)
-    throw UsageError("--geotiff needs north up in the image: camera.up along the heightmap's +y (north), so east is to the right");
+    throw UsageError(
+        "--geotiff needs north up in the image: camera.up along the heightmap's +y (north), so east is to the right");
   // Film position (pixels) -> local metres -> CRS units.
   const double half_h = 0.5 * double(cd.ortho_height), aspect = double(cam.width) / double(cam.height);
   auto crs = [&](double fx, double fy) {
@@ -104,20 +110,26 @@ void write_geotiff(const std::string& path, const film::ExrImage& img, const Geo
   AtomicOutput out(path);
   {
     const char* options[] = {"PHOTOMETRIC=RGB", "ALPHA=YES", "COMPRESS=DEFLATE", nullptr};
-    std::unique_ptr<GDALDataset> ds(drv->Create(out.temp_path().c_str(), w, h, 4, GDT_Byte, const_cast<char**>(options)));
+    std::unique_ptr<GDALDataset> ds(
+        drv->Create(out.temp_path().c_str(), w, h, 4, GDT_Byte, const_cast<char**>(options)));
     if (!ds) fail("cannot create the GeoTIFF");
     double gt[6];
     std::copy(plan.geotransform.begin(), plan.geotransform.end(), gt);
     if (ds->SetGeoTransform(gt) != CE_None) fail("cannot set the geotransform");
     OGRSpatialReference srs;
-    if (srs.importFromWkt(plan.crs_wkt.c_str()) != OGRERR_NONE) fail("the CRS of " + plan.heightmap + " is not valid WKT");
+    if (srs.importFromWkt(plan.crs_wkt.c_str()) != OGRERR_NONE)
+      fail("the CRS of " + plan.heightmap + " is not valid WKT");
     if (ds->SetSpatialRef(&srs) != CE_None) fail("cannot set the CRS");
     ds->SetMetadataItem("AREA_OR_POINT", "Area");
     ds->SetMetadataItem("TIFFTAG_SOFTWARE", "nytr-render");
     for (int b = 0; b < 4; ++b) {
       GDALRasterBand* band = ds->GetRasterBand(b + 1);
-      band->SetColorInterpretation(b == 0 ? GCI_RedBand : b == 1 ? GCI_GreenBand : b == 2 ? GCI_BlueBand : GCI_AlphaBand);
-      if (band->RasterIO(GF_Write, 0, 0, w, h, bands[b].data(), w, h, GDT_Byte, 0, 0) != CE_None) fail("cannot write the pixels");
+      band->SetColorInterpretation(b == 0   ? GCI_RedBand
+                                   : b == 1 ? GCI_GreenBand
+                                   : b == 2 ? GCI_BlueBand
+                                            : GCI_AlphaBand);
+      if (band->RasterIO(GF_Write, 0, 0, w, h, bands[b].data(), w, h, GDT_Byte, 0, 0) != CE_None)
+        fail("cannot write the pixels");
     }
     ds->FlushCache();
     ds.reset();
