@@ -15,6 +15,8 @@
 #                         e.g. 46.5,8.0,2024-06-21,16:00,2
 #   --turbidity T         sky turbidity (default: 3)
 #   --exposure S          the sky's scale: daylight radiance times S (default: 0.02)
+#   --tint hypsometric|plain  ground colour: elevation tints over the DEM's height range, or one
+#                         grey-brown (default: hypsometric)
 #
 # Writes OUT/NAME.nyh, OUT/NAME-map.{exr,png,tif}, OUT/NAME-oblique.{exr,png} and the scene files
 # OUT/NAME-{map,oblique}.json. NYTR_BIN points at the tools (default: build/bin). A stage whose
@@ -29,6 +31,7 @@ usage() { sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed -e '$d' -e 's/^# \{0
 die() { echo "geodata: $*" >&2; exit 2; }
 
 dem="" out="$root/out/geodata" view=both size=512 spp=64 exaggeration=1 sun="315,35" sun_at="" turbidity=3 exposure=0.02
+tint=hypsometric
 while [[ $# -gt 0 ]]; do
   case "$1" in
     -h|--help) usage ;;
@@ -41,6 +44,7 @@ while [[ $# -gt 0 ]]; do
     --sun-at) sun_at="${2:?}"; shift 2 ;;
     --turbidity) turbidity="${2:?}"; shift 2 ;;
     --exposure) exposure="${2:?}"; shift 2 ;;
+    --tint) tint="${2:?}"; shift 2 ;;
     -*) die "unknown option '$1' (see --help)" ;;
     *) [[ -z "$dem" ]] || die "one DEM only (got '$dem' and '$1')"; dem="$1"; shift ;;
   esac
@@ -48,6 +52,7 @@ done
 [[ -n "$dem" ]] || die "no DEM given (see --help)"
 [[ -f "$dem" ]] || { echo "geodata: $dem: no such file" >&2; exit 3; }
 case "$view" in map|oblique|both) ;; *) die "--view takes map, oblique or both (got '$view')" ;; esac
+case "$tint" in hypsometric|plain) ;; *) die "--tint takes hypsometric or plain (got '$tint')" ;; esac
 [[ "$size" =~ ^[0-9]+$ && "$size" -ge 8 ]] || die "--size takes a width of at least 8 pixels (got '$size')"
 [[ "$spp" =~ ^[0-9]+$ && "$spp" -ge 1 ]] || die "--spp takes a positive integer (got '$spp')"
 num='-?[0-9]+([.][0-9]*)?'
@@ -113,7 +118,13 @@ read -r cx cy fw fh zmax diag <<< "$(awk -v W="$W" -v H="$H" -v sx="$sx" -v sy="
 # Square pixels: the width covers the footprint exactly, the height to within half a pixel.
 read -r map_h view_h <<< "$(awk -v w="$size" -v fw="$fw" -v fh="$fh" \
   'BEGIN { h = int(w * fh / fw + 0.5); if (h < 1) h = 1; printf "%d %.9g\n", h, fw * h / w }')"
-material='"materials": {"ground": {"nodes": {"g": {"type": "lambert", "color": [0.42, 0.40, 0.34]}}, "output": "g"}}'
+if [[ "$tint" == hypsometric ]]; then
+  # Elevation (object space: after exaggeration) through the hypsometric ramp, over the DEM's range.
+  read -r zlo zhi <<< "$(awk -v lo="$hmin" -v hi="$hmax" -v k="$exaggeration" 'BEGIN { printf "%.9g %.9g\n", lo * k, (hi > lo ? hi : lo + 1) * k }')"
+  material="\"materials\": {\"ground\": {\"nodes\": {\"h\": {\"type\": \"elevation\"}, \"tint\": {\"type\": \"ramp\", \"input\": \"h\", \"min\": $zlo, \"max\": $zhi, \"preset\": \"hypsometric\"}, \"g\": {\"type\": \"lambert\", \"color\": \"tint\"}}, \"output\": \"g\"}}"
+else
+  material='"materials": {"ground": {"nodes": {"g": {"type": "lambert", "color": [0.42, 0.40, 0.34]}}, "output": "g"}}'
+fi
 sky="{\"name\": \"sky\", \"type\": \"sky\", \"up\": [0, 0, 1], \"turbidity\": $turbidity, \"scale\": $exposure, \"ground_albedo\": 0.2, \"sun\": $sun_json}"
 object="{\"name\": \"$name\", \"geometry\": \"$(basename "$nyh")\", \"material\": \"ground\"}"
 write_if_changed "$out/$name-map.json" <<EOF2
@@ -127,7 +138,7 @@ write_if_changed "$out/$name-map.json" <<EOF2
 EOF2
 # Oblique: from the south-south-west, 15 degrees down, the whole DEM in a 40 degree view.
 read -r ox oy oz lz <<< "$(awk -v cx="$cx" -v cy="$cy" -v d="$diag" -v lo="$hmin" -v hi="$hmax" -v k="$exaggeration" \
-  'BEGIN { r = 0.8 * d; mid = (lo + hi) / 2 * k; a = 15 * 3.14159265358979 / 180; b = 200 * 3.14159265358979 / 180;
+  'BEGIN { r = 0.9 * d; mid = (lo + hi) / 2 * k; a = 15 * 3.14159265358979 / 180; b = 200 * 3.14159265358979 / 180;
            printf "%.9g %.9g %.9g %.9g\n", cx + r * cos(a) * sin(b), cy + r * cos(a) * cos(b), mid + r * sin(a), mid }')"
 write_if_changed "$out/$name-oblique.json" <<EOF2
 {

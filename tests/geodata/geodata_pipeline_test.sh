@@ -32,6 +32,8 @@ awk -v a="$dx0" -v b="$mx0" -v c="$dx1" -v d="$mx1" -v e="$dy0" -v f="$my0" -v g
   fail "the map does not cover the DEM: $dx0 $dy0 $dx1 $dy1 vs $mx0 $my0 $mx1 $my1 (pixel $py)"
 gdalinfo "$out/$n-map.tif" | grep -q 'GEOGCRS\["WGS 84"' || fail "the GeoTIFF has no WGS 84 CRS"
 "$bin/nytr-info" "$out/$n-map.exr" | grep -q "nytr/spp: 2" || fail "the map EXR is not the 2 spp render"
+# Hypsometric tints by default, over the DEM's height range (2186 .. 3326 m).
+grep -q '"type": "ramp", "input": "h", "min": 2186, "max": 3326, "preset": "hypsometric"' "$out/$n-map.json" || fail "no hypsometric ramp"
 
 # A second run does nothing; a new sun re-renders both views but not the heightmap; a new
 # exaggeration redoes everything.
@@ -53,9 +55,11 @@ grep -q "^+ .*nytr-render .*-map.json" "$out/log4" || fail "a new heightmap did 
 "$root/pipelines/geodata.sh" "$dem" -o "$out" --size 48 --spp 2 --view map --sun-at 40.19,-105.5,2024-07-01,15:00,-6 2> "$out/log5"
 grep -q '"latitude": 40.19, "longitude": -105.5, "date": "2024-07-01", "time": "15:00", "utc_offset": -6' "$out/$n-map.json" ||
   fail "--sun-at did not reach the scene"
+"$root/pipelines/geodata.sh" "$dem" -o "$out" --size 48 --spp 2 --view map --tint plain 2> "$out/log5b"
+grep -q '"color": \[0.42, 0.40, 0.34\]' "$out/$n-map.json" || fail "--tint plain did not reach the scene"
 
 # Usage errors: exit 2, nothing run.
-for args in "" "$dem --view sideways" "$dem --sun 45" "$dem --spp 0" "$dem --bogus" "$dem $dem"; do
+for args in "" "$dem --view sideways" "$dem --tint purple" "$dem --sun 45" "$dem --spp 0" "$dem --bogus" "$dem $dem"; do
   set +e
   # shellcheck disable=SC2086
   "$root/pipelines/geodata.sh" $args -o "$out/bad" 2> "$out/log6"
