@@ -1,0 +1,84 @@
+#include "effector/outline.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace nytr::effector {
+
+void GBuffer::resize(int w, int h) {
+  width = w;
+  height = h;
+  size_t n = size_t(w) * size_t(h);
+  depth.assign(n, kInfinity);
+  N.assign(n, Vec3(0.f));
+  object_id.assign(n, 0xFFFFFFFFu);
+  material_id.assign(n, 0xFFFFFFFFu);
+}
+
+bool is_edge_pair(const GBuffer& g, size_t a, size_t b, const OutlineParams& p) {
+  if (p.ids && g.object_id[a] != g.object_id[b]) return true;
+  bool hit_a = std::isfinite(g.depth[a]), hit_b = std::isfinite(g.depth[b]);
+  if (p.depth > 0.f) {
+    if (hit_a != hit_b) return true;
+    if (hit_a && std::abs(g.depth[a] - g.depth[b]) > p.depth * std::min(g.depth[a], g.depth[b])) return true;
+  }
+  if (p.normal_degrees < 180.f && hit_a && hit_b) {
+    float la = glm::length(g.N[a]), lb = glm::length(g.N[b]);
+    if (la > 0.f && lb > 0.f) {
+      float c = glm::dot(g.N[a], g.N[b]) / (la * lb);
+      if (c < std::cos(glm::radians(p.normal_degrees))) return true;
+    }
+  }
+  return false;
+}
+
+namespace {
+
+bool is_edge_pixel(const GBuffer& g, int x, int y, const OutlineParams& p) {
+  size_t a = g.index(x, y);
+  const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
+  for (int k = 0; k < 4; ++k) {
+    int nx = x + dx[k], ny = y + dy[k];
+    if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
+    if (is_edge_pair(g, a, g.index(nx, ny), p)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::vector<float> outline_coverage(const GBuffer& g, const std::vector<const OutlineParams*>& outline_of_material) {
+  std::vector<float> cov(size_t(g.width) * size_t(g.height), 0.f);
+  // One edge mask per outline (materials may share thresholds, but each has its own node).
+  std::map<const OutlineParams*, std::vector<uint8_t>> edges;
+  auto edge_mask = [&](const OutlineParams* p) -> const std::vector<uint8_t>& {
+    auto it = edges.find(p);
+    if (it != edges.end()) return it->second;
+    std::vector<uint8_t> e(cov.size());
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) e[g.index(x, y)] = is_edge_pixel(g, x, y, *p);
+    return edges.emplace(p, std::move(e)).first->second;
+  };
+  for (int y = 0; y < g.height; ++y) {
+    for (int x = 0; x < g.width; ++x) {
+      uint32_t m = g.material_id[g.index(x, y)];
+      if (m >= outline_of_material.size() || !outline_of_material[m]) continue;
+      const OutlineParams& p = *outline_of_material[m];
+      const std::vector<uint8_t>& e = edge_mask(&p);
+      // Search the square that can hold an edge pixel nearer than `width`.
+      int r = int(std::ceil(p.width));
+      float best = kInfinity;
+      for (int oy = -r; oy <= r; ++oy)
+        for (int ox = -r; ox <= r; ++ox) {
+          int sx = x + ox, sy = y + oy;
+          if (sx < 0 || sy < 0 || sx >= g.width || sy >= g.height || !e[g.index(sx, sy)]) continue;
+          best = std::min(best, std::sqrt(float(ox * ox + oy * oy)));
+        }
+      cov[g.index(x, y)] = std::clamp(p.width - best, 0.f, 1.f);
+    }
+  }
+  return cov;
+}
+
+}  // namespace nytr::effector

@@ -1,0 +1,174 @@
+#include "effector/whitted.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace nytr::effector {
+
+WhittedTracer::WhittedTracer(const render::World& w, const std::vector<EffectProgram>& programs, WhittedSettings s)
+    : world_(w), programs_(programs), settings_(s) {
+  groups_ = std::min(int(w.light_group_names.size()), kMaxLightGroups);
+  int env = w.lights.environment_index();
+  if (env >= 0) {
+    const lights::Light& l = w.lights[size_t(env)];
+    ambient_ = l.type == lights::LightType::image_environment ? l.env->average() : l.radiance;
+    env_group_ = int(l.group);
+  }
+}
+
+void WhittedTracer::add_to_groups(LightBreakdown& b, const Color& c, const LightBreakdown& from) const {
+  if (groups_ == 0) return;
+  float total = 0.f;
+  for (int g = 0; g < from.group_count; ++g) total += luminance(from.group[size_t(g)]);
+  if (!(total > 0.f)) {
+    b.group[0] += c;
+    return;
+  }
+  for (int g = 0; g < from.group_count; ++g) b.group[size_t(g)] += c * (luminance(from.group[size_t(g)]) / total);
+}
+
+LightBreakdown WhittedTracer::shade(const render::SurfaceInteraction& si, const Vec3& wo,
+                                    const pbs::CompiledMaterial& m, Vec2 film, int depth, uint64_t& rays) const {
+  LightBreakdown b;
+  b.group_count = groups_;
+  const bool front = glm::dot(wo, si.Ng) > 0.f;
+  const Vec3 N = front ? si.N : -si.N, Ng = front ? si.Ng : -si.Ng;
+  pbs::ShadingPoint sp{si.P, N, si.uv, si.object_id};
+  pbs::ViewResponse vr = m.view_response(sp);
+  b.albedo = vr.diffuse;
+  auto to_group = [&](int g, const Color& c) {
+    if (g >= 0 && g < groups_) b.group[size_t(g)] += c;
+  };
+
+  Color Le = m.emission(sp, front);
+  b.emission = Le;
+  if (si.light >= 0) to_group(int(world_.lights[size_t(si.light)].group), Le);
+  else to_group(0, Le);
+
+  const bool diffuse = luminance(vr.diffuse) > 0.f, glossy = luminance(vr.specular) > 0.f;
+  if (diffuse || glossy) {
+    const Vec3 mirror_dir = pbs::reflect(wo, N);
+    for (size_t i = 0; i < world_.lights.size(); ++i) {
+      const lights::Light& l = world_.lights[i];
+      Vec3 wi;
+      float dist;
+      Color E_normal;  // irradiance on a surface facing the light
+      switch (l.type) {
+        case lights::LightType::point:
+        case lights::LightType::spot: {
+          auto s = world_.lights.sample_Li(l, si.P, Vec2(0.5f));
+          if (!s) continue;
+          wi = s->wi;
+          dist = s->dist;
+          E_normal = s->L;
+          break;
+        }
+        case lights::LightType::directional:
+          wi = l.axis;
+          dist = kInfinity;
+          E_normal = l.irradiance;
+          break;
+        case lights::LightType::triangle: {
+          Vec3 c = (l.v0 + l.v1 + l.v2) / 3.f, d = c - si.P;
+          dist = glm::length(d);
+          if (!(dist > 0.f)) continue;
+          wi = d / dist;
+          float cos_l = -glm::dot(wi, l.normal);
+          bool light_front = cos_l > 0.f;
+          if (!light_front && !l.two_sided) continue;
+          Color Le_l;
+          if (l.constant_emission) {
+            Le_l = light_front ? l.emission_front : l.emission_back;
+          } else {
+            pbs::ShadingPoint lp{c, light_front ? l.normal : -l.normal, (l.uv0 + l.uv1 + l.uv2) / 3.f, l.object_id};
+            Le_l = l.material->emission(lp, light_front);
+          }
+          E_normal = Le_l * (l.area * std::abs(cos_l) / (dist * dist));
+          break;
+        }
+        default: continue;  // environments: the ambient term
+      }
+      float cos_i = glm::dot(N, wi);
+      if (cos_i <= 0.f || glm::dot(Ng, wi) <= 0.f) continue;
+      Color E = E_normal * cos_i;
+      Color fd = vr.diffuse * kInvPi * E, fs(0.f);
+      if (glossy) {
+        float ca = std::max(0.f, glm::dot(wi, mirror_dir));
+        fs = vr.specular * ((vr.exponent + 2.f) * kInv2Pi * std::pow(ca, vr.exponent)) * E;
+      }
+      b.unshadowed_direct += fd + fs;
+      ++rays;
+      if (world_.intersector->occluded(world_.spawn_to(si.P, si.Ng, wi, dist))) continue;
+      b.direct_diffuse += fd;
+      b.direct_specular += fs;
+      to_group(int(l.group), fd + fs);
+    }
+    Color amb = vr.diffuse * ambient_;
+    b.indirect_diffuse += amb;
+    to_group(env_group_, amb);
+  }
+
+  if (depth >= settings_.max_depth) return b;
+  Color refl = vr.reflection, trans(0.f);
+  Vec3 wt(0.f);
+  if (luminance(vr.transmission) > 0.f) {
+    // Fresnel at the actual angle (the view response holds the normal-incidence value).
+    float F = pbs::fresnel_dielectric(glm::dot(wo, si.N), vr.ior);
+    float F0 = pbs::fresnel_dielectric(1.f, vr.ior);
+    float eta = front ? vr.ior : 1.f / vr.ior;
+    wt = glm::refract(-wo, N, 1.f / eta);
+    if (glm::dot(wt, wt) == 0.f) F = 1.f;  // total internal reflection
+    refl = F0 > 0.f ? vr.reflection * (F / F0) : vr.reflection;
+    if (F0 <= 0.f || luminance(vr.reflection) <= 0.f) refl = Color(F);
+    trans = vr.transmission * (1.f - F);
+  }
+  if (luminance(refl) > 0.f) {
+    LightBreakdown sub;
+    bool h;
+    render::SurfaceInteraction s2;
+    Color c = trace(world_.spawn(si.P, si.Ng, pbs::reflect(wo, N)), film, depth + 1, &sub, &h, &s2, rays) * refl;
+    b.indirect_specular += c;
+    add_to_groups(b, c, sub);
+  }
+  if (luminance(trans) > 0.f) {
+    LightBreakdown sub;
+    bool h;
+    render::SurfaceInteraction s2;
+    Color c = trace(world_.spawn(si.P, si.Ng, glm::normalize(wt)), film, depth + 1, &sub, &h, &s2, rays) * trans;
+    b.indirect_specular += c;
+    add_to_groups(b, c, sub);
+  }
+  return b;
+}
+
+Color WhittedTracer::trace(const intersect::Ray& ray, Vec2 film, int depth, LightBreakdown* light, bool* hit,
+                           render::SurfaceInteraction* si_out, uint64_t& rays) const {
+  ++rays;
+  intersect::Hit h;
+  if (!world_.intersector->intersect(ray, h)) {
+    *hit = false;
+    *light = LightBreakdown();
+    light->group_count = groups_;
+    Color Le = world_.lights.environment_Le(ray.d);
+    light->emission = Le;
+    if (env_group_ >= 0 && env_group_ < groups_) light->group[size_t(env_group_)] = Le;
+    return Le;
+  }
+  *hit = true;
+  render::SurfaceInteraction si = world_.interaction(ray, h);
+  *si_out = si;
+  const Vec3 wo = -ray.d;
+  const EffectProgram& prog = programs_[si.material_id];
+  std::vector<LightBreakdown> parts(prog.roots.size());
+  for (size_t r = 0; r < prog.roots.size(); ++r) parts[r] = shade(si, wo, *prog.roots[r], film, depth, rays);
+  *light = parts[0];
+  if (prog.nodes.empty()) return parts[0].total();
+  EffectPoint pt;
+  bool front = glm::dot(wo, si.Ng) > 0.f;
+  pt.sp = pbs::ShadingPoint{si.P, front ? si.N : -si.N, si.uv, si.object_id};
+  pt.wo = wo;
+  pt.film = film;
+  return prog.evaluate(parts, pt);
+}
+
+}  // namespace nytr::effector

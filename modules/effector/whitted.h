@@ -1,0 +1,66 @@
+// effector/whitted.h — path A's classical ray tracer (Whitted 1980) over the physical renderer's
+// World, filling the light breakdown (breakdown.h) at each point it shades and then running that
+// material's effect nodes.
+//
+// What it computes (README.md, "Path A"), for the view response (diffuse reflectance kd, Phong
+// specular ks and exponent n, mirror reflectance, transmission and IOR) of a light-integration node:
+//   * direct light from point, spot and directional lights (directional lights of any angular size
+//     as a delta light along their axis) and from every emissive triangle as a point light at its
+//     centroid with intensity Le x area x cos, each with one hard shadow ray:
+//       diffuse  kd / pi x E,   specular  ks (n + 2) / (2 pi) cos^n(alpha) x E,
+//     E the irradiance the light gives the surface, alpha the angle between the light direction and
+//     the mirror direction: the energy-normalised Phong model of the physical half, so for these
+//     lights path A's direct light equals nytr-render's;
+//   * an ambient term, the classical stand-in for light from the environment: kd x the environment's
+//     mean radiance (exact for an unoccluded diffuse surface under a constant environment), counted as
+//     indirect diffuse;
+//   * mirror reflection and refraction (Fresnel weighted for dielectrics) to a depth limit, counted
+//     as indirect specular; what the mirror shows is that surface's effected colour;
+//   * emission of the surface and, for rays leaving the scene, the environment.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "effector/breakdown.h"
+#include "effector/effects.h"
+#include "render/world.h"
+
+namespace nytr::effector {
+
+struct WhittedSettings {
+  int max_depth = 8;  // reflection / refraction bounces
+};
+
+class WhittedTracer {
+ public:
+  // `programs[i]` is the effector program of world material i (one per material).
+  WhittedTracer(const render::World& world, const std::vector<EffectProgram>& programs, WhittedSettings settings);
+
+  // Colour arriving along `ray` (after effects), for the camera sample at `film`. `light` receives the
+  // breakdown of the first light-integration node at the surface hit (the environment's light as
+  // emission when the ray escapes); `hit` whether a surface was hit, and `si` that surface.
+  Color trace(const intersect::Ray& ray, Vec2 film, int depth, LightBreakdown* light, bool* hit,
+              render::SurfaceInteraction* si, uint64_t& rays) const;
+
+  // The breakdown of light-integration node `material` at `si` seen from `wo` (towards the viewer).
+  LightBreakdown shade(const render::SurfaceInteraction& si, const Vec3& wo, const pbs::CompiledMaterial& material,
+                       Vec2 film, int depth, uint64_t& rays) const;
+
+  // The ambient radiance (mean environment radiance; 0 without an environment light).
+  Color ambient() const { return ambient_; }
+
+ private:
+  // Adds `c` (what a reflected or refracted ray brought) to b's groups, in the proportion of the
+  // groups of the light it came from (`from`); to group 0 when that light has none.
+  void add_to_groups(LightBreakdown& b, const Color& c, const LightBreakdown& from) const;
+
+  const render::World& world_;
+  const std::vector<EffectProgram>& programs_;
+  WhittedSettings settings_;
+  Color ambient_{0.f};
+  int env_group_ = -1;
+  int groups_ = 0;
+};
+
+}  // namespace nytr::effector

@@ -1,0 +1,55 @@
+#include "effect_tool.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "core/error.h"
+#include "core/file.h"
+#include "core/log.h"
+#include "effector/effect_render.h"
+#include "render_tool.h"
+#include "scene/scene.h"
+
+namespace nytr::tools {
+
+int run_effect(const EffectCommand& cmd) {
+  if (file_extension(cmd.output) != "exr") throw UsageError("-o must name an .exr file (got '" + cmd.output + "')");
+  auto t0 = std::chrono::steady_clock::now();
+  // The scene document as nytr-render builds it from the same options.
+  RenderCommand rc;
+  rc.input = cmd.input;
+  rc.size = cmd.size;
+  rc.sets = cmd.sets;
+  SceneSource src = scene_source(rc);
+  scene::SceneDesc desc = scene::parse_scene(nlohmann::json::parse(src.document_json), src.file, src.base_dir);
+  std::string png;
+  if (!cmd.no_preview) {
+    std::filesystem::path p(cmd.output);
+    png = (p.parent_path() / (p.stem().string() + ".png")).string();
+  }
+  {
+    AtomicOutput probe(cmd.output);  // fail on an unwritable output before loading anything heavy
+  }
+  TerminalProgress load_progress("loading");
+  effector::EffectScene scene = effector::load_effect_scene(std::move(desc), load_progress.fn());
+  load_progress.finish();
+  double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  effector::EffectOptions opts;
+  opts.threads = cmd.threads;
+  opts.spp = cmd.spp;
+  opts.max_depth = cmd.max_depth;
+  opts.tile_size = cmd.tile_size;
+  TerminalProgress progress("rendering");
+  effector::EffectStats s = effector::render_effects_to_files(scene, cmd.output, png, opts, progress.fn(), load_s);
+  progress.finish();
+  char line[256];
+  std::snprintf(line, sizeof line, "%dx%d, %d spp, Whitted depth %d, %d threads: render %.3f s (load %.3f s), %.2f Mrays/s",
+                scene.world->desc.film.width, scene.world->desc.film.height, opts.spp, opts.max_depth, s.threads,
+                s.render_seconds, load_s, double(s.rays) / std::max(1e-9, s.render_seconds) * 1e-6);
+  log::info(line);
+  return 0;
+}
+
+}  // namespace nytr::tools

@@ -1,0 +1,26 @@
+// nytr-effect as a library function: tests call it in-process, main() only parses.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace nytr::tools {
+
+struct EffectCommand {
+  std::string input;   // scene .json (or a .nyg: the quick form of nytr-render)
+  std::string output;  // .exr; a .png preview is written beside it unless no_preview
+  std::optional<std::string> size;  // "WxH"
+  int spp = 4;
+  int max_depth = 8;
+  std::vector<std::string> sets;
+  bool no_preview = false;
+  int threads = 0;
+  int tile_size = 32;
+};
+
+// Path A: renders with the Whitted tracer and the effect nodes, writes the outputs; returns the
+// process exit code (errors are thrown).
+int run_effect(const EffectCommand& cmd);
+
+}  // namespace nytr::tools

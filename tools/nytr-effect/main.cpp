@@ -1,0 +1,44 @@
+// nytr-effect: the effector compositor. Path A: a classical Whitted ray tracer evaluating each
+// material's view response and its effect nodes (modules/effector/README.md).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "core/error.h"
+#include "core/tool.h"
+#include "effect_tool.h"
+#include "pbs/node.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"nytr-effect: effector rendering (path A: Whitted ray tracing + effect nodes) of a scene (.json)"};
+  nytr::CommonOptions common;
+  nytr::add_common_options(app, common);
+  nytr::tools::EffectCommand cmd;
+  std::string size, list, describe;
+  app.add_option("input", cmd.input, "Scene file (.json), or a geometry file (.nyg) with its own materials");
+  app.add_option("-o,--output", cmd.output, "Output multi-channel EXR; a PNG preview is written beside it");
+  app.add_option("--size", size, "Image size WxH (overrides film.width/height)");
+  app.add_option("--spp", cmd.spp, "Camera samples per pixel (antialiasing; film.spp is the physical renderer's)")
+      ->check(CLI::Range(1, 4096));
+  app.add_option("--max-depth", cmd.max_depth, "Reflection and refraction bounces")->check(CLI::Range(0, 64));
+  app.add_option("--tile-size", cmd.tile_size, "Tile edge in pixels (work unit of a task)")->check(CLI::Range(8, 1024));
+  app.add_flag("--no-preview", cmd.no_preview, "Do not write the PNG preview");
+  app.add_option("--list", list, "List things and exit: nodes");
+  app.add_option("--describe", describe, "Print the manual of a shade-tree node and exit");
+  return nytr::run_tool("nytr-effect", app, argc, argv, common, [&]() -> int {
+    if (!list.empty()) {
+      if (list != "nodes") throw nytr::UsageError("--list takes nodes");
+      std::fputs(nytr::pbs::list_nodes_text().c_str(), stdout);
+      return 0;
+    }
+    if (!describe.empty()) {
+      std::fputs(nytr::pbs::describe_node_text(describe).c_str(), stdout);
+      return 0;
+    }
+    if (cmd.input.empty()) throw nytr::UsageError("no input given (a scene .json); see --help");
+    if (cmd.output.empty()) throw nytr::UsageError("no output given (-o OUT.exr)");
+    if (!size.empty()) cmd.size = size;
+    cmd.sets = common.sets;
+    cmd.threads = common.threads;
+    return nytr::tools::run_effect(cmd);
+  });
+}
