@@ -26,10 +26,18 @@ EffectScene load_effect_scene(scene::SceneDesc desc, const ProgressFn& progress)
     m.tree = physical_tree(g, m.tree);
     effect_graphs.emplace(name, std::move(g));
   }
+  // Check the effect nodes before the heavy loading, against every light group the world can have
+  // (it adds "default" only when some light is in no group); compiled for real below.
+  pbs::ImageCache images;
+  {
+    std::vector<std::string> groups;
+    for (const auto& [group, members] : desc.light_groups) groups.push_back(group);
+    if (!desc.light_groups.empty()) groups.push_back("default");
+    for (const auto& [name, g] : effect_graphs) compile_effects(g, groups, images);
+  }
   EffectScene s;
   s.world = render::build_world(std::move(desc), progress);
   const render::World& w = *s.world;
-  pbs::ImageCache images;
   // Scene materials come first in the world, in name order (render/world.cpp).
   size_t i = 0;
   for (const auto& [name, m] : w.desc.materials) {

@@ -1,0 +1,266 @@
+// Path A end to end: the real nytr-effect on the bundled soda can (the can where the camera puts it,
+// outlines at its silhouette, toon bands on its body, the label on it) and on bad input (exit codes,
+// messages naming the file and place, nothing written).
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <set>
+
+#include "nytr_test.h"
+
+namespace nytr::test {
+namespace {
+
+using json = nlohmann::json;
+
+ToolRun effect(const std::vector<std::string>& args) { return run_tool(NYTR_EFFECT_BIN, args); }
+
+std::string can_dir() { return source_dir() + "/pipelines/scenes/soda-can"; }
+
+// The scene's camera (soda-can.json), to find where world points land on the image.
+struct Projector {
+  Vec3 pos{0, 10, 32}, fwd, right, up;
+  float tan_half = std::tan(glm::radians(15.f));
+  int w, h;
+  Projector(int w_, int h_) : w(w_), h(h_) {
+    fwd = glm::normalize(Vec3(0, 6, 0) - pos);
+    right = glm::normalize(glm::cross(fwd, Vec3(0, 1, 0)));
+    up = glm::cross(right, fwd);
+  }
+  Vec2 pixel(const Vec3& p) const {
+    Vec3 d = p - pos;
+    float z = glm::dot(d, fwd);
+    float nx = glm::dot(d, right) / (z * tan_half * float(w) / float(h)), ny = glm::dot(d, up) / (z * tan_half);
+    return Vec2((nx + 1.f) * 0.5f * float(w), (1.f - ny) * 0.5f * float(h));
+  }
+};
+
+class PathA : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    for (const char* m : {"soda-can", "ground"}) {
+      ToolRun r = mesh({"-q", can_dir() + "/" + m + ".obj", "-o", dir_ / (std::string(m) + ".nyg")});
+      ASSERT_EQ(r.code, 0) << r.err;
+    }
+  }
+  // Renders the bundled scene at W x H with extra arguments; expects success and a clean stderr.
+  film::ExrImage render_can(const std::string& name, std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {can_dir() + "/soda-can.json", "-q", "--size", std::to_string(W) + "x" + std::to_string(H),
+                                     "--set", "objects.0.geometry=" + json(dir_ / "soda-can.nyg").dump(),
+                                     "--set", "objects.1.geometry=" + json(dir_ / "ground.nyg").dump(),
+                                     "-o", dir_ / (name + ".exr")};
+    args.insert(args.end(), extra.begin(), extra.end());
+    ToolRun r = effect(args);
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    EXPECT_EQ(r.out, "");
+    EXPECT_TRUE(fs::exists(dir_ / (name + ".png")));
+    return film::read_exr(dir_ / (name + ".exr"));
+  }
+  uint32_t can_id(const film::ExrImage& img) {
+    json names = json::parse(img.attributes.at("nytr/object_names"));
+    for (size_t i = 0; i < names.size(); ++i)
+      if (names[i] == "can") return uint32_t(i);
+    ADD_FAILURE() << "no object 'can' in " << names.dump();
+    return 0;
+  }
+  Color beauty(const film::ExrImage& img, int x, int y) {
+    size_t i = size_t(y) * size_t(img.width) + size_t(x);
+    return Color(channel(img, "R")[i], channel(img, "G")[i], channel(img, "B")[i]);
+  }
+  uint32_t object(const film::ExrImage& img, int x, int y) {
+    return img.uint_channels.at("id.object")[size_t(y) * size_t(img.width) + size_t(x)];
+  }
+  // First pixel of the can from the left on row y.
+  int left_edge(const film::ExrImage& img, int y) {
+    uint32_t can = can_id(img);
+    for (int x = 0; x < img.width; ++x)
+      if (object(img, x, y) == can) return x;
+    return -1;
+  }
+  static constexpr int W = 240, H = 180;
+  ScratchDir dir_;
+};
+
+TEST_F(PathA, TheCanIsWhereTheCameraPutsIt) {
+  film::ExrImage img = render_can("can");
+  ASSERT_EQ(img.width, W);
+  EXPECT_EQ(img.attributes.at("nytr/renderer"), "nytr-effect (path A: Whitted)");
+  for (const char* c : {"R", "G", "B", "A", "depth.Z", "N.X", "P.Y", "albedo.R", "direct.R", "indirect.R", "emission.R"})
+    EXPECT_TRUE(img.channels.count(c)) << c;
+  uint32_t can = can_id(img);
+  Projector cam(W, H);
+  // The can's axis, at mid-height and near top and bottom, is the can; a point beside it is not.
+  for (float y : {1.5f, 6.f, 11.f}) {
+    Vec2 p = cam.pixel(Vec3(0, y, 3.3f));
+    EXPECT_EQ(object(img, int(p.x), int(p.y)), can) << "height " << y;
+  }
+  Vec2 beside = cam.pixel(Vec3(6.f, 6.f, 0.f));
+  EXPECT_NE(object(img, int(beside.x), int(beside.y)), can);
+  // Its silhouette at mid-height is where the radius projects (within the outline-free 1-pixel
+  // discretisation of the edge).
+  Vec2 mid = cam.pixel(Vec3(0, 6, 0));
+  int edge = left_edge(img, int(mid.y));
+  // The silhouette of a cylinder of radius r seen from distance D is r D / sqrt(D^2 - r^2) wide.
+  float D = glm::length(Vec3(0, 10, 32) - Vec3(0, 6, 0)), r = 3.3f;
+  float expected = cam.pixel(Vec3(-r * D / std::sqrt(D * D - r * r), 6, 0)).x;
+  EXPECT_NEAR(float(edge), expected, 2.f);
+  // The label: its white band faces the camera at mid-height, red above it.
+  Color white = beauty(img, int(mid.x) - 12, int(cam.pixel(Vec3(0, 6.6f, 3.3f)).y));
+  Color red = beauty(img, int(mid.x), int(cam.pixel(Vec3(0, 9.3f, 3.3f)).y));
+  EXPECT_GT(white.g, 0.1f) << white.r << " " << white.g << " " << white.b;
+  EXPECT_GT(white.g, 0.7f * white.r) << white.r << " " << white.g << " " << white.b;
+  EXPECT_GT(red.r, 3.f * red.g) << red.r << " " << red.g << " " << red.b;
+  // Alpha: the whole frame is covered by can, ground or nothing above the horizon.
+  EXPECT_EQ(channel(img, "A")[size_t(mid.y) * W + size_t(mid.x)], 1.f);
+}
+
+TEST_F(PathA, OutlinesAtTheSilhouette) {
+  film::ExrImage with = render_can("with");
+  film::ExrImage without = render_can("without", {"--set", "materials.can.output=\"rim\""});
+  Projector cam(W, H);
+  int checked = 0;
+  for (float wy : {3.f, 5.f, 8.f, 10.f}) {
+    int y = int(cam.pixel(Vec3(0, wy, 3.3f)).y);
+    int e = left_edge(with, y);
+    ASSERT_GE(e, 0);
+    ASSERT_EQ(e, left_edge(without, y));  // the outline changes colours, not visibility
+    // Width 2.5: full ink on the edge pixel and the next (D = 0, 1), half on the third; untouched
+    // further in. The ink is [0.02, 0.02, 0.04].
+    for (int k = 0; k < 2; ++k) {
+      Color c = beauty(with, e + k, y);
+      EXPECT_NEAR(c.r, 0.02f, 1e-4f) << "row " << y << " +" << k;
+      EXPECT_NEAR(c.b, 0.04f, 1e-4f);
+      EXPECT_GT(luminance(beauty(without, e + k, y)), 0.02f);
+    }
+    Color half = beauty(with, e + 2, y), bare = beauty(without, e + 2, y);
+    EXPECT_NEAR(half.r, 0.5f * bare.r + 0.01f, 1e-4f);
+    EXPECT_EQ(beauty(with, e + 6, y), beauty(without, e + 6, y));
+    ++checked;
+  }
+  EXPECT_EQ(checked, 4);
+}
+
+TEST_F(PathA, ToonBandsOnTheBody) {
+  // Hard bands, no highlight, no rim, one sample per pixel: along a row through the red part of
+  // the label the can takes at most three colours (the bands) away from its outline, and more
+  // without the toon node.
+  std::vector<std::string> flat = {"--spp", "1", "--set", "materials.can.nodes.toon.softness=0", "--set",
+                                   "materials.can.nodes.paint.specular=0", "--set", "materials.can.nodes.rim.intensity=0"};
+  film::ExrImage toon = render_can("toon", flat);
+  flat.insert(flat.end(), {"--set", "materials.can.nodes.rim.input=\"paint\""});
+  film::ExrImage smooth = render_can("smooth", flat);
+  Projector cam(W, H);
+  int y = int(cam.pixel(Vec3(0, 9.3f, 3.3f)).y);
+  // Number of levels of R along the row: values closer than 1e-4 are one level (the label's
+  // bilinear lookup of equal texels is equal only to float rounding).
+  auto colours = [&](const film::ExrImage& img) {
+    std::vector<float> r;
+    int e = left_edge(img, y);
+    uint32_t can = can_id(img);
+    for (int x = e + 4; x < img.width && object(img, x + 4, y) == can; ++x) r.push_back(beauty(img, x, y).r);
+    std::sort(r.begin(), r.end());
+    size_t levels = r.empty() ? 0 : 1;
+    for (size_t i = 1; i < r.size(); ++i) levels += r[i] - r[i - 1] > 1e-4f;
+    EXPECT_GT(r.size(), 30u);
+    return levels;
+  };
+  auto t = colours(toon), sm = colours(smooth);
+  EXPECT_LE(t, 3u);
+  EXPECT_GE(t, 2u);
+  EXPECT_GT(sm, 10u);
+}
+
+TEST_F(PathA, ListsAndDescribesEffectNodes) {
+  ToolRun r = effect({"--list", "nodes"});
+  EXPECT_EQ(r.code, 0);
+  for (const char* n : {"toon_ramp", "posterize", "shadow_emphasis", "indirect_boost", "rim", "tint", "multiply", "screen",
+                        "overlay", "hatching", "halftone", "outline"})
+    EXPECT_NE(r.out.find(std::string(n) + " "), std::string::npos) << n;
+  r = effect({"--describe", "outline"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("clamp01(width - D)"), std::string::npos) << r.out;
+}
+
+// ---- bad input ---------------------------------------------------------------------------------------
+
+class PathAErrors : public PathA {
+ protected:
+  json scene() {
+    json s = json::parse(slurp(can_dir() + "/soda-can.json"));
+    s["objects"][0]["geometry"] = dir_ / "soda-can.nyg";
+    s["objects"][1]["geometry"] = dir_ / "ground.nyg";
+    s["materials"]["can"]["nodes"]["label"]["file"] = can_dir() + "/label.png";
+    return s;
+  }
+  std::string write(const json& s) {
+    write_text(dir_ / "bad.json", s.dump(2));
+    return dir_ / "bad.json";
+  }
+  // Runs with -q (no progress lines before the message) and checks the exit code, the message and
+  // that nothing was written.
+  void expect_error(std::vector<std::string> args, int code, const std::vector<std::string>& fragments) {
+    fs::create_directories(dir_ / "out");
+    args.insert(args.begin(), "-q");
+    ToolRun r = effect(args);
+    EXPECT_EQ(r.code, code) << r.err;
+    EXPECT_EQ(r.err.rfind("nytr-effect: error: ", 0), 0u) << r.err;
+    for (const auto& f : fragments) EXPECT_NE(r.err.find(f), std::string::npos) << "expected '" << f << "' in: " << r.err;
+    EXPECT_EQ(r.out, "");
+    for (const auto& e : fs::directory_iterator(dir_ / "out")) ADD_FAILURE() << "left behind: " << e.path();
+  }
+  std::string out() { return dir_ / "out/out.exr"; }
+};
+
+TEST_F(PathAErrors, EffectParameterOfTheWrongType) {
+  json s = scene();
+  s["materials"]["can"]["nodes"]["toon"]["bands"] = json::array({1, 2});
+  expect_error({write(s), "-o", out()}, 3, {"bad.json:/materials/can/nodes/toon/bands", "expected a number"});
+  s["materials"]["can"]["nodes"]["toon"]["bands"] = "three";  // a string is a connection
+  expect_error({write(s), "-o", out()}, 3, {"/materials/can/nodes/toon/bands", "connects to unknown node 'three'"});
+  s["materials"]["can"]["nodes"]["toon"]["softness"] = "label";  // a texture where a constant is needed
+  s["materials"]["can"]["nodes"]["toon"]["bands"] = 3;
+  expect_error({write(s), "-o", out()}, 3, {"/materials/can/nodes/toon/softness", "must be a constant number"});
+  s = scene();
+  s["materials"]["can"]["nodes"]["toon"]["bands"] = 2.5;
+  expect_error({write(s), "-o", out()}, 3, {"/materials/can/nodes/toon/bands", "expected an integer"});
+  s = scene();
+  s["materials"]["can"]["nodes"]["toon"]["component"] = "warmth";
+  expect_error({write(s), "-o", out()}, 3, {"/materials/can/nodes/toon/component", "unknown component 'warmth'"});
+  s = scene();
+  s["materials"]["can"]["nodes"]["toon"]["input"] = "label";
+  expect_error({write(s), "-o", out()}, 3, {"/materials/can/nodes/toon/input", "'label' is a texture node"});
+  // --set reaches effect parameters and is checked the same way.
+  expect_error({write(scene()), "--set", "materials.can.nodes.ink.width=40", "-o", out()}, 3,
+               {"/materials/can/nodes/ink/width", "outside"});
+}
+
+TEST_F(PathAErrors, UnknownNode) {
+  json s = scene();
+  s["materials"]["can"]["nodes"]["toon"]["type"] = "toon_shader";
+  expect_error({write(s), "-o", out()}, 3, {"/materials/can/nodes/toon/type", "unknown node type 'toon_shader'", "toon_ramp"});
+  s = scene();
+  s["materials"]["can"]["nodes"]["rim"]["input"] = "tone";
+  expect_error({write(s), "-o", out()}, 3, {"/materials/can/nodes/rim/input", "unknown node 'tone'"});
+}
+
+TEST_F(PathAErrors, MissingFiles) {
+  expect_error({dir_ / "nothing.json", "-o", out()}, 3, {"nothing.json"});
+  json s = scene();
+  s["objects"][0]["geometry"] = dir_ / "gone.nyg";
+  expect_error({write(s), "-o", out()}, 3, {"/objects/0/geometry", "gone.nyg"});
+  s = scene();
+  s["materials"]["can"]["nodes"]["label"]["file"] = dir_ / "no-label.png";
+  expect_error({write(s), "-o", out()}, 3, {"/materials/can/nodes/label/file", "no-label.png"});
+}
+
+TEST_F(PathAErrors, UsageAndOutput) {
+  expect_error({write(scene())}, 2, {"no output given"});
+  expect_error({write(scene()), "-o", dir_ / "out/out.png"}, 2, {"-o must name an .exr"});
+  expect_error({write(scene()), "--spp", "0", "-o", out()}, 2, {"--spp"});
+  expect_error({write(scene()), "--size", "12", "-o", out()}, 2, {"--size expects WxH"});
+  expect_error({write(scene()), "-o", dir_ / "missing-dir/out.exr"}, 4, {"missing-dir"});
+}
+
+}  // namespace
+}  // namespace nytr::test
