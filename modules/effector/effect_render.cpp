@@ -28,7 +28,7 @@ EffectScene load_effect_scene(scene::SceneDesc desc, const ProgressFn& progress)
   }
   // Check the effect nodes before the heavy loading, against every light group the world can have
   // (it adds "default" only when some light is in no group); compiled for real below.
-  pbs::ImageCache images;
+  pbs::TextureFiles& images = pbs::TextureFiles::shared();
   {
     std::vector<std::string> groups;
     for (const auto& [group, members] : desc.light_groups) groups.push_back(group);
@@ -165,7 +165,8 @@ std::vector<uint8_t> tile_task(polatsk::TaskContext& ctx, const polatsk::TaskArg
         LightBreakdown light;
         bool hit = false;
         render::SurfaceInteraction si;
-        Color L = job->tracer->trace(ray, film_pos, 0, &light, &hit, &si, rays);
+        effector::RayCone cone{w.camera.cone_width(), w.camera.cone_spread()};
+        Color L = job->tracer->trace(ray, cone, film_pos, 0, &light, &hit, &si, rays);
         film::SampleRecord rec;
         rec.L = L * (1.f - cov) + job->outline_color[pix] * cov;
         rec.alpha = hit ? 1.f : 0.f;

@@ -200,7 +200,7 @@ TEST(EffectProgram, CompilesAChainAndEvaluatesIt) {
       "boost": {"type": "indirect_boost", "input": "toon", "factor": 3},
       "ink": {"type": "outline", "input": "boost", "width": 2, "color": [0, 0, 1]}},
       "output": "ink"})");
-  pbs::ImageCache images;
+  pbs::TextureFiles images;
   EffectProgram p = compile_effects(g, {}, images);
   ASSERT_EQ(p.roots.size(), 1u);
   EXPECT_EQ(p.root_names[0], "paint");
@@ -229,21 +229,24 @@ TEST(EffectProgram, CompilesAChainAndEvaluatesIt) {
 
 TEST(EffectProgram, TextureColourGoesThroughThePhysicalTextures) {
   pbs::Graph g = parse(R"({"nodes": {
-      "c": {"type": "constant", "value": [0.5, 0.25, 1.0]},
+      "c": {"type": "uv"},
       "d": {"type": "lambert", "color": 0.5},
       "m": {"type": "multiply", "input": "d", "color": "c"}}, "output": "m"})");
-  pbs::ImageCache images;
+  pbs::TextureFiles images;
   EffectProgram p = compile_effects(g, {}, images);
-  ASSERT_EQ(p.textures.size(), 1u);
+  ASSERT_FALSE(p.textures.empty());
+  EXPECT_GE(p.nodes[0].color.reg, 0);
   LightBreakdown b;
   b.direct_diffuse = Color(0.8f);
   EffectPoint pt;
-  pt.sp.N = Vec3(0, 0, 1);
-  expect_color(p.evaluate({b}, pt), Color(0.4f, 0.2f, 0.8f));
+  pt.sp.uv = Vec2(0.5f, 0.25f);
+  expect_color(p.evaluate({b}, pt), Color(0.4f, 0.2f, 0.f));
+  pt.sp.uv = Vec2(1.f, 0.75f);
+  expect_color(p.evaluate({b}, pt), Color(0.8f, 0.6f, 0.f));
 }
 
 TEST(EffectProgram, PlainMaterialIsItsTotal) {
-  pbs::ImageCache images;
+  pbs::TextureFiles images;
   pbs::CompiledMaterial m = pbs::compile_material(json::parse(R"({"nodes": {"d": {"type": "lambert"}}, "output": "d"})"),
                                                   "d", "s.json", "/materials/d", ".", images);
   EffectProgram p = EffectProgram::plain(m);
@@ -260,7 +263,7 @@ TEST(EffectProgram, RimAndShadowEmphasisUseThePoint) {
       "d": {"type": "lambert", "color": 0.5},
       "s": {"type": "shadow_emphasis", "input": "d", "color": 0.5},
       "r": {"type": "rim", "input": "s", "color": [1, 0, 0], "width": 0.5, "intensity": 2}}, "output": "r"})");
-  pbs::ImageCache images;
+  pbs::TextureFiles images;
   EffectProgram p = compile_effects(g, {}, images);
   LightBreakdown b;
   b.direct_diffuse = Color(0.25f);
@@ -278,7 +281,7 @@ TEST(EffectProgram, ScreenSpaceNodesReadTheFilmPosition) {
   pbs::Graph g = parse(R"({"nodes": {
       "d": {"type": "lambert", "color": 0.5},
       "h": {"type": "hatching", "input": "d", "spacing": 10, "angle": 0, "cross": false, "color": [1, 0, 0]}}, "output": "h"})");
-  pbs::ImageCache images;
+  pbs::TextureFiles images;
   EffectProgram p = compile_effects(g, {}, images);
   LightBreakdown b;
   b.direct_diffuse = Color(0.5f);  // darkness 0.5: lines 5 px wide
@@ -292,7 +295,7 @@ TEST(EffectProgram, ScreenSpaceNodesReadTheFilmPosition) {
 void expect_input_error(const std::string& tree, const std::vector<std::string>& groups, const std::string& where,
                         const std::string& what) {
   try {
-    pbs::ImageCache images;
+    pbs::TextureFiles images;
     compile_effects(parse(tree), groups, images);
     ADD_FAILURE() << "no error for " << tree;
   } catch (const InputError& e) {

@@ -109,13 +109,11 @@ namespace {
 constexpr size_t kMaxEffectNodes = 32;
 }
 
-Color EffectProgram::color(const EffectColor& c, const pbs::ShadingPoint& sp) const {
-  if (c.texture < 0) return c.value;
-  return textures[size_t(c.texture)].view_response(sp).diffuse;
-}
-
 Color EffectProgram::evaluate(const std::vector<LightBreakdown>& light, const EffectPoint& pt) const {
   if (nodes.empty()) return light[0].total();
+  pbs::TextureProgram::Registers regs;
+  if (!textures.empty()) textures.run(pt.sp, regs);
+  auto color = [&](const pbs::TexSlot& s, const pbs::ShadingPoint&) { return pbs::TextureProgram::get(s, regs); };
   std::array<Color, kMaxEffectNodes> result;
   for (size_t i = 0; i < nodes.size(); ++i) {
     const EffectNode& n = nodes[i];
@@ -163,8 +161,8 @@ using json = nlohmann::json;
 
 class EffectCompiler {
  public:
-  EffectCompiler(const pbs::Graph& g, const std::vector<std::string>& groups, pbs::ImageCache& images, EffectProgram& p)
-      : g_(g), groups_(groups), images_(images), p_(p) {}
+  EffectCompiler(const pbs::Graph& g, const std::vector<std::string>& groups, pbs::TextureFiles& files, EffectProgram& p)
+      : g_(g), groups_(groups), files_(files), p_(p), textures_(g, files, p.textures) {}
 
   InputError fail(const std::string& node, const std::string& param, const std::string& msg) const {
     return InputError(g_.file, g_.json_path + "/nodes/" + node + (param.empty() ? "" : "/" + param), msg);
@@ -195,28 +193,8 @@ class EffectCompiler {
                                 : Color(in.value[0].get<float>(), in.value[1].get<float>(), in.value[2].get<float>());
   }
 
-  EffectColor color(const pbs::Node& n, const std::string& param) {
-    const pbs::Input& in = n.inputs.at(param);
-    EffectColor c;
-    if (!in.connected) {
-      c.value = constant_color(n, param);
-      return c;
-    }
-    // The texture goes through the physical half's texture compiler: a lambert whose reflectance it is.
-    pbs::Graph t = g_;
-    pbs::Node wrap;
-    wrap.name = "effector texture " + n.name + "." + param;
-    wrap.spec = pbs::find_node_spec("lambert");
-    pbs::Input ci;
-    ci.connected = true;
-    ci.node = in.node;
-    wrap.inputs["color"] = ci;
-    t.nodes[wrap.name] = wrap;
-    t.output = wrap.name;
-    c.texture = int(p_.textures.size());
-    p_.textures.push_back(pbs::compile(t, images_));
-    return c;
-  }
+  // A colour that may be a texture: compiled into the program's texture registers.
+  pbs::TexSlot color(const pbs::Node& n, const std::string& param) { return textures_.slot(n, param); }
 
   Component component(const pbs::Node& n) const {
     Component c;
@@ -252,7 +230,7 @@ class EffectCompiler {
       check_physical(name);
       pbs::Graph sub = g_;
       sub.output = name;
-      p_.roots.push_back(std::make_shared<pbs::CompiledMaterial>(pbs::compile(sub, images_)));
+      p_.roots.push_back(std::make_shared<pbs::CompiledMaterial>(pbs::compile(sub, files_)));
       p_.root_names.push_back(name);
       return done_[name] = {true, int(p_.roots.size() - 1)};
     }
@@ -343,18 +321,19 @@ class EffectCompiler {
  private:
   const pbs::Graph& g_;
   const std::vector<std::string>& groups_;
-  pbs::ImageCache& images_;
+  pbs::TextureFiles& files_;
   EffectProgram& p_;
+  pbs::TextureCompiler textures_;
   std::map<std::string, std::pair<bool, int>> done_;
 };
 
 }  // namespace
 
 EffectProgram compile_effects(const pbs::Graph& graph, const std::vector<std::string>& light_groups,
-                              pbs::ImageCache& images) {
+                              pbs::TextureFiles& files) {
   EffectProgram p;
   p.material = graph.material_name;
-  EffectCompiler(graph, light_groups, images, p).run();
+  EffectCompiler(graph, light_groups, files, p).run();
   return p;
 }
 

@@ -20,7 +20,7 @@
 
 namespace nytr::pbs {
 struct Graph;
-class ImageCache;
+class TextureFiles;
 }  // namespace nytr::pbs
 
 namespace nytr::effector {
@@ -55,14 +55,6 @@ enum class EffectType : uint8_t {
   toon_ramp, posterize, shadow_emphasis, indirect_boost, rim, tint, multiply, screen, overlay, hatching, halftone
 };
 
-// A colour parameter: a constant, or a texture evaluated at the shading point through the physical
-// half's compiled textures (a one-lobe lambert whose reflectance is the texture, so the value is
-// clamped to [0, 1], which is what blend modes expect).
-struct EffectColor {
-  Color value{0.f};
-  int texture = -1;  // index into EffectProgram::textures
-};
-
 struct EffectNode {
   std::string name;
   EffectType type = EffectType::tint;
@@ -70,7 +62,7 @@ struct EffectNode {
   int input_root = -1;  // index into EffectProgram::roots
   int light_root = 0;   // the root at the end of the input chain: where parts other than total come from
   Component component;
-  EffectColor color;
+  pbs::TexSlot color;  // a constant or a register of EffectProgram::textures
   ToonParams toon;
   int levels = 4;
   float a = 1.f, b = 1.f, range = 1.f;  // per type: factor/strength/amount/width/spacing/cell, intensity/angle
@@ -100,7 +92,8 @@ class EffectProgram {
   std::vector<std::shared_ptr<const pbs::CompiledMaterial>> roots;
   std::vector<std::string> root_names;
   std::vector<EffectNode> nodes;  // evaluation order; the last is the output (empty: roots[0] is)
-  std::vector<pbs::CompiledMaterial> textures;
+  // The texture nodes effect parameters read, compiled by the physical half's texture compiler.
+  pbs::TextureProgram textures;
   std::optional<OutlineParams> outline;
 
   bool has_effects() const { return !nodes.empty() || outline.has_value(); }
@@ -108,9 +101,6 @@ class EffectProgram {
   Color evaluate(const std::vector<LightBreakdown>& light, const EffectPoint& point) const;
   // A program without effect nodes over a material the world owns (it must outlive the program).
   static EffectProgram plain(const pbs::CompiledMaterial& material);
-
- private:
-  Color color(const EffectColor& c, const pbs::ShadingPoint& sp) const;
 };
 
 // The effector part of a validated graph whose output is an effector node. Checks what the graph
@@ -118,7 +108,7 @@ class EffectProgram {
 // parameter ranges, components (against the scene's light groups). Throws InputError naming the
 // file and JSON path.
 EffectProgram compile_effects(const pbs::Graph& graph, const std::vector<std::string>& light_groups,
-                              pbs::ImageCache& images);
+                              pbs::TextureFiles& files);
 
 // The nodes of `tree` the physical part needs for the graph's first root (the light-integration
 // node the world compiles for this material), with that root as output: what build_world gets.

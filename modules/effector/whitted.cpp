@@ -27,20 +27,30 @@ void WhittedTracer::add_to_groups(LightBreakdown& b, const Color& c, const Light
   for (int g = 0; g < from.group_count; ++g) b.group[size_t(g)] += c * (luminance(from.group[size_t(g)]) / total);
 }
 
-LightBreakdown WhittedTracer::shade(const render::SurfaceInteraction& si, const Vec3& wo,
-                                    const pbs::CompiledMaterial& m, Vec2 film, int depth, uint64_t& rays) const {
+LightBreakdown WhittedTracer::shade(const render::SurfaceInteraction& si, const intersect::Ray& ray, float footprint,
+                                    RayCone cone, const pbs::CompiledMaterial& m, Vec2 film, int depth,
+                                    pbs::ShadingPoint* sp_out, uint64_t& rays) const {
   LightBreakdown b;
   b.group_count = groups_;
+  const Vec3 wo = -ray.d;
   const bool front = glm::dot(wo, si.Ng) > 0.f;
-  const Vec3 N = front ? si.N : -si.N, Ng = front ? si.Ng : -si.Ng;
-  pbs::ShadingPoint sp{si.P, N, si.uv, si.object_id};
-  pbs::ViewResponse vr = m.view_response(sp);
+  const Vec3 Ng = front ? si.Ng : -si.Ng;
+  pbs::ShadingPoint sp = world_.shading_point(si, ray, footprint);
+  pbs::CompiledMaterial::Registers regs;
+  m.eval_textures(sp, regs);
+  // The frame turned to the viewer: path A shades both faces alike.
+  pbs::BSDF bsdf(Frame(front ? si.N : -si.N), Ng);
+  m.build_bsdf(sp, regs, bsdf);
+  const Vec3 N = bsdf.frame().n;
+  sp.N = N;
+  *sp_out = sp;
+  pbs::ViewResponse vr = bsdf.view_response();
   b.albedo = vr.diffuse;
   auto to_group = [&](int g, const Color& c) {
     if (g >= 0 && g < groups_) b.group[size_t(g)] += c;
   };
 
-  Color Le = m.emission(sp, front);
+  Color Le = m.emission(regs, front);
   b.emission = Le;
   if (si.light >= 0) to_group(int(world_.lights[size_t(si.light)].group), Le);
   else to_group(0, Le);
@@ -126,7 +136,7 @@ LightBreakdown WhittedTracer::shade(const render::SurfaceInteraction& si, const 
     LightBreakdown sub;
     bool h;
     render::SurfaceInteraction s2;
-    Color c = trace(world_.spawn(si.P, si.Ng, pbs::reflect(wo, N)), film, depth + 1, &sub, &h, &s2, rays) * refl;
+    Color c = trace(world_.spawn(si.P, si.Ng, pbs::reflect(wo, N)), cone, film, depth + 1, &sub, &h, &s2, rays) * refl;
     b.indirect_specular += c;
     add_to_groups(b, c, sub);
   }
@@ -134,15 +144,15 @@ LightBreakdown WhittedTracer::shade(const render::SurfaceInteraction& si, const 
     LightBreakdown sub;
     bool h;
     render::SurfaceInteraction s2;
-    Color c = trace(world_.spawn(si.P, si.Ng, glm::normalize(wt)), film, depth + 1, &sub, &h, &s2, rays) * trans;
+    Color c = trace(world_.spawn(si.P, si.Ng, glm::normalize(wt)), cone, film, depth + 1, &sub, &h, &s2, rays) * trans;
     b.indirect_specular += c;
     add_to_groups(b, c, sub);
   }
   return b;
 }
 
-Color WhittedTracer::trace(const intersect::Ray& ray, Vec2 film, int depth, LightBreakdown* light, bool* hit,
-                           render::SurfaceInteraction* si_out, uint64_t& rays) const {
+Color WhittedTracer::trace(const intersect::Ray& ray, RayCone cone, Vec2 film, int depth, LightBreakdown* light,
+                           bool* hit, render::SurfaceInteraction* si_out, uint64_t& rays) const {
   ++rays;
   intersect::Hit h;
   if (!world_.intersector->intersect(ray, h)) {
@@ -157,16 +167,16 @@ Color WhittedTracer::trace(const intersect::Ray& ray, Vec2 film, int depth, Ligh
   *hit = true;
   render::SurfaceInteraction si = world_.interaction(ray, h);
   *si_out = si;
-  const Vec3 wo = -ray.d;
+  const float footprint = cone.width + cone.spread * h.t;
+  const RayCone next{footprint, cone.spread};
   const EffectProgram& prog = programs_[si.material_id];
   std::vector<LightBreakdown> parts(prog.roots.size());
-  for (size_t r = 0; r < prog.roots.size(); ++r) parts[r] = shade(si, wo, *prog.roots[r], film, depth, rays);
+  EffectPoint pt;
+  for (size_t r = 0; r < prog.roots.size(); ++r)
+    parts[r] = shade(si, ray, footprint, next, *prog.roots[r], film, depth, &pt.sp, rays);
   *light = parts[0];
   if (prog.nodes.empty()) return parts[0].total();
-  EffectPoint pt;
-  bool front = glm::dot(wo, si.Ng) > 0.f;
-  pt.sp = pbs::ShadingPoint{si.P, front ? si.N : -si.N, si.uv, si.object_id};
-  pt.wo = wo;
+  pt.wo = -ray.d;
   pt.film = film;
   return prog.evaluate(parts, pt);
 }

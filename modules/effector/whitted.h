@@ -32,6 +32,12 @@ struct WhittedSettings {
   int max_depth = 8;  // reflection / refraction bounces
 };
 
+// The ray cone that sets texture filter widths (docs/RENDERING.md): its width at the ray's origin
+// and its spread per unit distance; mirrors and glass keep the spread.
+struct RayCone {
+  float width = 0.f, spread = 0.f;
+};
+
 class WhittedTracer {
  public:
   // `programs[i]` is the effector program of world material i (one per material).
@@ -40,12 +46,16 @@ class WhittedTracer {
   // Colour arriving along `ray` (after effects), for the camera sample at `film`. `light` receives the
   // breakdown of the first light-integration node at the surface hit (the environment's light as
   // emission when the ray escapes); `hit` whether a surface was hit, and `si` that surface.
-  Color trace(const intersect::Ray& ray, Vec2 film, int depth, LightBreakdown* light, bool* hit,
+  // `cone` is the ray's (the camera's for a primary ray: camera.cone_width() / cone_spread()).
+  Color trace(const intersect::Ray& ray, RayCone cone, Vec2 film, int depth, LightBreakdown* light, bool* hit,
               render::SurfaceInteraction* si, uint64_t& rays) const;
 
-  // The breakdown of light-integration node `material` at `si` seen from `wo` (towards the viewer).
-  LightBreakdown shade(const render::SurfaceInteraction& si, const Vec3& wo, const pbs::CompiledMaterial& material,
-                       Vec2 film, int depth, uint64_t& rays) const;
+  // The breakdown of light-integration node `material` at `si`, hit by `ray` whose cone is
+  // `footprint` wide there; `sp` receives the shading point (normal after normal maps and bumps,
+  // turned to the viewer).
+  LightBreakdown shade(const render::SurfaceInteraction& si, const intersect::Ray& ray, float footprint, RayCone cone,
+                       const pbs::CompiledMaterial& material, Vec2 film, int depth, pbs::ShadingPoint* sp,
+                       uint64_t& rays) const;
 
   // The ambient radiance (mean environment radiance; 0 without an environment light).
   Color ambient() const { return ambient_; }

@@ -105,8 +105,9 @@ TEST_F(PathA, TheCanIsWhereTheCameraPutsIt) {
   float D = glm::length(Vec3(0, 10, 32) - Vec3(0, 6, 0)), r = 3.3f;
   float expected = cam.pixel(Vec3(-r * D / std::sqrt(D * D - r * r), 6, 0)).x;
   EXPECT_NEAR(float(edge), expected, 2.f);
-  // The label: its white band faces the camera at mid-height, red above it.
-  Color white = beauty(img, int(mid.x) - 12, int(cam.pixel(Vec3(0, 6.6f, 3.3f)).y));
+  // The label (label.png, made by make_can.py): its white band faces the camera below the name
+  // (label rows 148-163, body height 4.9), red above the band (row 50, height 9.3).
+  Color white = beauty(img, int(mid.x) - 12, int(cam.pixel(Vec3(0, 4.9f, 3.3f)).y));
   Color red = beauty(img, int(mid.x), int(cam.pixel(Vec3(0, 9.3f, 3.3f)).y));
   EXPECT_GT(white.g, 0.1f) << white.r << " " << white.g << " " << white.b;
   EXPECT_GT(white.g, 0.7f * white.r) << white.r << " " << white.g << " " << white.b;

@@ -41,7 +41,7 @@ class Whitted : public ::testing::Test {
     bool hit = false;
     render::SurfaceInteraction si;
     uint64_t rays = 0;
-    Color c = t.trace(r, Vec2(0.f), 0, &b, &hit, &si, rays);
+    Color c = t.trace(r, effector::RayCone{}, Vec2(0.f), 0, &b, &hit, &si, rays);
     EXPECT_TRUE(hit);
     if (L) *L = c;
     return b;
