@@ -109,7 +109,7 @@ namespace {
 constexpr size_t kMaxEffectNodes = 32;
 }
 
-Color EffectProgram::evaluate(const std::vector<LightBreakdown>& light, const EffectPoint& pt) const {
+Color EffectProgram::evaluate(const LightBreakdown* light, const EffectPoint& pt) const {
   if (nodes.empty()) return light[0].total();
   pbs::TextureProgram::Registers regs;
   if (!textures.empty()) textures.run(pt.sp, regs);
@@ -230,6 +230,9 @@ class EffectCompiler {
       check_physical(name);
       pbs::Graph sub = g_;
       sub.output = name;
+      if (p_.roots.size() >= EffectProgram::kMaxRoots)
+        throw fail(name, "", "too many light-integration nodes read by effect nodes in one material (at most " +
+                                 std::to_string(EffectProgram::kMaxRoots) + ")");
       p_.roots.push_back(std::make_shared<pbs::CompiledMaterial>(pbs::compile(sub, files_)));
       p_.root_names.push_back(name);
       return done_[name] = {true, int(p_.roots.size() - 1)};

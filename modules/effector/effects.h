@@ -97,8 +97,13 @@ class EffectProgram {
   std::optional<OutlineParams> outline;
 
   bool has_effects() const { return !nodes.empty() || outline.has_value(); }
+  // At most this many roots (every effect node has one light input, so today there is one).
+  static constexpr size_t kMaxRoots = 4;
   // The per-point result from the breakdowns of the roots (light[i] belongs to roots[i]).
-  Color evaluate(const std::vector<LightBreakdown>& light, const EffectPoint& point) const;
+  Color evaluate(const LightBreakdown* light, const EffectPoint& point) const;
+  Color evaluate(const std::vector<LightBreakdown>& light, const EffectPoint& point) const {
+    return evaluate(light.data(), point);
+  }
   // A program without effect nodes over a material the world owns (it must outlive the program).
   static EffectProgram plain(const pbs::CompiledMaterial& material);
 };

@@ -1,6 +1,7 @@
 #include "effector/whitted.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace nytr::effector {
@@ -170,7 +171,7 @@ Color WhittedTracer::trace(const intersect::Ray& ray, RayCone cone, Vec2 film, i
   const float footprint = cone.width + cone.spread * h.t;
   const RayCone next{footprint, cone.spread};
   const EffectProgram& prog = programs_[si.material_id];
-  std::vector<LightBreakdown> parts(prog.roots.size());
+  std::array<LightBreakdown, EffectProgram::kMaxRoots> parts;
   EffectPoint pt;
   for (size_t r = 0; r < prog.roots.size(); ++r)
     parts[r] = shade(si, ray, footprint, next, *prog.roots[r], film, depth, &pt.sp, rays);
@@ -178,7 +179,7 @@ Color WhittedTracer::trace(const intersect::Ray& ray, RayCone cone, Vec2 film, i
   if (prog.nodes.empty()) return parts[0].total();
   pt.wo = -ray.d;
   pt.film = film;
-  return prog.evaluate(parts, pt);
+  return prog.evaluate(parts.data(), pt);
 }
 
 }  // namespace nytr::effector

@@ -5,6 +5,7 @@
 
 #include "effector/effect_render.h"
 #include "effector/whitted.h"
+#include "film/film.h"
 #include "nytr_test.h"
 #include "pbs/bsdf_contract.h"
 #include "scene/scene.h"
@@ -186,6 +187,52 @@ TEST_F(Whitted, EffectsRunAfterShading) {
   b = down(s, 6.f, 0.f, &L);  // far away, dim: the bottom level
   expect_grey(L, 0.f);
   EXPECT_TRUE(s.programs[0].has_effects());
+}
+
+TEST_F(Whitted, AmbientIsTheEnvironmentsMean) {
+  json env = {{"name", "sky"}, {"type", "environment"}, {"radiance", {0.1, 0.2, 0.3}}};
+  auto s = load(json::array({env}), {{"floor", lambert(0.5)}});
+  effector::WhittedTracer t(*s.world, s.programs, settings_);
+  EXPECT_EQ(t.ambient(), Color(0.1f, 0.2f, 0.3f));
+  auto dark = load(json::array({point("key", Vec3(0, 2, 0), 1.f)}), {{"floor", lambert(0.5)}});
+  EXPECT_EQ(effector::WhittedTracer(*dark.world, dark.programs, settings_).ambient(), Color(0.f));
+}
+
+// The whole path A render through the polatsk tasks: the same bits for any thread count and tile
+// size, and the G-buffer the outline used equal to the film's own depth and id channels.
+TEST_F(Whitted, RenderIsDeterministicAndItsGBufferIsTheFilms) {
+  json mats = {{"floor", json::parse(R"({"nodes": {"d": {"type": "lambert", "color": 0.5},
+                   "t": {"type": "toon_ramp", "input": "d"}, "o": {"type": "outline", "input": "t", "width": 2}}, "output": "o"})")}};
+  geometry::write_geometry(dir_ / "ball.nyg", uv_sphere(0, 0.5, 0, 0.5, 12, 24, lambert_tree(0.7, 0.2, 0.2)));
+  auto s = load(json::array({point("key", Vec3(1, 3, 1), 20.f), json{{"type", "environment"}, {"radiance", 0.05}}}), mats,
+                json::array({json{{"name", "ball"}, {"geometry", "ball.nyg"}}}));
+  auto render = [&](int threads, int tile, effector::GBuffer* g) {
+    film::Film f(film::FilmLayout{8, 8, {}});
+    effector::EffectOptions o;
+    o.threads = threads;
+    o.tile_size = tile;
+    o.spp = 3;
+    effector::EffectStats st = effector::render_effects(s, f, g, o, {});
+    EXPECT_EQ(st.camera_samples, 8u * 8u * 3u);
+    EXPECT_GT(st.rays, st.camera_samples);
+    return f;
+  };
+  effector::GBuffer g;
+  film::Film a = render(1, 8, &g), b = render(2, 32, nullptr);
+  int ball = 0, outlined = 0;
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) {
+      EXPECT_EQ(a.beauty(x, y), b.beauty(x, y)) << x << "," << y;
+      size_t i = g.index(x, y);
+      EXPECT_EQ(g.object_id[i], a.object_id(x, y));
+      EXPECT_EQ(g.material_id[i], a.material_id(x, y));
+      if (std::isfinite(a.depth(x, y))) EXPECT_NEAR(g.depth[i], a.depth(x, y), 1e-5f * a.depth(x, y));
+      ball += a.object_id(x, y) == 1;
+      // Floor pixels next to the ball carry the floor's outline ink (black).
+      outlined += a.object_id(x, y) == 0 && a.beauty(x, y) == Color(0.f);
+    }
+  EXPECT_GT(ball, 0);
+  EXPECT_GT(outlined, 0);
 }
 
 TEST(SampleOffsets, StartAtThePixelCentreAndStayInside) {
