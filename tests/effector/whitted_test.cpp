@@ -71,6 +71,19 @@ TEST_F(Whitted, DirectDiffuseIsKdOverPiTimesIrradiance) {
   EXPECT_EQ(b.shadow_term(), 0.f);
 }
 
+TEST_F(Whitted, SpotAndDirectionalLights) {
+  // A spot straight down with a 30 degree cone (5 degree soft edge): full intensity on its axis,
+  // nothing outside the cone; a directional light gives E = irradiance x cos.
+  json spot = {{"name", "spot"}, {"type", "spot"}, {"position", {0, 2, 0}}, {"direction", {0, -1, 0}},
+               {"intensity", 10}, {"cone_angle", 30}, {"cone_falloff", 5}};
+  auto s = load(json::array({spot}), {{"floor", lambert(0.5)}});
+  expect_grey(down(s, 0.f, 0.f).direct_diffuse, 0.5f * kInvPi * 10.f / 4.f);
+  expect_grey(down(s, 2.f, 0.f).direct_diffuse, 0.f);  // 45 degrees off the axis
+  json sun = {{"name", "sun"}, {"type", "directional"}, {"direction", {1, -1, 0}}, {"irradiance", 3}};
+  auto d = load(json::array({sun}), {{"floor", lambert(0.5)}});
+  expect_grey(down(d, 0.f, 0.f).direct_diffuse, 0.5f * kInvPi * 3.f * std::sqrt(0.5f));
+}
+
 TEST_F(Whitted, PhongHighlightIsTheEnergyNormalisedLobe) {
   json phong = json::parse(R"({"nodes": {"p": {"type": "phong", "diffuse": 0, "specular": 0.5, "exponent": 10}}, "output": "p"})");
   auto s = load(json::array({point("key", Vec3(0, 2, 0), 10.f)}), {{"floor", phong}});
