@@ -17,8 +17,7 @@
 
 namespace nytr::effector {
 
-EffectScene load_effect_scene(scene::SceneDesc desc, const ProgressFn& progress) {
-  // Materials whose output is an effector node: the world gets their physical part.
+std::map<std::string, pbs::Graph> split_effect_materials(scene::SceneDesc& desc) {
   std::map<std::string, pbs::Graph> effect_graphs;
   for (auto& [name, m] : desc.materials) {
     pbs::Graph g = pbs::Graph::parse(m.tree, name, desc.file, m.json_path, desc.base_dir);
@@ -26,6 +25,12 @@ EffectScene load_effect_scene(scene::SceneDesc desc, const ProgressFn& progress)
     m.tree = physical_tree(g, m.tree);
     effect_graphs.emplace(name, std::move(g));
   }
+  return effect_graphs;
+}
+
+EffectScene load_effect_scene(scene::SceneDesc desc, const ProgressFn& progress) {
+  // Materials whose output is an effector node: the world gets their physical part.
+  std::map<std::string, pbs::Graph> effect_graphs = split_effect_materials(desc);
   // Check the effect nodes before the heavy loading, against every light group the world can have
   // (it adds "default" only when some light is in no group); compiled for real below.
   pbs::TextureFiles& images = pbs::TextureFiles::shared();

@@ -9,6 +9,7 @@
 // those the EXR gets.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "core/progress.h"
 #include "effector/effects.h"
 #include "effector/outline.h"
+#include "pbs/graph.h"
 #include "render/world.h"
 
 namespace nytr::film {
@@ -29,8 +31,14 @@ struct EffectScene {
   std::vector<EffectProgram> programs;  // one per world material
 };
 
-// Validates every material, gives build_world the physical part of materials with effect nodes and
-// compiles their effector part. Throws InputError naming the scene file and JSON path.
+// Validates every material and replaces the tree of each material whose output is an effector node
+// by its physical part (effects.h: physical_tree), which is what build_world compiles; returns the
+// parsed graphs of those materials by name. The physical renderer (path B) renders such a scene
+// through this: the light without the effects.
+std::map<std::string, pbs::Graph> split_effect_materials(scene::SceneDesc& desc);
+
+// split_effect_materials, build_world, and the effector part of every material compiled. Throws
+// InputError naming the scene file and JSON path.
 EffectScene load_effect_scene(scene::SceneDesc desc, const ProgressFn& progress = {});
 
 struct EffectOptions {

@@ -172,6 +172,58 @@ TEST_F(PathA, ToonBandsOnTheBody) {
   EXPECT_GT(sm, 10u);
 }
 
+TEST_F(PathA, PathBRendersTheCansLight) {
+  // nytr-render on the same scene renders the light-integration nodes beneath the effects.
+  ToolRun r = render({can_dir() + "/soda-can.json", "-q", "--size", "96x72", "--spp", "4",
+                      "--set", "objects.0.geometry=" + json(dir_ / "soda-can.nyg").dump(),
+                      "--set", "objects.1.geometry=" + json(dir_ / "ground.nyg").dump(), "-o", dir_ / "b.exr"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  film::ExrImage b = film::read_exr(dir_ / "b.exr");
+  Projector cam(96, 72);
+  Vec2 mid = cam.pixel(Vec3(0, 6, 3.3f));
+  EXPECT_EQ(object(b, int(mid.x), int(mid.y)), can_id(b));
+}
+
+// Direct light from a point light on diffuse surfaces is the same quantity in path A and path B
+// (whitted.h): with one point light and nothing else, next-event estimation is exact per sample, so
+// the two images differ only because their samples sit at different places inside each pixel. The
+// bound is therefore the light's variation across a pixel, measured by the neighbouring pixels.
+TEST_F(PathA, DirectLightEqualsThePhysicalRenderers) {
+  json s = json::parse(slurp(can_dir() + "/soda-can.json"));
+  s["objects"][0]["geometry"] = dir_ / "soda-can.nyg";
+  s["objects"][1]["geometry"] = dir_ / "ground.nyg";
+  s["lights"] = json::array({s["lights"][0]});  // the key point light only
+  s["materials"] = json::parse(R"({"can": {"nodes": {"d": {"type": "lambert", "color": [0.7, 0.3, 0.2]}}, "output": "d"},
+                                   "lid": {"nodes": {"d": {"type": "lambert", "color": 0.6}}, "output": "d"},
+                                   "ground": {"nodes": {"d": {"type": "lambert", "color": 0.5}}, "output": "d"}})");
+  write_text(dir_ / "direct.json", s.dump());
+  ToolRun ra = effect({dir_ / "direct.json", "-q", "--size", "64x48", "-o", dir_ / "a.exr"});
+  ToolRun rb = render({dir_ / "direct.json", "-q", "--size", "64x48", "--spp", "16", "-o", dir_ / "b.exr"});
+  ASSERT_EQ(ra.code, 0) << ra.err;
+  ASSERT_EQ(rb.code, 0) << rb.err;
+  film::ExrImage a = film::read_exr(dir_ / "a.exr"), b = film::read_exr(dir_ / "b.exr");
+  const auto &da = channel(a, "direct.R"), &db = channel(b, "direct.R");
+  const auto& ids = a.uint_channels.at("id.object");
+  int compared = 0;
+  for (int y = 1; y + 1 < a.height; ++y)
+    for (int x = 1; x + 1 < a.width; ++x) {
+      size_t i = size_t(y) * size_t(a.width) + size_t(x);
+      const size_t nb[4] = {i - 1, i + 1, i - size_t(a.width), i + size_t(a.width)};
+      bool interior = ids[i] != film::kBackgroundId;
+      float spread = 0.f;
+      for (size_t j : nb) {
+        interior = interior && ids[j] == ids[i];
+        spread = std::max(spread, std::abs(da[j] - da[i]));
+      }
+      // Shadow edges are discontinuities inside a pixel: leave pixels next to one out.
+      if (!interior || spread > 0.25f * da[i]) continue;
+      EXPECT_NEAR(da[i], db[i], spread + 1e-6f * da[i]) << x << "," << y;
+      ++compared;
+    }
+  EXPECT_GT(compared, 1000);
+}
+
 TEST_F(PathA, ListsAndDescribesEffectNodes) {
   ToolRun r = effect({"--list", "nodes"});
   EXPECT_EQ(r.code, 0);

@@ -248,6 +248,20 @@ TEST_F(Whitted, RenderIsDeterministicAndItsGBufferIsTheFilms) {
   EXPECT_GT(outlined, 0);
 }
 
+TEST_F(Whitted, SplitGivesTheWorldThePhysicalPart) {
+  json s;
+  s["camera"] = {{"position", {0, 5, 5}}, {"look_at", {0, 0, 0}}};
+  s["objects"] = json::array({json{{"geometry", "plane.nyg"}, {"material", "toon"}}});
+  s["materials"] = json::parse(R"({"toon": {"nodes": {"d": {"type": "lambert"}, "t": {"type": "toon_ramp", "input": "d"}}, "output": "t"},
+                                   "plain": {"nodes": {"d": {"type": "lambert"}}, "output": "d"}})");
+  scene::SceneDesc d = scene::parse_scene(s, dir_ / "scene.json", dir_.path());
+  auto graphs = effector::split_effect_materials(d);
+  ASSERT_EQ(graphs.size(), 1u);
+  EXPECT_EQ(graphs.at("toon").output, "t");
+  EXPECT_EQ(d.materials.at("toon").tree, json::parse(R"({"nodes": {"d": {"type": "lambert"}}, "output": "d"})"));
+  EXPECT_EQ(d.materials.at("plain").tree, s["materials"]["plain"]);
+}
+
 TEST(SampleOffsets, StartAtThePixelCentreAndStayInside) {
   EXPECT_EQ(effector::sample_offset(0), Vec2(0.5f));
   for (int i = 0; i < 64; ++i) {

@@ -1,6 +1,6 @@
 add_library(nytr_render_tool render_tool.cpp)
 target_include_directories(nytr_render_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(nytr_render_tool PUBLIC nytr::render nytr::scene nytr::format_geometry PRIVATE nytr::warnings)
+target_link_libraries(nytr_render_tool PUBLIC nytr::render nytr::scene nytr::format_geometry PRIVATE nytr::effector nytr::warnings)
 
 add_executable(nytr-render main.cpp)
 target_link_libraries(nytr-render PRIVATE nytr_render_tool nytr::integrators nytr::pbs CLI11::CLI11 nytr::warnings)

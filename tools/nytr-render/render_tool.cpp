@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "core/file.h"
 #include "core/log.h"
+#include "effector/effect_render.h"
 #include "geometry/nyg.h"
 #include "render/render.h"
 #include "scene/params.h"
@@ -86,6 +87,10 @@ int run_render(const RenderCommand& cmd) {
   auto t0 = std::chrono::steady_clock::now();
   SceneSource src = scene_source(cmd);
   scene::SceneDesc desc = scene::parse_scene(json::parse(src.document_json), src.file, src.base_dir);
+  // Path B renders the light of materials that end in effect nodes; nytr-effect applies the effects.
+  for (const auto& [name, graph] : effector::split_effect_materials(desc))
+    log::info("material '" + name + "': its effect nodes (output '" + graph.output +
+              "') are left to nytr-effect; rendering the light-integration node beneath them");
   std::string png;
   if (!cmd.no_preview) {
     std::filesystem::path p(cmd.output);
