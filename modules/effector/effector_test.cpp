@@ -6,6 +6,8 @@
 
 #include "core/error.h"
 #include "effector/breakdown.h"
+#include "effector/cached.h"
+#include "film/film.h"
 #include "effector/effects.h"
 #include "effector/outline.h"
 #include "pbs/graph.h"
@@ -348,6 +350,28 @@ TEST(EffectProgram, PhysicalTreeKeepsTheRootsSubtree) {
   EXPECT_EQ(phys["nodes"].size(), 2u);
   EXPECT_TRUE(phys["nodes"].contains("tex"));
   EXPECT_EQ(phys["nodes"]["d"], tree["nodes"]["d"]);
+}
+
+TEST(Cached, BreakdownFromFrameChannels) {
+  film::ExrImage f;
+  f.width = 2;
+  f.height = 1;
+  float v = 1.f;
+  for (const char* l : {"fx.direct_diffuse", "fx.direct_specular", "fx.indirect_diffuse", "fx.indirect_specular",
+                        "emission", "fx.unshadowed", "fx.albedo", "light.key", "light.fill"})
+    for (const char* c : {".R", ".G", ".B"}) {
+      f.channels[std::string(l) + c] = {v, 10.f * v};
+      v += 1.f;
+    }
+  LightBreakdown b = breakdown_from_frame(f, 1, {"key", "fill"});
+  expect_color(b.direct_diffuse, Color(10, 20, 30));
+  expect_color(b.indirect_specular, Color(100, 110, 120));
+  expect_color(b.emission, Color(130, 140, 150));
+  expect_color(b.unshadowed_direct, Color(160, 170, 180));
+  expect_color(b.albedo, Color(190, 200, 210));
+  ASSERT_EQ(b.group_count, 2);
+  expect_color(b.group[1], Color(250, 260, 270));
+  expect_color(breakdown_from_frame(f, 0, {}).direct_specular, Color(4, 5, 6));
 }
 
 // ---- outlines ---------------------------------------------------------------------------------------

@@ -235,6 +235,91 @@ TEST_F(PathA, ListsAndDescribesEffectNodes) {
   EXPECT_NE(r.out.find("clamp01(width - D)"), std::string::npos) << r.out;
 }
 
+// ---- path C, cached ----------------------------------------------------------------------------------
+
+class PathC : public PathA {
+ protected:
+  std::vector<std::string> geometry_sets() {
+    return {"--set", "objects.0.geometry=" + json(dir_ / "soda-can.nyg").dump(), "--set",
+            "objects.1.geometry=" + json(dir_ / "ground.nyg").dump(), "--size", "96x72"};
+  }
+  // nytr-render's frame of the can with the light breakdown (or without, `fx` false).
+  std::string frame(bool fx = true) {
+    std::string out = dir_ / (fx ? "frame.exr" : "plain-frame.exr");
+    std::vector<std::string> args = {can_dir() + "/soda-can.json", "-q", "--spp", "4", "-o", out};
+    for (const auto& a : geometry_sets()) args.push_back(a);
+    if (fx) args.insert(args.end(), {"--set", "film.effect_channels=true"});
+    ToolRun r = render(args);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return out;
+  }
+  ToolRun cached(const std::string& frame_path, const std::string& out, std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {can_dir() + "/soda-can.json", "-q", "--physical", frame_path, "-o", out};
+    for (const auto& a : geometry_sets()) args.push_back(a);
+    args.insert(args.end(), extra.begin(), extra.end());
+    return effect(args);
+  }
+};
+
+TEST_F(PathC, NeutralEffectsGiveTheFramesBeauty) {
+  std::string f = frame();
+  // The can's effects replaced by a tint of amount 0 (out = in), the other materials without effects.
+  ToolRun r = cached(f, dir_ / "c.exr",
+                     {"--set", R"(materials.can.nodes.ink={"type": "tint", "input": "paint", "amount": 0})", "--set",
+                      "materials.lid.output=\"metal\"", "--set", "materials.ground.output=\"floor\""});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  film::ExrImage a = film::read_exr(f), c = film::read_exr(dir_ / "c.exr");
+  EXPECT_EQ(c.attributes.at("nytr/renderer"), "nytr-effect (path C: cached)");
+  for (const char* ch : {"R", "G", "B"}) {
+    const auto &x = channel(a, ch), &y = channel(c, ch);
+    ASSERT_EQ(x.size(), y.size());
+    // direct + indirect + emission of the breakdown is the beauty up to float rounding.
+    for (size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(y[i], x[i], 1e-5f * (1.f + x[i])) << ch << " " << i;
+  }
+}
+
+TEST_F(PathC, RetunedEffectsWithoutRendering) {
+  std::string f = frame();
+  ToolRun r = cached(f, dir_ / "c.exr");
+  ASSERT_EQ(r.code, 0) << r.err;
+  film::ExrImage a = film::read_exr(f), c = film::read_exr(dir_ / "c.exr");
+  Projector cam(96, 72);
+  int y = int(cam.pixel(Vec3(0, 8, 3.3f)).y);
+  int e = left_edge(c, y);
+  ASSERT_GE(e, 0);
+  EXPECT_EQ(e, left_edge(a, y));
+  Color ink = beauty(c, e, y);
+  EXPECT_NEAR(ink.r, 0.02f, 1e-4f);  // the outline at the silhouette
+  EXPECT_NEAR(ink.b, 0.04f, 1e-4f);
+  EXPECT_GT(luminance(beauty(a, e, y)), 0.02f);
+  // Another effect parameter is not another scene: re-tuning is accepted, and changes the can.
+  r = cached(f, dir_ / "c5.exr", {"--set", "materials.can.nodes.toon.bands=6"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  film::ExrImage c5 = film::read_exr(dir_ / "c5.exr");
+  int differ = 0;
+  for (size_t i = 0; i < channel(c, "R").size(); ++i) differ += channel(c, "R")[i] != channel(c5, "R")[i];
+  EXPECT_GT(differ, 50);
+}
+
+TEST_F(PathC, RefusesAnotherSceneAndMissingChannels) {
+  std::string f = frame(), plain = frame(false);
+  fs::create_directories(dir_ / "out");
+  ToolRun r = cached(f, dir_ / "out/c.exr", {"--set", "camera.fov=50"});
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("different scene"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("camera"), std::string::npos) << r.err;
+  r = cached(f, dir_ / "out/c.exr", {"--set", "materials.can.nodes.paint.exponent=10"});
+  EXPECT_EQ(r.code, 3) << "a physical parameter changed: " << r.err;
+  r = cached(plain, dir_ / "out/c.exr");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("channel fx."), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("film.effect_channels=true"), std::string::npos) << r.err;
+  r = cached(dir_ / "none.exr", dir_ / "out/c.exr");
+  EXPECT_EQ(r.code, 3);
+  for (const auto& e : fs::directory_iterator(dir_ / "out")) ADD_FAILURE() << "left behind: " << e.path();
+}
+
 // ---- bad input ---------------------------------------------------------------------------------------
 
 class PathAErrors : public PathA {

@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "core/file.h"
 #include "core/log.h"
+#include "effector/cached.h"
 #include "effector/effect_render.h"
 #include "render_tool.h"
 #include "scene/scene.h"
@@ -36,6 +37,14 @@ int run_effect(const EffectCommand& cmd) {
   load_progress.finish();
   double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
+  if (!cmd.physical.empty()) {
+    double s = effector::cached_to_files(scene, cmd.physical, cmd.output, png, cmd.spp);
+    char line[256];
+    std::snprintf(line, sizeof line, "%dx%d, path C cached from %s: effects %.3f s (load %.3f s)",
+                  scene.world->desc.film.width, scene.world->desc.film.height, cmd.physical.c_str(), s, load_s);
+    log::info(line);
+    return 0;
+  }
   effector::EffectOptions opts;
   opts.threads = cmd.threads;
   opts.spp = cmd.spp;

@@ -10,6 +10,7 @@ namespace nytr::tools {
 struct EffectCommand {
   std::string input;   // scene .json (or a .nyg: the quick form of nytr-render)
   std::string output;  // .exr; a .png preview is written beside it unless no_preview
+  std::string physical;  // path C, cached: the nytr-render frame (with film.effect_channels) to re-run the effects on
   std::optional<std::string> size;  // "WxH"
   int spp = 4;
   int max_depth = 8;
@@ -19,8 +20,9 @@ struct EffectCommand {
   int tile_size = 32;
 };
 
-// Path A: renders with the Whitted tracer and the effect nodes, writes the outputs; returns the
-// process exit code (errors are thrown).
+// Path A (renders with the Whitted tracer and the effect nodes) or, with `physical`, path C cached
+// (the effect nodes on the frame's light breakdown); writes the outputs and returns the process exit
+// code (errors are thrown).
 int run_effect(const EffectCommand& cmd);
 
 }  // namespace nytr::tools

@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 4096));
   app.add_option("--max-depth", cmd.max_depth, "Reflection and refraction bounces")->check(CLI::Range(0, 64));
   app.add_option("--tile-size", cmd.tile_size, "Tile edge in pixels (work unit of a task)")->check(CLI::Range(8, 1024));
+  app.add_option("--physical", cmd.physical,
+                 "Path C, cached: re-run the effect nodes on this nytr-render frame (rendered with "
+                 "--set film.effect_channels=true) instead of ray tracing");
   app.add_flag("--no-preview", cmd.no_preview, "Do not write the PNG preview");
   app.add_option("--list", list, "List things and exit: nodes");
   app.add_option("--describe", describe, "Print the manual of a shade-tree node and exit");
