@@ -67,18 +67,12 @@ else
   sun_json="{\"azimuth\": $az, \"elevation\": $el}"
 fi
 
-run() { printf '+ %s\n' "$*" >&2; "$@"; }
-# newer OUT IN...: true when OUT exists and is newer than every IN.
-newer() {
-  local target="$1"; shift
-  [[ -e "$target" && "${FORCE:-0}" != 1 ]] || return 1
-  for f in "$@"; do [[ -e "$f" && "$f" -nt "$target" ]] && return 1; done
-  return 0
-}
+# shellcheck source=lib.sh
+source "$root/pipelines/lib.sh"
 # fresh OUT STAMP_TEXT IN...: OUT is newer than its inputs and was made by the same command.
 fresh() {
   local target="$1" text="$2"; shift 2
-  newer "$target" "$@" && [[ -f "$target.cmd" && "$(cat "$target.cmd")" == "$text" ]]
+  [[ "${FORCE:-0}" != 1 ]] && newer "$target" "$@" && [[ -f "$target.cmd" && "$(cat "$target.cmd")" == "$text" ]]
 }
 # Replaces FILE by the text on stdin only when it differs (a rewritten scene would look newer).
 write_if_changed() {
