@@ -21,14 +21,9 @@ spp="${4:-4}"
 bin="${NYTR_BIN:-$root/build/bin}"
 read -r -a extra <<< "${EFFECT_ARGS:-}"
 
-run() { printf '+ %s\n' "$*" >&2; "$@"; }
-# newer OUT IN...: true when OUT exists and is newer than every IN.
-newer() {
-  local target="$1"; shift
-  [[ -e "$target" ]] || return 1
-  for f in "$@"; do [[ -e "$f" && "$f" -nt "$target" ]] && return 1; done
-  return 0
-}
+# shellcheck source=lib.sh
+source "$root/pipelines/lib.sh"
+tag=path-a
 
 scene_dir="$(cd "$scene_dir" && pwd)"
 name="$(basename "$scene_dir")"
@@ -37,41 +32,12 @@ scene="$scene_dir/$name.json"
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"
 
-# Stage 1: every model of the folder into a .nyg (its MTL and textures are inputs too).
-sets=()
-for model in "$scene_dir"/*.obj; do
-  base="$(basename "${model%.obj}")"
-  nyg="$out/$base.nyg"
-  inputs=("$model")
-  [[ -f "${model%.obj}.mtl" ]] && inputs+=("${model%.obj}.mtl")
-  if newer "$nyg" "${inputs[@]}" "$bin/nytr-mesh" && [[ "${FORCE:-0}" != 1 ]]; then
-    echo "path-a: $nyg is up to date" >&2
-  else
-    run "$bin/nytr-mesh" -q "$model" -o "$nyg"
-  fi
-done
-
-# The scene names its geometry <model>.nyg beside itself; point those at the built files.
-while IFS= read -r line; do sets+=(--set "$line"); done < <(
-  python3 - "$scene" "$out" <<'PY'
-import json, os, sys
-scene, out = sys.argv[1], sys.argv[2]
-for i, o in enumerate(json.load(open(scene))["objects"]):
-    g = o["geometry"]
-    if g.endswith(".nyg") and not os.path.isabs(g):
-        print("objects.%d.geometry=%s" % (i, json.dumps(os.path.join(out, os.path.basename(g)))))
-PY
-)
+# Stage 1: every model of the folder into a .nyg, and the --set options that point the scene at them.
+scene_models "$scene_dir" "$out"
 
 # Stage 2: the effector render. The command is kept beside the image: other settings make it stale.
 exr="$out/$name-a.exr"
 effect=("$bin/nytr-effect" "$scene" "${sets[@]}" --size "$size" --spp "$spp" "${extra[@]}" -o "$exr")
-stamp="$exr.cmd"
 deps=("$scene" "$bin/nytr-effect" "$scene_dir"/*.png "$out"/*.nyg)
-if newer "$exr" "${deps[@]}" && [[ -f "$stamp" && "$(cat "$stamp")" == "${effect[*]}" && "${FORCE:-0}" != 1 ]]; then
-  echo "path-a: $exr is up to date (FORCE=1 re-renders)" >&2
-else
-  run "${effect[@]}"
-  printf '%s' "${effect[*]}" > "$stamp"
-fi
+stamped "$exr" "${effect[@]}"
 echo "path-a: wrote $exr and ${exr%.exr}.png" >&2
