@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Geodata, path B — a DEM through nytr-heightmap into a .nyh, then nytr-render under a physical sky
+# Geodata, paths B and A — a DEM through nytr-heightmap into a .nyh, then nytr-render under a physical sky
 # and sun: a top-down orthographic map view (EXR, PNG preview and a GeoTIFF with the DEM's
 # georeference, to lay over the source in a GIS) and a perspective oblique view from the south.
 #
@@ -18,11 +18,11 @@
 #   --tint hypsometric|plain  ground colour: elevation tints over the DEM's height range, or one
 #                         grey-brown (default: hypsometric)
 #
-# Writes OUT/NAME.nyh, OUT/NAME-map.{exr,png,tif}, OUT/NAME-oblique.{exr,png} and the scene files
+# Writes OUT/NAME.nyh, OUT/NAME-map.{exr,png,tif} (path B), OUT/NAME-hillshade.{exr,png} (path A:
+# the effector's Whitted tracer on the map view), OUT/NAME-oblique.{exr,png} and the scene files
 # OUT/NAME-{map,oblique}.json. NYTR_BIN points at the tools (default: build/bin). A stage whose
 # output is newer than its inputs (and was made by the same command) is skipped; FORCE=1 redoes
-# everything. Every command is printed before it runs. The effector's quick hillshade (path A)
-# comes with nytr-effect.
+# everything. Every command is printed before it runs.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -144,12 +144,12 @@ write_if_changed "$out/$name-oblique.json" <<EOF2
 }
 EOF2
 
-# 3. Renders.
-render() {  # render VIEW [extra args]
-  local v="$1"; shift
-  local exr="$out/$name-$v.exr"
-  local cmd=("$bin/nytr-render" "$out/$name-$v.json" -o "$exr" "$@" -q)
-  if fresh "$exr" "${cmd[*]}" "$out/$name-$v.json" "$nyh" "$bin/nytr-render"; then
+# 3. Renders: path B (nytr-render) of each view; path A (nytr-effect) of the map as a hillshade.
+render() {  # render TOOL VIEW OUTPUT_SUFFIX [extra args]
+  local tool="$1" v="$2" suffix="$3"; shift 3
+  local exr="$out/$name-$suffix.exr"
+  local cmd=("$bin/$tool" "$out/$name-$v.json" -o "$exr" "$@" -q)
+  if fresh "$exr" "${cmd[*]}" "$out/$name-$v.json" "$nyh" "$bin/$tool"; then
     echo "geodata: $exr is up to date" >&2
   else
     run "${cmd[@]}"
@@ -158,11 +158,14 @@ render() {  # render VIEW [extra args]
 }
 if [[ "$view" != oblique ]]; then
   if [[ "$geo" == 1 ]]; then
-    render map --geotiff "$out/$name-map.tif"
+    render nytr-render map map --geotiff "$out/$name-map.tif"
   else
     echo "geodata: $dem has no CRS: the map view is written without a GeoTIFF" >&2
-    render map
+    render nytr-render map map
   fi
+  # The effector's Whitted tracer on the same scene: the sun's direct light with hard shadows and
+  # the sky as an ambient term, the classic hillshade look, in a fraction of the physical render.
+  render nytr-effect map hillshade --spp 4
 fi
-[[ "$view" != map ]] && render oblique
+[[ "$view" != map ]] && render nytr-render oblique oblique
 echo "geodata: done, outputs in $out" >&2

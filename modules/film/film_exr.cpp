@@ -7,6 +7,7 @@
 #include <ImfFloatAttribute.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
+#include <ImfThreading.h>
 #include <ImfIO.h>
 #include <ImfInputFile.h>
 #include <ImfIntAttribute.h>
@@ -24,6 +25,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <thread>
 #include <unordered_map>
 
 #include "core/check.h"
@@ -38,6 +40,16 @@ namespace {
 
 constexpr int kCryptoRanks = 6;  // the specification's suggested default: 3 RGBA layers
 constexpr int kBandRows = 64;    // scanlines converted and handed to OpenEXR at a time
+
+// OpenEXR compresses and decompresses the line blocks of one call in parallel on its own thread
+// pool (a band of 64 lines is 4 ZIP blocks); size it to the machine once.
+void use_all_cores_for_exr() {
+  static const bool done = [] {
+    Imf::setGlobalThreadCount(int(std::max(1u, std::thread::hardware_concurrency())));
+    return true;
+  }();
+  (void)done;
+}
 
 // An Imf::OStream on a FILE* that remembers any failure: OpenEXR writes the line-offset table in
 // ~OutputFile, where it swallows exceptions, so the caller checks failed() after closing.
@@ -161,6 +173,7 @@ void crypto_ranks(const IdEntry* begin, const IdEntry* end, uint64_t samples, Id
 
 void Film::write_exr(const std::string& path, const std::vector<std::string>& object_names,
                      const std::vector<std::string>& material_names, const std::vector<Attribute>& attributes) const {
+  use_all_cores_for_exr();
   const int w = rect_.width();
   Imath::Box2i display(Imath::V2i(0, 0), Imath::V2i(layout_.width - 1, layout_.height - 1));
   Imath::Box2i data(Imath::V2i(rect_.x0, rect_.y0), Imath::V2i(rect_.x1 - 1, rect_.y1 - 1));
@@ -332,6 +345,7 @@ ExrImage read_exr(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "no such file");
   ExrImage img;
   try {
+    use_all_cores_for_exr();
     Imf::InputFile file(path.c_str());
     const Imf::Header& header = file.header();
     const Imath::Box2i dw = header.dataWindow();

@@ -12,7 +12,7 @@ fail() { echo "FAIL: $*"; for l in "$out"/log*; do echo "== $l"; cat "$l"; done;
 
 "$root/pipelines/geodata.sh" "$dem" -o "$out" --size 48 --spp 2 2> "$out/log1"
 n=srtmgl3_indian_peaks
-for f in $n.nyh $n-map.exr $n-map.png $n-map.tif $n-oblique.exr $n-oblique.png $n-map.json $n-oblique.json; do
+for f in $n.nyh $n-map.exr $n-map.png $n-map.tif $n-hillshade.exr $n-hillshade.png $n-oblique.exr $n-oblique.png $n-map.json $n-oblique.json; do
   [[ -s "$out/$f" ]] || fail "missing $f"
 done
 grep -q "^+ .*nytr-heightmap .*srtmgl3_indian_peaks.asc" "$out/log1" || fail "nytr-heightmap was not printed"
@@ -41,6 +41,7 @@ grep -q '"type": "ramp", "input": "h", "min": 2186, "max": 3326, "preset": "hyps
 grep -q "$n.nyh is up to date" "$out/log2" || fail "heightmap stage not skipped"
 grep -q "$n-map.exr is up to date" "$out/log2" || fail "map render not skipped"
 grep -q "$n-oblique.exr is up to date" "$out/log2" || fail "oblique render not skipped"
+grep -q "$n-hillshade.exr is up to date" "$out/log2" || fail "hillshade (path A) not skipped"
 ! grep -q "^+ " "$out/log2" || fail "the second run ran something"
 "$root/pipelines/geodata.sh" "$dem" -o "$out" --size 48 --spp 2 --sun 90,20 2> "$out/log3"
 grep -q "$n.nyh is up to date" "$out/log3" || fail "a new sun rebuilt the heightmap"

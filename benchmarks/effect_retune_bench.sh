@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Path C re-tuning against rendering: the bundled soda can at 1920x1080.
+#
+#   benchmarks/effect_retune_bench.sh [SPP=64] [OUT_DIR=out/bench/retune]
+#
+# Renders the physical frame with its light breakdown (nytr-render, SPP samples per pixel), then
+# re-runs only the effector on it with a changed effect parameter (nytr-effect --physical), three
+# times, and prints the wall time of each process, the median re-run, and the ratio. Targets
+# (issue 4): a re-run of at most 1 s and at most 1/50 of the render time.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+spp="${1:-64}"
+out="${2:-$root/out/bench/retune}"
+bin="${NYTR_BIN:-$root/build/bin}"
+scene_dir="$root/pipelines/scenes/soda-can"
+mkdir -p "$out"
+FORCE=1 "$root/pipelines/path-c.sh" "$scene_dir" "$out" 1920x1080 1 > /dev/null 2>&1  # models + warm caches
+sets=(--set "objects.0.geometry=\"$out/soda-can.nyg\"" --set "objects.1.geometry=\"$out/ground.nyg\"")
+now() { date +%s.%N; }
+t0=$(now)
+"$bin/nytr-render" "$scene_dir/soda-can.json" "${sets[@]}" --set film.effect_channels=true --size 1920x1080 \
+  --spp "$spp" -q -o "$out/frame.exr"
+t1=$(now)
+render=$(awk "BEGIN {print $t1 - $t0}")
+runs=()
+for bands in 4 5 6; do
+  t0=$(now)
+  "$bin/nytr-effect" "$scene_dir/soda-can.json" "${sets[@]}" --size 1920x1080 \
+    --set materials.can.nodes.toon.bands=$bands --physical "$out/frame.exr" -q -o "$out/retuned.exr"
+  t1=$(now)
+  runs+=("$(awk "BEGIN {print $t1 - $t0}")")
+done
+median=$(printf '%s\n' "${runs[@]}" | sort -g | sed -n 2p)
+printf 'render 1920x1080, %s spp:   %8.2f s\n' "$spp" "$render"
+printf 're-run (3 runs):           %s s\n' "$(printf '%.2f ' "${runs[@]}")"
+printf 're-run median:             %8.2f s   (target <= 1 s)\n' "$median"
+printf 're-run / render:           %8.4f     (target <= 0.02)\n' "$(awk "BEGIN {print $median / $render}")"
