@@ -108,6 +108,78 @@ LightBreakdown breakdown_from_frame(const film::ExrImage& f, size_t i, const std
   return BreakdownLayers(f, groups).at(i);
 }
 
+void check_programs_for_frame(const EffectScene& scene) {
+  for (const EffectProgram& p : scene.programs)
+    if (!p.textures.empty())
+      throw InputError(scene.world->desc.file, "/materials/" + p.material,
+                       "texture-valued effect parameters need the surface uv, which a path C frame (cached or "
+                       "live) does not hold (use path A, or constant colours)");
+}
+
+film::ExrImage frame_from_film(const film::Film& film) {
+  const film::FilmLayout& L = film.layout();
+  const film::PixelRect& r = film.rect();
+  film::ExrImage f;
+  f.width = r.width();
+  f.height = r.height();
+  const size_t n = size_t(f.width) * size_t(f.height);
+  std::vector<std::pair<std::string, std::string>> rgb = {
+      {"albedo", "albedo"}, {"direct", "direct"}, {"indirect", "indirect"}, {"emission", "emission"}};
+  for (const std::string& g : L.light_groups) rgb.push_back({"light." + g, "light." + g});
+  if (L.effect_channels)
+    for (const char* c : {"fx.direct_diffuse", "fx.direct_specular", "fx.indirect_diffuse", "fx.indirect_specular",
+                          "fx.unshadowed", "fx.albedo"})
+      rgb.push_back({c, c});
+  rgb.push_back({"P", "P"});
+  rgb.push_back({"N", "N"});
+  auto plane = [&](const std::string& name) -> float* {
+    std::vector<float>& v = f.channels[name];
+    v.assign(n, 0.f);
+    return v.data();
+  };
+  float *R = plane("R"), *G = plane("G"), *B = plane("B"), *A = plane("A"), *Z = plane("depth.Z");
+  struct Out {
+    std::string film_name;
+    float *x, *y, *z;
+  };
+  std::vector<Out> outs;
+  for (const auto& [layer, film_name] : rgb) {
+    bool xyz = layer == "P" || layer == "N";
+    outs.push_back({film_name, plane(layer + (xyz ? ".X" : ".R")), plane(layer + (xyz ? ".Y" : ".G")),
+                    plane(layer + (xyz ? ".Z" : ".B"))});
+  }
+  std::vector<uint32_t>& objects = f.uint_channels["id.object"];
+  std::vector<uint32_t>& materials = f.uint_channels["id.material"];
+  objects.assign(n, film::kBackgroundId);
+  materials.assign(n, film::kBackgroundId);
+  for (int y = r.y0; y < r.y1; ++y)
+    for (int x = r.x0; x < r.x1; ++x) {
+      const size_t i = size_t(y - r.y0) * size_t(f.width) + size_t(x - r.x0);
+      Color c = film.beauty(x, y);
+      R[i] = c.r;
+      G[i] = c.g;
+      B[i] = c.b;
+      A[i] = film.alpha(x, y);
+      Z[i] = film.depth(x, y);
+      for (const Out& o : outs) {
+        Color v = film.channel(o.film_name, x, y);
+        o.x[i] = v.r;
+        o.y[i] = v.g;
+        o.z[i] = v.b;
+      }
+      objects[i] = film.object_id(x, y);
+      materials[i] = film.material_id(x, y);
+    }
+  // The EXR reader widens UINT channels to float too.
+  for (const char* c : {"id.object", "id.material"}) {
+    const std::vector<uint32_t>& u = f.uint_channels[c];
+    std::vector<float>& v = f.channels[c];
+    v.resize(n);
+    for (size_t i = 0; i < n; ++i) v[i] = float(u[i]);
+  }
+  return f;
+}
+
 void check_frame(const EffectScene& scene, const film::ExrImage& frame, const std::string& frame_path) {
   const render::World& w = *scene.world;
   auto attr = frame.attributes.find("nytr/scene_json");
@@ -134,14 +206,9 @@ void check_frame(const EffectScene& scene, const film::ExrImage& frame, const st
     throw InputError(frame_path, "", "is " + std::to_string(frame.width) + "x" + std::to_string(frame.height) +
                                          ", the scene " + std::to_string(w.desc.film.width) + "x" +
                                          std::to_string(w.desc.film.height));
+  check_programs_for_frame(scene);
   bool effects = false;
-  for (const EffectProgram& p : scene.programs) {
-    effects = effects || p.has_effects();
-    if (!p.textures.empty())
-      throw InputError(w.desc.file, "/materials/" + p.material,
-                       "texture-valued effect parameters need the surface uv, which a cached frame does not hold "
-                       "(use path A, or constant colours)");
-  }
+  for (const EffectProgram& p : scene.programs) effects = effects || p.has_effects();
   std::vector<std::string> needed = {"R", "G", "B", "A", "depth.Z", "N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z"};
   for (const char* l : {"direct", "indirect", "emission", "albedo"})
     for (const char* c : {".R", ".G", ".B"}) needed.push_back(std::string(l) + c);
@@ -234,6 +301,23 @@ void apply_to_frame(const EffectScene& scene, const film::ExrImage& f, film::Fil
   }
 }
 
+void write_effect_frame(const EffectScene& scene, const film::Film& out, const std::string& exr_path,
+                        const std::string& png_path, int spp, const std::vector<film::Film::Attribute>& attributes) {
+  const render::World& w = *scene.world;
+  std::vector<film::Film::Attribute> header = attributes;
+  for (film::Film::Attribute a : std::vector<film::Film::Attribute>{
+           {"nytr/version", version_string()},
+           {"nytr/scene", w.desc.file},
+           {"nytr/scene_hash", w.desc.source_hash},
+           {"nytr/scene_json", w.desc.document.dump()},
+           {"nytr/spp", spp},
+           {"nytr/light_groups", nlohmann::json(w.light_group_names).dump()},
+       })
+    header.push_back(std::move(a));
+  out.write_exr(exr_path, w.object_names, w.material_names, header);
+  if (!png_path.empty()) out.write_png(png_path);
+}
+
 double cached_to_files(const EffectScene& scene, const std::string& frame_path, const std::string& exr_path,
                        const std::string& png_path, int spp) {
   AtomicOutput exr_probe(exr_path);
@@ -242,23 +326,13 @@ double cached_to_files(const EffectScene& scene, const std::string& frame_path, 
   auto t0 = std::chrono::steady_clock::now();
   film::ExrImage frame = film::read_exr(frame_path);
   check_frame(scene, frame, frame_path);
-  const render::World& w = *scene.world;
-  film::Film out(film::FilmLayout{frame.width, frame.height, w.light_group_names});
+  film::Film out(film::FilmLayout{frame.width, frame.height, scene.world->light_group_names});
   apply_to_frame(scene, frame, out, spp);
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::vector<film::Film::Attribute> header = {
-      {"nytr/version", version_string()},
-      {"nytr/renderer", std::string("nytr-effect (path C: cached)")},
-      {"nytr/frame", frame_path},
-      {"nytr/scene", w.desc.file},
-      {"nytr/scene_hash", w.desc.source_hash},
-      {"nytr/scene_json", w.desc.document.dump()},
-      {"nytr/spp", spp},
-      {"nytr/render_seconds", seconds},
-      {"nytr/light_groups", nlohmann::json(w.light_group_names).dump()},
-  };
-  out.write_exr(exr_path, w.object_names, w.material_names, header);
-  if (!png_path.empty()) out.write_png(png_path);
+  write_effect_frame(scene, out, exr_path, png_path, spp,
+                     {{"nytr/renderer", std::string("nytr-effect (path C: cached)")},
+                      {"nytr/frame", frame_path},
+                      {"nytr/render_seconds", seconds}});
   return seconds;
 }
 

@@ -6,11 +6,8 @@
 
 #include "effector/breakdown.h"
 #include "effector/effect_render.h"
+#include "film/film.h"
 
-namespace nytr::film {
-struct ExrImage;
-class Film;
-}  // namespace nytr::film
 
 namespace nytr::effector {
 
@@ -23,9 +20,24 @@ LightBreakdown breakdown_from_frame(const film::ExrImage& frame, size_t pixel, c
 // scene whose effect colours are textures (the frame has no uv).
 void check_frame(const EffectScene& scene, const film::ExrImage& frame, const std::string& frame_path);
 
+// Refuses (InputError naming the scene file) effect colours that are textures: a frame, cached or
+// live, holds no uv. Part of check_frame; path C live calls it alone.
+void check_programs_for_frame(const EffectScene& scene);
+
+// The channels apply_to_frame reads, taken from an in-memory film (path C live) instead of an EXR:
+// R G B A, depth.Z, P, N, albedo, direct, indirect, emission, light.<group>, the fx.* layers when the
+// film has them, and id.object / id.material (the majority ids) — each the float of the film's
+// resolved mean, as write_exr stores it, so the frame equals the film's EXR read back.
+film::ExrImage frame_from_film(const film::Film& film);
+
 // Applies every material's effects and outline to the frame into `out` (one sample per pixel with
 // the frame's channels); screen-space effects are evaluated at `spp` positions per pixel.
 void apply_to_frame(const EffectScene& scene, const film::ExrImage& frame, film::Film& out, int spp);
+
+// Writes a path C result `out` (apply_to_frame's film) as EXR and, unless `png_path` is empty, PNG,
+// with the scene's header attributes after `attributes` (nytr/renderer, timing, source).
+void write_effect_frame(const EffectScene& scene, const film::Film& out, const std::string& exr_path,
+                        const std::string& png_path, int spp, const std::vector<film::Film::Attribute>& attributes);
 
 // check_frame + apply_to_frame + the EXR and PNG written atomically; returns the seconds spent.
 double cached_to_files(const EffectScene& scene, const std::string& frame_path, const std::string& exr_path,

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "nytr_test.h"
@@ -317,6 +318,94 @@ TEST_F(PathC, RefusesAnotherSceneAndMissingChannels) {
   EXPECT_NE(r.err.find("film.effect_channels=true"), std::string::npos) << r.err;
   r = cached(dir_ / "none.exr", dir_ / "out/c.exr");
   EXPECT_EQ(r.code, 3);
+  for (const auto& e : fs::directory_iterator(dir_ / "out")) ADD_FAILURE() << "left behind: " << e.path();
+}
+
+// ---- path C live: the physical tiles in-process, then the cached path's effects -----------------------
+
+class PathCLive : public PathC {
+ protected:
+  // nytr-effect --live at frame()'s physical sampling (film.spp 4, the scene's seed).
+  ToolRun live(const std::string& out, std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {can_dir() + "/soda-can.json", "-q", "--live", "--set", "film.spp=4", "-o", out};
+    for (const auto& a : geometry_sets()) args.push_back(a);
+    args.insert(args.end(), extra.begin(), extra.end());
+    return effect(args);
+  }
+  // Every float and id channel of `b` equals `a`'s within float tolerance; returns the channels compared.
+  int expect_same(const film::ExrImage& a, const film::ExrImage& b, float tol) {
+    EXPECT_EQ(a.width, b.width);
+    EXPECT_EQ(a.height, b.height);
+    int compared = 0;
+    for (const auto& [name, x] : a.channels) {
+      if (name.starts_with("Crypto")) continue;  // derived from the ids, compared below
+      auto it = b.channels.find(name);
+      if (it == b.channels.end()) {
+        ADD_FAILURE() << "channel " << name << " missing";
+        continue;
+      }
+      const std::vector<float>& y = it->second;
+      EXPECT_EQ(x.size(), y.size()) << name;
+      int bad = 0;
+      for (size_t i = 0; i < std::min(x.size(), y.size()); ++i)
+        if (!(x[i] == y[i] || std::abs(x[i] - y[i]) <= tol * (1.f + std::abs(x[i]))) && bad++ < 5)
+          ADD_FAILURE() << name << " pixel " << i << ": " << x[i] << " vs " << y[i];
+      ++compared;
+    }
+    for (const char* id : {"id.object", "id.material"}) EXPECT_EQ(a.uint_channels.at(id), b.uint_channels.at(id)) << id;
+    return compared;
+  }
+};
+
+TEST_F(PathCLive, EqualsRenderThenCachedPerPixel) {
+  std::string f = frame();
+  ToolRun r = cached(f, dir_ / "c.exr");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = live(dir_ / "l.exr");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_EQ(r.out, "");
+  EXPECT_TRUE(fs::exists(dir_ / "l.png"));
+  film::ExrImage frame_img = film::read_exr(f), c = film::read_exr(dir_ / "c.exr"), l = film::read_exr(dir_ / "l.exr");
+  EXPECT_EQ(l.attributes.at("nytr/renderer"), "nytr-effect (path C: live)");
+  EXPECT_EQ(l.attributes.at("nytr/physical_spp"), "4");
+  // Same samples, same effects: equal up to the float rounding of the EXR the cached path read.
+  EXPECT_GE(expect_same(c, l, 1e-5f), 20);
+  // Not vacuous: the effects changed the physical beauty (outline, toon bands).
+  int differ = 0;
+  for (size_t i = 0; i < channel(l, "R").size(); ++i)
+    differ += std::abs(channel(l, "R")[i] - channel(frame_img, "R")[i]) > 1e-3f;
+  EXPECT_GT(differ, 50);
+  // Re-tuned effects follow in live as in cached.
+  ToolRun c6 = cached(f, dir_ / "c6.exr", {"--set", "materials.can.nodes.toon.bands=6"});
+  ASSERT_EQ(c6.code, 0) << c6.err;
+  ToolRun l6 = live(dir_ / "l6.exr", {"--set", "materials.can.nodes.toon.bands=6"});
+  ASSERT_EQ(l6.code, 0) << l6.err;
+  expect_same(film::read_exr(dir_ / "c6.exr"), film::read_exr(dir_ / "l6.exr"), 1e-5f);
+}
+
+TEST_F(PathCLive, NeutralEffectsGiveThePhysicalBeauty) {
+  std::string f = frame();
+  ToolRun r = live(dir_ / "l.exr", {"--set", R"(materials.can.nodes.ink={"type": "tint", "input": "paint", "amount": 0})",
+                                    "--set", "materials.lid.output=\"metal\"", "--set", "materials.ground.output=\"floor\""});
+  ASSERT_EQ(r.code, 0) << r.err;
+  film::ExrImage a = film::read_exr(f), l = film::read_exr(dir_ / "l.exr");
+  // Radiance channels: the output holds one sample per pixel, so its primary-hit data (depth, P, N)
+  // follows the majority id, as in the cached path.
+  for (const char* ch : {"R", "G", "B", "A", "direct.R", "indirect.G", "emission.B"}) {
+    const auto &x = channel(a, ch), &y = channel(l, ch);
+    ASSERT_EQ(x.size(), y.size());
+    for (size_t i = 0; i < x.size(); ++i)
+      if (!(x[i] == y[i])) EXPECT_NEAR(y[i], x[i], 1e-5f * (1.f + std::abs(x[i]))) << ch << " " << i;
+  }
+}
+
+TEST_F(PathCLive, LiveWithPhysicalIsAUsageError) {
+  std::string f = frame();
+  fs::create_directories(dir_ / "out");
+  ToolRun r = live(dir_ / "out/l.exr", {"--physical", f});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--live and --physical"), std::string::npos) << r.err;
   for (const auto& e : fs::directory_iterator(dir_ / "out")) ADD_FAILURE() << "left behind: " << e.path();
 }
 

@@ -9,6 +9,7 @@
 #include "core/log.h"
 #include "effector/cached.h"
 #include "effector/effect_render.h"
+#include "effector/live.h"
 #include "render_tool.h"
 #include "scene/scene.h"
 
@@ -16,12 +17,16 @@ namespace nytr::tools {
 
 int run_effect(const EffectCommand& cmd) {
   if (file_extension(cmd.output) != "exr") throw UsageError("-o must name an .exr file (got '" + cmd.output + "')");
+  if (cmd.live && !cmd.physical.empty())
+    throw UsageError("--live and --physical exclude each other (live renders the frame --physical reads)");
   auto t0 = std::chrono::steady_clock::now();
   // The scene document as nytr-render builds it from the same options.
   RenderCommand rc;
   rc.input = cmd.input;
   rc.size = cmd.size;
   rc.sets = cmd.sets;
+  // Live renders what `nytr-render --set film.effect_channels=true` renders: the same document.
+  if (cmd.live) rc.sets.push_back("film.effect_channels=true");
   SceneSource src = scene_source(rc);
   scene::SceneDesc desc = scene::parse_scene(nlohmann::json::parse(src.document_json), src.file, src.base_dir);
   std::string png;
@@ -42,6 +47,22 @@ int run_effect(const EffectCommand& cmd) {
     char line[256];
     std::snprintf(line, sizeof line, "%dx%d, path C cached from %s: effects %.3f s (load %.3f s)",
                   scene.world->desc.film.width, scene.world->desc.film.height, cmd.physical.c_str(), s, load_s);
+    log::info(line);
+    return 0;
+  }
+  if (cmd.live) {
+    effector::LiveOptions lo;
+    lo.threads = cmd.threads;
+    lo.tile_size = cmd.tile_size;
+    lo.spp = cmd.spp;
+    TerminalProgress progress("rendering");
+    effector::LiveStats s = effector::live_to_files(scene, cmd.output, png, lo, progress.fn(), load_s);
+    progress.finish();
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "%dx%d, path C live, %d physical spp, %d threads: physical %.3f s, effects %.3f s (load %.3f s)",
+                  scene.world->desc.film.width, scene.world->desc.film.height, scene.world->desc.film.spp, s.threads,
+                  s.physical_seconds, s.effect_seconds, load_s);
     log::info(line);
     return 0;
   }

@@ -11,6 +11,7 @@ struct EffectCommand {
   std::string input;   // scene .json (or a .nyg: the quick form of nytr-render)
   std::string output;  // .exr; a .png preview is written beside it unless no_preview
   std::string physical;  // path C, cached: the nytr-render frame (with film.effect_channels) to re-run the effects on
+  bool live = false;     // path C, live: render the physical light in-process, then the effects as cached does
   std::optional<std::string> size;  // "WxH"
   int spp = 4;
   int max_depth = 8;
@@ -21,7 +22,8 @@ struct EffectCommand {
 };
 
 // Path A (renders with the Whitted tracer and the effect nodes) or, with `physical`, path C cached
-// (the effect nodes on the frame's light breakdown); writes the outputs and returns the process exit
+// (the effect nodes on the frame's light breakdown), or with `live` path C live (the same on the
+// light breakdown rendered in-process; `physical` and `live` together are a UsageError); writes the outputs and returns the process exit
 // code (errors are thrown).
 int run_effect(const EffectCommand& cmd);
 

@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
   app.add_option("--physical", cmd.physical,
                  "Path C, cached: re-run the effect nodes on this nytr-render frame (rendered with "
                  "--set film.effect_channels=true) instead of ray tracing");
+  app.add_flag("--live", cmd.live,
+               "Path C, live: render the physical light breakdown in-process (film.spp samples, as nytr-render "
+               "with film.effect_channels=true) and re-run the effect nodes on it as --physical does");
   app.add_flag("--no-preview", cmd.no_preview, "Do not write the PNG preview");
   app.add_option("--list", list, "List things and exit: nodes");
   app.add_option("--describe", describe, "Print the manual of a shade-tree node and exit");

@@ -1,0 +1,59 @@
+#include "effector/live.h"
+
+#include <chrono>
+#include <memory>
+
+#include "core/error.h"
+#include "core/file.h"
+#include "effector/cached.h"
+#include "film/film.h"
+#include "polatsk/interrupt.h"
+#include "render/render.h"
+
+namespace nytr::effector {
+
+LiveStats live_to_files(const EffectScene& scene, const std::string& exr_path, const std::string& png_path,
+                        const LiveOptions& options, const ProgressFn& progress, double load_seconds) {
+  const render::World& w = *scene.world;
+  check_programs_for_frame(scene);
+  if (!w.desc.film.effect_channels)
+    throw UsageError("path C live needs the world's film.effect_channels on (the light breakdown)");
+  AtomicOutput exr_probe(exr_path);
+  std::unique_ptr<AtomicOutput> png_probe;
+  if (!png_path.empty()) png_probe = std::make_unique<AtomicOutput>(png_path);
+
+  LiveStats stats;
+  auto t0 = std::chrono::steady_clock::now();
+  // The film nytr-render would write for the same document: same layout, same tiles, same samples.
+  film::Film physical(film::FilmLayout{w.desc.film.width, w.desc.film.height, w.light_group_names, true});
+  render::RenderOptions ro;
+  ro.threads = options.threads;
+  ro.tile_size = options.tile_size;
+  polatsk::InterruptGuard interrupt;
+  render::RenderStats rs = render::render(w, physical, ro, [&](double f, const std::string& label) {
+    if (interrupt.requested()) return false;
+    return progress ? progress(f, label) : true;
+  });
+  if (rs.cancelled || interrupt.requested()) throw RuntimeError("interrupted: nothing was written");
+  auto t1 = std::chrono::steady_clock::now();
+  stats.physical_seconds = std::chrono::duration<double>(t1 - t0).count();
+  stats.threads = rs.threads;
+  stats.camera_samples = rs.camera_samples;
+  stats.rays = rs.rays;
+
+  // The cached path's code on the film's channels (frame_from_film: what write_exr would store).
+  film::ExrImage frame = frame_from_film(physical);
+  film::Film out(film::FilmLayout{frame.width, frame.height, w.light_group_names});
+  apply_to_frame(scene, frame, out, options.spp);
+  stats.effect_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  write_effect_frame(scene, out, exr_path, png_path, options.spp,
+                     {{"nytr/renderer", std::string("nytr-effect (path C: live)")},
+                      {"nytr/physical_spp", w.desc.film.spp},
+                      {"nytr/render_seconds", stats.physical_seconds + stats.effect_seconds},
+                      {"nytr/physical_seconds", stats.physical_seconds},
+                      {"nytr/effect_seconds", stats.effect_seconds},
+                      {"nytr/load_seconds", load_seconds}});
+  return stats;
+}
+
+}  // namespace nytr::effector
