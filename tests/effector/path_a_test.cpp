@@ -400,12 +400,17 @@ TEST_F(PathCLive, NeutralEffectsGiveThePhysicalBeauty) {
   }
 }
 
-TEST_F(PathCLive, LiveWithPhysicalIsAUsageError) {
+TEST_F(PathCLive, LiveWithPhysicalIsAUsageErrorAndTexturedEffectsAreRefused) {
   std::string f = frame();
   fs::create_directories(dir_ / "out");
   ToolRun r = live(dir_ / "out/l.exr", {"--physical", f});
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("--live and --physical"), std::string::npos) << r.err;
+  // As in the cached path: an effect colour from a texture needs the uv, which the film has not.
+  r = live(dir_ / "out/l.exr", {"--set", "materials.can.nodes.rim.color=\"label\""});
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("/materials/can"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("texture-valued"), std::string::npos) << r.err;
   for (const auto& e : fs::directory_iterator(dir_ / "out")) ADD_FAILURE() << "left behind: " << e.path();
 }
 
