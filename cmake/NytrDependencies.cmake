@@ -42,3 +42,12 @@ foreach(_t OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
     endif()
   endif()
 endforeach()
+
+# GDAL (nytr-heightmap reads rasters, nytr-render writes GeoTIFFs): its CMake config, else the module.
+find_package(GDAL CONFIG QUIET)
+if(NOT GDAL_FOUND)
+  find_package(GDAL QUIET)
+endif()
+if(NOT TARGET GDAL::GDAL)
+  message(FATAL_ERROR "nytr: GDAL not found; install the Debian package 'libgdal-dev' (scripts/setup.sh does)")
+endif()

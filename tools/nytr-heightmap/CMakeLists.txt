@@ -1,12 +1,4 @@
 # nytr-heightmap: DEM / image / points -> .nyh. The library does the work; main.cpp only parses.
-find_package(GDAL CONFIG QUIET)
-if(NOT GDAL_FOUND)
-  find_package(GDAL QUIET)
-endif()
-if(NOT TARGET GDAL::GDAL)
-  message(FATAL_ERROR "nytr: GDAL not found; install the Debian package 'libgdal-dev' (scripts/setup.sh does)")
-endif()
-
 add_library(nytr_heightmap_lib heightmap_lib.cpp points.cpp)
 add_library(nytr::heightmap_lib ALIAS nytr_heightmap_lib)
 target_include_directories(nytr_heightmap_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

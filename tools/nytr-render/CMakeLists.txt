@@ -1,11 +1,3 @@
-find_package(GDAL CONFIG QUIET)
-if(NOT GDAL_FOUND)
-  find_package(GDAL QUIET)
-endif()
-if(NOT TARGET GDAL::GDAL)
-  message(FATAL_ERROR "nytr: GDAL not found; install the Debian package 'libgdal-dev' (scripts/setup.sh does)")
-endif()
-
 add_library(nytr_render_tool render_tool.cpp geotiff.cpp)
 target_include_directories(nytr_render_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(nytr_render_tool PUBLIC nytr::render nytr::scene nytr::format_geometry
