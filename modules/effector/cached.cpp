@@ -38,14 +38,14 @@ nlohmann::json physical_nodes(const nlohmann::json& tree) {
          nodes[root]["input"].is_string())
     root = nodes[root]["input"];
   nlohmann::json out = nlohmann::json::object();
-  std::vector<std::string> todo = {root};
-  while (!todo.empty()) {
-    std::string n = todo.back();
-    todo.pop_back();
+  std::vector<std::string> pending = {root};
+  while (!pending.empty()) {
+    std::string n = pending.back();
+    pending.pop_back();
     if (!nodes.contains(n) || out.contains(n)) continue;
     out[n] = nodes[n];
     for (const auto& [param, v] : nodes[n].items())
-      if (param != "type" && v.is_string() && nodes.contains(v.get<std::string>())) todo.push_back(v);
+      if (param != "type" && v.is_string() && nodes.contains(v.get<std::string>())) pending.push_back(v);
   }
   return nlohmann::json{{"nodes", out}, {"output", root}};
 }
