@@ -24,6 +24,17 @@ stamped() {
   fi
 }
 
+# scene_folder: makes $scene_dir and $out absolute (creating $out), and sets $name (the folder's
+# name) and $scene (its <name>.json); exits 3 when the scene file is missing.
+scene_folder() {
+  scene_dir="$(cd "$scene_dir" && pwd)"
+  name="$(basename "$scene_dir")"
+  scene="$scene_dir/$name.json"
+  [[ -f "$scene" ]] || { echo "$tag: no scene file $scene" >&2; exit 3; }
+  mkdir -p "$out"
+  out="$(cd "$out" && pwd)"
+}
+
 # scene_models SCENE_DIR OUT: every <model>.obj of a scene folder into OUT/<model>.nyg (skipped when
 # up to date), and the array `sets` of --set options that point the scene's <model>.nyg objects at
 # those files (scene files name their geometry beside themselves).

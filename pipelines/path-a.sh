@@ -25,12 +25,7 @@ read -r -a extra <<< "${EFFECT_ARGS:-}"
 source "$root/pipelines/lib.sh"
 tag=path-a
 
-scene_dir="$(cd "$scene_dir" && pwd)"
-name="$(basename "$scene_dir")"
-scene="$scene_dir/$name.json"
-[[ -f "$scene" ]] || { echo "path-a: no scene file $scene" >&2; exit 3; }
-mkdir -p "$out"
-out="$(cd "$out" && pwd)"
+scene_folder  # scene_dir, name, scene and out, absolute
 
 # Stage 1: every model of the folder into a .nyg, and the --set options that point the scene at them.
 scene_models "$scene_dir" "$out"

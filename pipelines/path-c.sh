@@ -24,12 +24,7 @@ bin="${NYTR_BIN:-$root/build/bin}"
 source "$root/pipelines/lib.sh"
 tag=path-c
 
-scene_dir="$(cd "$scene_dir" && pwd)"
-name="$(basename "$scene_dir")"
-scene="$scene_dir/$name.json"
-[[ -f "$scene" ]] || { echo "path-c: no scene file $scene" >&2; exit 3; }
-mkdir -p "$out"
-out="$(cd "$out" && pwd)"
+scene_folder  # scene_dir, name, scene and out, absolute
 
 # Stage 1: models into .nyg files.
 scene_models "$scene_dir" "$out"
