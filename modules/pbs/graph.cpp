@@ -260,12 +260,10 @@ TexSlot TextureCompiler::slot(const Node& n, const std::string& param) {
 }
 
 float TextureCompiler::constant(const Node& n, const std::string& param, float lo, float hi) {
-  const Input& in = n.inputs.at(param);
-  const std::string where = g_.json_path + "/nodes/" + n.name + "/" + param;
   TexSlot s = slot(n, param);
-  if (!s.is_constant()) throw InputError(g_.file, where, "this parameter must be a constant number");
+  if (!s.is_constant())
+    throw InputError(g_.file, g_.json_path + "/nodes/" + n.name + "/" + param, "this parameter must be a constant number");
   check_range(n, param, s, lo, hi);
-  (void)in;
   return s.value.r;
 }
 

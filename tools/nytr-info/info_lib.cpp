@@ -47,6 +47,26 @@ std::string crs_summary(const std::string& wkt) {
   return wkt.substr(q0 + 1, q1 - q0 - 1) + " (" + wkt.substr(0, bracket) + ")";
 }
 
+namespace {
+
+// What an intermediate file (.nyg, .nyh) says it was made from, with labels padded to `width`
+// columns, and its section table when asked.
+template <class File>
+void print_provenance(std::ostream& out, const File& f, size_t width, bool sections) {
+  auto label = [&](const std::string& l) { return "  " + l + std::string(width > l.size() ? width - l.size() : 1, ' '); };
+  out << label("source:") << f.source_path() << "\n";
+  out << "  source hash (xxh64): " << (f.source_hash().empty() ? "-" : f.source_hash()) << "\n";
+  out << label("settings:") << f.settings_json() << "\n";
+  out << label("made by:") << f.tool_version() << "\n";
+  if (!sections) return;
+  out << "  sections (" << f.sections().size() << "):\n";
+  for (const auto& s : f.sections())
+    out << "    " << s.name << " (id " << s.id << "): offset " << s.offset << ", " << s.size << " bytes, " << s.count
+        << " elements\n";
+}
+
+}  // namespace
+
 void print_info(const std::string& path, std::ostream& out, const InfoOptions& options) {
   const std::string ext = file_extension(path);
   auto it = printers().find(ext);
@@ -79,16 +99,7 @@ void print_geometry_info(const std::string& path, std::ostream& out, const InfoO
   for (size_t i = 0; i < f.materials().size(); ++i)
     out << "    " << i << " " << f.materials()[i].name << " (" << per_material[i] << " triangles): " << f.materials()[i].tree_json
         << "\n";
-  out << "  source:    " << f.source_path() << "\n";
-  out << "  source hash (xxh64): " << (f.source_hash().empty() ? "-" : f.source_hash()) << "\n";
-  out << "  settings:  " << f.settings_json() << "\n";
-  out << "  made by:   " << f.tool_version() << "\n";
-  if (options.sections) {
-    out << "  sections (" << f.sections().size() << "):\n";
-    for (const auto& s : f.sections())
-      out << "    " << s.name << " (id " << s.id << "): offset " << s.offset << ", " << s.size << " bytes, " << s.count
-          << " elements\n";
-  }
+  print_provenance(out, f, 11, options.sections);
 }
 
 void print_image_info(const std::string& path, std::ostream& out, const InfoOptions&) {
@@ -142,17 +153,8 @@ void print_heightmap_info(const std::string& path, std::ostream& out, const Info
   out << "  north-east:   (" << num(g.origin_x + (f.width() - 1) * g.step_x) << ", " << num(g.origin_y + (f.height() - 1) * g.step_y)
       << ") north-east sample\n";
   out << "  samples are:  " << (g.pixel_is_point ? "points (pixel-is-point)" : "pixel centres (pixel-is-area)") << "\n";
-  out << "  source:       " << f.source_path() << "\n";
-  out << "  source hash (xxh64): " << (f.source_hash().empty() ? "-" : f.source_hash()) << "\n";
-  out << "  settings:     " << f.settings_json() << "\n";
-  out << "  made by:      " << f.tool_version() << "\n";
-  if (options.sections) {
-    out << "  sections (" << f.sections().size() << "):\n";
-    for (const auto& sec : f.sections())
-      out << "    " << sec.name << " (id " << sec.id << "): offset " << sec.offset << ", " << sec.size << " bytes, " << sec.count
-          << " elements\n";
-    if (!g.crs_wkt.empty()) out << "  CRS WKT:      " << g.crs_wkt << "\n";
-  }
+  print_provenance(out, f, 14, options.sections);
+  if (options.sections && !g.crs_wkt.empty()) out << "  CRS WKT:      " << g.crs_wkt << "\n";
 }
 
 }  // namespace nytr::info
