@@ -34,10 +34,6 @@ Color Image::average() const {
   return Color(float(s[0] / n), float(s[1] / n), float(s[2] / n));
 }
 
-namespace {
-float srgb_to_linear(float v) { return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f); }
-}  // namespace
-
 std::shared_ptr<const Image> ImageCache::load(const std::string& path, const std::string& colorspace,
                                               const std::string& file, const std::string& where) {
   std::string key = path + "|" + colorspace;

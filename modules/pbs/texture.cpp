@@ -81,9 +81,7 @@ Color ColorRamp::eval(float t) const {
 
 // ---- image files ----------------------------------------------------------------------------------
 
-namespace {
 float srgb_to_linear(float v) { return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f); }
-}  // namespace
 
 struct TextureFiles::Impl {
   OIIO::TextureSystem* ts = nullptr;

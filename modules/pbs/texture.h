@@ -118,6 +118,9 @@ class TextureProgram {
   Color eval(const TexSlot& s, const ShadingPoint& sp) const;
 };
 
+// The sRGB transfer curve decoded (IEC 61966-2-1): an encoded value in [0, 1] to linear.
+float srgb_to_linear(float v);
+
 // Value noise: a smooth (quintic-interpolated) function of 3D position with values in [0, 1], equal
 // to a hash of the lattice point at every integer lattice point (Perlin 2002's fade, value lattice).
 float value_noise(const Vec3& p, uint32_t seed);
