@@ -132,3 +132,20 @@ TEST(MappedFile, MapsCopiesAndRefuses) {
   EXPECT_THROW(MappedFile::map(f.string()), InputError);
   EXPECT_THROW(MappedFile::map(fs::temp_directory_path().string()), InputError);  // a directory
 }
+
+#include "core/big_buffer.h"
+
+TEST(BigBuffer, SmallAndBigBlocksHoldTheirData) {
+  nytr::BigVector<uint32_t> small(100), big;
+  for (uint32_t i = 0; i < 100; ++i) small[i] = i * 7;
+  big.resize(nytr::kBigBufferMin / sizeof(uint32_t) + 5);  // above the threshold: a 2 MiB-aligned block
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(big.data()) % (uintptr_t(2) << 20), 0u);
+  EXPECT_EQ(big.front(), 0u);  // value-initialised like any vector
+  EXPECT_EQ(big.back(), 0u);
+  for (size_t i = 0; i < big.size(); i += 4099) big[i] = uint32_t(i);
+  big.resize(big.size() * 2, 9u);  // reallocation keeps the contents
+  for (size_t i = 0; i < big.size() / 2; i += 4099) ASSERT_EQ(big[i], uint32_t(i));
+  EXPECT_EQ(big.back(), 9u);
+  for (uint32_t i = 0; i < 100; ++i) EXPECT_EQ(small[i], i * 7);
+  EXPECT_THROW(nytr::BigBufferAllocator<double>().allocate(size_t(-1) / 4), std::bad_alloc);
+}

@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <atomic>
+#include <exception>
+#include <filesystem>
 #include <memory>
+#include <thread>
 
 #include "core/error.h"
 #include "core/file.h"
@@ -14,12 +18,6 @@
 namespace nytr::effector {
 
 namespace {
-
-const std::vector<float>& need(const film::ExrImage& f, const std::string& name) {
-  auto it = f.channels.find(name);
-  if (it == f.channels.end()) throw RuntimeError("frame channel " + name + " missing");  // check_frame ran first
-  return it->second;
-}
 
 // The physical part of a material tree (JSON): below the chain of effect nodes at the output, the
 // nodes reachable through connections (string values naming nodes). Unconnected nodes drop out.
@@ -67,45 +65,19 @@ nlohmann::json physical_identity(const nlohmann::json& document) {
 
 }  // namespace
 
-namespace {
-
-// An RGB layer's three channels, looked up once.
-struct Layer {
-  const float *r = nullptr, *g = nullptr, *b = nullptr;
-  Layer() = default;
-  Layer(const film::ExrImage& f, const std::string& name)
-      : r(need(f, name + ".R").data()), g(need(f, name + ".G").data()), b(need(f, name + ".B").data()) {}
-  Color at(size_t i) const { return Color(r[i], g[i], b[i]); }
-};
-
-struct BreakdownLayers {
-  Layer dd, ds, id, is, emission, unshadowed, albedo;
-  std::vector<Layer> groups;
-  BreakdownLayers(const film::ExrImage& f, const std::vector<std::string>& group_names)
-      : dd(f, "fx.direct_diffuse"), ds(f, "fx.direct_specular"), id(f, "fx.indirect_diffuse"),
-        is(f, "fx.indirect_specular"), emission(f, "emission"), unshadowed(f, "fx.unshadowed"), albedo(f, "fx.albedo") {
-    for (size_t g = 0; g < std::min(group_names.size(), size_t(kMaxLightGroups)); ++g)
-      groups.emplace_back(f, "light." + group_names[g]);
-  }
-  LightBreakdown at(size_t i) const {
-    LightBreakdown b;
-    b.direct_diffuse = dd.at(i);
-    b.direct_specular = ds.at(i);
-    b.indirect_diffuse = id.at(i);
-    b.indirect_specular = is.at(i);
-    b.emission = emission.at(i);
-    b.unshadowed_direct = unshadowed.at(i);
-    b.albedo = albedo.at(i);
-    b.group_count = int(groups.size());
-    for (size_t g = 0; g < groups.size(); ++g) b.group[g] = groups[g].at(i);
-    return b;
-  }
-};
-
-}  // namespace
-
-LightBreakdown breakdown_from_frame(const film::ExrImage& f, size_t i, const std::vector<std::string>& groups) {
-  return BreakdownLayers(f, groups).at(i);
+LightBreakdown breakdown_from_frame(const film::EffectFrame& f, size_t i, const std::vector<int>& group_of) {
+  const film::EffectPixel& p = f.pixels[i];
+  LightBreakdown b;
+  b.direct_diffuse = film::EffectFrame::color(p.fx[0]);
+  b.direct_specular = film::EffectFrame::color(p.fx[1]);
+  b.indirect_diffuse = film::EffectFrame::color(p.fx[2]);
+  b.indirect_specular = film::EffectFrame::color(p.fx[3]);
+  b.unshadowed_direct = film::EffectFrame::color(p.fx[4]);
+  b.albedo = film::EffectFrame::color(p.fx[5]);
+  b.emission = film::EffectFrame::color(p.emission);
+  b.group_count = int(std::min(group_of.size(), size_t(kMaxLightGroups)));
+  for (int g = 0; g < b.group_count; ++g) b.group[size_t(g)] = f.group(i, size_t(group_of[size_t(g)]));
+  return b;
 }
 
 void check_programs_for_frame(const EffectScene& scene) {
@@ -116,71 +88,21 @@ void check_programs_for_frame(const EffectScene& scene) {
                        "live) does not hold (use path A, or constant colours)");
 }
 
-film::ExrImage frame_from_film(const film::Film& film) {
-  const film::FilmLayout& L = film.layout();
-  const film::PixelRect& r = film.rect();
-  film::ExrImage f;
-  f.width = r.width();
-  f.height = r.height();
-  const size_t n = size_t(f.width) * size_t(f.height);
-  std::vector<std::pair<std::string, std::string>> rgb = {
-      {"albedo", "albedo"}, {"direct", "direct"}, {"indirect", "indirect"}, {"emission", "emission"}};
-  for (const std::string& g : L.light_groups) rgb.push_back({"light." + g, "light." + g});
-  if (L.effect_channels)
-    for (const char* c : {"fx.direct_diffuse", "fx.direct_specular", "fx.indirect_diffuse", "fx.indirect_specular",
-                          "fx.unshadowed", "fx.albedo"})
-      rgb.push_back({c, c});
-  rgb.push_back({"P", "P"});
-  rgb.push_back({"N", "N"});
-  auto plane = [&](const std::string& name) -> float* {
-    std::vector<float>& v = f.channels[name];
-    v.assign(n, 0.f);
-    return v.data();
-  };
-  float *R = plane("R"), *G = plane("G"), *B = plane("B"), *A = plane("A"), *Z = plane("depth.Z");
-  struct Out {
-    std::string film_name;
-    float *x, *y, *z;
-  };
-  std::vector<Out> outs;
-  for (const auto& [layer, film_name] : rgb) {
-    bool xyz = layer == "P" || layer == "N";
-    outs.push_back({film_name, plane(layer + (xyz ? ".X" : ".R")), plane(layer + (xyz ? ".Y" : ".G")),
-                    plane(layer + (xyz ? ".Z" : ".B"))});
+namespace {
+
+// For each of the scene's light groups its index among the frame's (-1: the frame has none of that name).
+std::vector<int> group_map(const render::World& w, const film::EffectFrame& f) {
+  std::vector<int> out;
+  for (const std::string& g : w.light_group_names) {
+    auto it = std::find(f.light_groups.begin(), f.light_groups.end(), g);
+    out.push_back(it == f.light_groups.end() ? -1 : int(it - f.light_groups.begin()));
   }
-  std::vector<uint32_t>& objects = f.uint_channels["id.object"];
-  std::vector<uint32_t>& materials = f.uint_channels["id.material"];
-  objects.assign(n, film::kBackgroundId);
-  materials.assign(n, film::kBackgroundId);
-  for (int y = r.y0; y < r.y1; ++y)
-    for (int x = r.x0; x < r.x1; ++x) {
-      const size_t i = size_t(y - r.y0) * size_t(f.width) + size_t(x - r.x0);
-      Color c = film.beauty(x, y);
-      R[i] = c.r;
-      G[i] = c.g;
-      B[i] = c.b;
-      A[i] = film.alpha(x, y);
-      Z[i] = film.depth(x, y);
-      for (const Out& o : outs) {
-        Color v = film.channel(o.film_name, x, y);
-        o.x[i] = v.r;
-        o.y[i] = v.g;
-        o.z[i] = v.b;
-      }
-      objects[i] = film.object_id(x, y);
-      materials[i] = film.material_id(x, y);
-    }
-  // The EXR reader widens UINT channels to float too.
-  for (const char* c : {"id.object", "id.material"}) {
-    const std::vector<uint32_t>& u = f.uint_channels[c];
-    std::vector<float>& v = f.channels[c];
-    v.resize(n);
-    for (size_t i = 0; i < n; ++i) v[i] = float(u[i]);
-  }
-  return f;
+  return out;
 }
 
-void check_frame(const EffectScene& scene, const film::ExrImage& frame, const std::string& frame_path) {
+}  // namespace
+
+void check_frame(const EffectScene& scene, const film::EffectFrame& frame, const std::string& frame_path) {
   const render::World& w = *scene.world;
   auto attr = frame.attributes.find("nytr/scene_json");
   if (attr == frame.attributes.end())
@@ -209,99 +131,82 @@ void check_frame(const EffectScene& scene, const film::ExrImage& frame, const st
   check_programs_for_frame(scene);
   bool effects = false;
   for (const EffectProgram& p : scene.programs) effects = effects || p.has_effects();
-  std::vector<std::string> needed = {"R", "G", "B", "A", "depth.Z", "N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z"};
-  for (const char* l : {"direct", "indirect", "emission", "albedo"})
-    for (const char* c : {".R", ".G", ".B"}) needed.push_back(std::string(l) + c);
-  for (const std::string& g : w.light_group_names)
-    for (const char* c : {".R", ".G", ".B"}) needed.push_back("light." + g + c);
-  if (effects)
-    for (const char* l : {"fx.direct_diffuse", "fx.direct_specular", "fx.indirect_diffuse", "fx.indirect_specular",
-                          "fx.unshadowed", "fx.albedo"})
-      for (const char* c : {".R", ".G", ".B"}) needed.push_back(std::string(l) + c);
-  for (const std::string& c : needed)
-    if (!frame.channels.count(c))
-      throw InputError(frame_path, "channel " + c,
-                       "missing: the effect nodes read it (render the frame with --set film.effect_channels=true)");
-  for (const char* c : {"id.object", "id.material"})
-    if (!frame.uint_channels.count(c)) throw InputError(frame_path, std::string("channel ") + c, "missing");
+  if (effects && !frame.has_breakdown)
+    throw InputError(frame_path, std::string("channel ") + film::kEffectLayers[0] + ".R",
+                     "missing: the effect nodes read it (render the frame with --set film.effect_channels=true)");
+  std::vector<int> groups = group_map(w, frame);
+  for (size_t g = 0; g < groups.size(); ++g)
+    if (groups[g] < 0)
+      throw InputError(frame_path, "channel light." + w.light_group_names[g] + ".R", "missing");
 }
 
-void apply_to_frame(const EffectScene& scene, const film::ExrImage& f, film::Film& out, int spp) {
+BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFrame& f, int spp, int threads) {
   const render::World& w = *scene.world;
   const int W = f.width, H = f.height;
-  const auto& objects = f.uint_channels.at("id.object");
-  const auto& materials = f.uint_channels.at("id.material");
-  const auto &A = need(f, "A"), &depth = need(f, "depth.Z");
+  const size_t n = size_t(W) * size_t(H);
   GBuffer g;
   g.resize(W, H);
-  const float *NX = need(f, "N.X").data(), *NY = need(f, "N.Y").data(), *NZ = need(f, "N.Z").data();
-  for (size_t i = 0; i < size_t(W) * size_t(H); ++i) {
-    g.depth[i] = depth[i];
-    g.N[i] = Vec3(NX[i], NY[i], NZ[i]);
-    g.object_id[i] = objects[i];
-    g.material_id[i] = materials[i];
+  for (size_t i = 0; i < n; ++i) {
+    const film::EffectPixel& p = f.pixels[i];
+    g.depth[i] = p.depth;
+    g.N[i] = Vec3(film::half_to_float(p.N[0]), film::half_to_float(p.N[1]), film::half_to_float(p.N[2]));
+    g.object_id[i] = p.object_id;
+    g.material_id[i] = p.material_id;
   }
   std::vector<const OutlineParams*> outline_of(scene.programs.size(), nullptr);
   for (size_t m = 0; m < scene.programs.size(); ++m)
     if (scene.programs[m].outline) outline_of[m] = &*scene.programs[m].outline;
-  std::vector<float> cov = outline_coverage(g, outline_of);
-  std::vector<Color> groups(w.light_group_names.size());
-  const Layer emission(f, "emission"), direct(f, "direct"), indirect(f, "indirect"), albedo(f, "albedo");
-  const float *R = need(f, "R").data(), *G = need(f, "G").data(), *B = need(f, "B").data();
-  const float *PX = need(f, "P.X").data(), *PY = need(f, "P.Y").data(), *PZ = need(f, "P.Z").data();
-  std::vector<Layer> group_l;
-  for (const std::string& gname : w.light_group_names) group_l.emplace_back(f, "light." + gname);
-  bool effects = false;
-  for (const EffectProgram& p : scene.programs) effects = effects || !p.nodes.empty();
-  std::unique_ptr<BreakdownLayers> fx;
-  if (effects) fx = std::make_unique<BreakdownLayers>(f, w.light_group_names);
-  for (int y = 0; y < H; ++y) {
-    for (int x = 0; x < W; ++x) {
-      size_t i = size_t(y) * size_t(W) + size_t(x);
-      Color L(R[i], G[i], B[i]);
-      uint32_t m = materials[i];
-      Vec3 P(PX[i], PY[i], PZ[i]);
-      if (m < scene.programs.size() && !scene.programs[m].nodes.empty()) {
-        const EffectProgram& prog = scene.programs[m];
-        LightBreakdown b = fx->at(i);
-        EffectPoint pt;
-        pt.sp.P = P;
-        float n = glm::length(g.N[i]);
-        pt.sp.N = n > 0.f ? g.N[i] / n : Vec3(0, 0, 1);
-        pt.wo = w.camera.orthographic ? -w.camera.forward : glm::normalize(w.camera.position - P);
-        pt.sp.wo = pt.wo;
-        pt.sp.object_id = objects[i];
-        Color sum(0.f);
-        for (int s = 0; s < spp; ++s) {
-          pt.film = Vec2(float(x), float(y)) + sample_offset(s);
-          sum += prog.evaluate(&b, pt);
+  const BigVector<float> cov = outline_coverage(g, outline_of);
+  const std::vector<int> groups = group_map(w, f);
+  BigVector<float> rgba(n * 4);
+  auto shade_rows = [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y)
+      for (int x = 0; x < W; ++x) {
+        const size_t i = size_t(y) * size_t(W) + size_t(x);
+        const film::EffectPixel& p = f.pixels[i];
+        Color L = f.rgb(i);
+        const uint32_t m = p.material_id;
+        if (m < scene.programs.size() && !scene.programs[m].nodes.empty()) {
+          const EffectProgram& prog = scene.programs[m];
+          const LightBreakdown b = breakdown_from_frame(f, i, groups);
+          const Vec3 P(p.P[0], p.P[1], p.P[2]);
+          EffectPoint pt;
+          pt.sp.P = P;
+          const float len = glm::length(g.N[i]);
+          pt.sp.N = len > 0.f ? g.N[i] / len : Vec3(0, 0, 1);
+          pt.wo = w.camera.orthographic ? -w.camera.forward : glm::normalize(w.camera.position - P);
+          pt.sp.wo = pt.wo;
+          pt.sp.object_id = p.object_id;
+          Color sum(0.f);
+          for (int s = 0; s < spp; ++s) {
+            pt.film = Vec2(float(x), float(y)) + sample_offset(s);
+            sum += prog.evaluate(&b, pt);
+          }
+          L = sum / float(spp);
         }
-        L = sum / float(spp);
+        if (cov[i] > 0.f) L = L * (1.f - cov[i]) + outline_of[m]->color * cov[i];
+        float* o = &rgba[i * 4];
+        o[0] = L.r;
+        o[1] = L.g;
+        o[2] = L.b;
+        o[3] = p.alpha;
       }
-      if (cov[i] > 0.f) L = L * (1.f - cov[i]) + outline_of[materials[i]]->color * cov[i];
-      film::SampleRecord rec;
-      rec.L = L;
-      rec.alpha = A[i];
-      rec.emission = emission.at(i);
-      rec.direct = direct.at(i);
-      rec.indirect = indirect.at(i);
-      for (size_t k = 0; k < groups.size(); ++k) groups[k] = group_l[k].at(i);
-      rec.light_groups = groups.empty() ? nullptr : groups.data();
-      rec.hit = objects[i] != film::kBackgroundId;
-      if (rec.hit) {
-        rec.depth = depth[i];
-        rec.P = P;
-        rec.N = g.N[i];
-        rec.albedo = albedo.at(i);
-        rec.object_id = objects[i];
-        rec.material_id = materials[i];
-      }
-      out.add_sample(x, y, rec);
-    }
-  }
+  };
+  // Rows are independent and each pixel's arithmetic is the same on any thread: bands in parallel.
+  const int workers = std::max(1, std::min(threads > 0 ? threads : int(std::thread::hardware_concurrency()), H));
+  std::vector<std::thread> pool;
+  std::atomic<int> next{0};
+  constexpr int kBand = 16;
+  auto work = [&] {
+    for (int b; (b = next.fetch_add(kBand)) < H;) shade_rows(b, std::min(H, b + kBand));
+  };
+  for (int t = 1; t < workers; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  return rgba;
 }
 
-void write_effect_frame(const EffectScene& scene, const film::Film& out, const std::string& exr_path,
+void write_effect_frame(const EffectScene& scene, const BigVector<float>& rgba, const std::string& exr_path,
                         const std::string& png_path, int spp, const std::vector<film::Film::Attribute>& attributes) {
   const render::World& w = *scene.world;
   std::vector<film::Film::Attribute> header = attributes;
@@ -312,28 +217,59 @@ void write_effect_frame(const EffectScene& scene, const film::Film& out, const s
            {"nytr/scene_json", w.desc.document.dump()},
            {"nytr/spp", spp},
            {"nytr/light_groups", nlohmann::json(w.light_group_names).dump()},
+           {"nytr/object_names", nlohmann::json(w.object_names).dump()},
+           {"nytr/material_names", nlohmann::json(w.material_names).dump()},
        })
     header.push_back(std::move(a));
-  out.write_exr(exr_path, w.object_names, w.material_names, header);
-  if (!png_path.empty()) out.write_png(png_path);
+  const int W = w.desc.film.width, H = w.desc.film.height;
+  // Both files are written under temporary names and renamed into place together at the end; the
+  // PNG is encoded while OpenEXR compresses.
+  AtomicOutput exr(exr_path);
+  std::unique_ptr<AtomicOutput> png;
+  if (!png_path.empty()) png = std::make_unique<AtomicOutput>(png_path);
+  std::exception_ptr png_error;
+  std::thread png_thread;
+  if (png)
+    png_thread = std::thread([&] {
+      try {
+        film::write_rgba_png(png->temp_path(), W, H, rgba);
+      } catch (...) {
+        png_error = std::current_exception();
+      }
+    });
+  try {
+    film::write_rgba_exr(exr.temp_path(), W, H, rgba, header);
+  } catch (...) {
+    if (png_thread.joinable()) png_thread.join();
+    throw;
+  }
+  if (png_thread.joinable()) png_thread.join();
+  if (png_error) std::rethrow_exception(png_error);
+  exr.commit();
+  if (png) png->commit();
 }
 
-double cached_to_files(const EffectScene& scene, const std::string& frame_path, const std::string& exr_path,
-                       const std::string& png_path, int spp) {
+CachedStats cached_to_files(const EffectScene& scene, const std::string& frame_path, const std::string& exr_path,
+                            const std::string& png_path, int spp, int threads) {
   AtomicOutput exr_probe(exr_path);
   std::unique_ptr<AtomicOutput> png_probe;
   if (!png_path.empty()) png_probe = std::make_unique<AtomicOutput>(png_path);
+  CachedStats stats;
   auto t0 = std::chrono::steady_clock::now();
-  film::ExrImage frame = film::read_exr(frame_path);
+  film::EffectFrame frame = film::read_effect_frame(frame_path);
   check_frame(scene, frame, frame_path);
-  film::Film out(film::FilmLayout{frame.width, frame.height, scene.world->light_group_names});
-  apply_to_frame(scene, frame, out, spp);
-  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  write_effect_frame(scene, out, exr_path, png_path, spp,
+  auto t1 = std::chrono::steady_clock::now();
+  BigVector<float> rgba = apply_to_frame(scene, frame, spp, threads);
+  auto t2 = std::chrono::steady_clock::now();
+  stats.read_seconds = std::chrono::duration<double>(t1 - t0).count();
+  stats.effect_seconds = std::chrono::duration<double>(t2 - t1).count();
+  write_effect_frame(scene, rgba, exr_path, png_path, spp,
                      {{"nytr/renderer", std::string("nytr-effect (path C: cached)")},
                       {"nytr/frame", frame_path},
-                      {"nytr/render_seconds", seconds}});
-  return seconds;
+                      {"nytr/read_seconds", stats.read_seconds},
+                      {"nytr/effect_seconds", stats.effect_seconds}});
+  stats.write_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
+  return stats;
 }
 
 }  // namespace nytr::effector

@@ -6,41 +6,40 @@
 
 #include "effector/breakdown.h"
 #include "effector/effect_render.h"
+#include "film/effect_frame.h"
 #include "film/film.h"
 
 
 namespace nytr::effector {
 
-// The breakdown of pixel `pixel` (row-major index) from the frame's channels (README.md table):
-// fx.direct_diffuse ... fx.albedo, emission and light.<group> for `groups` groups.
-LightBreakdown breakdown_from_frame(const film::ExrImage& frame, size_t pixel, const std::vector<std::string>& groups);
+// The breakdown of pixel `pixel` (row-major index) from the frame (README.md table): fx.*, emission,
+// and light.<group> for the frame's groups `group_of[k]` (k = the scene's light-group index).
+LightBreakdown breakdown_from_frame(const film::EffectFrame& frame, size_t pixel, const std::vector<int>& group_of);
 
 // Refuses (InputError naming `frame_path`) a frame rendered from another scene — one that differs in
-// anything but its effect nodes and sampling settings — or without a channel the effects read, and a
-// scene whose effect colours are textures (the frame has no uv).
-void check_frame(const EffectScene& scene, const film::ExrImage& frame, const std::string& frame_path);
+// anything but its effect nodes and sampling settings — or of another size, without a light group or
+// the breakdown the effects read, and a scene whose effect colours are textures (the frame has no uv).
+void check_frame(const EffectScene& scene, const film::EffectFrame& frame, const std::string& frame_path);
 
 // Refuses (InputError naming the scene file) effect colours that are textures: a frame, cached or
 // live, holds no uv. Part of check_frame; path C live calls it alone.
 void check_programs_for_frame(const EffectScene& scene);
 
-// The channels apply_to_frame reads, taken from an in-memory film (path C live) instead of an EXR:
-// R G B A, depth.Z, P, N, albedo, direct, indirect, emission, light.<group>, the fx.* layers when the
-// film has them, and id.object / id.material (the majority ids) — each the float of the film's
-// resolved mean, as write_exr stores it, so the frame equals the film's EXR read back.
-film::ExrImage frame_from_film(const film::Film& film);
+// Every material's effects and outline applied to the frame: the effected image, R G B A per pixel
+// (row-major from the top; A is the frame's). Screen-space effects are evaluated at `spp` positions
+// per pixel. Rows run in parallel on `threads` threads (0: all cores); the result does not depend on it.
+BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFrame& frame, int spp, int threads = 0);
 
-// Applies every material's effects and outline to the frame into `out` (one sample per pixel with
-// the frame's channels); screen-space effects are evaluated at `spp` positions per pixel.
-void apply_to_frame(const EffectScene& scene, const film::ExrImage& frame, film::Film& out, int spp);
-
-// Writes a path C result `out` (apply_to_frame's film) as EXR and, unless `png_path` is empty, PNG,
-// with the scene's header attributes after `attributes` (nytr/renderer, timing, source).
-void write_effect_frame(const EffectScene& scene, const film::Film& out, const std::string& exr_path,
+// Writes a path C result (apply_to_frame's image) as an R G B A EXR and, unless `png_path` is empty,
+// a PNG, with the scene's header attributes after `attributes` (nytr/renderer, timing, source).
+void write_effect_frame(const EffectScene& scene, const BigVector<float>& rgba, const std::string& exr_path,
                         const std::string& png_path, int spp, const std::vector<film::Film::Attribute>& attributes);
 
-// check_frame + apply_to_frame + the EXR and PNG written atomically; returns the seconds spent.
-double cached_to_files(const EffectScene& scene, const std::string& frame_path, const std::string& exr_path,
-                       const std::string& png_path, int spp);
+struct CachedStats {
+  double read_seconds = 0, effect_seconds = 0, write_seconds = 0;
+};
+// read_effect_frame + check_frame + apply_to_frame + the EXR and PNG written atomically.
+CachedStats cached_to_files(const EffectScene& scene, const std::string& frame_path, const std::string& exr_path,
+                            const std::string& png_path, int spp, int threads = 0);
 
 }  // namespace nytr::effector

@@ -82,7 +82,7 @@ struct EffectJob {
   EffectOptions options;
   film::FilmLayout layout;
   // Filled between the two batches.
-  std::vector<float> outline;         // coverage per pixel
+  BigVector<float> outline;           // coverage per pixel
   std::vector<Color> outline_color;   // per pixel
 };
 

@@ -353,25 +353,36 @@ TEST(EffectProgram, PhysicalTreeKeepsTheRootsSubtree) {
 }
 
 TEST(Cached, BreakdownFromFrameChannels) {
-  film::ExrImage f;
+  // Every field from its own channel (values exact in half precision), groups mapped by index.
+  film::EffectFrame f;
   f.width = 2;
   f.height = 1;
+  f.has_breakdown = true;
+  f.light_groups = {"fill", "key"};
+  f.pixels.resize(2);
+  f.groups.resize(2 * 2 * 3);
   float v = 1.f;
-  for (const char* l : {"fx.direct_diffuse", "fx.direct_specular", "fx.indirect_diffuse", "fx.indirect_specular",
-                        "emission", "fx.unshadowed", "fx.albedo", "light.key", "light.fill"})
-    for (const char* c : {".R", ".G", ".B"}) {
-      f.channels[std::string(l) + c] = {v, 10.f * v};
-      v += 1.f;
-    }
-  LightBreakdown b = breakdown_from_frame(f, 1, {"key", "fill"});
+  auto put = [&](uint16_t* h) {
+    for (int c = 0; c < 3; ++c, v += 1.f) h[c] = film::float_to_half(10.f * v);
+  };
+  for (int l = 0; l < 4; ++l) put(f.pixels[1].fx[l]);
+  put(f.pixels[1].emission);
+  put(f.pixels[1].fx[4]);
+  put(f.pixels[1].fx[5]);
+  put(&f.groups[(1 * 2 + 1) * 3]);  // key
+  put(&f.groups[(1 * 2 + 0) * 3]);  // fill
+  f.pixels[0].fx[1][0] = film::float_to_half(4.f);
+  LightBreakdown b = breakdown_from_frame(f, 1, {1, 0});  // the scene's groups: key, fill
   expect_color(b.direct_diffuse, Color(10, 20, 30));
   expect_color(b.indirect_specular, Color(100, 110, 120));
   expect_color(b.emission, Color(130, 140, 150));
   expect_color(b.unshadowed_direct, Color(160, 170, 180));
   expect_color(b.albedo, Color(190, 200, 210));
   ASSERT_EQ(b.group_count, 2);
+  expect_color(b.group[0], Color(220, 230, 240));
   expect_color(b.group[1], Color(250, 260, 270));
-  expect_color(breakdown_from_frame(f, 0, {}).direct_specular, Color(4, 5, 6));
+  EXPECT_EQ(breakdown_from_frame(f, 0, {}).direct_specular.r, 4.f);
+  EXPECT_EQ(breakdown_from_frame(f, 0, {}).group_count, 0);
 }
 
 // ---- outlines ---------------------------------------------------------------------------------------
@@ -395,7 +406,7 @@ TEST(Outline, SilhouetteCoverageIsWidthMinusDistance) {
   GBuffer g = half_and_half();
   OutlineParams p;
   p.width = 1.5f;
-  std::vector<float> cov = outline_coverage(g, {&p});
+  BigVector<float> cov = outline_coverage(g, {&p});
   for (int y = 0; y < 6; ++y) {
     EXPECT_EQ(cov[g.index(3, y)], 1.f);   // edge pixel (D = 0)
     EXPECT_EQ(cov[g.index(2, y)], 0.5f);  // D = 1

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/file.h"
 #include "effector/cached.h"
+#include "film/effect_frame.h"
 #include "film/film.h"
 #include "polatsk/interrupt.h"
 #include "render/render.h"
@@ -41,12 +42,11 @@ LiveStats live_to_files(const EffectScene& scene, const std::string& exr_path, c
   stats.camera_samples = rs.camera_samples;
   stats.rays = rs.rays;
 
-  // The cached path's code on the film's channels (frame_from_film: what write_exr would store).
-  film::ExrImage frame = frame_from_film(physical);
-  film::Film out(film::FilmLayout{frame.width, frame.height, w.light_group_names});
-  apply_to_frame(scene, frame, out, options.spp);
+  // The cached path's code on the film's effect record: what write_exr stores as the effect part.
+  const film::EffectFrame frame = physical.effect_frame();
+  const BigVector<float> rgba = apply_to_frame(scene, frame, options.spp, options.threads);
   stats.effect_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-  write_effect_frame(scene, out, exr_path, png_path, options.spp,
+  write_effect_frame(scene, rgba, exr_path, png_path, options.spp,
                      {{"nytr/renderer", std::string("nytr-effect (path C: live)")},
                       {"nytr/physical_spp", w.desc.film.spp},
                       {"nytr/render_seconds", stats.physical_seconds + stats.effect_seconds},

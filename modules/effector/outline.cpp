@@ -16,7 +16,10 @@ void GBuffer::resize(int w, int h) {
   material_id.assign(n, 0xFFFFFFFFu);
 }
 
-bool is_edge_pair(const GBuffer& g, size_t a, size_t b, const OutlineParams& p) {
+namespace {
+
+// is_edge_pair with the normal threshold's cosine given (it is the same for every pair).
+bool edge_between(const GBuffer& g, size_t a, size_t b, const OutlineParams& p, float cos_limit) {
   if (p.ids && g.object_id[a] != g.object_id[b]) return true;
   bool hit_a = std::isfinite(g.depth[a]), hit_b = std::isfinite(g.depth[b]);
   if (p.depth > 0.f) {
@@ -27,37 +30,44 @@ bool is_edge_pair(const GBuffer& g, size_t a, size_t b, const OutlineParams& p) 
     float la = glm::length(g.N[a]), lb = glm::length(g.N[b]);
     if (la > 0.f && lb > 0.f) {
       float c = glm::dot(g.N[a], g.N[b]) / (la * lb);
-      if (c < std::cos(glm::radians(p.normal_degrees))) return true;
+      if (c < cos_limit) return true;
     }
-  }
-  return false;
-}
-
-namespace {
-
-bool is_edge_pixel(const GBuffer& g, int x, int y, const OutlineParams& p) {
-  size_t a = g.index(x, y);
-  const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
-  for (int k = 0; k < 4; ++k) {
-    int nx = x + dx[k], ny = y + dy[k];
-    if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
-    if (is_edge_pair(g, a, g.index(nx, ny), p)) return true;
   }
   return false;
 }
 
 }  // namespace
 
-std::vector<float> outline_coverage(const GBuffer& g, const std::vector<const OutlineParams*>& outline_of_material) {
-  std::vector<float> cov(size_t(g.width) * size_t(g.height), 0.f);
+bool is_edge_pair(const GBuffer& g, size_t a, size_t b, const OutlineParams& p) {
+  return edge_between(g, a, b, p, std::cos(glm::radians(p.normal_degrees)));
+}
+
+namespace {
+
+bool is_edge_pixel(const GBuffer& g, int x, int y, const OutlineParams& p, float cos_limit) {
+  size_t a = g.index(x, y);
+  const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
+  for (int k = 0; k < 4; ++k) {
+    int nx = x + dx[k], ny = y + dy[k];
+    if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
+    if (edge_between(g, a, g.index(nx, ny), p, cos_limit)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+BigVector<float> outline_coverage(const GBuffer& g, const std::vector<const OutlineParams*>& outline_of_material) {
+  BigVector<float> cov(size_t(g.width) * size_t(g.height), 0.f);
   // One edge mask per outline (materials may share thresholds, but each has its own node).
   std::map<const OutlineParams*, std::vector<uint8_t>> edges;
   auto edge_mask = [&](const OutlineParams* p) -> const std::vector<uint8_t>& {
     auto it = edges.find(p);
     if (it != edges.end()) return it->second;
     std::vector<uint8_t> e(cov.size());
+    const float cos_limit = std::cos(glm::radians(p->normal_degrees));
     for (int y = 0; y < g.height; ++y)
-      for (int x = 0; x < g.width; ++x) e[g.index(x, y)] = is_edge_pixel(g, x, y, *p);
+      for (int x = 0; x < g.width; ++x) e[g.index(x, y)] = is_edge_pixel(g, x, y, *p, cos_limit);
     return edges.emplace(p, std::move(e)).first->second;
   };
   for (int y = 0; y < g.height; ++y) {

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/big_buffer.h"
 #include "core/math.h"
 #include "effector/effects.h"
 
@@ -17,9 +18,9 @@ namespace nytr::effector {
 // nothing was hit.
 struct GBuffer {
   int width = 0, height = 0;
-  std::vector<float> depth;
-  std::vector<Vec3> N;
-  std::vector<uint32_t> object_id, material_id;
+  BigVector<float> depth;
+  BigVector<Vec3> N;
+  BigVector<uint32_t> object_id, material_id;
   void resize(int w, int h);
   size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
 };
@@ -30,6 +31,6 @@ bool is_edge_pair(const GBuffer& g, size_t a, size_t b, const OutlineParams& par
 // Ink coverage per pixel: for a pixel whose material (id.material) has an outline, clamp01(width - D)
 // with D the distance to the nearest edge pixel under that outline's thresholds; 0 elsewhere.
 // `outline_of_material[id]` is null for materials without one.
-std::vector<float> outline_coverage(const GBuffer& g, const std::vector<const OutlineParams*>& outline_of_material);
+BigVector<float> outline_coverage(const GBuffer& g, const std::vector<const OutlineParams*>& outline_of_material);
 
 }  // namespace nytr::effector

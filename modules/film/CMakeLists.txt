@@ -7,4 +7,4 @@ target_link_libraries(nytr_film
   PRIVATE OpenEXR::OpenEXR OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json nytr::warnings)
 
 nytr_add_test(film_test SOURCES film_test.cpp
-  LIBS nytr::film OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+  LIBS nytr::film OpenEXR::OpenEXR OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)

@@ -9,6 +9,7 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "core/file.h"
+#include "film/effect_frame.h"
 #include "film/film_internal.h"
 
 namespace nytr::film {
@@ -460,6 +461,43 @@ uint32_t Film::object_id(int x, int y) const {
 uint32_t Film::material_id(int x, int y) const {
   const IdList& l = materials_[index(x, y)];
   return majority_id(l.begin(), l.end(), sample_count(x, y), hit_count(x, y));
+}
+
+EffectFrame Film::effect_frame() const {
+  NYTR_CHECK_MSG(layout_.effect_channels, "film: effect_frame() needs a layout with effect_channels");
+  EffectFrame f;
+  f.width = rect_.width();
+  f.height = rect_.height();
+  f.has_breakdown = true;
+  f.light_groups = layout_.light_groups;
+  const size_t G = layout_.light_groups.size();
+  f.pixels.resize(size_t(f.width) * size_t(f.height));
+  f.groups.resize(f.pixels.size() * G * 3);
+  const size_t fx = slot::fx_base(layout_);
+  for (int y = rect_.y0; y < rect_.y1; ++y)
+    for (int x = rect_.x0; x < rect_.x1; ++x) {
+      const size_t i = index(x, y);  // rect-relative, row-major: the frame's pixel index too
+      const double* d = &sums_[i * stride_];
+      const uint64_t n = counts_[2 * i], hits = counts_[2 * i + 1];
+      // The means exactly as write_exr forms them: sum times the reciprocal count.
+      const double inv_n = n ? 1.0 / double(n) : 0.0, inv_h = hits ? 1.0 / double(hits) : 0.0;
+      EffectPixel& p = f.pixels[i];
+      for (int k = 0; k < 3; ++k) {
+        p.rgb[k] = float(d[slot::L + k] * inv_n);
+        p.P[k] = float(d[slot::P + k] * inv_h);
+        p.N[k] = float_to_half(float(d[slot::N + k] * inv_h));
+        p.emission[k] = float_to_half(float(d[slot::emission + k] * inv_n));
+        for (size_t l = 0; l < slot::fx_count; ++l)
+          p.fx[l][k] = float_to_half(float(d[fx + 3 * l + k] * (l + 1 == slot::fx_count ? inv_h : inv_n)));
+        for (size_t g = 0; g < G; ++g)
+          f.groups[(i * G + g) * 3 + size_t(k)] = float_to_half(float(d[slot::light_groups + 3 * g + size_t(k)] * inv_n));
+      }
+      p.alpha = float(d[slot::alpha] * inv_n);
+      p.depth = hits ? float(d[slot::depth] * inv_h) : kInfinity;
+      p.object_id = majority_id(objects_[i].begin(), objects_[i].end(), n, hits);
+      p.material_id = majority_id(materials_[i].begin(), materials_[i].end(), n, hits);
+    }
+  return f;
 }
 
 }  // namespace nytr::film

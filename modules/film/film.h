@@ -75,6 +75,8 @@ struct PixelRect {
 // Id written to id.object / id.material where no sample hit anything.
 inline constexpr uint32_t kBackgroundId = 0xFFFFFFFFu;
 
+struct EffectFrame;  // film/effect_frame.h
+
 class Film {
  public:
   // The whole image. Throws UsageError for an invalid layout (size not positive or above 65536,
@@ -136,8 +138,9 @@ class Film {
     std::string name;
     std::variant<std::string, double, int> value;
   };
-  // One scanline, ZIP-compressed OpenEXR file of rect(), all channels float except the UINT id
-  // channels:
+  // A scanline, ZIP-compressed OpenEXR file of rect(), all channels float except the UINT id
+  // channels (with effect_channels, part 0 "frame" of a two-part file whose part 1 is the
+  // effect part of film/effect_frame.h):
   //   R G B A; depth.Z; P.X P.Y P.Z; N.X N.Y N.Z; albedo.R/G/B; id.object id.material;
   //   direct.R/G/B; indirect.R/G/B; emission.R/G/B; light.<group>.R/G/B; fx.<part>.R/G/B;
   //   CryptoObject00..02.R/G/B/A and CryptoMaterial00..02.R/G/B/A (6 ranks of (id, coverage)),
@@ -148,6 +151,9 @@ class Film {
   void write_exr(const std::string& path, const std::vector<std::string>& object_names,
                  const std::vector<std::string>& material_names,
                  const std::vector<Attribute>& attributes) const;
+  // What the effector reads (film/effect_frame.h), resolved as write_exr resolves it; the film
+  // must have effect_channels (NYTR_CHECK). write_exr stores exactly this as the effect part.
+  EffectFrame effect_frame() const;
   // 8-bit RGB PNG of the beauty: clamped to [0, 1], sRGB transfer curve, rounded; alpha ignored.
   void write_png(const std::string& path) const;
 

@@ -1,5 +1,6 @@
 // The film's OpenEXR file (DESIGN.md §5) and its reader.
 #include <ImathBox.h>
+#include <half.h>
 #include <ImfBoxAttribute.h>
 #include <ImfChannelList.h>
 #include <ImfCompressionAttribute.h>
@@ -10,8 +11,13 @@
 #include <ImfThreading.h>
 #include <ImfIO.h>
 #include <ImfInputFile.h>
+#include <ImfInputPart.h>
 #include <ImfIntAttribute.h>
 #include <ImfLineOrderAttribute.h>
+#include <ImfMultiPartInputFile.h>
+#include <ImfMultiPartOutputFile.h>
+#include <ImfOutputPart.h>
+#include <ImfPartType.h>
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
 #include <ImfStringVectorAttribute.h>
@@ -19,10 +25,12 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstddef>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
@@ -31,6 +39,7 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "core/file.h"
+#include "film/effect_frame.h"
 #include "film/film.h"
 #include "film/film_internal.h"
 
@@ -169,7 +178,63 @@ void crypto_ranks(const IdEntry* begin, const IdEntry* end, uint64_t samples, Id
   }
 }
 
+
+// ---------------------------------------------------------------------------------------------
+// The effect part (film/effect_frame.h): channel names and types, and the slices that map them
+// onto EffectFrame's arrays — one table for the writer and the reader.
+
+struct EffectChannel {
+  std::string name;
+  Imf::PixelType type;
+  size_t offset;  // in EffectPixel, or for light groups in the group block of a pixel
+  bool group;
+};
+
+std::vector<EffectChannel> effect_channels(const std::vector<std::string>& light_groups) {
+  std::vector<EffectChannel> c;
+  const char* rgb[3] = {".R", ".G", ".B"};
+  const char* xyz[3] = {".X", ".Y", ".Z"};
+  for (int k = 0; k < 3; ++k) c.push_back({std::string(1, "RGB"[k]), Imf::FLOAT, offsetof(EffectPixel, rgb) + 4 * k, false});
+  c.push_back({"A", Imf::FLOAT, offsetof(EffectPixel, alpha), false});
+  c.push_back({"depth.Z", Imf::FLOAT, offsetof(EffectPixel, depth), false});
+  for (int k = 0; k < 3; ++k) c.push_back({std::string("P") + xyz[k], Imf::FLOAT, offsetof(EffectPixel, P) + 4 * k, false});
+  c.push_back({"id.object", Imf::UINT, offsetof(EffectPixel, object_id), false});
+  c.push_back({"id.material", Imf::UINT, offsetof(EffectPixel, material_id), false});
+  for (int k = 0; k < 3; ++k) c.push_back({std::string("N") + xyz[k], Imf::HALF, offsetof(EffectPixel, N) + 2 * k, false});
+  for (int k = 0; k < 3; ++k)
+    c.push_back({std::string("emission") + rgb[k], Imf::HALF, offsetof(EffectPixel, emission) + 2 * k, false});
+  for (size_t l = 0; l < 6; ++l)
+    for (int k = 0; k < 3; ++k)
+      c.push_back({std::string(kEffectLayers[l]) + rgb[k], Imf::HALF, offsetof(EffectPixel, fx) + 2 * (3 * l + k), false});
+  for (size_t g = 0; g < light_groups.size(); ++g)
+    for (int k = 0; k < 3; ++k) c.push_back({"light." + light_groups[g] + rgb[k], Imf::HALF, 2 * (3 * g + k), true});
+  return c;
+}
+
+// Slices over `f`'s arrays (sized already) for the data window `dw`.
+Imf::FrameBuffer effect_framebuffer(EffectFrame& f, const Imath::Box2i& dw) {
+  Imf::FrameBuffer fb;
+  const size_t w = size_t(f.width), G = f.light_groups.size();
+  for (const EffectChannel& c : effect_channels(f.light_groups)) {
+    char* base;
+    size_t xs;
+    if (c.group) {
+      base = reinterpret_cast<char*>(f.groups.data()) + c.offset;
+      xs = 6 * G;
+    } else {
+      base = reinterpret_cast<char*>(f.pixels.data()) + c.offset;
+      xs = sizeof(EffectPixel);
+    }
+    // Slice origin: the address of pixel (0, 0) of the data window's coordinate system.
+    char* origin = base - ptrdiff_t(dw.min.x) * ptrdiff_t(xs) - ptrdiff_t(dw.min.y) * ptrdiff_t(xs * w);
+    fb.insert(c.name, Imf::Slice(c.type, origin, xs, xs * w));
+  }
+  return fb;
+}
+
 }  // namespace
+
+uint16_t float_to_half(float f) { return half(f).bits(); }
 
 void Film::write_exr(const std::string& path, const std::vector<std::string>& object_names,
                      const std::vector<std::string>& material_names, const std::vector<Attribute>& attributes) const {
@@ -230,52 +295,76 @@ void Film::write_exr(const std::string& path, const std::vector<std::string>& ob
     else header.insert(a.name, Imf::IntAttribute(std::get<int>(a.value)));
   }
 
+  // Part 0's pixels, converted a band of rows at a time; `part` is an OutputFile or an OutputPart.
+  auto write_frame_part = [&](auto& part) {
+    std::vector<float> fbuf(nf * size_t(w) * kBandRows);
+    std::vector<uint32_t> ubuf(2 * size_t(w) * kBandRows);
+    std::vector<float> v(nf);
+    for (int yb = rect_.y0; yb < rect_.y1; yb += kBandRows) {
+      const int rows = std::min(kBandRows, rect_.y1 - yb);
+      const size_t plane = size_t(w) * size_t(rows);
+      for (int y = yb; y < yb + rows; ++y) {
+        for (int x = rect_.x0; x < rect_.x1; ++x) {
+          const size_t i = index(x, y);
+          const double* d = &sums_[i * stride_];
+          const uint64_t n = counts_[2 * i], hits = counts_[2 * i + 1];
+          const double inv_n = n ? 1.0 / double(n) : 0.0, inv_h = hits ? 1.0 / double(hits) : 0.0;
+          size_t c = 0;
+          auto mean = [&](size_t s, double inv) { v[c++] = float(d[s] * inv); };
+          for (size_t k = 0; k < 4; ++k) mean(slot::L + k, inv_n);  // R G B, then alpha (slot 3)
+          v[c++] = hits ? float(d[slot::depth] * inv_h) : kInfinity;
+          for (size_t k = 0; k < 9; ++k) mean(slot::P + k, inv_h);  // P, N, albedo are contiguous
+          for (size_t s : {slot::direct, slot::indirect, slot::emission})
+            for (size_t k = 0; k < 3; ++k) mean(s + k, inv_n);
+          for (size_t k = 0; k < 3 * layout_.light_groups.size(); ++k) mean(slot::light_groups + k, inv_n);
+          if (layout_.effect_channels)
+            for (size_t k = 0; k < 3 * slot::fx_count; ++k)
+              mean(slot::fx_base(layout_) + k, k >= 3 * (slot::fx_count - 1) ? inv_h : inv_n);
+          NYTR_DCHECK(c == crypto_first);
+          crypto_ranks(objects_[i].begin(), objects_[i].end(), n, objects, &v[c]);
+          crypto_ranks(materials_[i].begin(), materials_[i].end(), n, materials, &v[c + 2 * kCryptoRanks]);
+          const size_t p = size_t(y - yb) * size_t(w) + size_t(x - rect_.x0);
+          for (size_t k = 0; k < nf; ++k) fbuf[k * plane + p] = v[k];
+          ubuf[p] = majority_id(objects_[i].begin(), objects_[i].end(), n, hits);
+          ubuf[plane + p] = majority_id(materials_[i].begin(), materials_[i].end(), n, hits);
+        }
+      }
+      Imf::FrameBuffer fb;
+      const Imath::V2i origin(rect_.x0, yb);
+      for (size_t k = 0; k < nf; ++k)
+        fb.insert(names[k], Imf::Slice::Make(Imf::FLOAT, &fbuf[k * plane], origin, w, rows));
+      for (size_t k = 0; k < 2; ++k)
+        fb.insert(uint_names[k], Imf::Slice::Make(Imf::UINT, &ubuf[k * plane], origin, w, rows));
+      part.setFrameBuffer(fb);
+      part.writePixels(rows);
+    }
+  };
+
   AtomicOutput out(path);
   {
     FileOStream stream(out.temp_path());
     if (!stream.is_open()) throw OutputError(path, "cannot create temporary file: " + stream.error());
     try {
-      Imf::OutputFile file(stream, header);
-      std::vector<float> fbuf(nf * size_t(w) * kBandRows);
-      std::vector<uint32_t> ubuf(2 * size_t(w) * kBandRows);
-      std::vector<float> v(nf);
-      for (int yb = rect_.y0; yb < rect_.y1; yb += kBandRows) {
-        const int rows = std::min(kBandRows, rect_.y1 - yb);
-        const size_t plane = size_t(w) * size_t(rows);
-        for (int y = yb; y < yb + rows; ++y) {
-          for (int x = rect_.x0; x < rect_.x1; ++x) {
-            const size_t i = index(x, y);
-            const double* d = &sums_[i * stride_];
-            const uint64_t n = counts_[2 * i], hits = counts_[2 * i + 1];
-            const double inv_n = n ? 1.0 / double(n) : 0.0, inv_h = hits ? 1.0 / double(hits) : 0.0;
-            size_t c = 0;
-            auto mean = [&](size_t s, double inv) { v[c++] = float(d[s] * inv); };
-            for (size_t k = 0; k < 4; ++k) mean(slot::L + k, inv_n);  // R G B, then alpha (slot 3)
-            v[c++] = hits ? float(d[slot::depth] * inv_h) : kInfinity;
-            for (size_t k = 0; k < 9; ++k) mean(slot::P + k, inv_h);  // P, N, albedo are contiguous
-            for (size_t s : {slot::direct, slot::indirect, slot::emission})
-              for (size_t k = 0; k < 3; ++k) mean(s + k, inv_n);
-            for (size_t k = 0; k < 3 * layout_.light_groups.size(); ++k) mean(slot::light_groups + k, inv_n);
-            if (layout_.effect_channels)
-              for (size_t k = 0; k < 3 * slot::fx_count; ++k)
-                mean(slot::fx_base(layout_) + k, k >= 3 * (slot::fx_count - 1) ? inv_h : inv_n);
-            NYTR_DCHECK(c == crypto_first);
-            crypto_ranks(objects_[i].begin(), objects_[i].end(), n, objects, &v[c]);
-            crypto_ranks(materials_[i].begin(), materials_[i].end(), n, materials, &v[c + 2 * kCryptoRanks]);
-            const size_t p = size_t(y - yb) * size_t(w) + size_t(x - rect_.x0);
-            for (size_t k = 0; k < nf; ++k) fbuf[k * plane + p] = v[k];
-            ubuf[p] = majority_id(objects_[i].begin(), objects_[i].end(), n, hits);
-            ubuf[plane + p] = majority_id(materials_[i].begin(), materials_[i].end(), n, hits);
-          }
-        }
-        Imf::FrameBuffer fb;
-        const Imath::V2i origin(rect_.x0, yb);
-        for (size_t k = 0; k < nf; ++k)
-          fb.insert(names[k], Imf::Slice::Make(Imf::FLOAT, &fbuf[k * plane], origin, w, rows));
-        for (size_t k = 0; k < 2; ++k)
-          fb.insert(uint_names[k], Imf::Slice::Make(Imf::UINT, &ubuf[k * plane], origin, w, rows));
-        file.setFrameBuffer(fb);
-        file.writePixels(rows);
+      if (!layout_.effect_channels) {
+        Imf::OutputFile file(stream, header);
+        write_frame_part(file);
+      } else {
+        // Two parts: the frame, and the effect part (uncompressed, what the effector reads).
+        header.setName("frame");
+        header.setType(Imf::SCANLINEIMAGE);
+        EffectFrame ef = effect_frame();
+        Imf::Header effect(display, data, 1.f, Imath::V2f(0, 0), 1.f, Imf::INCREASING_Y, Imf::NO_COMPRESSION);
+        effect.setName(kEffectPartName);
+        effect.setType(Imf::SCANLINEIMAGE);
+        for (const EffectChannel& c : effect_channels(ef.light_groups)) effect.channels().insert(c.name, Imf::Channel(c.type));
+        effect.insert("nytr/light_groups", Imf::StringAttribute(json_text(nlohmann::json(ef.light_groups))));
+        Imf::Header headers[2] = {header, effect};
+        Imf::MultiPartOutputFile file(stream, headers, 2);
+        Imf::OutputPart frame_part(file, 0);
+        write_frame_part(frame_part);
+        Imf::OutputPart effect_part(file, 1);
+        effect_part.setFrameBuffer(effect_framebuffer(ef, data));
+        effect_part.writePixels(ef.height);
       }
     } catch (const std::exception& e) {
       throw OutputError(path, std::string("cannot write OpenEXR: ") + (stream.error().empty() ? e.what() : stream.error()));
@@ -338,6 +427,13 @@ bool attribute_text(const Imf::Attribute& a, std::string& out) {
   return true;
 }
 
+void read_attributes(const Imf::Header& header, std::map<std::string, std::string>& out) {
+  for (auto it = header.begin(); it != header.end(); ++it) {
+    std::string text;
+    if (attribute_text(it.attribute(), text)) out[it.name()] = std::move(text);
+  }
+}
+
 }  // namespace
 
 ExrImage read_exr(const std::string& path) {
@@ -383,16 +479,159 @@ ExrImage read_exr(const std::string& path) {
       f.resize(n);
       for (size_t i = 0; i < n; ++i) f[i] = float(u[i]);
     }
-    for (auto it = header.begin(); it != header.end(); ++it) {
-      std::string text;
-      if (attribute_text(it.attribute(), text)) img.attributes[it.name()] = std::move(text);
-    }
+    read_attributes(header, img.attributes);
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
     throw InputError(path, "", std::string("not a readable OpenEXR file: ") + e.what());
   }
   return img;
+}
+
+namespace {
+
+// The effect record from a single-part frame's channels of the same names (frames written before the
+// effect part existed); fx.* may be missing (has_breakdown = false), the others may not.
+EffectFrame effect_frame_from_channels(const std::string& path, ExrImage&& img) {
+  EffectFrame f;
+  f.width = img.width;
+  f.height = img.height;
+  f.attributes = std::move(img.attributes);
+  std::set<std::string> groups;
+  for (const auto& [name, v] : img.channels)
+    if (name.starts_with("light.") && name.ends_with(".R")) groups.insert(name.substr(6, name.size() - 8));
+  f.light_groups.assign(groups.begin(), groups.end());
+  f.has_breakdown = img.channels.count(std::string(kEffectLayers[0]) + ".R") > 0;
+  const size_t n = size_t(f.width) * size_t(f.height), G = f.light_groups.size();
+  f.pixels.resize(n);
+  f.groups.resize(n * G * 3);
+  for (const EffectChannel& c : effect_channels(f.light_groups)) {
+    const bool fx = c.name.starts_with("fx.");
+    if (fx && !f.has_breakdown) continue;
+    if (c.type == Imf::UINT) {
+      auto it = img.uint_channels.find(c.name);
+      if (it == img.uint_channels.end()) throw InputError(path, "channel " + c.name, "missing (or not UINT)");
+      for (size_t i = 0; i < n; ++i) std::memcpy(reinterpret_cast<char*>(&f.pixels[i]) + c.offset, &it->second[i], 4);
+      continue;
+    }
+    auto it = img.channels.find(c.name);
+    if (it == img.channels.end())
+      throw InputError(path, "channel " + c.name,
+                       fx ? "missing (a frame rendered with --set film.effect_channels=true has it)" : "missing");
+    const std::vector<float>& v = it->second;
+    for (size_t i = 0; i < n; ++i) {
+      char* dst = c.group ? reinterpret_cast<char*>(&f.groups[i * G * 3]) + c.offset
+                          : reinterpret_cast<char*>(&f.pixels[i]) + c.offset;
+      if (c.type == Imf::FLOAT) std::memcpy(dst, &v[i], 4);
+      else {
+        uint16_t h = float_to_half(v[i]);
+        std::memcpy(dst, &h, 2);
+      }
+    }
+  }
+  return f;
+}
+
+}  // namespace
+
+EffectFrame read_effect_frame(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "no such file");
+  try {
+    use_all_cores_for_exr();
+    std::unique_ptr<Imf::MultiPartInputFile> file;
+    int part = -1;
+    {
+      file = std::make_unique<Imf::MultiPartInputFile>(path.c_str());
+      for (int p = 0; p < file->parts(); ++p)
+        if (file->header(p).hasName() && file->header(p).name() == kEffectPartName) part = p;
+    }
+    if (part < 0) {
+      file.reset();
+      return effect_frame_from_channels(path, read_exr(path));
+    }
+    const Imf::Header& h = file->header(part);
+    const std::string where = std::string("part ") + kEffectPartName;
+    const Imath::Box2i dw = h.dataWindow();
+    if (!(dw == file->header(0).dataWindow())) throw InputError(path, where, "data window differs from part 0's");
+    const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, hh = int64_t(dw.max.y) - dw.min.y + 1;
+    if (w <= 0 || hh <= 0 || w > (1 << 20) || hh > (1 << 20) ||
+        double(w) * double(hh) * (sizeof(EffectPixel) + 6.0 * 16) > double(int64_t(1) << 36))
+      throw InputError(path, where, "data window of " + std::to_string(w) + "x" + std::to_string(hh) + " pixels is not a frame's");
+    EffectFrame f;
+    f.width = int(w);
+    f.height = int(hh);
+    f.has_breakdown = true;
+    read_attributes(file->header(0), f.attributes);
+    // Light groups in the film's order (the part's nytr/light_groups); their channels are checked below.
+    const auto* groups = h.findTypedAttribute<Imf::StringAttribute>("nytr/light_groups");
+    if (!groups) throw InputError(path, where, "has no nytr/light_groups attribute");
+    try {
+      nlohmann::json g = nlohmann::json::parse(groups->value());
+      f.light_groups = g.get<std::vector<std::string>>();
+    } catch (const nlohmann::json::exception&) {
+      throw InputError(path, where + " attribute nytr/light_groups", "is not a JSON array of names");
+    }
+    const std::vector<EffectChannel> expected = effect_channels(f.light_groups);
+    size_t count = 0;
+    for (auto it = h.channels().begin(); it != h.channels().end(); ++it) ++count;
+    for (const EffectChannel& c : expected) {
+      const Imf::Channel* ch = h.channels().findChannel(c.name);
+      if (!ch) throw InputError(path, where + " channel " + c.name, "missing");
+      if (ch->type != c.type || ch->xSampling != 1 || ch->ySampling != 1)
+        throw InputError(path, where + " channel " + c.name, "has another pixel type or sampling than the part's specification");
+    }
+    if (count != expected.size())
+      throw InputError(path, where, "has " + std::to_string(count) + " channels, its specification " +
+                                        std::to_string(expected.size()));
+    f.pixels.resize(size_t(w) * size_t(hh));
+    f.groups.resize(f.pixels.size() * f.light_groups.size() * 3);
+    Imf::InputPart in(*file, part);
+    in.setFrameBuffer(effect_framebuffer(f, dw));
+    in.readPixels(dw.min.y, dw.max.y);
+    return f;
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(path, "", std::string("not a readable OpenEXR file: ") + e.what());
+  }
+}
+
+void write_rgba_exr(const std::string& path, int width, int height, const BigVector<float>& rgba,
+                    const std::vector<Film::Attribute>& attributes) {
+  NYTR_CHECK(width > 0 && height > 0 && rgba.size() == size_t(width) * size_t(height) * 4);
+  use_all_cores_for_exr();
+  Imf::Header header(width, height, 1.f, Imath::V2f(0, 0), 1.f, Imf::INCREASING_Y, Imf::ZIP_COMPRESSION);
+  Imf::FrameBuffer fb;
+  for (int k = 0; k < 4; ++k) {
+    const std::string name(1, "RGBA"[k]);
+    header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+    fb.insert(name, Imf::Slice(Imf::FLOAT, const_cast<char*>(reinterpret_cast<const char*>(rgba.data() + k)),
+                               4 * sizeof(float), 4 * sizeof(float) * size_t(width)));
+  }
+  const auto& reserved = reserved_attribute_names();
+  std::set<std::string> given;
+  for (const Film::Attribute& a : attributes) {
+    if (a.name.empty() || reserved.count(a.name) || !given.insert(a.name).second)
+      throw UsageError("film: EXR attribute name '" + a.name + "' is empty, reserved by OpenEXR or repeated");
+    if (const auto* s = std::get_if<std::string>(&a.value)) header.insert(a.name, Imf::StringAttribute(*s));
+    else if (const auto* d = std::get_if<double>(&a.value)) header.insert(a.name, Imf::DoubleAttribute(*d));
+    else header.insert(a.name, Imf::IntAttribute(std::get<int>(a.value)));
+  }
+  AtomicOutput out(path);
+  {
+    FileOStream stream(out.temp_path());
+    if (!stream.is_open()) throw OutputError(path, "cannot create temporary file: " + stream.error());
+    try {
+      Imf::OutputFile file(stream, header);
+      file.setFrameBuffer(fb);
+      file.writePixels(height);
+    } catch (const std::exception& e) {
+      throw OutputError(path, std::string("cannot write OpenEXR: ") + (stream.error().empty() ? e.what() : stream.error()));
+    }
+    if (!stream.close()) throw OutputError(path, "cannot write OpenEXR: " + stream.error());
+  }
+  out.commit();
 }
 
 }  // namespace nytr::film

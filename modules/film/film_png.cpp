@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/check.h"
 #include "core/error.h"
 #include "core/file.h"
+#include "film/effect_frame.h"
 #include "film/film.h"
 
 namespace nytr::film {
@@ -22,13 +24,16 @@ inline uint8_t to_srgb8(float linear) {
 
 }  // namespace
 
-void Film::write_png(const std::string& path) const {
-  const int w = rect_.width(), h = rect_.height();
+namespace {
+
+// Encodes 8-bit sRGB of colour(x, y) (rows from the top) as a PNG through AtomicOutput.
+template <class ColourAt>
+void write_srgb_png(const std::string& path, int w, int h, ColourAt colour) {
   std::vector<uint8_t> pixels(size_t(w) * size_t(h) * 3);
-  for (int y = rect_.y0; y < rect_.y1; ++y)
-    for (int x = rect_.x0; x < rect_.x1; ++x) {
-      Color c = beauty(x, y);
-      uint8_t* p = &pixels[(size_t(y - rect_.y0) * size_t(w) + size_t(x - rect_.x0)) * 3];
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      Color c = colour(x, y);
+      uint8_t* p = &pixels[(size_t(y) * size_t(w) + size_t(x)) * 3];
       p[0] = to_srgb8(c.r);
       p[1] = to_srgb8(c.g);
       p[2] = to_srgb8(c.b);
@@ -41,6 +46,20 @@ void Film::write_png(const std::string& path) const {
   if (!png->open(out.temp_path(), spec) || !png->write_image(OIIO::TypeDesc::UINT8, pixels.data()) || !png->close())
     throw OutputError(path, "cannot write PNG: " + png->geterror());
   out.commit();
+}
+
+}  // namespace
+
+void Film::write_png(const std::string& path) const {
+  write_srgb_png(path, rect_.width(), rect_.height(), [&](int x, int y) { return beauty(x + rect_.x0, y + rect_.y0); });
+}
+
+void write_rgba_png(const std::string& path, int width, int height, const BigVector<float>& rgba) {
+  NYTR_CHECK(width > 0 && height > 0 && rgba.size() == size_t(width) * size_t(height) * 4);
+  write_srgb_png(path, width, height, [&](int x, int y) {
+    const float* p = &rgba[(size_t(y) * size_t(width) + size_t(x)) * 4];
+    return Color(p[0], p[1], p[2]);
+  });
 }
 
 }  // namespace nytr::film

@@ -1,5 +1,14 @@
 #include "film/film.h"
 
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfMultiPartOutputFile.h>
+#include <ImfOutputPart.h>
+#include <ImfPartType.h>
+#include <ImfStringAttribute.h>
+#include <half.h>
+
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -9,6 +18,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -16,6 +26,7 @@
 
 #include "core/error.h"
 #include "core/file.h"
+#include "film/effect_frame.h"
 
 namespace fs = std::filesystem;
 using namespace nytr;
@@ -619,4 +630,218 @@ TEST(Film, EffectChannelsAccumulateSerializeAndWrite) {
   EXPECT_FLOAT_EQ(img.channels.at("fx.albedo.B")[1 * 3 + 2], 0.75f);
   EXPECT_EQ(img.channels.count("fx.unshadowed.R"), 1u);
   std::filesystem::remove(path);
+}
+
+// ---- the effect part (film/effect_frame.h) ------------------------------------------------------------
+
+TEST(EffectFrame, HalfConversionIsExactBothWays) {
+  for (uint32_t b = 0; b < 65536; ++b) {
+    half h;
+    h.setBits(uint16_t(b));
+    float ours = half_to_float(uint16_t(b)), theirs = float(h);
+    if (std::isnan(theirs)) {
+      EXPECT_TRUE(std::isnan(ours)) << b;
+      continue;
+    }
+    ASSERT_EQ(std::bit_cast<uint32_t>(ours), std::bit_cast<uint32_t>(theirs)) << b;
+    ASSERT_EQ(float_to_half(ours), uint16_t(b)) << b;
+  }
+  EXPECT_EQ(half_to_float(float_to_half(1e6f)), std::numeric_limits<float>::infinity());  // above 65504
+  EXPECT_EQ(half_to_float(float_to_half(1.f + 1.f / 4096.f)), 1.f);  // ties to even
+}
+
+TEST(EffectFrame, LayersAreTheFilmsFxChannels) {
+  // The effect part's fx order is the film's (its accumulation slots): one list of names.
+  FilmLayout layout{1, 1, {}, true};
+  Film film(layout);
+  for (const char* name : kEffectLayers) EXPECT_NO_THROW(film.channel(name, 0, 0)) << name;
+}
+
+namespace {
+
+// A film with the breakdown, light groups and ids, rendered with make_sample and an fx record per sample.
+Film effect_film(const PixelRect& rect) {
+  FilmLayout layout{kLayout.width, kLayout.height, kLayout.light_groups, true};
+  Film film = Film(layout).tile(rect.x0, rect.y0, rect.x1, rect.y1);
+  for (int y = rect.y0; y < rect.y1; ++y)
+    for (int x = rect.x0; x < rect.x1; ++x) {
+      if (x == rect.x0 + 1 && y == rect.y0) continue;  // a pixel without samples
+      for (int i = 0; i < 3; ++i) {
+        Color groups[2];
+        SampleRecord s = make_sample(x, y, i, groups);
+        SampleGen g(y, x, i);
+        EffectSample fx;
+        fx.direct_diffuse = s.direct * g.next();
+        fx.direct_specular = s.direct - fx.direct_diffuse;
+        fx.indirect_diffuse = s.indirect * 0.5f;
+        fx.indirect_specular = s.indirect * 0.5f;
+        fx.unshadowed = s.direct + Color(g.next());
+        fx.diffuse_albedo = Color(g.next(), g.next(), g.next());
+        s.fx = &fx;
+        film.add_sample(x, y, s);
+      }
+    }
+  return film;
+}
+
+bool same_bits(const EffectFrame& a, const EffectFrame& b) {
+  return a.width == b.width && a.height == b.height && a.light_groups == b.light_groups &&
+         a.pixels.size() == b.pixels.size() &&
+         std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(EffectPixel)) == 0 &&
+         a.groups == b.groups;
+}
+
+}  // namespace
+
+TEST(EffectFrame, WrittenAsPartOneAndReadBackBitForBit) {
+  TempDir dir;
+  const PixelRect rect{5, 3, 30, 20};
+  Film film = effect_film(rect);
+  EffectFrame mem = film.effect_frame();
+  ASSERT_EQ(mem.pixels.size(), 25u * 17u);
+  // Resolved as the film resolves: the first pixel's beauty, depth of the empty pixel, ids, halves.
+  EXPECT_EQ(mem.rgb(0), film.beauty(5, 3));
+  EXPECT_EQ(mem.pixels[1].depth, kInfinity);
+  EXPECT_EQ(mem.pixels[1].object_id, kBackgroundId);
+  const size_t i = 7 * 25 + 11;  // pixel (16, 10)
+  EXPECT_EQ(mem.pixels[i].object_id, film.object_id(16, 10));
+  EXPECT_EQ(mem.pixels[i].material_id, film.material_id(16, 10));
+  EXPECT_NEAR(half_to_float(mem.pixels[i].fx[4][1]), film.channel("fx.unshadowed", 16, 10).g,
+              1e-3f * film.channel("fx.unshadowed", 16, 10).g);
+  EXPECT_NEAR(mem.group(i, 1).b, film.channel("light.fill", 16, 10).b, 1e-3f * film.channel("light.fill", 16, 10).b);
+  EXPECT_NEAR(half_to_float(mem.pixels[i].N[2]), film.channel("N", 16, 10).b, 1e-3f);
+
+  const std::string path = dir.file("frame.exr");
+  film.write_exr(path, {"a", "b"}, {"m"}, {{"nytr/scene_json", std::string("{}")}});
+  EffectFrame back = read_effect_frame(path);
+  EXPECT_TRUE(back.has_breakdown);
+  EXPECT_TRUE(same_bits(mem, back));
+  EXPECT_EQ(back.attributes.at("nytr/scene_json"), "{}");
+  // Part 0 is the frame as without the effect part: every channel, read by the ordinary reader.
+  ExrImage img = read_exr(path);
+  EXPECT_EQ(img.width, 25);
+  EXPECT_EQ(img.channels.count("fx.indirect_diffuse.B"), 1u);
+  EXPECT_EQ(img.channels.count("CryptoObject00.R"), 1u);
+  EXPECT_EQ(img.channels.at("R")[i], mem.pixels[i].rgb[0]);
+  EXPECT_EQ(img.channels.at("P.Y")[i], mem.pixels[i].P[1]);
+  EXPECT_EQ(img.uint_channels.at("id.object")[i], mem.pixels[i].object_id);
+  // OpenImageIO sees two subimages, the second named after the part.
+  auto in = OIIO::ImageInput::open(path);
+  ASSERT_TRUE(in);
+  ASSERT_TRUE(in->seek_subimage(1, 0));
+  EXPECT_EQ(in->spec().get_string_attribute("name"), kEffectPartName);
+}
+
+TEST(EffectFrame, SinglePartFramesAreReadByChannelName) {
+  TempDir dir;
+  Film film = effect_film(PixelRect{0, 0, kLayout.width, kLayout.height});
+  EffectFrame mem = film.effect_frame();
+  // The same channels in a one-part file (as frames were written before the effect part existed):
+  // rewrite part 0 alone through OpenImageIO, then read it as a frame.
+  const std::string two = dir.file("two.exr"), one = dir.file("one.exr");
+  film.write_exr(two, {}, {}, {});
+  {
+    auto in = OIIO::ImageInput::open(two);
+    ASSERT_TRUE(in);
+    OIIO::ImageSpec spec = in->spec();
+    std::vector<float> px(size_t(spec.width) * spec.height * spec.nchannels);
+    ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()));
+    spec.format = OIIO::TypeDesc::FLOAT;
+    spec.channelformats.clear();
+    auto out = OIIO::ImageOutput::create(one);
+    ASSERT_TRUE(out->open(one, spec));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+    out->close();
+  }
+  // (ids become float channels that way: the reader wants UINT ids and says which channel.)
+  try {
+    read_effect_frame(one);
+    ADD_FAILURE() << "float ids accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("channel id."), std::string::npos) << e.what();
+  }
+  // A plain frame (no breakdown) reads with has_breakdown false and the same other data.
+  Film plain(kLayout);
+  render(plain, 2);
+  const std::string p = dir.file("plain.exr");
+  plain.write_exr(p, {}, {}, {});
+  EffectFrame f = read_effect_frame(p);
+  EXPECT_FALSE(f.has_breakdown);
+  EXPECT_EQ(f.light_groups, (std::vector<std::string>{"fill", "key"}));  // by name, sorted
+  EXPECT_EQ(f.rgb(40), plain.beauty(40 % kLayout.width, 40 / kLayout.width));
+  EXPECT_EQ(f.pixels[40].object_id, plain.object_id(40 % kLayout.width, 40 / kLayout.width));
+  EXPECT_NEAR(f.group(40, 1).g, plain.channel("light.key", 40 % kLayout.width, 40 / kLayout.width).g, 2e-3f);
+}
+
+TEST(EffectFrame, BadEffectPartsNameFileAndChannel) {
+  TempDir dir;
+  auto write_parts = [&](const std::string& path, const std::vector<std::pair<std::string, Imf::PixelType>>& chans,
+                         int effect_width) {
+    Imf::Header h0(4, 3), h1(Imath::Box2i({0, 0}, {3, 2}), Imath::Box2i({0, 0}, {effect_width - 1, 2}));
+    h0.setName("frame");
+    h0.setType(Imf::SCANLINEIMAGE);
+    h0.channels().insert("R", Imf::Channel(Imf::FLOAT));
+    h1.setName(kEffectPartName);
+    h1.setType(Imf::SCANLINEIMAGE);
+    h1.insert("nytr/light_groups", Imf::StringAttribute("[]"));
+    for (const auto& [n, t] : chans) h1.channels().insert(n, Imf::Channel(t));
+    Imf::Header hs[2] = {h0, h1};
+    Imf::MultiPartOutputFile file(path.c_str(), hs, 2);
+    std::vector<float> zero(64 * 3, 0.f);
+    for (int p = 0; p < 2; ++p) {
+      Imf::OutputPart part(file, p);
+      Imf::FrameBuffer fb;
+      for (auto it = hs[p].channels().begin(); it != hs[p].channels().end(); ++it)
+        if (it.channel().type == Imf::FLOAT || it.channel().type == Imf::UINT)
+          fb.insert(it.name(), Imf::Slice(it.channel().type, reinterpret_cast<char*>(zero.data()), 4, 0));
+      part.setFrameBuffer(fb);
+      part.writePixels(3);
+    }
+  };
+  auto message = [](const std::string& path) -> std::string {
+    try {
+      read_effect_frame(path);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  const std::string a = dir.file("a.exr");
+  write_parts(a, {{"R", Imf::FLOAT}, {"G", Imf::FLOAT}}, 4);
+  std::string m = message(a);
+  EXPECT_NE(m.find(a), std::string::npos) << m;
+  EXPECT_NE(m.find("part nytr.effect channel B"), std::string::npos) << m;
+  const std::string b = dir.file("b.exr");
+  write_parts(b, {{"R", Imf::HALF}}, 4);
+  EXPECT_NE(message(b).find("channel R"), std::string::npos) << message(b);
+  EXPECT_NE(message(b).find("pixel type"), std::string::npos) << message(b);
+  const std::string c = dir.file("c.exr");
+  write_parts(c, {{"R", Imf::FLOAT}}, 5);
+  EXPECT_NE(message(c).find("data window"), std::string::npos) << message(c);
+  EXPECT_NE(message(dir.file("none.exr")).find("no such file"), std::string::npos);
+  const std::string junk = dir.file("junk.exr");
+  std::ofstream(junk) << "not an exr";
+  EXPECT_NE(message(junk).find("not a readable OpenEXR"), std::string::npos) << message(junk);
+}
+
+TEST(EffectFrame, RgbaOutputsRoundTrip) {
+  TempDir dir;
+  const int w = 5, h = 3;
+  BigVector<float> rgba(size_t(w) * h * 4);
+  for (size_t i = 0; i < rgba.size(); ++i) rgba[i] = float(i) * 0.01f;
+  write_rgba_exr(dir.file("o.exr"), w, h, rgba, {{"nytr/renderer", std::string("x")}, {"nytr/spp", 4}});
+  ExrImage img = read_exr(dir.file("o.exr"));
+  EXPECT_EQ(img.channels.size(), 4u);
+  EXPECT_EQ(img.channels.at("G")[7], rgba[7 * 4 + 1]);
+  EXPECT_EQ(img.channels.at("A")[14], rgba[14 * 4 + 3]);
+  EXPECT_EQ(img.attributes.at("nytr/spp"), "4");
+  EXPECT_THROW(write_rgba_exr(dir.file("p.exr"), w, h, rgba, {{"channels", 1}}), UsageError);
+  write_rgba_png(dir.file("o.png"), w, h, rgba);
+  auto in = OIIO::ImageInput::open(dir.file("o.png"));
+  ASSERT_TRUE(in);
+  std::vector<uint8_t> px(size_t(w) * h * 3);
+  ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()));
+  EXPECT_EQ(px[3 * 3 + 0], 97);  // 0.12 linear -> sRGB 0.3815 -> 97.3
+  EXPECT_EQ(px[0], 0);
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"o.exr", "o.png"}));
 }

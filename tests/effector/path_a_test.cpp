@@ -262,6 +262,21 @@ class PathC : public PathA {
   }
 };
 
+// `out`'s beauty (neutral effects: the root's total, direct + indirect + emission of the breakdown)
+// against the frame's: the effect part stores the breakdown in half floats, each of the non-negative
+// parts within 2^-11 of its value, so their sum is within 2^-11 of the beauty (2^-10 with the float
+// sums); A is the frame's own.
+void expect_beauty_from_breakdown(const film::ExrImage& frame, const film::ExrImage& out) {
+  for (const char* ch : {"R", "G", "B", "A"}) {
+    const auto &x = channel(frame, ch), &y = channel(out, ch);
+    ASSERT_EQ(x.size(), y.size());
+    const float rel = ch[0] == 'A' ? 0.f : 1.f / 1024.f;
+    int bad = 0;
+    for (size_t i = 0; i < x.size(); ++i)
+      if (!(std::abs(y[i] - x[i]) <= rel * x[i]) && bad++ < 5) ADD_FAILURE() << ch << " " << i << ": " << y[i] << " vs " << x[i];
+  }
+}
+
 TEST_F(PathC, NeutralEffectsGiveTheFramesBeauty) {
   std::string f = frame();
   // The can's effects replaced by a tint of amount 0 (out = in), the other materials without effects.
@@ -272,12 +287,9 @@ TEST_F(PathC, NeutralEffectsGiveTheFramesBeauty) {
   EXPECT_EQ(r.err, "");
   film::ExrImage a = film::read_exr(f), c = film::read_exr(dir_ / "c.exr");
   EXPECT_EQ(c.attributes.at("nytr/renderer"), "nytr-effect (path C: cached)");
-  for (const char* ch : {"R", "G", "B"}) {
-    const auto &x = channel(a, ch), &y = channel(c, ch);
-    ASSERT_EQ(x.size(), y.size());
-    // direct + indirect + emission of the breakdown is the beauty up to float rounding.
-    for (size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(y[i], x[i], 1e-5f * (1.f + x[i])) << ch << " " << i;
-  }
+  // The output is the effected beauty; the frame keeps every other channel.
+  EXPECT_EQ(c.channels.size(), 4u);
+  expect_beauty_from_breakdown(a, c);
 }
 
 TEST_F(PathC, RetunedEffectsWithoutRendering) {
@@ -287,9 +299,8 @@ TEST_F(PathC, RetunedEffectsWithoutRendering) {
   film::ExrImage a = film::read_exr(f), c = film::read_exr(dir_ / "c.exr");
   Projector cam(96, 72);
   int y = int(cam.pixel(Vec3(0, 8, 3.3f)).y);
-  int e = left_edge(c, y);
+  int e = left_edge(a, y);  // the can's silhouette in the frame (the output holds the beauty only)
   ASSERT_GE(e, 0);
-  EXPECT_EQ(e, left_edge(a, y));
   Color ink = beauty(c, e, y);
   EXPECT_NEAR(ink.r, 0.02f, 1e-4f);  // the outline at the silhouette
   EXPECT_NEAR(ink.b, 0.04f, 1e-4f);
@@ -332,7 +343,7 @@ class PathCLive : public PathC {
     args.insert(args.end(), extra.begin(), extra.end());
     return effect(args);
   }
-  // Every float and id channel of `b` equals `a`'s within float tolerance; returns the channels compared.
+  // Every channel of `b` equals `a`'s within `tol` (relative); returns the channels compared.
   int expect_same(const film::ExrImage& a, const film::ExrImage& b, float tol) {
     EXPECT_EQ(a.width, b.width);
     EXPECT_EQ(a.height, b.height);
@@ -352,7 +363,6 @@ class PathCLive : public PathC {
           ADD_FAILURE() << name << " pixel " << i << ": " << x[i] << " vs " << y[i];
       ++compared;
     }
-    for (const char* id : {"id.object", "id.material"}) EXPECT_EQ(a.uint_channels.at(id), b.uint_channels.at(id)) << id;
     return compared;
   }
 };
@@ -369,8 +379,9 @@ TEST_F(PathCLive, EqualsRenderThenCachedPerPixel) {
   film::ExrImage frame_img = film::read_exr(f), c = film::read_exr(dir_ / "c.exr"), l = film::read_exr(dir_ / "l.exr");
   EXPECT_EQ(l.attributes.at("nytr/renderer"), "nytr-effect (path C: live)");
   EXPECT_EQ(l.attributes.at("nytr/physical_spp"), "4");
-  // Same samples, same effects: equal up to the float rounding of the EXR the cached path read.
-  EXPECT_GE(expect_same(c, l, 1e-5f), 20);
+  // Same samples, same effect record (the EXR's effect part is Film::effect_frame's bits), same
+  // effects: the same image, bit for bit.
+  EXPECT_EQ(expect_same(c, l, 0.f), 4);
   // Not vacuous: the effects changed the physical beauty (outline, toon bands).
   int differ = 0;
   for (size_t i = 0; i < channel(l, "R").size(); ++i)
@@ -381,7 +392,7 @@ TEST_F(PathCLive, EqualsRenderThenCachedPerPixel) {
   ASSERT_EQ(c6.code, 0) << c6.err;
   ToolRun l6 = live(dir_ / "l6.exr", {"--set", "materials.can.nodes.toon.bands=6"});
   ASSERT_EQ(l6.code, 0) << l6.err;
-  expect_same(film::read_exr(dir_ / "c6.exr"), film::read_exr(dir_ / "l6.exr"), 1e-5f);
+  EXPECT_EQ(expect_same(film::read_exr(dir_ / "c6.exr"), film::read_exr(dir_ / "l6.exr"), 0.f), 4);
 }
 
 TEST_F(PathCLive, NeutralEffectsGiveThePhysicalBeauty) {
@@ -390,14 +401,8 @@ TEST_F(PathCLive, NeutralEffectsGiveThePhysicalBeauty) {
                                     "--set", "materials.lid.output=\"metal\"", "--set", "materials.ground.output=\"floor\""});
   ASSERT_EQ(r.code, 0) << r.err;
   film::ExrImage a = film::read_exr(f), l = film::read_exr(dir_ / "l.exr");
-  // Radiance channels: the output holds one sample per pixel, so its primary-hit data (depth, P, N)
-  // follows the majority id, as in the cached path.
-  for (const char* ch : {"R", "G", "B", "A", "direct.R", "indirect.G", "emission.B"}) {
-    const auto &x = channel(a, ch), &y = channel(l, ch);
-    ASSERT_EQ(x.size(), y.size());
-    for (size_t i = 0; i < x.size(); ++i)
-      if (!(x[i] == y[i])) EXPECT_NEAR(y[i], x[i], 1e-5f * (1.f + std::abs(x[i]))) << ch << " " << i;
-  }
+  EXPECT_EQ(l.channels.size(), 4u);
+  expect_beauty_from_breakdown(a, l);
 }
 
 TEST_F(PathCLive, LiveWithPhysicalIsAUsageErrorAndTexturedEffectsAreRefused) {

@@ -43,10 +43,12 @@ int run_effect(const EffectCommand& cmd) {
   double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   if (!cmd.physical.empty()) {
-    double s = effector::cached_to_files(scene, cmd.physical, cmd.output, png, cmd.spp);
-    char line[256];
-    std::snprintf(line, sizeof line, "%dx%d, path C cached from %s: effects %.3f s (load %.3f s)",
-                  scene.world->desc.film.width, scene.world->desc.film.height, cmd.physical.c_str(), s, load_s);
+    effector::CachedStats s = effector::cached_to_files(scene, cmd.physical, cmd.output, png, cmd.spp, cmd.threads);
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "%dx%d, path C cached from %s: read %.3f s, effects %.3f s, write %.3f s (load %.3f s)",
+                  scene.world->desc.film.width, scene.world->desc.film.height, cmd.physical.c_str(), s.read_seconds,
+                  s.effect_seconds, s.write_seconds, load_s);
     log::info(line);
     return 0;
   }

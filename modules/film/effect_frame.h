@@ -1,0 +1,87 @@
+// film/effect_frame.h — what the effector reads from a physical frame (path C), in a form that loads
+// in a fraction of a second (formats/frame/SPEC.md, "The effect part").
+//
+// A nytr-render frame with film.effect_channels is a two-part OpenEXR file: part 0 ("frame") holds
+// every channel of DESIGN.md §5 as before (ZIP, float, Cryptomatte); part 1 ("nytr.effect") holds,
+// uncompressed, only what the effect nodes and the outline read, per pixel: the beauty, alpha, depth,
+// P and the majority ids at full precision, N, emission, the light breakdown (fx.*) and the light
+// groups as half floats. Reading it is a copy, not a decompression: a 1920x1080 frame's part is
+// 182 MB and reads in about 0.1 s, where part 0's 67 ZIP channels take seconds.
+//
+// Film::effect_frame() builds the same record from an in-memory film (path C live), so the live and
+// the cached paths see the same bits.
+#pragma once
+
+#include <bit>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/big_buffer.h"
+#include "core/math.h"
+#include "film/film.h"
+
+namespace nytr::film {
+
+// IEEE 754 binary16 <-> binary32. half_to_float is exact for every half (subnormals, inf, NaN);
+// float_to_half rounds to nearest even (overflow to inf), as OpenEXR's half does.
+inline float half_to_float(uint16_t h) {
+  const uint32_t sign = uint32_t(h & 0x8000u) << 16, em = h & 0x7fffu;
+  if (em >= 0x7c00u) return std::bit_cast<float>(sign | 0x7f800000u | (em & 0x3ffu) << 13);
+  // Exponent and mantissa in place, rebiased from 15 to 127 by a power-of-two product (exact, also
+  // for subnormal halves).
+  return std::bit_cast<float>(sign | std::bit_cast<uint32_t>(std::bit_cast<float>(em << 13) * 0x1p112f));
+}
+uint16_t float_to_half(float f);
+
+// One pixel of the effect part. The field order is the file's channel order below.
+struct EffectPixel {
+  float rgb[3];       // R G B: the beauty
+  float alpha;        // A
+  float depth;        // depth.Z (+inf where no sample hit)
+  float P[3];         // P.X/Y/Z
+  uint32_t object_id, material_id;  // id.object, id.material: the majority ids (kBackgroundId: none)
+  uint16_t N[3];      // N.X/Y/Z (half)
+  uint16_t emission[3];  // emission.R/G/B (half)
+  uint16_t fx[6][3];  // fx.direct_diffuse ... fx.albedo .R/G/B (half), in kEffectLayers order
+};
+
+// The fx layers, in EffectPixel::fx order.
+inline constexpr const char* kEffectLayers[6] = {"fx.direct_diffuse",   "fx.direct_specular", "fx.indirect_diffuse",
+                                                 "fx.indirect_specular", "fx.unshadowed",      "fx.albedo"};
+// The part's name in a multi-part frame.
+inline constexpr const char* kEffectPartName = "nytr.effect";
+
+struct EffectFrame {
+  int width = 0, height = 0;
+  // The frame's header attributes (part 0), as read_exr gives them.
+  std::map<std::string, std::string> attributes;
+  // False only for a frame read from a plain EXR without fx.* channels (then fx is zero).
+  bool has_breakdown = false;
+  std::vector<std::string> light_groups;
+  BigVector<EffectPixel> pixels;  // row by row from the top of the data window
+  BigVector<uint16_t> groups;     // per pixel, light_groups.size() x R G B halves
+
+  Color rgb(size_t i) const { return Color(pixels[i].rgb[0], pixels[i].rgb[1], pixels[i].rgb[2]); }
+  static Color color(const uint16_t* h) { return Color(half_to_float(h[0]), half_to_float(h[1]), half_to_float(h[2])); }
+  Color group(size_t i, size_t g) const { return color(&groups[(i * light_groups.size() + g) * 3]); }
+};
+
+// Reads a frame's effect part; for a frame without one (a single-part EXR, e.g. written before the
+// part existed) it reads the channels of the same names from the whole file instead (slowly).
+// Throws InputError naming the file and the channel: not an OpenEXR file, a channel missing or of
+// the wrong type (fx.* missing in a single-part frame is not an error: has_breakdown = false), parts
+// of different sizes, sizes no frame has.
+EffectFrame read_effect_frame(const std::string& path);
+
+// The lean outputs of path C. A one-part, ZIP-compressed OpenEXR file of R G B A (float) from
+// `rgba` (width x height x 4, row-major from the top) with the attributes (the rules of
+// Film::write_exr: UsageError for reserved or repeated names), written through AtomicOutput;
+// OutputError on failure.
+void write_rgba_exr(const std::string& path, int width, int height, const BigVector<float>& rgba,
+                    const std::vector<Film::Attribute>& attributes);
+// 8-bit RGB PNG of `rgba`'s colour: clamped to [0, 1], sRGB transfer curve, rounded.
+void write_rgba_png(const std::string& path, int width, int height, const BigVector<float>& rgba);
+
+}  // namespace nytr::film
