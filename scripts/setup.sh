@@ -5,7 +5,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config
-  libembree-dev libopenexr-dev libimath-dev libopenimageio-dev openimageio-tools fonts-dejavu-core
+  libembree-dev libopenexr-dev libimath-dev libopenimageio-dev openimageio-tools libpng-dev fonts-dejavu-core
   libcgal-dev libgmp-dev libmpfr-dev libglm-dev libtbb-dev
   nlohmann-json3-dev libcli11-dev libassimp-dev libxxhash-dev libgdal-dev gdal-bin
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <atomic>
 #include <map>
+#include <thread>
+#include <vector>
 
 namespace nytr::effector {
 
@@ -57,37 +60,60 @@ bool is_edge_pixel(const GBuffer& g, int x, int y, const OutlineParams& p, float
 
 }  // namespace
 
+namespace {
+
+// Runs body(y0, y1) over bands of rows on all cores (rows are independent; results do not depend on
+// the split).
+template <class Body>
+void parallel_rows(int height, const Body& body) {
+  const int workers = std::max(1, std::min(int(std::thread::hardware_concurrency()), height / 16));
+  std::atomic<int> next{0};
+  auto work = [&] {
+    for (int b; (b = next.fetch_add(16)) < height;) body(b, std::min(height, b + 16));
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < workers; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+}
+
+}  // namespace
+
 BigVector<float> outline_coverage(const GBuffer& g, const std::vector<const OutlineParams*>& outline_of_material) {
   BigVector<float> cov(size_t(g.width) * size_t(g.height), 0.f);
-  // One edge mask per outline (materials may share thresholds, but each has its own node).
+  // One edge mask per outline (materials may share thresholds, but each has its own node), made
+  // before the coverage pass.
   std::map<const OutlineParams*, std::vector<uint8_t>> edges;
-  auto edge_mask = [&](const OutlineParams* p) -> const std::vector<uint8_t>& {
-    auto it = edges.find(p);
-    if (it != edges.end()) return it->second;
-    std::vector<uint8_t> e(cov.size());
+  for (const OutlineParams* p : outline_of_material) {
+    if (!p || edges.count(p)) continue;
+    std::vector<uint8_t>& e = edges[p];
+    e.resize(cov.size());
     const float cos_limit = std::cos(glm::radians(p->normal_degrees));
-    for (int y = 0; y < g.height; ++y)
-      for (int x = 0; x < g.width; ++x) e[g.index(x, y)] = is_edge_pixel(g, x, y, *p, cos_limit);
-    return edges.emplace(p, std::move(e)).first->second;
-  };
-  for (int y = 0; y < g.height; ++y) {
-    for (int x = 0; x < g.width; ++x) {
-      uint32_t m = g.material_id[g.index(x, y)];
-      if (m >= outline_of_material.size() || !outline_of_material[m]) continue;
-      const OutlineParams& p = *outline_of_material[m];
-      const std::vector<uint8_t>& e = edge_mask(&p);
-      // Search the square that can hold an edge pixel nearer than `width`.
-      int r = int(std::ceil(p.width));
-      float best = kInfinity;
-      for (int oy = -r; oy <= r; ++oy)
-        for (int ox = -r; ox <= r; ++ox) {
-          int sx = x + ox, sy = y + oy;
-          if (sx < 0 || sy < 0 || sx >= g.width || sy >= g.height || !e[g.index(sx, sy)]) continue;
-          best = std::min(best, std::sqrt(float(ox * ox + oy * oy)));
-        }
-      cov[g.index(x, y)] = std::clamp(p.width - best, 0.f, 1.f);
-    }
+    parallel_rows(g.height, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y)
+        for (int x = 0; x < g.width; ++x) e[g.index(x, y)] = is_edge_pixel(g, x, y, *p, cos_limit);
+    });
   }
+  parallel_rows(g.height, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      for (int x = 0; x < g.width; ++x) {
+        uint32_t m = g.material_id[g.index(x, y)];
+        if (m >= outline_of_material.size() || !outline_of_material[m]) continue;
+        const OutlineParams& p = *outline_of_material[m];
+        const std::vector<uint8_t>& e = edges.at(&p);
+        // Search the square that can hold an edge pixel nearer than `width`.
+        int r = int(std::ceil(p.width));
+        float best = kInfinity;
+        for (int oy = -r; oy <= r; ++oy)
+          for (int ox = -r; ox <= r; ++ox) {
+            int sx = x + ox, sy = y + oy;
+            if (sx < 0 || sy < 0 || sx >= g.width || sy >= g.height || !e[g.index(sx, sy)]) continue;
+            best = std::min(best, std::sqrt(float(ox * ox + oy * oy)));
+          }
+        cov[g.index(x, y)] = std::clamp(p.width - best, 0.f, 1.f);
+      }
+    }
+  });
   return cov;
 }
 

@@ -182,6 +182,10 @@ struct ExrImage {
 // Throws InputError naming the file on failure.
 ExrImage read_exr(const std::string& path);
 
+// The 8-bit code of a linear value in previews: clamped to [0, 1], the IEC 61966-2-1 sRGB transfer
+// curve, rounded to nearest (NaN gives 0). Table-driven, equal to the formula for every float.
+uint8_t srgb8(float linear);
+
 // Cryptomatte (Psyop Cryptomatte specification 1.1.0): MurmurHash3_x86_32 of the name, seed 0 ...
 uint32_t cryptomatte_hash(std::string_view name);
 // ... its float form (a bit copy with the exponent clamped to [1, 254], so never denormal, inf or

@@ -1,8 +1,11 @@
-// The film's PNG preview, in a file of its own so that programs that never write one (nytr-idiff)
-// do not pull in OpenImageIO.
-#include <OpenImageIO/imageio.h>
+// The film's PNG previews, encoded with libpng (small and quick to load: PNGs are written on every
+// run, so they do not go through the image plugin, imageio.h).
+#include <png.h>
 
+#include <csetjmp>
+#include <cstdio>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include "core/check.h"
@@ -15,16 +18,65 @@ namespace nytr::film {
 
 namespace {
 
-inline uint8_t to_srgb8(float linear) {
+// IEC 61966-2-1 transfer curve, rounded to 8 bits: the definition srgb8 must equal.
+uint8_t srgb8_by_formula(float linear) {
   float v = std::isnan(linear) ? 0.f : std::clamp(linear, 0.f, 1.f);
-  // IEC 61966-2-1 transfer curve.
   float s = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.f / 2.4f) - 0.055f;
   return uint8_t(std::lround(std::clamp(s, 0.f, 1.f) * 255.f));
 }
 
-}  // namespace
+// threshold[k - 1] = the smallest float whose code is at least k (k = 1..255), found by bisection
+// over the float bit patterns (ordered like the values for non-negative floats) with the formula
+// itself, so the table reproduces it exactly.
+struct SrgbThresholds {
+  float t[255];
+  SrgbThresholds() {
+    for (int k = 1; k <= 255; ++k) {
+      uint32_t lo = 0, hi = std::bit_cast<uint32_t>(1.f);  // code(lo) < k <= code(hi)
+      while (hi - lo > 1) {
+        uint32_t mid = lo + (hi - lo) / 2;
+        (srgb8_by_formula(std::bit_cast<float>(mid)) >= k ? hi : lo) = mid;
+      }
+      t[k - 1] = std::bit_cast<float>(hi);
+    }
+  }
+};
 
-namespace {
+// Writes 8-bit RGB rows (from the top) to `file` as a PNG tagged sRGB; OutputError naming `target`.
+void encode_png(const std::string& file, int w, int h, const uint8_t* rgb, const std::string& target) {
+  FILE* fp = std::fopen(file.c_str(), "wb");
+  if (!fp) throw OutputError(target, "cannot write PNG: cannot open the temporary file");
+  std::string error;
+  png_structp png = png_create_write_struct(
+      PNG_LIBPNG_VER_STRING, &error,
+      [](png_structp p, png_const_charp msg) {
+        *static_cast<std::string*>(png_get_error_ptr(p)) = msg;
+        png_longjmp(p, 1);
+      },
+      nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info) {
+    png_destroy_write_struct(&png, nullptr);
+    std::fclose(fp);
+    throw OutputError(target, "cannot write PNG: out of memory");
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    std::fclose(fp);
+    throw OutputError(target, "cannot write PNG: " + error);
+  }
+  png_init_io(png, fp);
+  // Previews: a quick deflate level (files about 5 % larger than at the default level 6).
+  png_set_compression_level(png, 3);
+  png_set_IHDR(png, info, png_uint_32(w), png_uint_32(h), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  png_write_info(png, info);
+  for (int y = 0; y < h; ++y) png_write_row(png, rgb + size_t(y) * size_t(w) * 3);
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  if (std::fclose(fp) != 0) throw OutputError(target, "cannot write PNG: the file could not be completed");
+}
 
 // Encodes 8-bit sRGB of colour(x, y) (rows from the top) as a PNG through AtomicOutput.
 template <class ColourAt>
@@ -34,21 +86,22 @@ void write_srgb_png(const std::string& path, int w, int h, ColourAt colour) {
     for (int x = 0; x < w; ++x) {
       Color c = colour(x, y);
       uint8_t* p = &pixels[(size_t(y) * size_t(w) + size_t(x)) * 3];
-      p[0] = to_srgb8(c.r);
-      p[1] = to_srgb8(c.g);
-      p[2] = to_srgb8(c.b);
+      p[0] = srgb8(c.r);
+      p[1] = srgb8(c.g);
+      p[2] = srgb8(c.b);
     }
   AtomicOutput out(path);
-  auto png = OIIO::ImageOutput::create("png");
-  if (!png) throw OutputError(path, "OpenImageIO has no PNG writer: " + OIIO::geterror());
-  OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::UINT8);
-  spec.attribute("oiio:ColorSpace", "sRGB");
-  if (!png->open(out.temp_path(), spec) || !png->write_image(OIIO::TypeDesc::UINT8, pixels.data()) || !png->close())
-    throw OutputError(path, "cannot write PNG: " + png->geterror());
+  encode_png(out.temp_path(), w, h, pixels.data(), path);
   out.commit();
 }
 
 }  // namespace
+
+uint8_t srgb8(float linear) {
+  static const SrgbThresholds table;
+  if (!(linear > 0.f)) return 0;  // also NaN
+  return uint8_t(std::upper_bound(table.t, table.t + 255, linear) - table.t);
+}
 
 void Film::write_png(const std::string& path) const {
   write_srgb_png(path, rect_.width(), rect_.height(), [&](int x, int y) { return beauty(x + rect_.x0, y + rect_.y0); });

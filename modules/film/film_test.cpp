@@ -845,3 +845,22 @@ TEST(EffectFrame, RgbaOutputsRoundTrip) {
   EXPECT_EQ(px[0], 0);
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"o.exr", "o.png"}));
 }
+
+TEST(Film, Srgb8EqualsTheTransferCurve) {
+  auto formula = [](float v) {
+    v = std::isnan(v) ? 0.f : std::clamp(v, 0.f, 1.f);
+    float s = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.f / 2.4f) - 0.055f;
+    return uint8_t(std::lround(std::clamp(s, 0.f, 1.f) * 255.f));
+  };
+  // Every 64th float in [0, 1] (16 million of them), then the neighbours of each code's edge.
+  for (uint32_t b = 0; b <= std::bit_cast<uint32_t>(1.f); b += 64) {
+    float v = std::bit_cast<float>(b);
+    ASSERT_EQ(srgb8(v), formula(v)) << v;
+  }
+  for (float v = 0.f; v <= 1.f; v += 1.f / 4096.f)
+    for (float w : {std::nextafter(v, 0.f), v, std::nextafter(v, 2.f)}) ASSERT_EQ(srgb8(w), formula(w)) << w;
+  EXPECT_EQ(srgb8(-1.f), 0);
+  EXPECT_EQ(srgb8(std::nanf("")), 0);
+  EXPECT_EQ(srgb8(7.f), 255);
+  EXPECT_EQ(srgb8(std::numeric_limits<float>::infinity()), 255);
+}

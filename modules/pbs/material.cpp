@@ -1,11 +1,11 @@
 #include "pbs/material.h"
 
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
+#include "imageio/imageio.h"
 #include "pbs/graph.h"
 
 namespace nytr::pbs {
@@ -40,26 +40,20 @@ std::shared_ptr<const Image> ImageCache::load(const std::string& path, const std
   if (auto it = images_.find(key); it != images_.end()) return it->second;
   if (colorspace != "auto" && colorspace != "srgb" && colorspace != "linear")
     throw InputError(file, where, "colorspace must be auto, srgb or linear (got '" + colorspace + "')");
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw InputError(file, where, "cannot read texture '" + path + "': " + OIIO::geterror());
-  const OIIO::ImageSpec& spec = in->spec();
+  imageio::ImageSpec spec;
+  std::vector<float> raw;
+  std::string err;
+  if (!imageio::backend().read(path, &spec, &raw, &err))
+    throw InputError(file, where, "cannot read texture '" + path + "'" + (err.empty() ? "" : ": " + err));
   if (spec.width <= 0 || spec.height <= 0 || int64_t(spec.width) * spec.height > (int64_t(1) << 28))
     throw InputError(file, where, "texture '" + path + "' has an unusable size");
   auto img = std::make_shared<Image>();
   img->width = spec.width;
   img->height = spec.height;
   img->path = path;
-  int nc = spec.nchannels;
-  std::vector<float> raw(size_t(spec.width) * size_t(spec.height) * size_t(nc));
-  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, raw.data()))
-    throw InputError(file, where, "cannot decode texture '" + path + "': " + in->geterror());
+  const int nc = spec.channels;
   bool srgb = colorspace == "srgb";
-  if (colorspace == "auto") {
-    std::string cs = spec.get_string_attribute("oiio:ColorSpace");
-    bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF ||
-                    spec.format.basetype == OIIO::TypeDesc::DOUBLE;
-    srgb = cs.empty() ? !is_float : (cs == "sRGB" || cs == "srgb");
-  }
+  if (colorspace == "auto") srgb = spec.colorspace.empty() ? !spec.is_float : (spec.colorspace == "sRGB" || spec.colorspace == "srgb");
   img->rgb.resize(size_t(spec.width) * size_t(spec.height) * 3);
   for (size_t i = 0, n = size_t(spec.width) * size_t(spec.height); i < n; ++i) {
     for (int c = 0; c < 3; ++c) {

@@ -1,14 +1,15 @@
 #include "pbs/texture.h"
 
-#include <OpenImageIO/texture.h>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <unistd.h>
+#include <filesystem>
 
 #include "core/check.h"
 #include "core/error.h"
+#include "imageio/imageio.h"
 #include "sampling/hash.h"
 
 namespace nytr::pbs {
@@ -84,27 +85,43 @@ Color ColorRamp::eval(float t) const {
 float srgb_to_linear(float v) { return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f); }
 
 struct TextureFiles::Impl {
-  OIIO::TextureSystem* ts = nullptr;
+  std::unique_ptr<imageio::TextureCache> cache;
   struct File {
-    std::string path;
-    OIIO::TextureSystem::TextureHandle* handle = nullptr;
+    std::string path, colorspace, scene_file, where;
+    void* handle = nullptr;
     int channels = 3;
     bool srgb = false;
+    std::once_flag opened;  // deferred files: opened at their first lookup
   };
-  std::vector<File> files;
+  std::vector<std::unique_ptr<File>> files;  // stable addresses: lookups hold no lock
   std::map<std::string, uint32_t> by_key;
   std::mutex mutex;
+  bool deferred = false;
+
+  // The image's spec from OpenImageIO (the plugin is loaded with the first image); throws InputError.
+  void read_spec(File& f) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!cache) cache = imageio::backend().texture_cache();
+    imageio::ImageSpec spec;
+    std::string err;
+    if (!cache->spec(f.path, &spec, &err))
+      throw InputError(f.scene_file, f.where, "cannot read texture '" + f.path + "'" + (err.empty() ? "" : ": " + err));
+    if (spec.width <= 0 || spec.height <= 0 || spec.channels <= 0)
+      throw InputError(f.scene_file, f.where, "texture '" + f.path + "' has an unusable size");
+    f.handle = cache->handle(f.path);
+    f.channels = spec.channels >= 3 ? 3 : 1;
+    f.srgb = f.colorspace == "srgb";
+    if (f.colorspace == "auto") {
+      const std::string& cs = spec.colorspace;
+      if (cs.empty()) f.srgb = !spec.is_float;
+      else f.srgb = cs == "sRGB" || cs == "srgb" || cs == "srgb_rec709_scene";
+    }
+  }
 };
 
-TextureFiles::TextureFiles() : impl_(std::make_unique<Impl>()) {
-  impl_->ts = OIIO::TextureSystem::create(false);
-  // Plain (untiled, un-mip-mapped) images work too: OIIO builds their mip levels in memory.
-  impl_->ts->attribute("automip", 1);
-  impl_->ts->attribute("autotile", 64);
-  impl_->ts->attribute("max_memory_MB", 2048.f);
-}
+TextureFiles::TextureFiles() : impl_(std::make_unique<Impl>()) {}
 
-TextureFiles::~TextureFiles() { OIIO::TextureSystem::destroy(impl_->ts); }
+TextureFiles::~TextureFiles() = default;
 
 TextureFiles& TextureFiles::shared() {
   // Never destroyed: OpenImageIO's own statics may be gone by the time ours would be.
@@ -112,56 +129,56 @@ TextureFiles& TextureFiles::shared() {
   return *files;
 }
 
+void TextureFiles::defer_opening(bool deferred) { impl_->deferred = deferred; }
+
 uint32_t TextureFiles::open(const std::string& path, const std::string& colorspace, const std::string& file,
                             const std::string& where) {
   if (colorspace != "auto" && colorspace != "srgb" && colorspace != "linear")
     throw InputError(file, where, "colorspace must be auto, srgb or linear (got '" + colorspace + "')");
-  std::lock_guard<std::mutex> lock(impl_->mutex);
   std::string key = path + "|" + colorspace;
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    if (auto it = impl_->by_key.find(key); it != impl_->by_key.end()) return it->second;
+  }
+  auto f = std::make_unique<Impl::File>();
+  f->path = path;
+  f->colorspace = colorspace;
+  f->scene_file = file;
+  f->where = where;
+  if (impl_->deferred) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec) || access(path.c_str(), R_OK) != 0)
+      throw InputError(file, where, "cannot read texture '" + path + "': no such file, or not readable");
+  } else {
+    Impl::File& ref = *f;
+    std::call_once(ref.opened, [&] { impl_->read_spec(ref); });
+  }
+  std::lock_guard<std::mutex> lock(impl_->mutex);
   if (auto it = impl_->by_key.find(key); it != impl_->by_key.end()) return it->second;
-  OIIO::ustring name(path);
-  OIIO::ImageSpec spec;
-  if (!impl_->ts->get_imagespec(name, 0, spec)) {
-    std::string err = impl_->ts->geterror();
-    throw InputError(file, where, "cannot read texture '" + path + "'" + (err.empty() ? "" : ": " + err));
-  }
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
-    throw InputError(file, where, "texture '" + path + "' has an unusable size");
-  Impl::File f;
-  f.path = path;
-  f.handle = impl_->ts->get_texture_handle(name);
-  f.channels = spec.nchannels >= 3 ? 3 : 1;
-  f.srgb = colorspace == "srgb";
-  if (colorspace == "auto") {
-    std::string cs = spec.get_string_attribute("oiio:ColorSpace");
-    bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF ||
-                    spec.format.basetype == OIIO::TypeDesc::DOUBLE;
-    if (cs.empty()) f.srgb = !is_float;
-    else f.srgb = cs == "sRGB" || cs == "srgb" || cs == "srgb_rec709_scene";
-  }
   uint32_t index = uint32_t(impl_->files.size());
-  impl_->files.push_back(f);
+  impl_->files.push_back(std::move(f));
   impl_->by_key[key] = index;
   return index;
 }
 
-const std::string& TextureFiles::path(uint32_t image) const { return impl_->files.at(image).path; }
+const std::string& TextureFiles::path(uint32_t image) const { return impl_->files.at(image)->path; }
 
 Color TextureFiles::lookup(uint32_t image, Vec2 uv, Vec2 duv_dx, Vec2 duv_dy, Wrap wrap, TexelFilter filter) const {
-  const Impl::File& f = impl_->files[image];
-  OIIO::TextureOpt opt;
-  static constexpr OIIO::TextureOpt::InterpMode kInterp[] = {
-      OIIO::TextureOpt::InterpSmartBicubic, OIIO::TextureOpt::InterpBicubic, OIIO::TextureOpt::InterpBilinear,
-      OIIO::TextureOpt::InterpClosest};
-  opt.interpmode = kInterp[int(filter)];
-  static constexpr OIIO::TextureOpt::Wrap kWrap[] = {OIIO::TextureOpt::WrapPeriodic, OIIO::TextureOpt::WrapClamp,
-                                                     OIIO::TextureOpt::WrapBlack, OIIO::TextureOpt::WrapMirror};
-  opt.swrap = opt.twrap = kWrap[int(wrap)];
+  Impl::File& f = *impl_->files[image];
+  if (impl_->deferred) {
+    // Opened at the first lookup; a file that cannot be read then looks up as black (the deferred
+    // mode serves runs that look nothing up: path C's cached re-runs).
+    try {
+      std::call_once(f.opened, [&] { impl_->read_spec(f); });
+    } catch (const Error&) {
+    }
+    if (!f.handle) return Color(0.f);
+  }
   float out[3] = {0.f, 0.f, 0.f};
-  // OIIO's t runs down the image; our v runs up (OBJ/glTF convention).
-  OIIO::TextureSystem::Perthread* thread = impl_->ts->get_perthread_info();
-  if (!impl_->ts->texture(f.handle, thread, opt, uv.x, 1.f - uv.y, duv_dx.x, -duv_dx.y, duv_dy.x, -duv_dy.y,
-                          f.channels, out))
+  // OIIO's t runs down the image; our v runs up (OBJ/glTF convention). The enums' orders are the
+  // interface's (imageio.h).
+  if (!impl_->cache->texture(f.handle, int(filter), int(wrap), uv.x, 1.f - uv.y, duv_dx.x, -duv_dx.y, duv_dy.x,
+                             -duv_dy.y, f.channels, out))
     return Color(0.f);
   Color c = f.channels == 3 ? Color(out[0], out[1], out[2]) : Color(out[0]);
   if (f.srgb)

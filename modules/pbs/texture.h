@@ -80,6 +80,11 @@ class TextureFiles {
   TextureFiles(const TextureFiles&) = delete;
   TextureFiles& operator=(const TextureFiles&) = delete;
 
+  // Deferred opening: open() only checks that the file is there and readable, and OpenImageIO reads
+  // it at its first lookup (a file that fails then looks up black). For runs that load a world but
+  // look no texture up — path C's cached re-runs — so that they need not load OpenImageIO at all.
+  // Set before the first open().
+  void defer_opening(bool deferred);
   // Opens (or reuses) an image; throws InputError(file, where, ...) if it cannot be read.
   // `colorspace`: auto (8/16-bit files sRGB unless the file says linear; float files linear) | srgb | linear.
   uint32_t open(const std::string& path, const std::string& colorspace, const std::string& file, const std::string& where);

@@ -11,6 +11,7 @@
 #include "effector/effect_render.h"
 #include "effector/live.h"
 #include "render_tool.h"
+#include "pbs/texture.h"
 #include "scene/scene.h"
 
 namespace nytr::tools {
@@ -37,6 +38,9 @@ int run_effect(const EffectCommand& cmd) {
   {
     AtomicOutput probe(cmd.output);  // fail on an unwritable output before loading anything heavy
   }
+  // A cached re-run evaluates no physical material: its image textures need not be read (nor
+  // OpenImageIO loaded), only be there.
+  if (!cmd.physical.empty()) pbs::TextureFiles::shared().defer_opening(true);
   TerminalProgress load_progress("loading");
   effector::EffectScene scene = effector::load_effect_scene(std::move(desc), load_progress.fn());
   load_progress.finish();

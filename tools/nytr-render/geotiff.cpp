@@ -1,10 +1,5 @@
 #include "geotiff.h"
 
-#include <cpl_conv.h>
-#include <cpl_error.h>
-#include <gdal_priv.h>
-#include <ogr_spatialref.h>
-
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -14,19 +9,11 @@
 #include "core/file.h"
 #include "film/film.h"
 #include "heightmap/nyh.h"
+#include "imageio/imageio.h"
 #include "intersect/heightmap.h"
 #include "render/world.h"
 
 namespace nytr::tools {
-namespace {
-
-uint8_t to_srgb8(float linear) {
-  const float v = std::isnan(linear) ? 0.f : std::clamp(linear, 0.f, 1.f);
-  const float s = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.f / 2.4f) - 0.055f;  // IEC 61966-2-1
-  return uint8_t(std::lround(std::clamp(s, 0.f, 1.f) * 255.f));
-}
-
-}  // namespace
 
 GeoTiffPlan plan_geotiff(const render::World& w) {
   const render::Camera& cam = w.camera;
@@ -85,19 +72,6 @@ GeoTiffPlan plan_geotiff(const render::World& w) {
 }
 
 void write_geotiff(const std::string& path, const film::ExrImage& img, const GeoTiffPlan& plan) {
-  static std::once_flag once;
-  std::call_once(once, [] { GDALAllRegister(); });
-  CPLPushErrorHandler(CPLQuietErrorHandler);
-  CPLErrorReset();
-  struct Pop {
-    ~Pop() { CPLPopErrorHandler(); }
-  } pop;
-  auto fail = [&](const std::string& what) {
-    const char* m = CPLGetLastErrorMsg();
-    throw OutputError(path, what + (m && *m ? std::string(": ") + m : std::string()));
-  };
-  GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
-  if (!drv) throw OutputError(path, "GDAL has no GTiff driver");
   const int w = img.width, h = img.height;
   const char* names[4] = {"R", "G", "B", "A"};
   std::vector<std::vector<uint8_t>> bands(4, std::vector<uint8_t>(size_t(w) * size_t(h)));
@@ -105,36 +79,13 @@ void write_geotiff(const std::string& path, const film::ExrImage& img, const Geo
     auto it = img.channels.find(names[b]);
     if (it == img.channels.end()) throw OutputError(path, std::string("the render has no channel ") + names[b]);
     for (size_t i = 0; i < bands[b].size(); ++i)
-      bands[b][i] = b < 3 ? to_srgb8(it->second[i]) : uint8_t(std::lround(std::clamp(it->second[i], 0.f, 1.f) * 255.f));
+      bands[b][i] = b < 3 ? film::srgb8(it->second[i]) : uint8_t(std::lround(std::clamp(it->second[i], 0.f, 1.f) * 255.f));
   }
   AtomicOutput out(path);
-  {
-    const char* options[] = {"PHOTOMETRIC=RGB", "ALPHA=YES", "COMPRESS=DEFLATE", nullptr};
-    std::unique_ptr<GDALDataset> ds(
-        drv->Create(out.temp_path().c_str(), w, h, 4, GDT_Byte, const_cast<char**>(options)));
-    if (!ds) fail("cannot create the GeoTIFF");
-    double gt[6];
-    std::copy(plan.geotransform.begin(), plan.geotransform.end(), gt);
-    if (ds->SetGeoTransform(gt) != CE_None) fail("cannot set the geotransform");
-    OGRSpatialReference srs;
-    if (srs.importFromWkt(plan.crs_wkt.c_str()) != OGRERR_NONE)
-      fail("the CRS of " + plan.heightmap + " is not valid WKT");
-    if (ds->SetSpatialRef(&srs) != CE_None) fail("cannot set the CRS");
-    ds->SetMetadataItem("AREA_OR_POINT", "Area");
-    ds->SetMetadataItem("TIFFTAG_SOFTWARE", "nytr-render");
-    for (int b = 0; b < 4; ++b) {
-      GDALRasterBand* band = ds->GetRasterBand(b + 1);
-      band->SetColorInterpretation(b == 0   ? GCI_RedBand
-                                   : b == 1 ? GCI_GreenBand
-                                   : b == 2 ? GCI_BlueBand
-                                            : GCI_AlphaBand);
-      if (band->RasterIO(GF_Write, 0, 0, w, h, bands[b].data(), w, h, GDT_Byte, 0, 0) != CE_None)
-        fail("cannot write the pixels");
-    }
-    ds->FlushCache();
-    ds.reset();
-    if (CPLGetLastErrorType() == CE_Failure) fail("cannot write the GeoTIFF");
-  }
+  std::string error;
+  if (!imageio::backend().write_geotiff(out.temp_path(), w, h, {bands[0].data(), bands[1].data(), bands[2].data(), bands[3].data()},
+                                        plan.geotransform, plan.crs_wkt, "nytr-render", &error))
+    throw OutputError(path, error.find("CRS") != std::string::npos ? error + " (from " + plan.heightmap + ")" : error);
   out.commit();
 }
 

@@ -1,6 +1,6 @@
 // nytr-render --geotiff: a top-down orthographic render of a georeferenced heightmap written as a
-// GeoTIFF with the heightmap's CRS, so it lays over the source DEM in a GIS. The only file of
-// nytr-render that includes GDAL.
+// GeoTIFF with the heightmap's CRS, so it lays over the source DEM in a GIS (written by GDAL in the
+// image plugin, imageio.h).
 #pragma once
 
 #include <array>
