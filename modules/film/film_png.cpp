@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <limits>
 
 #include "core/check.h"
 #include "core/error.h"
@@ -25,19 +26,30 @@ uint8_t srgb8_by_formula(float linear) {
   return uint8_t(std::lround(std::clamp(s, 0.f, 1.f) * 255.f));
 }
 
-// threshold[k - 1] = the smallest float whose code is at least k (k = 1..255), found by bisection
-// over the float bit patterns (ordered like the values for non-negative floats) with the formula
-// itself, so the table reproduces it exactly.
-struct SrgbThresholds {
-  float t[255];
-  SrgbThresholds() {
-    for (int k = 1; k <= 255; ++k) {
-      uint32_t lo = 0, hi = std::bit_cast<uint32_t>(1.f);  // code(lo) < k <= code(hi)
+// The codes by float bit pattern: bucket b holds the floats whose bits >> kShift equal b (a relative
+// width of 2^-8, finer than any step between two codes, so a bucket holds at most one step). Per
+// bucket: the code at its first float, and the first float with the next code (+inf when the step
+// is in another bucket). Both are found with the formula itself, by bisection over the bit
+// patterns (ordered like the values for non-negative floats), so the table reproduces it exactly.
+struct SrgbTable {
+  static constexpr int kShift = 15;
+  static constexpr uint32_t kBuckets = (0x3f800000u >> kShift) + 1;  // up to 1.0f
+  uint8_t base[kBuckets];
+  float step[kBuckets];
+  SrgbTable() {
+    for (uint32_t b = 0; b < kBuckets; ++b) {
+      const uint32_t first = b << kShift, last = std::min(((b + 1) << kShift) - 1, 0x3f800000u);
+      base[b] = srgb8_by_formula(std::bit_cast<float>(first));
+      step[b] = std::numeric_limits<float>::infinity();
+      const uint8_t end = srgb8_by_formula(std::bit_cast<float>(last));
+      NYTR_CHECK_MSG(end - base[b] <= 1, "film: sRGB table bucket with two code steps");
+      if (end == base[b]) continue;
+      uint32_t lo = first, hi = last;  // code(lo) == base < code(hi)
       while (hi - lo > 1) {
         uint32_t mid = lo + (hi - lo) / 2;
-        (srgb8_by_formula(std::bit_cast<float>(mid)) >= k ? hi : lo) = mid;
+        (srgb8_by_formula(std::bit_cast<float>(mid)) > base[b] ? hi : lo) = mid;
       }
-      t[k - 1] = std::bit_cast<float>(hi);
+      step[b] = std::bit_cast<float>(hi);
     }
   }
 };
@@ -98,9 +110,11 @@ void write_srgb_png(const std::string& path, int w, int h, ColourAt colour) {
 }  // namespace
 
 uint8_t srgb8(float linear) {
-  static const SrgbThresholds table;
+  static const SrgbTable table;
   if (!(linear > 0.f)) return 0;  // also NaN
-  return uint8_t(std::upper_bound(table.t, table.t + 255, linear) - table.t);
+  if (linear >= 1.f) return 255;
+  const uint32_t b = std::bit_cast<uint32_t>(linear) >> SrgbTable::kShift;
+  return uint8_t(table.base[b] + (linear >= table.step[b]));
 }
 
 void Film::write_png(const std::string& path) const {
