@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/file.h"
 #include "core/tool.h"
+#include "effector/through_specular.h"
 #include "film/film.h"
 #include "pbs/node.h"
 
@@ -140,7 +141,8 @@ void check_frame(const EffectScene& scene, const film::EffectFrame& frame, const
       throw InputError(frame_path, "channel light." + w.light_group_names[g] + ".R", "missing");
 }
 
-BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFrame& f, int spp, int threads) {
+BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFrame& f, int spp, int threads,
+                                const std::vector<SpecularReplacement>* replaced) {
   const render::World& w = *scene.world;
   const int W = f.width, H = f.height;
   const size_t n = size_t(W) * size_t(H);
@@ -160,13 +162,24 @@ BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFram
   const std::vector<int> groups = group_map(w, f);
   BigVector<float> rgba(n * 4);
   auto shade_rows = [&](int y0, int y1) {
+    // The first replacement at or after this band.
+    const SpecularReplacement* next = nullptr;
+    const SpecularReplacement* end = nullptr;
+    if (replaced) {
+      end = replaced->data() + replaced->size();
+      next = std::lower_bound(replaced->data(), end, uint32_t(size_t(y0) * size_t(W)),
+                              [](const SpecularReplacement& r, uint32_t i) { return r.pixel < i; });
+    }
     for (int y = y0; y < y1; ++y)
       for (int x = 0; x < W; ++x) {
         const size_t i = size_t(y) * size_t(W) + size_t(x);
         const film::EffectPixel& p = f.pixels[i];
         Color L = f.rgb(i);
         const uint32_t m = p.material_id;
-        if (m < scene.programs.size() && !scene.programs[m].nodes.empty()) {
+        if (next != end && next->pixel == i) {
+          L = Color(next->r, next->g, next->b);
+          ++next;
+        } else if (m < scene.programs.size() && !scene.programs[m].nodes.empty()) {
           const EffectProgram& prog = scene.programs[m];
           const LightBreakdown b = breakdown_from_frame(f, i, groups);
           const Vec3 P(p.P[0], p.P[1], p.P[2]);

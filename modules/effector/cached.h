@@ -27,8 +27,12 @@ void check_programs_for_frame(const EffectScene& scene);
 
 // Every material's effects and outline applied to the frame: the effected image, R G B A per pixel
 // (row-major from the top; A is the frame's). Screen-space effects are evaluated at `spp` positions
-// per pixel. Rows run in parallel on `threads` threads (0: all cores); the result does not depend on it.
-BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFrame& frame, int spp, int threads = 0);
+// per pixel. `replaced` (sorted by pixel; path C live's effects seen through mirrors and glass)
+// gives some pixels' effected light instead; the outline is drawn over them all the same. Rows run
+// in parallel on `threads` threads (0: all cores); the result does not depend on it.
+struct SpecularReplacement;
+BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFrame& frame, int spp, int threads = 0,
+                                const std::vector<SpecularReplacement>* replaced = nullptr);
 
 // Writes a path C result (apply_to_frame's image) as an R G B A EXR and, unless `png_path` is empty,
 // a PNG, with the scene's header attributes after `attributes` (nytr/renderer, timing, source).

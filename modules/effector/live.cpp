@@ -1,11 +1,13 @@
 #include "effector/live.h"
 
 #include <chrono>
+#include <algorithm>
 #include <memory>
 
 #include "core/error.h"
 #include "core/file.h"
 #include "effector/cached.h"
+#include "effector/through_specular.h"
 #include "film/effect_frame.h"
 #include "film/film.h"
 #include "polatsk/interrupt.h"
@@ -44,7 +46,16 @@ LiveStats live_to_files(const EffectScene& scene, const std::string& exr_path, c
 
   // The cached path's code on the film's effect record: what write_exr stores as the effect part.
   const film::EffectFrame frame = physical.effect_frame();
-  const BigVector<float> rgba = apply_to_frame(scene, frame, options.spp, options.threads);
+  // Points seen through mirrors and glass: their own effects, on light queries to the physical part
+  // with the pixel's physical sample budget spread over the effect samples.
+  SpecularStats ss;
+  const int per_query = std::max(1, (w.desc.film.spp + options.spp - 1) / options.spp);
+  const std::vector<SpecularReplacement> through =
+      effects_through_specular(scene, frame, options.spp, per_query, options.max_depth, options.threads, &ss);
+  stats.specular_pixels = ss.pixels;
+  stats.light_queries = ss.queries;
+  stats.rays += ss.rays;
+  const BigVector<float> rgba = apply_to_frame(scene, frame, options.spp, options.threads, &through);
   stats.effect_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   write_effect_frame(scene, rgba, exr_path, png_path, options.spp,
                      {{"nytr/renderer", std::string("nytr-effect (path C: live)")},
@@ -52,6 +63,8 @@ LiveStats live_to_files(const EffectScene& scene, const std::string& exr_path, c
                       {"nytr/render_seconds", stats.physical_seconds + stats.effect_seconds},
                       {"nytr/physical_seconds", stats.physical_seconds},
                       {"nytr/effect_seconds", stats.effect_seconds},
+                      {"nytr/specular_pixels", double(stats.specular_pixels)},
+                      {"nytr/light_queries", double(stats.light_queries)},
                       {"nytr/load_seconds", load_seconds}});
   return stats;
 }

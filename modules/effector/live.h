@@ -14,6 +14,7 @@ struct LiveOptions {
   int threads = 0;
   int tile_size = 32;
   int spp = 4;  // screen-space effect positions per pixel (as cached's --spp); film.spp is the physical one
+  int max_depth = 8;  // mirror and glass bounces followed to the surfaces they show (through_specular.h)
 };
 
 struct LiveStats {
@@ -21,6 +22,7 @@ struct LiveStats {
   double effect_seconds = 0;    // the film's channels taken and the effects applied
   int threads = 0;
   uint64_t camera_samples = 0, rays = 0;
+  uint64_t specular_pixels = 0, light_queries = 0;  // effects seen through mirrors and glass
 };
 
 // Renders the physical light of `scene` (whose world must have film.effect_channels on — the tool

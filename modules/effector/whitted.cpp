@@ -120,11 +120,25 @@ LightBreakdown WhittedTracer::shade(const render::SurfaceInteraction& si, const 
   }
 
   if (depth >= settings_.max_depth) return b;
+  const SpecularLobes lobes = specular_lobes(vr, wo, N, si.N, front, false);
+  for (int k = 0; k < lobes.count; ++k) {
+    LightBreakdown sub;
+    bool h;
+    render::SurfaceInteraction s2;
+    Color c = trace(world_.spawn(si.P, si.Ng, lobes.wi[k]), cone, film, depth + 1, &sub, &h, &s2, rays) * lobes.weight[k];
+    b.indirect_specular += c;
+    add_to_groups(b, c, sub);
+  }
+  return b;
+}
+
+SpecularLobes specular_lobes(const pbs::ViewResponse& vr, const Vec3& wo, const Vec3& N, const Vec3& N_surface,
+                             bool front, bool radiance_scaling) {
   Color refl = vr.reflection, trans(0.f);
   Vec3 wt(0.f);
   if (luminance(vr.transmission) > 0.f) {
     // Fresnel at the actual angle (the view response holds the normal-incidence value).
-    float F = pbs::fresnel_dielectric(glm::dot(wo, si.N), vr.ior);
+    float F = pbs::fresnel_dielectric(glm::dot(wo, N_surface), vr.ior);
     float F0 = pbs::fresnel_dielectric(1.f, vr.ior);
     float eta = front ? vr.ior : 1.f / vr.ior;
     wt = glm::refract(-wo, N, 1.f / eta);
@@ -132,24 +146,18 @@ LightBreakdown WhittedTracer::shade(const render::SurfaceInteraction& si, const 
     refl = F0 > 0.f ? vr.reflection * (F / F0) : vr.reflection;
     if (F0 <= 0.f || luminance(vr.reflection) <= 0.f) refl = Color(F);
     trans = vr.transmission * (1.f - F);
+    if (radiance_scaling) trans /= eta * eta;
   }
+  SpecularLobes out;
   if (luminance(refl) > 0.f) {
-    LightBreakdown sub;
-    bool h;
-    render::SurfaceInteraction s2;
-    Color c = trace(world_.spawn(si.P, si.Ng, pbs::reflect(wo, N)), cone, film, depth + 1, &sub, &h, &s2, rays) * refl;
-    b.indirect_specular += c;
-    add_to_groups(b, c, sub);
+    out.wi[out.count] = pbs::reflect(wo, N);
+    out.weight[out.count++] = refl;
   }
   if (luminance(trans) > 0.f) {
-    LightBreakdown sub;
-    bool h;
-    render::SurfaceInteraction s2;
-    Color c = trace(world_.spawn(si.P, si.Ng, glm::normalize(wt)), cone, film, depth + 1, &sub, &h, &s2, rays) * trans;
-    b.indirect_specular += c;
-    add_to_groups(b, c, sub);
+    out.wi[out.count] = glm::normalize(wt);
+    out.weight[out.count++] = trans;
   }
-  return b;
+  return out;
 }
 
 Color WhittedTracer::trace(const intersect::Ray& ray, RayCone cone, Vec2 film, int depth, LightBreakdown* light,

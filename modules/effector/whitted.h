@@ -38,6 +38,22 @@ struct RayCone {
   float width = 0.f, spread = 0.f;
 };
 
+// The perfect mirror and refraction directions a view response scatters the view `wo` into, with
+// their weights (Fresnel at the actual angle for dielectrics; the view response holds the
+// normal-incidence values): what path A traces, and path C live follows through mirrors and glass.
+// `N` is the shading normal turned to the viewer, `N_surface` the interaction's shading normal,
+// `front` whether `wo` is on the geometric front side. `radiance_scaling` divides the transmission by
+// the relative IOR squared, as the physical dielectric does (radiance crossing into a denser medium
+// is compressed); path A leaves it out (it cancels for light that enters and leaves), path C live,
+// which substitutes for the physical light, keeps it.
+struct SpecularLobes {
+  int count = 0;
+  Vec3 wi[2];
+  Color weight[2];
+};
+SpecularLobes specular_lobes(const pbs::ViewResponse& vr, const Vec3& wo, const Vec3& N, const Vec3& N_surface,
+                             bool front, bool radiance_scaling);
+
 class WhittedTracer {
  public:
   // `programs[i]` is the effector program of world material i (one per material).

@@ -379,6 +379,7 @@ TEST_F(PathCLive, EqualsRenderThenCachedPerPixel) {
   film::ExrImage frame_img = film::read_exr(f), c = film::read_exr(dir_ / "c.exr"), l = film::read_exr(dir_ / "l.exr");
   EXPECT_EQ(l.attributes.at("nytr/renderer"), "nytr-effect (path C: live)");
   EXPECT_EQ(l.attributes.at("nytr/physical_spp"), "4");
+  EXPECT_EQ(l.attributes.at("nytr/light_queries"), "0");  // no mirror, no glass: nothing followed
   // Same samples, same effect record (the EXR's effect part is Film::effect_frame's bits), same
   // effects: the same image, bit for bit.
   EXPECT_EQ(expect_same(c, l, 0.f), 4);
@@ -403,6 +404,84 @@ TEST_F(PathCLive, NeutralEffectsGiveThePhysicalBeauty) {
   film::ExrImage a = film::read_exr(f), l = film::read_exr(dir_ / "l.exr");
   EXPECT_EQ(l.channels.size(), 4u);
   expect_beauty_from_breakdown(a, l);
+}
+
+// A mirror beside the can: live shows the can's toon bands in it (what path A shows), cached and
+// the physical frame show its physical light there.
+TEST_F(PathCLive, EffectsAreSeenInMirrors) {
+  {
+    // A 12 x 16 quad at (9, 8, -2) facing the camera and the can (normal (-1, 0, 0.6)).
+    const Vec3 n = glm::normalize(Vec3(-1, 0, 0.6f)), t(n.z, 0, -n.x), c(9, 8, -2);
+    std::string obj;
+    for (auto [a, b] : {std::pair{-6.f, -8.f}, {6.f, -8.f}, {6.f, 8.f}, {-6.f, 8.f}}) {
+      Vec3 v = c + a * t + Vec3(0, b, 0);
+      obj += "v " + std::to_string(v.x) + " " + std::to_string(v.y) + " " + std::to_string(v.z) + "\n";
+    }
+    write_text(dir_ / "mirror.obj", obj + "f 1 2 3 4\n");
+    ASSERT_EQ(mesh({"-q", dir_ / "mirror.obj", "-o", dir_ / "mirror.nyg"}).code, 0);
+  }
+  json scene = json::parse(std::ifstream(can_dir() + "/soda-can.json"));
+  scene["objects"][0]["geometry"] = std::string(dir_ / "soda-can.nyg");
+  scene["objects"][1]["geometry"] = std::string(dir_ / "ground.nyg");
+  scene["objects"].push_back({{"name", "mirror"}, {"geometry", std::string(dir_ / "mirror.nyg")}, {"material", "mirror"}});
+  // A grey lambert under a hard two-band toon ramp: effect = 0.5 x {0.2, 1}, seen in a 0.9 mirror as
+  // 0.09 or 0.45 per effect sample, so a pixel (4 samples) is 0.09 + 0.09 k, k = 0..4, grey.
+  const json toon = {{"nodes",
+                      {{"paint", {{"type", "lambert"}, {"color", 0.5}}},
+                       {"toon", {{"type", "toon_ramp"}, {"input", "paint"}, {"bands", 2}, {"dark", 0.2}, {"light", 1}}}}},
+                     {"output", "toon"}};
+  scene["materials"]["can"] = toon;
+  scene["materials"]["lid"] = toon;
+  scene["materials"]["mirror"] = {{"nodes", {{"m", {{"type", "mirror"}, {"color", 0.9}}}}}, {"output", "m"}};
+  scene["film"] = {{"width", 96}, {"height", 72}, {"spp", 16}};
+  const std::string file = dir_ / "mirror-scene.json";
+  write_text(file, scene.dump());
+  ToolRun r = render({file, "-q", "--set", "film.effect_channels=true", "-o", dir_ / "mf.exr"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = effect({file, "-q", "--physical", dir_ / "mf.exr", "-o", dir_ / "mc.exr"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = effect({file, "-q", "--live", "-o", dir_ / "ml.exr"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  film::ExrImage f = film::read_exr(dir_ / "mf.exr"), c = film::read_exr(dir_ / "mc.exr"), l = film::read_exr(dir_ / "ml.exr");
+  EXPECT_GT(std::stoi(l.attributes.at("nytr/specular_pixels")), 50);
+  const uint32_t mirror = 3;  // material ids in name order: can, ground, lid, mirror
+  ASSERT_EQ(json::parse(f.attributes.at("nytr/material_names"))[mirror], "mirror");
+  auto toon_pixels = [&](const film::ExrImage& img) {
+    int n = 0;
+    for (size_t i = 0; i < f.uint_channels.at("id.material").size(); ++i) {
+      if (f.uint_channels.at("id.material")[i] != mirror) continue;
+      const float R = channel(img, "R")[i], G = channel(img, "G")[i], B = channel(img, "B")[i];
+      const float k = (R - 0.09f) / 0.09f;
+      n += std::abs(k - std::round(k)) < 2e-3f && k > -0.5f && k < 4.5f && std::abs(G - R) < 1e-5f && std::abs(B - R) < 1e-5f;
+    }
+    return n;
+  };
+  EXPECT_GT(toon_pixels(l), 40);  // the can in the mirror, toon-shaded
+  EXPECT_LT(toon_pixels(c), 3);   // cached: the mirror shows the can's physical light
+  EXPECT_LT(toon_pixels(f), 3);
+  // Neutral effects: the mirror shows the physical light, estimated anew (the same within noise).
+  json neutral = {{"nodes", {{"paint", {{"type", "lambert"}, {"color", 0.5}}}, {"t", {{"type", "tint"}, {"input", "paint"}, {"amount", 0}}}}},
+                  {"output", "t"}};
+  r = effect({file, "-q", "--live", "--set", "materials.can=" + neutral.dump(), "--set", "materials.lid=" + neutral.dump(),
+              "--set", "materials.ground.output=\"floor\"", "-o", dir_ / "mn.exr"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = render({file, "-q", "--set", "materials.can=" + neutral.dump(), "--set", "materials.lid=" + neutral.dump(), "--set",
+              "materials.ground.output=\"floor\"", "-o", dir_ / "mp.exr"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  film::ExrImage n = film::read_exr(dir_ / "mn.exr"), p = film::read_exr(dir_ / "mp.exr");
+  EXPECT_GT(std::stoi(n.attributes.at("nytr/specular_pixels")), 50);
+  double sum_n = 0, sum_p = 0;
+  int count = 0, differ = 0;
+  for (size_t i = 0; i < f.uint_channels.at("id.material").size(); ++i) {
+    if (f.uint_channels.at("id.material")[i] != mirror) continue;
+    sum_n += channel(n, "G")[i];
+    sum_p += channel(p, "G")[i];
+    differ += channel(n, "G")[i] != channel(p, "G")[i];
+    ++count;
+  }
+  ASSERT_GT(count, 300);
+  EXPECT_GT(differ, 50);  // not vacuous: the mirror's light was estimated again
+  EXPECT_NEAR(sum_n / count, sum_p / count, 0.03 * sum_p / count);
 }
 
 TEST_F(PathCLive, LiveWithPhysicalIsAUsageErrorAndTexturedEffectsAreRefused) {

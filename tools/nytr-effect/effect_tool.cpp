@@ -61,14 +61,17 @@ int run_effect(const EffectCommand& cmd) {
     lo.threads = cmd.threads;
     lo.tile_size = cmd.tile_size;
     lo.spp = cmd.spp;
+    lo.max_depth = cmd.max_depth;
     TerminalProgress progress("rendering");
     effector::LiveStats s = effector::live_to_files(scene, cmd.output, png, lo, progress.fn(), load_s);
     progress.finish();
-    char line[256];
+    char line[512];
     std::snprintf(line, sizeof line,
-                  "%dx%d, path C live, %d physical spp, %d threads: physical %.3f s, effects %.3f s (load %.3f s)",
+                  "%dx%d, path C live, %d physical spp, %d threads: physical %.3f s, effects %.3f s (%llu pixels "
+                  "through mirrors and glass, %llu light queries) (load %.3f s)",
                   scene.world->desc.film.width, scene.world->desc.film.height, scene.world->desc.film.spp, s.threads,
-                  s.physical_seconds, s.effect_seconds, load_s);
+                  s.physical_seconds, s.effect_seconds, (unsigned long long)s.specular_pixels,
+                  (unsigned long long)s.light_queries, load_s);
     log::info(line);
     return 0;
   }
