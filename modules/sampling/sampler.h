@@ -135,6 +135,8 @@ class Sampler {
       uint64_t xy = static_cast<uint32_t>(pixel.x) | (static_cast<uint64_t>(static_cast<uint32_t>(pixel.y)) << 32);
       pixel_hash_ = hash(xy, static_cast<uint64_t>(seed_));
       pixel_hash_valid_ = true;
+      cached_dims_ = 0;
+      pixel_dim_hash_ = mix_dimension(kPixelDimension);
     }
     pixel_ = pixel;
     index_ = sample_index;
@@ -159,7 +161,7 @@ class Sampler {
   void skip(uint32_t n) { dimension_ += n; }
   // The position inside the pixel. It has a dimension of its own, outside the numbered ones, so it
   // is the same whenever in the sample it is requested and does not shift the other dimensions.
-  Vec2 get_pixel_2d() const { return sample_2d(dimension_hash(kPixelDimension)); }
+  Vec2 get_pixel_2d() const { return sample_2d(pixel_hash_valid_ ? pixel_dim_hash_ : mix_dimension(kPixelDimension)); }
 
   uint32_t samples_per_pixel() const { return spp_; }
   uint32_t seed() const { return seed_; }
@@ -169,9 +171,19 @@ class Sampler {
  private:
   static constexpr uint32_t kPixelDimension = 0xffffffffu;
 
-  // One mix per request: the (seed, pixel) part is hashed once per pixel in start().
-  uint64_t dimension_hash(uint32_t dimension) const {
+  // One mix per (pixel, dimension): the (seed, pixel) part is hashed once per pixel in start(), and
+  // the hashes of the first kCachedDimensions dimensions are kept until the pixel changes (a pixel's
+  // samples are usually drawn one after another, so each is mixed once per pixel, not per sample).
+  uint64_t mix_dimension(uint32_t dimension) const {
     return mix64(pixel_hash_ ^ (static_cast<uint64_t>(dimension) * 0x9e3779b97f4a7c15ULL + 0x632be59bd9b4e019ULL));
+  }
+  uint64_t dimension_hash(uint32_t dimension) {
+    if (dimension >= kCachedDimensions) return mix_dimension(dimension);
+    while (cached_dims_ <= dimension) {
+      dim_hash_[cached_dims_] = mix_dimension(cached_dims_);
+      ++cached_dims_;
+    }
+    return dim_hash_[dimension];
   }
   Vec2 sample_2d(uint64_t h) const {
     // A third 32-bit seed from the same hash: one multiply (the high half of h * odd constant).
@@ -186,6 +198,10 @@ class Sampler {
   uint64_t pixel_hash_ = 0;
   bool pixel_hash_valid_ = false;
   uint32_t index_ = 0, reversed_index_ = 0, dimension_ = 0;
+  static constexpr uint32_t kCachedDimensions = 64;
+  uint32_t cached_dims_ = 0;  // dim_hash_[0, cached_dims_) hold the current pixel's hashes
+  uint64_t pixel_dim_hash_ = 0;
+  uint64_t dim_hash_[kCachedDimensions];
 };
 
 }  // namespace nytr::sampling

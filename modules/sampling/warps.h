@@ -20,12 +20,16 @@ namespace nytr::sampling {
 // Shirley & Chiu 1997, "A low distortion map between disk and square": concentric squares to
 // concentric circles, area preserving up to the constant pi/4. Unit disk, pdf 1/pi.
 namespace detail {
-// cos and sin of t in [-pi/4, pi/4] by their Taylor series to degree 10 / 11: error below 1e-9,
-// far under float precision, and no libm call (this is on the BSDF-sampling hot path).
+// cos and sin of t in [-pi/4, pi/4] by their Taylor series to degree 8 / 9: the first omitted terms,
+// t^10/10! and t^11/11!, are below 2.6e-8 and 1.8e-9 there (under half a float ulp of the results),
+// and no libm call (this is on the BSDF-sampling hot path). Evaluated in t^2 by Estrin's scheme
+// (pairs of terms combined with t^4), not Horner's: half the chain of dependent multiply-adds.
 inline Vec2 cos_sin_quarter(float t) {
-  float t2 = t * t;
-  float c = 1.f + t2 * (-1.f / 2 + t2 * (1.f / 24 + t2 * (-1.f / 720 + t2 * (1.f / 40320 + t2 * (-1.f / 3628800)))));
-  float s = t * (1.f + t2 * (-1.f / 6 + t2 * (1.f / 120 + t2 * (-1.f / 5040 + t2 * (1.f / 362880 + t2 * (-1.f / 39916800))))));
+  float t2 = t * t, t4 = t2 * t2;
+  float c01 = 1.f - 0.5f * t2, c23 = 1.f / 24 - (1.f / 720) * t2;
+  float c = c01 + t4 * (c23 + t4 * (1.f / 40320));
+  float s01 = 1.f - (1.f / 6) * t2, s23 = 1.f / 120 - (1.f / 5040) * t2;
+  float s = t * (s01 + t4 * (s23 + t4 * (1.f / 362880)));
   return Vec2(c, s);
 }
 }  // namespace detail
@@ -87,9 +91,19 @@ inline Vec2 uniform_hemisphere_to_square(const Vec3& w) {
 }
 
 // Malley's method: project the concentric disk up to the hemisphere. pdf cos(theta)/pi.
+// The disk point's radius is |r| of the concentric map, so z = sqrt(1 - r^2) is computed from r
+// alongside the angle's polynomial rather than after it (the warp is a chain of dependent
+// operations on the path's critical path).
 inline Vec3 square_to_cosine_hemisphere(Vec2 u) {
-  Vec2 d = square_to_concentric_disk(u);
-  return Vec3(d.x, d.y, safe_sqrt(1.f - d.x * d.x - d.y * d.y));
+  float ox = 2.f * u.x - 1.f, oy = 2.f * u.y - 1.f;
+  if (ox == 0.f && oy == 0.f) return Vec3(0.f, 0.f, 1.f);
+  bool x_major = std::abs(ox) > std::abs(oy);
+  float r = x_major ? ox : oy;
+  float num = x_major ? oy : ox;
+  float z = safe_sqrt(1.f - r * r);
+  Vec2 cs = detail::cos_sin_quarter((kPi / 4.f) * (num / r));
+  Vec2 d = r * (x_major ? cs : Vec2(cs.y, cs.x));
+  return Vec3(d.x, d.y, z);
 }
 inline float cosine_hemisphere_pdf(float cos_theta) { return cos_theta > 0.f ? cos_theta * kInvPi : 0.f; }
 inline float cosine_hemisphere_pdf(const Vec3& w) { return cosine_hemisphere_pdf(w.z); }
