@@ -28,12 +28,12 @@ struct DirectSample {
   Color unshadowed{0.f};
 };
 
-// One light sample at a surface point: chooses a light by power, samples it, traces the shadow ray.
-inline DirectSample sample_direct(const render::World& w, const render::SurfaceInteraction& si, const pbs::BSDF& bsdf,
-                                  const Vec3& wo, float u_light, Vec2 u, uint64_t& rays) {
+// One light sample at a surface point: the light `li` (chosen with probability `pmf`) sampled with
+// `u`, the shadow ray traced.
+inline DirectSample sample_direct_light(const render::World& w, const render::SurfaceInteraction& si,
+                                        const pbs::BSDF& bsdf, const Vec3& wo, int li, float pmf, Vec2 u,
+                                        uint64_t& rays) {
   DirectSample out;
-  float pmf = 0.f;
-  int li = w.lights.choose(u_light, &pmf);
   if (li < 0 || !(pmf > 0.f)) return out;
   const lights::Light& light = w.lights[size_t(li)];
   auto ls = w.lights.sample_Li(light, si.P, u);
@@ -43,15 +43,36 @@ inline DirectSample sample_direct(const render::World& w, const render::SurfaceI
   Color f = bsdf.f_pdf(wo, ls->wi, &bsdf_pdf) * std::abs(glm::dot(ls->wi, bsdf.frame().n));
   if (is_black(f)) return out;
   float light_pdf = pmf * ls->pdf;
+  float inv_light_pdf = 1.f / light_pdf;
   out.wi = ls->wi;
-  out.unshadowed = f * ls->L / light_pdf;
+  Color fL = f * ls->L;
+  out.unshadowed = fL * inv_light_pdf;
   ++rays;
   if (w.intersector->occluded(w.spawn_to(si.P, si.Ng, ls->wi, ls->dist))) return out;
   float weight = ls->delta ? 1.f : power_heuristic(light_pdf, bsdf_pdf);
-  out.L = f * ls->L * (weight / light_pdf);
+  out.L = fL * (weight * inv_light_pdf);
   out.light = li;
   out.valid = true;
   return out;
+}
+
+// One light sample: chooses a light by power with `u_light`, samples it with `u`.
+inline DirectSample sample_direct(const render::World& w, const render::SurfaceInteraction& si, const pbs::BSDF& bsdf,
+                                  const Vec3& wo, float u_light, Vec2 u, uint64_t& rays) {
+  float pmf = 0.f;
+  int li = w.lights.choose(u_light, &pmf);
+  return sample_direct_light(w, si, bsdf, wo, li, pmf, u, rays);
+}
+
+// The same from one 2D number: u.x chooses the light and, re-stretched within the chosen light's
+// share, goes on with u.y to sample the point on it. The 2D points of a pixel's samples thus stay
+// stratified over all the lights together (a quad light made of two triangles is sampled as one
+// net, not as two random halves of one), and no separate light-choice number is drawn.
+inline DirectSample sample_direct(const render::World& w, const render::SurfaceInteraction& si, const pbs::BSDF& bsdf,
+                                  const Vec3& wo, Vec2 u, uint64_t& rays) {
+  float pmf = 0.f;
+  int li = w.lights.choose(u.x, &pmf, &u.x);
+  return sample_direct_light(w, si, bsdf, wo, li, pmf, u, rays);
 }
 
 }  // namespace nytr::integrators

@@ -109,9 +109,9 @@ void LightSet::finalize(const Bounds3& b) {
   choice_ = std::make_unique<sampling::Distribution1D>(w);
 }
 
-int LightSet::choose(float u, float* pmf) const {
+int LightSet::choose(float u, float* pmf, float* u_remapped) const {
   if (lights_.empty()) return -1;
-  return choice_->sample_discrete(u, pmf);
+  return choice_->sample_discrete(u, pmf, u_remapped);
 }
 
 float LightSet::choice_pmf(int index) const { return lights_.empty() ? 0.f : choice_->pmf(size_t(index)); }
@@ -177,7 +177,7 @@ std::optional<LightSample> LightSet::sample_Li(const Light& l, const Vec3& p, Ve
       float d2 = glm::dot(d, d);
       if (!(d2 > 0.f)) return std::nullopt;
       s.dist = std::sqrt(d2);
-      s.wi = d / s.dist;
+      s.wi = d * (1.f / s.dist);  // one division, not three
       float cos_l = -glm::dot(s.wi, l.normal);
       bool front = cos_l > 0.f;
       if (!front && !l.two_sided) return std::nullopt;

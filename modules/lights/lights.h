@@ -100,8 +100,10 @@ class LightSet {
   // -1 when there is none (at most one environment light per scene).
   int environment_index() const { return env_index_; }
 
-  // Chooses a light in proportion to its power; returns its index and probability.
-  int choose(float u, float* pmf) const;
+  // Chooses a light in proportion to its power; returns its index and probability, and, when
+  // u_remapped is given, u re-stretched to [0, 1) within the chosen light's interval (so that one
+  // number can choose the light and go on to sample a point on it).
+  int choose(float u, float* pmf, float* u_remapped = nullptr) const;
   float choice_pmf(int index) const;
 
   std::optional<LightSample> sample_Li(const Light& light, const Vec3& p, Vec2 u) const;

@@ -212,20 +212,27 @@ float BSDF::pdf(const Vec3& wo_w, const Vec3& wi_w, uint8_t mask) const {
 std::optional<BSDFSample> BSDF::sample(const Vec3& wo_w, float uc, Vec2 u, TransportMode mode, uint8_t mask) const {
   Vec3 wo = to_local(wo_w);
   if (wo.z == 0.f || count_ == 0) return std::nullopt;
-  // Choose a lobe by its selection weight and reuse the remainder of uc.
-  float total = 0.f;
-  for (int i = 0; i < count_; ++i)
-    if (in_mask(lobes_[i], mask)) total += sel_[i];
-  if (!(total > 0.f)) return std::nullopt;
-  float target = uc * total, acc = 0.f;
+  // Choose a lobe by its selection weight and reuse the remainder of uc (a lone lobe takes uc as
+  // it is: no choice to make).
+  float total = 0.f, uc2 = uc;
   int chosen = -1;
-  for (int i = 0; i < count_; ++i) {
-    if (!in_mask(lobes_[i], mask)) continue;
-    chosen = i;
-    if (target < acc + sel_[i]) break;
-    acc += sel_[i];
+  if (count_ == 1 && mask == kAllLobes) {
+    total = sel_[0];
+    chosen = 0;
+    if (!(total > 0.f)) return std::nullopt;
+  } else {
+    for (int i = 0; i < count_; ++i)
+      if (in_mask(lobes_[i], mask)) total += sel_[i];
+    if (!(total > 0.f)) return std::nullopt;
+    float target = uc * total, acc = 0.f;
+    for (int i = 0; i < count_; ++i) {
+      if (!in_mask(lobes_[i], mask)) continue;
+      chosen = i;
+      if (target < acc + sel_[i]) break;
+      acc += sel_[i];
+    }
+    uc2 = std::min((target - acc) / sel_[chosen], kOneMinusEpsilon);
   }
-  float uc2 = std::min((target - acc) / sel_[chosen], kOneMinusEpsilon);
   std::optional<BSDFSample> s = lobes_[chosen].visit([&](const auto& l) { return l.sample(wo, uc2, u, mode); });
   if (!s || !(s->pdf > 0.f) || s->wi.z == 0.f || !is_finite(s->wi)) return std::nullopt;
   Vec3 wi_w = to_world(s->wi);

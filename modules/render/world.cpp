@@ -93,7 +93,7 @@ SurfaceInteraction World::interaction(const intersect::Ray& ray, const intersect
   si.P = p0 * b0 + p1 * b1 + p2 * b2;
   Vec3 ng = glm::cross(p1 - p0, p2 - p0);
   float len = glm::length(ng);
-  si.Ng = len > 0.f ? ng / len : -ray.d;
+  si.Ng = len > 0.f ? ng * (1.f / len) : -ray.d;  // one division, not three
   si.N = si.Ng;
   if (const float* n = g.normals()) {
     auto normal = [&](uint32_t i) { return Vec3(n[3 * i], n[3 * i + 1], n[3 * i + 2]); };
@@ -101,7 +101,7 @@ SurfaceInteraction World::interaction(const intersect::Ray& ray, const intersect
     if (!inst.identity) ns = inst.normal_to_world * ns;
     float l = glm::length(ns);
     if (l > 0.f) {
-      ns /= l;
+      ns *= 1.f / l;
       si.N = glm::dot(ns, si.Ng) < 0.f ? -ns : ns;
     }
   }

@@ -133,9 +133,9 @@ void trace_path(const render::World& w, intersect::Ray ray, float cone_width, fl
     // Next-event estimation. Dimensions are drawn even when unused so that every bounce
     // consumes the same sample dimensions.
     if (bsdf.has_non_specular() && w.lights.size() > 0) {
-      float u_light = w.lights.size() > 1 ? sampler.get_1d() : (sampler.skip(1), 0.5f);
+      sampler.skip(1);  // the light-choice dimension: u_ls.x chooses the light (sample_direct)
       Vec2 u_ls = sampler.get_2d();
-      DirectSample ds = sample_direct(w, si, bsdf, wo, u_light, u_ls, rays);
+      DirectSample ds = sample_direct(w, si, bsdf, wo, u_ls, rays);
       if (breakdown && depth == 0) {
         if (ds.valid) acc.diffuse_share = share(bsdf.f_diffuse(wo, ds.wi), bsdf.f(wo, ds.wi));
         acc.fx->unshadowed += beta * ds.unshadowed;
@@ -167,7 +167,7 @@ void trace_path(const render::World& w, intersect::Ray ray, float cone_width, fl
     if (depth + 1 >= cfg.rr_depth && max_component(rr_beta) < 1.f) {
       float q = std::max(0.f, 1.f - max_component(rr_beta));
       if (sampler.get_1d() < q) break;
-      beta /= 1.f - q;
+      beta *= 1.f / (1.f - q);
     } else {
       sampler.skip(1);
     }
