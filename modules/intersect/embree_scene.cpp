@@ -43,7 +43,10 @@ struct EmbreeScene::Impl {
 };
 
 EmbreeScene::EmbreeScene() : impl_(std::make_unique<Impl>()) {
-  impl_->device = rtcNewDevice("");
+  // Embree's AVX2 kernels at most: on the benchmark machine (AMD EPYC with AVX-512) its AVX-512
+  // single-ray BVH8 traversal was 2-3% slower per path traced sample than the AVX2 one (Cornell box,
+  // 8 alternating rounds). A cap, not a requirement: machines without AVX2 still get their best ISA.
+  impl_->device = rtcNewDevice("max_isa=avx2");
   if (!impl_->device) throw RuntimeError("cannot create the Embree device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
   rtcSetDeviceErrorFunction(impl_->device, embree_error, nullptr);
   impl_->top = rtcNewScene(impl_->device);
