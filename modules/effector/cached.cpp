@@ -190,12 +190,14 @@ BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFram
           pt.wo = w.camera.orthographic ? -w.camera.forward : glm::normalize(w.camera.position - P);
           pt.sp.wo = pt.wo;
           pt.sp.object_id = p.object_id;
+          // One breakdown per pixel: only screen-space effects differ between positions in it.
+          const int n = prog.screen_space() ? spp : 1;
           Color sum(0.f);
-          for (int s = 0; s < spp; ++s) {
+          for (int s = 0; s < n; ++s) {
             pt.film = Vec2(float(x), float(y)) + sample_offset(s);
             sum += prog.evaluate(&b, pt);
           }
-          L = sum / float(spp);
+          L = sum / float(n);
         }
         if (cov[i] > 0.f) L = L * (1.f - cov[i]) + outline_of[m]->color * cov[i];
         float* o = &rgba[i * 4];

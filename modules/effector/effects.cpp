@@ -109,6 +109,12 @@ namespace {
 constexpr size_t kMaxEffectNodes = 32;
 }
 
+bool EffectProgram::screen_space() const {
+  for (const EffectNode& n : nodes)
+    if (n.type == EffectType::hatching || n.type == EffectType::halftone) return true;
+  return false;
+}
+
 Color EffectProgram::evaluate(const LightBreakdown* light, const EffectPoint& pt) const {
   if (nodes.empty()) return light[0].total();
   pbs::TextureProgram::Registers regs;

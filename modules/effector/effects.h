@@ -97,6 +97,9 @@ class EffectProgram {
   std::optional<OutlineParams> outline;
 
   bool has_effects() const { return !nodes.empty() || outline.has_value(); }
+  // Whether a node reads the film position (hatching, halftone): only then does the result vary
+  // inside a pixel with everything else fixed.
+  bool screen_space() const;
   // At most this many roots (every effect node has one light input, so today there is one).
   static constexpr size_t kMaxRoots = 4;
   // The per-point result from the breakdowns of the roots (light[i] belongs to roots[i]).

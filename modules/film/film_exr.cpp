@@ -602,6 +602,8 @@ void write_rgba_exr(const std::string& path, int width, int height, const BigVec
   NYTR_CHECK(width > 0 && height > 0 && rgba.size() == size_t(width) * size_t(height) * 4);
   use_all_cores_for_exr();
   Imf::Header header(width, height, 1.f, Imath::V2f(0, 0), 1.f, Imf::INCREASING_Y, Imf::ZIP_COMPRESSION);
+  // The quickest deflate level: this file is re-written at every re-tune.
+  header.zipCompressionLevel() = 1;
   Imf::FrameBuffer fb;
   for (int k = 0; k < 4; ++k) {
     const std::string name(1, "RGBA"[k]);

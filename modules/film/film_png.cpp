@@ -78,8 +78,10 @@ void encode_png(const std::string& file, int w, int h, const uint8_t* rgb, const
     throw OutputError(target, "cannot write PNG: " + error);
   }
   png_init_io(png, fp);
-  // Previews: a quick deflate level (files about 5 % larger than at the default level 6).
+  // Previews: a quick deflate level and one row filter (files somewhat larger than with the
+  // defaults, written several times faster).
   png_set_compression_level(png, 3);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);  // one filter: no per-row trial of all five
   png_set_IHDR(png, info, png_uint_32(w), png_uint_32(h), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
