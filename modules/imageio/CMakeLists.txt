@@ -15,4 +15,4 @@ target_link_libraries(nytr_imageio PUBLIC nytr::core PRIVATE ${CMAKE_DL_LIBS} ny
 # Whatever links the loader gets the plugin built too.
 add_dependencies(nytr_imageio nytr_imageio_plugin)
 
-nytr_add_test(imageio_test SOURCES imageio_test.cpp LIBS nytr::imageio)
+nytr_add_test(imageio_test SOURCES imageio_test.cpp LIBS nytr::imageio ${CMAKE_DL_LIBS})

@@ -1,5 +1,6 @@
 #include "imageio/imageio.h"
 
+#include <dlfcn.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -111,15 +112,14 @@ TEST(ImageIO, AnExplicitPluginIsTheOnlyOneTried) {
   } catch (const RuntimeError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/libnytr_imageio.so: no such file"), std::string::npos) << e.what();
   }
-  // A shared library that is not the plugin.
-  std::string other;
-  for (const char* p : {"/lib/x86_64-linux-gnu/libm.so.6", "/usr/lib/x86_64-linux-gnu/libm.so.6"})
-    if (fs::exists(p)) other = p;
-  if (other.empty()) GTEST_SKIP() << "no libm.so.6 to try";
-  setenv("NYTR_IMAGEIO_PLUGIN", other.c_str(), 1);
+  // A shared library that is not the plugin: the C library this test runs on.
+  Dl_info info;
+  ASSERT_NE(dladdr(reinterpret_cast<void*>(&std::getenv), &info), 0);
+  ASSERT_NE(info.dli_fname, nullptr);
+  setenv("NYTR_IMAGEIO_PLUGIN", info.dli_fname, 1);
   try {
     imageio::backend();
-    ADD_FAILURE() << "took libm for the plugin";
+    ADD_FAILURE() << "took " << info.dli_fname << " for the plugin";
   } catch (const RuntimeError& e) {
     EXPECT_NE(std::string(e.what()).find("not a nytr image plugin"), std::string::npos) << e.what();
   }
