@@ -178,6 +178,8 @@ struct ExrImage {
   std::map<std::string, std::vector<float>> channels;
   std::map<std::string, std::vector<uint32_t>> uint_channels;
   std::map<std::string, std::string> attributes;
+  // The file's part names, when it has several (channels and attributes are part 0's).
+  std::vector<std::string> parts;
 };
 // Throws InputError naming the file on failure.
 ExrImage read_exr(const std::string& path);

@@ -480,6 +480,11 @@ ExrImage read_exr(const std::string& path) {
       for (size_t i = 0; i < n; ++i) f[i] = float(u[i]);
     }
     read_attributes(header, img.attributes);
+    if (header.hasName()) {
+      Imf::MultiPartInputFile parts(path.c_str());
+      for (int p = 0; p < parts.parts(); ++p)
+        img.parts.push_back(parts.header(p).hasName() ? parts.header(p).name() : std::string());
+    }
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {

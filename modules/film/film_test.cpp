@@ -725,6 +725,7 @@ TEST(EffectFrame, WrittenAsPartOneAndReadBackBitForBit) {
   EXPECT_EQ(img.channels.at("R")[i], mem.pixels[i].rgb[0]);
   EXPECT_EQ(img.channels.at("P.Y")[i], mem.pixels[i].P[1]);
   EXPECT_EQ(img.uint_channels.at("id.object")[i], mem.pixels[i].object_id);
+  EXPECT_EQ(img.parts, (std::vector<std::string>{"frame", kEffectPartName}));
   // OpenImageIO sees two subimages, the second named after the part.
   auto in = OIIO::ImageInput::open(path);
   ASSERT_TRUE(in);

@@ -106,7 +106,13 @@ void print_image_info(const std::string& path, std::ostream& out, const InfoOpti
   film::ExrImage img = film::read_exr(path);
   size_t count = img.uint_channels.size();
   for (const auto& [name, v] : img.channels) count += !img.uint_channels.count(name);
-  out << path << ": OpenEXR " << img.width << "x" << img.height << ", " << count << " channels\n";
+  out << path << ": OpenEXR " << img.width << "x" << img.height << ", " << count << " channels";
+  if (!img.parts.empty()) {
+    out << " in part 0 of " << img.parts.size() << " (";
+    for (size_t p = 0; p < img.parts.size(); ++p) out << (p ? ", " : "") << img.parts[p];
+    out << ")";
+  }
+  out << "\n";
   // Channels grouped by layer ("light.key.R" -> layer "light.key").
   std::map<std::string, std::vector<std::string>> layers;
   auto add = [&](const std::string& name, const char* type) {
