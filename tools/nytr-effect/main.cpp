@@ -15,18 +15,21 @@ int main(int argc, char** argv) {
   nytr::tools::EffectCommand cmd;
   std::string size, list, describe;
   app.add_option("input", cmd.input, "Scene file (.json), or a geometry file (.nyg) with its own materials");
-  app.add_option("-o,--output", cmd.output, "Output multi-channel EXR; a PNG preview is written beside it");
+  app.add_option("-o,--output", cmd.output,
+                 "Output EXR (path A: every channel; path C: the effected R G B A, the frame keeps the rest); a PNG "
+                 "preview is written beside it");
   app.add_option("--size", size, "Image size WxH (overrides film.width/height)");
   app.add_option("--spp", cmd.spp, "Camera samples per pixel (antialiasing; film.spp is the physical renderer's)")
       ->check(CLI::Range(1, 4096));
-  app.add_option("--max-depth", cmd.max_depth, "Reflection and refraction bounces")->check(CLI::Range(0, 64));
+  app.add_option("--max-depth", cmd.max_depth, "Mirror and glass bounces followed (path A; path C live, to the surfaces they show)")->check(CLI::Range(0, 64));
   app.add_option("--tile-size", cmd.tile_size, "Tile edge in pixels (work unit of a task)")->check(CLI::Range(8, 1024));
   app.add_option("--physical", cmd.physical,
                  "Path C, cached: re-run the effect nodes on this nytr-render frame (rendered with "
                  "--set film.effect_channels=true) instead of ray tracing");
   app.add_flag("--live", cmd.live,
                "Path C, live: render the physical light breakdown in-process (film.spp samples, as nytr-render "
-               "with film.effect_channels=true) and re-run the effect nodes on it as --physical does");
+               "with film.effect_channels=true) and re-run the effect nodes on it as --physical does; mirrors and "
+               "glass show the effects of what they reflect and refract");
   app.add_flag("--no-preview", cmd.no_preview, "Do not write the PNG preview");
   app.add_option("--list", list, "List things and exit: nodes");
   app.add_option("--describe", describe, "Print the manual of a shade-tree node and exit");
