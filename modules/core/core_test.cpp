@@ -149,3 +149,19 @@ TEST(BigBuffer, SmallAndBigBlocksHoldTheirData) {
   for (uint32_t i = 0; i < 100; ++i) EXPECT_EQ(small[i], i * 7);
   EXPECT_THROW(nytr::BigBufferAllocator<double>().allocate(size_t(-1) / 4), std::bad_alloc);
 }
+
+#include "core/parallel.h"
+
+TEST(Parallel, EveryIndexOnceWhateverTheThreads) {
+  for (int threads : {0, 1, 3}) {
+    for (int count : {0, 1, 15, 16, 17, 1000}) {
+      std::vector<std::atomic<int>> seen(static_cast<size_t>(count));
+      nytr::parallel_chunks(count, 16, threads, [&](int b, int e) {
+        EXPECT_LT(b, e);
+        EXPECT_LE(e - b, 16);
+        for (int i = b; i < e; ++i) seen[size_t(i)]++;
+      });
+      for (int i = 0; i < count; ++i) ASSERT_EQ(seen[size_t(i)].load(), 1) << threads << " " << count << " " << i;
+    }
+  }
+}

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <atomic>
 #include <exception>
 #include <filesystem>
 #include <memory>
@@ -11,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/file.h"
+#include "core/parallel.h"
 #include "core/tool.h"
 #include "effector/through_specular.h"
 #include "film/film.h"
@@ -89,10 +89,7 @@ void check_programs_for_frame(const EffectScene& scene) {
                        "live) does not hold (use path A, or constant colours)");
 }
 
-namespace {
-
-// For each of the scene's light groups its index among the frame's (-1: the frame has none of that name).
-std::vector<int> group_map(const render::World& w, const film::EffectFrame& f) {
+std::vector<int> frame_groups(const render::World& w, const film::EffectFrame& f) {
   std::vector<int> out;
   for (const std::string& g : w.light_group_names) {
     auto it = std::find(f.light_groups.begin(), f.light_groups.end(), g);
@@ -100,8 +97,6 @@ std::vector<int> group_map(const render::World& w, const film::EffectFrame& f) {
   }
   return out;
 }
-
-}  // namespace
 
 void check_frame(const EffectScene& scene, const film::EffectFrame& frame, const std::string& frame_path) {
   const render::World& w = *scene.world;
@@ -135,7 +130,7 @@ void check_frame(const EffectScene& scene, const film::EffectFrame& frame, const
   if (effects && !frame.has_breakdown)
     throw InputError(frame_path, std::string("channel ") + film::kEffectLayers[0] + ".R",
                      "missing: the effect nodes read it (render the frame with --set film.effect_channels=true)");
-  std::vector<int> groups = group_map(w, frame);
+  std::vector<int> groups = frame_groups(w, frame);
   for (size_t g = 0; g < groups.size(); ++g)
     if (groups[g] < 0)
       throw InputError(frame_path, "channel light." + w.light_group_names[g] + ".R", "missing");
@@ -159,7 +154,7 @@ BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFram
   for (size_t m = 0; m < scene.programs.size(); ++m)
     if (scene.programs[m].outline) outline_of[m] = &*scene.programs[m].outline;
   const BigVector<float> cov = outline_coverage(g, outline_of);
-  const std::vector<int> groups = group_map(w, f);
+  const std::vector<int> groups = frame_groups(w, f);
   BigVector<float> rgba(n * 4);
   auto shade_rows = [&](int y0, int y1) {
     // The first replacement at or after this band.
@@ -207,17 +202,8 @@ BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFram
         o[3] = p.alpha;
       }
   };
-  // Rows are independent and each pixel's arithmetic is the same on any thread: bands in parallel.
-  const int workers = std::max(1, std::min(threads > 0 ? threads : int(std::thread::hardware_concurrency()), H));
-  std::vector<std::thread> pool;
-  std::atomic<int> next{0};
-  constexpr int kBand = 16;
-  auto work = [&] {
-    for (int b; (b = next.fetch_add(kBand)) < H;) shade_rows(b, std::min(H, b + kBand));
-  };
-  for (int t = 1; t < workers; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
+  // Rows are independent and each pixel's arithmetic is the same on any thread.
+  parallel_chunks(H, 16, threads, shade_rows);
   return rgba;
 }
 

@@ -16,6 +16,10 @@ namespace nytr::effector {
 // and light.<group> for the frame's groups `group_of[k]` (k = the scene's light-group index).
 LightBreakdown breakdown_from_frame(const film::EffectFrame& frame, size_t pixel, const std::vector<int>& group_of);
 
+// For each of the world's light groups its index among the frame's (-1: the frame has none of
+// that name): breakdown_from_frame's `group_of`.
+std::vector<int> frame_groups(const render::World& world, const film::EffectFrame& frame);
+
 // Refuses (InputError naming `frame_path`) a frame rendered from another scene — one that differs in
 // anything but its effect nodes and sampling settings — or of another size, without a light group or
 // the breakdown the effects read, and a scene whose effect colours are textures (the frame has no uv).

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <atomic>
 #include <map>
-#include <thread>
 #include <vector>
+
+#include "core/parallel.h"
 
 namespace nytr::effector {
 
@@ -60,25 +60,6 @@ bool is_edge_pixel(const GBuffer& g, int x, int y, const OutlineParams& p, float
 
 }  // namespace
 
-namespace {
-
-// Runs body(y0, y1) over bands of rows on all cores (rows are independent; results do not depend on
-// the split).
-template <class Body>
-void parallel_rows(int height, const Body& body) {
-  const int workers = std::max(1, std::min(int(std::thread::hardware_concurrency()), height / 16));
-  std::atomic<int> next{0};
-  auto work = [&] {
-    for (int b; (b = next.fetch_add(16)) < height;) body(b, std::min(height, b + 16));
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < workers; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-}
-
-}  // namespace
-
 BigVector<float> outline_coverage(const GBuffer& g, const std::vector<const OutlineParams*>& outline_of_material) {
   BigVector<float> cov(size_t(g.width) * size_t(g.height), 0.f);
   // One edge mask per outline (materials may share thresholds, but each has its own node), made
@@ -89,12 +70,12 @@ BigVector<float> outline_coverage(const GBuffer& g, const std::vector<const Outl
     std::vector<uint8_t>& e = edges[p];
     e.resize(cov.size());
     const float cos_limit = std::cos(glm::radians(p->normal_degrees));
-    parallel_rows(g.height, [&](int y0, int y1) {
+    parallel_chunks(g.height, 16, 0, [&](int y0, int y1) {
       for (int y = y0; y < y1; ++y)
         for (int x = 0; x < g.width; ++x) e[g.index(x, y)] = is_edge_pixel(g, x, y, *p, cos_limit);
     });
   }
-  parallel_rows(g.height, [&](int y0, int y1) {
+  parallel_chunks(g.height, 16, 0, [&](int y0, int y1) {
     for (int y = y0; y < y1; ++y) {
       for (int x = 0; x < g.width; ++x) {
         uint32_t m = g.material_id[g.index(x, y)];

@@ -42,20 +42,11 @@ class Follower {
     s->si = world_.interaction(ray, h);
     const float footprint = cone.width + cone.spread * h.t;
     s->next = RayCone{footprint, cone.spread};
-    const pbs::CompiledMaterial& m = *scene_.programs[s->si.material_id].roots[0];
-    const Vec3 wo = -ray.d;
-    const bool front = glm::dot(wo, s->si.Ng) > 0.f;
-    s->sp = world_.shading_point(s->si, ray, footprint);
-    pbs::CompiledMaterial::Registers regs;
-    m.eval_textures(s->sp, regs);
-    pbs::BSDF bsdf(Frame(front ? s->si.N : -s->si.N), front ? s->si.Ng : -s->si.Ng);
-    m.build_bsdf(s->sp, regs, bsdf);
-    s->sp.N = bsdf.frame().n;
-    s->sp.wo = wo;
-    const pbs::ViewResponse vr = bsdf.view_response();
-    s->lobes = specular_lobes(vr, wo, bsdf.frame().n, s->si.N, front, true);
-    s->Le = m.emission(regs, front);
-    s->pure = s->lobes.count > 0 && !(luminance(vr.diffuse) > 0.f) && !(luminance(vr.specular) > 0.f);
+    const ViewedSurface v = view_surface(world_, s->si, ray, footprint, *scene_.programs[s->si.material_id].roots[0]);
+    s->sp = v.sp;
+    s->lobes = specular_lobes(v.vr, -ray.d, v.sp.N, s->si.N, v.front, true);
+    s->Le = v.Le;
+    s->pure = s->lobes.count > 0 && !(luminance(v.vr.diffuse) > 0.f) && !(luminance(v.vr.specular) > 0.f);
     return true;
   }
 
@@ -239,7 +230,6 @@ std::vector<SpecularReplacement> effects_through_specular(const EffectScene& sce
                                                           SpecularStats* stats) {
   register_specular_tasks();
   const render::World& w = *scene.world;
-  // Only materials with specular lobes can need anything: without any, there is no batch at all.
   auto pool = polatsk::make_pool({threads, "", nullptr});
   const std::string identity = "nytr-effect specular|" + w.desc.document.dump() + "|" + std::to_string(spp) + "|" +
                                std::to_string(samples) + "|" + std::to_string(max_depth);
@@ -247,10 +237,7 @@ std::vector<SpecularReplacement> effects_through_specular(const EffectScene& sce
   auto job = std::make_shared<SpecularJob>();
   job->scene = &scene;
   job->frame = &frame;
-  for (const std::string& g : w.light_group_names) {
-    auto it = std::find(frame.light_groups.begin(), frame.light_groups.end(), g);
-    job->groups.push_back(it == frame.light_groups.end() ? -1 : int(it - frame.light_groups.begin()));
-  }
+  job->groups = frame_groups(w, frame);
   job->spp = std::max(1, spp);
   job->samples = std::max(1, samples);
   job->max_depth = max_depth;

@@ -34,24 +34,17 @@ LightBreakdown WhittedTracer::shade(const render::SurfaceInteraction& si, const 
   LightBreakdown b;
   b.group_count = groups_;
   const Vec3 wo = -ray.d;
-  const bool front = glm::dot(wo, si.Ng) > 0.f;
-  const Vec3 Ng = front ? si.Ng : -si.Ng;
-  pbs::ShadingPoint sp = world_.shading_point(si, ray, footprint);
-  pbs::CompiledMaterial::Registers regs;
-  m.eval_textures(sp, regs);
-  // The frame turned to the viewer: path A shades both faces alike.
-  pbs::BSDF bsdf(Frame(front ? si.N : -si.N), Ng);
-  m.build_bsdf(sp, regs, bsdf);
-  const Vec3 N = bsdf.frame().n;
-  sp.N = N;
-  *sp_out = sp;
-  pbs::ViewResponse vr = bsdf.view_response();
+  const ViewedSurface view = view_surface(world_, si, ray, footprint, m);
+  const bool front = view.front;
+  const Vec3 Ng = view.Ng, N = view.sp.N;
+  const pbs::ViewResponse& vr = view.vr;
+  *sp_out = view.sp;
   b.albedo = vr.diffuse;
   auto to_group = [&](int g, const Color& c) {
     if (g >= 0 && g < groups_) b.group[size_t(g)] += c;
   };
 
-  Color Le = m.emission(regs, front);
+  const Color Le = view.Le;
   b.emission = Le;
   if (si.light >= 0) to_group(int(world_.lights[size_t(si.light)].group), Le);
   else to_group(0, Le);
@@ -130,6 +123,23 @@ LightBreakdown WhittedTracer::shade(const render::SurfaceInteraction& si, const 
     add_to_groups(b, c, sub);
   }
   return b;
+}
+
+ViewedSurface view_surface(const render::World& world, const render::SurfaceInteraction& si, const intersect::Ray& ray,
+                           float footprint, const pbs::CompiledMaterial& m) {
+  ViewedSurface v;
+  v.front = glm::dot(-ray.d, si.Ng) > 0.f;
+  v.Ng = v.front ? si.Ng : -si.Ng;
+  v.sp = world.shading_point(si, ray, footprint);
+  pbs::CompiledMaterial::Registers regs;
+  m.eval_textures(v.sp, regs);
+  // The frame turned to the viewer: path A shades both faces alike.
+  pbs::BSDF bsdf(Frame(v.front ? si.N : -si.N), v.Ng);
+  m.build_bsdf(v.sp, regs, bsdf);
+  v.sp.N = bsdf.frame().n;
+  v.vr = bsdf.view_response();
+  v.Le = m.emission(regs, v.front);
+  return v;
 }
 
 SpecularLobes specular_lobes(const pbs::ViewResponse& vr, const Vec3& wo, const Vec3& N, const Vec3& N_surface,

@@ -38,6 +38,20 @@ struct RayCone {
   float width = 0.f, spread = 0.f;
 };
 
+// What a light-integration node shows of a surface to a ray, as path A shades it: the shading point
+// (N: the BSDF's shading normal turned to the viewer, so both faces shade alike; wo = -ray.d), the
+// view response, the emission towards the ray, whether the ray is on the geometric front side, and
+// the geometric normal turned to the viewer.
+struct ViewedSurface {
+  pbs::ShadingPoint sp;
+  pbs::ViewResponse vr;
+  Color Le{0.f};
+  bool front = true;
+  Vec3 Ng{0.f};
+};
+ViewedSurface view_surface(const render::World& world, const render::SurfaceInteraction& si, const intersect::Ray& ray,
+                           float footprint, const pbs::CompiledMaterial& material);
+
 // The perfect mirror and refraction directions a view response scatters the view `wo` into, with
 // their weights (Fresnel at the actual angle for dielectrics; the view response holds the
 // normal-incidence values): what path A traces, and path C live follows through mirrors and glass.

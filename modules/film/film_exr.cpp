@@ -112,6 +112,38 @@ const std::set<std::string>& reserved_attribute_names() {
   return names;
 }
 
+// Adds the caller's attributes to `header`; UsageError for a name that is empty, reserved by
+// OpenEXR, already in the header (nytr's own) or given twice.
+void insert_attributes(Imf::Header& header, const std::vector<Film::Attribute>& attributes) {
+  const auto& reserved = reserved_attribute_names();
+  std::set<std::string> given;
+  for (const Film::Attribute& a : attributes) {
+    if (a.name.empty() || reserved.count(a.name) || header.find(a.name) != header.end() || !given.insert(a.name).second)
+      throw UsageError("film: EXR attribute name '" + a.name + "' is empty, reserved by OpenEXR or nytr, or repeated");
+    if (const auto* s = std::get_if<std::string>(&a.value)) header.insert(a.name, Imf::StringAttribute(*s));
+    else if (const auto* d = std::get_if<double>(&a.value)) header.insert(a.name, Imf::DoubleAttribute(*d));
+    else header.insert(a.name, Imf::IntAttribute(std::get<int>(a.value)));
+  }
+}
+
+// Writes `path` through AtomicOutput: write(stream) puts the OpenEXR file on the stream; any failure
+// is an OutputError naming the path, and nothing is left under it.
+template <class Write>
+void write_exr_atomically(const std::string& path, const Write& write) {
+  AtomicOutput out(path);
+  {
+    FileOStream stream(out.temp_path());
+    if (!stream.is_open()) throw OutputError(path, "cannot create temporary file: " + stream.error());
+    try {
+      write(stream);
+    } catch (const std::exception& e) {
+      throw OutputError(path, std::string("cannot write OpenEXR: ") + (stream.error().empty() ? e.what() : stream.error()));
+    }
+    if (!stream.close()) throw OutputError(path, "cannot write OpenEXR: " + stream.error());
+  }
+  out.commit();
+}
+
 std::string json_text(const nlohmann::json& j) {
   return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
@@ -285,15 +317,7 @@ void Film::write_exr(const std::string& path, const std::vector<std::string>& ob
   header.insert("nytr/object_names", Imf::StringAttribute(json_text(nlohmann::json(object_names))));
   header.insert("nytr/material_names", Imf::StringAttribute(json_text(nlohmann::json(material_names))));
 
-  const auto& reserved = reserved_attribute_names();
-  std::set<std::string> given;
-  for (const Attribute& a : attributes) {
-    if (a.name.empty() || reserved.count(a.name) || header.find(a.name) != header.end() || !given.insert(a.name).second)
-      throw UsageError("film: EXR attribute name '" + a.name + "' is empty, reserved by OpenEXR or nytr, or repeated");
-    if (const auto* s = std::get_if<std::string>(&a.value)) header.insert(a.name, Imf::StringAttribute(*s));
-    else if (const auto* d = std::get_if<double>(&a.value)) header.insert(a.name, Imf::DoubleAttribute(*d));
-    else header.insert(a.name, Imf::IntAttribute(std::get<int>(a.value)));
-  }
+  insert_attributes(header, attributes);
 
   // Part 0's pixels, converted a band of rows at a time; `part` is an OutputFile or an OutputPart.
   auto write_frame_part = [&](auto& part) {
@@ -340,38 +364,29 @@ void Film::write_exr(const std::string& path, const std::vector<std::string>& ob
     }
   };
 
-  AtomicOutput out(path);
-  {
-    FileOStream stream(out.temp_path());
-    if (!stream.is_open()) throw OutputError(path, "cannot create temporary file: " + stream.error());
-    try {
-      if (!layout_.effect_channels) {
-        Imf::OutputFile file(stream, header);
-        write_frame_part(file);
-      } else {
-        // Two parts: the frame, and the effect part (uncompressed, what the effector reads).
-        header.setName("frame");
-        header.setType(Imf::SCANLINEIMAGE);
-        EffectFrame ef = effect_frame();
-        Imf::Header effect(display, data, 1.f, Imath::V2f(0, 0), 1.f, Imf::INCREASING_Y, Imf::NO_COMPRESSION);
-        effect.setName(kEffectPartName);
-        effect.setType(Imf::SCANLINEIMAGE);
-        for (const EffectChannel& c : effect_channels(ef.light_groups)) effect.channels().insert(c.name, Imf::Channel(c.type));
-        effect.insert("nytr/light_groups", Imf::StringAttribute(json_text(nlohmann::json(ef.light_groups))));
-        Imf::Header headers[2] = {header, effect};
-        Imf::MultiPartOutputFile file(stream, headers, 2);
-        Imf::OutputPart frame_part(file, 0);
-        write_frame_part(frame_part);
-        Imf::OutputPart effect_part(file, 1);
-        effect_part.setFrameBuffer(effect_framebuffer(ef, data));
-        effect_part.writePixels(ef.height);
-      }
-    } catch (const std::exception& e) {
-      throw OutputError(path, std::string("cannot write OpenEXR: ") + (stream.error().empty() ? e.what() : stream.error()));
+  write_exr_atomically(path, [&](FileOStream& stream) {
+    if (!layout_.effect_channels) {
+      Imf::OutputFile file(stream, header);
+      write_frame_part(file);
+      return;
     }
-    if (!stream.close()) throw OutputError(path, "cannot write OpenEXR: " + stream.error());
-  }
-  out.commit();
+    // Two parts: the frame, and the effect part (uncompressed, what the effector reads).
+    header.setName("frame");
+    header.setType(Imf::SCANLINEIMAGE);
+    EffectFrame ef = effect_frame();
+    Imf::Header effect(display, data, 1.f, Imath::V2f(0, 0), 1.f, Imf::INCREASING_Y, Imf::NO_COMPRESSION);
+    effect.setName(kEffectPartName);
+    effect.setType(Imf::SCANLINEIMAGE);
+    for (const EffectChannel& c : effect_channels(ef.light_groups)) effect.channels().insert(c.name, Imf::Channel(c.type));
+    effect.insert("nytr/light_groups", Imf::StringAttribute(json_text(nlohmann::json(ef.light_groups))));
+    Imf::Header headers[2] = {header, effect};
+    Imf::MultiPartOutputFile file(stream, headers, 2);
+    Imf::OutputPart frame_part(file, 0);
+    write_frame_part(frame_part);
+    Imf::OutputPart effect_part(file, 1);
+    effect_part.setFrameBuffer(effect_framebuffer(ef, data));
+    effect_part.writePixels(ef.height);
+  });
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -616,29 +631,12 @@ void write_rgba_exr(const std::string& path, int width, int height, const BigVec
     fb.insert(name, Imf::Slice(Imf::FLOAT, const_cast<char*>(reinterpret_cast<const char*>(rgba.data() + k)),
                                4 * sizeof(float), 4 * sizeof(float) * size_t(width)));
   }
-  const auto& reserved = reserved_attribute_names();
-  std::set<std::string> given;
-  for (const Film::Attribute& a : attributes) {
-    if (a.name.empty() || reserved.count(a.name) || !given.insert(a.name).second)
-      throw UsageError("film: EXR attribute name '" + a.name + "' is empty, reserved by OpenEXR or repeated");
-    if (const auto* s = std::get_if<std::string>(&a.value)) header.insert(a.name, Imf::StringAttribute(*s));
-    else if (const auto* d = std::get_if<double>(&a.value)) header.insert(a.name, Imf::DoubleAttribute(*d));
-    else header.insert(a.name, Imf::IntAttribute(std::get<int>(a.value)));
-  }
-  AtomicOutput out(path);
-  {
-    FileOStream stream(out.temp_path());
-    if (!stream.is_open()) throw OutputError(path, "cannot create temporary file: " + stream.error());
-    try {
-      Imf::OutputFile file(stream, header);
-      file.setFrameBuffer(fb);
-      file.writePixels(height);
-    } catch (const std::exception& e) {
-      throw OutputError(path, std::string("cannot write OpenEXR: ") + (stream.error().empty() ? e.what() : stream.error()));
-    }
-    if (!stream.close()) throw OutputError(path, "cannot write OpenEXR: " + stream.error());
-  }
-  out.commit();
+  insert_attributes(header, attributes);
+  write_exr_atomically(path, [&](FileOStream& stream) {
+    Imf::OutputFile file(stream, header);
+    file.setFrameBuffer(fb);
+    file.writePixels(height);
+  });
 }
 
 }  // namespace nytr::film
