@@ -24,6 +24,7 @@ if(CCACHE_PROGRAM)
 endif()
 
 include(cmake/NytrDependencies.cmake)
+include(cmake/NytrCpu.cmake)
 
 # Warning flags, carried by every nytr target.
 add_library(nytr_warnings INTERFACE)

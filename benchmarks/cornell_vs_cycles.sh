@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Cornell box: nytr vs Blender Cycles (CPU path tracing), same scene, camera and settings.
 #
-#   benchmarks/cornell_vs_cycles.sh [--spp N] [--size WxH] [--threads N] [--out DIR]
+#   benchmarks/cornell_vs_cycles.sh [--spp N] [--size WxH] [--threads N] [--out DIR] [--rounds N]
 #                                   [--no-cycles] [--no-nytr] [--no-verify]
 #   benchmarks/cornell_vs_cycles.sh --reference [--reference-spp N]
 #
@@ -11,6 +11,10 @@
 #  * nytr, when build/bin/nytr-render exists: nytr-mesh OBJ -> .nyg, then nytr-render's quick form;
 #    wall time of the nytr-render process (includes loading and BVH build, so the ratio below is, if
 #    anything, unfavourable to nytr).
+# --rounds N (default 1) renders N times with each, alternating Cycles and nytr, and prints each
+# round's figures and the median of the rounds' ratios: the cores are shared with other guests whose
+# load changes within minutes, and pairing each Cycles render with the nytr render right after it
+# keeps one busy period from falling on one renderer only.
 # With a reference image OUT/reference.exr (made by --reference: nytr at 65536 spp), prints the RMSE
 # of each against it (oiiotool --diff on R,G,B; nytr-idiff's own report too when it is built).
 #
@@ -19,6 +23,7 @@
 #   nytr: wall X s, samples/s Y
 #   rmse vs reference: cycles E, nytr E
 #   throughput ratio nytr/cycles: R
+#   (with --rounds N > 1, per round "round I: ..." and "median over N rounds: ...")
 # Logs of each run are in OUT/*.log. Exit: 0 ok, 1 a render failed, 2 usage error.
 set -euo pipefail
 
@@ -31,6 +36,7 @@ size=256x256
 threads="$(nproc)"
 out=out/bench
 reference=0
+rounds=1
 reference_spp=65536
 do_cycles=1
 do_nytr=1
@@ -52,6 +58,7 @@ while [[ $# -gt 0 ]]; do
     --size) size="${2:?}"; shift 2 ;;
     --threads) threads="${2:?}"; shift 2 ;;
     --out) out="${2:?}"; shift 2 ;;
+    --rounds) rounds="${2:?}"; shift 2 ;;
     --reference) reference=1; shift ;;
     --reference-spp) reference_spp="${2:?}"; shift 2 ;;
     --no-cycles) do_cycles=0; shift ;;
@@ -61,8 +68,8 @@ while [[ $# -gt 0 ]]; do
     *) die_usage "unknown argument '$1'" ;;
   esac
 done
-[[ "$spp" =~ ^[0-9]+$ && "$threads" =~ ^[0-9]+$ && "$reference_spp" =~ ^[0-9]+$ ]] \
-  || die_usage "--spp, --threads and --reference-spp take positive integers"
+[[ "$spp" =~ ^[0-9]+$ && "$threads" =~ ^[0-9]+$ && "$reference_spp" =~ ^[0-9]+$ && "$rounds" =~ ^[1-9][0-9]*$ ]] \
+  || die_usage "--spp, --threads, --rounds and --reference-spp take positive integers"
 [[ "$size" =~ ^([0-9]+)x([0-9]+)$ ]] || die_usage "--size takes WxH, e.g. 256x256"
 width="${BASH_REMATCH[1]}"
 height="${BASH_REMATCH[2]}"
@@ -96,8 +103,7 @@ fi
 
 # ---------------------------------------------------------------- Cycles
 cycles_wall=
-if [[ $do_cycles -eq 1 ]]; then
-  command -v "$blender" >/dev/null || { echo "cornell_vs_cycles.sh: '$blender' not found" >&2; exit 1; }
+run_cycles() {
   echo "cycles: $("$blender" --version 2>/dev/null | head -n1), ${width}x${height}, $spp spp, $threads threads" >&2
   t0=$(now)
   if ! "$blender" -b --factory-startup -t "$threads" --python-exit-code 1 \
@@ -119,16 +125,11 @@ if [[ $do_cycles -eq 1 ]]; then
   # CPU time of the render (all threads): on a shared machine, cpu/wall < threads means contention
   echo "cycles: render cpu $cycles_cpu s ($(calc "$cycles_cpu / $cycles_wall" 2) of $threads threads busy on average)"
   echo "cycles: process wall $cycles_proc s (Blender start-up, scene build, checks, render, EXR write), samples/s $(calc "$samples / $cycles_proc" 0)"
-fi
+}
 
 # ---------------------------------------------------------------- nytr
 nytr_wall=
-if [[ $do_nytr -eq 1 && -x "$bin/nytr-render" ]]; then
-  [[ -x "$bin/nytr-mesh" ]] || { echo "cornell_vs_cycles.sh: $bin/nytr-mesh missing" >&2; exit 1; }
-  t0=$(now)
-  nytr_mesh 2> >(tee "$out/nytr-mesh.log" >&2)
-  t1=$(now)
-  echo "nytr-mesh: wall $(calc "$t1 - $t0") s" >&2
+run_nytr() {
   t0=$(now)
   # the renderer prints its own figures on stderr: shown, and kept in the log
   nytr_render "$spp" "$out/nytr.exr" 2> >(tee "$out/nytr.log" >&2)
@@ -140,9 +141,39 @@ if [[ $do_nytr -eq 1 && -x "$bin/nytr-render" ]]; then
   nytr_rays="$(sed -nE 's/.* ([0-9.]+) Mrays\/s.*/\1/p' "$out/nytr.log" | tail -n 1)"
   [[ -n "$nytr_render_wall" ]] && echo "nytr: render wall $nytr_render_wall s, samples/s $(calc "$samples / $nytr_render_wall" 0), rays/s ${nytr_rays}M"
   [[ -n "$nytr_cpu" ]] && echo "nytr: render cpu $nytr_cpu s ($(calc "$nytr_cpu / $nytr_render_wall" 2) of $threads threads busy on average)"
+  return 0
+}
+
+# ---------------------------------------------------------------- the rounds
+if [[ $do_nytr -eq 1 && -x "$bin/nytr-render" ]]; then
+  [[ -x "$bin/nytr-mesh" ]] || { echo "cornell_vs_cycles.sh: $bin/nytr-mesh missing" >&2; exit 1; }
+  t0=$(now)
+  nytr_mesh 2> >(tee "$out/nytr-mesh.log" >&2)
+  t1=$(now)
+  echo "nytr-mesh: wall $(calc "$t1 - $t0") s" >&2
 elif [[ $do_nytr -eq 1 ]]; then
   echo "nytr: skipped ($bin/nytr-render not built)" >&2
+  do_nytr=0
 fi
+if [[ $do_cycles -eq 1 ]]; then
+  command -v "$blender" >/dev/null || { echo "cornell_vs_cycles.sh: '$blender' not found" >&2; exit 1; }
+fi
+median() { sort -g | awk '{ v[NR] = $1 } END { if (NR == 0) print "n/a"; else if (NR % 2) print v[(NR + 1) / 2]; else printf "%.3f\n", (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+ratios_wall=
+ratios_cpu=
+for ((round = 1; round <= rounds; ++round)); do
+  [[ $rounds -gt 1 ]] && echo "round $round of $rounds" >&2
+  [[ $do_cycles -eq 1 ]] && run_cycles
+  [[ $do_nytr -eq 1 ]] && run_nytr
+  if [[ -n "$cycles_wall" && -n "$nytr_wall" ]]; then
+    r_wall="$(calc "$cycles_wall / $nytr_wall")"
+    r_cpu=n/a
+    [[ -n "${nytr_cpu:-}" && -n "${cycles_cpu:-}" ]] && r_cpu="$(calc "$cycles_cpu / $nytr_cpu")"
+    ratios_wall+="$r_wall"$'\n'
+    [[ $r_cpu != n/a ]] && ratios_cpu+="$r_cpu"$'\n'
+    [[ $rounds -gt 1 ]] && echo "round $round: cycles $cycles_wall s, nytr $nytr_wall s, ratio $r_wall, cpu-per-sample ratio $r_cpu"
+  fi
+done
 
 # ---------------------------------------------------------------- image comparison
 rmse() {  # image reference -> RMS error over R,G,B (oiiotool exits 1 when images differ)
@@ -177,6 +208,10 @@ fi
 
 # ---------------------------------------------------------------- ratio
 if [[ -n "$cycles_wall" && -n "$nytr_wall" ]]; then
+  if [[ $rounds -gt 1 ]]; then
+    echo "median over $rounds rounds: throughput ratio nytr/cycles $(printf '%s' "$ratios_wall" | median), render cpu time per sample $(printf '%s' "$ratios_cpu" | median)"
+  fi
+  # the last round:
   # nytr: whole nytr-render process; Cycles: render call only (Blender start-up excluded)
   echo "throughput ratio nytr/cycles: $(calc "$cycles_wall / $nytr_wall")"
   echo "throughput ratio nytr/cycles (whole processes): $(calc "$cycles_proc / $nytr_wall")"

@@ -13,7 +13,7 @@ command -v ninja >/dev/null && generator=(-G Ninja)
 if [[ ! -f "$fuzz/CMakeCache.txt" ]]; then
   cmake -S "$root" -B "$fuzz" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-    -DNYTR_BUILD_FUZZERS=ON -DNYTR_BUILD_TESTS=OFF -DNYTR_BUILD_BENCHMARKS=OFF >/dev/null
+    -DNYTR_BUILD_FUZZERS=ON -DNYTR_CPU=portable -DNYTR_BUILD_TESTS=OFF -DNYTR_BUILD_BENCHMARKS=OFF >/dev/null
 fi
 cmake --build "$fuzz" --target nyg_fuzz -j "$(nproc)"
 corpus="$fuzz/corpus"
