@@ -203,7 +203,7 @@ SceneDesc parse_scene(json document, const std::string& file, const std::string&
     Params g = root.child("integrator");
     s.integrator.type = g.get_string("type", "pt");
     s.integrator.max_depth = g.get_int("max_depth", 1024, 1, 1 << 16);
-    s.integrator.rr_depth = g.get_int("rr_depth", 3, 0, 1 << 16);
+    s.integrator.rr_depth = g.get_int("rr_depth", 2, 0, 1 << 16);
     s.integrator.clamp = g.get_float("clamp", 0.f, 0.f);
     g.report_unused();
   }

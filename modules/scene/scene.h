@@ -28,7 +28,7 @@ struct FilmDesc {
 struct IntegratorDesc {
   std::string type = "pt";
   int max_depth = 1024;  // safety limit only; Russian roulette ends paths
-  int rr_depth = 3;      // bounces before Russian roulette starts
+  int rr_depth = 2;      // bounces before Russian roulette starts
   float clamp = 0.f;     // 0 = no clamping (unbiased default)
 };
 

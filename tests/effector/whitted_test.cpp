@@ -239,7 +239,9 @@ TEST_F(Whitted, RenderIsDeterministicAndItsGBufferIsTheFilms) {
       size_t i = g.index(x, y);
       EXPECT_EQ(g.object_id[i], a.object_id(x, y));
       EXPECT_EQ(g.material_id[i], a.material_id(x, y));
-      if (std::isfinite(a.depth(x, y))) EXPECT_NEAR(g.depth[i], a.depth(x, y), 1e-5f * a.depth(x, y));
+      if (std::isfinite(a.depth(x, y))) {
+        EXPECT_NEAR(g.depth[i], a.depth(x, y), 1e-5f * a.depth(x, y));
+      }
       ball += a.object_id(x, y) == 1;
       // Floor pixels next to the ball carry the floor's outline ink (black).
       outlined += a.object_id(x, y) == 0 && a.beauty(x, y) == Color(0.f);

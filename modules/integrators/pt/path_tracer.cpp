@@ -162,12 +162,15 @@ void trace_path(const render::World& w, intersect::Ray ray, float cone_width, fl
     if (bs->flags & pbs::kTransmission) eta_scale *= sqr(bs->eta);
     ray = w.spawn(si.P, si.Ng, bs->wi);
 
-    // Russian roulette (pbrt-v4): survival ∝ throughput with the η² radiance scaling undone.
-    Color rr_beta = beta * eta_scale;
-    if (depth + 1 >= cfg.rr_depth && max_component(rr_beta) < 1.f) {
-      float q = std::max(0.f, 1.f - max_component(rr_beta));
-      if (sampler.get_1d() < q) break;
-      beta *= 1.f / (1.f - q);
+    // Russian roulette: survival sqrt(max throughput), with the η² radiance scaling of refraction
+    // undone (pbrt-v4). The square root (Cycles' rule) keeps dim paths alive longer than survival =
+    // throughput: on the Cornell box it gives 3 % less error for 2 % fewer rays than that rule does
+    // from one bounce later (docs/RENDERING.md).
+    const float rr_throughput = max_component(beta * eta_scale);
+    if (depth + 1 >= cfg.rr_depth && rr_throughput < 1.f) {
+      const float survive = std::sqrt(rr_throughput);
+      if (sampler.get_1d() >= survive) break;
+      beta *= 1.f / survive;
     } else {
       sampler.skip(1);
     }

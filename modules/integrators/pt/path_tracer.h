@@ -1,8 +1,8 @@
 // integrators/pt/path_tracer.h — unidirectional path tracing ("pt").
 //
 // Next-event estimation at every non-specular vertex, MIS against BSDF sampling for hits on area
-// lights and the environment, Russian roulette after `rr_depth` bounces (throughput-based, with the
-// η² correction of pbrt-v4), and a high safety depth limit only. Each contribution is tagged with
+// lights and the environment, Russian roulette after `rr_depth` bounces (survival the square root
+// of the throughput, with the η² correction of pbrt-v4), and a high safety depth limit only. Each contribution is tagged with
 // the light it came from (light groups) and the number of scattering events before it reached the
 // light: 0 = emission seen directly, 1 = direct, more = indirect.
 #pragma once
