@@ -60,7 +60,10 @@ Color share(const Color& a, const Color& b) {
 // contributions go to `acc`, the first hit to `rec`. The ray cone (cone_width, cone_spread) sets the
 // texture filter width; it keeps its spread through specular bounces and widens to at least
 // kRoughSpread after rough ones (docs/RENDERING.md).
-void trace_path(const render::World& w, intersect::Ray ray, float cone_width, float cone_spread,
+// flatten: everything it calls is inlined into it (BSDF sampling, the hit's surface, the light
+// sample, ray set-up), which GCC's heuristics otherwise leave as calls: 8 % less CPU time on the
+// Cornell box (alternating single-thread runs; flattening render_tile as well gave nothing more).
+[[gnu::flatten]] void trace_path(const render::World& w, intersect::Ray ray, float cone_width, float cone_spread,
                 sampling::Sampler& sampler, Contributions& acc, film::SampleRecord& rec, uint64_t& rays) {
   const scene::IntegratorDesc& cfg = w.desc.integrator;
   const std::vector<int>& escaped = w.lights.escaped_lights();
