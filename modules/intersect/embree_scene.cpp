@@ -1,5 +1,6 @@
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <atomic>
 #include <glm/gtc/type_ptr.hpp>
 #include <string>
@@ -175,6 +176,50 @@ bool EmbreeScene::intersect(const Ray& ray, Hit& hit) const {
   hit.u = rh.hit.u;
   hit.v = rh.hit.v;
   return true;
+}
+
+void EmbreeScene::intersect_coherent(std::span<const Ray> rays, std::span<Hit> hits, std::span<uint8_t> found) const {
+  NYTR_CHECK(hits.size() == rays.size() && found.size() == rays.size());
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  for (size_t base = 0; base < rays.size(); base += 8) {
+    const int n = int(std::min<size_t>(8, rays.size() - base));
+    alignas(32) RTCRayHit8 rh;
+    alignas(32) int valid[8];
+    for (int k = 0; k < 8; ++k) {
+      // Unused lanes repeat the first ray (finite values) and are masked off.
+      const Ray& r = rays[base + size_t(k < n ? k : 0)];
+      valid[k] = k < n ? -1 : 0;
+      rh.ray.org_x[k] = r.o.x;
+      rh.ray.org_y[k] = r.o.y;
+      rh.ray.org_z[k] = r.o.z;
+      rh.ray.dir_x[k] = r.d.x;
+      rh.ray.dir_y[k] = r.d.y;
+      rh.ray.dir_z[k] = r.d.z;
+      rh.ray.tnear[k] = r.tmin;
+      rh.ray.tfar[k] = r.tmax;
+      rh.ray.time[k] = 0.f;
+      rh.ray.mask[k] = 0xffffffffu;
+      rh.ray.id[k] = unsigned(k);
+      rh.ray.flags[k] = 0;
+      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect8(valid, impl_->top, &ctx, &rh);
+    for (int k = 0; k < n; ++k) {
+      const size_t i = base + size_t(k);
+      found[i] = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+      if (!found[i]) continue;
+      Hit& hit = hits[i];
+      hit.t = rh.ray.tfar[k];
+      unsigned top = rh.hit.instID[0][k] != RTC_INVALID_GEOMETRY_ID ? rh.hit.instID[0][k] : rh.hit.geomID[k];
+      hit.instance = impl_->instance_of_geom[top];
+      hit.primitive = rh.hit.primID[k];
+      hit.u = rh.hit.u[k];
+      hit.v = rh.hit.v[k];
+    }
+  }
 }
 
 bool EmbreeScene::occluded(const Ray& ray) const {

@@ -233,3 +233,36 @@ TEST(HeightmapIntersect, HolesLetRaysThroughAndInstancesShareTheSceneWithMeshes)
   Bounds3 b = scene.bounds();
   EXPECT_NEAR(b.hi.z, 6.f, 1e-3f);
 }
+
+TEST(HeightmapIntersect, CoherentBatchesReachTheUserGeometry) {
+  // Packets of rays through Embree's user-geometry callbacks give the single-ray hits.
+  std::mt19937 rng(11);
+  Grid g = random_grid(rng, 33, 29, 0.0, 3);
+  EmbreeScene scene;
+  scene.add_instance(HeightfieldGeometry::add_to(scene, g.hf), Mat4(1.f));
+  scene.commit();
+  const Bounds3 b = heightfield_bounds(g.hf);
+  std::vector<Ray> rays(21);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    const float a = float(i) / float(rays.size() - 1);
+    // From above the grid's middle, fanning out across it and (the last ones) past its edge.
+    const Vec3 o(0.5f * (b.lo.x + b.hi.x), 0.5f * (b.lo.y + b.hi.y), b.hi.z + 10.f);
+    const Vec3 target(b.lo.x + a * 1.3f * (b.hi.x - b.lo.x), b.lo.y + 0.4f * (b.hi.y - b.lo.y), b.lo.z);
+    rays[i] = Ray{o, glm::normalize(target - o)};
+  }
+  std::vector<Hit> hits(rays.size());
+  std::vector<uint8_t> found(rays.size());
+  scene.intersect_coherent(rays, hits, found);
+  int hit_count = 0;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    Hit one;
+    const bool f = scene.intersect(rays[i], one);
+    ASSERT_EQ(bool(found[i]), f) << "ray " << i;
+    if (!f) continue;
+    ++hit_count;
+    EXPECT_EQ(hits[i].primitive, one.primitive);
+    EXPECT_NEAR(hits[i].t, one.t, 1e-5f * one.t);
+  }
+  EXPECT_GT(hit_count, 10);
+  EXPECT_LT(hit_count, int(rays.size())) << "no ray left the grid";
+}

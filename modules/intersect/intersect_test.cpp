@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <glm/gtc/matrix_transform.hpp>
+#include <vector>
 
 #include "intersect/intersector.h"
 
@@ -64,4 +65,45 @@ TEST(Embree, SinglePlacementsAreDirectGeometryWithStableInstanceIndices) {
   ASSERT_TRUE(s.intersect(Ray{Vec3(0.5f, 0.4f, 3.f), Vec3(0, 0, 1)}, h));
   EXPECT_EQ(h.instance, 2u);
   EXPECT_NEAR(h.t, 1.f, 1e-5f);
+}
+
+TEST(Embree, CoherentBatchesGiveWhatSingleRaysGive) {
+  // A direct quad and an instanced copy; batches of 1 to 19 rays (packets of eight and a part
+  // packet), with hits on both, misses and a tmax that stops short.
+  EmbreeScene s;
+  uint32_t mesh = s.add_mesh(kPositions, 4, kIndices, 2);
+  s.add_instance(mesh, Mat4(1.f));
+  s.add_instance(mesh, glm::translate(Mat4(1.f), Vec3(0.5f, 0, 5)));
+  s.commit();
+  for (size_t n : {size_t(1), size_t(8), size_t(13), size_t(19)}) {
+    std::vector<Ray> rays(n);
+    for (size_t i = 0; i < n; ++i) {
+      const float a = float(i) / float(n);
+      rays[i] = Ray{Vec3(-0.4f + 1.9f * a, 0.3f + 0.5f * a, -1.f), glm::normalize(Vec3(0.01f * a, 0.02f, 1.f))};
+      if (i % 5 == 4) rays[i].tmax = 0.5f;  // ends before the first quad
+    }
+    std::vector<Hit> hits(n);
+    std::vector<uint8_t> found(n, 7);
+    s.intersect_coherent(rays, hits, found);
+    int hit_count = 0, second = 0;
+    for (size_t i = 0; i < n; ++i) {
+      Hit one;
+      const bool f = s.intersect(rays[i], one);
+      ASSERT_EQ(bool(found[i]), f) << "ray " << i << " of " << n;
+      EXPECT_LE(found[i], 1u);
+      if (!f) continue;
+      ++hit_count;
+      second += one.instance == 1;
+      EXPECT_EQ(hits[i].instance, one.instance);
+      EXPECT_EQ(hits[i].primitive, one.primitive);
+      EXPECT_NEAR(hits[i].t, one.t, 1e-5f * one.t);
+      EXPECT_NEAR(hits[i].u, one.u, 1e-5f);
+      EXPECT_NEAR(hits[i].v, one.v, 1e-5f);
+    }
+    if (n >= 13) {
+      EXPECT_GT(hit_count, 0);
+      EXPECT_GT(second, 0) << "no ray reached the instanced copy";
+      EXPECT_LT(hit_count, int(n)) << "no misses";
+    }
+  }
 }

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <span>
 
 #include "core/math.h"
 
@@ -29,6 +30,12 @@ class Intersector {
  public:
   virtual ~Intersector() = default;
   virtual bool intersect(const Ray& ray, Hit& hit) const = 0;
+  // The same for a batch of rays that travel close together (a pixel's camera rays): found[i] and
+  // hits[i] as intersect(rays[i], hits[i]) would give. The spans have equal sizes. Implementations
+  // may trace them as packets (Embree: eight at a time); this default traces them one by one.
+  virtual void intersect_coherent(std::span<const Ray> rays, std::span<Hit> hits, std::span<uint8_t> found) const {
+    for (size_t i = 0; i < rays.size(); ++i) found[i] = intersect(rays[i], hits[i]);
+  }
   // Any hit in (tmin, tmax): for shadow rays.
   virtual bool occluded(const Ray& ray) const = 0;
   virtual Bounds3 bounds() const = 0;
@@ -58,6 +65,9 @@ class EmbreeScene : public Intersector {
   void commit();
 
   bool intersect(const Ray& ray, Hit& hit) const override;
+  // Packets of eight (rtcIntersect8, coherent context): for nearly parallel rays from one point,
+  // one traversal serves all eight.
+  void intersect_coherent(std::span<const Ray> rays, std::span<Hit> hits, std::span<uint8_t> found) const override;
   bool occluded(const Ray& ray) const override;
   Bounds3 bounds() const override;
 

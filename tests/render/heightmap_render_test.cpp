@@ -28,7 +28,7 @@ std::string scene_json(const std::string& geometry) {
 
 TEST(HeightmapRender, EqualsTheTriangulatedMesh) {
   ScratchDir dir;
-  if (const char* keep = std::getenv("NYTR_KEEP")) std::printf("scratch: %s\n", dir.path().c_str());
+  if (std::getenv("NYTR_KEEP")) std::printf("scratch: %s\n", dir.path().c_str());
   // A 33 x 33 grid of hills with a no-data hole.
   heightmap::HeightmapData data;
   data.width = data.height = 33;

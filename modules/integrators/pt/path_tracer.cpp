@@ -1,5 +1,6 @@
 #include "integrators/pt/path_tracer.h"
 
+#include <algorithm>
 #include <vector>
 
 #include "core/check.h"
@@ -57,14 +58,16 @@ Color share(const Color& a, const Color& b) {
 }
 
 // One path from `ray` (a camera ray, or the ray whose first hit is a light query's point): its
-// contributions go to `acc`, the first hit to `rec`. The ray cone (cone_width, cone_spread) sets the
+// contributions go to `acc`, the first hit to `rec`. `first`, when given, is the ray's hit already
+// traced (`first_found` whether there is one): camera rays are traced a pixel's batch at a time. The ray cone (cone_width, cone_spread) sets the
 // texture filter width; it keeps its spread through specular bounces and widens to at least
 // kRoughSpread after rough ones (docs/RENDERING.md).
 // flatten: everything it calls is inlined into it (BSDF sampling, the hit's surface, the light
 // sample, ray set-up), which GCC's heuristics otherwise leave as calls: 8 % less CPU time on the
 // Cornell box (alternating single-thread runs; flattening render_tile as well gave nothing more).
 [[gnu::flatten]] void trace_path(const render::World& w, intersect::Ray ray, float cone_width, float cone_spread,
-                sampling::Sampler& sampler, Contributions& acc, film::SampleRecord& rec, uint64_t& rays) {
+                sampling::Sampler& sampler, Contributions& acc, film::SampleRecord& rec, uint64_t& rays,
+                const intersect::Hit* first = nullptr, bool first_found = false) {
   const scene::IntegratorDesc& cfg = w.desc.integrator;
   const std::vector<int>& escaped = w.lights.escaped_lights();
   CheckContext& ctx = check_context();
@@ -79,7 +82,8 @@ Color share(const Color& a, const Color& b) {
     ctx.bounce = depth;
     intersect::Hit hit;
     ++rays;
-    if (!w.intersector->intersect(ray, hit)) {
+    const bool found = depth == 0 && first ? (hit = *first, first_found) : w.intersector->intersect(ray, hit);
+    if (!found) {
       for (int li : escaped) {
         Color Le = w.lights.escaped_Le(w.lights[size_t(li)], ray.d);
         if (is_black(Le)) continue;
@@ -191,9 +195,27 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
   uint64_t rays = 0;
   const bool breakdown = film.layout().effect_channels;
 
+  // A pixel's camera rays, kCameraBatch at a time, are traced together (they start at one point
+  // and nearly coincide), then each path goes on alone. The position in the pixel is a dimension of
+  // its own, so computing it ahead of the rest of its sample changes nothing.
+  constexpr uint32_t kCameraBatch = 16;
+  intersect::Ray camera_rays[kCameraBatch];
+  intersect::Hit camera_hits[kCameraBatch];
+  uint8_t camera_found[kCameraBatch];
+
   for (int y = tile.y0; y < tile.y1; ++y) {
     for (int x = tile.x0; x < tile.x1; ++x) {
       for (uint32_t s = tile.sample_begin; s < tile.sample_end; ++s) {
+        const uint32_t b = (s - tile.sample_begin) % kCameraBatch;
+        if (b == 0) {
+          const uint32_t n = std::min(kCameraBatch, tile.sample_end - s);
+          for (uint32_t k = 0; k < n; ++k) {
+            sampler.start(IVec2(x, y), s + k);
+            camera_rays[k] = w.camera.generate(Vec2(float(x), float(y)) + sampler.get_pixel_2d());
+          }
+          w.intersector->intersect_coherent(std::span(camera_rays, n), std::span(camera_hits, n),
+                                            std::span(camera_found, n));
+        }
         ctx.pixel_x = x;
         ctx.pixel_y = y;
         ctx.sample = int(s);
@@ -206,8 +228,8 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
           acc.fx = &fx;
           rec.fx = &fx;
         }
-        Vec2 film_pos = Vec2(float(x), float(y)) + sampler.get_pixel_2d();
-        trace_path(w, w.camera.generate(film_pos), w.camera.cone_width(), w.camera.cone_spread(), sampler, acc, rec, rays);
+        trace_path(w, camera_rays[b], w.camera.cone_width(), w.camera.cone_spread(), sampler, acc, rec, rays,
+                   &camera_hits[b], camera_found[b] != 0);
         rec.L = acc.L;
         rec.emission = acc.emission;
         rec.direct = acc.direct;
