@@ -171,7 +171,7 @@ Color share(const Color& a, const Color& b) {
 
     // Russian roulette: survival sqrt(max throughput), with the η² radiance scaling of refraction
     // undone (pbrt-v4). The square root (Cycles' rule) keeps dim paths alive longer than survival =
-    // throughput: on the Cornell box it gives 3 % less error for 2 % fewer rays than that rule does
+    // throughput: on the Cornell box it gives 4 % less error for 2 % fewer rays than that rule does
     // from one bounce later (docs/RENDERING.md).
     const float rr_throughput = max_component(beta * eta_scale);
     if (depth + 1 >= cfg.rr_depth && rr_throughput < 1.f) {
