@@ -15,7 +15,8 @@
 # round's figures and the median of the rounds' ratios: the cores are shared with other guests whose
 # load changes within minutes, and pairing each Cycles render with the nytr render right after it
 # keeps one busy period from falling on one renderer only.
-# With a reference image OUT/reference.exr (made by --reference: nytr at 65536 spp), prints the RMSE
+# With a reference image OUT/reference.exr (made by --reference: nytr at 65536 spp, seed 7, so its
+# noise is independent of the compared render's at seed 0), prints the RMSE
 # of each against it (oiiotool --diff on R,G,B; nytr-idiff's own report too when it is built).
 #
 # Output (stdout):
@@ -38,6 +39,7 @@ out=out/bench
 reference=0
 rounds=1
 reference_spp=65536
+reference_seed=7
 do_cycles=1
 do_nytr=1
 verify=--verify
@@ -83,10 +85,10 @@ samples=$((width * height * spp))
 nytr_mesh() {
   "$bin/nytr-mesh" "$scene_obj" -o "$out/cornell.nyg"
 }
-nytr_render() {  # spp output.exr
+nytr_render() {  # spp output.exr [more nytr-render arguments]
   "$bin/nytr-render" "$out/cornell.nyg" --camera-pos "$cam_pos" --camera-look "$cam_look" \
     --camera-up "$cam_up" --fov "$fov" --size "${width}x${height}" --spp "$1" \
-    --threads "$threads" -o "$2"
+    --threads "$threads" -o "$2" "${@:3}"
 }
 
 # ---------------------------------------------------------------- reference mode (hook)
@@ -95,7 +97,9 @@ if [[ $reference -eq 1 ]]; then
     || { echo "cornell_vs_cycles.sh: --reference needs $bin/nytr-mesh and $bin/nytr-render" >&2; exit 1; }
   nytr_mesh
   t0=$(now)
-  nytr_render "$reference_spp" "$out/reference.exr" 2> >(tee "$out/reference.log" >&2)
+  # Another seed than the compared render's (0): the reference's first samples must not be that
+  # render's samples, or nytr's error against it would look smaller than it is.
+  nytr_render "$reference_spp" "$out/reference.exr" --seed "$reference_seed" 2> >(tee "$out/reference.log" >&2)
   t1=$(now)
   echo "reference: $out/reference.exr, ${width}x${height}, $reference_spp spp, wall $(calc "$t1 - $t0") s"
   exit 0
