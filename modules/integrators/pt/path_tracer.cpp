@@ -59,9 +59,9 @@ Color share(const Color& a, const Color& b) {
 
 // One path from `ray` (a camera ray, or the ray whose first hit is a light query's point): its
 // contributions go to `acc`, the first hit to `rec`. `first`, when given, is the ray's hit already
-// traced (`first_found` whether there is one): camera rays are traced a pixel's batch at a time. The ray cone (cone_width, cone_spread) sets the
-// texture filter width; it keeps its spread through specular bounces and widens to at least
-// kRoughSpread after rough ones (docs/RENDERING.md).
+// traced (`first_found` whether there is one): camera rays are traced a pixel's batch at a time.
+// The ray cone (cone_width, cone_spread) sets the texture filter width; it keeps its spread through
+// specular bounces and widens to at least kRoughSpread after rough ones (docs/RENDERING.md).
 // flatten: everything it calls is inlined into it (BSDF sampling, the hit's surface, the light
 // sample, ray set-up), which GCC's heuristics otherwise leave as calls: 8 % less CPU time on the
 // Cornell box (alternating single-thread runs; flattening render_tile as well gave nothing more).
