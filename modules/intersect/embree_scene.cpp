@@ -41,6 +41,17 @@ struct EmbreeScene::Impl {
   std::vector<Placement> placements;
   std::vector<uint32_t> instance_of_geom;  // top-level geometry id -> instance index
   Bounds3 bounds;
+
+  // A hit as Embree reports it (one ray or one lane of a packet), in nytr's terms.
+  Hit hit_of(float t, unsigned geom_id, unsigned inst_id, unsigned prim_id, float u, float v) const {
+    Hit h;
+    h.t = t;
+    h.instance = instance_of_geom[inst_id != RTC_INVALID_GEOMETRY_ID ? inst_id : geom_id];
+    h.primitive = prim_id;
+    h.u = u;
+    h.v = v;
+    return h;
+  }
 };
 
 EmbreeScene::EmbreeScene() : impl_(std::make_unique<Impl>()) {
@@ -169,12 +180,7 @@ bool EmbreeScene::intersect(const Ray& ray, Hit& hit) const {
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(impl_->top, &ctx, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-  hit.t = rh.ray.tfar;
-  unsigned top = rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID ? rh.hit.instID[0] : rh.hit.geomID;
-  hit.instance = impl_->instance_of_geom[top];
-  hit.primitive = rh.hit.primID;
-  hit.u = rh.hit.u;
-  hit.v = rh.hit.v;
+  hit = impl_->hit_of(rh.ray.tfar, rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.hit.u, rh.hit.v);
   return true;
 }
 
@@ -210,14 +216,9 @@ void EmbreeScene::intersect_coherent(std::span<const Ray> rays, std::span<Hit> h
     for (int k = 0; k < n; ++k) {
       const size_t i = base + size_t(k);
       found[i] = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
-      if (!found[i]) continue;
-      Hit& hit = hits[i];
-      hit.t = rh.ray.tfar[k];
-      unsigned top = rh.hit.instID[0][k] != RTC_INVALID_GEOMETRY_ID ? rh.hit.instID[0][k] : rh.hit.geomID[k];
-      hit.instance = impl_->instance_of_geom[top];
-      hit.primitive = rh.hit.primID[k];
-      hit.u = rh.hit.u[k];
-      hit.v = rh.hit.v[k];
+      if (found[i])
+        hits[i] = impl_->hit_of(rh.ray.tfar[k], rh.hit.geomID[k], rh.hit.instID[0][k], rh.hit.primID[k], rh.hit.u[k],
+                                rh.hit.v[k]);
     }
   }
 }
