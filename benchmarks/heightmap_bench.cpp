@@ -1,5 +1,5 @@
-// heightmap_bench [SIZE] [RAYS] [--no-mesh | --nyh-only] [--tile-level L] — the heightmap intersector against the same DEM as an
-// Embree grid primitive (RTC_GEOMETRY_TYPE_GRID) and as an Embree triangle mesh, in one run.
+// heightmap_bench [SIZE] [RAYS] [--no-mesh | --nyh-only] [--tile-level L] — the heightmap intersector against the same
+// DEM as an Embree grid primitive (RTC_GEOMETRY_TYPE_GRID) and as an Embree triangle mesh, in one run.
 //
 // A synthetic SIZE x SIZE DEM (default 8193², 10 m spacing, ridged sines + value noise, 1% no-data
 // in the .nyh only: the grid and mesh have no holes) is written as a .nyh in $TMPDIR. For each
@@ -139,9 +139,10 @@ struct Raw {
 };
 
 void report(const char* name, double mem, double samples, double build, const Result& r, double ref_rate) {
-  std::printf("%-22s %8.2f B/sample  build %7.2f s  %8.3f Mrays/s  (%.2fx grid)  %8.3f Mrays/cpu-s  hits %.0f shadowed %.0f\n",
-              name, mem / samples, build, r.rays_per_s / 1e6, ref_rate > 0 ? r.rays_per_s / ref_rate : 1.0,
-              r.rays_per_cpu_s / 1e6, r.primary_hits, r.shadowed);
+  std::printf(
+      "%-22s %8.2f B/sample  build %7.2f s  %8.3f Mrays/s  (%.2fx grid)  %8.3f Mrays/cpu-s  hits %.0f shadowed %.0f\n",
+      name, mem / samples, build, r.rays_per_s / 1e6, ref_rate > 0 ? r.rays_per_s / ref_rate : 1.0,
+      r.rays_per_cpu_s / 1e6, r.primary_hits, r.shadowed);
   std::fflush(stdout);
 }
 
@@ -153,17 +154,23 @@ int main(int argc, char** argv) {
   int tile_level = -1;
   int pos = 0;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--no-mesh") == 0) mesh = false;
-    else if (std::strcmp(argv[i], "--nyh-only") == 0) mesh = grid = false;
-    else if (std::strcmp(argv[i], "--tile-level") == 0 && i + 1 < argc) tile_level = std::atoi(argv[++i]);
-    else if (pos++ == 0) n = uint32_t(std::atoi(argv[i]));
-    else rays = uint32_t(std::atoi(argv[i]));
+    if (std::strcmp(argv[i], "--no-mesh") == 0)
+      mesh = false;
+    else if (std::strcmp(argv[i], "--nyh-only") == 0)
+      mesh = grid = false;
+    else if (std::strcmp(argv[i], "--tile-level") == 0 && i + 1 < argc)
+      tile_level = std::atoi(argv[++i]);
+    else if (pos++ == 0)
+      n = uint32_t(std::atoi(argv[i]));
+    else
+      rays = uint32_t(std::atoi(argv[i]));
   }
   const double samples = double(n) * n;
   const float spacing = 10.f;
-  const std::string path = (std::filesystem::temp_directory_path() / ("heightmap_bench_" + std::to_string(getpid()) + ".nyh")).string();
-  std::printf("DEM %u x %u (%.1f M samples), %u primary rays + sun shadow rays, %u threads\n", n, n, samples / 1e6, rays,
-              std::thread::hardware_concurrency());
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("heightmap_bench_" + std::to_string(getpid()) + ".nyh")).string();
+  std::printf("DEM %u x %u (%.1f M samples), %u primary rays + sun shadow rays, %u threads\n", n, n, samples / 1e6,
+              rays, std::thread::hardware_concurrency());
   {
     auto t0 = Clock::now();
     heightmap::HeightmapData d;
@@ -225,7 +232,8 @@ int main(int argc, char** argv) {
     raw.device = rtcNewDevice("");
     raw.scene = rtcNewScene(raw.device);
     RTCGeometry g = rtcNewGeometry(raw.device, RTC_GEOMETRY_TYPE_GRID);
-    float* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, uint64_t(n) * n));
+    float* v = static_cast<float*>(
+        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, uint64_t(n) * n));
     for (uint32_t y = 0; y < n; ++y)
       for (uint32_t x = 0; x < n; ++x) {
         float* p = v + 3 * (uint64_t(y) * n + x);
@@ -234,7 +242,8 @@ int main(int argc, char** argv) {
         p[2] = terrain(x, y, n);
       }
     const uint32_t T = 256, tiles = (n - 1 + T - 1) / T;
-    RTCGrid* grids = static_cast<RTCGrid*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_GRID, 0, RTC_FORMAT_GRID, sizeof(RTCGrid), uint64_t(tiles) * tiles));
+    RTCGrid* grids = static_cast<RTCGrid*>(
+        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_GRID, 0, RTC_FORMAT_GRID, sizeof(RTCGrid), uint64_t(tiles) * tiles));
     for (uint32_t j = 0; j < tiles; ++j)
       for (uint32_t i = 0; i < tiles; ++i) {
         RTCGrid& gr = grids[j * tiles + i];
@@ -265,7 +274,8 @@ int main(int argc, char** argv) {
     raw.device = rtcNewDevice("");
     raw.scene = rtcNewScene(raw.device);
     RTCGeometry g = rtcNewGeometry(raw.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    float* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, uint64_t(n) * n + 1));
+    float* v = static_cast<float*>(
+        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, uint64_t(n) * n + 1));
     for (uint32_t y = 0; y < n; ++y)
       for (uint32_t x = 0; x < n; ++x) {
         float* p = v + 3 * (uint64_t(y) * n + x);
@@ -274,7 +284,8 @@ int main(int argc, char** argv) {
         p[2] = terrain(x, y, n);
       }
     const uint64_t cells = uint64_t(n - 1) * (n - 1);
-    uint32_t* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, 2 * cells));
+    uint32_t* idx =
+        static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, 2 * cells));
     for (uint32_t y = 0; y + 1 < n; ++y)
       for (uint32_t x = 0; x + 1 < n; ++x) {
         uint32_t* t = idx + 6 * (uint64_t(y) * (n - 1) + x);

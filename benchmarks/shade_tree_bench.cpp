@@ -80,7 +80,8 @@ double render(const render::World& w, const HandLambert& hand, int spp) {
           if (!is_black(Le)) {
             float weight = 1.f;
             if (depth > 0 && !specular) {
-              float lp = w.lights.choice_pmf(si.light) * w.lights.pdf_Li(w.lights[size_t(si.light)], ray.o, ray.d, hit.t);
+              float lp =
+                  w.lights.choice_pmf(si.light) * w.lights.pdf_Li(w.lights[size_t(si.light)], ray.o, ray.d, hit.t);
               weight = integrators::power_heuristic(prev_pdf, lp);
             }
             L += beta * Le * weight;
@@ -117,7 +118,8 @@ int main(int argc, char** argv) {
   const fs::path root = NYTR_SOURCE_DIR;
   const fs::path dir = fs::temp_directory_path() / "nytr-shade-tree-bench";
   fs::create_directories(dir);
-  mesh::build_geometry((root / "pipelines/scenes/cornell-box/cornell-box.obj").string(), (dir / "cornell.nyg").string(), {});
+  mesh::build_geometry((root / "pipelines/scenes/cornell-box/cornell-box.obj").string(), (dir / "cornell.nyg").string(),
+                       {});
   nlohmann::json doc = {
       {"camera", {{"position", {278, 273, -800}}, {"look_at", {278, 273, 0}}, {"up", {0, 1, 0}}, {"fov", 39.3077}}},
       {"film", {{"width", 128}, {"height", 128}, {"spp", spp}}},
@@ -128,7 +130,8 @@ int main(int argc, char** argv) {
   for (const pbs::CompiledMaterial& m : w.materials) {
     Color albedo(0.f);
     for (const pbs::ClosureTerm& t : m.terms)
-      if (t.kind == pbs::ClosureTerm::Kind::lambert) albedo = t.color.value;
+      if (t.kind == pbs::ClosureTerm::Kind::lambert)
+        albedo = t.color.value;
       else if (t.kind != pbs::ClosureTerm::Kind::emission) {
         std::fprintf(stderr, "shade_tree_bench: material %s is not a lambert\n", m.name.c_str());
         return 1;

@@ -18,7 +18,8 @@ size_t find_bad_utf8(const uint8_t* s, size_t n) {
     }
     size_t len;
     uint8_t lo = 0x80, hi = 0xbf;  // allowed range of the second byte
-    if (c >= 0xc2 && c <= 0xdf) len = 2;
+    if (c >= 0xc2 && c <= 0xdf)
+      len = 2;
     else if (c >= 0xe0 && c <= 0xef) {
       len = 3;
       if (c == 0xe0) lo = 0xa0;  // overlong
@@ -61,8 +62,7 @@ void ByteValidator::fail(uint64_t byte, const char* section, const std::string& 
   throw InputError(name, where, message);
 }
 
-std::vector<std::string> ByteValidator::strings(uint64_t offset, uint64_t size, uint32_t count,
-                                                const char* sec) const {
+std::vector<std::string> ByteValidator::strings(uint64_t offset, uint64_t size, uint32_t count, const char* sec) const {
   if (count > size / 4)
     fail(offset, sec, std::to_string(count) + " strings cannot fit in " + std::to_string(size) + " bytes");
   std::vector<std::string> out;

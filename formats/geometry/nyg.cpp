@@ -16,11 +16,11 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "common/binary.h"
 #include "core/check.h"
 #include "core/error.h"
-#include "core/mapped_file.h"
-#include "common/binary.h"
 #include "core/file.h"
+#include "core/mapped_file.h"
 #include "core/tool.h"
 
 static_assert(std::endian::native == std::endian::little,
@@ -133,7 +133,8 @@ struct Validator : formats::ByteValidator {
   void names(const SectionInfo& s, const std::vector<std::string>& list, const char* what) const {
     std::set<std::string> seen;
     for (size_t i = 0; i < list.size(); ++i) {
-      if (list[i].empty()) fail(s.offset, section_name(s.id), std::string(what) + " " + std::to_string(i) + " is empty");
+      if (list[i].empty())
+        fail(s.offset, section_name(s.id), std::string(what) + " " + std::to_string(i) + " is empty");
       if (!seen.insert(list[i]).second)
         fail(s.offset, section_name(s.id), std::string(what) + " name '" + list[i] + "' appears twice");
     }
@@ -181,8 +182,8 @@ void GeometryFile::validate() {
   if (n < sizeof kMagic || std::memcmp(b, kMagic, sizeof kMagic) != 0) {
     for (size_t i = 0; i < sizeof kMagic; ++i)
       if (i >= n || b[i] != kMagic[i])
-        v.fail(i, nullptr, i >= n ? "file ends inside the magic number: not a .nyg file"
-                                  : "bad magic number: not a .nyg file");
+        v.fail(i, nullptr,
+               i >= n ? "file ends inside the magic number: not a .nyg file" : "bad magic number: not a .nyg file");
   }
   if (n < kHeaderSize)
     v.fail(n, nullptr, "file ends inside the " + std::to_string(kHeaderSize) + "-byte header (truncated)");
@@ -232,7 +233,8 @@ void GeometryFile::validate() {
     s.size = load_u64(e + 24);
     s.name = section_name(s.id);
     const char* sec = s.name.c_str();
-    if (s.offset % kAlignment != 0) v.fail(at + 16, sec, "offset " + std::to_string(s.offset) + " is not 64-byte aligned");
+    if (s.offset % kAlignment != 0)
+      v.fail(at + 16, sec, "offset " + std::to_string(s.offset) + " is not 64-byte aligned");
     if (s.offset > n || s.size > n - s.offset)
       v.fail(at + 24, sec,
              "section [" + std::to_string(s.offset) + ", +" + std::to_string(s.size) + ") runs past the end of the " +
@@ -249,13 +251,23 @@ void GeometryFile::validate() {
       switch (s.id) {
         case kPositions:
         case kNormals:
-        case kUvs: expected_count = vertex_count_; break;
+        case kUvs:
+          expected_count = vertex_count_;
+          break;
         case kIndices:
         case kTriangleObject:
-        case kTriangleMaterial: expected_count = triangle_count_; break;
-        case kBounds: expected_count = 2; break;
-        case kProvenance: expected_count = 4; break;
-        default: expected_count = s.count; break;  // name tables: checked against each other below
+        case kTriangleMaterial:
+          expected_count = triangle_count_;
+          break;
+        case kBounds:
+          expected_count = 2;
+          break;
+        case kProvenance:
+          expected_count = 4;
+          break;
+        default:
+          expected_count = s.count;
+          break;  // name tables: checked against each other below
       }
       if (s.count != expected_count)
         v.fail(at + 12, sec, "count " + std::to_string(s.count) + ", expected " + std::to_string(expected_count));
@@ -277,8 +289,9 @@ void GeometryFile::validate() {
   for (const Extent& x : extents) {
     const char* sec = sections_[x.entry].name.c_str();
     if (x.begin < prev_end)
-      v.fail(x.begin, sec, std::string("section overlaps the ") + prev_name + " (which ends at byte " +
-                               std::to_string(prev_end) + ")");
+      v.fail(
+          x.begin, sec,
+          std::string("section overlaps the ") + prev_name + " (which ends at byte " + std::to_string(prev_end) + ")");
     prev_end = x.end;
     prev_name = sec;
   }
@@ -310,19 +323,21 @@ void GeometryFile::validate() {
   v.names(*found[kMaterialNames], material_names, "material");
   std::vector<std::string> trees = v.strings(*found[kMaterials]);
   if (trees.size() != material_names.size())
-    v.fail(kHeaderSize + kEntrySize * (found[kMaterials] - sections_.data()) + 12, "materials",
-           std::to_string(trees.size()) + " shade trees for " + std::to_string(material_names.size()) + " material names");
+    v.fail(
+        kHeaderSize + kEntrySize * (found[kMaterials] - sections_.data()) + 12, "materials",
+        std::to_string(trees.size()) + " shade trees for " + std::to_string(material_names.size()) + " material names");
   materials_.clear();
   for (size_t i = 0; i < trees.size(); ++i) {
     std::string problem = check_shade_tree(trees[i]);
-    if (!problem.empty()) v.fail(found[kMaterials]->offset, "materials", "material '" + material_names[i] + "': " + problem);
+    if (!problem.empty())
+      v.fail(found[kMaterials]->offset, "materials", "material '" + material_names[i] + "': " + problem);
     materials_.push_back({material_names[i], std::move(trees[i])});
   }
   for (uint32_t t = 0; t < triangle_count_; ++t) {
     if (triangle_object_[t] >= object_names_.size())
       v.fail(found[kTriangleObject]->offset + 4 * uint64_t(t), "triangle_object",
-             "triangle " + std::to_string(t) + " has object id " + std::to_string(triangle_object_[t]) + " but there are " +
-                 std::to_string(object_names_.size()) + " objects");
+             "triangle " + std::to_string(t) + " has object id " + std::to_string(triangle_object_[t]) +
+                 " but there are " + std::to_string(object_names_.size()) + " objects");
     if (triangle_material_[t] >= materials_.size())
       v.fail(found[kTriangleMaterial]->offset + 4 * uint64_t(t), "triangle_material",
              "triangle " + std::to_string(t) + " has material id " + std::to_string(triangle_material_[t]) +
@@ -346,7 +361,8 @@ void GeometryFile::validate() {
   settings_json_ = prov[2];
   tool_version_ = prov[3];
   if (!source_hash_.empty() && !is_hex16(source_hash_))
-    v.fail(found[kProvenance]->offset, "provenance", "source hash '" + source_hash_ + "' is not 16 lower-case hex digits");
+    v.fail(found[kProvenance]->offset, "provenance",
+           "source hash '" + source_hash_ + "' is not 16 lower-case hex digits");
   {
     nlohmann::json settings = nlohmann::json::parse(settings_json_, nullptr, false);
     if (settings.is_discarded() || !settings.is_object())
@@ -374,7 +390,8 @@ std::vector<uint8_t> encode_geometry(const MeshData& m) {
   if (m.triangle_material.size() != nt) bad_mesh("triangle_material is not one per triangle");
 
   Bounds3 bounds;
-  for (uint64_t i = 0; i < nv; ++i) bounds.extend(Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]));
+  for (uint64_t i = 0; i < nv; ++i)
+    bounds.extend(Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]));
   const float bounds_data[6] = {bounds.lo.x, bounds.lo.y, bounds.lo.z, bounds.hi.x, bounds.hi.y, bounds.hi.z};
 
   std::vector<std::string> material_names, trees;
@@ -382,11 +399,12 @@ std::vector<uint8_t> encode_geometry(const MeshData& m) {
     material_names.push_back(r.name);
     trees.push_back(r.tree_json);
   }
-  const std::vector<uint8_t> objects = formats::encode_string_table(m.object_names), names = formats::encode_string_table(material_names),
+  const std::vector<uint8_t> objects = formats::encode_string_table(m.object_names),
+                             names = formats::encode_string_table(material_names),
                              tree_bytes = formats::encode_string_table(trees),
-                             provenance = formats::encode_string_table({m.source_path, m.source_hash,
-                                                        m.settings_json.empty() ? "{}" : m.settings_json,
-                                                        version_string()});
+                             provenance = formats::encode_string_table(
+                                 {m.source_path, m.source_hash, m.settings_json.empty() ? "{}" : m.settings_json,
+                                  version_string()});
   struct Out {
     uint32_t id, count;
     const void* data;

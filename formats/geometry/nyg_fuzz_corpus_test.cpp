@@ -51,23 +51,29 @@ TEST(NygFuzzCorpus, MutatedFilesOpenOrThrowInputError) {
     // Every truncation.
     for (size_t n = 0; n <= seed.size(); ++n, ++total) EXPECT_NO_THROW(LLVMFuzzerTestOneInput(seed.data(), n));
     // Random byte mutations: flips, random bytes, interesting 32-bit values, splices.
-    const uint32_t interesting[] = {0, 1, 0x7fffffff, 0x80000000, 0xffffffff, 64, 0x7fc00000 /* NaN */,
-                                    0x7f800000 /* inf */};
+    const uint32_t interesting[] = {0,          1,  0x7fffffff,           0x80000000,
+                                    0xffffffff, 64, 0x7fc00000 /* NaN */, 0x7f800000 /* inf */};
     for (int iter = 0; iter < 6000; ++iter, ++total) {
       std::vector<uint8_t> b = seed;
       int edits = 1 + int(rng() % 4);
       for (int e = 0; e < edits; ++e) {
         size_t at = rng() % b.size();
         switch (rng() % 4) {
-          case 0: b[at] ^= uint8_t(1u << (rng() % 8)); break;
-          case 1: b[at] = uint8_t(rng()); break;
+          case 0:
+            b[at] ^= uint8_t(1u << (rng() % 8));
+            break;
+          case 1:
+            b[at] = uint8_t(rng());
+            break;
           case 2: {
             uint32_t v = interesting[rng() % std::size(interesting)];
             at &= ~size_t(3);
             if (at + 4 <= b.size()) std::memcpy(&b[at], &v, 4);
             break;
           }
-          case 3: b.resize(rng() % (b.size() + 1)); break;
+          case 3:
+            b.resize(rng() % (b.size() + 1));
+            break;
         }
         if (b.empty()) break;
       }
@@ -87,7 +93,8 @@ TEST(NygFuzzCorpus, MutatedFilesOpenOrThrowInputError) {
 TEST(NygFuzzCorpus, TruncatedFilesOnDiskThroughMmap) {
   std::mt19937 rng(7);
   std::vector<uint8_t> seed = encode_geometry(seed_mesh(rng, true));
-  std::filesystem::path p = std::filesystem::temp_directory_path() / ("nyg_trunc_" + std::to_string(::getpid()) + ".nyg");
+  std::filesystem::path p =
+      std::filesystem::temp_directory_path() / ("nyg_trunc_" + std::to_string(::getpid()) + ".nyg");
   for (size_t n : {size_t(0), size_t(1), size_t(63), size_t(64), size_t(200), seed.size() / 2, seed.size() - 1}) {
     {
       std::ofstream f(p, std::ios::binary | std::ios::trunc);

@@ -16,10 +16,10 @@
 #include <new>
 #include <nlohmann/json.hpp>
 
-#include "core/error.h"
-#include "core/mapped_file.h"
 #include "common/binary.h"
+#include "core/error.h"
 #include "core/file.h"
+#include "core/mapped_file.h"
 #include "core/tool.h"
 
 static_assert(std::endian::native == std::endian::little,
@@ -61,8 +61,12 @@ struct SectionRule {
   uint32_t type, components, element_size;
 };
 constexpr SectionRule kRules[kLastKnownId + 1] = {
-    {"unknown", 0, 0, 0},        {"heights", kFloat32, 1, 4},     {"nodata", kUint8, 1, 1},
-    {"pyramid", kFloat32, 2, 4}, {"georeference", kFloat64, 1, 8}, {"crs", kStringTable, 1, 0},
+    {"unknown", 0, 0, 0},
+    {"heights", kFloat32, 1, 4},
+    {"nodata", kUint8, 1, 1},
+    {"pyramid", kFloat32, 2, 4},
+    {"georeference", kFloat64, 1, 8},
+    {"crs", kStringTable, 1, 0},
     {"provenance", kStringTable, 1, 0},
 };
 const char* section_name(uint32_t id) { return id <= kLastKnownId ? kRules[id].name : "unknown"; }
@@ -96,8 +100,8 @@ void sample_range(const float* h, const uint8_t* mask, uint32_t w, uint32_t x0, 
 
 // Calls `node(level_index, i, j, lo, hi)` for every pyramid node, level 1 from the samples and each
 // further level from the one below it (read back through `read`).
-void for_each_node(uint32_t w, uint32_t h, const float* heights, const uint8_t* mask, const std::vector<PyramidLevel>& levels,
-                   const std::function<const float*(uint64_t)>& read,
+void for_each_node(uint32_t w, uint32_t h, const float* heights, const uint8_t* mask,
+                   const std::vector<PyramidLevel>& levels, const std::function<const float*(uint64_t)>& read,
                    const std::function<void(size_t, uint32_t, uint32_t, float, float)>& node) {
   for (size_t k = 0; k < levels.size(); ++k) {
     const PyramidLevel& L = levels[k];
@@ -174,21 +178,25 @@ void HeightmapFile::validate() {
   // 1. Header.
   for (size_t i = 0; i < sizeof kMagic; ++i)
     if (i >= n || b[i] != kMagic[i])
-      v.fail(i, nullptr, i >= n ? "file ends inside the magic number: not a .nyh file" : "bad magic number: not a .nyh file");
+      v.fail(i, nullptr,
+             i >= n ? "file ends inside the magic number: not a .nyh file" : "bad magic number: not a .nyh file");
   if (n < kHeaderSize) v.fail(n, nullptr, "file ends inside the 64-byte header (truncated)");
   version_ = load_u32(b + 8);
   if (version_ != kFormatVersion)
-    v.fail(8, nullptr, "unsupported version " + std::to_string(version_) + " (this reader knows version " +
-                           std::to_string(kFormatVersion) + ")");
+    v.fail(8, nullptr,
+           "unsupported version " + std::to_string(version_) + " (this reader knows version " +
+               std::to_string(kFormatVersion) + ")");
   if (load_u32(b + 12) != kHeaderSize) v.fail(12, nullptr, "header size must be 64");
   file_size_ = load_u64(b + 16);
   if (file_size_ != n)
-    v.fail(16, nullptr, "header says the file has " + std::to_string(file_size_) + " bytes but it has " + std::to_string(n) +
-                            (n < file_size_ ? " (truncated)" : ""));
+    v.fail(16, nullptr,
+           "header says the file has " + std::to_string(file_size_) + " bytes but it has " + std::to_string(n) +
+               (n < file_size_ ? " (truncated)" : ""));
   width_ = load_u32(b + 24);
   height_ = load_u32(b + 28);
   if (width_ < 2 || width_ > kMaxSide) v.fail(24, nullptr, "width " + std::to_string(width_) + " outside [2, 2^20]");
-  if (height_ < 2 || height_ > kMaxSide) v.fail(28, nullptr, "height " + std::to_string(height_) + " outside [2, 2^20]");
+  if (height_ < 2 || height_ > kMaxSide)
+    v.fail(28, nullptr, "height " + std::to_string(height_) + " outside [2, 2^20]");
   const uint64_t samples = uint64_t(width_) * height_;
   if (samples > kMaxSamples) v.fail(24, nullptr, std::to_string(samples) + " samples: more than 2^31");
   uint32_t section_count = load_u32(b + 32);
@@ -228,10 +236,12 @@ void HeightmapFile::validate() {
     s.size = load_u64(e + 24);
     s.name = section_name(s.id);
     const char* sec = s.name.c_str();
-    if (s.offset % kAlignment != 0) v.fail(at + 16, sec, "offset " + std::to_string(s.offset) + " is not 64-byte aligned");
+    if (s.offset % kAlignment != 0)
+      v.fail(at + 16, sec, "offset " + std::to_string(s.offset) + " is not 64-byte aligned");
     if (s.offset > n || s.size > n - s.offset)
-      v.fail(at + 24, sec, "section [" + std::to_string(s.offset) + ", +" + std::to_string(s.size) + ") runs past the end of the " +
-                               std::to_string(n) + "-byte file");
+      v.fail(at + 24, sec,
+             "section [" + std::to_string(s.offset) + ", +" + std::to_string(s.size) + ") runs past the end of the " +
+                 std::to_string(n) + "-byte file");
     if (s.id >= 1 && s.id <= kLastKnownId) {
       const SectionRule& r = kRules[s.id];
       if (found[s.id]) v.fail(at, sec, "section appears twice in the table");
@@ -241,17 +251,31 @@ void HeightmapFile::validate() {
         v.fail(at + 8, sec, std::to_string(s.components) + " components, expected " + std::to_string(r.components));
       uint64_t expected = s.count;
       switch (s.id) {
-        case kHeights: expected = samples; break;
-        case kNodata: expected = mask_bytes(samples); break;
-        case kPyramid: expected = nodes; break;
-        case kGeoref: expected = kGeorefCount; break;
-        case kCrs: expected = 1; break;
-        case kProvenance: expected = 4; break;
+        case kHeights:
+          expected = samples;
+          break;
+        case kNodata:
+          expected = mask_bytes(samples);
+          break;
+        case kPyramid:
+          expected = nodes;
+          break;
+        case kGeoref:
+          expected = kGeorefCount;
+          break;
+        case kCrs:
+          expected = 1;
+          break;
+        case kProvenance:
+          expected = 4;
+          break;
       }
-      if (s.count != expected) v.fail(at + 12, sec, "count " + std::to_string(s.count) + ", expected " + std::to_string(expected));
+      if (s.count != expected)
+        v.fail(at + 12, sec, "count " + std::to_string(s.count) + ", expected " + std::to_string(expected));
       if (r.type != kStringTable && s.size != uint64_t(s.count) * r.components * r.element_size)
-        v.fail(at + 24, sec, "size " + std::to_string(s.size) + ", expected " +
-                                 std::to_string(uint64_t(s.count) * r.components * r.element_size));
+        v.fail(at + 24, sec,
+               "size " + std::to_string(s.size) + ", expected " +
+                   std::to_string(uint64_t(s.count) * r.components * r.element_size));
       if (r.type == kStringTable && uint64_t(s.count) * 4 > s.size)
         v.fail(at + 12, sec, std::to_string(s.count) + " strings cannot fit in " + std::to_string(s.size) + " bytes");
     }
@@ -265,7 +289,9 @@ void HeightmapFile::validate() {
   for (const Extent& x : extents) {
     const char* sec = sections_[x.entry].name.c_str();
     if (x.begin < prev_end)
-      v.fail(x.begin, sec, std::string("section overlaps the ") + prev_name + " (which ends at byte " + std::to_string(prev_end) + ")");
+      v.fail(
+          x.begin, sec,
+          std::string("section overlaps the ") + prev_name + " (which ends at byte " + std::to_string(prev_end) + ")");
     prev_end = x.end;
     prev_name = sec;
   }
@@ -273,7 +299,8 @@ void HeightmapFile::validate() {
     if (!found[id]) v.fail(32, kRules[id].name, "required section is missing from the section table");
   const bool has_nodata = flags & kFlagHasNodata;
   if (has_nodata && !found[kNodata]) v.fail(52, "nodata", "the no-data flag is set but the section is missing");
-  if (!has_nodata && found[kNodata]) v.fail(52, "nodata", "a no-data section is present but the no-data flag is not set");
+  if (!has_nodata && found[kNodata])
+    v.fail(52, "nodata", "a no-data section is present but the no-data flag is not set");
 
   // 3. Heights and mask.
   heights_ = reinterpret_cast<const float*>(b + found[kHeights]->offset);
@@ -287,11 +314,13 @@ void HeightmapFile::validate() {
   for (uint64_t i = 0; i < samples; ++i) {
     if (!std::isfinite(heights_[i]))
       v.fail(found[kHeights]->offset + 4 * i, "heights",
-             std::string(std::isnan(heights_[i]) ? "NaN" : "infinite") + " height at sample (" + std::to_string(i % width_) +
-                 ", " + std::to_string(i / width_) + ")" + (is_nodata(i) ? " (a no-data sample must still hold a finite value)" : ""));
+             std::string(std::isnan(heights_[i]) ? "NaN" : "infinite") + " height at sample (" +
+                 std::to_string(i % width_) + ", " + std::to_string(i / width_) + ")" +
+                 (is_nodata(i) ? " (a no-data sample must still hold a finite value)" : ""));
     valid_count_ += !is_nodata(i);
   }
-  if (valid_count_ == 0) v.fail(found[kNodata] ? found[kNodata]->offset : found[kHeights]->offset, "nodata", "every sample is no-data");
+  if (valid_count_ == 0)
+    v.fail(found[kNodata] ? found[kNodata]->offset : found[kHeights]->offset, "nodata", "every sample is no-data");
 
   // 4. Pyramid: recomputed level by level from the samples and the level below, compared exactly.
   pyramid_ = reinterpret_cast<const float*>(b + found[kPyramid]->offset);
@@ -303,8 +332,9 @@ void HeightmapFile::validate() {
         const float* p = pyramid_ + 2 * node;
         if (p[0] != lo || p[1] != hi)
           v.fail(pyr_at + 8 * node, "pyramid",
-                 "level " + std::to_string(k + 1) + " node (" + std::to_string(i) + ", " + std::to_string(j) + ") holds [" +
-                     num(p[0]) + ", " + num(p[1]) + "] but its samples span [" + num(lo) + ", " + num(hi) + "]");
+                 "level " + std::to_string(k + 1) + " node (" + std::to_string(i) + ", " + std::to_string(j) +
+                     ") holds [" + num(p[0]) + ", " + num(p[1]) + "] but its samples span [" + num(lo) + ", " +
+                     num(hi) + "]");
       });
   const float* root = pyramid_ + 2 * levels_.back().offset;
   height_min_ = root[0];
@@ -319,12 +349,14 @@ void HeightmapFile::validate() {
   }
   const char* positive[] = {"spacing_x_m", "spacing_y_m", "exaggeration"};
   for (int i = 0; i < 3; ++i)
-    if (!(g[i] > 0)) v.fail(g_at + 8 * i, "georeference", std::string(positive[i]) + " " + num(g[i]) + " is not positive");
+    if (!(g[i] > 0))
+      v.fail(g_at + 8 * i, "georeference", std::string(positive[i]) + " " + num(g[i]) + " is not positive");
   if (!(g[5] > 0)) v.fail(g_at + 40, "georeference", "step_x " + num(g[5]) + " is not positive");
   if (!(g[6] > 0)) v.fail(g_at + 48, "georeference", "step_y " + num(g[6]) + " is not positive");
   if (float(g[7]) != height_min_ || float(g[8]) != height_max_)
-    v.fail(g_at + 56, "georeference", "height range [" + num(g[7]) + ", " + num(g[8]) + "] differs from the samples' [" +
-                                          num(height_min_) + ", " + num(height_max_) + "]");
+    v.fail(g_at + 56, "georeference",
+           "height range [" + num(g[7]) + ", " + num(g[8]) + "] differs from the samples' [" + num(height_min_) + ", " +
+               num(height_max_) + "]");
   geo_.spacing_x_m = g[0];
   geo_.spacing_y_m = g[1];
   geo_.exaggeration = g[2];
@@ -343,7 +375,8 @@ void HeightmapFile::validate() {
   settings_json_ = prov[2];
   tool_version_ = prov[3];
   if (!source_hash_.empty() && !is_hex16(source_hash_))
-    v.fail(found[kProvenance]->offset, "provenance", "source hash '" + source_hash_ + "' is not 16 lower-case hex digits");
+    v.fail(found[kProvenance]->offset, "provenance",
+           "source hash '" + source_hash_ + "' is not 16 lower-case hex digits");
   nlohmann::json settings = nlohmann::json::parse(settings_json_, nullptr, false);
   if (settings.is_discarded() || !settings.is_object())
     v.fail(found[kProvenance]->offset, "provenance", "build settings are not a JSON object");
@@ -351,7 +384,9 @@ void HeightmapFile::validate() {
 
 namespace {
 
-[[noreturn]] void bad_data(const std::string& message) { throw RuntimeError("write_heightmap: invalid heightmap data: " + message); }
+[[noreturn]] void bad_data(const std::string& message) {
+  throw RuntimeError("write_heightmap: invalid heightmap data: " + message);
+}
 
 std::vector<uint8_t> string_table(const std::vector<std::string>& list) {
   for (const std::string& s : list)
@@ -401,8 +436,14 @@ uint64_t emit_heightmap(const HeightmapData& d, const Emit& emit) {
         pyramid[2 * node + 1] = hi;
       });
   const Georeference& g = d.geo;
-  const double georef[kGeorefCount] = {g.spacing_x_m, g.spacing_y_m, g.exaggeration, g.origin_x, g.origin_y,
-                                       g.step_x,      g.step_y,      pyramid[2 * levels.back().offset],
+  const double georef[kGeorefCount] = {g.spacing_x_m,
+                                       g.spacing_y_m,
+                                       g.exaggeration,
+                                       g.origin_x,
+                                       g.origin_y,
+                                       g.step_x,
+                                       g.step_y,
+                                       pyramid[2 * levels.back().offset],
                                        pyramid[2 * levels.back().offset + 1]};
   const std::vector<uint8_t> crs = string_table({g.crs_wkt});
   const std::vector<uint8_t> prov =
@@ -442,7 +483,8 @@ uint64_t emit_heightmap(const HeightmapData& d, const Emit& emit) {
   put32(36, kEntrySize);
   put64(40, kHeaderSize);
   put32(48, d.tile_level);
-  put32(52, (g.pixel_is_point ? kFlagPixelIsPoint : 0) | (mask ? kFlagHasNodata : 0) | (g.geographic ? kFlagGeographic : 0));
+  put32(52, (g.pixel_is_point ? kFlagPixelIsPoint : 0) | (mask ? kFlagHasNodata : 0) |
+                (g.geographic ? kFlagGeographic : 0));
   for (size_t i = 0; i < sections.size(); ++i) {
     const Out& s = sections[i];
     const SectionRule& r = kRules[s.id];

@@ -56,8 +56,8 @@ struct Georeference {
 // What a builder fills and write_heightmap writes.
 struct HeightmapData {
   uint32_t width = 0, height = 0;
-  std::vector<float> heights;  // width * height, row 0 the southernmost; finite where valid
-  std::vector<uint8_t> nodata; // empty (all valid) or mask_bytes(width * height) packed bits
+  std::vector<float> heights;   // width * height, row 0 the southernmost; finite where valid
+  std::vector<uint8_t> nodata;  // empty (all valid) or mask_bytes(width * height) packed bits
   uint32_t tile_level = kDefaultTileLevel;
   Georeference geo;
   std::string source_path, source_hash, settings_json;  // settings_json empty = "{}"
@@ -97,7 +97,7 @@ class HeightmapFile {
   const float* heights() const { return heights_; }       // 64-byte aligned, row 0 south
   const uint8_t* nodata_mask() const { return nodata_; }  // packed bits, or nullptr (all valid)
   bool is_nodata(uint64_t i) const { return heightmap::is_nodata(nodata_, i); }
-  const float* pyramid() const { return pyramid_; }        // (min, max) pairs, levels per pyramid_layout()
+  const float* pyramid() const { return pyramid_; }  // (min, max) pairs, levels per pyramid_layout()
   const std::vector<PyramidLevel>& levels() const { return levels_; }
   uint32_t tile_level() const { return tile_level_; }
   float height_min() const { return height_min_; }  // over valid samples, before exaggeration

@@ -24,7 +24,8 @@ HeightmapData sample_data(uint32_t w = 7, uint32_t h = 5, bool holes = true) {
   d.height = h;
   d.heights.resize(uint64_t(w) * h);
   for (uint32_t y = 0; y < h; ++y)
-    for (uint32_t x = 0; x < w; ++x) d.heights[uint64_t(y) * w + x] = 100.f + 3.f * x - 2.f * y + 0.25f * float(x * y % 3);
+    for (uint32_t x = 0; x < w; ++x)
+      d.heights[uint64_t(y) * w + x] = 100.f + 3.f * x - 2.f * y + 0.25f * float(x * y % 3);
   if (holes) {
     d.nodata.assign(mask_bytes(uint64_t(w) * h), 0);
     set_nodata(d.nodata, 0);
@@ -231,7 +232,8 @@ TEST(Nyh, CorruptionsAreNamedWithTheirByte) {
   Located heights = locate(good, "heights");
   b = good;
   poke<float>(b, heights.offset + 4 * 3, std::numeric_limits<float>::quiet_NaN());
-  expect_refused(b, "byte " + std::to_string(heights.offset + 12) + " (section heights)", "NaN height at sample (3, 0)");
+  expect_refused(b, "byte " + std::to_string(heights.offset + 12) + " (section heights)",
+                 "NaN height at sample (3, 0)");
   b = good;
   poke<float>(b, heights.offset, std::numeric_limits<float>::infinity());  // a no-data sample
   expect_refused(b, "(section heights)", "must still hold a finite value");
@@ -312,8 +314,10 @@ TEST(Nyh, MissingFileDirectoryAndRandomMutationsNeverCrash) {
     int flips = 1 + int(rng() % 4);
     for (int f = 0; f < flips; ++f) {
       size_t at = rng() % b.size();
-      if (rng() % 2) b[at] ^= uint8_t(1u << (rng() % 8));
-      else b[at] = uint8_t(rng());
+      if (rng() % 2)
+        b[at] ^= uint8_t(1u << (rng() % 8));
+      else
+        b[at] = uint8_t(rng());
     }
     try {
       HeightmapFile f = HeightmapFile::from_memory(b.data(), b.size());

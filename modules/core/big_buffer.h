@@ -31,7 +31,9 @@ struct BigBufferAllocator {
   }
   void deallocate(T* p, size_t) noexcept { big_buffer_free(p); }
   template <class U>
-  bool operator==(const BigBufferAllocator<U>&) const noexcept { return true; }
+  bool operator==(const BigBufferAllocator<U>&) const noexcept {
+    return true;
+  }
 };
 
 // A std::vector whose storage comes from big_buffer_allocate.

@@ -27,8 +27,8 @@ AtomicOutput::AtomicOutput(std::string target) : target_(std::move(target)) {
   if (fs::is_directory(p, ec)) throw OutputError(target_, "is a directory");
   static std::atomic<unsigned> counter{0};
   // Keep the extension last so libraries that choose a format by extension still see it.
-  temp_ = (dir / ("." + p.stem().string() + ".tmp" + std::to_string(getpid()) + "-" +
-                  std::to_string(counter++) + p.extension().string()))
+  temp_ = (dir / ("." + p.stem().string() + ".tmp" + std::to_string(getpid()) + "-" + std::to_string(counter++) +
+                  p.extension().string()))
               .string();
   // Create the temporary file now: the only reliable writability test (root passes access() even
   // where the file system refuses new files), and it reserves the name.

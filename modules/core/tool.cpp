@@ -22,8 +22,10 @@ void add_common_options(CLI::App& app, CommonOptions& o, bool with_set) {
 }
 
 void apply_common_options(const CommonOptions& o) {
-  if (o.quiet) log::set_level(log::Level::quiet);
-  else if (o.verbose) log::set_level(log::Level::verbose);
+  if (o.quiet)
+    log::set_level(log::Level::quiet);
+  else if (o.verbose)
+    log::set_level(log::Level::verbose);
 }
 
 int run_tool(const std::string& name, CLI::App& app, int argc, char** argv, const CommonOptions& options,

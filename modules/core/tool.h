@@ -15,8 +15,8 @@ namespace nytr {
 struct CommonOptions {
   bool quiet = false;
   bool verbose = false;
-  int threads = 0;                  // 0 = all hardware threads
-  std::vector<std::string> sets;    // --set key=value, in command-line order
+  int threads = 0;                // 0 = all hardware threads
+  std::vector<std::string> sets;  // --set key=value, in command-line order
 };
 
 // Adds --version, -q/--quiet, -v/--verbose, --threads N and (when `with_set`) --set key=value.

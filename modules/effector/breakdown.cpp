@@ -79,17 +79,28 @@ bool Component::parse(const std::string& text, const std::vector<std::string>& g
 
 Color Component::select(const Color& input, const LightBreakdown& b) const {
   switch (kind) {
-    case Kind::total: return input;
-    case Kind::direct: return b.direct();
-    case Kind::indirect: return b.indirect();
-    case Kind::diffuse: return b.diffuse();
-    case Kind::specular: return b.specular();
-    case Kind::direct_diffuse: return b.direct_diffuse;
-    case Kind::direct_specular: return b.direct_specular;
-    case Kind::indirect_diffuse: return b.indirect_diffuse;
-    case Kind::indirect_specular: return b.indirect_specular;
-    case Kind::emission: return b.emission;
-    default: return group >= 0 && group < b.group_count ? b.group[size_t(group)] : Color(0.f);
+    case Kind::total:
+      return input;
+    case Kind::direct:
+      return b.direct();
+    case Kind::indirect:
+      return b.indirect();
+    case Kind::diffuse:
+      return b.diffuse();
+    case Kind::specular:
+      return b.specular();
+    case Kind::direct_diffuse:
+      return b.direct_diffuse;
+    case Kind::direct_specular:
+      return b.direct_specular;
+    case Kind::indirect_diffuse:
+      return b.indirect_diffuse;
+    case Kind::indirect_specular:
+      return b.indirect_specular;
+    case Kind::emission:
+      return b.emission;
+    default:
+      return group >= 0 && group < b.group_count ? b.group[size_t(group)] : Color(0.f);
   }
 }
 

@@ -48,8 +48,17 @@ struct LightBreakdown {
 // Which part of a breakdown an effect node reads (its `component` parameter).
 struct Component {
   enum class Kind : uint8_t {
-    total, direct, indirect, diffuse, specular, direct_diffuse, direct_specular, indirect_diffuse,
-    indirect_specular, emission, group
+    total,
+    direct,
+    indirect,
+    diffuse,
+    specular,
+    direct_diffuse,
+    direct_specular,
+    indirect_diffuse,
+    indirect_specular,
+    emission,
+    group
   } kind = Kind::total;
   int group = -1;  // Kind::group: index into the scene's light-group names
 

@@ -121,9 +121,9 @@ void check_frame(const EffectScene& scene, const film::EffectFrame& frame, const
                          "); re-render it or use path A");
   }
   if (frame.width != w.desc.film.width || frame.height != w.desc.film.height)
-    throw InputError(frame_path, "", "is " + std::to_string(frame.width) + "x" + std::to_string(frame.height) +
-                                         ", the scene " + std::to_string(w.desc.film.width) + "x" +
-                                         std::to_string(w.desc.film.height));
+    throw InputError(frame_path, "",
+                     "is " + std::to_string(frame.width) + "x" + std::to_string(frame.height) + ", the scene " +
+                         std::to_string(w.desc.film.width) + "x" + std::to_string(w.desc.film.height));
   check_programs_for_frame(scene);
   bool effects = false;
   for (const EffectProgram& p : scene.programs) effects = effects || p.has_effects();
@@ -132,8 +132,7 @@ void check_frame(const EffectScene& scene, const film::EffectFrame& frame, const
                      "missing: the effect nodes read it (render the frame with --set film.effect_channels=true)");
   std::vector<int> groups = frame_groups(w, frame);
   for (size_t g = 0; g < groups.size(); ++g)
-    if (groups[g] < 0)
-      throw InputError(frame_path, "channel light." + w.light_group_names[g] + ".R", "missing");
+    if (groups[g] < 0) throw InputError(frame_path, "channel light." + w.light_group_names[g] + ".R", "missing");
 }
 
 BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFrame& f, int spp, int threads,

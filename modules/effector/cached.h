@@ -9,7 +9,6 @@
 #include "film/effect_frame.h"
 #include "film/film.h"
 
-
 namespace nytr::effector {
 
 // The breakdown of pixel `pixel` (row-major index) from the frame (README.md table): fx.*, emission,

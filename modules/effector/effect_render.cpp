@@ -47,8 +47,10 @@ EffectScene load_effect_scene(scene::SceneDesc desc, const ProgressFn& progress)
   size_t i = 0;
   for (const auto& [name, m] : w.desc.materials) {
     auto g = effect_graphs.find(name);
-    if (g == effect_graphs.end()) s.programs.push_back(EffectProgram::plain(w.materials[i]));
-    else s.programs.push_back(compile_effects(g->second, w.light_group_names, images));
+    if (g == effect_graphs.end())
+      s.programs.push_back(EffectProgram::plain(w.materials[i]));
+    else
+      s.programs.push_back(compile_effects(g->second, w.light_group_names, images));
     ++i;
   }
   for (; i < w.materials.size(); ++i) s.programs.push_back(EffectProgram::plain(w.materials[i]));
@@ -82,15 +84,16 @@ struct EffectJob {
   EffectOptions options;
   film::FilmLayout layout;
   // Filled between the two batches.
-  BigVector<float> outline;           // coverage per pixel
-  std::vector<Color> outline_color;   // per pixel
+  BigVector<float> outline;          // coverage per pixel
+  std::vector<Color> outline_color;  // per pixel
 };
 
 std::shared_ptr<const EffectJob> job_of(polatsk::TaskContext& ctx, polatsk::BlobId id) {
-  return ctx.blobs().materialise<EffectJob>(id, [](const polatsk::BlobStore::Bytes&) -> std::shared_ptr<const EffectJob> {
-    // Rebuilding the scene from its blob is the cluster backend's job; locally it is pre-seeded.
-    throw RuntimeError("effect tasks: the scene is not available in this process");
-  });
+  return ctx.blobs().materialise<EffectJob>(
+      id, [](const polatsk::BlobStore::Bytes&) -> std::shared_ptr<const EffectJob> {
+        // Rebuilding the scene from its blob is the cluster backend's job; locally it is pre-seeded.
+        throw RuntimeError("effect tasks: the scene is not available in this process");
+      });
 }
 
 // The id most samples saw; escaped samples vote for the background, ties go to the smaller id (as
@@ -216,8 +219,8 @@ EffectStats render_effects(const EffectScene& scene, film::Film& film, GBuffer* 
   register_effect_tasks();
   const render::World& w = *scene.world;
   if (w.light_group_names.size() > size_t(kMaxLightGroups))
-    throw InputError(w.desc.file, "/light_groups", "nytr-effect handles at most " + std::to_string(kMaxLightGroups) +
-                                                       " light groups");
+    throw InputError(w.desc.file, "/light_groups",
+                     "nytr-effect handles at most " + std::to_string(kMaxLightGroups) + " light groups");
   if (options.spp < 1) throw UsageError("samples per pixel must be at least 1");
   EffectStats stats;
   auto start = std::chrono::steady_clock::now();
@@ -241,7 +244,8 @@ EffectStats render_effects(const EffectScene& scene, film::Film& film, GBuffer* 
     for (int x = 0; x < W; x += T) tiles.push_back({id, x, y, std::min(W, x + T), std::min(H, y + T)});
   auto batch = [&](const char* name) {
     std::vector<polatsk::Task> tasks;
-    for (const TileArgs& t : tiles) tasks.push_back({name, polatsk::TaskArgs::of(t), float((t.x1 - t.x0) * (t.y1 - t.y0))});
+    for (const TileArgs& t : tiles)
+      tasks.push_back({name, polatsk::TaskArgs::of(t), float((t.x1 - t.x0) * (t.y1 - t.y0))});
     return tasks;
   };
 
@@ -255,7 +259,8 @@ EffectStats render_effects(const EffectScene& scene, film::Film& film, GBuffer* 
       [&](polatsk::TaskId tid, std::vector<uint8_t> result) {
         const TileArgs& t = tiles[tid];
         std::vector<GPixel> px = polatsk::result_as_vector<GPixel>(result);
-        if (px.size() != size_t(t.x1 - t.x0) * size_t(t.y1 - t.y0)) throw RuntimeError("effect.gbuffer: malformed result");
+        if (px.size() != size_t(t.x1 - t.x0) * size_t(t.y1 - t.y0))
+          throw RuntimeError("effect.gbuffer: malformed result");
         size_t k = 0;
         for (int y = t.y0; y < t.y1; ++y)
           for (int x = t.x0; x < t.x1; ++x, ++k) {

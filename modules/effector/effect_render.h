@@ -43,8 +43,8 @@ EffectScene load_effect_scene(scene::SceneDesc desc, const ProgressFn& progress 
 
 struct EffectOptions {
   int threads = 0;
-  int spp = 4;          // camera samples per pixel
-  int max_depth = 8;    // reflection / refraction bounces
+  int spp = 4;        // camera samples per pixel
+  int max_depth = 8;  // reflection / refraction bounces
   int tile_size = 32;
 };
 

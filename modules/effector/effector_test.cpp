@@ -7,9 +7,9 @@
 #include "core/error.h"
 #include "effector/breakdown.h"
 #include "effector/cached.h"
-#include "film/film.h"
 #include "effector/effects.h"
 #include "effector/outline.h"
+#include "film/film.h"
 #include "pbs/graph.h"
 
 namespace nytr::effector {
@@ -249,8 +249,9 @@ TEST(EffectProgram, TextureColourGoesThroughThePhysicalTextures) {
 
 TEST(EffectProgram, PlainMaterialIsItsTotal) {
   pbs::TextureFiles images;
-  pbs::CompiledMaterial m = pbs::compile_material(json::parse(R"({"nodes": {"d": {"type": "lambert"}}, "output": "d"})"),
-                                                  "d", "s.json", "/materials/d", ".", images);
+  pbs::CompiledMaterial m =
+      pbs::compile_material(json::parse(R"({"nodes": {"d": {"type": "lambert"}}, "output": "d"})"), "d", "s.json",
+                            "/materials/d", ".", images);
   EffectProgram p = EffectProgram::plain(m);
   EXPECT_FALSE(p.has_effects());
   LightBreakdown b;
@@ -311,15 +312,18 @@ TEST(EffectProgram, Errors) {
   expect_input_error(R"({"nodes": {"t": {"type": "constant", "value": 3}, )" + d +
                          R"("p": {"type": "toon_ramp", "input": "d", "bands": "t"}}, "output": "p"})",
                      {}, "/materials/m/nodes/p/bands", "must be a constant number");
-  expect_input_error(R"({"nodes": {)" + d + R"("p": {"type": "toon_ramp", "input": "d", "bands": 2.5}}, "output": "p"})", {},
-                     "/materials/m/nodes/p/bands", "expected an integer");
-  expect_input_error(R"({"nodes": {)" + d + R"("p": {"type": "posterize", "input": "d", "levels": 1}}, "output": "p"})", {},
-                     "/materials/m/nodes/p/levels", "outside");
-  expect_input_error(R"({"nodes": {)" + d + R"("p": {"type": "toon_ramp", "input": "d", "component": "group:sun"}}, "output": "p"})",
-                     {"key"}, "/materials/m/nodes/p/component", "unknown light group 'sun'");
-  expect_input_error(R"({"nodes": {)" + d +
-                         R"("o": {"type": "outline", "input": "d"}, "t": {"type": "tint", "input": "o"}}, "output": "t"})",
-                     {}, "/materials/m/nodes/o", "must be the material's output");
+  expect_input_error(
+      R"({"nodes": {)" + d + R"("p": {"type": "toon_ramp", "input": "d", "bands": 2.5}}, "output": "p"})", {},
+      "/materials/m/nodes/p/bands", "expected an integer");
+  expect_input_error(R"({"nodes": {)" + d + R"("p": {"type": "posterize", "input": "d", "levels": 1}}, "output": "p"})",
+                     {}, "/materials/m/nodes/p/levels", "outside");
+  expect_input_error(
+      R"({"nodes": {)" + d + R"("p": {"type": "toon_ramp", "input": "d", "component": "group:sun"}}, "output": "p"})",
+      {"key"}, "/materials/m/nodes/p/component", "unknown light group 'sun'");
+  expect_input_error(
+      R"({"nodes": {)" + d +
+          R"("o": {"type": "outline", "input": "d"}, "t": {"type": "tint", "input": "o"}}, "output": "t"})",
+      {}, "/materials/m/nodes/o", "must be the material's output");
   expect_input_error(R"({"nodes": {)" + d +
                          R"("t": {"type": "tint", "input": "d"}, "a": {"type": "add", "a": "t", "b": "d"},
                             "p": {"type": "posterize", "input": "a"}}, "output": "p"})",
@@ -328,14 +332,19 @@ TEST(EffectProgram, Errors) {
 
 TEST(EffectProgram, WrongValueTypesAreRefusedAtParse) {
   // The graph validator checks effect parameters against the registry like any node's.
-  EXPECT_THROW(parse(R"({"nodes": {"d": {"type": "lambert"}, "p": {"type": "toon_ramp", "input": "d", "bands": [1, 2]}}, "output": "p"})"),
-               InputError);
+  EXPECT_THROW(
+      parse(
+          R"({"nodes": {"d": {"type": "lambert"}, "p": {"type": "toon_ramp", "input": "d", "bands": [1, 2]}}, "output": "p"})"),
+      InputError);
   EXPECT_THROW(parse(R"({"nodes": {"d": {"type": "lambert"}, "p": {"type": "toon_ramp", "input": 3}}, "output": "p"})"),
                InputError);
-  EXPECT_THROW(parse(R"({"nodes": {"d": {"type": "lambert"}, "p": {"type": "hatching", "input": "d", "cross": 1}}, "output": "p"})"),
-               InputError);
-  EXPECT_THROW(parse(R"({"nodes": {"d": {"type": "lambert"}, "p": {"type": "toonramp", "input": "d"}}, "output": "p"})"),
-               InputError);
+  EXPECT_THROW(
+      parse(
+          R"({"nodes": {"d": {"type": "lambert"}, "p": {"type": "hatching", "input": "d", "cross": 1}}, "output": "p"})"),
+      InputError);
+  EXPECT_THROW(
+      parse(R"({"nodes": {"d": {"type": "lambert"}, "p": {"type": "toonramp", "input": "d"}}, "output": "p"})"),
+      InputError);
 }
 
 TEST(EffectProgram, PhysicalTreeKeepsTheRootsSubtree) {
@@ -411,7 +420,7 @@ TEST(Outline, SilhouetteCoverageIsWidthMinusDistance) {
     EXPECT_EQ(cov[g.index(3, y)], 1.f);   // edge pixel (D = 0)
     EXPECT_EQ(cov[g.index(2, y)], 0.5f);  // D = 1
     EXPECT_EQ(cov[g.index(1, y)], 0.f);
-    EXPECT_EQ(cov[g.index(4, y)], 0.f);   // the background has no outline
+    EXPECT_EQ(cov[g.index(4, y)], 0.f);  // the background has no outline
   }
   // Without an outline on material 0 nothing is drawn.
   for (float c : outline_coverage(g, {nullptr})) EXPECT_EQ(c, 0.f);

@@ -127,18 +127,34 @@ Color EffectProgram::evaluate(const LightBreakdown* light, const EffectPoint& pt
     const LightBreakdown& L = light[size_t(n.light_root)];
     Color p = n.component.select(in, L), e(0.f);
     switch (n.type) {
-      case EffectType::toon_ramp: e = toon_ramp(p, L.albedo, n.toon); break;
-      case EffectType::posterize: e = posterize(p, n.levels, n.range); break;
-      case EffectType::shadow_emphasis: e = shadow_emphasis(p, L.shadow_term(), color(n.color, pt.sp), n.a); break;
-      case EffectType::indirect_boost: e = n.a * color(n.color, pt.sp) * p; break;
+      case EffectType::toon_ramp:
+        e = toon_ramp(p, L.albedo, n.toon);
+        break;
+      case EffectType::posterize:
+        e = posterize(p, n.levels, n.range);
+        break;
+      case EffectType::shadow_emphasis:
+        e = shadow_emphasis(p, L.shadow_term(), color(n.color, pt.sp), n.a);
+        break;
+      case EffectType::indirect_boost:
+        e = n.a * color(n.color, pt.sp) * p;
+        break;
       case EffectType::rim:
         // Additive: the rim light comes on top of the whole input.
         result[i] = in + rim_light(pt.sp.N, pt.wo, color(n.color, pt.sp), n.a, n.b);
         continue;
-      case EffectType::tint: e = tint(p, color(n.color, pt.sp), n.a); break;
-      case EffectType::multiply: e = multiply(p, color(n.color, pt.sp), n.a); break;
-      case EffectType::screen: e = screen(p, color(n.color, pt.sp), n.a); break;
-      case EffectType::overlay: e = overlay(p, color(n.color, pt.sp), n.a); break;
+      case EffectType::tint:
+        e = tint(p, color(n.color, pt.sp), n.a);
+        break;
+      case EffectType::multiply:
+        e = multiply(p, color(n.color, pt.sp), n.a);
+        break;
+      case EffectType::screen:
+        e = screen(p, color(n.color, pt.sp), n.a);
+        break;
+      case EffectType::overlay:
+        e = overlay(p, color(n.color, pt.sp), n.a);
+        break;
       case EffectType::hatching:
         e = mix(p, color(n.color, pt.sp), hatching_ink(pt.film, darkness(p, n.range), n.a, n.b, n.cross));
         break;
@@ -167,7 +183,8 @@ using json = nlohmann::json;
 
 class EffectCompiler {
  public:
-  EffectCompiler(const pbs::Graph& g, const std::vector<std::string>& groups, pbs::TextureFiles& files, EffectProgram& p)
+  EffectCompiler(const pbs::Graph& g, const std::vector<std::string>& groups, pbs::TextureFiles& files,
+                 EffectProgram& p)
       : g_(g), groups_(groups), files_(files), p_(p), textures_(g, files, p.textures) {}
 
   InputError fail(const std::string& node, const std::string& param, const std::string& msg) const {
@@ -177,11 +194,13 @@ class EffectCompiler {
   float scalar(const pbs::Node& n, const std::string& param, float lo, float hi, bool lo_open = false) const {
     const pbs::Input& in = n.inputs.at(param);
     if (in.connected)
-      throw fail(n.name, param, "effect parameter '" + param + "' of '" + n.name + "' must be a constant number, not a texture");
+      throw fail(n.name, param,
+                 "effect parameter '" + param + "' of '" + n.name + "' must be a constant number, not a texture");
     float v = in.value.get<float>();
     if (!(v >= lo && v <= hi) || (lo_open && v == lo))
-      throw fail(n.name, param, "value " + std::to_string(v) + " outside " + (lo_open ? "(" : "[") + std::to_string(lo) +
-                                    ", " + std::to_string(hi) + "]");
+      throw fail(n.name, param,
+                 "value " + std::to_string(v) + " outside " + (lo_open ? "(" : "[") + std::to_string(lo) + ", " +
+                     std::to_string(hi) + "]");
     return v;
   }
 
@@ -194,7 +213,8 @@ class EffectCompiler {
   Color constant_color(const pbs::Node& n, const std::string& param) const {
     const pbs::Input& in = n.inputs.at(param);
     if (in.connected)
-      throw fail(n.name, param, "effect parameter '" + param + "' of '" + n.name + "' must be a constant colour, not a texture");
+      throw fail(n.name, param,
+                 "effect parameter '" + param + "' of '" + n.name + "' must be a constant colour, not a texture");
     return in.value.is_number() ? Color(in.value.get<float>())
                                 : Color(in.value[0].get<float>(), in.value[1].get<float>(), in.value[2].get<float>());
   }
@@ -219,9 +239,9 @@ class EffectCompiler {
       for (const auto& [param, in] : n.inputs) {
         if (!in.connected) continue;
         if (g_.nodes.at(in.node).spec->kind == pbs::NodeKind::effector)
-          throw fail(name, param, "light-integration node '" + name + "' takes the effector result of '" + in.node +
-                                      "'; effect results may feed only effector nodes (path " + in.node + " -> " +
-                                      name + ")");
+          throw fail(name, param,
+                     "light-integration node '" + name + "' takes the effector result of '" + in.node +
+                         "'; effect results may feed only effector nodes (path " + in.node + " -> " + name + ")");
         walk(in.node);
       }
     };
@@ -237,16 +257,17 @@ class EffectCompiler {
       pbs::Graph sub = g_;
       sub.output = name;
       if (p_.roots.size() >= EffectProgram::kMaxRoots)
-        throw fail(name, "", "too many light-integration nodes read by effect nodes in one material (at most " +
-                                 std::to_string(EffectProgram::kMaxRoots) + ")");
+        throw fail(name, "",
+                   "too many light-integration nodes read by effect nodes in one material (at most " +
+                       std::to_string(EffectProgram::kMaxRoots) + ")");
       p_.roots.push_back(std::make_shared<pbs::CompiledMaterial>(pbs::compile(sub, files_)));
       p_.root_names.push_back(name);
       return done_[name] = {true, int(p_.roots.size() - 1)};
     }
     const std::string& type = n.spec->type;
     if (type == "outline")
-      throw fail(name, "", "an outline is image space and must be the material's output ('" + name +
-                               "' feeds another node)");
+      throw fail(name, "",
+                 "an outline is image space and must be the material's output ('" + name + "' feeds another node)");
     auto input = visit(n.inputs.at("input").node);
     EffectNode e;
     e.name = name;
@@ -283,10 +304,10 @@ class EffectCompiler {
       e.a = scalar(n, "width", 0.f, 1.f, true);
       e.b = scalar(n, "intensity", 0.f, 1e30f);
     } else if (type == "tint" || type == "multiply" || type == "screen" || type == "overlay") {
-      e.type = type == "tint" ? EffectType::tint
+      e.type = type == "tint"       ? EffectType::tint
                : type == "multiply" ? EffectType::multiply
-               : type == "screen" ? EffectType::screen
-                                  : EffectType::overlay;
+               : type == "screen"   ? EffectType::screen
+                                    : EffectType::overlay;
       e.color = color(n, "color");
       e.a = scalar(n, "amount", 0.f, 1.f);
     } else if (type == "hatching") {
@@ -349,7 +370,8 @@ EffectProgram compile_effects(const pbs::Graph& graph, const std::vector<std::st
 nlohmann::json physical_tree(const pbs::Graph& graph, const nlohmann::json& tree) {
   // Every effect node has one light input, so the chain below the output ends in one root.
   std::string root = graph.output;
-  while (graph.nodes.at(root).spec->kind == pbs::NodeKind::effector) root = graph.nodes.at(root).inputs.at("input").node;
+  while (graph.nodes.at(root).spec->kind == pbs::NodeKind::effector)
+    root = graph.nodes.at(root).inputs.at("input").node;
   std::set<std::string> keep;
   std::function<void(const std::string&)> walk = [&](const std::string& name) {
     if (!keep.insert(name).second) return;

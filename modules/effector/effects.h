@@ -8,14 +8,13 @@
 #pragma once
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/math.h"
 #include "effector/breakdown.h"
-#include <nlohmann/json.hpp>
-
 #include "pbs/material.h"
 
 namespace nytr::pbs {
@@ -52,7 +51,17 @@ float darkness(const Color& p, float range);
 // ---- compiled form ------------------------------------------------------------------------------
 
 enum class EffectType : uint8_t {
-  toon_ramp, posterize, shadow_emphasis, indirect_boost, rim, tint, multiply, screen, overlay, hatching, halftone
+  toon_ramp,
+  posterize,
+  shadow_emphasis,
+  indirect_boost,
+  rim,
+  tint,
+  multiply,
+  screen,
+  overlay,
+  hatching,
+  halftone
 };
 
 struct EffectNode {

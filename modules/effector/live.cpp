@@ -1,7 +1,7 @@
 #include "effector/live.h"
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <memory>
 
 #include "core/error.h"

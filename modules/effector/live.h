@@ -13,7 +13,7 @@ namespace nytr::effector {
 struct LiveOptions {
   int threads = 0;
   int tile_size = 32;
-  int spp = 4;  // screen-space effect positions per pixel (as cached's --spp); film.spp is the physical one
+  int spp = 4;        // screen-space effect positions per pixel (as cached's --spp); film.spp is the physical one
   int max_depth = 8;  // mirror and glass bounces followed to the surfaces they show (through_specular.h)
 };
 

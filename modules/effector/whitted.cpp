@@ -46,8 +46,10 @@ LightBreakdown WhittedTracer::shade(const render::SurfaceInteraction& si, const 
 
   const Color Le = view.Le;
   b.emission = Le;
-  if (si.light >= 0) to_group(int(world_.lights[size_t(si.light)].group), Le);
-  else to_group(0, Le);
+  if (si.light >= 0)
+    to_group(int(world_.lights[size_t(si.light)].group), Le);
+  else
+    to_group(0, Le);
 
   const bool diffuse = luminance(vr.diffuse) > 0.f, glossy = luminance(vr.specular) > 0.f;
   if (diffuse || glossy) {
@@ -90,7 +92,8 @@ LightBreakdown WhittedTracer::shade(const render::SurfaceInteraction& si, const 
           E_normal = Le_l * (l.area * std::abs(cos_l) / (dist * dist));
           break;
         }
-        default: continue;  // environments: the ambient term
+        default:
+          continue;  // environments: the ambient term
       }
       float cos_i = glm::dot(N, wi);
       if (cos_i <= 0.f || glm::dot(Ng, wi) <= 0.f) continue;
@@ -118,7 +121,8 @@ LightBreakdown WhittedTracer::shade(const render::SurfaceInteraction& si, const 
     LightBreakdown sub;
     bool h;
     render::SurfaceInteraction s2;
-    Color c = trace(world_.spawn(si.P, si.Ng, lobes.wi[k]), cone, film, depth + 1, &sub, &h, &s2, rays) * lobes.weight[k];
+    Color c =
+        trace(world_.spawn(si.P, si.Ng, lobes.wi[k]), cone, film, depth + 1, &sub, &h, &s2, rays) * lobes.weight[k];
     b.indirect_specular += c;
     add_to_groups(b, c, sub);
   }

@@ -42,8 +42,12 @@ uint32_t cryptomatte_hash(std::string_view name) {
   const uint8_t* tail = data + 4 * blocks;
   uint32_t k = 0;
   switch (len & 3) {
-    case 3: k ^= uint32_t(tail[2]) << 16; [[fallthrough]];
-    case 2: k ^= uint32_t(tail[1]) << 8; [[fallthrough]];
+    case 3:
+      k ^= uint32_t(tail[2]) << 16;
+      [[fallthrough]];
+    case 2:
+      k ^= uint32_t(tail[1]) << 8;
+      [[fallthrough]];
     case 1:
       k ^= tail[0];
       k *= c1;

@@ -37,18 +37,18 @@ uint16_t float_to_half(float f);
 
 // One pixel of the effect part. The field order is the file's channel order below.
 struct EffectPixel {
-  float rgb[3];       // R G B: the beauty
-  float alpha;        // A
-  float depth;        // depth.Z (+inf where no sample hit)
-  float P[3];         // P.X/Y/Z
+  float rgb[3];                     // R G B: the beauty
+  float alpha;                      // A
+  float depth;                      // depth.Z (+inf where no sample hit)
+  float P[3];                       // P.X/Y/Z
   uint32_t object_id, material_id;  // id.object, id.material: the majority ids (kBackgroundId: none)
-  uint16_t N[3];      // N.X/Y/Z (half)
-  uint16_t emission[3];  // emission.R/G/B (half)
-  uint16_t fx[6][3];  // fx.direct_diffuse ... fx.albedo .R/G/B (half), in kEffectLayers order
+  uint16_t N[3];                    // N.X/Y/Z (half)
+  uint16_t emission[3];             // emission.R/G/B (half)
+  uint16_t fx[6][3];                // fx.direct_diffuse ... fx.albedo .R/G/B (half), in kEffectLayers order
 };
 
 // The fx layers, in EffectPixel::fx order.
-inline constexpr const char* kEffectLayers[6] = {"fx.direct_diffuse",   "fx.direct_specular", "fx.indirect_diffuse",
+inline constexpr const char* kEffectLayers[6] = {"fx.direct_diffuse",    "fx.direct_specular", "fx.indirect_diffuse",
                                                  "fx.indirect_specular", "fx.unshadowed",      "fx.albedo"};
 // The part's name in a multi-part frame.
 inline constexpr const char* kEffectPartName = "nytr.effect";

@@ -17,7 +17,6 @@ namespace nytr::film {
 // ---------------------------------------------------------------------------------------------
 // IdList
 
-
 void Film::IdList::add(uint32_t id, uint32_t count) {
   IdEntry* d = mutable_data();
   uint32_t i = 0;
@@ -57,8 +56,10 @@ void Film::IdList::assign(const IdList& o) {
 void Film::IdList::steal(IdList& o) noexcept {
   size_ = o.size_;
   capacity_ = o.capacity_;
-  if (o.capacity_ > kInline) heap_ = o.heap_;
-  else std::copy(o.inline_, o.inline_ + kInline, inline_);
+  if (o.capacity_ > kInline)
+    heap_ = o.heap_;
+  else
+    std::copy(o.inline_, o.inline_ + kInline, inline_);
   o.size_ = 0;
   o.capacity_ = kInline;
 }
@@ -79,8 +80,8 @@ constexpr int kMaxSize = 65536;
 // Empty string when valid, otherwise what is wrong.
 std::string layout_problem(const FilmLayout& layout) {
   if (layout.width <= 0 || layout.height <= 0 || layout.width > kMaxSize || layout.height > kMaxSize)
-    return "film size " + std::to_string(layout.width) + "x" + std::to_string(layout.height) +
-           " is not within 1.." + std::to_string(kMaxSize);
+    return "film size " + std::to_string(layout.width) + "x" + std::to_string(layout.height) + " is not within 1.." +
+           std::to_string(kMaxSize);
   std::set<std::string> seen;
   for (const auto& g : layout.light_groups) {
     if (g.empty()) return "empty light-group name";
@@ -169,9 +170,9 @@ void Film::add_sample(int x, int y, const SampleRecord& s) {
 
 Film Film::tile(int x0, int y0, int x1, int y1) const {
   PixelRect r{x0, y0, x1, y1};
-  NYTR_CHECK_MSG(r.width() > 0 && r.height() > 0 && x0 >= rect_.x0 && y0 >= rect_.y0 && x1 <= rect_.x1 &&
-                     y1 <= rect_.y1,
-                 "film: tile rectangle empty or outside the film");
+  NYTR_CHECK_MSG(
+      r.width() > 0 && r.height() > 0 && x0 >= rect_.x0 && y0 >= rect_.y0 && x1 <= rect_.x1 && y1 <= rect_.y1,
+      "film: tile rectangle empty or outside the film");
   return Film(layout_, r);
 }
 
@@ -179,8 +180,8 @@ void Film::merge_tile(const Film& t) {
   if (t.layout_.width != layout_.width || t.layout_.height != layout_.height ||
       t.layout_.light_groups != layout_.light_groups || t.layout_.effect_channels != layout_.effect_channels)
     throw RuntimeError("film: cannot merge a tile of a different film layout (" + std::to_string(t.layout_.width) +
-                       "x" + std::to_string(t.layout_.height) + ", " +
-                       std::to_string(t.layout_.light_groups.size()) + " light groups)");
+                       "x" + std::to_string(t.layout_.height) + ", " + std::to_string(t.layout_.light_groups.size()) +
+                       " light groups)");
   const PixelRect& r = t.rect_;
   if (r.x0 < rect_.x0 || r.y0 < rect_.y0 || r.x1 > rect_.x1 || r.y1 > rect_.y1)
     throw RuntimeError("film: tile [" + std::to_string(r.x0) + "," + std::to_string(r.x1) + ")x[" +
@@ -238,8 +239,9 @@ class Reader {
     throw InputError(kDataName, "byte " + std::to_string(pos_), message);
   }
   void need(size_t n, const char* what) const {
-    if (n > size_ - pos_) fail(std::string("truncated: ") + what + " needs " + std::to_string(n) + " bytes, " +
-                               std::to_string(size_ - pos_) + " left");
+    if (n > size_ - pos_)
+      fail(std::string("truncated: ") + what + " needs " + std::to_string(n) + " bytes, " +
+           std::to_string(size_ - pos_) + " left");
   }
   template <class T>
   T get(const char* what) {
@@ -407,7 +409,8 @@ Color Film::channel(std::string_view name, int x, int y) const {
   }
   if (layout_.effect_channels)
     for (size_t k = 0; k < slot::fx_count; ++k)
-      if (name == slot::fx_names[k]) return mean3(d + slot::fx_base(layout_) + 3 * k, k + 1 == slot::fx_count ? hits : n);
+      if (name == slot::fx_names[k])
+        return mean3(d + slot::fx_base(layout_) + 3 * k, k + 1 == slot::fx_count ? hits : n);
   std::string valid = "beauty, alpha, emission, direct, indirect, albedo, P, N, depth";
   for (const auto& g : layout_.light_groups) valid += ", light." + g;
   if (layout_.effect_channels)
@@ -490,7 +493,8 @@ EffectFrame Film::effect_frame() const {
         for (size_t l = 0; l < slot::fx_count; ++l)
           p.fx[l][k] = float_to_half(float(d[fx + 3 * l + k] * (l + 1 == slot::fx_count ? inv_h : inv_n)));
         for (size_t g = 0; g < G; ++g)
-          f.groups[(i * G + g) * 3 + size_t(k)] = float_to_half(float(d[slot::light_groups + 3 * g + size_t(k)] * inv_n));
+          f.groups[(i * G + g) * 3 + size_t(k)] =
+              float_to_half(float(d[slot::light_groups + 3 * g + size_t(k)] * inv_n));
       }
       p.alpha = float(d[slot::alpha] * inv_n);
       p.depth = hits ? float(d[slot::depth] * inv_h) : kInfinity;

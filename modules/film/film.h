@@ -14,9 +14,9 @@
 // Threads: different pixels may be written concurrently; one pixel's samples must arrive in a fixed
 // order (sample-index order) so the image is deterministic.
 //
-// Memory: 8 bytes per accumulated value (23 + 3 per light group + 18 with effect channels) plus two 8-byte counts and two
-// 24-byte coverage lists per pixel (two entries inline, heap only for pixels that see more
-// objects). 1920x1080 without light groups is about 0.5 GB; each light group adds 50 MB.
+// Memory: 8 bytes per accumulated value (23 + 3 per light group + 18 with effect channels) plus two 8-byte counts and
+// two 24-byte coverage lists per pixel (two entries inline, heap only for pixels that see more objects). 1920x1080
+// without light groups is about 0.5 GB; each light group adds 50 MB.
 #pragma once
 
 #include <cstddef>
@@ -51,16 +51,16 @@ struct EffectSample {
 
 // What one camera sample produced; filled by the integrator.
 struct SampleRecord {
-  Color L{0.f};      // beauty radiance
-  float alpha = 0.f; // 1 if the camera ray hit a surface, 0 if it escaped
+  Color L{0.f};                                     // beauty radiance
+  float alpha = 0.f;                                // 1 if the camera ray hit a surface, 0 if it escaped
   Color emission{0.f}, direct{0.f}, indirect{0.f};  // direct + indirect + emission == L
-  const Color* light_groups = nullptr;  // layout().light_groups.size() entries summing to L; nullptr = none
-  bool hit = false;                     // the primary-hit data below is valid only when hit
+  const Color* light_groups = nullptr;              // layout().light_groups.size() entries summing to L; nullptr = none
+  bool hit = false;                                 // the primary-hit data below is valid only when hit
   float depth = 0.f;
   Vec3 P{0.f}, N{0.f};
   Color albedo{0.f};
   uint32_t object_id = 0, material_id = 0;  // indices into the name lists given to write_exr
-  const EffectSample* fx = nullptr;  // layouts with effect_channels: the breakdown (nullptr = zero)
+  const EffectSample* fx = nullptr;         // layouts with effect_channels: the breakdown (nullptr = zero)
 };
 
 // Half-open pixel rectangle [x0, x1) x [y0, y1) in full-image coordinates.
@@ -149,8 +149,7 @@ class Film {
   // in the list (id >= size) is named "object<id>" / "material<id>". Written through AtomicOutput;
   // OutputError on failure, UsageError for an attribute name OpenEXR reserves.
   void write_exr(const std::string& path, const std::vector<std::string>& object_names,
-                 const std::vector<std::string>& material_names,
-                 const std::vector<Attribute>& attributes) const;
+                 const std::vector<std::string>& material_names, const std::vector<Attribute>& attributes) const;
   // What the effector reads (film/effect_frame.h), resolved as write_exr resolves it; the film
   // must have effect_channels (NYTR_CHECK). write_exr stores exactly this as the effect part.
   EffectFrame effect_frame() const;
@@ -164,8 +163,8 @@ class Film {
 
   FilmLayout layout_;
   PixelRect rect_;
-  size_t stride_ = 0;           // doubles per pixel
-  std::vector<double> sums_;    // rect_ pixels x stride_
+  size_t stride_ = 0;             // doubles per pixel
+  std::vector<double> sums_;      // rect_ pixels x stride_
   std::vector<uint64_t> counts_;  // per pixel: samples, samples that hit
   std::vector<IdList> objects_, materials_;
 };

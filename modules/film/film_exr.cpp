@@ -1,6 +1,5 @@
 // The film's OpenEXR file (DESIGN.md §5) and its reader.
 #include <ImathBox.h>
-#include <half.h>
 #include <ImfBoxAttribute.h>
 #include <ImfChannelList.h>
 #include <ImfCompressionAttribute.h>
@@ -8,7 +7,6 @@
 #include <ImfFloatAttribute.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
-#include <ImfThreading.h>
 #include <ImfIO.h>
 #include <ImfInputFile.h>
 #include <ImfInputPart.h>
@@ -16,17 +14,19 @@
 #include <ImfLineOrderAttribute.h>
 #include <ImfMultiPartInputFile.h>
 #include <ImfMultiPartOutputFile.h>
+#include <ImfOutputFile.h>
 #include <ImfOutputPart.h>
 #include <ImfPartType.h>
-#include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
 #include <ImfStringVectorAttribute.h>
+#include <ImfThreading.h>
 #include <ImfVecAttribute.h>
+#include <half.h>
 
 #include <algorithm>
 #include <cerrno>
-#include <cstddef>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -106,9 +106,9 @@ class FileOStream : public Imf::OStream {
 
 const std::set<std::string>& reserved_attribute_names() {
   static const std::set<std::string> names = {
-      "channels", "compression", "dataWindow", "displayWindow", "lineOrder", "pixelAspectRatio",
-      "screenWindowCenter", "screenWindowWidth", "tiles", "type", "name", "version", "chunkCount",
-      "maxSamplesPerPixel", "view", "multiView"};
+      "channels",           "compression",        "dataWindow", "displayWindow", "lineOrder", "pixelAspectRatio",
+      "screenWindowCenter", "screenWindowWidth",  "tiles",      "type",          "name",      "version",
+      "chunkCount",         "maxSamplesPerPixel", "view",       "multiView"};
   return names;
 }
 
@@ -120,9 +120,12 @@ void insert_attributes(Imf::Header& header, const std::vector<Film::Attribute>& 
   for (const Film::Attribute& a : attributes) {
     if (a.name.empty() || reserved.count(a.name) || header.find(a.name) != header.end() || !given.insert(a.name).second)
       throw UsageError("film: EXR attribute name '" + a.name + "' is empty, reserved by OpenEXR or nytr, or repeated");
-    if (const auto* s = std::get_if<std::string>(&a.value)) header.insert(a.name, Imf::StringAttribute(*s));
-    else if (const auto* d = std::get_if<double>(&a.value)) header.insert(a.name, Imf::DoubleAttribute(*d));
-    else header.insert(a.name, Imf::IntAttribute(std::get<int>(a.value)));
+    if (const auto* s = std::get_if<std::string>(&a.value))
+      header.insert(a.name, Imf::StringAttribute(*s));
+    else if (const auto* d = std::get_if<double>(&a.value))
+      header.insert(a.name, Imf::DoubleAttribute(*d));
+    else
+      header.insert(a.name, Imf::IntAttribute(std::get<int>(a.value)));
   }
 }
 
@@ -137,7 +140,8 @@ void write_exr_atomically(const std::string& path, const Write& write) {
     try {
       write(stream);
     } catch (const std::exception& e) {
-      throw OutputError(path, std::string("cannot write OpenEXR: ") + (stream.error().empty() ? e.what() : stream.error()));
+      throw OutputError(path,
+                        std::string("cannot write OpenEXR: ") + (stream.error().empty() ? e.what() : stream.error()));
     }
     if (!stream.close()) throw OutputError(path, "cannot write OpenEXR: " + stream.error());
   }
@@ -210,7 +214,6 @@ void crypto_ranks(const IdEntry* begin, const IdEntry* end, uint64_t samples, Id
   }
 }
 
-
 // ---------------------------------------------------------------------------------------------
 // The effect part (film/effect_frame.h): channel names and types, and the slices that map them
 // onto EffectFrame's arrays — one table for the writer and the reader.
@@ -226,18 +229,22 @@ std::vector<EffectChannel> effect_channels(const std::vector<std::string>& light
   std::vector<EffectChannel> c;
   const char* rgb[3] = {".R", ".G", ".B"};
   const char* xyz[3] = {".X", ".Y", ".Z"};
-  for (int k = 0; k < 3; ++k) c.push_back({std::string(1, "RGB"[k]), Imf::FLOAT, offsetof(EffectPixel, rgb) + 4 * k, false});
+  for (int k = 0; k < 3; ++k)
+    c.push_back({std::string(1, "RGB"[k]), Imf::FLOAT, offsetof(EffectPixel, rgb) + 4 * k, false});
   c.push_back({"A", Imf::FLOAT, offsetof(EffectPixel, alpha), false});
   c.push_back({"depth.Z", Imf::FLOAT, offsetof(EffectPixel, depth), false});
-  for (int k = 0; k < 3; ++k) c.push_back({std::string("P") + xyz[k], Imf::FLOAT, offsetof(EffectPixel, P) + 4 * k, false});
+  for (int k = 0; k < 3; ++k)
+    c.push_back({std::string("P") + xyz[k], Imf::FLOAT, offsetof(EffectPixel, P) + 4 * k, false});
   c.push_back({"id.object", Imf::UINT, offsetof(EffectPixel, object_id), false});
   c.push_back({"id.material", Imf::UINT, offsetof(EffectPixel, material_id), false});
-  for (int k = 0; k < 3; ++k) c.push_back({std::string("N") + xyz[k], Imf::HALF, offsetof(EffectPixel, N) + 2 * k, false});
+  for (int k = 0; k < 3; ++k)
+    c.push_back({std::string("N") + xyz[k], Imf::HALF, offsetof(EffectPixel, N) + 2 * k, false});
   for (int k = 0; k < 3; ++k)
     c.push_back({std::string("emission") + rgb[k], Imf::HALF, offsetof(EffectPixel, emission) + 2 * k, false});
   for (size_t l = 0; l < 6; ++l)
     for (int k = 0; k < 3; ++k)
-      c.push_back({std::string(kEffectLayers[l]) + rgb[k], Imf::HALF, offsetof(EffectPixel, fx) + 2 * (3 * l + k), false});
+      c.push_back(
+          {std::string(kEffectLayers[l]) + rgb[k], Imf::HALF, offsetof(EffectPixel, fx) + 2 * (3 * l + k), false});
   for (size_t g = 0; g < light_groups.size(); ++g)
     for (int k = 0; k < 3; ++k) c.push_back({"light." + light_groups[g] + rgb[k], Imf::HALF, 2 * (3 * g + k), true});
   return c;
@@ -277,8 +284,8 @@ void Film::write_exr(const std::string& path, const std::vector<std::string>& ob
   Imf::Header header(display, data, 1.f, Imath::V2f(0, 0), 1.f, Imf::INCREASING_Y, Imf::ZIP_COMPRESSION);
 
   // Channel order of the per-pixel value array below; OpenEXR sorts the names in the file.
-  std::vector<std::string> names = {"R", "G", "B", "A", "depth.Z", "P.X", "P.Y", "P.Z", "N.X", "N.Y", "N.Z",
-                                    "albedo.R", "albedo.G", "albedo.B"};
+  std::vector<std::string> names = {"R",   "G",   "B",   "A",   "depth.Z",  "P.X",      "P.Y",
+                                    "P.Z", "N.X", "N.Y", "N.Z", "albedo.R", "albedo.G", "albedo.B"};
   for (const char* layer : {"direct", "indirect", "emission"})
     for (const char* c : {".R", ".G", ".B"}) names.push_back(std::string(layer) + c);
   for (const auto& g : layout_.light_groups)
@@ -377,7 +384,8 @@ void Film::write_exr(const std::string& path, const std::vector<std::string>& ob
     Imf::Header effect(display, data, 1.f, Imath::V2f(0, 0), 1.f, Imf::INCREASING_Y, Imf::NO_COMPRESSION);
     effect.setName(kEffectPartName);
     effect.setType(Imf::SCANLINEIMAGE);
-    for (const EffectChannel& c : effect_channels(ef.light_groups)) effect.channels().insert(c.name, Imf::Channel(c.type));
+    for (const EffectChannel& c : effect_channels(ef.light_groups))
+      effect.channels().insert(c.name, Imf::Channel(c.type));
     effect.insert("nytr/light_groups", Imf::StringAttribute(json_text(nlohmann::json(ef.light_groups))));
     Imf::Header headers[2] = {header, effect};
     Imf::MultiPartOutputFile file(stream, headers, 2);
@@ -407,26 +415,41 @@ std::string number_text(float v) {
 
 const char* compression_name(Imf::Compression c) {
   switch (c) {
-    case Imf::NO_COMPRESSION: return "none";
-    case Imf::RLE_COMPRESSION: return "rle";
-    case Imf::ZIPS_COMPRESSION: return "zips";
-    case Imf::ZIP_COMPRESSION: return "zip";
-    case Imf::PIZ_COMPRESSION: return "piz";
-    case Imf::PXR24_COMPRESSION: return "pxr24";
-    case Imf::B44_COMPRESSION: return "b44";
-    case Imf::B44A_COMPRESSION: return "b44a";
-    case Imf::DWAA_COMPRESSION: return "dwaa";
-    case Imf::DWAB_COMPRESSION: return "dwab";
-    default: return "unknown";
+    case Imf::NO_COMPRESSION:
+      return "none";
+    case Imf::RLE_COMPRESSION:
+      return "rle";
+    case Imf::ZIPS_COMPRESSION:
+      return "zips";
+    case Imf::ZIP_COMPRESSION:
+      return "zip";
+    case Imf::PIZ_COMPRESSION:
+      return "piz";
+    case Imf::PXR24_COMPRESSION:
+      return "pxr24";
+    case Imf::B44_COMPRESSION:
+      return "b44";
+    case Imf::B44A_COMPRESSION:
+      return "b44a";
+    case Imf::DWAA_COMPRESSION:
+      return "dwaa";
+    case Imf::DWAB_COMPRESSION:
+      return "dwab";
+    default:
+      return "unknown";
   }
 }
 
 // The header attribute as text, or false for types not worth printing (the channel list).
 bool attribute_text(const Imf::Attribute& a, std::string& out) {
-  if (auto* s = dynamic_cast<const Imf::StringAttribute*>(&a)) out = s->value();
-  else if (auto* d = dynamic_cast<const Imf::DoubleAttribute*>(&a)) out = number_text(d->value());
-  else if (auto* f = dynamic_cast<const Imf::FloatAttribute*>(&a)) out = number_text(f->value());
-  else if (auto* i = dynamic_cast<const Imf::IntAttribute*>(&a)) out = std::to_string(i->value());
+  if (auto* s = dynamic_cast<const Imf::StringAttribute*>(&a))
+    out = s->value();
+  else if (auto* d = dynamic_cast<const Imf::DoubleAttribute*>(&a))
+    out = number_text(d->value());
+  else if (auto* f = dynamic_cast<const Imf::FloatAttribute*>(&a))
+    out = number_text(f->value());
+  else if (auto* i = dynamic_cast<const Imf::IntAttribute*>(&a))
+    out = std::to_string(i->value());
   else if (auto* v = dynamic_cast<const Imf::V2iAttribute*>(&a))
     out = std::to_string(v->value().x) + " " + std::to_string(v->value().y);
   else if (auto* v2 = dynamic_cast<const Imf::V2fAttribute*>(&a))
@@ -434,11 +457,14 @@ bool attribute_text(const Imf::Attribute& a, std::string& out) {
   else if (auto* b = dynamic_cast<const Imf::Box2iAttribute*>(&a))
     out = std::to_string(b->value().min.x) + " " + std::to_string(b->value().min.y) + " " +
           std::to_string(b->value().max.x) + " " + std::to_string(b->value().max.y);
-  else if (auto* c = dynamic_cast<const Imf::CompressionAttribute*>(&a)) out = compression_name(c->value());
+  else if (auto* c = dynamic_cast<const Imf::CompressionAttribute*>(&a))
+    out = compression_name(c->value());
   else if (auto* l = dynamic_cast<const Imf::LineOrderAttribute*>(&a))
     out = l->value() == Imf::INCREASING_Y ? "increasingY" : l->value() == Imf::DECREASING_Y ? "decreasingY" : "randomY";
-  else if (auto* sv = dynamic_cast<const Imf::StringVectorAttribute*>(&a)) out = json_text(nlohmann::json(sv->value()));
-  else return false;
+  else if (auto* sv = dynamic_cast<const Imf::StringVectorAttribute*>(&a))
+    out = json_text(nlohmann::json(sv->value()));
+  else
+    return false;
   return true;
 }
 
@@ -466,8 +492,9 @@ ExrImage read_exr(const std::string& path) {
     for (auto it = header.channels().begin(); it != header.channels().end(); ++it) ++channels;
     // Refuse sizes no real frame has before allocating for them (a hostile header).
     if (w > (1 << 20) || h > (1 << 20) || double(w) * double(h) * double(channels) * 4.0 > double(int64_t(1) << 36))
-      throw InputError(path, "", "image of " + std::to_string(w) + "x" + std::to_string(h) + " pixels and " +
-                                     std::to_string(channels) + " channels is too large");
+      throw InputError(path, "",
+                       "image of " + std::to_string(w) + "x" + std::to_string(h) + " pixels and " +
+                           std::to_string(channels) + " channels is too large");
     img.width = int(w);
     img.height = int(h);
     const size_t n = size_t(w) * size_t(h);
@@ -542,7 +569,8 @@ EffectFrame effect_frame_from_channels(const std::string& path, ExrImage&& img) 
     for (size_t i = 0; i < n; ++i) {
       char* dst = c.group ? reinterpret_cast<char*>(&f.groups[i * G * 3]) + c.offset
                           : reinterpret_cast<char*>(&f.pixels[i]) + c.offset;
-      if (c.type == Imf::FLOAT) std::memcpy(dst, &v[i], 4);
+      if (c.type == Imf::FLOAT)
+        std::memcpy(dst, &v[i], 4);
       else {
         uint16_t h = float_to_half(v[i]);
         std::memcpy(dst, &h, 2);
@@ -577,7 +605,8 @@ EffectFrame read_effect_frame(const std::string& path) {
     const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, hh = int64_t(dw.max.y) - dw.min.y + 1;
     if (w <= 0 || hh <= 0 || w > (1 << 20) || hh > (1 << 20) ||
         double(w) * double(hh) * (sizeof(EffectPixel) + 6.0 * 16) > double(int64_t(1) << 36))
-      throw InputError(path, where, "data window of " + std::to_string(w) + "x" + std::to_string(hh) + " pixels is not a frame's");
+      throw InputError(path, where,
+                       "data window of " + std::to_string(w) + "x" + std::to_string(hh) + " pixels is not a frame's");
     EffectFrame f;
     f.width = int(w);
     f.height = int(hh);
@@ -599,11 +628,13 @@ EffectFrame read_effect_frame(const std::string& path) {
       const Imf::Channel* ch = h.channels().findChannel(c.name);
       if (!ch) throw InputError(path, where + " channel " + c.name, "missing");
       if (ch->type != c.type || ch->xSampling != 1 || ch->ySampling != 1)
-        throw InputError(path, where + " channel " + c.name, "has another pixel type or sampling than the part's specification");
+        throw InputError(path, where + " channel " + c.name,
+                         "has another pixel type or sampling than the part's specification");
     }
     if (count != expected.size())
-      throw InputError(path, where, "has " + std::to_string(count) + " channels, its specification " +
-                                        std::to_string(expected.size()));
+      throw InputError(
+          path, where,
+          "has " + std::to_string(count) + " channels, its specification " + std::to_string(expected.size()));
     f.pixels.resize(size_t(w) * size_t(hh));
     f.groups.resize(f.pixels.size() * f.light_groups.size() * 3);
     Imf::InputPart in(*file, part);

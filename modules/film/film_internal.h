@@ -17,7 +17,7 @@ inline constexpr size_t light_groups = 23;  // 3 per group
 // Effect channels follow the light groups (offset fx_base(layout)), 3 each, in this order; the
 // last (fx.albedo) is primary-hit data.
 inline constexpr size_t fx_count = 6;
-inline constexpr const char* fx_names[fx_count] = {"fx.direct_diffuse",   "fx.direct_specular", "fx.indirect_diffuse",
+inline constexpr const char* fx_names[fx_count] = {"fx.direct_diffuse",    "fx.direct_specular", "fx.indirect_diffuse",
                                                    "fx.indirect_specular", "fx.unshadowed",      "fx.albedo"};
 inline size_t fx_base(const FilmLayout& l) { return light_groups + 3 * l.light_groups.size(); }
 }  // namespace slot

@@ -2,11 +2,11 @@
 // run, so they do not go through the image plugin, imageio.h).
 #include <png.h>
 
-#include <csetjmp>
-#include <cstdio>
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <csetjmp>
+#include <cstdio>
 #include <limits>
 
 #include "core/check.h"

@@ -7,13 +7,12 @@
 #include <ImfOutputPart.h>
 #include <ImfPartType.h>
 #include <ImfStringAttribute.h>
-#include <half.h>
-
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include <half.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <OpenImageIO/imageio.h>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -39,8 +38,7 @@ class TempDir {
  public:
   TempDir() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("nytr_film_" + std::string(info->name()) + "_" + std::to_string(getpid()));
+    path_ = fs::temp_directory_path() / ("nytr_film_" + std::string(info->name()) + "_" + std::to_string(getpid()));
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
@@ -65,8 +63,9 @@ class TempDir {
 // Deterministic pseudo-random samples: a pure function of (pixel, sample index), like the sampler.
 struct SampleGen {
   uint64_t state;
-  SampleGen(int x, int y, int i) : state(uint64_t(x) * 0x9E3779B97F4A7C15ull ^ uint64_t(y) * 0xC2B2AE3D27D4EB4Full ^
-                                         uint64_t(i) * 0x165667B19E3779F9ull) {}
+  SampleGen(int x, int y, int i)
+      : state(uint64_t(x) * 0x9E3779B97F4A7C15ull ^ uint64_t(y) * 0xC2B2AE3D27D4EB4Full ^
+              uint64_t(i) * 0x165667B19E3779F9ull) {}
   float next() {
     uint64_t z = (state += 0x9E3779B97F4A7C15ull);
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -335,7 +334,7 @@ TEST(Film, ExrRoundTripOfEveryChannel) {
   Film film(kLayout);
   render(film, 6);
   const std::vector<std::string> objects = {"floor", "teapot", "lamp", "wall", "floor"};  // "floor" twice
-  const std::vector<std::string> materials = {"wood", "porcelain"};  // material 2 has no name
+  const std::vector<std::string> materials = {"wood", "porcelain"};                       // material 2 has no name
   std::string path = dir.file("frame.exr");
   film.write_exr(path, objects, materials,
                  {{"nytr/spp", 6}, {"nytr/scene", std::string("cornell.json")}, {"nytr/time", 12.5}});
@@ -344,8 +343,9 @@ TEST(Film, ExrRoundTripOfEveryChannel) {
   ExrImage img = read_exr(path);
   ASSERT_EQ(img.width, kLayout.width);
   ASSERT_EQ(img.height, kLayout.height);
-  std::set<std::string> expected = {"R", "G", "B", "A", "depth.Z", "P.X", "P.Y", "P.Z", "N.X", "N.Y", "N.Z",
-                                    "albedo.R", "albedo.G", "albedo.B", "id.object", "id.material"};
+  std::set<std::string> expected = {"R",        "G",        "B",         "A",          "depth.Z", "P.X",
+                                    "P.Y",      "P.Z",      "N.X",       "N.Y",        "N.Z",     "albedo.R",
+                                    "albedo.G", "albedo.B", "id.object", "id.material"};
   for (std::string l : {"direct", "indirect", "emission", "light.key", "light.fill"})
     for (std::string c : {".R", ".G", ".B"}) expected.insert(l + c);
   for (std::string l : {"CryptoObject", "CryptoMaterial"})
@@ -439,7 +439,9 @@ TEST(Cryptomatte, HashesMatchPublishedReferences) {
       {"sphere", 2.79018604383e+15},
       {"plane", 3.66557617593e-11},
       {"\xd1\x80\xd0\xb0\xd0\xb2\xd0\xbd\xd0\xb8\xd0\xbd\xd0\xb0", -1.3192631212399999468e-25},
-      {"m\xc3\xa4" "dchen", 6.2361298211599995797e+25},
+      {"m\xc3\xa4"
+       "dchen",
+       6.2361298211599995797e+25},
   };
   for (const auto& [name, value] : floats)
     EXPECT_EQ(cryptomatte_id_float(cryptomatte_hash(name)), float(value)) << name;
@@ -647,7 +649,7 @@ TEST(EffectFrame, HalfConversionIsExactBothWays) {
     ASSERT_EQ(float_to_half(ours), uint16_t(b)) << b;
   }
   EXPECT_EQ(half_to_float(float_to_half(1e6f)), std::numeric_limits<float>::infinity());  // above 65504
-  EXPECT_EQ(half_to_float(float_to_half(1.f + 1.f / 4096.f)), 1.f);  // ties to even
+  EXPECT_EQ(half_to_float(float_to_half(1.f + 1.f / 4096.f)), 1.f);                       // ties to even
 }
 
 TEST(EffectFrame, LayersAreTheFilmsFxChannels) {

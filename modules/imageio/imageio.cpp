@@ -47,7 +47,8 @@ const Backend* load() {
     }
     return entry();  // never dlclosed: the backend and OpenImageIO's caches live until exit
   }
-  throw RuntimeError("cannot load the image plugin " + std::string(kPluginName) + " (OpenImageIO, GDAL); tried:" + tried);
+  throw RuntimeError("cannot load the image plugin " + std::string(kPluginName) +
+                     " (OpenImageIO, GDAL); tried:" + tried);
 }
 
 }  // namespace

@@ -37,8 +37,8 @@ class TextureCache {
   // OpenImageIO's texture(): interpolation 0..3 = smart bicubic, bicubic, bilinear, closest; wrap
   // 0..3 = periodic, clamp, black, mirror; (s, t) with t running down the image, and the footprint's
   // derivatives. Fills `channels` (1 or 3) floats; false when the lookup failed.
-  virtual bool texture(void* handle, int interpolation, int wrap, float s, float t, float dsdx, float dtdx,
-                       float dsdy, float dtdy, int channels, float* out) = 0;
+  virtual bool texture(void* handle, int interpolation, int wrap, float s, float t, float dsdx, float dtdx, float dsdy,
+                       float dtdy, int channels, float* out) = 0;
 };
 
 class Backend {
@@ -49,9 +49,9 @@ class Backend {
   virtual bool read(const std::string& path, ImageSpec* spec, std::vector<float>* pixels, std::string* error) const = 0;
   // A deflate-compressed GeoTIFF of four 8-bit planes (R, G, B, alpha) with GDAL's geotransform and
   // the CRS as WKT; `error` gets GDAL's message.
-  virtual bool write_geotiff(const std::string& path, int width, int height, const std::array<const uint8_t*, 4>& planes,
-                             const std::array<double, 6>& geotransform, const std::string& crs_wkt,
-                             const std::string& software, std::string* error) const = 0;
+  virtual bool write_geotiff(const std::string& path, int width, int height,
+                             const std::array<const uint8_t*, 4>& planes, const std::array<double, 6>& geotransform,
+                             const std::string& crs_wkt, const std::string& software, std::string* error) const = 0;
 };
 
 // The plugin's backend, loaded on the first call (thread-safe) and kept for the process's life.

@@ -89,7 +89,7 @@ TEST(ImageIO, GeoTiffCarriesTransformAndCrs) {
       "GEOGCS[\"WGS 84\",DATUM[\"WGS_1984\",SPHEROID[\"WGS 84\",6378137,298.257223563]],PRIMEM[\"Greenwich\",0],"
       "UNIT[\"degree\",0.0174532925199433]]";
   ASSERT_TRUE(imageio::backend().write_geotiff(path, 3, 2, {r.data(), g.data(), b.data(), a.data()},
-                                                {10.0, 0.5, 0.0, 50.0, 0.0, -0.5}, wkt, "test", &error))
+                                               {10.0, 0.5, 0.0, 50.0, 0.0, -0.5}, wkt, "test", &error))
       << error;
   imageio::ImageSpec spec;
   std::vector<float> px;
@@ -98,7 +98,7 @@ TEST(ImageIO, GeoTiffCarriesTransformAndCrs) {
   EXPECT_EQ(spec.channels, 4);
   EXPECT_NEAR(px[1], 20.f / 255.f, 1e-6f);
   EXPECT_FALSE(imageio::backend().write_geotiff(path + "2", 3, 2, {r.data(), g.data(), b.data(), a.data()},
-                                                 {0, 1, 0, 0, 0, -1}, "not wkt", "test", &error));
+                                                {0, 1, 0, 0, 0, -1}, "not wkt", "test", &error));
   EXPECT_NE(error.find("CRS"), std::string::npos) << error;
   fs::remove_all(fs::path(path).parent_path());
 }
@@ -110,7 +110,8 @@ TEST(ImageIO, AnExplicitPluginIsTheOnlyOneTried) {
     imageio::backend();
     ADD_FAILURE() << "loaded a plugin that does not exist";
   } catch (const RuntimeError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/libnytr_imageio.so: no such file"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/libnytr_imageio.so: no such file"), std::string::npos)
+        << e.what();
   }
   // A shared library that is not the plugin: the C library this test runs on.
   Dl_info info;

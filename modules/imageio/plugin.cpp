@@ -54,8 +54,8 @@ class OiioTextureCache final : public TextureCache {
     OIIO::TextureOpt opt;
     opt.interpmode = kInterp[std::clamp(interpolation, 0, 3)];
     opt.swrap = opt.twrap = kWrap[std::clamp(wrap, 0, 3)];
-    return ts_->texture(static_cast<OIIO::TextureSystem::TextureHandle*>(handle), ts_->get_perthread_info(), opt, s,
-                        t, dsdx, dtdx, dsdy, dtdy, channels, out);
+    return ts_->texture(static_cast<OIIO::TextureSystem::TextureHandle*>(handle), ts_->get_perthread_info(), opt, s, t,
+                        dsdx, dtdx, dsdy, dtdy, channels, out);
   }
 
  private:
@@ -92,8 +92,8 @@ class Plugin final : public Backend {
   }
 
   bool write_geotiff(const std::string& path, int width, int height, const std::array<const uint8_t*, 4>& planes,
-                     const std::array<double, 6>& geotransform, const std::string& crs_wkt,
-                     const std::string& software, std::string* error) const override {
+                     const std::array<double, 6>& geotransform, const std::string& crs_wkt, const std::string& software,
+                     std::string* error) const override {
     static std::once_flag once;
     std::call_once(once, [] { GDALAllRegister(); });
     CPLPushErrorHandler(CPLQuietErrorHandler);
@@ -121,9 +121,12 @@ class Plugin final : public Backend {
     ds->SetMetadataItem("TIFFTAG_SOFTWARE", software.c_str());
     for (int b = 0; b < 4; ++b) {
       GDALRasterBand* band = ds->GetRasterBand(b + 1);
-      band->SetColorInterpretation(b == 0 ? GCI_RedBand : b == 1 ? GCI_GreenBand : b == 2 ? GCI_BlueBand : GCI_AlphaBand);
-      if (band->RasterIO(GF_Write, 0, 0, width, height, const_cast<uint8_t*>(planes[size_t(b)]), width, height, GDT_Byte,
-                         0, 0) != CE_None)
+      band->SetColorInterpretation(b == 0   ? GCI_RedBand
+                                   : b == 1 ? GCI_GreenBand
+                                   : b == 2 ? GCI_BlueBand
+                                            : GCI_AlphaBand);
+      if (band->RasterIO(GF_Write, 0, 0, width, height, const_cast<uint8_t*>(planes[size_t(b)]), width, height,
+                         GDT_Byte, 0, 0) != CE_None)
         return fail("cannot write the pixels");
     }
     ds->FlushCache();

@@ -18,8 +18,8 @@ inline float power_heuristic(float pdf_a, float pdf_b) {
 }
 
 struct DirectSample {
-  Color L{0.f};       // contribution to add (already divided by the pdfs, MIS-weighted)
-  int light = -1;     // index of the light
+  Color L{0.f};    // contribution to add (already divided by the pdfs, MIS-weighted)
+  int light = -1;  // index of the light
   bool valid = false;
   // What the light breakdown needs: the light's direction, and the contribution as if nothing
   // shadowed it, by light sampling alone (f Li cos / pdf, unbiased on its own); set whenever the

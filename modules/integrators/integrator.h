@@ -24,8 +24,8 @@ struct World;
 namespace nytr::integrators {
 
 struct Tile {
-  int x0, y0, x1, y1;           // pixel rectangle [x0, x1) x [y0, y1)
-  uint32_t sample_begin = 0;    // sample indices [begin, end) of every pixel
+  int x0, y0, x1, y1;         // pixel rectangle [x0, x1) x [y0, y1)
+  uint32_t sample_begin = 0;  // sample indices [begin, end) of every pixel
   uint32_t sample_end = 1;
 };
 

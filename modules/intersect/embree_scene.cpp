@@ -59,7 +59,9 @@ EmbreeScene::EmbreeScene() : impl_(std::make_unique<Impl>()) {
   // single-ray BVH8 traversal was 2-3% slower per path traced sample than the AVX2 one (Cornell box,
   // 8 alternating rounds). A cap, not a requirement: machines without AVX2 still get their best ISA.
   impl_->device = rtcNewDevice("max_isa=avx2");
-  if (!impl_->device) throw RuntimeError("cannot create the Embree device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+  if (!impl_->device)
+    throw RuntimeError("cannot create the Embree device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) +
+                       ")");
   rtcSetDeviceErrorFunction(impl_->device, embree_error, nullptr);
   impl_->top = rtcNewScene(impl_->device);
   rtcSetSceneBuildQuality(impl_->top, RTC_BUILD_QUALITY_HIGH);
@@ -100,8 +102,9 @@ uint32_t EmbreeScene::add_geometry(GeometryFactory make) {
   return uint32_t(impl_->meshes.size() - 1);
 }
 
-static RTCGeometry source_geometry(RTCDevice device, const EmbreeScene::GeometryFactory& factory, const float* positions,
-                                   uint32_t vertex_count, const uint32_t* indices, uint32_t triangle_count) {
+static RTCGeometry source_geometry(RTCDevice device, const EmbreeScene::GeometryFactory& factory,
+                                   const float* positions, uint32_t vertex_count, const uint32_t* indices,
+                                   uint32_t triangle_count) {
   if (factory) return static_cast<RTCGeometry>(factory(device));
   return triangle_geometry(device, positions, vertex_count, indices, triangle_count);
 }
@@ -132,7 +135,8 @@ void EmbreeScene::commit() {
     const Impl::MeshSource& src = m.sources[p.mesh];
     unsigned id;
     if (uses[p.mesh] == 1 && p.xf == Mat4(1.f)) {
-      RTCGeometry g = source_geometry(m.device, src.factory, src.positions, src.vertex_count, src.indices, src.triangle_count);
+      RTCGeometry g =
+          source_geometry(m.device, src.factory, src.positions, src.vertex_count, src.indices, src.triangle_count);
       id = rtcAttachGeometry(m.top, g);
       rtcReleaseGeometry(g);
     } else {

@@ -42,11 +42,11 @@ struct Geometry {
   // tile (primitive) and quantised to 8 bits of the tile's height range, rounded outwards: the
   // file's levels lie row after row across the whole grid, so a walk inside one tile touched a
   // cache line (and at 16385² a page) per node row; this block is a few lines.
-  uint32_t sub_nodes = 0;                       // nodes per tile below the tile level
-  uint32_t sub_offset[16] = {};                 // index k: first node of level k in a tile's block
-  std::vector<uint8_t> sub;                     // per primitive: sub_nodes (lo, hi) byte pairs
-  std::vector<float> sub_base, sub_step;        // per primitive: height = base + q * step
-  float pad_xy = 0, pad_z = 0;                  // conservative padding of the culling boxes
+  uint32_t sub_nodes = 0;                 // nodes per tile below the tile level
+  uint32_t sub_offset[16] = {};           // index k: first node of level k in a tile's block
+  std::vector<uint8_t> sub;               // per primitive: sub_nodes (lo, hi) byte pairs
+  std::vector<float> sub_base, sub_step;  // per primitive: height = base + q * step
+  float pad_xy = 0, pad_z = 0;            // conservative padding of the culling boxes
 
   float z(uint32_t x, uint32_t y) const { return hf.heights[uint64_t(y) * hf.width + x] * hf.z_scale; }
   bool valid(uint32_t x, uint32_t y) const { return !is_nodata(hf.nodata, uint64_t(y) * hf.width + x); }
@@ -69,7 +69,8 @@ inline float dequantise(float base, float step, uint32_t q) { return base + floa
 inline bool sub_range(const Geometry& g, uint32_t prim, uint32_t ti, uint32_t tj, uint32_t k, uint32_t i, uint32_t j,
                       float& lo, float& hi) {
   const uint32_t side = 1u << (g.tile_level - k);
-  const uint8_t* q = g.sub.data() + 2 * (size_t(prim) * g.sub_nodes + g.sub_offset[k] + (j - tj * side) * side + (i - ti * side));
+  const uint8_t* q =
+      g.sub.data() + 2 * (size_t(prim) * g.sub_nodes + g.sub_offset[k] + (j - tj * side) * side + (i - ti * side));
   if (q[0] > q[1]) return false;
   lo = dequantise(g.sub_base[prim], g.sub_step[prim], q[0]);
   hi = dequantise(g.sub_base[prim], g.sub_step[prim], q[1]);
@@ -87,7 +88,8 @@ struct RayPre {
       d[a] = dir[a];
       inv[a] = 1.f / dir[a];  // +-inf for axis-parallel rays: the boxes are padded, so no 0 * inf
     }
-    kz = std::fabs(d[0]) > std::fabs(d[1]) ? (std::fabs(d[0]) > std::fabs(d[2]) ? 0 : 2) : (std::fabs(d[1]) > std::fabs(d[2]) ? 1 : 2);
+    kz = std::fabs(d[0]) > std::fabs(d[1]) ? (std::fabs(d[0]) > std::fabs(d[2]) ? 0 : 2)
+                                           : (std::fabs(d[1]) > std::fabs(d[2]) ? 1 : 2);
     kx = (kz + 1) % 3;
     ky = (kx + 1) % 3;
     if (d[kz] < 0) std::swap(kx, ky);
@@ -180,7 +182,8 @@ bool intersect_cell(const Geometry& g, const RayPre& r, uint32_t x, uint32_t y, 
 }
 
 // Front-to-back walk of the min-max quadtree below tile node (ti, tj). `tfar` shrinks with each hit.
-bool traverse_tile(const Geometry& g, const RayPre& r, uint32_t prim, float tnear, float& tfar, CellHit& hit, bool any) {
+bool traverse_tile(const Geometry& g, const RayPre& r, uint32_t prim, float tnear, float& tfar, CellHit& hit,
+                   bool any) {
   const uint32_t tile = g.tiles[prim];
   struct Entry {
     float t;

@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include <glm/gtc/matrix_transform.hpp>
 #include <cstdio>
+#include <glm/gtc/matrix_transform.hpp>
 #include <random>
 
 #include "heightmap/nyh.h"
@@ -145,7 +145,8 @@ TEST(HeightmapIntersect, AgreesWithBruteForceOnRandomGrids) {
       EXPECT_NEAR(hit.t, ref.t, 1e-4 * std::max(1.0, ref.t)) << "grid " << grid << " ray " << k;
       if (hit.primitive != ref.primitive) {
         // Two triangles at (nearly) the same distance: must be a shared edge.
-        EXPECT_LT(ref.edge, 1e-3) << "grid " << grid << " ray " << k << " prim " << hit.primitive << " vs " << ref.primitive;
+        EXPECT_LT(ref.edge, 1e-3) << "grid " << grid << " ray " << k << " prim " << hit.primitive << " vs "
+                                  << ref.primitive;
         ++edge_cases;
         continue;
       }

@@ -85,12 +85,18 @@ void LightSet::add(Light light) {
 
 float LightSet::power(const Light& l) const {
   switch (l.type) {
-    case LightType::point: return 4.f * kPi * luminance(l.intensity);
-    case LightType::spot: return 2.f * kPi * (1.f - 0.5f * (l.cos_inner + l.cos_outer)) * luminance(l.intensity);
-    case LightType::directional: return kPi * radius_ * radius_ * luminance(l.irradiance);
-    case LightType::constant_environment: return 4.f * kPi * kPi * radius_ * radius_ * luminance(l.radiance);
-    case LightType::image_environment: return 4.f * kPi * kPi * radius_ * radius_ * luminance(l.env->average());
-    default: return (l.two_sided ? 2.f : 1.f) * kPi * l.area * luminance(l.material->average_emission());
+    case LightType::point:
+      return 4.f * kPi * luminance(l.intensity);
+    case LightType::spot:
+      return 2.f * kPi * (1.f - 0.5f * (l.cos_inner + l.cos_outer)) * luminance(l.intensity);
+    case LightType::directional:
+      return kPi * radius_ * radius_ * luminance(l.irradiance);
+    case LightType::constant_environment:
+      return 4.f * kPi * kPi * radius_ * radius_ * luminance(l.radiance);
+    case LightType::image_environment:
+      return 4.f * kPi * kPi * radius_ * radius_ * luminance(l.env->average());
+    default:
+      return (l.two_sided ? 2.f : 1.f) * kPi * l.area * luminance(l.material->average_emission());
   }
 }
 
@@ -205,14 +211,17 @@ float LightSet::pdf_Li(const Light& l, const Vec3& p, const Vec3& wi, float dist
     case LightType::directional:
       if (l.cos_max >= 1.f) return 0.f;
       return glm::dot(wi, l.axis) >= l.cos_max ? sampling::uniform_cone_pdf(l.cos_max) : 0.f;
-    case LightType::constant_environment: return sampling::uniform_sphere_pdf();
-    case LightType::image_environment: return l.env->pdf(wi);
+    case LightType::constant_environment:
+      return sampling::uniform_sphere_pdf();
+    case LightType::image_environment:
+      return l.env->pdf(wi);
     case LightType::triangle: {
       float cos_l = std::abs(glm::dot(wi, l.normal));
       if (!(cos_l > 1e-7f)) return 0.f;
       return dist * dist / (cos_l * l.area);
     }
-    default: return 0.f;
+    default:
+      return 0.f;
   }
 }
 
@@ -224,13 +233,16 @@ Color LightSet::environment_Le(const Vec3& dir) const {
 
 Color LightSet::escaped_Le(const Light& l, const Vec3& dir) const {
   switch (l.type) {
-    case LightType::constant_environment: return l.radiance;
-    case LightType::image_environment: return l.env->eval(dir);
+    case LightType::constant_environment:
+      return l.radiance;
+    case LightType::image_environment:
+      return l.env->eval(dir);
     case LightType::directional:
       if (l.cos_max < 1.f && glm::dot(dir, l.axis) >= l.cos_max)
         return l.irradiance / (kPi * (1.f - l.cos_max * l.cos_max));
       return Color(0.f);
-    default: return Color(0.f);
+    default:
+      return Color(0.f);
   }
 }
 

@@ -73,7 +73,9 @@ struct Light {
   bool is_delta() const {
     return type == LightType::point || type == LightType::spot || (type == LightType::directional && cos_max >= 1.f);
   }
-  bool is_environment() const { return type == LightType::constant_environment || type == LightType::image_environment; }
+  bool is_environment() const {
+    return type == LightType::constant_environment || type == LightType::image_environment;
+  }
 };
 
 struct LightSample {

@@ -1,7 +1,8 @@
 // Light sampling: densities against sampled histograms (chi-square), and radiometry of each type.
+#include "lights/lights.h"
+
 #include <gtest/gtest.h>
 
-#include "lights/lights.h"
 #include "pbs/graph.h"
 #include "sampling/chi2.h"
 #include "sampling/hash.h"
@@ -64,8 +65,8 @@ TEST(Lights, EnvironmentMapSamplingMatchesDensity) {
 }
 
 TEST(Lights, TriangleLightSolidAngleDensity) {
-  auto mat = pbs::compile_material(nlohmann::json::parse(R"({"nodes": {"e": {"type": "emission", "color": 2}}, "output": "e"})"),
-                                   "e", "t", "", ".");
+  auto mat = pbs::compile_material(
+      nlohmann::json::parse(R"({"nodes": {"e": {"type": "emission", "color": 2}}, "output": "e"})"), "e", "t", "", ".");
   Light l;
   l.type = LightType::triangle;
   l.v0 = Vec3(-1, 1, -1);
@@ -134,8 +135,8 @@ TEST(Lights, DeltaLightsRadiometry) {
   auto b = set.sample_Li(set[1], Vec3(0.f), Vec2(0.5f));
   EXPECT_NEAR(b->L.r, 3.f, 1e-6f);
   EXPECT_TRUE(std::isinf(b->dist));
-  EXPECT_NEAR(set.sample_Li(set[2], Vec3(0.f), Vec2(0.5f))->L.r, 5.f, 1e-5f);             // on axis
-  EXPECT_FALSE(set.sample_Li(set[2], Vec3(1.f, 0.f, 0.f), Vec2(0.5f)).has_value());      // 45°: outside
+  EXPECT_NEAR(set.sample_Li(set[2], Vec3(0.f), Vec2(0.5f))->L.r, 5.f, 1e-5f);        // on axis
+  EXPECT_FALSE(set.sample_Li(set[2], Vec3(1.f, 0.f, 0.f), Vec2(0.5f)).has_value());  // 45°: outside
   // Choice in proportion to power.
   float pmf_sum = 0;
   for (int i = 0; i < 3; ++i) pmf_sum += set.choice_pmf(i);

@@ -185,10 +185,17 @@ Color BSDF::f_diffuse(const Vec3& wo_w, const Vec3& wi_w) const {
   for (int i = 0; i < count_; ++i) {
     const Lobe& l = lobes_[i];
     switch (l.type) {
-      case LobeType::lambert: sum += weights_[i] * l.lambert.R * kInvPi; break;
-      case LobeType::phong: sum += weights_[i] * l.phong.kd * kInvPi; break;
-      case LobeType::lafortune: sum += weights_[i] * l.lafortune.kd * kInvPi; break;
-      default: break;
+      case LobeType::lambert:
+        sum += weights_[i] * l.lambert.R * kInvPi;
+        break;
+      case LobeType::phong:
+        sum += weights_[i] * l.phong.kd * kInvPi;
+        break;
+      case LobeType::lafortune:
+        sum += weights_[i] * l.lafortune.kd * kInvPi;
+        break;
+      default:
+        break;
     }
   }
   return sum;

@@ -71,14 +71,18 @@ struct DielectricLobe {
   float pdf(const Vec3&, const Vec3&) const { return 0.f; }
   std::optional<BSDFSample> sample(const Vec3& wo, float uc, Vec2 u, TransportMode mode) const;
   Color albedo() const { return T; }
-  ViewResponse view() const {
-    return {Color(0.f), Color(0.f), 1.f, Color(fresnel_dielectric(1.f, eta)), T, eta};
-  }
+  ViewResponse view() const { return {Color(0.f), Color(0.f), 1.f, Color(fresnel_dielectric(1.f, eta)), T, eta}; }
 };
 
-
 enum class LobeType : uint8_t {
-  lambert, phong, mirror, dielectric, conductor, rough_conductor, rough_dielectric, lafortune
+  lambert,
+  phong,
+  mirror,
+  dielectric,
+  conductor,
+  rough_conductor,
+  rough_dielectric,
+  lafortune
 };
 
 // The closed family of lobes, dispatched by a switch (STYLE.md: values in the hot loop). Every member
@@ -103,14 +107,22 @@ struct Lobe {
   template <class F>
   decltype(auto) visit(F&& fn) const {
     switch (type) {
-      case LobeType::lambert: return fn(lambert);
-      case LobeType::phong: return fn(phong);
-      case LobeType::mirror: return fn(mirror);
-      case LobeType::dielectric: return fn(dielectric);
-      case LobeType::conductor: return fn(conductor);
-      case LobeType::rough_conductor: return fn(rough_conductor);
-      case LobeType::rough_dielectric: return fn(rough_dielectric);
-      default: return fn(lafortune);
+      case LobeType::lambert:
+        return fn(lambert);
+      case LobeType::phong:
+        return fn(phong);
+      case LobeType::mirror:
+        return fn(mirror);
+      case LobeType::dielectric:
+        return fn(dielectric);
+      case LobeType::conductor:
+        return fn(conductor);
+      case LobeType::rough_conductor:
+        return fn(rough_conductor);
+      case LobeType::rough_dielectric:
+        return fn(rough_dielectric);
+      default:
+        return fn(lafortune);
     }
   }
 };
@@ -138,9 +150,10 @@ class BSDF {
           uint8_t mask = kAllLobes) const;
   float pdf(const Vec3& wo_world, const Vec3& wi_world, uint8_t mask = kAllLobes) const;
   // f and pdf together (one pass over the lobes): what next-event estimation needs.
-  Color f_pdf(const Vec3& wo_world, const Vec3& wi_world, float* pdf, TransportMode mode = TransportMode::radiance) const;
-  std::optional<BSDFSample> sample(const Vec3& wo_world, float uc, Vec2 u,
-                                   TransportMode mode = TransportMode::radiance, uint8_t mask = kAllLobes) const;
+  Color f_pdf(const Vec3& wo_world, const Vec3& wi_world, float* pdf,
+              TransportMode mode = TransportMode::radiance) const;
+  std::optional<BSDFSample> sample(const Vec3& wo_world, float uc, Vec2 u, TransportMode mode = TransportMode::radiance,
+                                   uint8_t mask = kAllLobes) const;
   // The diffuse part of f (Lambert lobes, and the kd / pi term of Phong and Lafortune lobes): what
   // the light breakdown calls diffuse; f - f_diffuse is the glossy part. Same conventions as f.
   Color f_diffuse(const Vec3& wo_world, const Vec3& wi_world) const;

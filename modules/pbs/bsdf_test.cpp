@@ -1,13 +1,14 @@
 // Statistical and analytic tests of every light-integration lobe, through the shared chi-square
 // harness (sampling/chi2.h): sampler histogram vs density, ∫pdf ≤ 1, eval/pdf consistent with
 // sample, reciprocity, and energy conservation in a white furnace.
+#include "pbs/bsdf.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstdio>
 #include <vector>
 
-#include "pbs/bsdf.h"
 #include "sampling/chi2.h"
 #include "sampling/hash.h"
 
@@ -60,10 +61,12 @@ Lobe rough_dielectric(float eta, float alpha) {
 }
 // Lafortune lobes (static: the lobe points at them): a Phong-like lobe, an off-specular one and a
 // retro-reflector, each with ρ (n+2)/(2π) as the node compiles it.
-LafortuneTerm laf(float cx, float cy, float cz, float n, float rho) { return {cx, cy, cz, n, rho * (n + 2.f) * kInv2Pi}; }
+LafortuneTerm laf(float cx, float cy, float cz, float n, float rho) {
+  return {cx, cy, cz, n, rho * (n + 2.f) * kInv2Pi};
+}
 const LafortuneTerms kLaf1 = {1, {laf(-1.f, -1.f, 1.f, 20.f, 0.3f)}};
-const LafortuneTerms kLaf3 = {3, {laf(-1.f, -1.f, 1.f, 20.f, 0.3f), laf(-0.7f, -0.7f, 0.9f, 8.f, 0.2f),
-                                  laf(0.8f, 0.8f, 0.8f, 5.f, 0.1f)}};
+const LafortuneTerms kLaf3 = {
+    3, {laf(-1.f, -1.f, 1.f, 20.f, 0.3f), laf(-0.7f, -0.7f, 0.9f, 8.f, 0.2f), laf(0.8f, 0.8f, 0.8f, 5.f, 0.1f)}};
 Lobe lafortune(Color kd, int count) {
   Lobe l;
   l.type = LobeType::lafortune;
@@ -84,7 +87,8 @@ std::vector<Case> glossy_cases() {
       {"phong_n1", {{phong(Color(0.3f), Color(0.6f), 1.f), Color(1.f)}}},
       {"phong_n20", {{phong(Color(0.5f), Color(0.5f), 20.f), Color(1.f)}}},
       {"phong_n200_spec_only", {{phong(Color(0.f), Color(0.9f), 200.f), Color(1.f)}}},
-      {"mix_lambert_phong", {{lambert(Color(0.7f, 0.2f, 0.1f)), Color(0.5f)}, {phong(Color(0.f), Color(1.f), 50.f), Color(0.5f)}}},
+      {"mix_lambert_phong",
+       {{lambert(Color(0.7f, 0.2f, 0.1f)), Color(0.5f)}, {phong(Color(0.f), Color(1.f), 50.f), Color(0.5f)}}},
       {"rough_gold_a0.1", {{rough_conductor(gold_eta(), gold_k(), 0.1f), Color(1.f)}}},
       {"rough_perfect_a0.5", {{rough_conductor(Color(0.f), Color(0.f), 0.5f), Color(1.f)}}},
       {"rough_gold_a1", {{rough_conductor(gold_eta(), gold_k(), 1.f), Color(1.f)}}},
@@ -95,7 +99,8 @@ std::vector<Case> glossy_cases() {
       {"rough_glass_a0.2", {{rough_dielectric(1.5f, 0.2f), Color(1.f)}}},
       {"rough_glass_a0.5", {{rough_dielectric(1.33f, 0.5f), Color(1.f)}}},
       {"rough_glass_a1_inv", {{rough_dielectric(1.f / 1.5f, 1.f), Color(1.f)}}},
-      {"mix_lambert_rough_gold", {{lambert(Color(0.5f)), Color(0.5f)}, {rough_conductor(gold_eta(), gold_k(), 0.3f), Color(0.5f)}}},
+      {"mix_lambert_rough_gold",
+       {{lambert(Color(0.5f)), Color(0.5f)}, {rough_conductor(gold_eta(), gold_k(), 0.3f), Color(0.5f)}}},
   };
 }
 
@@ -139,7 +144,9 @@ TEST_P(BsdfChi2Case, SamplerMatchesDensity) {
     EXPECT_LE(r.pdf_integral, 1.0 + 2e-3) << c.name;
     // The sampler returns a direction exactly as often as the density integrates to.
     EXPECT_NEAR(r.sample_fraction, r.pdf_integral, 0.01) << c.name << " theta_o=" << theta;
-    if (getenv("NYTR_CHI2_TIMING")) std::printf("%s %g: %.2f s\n", c.name.c_str(), theta, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (getenv("NYTR_CHI2_TIMING"))
+      std::printf("%s %g: %.2f s\n", c.name.c_str(), theta,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
 }
 

@@ -45,7 +45,8 @@ Graph Graph::parse(const json& tree, const std::string& material_name, const std
       log::warn(format_location(file, json_path + "/" + it.key(), "unknown key '" + it.key() + "' ignored"));
   if (!tree.contains("nodes") || !tree["nodes"].is_object() || tree["nodes"].empty())
     throw fail("/nodes", "expected an object of named nodes");
-  if (!tree.contains("output") || !tree["output"].is_string()) throw fail("/output", "expected the name of the output node");
+  if (!tree.contains("output") || !tree["output"].is_string())
+    throw fail("/output", "expected the name of the output node");
   g.output = tree["output"].get<std::string>();
 
   const json& nodes = tree["nodes"];
@@ -89,11 +90,15 @@ Graph Graph::parse(const json& tree, const std::string& material_name, const std
             for (size_t i = 0; i < v.size(); ++i) {
               const json& l = v[i];
               bool good = l.is_array() && (l.size() == 4 || l.size() == 5);
-              for (size_t j = 0; good && j < l.size(); ++j) good = l[j].is_number() && std::isfinite(l[j].get<double>());
-              if (good) good = l[3].get<double>() >= 0.0 && l[3].get<double>() <= 1e4 && (l.size() == 4 || l[4].get<double>() >= 0.0);
+              for (size_t j = 0; good && j < l.size(); ++j)
+                good = l[j].is_number() && std::isfinite(l[j].get<double>());
+              if (good)
+                good = l[3].get<double>() >= 0.0 && l[3].get<double>() <= 1e4 &&
+                       (l.size() == 4 || l[4].get<double>() >= 0.0);
               if (!good)
-                throw fail(pwhere + "/" + std::to_string(i),
-                           "expected [Cx, Cy, Cz, n] or [Cx, Cy, Cz, n, rho] with finite numbers, 0 <= n <= 1e4, rho >= 0");
+                throw fail(
+                    pwhere + "/" + std::to_string(i),
+                    "expected [Cx, Cy, Cz, n] or [Cx, Cy, Cz, n, rho] with finite numbers, 0 <= n <= 1e4, rho >= 0");
             }
             in.value = v;
             break;
@@ -108,14 +113,17 @@ Graph Graph::parse(const json& tree, const std::string& material_name, const std
               if (good) last = st[0].get<double>();
             }
             if (!good)
-              throw fail(pwhere, "expected 1 to 64 stops [position, colour] with finite, ascending positions "
-                                 "(colour: a number or [r, g, b])");
+              throw fail(pwhere,
+                         "expected 1 to 64 stops [position, colour] with finite, ascending positions "
+                         "(colour: a number or [r, g, b])");
             in.value = v;
             break;
           }
           case SocketType::closure:
             if (!v.is_string())
-              throw fail(pwhere, "expected the name of a light-integration node (a constant cannot be a light-integration result)");
+              throw fail(
+                  pwhere,
+                  "expected the name of a light-integration node (a constant cannot be a light-integration result)");
             in.connected = true;
             in.node = v.get<std::string>();
             break;
@@ -128,11 +136,12 @@ Graph Graph::parse(const json& tree, const std::string& material_name, const std
               in.value = v;
             } else {
               throw fail(pwhere, ps.type == SocketType::scalar ? "expected a number or a texture node name"
-                                                                : "expected a number, [r, g, b] or a texture node name");
+                                                               : "expected a number, [r, g, b] or a texture node name");
             }
             if (!in.connected) {
               bool finite = true;
-              if (v.is_number()) finite = std::isfinite(v.get<double>());
+              if (v.is_number())
+                finite = std::isfinite(v.get<double>());
               else
                 for (const json& c : v) finite = finite && std::isfinite(c.get<double>());
               if (!finite) throw fail(pwhere, "value is not finite");
@@ -155,8 +164,8 @@ Graph Graph::parse(const json& tree, const std::string& material_name, const std
       if (t == g.nodes.end()) throw fail(pwhere, "connects to unknown node '" + in.node + "'");
       NodeKind k = t->second.spec->kind;
       if (ps.type == SocketType::closure && k == NodeKind::texture)
-        throw fail(pwhere, "parameter '" + name + "." + ps.name + "' needs a light-integration result, but '" + in.node +
-                               "' is a texture node");
+        throw fail(pwhere, "parameter '" + name + "." + ps.name + "' needs a light-integration result, but '" +
+                               in.node + "' is a texture node");
       if (ps.type != SocketType::closure && k != NodeKind::texture)
         throw fail(pwhere, "illumination fed back into reflectance: the " + std::string(to_string(k)) + " result of '" +
                                in.node + "' is wired into the " + to_string(ps.type) + " parameter '" + name + "." +
@@ -191,7 +200,8 @@ Graph Graph::parse(const json& tree, const std::string& material_name, const std
   auto out = g.nodes.find(g.output);
   if (out == g.nodes.end()) throw fail("/output", "output node '" + g.output + "' does not exist");
   if (out->second.spec->kind == NodeKind::texture)
-    throw fail("/output", "the output '" + g.output + "' is a texture node; it must be a light-integration or effector node");
+    throw fail("/output",
+               "the output '" + g.output + "' is a texture node; it must be a light-integration or effector node");
   std::set<std::string> used;
   std::function<void(const std::string&)> mark = [&](const std::string& name) {
     if (!used.insert(name).second) return;
@@ -201,7 +211,8 @@ Graph Graph::parse(const json& tree, const std::string& material_name, const std
   mark(g.output);
   for (const auto& [name, n] : g.nodes)
     if (!used.count(name))
-      log::warn(format_location(file, json_path + "/nodes/" + name, "node '" + name + "' is not connected to the output"));
+      log::warn(
+          format_location(file, json_path + "/nodes/" + name, "node '" + name + "' is not connected to the output"));
   return g;
 }
 
@@ -252,8 +263,10 @@ TexSlot TextureCompiler::slot(const Node& n, const std::string& param) {
   const Input& in = n.inputs.at(param);
   TexSlot s;
   if (!in.connected) {
-    if (in.value.is_number()) s.value = Color(in.value.get<float>());
-    else s.value = Color(in.value[0].get<float>(), in.value[1].get<float>(), in.value[2].get<float>());
+    if (in.value.is_number())
+      s.value = Color(in.value.get<float>());
+    else
+      s.value = Color(in.value[0].get<float>(), in.value[1].get<float>(), in.value[2].get<float>());
     return s;
   }
   return texture(in.node);
@@ -262,7 +275,8 @@ TexSlot TextureCompiler::slot(const Node& n, const std::string& param) {
 float TextureCompiler::constant(const Node& n, const std::string& param, float lo, float hi) {
   TexSlot s = slot(n, param);
   if (!s.is_constant())
-    throw InputError(g_.file, g_.json_path + "/nodes/" + n.name + "/" + param, "this parameter must be a constant number");
+    throw InputError(g_.file, g_.json_path + "/nodes/" + n.name + "/" + param,
+                     "this parameter must be a constant number");
   check_range(n, param, s, lo, hi);
   return s.value.r;
 }
@@ -278,8 +292,9 @@ void TextureCompiler::check_range(const Node& n, const std::string& param, const
   for (int c = 0; c < 3; ++c) {
     float v = s.value[c];
     if (!(v >= lo && v <= hi))
-      throw InputError(g_.file, g_.json_path + "/nodes/" + n.name + "/" + param,
-                       "value " + std::to_string(v) + " outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      throw InputError(
+          g_.file, g_.json_path + "/nodes/" + n.name + "/" + param,
+          "value " + std::to_string(v) + " outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
 }
 
@@ -300,8 +315,8 @@ TexSlot TextureCompiler::texture(const std::string& name) {
   };
   if (type == "image_texture") {
     op.kind = TexOpKind::image;
-    op.data = files_.open(t.inputs.at("file").value.get<std::string>(), t.inputs.at("colorspace").value.get<std::string>(),
-                          g_.file, where + "/file");
+    op.data = files_.open(t.inputs.at("file").value.get<std::string>(),
+                          t.inputs.at("colorspace").value.get<std::string>(), g_.file, where + "/file");
     op.mode = uint8_t(choice(g_, t, "wrap", {"periodic", "clamp", "black", "mirror"}));
     op.mode2 = uint8_t(choice(g_, t, "interpolation", {"smartcubic", "cubic", "linear", "closest"}));
     op.in[0] = slot(t, "scale");
@@ -391,8 +406,8 @@ TexSlot TextureCompiler::texture(const std::string& name) {
 
 TexSlot TextureCompiler::push(const TexOp& op, const std::string& where) {
   if (program_.ops.size() >= size_t(TextureProgram::kMaxOps))
-    throw InputError(g_.file, where, "too many texture nodes in one tree (at most " +
-                                         std::to_string(TextureProgram::kMaxOps) + ")");
+    throw InputError(g_.file, where,
+                     "too many texture nodes in one tree (at most " + std::to_string(TextureProgram::kMaxOps) + ")");
   TexSlot s;
   s.reg = int32_t(program_.ops.size());
   program_.ops.push_back(op);
@@ -452,8 +467,9 @@ class Compiler {
       const NormalPerturbation::Kind kind =
           type == "bump" ? NormalPerturbation::Kind::bump : NormalPerturbation::Kind::normal_map;
       if (m_.normal.kind != NormalPerturbation::Kind::none && m_.normal.node != name)
-        throw InputError(g_.file, where, "a material has one shading normal, but both '" + m_.normal.node + "' and '" +
-                                             name + "' perturb it");
+        throw InputError(
+            g_.file, where,
+            "a material has one shading normal, but both '" + m_.normal.node + "' and '" + name + "' perturb it");
       m_.normal.kind = kind;
       m_.normal.node = name;
       m_.normal.input = slot(n, type == "bump" ? "height" : "color");
@@ -487,8 +503,9 @@ class Compiler {
       } else {
         Color eta, k;
         if (!conductor_preset(preset, &eta, &k))
-          throw InputError(g_.file, where + "/preset", "unknown conductor preset '" + preset + "'; valid: " +
-                                                           conductor_preset_names() + ", custom");
+          throw InputError(
+              g_.file, where + "/preset",
+              "unknown conductor preset '" + preset + "'; valid: " + conductor_preset_names() + ", custom");
         t.eta.value = eta;
         t.k.value = k;
       }
@@ -507,7 +524,8 @@ class Compiler {
       for (const json& l : n.inputs.at("lobes").value) {
         float nn = l[3].get<float>();
         float rho = l.size() == 5 ? l[4].get<float>() : 1.f;
-        terms.t[terms.count++] = {l[0].get<float>(), l[1].get<float>(), l[2].get<float>(), nn, rho * (nn + 2.f) * kInv2Pi};
+        terms.t[terms.count++] = {l[0].get<float>(), l[1].get<float>(), l[2].get<float>(), nn,
+                                  rho * (nn + 2.f) * kInv2Pi};
       }
       t.lafortune = uint32_t(m_.lafortune_terms.size());
       m_.lafortune_terms.push_back(terms);
@@ -520,7 +538,8 @@ class Compiler {
       throw InputError(g_.file, where, "node type '" + type + "' is not evaluated by the physical renderer");
     }
     if (m_.terms.size() >= size_t(BSDF::kMaxLobes) * 2)
-      throw InputError(g_.file, where, "too many terms in one material (at most " + std::to_string(BSDF::kMaxLobes) + " lobes)");
+      throw InputError(g_.file, where,
+                       "too many terms in one material (at most " + std::to_string(BSDF::kMaxLobes) + " lobes)");
     m_.terms.push_back(std::move(t));
   }
 
@@ -541,19 +560,21 @@ CompiledMaterial compile(const Graph& graph, TextureFiles& files) {
   Compiler c(graph, files, m);
   const Node& out = graph.nodes.at(graph.output);
   if (out.spec->kind != NodeKind::light_integration)
-    throw InputError(graph.file, graph.json_path + "/output",
-                     "effector nodes are evaluated by nytr-effect; the physical renderer needs a light-integration output");
+    throw InputError(
+        graph.file, graph.json_path + "/output",
+        "effector nodes are evaluated by nytr-effect; the physical renderer needs a light-integration output");
   c.closure(graph.output, Color(1.f), {});
   if (m.normal.kind != NormalPerturbation::Kind::none && c.covered_ != m.terms.size())
     throw InputError(graph.file, graph.json_path + "/nodes/" + m.normal.node,
-                     "'" + m.normal.node + "' perturbs the shading normal of part of the material only; a BSDF has one "
-                     "shading frame, so put it where it covers every light-integration node (e.g. at the output)");
+                     "'" + m.normal.node +
+                         "' perturbs the shading normal of part of the material only; a BSDF has one "
+                         "shading frame, so put it where it covers every light-integration node (e.g. at the output)");
   m.finalize();
   int lobes = 0;
   for (const ClosureTerm& t : m.terms) lobes += t.kind != ClosureTerm::Kind::emission;
   if (lobes > BSDF::kMaxLobes)
-    throw InputError(graph.file, graph.json_path, "too many lobes in one material (at most " +
-                                                      std::to_string(BSDF::kMaxLobes) + ")");
+    throw InputError(graph.file, graph.json_path,
+                     "too many lobes in one material (at most " + std::to_string(BSDF::kMaxLobes) + ")");
   return m;
 }
 

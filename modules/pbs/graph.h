@@ -49,8 +49,8 @@ struct Graph {
 // Shares decoded images (environment maps) between lights, by resolved path.
 class ImageCache {
  public:
-  std::shared_ptr<const Image> load(const std::string& path, const std::string& colorspace,
-                                    const std::string& file, const std::string& where);
+  std::shared_ptr<const Image> load(const std::string& path, const std::string& colorspace, const std::string& file,
+                                    const std::string& where);
 
  private:
   std::map<std::string, std::shared_ptr<const Image>> images_;
@@ -83,8 +83,8 @@ class TextureCompiler {
 CompiledMaterial compile(const Graph& graph, TextureFiles& files);
 
 // parse + compile in one step.
-CompiledMaterial compile_material(const nlohmann::json& tree, const std::string& material_name,
-                                  const std::string& file, const std::string& json_path,
-                                  const std::string& base_dir, TextureFiles& files = TextureFiles::shared());
+CompiledMaterial compile_material(const nlohmann::json& tree, const std::string& material_name, const std::string& file,
+                                  const std::string& json_path, const std::string& base_dir,
+                                  TextureFiles& files = TextureFiles::shared());
 
 }  // namespace nytr::pbs

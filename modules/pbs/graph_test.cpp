@@ -1,9 +1,10 @@
 // Shade-tree graph rules (DESIGN.md §2) and their messages.
+#include "pbs/graph.h"
+
 #include <gtest/gtest.h>
 
 #include "core/error.h"
 #include "core/log.h"
-#include "pbs/graph.h"
 
 using namespace nytr;
 using namespace nytr::pbs;
@@ -20,9 +21,7 @@ std::string error_of(const json& tree) {
   return "";
 }
 
-CompiledMaterial ok(const json& tree) {
-  return compile_material(tree, "m", "scene.json", "/materials/m", ".");
-}
+CompiledMaterial ok(const json& tree) { return compile_material(tree, "m", "scene.json", "/materials/m", "."); }
 
 }  // namespace
 
@@ -57,7 +56,8 @@ TEST(Graph, AddAndMixDistribute) {
 }
 
 TEST(Graph, PhongIsRenormalisedWhenItWouldCreateEnergy) {
-  auto m = ok(json::parse(R"({"nodes": {"p": {"type": "phong", "diffuse": 0.8, "specular": 0.6, "exponent": 10}}, "output": "p"})"));
+  auto m = ok(json::parse(
+      R"({"nodes": {"p": {"type": "phong", "diffuse": 0.8, "specular": 0.6, "exponent": 10}}, "output": "p"})"));
   BSDF b(Frame(), Vec3(0, 0, 1));
   m.build_bsdf(ShadingPoint{}, b);
   EXPECT_NEAR(b.albedo().r, 1.f, 1e-6f);
@@ -95,23 +95,34 @@ TEST(Graph, TextureIntoClosureSocketIsAnError) {
 }
 
 TEST(Graph, OtherRules) {
-  EXPECT_NE(error_of(json::parse(R"({"nodes": {"t": {"type": "constant", "value": 1}}, "output": "t"})")).find("is a texture node"),
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"t": {"type": "constant", "value": 1}}, "output": "t"})"))
+                .find("is a texture node"),
             std::string::npos);
-  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "lambert"}}, "output": "zz"})")).find("output node 'zz' does not exist"),
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "lambert"}}, "output": "zz"})"))
+                .find("output node 'zz' does not exist"),
             std::string::npos);
-  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "add", "a": "q", "b": "q"}}, "output": "a"})")).find("unknown node 'q'"),
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "add", "a": "q", "b": "q"}}, "output": "a"})"))
+                .find("unknown node 'q'"),
             std::string::npos);
-  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "lambert", "color": "x y"}}, "output": "a"})")).find("unknown node"),
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "lambert", "color": "x y"}}, "output": "a"})"))
+                .find("unknown node"),
             std::string::npos);
-  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "lambert", "color": [1, 2]}}, "output": "a"})")).find("expected a number, [r, g, b]"),
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "lambert", "color": [1, 2]}}, "output": "a"})"))
+                .find("expected a number, [r, g, b]"),
             std::string::npos);
-  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "add", "a": 1, "b": 2}}, "output": "a"})")).find("a constant cannot be"),
+  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "add", "a": 1, "b": 2}}, "output": "a"})"))
+                .find("a constant cannot be"),
             std::string::npos);
-  EXPECT_NE(error_of(json::parse(R"({"nodes": {"a": {"type": "dielectric", "ior": -1}}, "output": "a"})")).find("outside"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(json::parse(R"({"nodes": {"a": {"type": "dielectric", "ior": -1}}, "output": "a"})")).find("outside"),
+      std::string::npos);
   EXPECT_NE(error_of(json::parse(R"({"output": "a"})")).find("/materials/m/nodes"), std::string::npos);
-  EXPECT_NE(error_of(json::parse(R"({"nodes": {"i": {"type": "image_texture", "file": "/no/such.png"}, "a": {"type": "lambert", "color": "i"}}, "output": "a"})")).find("cannot read texture"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(
+          json::parse(
+              R"({"nodes": {"i": {"type": "image_texture", "file": "/no/such.png"}, "a": {"type": "lambert", "color": "i"}}, "output": "a"})"))
+          .find("cannot read texture"),
+      std::string::npos);
 }
 
 TEST(Graph, UnknownParameterWarns) {

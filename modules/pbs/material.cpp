@@ -1,6 +1,5 @@
 #include "pbs/material.h"
 
-
 #include <algorithm>
 #include <cmath>
 
@@ -16,7 +15,10 @@ Color Image::lookup(Vec2 uv) const {
   float y = (1.f - uv.y) * float(height) - 0.5f;
   float fx = std::floor(x), fy = std::floor(y);
   float tx = x - fx, ty = y - fy;
-  auto wrap = [](long i, int n) { long m = i % n; return int(m < 0 ? m + n : m); };
+  auto wrap = [](long i, int n) {
+    long m = i % n;
+    return int(m < 0 ? m + n : m);
+  };
   int x0 = wrap(long(fx), width), x1 = wrap(long(fx) + 1, width);
   int y0 = wrap(long(fy), height), y1 = wrap(long(fy) + 1, height);
   auto at = [&](int xi, int yi) {
@@ -53,7 +55,8 @@ std::shared_ptr<const Image> ImageCache::load(const std::string& path, const std
   img->path = path;
   const int nc = spec.channels;
   bool srgb = colorspace == "srgb";
-  if (colorspace == "auto") srgb = spec.colorspace.empty() ? !spec.is_float : (spec.colorspace == "sRGB" || spec.colorspace == "srgb");
+  if (colorspace == "auto")
+    srgb = spec.colorspace.empty() ? !spec.is_float : (spec.colorspace == "sRGB" || spec.colorspace == "srgb");
   img->rgb.resize(size_t(spec.width) * size_t(spec.height) * 3);
   for (size_t i = 0, n = size_t(spec.width) * size_t(spec.height); i < n; ++i) {
     for (int c = 0; c < 3; ++c) {
@@ -117,8 +120,10 @@ Vec3 keep_reflection_above(const Vec3& n, const Vec3& ng, const Vec3& wo) {
   float lo = 0.f, hi = 1.f;  // blend factor towards ng: hi is known to work (reflection about ng)
   for (int i = 0; i < 12; ++i) {
     float mid = 0.5f * (lo + hi);
-    if (ok(glm::normalize(n * (1.f - mid) + ng * mid))) hi = mid;
-    else lo = mid;
+    if (ok(glm::normalize(n * (1.f - mid) + ng * mid)))
+      hi = mid;
+    else
+      lo = mid;
   }
   return glm::normalize(n * (1.f - hi) + ng * hi);
 }
@@ -252,7 +257,8 @@ void CompiledMaterial::lobes(const Registers& regs, Sink&& sink) const {
         lobe.type = LobeType::lafortune;
         lobe.lafortune = {&lafortune_terms[t.lafortune], c, non_negative(get(t.specular))};
         break;
-      default: break;
+      default:
+        break;
     }
     sink(lobe, w);
   }
@@ -264,7 +270,8 @@ void CompiledMaterial::finalize() {
   // Constant folding: without textures every lobe is known at load, so build_bsdf only copies them.
   constant_ = program.empty();
   // (Lafortune lobes point into lafortune_terms, which a copy of the material would not share.)
-  for (const ClosureTerm& t : terms) constant_ = constant_ && t.factors.empty() && t.kind != ClosureTerm::Kind::lafortune;
+  for (const ClosureTerm& t : terms)
+    constant_ = constant_ && t.factors.empty() && t.kind != ClosureTerm::Kind::lafortune;
   constant_lobes_.clear();
   if (constant_) {
     Registers none{};

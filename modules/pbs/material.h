@@ -37,14 +37,22 @@ struct WeightFactor {
 
 struct ClosureTerm {
   enum class Kind : uint8_t {
-    lambert, phong, mirror, dielectric, emission, conductor, rough_conductor, rough_dielectric, lafortune
+    lambert,
+    phong,
+    mirror,
+    dielectric,
+    emission,
+    conductor,
+    rough_conductor,
+    rough_dielectric,
+    lafortune
   } kind;
   TexSlot color;     // lambert/mirror reflectance, phong/lafortune diffuse, dielectric tint, emitted colour
   TexSlot specular;  // phong specular, lafortune lobe colour, conductor tint
   TexSlot eta, k;    // conductor complex IOR; eta: the dielectrics' IOR
   TexSlot scalar;    // phong exponent, emission strength, GGX alpha or roughness
   bool alpha_from_roughness = false;  // rough lobes: `scalar` is a roughness r and alpha = r²
-  uint32_t lafortune = 0;  // index into CompiledMaterial::lafortune_terms
+  uint32_t lafortune = 0;             // index into CompiledMaterial::lafortune_terms
   bool two_sided = false;
   Color weight{1.f};  // constant part of the term's weight
   std::vector<WeightFactor> factors;

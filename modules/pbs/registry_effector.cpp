@@ -26,7 +26,9 @@ std::vector<NodeSpec> effector_node_specs() {
   using K = NodeKind;
   using S = SocketType;
   return {
-      {"toon_ramp", K::effector, S::closure,
+      {"toon_ramp",
+       K::effector,
+       S::closure,
        "Cel shading: the lightness of the selected part p is cut into bands coloured from a two-stop ramp. "
        "Lightness t = clamp01(Y(p) / (Y(albedo) x range)), albedo the diffuse view response of the "
        "light-integration node beneath (white where it is black). Band level q = sum over k = 1..bands-1 of "
@@ -39,14 +41,18 @@ std::vector<NodeSpec> effector_node_specs() {
         {"light", S::color, "1", "ramp colour of the brightest band"},
         {"softness", S::scalar, "0", "width of the band edges as a fraction of a band, in [0, 1] (0: hard edges)"},
         {"range", S::scalar, "1", "lightness Y(p) / Y(albedo) that reaches the brightest band (> 0)"}}},
-      {"posterize", K::effector, S::closure,
+      {"posterize",
+       K::effector,
+       S::closure,
        "Quantises each channel of the selected part p to a few levels: "
        "effect(p) = range x round(clamp01(p / range) x (levels - 1)) / (levels - 1).",
        {{"input", S::closure, "", kInputDoc},
         {"component", S::string, "\"total\"", kComponentDoc},
         {"levels", S::scalar, "4", "number of levels per channel, an integer in [2, 256]"},
         {"range", S::scalar, "1", "value mapped to the top level (> 0)"}}},
-      {"shadow_emphasis", K::effector, S::closure,
+      {"shadow_emphasis",
+       K::effector,
+       S::closure,
        "Darkens or tints shadows. The shadow term s = 1 - Y(direct) / Y(unshadowed direct) of the light beneath "
        "is the fraction of direct light that occluders block (0 where no direct light could arrive). "
        "effect(p) = p x mix(1, color, strength x s).",
@@ -54,47 +60,61 @@ std::vector<NodeSpec> effector_node_specs() {
         {"component", S::string, "\"total\"", kComponentDoc},
         {"color", S::color, "[0.25, 0.25, 0.45]", "multiplier in full shadow (below 1 darkens; a colour tints)"},
         {"strength", S::scalar, "1", "how much of it applies, in [0, 1]"}}},
-      {"indirect_boost", K::effector, S::closure,
+      {"indirect_boost",
+       K::effector,
+       S::closure,
        "Scales the indirect light (\"warmth\"): effect(p) = factor x color x p, with p the indirect part by default.",
        {{"input", S::closure, "", kInputDoc},
         {"component", S::string, "\"indirect\"", kComponentDoc},
         {"factor", S::scalar, "2", "scale (>= 0)"},
         {"color", S::color, "1", "tint of the scaled part"}}},
-      {"rim", K::effector, S::closure,
+      {"rim",
+       K::effector,
+       S::closure,
        "Facing-ratio rim light: with f = 1 - |N . wo| (0 facing the viewer, 1 at grazing angles), "
        "out = in + color x intensity x smoothstep(1 - width, 1, f).",
        {{"input", S::closure, "", kInputDoc},
         {"color", S::color, "1", "rim colour (a texture gives a varying rim)"},
         {"width", S::scalar, "0.3", "width of the rim in facing-ratio units, in (0, 1]"},
         {"intensity", S::scalar, "1", "radiance scale of the rim (>= 0)"}}},
-      {"tint", K::effector, S::closure,
+      {"tint",
+       K::effector,
+       S::closure,
        "Recolours the selected part, keeping its luminance: effect(p) = mix(p, Y(p) x color / Y(color), amount) "
        "(p itself where Y(color) = 0).",
        {{"input", S::closure, "", kInputDoc},
         {"component", S::string, "\"total\"", kComponentDoc},
         {"color", S::color, "[1, 0.8, 0.6]", "tint colour or texture"},
         {"amount", S::scalar, "1", "blend amount in [0, 1]"}}},
-      {"multiply", K::effector, S::closure,
+      {"multiply",
+       K::effector,
+       S::closure,
        "Multiply blend by a colour or texture: effect(p) = mix(p, p x color, amount).",
        {{"input", S::closure, "", kInputDoc},
         {"component", S::string, "\"total\"", kComponentDoc},
         {"color", S::color, "1", "blend colour or texture"},
         {"amount", S::scalar, "1", "blend amount in [0, 1]"}}},
-      {"screen", K::effector, S::closure,
+      {"screen",
+       K::effector,
+       S::closure,
        "Screen blend by a colour or texture: effect(p) = mix(p, p + color - p x color, amount) "
        "(= 1 - (1 - p)(1 - color) per channel).",
        {{"input", S::closure, "", kInputDoc},
         {"component", S::string, "\"total\"", kComponentDoc},
         {"color", S::color, "0", "blend colour or texture"},
         {"amount", S::scalar, "1", "blend amount in [0, 1]"}}},
-      {"overlay", K::effector, S::closure,
+      {"overlay",
+       K::effector,
+       S::closure,
        "Overlay blend by a colour or texture, per channel: o = 2 p c where p < 0.5, else 1 - 2 (1 - p)(1 - c); "
        "effect(p) = mix(p, o, amount).",
        {{"input", S::closure, "", kInputDoc},
         {"component", S::string, "\"total\"", kComponentDoc},
         {"color", S::color, "0.5", "blend colour or texture (0.5 leaves p unchanged)"},
         {"amount", S::scalar, "1", "blend amount in [0, 1]"}}},
-      {"hatching", K::effector, S::closure,
+      {"hatching",
+       K::effector,
+       S::closure,
        "Pen hatching in screen space. Darkness d = 1 - clamp01(Y(p) / range). Lines at `angle` (degrees, "
        "counter-clockwise from the image's x axis) every `spacing` pixels, each d x spacing wide; with cross, "
        "the first family is min(d, 0.5) x spacing wide and a second one at angle + 90 is max(0, d - 0.5) x "
@@ -108,7 +128,9 @@ std::vector<NodeSpec> effector_node_specs() {
         {"cross", S::boolean, "true", "cross-hatch the darker half of the tones"},
         {"color", S::color, "0", "ink colour"},
         {"range", S::scalar, "1", "value of Y(p) that is paper white (> 0)"}}},
-      {"halftone", K::effector, S::closure,
+      {"halftone",
+       K::effector,
+       S::closure,
        "Halftone dots in screen space. Darkness d = 1 - clamp01(Y(p) / range). The film plane, rotated by "
        "`angle` degrees, is cut into square cells `cell` pixels wide; a film position closer to its cell's "
        "centre than r = cell x sqrt(d / pi) (a dot covering d of the cell) is ink (m = 1), else paper (m = 0); "
@@ -119,7 +141,9 @@ std::vector<NodeSpec> effector_node_specs() {
         {"angle", S::scalar, "45", "screen angle in degrees"},
         {"color", S::color, "0", "ink colour"},
         {"range", S::scalar, "1", "value of Y(p) that is paper white (> 0)"}}},
-      {"outline", K::effector, S::closure,
+      {"outline",
+       K::effector,
+       S::closure,
        "Image-space outline, on the pixels of the materials that have it; it must be the material's output. "
        "An edge pixel is one whose 4-neighbour differs in object id (the background counts as an id, when "
        "ids is true), or in depth by more than depth x the smaller of the two depths, or in shading normal by "

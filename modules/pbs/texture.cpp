@@ -1,11 +1,12 @@
 #include "pbs/texture.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <mutex>
-#include <unistd.h>
-#include <filesystem>
 
 #include "core/check.h"
 #include "core/error.h"
@@ -73,9 +74,13 @@ Color ColorRamp::eval(float t) const {
   float a = positions[i - 1], b = positions[i];
   float f = b > a ? (t - a) / (b - a) : 1.f;
   switch (interpolation) {
-    case Interpolation::constant: return colors[i - 1];
-    case Interpolation::smooth: f = f * f * (3.f - 2.f * f); break;
-    default: break;
+    case Interpolation::constant:
+      return colors[i - 1];
+    case Interpolation::smooth:
+      f = f * f * (3.f - 2.f * f);
+      break;
+    default:
+      break;
   }
   return colors[i - 1] * (1.f - f) + colors[i] * f;
 }
@@ -113,8 +118,10 @@ struct TextureFiles::Impl {
     f.srgb = f.colorspace == "srgb";
     if (f.colorspace == "auto") {
       const std::string& cs = spec.colorspace;
-      if (cs.empty()) f.srgb = !spec.is_float;
-      else f.srgb = cs == "sRGB" || cs == "srgb" || cs == "srgb_rec709_scene";
+      if (cs.empty())
+        f.srgb = !spec.is_float;
+      else
+        f.srgb = cs == "sRGB" || cs == "srgb" || cs == "srgb_rec709_scene";
     }
   }
 };
@@ -197,28 +204,41 @@ namespace {
 
 Vec3 coordinates(Coordinates c, const ShadingPoint& sp) {
   switch (c) {
-    case Coordinates::uv: return Vec3(sp.uv, 0.f);
-    case Coordinates::world: return sp.P;
-    default: return sp.P_object;
+    case Coordinates::uv:
+      return Vec3(sp.uv, 0.f);
+    case Coordinates::world:
+      return sp.P;
+    default:
+      return sp.P_object;
   }
 }
 
 float apply_math(MathOp op, float a, float b, float lo, float hi, float to_lo, float to_hi) {
   switch (op) {
-    case MathOp::add: return a + b;
-    case MathOp::subtract: return a - b;
-    case MathOp::multiply: return a * b;
-    case MathOp::divide: return b != 0.f ? a / b : 0.f;
+    case MathOp::add:
+      return a + b;
+    case MathOp::subtract:
+      return a - b;
+    case MathOp::multiply:
+      return a * b;
+    case MathOp::divide:
+      return b != 0.f ? a / b : 0.f;
     case MathOp::power: {
       float r = std::pow(a, b);
       return std::isfinite(r) ? r : 0.f;  // negative base with a fractional exponent
     }
-    case MathOp::minimum: return std::min(a, b);
-    case MathOp::maximum: return std::max(a, b);
-    case MathOp::clamp: return std::clamp(a, std::min(lo, hi), std::max(lo, hi));
-    case MathOp::remap: return hi != lo ? to_lo + (a - lo) * (to_hi - to_lo) / (hi - lo) : to_lo;
-    case MathOp::abs: return std::abs(a);
-    default: return 1.f - a;  // one_minus
+    case MathOp::minimum:
+      return std::min(a, b);
+    case MathOp::maximum:
+      return std::max(a, b);
+    case MathOp::clamp:
+      return std::clamp(a, std::min(lo, hi), std::max(lo, hi));
+    case MathOp::remap:
+      return hi != lo ? to_lo + (a - lo) * (to_hi - to_lo) / (hi - lo) : to_lo;
+    case MathOp::abs:
+      return std::abs(a);
+    default:
+      return 1.f - a;  // one_minus
   }
 }
 
@@ -240,8 +260,7 @@ void TextureProgram::run(const ShadingPoint& sp, Registers& regs) const {
     switch (op.kind) {
       case TexOpKind::image: {
         Color uvw = in(1);
-        r = files->lookup(op.data, Vec2(uvw.x, uvw.y), sp.duv_dx, sp.duv_dy, Wrap(op.mode),
-                          TexelFilter(op.mode2)) *
+        r = files->lookup(op.data, Vec2(uvw.x, uvw.y), sp.duv_dx, sp.duv_dy, Wrap(op.mode), TexelFilter(op.mode2)) *
             in(0);
         break;
       }
@@ -289,15 +308,29 @@ void TextureProgram::run(const ShadingPoint& sp, Registers& regs) const {
       case TexOpKind::separate: {
         Color c = in(0);
         switch (op.mode) {
-          case 0: case 1: case 2: r = Color(c[op.mode]); break;
-          case 3: r = Color(luminance(c)); break;
-          default: r = Color((c.r + c.g + c.b) / 3.f); break;
+          case 0:
+          case 1:
+          case 2:
+            r = Color(c[op.mode]);
+            break;
+          case 3:
+            r = Color(luminance(c));
+            break;
+          default:
+            r = Color((c.r + c.g + c.b) / 3.f);
+            break;
         }
         break;
       }
-      case TexOpKind::uv: r = Color(sp.uv, 0.f); break;
-      case TexOpKind::position: r = op.mode ? sp.P : sp.P_object; break;
-      case TexOpKind::normal: r = op.mode ? sp.N : sp.N_object; break;
+      case TexOpKind::uv:
+        r = Color(sp.uv, 0.f);
+        break;
+      case TexOpKind::position:
+        r = op.mode ? sp.P : sp.P_object;
+        break;
+      case TexOpKind::normal:
+        r = op.mode ? sp.N : sp.N_object;
+        break;
       case TexOpKind::object_id:
         if (op.mode == 0) {
           r = Color(float(sp.object_id));
@@ -325,7 +358,9 @@ void TextureProgram::run(const ShadingPoint& sp, Registers& regs) const {
         r = Color(deg < 0.f ? deg + 360.f : deg);
         break;
       }
-      case TexOpKind::facing_ratio: r = Color(std::abs(glm::dot(sp.N, sp.wo))); break;
+      case TexOpKind::facing_ratio:
+        r = Color(std::abs(glm::dot(sp.N, sp.wo)));
+        break;
     }
     regs[i] = r;
   }
@@ -340,16 +375,23 @@ bool TextureProgram::needs_differentials() const {
 bool TextureProgram::needs_object_space() const {
   for (const TexOp& op : ops) {
     switch (op.kind) {
-      case TexOpKind::checker: case TexOpKind::grid: case TexOpKind::value_noise: case TexOpKind::fractal_noise:
+      case TexOpKind::checker:
+      case TexOpKind::grid:
+      case TexOpKind::value_noise:
+      case TexOpKind::fractal_noise:
         if (Coordinates(op.mode) == Coordinates::object) return true;
         break;
-      case TexOpKind::position: case TexOpKind::normal:
+      case TexOpKind::position:
+      case TexOpKind::normal:
         if (op.mode == 0) return true;
         break;
-      case TexOpKind::elevation: case TexOpKind::slope: case TexOpKind::aspect:
+      case TexOpKind::elevation:
+      case TexOpKind::slope:
+      case TexOpKind::aspect:
         if (!uses_world(op.mode)) return true;
         break;
-      default: break;
+      default:
+        break;
     }
   }
   return false;

@@ -23,14 +23,14 @@ namespace nytr::pbs {
 // What texture nodes may read about the shading point. The integrator fills what the material's
 // program needs (CompiledMaterial::needs()); the rest keeps its defaults.
 struct ShadingPoint {
-  Vec3 P{0.f};         // world position
+  Vec3 P{0.f};            // world position
   Vec3 N{0.f, 0.f, 1.f};  // shading normal (world, unit)
   Vec2 uv{0.f};
   uint32_t object_id = 0;
-  Vec3 wo{0.f, 0.f, 1.f};  // towards the viewer (world, unit): facing ratio
-  Vec3 P_object{0.f};      // object-space position (heightmaps: x east, y north, z up, metres)
-  Vec3 N_object{0.f, 0.f, 1.f};  // object-space shading normal (unit)
-  Vec3 dpdu{0.f}, dpdv{0.f};     // world-space surface derivatives with respect to uv (0: unknown)
+  Vec3 wo{0.f, 0.f, 1.f};         // towards the viewer (world, unit): facing ratio
+  Vec3 P_object{0.f};             // object-space position (heightmaps: x east, y north, z up, metres)
+  Vec3 N_object{0.f, 0.f, 1.f};   // object-space shading normal (unit)
+  Vec3 dpdu{0.f}, dpdv{0.f};      // world-space surface derivatives with respect to uv (0: unknown)
   Vec2 duv_dx{0.f}, duv_dy{0.f};  // uv footprint of the ray: its two axes (0: point sampling)
 };
 
@@ -42,8 +42,23 @@ struct TexSlot {
 };
 
 enum class TexOpKind : uint8_t {
-  image, checker, grid, value_noise, fractal_noise, blend, math, ramp, separate,
-  uv, position, normal, object_id, elevation, slope, aspect, facing_ratio,
+  image,
+  checker,
+  grid,
+  value_noise,
+  fractal_noise,
+  blend,
+  math,
+  ramp,
+  separate,
+  uv,
+  position,
+  normal,
+  object_id,
+  elevation,
+  slope,
+  aspect,
+  facing_ratio,
 };
 
 // Sub-operations of `math`.
@@ -58,7 +73,7 @@ enum class TexelFilter : uint8_t { smartcubic, cubic, linear, closest };
 
 struct TexOp {
   TexOpKind kind;
-  uint8_t mode = 0;  // MathOp, Coordinates, Wrap, channel or axis, by kind
+  uint8_t mode = 0;   // MathOp, Coordinates, Wrap, channel or axis, by kind
   uint8_t mode2 = 0;  // image: TexelFilter
   std::array<TexSlot, 6> in{};
   std::array<float, 4> p{};  // constant parameters, by kind
@@ -87,7 +102,8 @@ class TextureFiles {
   void defer_opening(bool deferred);
   // Opens (or reuses) an image; throws InputError(file, where, ...) if it cannot be read.
   // `colorspace`: auto (8/16-bit files sRGB unless the file says linear; float files linear) | srgb | linear.
-  uint32_t open(const std::string& path, const std::string& colorspace, const std::string& file, const std::string& where);
+  uint32_t open(const std::string& path, const std::string& colorspace, const std::string& file,
+                const std::string& where);
   // Filtered lookup at uv (v = 0 at the image's bottom) with the footprint's two uv axes.
   Color lookup(uint32_t image, Vec2 uv, Vec2 duv_dx, Vec2 duv_dy, Wrap wrap,
                TexelFilter filter = TexelFilter::smartcubic) const;

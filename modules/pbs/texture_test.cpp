@@ -1,9 +1,8 @@
 // Texture nodes against their closed forms, the image texture against OpenImageIO's own lookups,
 // texture-valued parameters, and the normal perturbations.
-#include <gtest/gtest.h>
-
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/texture.h>
+#include <gtest/gtest.h>
 
 #include <filesystem>
 
@@ -51,7 +50,8 @@ TEST(Texture, CheckerClosedForm) {
       bool even = ((int(std::floor(u * 4)) + int(std::floor(v * 4))) % 2) == 0;
       EXPECT_EQ(value_at(m, at_uv(u, v)), even ? Color(1, 0, 0) : Color(0, 0, 1)) << u << "," << v;
     }
-  auto m3 = with_texture(R"("tex": {"type": "checker", "color1": 1, "color2": 0, "scale": 0.5, "coordinates": "world"})");
+  auto m3 =
+      with_texture(R"("tex": {"type": "checker", "color1": 1, "color2": 0, "scale": 0.5, "coordinates": "world"})");
   ShadingPoint sp;
   sp.P = Vec3(1.f, 3.f, -1.f);  // floor: 0 + 1 + -1 = 0: even
   EXPECT_EQ(value_at(m3, sp).r, 1.f);
@@ -71,9 +71,9 @@ TEST(Texture, MathOperations) {
   struct Case {
     std::string op;
     float a, b, expect;
-  } cases[] = {{"add", 2, 3, 5},       {"subtract", 2, 3, -1}, {"multiply", 2, 3, 6},   {"divide", 3, 2, 1.5f},
-               {"divide", 3, 0, 0},    {"power", 2, 3, 8},     {"power", -2, 0.5f, 0},  {"minimum", 2, 3, 2},
-               {"maximum", 2, 3, 3},   {"abs", -4, 0, 4},      {"one_minus", 0.25f, 0, 0.75f}};
+  } cases[] = {{"add", 2, 3, 5},     {"subtract", 2, 3, -1}, {"multiply", 2, 3, 6},         {"divide", 3, 2, 1.5f},
+               {"divide", 3, 0, 0},  {"power", 2, 3, 8},     {"power", -2, 0.5f, 0},        {"minimum", 2, 3, 2},
+               {"maximum", 2, 3, 3}, {"abs", -4, 0, 4},      {"one_minus", 0.25f, 0, 0.75f}};
   for (const Case& c : cases) {
     auto m = with_texture(R"("tex": {"type": "math", "operation": ")" + c.op + R"(", "a": )" + std::to_string(c.a) +
                           R"(, "b": )" + std::to_string(c.b) + "}");
@@ -88,8 +88,9 @@ TEST(Texture, MathOperations) {
 
 TEST(Texture, RampInterpolations) {
   const std::string stops = R"("stops": [[0, [0, 0, 0]], [0.5, [1, 0, 0]], [1, [1, 1, 1]]])";
-  auto lin = with_texture(R"("tex": {"type": "ramp", "input": "u", "min": 10, "max": 20, )" + stops +
-                          R"(}, "u": {"type": "math", "operation": "multiply", "a": "uvn", "b": 100}, "uvn": {"type": "separate", "input": "uvc", "channel": "r"}, "uvc": {"type": "uv"})");
+  auto lin = with_texture(
+      R"("tex": {"type": "ramp", "input": "u", "min": 10, "max": 20, )" + stops +
+      R"(}, "u": {"type": "math", "operation": "multiply", "a": "uvn", "b": 100}, "uvn": {"type": "separate", "input": "uvc", "channel": "r"}, "uvc": {"type": "uv"})");
   // input = 100 u; t = (100 u - 10) / 10.
   EXPECT_NEAR(value_at(lin, at_uv(0.125f, 0)).r, 0.5f, 1e-5f);  // t = 0.25: halfway to red
   EXPECT_NEAR(value_at(lin, at_uv(0.175f, 0)).g, 0.5f, 1e-5f);  // t = 0.75: halfway red -> white
@@ -187,7 +188,8 @@ TEST(Texture, FractalNoiseIsTheWeightedOctaveSum) {
   EXPECT_FLOAT_EQ(fractal_noise(p, 2.f, 2.f, 0.5f, 9), two);
   float half = (value_noise(p, 9) + 0.5f * 0.5f * value_noise(p * 2.f, 10)) / 1.25f;  // fractional octave
   EXPECT_FLOAT_EQ(fractal_noise(p, 1.5f, 2.f, 0.5f, 9), half);
-  auto m = with_texture(R"("tex": {"type": "fractal_noise", "scale": 3, "octaves": 2, "gain": 0.5, "seed": 9, "coordinates": "world"})");
+  auto m = with_texture(
+      R"("tex": {"type": "fractal_noise", "scale": 3, "octaves": 2, "gain": 0.5, "seed": 9, "coordinates": "world"})");
   ShadingPoint sp;
   sp.P = p / 3.f;
   EXPECT_NEAR(value_at(m, sp).r, two, 1e-6f);
@@ -221,7 +223,8 @@ TEST(Texture, EveryScalarAndColourParameterTakesATexture) {
 TEST(Texture, NormalMapTiltsTheFrame) {
   auto make = [](const std::string& color) {
     return compile_material(json::parse(R"({"nodes": {"d": {"type": "lambert"},
-        "n": {"type": "normal_map", "input": "d", "color": )" + color + R"(}}, "output": "n"})"),
+        "n": {"type": "normal_map", "input": "d", "color": )" +
+                                        color + R"(}}, "output": "n"})"),
                             "m", "s.json", "/m", ".");
   };
   ShadingPoint sp;
@@ -290,10 +293,12 @@ TEST(Texture, BumpOfALinearRampTiltsByItsSlope) {
 }
 
 TEST(Texture, GraphErrorsNameTheNodeAndTheChoices) {
-  EXPECT_NE(error_of(R"("tex": {"type": "checker", "coordinates": "polar"})").find(
-                "/materials/m/nodes/tex/coordinates: 'polar' is not a valid coordinates; valid: uv, world, object"),
+  EXPECT_NE(
+      error_of(R"("tex": {"type": "checker", "coordinates": "polar"})")
+          .find("/materials/m/nodes/tex/coordinates: 'polar' is not a valid coordinates; valid: uv, world, object"),
+      std::string::npos);
+  EXPECT_NE(error_of(R"("tex": {"type": "ramp", "stops": [[0.5, 1], [0.2, 0]]})").find("/nodes/tex/stops"),
             std::string::npos);
-  EXPECT_NE(error_of(R"("tex": {"type": "ramp", "stops": [[0.5, 1], [0.2, 0]]})").find("/nodes/tex/stops"), std::string::npos);
   EXPECT_NE(error_of(R"("tex": {"type": "fractal_noise", "octaves": 40})").find("/nodes/tex/octaves: value 40"),
             std::string::npos);
   EXPECT_NE(error_of(R"("tex": {"type": "aspect", "up": "x"})").find("aspect needs up = z"), std::string::npos);
@@ -318,8 +323,10 @@ TEST(Texture, GraphErrorsNameTheNodeAndTheChoices) {
 TEST(Texture, TooManyNodesIsAnError) {
   std::string nodes = R"("t0": {"type": "uv"})";
   for (int i = 1; i <= TextureProgram::kMaxOps; ++i)
-    nodes += ", \"t" + std::to_string(i) + R"(": {"type": "math", "operation": "add", "a": "t)" + std::to_string(i - 1) + "\"}";
-  EXPECT_NE(error_of(nodes, "t" + std::to_string(TextureProgram::kMaxOps)).find("too many texture nodes"), std::string::npos);
+    nodes += ", \"t" + std::to_string(i) + R"(": {"type": "math", "operation": "add", "a": "t)" +
+             std::to_string(i - 1) + "\"}";
+  EXPECT_NE(error_of(nodes, "t" + std::to_string(TextureProgram::kMaxOps)).find("too many texture nodes"),
+            std::string::npos);
 }
 
 // ---- image textures ---------------------------------------------------------------------------
@@ -332,7 +339,8 @@ std::string write_image(const std::string& name, int w, int h, int channels, OII
   std::vector<float> px(size_t(w) * size_t(h) * size_t(channels));
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      for (int c = 0; c < channels; ++c) px[(size_t(y) * size_t(w) + size_t(x)) * size_t(channels) + size_t(c)] = value(x, y, c);
+      for (int c = 0; c < channels; ++c)
+        px[(size_t(y) * size_t(w) + size_t(x)) * size_t(channels) + size_t(c)] = value(x, y, c);
   auto out = OIIO::ImageOutput::create(path);
   OIIO::ImageSpec spec(w, h, channels, type);
   EXPECT_TRUE(out && out->open(path, spec) && out->write_image(OIIO::TypeDesc::FLOAT, px.data()) && out->close());
@@ -344,8 +352,9 @@ float srgb_decode(float v) { return v <= 0.04045f ? v / 12.92f : std::pow((v + 0
 }  // namespace
 
 TEST(ImageTexture, MatchesOpenImageIOsOwnLookups) {
-  std::string path = write_image("ramp.exr", 32, 16, 3, OIIO::TypeDesc::FLOAT,
-                                 [](int x, int y, int c) { return float(x) / 31.f + float(c) * 0.25f + float(y % 4) * 0.1f; });
+  std::string path = write_image("ramp.exr", 32, 16, 3, OIIO::TypeDesc::FLOAT, [](int x, int y, int c) {
+    return float(x) / 31.f + float(c) * 0.25f + float(y % 4) * 0.1f;
+  });
   auto m = with_texture(R"("tex": {"type": "image_texture", "file": ")" + path + R"(", "scale": 2})");
   EXPECT_TRUE(m.needs_differentials());
   OIIO::TextureSystem* ts = OIIO::TextureSystem::create(false);
@@ -372,16 +381,20 @@ TEST(ImageTexture, TexelCentresAreExactAndWrapModesHold) {
   // filtering reproduces texel values at texel centres (the default smart-bicubic smooths them).
   std::string path = write_image("grid.exr", 4, 2, 3, OIIO::TypeDesc::FLOAT,
                                  [](int x, int y, int c) { return c == 0 ? float(x + 10 * y) : 0.f; });
-  auto clamp = with_texture(R"("tex": {"type": "image_texture", "file": ")" + path + R"(", "wrap": "clamp", "interpolation": "linear"})");
-  auto black = with_texture(R"("tex": {"type": "image_texture", "file": ")" + path + R"(", "wrap": "black", "interpolation": "linear"})");
-  auto periodic = with_texture(R"("tex": {"type": "image_texture", "file": ")" + path + R"(", "interpolation": "linear"})");
-  auto closest = with_texture(R"("tex": {"type": "image_texture", "file": ")" + path + R"(", "interpolation": "closest"})");
+  auto clamp = with_texture(R"("tex": {"type": "image_texture", "file": ")" + path +
+                            R"(", "wrap": "clamp", "interpolation": "linear"})");
+  auto black = with_texture(R"("tex": {"type": "image_texture", "file": ")" + path +
+                            R"(", "wrap": "black", "interpolation": "linear"})");
+  auto periodic =
+      with_texture(R"("tex": {"type": "image_texture", "file": ")" + path + R"(", "interpolation": "linear"})");
+  auto closest =
+      with_texture(R"("tex": {"type": "image_texture", "file": ")" + path + R"(", "interpolation": "closest"})");
   EXPECT_NEAR(value_at(closest, at_uv(0.30f, 0.45f)).r, 11.f, 1e-5f);  // nearest texel, no blending
   // uv (0,0) is the bottom-left: the bottom row is image row 1.
   EXPECT_NEAR(value_at(clamp, at_uv(0.125f, 0.25f)).r, 10.f, 1e-5f);
   EXPECT_NEAR(value_at(clamp, at_uv(0.875f, 0.75f)).r, 3.f, 1e-5f);
-  EXPECT_NEAR(value_at(clamp, at_uv(1.6f, 0.75f)).r, 3.f, 1e-5f);      // clamped to the right edge
-  EXPECT_NEAR(value_at(black, at_uv(1.6f, 0.75f)).r, 0.f, 1e-5f);      // black outside
+  EXPECT_NEAR(value_at(clamp, at_uv(1.6f, 0.75f)).r, 3.f, 1e-5f);       // clamped to the right edge
+  EXPECT_NEAR(value_at(black, at_uv(1.6f, 0.75f)).r, 0.f, 1e-5f);       // black outside
   EXPECT_NEAR(value_at(periodic, at_uv(1.375f, 0.75f)).r, 1.f, 1e-5f);  // repeats
 }
 
@@ -399,8 +412,8 @@ TEST(ImageTexture, ColourSpaceOfTheFileIsRespected) {
 }
 
 TEST(ImageTexture, AverageIsTheImageMean) {
-  std::string path = write_image("halves.exr", 16, 16, 3, OIIO::TypeDesc::FLOAT,
-                                 [](int x, int, int) { return x < 8 ? 1.f : 3.f; });
+  std::string path =
+      write_image("halves.exr", 16, 16, 3, OIIO::TypeDesc::FLOAT, [](int x, int, int) { return x < 8 ? 1.f : 3.f; });
   TextureFiles& files = TextureFiles::shared();
   uint32_t id = files.open(path, "auto", "s.json", "/x");
   EXPECT_NEAR(files.average(id).r, 2.f, 1e-4f);

@@ -42,11 +42,12 @@ struct RenderJob {
 
 std::vector<uint8_t> render_tile_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
   TileArgs a = args.as<TileArgs>();
-  auto job = ctx.blobs().materialise<RenderJob>(a.world, [](const polatsk::BlobStore::Bytes&) -> std::shared_ptr<const RenderJob> {
-    // Rebuilding a world from its blob (scene document + geometry hashes) is the cluster backend's
-    // job; locally the job is always pre-seeded by render().
-    throw RuntimeError("render.tile: the scene is not available in this process");
-  });
+  auto job = ctx.blobs().materialise<RenderJob>(
+      a.world, [](const polatsk::BlobStore::Bytes&) -> std::shared_ptr<const RenderJob> {
+        // Rebuilding a world from its blob (scene document + geometry hashes) is the cluster backend's
+        // job; locally the job is always pre-seeded by render().
+        throw RuntimeError("render.tile: the scene is not available in this process");
+      });
   const World& w = *job->world;
   film::Film tile(job->layout, film::PixelRect{a.tile.x0, a.tile.y0, a.tile.x1, a.tile.y1});
   integrators::TileStats stats;

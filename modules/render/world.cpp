@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <glm/gtc/matrix_transform.hpp>
 #include <map>
 #include <set>
 
@@ -14,8 +15,6 @@
 #include "lights/sky.h"
 #include "lights/solar_position.h"
 #include "pbs/graph.h"
-
-#include <glm/gtc/matrix_transform.hpp>
 
 namespace nytr::render {
 
@@ -224,8 +223,8 @@ void add_sky(World& w, const scene::LightDesc& ld, GroupFor& group_for) {
   }
   if (elevation < 0.0) {
     char msg[160];
-    std::snprintf(msg, sizeof msg, "the sun is below the horizon (elevation %.2f°): the Preetham sky models daylight only",
-                  elevation);
+    std::snprintf(msg, sizeof msg,
+                  "the sun is below the horizon (elevation %.2f°): the Preetham sky models daylight only", elevation);
     throw InputError(d.file, ld.json_path + "/sun", msg);
   }
   lights::SkySettings ss;
@@ -291,8 +290,10 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
       // A height grid: one object with one material (the scene's, or a grey default).
       std::error_code ec;
       if (!std::filesystem::is_regular_file(o.geometry, ec))
-        throw InputError(d.file, o.json_path + "/geometry", "cannot open heightmap file '" + o.geometry + "': No such file or directory");
-      w.heightmap_files.push_back(std::make_unique<heightmap::HeightmapFile>(heightmap::HeightmapFile::open(o.geometry)));
+        throw InputError(d.file, o.json_path + "/geometry",
+                         "cannot open heightmap file '" + o.geometry + "': No such file or directory");
+      w.heightmap_files.push_back(
+          std::make_unique<heightmap::HeightmapFile>(heightmap::HeightmapFile::open(o.geometry)));
       w.heightfields.push_back(std::make_unique<intersect::HeightField>(
           intersect::HeightField::from_file(*w.heightmap_files.back(), o.smooth_normals)));
       Instance inst;
@@ -303,20 +304,23 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
       inst.to_object = glm::inverse(o.transform);
       inst.normal_to_object = glm::transpose(glm::mat3(o.transform));
       inst.object_id_base = uint32_t(w.object_names.size());
-      w.object_names.push_back(unique_name(o.name.empty() ? std::filesystem::path(o.geometry).stem().string() : o.name,
-                                           object_names_taken));
+      w.object_names.push_back(
+          unique_name(o.name.empty() ? std::filesystem::path(o.geometry).stem().string() : o.name, object_names_taken));
       if (!o.material_map.empty())
-        throw InputError(d.file, o.json_path + "/materials", "a heightmap has no materials of its own to map; use \"material\"");
+        throw InputError(d.file, o.json_path + "/materials",
+                         "a heightmap has no materials of its own to map; use \"material\"");
       if (!o.material.empty()) {
         inst.material_ids.push_back(scene_material.at(o.material));
       } else {
-        nlohmann::json tree = nlohmann::json::parse(R"({"nodes": {"ground": {"type": "lambert", "color": 0.5}}, "output": "ground"})");
+        nlohmann::json tree =
+            nlohmann::json::parse(R"({"nodes": {"ground": {"type": "lambert", "color": 0.5}}, "output": "ground"})");
         w.materials.push_back(pbs::compile_material(tree, "terrain", d.file, o.json_path, d.base_dir));
         inst.material_ids.push_back(uint32_t(w.materials.size() - 1));
         w.material_names.push_back(unique_name("terrain", material_names_taken));
       }
       if (w.materials[inst.material_ids[0]].has_emission())
-        throw InputError(d.file, o.json_path + "/material", "emissive heightmaps are not supported (use a mesh as the light)");
+        throw InputError(d.file, o.json_path + "/material",
+                         "emissive heightmaps are not supported (use a mesh as the light)");
       uint32_t mesh = intersect::HeightfieldGeometry::add_to(*embree, *inst.heightfield);
       embree->add_instance(mesh, o.transform);
       w.instances.push_back(std::move(inst));
@@ -325,12 +329,15 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
     auto it = loaded.find(o.geometry);
     if (it == loaded.end()) {
       if (file_extension(o.geometry) != "nyg")
-        throw InputError(d.file, o.json_path + "/geometry",
-                         "'" + o.geometry + "' is neither a .nyg geometry file (nytr-mesh) nor a .nyh heightmap (nytr-heightmap)");
+        throw InputError(
+            d.file, o.json_path + "/geometry",
+            "'" + o.geometry + "' is neither a .nyg geometry file (nytr-mesh) nor a .nyh heightmap (nytr-heightmap)");
       std::error_code ec;
       if (!std::filesystem::is_regular_file(o.geometry, ec))
-        throw InputError(d.file, o.json_path + "/geometry", "cannot open geometry file '" + o.geometry + "': " +
-                                                               (std::filesystem::exists(o.geometry, ec) ? "not a regular file" : "No such file or directory"));
+        throw InputError(
+            d.file, o.json_path + "/geometry",
+            "cannot open geometry file '" + o.geometry +
+                "': " + (std::filesystem::exists(o.geometry, ec) ? "not a regular file" : "No such file or directory"));
       auto g = std::make_unique<geometry::GeometryFile>(geometry::GeometryFile::open(o.geometry));
       Loaded l;
       l.mesh = embree->add_mesh(g->positions(), g->vertex_count(), g->indices(), g->triangle_count());
@@ -356,7 +363,9 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
     for (const auto& [from, to] : o.material_map) {
       bool found = false;
       for (const auto& m : g.materials()) found = found || m.name == from;
-      if (!found) throw InputError(d.file, o.json_path + "/materials/" + from, "'" + o.geometry + "' has no material '" + from + "'");
+      if (!found)
+        throw InputError(d.file, o.json_path + "/materials/" + from,
+                         "'" + o.geometry + "' has no material '" + from + "'");
     }
     for (size_t mi = 0; mi < g.materials().size(); ++mi) {
       const auto& rec = g.materials()[mi];

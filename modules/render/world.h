@@ -48,7 +48,7 @@ struct Camera {
 };
 
 struct Instance {
-  const geometry::GeometryFile* geometry = nullptr;  // a triangle mesh, or
+  const geometry::GeometryFile* geometry = nullptr;     // a triangle mesh, or
   const intersect::HeightField* heightfield = nullptr;  // a height grid (one object, one material)
   Mat4 to_world{1.f}, to_object{1.f};
   glm::mat3 normal_to_world{1.f}, normal_to_object{1.f};

@@ -222,8 +222,9 @@ Chi2Result run_test(const Domain& dom, const std::function<int(Pcg32&, bool* abs
   res.p_value = chi2_p_value(chi2, res.dof);
   double threshold = 1.0 - std::pow(1.0 - o.significance, 1.0 / std::max(1, o.test_count));
   res.passed = res.p_value >= threshold;
-  std::snprintf(buf, sizeof buf, "chi2 = %.3f, dof = %d, p = %.4g (fail below %.4g); pdf integral = %.6f, sample fraction = %.6f",
-                chi2, res.dof, res.p_value, threshold, res.pdf_integral, res.sample_fraction);
+  std::snprintf(buf, sizeof buf,
+                "chi2 = %.3f, dof = %d, p = %.4g (fail below %.4g); pdf integral = %.6f, sample fraction = %.6f", chi2,
+                res.dof, res.p_value, threshold, res.pdf_integral, res.sample_fraction);
   if (!res.passed) return fail_with_histograms(std::string("chi-square test rejected the pdf: ") + buf);
   res.report = buf;
   return res;
@@ -268,8 +269,8 @@ Chi2Result chi2_sphere(const std::function<std::optional<Vec3>(Vec2, float)>& sa
     float len = glm::length(*w);
     if (!is_finite(*w) || std::abs(len - 1.f) > 1e-3f) {
       char buf[256];
-      std::snprintf(buf, sizeof buf, "sample(u = (%.9g, %.9g), %.9g) returned (%g, %g, %g), length %g", u2.x, u2.y,
-                    u1, w->x, w->y, w->z, len);
+      std::snprintf(buf, sizeof buf, "sample(u = (%.9g, %.9g), %.9g) returned (%g, %g, %g), length %g", u2.x, u2.y, u1,
+                    w->x, w->y, w->z, len);
       *invalid = buf;
       return -1;
     }

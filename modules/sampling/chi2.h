@@ -32,11 +32,11 @@
 namespace nytr::sampling {
 
 struct Chi2Options {
-  int theta_bins = 10;   // sphere: bins in cos(theta) over [-1, 1]; square: rows in y
-  int phi_bins = 20;     // sphere: bins in phi over [0, 2 pi);   square: columns in x
+  int theta_bins = 10;  // sphere: bins in cos(theta) over [-1, 1]; square: rows in y
+  int phi_bins = 20;    // sphere: bins in phi over [0, 2 pi);   square: columns in x
   uint64_t samples = 1'000'000;
   double significance = 0.01;
-  int test_count = 1;    // size of the family of tests, for the Šidák correction
+  int test_count = 1;  // size of the family of tests, for the Šidák correction
   uint64_t seed = 1;
   int min_expected = 5;  // bins expected to hold fewer samples are pooled
 };

@@ -1,10 +1,11 @@
 // chi2_test.cpp — the harness itself: the incomplete gamma function, pooling, absorption, and
 // that it accepts correct densities at the advertised rate and rejects wrong ones.
+#include "sampling/chi2.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "sampling/chi2.h"
 #include "sampling/warps.h"
 
 namespace nytr::sampling {
@@ -84,8 +85,8 @@ TEST(Chi2, InvalidSamplesFail) {
                        [](const Vec3&) { return double(kInv4Pi); });
   EXPECT_FALSE(r.passed);
   EXPECT_NE(r.report.find("invalid sample"), std::string::npos);
-  auto s = chi2_square([](Vec2 u, float) { return std::optional(Vec2(u.x * 1.5f, u.y)); },
-                       [](const Vec2&) { return 1.0; });
+  auto s =
+      chi2_square([](Vec2 u, float) { return std::optional(Vec2(u.x * 1.5f, u.y)); }, [](const Vec2&) { return 1.0; });
   EXPECT_FALSE(s.passed);
   auto nan = chi2_square([](Vec2 u, float) { return std::optional(u); }, [](const Vec2&) { return std::nan(""); });
   EXPECT_FALSE(nan.passed);

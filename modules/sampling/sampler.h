@@ -189,8 +189,9 @@ class Sampler {
     // A third 32-bit seed from the same hash: one multiply (the high half of h * odd constant).
     uint64_t h2 = (h * 0x2545f4914f6cdd1dULL) >> 32;
     uint32_t i = detail::permute_index_reversed(index_, reversed_index_, spp_, mask_, static_cast<uint32_t>(h));
-    return Vec2(bits_to_unit_float(reverse_bits32(detail::lk_scramble(i, static_cast<uint32_t>(h >> 32)))),
-                bits_to_unit_float(reverse_bits32(detail::lk_scramble(detail::sobol1_reversed(i), static_cast<uint32_t>(h2)))));
+    return Vec2(
+        bits_to_unit_float(reverse_bits32(detail::lk_scramble(i, static_cast<uint32_t>(h >> 32)))),
+        bits_to_unit_float(reverse_bits32(detail::lk_scramble(detail::sobol1_reversed(i), static_cast<uint32_t>(h2)))));
   }
 
   uint32_t seed_ = 0, spp_ = 1, mask_ = 0;

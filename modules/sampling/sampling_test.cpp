@@ -52,22 +52,23 @@ auto sphere_warp(F f) {
 }
 
 TEST(Warps, UniformSphere) {
-  auto r = chi2_sphere(sphere_warp(square_to_uniform_sphere), [](const Vec3&) { return double(uniform_sphere_pdf()); },
-                       opts());
+  auto r = chi2_sphere(
+      sphere_warp(square_to_uniform_sphere), [](const Vec3&) { return double(uniform_sphere_pdf()); }, opts());
   EXPECT_TRUE(r.passed) << r.report;
   EXPECT_NEAR(r.pdf_integral, 1.0, 1e-4);
 }
 
 TEST(Warps, UniformHemisphere) {
-  auto r = chi2_sphere(sphere_warp(square_to_uniform_hemisphere),
-                       [](const Vec3& w) { return double(uniform_hemisphere_pdf(w)); }, opts());
+  auto r = chi2_sphere(
+      sphere_warp(square_to_uniform_hemisphere), [](const Vec3& w) { return double(uniform_hemisphere_pdf(w)); },
+      opts());
   EXPECT_TRUE(r.passed) << r.report;
   EXPECT_NEAR(r.pdf_integral, 1.0, 1e-4);
 }
 
 TEST(Warps, CosineHemisphere) {
-  auto r = chi2_sphere(sphere_warp(square_to_cosine_hemisphere),
-                       [](const Vec3& w) { return double(cosine_hemisphere_pdf(w)); }, opts());
+  auto r = chi2_sphere(
+      sphere_warp(square_to_cosine_hemisphere), [](const Vec3& w) { return double(cosine_hemisphere_pdf(w)); }, opts());
   EXPECT_TRUE(r.passed) << r.report;
   EXPECT_NEAR(r.pdf_integral, 1.0, 1e-4);
 }
@@ -93,8 +94,8 @@ TEST(Warps, UniformCone) {
 }
 
 TEST(Warps, EqualAreaSphere) {
-  auto r = chi2_sphere(sphere_warp(square_to_equal_area_sphere),
-                       [](const Vec3&) { return double(equal_area_sphere_pdf()); }, opts());
+  auto r = chi2_sphere(
+      sphere_warp(square_to_equal_area_sphere), [](const Vec3&) { return double(equal_area_sphere_pdf()); }, opts());
   EXPECT_TRUE(r.passed) << r.report;
 }
 
@@ -119,8 +120,9 @@ TEST(Warps, UniformTriangle) {
 
 // A harness that cannot fail proves nothing: wrong densities must be rejected.
 TEST(Warps, WrongPdfsFail) {
-  auto cos_vs_uniform = chi2_sphere(sphere_warp(square_to_cosine_hemisphere),
-                                    [](const Vec3& w) { return double(uniform_hemisphere_pdf(w)); }, opts());
+  auto cos_vs_uniform = chi2_sphere(
+      sphere_warp(square_to_cosine_hemisphere), [](const Vec3& w) { return double(uniform_hemisphere_pdf(w)); },
+      opts());
   EXPECT_FALSE(cos_vs_uniform.passed);
   EXPECT_NE(cos_vs_uniform.report.find("observed counts"), std::string::npos);
   // An off-by-one exponent in a Phong lobe.
@@ -172,9 +174,9 @@ TEST(Warps, OutputsAreUnitAndInSupport) {
   Pcg32 rng(3);
   for (int i = 0; i < 100000; ++i) {
     Vec2 u(rng.next_float(), rng.next_float());
-    for (Vec3 w : {square_to_uniform_sphere(u), square_to_uniform_hemisphere(u), square_to_cosine_hemisphere(u),
-                   square_to_power_cosine_hemisphere(u, 50.f), square_to_uniform_cone(u, 0.9f),
-                   square_to_equal_area_sphere(u)})
+    for (Vec3 w :
+         {square_to_uniform_sphere(u), square_to_uniform_hemisphere(u), square_to_cosine_hemisphere(u),
+          square_to_power_cosine_hemisphere(u, 50.f), square_to_uniform_cone(u, 0.9f), square_to_equal_area_sphere(u)})
       ASSERT_NEAR(glm::length(w), 1.f, 1e-5f);
     ASSERT_GE(square_to_cosine_hemisphere(u).z, 0.f);
     ASSERT_GE(square_to_uniform_cone(u, 0.9f).z, 0.9f - 1e-6f);
@@ -198,11 +200,11 @@ TEST(Spherical, LatLongConvention) {
     Vec3 d = latlong_to_direction(uv);
     EXPECT_LT(glm::length(d - w), 1e-5f) << uv.x << "," << uv.y << " -> " << d.x << " " << d.y << " " << d.z;
   };
-  expect_dir(Vec2(0.5f, 0.5f), Vec3(0, 0, -1));   // image centre: -Z, in front of the default camera
-  expect_dir(Vec2(0.75f, 0.5f), Vec3(1, 0, 0));   // to its right: +X
+  expect_dir(Vec2(0.5f, 0.5f), Vec3(0, 0, -1));  // image centre: -Z, in front of the default camera
+  expect_dir(Vec2(0.75f, 0.5f), Vec3(1, 0, 0));  // to its right: +X
   expect_dir(Vec2(0.25f, 0.5f), Vec3(-1, 0, 0));
-  expect_dir(Vec2(0.0f, 0.5f), Vec3(0, 0, 1));    // the seam: behind
-  expect_dir(Vec2(0.3f, 0.0f), Vec3(0, 1, 0));    // top row: zenith +Y
+  expect_dir(Vec2(0.0f, 0.5f), Vec3(0, 0, 1));  // the seam: behind
+  expect_dir(Vec2(0.3f, 0.0f), Vec3(0, 1, 0));  // top row: zenith +Y
   expect_dir(Vec2(0.3f, 1.0f), Vec3(0, -1, 0));
   Pcg32 rng(11);
   for (int i = 0; i < 10000; ++i) {

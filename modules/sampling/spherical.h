@@ -56,7 +56,8 @@ inline float latlong_phi(const Vec3& w) {
 inline Vec3 latlong_to_direction(Vec2 uv) { return latlong_direction(uv.y * kPi, uv.x * 2.f * kPi); }
 // Unit direction -> (u, v) in [0, 1)^2 (clamped below 1 so it indexes a texel).
 inline Vec2 direction_to_latlong(const Vec3& w) {
-  return Vec2(std::min(latlong_phi(w) * kInv2Pi, kOneMinusEpsilon), std::min(latlong_theta(w) * kInvPi, kOneMinusEpsilon));
+  return Vec2(std::min(latlong_phi(w) * kInv2Pi, kOneMinusEpsilon),
+              std::min(latlong_theta(w) * kInvPi, kOneMinusEpsilon));
 }
 
 // d(omega) / (du dv) at map row v.

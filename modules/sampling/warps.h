@@ -199,9 +199,7 @@ inline Vec3 square_to_uniform_triangle(Vec2 u) {
   }
   return Vec3(b0, b1, 1.f - b0 - b1);
 }
-inline float uniform_triangle_pdf(Vec2 b01) {
-  return b01.x >= 0.f && b01.y >= 0.f && b01.x + b01.y <= 1.f ? 2.f : 0.f;
-}
+inline float uniform_triangle_pdf(Vec2 b01) { return b01.x >= 0.f && b01.y >= 0.f && b01.x + b01.y <= 1.f ? 2.f : 0.f; }
 inline Vec2 uniform_triangle_to_square(const Vec3& b) {
   if (b.y > b.x) return Vec2(2.f * b.x, b.x + b.y);
   return Vec2(b.x + b.y, 2.f * b.y);

@@ -52,7 +52,8 @@ int Params::get_int(const std::string& key, std::optional<int> def, int lo, int 
   const json& v = at(key);
   if (!v.is_number_integer()) fail(key, "expected an integer, got " + v.dump());
   long long i = v.get<long long>();
-  if (i < lo || i > hi) fail(key, "value " + v.dump() + " outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  if (i < lo || i > hi)
+    fail(key, "value " + v.dump() + " outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   return int(i);
 }
 
@@ -98,7 +99,8 @@ Color Params::get_color(const std::string& key, std::optional<Color> def) const 
   }
   const json& v = at(key);
   Color c;
-  if (finite_number(v)) c = Color(v.get<float>());
+  if (finite_number(v))
+    c = Color(v.get<float>());
   else if (v.is_array() && v.size() == 3 && finite_number(v[0]) && finite_number(v[1]) && finite_number(v[2]))
     c = Color(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
   else
@@ -153,7 +155,8 @@ void apply_override(json& doc, const std::string& assignment) {
       char* end = nullptr;
       unsigned long idx = std::strtoul(part.c_str(), &end, 10);
       if (*end != '\0' || idx >= node->size())
-        throw UsageError("--set: '" + part + "' in '" + key + "' is not an index of an array of " + std::to_string(node->size()));
+        throw UsageError("--set: '" + part + "' in '" + key + "' is not an index of an array of " +
+                         std::to_string(node->size()));
       next = &(*node)[idx];
     } else {
       if (node->is_null()) *node = json::object();

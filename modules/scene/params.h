@@ -29,7 +29,8 @@ class Params {
   // Getters mark the key as read. Without a default, a missing key is an error.
   float get_float(const std::string& key, std::optional<float> def = std::nullopt, float lo = -3.4e38f,
                   float hi = 3.4e38f) const;
-  int get_int(const std::string& key, std::optional<int> def = std::nullopt, int lo = INT32_MIN, int hi = INT32_MAX) const;
+  int get_int(const std::string& key, std::optional<int> def = std::nullopt, int lo = INT32_MIN,
+              int hi = INT32_MAX) const;
   bool get_bool(const std::string& key, std::optional<bool> def = std::nullopt) const;
   std::string get_string(const std::string& key, std::optional<std::string> def = std::nullopt) const;
   Vec3 get_vec3(const std::string& key, std::optional<Vec3> def = std::nullopt) const;
@@ -37,7 +38,7 @@ class Params {
   Color get_color(const std::string& key, std::optional<Color> def = std::nullopt) const;
   // The raw JSON value (marked read); missing -> nullptr.
   const nlohmann::json* get_json(const std::string& key) const;
-  Params child(const std::string& key) const;           // an object (error if not)
+  Params child(const std::string& key) const;                  // an object (error if not)
   std::vector<Params> children(const std::string& key) const;  // an array of objects
 
   // Warns about every key of this object that no getter asked for.

@@ -1,7 +1,7 @@
 #include "scene/scene.h"
 
-#include <regex>
 #include <glm/gtc/matrix_transform.hpp>
+#include <regex>
 
 #include "core/error.h"
 #include "core/file.h"
@@ -43,7 +43,8 @@ Mat4 parse_transform(const Params& obj, const std::string& key) {
   auto vec3 = [&](const json& v, const std::string& w) {
     if (!v.is_array() || v.size() != 3) fail(w, "expected [x, y, z]");
     for (const json& c : v)
-      if (!c.is_number() || !std::isfinite(float(c.get<double>()))) fail(w, "expected finite numbers (within the float range)");
+      if (!c.is_number() || !std::isfinite(float(c.get<double>())))
+        fail(w, "expected finite numbers (within the float range)");
     return Vec3(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
   };
   if (t->is_array() && t->size() == 16 && (*t)[0].is_number()) {
@@ -51,7 +52,8 @@ Mat4 parse_transform(const Params& obj, const std::string& key) {
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) {
         const json& v = (*t)[size_t(r * 4 + c)];
-        if (!v.is_number() || !std::isfinite(float(v.get<double>()))) fail(where, "expected 16 finite numbers (row-major)");
+        if (!v.is_number() || !std::isfinite(float(v.get<double>())))
+          fail(where, "expected 16 finite numbers (row-major)");
         m[c][r] = v.get<float>();
       }
     if (m[0][3] != 0.f || m[1][3] != 0.f || m[2][3] != 0.f || m[3][3] != 1.f)
@@ -60,12 +62,16 @@ Mat4 parse_transform(const Params& obj, const std::string& key) {
     return m;
   }
   if (!t->is_array()) fail(where, "expected 16 numbers (row-major matrix) or a list of {translate|rotate|scale} steps");
-  // Steps apply in order to the object's points: [{"scale":2},{"rotate":{"axis":[0,1,0],"angle":90}},{"translate":[..]}]
+  // Steps apply in order to the object's points:
+  // [{"scale":2},{"rotate":{"axis":[0,1,0],"angle":90}},{"translate":[..]}]
   Mat4 m(1.f);
   for (size_t i = 0; i < t->size(); ++i) {
     const json& step = (*t)[i];
     const std::string w = where + "/" + std::to_string(i);
-    if (!step.is_object() || step.size() != 1) fail(w, "expected one of {\"translate\": [x,y,z]}, {\"rotate\": {\"axis\": [x,y,z], \"angle\": deg}}, {\"scale\": s or [x,y,z]}");
+    if (!step.is_object() || step.size() != 1)
+      fail(w,
+           "expected one of {\"translate\": [x,y,z]}, {\"rotate\": {\"axis\": [x,y,z], \"angle\": deg}}, {\"scale\": s "
+           "or [x,y,z]}");
     const std::string op = step.begin().key();
     const json& v = step.begin().value();
     Mat4 s(1.f);
@@ -99,8 +105,10 @@ void parse_date(const Params& p, const std::string& key, SunPositionDesc& s) {
   if (!std::regex_match(v, m, re)) p.fail(key, "expected a date \"YYYY-MM-DD\", got \"" + v + "\"");
   const int y = std::stoi(m[1]), mo = std::stoi(m[2]), d = std::stoi(m[3]);
   static const int days[12] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
-  if (mo < 1 || mo > 12 || d < 1 || d > days[mo - 1] + (mo == 2 && leap_year(y))) p.fail(key, "no such date: \"" + v + "\"");
-  if (y < 1800 || y > 2100) p.fail(key, "years 1800 to 2100 only (the solar-position algorithm's range), got " + std::to_string(y));
+  if (mo < 1 || mo > 12 || d < 1 || d > days[mo - 1] + (mo == 2 && leap_year(y)))
+    p.fail(key, "no such date: \"" + v + "\"");
+  if (y < 1800 || y > 2100)
+    p.fail(key, "years 1800 to 2100 only (the solar-position algorithm's range), got " + std::to_string(y));
   s.year = y;
   s.month = mo;
   s.day = d;
@@ -143,7 +151,9 @@ void parse_sky(const Params& l, LightDesc& d) {
   if (!(glm::length(glm::cross(d.up, d.north)) > 1e-6f * glm::length(d.north)))
     l.fail("north", "north is zero or parallel to up");
   if (!l.has("sun"))
-    l.fail("sun", "missing sun position: {\"azimuth\", \"elevation\"} or {\"latitude\", \"longitude\", \"date\", \"time\", \"utc_offset\"}");
+    l.fail("sun",
+           "missing sun position: {\"azimuth\", \"elevation\"} or {\"latitude\", \"longitude\", \"date\", \"time\", "
+           "\"utc_offset\"}");
   Params sun = l.child("sun");
   SunPositionDesc& s = d.sun;
   if (sun.has("azimuth") || sun.has("elevation")) {
@@ -281,7 +291,8 @@ SceneDesc parse_scene(json document, const std::string& file, const std::string&
     if (!o.material.empty() && !s.materials.count(o.material))
       throw InputError(file, o.json_path + "/material", "unknown material '" + o.material + "'");
     for (const auto& [from, to] : o.material_map)
-      if (!s.materials.count(to)) throw InputError(file, o.json_path + "/materials/" + from, "unknown material '" + to + "'");
+      if (!s.materials.count(to))
+        throw InputError(file, o.json_path + "/materials/" + from, "unknown material '" + to + "'");
   }
 
   if (const json* groups = root.get_json("light_groups")) {

@@ -16,8 +16,8 @@ namespace nytr::scene {
 struct CameraDesc {
   std::string type = "perspective";
   Vec3 position{0.f, 0.f, 0.f}, look_at{0.f, 0.f, -1.f}, up{0.f, 1.f, 0.f};
-  float fov = 40.f;           // perspective: vertical field of view, degrees
-  float ortho_height = 1.f;   // orthographic: height of the view in scene units (map views)
+  float fov = 40.f;          // perspective: vertical field of view, degrees
+  float ortho_height = 1.f;  // orthographic: height of the view in scene units (map views)
 };
 
 struct FilmDesc {
@@ -38,7 +38,7 @@ struct SunPositionDesc {
   double azimuth = 180, elevation = 45;  // degrees: clockwise from north, above the horizon
   double latitude = 0, longitude = 0;    // degrees, north and east positive
   int year = 2000, month = 1, day = 1, hour = 12, minute = 0;
-  double second = 0, utc_offset = 0;     // utc_offset in hours east of UTC
+  double second = 0, utc_offset = 0;  // utc_offset in hours east of UTC
 };
 
 struct LightDesc {
@@ -83,7 +83,7 @@ struct SceneDesc {
   std::vector<ObjectDesc> objects;
   std::map<std::string, MaterialDesc> materials;
   std::vector<std::pair<std::string, std::vector<std::string>>> light_groups;  // group -> members
-  nlohmann::json document;  // the JSON as read, after overrides
+  nlohmann::json document;                                                     // the JSON as read, after overrides
 };
 
 // Parses a scene document. `file` names it in messages, `base_dir` resolves relative paths.

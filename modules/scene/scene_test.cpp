@@ -1,9 +1,10 @@
+#include "scene/scene.h"
+
 #include <gtest/gtest.h>
 
 #include "core/error.h"
 #include "core/log.h"
 #include "scene/params.h"
-#include "scene/scene.h"
 
 using namespace nytr;
 using namespace nytr::scene;
@@ -66,7 +67,8 @@ TEST(Scene, OverridesApplyBeforeParsing) {
 TEST(Scene, WrongTypesNameTheJsonPath) {
   EXPECT_NE(error_of(kScene, {"film.spp=\"many\""}).find("s.json:/film/spp: expected an integer"), std::string::npos);
   EXPECT_NE(error_of(kScene, {"camera.position=[1,2]"}).find("/camera/position"), std::string::npos);
-  EXPECT_NE(error_of(kScene, {"lights.0.type=laser"}).find("/lights/0/type: unknown light type 'laser'"), std::string::npos);
+  EXPECT_NE(error_of(kScene, {"lights.0.type=laser"}).find("/lights/0/type: unknown light type 'laser'"),
+            std::string::npos);
   EXPECT_NE(error_of(kScene, {"objects.0.material=blue"}).find("unknown material 'blue'"), std::string::npos);
   EXPECT_NE(error_of(kScene, {"camera.up=[0,0,-1]"}).find("parallel"), std::string::npos);
   EXPECT_NE(error_of(kScene, {"camera.type=orthographic"}).find("s.json:/camera/height: missing required number"),
@@ -74,8 +76,10 @@ TEST(Scene, WrongTypesNameTheJsonPath) {
   EXPECT_NE(error_of(kScene, {"camera.type=fisheye"}).find("valid: perspective, orthographic"), std::string::npos);
   EXPECT_EQ(error_of(kScene, {"camera.type=orthographic", "camera.height=10"}), "");
   EXPECT_NE(error_of(kScene, {"film.width=0"}).find("outside"), std::string::npos);
-  EXPECT_NE(error_of(kScene, {"objects.0.transform=[{\"shear\": 1}]"}).find("unknown transform step"), std::string::npos);
-  EXPECT_NE(error_of("{\"camera\": [1,\n 2,, ]}").find("s.json:line 2, column 4"), std::string::npos) << error_of("{\"camera\": [1,\n 2,, ]}");
+  EXPECT_NE(error_of(kScene, {"objects.0.transform=[{\"shear\": 1}]"}).find("unknown transform step"),
+            std::string::npos);
+  EXPECT_NE(error_of("{\"camera\": [1,\n 2,, ]}").find("s.json:line 2, column 4"), std::string::npos)
+      << error_of("{\"camera\": [1,\n 2,, ]}");
 }
 
 TEST(Scene, UnknownKeysWarn) {
@@ -157,12 +161,14 @@ TEST(Scene, SkyLights) {
 TEST(Scene, SkyErrorsNameThePlace) {
   auto err = [](const std::string& light) { return error_of(sky_scene(light)); };
   EXPECT_NE(err(R"({"type": "sky"})").find("/lights/0/sun"), std::string::npos) << err(R"({"type": "sky"})");
-  EXPECT_NE(err(R"({"type": "sky", "turbidity": 12, "sun": {"azimuth": 0, "elevation": 10}})").find("/lights/0/turbidity"),
-            std::string::npos);
+  EXPECT_NE(
+      err(R"({"type": "sky", "turbidity": 12, "sun": {"azimuth": 0, "elevation": 10}})").find("/lights/0/turbidity"),
+      std::string::npos);
   EXPECT_NE(err(R"({"type": "sky", "sun": {"azimuth": 0}})").find("/lights/0/sun/elevation"), std::string::npos);
   EXPECT_NE(err(R"({"type": "sky", "sun": {"azimuth": 0, "elevation": 10, "date": "2020-01-01"}})").find("not both"),
             std::string::npos);
-  const std::string bad_date = err(R"({"type": "sky", "sun": {"latitude": 0, "longitude": 0, "date": "2023-02-29", "time": "12:00"}})");
+  const std::string bad_date =
+      err(R"({"type": "sky", "sun": {"latitude": 0, "longitude": 0, "date": "2023-02-29", "time": "12:00"}})");
   EXPECT_NE(bad_date.find("/lights/0/sun/date: no such date"), std::string::npos) << bad_date;
   EXPECT_NE(err(R"({"type": "sky", "sun": {"latitude": 0, "longitude": 0, "date": "17.10.2003", "time": "12:00"}})")
                 .find("expected a date \"YYYY-MM-DD\""),

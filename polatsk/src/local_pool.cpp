@@ -34,9 +34,10 @@ std::vector<const TaskFn*> resolve(const std::vector<Task>& tasks) {
 }  // namespace
 
 LocalPool::LocalPool(int threads, std::shared_ptr<BlobStore> blobs)
-    : oversubscribe_(threads > tbb::info::default_concurrency()
-                         ? std::make_optional<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads)
-                         : std::nullopt),
+    : oversubscribe_(
+          threads > tbb::info::default_concurrency()
+              ? std::make_optional<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads)
+              : std::nullopt),
       arena_(threads > 0 ? threads : tbb::task_arena::automatic),
       workers_(0),
       blobs_(blobs ? std::move(blobs) : std::make_shared<BlobStore>()) {

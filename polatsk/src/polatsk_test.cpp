@@ -52,8 +52,7 @@ POLATSK_TASK("test.empty", [](TaskContext&, const TaskArgs&) { return std::vecto
 std::vector<Task> echo_tasks(size_t n, int fail_at = -1, int fail_kind = 0) {
   std::vector<Task> tasks;
   tasks.reserve(n);
-  for (size_t i = 0; i < n; ++i)
-    tasks.push_back({"test.echo", TaskArgs::of(IndexArgs{i, fail_at, fail_kind})});
+  for (size_t i = 0; i < n; ++i) tasks.push_back({"test.echo", TaskArgs::of(IndexArgs{i, fail_at, fail_kind})});
   return tasks;
 }
 
@@ -102,9 +101,8 @@ TEST(polatsk_args, ResultHelpers) {
 
 TEST(polatsk_registry, FindsRegisteredAndListsThemOnUnknown) {
   EXPECT_TRUE(polatsk::has_task("test.echo"));
-  EXPECT_TRUE(polatsk::register_task("test.runtime", [](TaskContext&, const TaskArgs&) {
-    return std::vector<uint8_t>{1};
-  }));
+  EXPECT_TRUE(
+      polatsk::register_task("test.runtime", [](TaskContext&, const TaskArgs&) { return std::vector<uint8_t>{1}; }));
   auto names = polatsk::task_names();
   EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
   EXPECT_NE(std::find(names.begin(), names.end(), "test.runtime"), names.end());
@@ -243,8 +241,9 @@ TEST(polatsk_pool, CancelViaProgress) {
 
   // Cancelled before the start: nothing runs.
   count = 0;
-  status = pool->run(echo_tasks(100), [&](TaskId, std::vector<uint8_t>) { ++count; },
-                     [](double, const std::string&) { return false; });
+  status = pool->run(
+      echo_tasks(100), [&](TaskId, std::vector<uint8_t>) { ++count; },
+      [](double, const std::string&) { return false; });
   EXPECT_EQ(status, RunStatus::cancelled);
   EXPECT_EQ(count, 0u);
 }
@@ -324,19 +323,21 @@ TEST(polatsk_pool, SingleThreadRunsEverything) {
   EXPECT_EQ(pool->worker_count(), 1);
   EXPECT_EQ(pool->describe(), "local, 1 thread");
   size_t count = 0;
-  EXPECT_EQ(pool->run(echo_tasks(1000), [&](TaskId, std::vector<uint8_t> r) {
-    EXPECT_EQ(polatsk::result_as<Echo>(r).worker, 0);
-    ++count;
-  }), RunStatus::completed);
+  EXPECT_EQ(pool->run(echo_tasks(1000),
+                      [&](TaskId, std::vector<uint8_t> r) {
+                        EXPECT_EQ(polatsk::result_as<Echo>(r).worker, 0);
+                        ++count;
+                      }),
+            RunStatus::completed);
   EXPECT_EQ(count, 1000u);
 }
 
 TEST(polatsk_pool, ParallelLoopInsideResultCallbackDoesNotDeadlock) {
   auto pool = pool_with(0);
   std::atomic<int> sum{0};
-  EXPECT_EQ(pool->run(echo_tasks(300), [&](TaskId, std::vector<uint8_t>) {
-    tbb::parallel_for(0, 8, [&](int) { ++sum; });
-  }), RunStatus::completed);
+  EXPECT_EQ(
+      pool->run(echo_tasks(300), [&](TaskId, std::vector<uint8_t>) { tbb::parallel_for(0, 8, [&](int) { ++sum; }); }),
+      RunStatus::completed);
   EXPECT_EQ(sum.load(), 300 * 8);
 }
 
@@ -402,14 +403,14 @@ TEST(polatsk_blobs, MaterialiseOnceUnderConcurrency) {
   };
   std::vector<std::shared_ptr<const Scene>> got(32);
   std::vector<std::thread> threads;
-  for (int t = 0; t < 32; ++t)
-    threads.emplace_back([&, t] { got[t] = store.materialise<Scene>(id, build); });
+  for (int t = 0; t < 32; ++t) threads.emplace_back([&, t] { got[t] = store.materialise<Scene>(id, build); });
   for (auto& t : threads) t.join();
   EXPECT_EQ(builds.load(), 1);
   for (auto& g : got) EXPECT_EQ(g.get(), got[0].get());
   EXPECT_EQ(got[0]->bytes.size(), 1000u);
   // Another type from the same blob is another object.
-  auto size = store.materialise<size_t>(id, [](const std::vector<uint8_t>& b) { return std::make_shared<const size_t>(b.size()); });
+  auto size = store.materialise<size_t>(
+      id, [](const std::vector<uint8_t>& b) { return std::make_shared<const size_t>(b.size()); });
   EXPECT_EQ(*size, 1000u);
   EXPECT_TRUE(store.has_materialised(id, typeid(Scene)));
 }
@@ -429,9 +430,10 @@ TEST(polatsk_blobs, MaterialiseFromTasksWithNestedParallelBuild) {
     return polatsk::result_of(scene->bytes.size());
   });
   std::vector<Task> tasks(2000, Task{"test.materialise", TaskArgs::of(id)});
-  EXPECT_EQ(pool->run(std::move(tasks), [&](TaskId, std::vector<uint8_t> r) {
-    EXPECT_EQ(polatsk::result_as<size_t>(r), 4096u % 256 + 1);
-  }), RunStatus::completed);
+  EXPECT_EQ(
+      pool->run(std::move(tasks),
+                [&](TaskId, std::vector<uint8_t> r) { EXPECT_EQ(polatsk::result_as<size_t>(r), 4096u % 256 + 1); }),
+      RunStatus::completed);
   EXPECT_EQ(builds.load(), 1);
 }
 
@@ -469,7 +471,8 @@ extern "C" void previous_handler(int) { g_previous_handler_calls = g_previous_ha
 }  // namespace
 
 TEST(polatsk_interrupt, SignalStopsThePoolAndHandlersAreRestored) {
-  struct sigaction mine {}, old_int {}, old_term {}, now {};
+  struct sigaction mine {
+  }, old_int{}, old_term{}, now{};
   mine.sa_handler = previous_handler;
   sigemptyset(&mine.sa_mask);
   sigaction(SIGINT, &mine, &old_int);
@@ -483,7 +486,8 @@ TEST(polatsk_interrupt, SignalStopsThePoolAndHandlersAreRestored) {
       return std::vector<uint8_t>{};
     });
     size_t count = 0;
-    auto status = pool->run(std::vector<Task>(5000, Task{"test.interrupt", {}}), [&](TaskId, std::vector<uint8_t>) { ++count; });
+    auto status =
+        pool->run(std::vector<Task>(5000, Task{"test.interrupt", {}}), [&](TaskId, std::vector<uint8_t>) { ++count; });
     EXPECT_EQ(status, RunStatus::cancelled);
     EXPECT_TRUE(guard.requested());
     EXPECT_EQ(guard.signal(), SIGTERM);

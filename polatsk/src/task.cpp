@@ -65,8 +65,8 @@ const TaskFn& find_task(const std::string& name) {
   if (it != r.tasks.end()) return it->second;
   std::string known;
   for (const auto& [n, fn] : r.tasks) known += (known.empty() ? "" : ", ") + n;
-  throw nytr::RuntimeError("polatsk: unknown task '" + name + "'; registered tasks: " +
-                           (known.empty() ? "(none)" : known));
+  throw nytr::RuntimeError("polatsk: unknown task '" + name +
+                           "'; registered tasks: " + (known.empty() ? "(none)" : known));
 }
 
 bool has_task(const std::string& name) {

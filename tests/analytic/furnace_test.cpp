@@ -30,8 +30,9 @@ FurnaceResult render_furnace(const ScratchDir& dir, double albedo) {
   geometry::write_geometry(dir / "sphere.nyg", uv_sphere(0, 0, 0, 1.0, 64, 128, lambert_tree(albedo, albedo, albedo)));
   write_text(dir / "scene.json", R"({
     "camera": {"position": [0, 0, -4], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov": 40},
-    "film": {"width": )" + std::to_string(kSize) + R"(, "height": )" + std::to_string(kSize) +
-                                     R"(, "spp": )" + std::to_string(kSpp) + R"(},
+    "film": {"width": )" + std::to_string(kSize) +
+                                     R"(, "height": )" + std::to_string(kSize) + R"(, "spp": )" + std::to_string(kSpp) +
+                                     R"(},
     "lights": [{"type": "environment", "radiance": 1}],
     "objects": [{"geometry": "sphere.nyg"}]
   })");
@@ -87,7 +88,8 @@ void check_furnace(double albedo) {
         // Every sample escaped and carries exactly Le = 1: zero variance, only rounding.
         ++background;
         for (const auto& im : r.imgs)
-          for (const char* c : {"R", "G", "B"}) ASSERT_NEAR(channel(im, c)[i], 1.0, kFloatEps) << "background pixel " << x << "," << y;
+          for (const char* c : {"R", "G", "B"})
+            ASSERT_NEAR(channel(im, c)[i], 1.0, kFloatEps) << "background pixel " << x << "," << y;
         continue;
       }
       ++sphere_pixels;
@@ -119,15 +121,16 @@ void check_furnace(double albedo) {
   // expected outside).
   double frac = double(within4) / checked;
   EXPECT_GE(frac, 0.99);
-  std::printf("[furnace albedo %.2f] %d sphere pixels, mean per-pixel standard error %.4g (%d seeds x %d spp), "
-              "%.2f%% within 4σ, max |t| %.2f (bound %.2f), sphere-mean |z| %.2f\n",
-              albedo, sphere_pixels, se_sum / checked, kSeeds, kSpp, 100 * frac, max_t, t_every, worst_mean_z);
+  std::printf(
+      "[furnace albedo %.2f] %d sphere pixels, mean per-pixel standard error %.4g (%d seeds x %d spp), "
+      "%.2f%% within 4σ, max |t| %.2f (bound %.2f), sphere-mean |z| %.2f\n",
+      albedo, sphere_pixels, se_sum / checked, kSeeds, kSpp, 100 * frac, max_t, t_every, worst_mean_z);
 }
 
 TEST(StudentT, KnownValues) {
-  EXPECT_NEAR(student_t_two_sided_p(1.0, 1.0), 0.5, 1e-9);                            // Cauchy
-  EXPECT_NEAR(student_t_two_sided_p(2.0, 2.0), 1.0 - 2.0 / std::sqrt(6.0), 1e-9);     // closed form for 2 dof
-  EXPECT_NEAR(student_t_two_sided_p(4.0, 1e7), 6.334248e-5, 1e-9);                    // normal limit
+  EXPECT_NEAR(student_t_two_sided_p(1.0, 1.0), 0.5, 1e-9);                         // Cauchy
+  EXPECT_NEAR(student_t_two_sided_p(2.0, 2.0), 1.0 - 2.0 / std::sqrt(6.0), 1e-9);  // closed form for 2 dof
+  EXPECT_NEAR(student_t_two_sided_p(4.0, 1e7), 6.334248e-5, 1e-9);                 // normal limit
   EXPECT_NEAR(student_t_two_sided_quantile(0.05, 1e7), 1.959964, 1e-5);
 }
 

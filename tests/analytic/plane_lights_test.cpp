@@ -26,7 +26,7 @@ namespace {
 constexpr int kSize = 48, kSpp = 16, kSeeds = 4;
 constexpr double kPi = 3.14159265358979323846;
 const std::array<double, 3> kRho = {0.8, 0.5, 0.3};
-constexpr double kHalf = 1.5;  // the plane is [-1.5, 1.5]² at y = 0
+constexpr double kHalf = 1.5;       // the plane is [-1.5, 1.5]² at y = 0
 constexpr double kFloatEps = 1e-5;  // relative rounding of a float32 evaluation of L and of P
 
 using Radiance = std::function<std::array<double, 3>(double x, double z)>;
@@ -36,12 +36,13 @@ struct Img {
 };
 
 Img render_plane(const ScratchDir& dir, const std::string& light_json) {
-  geometry::write_geometry(dir / "plane.nyg", plane_y(-kHalf, kHalf, -kHalf, kHalf, 0.0,
-                                                      lambert_tree(kRho[0], kRho[1], kRho[2])));
+  geometry::write_geometry(dir / "plane.nyg",
+                           plane_y(-kHalf, kHalf, -kHalf, kHalf, 0.0, lambert_tree(kRho[0], kRho[1], kRho[2])));
   write_text(dir / "scene.json", R"({
     "camera": {"position": [0, 3, 0], "look_at": [0, 0, 0], "up": [0, 0, -1], "fov": 60},
-    "film": {"width": )" + std::to_string(kSize) + R"(, "height": )" + std::to_string(kSize) +
-                                     R"(, "spp": )" + std::to_string(kSpp) + R"(},
+    "film": {"width": )" + std::to_string(kSize) +
+                                     R"(, "height": )" + std::to_string(kSize) + R"(, "spp": )" + std::to_string(kSpp) +
+                                     R"(},
     "lights": [)" + light_json + R"(],
     "objects": [{"geometry": "plane.nyg"}]
   })");
@@ -56,7 +57,9 @@ Img render_plane(const ScratchDir& dir, const std::string& light_json) {
   return img;
 }
 
-struct Vec { double x, y, z; };
+struct Vec {
+  double x, y, z;
+};
 
 Vec P_at(const film::ExrImage& im, int x, int y) {
   size_t i = size_t(y) * im.width + x;
@@ -128,7 +131,8 @@ Checked compare(const Img& img, const Radiance& L, const std::function<bool(doub
           double f0 = f(p.x, p.z);
           double fxx = (f(p.x + h, p.z) - 2 * f0 + f(p.x - h, p.z)) / (h * h);
           double fzz = (f(p.x, p.z + h) - 2 * f0 + f(p.x, p.z - h)) / (h * h);
-          double fxz = (f(p.x + h, p.z + h) - f(p.x + h, p.z - h) - f(p.x - h, p.z + h) + f(p.x - h, p.z - h)) / (4 * h * h);
+          double fxz =
+              (f(p.x + h, p.z + h) - f(p.x + h, p.z - h) - f(p.x - h, p.z + h) + f(p.x - h, p.z - h)) / (4 * h * h);
           auto quad = [&](const double* e) { return fxx * e[0] * e[0] + 2 * fxz * e[0] * e[1] + fzz * e[1] * e[1]; };
           double B = 0.5 * (quad(ex) + quad(ez)) / 12.0;
           double expected = f0 + B;
@@ -155,9 +159,10 @@ Checked compare(const Img& img, const Radiance& L, const std::function<bool(doub
 }
 
 void report(const char* what, const Checked& c) {
-  std::printf("[%s] %d pixels compared, %d dark; max relative error %.3g, max relative bias bound %.3g, "
-              "max relative standard error %.3g\n",
-              what, c.compared, c.zero, c.max_rel_err, c.max_bias_rel, c.max_se_rel);
+  std::printf(
+      "[%s] %d pixels compared, %d dark; max relative error %.3g, max relative bias bound %.3g, "
+      "max relative standard error %.3g\n",
+      what, c.compared, c.zero, c.max_rel_err, c.max_bias_rel, c.max_se_rel);
 }
 
 TEST(PlaneLights, PointLight) {
@@ -171,7 +176,8 @@ TEST(PlaneLights, PointLight) {
     for (int c = 0; c < 3; ++c) r[size_t(c)] = kRho[size_t(c)] / kPi * I[size_t(c)] * (dy / d) / d2;
     return r;
   };
-  Checked c = compare(img, L, [](double, double) { return true; }, [](double, double) { return false; });
+  Checked c = compare(
+      img, L, [](double, double) { return true; }, [](double, double) { return false; });
   report("point light", c);
   EXPECT_GT(c.compared, kSize * kSize / 2);
 }
@@ -181,13 +187,15 @@ TEST(PlaneLights, DirectionalLightOfZeroSize) {
   double D[3] = {0.3, -1.0, 0.2}, len = std::sqrt(D[0] * D[0] + D[1] * D[1] + D[2] * D[2]);
   ScratchDir dir;
   Img img = render_plane(
-      dir, R"({"type": "directional", "direction": [0.3, -1.0, 0.2], "irradiance": [2, 1.5, 4], "angular_diameter": 0})");
+      dir,
+      R"({"type": "directional", "direction": [0.3, -1.0, 0.2], "irradiance": [2, 1.5, 4], "angular_diameter": 0})");
   Radiance L = [&](double, double) {
     std::array<double, 3> r;
     for (int c = 0; c < 3; ++c) r[size_t(c)] = kRho[size_t(c)] / kPi * E[size_t(c)] * (-D[1] / len);
     return r;
   };
-  Checked c = compare(img, L, [](double, double) { return true; }, [](double, double) { return false; });
+  Checked c = compare(
+      img, L, [](double, double) { return true; }, [](double, double) { return false; });
   report("directional light", c);
   EXPECT_GT(c.compared, kSize * kSize / 2);
   // A constant integrand: every sample is the same number, so the pixels agree to float rounding.
@@ -214,7 +222,8 @@ TEST(PlaneLights, DirectionalLightWithAngularSize) {
         for (int x = 1; x + 1 < kSize; ++x) {
           bool on_plane = true;
           for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) on_plane = on_plane && channel(im, "A")[size_t(y + dy) * kSize + x + dx] == 1.f;
+            for (int dx = -1; dx <= 1; ++dx)
+              on_plane = on_plane && channel(im, "A")[size_t(y + dy) * kSize + x + dx] == 1.f;
           if (on_plane) v.push_back(channel(im, rgb[c])[size_t(y) * kSize + x]);
         }
     ASSERT_GT(v.size(), size_t(kSize * kSize));
@@ -231,8 +240,10 @@ TEST(PlaneLights, DirectionalLightWithAngularSize) {
       within4 += std::abs(a - expected) <= 4 * sd;
     }
     EXPECT_GE(double(within4) / double(v.size()), 0.99) << "channel " << c;
-    std::printf("[sun 20°, channel %d] %zu pixels: mean %.6f vs %.6f (z = %.2f), per-pixel σ %.3g (%.2g relative), worst %.2f σ\n",
-                c, v.size(), m, expected, (m - expected) / se, sd, sd / expected, worst / sd);
+    std::printf(
+        "[sun 20°, channel %d] %zu pixels: mean %.6f vs %.6f (z = %.2f), per-pixel σ %.3g (%.2g relative), worst %.2f "
+        "σ\n",
+        c, v.size(), m, expected, (m - expected) / se, sd, sd / expected, worst / sd);
   }
 }
 
@@ -248,8 +259,9 @@ TEST(PlaneLights, SpotLightOnAxis) {
     for (int c = 0; c < 3; ++c) r[size_t(c)] = kRho[size_t(c)] / kPi * I * (h / d) / d2;
     return r;
   };
-  Checked c = compare(img, L, [&](double x, double z) { return angle(x, z) < cone - falloff; },
-                      [&](double x, double z) { return angle(x, z) > cone; });
+  Checked c = compare(
+      img, L, [&](double x, double z) { return angle(x, z) < cone - falloff; },
+      [&](double x, double z) { return angle(x, z) > cone; });
   report("spot light", c);
   EXPECT_GT(c.compared, 100);
   EXPECT_GT(c.zero, 100);

@@ -1,10 +1,9 @@
 // Path A end to end: the real nytr-effect on the bundled soda can (the can where the camera puts it,
 // outlines at its silhouette, toon bands on its body, the label on it) and on bad input (exit codes,
 // messages naming the file and place, nothing written).
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "nytr_test.h"
@@ -46,10 +45,16 @@ class PathA : public ::testing::Test {
   }
   // Renders the bundled scene at W x H with extra arguments; expects success and a clean stderr.
   film::ExrImage render_can(const std::string& name, std::vector<std::string> extra = {}) {
-    std::vector<std::string> args = {can_dir() + "/soda-can.json", "-q", "--size", std::to_string(W) + "x" + std::to_string(H),
-                                     "--set", "objects.0.geometry=" + json(dir_ / "soda-can.nyg").dump(),
-                                     "--set", "objects.1.geometry=" + json(dir_ / "ground.nyg").dump(),
-                                     "-o", dir_ / (name + ".exr")};
+    std::vector<std::string> args = {can_dir() + "/soda-can.json",
+                                     "-q",
+                                     "--size",
+                                     std::to_string(W) + "x" + std::to_string(H),
+                                     "--set",
+                                     "objects.0.geometry=" + json(dir_ / "soda-can.nyg").dump(),
+                                     "--set",
+                                     "objects.1.geometry=" + json(dir_ / "ground.nyg").dump(),
+                                     "-o",
+                                     dir_ / (name + ".exr")};
     args.insert(args.end(), extra.begin(), extra.end());
     ToolRun r = effect(args);
     EXPECT_EQ(r.code, 0) << r.err;
@@ -87,7 +92,8 @@ TEST_F(PathA, TheCanIsWhereTheCameraPutsIt) {
   film::ExrImage img = render_can("can");
   ASSERT_EQ(img.width, W);
   EXPECT_EQ(img.attributes.at("nytr/renderer"), "nytr-effect (path A: Whitted)");
-  for (const char* c : {"R", "G", "B", "A", "depth.Z", "N.X", "P.Y", "albedo.R", "direct.R", "indirect.R", "emission.R"})
+  for (const char* c :
+       {"R", "G", "B", "A", "depth.Z", "N.X", "P.Y", "albedo.R", "direct.R", "indirect.R", "emission.R"})
     EXPECT_TRUE(img.channels.count(c)) << c;
   uint32_t can = can_id(img);
   Projector cam(W, H);
@@ -147,8 +153,10 @@ TEST_F(PathA, ToonBandsOnTheBody) {
   // Hard bands, no highlight, no rim, one sample per pixel: along a row through the red part of
   // the label the can takes at most three colours (the bands) away from its outline, and more
   // without the toon node.
-  std::vector<std::string> flat = {"--spp", "1", "--set", "materials.can.nodes.toon.softness=0", "--set",
-                                   "materials.can.nodes.paint.specular=0", "--set", "materials.can.nodes.rim.intensity=0"};
+  std::vector<std::string> flat = {"--spp", "1",
+                                   "--set", "materials.can.nodes.toon.softness=0",
+                                   "--set", "materials.can.nodes.paint.specular=0",
+                                   "--set", "materials.can.nodes.rim.intensity=0"};
   film::ExrImage toon = render_can("toon", flat);
   flat.insert(flat.end(), {"--set", "materials.can.nodes.rim.input=\"paint\""});
   film::ExrImage smooth = render_can("smooth", flat);
@@ -175,9 +183,9 @@ TEST_F(PathA, ToonBandsOnTheBody) {
 
 TEST_F(PathA, PathBRendersTheCansLight) {
   // nytr-render on the same scene renders the light-integration nodes beneath the effects.
-  ToolRun r = render({can_dir() + "/soda-can.json", "-q", "--size", "96x72", "--spp", "4",
-                      "--set", "objects.0.geometry=" + json(dir_ / "soda-can.nyg").dump(),
-                      "--set", "objects.1.geometry=" + json(dir_ / "ground.nyg").dump(), "-o", dir_ / "b.exr"});
+  ToolRun r = render({can_dir() + "/soda-can.json", "-q", "--size", "96x72", "--spp", "4", "--set",
+                      "objects.0.geometry=" + json(dir_ / "soda-can.nyg").dump(), "--set",
+                      "objects.1.geometry=" + json(dir_ / "ground.nyg").dump(), "-o", dir_ / "b.exr"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   film::ExrImage b = film::read_exr(dir_ / "b.exr");
@@ -195,7 +203,8 @@ TEST_F(PathA, DirectLightEqualsThePhysicalRenderers) {
   s["objects"][0]["geometry"] = dir_ / "soda-can.nyg";
   s["objects"][1]["geometry"] = dir_ / "ground.nyg";
   s["lights"] = json::array({s["lights"][0]});  // the key point light only
-  s["materials"] = json::parse(R"({"can": {"nodes": {"d": {"type": "lambert", "color": [0.7, 0.3, 0.2]}}, "output": "d"},
+  s["materials"] =
+      json::parse(R"({"can": {"nodes": {"d": {"type": "lambert", "color": [0.7, 0.3, 0.2]}}, "output": "d"},
                                    "lid": {"nodes": {"d": {"type": "lambert", "color": 0.6}}, "output": "d"},
                                    "ground": {"nodes": {"d": {"type": "lambert", "color": 0.5}}, "output": "d"}})");
   write_text(dir_ / "direct.json", s.dump());
@@ -228,8 +237,8 @@ TEST_F(PathA, DirectLightEqualsThePhysicalRenderers) {
 TEST_F(PathA, ListsAndDescribesEffectNodes) {
   ToolRun r = effect({"--list", "nodes"});
   EXPECT_EQ(r.code, 0);
-  for (const char* n : {"toon_ramp", "posterize", "shadow_emphasis", "indirect_boost", "rim", "tint", "multiply", "screen",
-                        "overlay", "hatching", "halftone", "outline"})
+  for (const char* n : {"toon_ramp", "posterize", "shadow_emphasis", "indirect_boost", "rim", "tint", "multiply",
+                        "screen", "overlay", "hatching", "halftone", "outline"})
     EXPECT_NE(r.out.find(std::string(n) + " "), std::string::npos) << n;
   r = effect({"--describe", "outline"});
   EXPECT_EQ(r.code, 0);
@@ -241,8 +250,9 @@ TEST_F(PathA, ListsAndDescribesEffectNodes) {
 class PathC : public PathA {
  protected:
   std::vector<std::string> geometry_sets() {
-    return {"--set", "objects.0.geometry=" + json(dir_ / "soda-can.nyg").dump(), "--set",
-            "objects.1.geometry=" + json(dir_ / "ground.nyg").dump(), "--size", "96x72"};
+    return {"--set",  "objects.0.geometry=" + json(dir_ / "soda-can.nyg").dump(),
+            "--set",  "objects.1.geometry=" + json(dir_ / "ground.nyg").dump(),
+            "--size", "96x72"};
   }
   // nytr-render's frame of the can with the light breakdown (or without, `fx` false).
   std::string frame(bool fx = true) {
@@ -273,7 +283,8 @@ void expect_beauty_from_breakdown(const film::ExrImage& frame, const film::ExrIm
     const float rel = ch[0] == 'A' ? 0.f : 1.f / 1024.f;
     int bad = 0;
     for (size_t i = 0; i < x.size(); ++i)
-      if (!(std::abs(y[i] - x[i]) <= rel * x[i]) && bad++ < 5) ADD_FAILURE() << ch << " " << i << ": " << y[i] << " vs " << x[i];
+      if (!(std::abs(y[i] - x[i]) <= rel * x[i]) && bad++ < 5)
+        ADD_FAILURE() << ch << " " << i << ": " << y[i] << " vs " << x[i];
   }
 }
 
@@ -398,8 +409,9 @@ TEST_F(PathCLive, EqualsRenderThenCachedPerPixel) {
 
 TEST_F(PathCLive, NeutralEffectsGiveThePhysicalBeauty) {
   std::string f = frame();
-  ToolRun r = live(dir_ / "l.exr", {"--set", R"(materials.can.nodes.ink={"type": "tint", "input": "paint", "amount": 0})",
-                                    "--set", "materials.lid.output=\"metal\"", "--set", "materials.ground.output=\"floor\""});
+  ToolRun r =
+      live(dir_ / "l.exr", {"--set", R"(materials.can.nodes.ink={"type": "tint", "input": "paint", "amount": 0})",
+                            "--set", "materials.lid.output=\"metal\"", "--set", "materials.ground.output=\"floor\""});
   ASSERT_EQ(r.code, 0) << r.err;
   film::ExrImage a = film::read_exr(f), l = film::read_exr(dir_ / "l.exr");
   EXPECT_EQ(l.channels.size(), 4u);
@@ -423,13 +435,15 @@ TEST_F(PathCLive, EffectsAreSeenInMirrors) {
   json scene = json::parse(std::ifstream(can_dir() + "/soda-can.json"));
   scene["objects"][0]["geometry"] = std::string(dir_ / "soda-can.nyg");
   scene["objects"][1]["geometry"] = std::string(dir_ / "ground.nyg");
-  scene["objects"].push_back({{"name", "mirror"}, {"geometry", std::string(dir_ / "mirror.nyg")}, {"material", "mirror"}});
+  scene["objects"].push_back(
+      {{"name", "mirror"}, {"geometry", std::string(dir_ / "mirror.nyg")}, {"material", "mirror"}});
   // A grey lambert under a hard two-band toon ramp: effect = 0.5 x {0.2, 1}, seen in a 0.9 mirror as
   // 0.09 or 0.45 per effect sample, so a pixel (4 samples) is 0.09 + 0.09 k, k = 0..4, grey.
-  const json toon = {{"nodes",
-                      {{"paint", {{"type", "lambert"}, {"color", 0.5}}},
-                       {"toon", {{"type", "toon_ramp"}, {"input", "paint"}, {"bands", 2}, {"dark", 0.2}, {"light", 1}}}}},
-                     {"output", "toon"}};
+  const json toon = {
+      {"nodes",
+       {{"paint", {{"type", "lambert"}, {"color", 0.5}}},
+        {"toon", {{"type", "toon_ramp"}, {"input", "paint"}, {"bands", 2}, {"dark", 0.2}, {"light", 1}}}}},
+      {"output", "toon"}};
   scene["materials"]["can"] = toon;
   scene["materials"]["lid"] = toon;
   scene["materials"]["mirror"] = {{"nodes", {{"m", {{"type", "mirror"}, {"color", 0.9}}}}}, {"output", "m"}};
@@ -442,7 +456,8 @@ TEST_F(PathCLive, EffectsAreSeenInMirrors) {
   ASSERT_EQ(r.code, 0) << r.err;
   r = effect({file, "-q", "--live", "-o", dir_ / "ml.exr"});
   ASSERT_EQ(r.code, 0) << r.err;
-  film::ExrImage f = film::read_exr(dir_ / "mf.exr"), c = film::read_exr(dir_ / "mc.exr"), l = film::read_exr(dir_ / "ml.exr");
+  film::ExrImage f = film::read_exr(dir_ / "mf.exr"), c = film::read_exr(dir_ / "mc.exr"),
+                 l = film::read_exr(dir_ / "ml.exr");
   EXPECT_GT(std::stoi(l.attributes.at("nytr/specular_pixels")), 50);
   const uint32_t mirror = 3;  // material ids in name order: can, ground, lid, mirror
   ASSERT_EQ(json::parse(f.attributes.at("nytr/material_names"))[mirror], "mirror");
@@ -452,7 +467,8 @@ TEST_F(PathCLive, EffectsAreSeenInMirrors) {
       if (f.uint_channels.at("id.material")[i] != mirror) continue;
       const float R = channel(img, "R")[i], G = channel(img, "G")[i], B = channel(img, "B")[i];
       const float k = (R - 0.09f) / 0.09f;
-      n += std::abs(k - std::round(k)) < 2e-3f && k > -0.5f && k < 4.5f && std::abs(G - R) < 1e-5f && std::abs(B - R) < 1e-5f;
+      n += std::abs(k - std::round(k)) < 2e-3f && k > -0.5f && k < 4.5f && std::abs(G - R) < 1e-5f &&
+           std::abs(B - R) < 1e-5f;
     }
     return n;
   };
@@ -460,13 +476,15 @@ TEST_F(PathCLive, EffectsAreSeenInMirrors) {
   EXPECT_LT(toon_pixels(c), 3);   // cached: the mirror shows the can's physical light
   EXPECT_LT(toon_pixels(f), 3);
   // Neutral effects: the mirror shows the physical light, estimated anew (the same within noise).
-  json neutral = {{"nodes", {{"paint", {{"type", "lambert"}, {"color", 0.5}}}, {"t", {{"type", "tint"}, {"input", "paint"}, {"amount", 0}}}}},
+  json neutral = {{"nodes",
+                   {{"paint", {{"type", "lambert"}, {"color", 0.5}}},
+                    {"t", {{"type", "tint"}, {"input", "paint"}, {"amount", 0}}}}},
                   {"output", "t"}};
-  r = effect({file, "-q", "--live", "--set", "materials.can=" + neutral.dump(), "--set", "materials.lid=" + neutral.dump(),
-              "--set", "materials.ground.output=\"floor\"", "-o", dir_ / "mn.exr"});
+  r = effect({file, "-q", "--live", "--set", "materials.can=" + neutral.dump(), "--set",
+              "materials.lid=" + neutral.dump(), "--set", "materials.ground.output=\"floor\"", "-o", dir_ / "mn.exr"});
   ASSERT_EQ(r.code, 0) << r.err;
-  r = render({file, "-q", "--set", "materials.can=" + neutral.dump(), "--set", "materials.lid=" + neutral.dump(), "--set",
-              "materials.ground.output=\"floor\"", "-o", dir_ / "mp.exr"});
+  r = render({file, "-q", "--set", "materials.can=" + neutral.dump(), "--set", "materials.lid=" + neutral.dump(),
+              "--set", "materials.ground.output=\"floor\"", "-o", dir_ / "mp.exr"});
   ASSERT_EQ(r.code, 0) << r.err;
   film::ExrImage n = film::read_exr(dir_ / "mn.exr"), p = film::read_exr(dir_ / "mp.exr");
   EXPECT_GT(std::stoi(n.attributes.at("nytr/specular_pixels")), 50);
@@ -521,7 +539,8 @@ class PathAErrors : public PathA {
     ToolRun r = effect(args);
     EXPECT_EQ(r.code, code) << r.err;
     EXPECT_EQ(r.err.rfind("nytr-effect: error: ", 0), 0u) << r.err;
-    for (const auto& f : fragments) EXPECT_NE(r.err.find(f), std::string::npos) << "expected '" << f << "' in: " << r.err;
+    for (const auto& f : fragments)
+      EXPECT_NE(r.err.find(f), std::string::npos) << "expected '" << f << "' in: " << r.err;
     EXPECT_EQ(r.out, "");
     for (const auto& e : fs::directory_iterator(dir_ / "out")) ADD_FAILURE() << "left behind: " << e.path();
   }
@@ -554,7 +573,8 @@ TEST_F(PathAErrors, EffectParameterOfTheWrongType) {
 TEST_F(PathAErrors, UnknownNode) {
   json s = scene();
   s["materials"]["can"]["nodes"]["toon"]["type"] = "toon_shader";
-  expect_error({write(s), "-o", out()}, 3, {"/materials/can/nodes/toon/type", "unknown node type 'toon_shader'", "toon_ramp"});
+  expect_error({write(s), "-o", out()}, 3,
+               {"/materials/can/nodes/toon/type", "unknown node type 'toon_shader'", "toon_ramp"});
   s = scene();
   s["materials"]["can"]["nodes"]["rim"]["input"] = "tone";
   expect_error({write(s), "-o", out()}, 3, {"/materials/can/nodes/rim/input", "unknown node 'tone'"});

@@ -1,10 +1,11 @@
 // Path A's Whitted tracer on analytic scenes (in-process): every part of the light breakdown against
 // its closed form (effector/whitted.h states them), hard shadows, the ambient term, mirror and glass,
 // emissive triangles, light groups, and effects applied after shading.
+#include "effector/whitted.h"
+
 #include <nlohmann/json.hpp>
 
 #include "effector/effect_render.h"
-#include "effector/whitted.h"
 #include "film/film.h"
 #include "nytr_test.h"
 #include "pbs/bsdf_contract.h"
@@ -33,7 +34,8 @@ class Whitted : public ::testing::Test {
     return effector::load_effect_scene(scene::parse_scene(s, dir_ / "scene.json", dir_.path()));
   }
   // Traces a ray straight down onto (x, 0, z) from height 3.
-  effector::LightBreakdown down(const effector::EffectScene& s, float x, float z, Color* L = nullptr, Vec3 from = Vec3(0.f)) {
+  effector::LightBreakdown down(const effector::EffectScene& s, float x, float z, Color* L = nullptr,
+                                Vec3 from = Vec3(0.f)) {
     effector::WhittedTracer t(*s.world, s.programs, settings_);
     intersect::Ray r;
     r.o = from == Vec3(0.f) ? Vec3(x, 3, z) : from;
@@ -74,7 +76,7 @@ TEST_F(Whitted, DirectDiffuseIsKdOverPiTimesIrradiance) {
 TEST_F(Whitted, SpotAndDirectionalLights) {
   // A spot straight down with a 30 degree cone (5 degree soft edge): full intensity on its axis,
   // nothing outside the cone; a directional light gives E = irradiance x cos.
-  json spot = {{"name", "spot"}, {"type", "spot"}, {"position", {0, 2, 0}}, {"direction", {0, -1, 0}},
+  json spot = {{"name", "spot"},  {"type", "spot"},   {"position", {0, 2, 0}}, {"direction", {0, -1, 0}},
                {"intensity", 10}, {"cone_angle", 30}, {"cone_falloff", 5}};
   auto s = load(json::array({spot}), {{"floor", lambert(0.5)}});
   expect_grey(down(s, 0.f, 0.f).direct_diffuse, 0.5f * kInvPi * 10.f / 4.f);
@@ -85,7 +87,8 @@ TEST_F(Whitted, SpotAndDirectionalLights) {
 }
 
 TEST_F(Whitted, PhongHighlightIsTheEnergyNormalisedLobe) {
-  json phong = json::parse(R"({"nodes": {"p": {"type": "phong", "diffuse": 0, "specular": 0.5, "exponent": 10}}, "output": "p"})");
+  json phong = json::parse(
+      R"({"nodes": {"p": {"type": "phong", "diffuse": 0, "specular": 0.5, "exponent": 10}}, "output": "p"})");
   auto s = load(json::array({point("key", Vec3(0, 2, 0), 10.f)}), {{"floor", phong}});
   Vec3 eye(2, 1.5f, 0), P(0.5f, 0, 0), light(0, 2, 0);
   effector::LightBreakdown b = down(s, P.x, P.z, nullptr, eye);
@@ -133,7 +136,8 @@ TEST_F(Whitted, MirrorReflectsToTheDepthLimit) {
 
 TEST_F(Whitted, GlassSplitsByFresnel) {
   json env = {{"name", "sky"}, {"type", "environment"}, {"radiance", {0.2, 0.2, 0.2}}};
-  json glass = json::parse(R"({"nodes": {"g": {"type": "dielectric", "ior": 1.5, "color": [1, 0, 0]}}, "output": "g"})");
+  json glass =
+      json::parse(R"({"nodes": {"g": {"type": "dielectric", "ior": 1.5, "color": [1, 0, 0]}}, "output": "g"})");
   auto s = load(json::array({env}), {{"floor", glass}});
   // Normal incidence: F = ((1.5 - 1) / 2.5)^2 = 0.04 reflected (white), the rest transmitted (red).
   effector::LightBreakdown b = down(s, 0.f, 0.f);
@@ -146,13 +150,15 @@ TEST_F(Whitted, GlassSplitsByFresnel) {
 
 TEST_F(Whitted, EmissiveTrianglesAreCentroidLights) {
   // A small downward-facing emitter 3 above the floor: E = Le A cos_l cos_i / r^2 at the centroid.
-  geometry::MeshData m = plane_y(-0.1, 0.1, -0.1, 0.1, 3, R"({"nodes": {"e": {"type": "emission", "strength": 50}}, "output": "e"})");
+  geometry::MeshData m =
+      plane_y(-0.1, 0.1, -0.1, 0.1, 3, R"({"nodes": {"e": {"type": "emission", "strength": 50}}, "output": "e"})");
   // plane_y faces +y; flip it to face the floor.
   std::swap(m.indices[1], m.indices[2]);
   std::swap(m.indices[4], m.indices[5]);
   for (size_t i = 1; i < m.normals.size(); i += 3) m.normals[i] = -1;
   geometry::write_geometry(dir_ / "lamp.nyg", m);
-  auto s = load(json::array(), {{"floor", lambert(0.5)}}, json::array({json{{"name", "lamp"}, {"geometry", "lamp.nyg"}}}));
+  auto s =
+      load(json::array(), {{"floor", lambert(0.5)}}, json::array({json{{"name", "lamp"}, {"geometry", "lamp.nyg"}}}));
   effector::LightBreakdown b = down(s, 1.f, 0.f, nullptr, Vec3(1, 1, 1));
   double sum = 0;
   for (int t = 0; t < 2; ++t) {
@@ -217,8 +223,8 @@ TEST_F(Whitted, RenderIsDeterministicAndItsGBufferIsTheFilms) {
   json mats = {{"floor", json::parse(R"({"nodes": {"d": {"type": "lambert", "color": 0.5},
                    "t": {"type": "toon_ramp", "input": "d"}, "o": {"type": "outline", "input": "t", "width": 2}}, "output": "o"})")}};
   geometry::write_geometry(dir_ / "ball.nyg", uv_sphere(0, 0.5, 0, 0.5, 12, 24, lambert_tree(0.7, 0.2, 0.2)));
-  auto s = load(json::array({point("key", Vec3(1, 3, 1), 20.f), json{{"type", "environment"}, {"radiance", 0.05}}}), mats,
-                json::array({json{{"name", "ball"}, {"geometry", "ball.nyg"}}}));
+  auto s = load(json::array({point("key", Vec3(1, 3, 1), 20.f), json{{"type", "environment"}, {"radiance", 0.05}}}),
+                mats, json::array({json{{"name", "ball"}, {"geometry", "ball.nyg"}}}));
   auto render = [&](int threads, int tile, effector::GBuffer* g) {
     film::Film f(film::FilmLayout{8, 8, {}});
     effector::EffectOptions o;
@@ -254,7 +260,8 @@ TEST_F(Whitted, SplitGivesTheWorldThePhysicalPart) {
   json s;
   s["camera"] = {{"position", {0, 5, 5}}, {"look_at", {0, 0, 0}}};
   s["objects"] = json::array({json{{"geometry", "plane.nyg"}, {"material", "toon"}}});
-  s["materials"] = json::parse(R"({"toon": {"nodes": {"d": {"type": "lambert"}, "t": {"type": "toon_ramp", "input": "d"}}, "output": "t"},
+  s["materials"] = json::parse(
+      R"({"toon": {"nodes": {"d": {"type": "lambert"}, "t": {"type": "toon_ramp", "input": "d"}}, "output": "t"},
                                    "plain": {"nodes": {"d": {"type": "lambert"}}, "output": "d"}})");
   scene::SceneDesc d = scene::parse_scene(s, dir_ / "scene.json", dir_.path());
   auto graphs = effector::split_effect_materials(d);

@@ -18,9 +18,10 @@ film::ExrImage render_floor(const ScratchDir& dir, const std::string& floor_mate
   geometry::write_geometry(dir / "blocker.nyg", plane_y(-1, 1, -1, 1, 2.0, lambert_tree(0.5, 0.5, 0.5)));
   write_text(dir / "s.json", R"({
     "camera": {"type": "orthographic", "position": [0, 10, 0], "look_at": [0, 0, 0], "up": [0, 0, 1], "height": 8},
-    "film": {"width": 32, "height": 32, "spp": 16, "effect_channels": )" + std::string(fx ? "true" : "false") + R"(},
+    "film": {"width": 32, "height": 32, "spp": 16, "effect_channels": )" +
+                                 std::string(fx ? "true" : "false") + R"(},
     "lights": [{"type": "directional", "direction": [0, -1, 0], "irradiance": 2})" +
-                                         std::string(env ? R"(, {"type": "environment", "radiance": 0.1})" : "") + R"(],
+                                 std::string(env ? R"(, {"type": "environment", "radiance": 0.1})" : "") + R"(],
     "objects": [{"geometry": "floor.nyg"}, {"geometry": "blocker.nyg"}]
   })");
   ToolRun r = render({dir / "s.json", "-o", dir / "o.exr", "-q"});
@@ -29,7 +30,9 @@ film::ExrImage render_floor(const ScratchDir& dir, const std::string& floor_mate
 }
 
 // A channel at pixel (x, y), row 0 at the top. Pixel (2, 2) sees the floor beside the blocker.
-float at(const film::ExrImage& img, const std::string& ch, int x, int y) { return channel(img, ch)[size_t(y) * 32 + size_t(x)]; }
+float at(const film::ExrImage& img, const std::string& ch, int x, int y) {
+  return channel(img, ch)[size_t(y) * 32 + size_t(x)];
+}
 
 }  // namespace
 
@@ -37,14 +40,19 @@ TEST(LightBreakdown, SumsToDirectAndIndirectPerPixel) {
   ScratchDir dir;
   // No environment: the directional (delta) light is the only direct light, so the direct parts
   // below are exact per sample.
-  film::ExrImage img = render_floor(dir, R"({"nodes": {"p": {"type": "phong", "diffuse": 0.5, "specular": 0.3, "exponent": 20}}, "output": "p"})",
-                                    true, false);
+  film::ExrImage img = render_floor(
+      dir, R"({"nodes": {"p": {"type": "phong", "diffuse": 0.5, "specular": 0.3, "exponent": 20}}, "output": "p"})",
+      true, false);
   for (const char* c : {".R", ".G", ".B"})
     for (size_t i = 0; i < 32 * 32; ++i) {
-      float dd = channel(img, std::string("fx.direct_diffuse") + c)[i], ds = channel(img, std::string("fx.direct_specular") + c)[i];
-      float id = channel(img, std::string("fx.indirect_diffuse") + c)[i], is = channel(img, std::string("fx.indirect_specular") + c)[i];
-      EXPECT_NEAR(dd + ds, channel(img, std::string("direct") + c)[i], 1e-5f + 1e-4f * channel(img, std::string("direct") + c)[i]);
-      EXPECT_NEAR(id + is, channel(img, std::string("indirect") + c)[i], 1e-5f + 1e-4f * channel(img, std::string("indirect") + c)[i]);
+      float dd = channel(img, std::string("fx.direct_diffuse") + c)[i],
+            ds = channel(img, std::string("fx.direct_specular") + c)[i];
+      float id = channel(img, std::string("fx.indirect_diffuse") + c)[i],
+            is = channel(img, std::string("fx.indirect_specular") + c)[i];
+      EXPECT_NEAR(dd + ds, channel(img, std::string("direct") + c)[i],
+                  1e-5f + 1e-4f * channel(img, std::string("direct") + c)[i]);
+      EXPECT_NEAR(id + is, channel(img, std::string("indirect") + c)[i],
+                  1e-5f + 1e-4f * channel(img, std::string("indirect") + c)[i]);
     }
   // Phong under a light straight above, seen straight down (the mirror direction): the diffuse
   // part of the direct light is kd E / pi exactly (a delta light), the glossy part ks E (n+2)/(2pi).

@@ -7,11 +7,10 @@
 //   * albedo, N, P, depth consistent with the geometry and the materials of the box;
 //   * id.object indexes nytr/object_names, the Cryptomatte manifest names every object, and the
 //     Cryptomatte rank-0 id is the hash of the id.object name.
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "nytr_test.h"
@@ -122,8 +121,8 @@ TEST_F(Channels, DirectIndirectEmissionSumToBeauty) {
     const auto& e = ch(std::string("emission.") + c);
     double total_indirect = 0;
     for (size_t i = 0; i < beauty.size(); ++i) {
-      expect_close(double(d[i]) + ind[i] + e[i], beauty[i], std::string("direct+indirect+emission, channel ") + c +
-                                                                   ", pixel " + std::to_string(i));
+      expect_close(double(d[i]) + ind[i] + e[i], beauty[i],
+                   std::string("direct+indirect+emission, channel ") + c + ", pixel " + std::to_string(i));
       EXPECT_GE(d[i], 0.f);
       EXPECT_GE(ind[i], 0.f);
       total_indirect += ind[i];
@@ -168,8 +167,8 @@ TEST_F(Channels, EmissionOnlyOnTheLight) {
 struct Expected {
   double albedo[3];
   double normal[3];
-  int axis;           // which coordinate of P is fixed on the surface (-1: none)
-  double lo, hi;      // its range
+  int axis;       // which coordinate of P is fixed on the surface (-1: none)
+  double lo, hi;  // its range
 };
 
 // cornell-box.obj / .mtl: materials, inward normals and planes of the room's surfaces.
@@ -237,7 +236,8 @@ TEST_F(Channels, AlbedoNormalPositionDepth) {
     }
   EXPECT_GT(hits, kW * kH / 2);
   for (const auto& [name, e] : kBox)
-    if (name != "light") EXPECT_GT(interior_count[name], 0) << name << " is never seen well inside";  // the light is a sliver at 64x64
+    if (name != "light")
+      EXPECT_GT(interior_count[name], 0) << name << " is never seen well inside";  // the light is a sliver at 64x64
   std::printf("[channels] %d pixels hit, %d escaped\n", hits, misses);
 }
 

@@ -20,9 +20,25 @@ namespace {
 constexpr int kSeeds = 8, kSpp = 256, kSize = 64;
 
 std::vector<std::string> render_args(const std::string& nyg, const std::string& out, int seed) {
-  return {nyg, "--camera-pos", "278,273,-800", "--camera-look", "278,273,0", "--camera-up", "0,1,0", "--fov",
-          "39.3077", "--size", "64x64", "--spp", std::to_string(kSpp), "--seed", std::to_string(seed),
-          "--no-preview", "-q", "-o", out};
+  return {nyg,
+          "--camera-pos",
+          "278,273,-800",
+          "--camera-look",
+          "278,273,0",
+          "--camera-up",
+          "0,1,0",
+          "--fov",
+          "39.3077",
+          "--size",
+          "64x64",
+          "--spp",
+          std::to_string(kSpp),
+          "--seed",
+          std::to_string(seed),
+          "--no-preview",
+          "-q",
+          "-o",
+          out};
 }
 
 TEST(CornellReference, MatchesConvergedReferenceWithinNoise) {
@@ -90,18 +106,20 @@ TEST(CornellReference, MatchesConvergedReferenceWithinNoise) {
     // Power: a 1% brighter reference is rejected by the image-mean criterion.
     double z_scaled = sum_diff_scaled / double(n) / sigma_mean;
     EXPECT_GT(std::abs(z_scaled), 4.0) << "the test cannot see a 1% error in channel " << c;
-    std::printf("[cornell %s] image mean %.5f vs reference %.5f: z = %.2f (σ of the mean %.3g, %.3g relative); "
-                "a 1%% error would give z = %.1f and %.1f%% of pixels within 4σ\n",
-                c, sum_diff / double(n) + sum_ref / double(n), sum_ref / double(n), z, sigma_mean,
-                sigma_mean / (sum_ref / double(n)), z_scaled, 100.0 * double(within4_scaled) / double(n));
+    std::printf(
+        "[cornell %s] image mean %.5f vs reference %.5f: z = %.2f (σ of the mean %.3g, %.3g relative); "
+        "a 1%% error would give z = %.1f and %.1f%% of pixels within 4σ\n",
+        c, sum_diff / double(n) + sum_ref / double(n), sum_ref / double(n), z, sigma_mean,
+        sigma_mean / (sum_ref / double(n)), z_scaled, 100.0 * double(within4_scaled) / double(n));
   }
   double frac = double(within4) / double(checked);
   EXPECT_GE(frac, 0.99) << "fraction of pixel-channels within 4σ of the reference";
   std::sort(sigmas.begin(), sigmas.end());
-  std::printf("[cornell] %zu pixel-channels, %zu without variance; per-pixel σ median %.4g (mean relative %.3g); "
-              "%.2f%% within 4σ; max |t| %.2f (bound %.2f)\n",
-              checked, exact, sigmas.empty() ? 0.0 : sigmas[sigmas.size() / 2],
-              sum_rel_sigma / double(std::max<size_t>(1, sigmas.size())), 100 * frac, max_t, t_every);
+  std::printf(
+      "[cornell] %zu pixel-channels, %zu without variance; per-pixel σ median %.4g (mean relative %.3g); "
+      "%.2f%% within 4σ; max |t| %.2f (bound %.2f)\n",
+      checked, exact, sigmas.empty() ? 0.0 : sigmas[sigmas.size() / 2],
+      sum_rel_sigma / double(std::max<size_t>(1, sigmas.size())), 100 * frac, max_t, t_every);
 }
 
 }  // namespace

@@ -67,7 +67,9 @@ TEST(Determinism, ThreadsAndTileSizesGiveIdenticalBits) {
     for (const auto& [name, data] : ref.uint_channels) EXPECT_EQ(data, im.uint_channels.at(name)) << name;
     // The header too, except what legitimately depends on the run (timings, thread count).
     for (const auto& [key, value] : ref.attributes) {
-      if (key == "nytr/threads" || key == "nytr/render_seconds" || key == "nytr/render_cpu_seconds" || key == "nytr/load_seconds") continue;
+      if (key == "nytr/threads" || key == "nytr/render_seconds" || key == "nytr/render_cpu_seconds" ||
+          key == "nytr/load_seconds")
+        continue;
       auto it = im.attributes.find(key);
       ASSERT_NE(it, im.attributes.end()) << key;
       EXPECT_EQ(it->second, value) << "header attribute " << key;

@@ -19,7 +19,8 @@ std::string scene_json(const std::string& geometry) {
     "film": {"width": 48, "height": 40, "spp": 16},
     "lights": [{"type": "directional", "direction": [1, 0.5, -1], "irradiance": 3},
                {"type": "environment", "radiance": 0.2}],
-    "objects": [{"geometry": ")" + geometry + R"(", "material": "ground", "smooth_normals": false}],
+    "objects": [{"geometry": ")" +
+         geometry + R"(", "material": "ground", "smooth_normals": false}],
     "materials": {"ground": {"nodes": {"g": {"type": "lambert", "color": [0.6, 0.5, 0.4]}}, "output": "g"}}
   })";
 }
@@ -54,18 +55,18 @@ TEST(HeightmapRender, EqualsTheTriangulatedMesh) {
   geometry::MeshData mesh;
   // Primitive ids are 2 (y W + x) + triangle, W the grid width in samples (intersect/heightmap.h).
   for (uint32_t cell_y = 0; cell_y + 1 < hf.height; ++cell_y)
-  for (uint32_t cell_x = 0; cell_x + 1 < hf.width; ++cell_x)
-  for (uint32_t tri = 0; tri < 2; ++tri) {
-    uint32_t p = 2 * (cell_y * hf.width + cell_x) + tri;
-    Vec3 v[3];
-    if (!intersect::heightfield_triangle(hf, p, v[0], v[1], v[2])) continue;
-    for (const Vec3& q : v) {
-      mesh.positions.insert(mesh.positions.end(), {q.x, q.y, q.z});
-      mesh.indices.push_back(uint32_t(mesh.indices.size()));
-    }
-    mesh.triangle_object.push_back(0);
-    mesh.triangle_material.push_back(0);
-  }
+    for (uint32_t cell_x = 0; cell_x + 1 < hf.width; ++cell_x)
+      for (uint32_t tri = 0; tri < 2; ++tri) {
+        uint32_t p = 2 * (cell_y * hf.width + cell_x) + tri;
+        Vec3 v[3];
+        if (!intersect::heightfield_triangle(hf, p, v[0], v[1], v[2])) continue;
+        for (const Vec3& q : v) {
+          mesh.positions.insert(mesh.positions.end(), {q.x, q.y, q.z});
+          mesh.indices.push_back(uint32_t(mesh.indices.size()));
+        }
+        mesh.triangle_object.push_back(0);
+        mesh.triangle_material.push_back(0);
+      }
   ASSERT_LT(mesh.triangle_object.size(), size_t(2 * 32 * 32));  // the hole removed triangles
   mesh.object_names = {"dem"};
   mesh.materials = {{"ground", lambert_tree(0.6, 0.5, 0.4)}};

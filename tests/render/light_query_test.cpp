@@ -35,7 +35,8 @@ intersect::Ray ray_to(const Vec3& o, const Vec3& target) {
 TEST(LightQuery, LambertPlaneUnderADirectionalLight) {
   ScratchDir dir;
   auto w = plane_world(dir, false);
-  integrators::LightEstimate e = integrators::estimate_light(*w, ray_to(Vec3(1, 3, 2), Vec3(3, 0, -1)), 0.f, 0.f, 7, 16);
+  integrators::LightEstimate e =
+      integrators::estimate_light(*w, ray_to(Vec3(1, 3, 2), Vec3(3, 0, -1)), 0.f, 0.f, 7, 16);
   ASSERT_TRUE(e.hit);
   const float expect = 0.5f * 2.f / kPi;  // one plane, a delta light: exact per sample
   EXPECT_NEAR(e.L.g, expect, 1e-5f);
@@ -63,8 +64,8 @@ TEST(LightQuery, DeterministicPerQueryAndConsistent) {
   auto a = integrators::estimate_light(*w, r, 0.f, 0.f, 11, 64);
   auto b = integrators::estimate_light(*w, r, 0.f, 0.f, 11, 64);
   auto c = integrators::estimate_light(*w, r, 0.f, 0.f, 12, 64);
-  EXPECT_EQ(a.L, b.L);     // a pure function of the query
-  EXPECT_NE(a.L, c.L);     // another query draws other samples
+  EXPECT_EQ(a.L, b.L);  // a pure function of the query
+  EXPECT_NE(a.L, c.L);  // another query draws other samples
   // Sun 0.5 * 2 / pi plus the environment's 0.25 * 0.5 (irradiance pi 0.25 on a Lambert 0.5).
   EXPECT_NEAR(a.L.g, 0.5f * 2.f / kPi + 0.125f, 0.02f);
   EXPECT_NEAR(a.fx.direct_diffuse.g + a.fx.direct_specular.g, a.direct.g, 1e-5f);

@@ -14,7 +14,8 @@ TEST(Registry, ListNodesPrintsTheRegistryText) {
   EXPECT_EQ(r.err, "");
   EXPECT_EQ(r.out, pbs::list_nodes_text());
   // Every node type of the spine (docs/CONVENTIONS.md) is listed, one per line.
-  for (const char* type : {"constant", "image_texture", "lambert", "phong", "mirror", "dielectric", "emission", "add", "mix"})
+  for (const char* type :
+       {"constant", "image_texture", "lambert", "phong", "mirror", "dielectric", "emission", "add", "mix"})
     EXPECT_TRUE(("\n" + r.out).find("\n" + std::string(type) + " ") != std::string::npos) << type;
 }
 

@@ -1,9 +1,8 @@
 // Terrain texture nodes on a real heightmap render: elevation through a hypsometric ramp, and an
 // image draped over the DEM (uv spans the grid, v north: the image's top row is the north edge),
 // checked pixel by pixel in a top-down orthographic view against what each pixel sees.
-#include <gtest/gtest.h>
-
 #include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
 
 #include "heightmap/nyh.h"
 #include "nytr_test.h"
@@ -13,7 +12,7 @@ using namespace nytr::test;
 
 namespace {
 
-constexpr uint32_t kN = 65;      // samples a side
+constexpr uint32_t kN = 65;       // samples a side
 constexpr double kSpacing = 1.0;  // metres: the DEM spans 64 m x 64 m
 
 // Height: rises 1 m per metre eastwards, from 100 m.
@@ -41,7 +40,8 @@ film::ExrImage render_map(const ScratchDir& dir, const std::string& material) {
     "film": {"width": 32, "height": 32, "spp": 4},
     "lights": [{"type": "environment", "radiance": 1}],
     "objects": [{"geometry": "dem.nyh", "material": "m"}],
-    "materials": {"m": )" + material + R"(}
+    "materials": {"m": )" + material +
+                                 R"(}
   })");
   ToolRun r = render({dir / "s.json", "-o", dir / "o.exr", "-q"});
   EXPECT_EQ(r.code, 0) << r.err;

@@ -2,9 +2,8 @@
 // texture is a one-texel checker renders as its mean grey in every pixel (point sampling would
 // give black or white pixels), close up it keeps its contrast; a .tx file made by maketx renders
 // as its source image.
-#include <gtest/gtest.h>
-
 #include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
 
 #include <cstdlib>
 
@@ -20,7 +19,8 @@ void write_checker(const std::string& path, int n, int cell = 1, bool linear = t
   std::vector<unsigned char> px(size_t(n) * size_t(n) * 3);
   for (int y = 0; y < n; ++y)
     for (int x = 0; x < n; ++x)
-      for (int c = 0; c < 3; ++c) px[(size_t(y) * size_t(n) + size_t(x)) * 3 + size_t(c)] = ((x / cell + y / cell) & 1) ? 255 : 0;
+      for (int c = 0; c < 3; ++c)
+        px[(size_t(y) * size_t(n) + size_t(x)) * 3 + size_t(c)] = ((x / cell + y / cell) & 1) ? 255 : 0;
   auto out = OIIO::ImageOutput::create(path);
   OIIO::ImageSpec spec(n, n, 3, OIIO::TypeDesc::UINT8);
   if (linear) spec.attribute("oiio:ColorSpace", "linear");
@@ -43,9 +43,11 @@ Stats stats_of(const std::vector<float>& v) {
 // A 2x2 plane at y = 0 with the texture (uv 0..1 over it), seen straight down by an orthographic
 // camera `view` units wide, 64x64 pixels, 1 sample per pixel; returns the albedo channel (the
 // texture value at the first hit, without lighting noise).
-std::vector<float> render_plane(const ScratchDir& dir, const std::string& texture, double view, const std::string& name) {
-  geometry::MeshData plane = plane_y(-1, 1, -1, 1, 0.0, R"({"nodes": {"t": {"type": "image_texture", "file": ")" +
-                                                            texture + R"("}, "d": {"type": "lambert", "color": "t"}}, "output": "d"})");
+std::vector<float> render_plane(const ScratchDir& dir, const std::string& texture, double view,
+                                const std::string& name) {
+  geometry::MeshData plane = plane_y(-1, 1, -1, 1, 0.0,
+                                     R"({"nodes": {"t": {"type": "image_texture", "file": ")" + texture +
+                                         R"("}, "d": {"type": "lambert", "color": "t"}}, "output": "d"})");
   plane.uvs = {0, 0, 0, 1, 1, 1, 1, 0};  // u along x, v along z
   geometry::write_geometry(dir / (name + ".nyg"), plane);
   write_text(dir / (name + ".json"), R"({
@@ -81,7 +83,8 @@ TEST(TextureFiltering, MinifiedCheckerIsItsMeanAndMagnifiedKeepsContrast) {
 TEST(TextureFiltering, MaketxFilesRenderAsTheirSource) {
   ScratchDir dir;
   write_checker(dir / "checker.png", 256, 4, false);  // sRGB, as colour textures usually are
-  std::string cmd = "maketx " + shell_quote(dir / "checker.png") + " -o " + shell_quote(dir / "checker.tx") + " >/dev/null";
+  std::string cmd =
+      "maketx " + shell_quote(dir / "checker.png") + " -o " + shell_quote(dir / "checker.tx") + " >/dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << "maketx (openimageio-tools, installed by scripts/setup.sh) failed";
   std::vector<float> png = render_plane(dir, dir / "checker.png", 0.5, "png");
   std::vector<float> tx = render_plane(dir, dir / "checker.tx", 0.5, "tx");

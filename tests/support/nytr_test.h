@@ -106,8 +106,7 @@ inline void build_cornell(const std::string& path) {
 inline std::string lambert_tree(double r, double g, double b) {
   std::ostringstream s;
   s.precision(17);
-  s << R"({"nodes": {"d": {"type": "lambert", "color": [)" << r << ", " << g << ", " << b
-    << R"(]}}, "output": "d"})";
+  s << R"({"nodes": {"d": {"type": "lambert", "color": [)" << r << ", " << g << ", " << b << R"(]}}, "output": "d"})";
   return s.str();
 }
 

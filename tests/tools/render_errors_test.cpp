@@ -3,7 +3,6 @@
 // byte offset) and says what was wrong, and that NO output is left behind — neither out.exr nor
 // out.png nor a temporary (.out.tmp*) file. A good run with -q has a clean stderr and stdout.
 #include <nlohmann/json.hpp>
-
 #include <regex>
 #include <set>
 
@@ -55,7 +54,8 @@ class RenderErrors : public ::testing::Test {
     ToolRun r = render(args);
     EXPECT_EQ(r.code, code) << r.err;
     EXPECT_EQ(r.err.rfind("nytr-render: error: ", 0), 0u) << "stderr: " << r.err;
-    for (const auto& f : fragments) EXPECT_NE(r.err.find(f), std::string::npos) << "expected '" << f << "' in: " << r.err;
+    for (const auto& f : fragments)
+      EXPECT_NE(r.err.find(f), std::string::npos) << "expected '" << f << "' in: " << r.err;
     EXPECT_EQ(r.out, "") << "stdout must stay clean";
     expect_no_output(inputs);
     return r;
@@ -277,7 +277,8 @@ TEST_F(RenderErrors, GeometryThatIsNotNyg) {
 // ---- outputs ----
 
 TEST_F(RenderErrors, OutputDirectoryMissing) {
-  expect_error({write_scene(base_scene()), "-o", dir_ / "no/such/dir/out.exr", "-q"}, 4, {dir_ / "no/such/dir/out.exr"});
+  expect_error({write_scene(base_scene()), "-o", dir_ / "no/such/dir/out.exr", "-q"}, 4,
+               {dir_ / "no/such/dir/out.exr"});
 }
 
 TEST_F(RenderErrors, OutputDirectoryIsAFile) {
@@ -330,8 +331,8 @@ TEST_F(RenderErrors, BadSetIsAUsageError) {
 // CLI11's own parse errors (a bad number, an unknown flag) go through the same "tool: error:"
 // channel as every other error (STYLE.md, "Tools"), still exit 2, and write nothing.
 TEST_F(RenderErrors, ParserErrorsAreUsageErrors) {
-  for (std::vector<std::string> extra : {std::vector<std::string>{"--spp", "0"}, {"--spp", "ten"}, {"--bogus-flag"},
-                                        {"--tile-size", "3"}}) {
+  for (std::vector<std::string> extra :
+       {std::vector<std::string>{"--spp", "0"}, {"--spp", "ten"}, {"--bogus-flag"}, {"--tile-size", "3"}}) {
     std::vector<std::string> args = {write_scene(base_scene()), "-o", out(), "-q"};
     args.insert(args.end(), extra.begin(), extra.end());
     SCOPED_TRACE(extra[0]);

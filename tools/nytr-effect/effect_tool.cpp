@@ -10,8 +10,8 @@
 #include "effector/cached.h"
 #include "effector/effect_render.h"
 #include "effector/live.h"
-#include "render_tool.h"
 #include "pbs/texture.h"
+#include "render_tool.h"
 #include "scene/scene.h"
 
 namespace nytr::tools {
@@ -84,7 +84,8 @@ int run_effect(const EffectCommand& cmd) {
   effector::EffectStats s = effector::render_effects_to_files(scene, cmd.output, png, opts, progress.fn(), load_s);
   progress.finish();
   char line[256];
-  std::snprintf(line, sizeof line, "%dx%d, %d spp, Whitted depth %d, %d threads: render %.3f s (load %.3f s), %.2f Mrays/s",
+  std::snprintf(line, sizeof line,
+                "%dx%d, %d spp, Whitted depth %d, %d threads: render %.3f s (load %.3f s), %.2f Mrays/s",
                 scene.world->desc.film.width, scene.world->desc.film.height, opts.spp, opts.max_depth, s.threads,
                 s.render_seconds, load_s, double(s.rays) / std::max(1e-9, s.render_seconds) * 1e-6);
   log::info(line);

@@ -8,8 +8,8 @@
 namespace nytr::tools {
 
 struct EffectCommand {
-  std::string input;   // scene .json (or a .nyg: the quick form of nytr-render)
-  std::string output;  // .exr; a .png preview is written beside it unless no_preview
+  std::string input;     // scene .json (or a .nyg: the quick form of nytr-render)
+  std::string output;    // .exr; a .png preview is written beside it unless no_preview
   std::string physical;  // path C, cached: the nytr-render frame (with film.effect_channels) to re-run the effects on
   bool live = false;     // path C, live: render the physical light in-process, then the effects as cached does
   std::optional<std::string> size;  // "WxH"
@@ -23,8 +23,8 @@ struct EffectCommand {
 
 // Path A (renders with the Whitted tracer and the effect nodes) or, with `physical`, path C cached
 // (the effect nodes on the frame's light breakdown), or with `live` path C live (the same on the
-// light breakdown rendered in-process; `physical` and `live` together are a UsageError); writes the outputs and returns the process exit
-// code (errors are thrown).
+// light breakdown rendered in-process; `physical` and `live` together are a UsageError); writes the outputs and returns
+// the process exit code (errors are thrown).
 int run_effect(const EffectCommand& cmd);
 
 }  // namespace nytr::tools

@@ -21,7 +21,9 @@ int main(int argc, char** argv) {
   app.add_option("--size", size, "Image size WxH (overrides film.width/height)");
   app.add_option("--spp", cmd.spp, "Camera samples per pixel (antialiasing; film.spp is the physical renderer's)")
       ->check(CLI::Range(1, 4096));
-  app.add_option("--max-depth", cmd.max_depth, "Mirror and glass bounces followed (path A; path C live, to the surfaces they show)")->check(CLI::Range(0, 64));
+  app.add_option("--max-depth", cmd.max_depth,
+                 "Mirror and glass bounces followed (path A; path C live, to the surfaces they show)")
+      ->check(CLI::Range(0, 64));
   app.add_option("--tile-size", cmd.tile_size, "Tile edge in pixels (work unit of a task)")->check(CLI::Range(8, 1024));
   app.add_option("--physical", cmd.physical,
                  "Path C, cached: re-run the effect nodes on this nytr-render frame (rendered with "

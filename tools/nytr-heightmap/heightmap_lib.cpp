@@ -1,11 +1,11 @@
 #include "heightmap_lib.h"
 
+#include <OpenImageIO/imageio.h>
 #include <cpl_conv.h>
 #include <cpl_error.h>
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
 
-#include <OpenImageIO/imageio.h>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -29,10 +29,12 @@ bool is_image_extension(const std::string& ext) {
 
 void check_size(const std::string& path, uint64_t w, uint64_t h) {
   if (w < 2 || h < 2)
-    throw InputError(path, "", std::to_string(w) + " x " + std::to_string(h) + " samples: a height grid needs at least 2 x 2");
+    throw InputError(path, "",
+                     std::to_string(w) + " x " + std::to_string(h) + " samples: a height grid needs at least 2 x 2");
   if (w > heightmap::kMaxSide || h > heightmap::kMaxSide || w * h > heightmap::kMaxSamples)
-    throw InputError(path, "", std::to_string(w) + " x " + std::to_string(h) +
-                                   " samples: larger than a .nyh holds (at most 2^20 per side and 2^31 samples)");
+    throw InputError(path, "",
+                     std::to_string(w) + " x " + std::to_string(h) +
+                         " samples: larger than a .nyh holds (at most 2^20 per side and 2^31 samples)");
 }
 
 // Keeps GDAL quiet on stderr; the last message is put into our own errors.
@@ -94,8 +96,7 @@ HeightmapData read_gdal(const std::string& path, const HeightmapOptions& o, cons
       throw InputError(path, "geotransform", "rotated or sheared rasters are not supported (warp it first: gdalwarp)");
     if (!(gt[1] > 0) || !std::isfinite(gt[1]))
       throw InputError(path, "geotransform", "pixel width " + std::to_string(gt[1]) + " is not positive");
-    if (gt[5] == 0 || !std::isfinite(gt[5]))
-      throw InputError(path, "geotransform", "pixel height is zero");
+    if (gt[5] == 0 || !std::isfinite(gt[5])) throw InputError(path, "geotransform", "pixel height is zero");
     flip = gt[5] < 0;
     g.step_x = gt[1];
     g.step_y = std::fabs(gt[5]);
@@ -120,8 +121,7 @@ HeightmapData read_gdal(const std::string& path, const HeightmapOptions& o, cons
       g.geographic = true;
       const double to_rad = srs->GetAngularUnits(nullptr);
       const double lat = (g.origin_y + 0.5 * double(h - 1) * g.step_y) * to_rad;
-      if (!(std::fabs(lat) < 0.5 * M_PI))
-        throw InputError(path, "geotransform", "latitudes outside (-90, 90) degrees");
+      if (!(std::fabs(lat) < 0.5 * M_PI)) throw InputError(path, "geotransform", "latitudes outside (-90, 90) degrees");
       OGRErr err = OGRERR_NONE;
       const double a = srs->GetSemiMajor(&err), inv_f = srs->GetInvFlattening(&err);
       MetresPerRadian m = metres_per_radian(lat, a, inv_f);
@@ -148,8 +148,10 @@ HeightmapData read_gdal(const std::string& path, const HeightmapOptions& o, cons
   if (!has_offset) voffset = 0;
   std::string unit = band->GetUnitType() ? band->GetUnitType() : "";
   double to_metres = 1;
-  if (unit == "ft" || unit == "foot" || unit == "feet") to_metres = 0.3048;
-  else if (unit == "US survey foot" || unit == "ftUS") to_metres = 1200.0 / 3937.0;
+  if (unit == "ft" || unit == "foot" || unit == "feet")
+    to_metres = 0.3048;
+  else if (unit == "US survey foot" || unit == "ftUS")
+    to_metres = 1200.0 / 3937.0;
 
   d.heights.resize(w * h);
   std::vector<float> row(w);
@@ -211,13 +213,15 @@ std::string points_crs_wkt(const std::string& text) {
   GdalSession session;
   OGRSpatialReference srs;
   if (text.empty() || srs.SetFromUserInput(text.c_str()) != OGRERR_NONE)
-    throw UsageError("--crs: cannot read '" + text + "' as a CRS (give EPSG:code, WKT or a PROJ string)" + GdalSession::last());
+    throw UsageError("--crs: cannot read '" + text + "' as a CRS (give EPSG:code, WKT or a PROJ string)" +
+                     GdalSession::last());
   if (srs.IsGeographic())
     throw UsageError("--crs: '" + text + "' is geographic; --points takes x y in metres, so give a projected CRS");
   const char* unit_name = nullptr;
   const double unit = srs.GetLinearUnits(&unit_name);
   if (std::fabs(unit - 1.0) > 1e-12)
-    throw UsageError("--crs: the linear unit of '" + text + "' is " + (unit_name ? unit_name : "?") + ", not the metre the points are in");
+    throw UsageError("--crs: the linear unit of '" + text + "' is " + (unit_name ? unit_name : "?") +
+                     ", not the metre the points are in");
   char* wkt = nullptr;
   const char* opts[] = {"FORMAT=WKT2_2018", "MULTILINE=NO", nullptr};
   if (srs.exportToWkt(&wkt, opts) != OGRERR_NONE || !wkt) {

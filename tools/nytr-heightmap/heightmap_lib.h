@@ -18,12 +18,12 @@
 namespace nytr::heightmap_tool {
 
 struct HeightmapOptions {
-  std::optional<double> nodata;        // overrides the file's no-data value
-  double exaggeration = 1.0;           // vertical exaggeration, > 0
-  std::optional<double> scale;         // metres per pixel for inputs without georeference (default 1)
-  std::string points;                  // scattered x y z points (metres) instead of a raster
-  double spacing = 0.0;                // grid spacing in metres for --points (> 0)
-  std::string crs;                     // --points: their CRS (EPSG:code, WKT, PROJ string; projected, in metres)
+  std::optional<double> nodata;  // overrides the file's no-data value
+  double exaggeration = 1.0;     // vertical exaggeration, > 0
+  std::optional<double> scale;   // metres per pixel for inputs without georeference (default 1)
+  std::string points;            // scattered x y z points (metres) instead of a raster
+  double spacing = 0.0;          // grid spacing in metres for --points (> 0)
+  std::string crs;               // --points: their CRS (EPSG:code, WKT, PROJ string; projected, in metres)
   uint32_t tile_level = heightmap::kDefaultTileLevel;
 };
 

@@ -1,13 +1,13 @@
 // Runs the real nytr-heightmap binary on small rasters made here with GDAL (no network): a
 // geographic GeoTIFF with a known georeference and no-data, a projected pixel-is-point one, an image,
 // an EXR with NaN, scattered points; and bad inputs, each refused with exit 3 and no output left.
+#include <OpenImageIO/imageio.h>
 #include <gdal_priv.h>
 #include <gtest/gtest.h>
 #include <ogr_spatialref.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <OpenImageIO/imageio.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -43,7 +43,8 @@ std::string fresh_dir(const std::string& name) {
 }
 
 ToolRun run(const std::string& dir, const std::string& args) {
-  std::string cmd = "timeout 60 " + std::string(NYTR_HEIGHTMAP_EXE) + " " + args + " >" + dir + "/stdout.txt 2>" + dir + "/stderr.txt";
+  std::string cmd = "timeout 60 " + std::string(NYTR_HEIGHTMAP_EXE) + " " + args + " >" + dir + "/stdout.txt 2>" + dir +
+                    "/stderr.txt";
   int status = std::system(cmd.c_str());
   ToolRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir + "/stdout.txt"), slurp(dir + "/stderr.txt")};
   fs::remove(dir + "/stdout.txt");
@@ -57,8 +58,8 @@ void expect_only(const std::string& dir, std::set<std::string> names) {
 }
 
 // Writes a GeoTIFF: `values` row-major with row 0 the top (north) row, as rasters are.
-void write_geotiff(const std::string& path, int w, int h, const std::vector<float>& values, const double gt[6], int epsg,
-                   GDALDataType type, std::optional<double> nodata, bool point = false) {
+void write_geotiff(const std::string& path, int w, int h, const std::vector<float>& values, const double gt[6],
+                   int epsg, GDALDataType type, std::optional<double> nodata, bool point = false) {
   GDALAllRegister();
   GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
   ASSERT_NE(drv, nullptr);
@@ -86,8 +87,8 @@ TEST(HeightmapTool, GeographicGeoTiffSpacingAndNodata) {
   std::vector<float> v(w * h);
   for (int r = 0; r < h; ++r)
     for (int c = 0; c < w; ++c) v[r * w + c] = float(100 + 2 * c + 10 * r);
-  v[0] = -32768;           // north-west corner
-  v[5 * w + 7] = -32768;   // raster row 5, column 7
+  v[0] = -32768;          // north-west corner
+  v[5 * w + 7] = -32768;  // raster row 5, column 7
   write_geotiff(dir + "/dem.tif", w, h, v, gt, 4326, GDT_Int16, -32768.0);
   ToolRun r = run(dir, dir + "/dem.tif -o " + dir + "/dem.nyh --exaggeration 1.5 -q");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -232,7 +233,8 @@ TEST(HeightmapTool, BadInputIsRefusedWithExitCode3AndNoOutput) {
   auto vrt = [&](const std::string& name, int w, int h, const std::string& geotransform) {
     std::ofstream f(dir + "/" + name);
     f << "<VRTDataset rasterXSize=\"" << w << "\" rasterYSize=\"" << h << "\"><GeoTransform>" << geotransform
-      << "</GeoTransform><VRTRasterBand dataType=\"Float32\" band=\"1\"><SimpleSource><SourceFilename relativeToVRT=\"1\">"
+      << "</GeoTransform><VRTRasterBand dataType=\"Float32\" band=\"1\"><SimpleSource><SourceFilename "
+         "relativeToVRT=\"1\">"
          "full.tif</SourceFilename><SourceBand>1</SourceBand></SimpleSource></VRTRasterBand></VRTDataset>";
   };
   vrt("zero.vrt", 64, 64, "0, 0, 0, 100, 0, -10");
@@ -274,14 +276,15 @@ TEST(HeightmapTool, BadInputIsRefusedWithExitCode3AndNoOutput) {
     EXPECT_FALSE(fs::exists(dir + "/out.nyh")) << c.args;
   }
   // Bad option values are usage errors (exit 2).
-  for (const std::string& args : {"--points " + dir + "/line.xyz --spacing 0", "--points " + dir + "/line.xyz --spacing -1",
-                                  dir + "/full.tif --exaggeration 0", dir + "/full.tif --scale -2", std::string("")}) {
+  for (const std::string& args :
+       {"--points " + dir + "/line.xyz --spacing 0", "--points " + dir + "/line.xyz --spacing -1",
+        dir + "/full.tif --exaggeration 0", dir + "/full.tif --scale -2", std::string("")}) {
     ToolRun r = run(dir, args + " -o " + dir + "/out.nyh");
     EXPECT_EQ(r.code, 2) << args << ": " << r.err;
     EXPECT_FALSE(fs::exists(dir + "/out.nyh"));
   }
-  expect_only(dir, {"garbage.tif", "full.tif", "truncated.tif", "allnodata.tif", "zero.vrt", "negative.vrt", "rotated.vrt",
-                    "absurd.vrt", "tiny.vrt", "bad.xyz", "line.xyz"});
+  expect_only(dir, {"garbage.tif", "full.tif", "truncated.tif", "allnodata.tif", "zero.vrt", "negative.vrt",
+                    "rotated.vrt", "absurd.vrt", "tiny.vrt", "bad.xyz", "line.xyz"});
 }
 
 TEST(HeightmapTool, PointsWithACrs) {
@@ -301,7 +304,8 @@ TEST(HeightmapTool, PointsWithACrs) {
   EXPECT_DOUBLE_EQ(f.georeference().origin_y, 4000000.0);
   EXPECT_NE(f.settings_json().find("\"crs\":\"EPSG:32633\""), std::string::npos) << f.settings_json();
   // A PROJ string is accepted too; without --crs the file has none.
-  r = run(dir, "--points " + dir + "/p.xyz --spacing 10 --crs '+proj=utm +zone=33 +datum=WGS84 +units=m' -o " + dir + "/q.nyh -q");
+  r = run(dir, "--points " + dir + "/p.xyz --spacing 10 --crs '+proj=utm +zone=33 +datum=WGS84 +units=m' -o " + dir +
+                   "/q.nyh -q");
   ASSERT_EQ(r.code, 0) << r.err;
   OGRSpatialReference q;
   ASSERT_EQ(q.importFromWkt(HeightmapFile::open(dir + "/q.nyh").georeference().crs_wkt.c_str()), OGRERR_NONE);

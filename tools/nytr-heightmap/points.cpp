@@ -48,13 +48,15 @@ heightmap::HeightmapData rasterise_points(const std::string& path, double spacin
       hi[k] = std::max(hi[k], v[k]);
     }
   }
-  if (points.size() < 3) throw InputError(path, "", "at least 3 points are needed, found " + std::to_string(points.size()));
+  if (points.size() < 3)
+    throw InputError(path, "", "at least 3 points are needed, found " + std::to_string(points.size()));
   const double nx = std::floor((hi[0] - lo[0]) / spacing) + 1, ny = std::floor((hi[1] - lo[1]) / spacing) + 1;
   if (nx < 2 || ny < 2)
     throw InputError(path, "", "the points span less than one --spacing (" + std::to_string(spacing) + " m) in x or y");
   if (nx > heightmap::kMaxSide || ny > heightmap::kMaxSide || nx * ny > double(heightmap::kMaxSamples))
-    throw InputError(path, "", "a grid of " + std::to_string(uint64_t(nx)) + " x " + std::to_string(uint64_t(ny)) +
-                                   " samples at --spacing " + std::to_string(spacing) + " is larger than a .nyh holds");
+    throw InputError(path, "",
+                     "a grid of " + std::to_string(uint64_t(nx)) + " x " + std::to_string(uint64_t(ny)) +
+                         " samples at --spacing " + std::to_string(spacing) + " is larger than a .nyh holds");
   Delaunay dt(points.begin(), points.end());
   if (dt.dimension() < 2) throw InputError(path, "", "the points are collinear: no surface to triangulate");
   if (progress) progress(0.3, "triangulated");

@@ -67,9 +67,9 @@ std::string number(double v) {
 std::vector<ChannelStats> compare(const film::ExrImage& a, const std::string& a_name, const film::ExrImage& b,
                                   const std::string& b_name, const std::vector<std::string>& channels) {
   if (a.width != b.width || a.height != b.height)
-    throw InputError(b_name, "", "image size " + std::to_string(b.width) + "x" + std::to_string(b.height) +
-                                     " differs from " + a_name + "'s " + std::to_string(a.width) + "x" +
-                                     std::to_string(a.height));
+    throw InputError(b_name, "",
+                     "image size " + std::to_string(b.width) + "x" + std::to_string(b.height) + " differs from " +
+                         a_name + "'s " + std::to_string(a.width) + "x" + std::to_string(a.height));
   std::vector<std::string> names = channels;
   if (names.empty()) {
     std::vector<std::string> only_a, only_b;

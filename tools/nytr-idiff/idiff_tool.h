@@ -39,7 +39,7 @@ struct Options {
   std::string a, b;                   // the image and the reference
   std::vector<std::string> channels;  // empty: every channel both have
   bool fail_given = false;
-  double fail_rmse = 0;               // with fail_given: verdict threshold on each channel's RMSE
+  double fail_rmse = 0;  // with fail_given: verdict threshold on each channel's RMSE
 };
 
 // Reads both files, prints the table (and, with a threshold, a PASS/FAIL line) to `out` and returns

@@ -6,9 +6,10 @@
 #include "idiff_tool.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"Compares two multi-channel OpenEXR images channel by channel: RMSE, mean absolute error,\n"
-               "max error and relative MSE of A against the reference B, one line per channel on stdout.",
-               "nytr-idiff"};
+  CLI::App app{
+      "Compares two multi-channel OpenEXR images channel by channel: RMSE, mean absolute error,\n"
+      "max error and relative MSE of A against the reference B, one line per channel on stdout.",
+      "nytr-idiff"};
   nytr::CommonOptions common;
   nytr::add_common_options(app, common, /*with_set=*/false);
   nytr::idiff::Options o;
@@ -20,8 +21,9 @@ int main(int argc, char** argv) {
   auto* fail = app.add_option("--fail", o.fail_rmse, "Exit 1 if any compared channel's RMSE exceeds this")
                    ->check(CLI::NonNegativeNumber)
                    ->type_name("RMSE");
-  app.footer("Exit status: 0 within the --fail threshold (always, without --fail), 1 differs,\n"
-             "2 bad command line, 3 missing or unreadable input, different sizes or a missing channel.");
+  app.footer(
+      "Exit status: 0 within the --fail threshold (always, without --fail), 1 differs,\n"
+      "2 bad command line, 3 missing or unreadable input, different sizes or a missing channel.");
   return nytr::run_tool("nytr-idiff", app, argc, argv, common, [&] {
     o.fail_given = fail->count() > 0;
     return nytr::idiff::run(o, std::cout);

@@ -43,7 +43,8 @@ std::string crs_summary(const std::string& wkt) {
   if (wkt.empty()) return "none";
   const size_t bracket = wkt.find('[');
   const size_t q0 = wkt.find('"'), q1 = q0 == std::string::npos ? q0 : wkt.find('"', q0 + 1);
-  if (bracket == std::string::npos || q1 == std::string::npos || q0 < bracket) return "(unparsed WKT, " + std::to_string(wkt.size()) + " characters)";
+  if (bracket == std::string::npos || q1 == std::string::npos || q0 < bracket)
+    return "(unparsed WKT, " + std::to_string(wkt.size()) + " characters)";
   return wkt.substr(q0 + 1, q1 - q0 - 1) + " (" + wkt.substr(0, bracket) + ")";
 }
 
@@ -53,7 +54,9 @@ namespace {
 // columns, and its section table when asked.
 template <class File>
 void print_provenance(std::ostream& out, const File& f, size_t width, bool sections) {
-  auto label = [&](const std::string& l) { return "  " + l + std::string(width > l.size() ? width - l.size() : 1, ' '); };
+  auto label = [&](const std::string& l) {
+    return "  " + l + std::string(width > l.size() ? width - l.size() : 1, ' ');
+  };
   out << label("source:") << f.source_path() << "\n";
   out << "  source hash (xxh64): " << (f.source_hash().empty() ? "-" : f.source_hash()) << "\n";
   out << label("settings:") << f.settings_json() << "\n";
@@ -73,8 +76,9 @@ void print_info(const std::string& path, std::ostream& out, const InfoOptions& o
   if (it == printers().end()) {
     std::string known;
     for (const auto& [e, fn] : printers()) known += (known.empty() ? "." : ", .") + e;
-    throw InputError(path, "", "unsupported file type" + (ext.empty() ? std::string() : " '." + ext + "'") +
-                                   " (nytr-info reads " + known + ")");
+    throw InputError(path, "",
+                     "unsupported file type" + (ext.empty() ? std::string() : " '." + ext + "'") +
+                         " (nytr-info reads " + known + ")");
   }
   it->second(path, out, options);
 }
@@ -97,8 +101,8 @@ void print_geometry_info(const std::string& path, std::ostream& out, const InfoO
     out << "    " << i << " " << f.object_names()[i] << " (" << per_object[i] << " triangles)\n";
   out << "  materials (" << f.materials().size() << "):\n";
   for (size_t i = 0; i < f.materials().size(); ++i)
-    out << "    " << i << " " << f.materials()[i].name << " (" << per_material[i] << " triangles): " << f.materials()[i].tree_json
-        << "\n";
+    out << "    " << i << " " << f.materials()[i].name << " (" << per_material[i]
+        << " triangles): " << f.materials()[i].tree_json << "\n";
   print_provenance(out, f, 11, options.sections);
 }
 
@@ -142,13 +146,14 @@ void print_heightmap_info(const std::string& path, std::ostream& out, const Info
   const heightmap::Georeference& g = f.georeference();
   const uint64_t n = f.sample_count(), holes = n - f.valid_count();
   out << path << ": nytr heightmap (.nyh) version " << f.version() << ", " << f.file_size() << " bytes\n";
-  out << "  size:         " << f.width() << " x " << f.height() << " samples (" << (f.width() - 1) << " x " << (f.height() - 1)
-      << " cells), tiles of 2^" << f.tile_level() << " cells\n";
+  out << "  size:         " << f.width() << " x " << f.height() << " samples (" << (f.width() - 1) << " x "
+      << (f.height() - 1) << " cells), tiles of 2^" << f.tile_level() << " cells\n";
   out << "  spacing:      " << num(g.spacing_x_m) << " m east, " << num(g.spacing_y_m) << " m north\n";
   out << "  extent:       " << num((f.width() - 1) * g.spacing_x_m) << " m x " << num((f.height() - 1) * g.spacing_y_m)
       << " m (sample centres)\n";
   out << "  exaggeration: " << num(g.exaggeration) << "\n";
-  out << "  heights:      " << num(f.height_min()) << " .. " << num(f.height_max()) << " m (valid samples, before exaggeration)\n";
+  out << "  heights:      " << num(f.height_min()) << " .. " << num(f.height_max())
+      << " m (valid samples, before exaggeration)\n";
   char pct[32];
   std::snprintf(pct, sizeof pct, "%.3g", 100.0 * double(holes) / double(n));
   out << "  no-data:      " << holes << " of " << n << " samples (" << pct << " %)\n";
@@ -156,8 +161,8 @@ void print_heightmap_info(const std::string& path, std::ostream& out, const Info
   const char* unit = g.geographic ? " degrees" : g.crs_wkt.empty() ? " (no CRS: metres)" : " CRS units";
   out << "  origin:       (" << num(g.origin_x) << ", " << num(g.origin_y) << ") south-west sample\n";
   out << "  step:         (" << num(g.step_x) << ", " << num(g.step_y) << ")" << unit << " between samples\n";
-  out << "  north-east:   (" << num(g.origin_x + (f.width() - 1) * g.step_x) << ", " << num(g.origin_y + (f.height() - 1) * g.step_y)
-      << ") north-east sample\n";
+  out << "  north-east:   (" << num(g.origin_x + (f.width() - 1) * g.step_x) << ", "
+      << num(g.origin_y + (f.height() - 1) * g.step_y) << ") north-east sample\n";
   out << "  samples are:  " << (g.pixel_is_point ? "points (pixel-is-point)" : "pixel centres (pixel-is-area)") << "\n";
   print_provenance(out, f, 14, options.sections);
   if (options.sections && !g.crs_wkt.empty()) out << "  CRS WKT:      " << g.crs_wkt << "\n";

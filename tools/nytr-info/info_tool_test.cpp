@@ -88,8 +88,9 @@ TEST(InfoTool, DescribesARenderedImage) {
   fs::path dir = fresh_dir();
   ToolRun r = run(dir, ref);
   EXPECT_EQ(r.code, 0) << r.err;
-  for (const char* expected : {"OpenEXR 64x64, 49 channels", "CryptoObject00: A B G R", "id: material (uint) object (uint)",
-                               "depth: Z", "nytr/integrator: pt", "nytr/spp: 16384", "cryptomatte/"})
+  for (const char* expected :
+       {"OpenEXR 64x64, 49 channels", "CryptoObject00: A B G R", "id: material (uint) object (uint)", "depth: Z",
+        "nytr/integrator: pt", "nytr/spp: 16384", "cryptomatte/"})
     EXPECT_NE(r.out.find(expected), std::string::npos) << "missing '" << expected << "' in:\n" << r.out;
 }
 
@@ -124,10 +125,11 @@ TEST(InfoTool, DescribesAHeightmap) {
   for (const char* expected :
        {"nytr heightmap (.nyh) version 1", "size:         5 x 4 samples (4 x 3 cells), tiles of 2^4 cells",
         "spacing:      63.5 m east, 92.5 m north", "extent:       254 m x 277.5 m", "exaggeration: 2",
-        "heights:      101 .. 118 m", "no-data:      2 of 20 samples (10 %)", "CRS:          WGS 84 (GEOGCRS), geographic",
-        "origin:       (7.5, 46.25) south-west sample", "step:         (0.000833333333333, 0.000833333333333) degrees",
-        "north-east:   (7.50333333333, 46.2525)", "points (pixel-is-point)", "source:       /src/N46E007.hgt",
-        "0123456789abcdef", "\"nodata\":-32768", "made by:      nytr"})
+        "heights:      101 .. 118 m", "no-data:      2 of 20 samples (10 %)",
+        "CRS:          WGS 84 (GEOGCRS), geographic", "origin:       (7.5, 46.25) south-west sample",
+        "step:         (0.000833333333333, 0.000833333333333) degrees", "north-east:   (7.50333333333, 46.2525)",
+        "points (pixel-is-point)", "source:       /src/N46E007.hgt", "0123456789abcdef", "\"nodata\":-32768",
+        "made by:      nytr"})
     EXPECT_NE(r.out.find(expected), std::string::npos) << "missing '" << expected << "' in:\n" << r.out;
   EXPECT_EQ(r.out.find("CRS WKT"), std::string::npos);
   r = run(dir, "--sections " + (dir / "t.nyh").string());
@@ -141,6 +143,7 @@ TEST(InfoTool, DescribesAHeightmap) {
 
 TEST(InfoTool, CrsSummary) {
   EXPECT_EQ(nytr::info::crs_summary(""), "none");
-  EXPECT_EQ(nytr::info::crs_summary(R"(PROJCRS["WGS 84 / UTM zone 32N",BASEGEOGCRS["WGS 84"]])"), "WGS 84 / UTM zone 32N (PROJCRS)");
+  EXPECT_EQ(nytr::info::crs_summary(R"(PROJCRS["WGS 84 / UTM zone 32N",BASEGEOGCRS["WGS 84"]])"),
+            "WGS 84 / UTM zone 32N (PROJCRS)");
   EXPECT_EQ(nytr::info::crs_summary("garbage"), "(unparsed WKT, 7 characters)");
 }

@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> files;
   nytr::info::InfoOptions options;
   app.add_option("FILE", files, "Files to describe (.nyg, .nyh, .exr)")->required();
-  app.add_flag("-s,--sections", options.sections, "Also list each file's internal sections (and a heightmap's full CRS WKT)");
+  app.add_flag("-s,--sections", options.sections,
+               "Also list each file's internal sections (and a heightmap's full CRS WKT)");
   return nytr::run_tool("nytr-info", app, argc, argv, common, [&] {
     for (const std::string& f : files) nytr::info::print_info(f, std::cout, options);
     std::cout.flush();

@@ -25,9 +25,12 @@ namespace {
 // try its other importers on it and might accept garbage as some other format.
 void check_signature(const std::string& path, const std::string& format) {
   std::vector<uint8_t> b = read_file_bytes(path);
-  auto starts = [&](const char* s) { return b.size() >= std::strlen(s) && std::memcmp(b.data(), s, std::strlen(s)) == 0; };
+  auto starts = [&](const char* s) {
+    return b.size() >= std::strlen(s) && std::memcmp(b.data(), s, std::strlen(s)) == 0;
+  };
   if (format == "ply") {
-    if (!(starts("ply\n") || starts("ply\r\n"))) throw InputError(path, "byte 0", "not a PLY file (no 'ply' line at the start)");
+    if (!(starts("ply\n") || starts("ply\r\n")))
+      throw InputError(path, "byte 0", "not a PLY file (no 'ply' line at the start)");
     check_ply(path, b);
   } else if (format == "glb") {
     if (!starts("glTF")) throw InputError(path, "byte 0", "not a binary glTF file (no 'glTF' magic)");
@@ -35,7 +38,8 @@ void check_signature(const std::string& path, const std::string& format) {
   } else {
     size_t i = starts("\xef\xbb\xbf") ? 3 : 0;
     while (i < b.size() && std::isspace(b[i])) ++i;
-    if (i >= b.size() || b[i] != '{') throw InputError(path, "byte " + std::to_string(i), "not a glTF file (expected a JSON object)");
+    if (i >= b.size() || b[i] != '{')
+      throw InputError(path, "byte " + std::to_string(i), "not a glTF file (expected a JSON object)");
     // assimp says only "no suitable reader" for broken JSON; nlohmann says where.
     try {
       nlohmann::json parsed = nlohmann::json::parse(b.begin(), b.end());
@@ -71,7 +75,8 @@ class AssimpReader {
     scene_ = importer.ReadFile(path_, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
                                           aiProcess_ValidateDataStructure);
     if (!scene_) throw InputError(path_, "", std::string("cannot import: ") + importer.GetErrorString());
-    if (scene_->mFlags & AI_SCENE_FLAGS_INCOMPLETE) throw InputError(path_, "", "cannot import: the scene is incomplete");
+    if (scene_->mFlags & AI_SCENE_FLAGS_INCOMPLETE)
+      throw InputError(path_, "", "cannot import: the scene is incomplete");
     if (scene_->mRootNode) visit(scene_->mRootNode, aiMatrix4x4());
     return std::move(out_);
   }
@@ -131,7 +136,8 @@ class AssimpReader {
       if (mirrored) std::swap(idx[1], idx[2]);  // glTF 2.0 §3.7.4: a negative determinant flips the winding
       for (unsigned k : idx) {
         if (k >= mesh->mNumVertices)
-          throw InputError(path_, where + ", face " + std::to_string(f), "vertex index " + std::to_string(k) + " out of range");
+          throw InputError(path_, where + ", face " + std::to_string(f),
+                           "vertex index " + std::to_string(k) + " out of range");
         Imported::Corner c;
         c.p = pbase + k;
         c.uv = has_uv ? int32_t(uvbase + k) : -1;
@@ -178,7 +184,8 @@ class AssimpReader {
     if (mat->GetTexture(AI_MATKEY_GLTF_PBRMETALLICROUGHNESS_METALLICROUGHNESS_TEXTURE, &tex) == AI_SUCCESS ||
         mat->GetTexture(aiTextureType_METALNESS, 0, &tex) == AI_SUCCESS)
       pbr.metallic_roughness_texture = texture_file(tex.C_Str(), name);
-    if (mat->GetTexture(aiTextureType_NORMALS, 0, &tex) == AI_SUCCESS) pbr.normal_texture = texture_file(tex.C_Str(), name);
+    if (mat->GetTexture(aiTextureType_NORMALS, 0, &tex) == AI_SUCCESS)
+      pbr.normal_texture = texture_file(tex.C_Str(), name);
     return {name, gltf_shade_tree(pbr)};
   }
 

@@ -51,7 +51,8 @@ CornerNormals crease_normals(const std::vector<Vec3>& points, const std::vector<
   SurfaceMesh sm;
   std::vector<VertexIndex> vertex(points.size(), SurfaceMesh::null_vertex());
   auto shared_vertex = [&](uint32_t i) {
-    if (vertex[i] == SurfaceMesh::null_vertex()) vertex[i] = sm.add_vertex(Point(points[i].x, points[i].y, points[i].z));
+    if (vertex[i] == SurfaceMesh::null_vertex())
+      vertex[i] = sm.add_vertex(Point(points[i].x, points[i].y, points[i].z));
     return vertex[i];
   };
   // A triangle that would make the mesh non-manifold (or disagrees in orientation with its

@@ -33,18 +33,20 @@ std::string finish(Json& nodes, bool reflects, const Rgb& emission, double stren
   return tree(nodes, "surface");
 }
 
-
 // Puts a normal_map or bump node over "bsdf" (renaming the BSDF to "base_bsdf").
-void perturb(Json& nodes, const std::string& normal_map, double normal_strength, const std::string& bump, double bump_strength) {
+void perturb(Json& nodes, const std::string& normal_map, double normal_strength, const std::string& bump,
+             double bump_strength) {
   if (normal_map.empty() && bump.empty()) return;
   nodes["base_bsdf"] = nodes["bsdf"];
   if (!normal_map.empty()) {
     nodes["normal_texture"] = texture_node(normal_map, "linear");
-    nodes["bsdf"] = Json{{"type", "normal_map"}, {"input", "base_bsdf"}, {"color", "normal_texture"}, {"strength", normal_strength}};
+    nodes["bsdf"] = Json{
+        {"type", "normal_map"}, {"input", "base_bsdf"}, {"color", "normal_texture"}, {"strength", normal_strength}};
   } else {
     nodes["bump_texture"] = texture_node(bump, "linear");
     nodes["bump_height"] = Json{{"type", "separate"}, {"input", "bump_texture"}, {"channel", "r"}};
-    nodes["bsdf"] = Json{{"type", "bump"}, {"input", "base_bsdf"}, {"height", "bump_height"}, {"strength", bump_strength}};
+    nodes["bsdf"] =
+        Json{{"type", "bump"}, {"input", "base_bsdf"}, {"height", "bump_height"}, {"strength", bump_strength}};
   }
 }
 
@@ -58,7 +60,8 @@ std::string mtl_shade_tree(const MtlMaterial& m) {
   if (illum == 3 || illum == 5 || illum == 8) {
     nodes["bsdf"] = Json{{"type", "mirror"}, {"color", rgb(is_black(ks) ? Rgb{1, 1, 1} : ks)}};
   } else if (illum == 4 || illum == 6 || illum == 7 || illum == 9 || (m.ni && m.d && *m.d < 1)) {
-    nodes["bsdf"] = Json{{"type", "dielectric"}, {"ior", m.ni.value_or(1.5)}, {"color", rgb(m.tf.value_or(Rgb{1, 1, 1}))}};
+    nodes["bsdf"] =
+        Json{{"type", "dielectric"}, {"ior", m.ni.value_or(1.5)}, {"color", rgb(m.tf.value_or(Rgb{1, 1, 1}))}};
   } else {
     const Rgb kd = m.kd.value_or(Rgb{0.8, 0.8, 0.8});
     Json diffuse = rgb(kd);
@@ -76,7 +79,8 @@ std::string mtl_shade_tree(const MtlMaterial& m) {
       spec = "specular_texture";
     }
     if (specular)
-      nodes["bsdf"] = Json{{"type", "phong"}, {"diffuse", diffuse}, {"specular", spec}, {"exponent", m.ns.value_or(32)}};
+      nodes["bsdf"] =
+          Json{{"type", "phong"}, {"diffuse", diffuse}, {"specular", spec}, {"exponent", m.ns.value_or(32)}};
     else
       nodes["bsdf"] = Json{{"type", "lambert"}, {"color", diffuse}};
     reflects = specular || !m.map_kd.empty() || !is_black(kd);
@@ -112,14 +116,19 @@ std::string gltf_shade_tree(const PbrMaterial& m) {
     nodes["metal"] = Json{{"type", "rough_conductor"}, {"preset", "perfect"}, {"color", base}, {"roughness", rough}};
   if (!metal_only) {
     Json diffuse = textured ? Json("diffuse_color") : rgb(scaled(m.base_color, 0.96));
-    if (textured) nodes["diffuse_color"] = Json{{"type", "math"}, {"operation", "multiply"}, {"a", "base_color"}, {"b", 0.96}};
+    if (textured)
+      nodes["diffuse_color"] = Json{{"type", "math"}, {"operation", "multiply"}, {"a", "base_color"}, {"b", 0.96}};
     nodes["diffuse"] = Json{{"type", "lambert"}, {"color", diffuse}};
-    nodes["coat"] = Json{{"type", "rough_conductor"}, {"preset", "custom"}, {"eta", 1.5}, {"k", 0}, {"roughness", rough}};
+    nodes["coat"] =
+        Json{{"type", "rough_conductor"}, {"preset", "custom"}, {"eta", 1.5}, {"k", 0}, {"roughness", rough}};
     nodes["dielectric"] = Json{{"type", "add"}, {"a", "diffuse"}, {"b", "coat"}};
   }
-  if (metal_only) nodes["bsdf"] = nodes["metal"], nodes.erase("metal");
-  else if (dielectric_only) nodes["bsdf"] = nodes["dielectric"], nodes.erase("dielectric");
-  else nodes["bsdf"] = Json{{"type", "mix"}, {"a", "dielectric"}, {"b", "metal"}, {"factor", metal}};
+  if (metal_only)
+    nodes["bsdf"] = nodes["metal"], nodes.erase("metal");
+  else if (dielectric_only)
+    nodes["bsdf"] = nodes["dielectric"], nodes.erase("dielectric");
+  else
+    nodes["bsdf"] = Json{{"type", "mix"}, {"a", "dielectric"}, {"b", "metal"}, {"factor", metal}};
   perturb(nodes, m.normal_texture, m.normal_scale, "", 0);
   const bool reflects = textured || !is_black(m.base_color) || !metal_only;
   return finish(nodes, reflects, m.emissive, m.emissive_strength);

@@ -141,10 +141,13 @@ ImportResult import_mesh(const std::string& input, const std::string& output_pat
   report(0.0, "import");
   const std::string source_hash = hash_file_hex(input);  // also: unreadable input fails here
   Imported in;
-  if (format == "obj") in = read_obj(input);
-  else if (format == "ply" || format == "gltf" || format == "glb") in = read_assimp(input, output_path);
+  if (format == "obj")
+    in = read_obj(input);
+  else if (format == "ply" || format == "gltf" || format == "glb")
+    in = read_assimp(input, output_path);
   else
-    throw InputError(input, "", "unsupported input format '." + format + "' (nytr-mesh reads .obj, .ply, .gltf and .glb)");
+    throw InputError(input, "",
+                     "unsupported input format '." + format + "' (nytr-mesh reads .obj, .ply, .gltf and .glb)");
   if (in.corners.empty())
     throw InputError(input, "", "empty mesh: the file holds no triangles (faces with 3 or more vertices)");
   report(0.4, "normals");
@@ -155,9 +158,11 @@ ImportResult import_mesh(const std::string& input, const std::string& output_pat
   result.textures = std::move(in.textures);
   result.mesh.source_path = fs::absolute(input).lexically_normal().string();
   result.mesh.source_hash = source_hash;
-  result.mesh.settings_json =
-      nlohmann::ordered_json{{"tool", "nytr-mesh"}, {"input_format", format}, {"crease_angle_deg", options.crease_angle_deg}}
-          .dump();
+  result.mesh.settings_json = nlohmann::ordered_json{
+      {"tool", "nytr-mesh"},
+      {"input_format", format},
+      {"crease_angle_deg",
+       options.crease_angle_deg}}.dump();
   log::debug(input + ": " + std::to_string(result.mesh.positions.size() / 3) + " vertices, " +
              std::to_string(result.mesh.indices.size() / 3) + " triangles, " +
              std::to_string(result.mesh.object_names.size()) + " objects, " +

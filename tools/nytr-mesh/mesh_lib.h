@@ -55,12 +55,12 @@ struct MtlMaterial {
   std::optional<Rgb> kd, ks, ke, tf;
   std::optional<double> ns, ni, d;  // d from `d`, or 1 - `Tr`
   std::optional<int> illum;
-  std::string map_kd;  // absolute path; empty if none
-  std::string map_ks;  // specular colour texture
-  std::string bump;    // map_Bump / bump: a height map
+  std::string map_kd;          // absolute path; empty if none
+  std::string map_ks;          // specular colour texture
+  std::string bump;            // map_Bump / bump: a height map
   double bump_multiplier = 1;  // its -bm option
-  std::string norm;    // norm: a tangent-space normal map
-  std::string file;    // the MTL file, and the lines, for error messages
+  std::string norm;            // norm: a tangent-space normal map
+  std::string file;            // the MTL file, and the lines, for error messages
   int line = 0, map_kd_line = 0, map_ks_line = 0, bump_line = 0, norm_line = 0;
 };
 
@@ -89,8 +89,8 @@ struct PbrMaterial {
   Rgb base_color{1, 1, 1};
   double metallic = 1, roughness = 1;  // glTF defaults
   Rgb emissive{0, 0, 0};
-  double emissive_strength = 1;   // KHR_materials_emissive_strength
-  std::string base_color_texture;  // absolute path; empty if none
+  double emissive_strength = 1;            // KHR_materials_emissive_strength
+  std::string base_color_texture;          // absolute path; empty if none
   std::string metallic_roughness_texture;  // G = roughness, B = metallic (glTF), linear
   std::string normal_texture;              // tangent-space normals, linear
   double normal_scale = 1;

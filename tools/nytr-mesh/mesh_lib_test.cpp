@@ -73,10 +73,19 @@ TEST(MtlMapping, KsAndNsArePhong) {
   EXPECT_EQ(n["specular"], json::array({0.2, 0.2, 0.2}));
   EXPECT_EQ(n["exponent"], 80);
   // illum 1 is "no highlights": Ks is ignored. Ns 0 or black Ks: no lobe to make.
-  for (auto f : std::vector<std::function<void(MtlMaterial&)>>{
-           [](MtlMaterial& m) { m.ks = Rgb{0.2, 0.2, 0.2}; m.ns = 80; m.illum = 1; },
-           [](MtlMaterial& m) { m.ks = Rgb{0.2, 0.2, 0.2}; m.ns = 0; },
-           [](MtlMaterial& m) { m.ks = Rgb{0, 0, 0}; m.ns = 80; }})
+  for (auto f : std::vector<std::function<void(MtlMaterial&)>>{[](MtlMaterial& m) {
+                                                                 m.ks = Rgb{0.2, 0.2, 0.2};
+                                                                 m.ns = 80;
+                                                                 m.illum = 1;
+                                                               },
+                                                               [](MtlMaterial& m) {
+                                                                 m.ks = Rgb{0.2, 0.2, 0.2};
+                                                                 m.ns = 0;
+                                                               },
+                                                               [](MtlMaterial& m) {
+                                                                 m.ks = Rgb{0, 0, 0};
+                                                                 m.ns = 80;
+                                                               }})
     EXPECT_EQ(output_node(json::parse(mtl_shade_tree(mtl(f))))["type"], "lambert");
 }
 
@@ -129,7 +138,11 @@ TEST(MtlMapping, TransparencyWithNiAndIllum4to7AreDielectric) {
   }
   // d < 1 without Ni, or Ni with d = 1: not glass.
   EXPECT_EQ(output_node(json::parse(mtl_shade_tree(mtl([](MtlMaterial& m) { m.d = 0.5; }))))["type"], "lambert");
-  EXPECT_EQ(output_node(json::parse(mtl_shade_tree(mtl([](MtlMaterial& m) { m.ni = 1.5; m.d = 1; }))))["type"], "lambert");
+  EXPECT_EQ(output_node(json::parse(mtl_shade_tree(mtl([](MtlMaterial& m) {
+              m.ni = 1.5;
+              m.d = 1;
+            }))))["type"],
+            "lambert");
 }
 
 TEST(MtlMapping, Illum3And5AreMirrors) {
@@ -171,19 +184,20 @@ TEST(MtlParse, ReadsEveryFieldTheMappingNeeds) {
 
 TEST(MtlParse, ErrorsNameTheLine) {
   std::string dir = fresh_dir("mtl_errors");
-  for (auto [text, message] : std::vector<std::pair<std::string, std::string>>{
-           {"newmtl a\nKd 1 x 1\n", "found 'x'"},
-           {"newmtl a\n\nNs nan\n", "NaN"},
-           {"newmtl a\nKd -1 0 0\n", "negative"},
-           {"newmtl a\nillum 12\n", "illumination model"},
-           {"Kd 1 1 1\n", "before the first 'newmtl'"}}) {
+  for (auto [text, message] :
+       std::vector<std::pair<std::string, std::string>>{{"newmtl a\nKd 1 x 1\n", "found 'x'"},
+                                                        {"newmtl a\n\nNs nan\n", "NaN"},
+                                                        {"newmtl a\nKd -1 0 0\n", "negative"},
+                                                        {"newmtl a\nillum 12\n", "illumination model"},
+                                                        {"Kd 1 1 1\n", "before the first 'newmtl'"}}) {
     write_text(dir + "/e.mtl", text);
     try {
       parse_mtl(dir + "/e.mtl");
       ADD_FAILURE() << text;
     } catch (const InputError& e) {
       EXPECT_EQ(e.file(), dir + "/e.mtl");
-      EXPECT_EQ(e.where(), message == "NaN" ? "line 3" : (message.find("before") != std::string::npos ? "line 1" : "line 2"));
+      EXPECT_EQ(e.where(),
+                message == "NaN" ? "line 3" : (message.find("before") != std::string::npos ? "line 1" : "line 2"));
       EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
     }
   }
@@ -362,10 +376,10 @@ TEST(ObjImport, ObjectAndMaterialNamesAndUvs) {
   write_text(dir + "/m.mtl", "newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\n");
   ImportResult r = import_text(dir, "scene.obj",
                                "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
-                               "f 1 2 3\n"                           // before any o/g/usemtl
+                               "f 1 2 3\n"                                 // before any o/g/usemtl
                                "o table\nusemtl red\nf 1/1 2/2 3/3 4/4\n"  // a quad
                                "g leg one\nusemtl blue\nf 1 2 4\n"
-                               "o table\nf 2 3 4\n");                 // back to table, still blue
+                               "o table\nf 2 3 4\n");  // back to table, still blue
   const auto& m = r.mesh;
   EXPECT_EQ(m.object_names, (std::vector<std::string>{"scene", "table", "leg one"}));
   ASSERT_EQ(m.materials.size(), 3u);
@@ -466,7 +480,8 @@ TEST(GltfImport, GlbEmbeddedTextureIsExtractedNextToTheOutput) {
   std::string dir = fresh_dir("glb");
   GltfOptions o;
   o.texture = true;
-  o.material_json = R"({"name": "painted", "pbrMetallicRoughness": {"metallicFactor": 0, "roughnessFactor": 0.9}, "emissiveFactor": [0.5, 0.5, 0.5]})";
+  o.material_json =
+      R"({"name": "painted", "pbrMetallicRoughness": {"metallicFactor": 0, "roughnessFactor": 0.9}, "emissiveFactor": [0.5, 0.5, 0.5]})";
   write_bytes(dir + "/t.glb", triangle_glb(o));
   build_geometry(dir + "/t.glb", dir + "/scene.nyg", {});
   geometry::GeometryFile f = geometry::GeometryFile::open(dir + "/scene.nyg");

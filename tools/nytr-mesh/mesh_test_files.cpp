@@ -13,10 +13,10 @@ namespace fs = std::filesystem;
 namespace nytr::mesh::testfiles {
 
 const std::vector<uint8_t> kTinyPng = {
-    0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x48, 0x44, 0x52, 0x00, 0x00,
-    0x00, 0x01, 0x00, 0x00, 0x00, 0x01, 0x08, 0x06, 0x00, 0x00, 0x00, 0x1f, 0x15, 0xc4, 0x89, 0x00, 0x00, 0x00,
-    0x0a, 0x49, 0x44, 0x41, 0x54, 0x78, 0x9c, 0x63, 0x00, 0x01, 0x00, 0x00, 0x05, 0x00, 0x01, 0x0d, 0x0a, 0x2d,
-    0xb4, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4e, 0x44, 0xae, 0x42, 0x60, 0x82};
+    0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x48, 0x44, 0x52, 0x00,
+    0x00, 0x00, 0x01, 0x00, 0x00, 0x00, 0x01, 0x08, 0x06, 0x00, 0x00, 0x00, 0x1f, 0x15, 0xc4, 0x89, 0x00,
+    0x00, 0x00, 0x0a, 0x49, 0x44, 0x41, 0x54, 0x78, 0x9c, 0x63, 0x00, 0x01, 0x00, 0x00, 0x05, 0x00, 0x01,
+    0x0d, 0x0a, 0x2d, 0xb4, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4e, 0x44, 0xae, 0x42, 0x60, 0x82};
 
 std::string fresh_dir(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("nytr_mesh_test_" + std::to_string(getpid())) / name;
@@ -58,7 +58,8 @@ std::string sphere_obj(int stacks, int slices) {
   for (int i = 1; i + 1 < stacks; ++i)
     for (int j = 0; j < slices; ++j)
       s << "f " << ring(i, j) << " " << ring(i + 1, j) << " " << ring(i + 1, j + 1) << " " << ring(i, j + 1) << "\n";
-  for (int j = 0; j < slices; ++j) s << "f " << ring(stacks - 1, j) << " " << bottom << " " << ring(stacks - 1, j + 1) << "\n";
+  for (int j = 0; j < slices; ++j)
+    s << "f " << ring(stacks - 1, j) << " " << bottom << " " << ring(stacks - 1, j + 1) << "\n";
   return s.str();
 }
 
@@ -91,7 +92,8 @@ std::string base64(const std::vector<uint8_t>& d) {
   static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
   for (size_t i = 0; i < d.size(); i += 3) {
-    uint32_t v = uint32_t(d[i]) << 16 | (i + 1 < d.size() ? uint32_t(d[i + 1]) << 8 : 0) | (i + 2 < d.size() ? d[i + 2] : 0);
+    uint32_t v =
+        uint32_t(d[i]) << 16 | (i + 1 < d.size() ? uint32_t(d[i + 1]) << 8 : 0) | (i + 2 < d.size() ? d[i + 2] : 0);
     out += t[(v >> 18) & 63];
     out += t[(v >> 12) & 63];
     out += i + 1 < d.size() ? t[(v >> 6) & 63] : '=';
@@ -122,7 +124,8 @@ std::string gltf_json(const GltfOptions& o, const std::string& buffer_entry, siz
     << R"("meshes": [{"name": "tri_mesh", "primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0}]}],)"
     << R"("buffers": [{)" << buffer_entry << R"("byteLength": )" << buffer_length << "}],"
     << R"("bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 24}, {"buffer": 0, "byteOffset": 60, "byteLength": 6})";
-  if (embedded_image) s << R"(, {"buffer": 0, "byteOffset": )" << image_offset << R"(, "byteLength": )" << kTinyPng.size() << "}";
+  if (embedded_image)
+    s << R"(, {"buffer": 0, "byteOffset": )" << image_offset << R"(, "byteLength": )" << kTinyPng.size() << "}";
   s << "],"
     << R"("accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},)"
     << R"({"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"},)"
@@ -133,8 +136,10 @@ std::string gltf_json(const GltfOptions& o, const std::string& buffer_entry, siz
     size_t at = material.find("\"pbrMetallicRoughness\": {");
     material.insert(at + std::strlen("\"pbrMetallicRoughness\": {"), R"("baseColorTexture": {"index": 0}, )");
     s << R"("textures": [{"source": 0}], "images": [)";
-    if (embedded_image) s << R"({"bufferView": 3, "mimeType": "image/png"})";
-    else s << R"({"uri": ")" << o.external_image << R"("})";
+    if (embedded_image)
+      s << R"({"bufferView": 3, "mimeType": "image/png"})";
+    else
+      s << R"({"uri": ")" << o.external_image << R"("})";
     s << "],";
   }
   s << R"("materials": [)" << material << "]}";
@@ -145,7 +150,8 @@ std::string gltf_json(const GltfOptions& o, const std::string& buffer_entry, siz
 
 std::string triangle_gltf(const GltfOptions& o) {
   std::vector<uint8_t> buf = geometry_buffer(o.x0);
-  return gltf_json(o, R"("uri": "data:application/octet-stream;base64,)" + base64(buf) + R"(", )", buf.size(), false, 0);
+  return gltf_json(o, R"("uri": "data:application/octet-stream;base64,)" + base64(buf) + R"(", )", buf.size(), false,
+                   0);
 }
 
 std::vector<uint8_t> triangle_glb(const GltfOptions& o) {

@@ -24,10 +24,11 @@ struct GltfOptions {
   std::string node_name = "tri_node";
   std::string translation = "[10, 0, 0]";
   std::string scale = "[2, 2, 2]";
-  float x0 = 0.f;                  // first vertex x: NaN for the bad-input test
-  std::string material_json = R"({"name": "gold", "pbrMetallicRoughness": {"baseColorFactor": [1, 0.8, 0.2, 1], "metallicFactor": 1, "roughnessFactor": 0.05}, "emissiveFactor": [0, 0, 0]})";
-  bool texture = false;            // baseColorTexture -> images[0]
-  std::string external_image;      // uri of an external image; empty: embedded in the .glb
+  float x0 = 0.f;  // first vertex x: NaN for the bad-input test
+  std::string material_json =
+      R"({"name": "gold", "pbrMetallicRoughness": {"baseColorFactor": [1, 0.8, 0.2, 1], "metallicFactor": 1, "roughnessFactor": 0.05}, "emissiveFactor": [0, 0, 0]})";
+  bool texture = false;        // baseColorTexture -> images[0]
+  std::string external_image;  // uri of an external image; empty: embedded in the .glb
 };
 // A .gltf with one textured-uv triangle in a base64 data-URI buffer.
 std::string triangle_gltf(const GltfOptions& o = {});

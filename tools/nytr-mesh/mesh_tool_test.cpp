@@ -32,7 +32,8 @@ std::string slurp(const std::string& p) {
 
 ToolRun run(const std::string& dir, const std::string& args) {
   // timeout: a hang in an importer fails the test instead of blocking the suite.
-  std::string cmd = "timeout 60 " + std::string(NYTR_MESH_EXE) + " " + args + " >" + dir + "/stdout.txt 2>" + dir + "/stderr.txt";
+  std::string cmd =
+      "timeout 60 " + std::string(NYTR_MESH_EXE) + " " + args + " >" + dir + "/stdout.txt 2>" + dir + "/stderr.txt";
   int status = std::system(cmd.c_str());
   ToolRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir + "/stdout.txt"), slurp(dir + "/stderr.txt")};
   fs::remove(dir + "/stdout.txt");
@@ -47,10 +48,10 @@ void expect_only(const std::string& dir, std::set<std::string> names) {
 }
 
 struct BadCase {
-  std::string name;      // test label
-  std::string file;      // input file name
-  std::string content;   // input bytes
-  std::string expected;  // text the error must contain (besides the file name)
+  std::string name;                               // test label
+  std::string file;                               // input file name
+  std::string content;                            // input bytes
+  std::string expected;                           // text the error must contain (besides the file name)
   std::map<std::string, std::string> extra = {};  // other files next to the input
 };
 
@@ -106,18 +107,35 @@ TEST(MeshTool, BadInputsExitWith3AndLeaveNoOutput) {
   std::string cube = cube_obj();
   const std::vector<BadCase> cases = {
       {"truncated obj", "t.obj", cube.substr(0, cube.find("v 1 1 1") + 5), "t.obj:line 8: 'v': expected 3 coordinates"},
-      {"truncated obj face", "t.obj", cube.substr(0, cube.rfind(' ', cube.rfind(' ') - 1)), "line 15: face with 2 vertices"},
-      {"garbage obj", "g.obj", std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10), "g.obj:byte 7: not a text file"},
+      {"truncated obj face", "t.obj", cube.substr(0, cube.rfind(' ', cube.rfind(' ') - 1)),
+       "line 15: face with 2 vertices"},
+      {"garbage obj", "g.obj",
+       std::string("\x7f"
+                   "ELF\x02\x01\x01\0\0\0",
+                   10),
+       "g.obj:byte 7: not a text file"},
       {"nan obj", "n.obj", "v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n", "n.obj:line 2: 'v': NaN value 'nan'"},
-      {"inf obj", "i.obj", "v 0 0 0\nv 1 0 0\nv 0 1e39 0\nf 1 2 3\n", "i.obj:line 3: 'v': coordinate out of float range"},
-      {"index obj", "x.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "x.obj:line 4: vertex index 4 is out of range (3 vertices"},
-      {"negative index obj", "x.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n", "x.obj:line 4: vertex index -4 is out of range"},
-      {"uv index obj", "x.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/2 3/1\n", "line 5: texture coordinate index 2"},
+      {"inf obj", "i.obj", "v 0 0 0\nv 1 0 0\nv 0 1e39 0\nf 1 2 3\n",
+       "i.obj:line 3: 'v': coordinate out of float range"},
+      {"index obj", "x.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n",
+       "x.obj:line 4: vertex index 4 is out of range (3 vertices"},
+      {"negative index obj", "x.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n",
+       "x.obj:line 4: vertex index -4 is out of range"},
+      {"uv index obj", "x.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/2 3/1\n",
+       "line 5: texture coordinate index 2"},
       {"missing mtl", "m.obj", "mtllib nope.mtl\nv 0 0 0\n", "m.obj:line 1: material library"},
-      {"undefined material", "u.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl steel\nf 1 2 3\n", "u.obj:line 4: material 'steel' is not defined"},
-      {"missing texture", "tx.obj", "mtllib tx.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl wood\nf 1 2 3\n",
-       "tx.mtl:line 3: texture", {{"tx.mtl", "newmtl wood\nKd 1 1 1\nmap_Kd wood.png\n"}}},
-      {"bad mtl", "bm.obj", "mtllib bm.mtl\nv 0 0 0\n", "bm.mtl:line 2: 'Kd': expected an RGB colour", {{"bm.mtl", "newmtl a\nKd red\n"}}},
+      {"undefined material", "u.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl steel\nf 1 2 3\n",
+       "u.obj:line 4: material 'steel' is not defined"},
+      {"missing texture",
+       "tx.obj",
+       "mtllib tx.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl wood\nf 1 2 3\n",
+       "tx.mtl:line 3: texture",
+       {{"tx.mtl", "newmtl wood\nKd 1 1 1\nmap_Kd wood.png\n"}}},
+      {"bad mtl",
+       "bm.obj",
+       "mtllib bm.mtl\nv 0 0 0\n",
+       "bm.mtl:line 2: 'Kd': expected an RGB colour",
+       {{"bm.mtl", "newmtl a\nKd red\n"}}},
       {"empty obj", "e.obj", "v 0 0 0\nv 1 0 0\n", "e.obj: empty mesh"},
       {"empty file", "z.obj", "", "z.obj: empty mesh"},
       {"garbage ply", "g.ply", "this is not a ply file\n", "g.ply:byte 0: not a PLY file"},
@@ -125,12 +143,15 @@ TEST(MeshTool, BadInputsExitWith3AndLeaveNoOutput) {
        "h.ply:line 6: the header has no 'end_header' line"},
       {"truncated ascii ply", "t.ply", triangle_ply_ascii().substr(0, triangle_ply_ascii().size() - 4),
        "t.ply:line 13: file ends in face 0 of 1 (truncated)"},
-      {"truncated binary ply", "t.ply", bytes_str(triangle_ply_binary()).substr(0, 200), "t.ply:byte 200: file ends in vertex"},
+      {"truncated binary ply", "t.ply", bytes_str(triangle_ply_binary()).substr(0, 200),
+       "t.ply:byte 200: file ends in vertex"},
       {"nan binary ply", "n.ply", bytes_str(triangle_ply_binary(2, nan)), "n.ply:byte 169: NaN coordinate in vertex 0"},
       {"nan ascii ply", "n.ply", triangle_ply_ascii("nan 0 0"), "n.ply:line 10: NaN coordinate in vertex 0"},
-      {"index ply", "x.ply", triangle_ply_ascii("", 7), "x.ply:line 13: face 0: vertex index 7 is out of range (3 vertices)"},
+      {"index ply", "x.ply", triangle_ply_ascii("", 7),
+       "x.ply:line 13: face 0: vertex index 7 is out of range (3 vertices)"},
       {"index binary ply", "x.ply", bytes_str(triangle_ply_binary(3)), "face 0: vertex index 3 is out of range"},
-      {"garbage gltf", "g.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [ {", "g.gltf:byte 44: not valid JSON"},
+      {"garbage gltf", "g.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [ {",
+       "g.gltf:byte 44: not valid JSON"},
       {"not json gltf", "g.gltf", "PK\x03\x04", "g.gltf:byte 0: not a glTF file"},
       {"nan gltf", "n.gltf", triangle_gltf(nan_gltf), "NaN coordinate"},
       {"missing gltf texture", "mt.gltf", triangle_gltf(missing_tex), "mt.gltf:material 'gold': texture"},
@@ -156,7 +177,8 @@ TEST(MeshTool, BadInputsExitWith3AndLeaveNoOutput) {
     EXPECT_EQ(error_line.rfind("nytr-mesh: error: " + dir + "/", 0), 0u) << r.err;
     EXPECT_NE(error_line.find(c.expected), std::string::npos) << "expected '" << c.expected << "' in: " << r.err;
     size_t errors = 0;
-    for (size_t at = r.err.find("nytr-mesh: error:"); at != std::string::npos; at = r.err.find("nytr-mesh: error:", at + 1))
+    for (size_t at = r.err.find("nytr-mesh: error:"); at != std::string::npos;
+         at = r.err.find("nytr-mesh: error:", at + 1))
       ++errors;
     EXPECT_EQ(errors, 1u) << r.err;
     expect_only(dir, inputs);

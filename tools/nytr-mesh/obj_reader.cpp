@@ -114,16 +114,16 @@ Rgb parse_color(const std::string& path, const Line& line) {
   c[1] = line.tokens.size() > 2 ? number_at(path, line, 2, "an RGB colour") : c[0];
   c[2] = line.tokens.size() > 3 ? number_at(path, line, 3, "an RGB colour") : c[0];
   if (c[0] < 0 || c[1] < 0 || c[2] < 0)
-    throw InputError(path, where(line), "'" + std::string(line.tokens[0]) + "': colour components must not be negative");
+    throw InputError(path, where(line),
+                     "'" + std::string(line.tokens[0]) + "': colour components must not be negative");
   return c;
 }
 
 // The file name of a map_* statement, after its options (MTL spec: -blendu on, -o u v w, ...).
 std::string map_file(const std::string& path, const Line& line) {
-  static const std::map<std::string, int> fixed_args = {{"-blendu", 1}, {"-blendv", 1}, {"-boost", 1},
-                                                        {"-mm", 2},     {"-texres", 1}, {"-clamp", 1},
-                                                        {"-bm", 1},     {"-imfchan", 1}, {"-type", 1},
-                                                        {"-cc", 1}};
+  static const std::map<std::string, int> fixed_args = {{"-blendu", 1}, {"-blendv", 1}, {"-boost", 1}, {"-mm", 2},
+                                                        {"-texres", 1}, {"-clamp", 1},  {"-bm", 1},    {"-imfchan", 1},
+                                                        {"-type", 1},   {"-cc", 1}};
   size_t i = 1;
   while (i < line.tokens.size() && line.tokens[i].size() > 1 && line.tokens[i][0] == '-') {
     std::string opt(line.tokens[i]);
@@ -137,7 +137,8 @@ std::string map_file(const std::string& path, const Line& line) {
       throw InputError(path, where(line), "'" + std::string(line.tokens[0]) + "': unknown option '" + opt + "'");
     }
   }
-  if (i >= line.tokens.size()) throw InputError(path, where(line), "'" + std::string(line.tokens[0]) + "': expected a file name");
+  if (i >= line.tokens.size())
+    throw InputError(path, where(line), "'" + std::string(line.tokens[0]) + "': expected a file name");
   size_t begin = size_t(line.tokens[i].data() - line.text.data());
   return std::string(line.text.substr(begin));
 }
@@ -230,13 +231,16 @@ std::vector<MtlMaterial> parse_mtl(const std::string& path) {
                  equals_ci(key, "illum") || equals_ci(key, "map_Kd") || equals_ci(key, "map_Ks") ||
                  equals_ci(key, "map_Bump") || equals_ci(key, "bump") || equals_ci(key, "norm");
     if (!known) return;  // Ka, map_d, ... are not used by the mapping
-    if (out.empty())
-      throw InputError(path, where(line), "'" + std::string(key) + "' before the first 'newmtl'");
+    if (out.empty()) throw InputError(path, where(line), "'" + std::string(key) + "' before the first 'newmtl'");
     MtlMaterial& m = out.back();
-    if (equals_ci(key, "Kd")) m.kd = parse_color(path, line);
-    else if (equals_ci(key, "Ks")) m.ks = parse_color(path, line);
-    else if (equals_ci(key, "Ke")) m.ke = parse_color(path, line);
-    else if (equals_ci(key, "Tf")) m.tf = parse_color(path, line);
+    if (equals_ci(key, "Kd"))
+      m.kd = parse_color(path, line);
+    else if (equals_ci(key, "Ks"))
+      m.ks = parse_color(path, line);
+    else if (equals_ci(key, "Ke"))
+      m.ke = parse_color(path, line);
+    else if (equals_ci(key, "Tf"))
+      m.tf = parse_color(path, line);
     else if (equals_ci(key, "Ns")) {
       m.ns = number_at(path, line, 1, "a number");
       if (*m.ns < 0) throw InputError(path, where(line), "'Ns': the exponent must not be negative");
@@ -246,9 +250,12 @@ std::vector<MtlMaterial> parse_mtl(const std::string& path) {
     } else if (equals_ci(key, "d") || equals_ci(key, "Tr")) {
       size_t i = line.tokens.size() > 1 && line.tokens[1] == "-halo" ? 2 : 1;
       double v = number_at(path, line, i, "a number in [0, 1]");
-      if (v < 0 || v > 1) throw InputError(path, where(line), "'" + std::string(key) + "': expected a number in [0, 1]");
-      if (equals_ci(key, "d")) m.d = v;
-      else tr = v;
+      if (v < 0 || v > 1)
+        throw InputError(path, where(line), "'" + std::string(key) + "': expected a number in [0, 1]");
+      if (equals_ci(key, "d"))
+        m.d = v;
+      else
+        tr = v;
     } else if (equals_ci(key, "illum")) {
       double v = number_at(path, line, 1, "an illumination model 0-10");
       if (v != std::floor(v) || v < 0 || v > 10)
@@ -341,13 +348,15 @@ Imported read_obj(const std::string& path) {
         int64_t resolved[3] = {-1, -1, -1};
         for (int k = 0; k < np; ++k) {
           if (parts[k].empty()) {
-            if (k == 0) throw InputError(path, where(line), "face vertex '" + std::string(ref) + "' has no position index");
+            if (k == 0)
+              throw InputError(path, where(line), "face vertex '" + std::string(ref) + "' has no position index");
             continue;
           }
           int64_t v;
           auto [end, ec] = std::from_chars(parts[k].data(), parts[k].data() + parts[k].size(), v);
           if (ec != std::errc() || end != parts[k].data() + parts[k].size())
-            throw InputError(path, where(line), "face vertex '" + std::string(ref) + "': expected v, v/vt, v//vn or v/vt/vn");
+            throw InputError(path, where(line),
+                             "face vertex '" + std::string(ref) + "': expected v, v/vt, v//vn or v/vt/vn");
           int64_t idx = v > 0 ? v - 1 : int64_t(counts[k]) + v;  // negative: relative to the end
           if (v == 0 || idx < 0 || idx >= int64_t(counts[k]))
             throw InputError(path, where(line),
@@ -383,12 +392,13 @@ Imported read_obj(const std::string& path) {
       // One name with spaces, or several names.
       std::vector<std::string> files;
       std::string whole = absolute_near(path, line.rest());
-      if (fs::is_regular_file(whole)) files.push_back(whole);
+      if (fs::is_regular_file(whole))
+        files.push_back(whole);
       else
-        for (size_t i = 1; i < line.tokens.size(); ++i) files.push_back(absolute_near(path, std::string(line.tokens[i])));
+        for (size_t i = 1; i < line.tokens.size(); ++i)
+          files.push_back(absolute_near(path, std::string(line.tokens[i])));
       for (const std::string& f : files) {
-        if (!fs::is_regular_file(f))
-          throw InputError(path, where(line), "material library '" + f + "' not found");
+        if (!fs::is_regular_file(f)) throw InputError(path, where(line), "material library '" + f + "' not found");
         library_files.push_back(f);
         for (MtlMaterial& m : parse_mtl(f)) library.emplace(m.name, std::move(m));  // first definition wins
       }
@@ -407,7 +417,7 @@ Imported read_obj(const std::string& path) {
       if (added) {
         const MtlMaterial& m = it->second;
         for (const auto& [tex, tex_line] : {std::pair{&m.map_kd, m.map_kd_line}, std::pair{&m.map_ks, m.map_ks_line},
-                                             std::pair{&m.bump, m.bump_line}, std::pair{&m.norm, m.norm_line}})
+                                            std::pair{&m.bump, m.bump_line}, std::pair{&m.norm, m.norm_line}})
           if (!tex->empty() && !fs::is_regular_file(*tex))
             throw InputError(m.file, "line " + std::to_string(tex_line), "texture '" + *tex + "' not found");
         out.materials.push_back({name, mtl_shade_tree(m)});

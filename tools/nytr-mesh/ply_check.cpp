@@ -126,7 +126,8 @@ void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
       line_error("unexpected '" + t[0] + "' in the header");
     }
   }
-  if (!ended) throw InputError(path, "line " + std::to_string(line_no), "the header has no 'end_header' line (truncated file?)");
+  if (!ended)
+    throw InputError(path, "line " + std::to_string(line_no), "the header has no 'end_header' line (truncated file?)");
   if (format.empty()) throw InputError(path, "line 2", "no 'format' line in the header");
   uint64_t vertex_count = 0;
   for (const Element& e : elements)
@@ -153,7 +154,8 @@ void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
         if (!tok.empty() && tok[0] == '+') tok.remove_prefix(1);
         auto [end, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
         if (ec != std::errc() || end != tok.data() + tok.size())
-          throw InputError(path, "line " + std::to_string(line_no), "expected a number, found '" + std::string(tok) + "'");
+          throw InputError(path, "line " + std::to_string(line_no),
+                           "expected a number, found '" + std::string(tok) + "'");
         return;
       }
     };
@@ -165,8 +167,9 @@ void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
           next(e, i, v);
           if (!p.list) {
             if (is_coordinate(e, p) && !std::isfinite(float(v)))
-              throw InputError(path, "line " + std::to_string(line_no),
-                               std::string(std::isnan(v) ? "NaN" : "infinite") + " coordinate in vertex " + std::to_string(i));
+              throw InputError(
+                  path, "line " + std::to_string(line_no),
+                  std::string(std::isnan(v) ? "NaN" : "infinite") + " coordinate in vertex " + std::to_string(i));
             continue;
           }
           if (v < 0 || v != std::floor(v)) throw InputError(path, "line " + std::to_string(line_no), "bad list length");
@@ -185,9 +188,9 @@ void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
   const bool swap = (format == "binary_big_endian") != (std::endian::native == std::endian::big);
   auto need = [&](const Element& e, uint64_t item, uint64_t n) {
     if (bytes.size() - pos < n)
-      throw InputError(path, "byte " + std::to_string(bytes.size()),
-                       "file ends in " + e.name + " " + std::to_string(item) + " of " + std::to_string(e.count) +
-                           " (truncated)");
+      throw InputError(
+          path, "byte " + std::to_string(bytes.size()),
+          "file ends in " + e.name + " " + std::to_string(item) + " of " + std::to_string(e.count) + " (truncated)");
   };
   if (pos > bytes.size()) pos = bytes.size();
   for (const Element& e : elements)
@@ -199,8 +202,9 @@ void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
           if (is_coordinate(e, p)) {
             double v = load(bytes.data() + pos, p.type, swap);
             if (!std::isfinite(float(v)))
-              throw InputError(path, "byte " + std::to_string(pos),
-                               std::string(std::isnan(v) ? "NaN" : "infinite") + " coordinate in vertex " + std::to_string(i));
+              throw InputError(
+                  path, "byte " + std::to_string(pos),
+                  std::string(std::isnan(v) ? "NaN" : "infinite") + " coordinate in vertex " + std::to_string(i));
           }
           pos += size_t(s);
           continue;

@@ -79,11 +79,13 @@ void write_geotiff(const std::string& path, const film::ExrImage& img, const Geo
     auto it = img.channels.find(names[b]);
     if (it == img.channels.end()) throw OutputError(path, std::string("the render has no channel ") + names[b]);
     for (size_t i = 0; i < bands[b].size(); ++i)
-      bands[b][i] = b < 3 ? film::srgb8(it->second[i]) : uint8_t(std::lround(std::clamp(it->second[i], 0.f, 1.f) * 255.f));
+      bands[b][i] =
+          b < 3 ? film::srgb8(it->second[i]) : uint8_t(std::lround(std::clamp(it->second[i], 0.f, 1.f) * 255.f));
   }
   AtomicOutput out(path);
   std::string error;
-  if (!imageio::backend().write_geotiff(out.temp_path(), w, h, {bands[0].data(), bands[1].data(), bands[2].data(), bands[3].data()},
+  if (!imageio::backend().write_geotiff(out.temp_path(), w, h,
+                                        {bands[0].data(), bands[1].data(), bands[2].data(), bands[3].data()},
                                         plan.geotransform, plan.crs_wkt, "nytr-render", &error))
     throw OutputError(path, error.find("CRS") != std::string::npos ? error + " (from " + plan.heightmap + ")" : error);
   out.commit();

@@ -41,19 +41,23 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "Sampler seed")->check(CLI::NonNegativeNumber);
   app.add_option("--integrator", integrator, "Light-transport algorithm: " + nytr::integrators::integrator_names());
   app.add_option("--tile-size", cmd.tile_size, "Tile edge in pixels (work unit of a task)")->check(CLI::Range(8, 1024));
-  app.add_option("--geotiff", cmd.geotiff,
-                 "Also write the image as a GeoTIFF with the heightmap's georeference (orthographic top-down view of one "
-                 "georeferenced .nyh, north up)")
+  app.add_option(
+         "--geotiff", cmd.geotiff,
+         "Also write the image as a GeoTIFF with the heightmap's georeference (orthographic top-down view of one "
+         "georeferenced .nyh, north up)")
       ->type_name("FILE.tif");
   app.add_flag("--no-preview", cmd.no_preview, "Do not write the PNG preview");
   app.add_option("--list", list, "List things and exit: nodes | integrators");
   app.add_option("--describe", describe, "Print the manual of a shade-tree node and exit");
   return nytr::run_tool("nytr-render", app, argc, argv, common, [&]() -> int {
     if (!list.empty()) {
-      if (list == "nodes") std::fputs(nytr::pbs::list_nodes_text().c_str(), stdout);
+      if (list == "nodes")
+        std::fputs(nytr::pbs::list_nodes_text().c_str(), stdout);
       else if (list == "integrators")
-        for (const auto& i : nytr::integrators::integrator_registry()) std::printf("%-8s %s\n", i.name.c_str(), i.doc.c_str());
-      else throw nytr::UsageError("--list takes nodes or integrators");
+        for (const auto& i : nytr::integrators::integrator_registry())
+          std::printf("%-8s %s\n", i.name.c_str(), i.doc.c_str());
+      else
+        throw nytr::UsageError("--list takes nodes or integrators");
       return 0;
     }
     if (!describe.empty()) {

@@ -10,8 +10,6 @@
 
 namespace nytr::integrators {
 
-
-
 namespace {
 
 // Spread angle (radians) of the ray cone after a diffuse or glossy bounce: textures seen through
@@ -38,9 +36,12 @@ struct Contributions {
       if (m > clamp) c *= clamp / m;
     }
     L += c;
-    if (scatterings == 0) emission += c;
-    else if (scatterings == 1) direct += c;
-    else indirect += c;
+    if (scatterings == 0)
+      emission += c;
+    else if (scatterings == 1)
+      direct += c;
+    else
+      indirect += c;
     if (!groups.empty() && light >= 0) groups[w.lights[size_t(light)].group] += c;
     if (fx && scatterings > 0) {
       Color d = c * diffuse_share, g = c - d;
@@ -66,8 +67,8 @@ Color share(const Color& a, const Color& b) {
 // sample, ray set-up), which GCC's heuristics otherwise leave as calls: 8 % less CPU time on the
 // Cornell box (alternating single-thread runs; flattening render_tile as well gave nothing more).
 [[gnu::flatten]] void trace_path(const render::World& w, intersect::Ray ray, float cone_width, float cone_spread,
-                sampling::Sampler& sampler, Contributions& acc, film::SampleRecord& rec, uint64_t& rays,
-                const intersect::Hit* first = nullptr, bool first_found = false) {
+                                 sampling::Sampler& sampler, Contributions& acc, film::SampleRecord& rec,
+                                 uint64_t& rays, const intersect::Hit* first = nullptr, bool first_found = false) {
   const scene::IntegratorDesc& cfg = w.desc.integrator;
   const std::vector<int>& escaped = w.lights.escaped_lights();
   CheckContext& ctx = check_context();
@@ -120,8 +121,8 @@ Color share(const Color& a, const Color& b) {
       if (!is_black(Le)) {
         float weight = 1.f;
         if (depth > 0 && !specular_bounce) {
-          float light_pdf = w.lights.choice_pmf(si.light) *
-                            w.lights.pdf_Li(w.lights[size_t(si.light)], prev_P, ray.d, hit.t);
+          float light_pdf =
+              w.lights.choice_pmf(si.light) * w.lights.pdf_Li(w.lights[size_t(si.light)], prev_P, ray.d, hit.t);
           weight = power_heuristic(prev_pdf, light_pdf);
         }
         acc.add(beta * Le * weight, si.light, depth);

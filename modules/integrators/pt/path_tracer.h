@@ -2,9 +2,9 @@
 //
 // Next-event estimation at every non-specular vertex, MIS against BSDF sampling for hits on area
 // lights and the environment, Russian roulette after `rr_depth` bounces (survival the square root
-// of the throughput, with the η² correction of pbrt-v4), and a high safety depth limit only. Each contribution is tagged with
-// the light it came from (light groups) and the number of scattering events before it reached the
-// light: 0 = emission seen directly, 1 = direct, more = indirect.
+// of the throughput, with the η² correction of pbrt-v4), and a high safety depth limit only. Each contribution is
+// tagged with the light it came from (light groups) and the number of scattering events before it reached the light: 0
+// = emission seen directly, 1 = direct, more = indirect.
 #pragma once
 
 #include <vector>
@@ -35,7 +35,7 @@ struct LightEstimate {
   bool hit = false;                                         // false: the ray escaped (L = environment)
   uint64_t rays = 0;
 };
-LightEstimate estimate_light(const render::World& world, const intersect::Ray& ray, float cone_width,
-                             float cone_spread, uint32_t query, uint32_t samples);
+LightEstimate estimate_light(const render::World& world, const intersect::Ray& ray, float cone_width, float cone_spread,
+                             uint32_t query, uint32_t samples);
 
 }  // namespace nytr::integrators

@@ -28,7 +28,9 @@ float LafortuneLobe::weights(const Vec3& wo, float* w) const {
   for (uint32_t j = 0; j < terms->count; ++j) {
     Vec3 a = lobe_axis(terms->t[j], wo);
     float len = glm::length(a);
-    w[j + 1] = len > 0.f ? luminance(ks) * terms->t[j].rho * std::pow(len, terms->t[j].n) * 2.f * kPi / (terms->t[j].n + 2.f) : 0.f;
+    w[j + 1] = len > 0.f
+                   ? luminance(ks) * terms->t[j].rho * std::pow(len, terms->t[j].n) * 2.f * kPi / (terms->t[j].n + 2.f)
+                   : 0.f;
     total += w[j + 1];
   }
   return total;

@@ -36,13 +36,13 @@ std::pair<Color, Color> albedo(const L& lobe, const Vec3& wo, int n) {
 
 TEST(Conductor, FresnelComplexIor) {
   // k = 0 is the dielectric formula; normal incidence is ((n-1)² + k²) / ((n+1)² + k²).
-  for (float c : {1.f, 0.7f, 0.3f, 0.05f}) EXPECT_NEAR(fresnel_conductor(c, 1.5f, 0.f), fresnel_dielectric(c, 1.5f), 1e-5f);
+  for (float c : {1.f, 0.7f, 0.3f, 0.05f})
+    EXPECT_NEAR(fresnel_conductor(c, 1.5f, 0.f), fresnel_dielectric(c, 1.5f), 1e-5f);
   Color eta, k;
   ASSERT_TRUE(conductor_preset("gold", &eta, &k));
   Color F0 = fresnel_conductor(1.f, eta, k);
-  for (int i = 0; i < 3; ++i)
-    EXPECT_NEAR(F0[i], (sqr(eta[i] - 1) + sqr(k[i])) / (sqr(eta[i] + 1) + sqr(k[i])), 1e-5f);
-  EXPECT_GT(F0.r, F0.b);  // gold is yellow
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(F0[i], (sqr(eta[i] - 1) + sqr(k[i])) / (sqr(eta[i] + 1) + sqr(k[i])), 1e-5f);
+  EXPECT_GT(F0.r, F0.b);                                        // gold is yellow
   EXPECT_NEAR(fresnel_conductor(0.f, eta.r, k.r), 1.f, 1e-5f);  // grazing: total reflection
   ASSERT_TRUE(conductor_preset("aluminium", &eta, &k));
   EXPECT_GT(fresnel_conductor(1.f, eta, k).b, 0.9f);
@@ -112,9 +112,8 @@ TEST(Microfacet, RoughConductorSingleScatteringLoss) {
     float alpha, theta, documented;
   };
   const Row rows[] = {
-      {0.1f, 0.f, 0.9883f}, {0.1f, 60.f, 0.9692f}, {0.1f, 85.f, 0.8864f},
-      {0.5f, 0.f, 0.6883f}, {0.5f, 60.f, 0.6987f}, {0.5f, 85.f, 0.8722f},
-      {1.0f, 0.f, 0.3069f}, {1.0f, 60.f, 0.4511f}, {1.0f, 85.f, 0.7804f},
+      {0.1f, 0.f, 0.9883f},  {0.1f, 60.f, 0.9692f}, {0.1f, 85.f, 0.8864f}, {0.5f, 0.f, 0.6883f},  {0.5f, 60.f, 0.6987f},
+      {0.5f, 85.f, 0.8722f}, {1.0f, 0.f, 0.3069f},  {1.0f, 60.f, 0.4511f}, {1.0f, 85.f, 0.7804f},
   };
   for (const Row& r : rows) {
     RoughConductorLobe l{Color(0.f), Color(0.f), r.alpha};

@@ -49,7 +49,7 @@ struct RoughConductorLobe {
 struct RoughDielectricLobe {
   float eta;  // interior / exterior
   float alpha;
-  Color T;    // transmission tint
+  Color T;  // transmission tint
   uint8_t flags() const { return kReflection | kTransmission | kGlossy; }
   Color f(const Vec3& wo, const Vec3& wi, TransportMode mode = TransportMode::radiance) const;
   float pdf(const Vec3& wo, const Vec3& wi) const;

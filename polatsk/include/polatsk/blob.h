@@ -57,9 +57,8 @@ class BlobStore {
   // keyed by (blob, T), so one blob may be materialised as several types.
   template <class T>
   std::shared_ptr<const T> materialise(BlobId id, std::function<std::shared_ptr<const T>(const Bytes&)> build) {
-    auto object = materialise_erased(id, typeid(T), [&build](const Bytes& bytes) -> std::shared_ptr<const void> {
-      return build(bytes);
-    });
+    auto object = materialise_erased(
+        id, typeid(T), [&build](const Bytes& bytes) -> std::shared_ptr<const void> { return build(bytes); });
     return std::static_pointer_cast<const T>(object);
   }
   // Seeds the cache with an object the process already holds (it replaces any earlier one). Put the

@@ -28,7 +28,8 @@ class InterruptGuard {
   int signal() const { return interrupt_signal(); }
 
  private:
-  struct sigaction previous_int_ {}, previous_term_ {};
+  struct sigaction previous_int_ {
+  }, previous_term_{};
 };
 
 }  // namespace polatsk

@@ -46,7 +46,7 @@ enum class RunStatus {
 using ResultFn = std::function<void(TaskId id, std::vector<uint8_t> result)>;
 
 struct PoolOptions {
-  int threads = 0;      // local worker threads; 0 = all the cores this process may use
+  int threads = 0;           // local worker threads; 0 = all the cores this process may use
   std::string cluster = {};  // "" = run locally; "host:port" = offload to a cluster (not built yet)
   // Store shared by the tasks; null = the pool makes its own. Pass one to keep blobs and
   // materialised objects across pools.

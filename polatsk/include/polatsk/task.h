@@ -175,5 +175,6 @@ std::vector<T> result_as_vector(std::span<const uint8_t> bytes) {
 // A static library's object that nothing else references is dropped by the linker, and its tasks with
 // it: link such libraries whole ($<LINK_LIBRARY:WHOLE_ARCHIVE,...>) or register from a function the
 // tool calls (see polatsk/README.md).
-#define POLATSK_TASK(name, fn) \
-  [[maybe_unused]] static const bool POLATSK_CONCAT_(polatsk_task_registered_, __COUNTER__) = ::polatsk::register_task(name, fn)
+#define POLATSK_TASK(name, fn)                                                                \
+  [[maybe_unused]] static const bool POLATSK_CONCAT_(polatsk_task_registered_, __COUNTER__) = \
+      ::polatsk::register_task(name, fn)
