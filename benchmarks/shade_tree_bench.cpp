@@ -19,7 +19,7 @@
 
 #include "integrators/direct.h"
 #include "mesh_lib.h"
-#include "render/world.h"
+#include "world/world.h"
 #include "sampling/sampler.h"
 #include "scene/scene.h"
 
@@ -40,7 +40,7 @@ struct HandLambert {
 // One pass over the image; `hand` null: through the compiled tree. Returns the sum of radiance
 // (so that nothing is optimised away, and both variants can be checked to agree).
 template <bool kTree>
-double render(const render::World& w, const HandLambert& hand, int spp) {
+double render(const world::World& w, const HandLambert& hand, int spp) {
   sampling::Sampler sampler(w.desc.seed, uint32_t(spp));
   double sum = 0;
   uint64_t rays = 0;
@@ -56,7 +56,7 @@ double render(const render::World& w, const HandLambert& hand, int spp) {
         for (int depth = 0; depth < 64; ++depth) {
           intersect::Hit hit;
           if (!w.intersector->intersect(ray, hit)) break;
-          render::SurfaceInteraction si = w.interaction(ray, hit);
+          world::SurfaceInteraction si = w.interaction(ray, hit);
           const Vec3 wo = -ray.d;
           pbs::BSDF bsdf(Frame(si.N), si.Ng);
           Color Le(0.f);
@@ -124,8 +124,8 @@ int main(int argc, char** argv) {
       {"camera", {{"position", {278, 273, -800}}, {"look_at", {278, 273, 0}}, {"up", {0, 1, 0}}, {"fov", 39.3077}}},
       {"film", {{"width", 128}, {"height", 128}, {"spp", spp}}},
       {"objects", {{{"geometry", "cornell.nyg"}}}}};
-  auto world = render::build_world(scene::parse_scene(doc, "bench", dir.string()));
-  const render::World& w = *world;
+  auto world = world::build_world(scene::parse_scene(doc, "bench", dir.string()));
+  const world::World& w = *world;
   HandLambert hand;
   for (const pbs::CompiledMaterial& m : w.materials) {
     Color albedo(0.f);

@@ -3,7 +3,7 @@
 add_library(nytr_effector breakdown.cpp effects.cpp outline.cpp whitted.cpp effect_render.cpp cached.cpp live.cpp
             through_specular.cpp)
 add_library(nytr::effector ALIAS nytr_effector)
-target_link_libraries(nytr_effector PUBLIC nytr::core nytr::pbs nytr::render_world nytr::film
+target_link_libraries(nytr_effector PUBLIC nytr::core nytr::pbs nytr::world nytr::film
                       PRIVATE nytr::render nytr::integrators nytr::format_geometry polatsk::polatsk nytr::warnings)
 
 nytr_add_test(effector_test SOURCES effector_test.cpp LIBS nytr::effector nytr::film nytr::format_geometry)

@@ -89,7 +89,7 @@ void check_programs_for_frame(const EffectScene& scene) {
                        "live) does not hold (use path A, or constant colours)");
 }
 
-std::vector<int> frame_groups(const render::World& w, const film::EffectFrame& f) {
+std::vector<int> frame_groups(const world::World& w, const film::EffectFrame& f) {
   std::vector<int> out;
   for (const std::string& g : w.light_group_names) {
     auto it = std::find(f.light_groups.begin(), f.light_groups.end(), g);
@@ -99,7 +99,7 @@ std::vector<int> frame_groups(const render::World& w, const film::EffectFrame& f
 }
 
 void check_frame(const EffectScene& scene, const film::EffectFrame& frame, const std::string& frame_path) {
-  const render::World& w = *scene.world;
+  const world::World& w = *scene.world;
   auto attr = frame.attributes.find("nytr/scene_json");
   if (attr == frame.attributes.end())
     throw InputError(frame_path, "header", "not a nytr-render frame (no nytr/scene_json attribute)");
@@ -137,7 +137,7 @@ void check_frame(const EffectScene& scene, const film::EffectFrame& frame, const
 
 BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFrame& f, int spp, int threads,
                                 const std::vector<SpecularReplacement>* replaced) {
-  const render::World& w = *scene.world;
+  const world::World& w = *scene.world;
   const int W = f.width, H = f.height;
   const size_t n = size_t(W) * size_t(H);
   GBuffer g;
@@ -208,7 +208,7 @@ BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFram
 
 void write_effect_frame(const EffectScene& scene, const BigVector<float>& rgba, const std::string& exr_path,
                         const std::string& png_path, int spp, const std::vector<film::Film::Attribute>& attributes) {
-  const render::World& w = *scene.world;
+  const world::World& w = *scene.world;
   std::vector<film::Film::Attribute> header = attributes;
   for (film::Film::Attribute a : std::vector<film::Film::Attribute>{
            {"nytr/version", version_string()},

@@ -17,7 +17,7 @@ LightBreakdown breakdown_from_frame(const film::EffectFrame& frame, size_t pixel
 
 // For each of the world's light groups its index among the frame's (-1: the frame has none of
 // that name): breakdown_from_frame's `group_of`.
-std::vector<int> frame_groups(const render::World& world, const film::EffectFrame& frame);
+std::vector<int> frame_groups(const world::World& world, const film::EffectFrame& frame);
 
 // Refuses (InputError naming `frame_path`) a frame rendered from another scene — one that differs in
 // anything but its effect nodes and sampling settings — or of another size, without a light group or

@@ -41,8 +41,8 @@ EffectScene load_effect_scene(scene::SceneDesc desc, const ProgressFn& progress)
     for (const auto& [name, g] : effect_graphs) compile_effects(g, groups, images);
   }
   EffectScene s;
-  s.world = render::build_world(std::move(desc), progress);
-  const render::World& w = *s.world;
+  s.world = world::build_world(std::move(desc), progress);
+  const world::World& w = *s.world;
   // Scene materials come first in the world, in name order (render/world.cpp).
   size_t i = 0;
   for (const auto& [name, m] : w.desc.materials) {
@@ -117,7 +117,7 @@ uint32_t majority(std::vector<uint32_t>& ids) {
 std::vector<uint8_t> gbuffer_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
   TileArgs a = args.as<TileArgs>();
   auto job = job_of(ctx, a.job);
-  const render::World& w = *job->scene->world;
+  const world::World& w = *job->scene->world;
   std::vector<GPixel> out;
   std::vector<uint32_t> objects, materials;
   for (int y = a.y0; y < a.y1; ++y) {
@@ -135,7 +135,7 @@ std::vector<uint8_t> gbuffer_task(polatsk::TaskContext& ctx, const polatsk::Task
           materials.push_back(film::kBackgroundId);
           continue;
         }
-        render::SurfaceInteraction si = w.interaction(ray, h);
+        world::SurfaceInteraction si = w.interaction(ray, h);
         depth += w.camera.depth_of(si.P);
         N += si.N;
         ++hits;
@@ -159,7 +159,7 @@ std::vector<uint8_t> gbuffer_task(polatsk::TaskContext& ctx, const polatsk::Task
 std::vector<uint8_t> tile_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
   TileArgs a = args.as<TileArgs>();
   auto job = job_of(ctx, a.job);
-  const render::World& w = *job->scene->world;
+  const world::World& w = *job->scene->world;
   film::Film tile(job->layout, film::PixelRect{a.x0, a.y0, a.x1, a.y1});
   uint64_t rays = 0;
   for (int y = a.y0; y < a.y1; ++y) {
@@ -172,7 +172,7 @@ std::vector<uint8_t> tile_task(polatsk::TaskContext& ctx, const polatsk::TaskArg
         intersect::Ray ray = w.camera.generate(film_pos);
         LightBreakdown light;
         bool hit = false;
-        render::SurfaceInteraction si;
+        world::SurfaceInteraction si;
         effector::RayCone cone{w.camera.cone_width(), w.camera.cone_spread()};
         Color L = job->tracer->trace(ray, cone, film_pos, 0, &light, &hit, &si, rays);
         film::SampleRecord rec;
@@ -217,7 +217,7 @@ void register_effect_tasks() {
 EffectStats render_effects(const EffectScene& scene, film::Film& film, GBuffer* gbuffer_out,
                            const EffectOptions& options, const ProgressFn& progress) {
   register_effect_tasks();
-  const render::World& w = *scene.world;
+  const world::World& w = *scene.world;
   if (w.light_group_names.size() > size_t(kMaxLightGroups))
     throw InputError(w.desc.file, "/light_groups",
                      "nytr-effect handles at most " + std::to_string(kMaxLightGroups) + " light groups");
@@ -305,7 +305,7 @@ EffectStats render_effects_to_files(const EffectScene& scene, const std::string&
   AtomicOutput exr_probe(exr_path);
   std::unique_ptr<AtomicOutput> png_probe;
   if (!png_path.empty()) png_probe = std::make_unique<AtomicOutput>(png_path);
-  const render::World& w = *scene.world;
+  const world::World& w = *scene.world;
   film::Film film(film::FilmLayout{w.desc.film.width, w.desc.film.height, w.light_group_names});
   polatsk::InterruptGuard interrupt;
   EffectStats stats;

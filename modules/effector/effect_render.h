@@ -18,7 +18,7 @@
 #include "effector/effects.h"
 #include "effector/outline.h"
 #include "pbs/graph.h"
-#include "render/world.h"
+#include "world/world.h"
 
 namespace nytr::film {
 class Film;
@@ -27,7 +27,7 @@ class Film;
 namespace nytr::effector {
 
 struct EffectScene {
-  std::unique_ptr<render::World> world;
+  std::unique_ptr<world::World> world;
   std::vector<EffectProgram> programs;  // one per world material
 };
 

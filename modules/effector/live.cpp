@@ -17,7 +17,7 @@ namespace nytr::effector {
 
 LiveStats live_to_files(const EffectScene& scene, const std::string& exr_path, const std::string& png_path,
                         const LiveOptions& options, const ProgressFn& progress, double load_seconds) {
-  const render::World& w = *scene.world;
+  const world::World& w = *scene.world;
   check_programs_for_frame(scene);
   if (!w.desc.film.effect_channels)
     throw UsageError("path C live needs the world's film.effect_channels on (the light breakdown)");

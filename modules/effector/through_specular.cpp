@@ -22,7 +22,7 @@ struct Seen {
 
 // A surface a followed ray reaches, with what its view response scatters the ray into.
 struct Surface {
-  render::SurfaceInteraction si;
+  world::SurfaceInteraction si;
   pbs::ShadingPoint sp;
   SpecularLobes lobes;
   Color Le{0.f};
@@ -173,7 +173,7 @@ class Follower {
 
  private:
   const EffectScene& scene_;
-  const render::World& world_;
+  const world::World& world_;
   int max_depth_;
   uint32_t samples_;
 };
@@ -229,7 +229,7 @@ std::vector<SpecularReplacement> effects_through_specular(const EffectScene& sce
                                                           int spp, int samples, int max_depth, int threads,
                                                           SpecularStats* stats) {
   register_specular_tasks();
-  const render::World& w = *scene.world;
+  const world::World& w = *scene.world;
   auto pool = polatsk::make_pool({threads, "", nullptr});
   const std::string identity = "nytr-effect specular|" + w.desc.document.dump() + "|" + std::to_string(spp) + "|" +
                                std::to_string(samples) + "|" + std::to_string(max_depth);

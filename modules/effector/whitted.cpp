@@ -6,7 +6,7 @@
 
 namespace nytr::effector {
 
-WhittedTracer::WhittedTracer(const render::World& w, const std::vector<EffectProgram>& programs, WhittedSettings s)
+WhittedTracer::WhittedTracer(const world::World& w, const std::vector<EffectProgram>& programs, WhittedSettings s)
     : world_(w), programs_(programs), settings_(s) {
   groups_ = std::min(int(w.light_group_names.size()), kMaxLightGroups);
   int env = w.lights.environment_index();
@@ -28,7 +28,7 @@ void WhittedTracer::add_to_groups(LightBreakdown& b, const Color& c, const Light
   for (int g = 0; g < from.group_count; ++g) b.group[size_t(g)] += c * (luminance(from.group[size_t(g)]) / total);
 }
 
-LightBreakdown WhittedTracer::shade(const render::SurfaceInteraction& si, const intersect::Ray& ray, float footprint,
+LightBreakdown WhittedTracer::shade(const world::SurfaceInteraction& si, const intersect::Ray& ray, float footprint,
                                     RayCone cone, const pbs::CompiledMaterial& m, Vec2 film, int depth,
                                     pbs::ShadingPoint* sp_out, uint64_t& rays) const {
   LightBreakdown b;
@@ -120,7 +120,7 @@ LightBreakdown WhittedTracer::shade(const render::SurfaceInteraction& si, const 
   for (int k = 0; k < lobes.count; ++k) {
     LightBreakdown sub;
     bool h;
-    render::SurfaceInteraction s2;
+    world::SurfaceInteraction s2;
     Color c =
         trace(world_.spawn(si.P, si.Ng, lobes.wi[k]), cone, film, depth + 1, &sub, &h, &s2, rays) * lobes.weight[k];
     b.indirect_specular += c;
@@ -129,7 +129,7 @@ LightBreakdown WhittedTracer::shade(const render::SurfaceInteraction& si, const 
   return b;
 }
 
-ViewedSurface view_surface(const render::World& world, const render::SurfaceInteraction& si, const intersect::Ray& ray,
+ViewedSurface view_surface(const world::World& world, const world::SurfaceInteraction& si, const intersect::Ray& ray,
                            float footprint, const pbs::CompiledMaterial& m) {
   ViewedSurface v;
   v.front = glm::dot(-ray.d, si.Ng) > 0.f;
@@ -175,7 +175,7 @@ SpecularLobes specular_lobes(const pbs::ViewResponse& vr, const Vec3& wo, const 
 }
 
 Color WhittedTracer::trace(const intersect::Ray& ray, RayCone cone, Vec2 film, int depth, LightBreakdown* light,
-                           bool* hit, render::SurfaceInteraction* si_out, uint64_t& rays) const {
+                           bool* hit, world::SurfaceInteraction* si_out, uint64_t& rays) const {
   ++rays;
   intersect::Hit h;
   if (!world_.intersector->intersect(ray, h)) {
@@ -188,7 +188,7 @@ Color WhittedTracer::trace(const intersect::Ray& ray, RayCone cone, Vec2 film, i
     return Le;
   }
   *hit = true;
-  render::SurfaceInteraction si = world_.interaction(ray, h);
+  world::SurfaceInteraction si = world_.interaction(ray, h);
   *si_out = si;
   const float footprint = cone.width + cone.spread * h.t;
   const RayCone next{footprint, cone.spread};

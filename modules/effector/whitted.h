@@ -24,7 +24,7 @@
 
 #include "effector/breakdown.h"
 #include "effector/effects.h"
-#include "render/world.h"
+#include "world/world.h"
 
 namespace nytr::effector {
 
@@ -49,7 +49,7 @@ struct ViewedSurface {
   bool front = true;
   Vec3 Ng{0.f};
 };
-ViewedSurface view_surface(const render::World& world, const render::SurfaceInteraction& si, const intersect::Ray& ray,
+ViewedSurface view_surface(const world::World& world, const world::SurfaceInteraction& si, const intersect::Ray& ray,
                            float footprint, const pbs::CompiledMaterial& material);
 
 // The perfect mirror and refraction directions a view response scatters the view `wo` into, with
@@ -71,19 +71,19 @@ SpecularLobes specular_lobes(const pbs::ViewResponse& vr, const Vec3& wo, const 
 class WhittedTracer {
  public:
   // `programs[i]` is the effector program of world material i (one per material).
-  WhittedTracer(const render::World& world, const std::vector<EffectProgram>& programs, WhittedSettings settings);
+  WhittedTracer(const world::World& world, const std::vector<EffectProgram>& programs, WhittedSettings settings);
 
   // Colour arriving along `ray` (after effects), for the camera sample at `film`. `light` receives the
   // breakdown of the first light-integration node at the surface hit (the environment's light as
   // emission when the ray escapes); `hit` whether a surface was hit, and `si` that surface.
   // `cone` is the ray's (the camera's for a primary ray: camera.cone_width() / cone_spread()).
   Color trace(const intersect::Ray& ray, RayCone cone, Vec2 film, int depth, LightBreakdown* light, bool* hit,
-              render::SurfaceInteraction* si, uint64_t& rays) const;
+              world::SurfaceInteraction* si, uint64_t& rays) const;
 
   // The breakdown of light-integration node `material` at `si`, hit by `ray` whose cone is
   // `footprint` wide there; `sp` receives the shading point (normal after normal maps and bumps,
   // turned to the viewer).
-  LightBreakdown shade(const render::SurfaceInteraction& si, const intersect::Ray& ray, float footprint, RayCone cone,
+  LightBreakdown shade(const world::SurfaceInteraction& si, const intersect::Ray& ray, float footprint, RayCone cone,
                        const pbs::CompiledMaterial& material, Vec2 film, int depth, pbs::ShadingPoint* sp,
                        uint64_t& rays) const;
 
@@ -95,7 +95,7 @@ class WhittedTracer {
   // groups of the light it came from (`from`); to group 0 when that light has none.
   void add_to_groups(LightBreakdown& b, const Color& c, const LightBreakdown& from) const;
 
-  const render::World& world_;
+  const world::World& world_;
   const std::vector<EffectProgram>& programs_;
   WhittedSettings settings_;
   Color ambient_{0.f};

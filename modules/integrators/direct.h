@@ -7,7 +7,7 @@
 #include "core/math.h"
 #include "lights/lights.h"
 #include "pbs/bsdf.h"
-#include "render/world.h"
+#include "world/world.h"
 
 namespace nytr::integrators {
 
@@ -30,7 +30,7 @@ struct DirectSample {
 
 // One light sample at a surface point: the light `li` (chosen with probability `pmf`) sampled with
 // `u`, the shadow ray traced.
-inline DirectSample sample_direct_light(const render::World& w, const render::SurfaceInteraction& si,
+inline DirectSample sample_direct_light(const world::World& w, const world::SurfaceInteraction& si,
                                         const pbs::BSDF& bsdf, const Vec3& wo, int li, float pmf, Vec2 u,
                                         uint64_t& rays) {
   DirectSample out;
@@ -57,7 +57,7 @@ inline DirectSample sample_direct_light(const render::World& w, const render::Su
 }
 
 // One light sample: chooses a light by power with `u_light`, samples it with `u`.
-inline DirectSample sample_direct(const render::World& w, const render::SurfaceInteraction& si, const pbs::BSDF& bsdf,
+inline DirectSample sample_direct(const world::World& w, const world::SurfaceInteraction& si, const pbs::BSDF& bsdf,
                                   const Vec3& wo, float u_light, Vec2 u, uint64_t& rays) {
   float pmf = 0.f;
   int li = w.lights.choose(u_light, &pmf);
@@ -68,7 +68,7 @@ inline DirectSample sample_direct(const render::World& w, const render::SurfaceI
 // share, goes on with u.y to sample the point on it. The 2D points of a pixel's samples thus stay
 // stratified over all the lights together (a quad light made of two triangles is sampled as one
 // net, not as two random halves of one), and no separate light-choice number is drawn.
-inline DirectSample sample_direct(const render::World& w, const render::SurfaceInteraction& si, const pbs::BSDF& bsdf,
+inline DirectSample sample_direct(const world::World& w, const world::SurfaceInteraction& si, const pbs::BSDF& bsdf,
                                   const Vec3& wo, Vec2 u, uint64_t& rays) {
   float pmf = 0.f;
   int li = w.lights.choose(u.x, &pmf, &u.x);

@@ -17,7 +17,7 @@
 namespace nytr::film {
 class Film;
 }
-namespace nytr::render {
+namespace nytr::world {
 struct World;
 }
 
@@ -38,18 +38,18 @@ class Integrator {
  public:
   virtual ~Integrator() = default;
   // Adds the tile's samples to `film` (a film covering at least the tile, in world pixel coords).
-  virtual void render_tile(const render::World& world, const Tile& tile, film::Film& film, TileStats& stats) const = 0;
+  virtual void render_tile(const world::World& world, const Tile& tile, film::Film& film, TileStats& stats) const = 0;
   virtual std::string name() const = 0;
 };
 
 struct IntegratorInfo {
   std::string name, doc;
-  std::function<std::unique_ptr<Integrator>(const render::World&)> make;
+  std::function<std::unique_ptr<Integrator>(const world::World&)> make;
 };
 
 const std::vector<IntegratorInfo>& integrator_registry();
 // Throws UsageError listing the valid names.
-std::unique_ptr<Integrator> make_integrator(const std::string& name, const render::World& world);
+std::unique_ptr<Integrator> make_integrator(const std::string& name, const world::World& world);
 std::string integrator_names();
 
 }  // namespace nytr::integrators

@@ -9,7 +9,7 @@ const std::vector<IntegratorInfo>& integrator_registry() {
       {"pt",
        "unidirectional path tracing with next-event estimation, multiple importance sampling of BSDF and "
        "light samples (power heuristic) and Russian roulette",
-       [](const render::World& w) { return std::make_unique<PathTracer>(w); }},
+       [](const world::World& w) { return std::make_unique<PathTracer>(w); }},
   };
   return registry;
 }
@@ -20,7 +20,7 @@ std::string integrator_names() {
   return s;
 }
 
-std::unique_ptr<Integrator> make_integrator(const std::string& name, const render::World& world) {
+std::unique_ptr<Integrator> make_integrator(const std::string& name, const world::World& world) {
   for (const IntegratorInfo& i : integrator_registry())
     if (i.name == name) return i.make(world);
   throw UsageError("unknown integrator '" + name + "'; valid integrators: " + integrator_names());

@@ -35,7 +35,7 @@ struct TileArgs {
 
 // What a render task needs, materialised once per process from the world blob.
 struct RenderJob {
-  const World* world;
+  const world::World* world;
   std::unique_ptr<integrators::Integrator> integrator;
   film::FilmLayout layout;
 };
@@ -48,7 +48,7 @@ std::vector<uint8_t> render_tile_task(polatsk::TaskContext& ctx, const polatsk::
         // job; locally the job is always pre-seeded by render().
         throw RuntimeError("render.tile: the scene is not available in this process");
       });
-  const World& w = *job->world;
+  const world::World& w = *job->world;
   film::Film tile(job->layout, film::PixelRect{a.tile.x0, a.tile.y0, a.tile.x1, a.tile.y1});
   integrators::TileStats stats;
   job->integrator->render_tile(w, a.tile, tile, stats);
@@ -69,7 +69,8 @@ void register_render_tasks() {
   (void)once;
 }
 
-RenderStats render(const World& world, film::Film& film, const RenderOptions& options, const ProgressFn& progress) {
+RenderStats render(const world::World& world, film::Film& film, const RenderOptions& options,
+                   const ProgressFn& progress) {
   register_render_tasks();
   RenderStats stats;
   auto start = std::chrono::steady_clock::now();
@@ -117,7 +118,7 @@ RenderStats render(const World& world, film::Film& film, const RenderOptions& op
 
 namespace {
 
-std::vector<film::Film::Attribute> header(const World& w, const RenderStats& s) {
+std::vector<film::Film::Attribute> header(const world::World& w, const RenderStats& s) {
   const auto& d = w.desc;
   return {
       {"nytr/version", version_string()},
@@ -143,7 +144,7 @@ std::vector<film::Film::Attribute> header(const World& w, const RenderStats& s) 
 
 }  // namespace
 
-RenderStats render_to_files(const World& world, const std::string& exr_path, const std::string& png_path,
+RenderStats render_to_files(const world::World& world, const std::string& exr_path, const std::string& png_path,
                             const RenderOptions& options, const ProgressFn& progress, double load_seconds) {
   // Check the outputs can be written before spending time on the render.
   AtomicOutput exr_probe(exr_path);

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "core/progress.h"
-#include "render/world.h"
+#include "world/world.h"
 
 namespace nytr::film {
 class Film;
@@ -32,11 +32,12 @@ struct RenderStats {
 };
 
 // Renders the world's film with its integrator. `film` must be sized like the world's film.
-RenderStats render(const World& world, film::Film& film, const RenderOptions& options, const ProgressFn& progress);
+RenderStats render(const world::World& world, film::Film& film, const RenderOptions& options,
+                   const ProgressFn& progress);
 
 // Renders `world` and writes `exr_path` (+ `png_path` when not empty) atomically; on SIGINT/SIGTERM
 // the tiles finished so far go to "<stem>.partial.exr" and RuntimeError is thrown.
-RenderStats render_to_files(const World& world, const std::string& exr_path, const std::string& png_path,
+RenderStats render_to_files(const world::World& world, const std::string& exr_path, const std::string& png_path,
                             const RenderOptions& options, const ProgressFn& progress, double load_seconds);
 
 // Registers the "render.tile" polatsk task (idempotent).

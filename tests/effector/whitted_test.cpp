@@ -42,7 +42,7 @@ class Whitted : public ::testing::Test {
     r.d = glm::normalize(Vec3(x, 0, z) - r.o);
     effector::LightBreakdown b;
     bool hit = false;
-    render::SurfaceInteraction si;
+    world::SurfaceInteraction si;
     uint64_t rays = 0;
     Color c = t.trace(r, effector::RayCone{}, Vec2(0.f), 0, &b, &hit, &si, rays);
     EXPECT_TRUE(hit);

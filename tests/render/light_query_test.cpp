@@ -5,7 +5,7 @@
 
 #include "integrators/pt/path_tracer.h"
 #include "nytr_test.h"
-#include "render/world.h"
+#include "world/world.h"
 #include "scene/scene.h"
 
 using namespace nytr;
@@ -13,14 +13,14 @@ using namespace nytr::test;
 
 namespace {
 
-std::unique_ptr<render::World> plane_world(const ScratchDir& dir, bool env) {
+std::unique_ptr<world::World> plane_world(const ScratchDir& dir, bool env) {
   geometry::write_geometry(dir / "plane.nyg", plane_y(-50, 50, -50, 50, 0.0, lambert_tree(0.5, 0.5, 0.5)));
   nlohmann::json doc = nlohmann::json::parse(R"({
     "camera": {"position": [0, 5, 5], "look_at": [0, 0, 0]},
     "lights": [{"type": "directional", "direction": [0, -1, 0], "irradiance": 2}],
     "objects": [{"geometry": "plane.nyg"}]})");
   if (env) doc["lights"].push_back({{"type", "environment"}, {"radiance", 0.25}});
-  return render::build_world(scene::parse_scene(doc, dir / "s.json", dir.path()));
+  return world::build_world(scene::parse_scene(doc, dir / "s.json", dir.path()));
 }
 
 intersect::Ray ray_to(const Vec3& o, const Vec3& target) {

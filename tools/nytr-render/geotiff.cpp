@@ -11,18 +11,18 @@
 #include "heightmap/nyh.h"
 #include "imageio/imageio.h"
 #include "intersect/heightmap.h"
-#include "render/world.h"
+#include "world/world.h"
 
 namespace nytr::tools {
 
-GeoTiffPlan plan_geotiff(const render::World& w) {
-  const render::Camera& cam = w.camera;
+GeoTiffPlan plan_geotiff(const world::World& w) {
+  const world::Camera& cam = w.camera;
   if (!cam.orthographic)
     throw UsageError(
         "--geotiff needs an orthographic top-down camera (camera.type \"orthographic\"), not a perspective one");
-  const render::Instance* inst = nullptr;
+  const world::Instance* inst = nullptr;
   int count = 0;
-  for (const render::Instance& i : w.instances)
+  for (const world::Instance& i : w.instances)
     if (i.heightfield) {
       inst = &i;
       ++count;

@@ -6,7 +6,7 @@
 #include <array>
 #include <string>
 
-namespace nytr::render {
+namespace nytr::world {
 struct World;
 }
 namespace nytr::film {
@@ -26,7 +26,7 @@ struct GeoTiffPlan {
 // with the heightmap's north up in the image and east to the right, and that the heightmap has a
 // CRS; returns the geotransform of the film's pixels. Throws UsageError (exit 2) naming what is
 // wrong otherwise.
-GeoTiffPlan plan_geotiff(const render::World& world);
+GeoTiffPlan plan_geotiff(const world::World& world);
 
 // Writes the beauty of `image` as sRGB 8-bit RGB plus alpha (the coverage channel A) with the
 // plan's geotransform and CRS, through AtomicOutput. Throws OutputError when it cannot.

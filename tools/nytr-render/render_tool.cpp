@@ -106,7 +106,7 @@ int run_render(const RenderCommand& cmd) {
     if (!cmd.geotiff.empty()) AtomicOutput geotiff_probe(cmd.geotiff);
   }
   TerminalProgress load_progress("loading");
-  auto world = render::build_world(std::move(desc), load_progress.fn());
+  auto world = world::build_world(std::move(desc), load_progress.fn());
   load_progress.finish();
   std::optional<GeoTiffPlan> geotiff;
   if (!cmd.geotiff.empty()) geotiff = plan_geotiff(*world);  // refuses before anything is rendered

@@ -21,7 +21,7 @@ constexpr float kRoughSpread = 0.1f;
 struct Contributions {
   Color L{0.f}, emission{0.f}, direct{0.f}, indirect{0.f};
   std::vector<Color>& groups;
-  const render::World& w;
+  const world::World& w;
   float clamp;
   // The light breakdown (film effect channels), or null. Contributions that scattered at the
   // primary hit are split into its diffuse and glossy parts by `diffuse_share`: the ratio
@@ -66,7 +66,7 @@ Color share(const Color& a, const Color& b) {
 // flatten: everything it calls is inlined into it (BSDF sampling, the hit's surface, the light
 // sample, ray set-up), which GCC's heuristics otherwise leave as calls: 8 % less CPU time on the
 // Cornell box (alternating single-thread runs; flattening render_tile as well gave nothing more).
-[[gnu::flatten]] void trace_path(const render::World& w, intersect::Ray ray, float cone_width, float cone_spread,
+[[gnu::flatten]] void trace_path(const world::World& w, intersect::Ray ray, float cone_width, float cone_spread,
                                  sampling::Sampler& sampler, Contributions& acc, film::SampleRecord& rec,
                                  uint64_t& rays, const intersect::Hit* first = nullptr, bool first_found = false) {
   const scene::IntegratorDesc& cfg = w.desc.integrator;
@@ -97,7 +97,7 @@ Color share(const Color& a, const Color& b) {
       }
       break;
     }
-    render::SurfaceInteraction si = w.interaction(ray, hit);
+    world::SurfaceInteraction si = w.interaction(ray, hit);
     const Vec3 wo = -ray.d;
     if (depth == 0) {
       rec.hit = true;
@@ -187,9 +187,9 @@ Color share(const Color& a, const Color& b) {
 
 }  // namespace
 
-PathTracer::PathTracer(const render::World&) {}
+PathTracer::PathTracer(const world::World&) {}
 
-void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Film& film, TileStats& stats) const {
+void PathTracer::render_tile(const world::World& w, const Tile& tile, film::Film& film, TileStats& stats) const {
   sampling::Sampler sampler(w.desc.seed, uint32_t(w.desc.film.spp));
   std::vector<Color> groups(w.light_group_names.size());
   CheckContext& ctx = check_context();
@@ -245,7 +245,7 @@ void PathTracer::render_tile(const render::World& w, const Tile& tile, film::Fil
   stats.rays += rays;
 }
 
-LightEstimate estimate_light(const render::World& w, const intersect::Ray& ray, float cone_width, float cone_spread,
+LightEstimate estimate_light(const world::World& w, const intersect::Ray& ray, float cone_width, float cone_spread,
                              uint32_t query, uint32_t samples) {
   LightEstimate out;
   out.groups.assign(w.light_group_names.size(), Color(0.f));

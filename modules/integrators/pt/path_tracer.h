@@ -17,8 +17,8 @@ namespace nytr::integrators {
 
 class PathTracer : public Integrator {
  public:
-  explicit PathTracer(const render::World& world);
-  void render_tile(const render::World& world, const Tile& tile, film::Film& film, TileStats& stats) const override;
+  explicit PathTracer(const world::World& world);
+  void render_tile(const world::World& world, const Tile& tile, film::Film& film, TileStats& stats) const override;
   std::string name() const override { return "pt"; }
 };
 
@@ -35,7 +35,7 @@ struct LightEstimate {
   bool hit = false;                                         // false: the ray escaped (L = environment)
   uint64_t rays = 0;
 };
-LightEstimate estimate_light(const render::World& world, const intersect::Ray& ray, float cone_width, float cone_spread,
+LightEstimate estimate_light(const world::World& world, const intersect::Ray& ray, float cone_width, float cone_spread,
                              uint32_t query, uint32_t samples);
 
 }  // namespace nytr::integrators

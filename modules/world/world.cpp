@@ -1,4 +1,4 @@
-#include "render/world.h"
+#include "world/world.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -16,7 +16,7 @@
 #include "lights/solar_position.h"
 #include "pbs/graph.h"
 
-namespace nytr::render {
+namespace nytr::world {
 
 Camera::Camera(const scene::CameraDesc& d, int w, int h) : position(d.position), width(w), height(h) {
   forward = glm::normalize(d.look_at - d.position);
@@ -500,4 +500,4 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
   return world;
 }
 
-}  // namespace nytr::render
+}  // namespace nytr::world

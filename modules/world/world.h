@@ -1,4 +1,4 @@
-// render/world.h — the runtime scene that integrators trace: geometry files mapped and handed to
+// world/world.h — the runtime scene that integrators trace: geometry files mapped and handed to
 // the intersector, instances, compiled materials, lights and camera.
 //
 // Built once from a SceneDesc; read-only and shared by every render task afterwards.
@@ -25,7 +25,7 @@ namespace nytr::intersect {
 struct HeightField;
 }
 
-namespace nytr::render {
+namespace nytr::world {
 
 // A pinhole perspective camera with a vertical field of view, or an orthographic one whose view is
 // `ortho_height` scene units tall (map views); pixel (0, 0) is the top-left.
@@ -101,4 +101,4 @@ struct World {
 // scene file and JSON path (or the geometry file).
 std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& progress = {});
 
-}  // namespace nytr::render
+}  // namespace nytr::world
