@@ -5,6 +5,9 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <map>
+#include <unistd.h>
 #include <mutex>
 
 #include "core/error.h"
@@ -17,6 +20,7 @@
 #include "integrators/integrator.h"
 #include "polatsk/interrupt.h"
 #include "polatsk/pool.h"
+#include "scene/scene.h"
 
 namespace nytr::render {
 namespace {
@@ -36,18 +40,104 @@ struct TileArgs {
 // What a render task needs, materialised once per process from the world blob.
 struct RenderJob {
   const world::World* world;
+  std::unique_ptr<world::World> owned;  // on a cluster node: the world rebuilt from the blob
   std::unique_ptr<integrators::Integrator> integrator;
   film::FilmLayout layout;
 };
 
+// Every "file" and "geometry" string of a scene document that names an existing file, resolved.
+void scene_files(const nlohmann::json& j, const std::string& base_dir, std::vector<std::string>& out) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if ((it.key() == "file" || it.key() == "geometry") && it->is_string()) {
+        std::string path = resolve_path(base_dir, it->get<std::string>());
+        if (std::filesystem::is_regular_file(path) && std::find(out.begin(), out.end(), path) == out.end())
+          out.push_back(path);
+      } else {
+        scene_files(*it, base_dir, out);
+      }
+    }
+  } else if (j.is_array()) {
+    for (const auto& v : j) scene_files(v, base_dir, out);
+  }
+}
+
+void rewrite_files(nlohmann::json& j, const std::string& base_dir, const std::map<std::string, std::string>& to) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if ((it.key() == "file" || it.key() == "geometry") && it->is_string()) {
+        auto f = to.find(resolve_path(base_dir, it->get<std::string>()));
+        if (f != to.end()) *it = f->second;
+      } else {
+        rewrite_files(*it, base_dir, to);
+      }
+    }
+  } else if (j.is_array()) {
+    for (auto& v : j) rewrite_files(v, base_dir, to);
+  }
+}
+
+// The world blob of a cluster render: the final scene document, the film layout and the content
+// hash of every file the scene reads (each put as a blob of its own, fetched once per node).
+std::string cluster_world_blob(const world::World& w, const film::FilmLayout& layout, polatsk::BlobStore& blobs) {
+  nlohmann::json files = nlohmann::json::object();
+  std::vector<std::string> paths;
+  scene_files(w.desc.document, w.desc.base_dir, paths);
+  for (const auto& path : paths) files[path] = blobs.put(read_file_bytes(path)).hex();
+  nlohmann::json j = {{"document", w.desc.document}, {"file", w.desc.file},
+                      {"base_dir", w.desc.base_dir}, {"width", layout.width},
+                      {"height", layout.height},     {"light_groups", layout.light_groups},
+                      {"effect_channels", layout.effect_channels}, {"files", files}};
+  return j.dump();
+}
+
+// On a cluster node: the files go to a cache named by content, the document is pointed at them and
+// the world is built as the tool built it.
+std::shared_ptr<const RenderJob> rebuild_job(polatsk::BlobStore& blobs, const polatsk::BlobStore::Bytes& bytes) {
+  nlohmann::json j = nlohmann::json::parse(bytes.begin(), bytes.end(), nullptr, false);
+  if (j.is_discarded() || !j.contains("document") || !j.contains("files"))
+    throw RuntimeError("render.tile: the scene blob is not a cluster render description");
+  const char* tmp = std::getenv("TMPDIR");
+  std::filesystem::path cache = std::filesystem::path(tmp && *tmp ? tmp : "/tmp") / "polatsk-cache";
+  std::map<std::string, std::string> to;
+  for (auto it = j["files"].begin(); it != j["files"].end(); ++it) {
+    polatsk::BlobId id = polatsk::BlobId::from_hex(it->get<std::string>());
+    std::filesystem::path dir = cache / id.hex();
+    std::filesystem::path target = dir / std::filesystem::path(it.key()).filename();
+    if (!std::filesystem::exists(target)) {
+      auto data = blobs.get(id);
+      std::filesystem::create_directories(dir);
+      std::filesystem::path part = target;
+      part += ".part" + std::to_string(::getpid());
+      {
+        std::ofstream out(part, std::ios::binary | std::ios::trunc);
+        out.write(reinterpret_cast<const char*>(data->data()), std::streamsize(data->size()));
+        if (!out.flush()) throw RuntimeError("render.tile: cannot write the cached file " + part.string());
+      }
+      std::filesystem::rename(part, target);
+      blobs.erase(id);  // on disk now; the bytes are not needed twice
+    }
+    to[it.key()] = target.string();
+  }
+  std::string base_dir = j["base_dir"].get<std::string>();
+  nlohmann::json document = j["document"];
+  rewrite_files(document, base_dir, to);
+  scene::SceneDesc desc = scene::parse_scene(document, j["file"].get<std::string>(), base_dir);
+  auto job = std::make_shared<RenderJob>();
+  job->owned = world::build_world(std::move(desc));
+  job->world = job->owned.get();
+  job->integrator = integrators::make_integrator(job->world->desc.integrator.type, *job->world);
+  job->layout = film::FilmLayout{j["width"].get<int>(), j["height"].get<int>(),
+                                 j["light_groups"].get<std::vector<std::string>>(), j["effect_channels"].get<bool>()};
+  return job;
+}
+
 std::vector<uint8_t> render_tile_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
   TileArgs a = args.as<TileArgs>();
-  auto job = ctx.blobs().materialise<RenderJob>(
-      a.world, [](const polatsk::BlobStore::Bytes&) -> std::shared_ptr<const RenderJob> {
-        // Rebuilding a world from its blob (scene document + geometry hashes) is the cluster backend's
-        // job; locally the job is always pre-seeded by render().
-        throw RuntimeError("render.tile: the scene is not available in this process");
-      });
+  polatsk::BlobStore& blobs = ctx.blobs();
+  auto job = blobs.materialise<RenderJob>(a.world, [&blobs](const polatsk::BlobStore::Bytes& bytes) {
+    return rebuild_job(blobs, bytes);  // locally the job is always pre-seeded by render()
+  });
   const world::World& w = *job->world;
   film::Film tile(job->layout, film::PixelRect{a.tile.x0, a.tile.y0, a.tile.x1, a.tile.y1});
   integrators::TileStats stats;
@@ -63,7 +153,7 @@ std::vector<uint8_t> render_tile_task(polatsk::TaskContext& ctx, const polatsk::
 
 void register_render_tasks() {
   static const bool once = [] {
-    polatsk::register_task("render.tile", render_tile_task);
+    polatsk::register_task("render.tile", render_tile_task, polatsk::Grain::coarse);
     return true;
   }();
   (void)once;
@@ -78,10 +168,16 @@ RenderStats render(const world::World& world, film::Film& film, const RenderOpti
   auto pool = polatsk::make_pool({options.threads, options.cluster, nullptr});
   stats.threads = pool->worker_count();
 
-  // The world blob names the scene by content: the final document and the geometry it uses.
-  std::string identity = world.desc.document.dump();
-  for (const auto& g : world.geometry_files) identity += "|" + g->source_hash();
-  for (const auto& h : world.heightmap_files) identity += "|" + h->source_hash();
+  // The world blob names the scene by content: the final document and the geometry it uses. On a
+  // cluster it is the whole description a node rebuilds the world from.
+  std::string identity;
+  if (options.cluster.empty()) {
+    identity = world.desc.document.dump();
+    for (const auto& g : world.geometry_files) identity += "|" + g->source_hash();
+    for (const auto& h : world.heightmap_files) identity += "|" + h->source_hash();
+  } else {
+    identity = cluster_world_blob(world, film.layout(), pool->blobs());
+  }
   polatsk::BlobId id = pool->blobs().put(identity.data(), identity.size());
   auto job = std::make_shared<RenderJob>();
   job->world = &world;

@@ -40,6 +40,7 @@ namespace {
 struct Registry {
   std::shared_mutex mutex;
   std::map<std::string, TaskFn> tasks;  // node-based: references stay valid as tasks are added
+  std::map<std::string, Grain> grains;
 };
 
 Registry& registry() {
@@ -49,11 +50,12 @@ Registry& registry() {
 
 }  // namespace
 
-bool register_task(const std::string& name, TaskFn fn) {
+bool register_task(const std::string& name, TaskFn fn, Grain grain) {
   NYTR_CHECK_MSG(!name.empty() && fn, "polatsk: a task needs a name and a function");
   Registry& r = registry();
   std::unique_lock lock(r.mutex);
   bool inserted = r.tasks.emplace(name, std::move(fn)).second;
+  r.grains[name] = grain;
   NYTR_CHECK_MSG(inserted, ("polatsk: task '" + name + "' registered twice").c_str());
   return true;
 }
@@ -67,6 +69,13 @@ const TaskFn& find_task(const std::string& name) {
   for (const auto& [n, fn] : r.tasks) known += (known.empty() ? "" : ", ") + n;
   throw nytr::RuntimeError("polatsk: unknown task '" + name +
                            "'; registered tasks: " + (known.empty() ? "(none)" : known));
+}
+
+Grain task_grain(const std::string& name) {
+  find_task(name);  // the same error for an unknown name
+  Registry& r = registry();
+  std::shared_lock lock(r.mutex);
+  return r.grains.at(name);
 }
 
 bool has_task(const std::string& name) {

@@ -5,6 +5,6 @@ target_link_libraries(nytr_render_tool PUBLIC nytr::render nytr::scene nytr::for
                       nytr::warnings)
 
 add_executable(nytr-render main.cpp)
-target_link_libraries(nytr-render PRIVATE nytr_render_tool nytr::integrators nytr::pbs CLI11::CLI11 nytr::warnings)
+target_link_libraries(nytr-render PRIVATE nytr_render_tool nytr::integrators nytr::pbs polatsk::polatsk CLI11::CLI11 nytr::warnings)
 set_target_properties(nytr-render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 nytr_hot_path(nytr-render)

@@ -6,6 +6,7 @@
 #include "core/tool.h"
 #include "integrators/integrator.h"
 #include "pbs/node.h"
+#include "polatsk/cli.h"
 #include "render_tool.h"
 
 namespace {
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
          "Also write the image as a GeoTIFF with the heightmap's georeference (orthographic top-down view of one "
          "georeferenced .nyh, north up)")
       ->type_name("FILE.tif");
+  polatsk::add_cluster_options(app, cmd.cluster);
   app.add_flag("--no-preview", cmd.no_preview, "Do not write the PNG preview");
   app.add_option("--list", list, "List things and exit: nodes | integrators");
   app.add_option("--describe", describe, "Print the manual of a shade-tree node and exit");

@@ -114,6 +114,7 @@ int run_render(const RenderCommand& cmd) {
 
   render::RenderOptions opts;
   opts.threads = cmd.threads;
+  opts.cluster = cmd.cluster;
   opts.tile_size = cmd.tile_size;
   TerminalProgress progress("rendering");
   render::RenderStats s = render::render_to_files(*world, cmd.output, png, opts, progress.fn(), load_s);

@@ -22,6 +22,7 @@ struct RenderCommand {
   std::string geotiff;  // also write the beauty as a GeoTIFF (top-down orthographic view of a georeferenced .nyh)
   bool no_preview = false;
   int threads = 0;
+  std::string cluster;  // --cluster HOST:PORT, "" = local
   int tile_size = 32;
 };
 

@@ -47,7 +47,8 @@ using ResultFn = std::function<void(TaskId id, std::vector<uint8_t> result)>;
 
 struct PoolOptions {
   int threads = 0;           // local worker threads; 0 = all the cores this process may use
-  std::string cluster = {};  // "" = run locally; "host:port" = offload to a cluster (not built yet)
+  std::string cluster = {};  // "" = run locally; "host:port" = any node of a cluster (polatsk-node)
+  std::string keys = {};     // CURVE key directory for the cluster; "" = the one set_cluster_keys gave
   // Store shared by the tasks; null = the pool makes its own. Pass one to keep blobs and
   // materialised objects across pools.
   std::shared_ptr<BlobStore> blobs = {};
@@ -72,8 +73,13 @@ class Pool {
   virtual std::string describe() const = 0;
 };
 
-// Throws nytr::UsageError for threads < 0, and for a non-empty cluster (the cluster backend is not
-// built yet).
+// Empty `cluster`: the local backend. Otherwise the cluster backend, whose calling process is a node
+// too (its `threads` run tasks beside the cluster's). Throws nytr::UsageError for threads < 0 or a
+// malformed address, nytr::RuntimeError when the cluster does not answer.
 std::unique_ptr<Pool> make_pool(const PoolOptions& options = {});
+
+// The process-wide default of PoolOptions::keys (a tool's --cluster-keys DIR).
+void set_cluster_keys(const std::string& dir);
+const std::string& cluster_keys();
 
 }  // namespace polatsk

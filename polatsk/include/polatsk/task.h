@@ -121,12 +121,20 @@ class TaskContext {
 // task twice and keep either result.
 using TaskFn = std::function<std::vector<uint8_t>(TaskContext&, const TaskArgs&)>;
 
+// How big one task of a name is, declared at registration; it picks the cluster's placement policy
+// (polatsk/README.md, "Placement"). The local backend ignores it.
+enum class Grain : uint8_t {
+  fine,    // microseconds to a few milliseconds: sent to a node drawn at random, weighted by speed
+  coarse,  // tens of milliseconds or more (a tile): sent where its predicted completion is earliest
+};
+
 // Process-wide registry of task functions. Registering a name twice is a programming error
 // (NYTR_CHECK). Returns true so that it can initialise a static (see POLATSK_TASK).
-bool register_task(const std::string& name, TaskFn fn);
+bool register_task(const std::string& name, TaskFn fn, Grain grain = Grain::fine);
 // The function registered under `name`; throws nytr::RuntimeError listing the registered names.
 const TaskFn& find_task(const std::string& name);
 bool has_task(const std::string& name);
+Grain task_grain(const std::string& name);  // throws like find_task
 std::vector<std::string> task_names();  // sorted
 
 namespace detail {

@@ -1,0 +1,751 @@
+// Cluster backend: the process that calls run() owns its batch (as a Ray owner does): it places every
+// task on a node or on its own threads, re-issues what a dead or stalled node held, speculatively
+// copies stragglers, and delivers each task's first result only (polatsk/README.md).
+#include "cluster_pool.h"
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <cstring>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <random>
+#include <thread>
+#include <unordered_set>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "placement.h"
+#include "polatsk/interrupt.h"
+#include "protocol.h"
+#include "transport.h"
+
+namespace polatsk {
+namespace {
+
+using net::Clock;
+using wire::Header;
+using wire::Type;
+
+constexpr double kPingEvery = 0.25;     // seconds between pings to each node
+constexpr double kDeadAfter = 2.0;      // a node silent this long is dropped and its tasks re-issued
+constexpr double kMembersEvery = 0.5;   // seconds between membership refreshes
+constexpr double kSeedTimeout = 3.0;    // the first node must answer within this
+constexpr int kFineDepth = 64;          // fine tasks in flight per remote thread (hides the round trip)
+
+double fmt_ms(double s) { return s * 1000.0; }
+
+struct LocalJob {
+  uint64_t batch;
+  TaskId task;
+  const TaskFn* fn;
+  TaskArgs args;
+  std::shared_ptr<std::atomic<bool>> cancel;
+};
+
+struct LocalDone {
+  uint64_t batch;
+  TaskId task;
+  std::vector<uint8_t> bytes;
+  double seconds;
+  std::exception_ptr error;
+  bool cancelled;
+};
+
+struct NodeState {
+  std::string address;  // "local" for this process
+  std::unique_ptr<zmq::socket_t> sock;
+  bool alive = false;   // answered since connecting
+  bool banned = false;  // sent garbage: never used again
+  Clock::time_point heard, connected, pinged;
+  uint32_t threads = 0;
+  double speed = 0;
+  int inflight = 0;
+  std::unordered_set<TaskId> given;  // tasks of the current batch it holds
+  uint64_t results = 0;              // results delivered from it in the current batch
+};
+
+struct Holder {
+  int node;
+  Clock::time_point start;
+};
+
+struct TaskState {
+  bool done = false;
+  int failed_on = -1;  // a node where the task failed: it is run here to tell its fault from the task's
+  std::string failure;
+  std::vector<Holder> holders;
+};
+
+class ClusterPool final : public Pool {
+ public:
+  ClusterPool(const PoolOptions& o)
+      : seed_(net::endpoint(o.cluster, "--cluster")),
+        blobs_(o.blobs ? o.blobs : std::make_shared<BlobStore>()),
+        rng_(std::random_device{}()) {
+    if (!o.keys.empty()) keys_ = net::load_keys(o.keys);
+    if (!keys_.enabled() && !net::is_loopback(seed_))
+      throw nytr::UsageError("--cluster " + o.cluster +
+                             ": without keys (--cluster-keys DIR) the cluster is reachable on loopback only");
+    batch_ = rng_() & 0xffffffff00000000ull;
+    int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    NodeState local;
+    local.address = "local";
+    local.alive = true;
+    local.threads = uint32_t(threads);
+    local.speed = net::calibrate();
+    nodes_.push_back(std::move(local));
+    predictor_.set_speed(0, nodes_[0].speed);
+
+    wake_ = zmq::socket_t(ctx_, zmq::socket_type::pull);
+    wake_endpoint_ = "inproc://polatsk-cluster-wake";
+    wake_.bind(wake_endpoint_);
+    for (int i = 0; i < threads; ++i) workers_.emplace_back([this, i, threads] { work(i, threads); });
+
+    int seed = add_node(seed_);
+    auto start = Clock::now();
+    while (!nodes_[seed].alive && net::seconds_since(start) < kSeedTimeout) {
+      ping(nodes_[seed]);
+      poll(50);
+    }
+    if (!nodes_[seed].alive) {
+      shutdown();
+      throw nytr::RuntimeError("polatsk: no answer from " + seed_ + " within " + std::to_string(int(kSeedTimeout)) +
+                               " s (is a polatsk-node listening there" +
+                               (keys_.enabled() ? ", and does it accept these keys?" : "?") + ")");
+    }
+    ask_members(nodes_[seed]);
+    // Give the member list a moment to arrive, so the first batch sees the whole cluster.
+    auto settle = Clock::now();
+    while (!members_heard_ && net::seconds_since(settle) < 0.5) poll(20);
+    for (int k = 0; k < 5; ++k) poll(10);
+    nytr::log::debug("polatsk: " + describe() + (keys_.enabled() ? ", CURVE" : ", no keys (loopback only)"));
+  }
+
+  ~ClusterPool() override { shutdown(); }
+
+  int worker_count() const override {
+    int n = 0;
+    for (const auto& s : nodes_)
+      if (s.alive && !s.banned) n += int(s.threads);
+    return n;
+  }
+  BlobStore& blobs() override { return *blobs_; }
+  std::string describe() const override {
+    int alive = 0;
+    for (size_t i = 1; i < nodes_.size(); ++i) alive += nodes_[i].alive && !nodes_[i].banned;
+    return "cluster " + seed_ + ", " + std::to_string(alive) + (alive == 1 ? " node" : " nodes") + " + this process, " +
+           std::to_string(worker_count()) + " threads";
+  }
+
+  RunStatus run(std::vector<Task> tasks, ResultFn on_result, nytr::ProgressFn progress) override;
+
+ private:
+  int add_node(const std::string& address) {
+    NodeState s;
+    s.address = address;
+    connect(s);
+    nodes_.push_back(std::move(s));
+    return int(nodes_.size() - 1);
+  }
+
+  void connect(NodeState& s) {
+    s.sock = std::make_unique<zmq::socket_t>(ctx_, zmq::socket_type::dealer);
+    s.sock->set(zmq::sockopt::linger, 0);
+    s.sock->set(zmq::sockopt::sndhwm, 200000);
+    s.sock->set(zmq::sockopt::rcvhwm, 200000);
+    s.sock->set(zmq::sockopt::immediate, 1);
+    net::secure_client(*s.sock, keys_);
+    s.sock->connect(s.address);
+    s.connected = s.heard = Clock::now();
+    s.alive = false;
+  }
+
+  void ping(NodeState& s) {
+    if (!s.sock || s.banned) return;
+    Header h{Type::ping};
+    h.a = ++ping_seq_;
+    counters_.bytes_out += net::send(*s.sock, "", h);
+    s.pinged = Clock::now();
+  }
+
+  void ask_members(NodeState& s) {
+    if (s.sock) counters_.bytes_out += net::send(*s.sock, "", Header{Type::hello});
+  }
+
+  // Drops a node for the rest of the pool's life (garbage) or until it answers again (silence).
+  void drop(int i, const std::string& why, bool ban) {
+    NodeState& s = nodes_[i];
+    if (s.banned) return;
+    nytr::log::warn("polatsk: dropping node " + s.address + ": " + why);
+    ++counters_.dropped_nodes;
+    s.alive = false;
+    s.banned = ban;
+    s.sock.reset();
+    release_all(i);
+    if (!ban) dead_since_[i] = Clock::now();
+  }
+
+  // Every task node i held goes back to the queue unless another copy still runs.
+  void release_all(int i) {
+    NodeState& s = nodes_[i];
+    for (TaskId t : s.given) {
+      if (t >= state_.size()) continue;
+      TaskState& ts = state_[t];
+      std::erase_if(ts.holders, [i](const Holder& h) { return h.node == i; });
+      if (!ts.done && ts.holders.empty()) {
+        pending_.push_front(t);
+        ++counters_.reissued;
+      }
+    }
+    s.given.clear();
+    s.inflight = 0;
+  }
+
+  void poll(int timeout_ms) {
+    std::vector<zmq::pollitem_t> items{{wake_.handle(), 0, ZMQ_POLLIN, 0}};
+    std::vector<int> which{-1};
+    for (size_t i = 1; i < nodes_.size(); ++i)
+      if (nodes_[i].sock && !nodes_[i].banned) {
+        items.push_back({nodes_[i].sock->handle(), 0, ZMQ_POLLIN, 0});
+        which.push_back(int(i));
+      }
+    zmq::poll(items.data(), items.size(), std::chrono::milliseconds(timeout_ms));
+    if (items[0].revents & ZMQ_POLLIN) drain_local();
+    for (size_t k = 1; k < items.size(); ++k)
+      if (items[k].revents & ZMQ_POLLIN) drain_node(which[k]);
+  }
+
+  void drain_node(int i) {
+    for (int n = 0; n < 4096; ++n) {
+      if (!nodes_[i].sock) return;
+      net::Received r = net::receive(*nodes_[i].sock, false);
+      counters_.bytes_in += r.bytes;
+      if (!r.ok) {
+        if (!r.error.empty()) drop(i, "sent a bad message (" + r.error + ")", true);
+        return;
+      }
+      handle(i, r.message);
+    }
+  }
+
+  void handle(int i, net::Message& m) {
+    NodeState& s = nodes_[i];
+    const Header& h = m.header;
+    s.heard = Clock::now();
+    if (!s.alive) {
+      s.alive = true;
+      dead_since_.erase(i);
+      if (running_) nytr::log::debug("polatsk: node " + s.address + " joined the batch");
+    }
+    switch (h.type) {
+      case Type::pong:
+        s.threads = std::max<uint32_t>(1, std::min<uint32_t>(h.c, 4096));
+        return;
+      case Type::members: return merge_members(i, m);
+      case Type::result:
+      case Type::failure: return on_remote_result(i, m);
+      case Type::blob_get: return serve_blob(i, h);
+      default: return drop(i, "sent an unexpected " + wire::type_name(h.type) + " message", true);
+    }
+  }
+
+  void merge_members(int i, net::Message& m) {
+    if (m.frames.size() != 1) return drop(i, "sent a member list without its frame", true);
+    std::vector<wire::Member> list;
+    try {
+      list = wire::decode_members(m.frame(0));
+    } catch (const nytr::Error& e) {
+      return drop(i, std::string("sent a malformed member list: ") + e.what(), true);
+    }
+    if (list.empty()) return drop(i, "sent an empty member list", true);
+    members_heard_ = true;
+    // The first entry is the node itself: learn the address it is known by in the cluster.
+    if (nodes_[i].address != list[0].address) {
+      bool known = false;
+      for (const auto& s : nodes_) known |= s.address == list[0].address;
+      if (!known) nodes_[i].address = list[0].address;
+    }
+    nodes_[i].threads = std::max<uint32_t>(1, list[0].threads);
+    nodes_[i].speed = list[0].speed;
+    predictor_.set_speed(i, list[0].speed);
+    for (size_t k = 1; k < list.size(); ++k) {
+      const wire::Member& e = list[k];
+      if (e.age > 1.0) continue;
+      int found = -1;
+      for (size_t j = 0; j < nodes_.size(); ++j)
+        if (nodes_[j].address == e.address) found = int(j);
+      if (found < 0) {
+        if (!keys_.enabled() && !net::is_loopback(e.address)) continue;
+        int j = add_node(e.address);
+        nodes_[j].threads = std::max<uint32_t>(1, e.threads);
+        nodes_[j].speed = e.speed;
+        predictor_.set_speed(j, e.speed);
+        ping(nodes_[j]);
+        nytr::log::debug("polatsk: member " + e.address + " learned from " + nodes_[i].address);
+      } else if (!nodes_[found].banned && !nodes_[found].sock) {
+        // Dropped for silence, alive again by the cluster's heartbeats: reconnect.
+        if (net::seconds_since(dead_since_[found]) > kDeadAfter) {
+          connect(nodes_[found]);
+          ping(nodes_[found]);
+        }
+      }
+    }
+  }
+
+  void serve_blob(int i, const Header& h) {
+    BlobId id{h.a};
+    Header c{Type::blob_chunk};
+    c.a = h.a;
+    c.b = h.b;
+    if (!blobs_->contains(id)) {
+      c.c = 1;
+      counters_.bytes_out += net::send(*nodes_[i].sock, "", c);
+      return;
+    }
+    BlobStore::BytesPtr bytes = blobs_->get(id);
+    uint64_t total = bytes->size();
+    if (h.b > total) {
+      c.c = 1;
+      counters_.bytes_out += net::send(*nodes_[i].sock, "", c);
+      return;
+    }
+    size_t n = std::min<uint64_t>(wire::kBlobChunk, total - h.b);
+    uint8_t tot[8];
+    std::memcpy(tot, &total, 8);
+    std::span<const uint8_t> frames[] = {std::span<const uint8_t>(tot, 8),
+                                         std::span<const uint8_t>(bytes->data() + h.b, n)};
+    counters_.bytes_out += net::send(*nodes_[i].sock, "", c, frames);
+  }
+
+  void on_remote_result(int i, net::Message& m) {
+    const Header& h = m.header;
+    if (!running_ || h.a != batch_) {
+      ++counters_.late;  // a result of an earlier batch
+      return;
+    }
+    NodeState& s = nodes_[i];
+    TaskId t = h.b;
+    if (t >= state_.size() || !s.given.count(t))
+      return drop(i, "sent a result for task " + std::to_string(t) + ", which it was not given", true);
+    s.given.erase(t);
+    --s.inflight;
+    TaskState& ts = state_[t];
+    std::erase_if(ts.holders, [i](const Holder& x) { return x.node == i; });
+    if (h.type == Type::failure) {
+      std::string msg = m.frames.empty() ? std::string() : m.frames[0].to_string();
+      if (h.flags == 1) return drop(i, msg, false);  // the node's fault: re-issue elsewhere
+      if (h.flags == 2) {                               // abandoned on cancel
+        if (!ts.done && ts.holders.empty()) pending_.push_front(t);
+        return;
+      }
+      // A task error is deterministic: run the task here; failing here too, it is the task's error
+      // (and that is the one reported), succeeding, the node is at fault.
+      if (!ts.done && ts.failed_on < 0) {
+        ts.failed_on = i;
+        ts.failure = msg;
+        nytr::log::debug("polatsk: task " + std::to_string(t) + " failed on " + s.address + " (" + msg +
+                         "); running it here");
+        local_pending_.push_back(t);
+      }
+      return;
+    }
+    if (m.frames.size() != 1) return drop(i, "sent a result without its frame", true);
+    if (ts.done) {
+      ++counters_.duplicates;
+      return;
+    }
+    predictor_.observe(i, (*tasks_)[t].name, (*tasks_)[t].cost, double(h.c) * 1e-6);
+    auto bytes = m.frame(0);
+    deliver(t, std::vector<uint8_t>(bytes.begin(), bytes.end()));
+    ++s.results;
+  }
+
+  void drain_local() {
+    zmq::message_t m;
+    while (wake_.recv(m, zmq::recv_flags::dontwait)) {
+    }
+    std::vector<LocalDone> done;
+    {
+      std::lock_guard lock(local_mutex_);
+      done.swap(local_done_);
+    }
+    for (auto& d : done) {
+      if (!running_ || d.batch != batch_) continue;  // a copy that outlived its batch
+      NodeState& s = nodes_[0];
+      s.given.erase(d.task);
+      --s.inflight;
+      TaskState& ts = state_[d.task];
+      std::erase_if(ts.holders, [](const Holder& x) { return x.node == 0; });
+      if (d.cancelled) {
+        if (!ts.done && ts.holders.empty()) pending_.push_front(d.task);
+        continue;
+      }
+      if (d.error) {
+        if (!ts.done && !error_) error_ = d.error;
+        continue;
+      }
+      if (ts.done) {
+        ++counters_.duplicates;
+        continue;
+      }
+      if (ts.failed_on > 0)
+        drop(ts.failed_on, "task " + std::to_string(d.task) + " failed there (" + ts.failure + ") but not here", true);
+      predictor_.observe(0, (*tasks_)[d.task].name, (*tasks_)[d.task].cost, d.seconds);
+      deliver(d.task, std::move(d.bytes));
+      ++s.results;
+      ++counters_.local_results;
+    }
+  }
+
+  void deliver(TaskId t, std::vector<uint8_t> bytes) {
+    state_[t].done = true;
+    ++done_;
+    ++counters_.results;
+    if (error_ || stop_) return;
+    try {
+      if (on_result_) on_result_(t, std::move(bytes));
+      long permille = long(done_ * 1000 / state_.size());
+      if (progress_ && (permille != last_permille_ || done_ == state_.size())) {
+        last_permille_ = permille;
+        if (!progress_(double(done_) / double(state_.size()), "tasks")) stop_ = true;
+      }
+    } catch (...) {
+      error_ = std::current_exception();
+    }
+  }
+
+  int credit(int i) const {
+    const NodeState& s = nodes_[i];
+    bool fine = grain_ == Grain::fine;
+    if (i == 0) return int(s.threads) * (fine ? 4 : 1);
+    return int(s.threads) * (fine ? kFineDepth : 1);
+  }
+
+  bool usable(int i) const {
+    const NodeState& s = nodes_[i];
+    return s.alive && !s.banned && (i == 0 || s.sock);
+  }
+
+  void assign(TaskId t, int i) {
+    NodeState& s = nodes_[i];
+    const Task& task = (*tasks_)[t];
+    if (i == 0) {
+      {
+        std::lock_guard lock(local_mutex_);
+        local_queue_.push_back({batch_, t, fns_[t], task.args, cancel_});
+      }
+      local_cv_.notify_one();
+    } else {
+      Header h{Type::task};
+      h.a = batch_;
+      h.b = t;
+      h.c = uint32_t(state_[t].holders.size());
+      std::span<const uint8_t> frames[] = {net::bytes_of(task.name), task.args.bytes()};
+      size_t sent = net::send(*s.sock, "", h, frames);
+      if (sent == 0) {
+        drop(i, "cannot take more messages (not connected)", false);
+        return;
+      }
+      counters_.bytes_out += sent;
+    }
+    ++counters_.sent;
+    s.given.insert(t);
+    ++s.inflight;
+    state_[t].holders.push_back({i, Clock::now()});
+  }
+
+  double predict(int i, TaskId t) const { return predictor_.predict(i, (*tasks_)[t].name, (*tasks_)[t].cost); }
+
+  void dispatch() {
+    while (!local_pending_.empty() && nodes_[0].inflight < credit(0) && !stop_ && !error_) {
+      TaskId t = local_pending_.front();
+      local_pending_.pop_front();
+      if (!state_[t].done) assign(t, 0);
+    }
+    while (!pending_.empty() && !stop_ && !error_) {
+      TaskId t = pending_.front();
+      if (state_[t].done) {
+        pending_.pop_front();
+        continue;
+      }
+      int pick = -1;
+      if (grain_ == Grain::fine) {
+        std::vector<placement::FineCandidate> c;
+        for (size_t i = 0; i < nodes_.size(); ++i) {
+          if (!usable(int(i)) || nodes_[i].inflight >= credit(int(i))) continue;
+          double p = predict(int(i), t);
+          c.push_back({int(i), p > 0 ? nodes_[i].threads / p : nodes_[i].threads * std::max(nodes_[i].speed, 1e-3)});
+        }
+        pick = placement::pick_fine(c, rng_);
+      } else {
+        std::vector<placement::CoarseCandidate> c;
+        for (size_t i = 0; i < nodes_.size(); ++i) {
+          if (!usable(int(i))) continue;
+          const NodeState& s = nodes_[i];
+          double p = predict(int(i), t);
+          int free_slots = int(s.threads) - s.inflight;
+          double free_in = 0;
+          if (free_slots <= 0) {
+            free_in = 1e30;
+            for (TaskId g : s.given)
+              for (const Holder& h : state_[g].holders)
+                if (h.node == int(i)) free_in = std::min(free_in, std::max(0.0, p - net::seconds_since(h.start)));
+            if (free_in > 1e29) free_in = 0;
+          }
+          c.push_back({int(i), std::max(free_slots, 0), int(s.threads), free_in, p});
+        }
+        pick = placement::pick_coarse(c, pending_.size());
+      }
+      if (pick < 0) break;
+      pending_.pop_front();
+      assign(t, pick);
+    }
+  }
+
+  void speculate() {
+    if (!pending_.empty() || stop_ || error_ || done_ == state_.size()) return;
+    for (size_t i = 0; i < nodes_.size(); ++i) {
+      if (!usable(int(i)) || nodes_[i].inflight >= int(nodes_[i].threads)) continue;
+      std::vector<placement::RunningCopy> running;
+      for (size_t j = 0; j < nodes_.size(); ++j) {
+        if (j == i) continue;
+        for (TaskId t : nodes_[j].given) {
+          const TaskState& ts = state_[t];
+          if (ts.done) continue;
+          bool here = false;
+          for (const Holder& h : ts.holders) here |= h.node == int(i);
+          if (here) continue;
+          for (const Holder& h : ts.holders)
+            if (h.node == int(j))
+              running.push_back({t, int(j), net::seconds_since(h.start), predict(int(j), t), int(ts.holders.size())});
+        }
+      }
+      if (running.empty()) continue;
+      int k = placement::pick_speculative(running, predict(int(i), running.front().task));
+      if (k < 0) continue;
+      TaskId t = running[size_t(k)].task;
+      nytr::log::debug("polatsk: speculative copy of task " + std::to_string(t) + " on " + nodes_[i].address +
+                       " (running " + std::to_string(fmt_ms(running[size_t(k)].elapsed)).substr(0, 6) + " ms on " +
+                       nodes_[running[size_t(k)].node].address + ")");
+      ++counters_.speculative;
+      assign(t, int(i));
+    }
+  }
+
+  void housekeeping() {
+    auto now = Clock::now();
+    for (size_t i = 1; i < nodes_.size(); ++i) {
+      NodeState& s = nodes_[i];
+      if (s.banned || !s.sock) continue;
+      if (std::chrono::duration<double>(now - s.pinged).count() > kPingEvery) ping(s);
+      double silent = std::chrono::duration<double>(now - s.heard).count();
+      if (s.alive && silent > kDeadAfter)
+        drop(int(i), "no answer for " + std::to_string(silent).substr(0, 4) + " s", false);
+      else if (!s.alive && silent > 4 * kDeadAfter) {
+        s.sock.reset();  // never answered: stop trying until the cluster reports it again
+        dead_since_[int(i)] = now;
+      }
+    }
+    if (std::chrono::duration<double>(now - members_asked_).count() > kMembersEvery) {
+      members_asked_ = now;
+      std::vector<int> alive;
+      for (size_t i = 1; i < nodes_.size(); ++i)
+        if (usable(int(i))) alive.push_back(int(i));
+      if (!alive.empty()) ask_members(nodes_[size_t(alive[rng_() % alive.size()])]);
+    }
+  }
+
+  void work(int index, int threads) {
+    zmq::socket_t wake(ctx_, zmq::socket_type::push);
+    wake.set(zmq::sockopt::linger, 0);
+    wake.connect(wake_endpoint_);
+    for (;;) {
+      LocalJob j;
+      {
+        std::unique_lock lock(local_mutex_);
+        local_cv_.wait(lock, [&] { return closing_ || !local_queue_.empty(); });
+        if (closing_) return;
+        j = std::move(local_queue_.front());
+        local_queue_.pop_front();
+        ++local_running_;
+      }
+      LocalDone d{j.batch, j.task, {}, 0, nullptr, false};
+      auto start = Clock::now();
+      try {
+        if (j.cancel->load()) throw Cancelled();
+        TaskContext ctx(j.task, index, threads, *blobs_, *j.cancel);
+        d.bytes = (*j.fn)(ctx, j.args);
+      } catch (const Cancelled&) {
+        d.cancelled = true;
+      } catch (...) {
+        d.error = std::current_exception();
+      }
+      d.seconds = net::seconds_since(start);
+      {
+        std::lock_guard lock(local_mutex_);
+        local_done_.push_back(std::move(d));
+        --local_running_;
+      }
+      local_cv_.notify_all();
+      wake.send(zmq::str_buffer("w"), zmq::send_flags::dontwait);
+    }
+  }
+
+  void shutdown() {
+    {
+      std::lock_guard lock(local_mutex_);
+      closing_ = true;
+      for (auto& j : local_queue_) j.cancel->store(true);
+      local_queue_.clear();
+    }
+    local_cv_.notify_all();
+    for (auto& t : workers_)
+      if (t.joinable()) t.join();
+    workers_.clear();
+  }
+
+  void log_batch(size_t n, double seconds);
+
+  std::string seed_;
+  net::Keys keys_;
+  std::shared_ptr<BlobStore> blobs_;
+  std::mt19937_64 rng_;
+  zmq::context_t ctx_;
+  zmq::socket_t wake_;
+  std::string wake_endpoint_;
+  std::vector<NodeState> nodes_;  // [0] = this process
+  std::map<int, Clock::time_point> dead_since_;
+  placement::Predictor predictor_;
+  uint64_t ping_seq_ = 0;
+  Clock::time_point members_asked_{};
+  bool members_heard_ = false;
+  ClusterCounters counters_;
+
+  // The batch being run.
+  bool running_ = false, stop_ = false;
+  uint64_t batch_ = 0;
+  const std::vector<Task>* tasks_ = nullptr;
+  std::vector<const TaskFn*> fns_;
+  Grain grain_ = Grain::fine;
+  std::vector<TaskState> state_;
+  std::deque<TaskId> pending_, local_pending_;
+  size_t done_ = 0;
+  long last_permille_ = 0;
+  std::exception_ptr error_;
+  ResultFn on_result_;
+  nytr::ProgressFn progress_;
+  std::shared_ptr<std::atomic<bool>> cancel_;
+
+  // Local threads.
+  std::mutex local_mutex_;
+  std::condition_variable local_cv_;
+  std::deque<LocalJob> local_queue_;
+  std::vector<LocalDone> local_done_;
+  int local_running_ = 0;
+  bool closing_ = false;
+  std::vector<std::thread> workers_;
+};
+
+RunStatus ClusterPool::run(std::vector<Task> tasks, ResultFn on_result, nytr::ProgressFn progress) {
+  const size_t n = tasks.size();
+  // Resolve every name first (the same error as the local backend for a typo).
+  fns_.assign(n, nullptr);
+  grain_ = Grain::fine;
+  for (size_t i = 0; i < n; ++i) {
+    fns_[i] = (i > 0 && tasks[i].name == tasks[i - 1].name) ? fns_[i - 1] : &find_task(tasks[i].name);
+    if (i == 0 || tasks[i].name != tasks[i - 1].name)
+      if (task_grain(tasks[i].name) == Grain::coarse) grain_ = Grain::coarse;
+  }
+  if (progress && !progress(0.0, "tasks") && n > 0) return RunStatus::cancelled;
+  if (n == 0) return RunStatus::completed;
+  if (interrupt_requested()) return RunStatus::cancelled;
+
+  auto start = Clock::now();
+  ++batch_;
+  tasks_ = &tasks;
+  state_.assign(n, TaskState{});
+  pending_.clear();
+  local_pending_.clear();
+  for (TaskId t = 0; t < n; ++t) pending_.push_back(t);
+  done_ = 0;
+  last_permille_ = 0;
+  error_ = nullptr;
+  stop_ = false;
+  on_result_ = std::move(on_result);
+  progress_ = std::move(progress);
+  cancel_ = std::make_shared<std::atomic<bool>>(false);
+  counters_ = {};
+  for (auto& s : nodes_) {
+    s.given.clear();
+    s.inflight = 0;
+    s.results = 0;
+  }
+  running_ = true;
+
+  auto last_spec = Clock::now();
+  while (done_ < n && !stop_ && !error_) {
+    if (interrupt_requested()) {
+      stop_ = true;
+      break;
+    }
+    housekeeping();
+    dispatch();
+    if (net::seconds_since(last_spec) > 0.005) {
+      speculate();
+      last_spec = Clock::now();
+    }
+    poll(pending_.empty() ? 5 : 1);
+  }
+
+  // Stop every copy still out: nodes drop the batch's queued tasks, local copies see the flag.
+  cancel_->store(true);
+  for (size_t i = 1; i < nodes_.size(); ++i)
+    if (nodes_[i].sock && !nodes_[i].banned) {
+      Header c{Type::cancel};
+      c.a = batch_;
+      counters_.bytes_out += net::send(*nodes_[i].sock, "", c);
+    }
+  {
+    std::unique_lock lock(local_mutex_);
+    std::erase_if(local_queue_, [&](const LocalJob& j) { return j.batch == batch_; });
+    // A failed batch rethrows once none of its tasks runs here any more (as the local backend).
+    if (error_) local_cv_.wait(lock, [&] { return local_running_ == 0; });
+  }
+  running_ = false;
+  log_batch(n, net::seconds_since(start));
+  tasks_ = nullptr;
+  on_result_ = nullptr;
+  progress_ = nullptr;
+  if (error_) std::rethrow_exception(error_);
+  return done_ == n ? RunStatus::completed : RunStatus::cancelled;
+}
+
+void ClusterPool::log_batch(size_t n, double seconds) {
+  if (nytr::log::level() < nytr::log::Level::verbose) return;
+  const ClusterCounters& c = counters_;
+  std::string policy = grain_ == Grain::fine ? "fine: performance-weighted random node"
+                                             : "coarse: earliest predicted completion";
+  nytr::log::debug("polatsk: batch of " + std::to_string(n) + " tasks (" + policy + ") in " +
+                   std::to_string(seconds).substr(0, 6) + " s; reissued " + std::to_string(c.reissued) +
+                   ", speculative " + std::to_string(c.speculative) + ", duplicates dropped " +
+                   std::to_string(c.duplicates) + ", late dropped " + std::to_string(c.late) + ", nodes dropped " +
+                   std::to_string(c.dropped_nodes) + ", " + std::to_string(c.bytes_out) + " B out, " +
+                   std::to_string(c.bytes_in) + " B in");
+  const std::string& name = n > 0 && tasks_ ? (*tasks_)[0].name : std::string();
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    const NodeState& s = nodes_[i];
+    double p = predictor_.predict(int(i), name, 0);
+    nytr::log::debug("polatsk:   " + s.address + (s.banned ? " (banned)" : s.alive ? "" : " (gone)") + ": " +
+                     std::to_string(s.results) + " results, " + std::to_string(s.threads) + " threads, speed " +
+                     std::to_string(s.speed).substr(0, 6) +
+                     (p >= 0 ? ", learned " + std::to_string(p * 1e3).substr(0, 7) + " ms per unit of " + name : ""));
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<Pool> make_cluster_pool(const PoolOptions& options) { return std::make_unique<ClusterPool>(options); }
+
+}  // namespace polatsk

@@ -1,0 +1,99 @@
+#include "placement.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace polatsk::placement {
+
+void Predictor::observe(int node, const std::string& name, double cost, double seconds) {
+  double units = cost > 0 ? cost : 1.0;
+  double rate = std::max(seconds, 1e-7) / units;
+  auto [it, inserted] = rate_.try_emplace({node, name}, rate);
+  if (!inserted) it->second = (1 - alpha_) * it->second + alpha_ * rate;
+}
+
+double Predictor::predict(int node, const std::string& name, double cost) const {
+  double units = cost > 0 ? cost : 1.0;
+  if (auto it = rate_.find({node, name}); it != rate_.end()) return it->second * units;
+  // Borrow from the learned nodes, scaled by calibrated speed (faster node -> shorter run).
+  auto sp = speed_.find(node);
+  double sum = 0;
+  int n = 0;
+  for (const auto& [key, rate] : rate_) {
+    if (key.second != name) continue;
+    auto other = speed_.find(key.first);
+    double scale =
+        (sp != speed_.end() && other != speed_.end() && sp->second > 0) ? other->second / sp->second : 1.0;
+    sum += rate * scale;
+    ++n;
+  }
+  return n ? sum / n * units : -1.0;
+}
+
+void Predictor::forget(int node) {
+  std::erase_if(rate_, [node](const auto& kv) { return kv.first.first == node; });
+  speed_.erase(node);
+}
+
+int pick_fine(std::span<const FineCandidate> candidates, std::mt19937_64& rng) {
+  if (candidates.empty()) return -1;
+  double total = 0;
+  for (const auto& c : candidates) total += std::max(c.weight, 0.0);
+  if (!(total > 0)) {
+    std::uniform_int_distribution<size_t> any(0, candidates.size() - 1);
+    return candidates[any(rng)].node;
+  }
+  double x = std::uniform_real_distribution<double>(0.0, total)(rng);
+  for (const auto& c : candidates) {
+    double w = std::max(c.weight, 0.0);
+    if (x < w) return c.node;
+    x -= w;
+  }
+  for (auto it = candidates.rbegin(); it != candidates.rend(); ++it)
+    if (it->weight > 0) return it->node;
+  return candidates.back().node;
+}
+
+int pick_coarse(std::span<const CoarseCandidate> candidates, size_t pending) {
+  // A free node with no prediction learns one now.
+  for (const auto& c : candidates)
+    if (c.free_slots > 0 && c.predicted < 0) return c.node;
+  // The best free node: shortest predicted run.
+  int best = -1;
+  double best_run = std::numeric_limits<double>::infinity();
+  for (const auto& c : candidates)
+    if (c.free_slots > 0 && c.predicted < best_run) best = c.node, best_run = c.predicted;
+  if (best < 0) return -1;
+  // When would the rest of the cluster finish this task if it stayed in the queue? The pending
+  // tasks before it are shared by the others at their throughput (slots / run time), then it runs
+  // on the one that frees first.
+  double throughput = 0, soonest = std::numeric_limits<double>::infinity();
+  for (const auto& c : candidates) {
+    if (c.node == best || c.predicted < 0) continue;
+    double run = std::max(c.predicted, 1e-9);
+    throughput += c.slots / run;
+    soonest = std::min(soonest, c.slot_free_in + run);
+  }
+  if (throughput <= 0) return best;  // nobody else: take it
+  double ahead = pending > 0 ? double(pending - 1) : 0.0;
+  double elsewhere = ahead / throughput + soonest;
+  return best_run <= elsewhere ? best : -1;
+}
+
+int pick_speculative(std::span<const RunningCopy> running, double predicted_here, int max_copies, double overrun) {
+  int pick = -1;
+  double latest = -1;  // expected remaining time of the pick's original
+  for (size_t i = 0; i < running.size(); ++i) {
+    const RunningCopy& r = running[i];
+    if (r.copies >= max_copies) continue;
+    bool stalled = r.predicted >= 0 && r.elapsed > overrun * r.predicted + 0.05;
+    double remaining = r.predicted >= 0 ? std::max(r.predicted - r.elapsed, 0.0) : -1;
+    bool faster = predicted_here >= 0 && remaining >= 0 && predicted_here < remaining;
+    if (!stalled && !faster) continue;
+    double key = stalled ? 1e30 + r.elapsed : remaining;
+    if (key > latest) latest = key, pick = int(i);
+  }
+  return pick;
+}
+
+}  // namespace polatsk::placement

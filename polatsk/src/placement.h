@@ -1,0 +1,74 @@
+// Placement policies of the cluster backend (private header; polatsk/README.md, "Placement").
+//
+// Pure functions and a small learner, with no sockets, so they are tested in isolation:
+//   * fine tasks: a node drawn at random, weighted by its measured throughput (the seed's rule);
+//   * coarse tasks: the node whose predicted completion time is earliest, where run times are
+//     learned online per (node, task name) from measured runs;
+//   * speculation: once nothing is pending, a running task whose copy on an idle node would finish
+//     sooner than the original is expected to (or that has overrun its prediction) is run again.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <random>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace polatsk::placement {
+
+// Run-time learner: exponentially weighted mean of seconds per cost unit, per (node, task name).
+// A task of cost 0 counts as one unit.
+class Predictor {
+ public:
+  explicit Predictor(double smoothing = 0.3) : alpha_(smoothing) {}
+  void observe(int node, const std::string& name, double cost, double seconds);
+  // Predicted seconds of a task of `cost` on `node`. Unknown on that node: another node's learned
+  // figure scaled by the ratio of the nodes' calibrated speeds; nothing learned at all: -1.
+  double predict(int node, const std::string& name, double cost) const;
+  bool known(int node, const std::string& name) const { return rate_.count({node, name}) != 0; }
+  void set_speed(int node, double speed) { speed_[node] = speed; }
+  void forget(int node);
+
+ private:
+  double alpha_;
+  std::map<std::pair<int, std::string>, double> rate_;  // seconds per cost unit
+  std::map<int, double> speed_;
+};
+
+struct FineCandidate {
+  int node;
+  double weight;  // throughput: threads / predicted seconds, or threads * calibrated speed
+};
+// A node drawn with probability proportional to weight; -1 when there is no candidate. Candidates
+// with weight <= 0 are drawn only when every weight is <= 0 (then uniformly).
+int pick_fine(std::span<const FineCandidate> candidates, std::mt19937_64& rng);
+
+struct CoarseCandidate {
+  int node;
+  int free_slots;       // threads not busy with (or promised to) a task of this batch
+  int slots;            // threads
+  double slot_free_in;  // seconds until its earliest busy slot frees (0 with free slots)
+  double predicted;     // predicted run time of the task there; < 0 = unknown
+};
+// The node to give the next of `pending` waiting coarse tasks to now, or -1 to keep it waiting
+// (a faster node would finish it sooner even after the tasks queued before it). A node with a free
+// slot and an unknown prediction is chosen first (its run time is learned from it).
+int pick_coarse(std::span<const CoarseCandidate> candidates, size_t pending);
+
+struct RunningCopy {
+  uint64_t task;
+  int node;
+  double elapsed;    // seconds since it started there
+  double predicted;  // its predicted run time there (< 0 unknown)
+  int copies;        // copies of the task running now
+};
+// Among running tasks, the one to copy to an idle node whose predicted run time for it is
+// `predicted_here` (< 0 unknown): the copy must be expected to finish before the original, or the
+// original must have overrun its prediction by `overrun` times (a stalled node). At most
+// `max_copies` copies of a task run at once. Returns the index into `running`, or -1.
+int pick_speculative(std::span<const RunningCopy> running, double predicted_here, int max_copies = 2,
+                     double overrun = 3.0);
+
+}  // namespace polatsk::placement

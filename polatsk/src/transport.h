@@ -1,0 +1,73 @@
+// ZeroMQ plumbing shared by the cluster client and the node (private header): endpoints, CURVE keys,
+// sending and validating protocol messages.
+#pragma once
+
+#include <chrono>
+#include <set>
+#include <span>
+#include <string>
+#include <vector>
+#include <zmq.hpp>
+
+#include "protocol.h"
+
+namespace polatsk::net {
+
+using Clock = std::chrono::steady_clock;
+inline double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// "host:port" (or "tcp://host:port") -> "tcp://host:port"; throws nytr::UsageError naming `flag`.
+std::string endpoint(const std::string& host_port, const std::string& flag);
+// True for 127.0.0.0/8, ::1 and "localhost".
+bool is_loopback(const std::string& tcp_endpoint);
+
+// CURVE keys of a cluster (polatsk/README.md, "Security"). Every member shares the directory made by
+// `polatsk-node --make-keys DIR`: the cluster's server key pair, this member's key pair, and the
+// public keys allowed in (authorized_keys, one Z85 key a line).
+struct Keys {
+  std::string dir;
+  std::string server_public, server_secret, member_public, member_secret;
+  std::set<std::string> authorized;
+  bool enabled() const { return !dir.empty(); }
+};
+// Throws nytr::InputError naming the file (and line) that is missing or malformed.
+Keys load_keys(const std::string& dir);
+// Writes a new key directory; throws nytr::OutputError when it cannot, or when DIR already holds keys.
+void make_keys(const std::string& dir);
+
+void secure_server(zmq::socket_t& s, const Keys& keys);  // no-op without keys
+void secure_client(zmq::socket_t& s, const Keys& keys);
+
+// A received message, header validated against the frames that followed it.
+struct Message {
+  std::string route;  // ROUTER sockets: the sender's routing id; empty on DEALER sockets
+  wire::Header header;
+  std::vector<zmq::message_t> frames;  // the payload frames after the header
+  std::span<const uint8_t> frame(size_t i) const {
+    return {static_cast<const uint8_t*>(frames[i].data()), frames[i].size()};
+  }
+};
+struct Received {
+  bool ok = false;
+  Message message;
+  std::string error;  // why the message was refused
+  size_t bytes = 0;   // bytes received in all frames (wire accounting)
+};
+// Receives one whole multipart message without waiting; `routed` for ROUTER sockets. Returns
+// ok=false with an empty error when nothing was waiting.
+Received receive(zmq::socket_t& s, bool routed);
+
+// Sends header + payload frames (to `route` first on a ROUTER socket) without blocking; returns the
+// bytes sent, or 0 when the socket would block (the peer is gone or its queue is full).
+size_t send(zmq::socket_t& s, const std::string& route, wire::Header h, std::span<const std::span<const uint8_t>> payload);
+inline size_t send(zmq::socket_t& s, const std::string& route, const wire::Header& h) {
+  return send(s, route, h, std::span<const std::span<const uint8_t>>{});
+}
+
+std::span<const uint8_t> bytes_of(const std::string& s);
+
+// Work units per second of one thread (millions of sin() calls per second, measured for 30 ms): the
+// speed a node reports before it has run any task.
+double calibrate();
+
+}  // namespace polatsk::net
