@@ -10,6 +10,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev libassimp-dev libxxhash-dev libgdal-dev gdal-bin
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev python3
+  libzmq3-dev cppzmq-dev libgrpc++-dev protobuf-compiler-grpc protobuf-compiler libprotobuf-dev slurm-wlm munge bc
 )
 if [[ "${1:-}" == "--with-blender" ]]; then packages+=(blender); fi
 missing=()

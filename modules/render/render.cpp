@@ -1,13 +1,13 @@
 #include "render/render.h"
 
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <unistd.h>
 #include <mutex>
 
 #include "core/error.h"
@@ -84,10 +84,14 @@ std::string cluster_world_blob(const world::World& w, const film::FilmLayout& la
   std::vector<std::string> paths;
   scene_files(w.desc.document, w.desc.base_dir, paths);
   for (const auto& path : paths) files[path] = blobs.put(read_file_bytes(path)).hex();
-  nlohmann::json j = {{"document", w.desc.document}, {"file", w.desc.file},
-                      {"base_dir", w.desc.base_dir}, {"width", layout.width},
-                      {"height", layout.height},     {"light_groups", layout.light_groups},
-                      {"effect_channels", layout.effect_channels}, {"files", files}};
+  nlohmann::json j = {{"document", w.desc.document},
+                      {"file", w.desc.file},
+                      {"base_dir", w.desc.base_dir},
+                      {"width", layout.width},
+                      {"height", layout.height},
+                      {"light_groups", layout.light_groups},
+                      {"effect_channels", layout.effect_channels},
+                      {"files", files}};
   return j.dump();
 }
 

@@ -28,11 +28,11 @@ using net::Clock;
 using wire::Header;
 using wire::Type;
 
-constexpr double kPingEvery = 0.25;     // seconds between pings to each node
-constexpr double kDeadAfter = 2.0;      // a node silent this long is dropped and its tasks re-issued
-constexpr double kMembersEvery = 0.5;   // seconds between membership refreshes
-constexpr double kSeedTimeout = 3.0;    // the first node must answer within this
-constexpr int kFineDepth = 64;          // fine tasks in flight per remote thread (hides the round trip)
+constexpr double kPingEvery = 0.25;    // seconds between pings to each node
+constexpr double kDeadAfter = 2.0;     // a node silent this long is dropped and its tasks re-issued
+constexpr double kMembersEvery = 0.5;  // seconds between membership refreshes
+constexpr double kSeedTimeout = 3.0;   // the first node must answer within this
+constexpr int kFineDepth = 64;         // fine tasks in flight per remote thread (hides the round trip)
 
 double fmt_ms(double s) { return s * 1000.0; }
 
@@ -92,7 +92,8 @@ class ClusterPool final : public Pool {
     int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     NodeState local;
     local.address = "local";
-    local.alive = true;
+    local.alive = o.local_work;
+    local_work_ = o.local_work;
     local.threads = uint32_t(threads);
     local.speed = net::calibrate();
     nodes_.push_back(std::move(local));
@@ -101,7 +102,8 @@ class ClusterPool final : public Pool {
     wake_ = zmq::socket_t(ctx_, zmq::socket_type::pull);
     wake_endpoint_ = "inproc://polatsk-cluster-wake";
     wake_.bind(wake_endpoint_);
-    for (int i = 0; i < threads; ++i) workers_.emplace_back([this, i, threads] { work(i, threads); });
+    for (int i = 0; i < (local_work_ ? threads : 0); ++i)
+      workers_.emplace_back([this, i, threads] { work(i, threads); });
 
     int seed = add_node(seed_);
     auto start = Clock::now();
@@ -127,8 +129,8 @@ class ClusterPool final : public Pool {
 
   int worker_count() const override {
     int n = 0;
-    for (const auto& s : nodes_)
-      if (s.alive && !s.banned) n += int(s.threads);
+    for (size_t i = 0; i < nodes_.size(); ++i)
+      if (usable(int(i))) n += int(nodes_[i].threads);
     return n;
   }
   BlobStore& blobs() override { return *blobs_; }
@@ -243,11 +245,15 @@ class ClusterPool final : public Pool {
       case Type::pong:
         s.threads = std::max<uint32_t>(1, std::min<uint32_t>(h.c, 4096));
         return;
-      case Type::members: return merge_members(i, m);
+      case Type::members:
+        return merge_members(i, m);
       case Type::result:
-      case Type::failure: return on_remote_result(i, m);
-      case Type::blob_get: return serve_blob(i, h);
-      default: return drop(i, "sent an unexpected " + wire::type_name(h.type) + " message", true);
+      case Type::failure:
+        return on_remote_result(i, m);
+      case Type::blob_get:
+        return serve_blob(i, h);
+      default:
+        return drop(i, "sent an unexpected " + wire::type_name(h.type) + " message", true);
     }
   }
 
@@ -336,12 +342,19 @@ class ClusterPool final : public Pool {
     if (h.type == Type::failure) {
       std::string msg = m.frames.empty() ? std::string() : m.frames[0].to_string();
       if (h.flags == 1) return drop(i, msg, false);  // the node's fault: re-issue elsewhere
-      if (h.flags == 2) {                               // abandoned on cancel
+      if (h.flags == 2) {                            // abandoned on cancel
         if (!ts.done && ts.holders.empty()) pending_.push_front(t);
         return;
       }
       // A task error is deterministic: run the task here; failing here too, it is the task's error
       // (and that is the one reported), succeeding, the node is at fault.
+      if (!local_work_) {
+        if (!ts.done && !error_) {
+          int code = int(h.c);
+          error_ = std::make_exception_ptr(nytr::Error(nytr::ExitCode(code >= 1 && code <= 4 ? code : 1), msg));
+        }
+        return;
+      }
       if (!ts.done && ts.failed_on < 0) {
         ts.failed_on = i;
         ts.failure = msg;
@@ -464,6 +477,8 @@ class ClusterPool final : public Pool {
       local_pending_.pop_front();
       if (!state_[t].done) assign(t, 0);
     }
+    std::vector<placement::FineCandidate> fine;
+    bool fine_ready = false;
     while (!pending_.empty() && !stop_ && !error_) {
       TaskId t = pending_.front();
       if (state_[t].done) {
@@ -472,13 +487,21 @@ class ClusterPool final : public Pool {
       }
       int pick = -1;
       if (grain_ == Grain::fine) {
-        std::vector<placement::FineCandidate> c;
-        for (size_t i = 0; i < nodes_.size(); ++i) {
-          if (!usable(int(i)) || nodes_[i].inflight >= credit(int(i))) continue;
-          double p = predict(int(i), t);
-          c.push_back({int(i), p > 0 ? nodes_[i].threads / p : nodes_[i].threads * std::max(nodes_[i].speed, 1e-3)});
+        // Weights are figured once per pass (a pass places thousands of tiny tasks); a node leaves the
+        // draw when its pipeline is full.
+        if (!fine_ready) {
+          fine.clear();
+          for (size_t i = 0; i < nodes_.size(); ++i) {
+            if (!usable(int(i)) || nodes_[i].inflight >= credit(int(i))) continue;
+            double p = predict(int(i), t);
+            fine.push_back(
+                {int(i), p > 0 ? nodes_[i].threads / p : nodes_[i].threads * std::max(nodes_[i].speed, 1e-3)});
+          }
+          fine_ready = true;
         }
-        pick = placement::pick_fine(c, rng_);
+        pick = placement::pick_fine(fine, rng_);
+        if (pick >= 0 && nodes_[size_t(pick)].inflight + 1 >= credit(pick))
+          std::erase_if(fine, [pick](const placement::FineCandidate& c) { return c.node == pick; });
       } else {
         std::vector<placement::CoarseCandidate> c;
         for (size_t i = 0; i < nodes_.size(); ++i) {
@@ -583,13 +606,15 @@ class ClusterPool final : public Pool {
         d.error = std::current_exception();
       }
       d.seconds = net::seconds_since(start);
+      bool first;
       {
         std::lock_guard lock(local_mutex_);
+        first = local_done_.empty();  // the scheduler takes them all at once: one wake-up is enough
         local_done_.push_back(std::move(d));
         --local_running_;
       }
       local_cv_.notify_all();
-      wake.send(zmq::str_buffer("w"), zmq::send_flags::dontwait);
+      if (first) wake.send(zmq::str_buffer("w"), zmq::send_flags::dontwait);
     }
   }
 
@@ -621,6 +646,7 @@ class ClusterPool final : public Pool {
   uint64_t ping_seq_ = 0;
   Clock::time_point members_asked_{};
   bool members_heard_ = false;
+  bool local_work_ = true;
   ClusterCounters counters_;
 
   // The batch being run.
@@ -725,8 +751,8 @@ RunStatus ClusterPool::run(std::vector<Task> tasks, ResultFn on_result, nytr::Pr
 void ClusterPool::log_batch(size_t n, double seconds) {
   if (nytr::log::level() < nytr::log::Level::verbose) return;
   const ClusterCounters& c = counters_;
-  std::string policy = grain_ == Grain::fine ? "fine: performance-weighted random node"
-                                             : "coarse: earliest predicted completion";
+  std::string policy =
+      grain_ == Grain::fine ? "fine: performance-weighted random node" : "coarse: earliest predicted completion";
   nytr::log::debug("polatsk: batch of " + std::to_string(n) + " tasks (" + policy + ") in " +
                    std::to_string(seconds).substr(0, 6) + " s; reissued " + std::to_string(c.reissued) +
                    ", speculative " + std::to_string(c.speculative) + ", duplicates dropped " +
@@ -737,8 +763,11 @@ void ClusterPool::log_batch(size_t n, double seconds) {
   for (size_t i = 0; i < nodes_.size(); ++i) {
     const NodeState& s = nodes_[i];
     double p = predictor_.predict(int(i), name, 0);
-    nytr::log::debug("polatsk:   " + s.address + (s.banned ? " (banned)" : s.alive ? "" : " (gone)") + ": " +
-                     std::to_string(s.results) + " results, " + std::to_string(s.threads) + " threads, speed " +
+    nytr::log::debug("polatsk:   " + s.address +
+                     (s.banned  ? " (banned)"
+                      : s.alive ? ""
+                                : " (gone)") +
+                     ": " + std::to_string(s.results) + " results, " + std::to_string(s.threads) + " threads, speed " +
                      std::to_string(s.speed).substr(0, 6) +
                      (p >= 0 ? ", learned " + std::to_string(p * 1e3).substr(0, 7) + " ms per unit of " + name : ""));
   }

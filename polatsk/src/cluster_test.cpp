@@ -159,9 +159,9 @@ TEST(Placement, PredictorLearnsPerNodeAndName) {
 TEST(Placement, CoarseWaitsForAFastNodeNearTheEnd) {
   // Node 0: 4 slots, 1 s per task, all busy, one frees in 0.2 s. Node 1: free, 4 s per task.
   std::vector<placement::CoarseCandidate> c = {{0, 0, 4, 0.2, 1.0}, {1, 1, 1, 0.0, 4.0}};
-  EXPECT_EQ(placement::pick_coarse(c, 1), -1);   // last task: node 0 finishes it at 1.2 s, not 4 s
-  EXPECT_EQ(placement::pick_coarse(c, 40), 1);   // 40 waiting: node 0 needs ~10 s for them, help
-  c[1].predicted = -1;                           // never measured there: learn it
+  EXPECT_EQ(placement::pick_coarse(c, 1), -1);  // last task: node 0 finishes it at 1.2 s, not 4 s
+  EXPECT_EQ(placement::pick_coarse(c, 40), 1);  // 40 waiting: node 0 needs ~10 s for them, help
+  c[1].predicted = -1;                          // never measured there: learn it
   EXPECT_EQ(placement::pick_coarse(c, 1), 1);
   std::vector<placement::CoarseCandidate> both_free = {{0, 2, 2, 0, 3.0}, {1, 1, 1, 0, 1.0}};
   EXPECT_EQ(placement::pick_coarse(both_free, 5), 1);  // shortest predicted run

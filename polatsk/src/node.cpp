@@ -108,7 +108,8 @@ class Node {
         throw nytr::UsageError("--listen " + o.listen +
                                ": without --keys a node listens on loopback only (make keys with --make-keys DIR)");
       for (const auto& s : seeds_)
-        if (!net::is_loopback(s)) throw nytr::UsageError("--join " + o.join + ": without --keys, loopback members only");
+        if (!net::is_loopback(s))
+          throw nytr::UsageError("--join " + o.join + ": without --keys, loopback members only");
     }
     if (o.speed_fraction <= 0 || o.speed_fraction > 1)
       throw nytr::UsageError("--speed must be in (0, 1], got " + std::to_string(o.speed_fraction));
@@ -137,9 +138,9 @@ class Node {
     wake_.bind(wake_endpoint_);
     blobs_.set_fetcher([this](BlobId id) { return fetch(id); });
 
-    nytr::log::info("listening on " + self_ + ", " + std::to_string(threads_) + " threads, speed " +
-                    std::to_string(speed_) + (keys_.enabled() ? ", CURVE keys from " + keys_.dir
-                                                              : ", no keys: loopback only, traffic not encrypted"));
+    nytr::log::info(
+        "listening on " + self_ + ", " + std::to_string(threads_) + " threads, speed " + std::to_string(speed_) +
+        (keys_.enabled() ? ", CURVE keys from " + keys_.dir : ", no keys: loopback only, traffic not encrypted"));
     if (!seeds_.empty()) nytr::log::info("joining through " + seeds_.front());
     for (const auto& s : seeds_) seed_sockets_.push_back(connect(s));
 
@@ -249,8 +250,7 @@ class Node {
 
   void refuse(const std::string& route, const std::string& why) {
     // A sender is identified by its connection; each is reported once.
-    if (refused_.insert(route).second)
-      nytr::log::warn("dropping peer " + hex_route(route).substr(0, 10) + ": " + why);
+    if (refused_.insert(route).second) nytr::log::warn("dropping peer " + hex_route(route).substr(0, 10) + ": " + why);
   }
 
   void drain_router() {
@@ -290,7 +290,8 @@ class Node {
         }
         return;
       }
-      case Type::task: return accept_task(m);
+      case Type::task:
+        return accept_task(m);
       case Type::cancel: {
         std::lock_guard lock(mutex_);
         auto key = std::make_pair(m.route, h.a);
@@ -307,14 +308,17 @@ class Node {
         net::send(router_, m.route, p);
         return;
       }
-      case Type::blob_chunk: return chunk(m);
-      default: return refuse(m.route, "unexpected " + wire::type_name(h.type) + " message");
+      case Type::blob_chunk:
+        return chunk(m);
+      default:
+        return refuse(m.route, "unexpected " + wire::type_name(h.type) + " message");
     }
   }
 
   void accept_task(net::Message& m) {
     const Header& h = m.header;
-    if (m.frames.size() != 2) return refuse(m.route, "task message with " + std::to_string(m.frames.size()) + " frames");
+    if (m.frames.size() != 2)
+      return refuse(m.route, "task message with " + std::to_string(m.frames.size()) + " frames");
     auto name_bytes = m.frame(0);
     if (name_bytes.empty() || name_bytes.size() > wire::kMaxTaskName || m.frames[1].size() > kMaxArgBytes)
       return refuse(m.route, "task name or argument record of impossible size");
@@ -395,13 +399,15 @@ class Node {
         out.bytes.assign(msg.begin(), msg.end());
       }
       tl_route = nullptr;
+      bool first;
       {
         std::lock_guard lock(mutex_);
+        first = outbox_.empty();  // the main loop sends the whole outbox at once
         outbox_.push_back(std::move(out));
         --running_;
         load_.store(int(queue_.size()) + running_);
       }
-      wake.send(zmq::str_buffer("w"), zmq::send_flags::dontwait);
+      if (first) wake.send(zmq::str_buffer("w"), zmq::send_flags::dontwait);
     }
     tl_wake = nullptr;
   }
@@ -532,8 +538,9 @@ class Node {
       key = z85;
       ok = keys_.authorized.count(key) != 0;
     }
-    if (!ok) nytr::log::warn("refused a connection from " + str(3) + ": public key " + (key.empty() ? "missing" : key) +
-                             " is not in " + keys_.dir + "/authorized_keys");
+    if (!ok)
+      nytr::log::warn("refused a connection from " + str(3) + ": public key " + (key.empty() ? "missing" : key) +
+                      " is not in " + keys_.dir + "/authorized_keys");
     std::vector<std::string> rep = {"1.0", str(1), ok ? "200" : "400", ok ? "OK" : "key not authorized", "", ""};
     for (size_t i = 0; i < rep.size(); ++i)
       zap_->send(zmq::buffer(rep[i]), i + 1 < rep.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);

@@ -22,8 +22,7 @@ double Predictor::predict(int node, const std::string& name, double cost) const 
   for (const auto& [key, rate] : rate_) {
     if (key.second != name) continue;
     auto other = speed_.find(key.first);
-    double scale =
-        (sp != speed_.end() && other != speed_.end() && sp->second > 0) ? other->second / sp->second : 1.0;
+    double scale = (sp != speed_.end() && other != speed_.end() && sp->second > 0) ? other->second / sp->second : 1.0;
     sum += rate * scale;
     ++n;
   }

@@ -170,18 +170,30 @@ std::vector<Member> decode_members(std::span<const uint8_t> bytes) {
 
 std::string type_name(Type t) {
   switch (t) {
-    case Type::hello: return "hello";
-    case Type::members: return "members";
-    case Type::gossip: return "gossip";
-    case Type::task: return "task";
-    case Type::result: return "result";
-    case Type::failure: return "failure";
-    case Type::blob_get: return "blob_get";
-    case Type::blob_chunk: return "blob_chunk";
-    case Type::cancel: return "cancel";
-    case Type::ping: return "ping";
-    case Type::pong: return "pong";
-    case Type::status: return "status";
+    case Type::hello:
+      return "hello";
+    case Type::members:
+      return "members";
+    case Type::gossip:
+      return "gossip";
+    case Type::task:
+      return "task";
+    case Type::result:
+      return "result";
+    case Type::failure:
+      return "failure";
+    case Type::blob_get:
+      return "blob_get";
+    case Type::blob_chunk:
+      return "blob_chunk";
+    case Type::cancel:
+      return "cancel";
+    case Type::ping:
+      return "ping";
+    case Type::pong:
+      return "pong";
+    case Type::status:
+      return "status";
   }
   return "?";
 }

@@ -61,10 +61,10 @@ struct Member {
   std::string address;     // "tcp://host:port" as the node listens
   uint64_t heartbeat = 0;  // incremented by the node every gossip round
   uint32_t threads = 0;
-  float speed = 0;      // calibrated work units per second per thread (higher is faster)
-  uint32_t load = 0;    // tasks queued or running
-  uint64_t done = 0;    // tasks run since the node started
-  double age = 0;       // seconds since the sender last saw the heartbeat grow (not on the wire: local)
+  float speed = 0;    // calibrated work units per second per thread (higher is faster)
+  uint32_t load = 0;  // tasks queued or running
+  uint64_t done = 0;  // tasks run since the node started
+  double age = 0;     // seconds since the sender last saw the heartbeat grow (not on the wire: local)
 };
 
 std::vector<uint8_t> encode_members(const std::vector<Member>& members);

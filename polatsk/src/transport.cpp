@@ -154,9 +154,7 @@ size_t send(zmq::socket_t& s, const std::string& route, wire::Header h,
   h.payload = static_cast<uint32_t>(total);
   std::vector<uint8_t> head = wire::encode(h);
   try {
-    if (!route.empty() &&
-        !s.send(zmq::buffer(route), zmq::send_flags::sndmore | zmq::send_flags::dontwait))
-      return 0;
+    if (!route.empty() && !s.send(zmq::buffer(route), zmq::send_flags::sndmore | zmq::send_flags::dontwait)) return 0;
     auto flags = payload.empty() ? zmq::send_flags::dontwait : zmq::send_flags::sndmore | zmq::send_flags::dontwait;
     if (!s.send(zmq::buffer(head), flags)) return 0;
     for (size_t i = 0; i < payload.size(); ++i) {

@@ -59,7 +59,8 @@ Received receive(zmq::socket_t& s, bool routed);
 
 // Sends header + payload frames (to `route` first on a ROUTER socket) without blocking; returns the
 // bytes sent, or 0 when the socket would block (the peer is gone or its queue is full).
-size_t send(zmq::socket_t& s, const std::string& route, wire::Header h, std::span<const std::span<const uint8_t>> payload);
+size_t send(zmq::socket_t& s, const std::string& route, wire::Header h,
+            std::span<const std::span<const uint8_t>> payload);
 inline size_t send(zmq::socket_t& s, const std::string& route, const wire::Header& h) {
   return send(s, route, h, std::span<const std::span<const uint8_t>>{});
 }

@@ -10,3 +10,6 @@ add_executable(rogue-node rogue_node.cpp)
 target_include_directories(rogue-node PRIVATE ${PROJECT_SOURCE_DIR}/polatsk/src)
 target_link_libraries(rogue-node PRIVATE polatsk::polatsk PkgConfig::ZMQ CLI11::CLI11 nytr::warnings)
 set_target_properties(rogue-node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+add_test(NAME cluster.slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(cluster.slurm PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)

@@ -176,11 +176,11 @@ grep -q "refused a connection" "$out/k.log" || fail "the node did not log the re
 grep -q "no keys: loopback only" "$out/a.log" || fail "a node without keys does not say it is loopback only"
 echo "ok: CURVE keys (wrong key refused)"
 
-# 10. Loss, duplication and reordering need network namespaces and tc netem (CAP_NET_ADMIN).
-if ip netns add "polatsk$$" 2>/dev/null; then
-  ip netns del "polatsk$$"
-  if bash "$root/tests/cluster/netem_test.sh" "$root" "$bin"; then echo "ok: netem"; else fail "netem test"; fi
-else
-  echo "skip: netem loss/duplication/reordering test: this machine does not allow network namespaces (needs CAP_NET_ADMIN)"
-fi
+# 10. Loss, duplication and reordering: tc netem in a network namespace (skips itself, exit 77, where
+# the machine has no namespaces or no netem).
+set +e
+bash "$root/tests/cluster/netem_test.sh" "$root" "$bin"
+code=$?
+set -e
+[[ $code -eq 0 || $code -eq 77 ]] || fail "netem test"
 echo "cluster tests ok"

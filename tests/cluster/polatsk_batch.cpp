@@ -22,7 +22,9 @@ int main(int argc, char** argv) {
   nytr::add_common_options(app, common, false);
   std::string cluster, kind = "spin";
   int tasks = 16, batches = 1, micros = 1000, bytes = 8, rounds = 1;
+  bool no_local = false;
   polatsk::add_cluster_options(app, cluster);
+  app.add_flag("--no-local", no_local, "With --cluster: this process runs no task itself (remote calls only)");
   app.add_option("--kind", kind, "sin (fine) or spin (coarse)")->check(CLI::IsMember({"sin", "spin"}));
   app.add_option("--tasks", tasks, "Tasks per batch")->check(CLI::Range(1, 10000000));
   app.add_option("--batches", batches, "Batches run one after the other")->check(CLI::Range(1, 1000000));
@@ -31,7 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("--rounds", rounds, "sin: sin() calls per task")->check(CLI::Range(1, 100000000));
   return nytr::run_tool("polatsk-batch", app, argc, argv, common, [&]() -> int {
     polatsk::register_builtin_tasks();
-    auto pool = polatsk::make_pool({.threads = common.threads, .cluster = cluster});
+    auto pool = polatsk::make_pool({.threads = common.threads, .cluster = cluster, .local_work = !no_local});
     uint64_t digest = 0;
     auto start = std::chrono::steady_clock::now();
     for (int b = 0; b < batches; ++b) {
@@ -42,8 +44,8 @@ int main(int argc, char** argv) {
           list.push_back({"polatsk.sin", polatsk::TaskArgs::of(polatsk::SinArgs{0.001 * i + b, uint32_t(rounds)}), 0});
         else
           list.push_back({"polatsk.spin",
-                          polatsk::TaskArgs::of(polatsk::SpinArgs{uint64_t(i) * 7919 + uint64_t(b), uint32_t(micros),
-                                                                  uint32_t(bytes)}),
+                          polatsk::TaskArgs::of(
+                              polatsk::SpinArgs{uint64_t(i) * 7919 + uint64_t(b), uint32_t(micros), uint32_t(bytes)}),
                           float(micros)});
       }
       std::vector<uint64_t> hashes(size_t(tasks), 0);

@@ -27,10 +27,10 @@ int run_node(const NodeOptions& options);
 struct NodeStatus {
   std::string address;
   unsigned threads = 0;
-  double speed = 0;      // calibrated work units per second per thread
-  unsigned load = 0;     // tasks queued or running
+  double speed = 0;   // calibrated work units per second per thread
+  unsigned load = 0;  // tasks queued or running
   unsigned long long done = 0;
-  double age = 0;        // seconds since the asked node last heard this node's heartbeat grow
+  double age = 0;  // seconds since the asked node last heard this node's heartbeat grow
 };
 // The member list as one node (`address`, "host:port") sees it; the first entry is that node.
 // Throws nytr::RuntimeError when it does not answer within `timeout_seconds`.

@@ -135,7 +135,7 @@ bool register_task(const std::string& name, TaskFn fn, Grain grain = Grain::fine
 const TaskFn& find_task(const std::string& name);
 bool has_task(const std::string& name);
 Grain task_grain(const std::string& name);  // throws like find_task
-std::vector<std::string> task_names();  // sorted
+std::vector<std::string> task_names();      // sorted
 
 namespace detail {
 [[noreturn]] void throw_result_size_mismatch(size_t have, size_t want, bool array);

@@ -1,0 +1,113 @@
+#!/usr/bin/env bash
+# polatsk cluster benchmarks, all on loopback, each figure a ratio against a baseline run in this
+# script (benchmarks/README.md, "polatsk"):
+#   1. the seed's experiment: mean time of a remote sin() call, single-call latency and pipelined
+#      throughput, polatsk vs a plain ZeroMQ REQ/REP loop vs gRPC unary calls (sync and async);
+#   2. bytes on the wire per fine task;
+#   3. tile-render scaling of nytr-render --cluster with 1, 2 and 4 node processes, and with one of
+#      two nodes slowed to a quarter of its speed.
+# Usage: benchmarks/polatsk_bench.sh [BIN_DIR]   (default build/bin). CALLS=N to change the sample.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bin="${1:-$root/build/bin}"
+calls="${CALLS:-5000}"
+pipelined="${PIPELINED:-200000}"
+out="$(mktemp -d)"
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  rm -rf "$out"
+}
+trap cleanup EXIT
+base=$((24000 + ($$ % 500) * 10))
+pin() { if command -v taskset > /dev/null && [[ $(nproc) -gt 1 ]]; then taskset -c "$1" "${@:2}"; else "${@:2}"; fi; }
+field() { awk -v k="$1" '{for (i = 1; i < NF; ++i) if ($i == k) print $(i + 1)}' <<< "$2"; }
+ratio() { echo "scale=2; $1 / $2" | bc; }
+now() { date +%s.%N; }
+
+echo "== 1. remote sin(): $calls single calls, $pipelined pipelined (server pinned to core 1, client to core 0)"
+pin 1 "$bin/polatsk-node" --listen "127.0.0.1:$base" --threads 1 -q &
+pids+=($!)
+pin 1 "$bin/polatsk_rpc_bench" zmq-server $((base + 1)) &
+pids+=($!)
+pin 1 "$bin/polatsk_rpc_bench" grpc-server $((base + 2)) &
+pids+=($!)
+sleep 1
+p_lat="$(pin 0 "$bin/polatsk-batch" --kind sin --tasks 1 --batches "$calls" --no-local --cluster "127.0.0.1:$base")"
+p_thr="$(pin 0 "$bin/polatsk-batch" --kind sin --tasks "$pipelined" --no-local --cluster "127.0.0.1:$base" -v 2> "$out/bytes.log")"
+z_lat="$(pin 0 "$bin/polatsk_rpc_bench" zmq-client $((base + 1)) "$calls")"
+g_lat="$(pin 0 "$bin/polatsk_rpc_bench" grpc-client $((base + 2)) "$calls" 1)"
+g_thr="$(pin 0 "$bin/polatsk_rpc_bench" grpc-client $((base + 2)) "$pipelined" 256)"
+pl=$(field per_task_us "$p_lat") pt=$(field tasks_per_s "$p_thr")
+zl=$(field per_call_us "$z_lat") gl=$(field per_call_us "$g_lat") gt=$(field calls_per_s "$g_thr")
+printf "%-34s %12s %14s\n" "" "latency (us)" "pipelined (/s)"
+printf "%-34s %12.1f %14.0f\n" "polatsk (batch of 1 / of $pipelined)" "$pl" "$pt"
+printf "%-34s %12.1f %14s\n" "ZeroMQ REQ/REP loop" "$zl" "-"
+printf "%-34s %12.1f %14.0f\n" "gRPC unary (sync / async, 256)" "$gl" "$gt"
+echo "polatsk vs gRPC: latency $(ratio "$gl" "$pl")x faster, pipelined $(ratio "$pt" "$gt")x the throughput (goal 1.38x)"
+echo "polatsk vs ZeroMQ REQ/REP: latency $(ratio "$zl" "$pl")x, pipelined $(ratio "$pt" "$(echo "1000000 / $zl" | bc -l)")x"
+
+echo "== 2. bytes on the wire per fine task (ZeroMQ message bytes, TCP/IP headers not counted)"
+bo=$(grep -o "[0-9]* B out" "$out/bytes.log" | tail -1 | awk '{print $1}')
+bi=$(grep -o "[0-9]* B in" "$out/bytes.log" | tail -1 | awk '{print $1}')
+echo "client -> node: $(ratio "$bo" "$pipelined") B per task (32 B header + 11 B name + 16 B argument record)"
+echo "node -> client: $(ratio "$bi" "$pipelined") B per task (32 B header + 8 B result)"
+for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+wait 2>/dev/null || true
+pids=()
+
+echo "== 3. tile-render scaling: nytr-render --cluster, client --threads 1, nodes --threads 1"
+"$bin/nytr-mesh" "$root/pipelines/scenes/cornell-box/cornell-box.obj" -o "$out/cornell.nyg" -q
+cam=(--camera-pos 278,273,-800 --camera-look 278,273,0 --camera-up 0,1,0 --fov 39.3077 --size 160x120
+  --spp "${SPP:-16}" --tile-size 16 --threads 1 --no-preview -q)
+render() {  # render LABEL [cluster address]: prints the wall time of the whole tool process
+  local t0 t1
+  t0=$(now)
+  if [[ -n "${2:-}" ]]; then
+    "$bin/nytr-render" "$out/cornell.nyg" "${cam[@]}" -o "$out/$1.exr" --cluster "$2"
+  else
+    "$bin/nytr-render" "$out/cornell.nyg" "${cam[@]}" -o "$out/$1.exr"
+  fi
+  t1=$(now)
+  echo "$t1 - $t0" | bc
+}
+start_nodes() {  # start_nodes N [speed of the last]
+  local n="$1" last="${2:-1}"
+  for i in $(seq 1 "$n"); do
+    local speed=1 join=()
+    [[ $i -eq $n ]] && speed="$last"
+    [[ $i -gt 1 ]] && join=(--join "127.0.0.1:$((base + 10))")
+    pin $(((i) % $(nproc))) "$bin/polatsk-node" --listen "127.0.0.1:$((base + 9 + i))" --threads 1 --speed "$speed" \
+      "${join[@]}" -q &
+    pids+=($!)
+  done
+  sleep 1.5
+}
+stop_nodes() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  pids=()
+  sleep 0.5
+}
+t_local=$(render local)
+printf "%-38s %8.2f s\n" "local, 1 thread (baseline)" "$t_local"
+for n in 1 2 4; do
+  start_nodes "$n"
+  t=$(render "n$n" "127.0.0.1:$((base + 10))")
+  "$bin/nytr-idiff" "$out/n$n.exr" "$out/local.exr" --fail 0 > /dev/null || echo "WARNING: $n-node render differs"
+  printf "%-38s %8.2f s  speed-up %sx\n" "cluster, $n node process(es) + client" "$t" "$(ratio "$t_local" "$t")"
+  stop_nodes
+done
+start_nodes 2 1
+t_two=$(render two "127.0.0.1:$((base + 10))")
+stop_nodes
+start_nodes 2 0.25
+t_slow=$(render slow "127.0.0.1:$((base + 10))")
+stop_nodes
+printf "%-38s %8.2f s\n" "2 nodes + client, all full speed" "$t_two"
+printf "%-38s %8.2f s  (%sx the full-speed makespan)\n" "2 nodes + client, one at 1/4 speed" "$t_slow" "$(ratio "$t_slow" "$t_two")"
+# Capacity 3 -> 2.25 workers: a slow node that only takes its own share stretches the makespan by at
+# most 3 / 2.25 = 1.33x.
+echo "bound if the slow node only costs its own share: 1.33x"
+echo "(machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg))"
