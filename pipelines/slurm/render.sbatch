@@ -25,7 +25,10 @@ if [[ -n "${SLURM_SUBMIT_DIR:-}" && ! -f "$here/../../CMakeLists.txt" ]]; then h
 bin="${NYTR_BIN:-$here/../../build/bin}"
 port="${POLATSK_PORT:-$((7000 + SLURM_JOB_ID % 1000))}"
 ntasks="${SLURM_NTASKS:-1}"
-first="$(scontrol show hostnames "$SLURM_JOB_NODELIST" | head -n 1)"
+first_host="$(scontrol show hostnames "$SLURM_JOB_NODELIST" | head -n 1)"
+# ZeroMQ binds addresses, not host names: use the first address each host resolves to.
+first="$(getent hosts "$first_host" | awk '{print $1; exit}')"
+first="${first:-$first_host}"
 keys="${POLATSK_KEYS:-}"
 made_keys=""
 if [[ -z "$keys" ]]; then
@@ -45,7 +48,8 @@ trap cleanup EXIT
 srun --ntasks="$ntasks" --kill-on-bad-exit=0 bash -c '
   p=$(('"$port"' + SLURM_LOCALID)); join=()
   [[ "$SLURM_PROCID" != 0 ]] && join=(--join "'"$first"':'"$port"'")
-  exec "'"$bin"'/polatsk-node" --listen "$(hostname):$p" --threads "${SLURM_CPUS_PER_TASK:-1}" \
+  me=$(getent hosts "$(hostname)" | awk "{print \$1; exit}"); me=${me:-$(hostname)}
+  exec "'"$bin"'/polatsk-node" --listen "$me:$p" --threads "${SLURM_CPUS_PER_TASK:-1}" \
     --keys "'"$keys"'" "${join[@]}"' &
 step=$!
 

@@ -121,7 +121,18 @@ class ClusterPool final : public Pool {
     // Give the member list a moment to arrive, so the first batch sees the whole cluster.
     auto settle = Clock::now();
     while (!members_heard_ && net::seconds_since(settle) < 0.5) poll(20);
-    for (int k = 0; k < 5; ++k) poll(10);
+    // ... and the members it names a moment to answer (a ping fails until the connection is up).
+    settle = Clock::now();
+    for (;;) {
+      bool all = true;
+      for (size_t i = 1; i < nodes_.size(); ++i)
+        if (nodes_[i].sock && !nodes_[i].alive) {
+          all = false;
+          if (net::seconds_since(nodes_[i].pinged) > 0.02) ping(nodes_[i]);
+        }
+      if (all || net::seconds_since(settle) > 0.5) break;
+      poll(5);
+    }
     nytr::log::debug("polatsk: " + describe() + (keys_.enabled() ? ", CURVE" : ", no keys (loopback only)"));
   }
 

@@ -38,6 +38,13 @@ wait_members() {  # wait_members PORT COUNT [keys args]
   done
   fail "the node on port $1 does not see $2 members"
 }
+wait_member() {  # wait_member PORT MEMBER_PORT: the node on PORT lists 127.0.0.1:MEMBER_PORT
+  for _ in $(seq 1 50); do
+    timeout 10 "$bin/polatsk-node" --status "127.0.0.1:$1" 2>/dev/null | grep -q "127.0.0.1:$2 " && return 0
+    sleep 0.2
+  done
+  fail "the node on port $1 does not list 127.0.0.1:$2"
+}
 batch() { timeout 120 "$bin/polatsk-batch" "$@"; }
 digest() { awk '{print $2}' <<< "$1"; }
 
@@ -73,7 +80,9 @@ sleep 0.6
 kill -9 "$pid_b"
 wait "$bp" || fail "batch failed after kill -9"
 [[ "$(digest "$(cat "$out/r3")")" == "$ref_spin" ]] || fail "digest differs after kill -9"
-grep -q "dropping node tcp://127.0.0.1:$(port 2)" "$out/client3.log" || fail "the killed node was not dropped"
+# Its task is copied by speculation (an overrun) or re-issued when the node is dropped for silence.
+grep -Eq "dropping node tcp://127.0.0.1:$(port 2)|speculative copy of task .* on tcp://127.0.0.1:$(port 2)\)" \
+  "$out/client3.log" || fail "the killed node's task was not recovered"
 echo "ok: kill -9 mid-batch"
 
 # 4. SIGSTOP of a node mid-batch (a stalled PC), resumed after the batch: its late results are dropped.
@@ -120,7 +129,7 @@ for mode in garbage version unasked fail; do
   "$bin/rogue-node" --listen "127.0.0.1:$(port 5)" --join "127.0.0.1:$(port 1)" --mode "$mode" > "$out/rogue.log" 2>&1 &
   rp=$!
   pids+=($rp)
-  wait_members "$(port 1)" 3
+  wait_member "$(port 1)" "$(port 5)"
   r="$(batch "${spin[@]}" --threads 1 --cluster "127.0.0.1:$(port 1)" -v 2> "$out/client7$mode.log")" ||
     fail "batch failed with a rogue member ($mode)"
   [[ "$(digest "$r")" == "$ref_spin" ]] || fail "digest differs with a rogue member ($mode)"
@@ -133,7 +142,10 @@ for mode in garbage version unasked fail; do
   esac
   kill "$rp"
   wait "$rp" 2>/dev/null || true
-  sleep 2.5  # its heartbeat stops: the members forget it
+  for _ in $(seq 1 50); do  # its heartbeat stops: the members forget it
+    timeout 10 "$bin/polatsk-node" --status "127.0.0.1:$(port 1)" | grep -q "127.0.0.1:$(port 5) " || break
+    sleep 0.2
+  done
 done
 echo "ok: rogue members dropped (garbage, old version, unasked result, false failure)"
 

@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
   app.add_option("--rounds", rounds, "sin: sin() calls per task")->check(CLI::Range(1, 100000000));
   return nytr::run_tool("polatsk-batch", app, argc, argv, common, [&]() -> int {
     polatsk::register_builtin_tasks();
-    auto pool = polatsk::make_pool({.threads = common.threads, .cluster = cluster, .local_work = !no_local});
+    auto pool = polatsk::make_pool(
+        {.threads = common.threads, .cluster = cluster, .blobs = nullptr, .keys = {}, .local_work = !no_local});
     uint64_t digest = 0;
     auto start = std::chrono::steady_clock::now();
     for (int b = 0; b < batches; ++b) {

@@ -48,12 +48,13 @@ using ResultFn = std::function<void(TaskId id, std::vector<uint8_t> result)>;
 struct PoolOptions {
   int threads = 0;           // local worker threads; 0 = all the cores this process may use
   std::string cluster = {};  // "" = run locally; "host:port" = any node of a cluster (polatsk-node)
-  std::string keys = {};     // CURVE key directory for the cluster; "" = the one set_cluster_keys gave
-  // Cluster only: false = this process schedules but runs no task itself (benchmarks of remote calls).
-  bool local_work = true;
   // Store shared by the tasks; null = the pool makes its own. Pass one to keep blobs and
   // materialised objects across pools.
   std::shared_ptr<BlobStore> blobs = {};
+  // (Fields below come after the three above, which callers may give by position.)
+  std::string keys = {};  // CURVE key directory for the cluster; "" = the one set_cluster_keys gave
+  // Cluster only: false = this process schedules but runs no task itself (benchmarks of remote calls).
+  bool local_work = true;
 };
 
 class Pool {
