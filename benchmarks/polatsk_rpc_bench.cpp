@@ -33,7 +33,7 @@ void report(long calls, double seconds) {
               calls / seconds);
 }
 
-int zmq_server(const std::string& port) {
+int run_zmq_server(const std::string& port) {
   zmq::context_t ctx;
   zmq::socket_t rep(ctx, zmq::socket_type::rep);
   rep.bind("tcp://127.0.0.1:" + port);
@@ -47,7 +47,7 @@ int zmq_server(const std::string& port) {
   }
 }
 
-int zmq_client(const std::string& port, long calls) {
+int run_zmq_client(const std::string& port, long calls) {
   zmq::context_t ctx;
   zmq::socket_t req(ctx, zmq::socket_type::req);
   req.connect("tcp://127.0.0.1:" + port);
@@ -73,7 +73,7 @@ class SinService final : public polatskbench::Sin::Service {
   }
 };
 
-int grpc_server(const std::string& port) {
+int run_grpc_server(const std::string& port) {
   SinService service;
   grpc::ServerBuilder builder;
   builder.AddListeningPort("127.0.0.1:" + port, grpc::InsecureServerCredentials());
@@ -83,7 +83,7 @@ int grpc_server(const std::string& port) {
   return 0;
 }
 
-int grpc_client(const std::string& port, long calls, int window) {
+int run_grpc_client(const std::string& port, long calls, int window) {
   auto channel = grpc::CreateChannel("127.0.0.1:" + port, grpc::InsecureChannelCredentials());
   auto stub = polatskbench::Sin::NewStub(channel);
   double sum = 0;
@@ -149,10 +149,10 @@ int main(int argc, char** argv) {
   std::string mode = argv[1], port = argv[2];
   long calls = argc > 3 ? std::stol(argv[3]) : 10000;
   int window = argc > 4 ? std::stoi(argv[4]) : 1;
-  if (mode == "zmq-server") return zmq_server(port);
-  if (mode == "zmq-client") return zmq_client(port, calls);
-  if (mode == "grpc-server") return grpc_server(port);
-  if (mode == "grpc-client") return grpc_client(port, calls, window);
+  if (mode == "zmq-server") return run_zmq_server(port);
+  if (mode == "zmq-client") return run_zmq_client(port, calls);
+  if (mode == "grpc-server") return run_grpc_server(port);
+  if (mode == "grpc-client") return run_grpc_client(port, calls, window);
   std::fprintf(stderr, "polatsk_rpc_bench: unknown mode %s\n", mode.c_str());
   return 2;
 }

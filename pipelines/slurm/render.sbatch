@@ -37,9 +37,15 @@ if [[ -z "$keys" ]]; then
   made_keys="$keys"
 fi
 cleanup() {
-  [[ -n "${step:-}" ]] && kill "$step" 2>/dev/null && wait "$step" 2>/dev/null
+  if [[ -n "${step:-}" ]] && kill -0 "$step" 2>/dev/null; then
+    # SIGTERM to the nodes themselves (they stop cleanly, exit 0); srun then ends on its own.
+    scancel --signal=TERM "$SLURM_JOB_ID.0" 2>/dev/null || kill "$step" 2>/dev/null
+    for _ in $(seq 1 50); do kill -0 "$step" 2>/dev/null || break; sleep 0.2; done
+    kill "$step" 2>/dev/null
+    wait "$step" 2>/dev/null
+  fi
   [[ -n "$made_keys" ]] && rm -rf "$made_keys"
-  return 0
+  true
 }
 trap cleanup EXIT
 
@@ -53,12 +59,18 @@ srun --ntasks="$ntasks" --kill-on-bad-exit=0 bash -c '
     --keys "'"$keys"'" "${join[@]}"' &
 step=$!
 
-# Wait (bounded) until the first node sees every member.
-for _ in $(seq 1 150); do
+# Wait (at most 60 s, less if the step dies) until the first node sees every member.
+n=0
+deadline=$((SECONDS + 60))
+while ((SECONDS < deadline)) && kill -0 "$step" 2>/dev/null; do
   n=$("$bin/polatsk-node" --status "$first:$port" --keys "$keys" 2>/dev/null | tail -n +2 | wc -l || true)
   [[ "$n" -ge "$ntasks" ]] && break
   sleep 0.2
 done
+if ! kill -0 "$step" 2>/dev/null; then
+  echo "render.sbatch: the srun step of polatsk-node ended early" >&2
+  exit 1
+fi
 echo "render.sbatch: ${n:-0} of $ntasks nodes up at $first:$port" >&2
 "$bin/polatsk-node" --status "$first:$port" --keys "$keys" >&2 || true
 

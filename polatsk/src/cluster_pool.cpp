@@ -224,7 +224,7 @@ class ClusterPool final : public Pool {
         items.push_back({nodes_[i].sock->handle(), 0, ZMQ_POLLIN, 0});
         which.push_back(int(i));
       }
-    zmq::poll(items.data(), items.size(), std::chrono::milliseconds(timeout_ms));
+    net::poll(items.data(), items.size(), std::chrono::milliseconds(timeout_ms));
     if (items[0].revents & ZMQ_POLLIN) drain_local();
     for (size_t k = 1; k < items.size(); ++k)
       if (items[k].revents & ZMQ_POLLIN) drain_node(which[k]);

@@ -118,6 +118,22 @@ class Node {
     speed_ = net::calibrate() * o.speed_fraction;
   }
 
+  ~Node() { stop_workers(); }
+
+  void stop_workers() {
+    {
+      std::lock_guard lock(mutex_);
+      stopping_ = true;
+      for (auto& j : queue_) j.cancel->store(true);
+      queue_.clear();
+    }
+    cv_.notify_all();
+    fail_fetches("the node is stopping");
+    for (auto& t : workers_)
+      if (t.joinable()) t.join();
+    workers_.clear();
+  }
+
   int run() {
     if (keys_.enabled()) {
       zap_ = std::make_unique<zmq::socket_t>(ctx_, zmq::socket_type::rep);
@@ -152,7 +168,7 @@ class Node {
       std::vector<zmq::pollitem_t> items = {{router_.handle(), 0, ZMQ_POLLIN, 0}, {wake_.handle(), 0, ZMQ_POLLIN, 0}};
       if (zap_) items.push_back({zap_->handle(), 0, ZMQ_POLLIN, 0});
       auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_gossip - Clock::now());
-      zmq::poll(items.data(), items.size(), std::max(std::chrono::milliseconds(0), wait));
+      net::poll(items.data(), items.size(), std::max(std::chrono::milliseconds(0), wait));
       if (items[0].revents & ZMQ_POLLIN) drain_router();
       if (items[1].revents & ZMQ_POLLIN) drain_wake();
       if (zap_ && (items[2].revents & ZMQ_POLLIN)) answer_zap();
@@ -162,15 +178,7 @@ class Node {
       }
     }
     nytr::log::info("stopping (signal " + std::to_string(interrupt_signal()) + ")");
-    {
-      std::lock_guard lock(mutex_);
-      stopping_ = true;
-      for (auto& j : queue_) j.cancel->store(true);
-      queue_.clear();
-    }
-    cv_.notify_all();
-    fail_fetches("the node is stopping");
-    for (auto& t : workers_) t.join();
+    stop_workers();
     return 0;
   }
 
@@ -598,7 +606,7 @@ std::vector<NodeStatus> cluster_status(const std::string& address, const std::st
   while (net::seconds_since(start) < timeout_seconds) {
     if (!sent) sent = net::send(s, "", Header{Type::status}) > 0;
     zmq::pollitem_t item{s.handle(), 0, ZMQ_POLLIN, 0};
-    zmq::poll(&item, 1, std::chrono::milliseconds(50));
+    net::poll(&item, 1, std::chrono::milliseconds(50));
     if (!(item.revents & ZMQ_POLLIN)) continue;
     net::Received r = net::receive(s, false);
     if (!r.ok) throw nytr::RuntimeError("polatsk: " + ep + " answered with a bad message: " + r.error);

@@ -67,6 +67,10 @@ inline size_t send(zmq::socket_t& s, const std::string& route, const wire::Heade
 
 std::span<const uint8_t> bytes_of(const std::string& s);
 
+// zmq::poll that treats a signal (EINTR: SIGINT/SIGTERM while waiting) as "nothing ready"; the
+// caller then sees interrupt_requested().
+int poll(zmq::pollitem_t* items, size_t count, std::chrono::milliseconds timeout);
+
 // Work units per second of one thread (millions of sin() calls per second, measured for 30 ms): the
 // speed a node reports before it has run any task.
 double calibrate();

@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
         next = net::Clock::now() + std::chrono::milliseconds(200);
       }
       zmq::pollitem_t item{router.handle(), 0, ZMQ_POLLIN, 0};
-      zmq::poll(&item, 1, std::chrono::milliseconds(20));
+      net::poll(&item, 1, std::chrono::milliseconds(20));
       for (;;) {
         net::Received r = net::receive(router, true);
         if (!r.ok) break;

@@ -25,7 +25,7 @@ cleanup() {
 }
 trap cleanup EXIT
 host="$(hostname -s)"
-ports=$((30000 + ($$ % 1000) * 4))
+ports=$((30000 + ($$ % 300) * 100))
 
 mungekey -c -k "$dir/munge.key" > /dev/null 2>&1 || skip "mungekey cannot make a key"
 chmod 600 "$dir/munge.key"
@@ -42,7 +42,7 @@ ClusterName=nytrtest
 SlurmctldHost=$host
 SlurmctldPort=$ports
 SlurmdPort=$((ports + 1))
-SrunPortRange=$((ports + 2))-$((ports + 3))
+SrunPortRange=$((ports + 2))-$((ports + 61))
 AuthType=auth/munge
 AuthInfo=socket=$dir/munge.sock
 CredType=cred/munge
