@@ -1,0 +1,114 @@
+// Runs nyi_fuzz's entry point over the committed seed corpus (fuzz_corpus/*.nyi, the seeds the
+// libFuzzer target starts from) and over thousands of mutated and truncated copies of them, so the
+// reader is fuzzed a little on every ctest run even when libFuzzer is not built. A crash, a sanitizer
+// report or any exception other than InputError fails the test.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "core/error.h"
+#include "core/file.h"
+#include "irradiance/nyi.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
+
+using namespace nytr;
+using namespace nytr::irradiance;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path corpus_dir() {
+  const char* src = std::getenv("NYTR_SOURCE_DIR");
+  return fs::path(src ? src : ".") / "formats/irradiance/fuzz_corpus";
+}
+
+// The seeds as the committed corpus holds them (regenerate with NYTR_WRITE_CORPUS=1).
+std::vector<std::vector<uint8_t>> make_seeds() {
+  std::vector<std::vector<uint8_t>> seeds;
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  for (size_t n : {size_t(0), size_t(1), size_t(5)}) {
+    std::vector<Record> records;
+    for (size_t i = 0; i < n; ++i) {
+      Vec3 nn = glm::normalize(Vec3(u(rng), u(rng), 2.f));
+      Record r{};
+      for (int k = 0; k < 3; ++k) {
+        r.p[k] = u(rng);
+        r.n[k] = nn[k];
+        r.E[k] = 0.5f + 0.4f * u(rng);
+        for (int c = 0; c < 3; ++c) {
+          r.rot[c][k] = 0.1f * u(rng);
+          r.trans[c][k] = 0.1f * u(rng);
+        }
+      }
+      r.radius = 0.2f + 0.1f * u(rng);
+      records.push_back(r);
+    }
+    CacheInfo info{"seed.json", "0123456789abcdef", {{"records", n}}, ""};
+    seeds.push_back(encode_cache(records, info));
+  }
+  return seeds;
+}
+
+}  // namespace
+
+TEST(NyiFuzzCorpus, CommittedSeedsOpen) {
+  std::vector<std::vector<uint8_t>> seeds = make_seeds();
+  if (std::getenv("NYTR_WRITE_CORPUS")) {
+    fs::create_directories(corpus_dir());
+    for (size_t i = 0; i < seeds.size(); ++i) {
+      std::ofstream f(corpus_dir() / ("seed" + std::to_string(i) + ".nyi"), std::ios::binary);
+      f.write(reinterpret_cast<const char*>(seeds[i].data()), std::streamsize(seeds[i].size()));
+    }
+  }
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(corpus_dir())) {
+    CacheFile f = CacheFile::open(e.path().string());
+    EXPECT_EQ(f.info().scene, "seed.json");
+    ++n;
+  }
+  EXPECT_GE(n, 3);
+}
+
+TEST(NyiFuzzCorpus, MutatedFilesOpenOrThrowInputError) {
+  std::mt19937 rng(12345);
+  std::vector<std::vector<uint8_t>> seeds;
+  for (const auto& e : fs::directory_iterator(corpus_dir())) seeds.push_back(read_file_bytes(e.path().string()));
+  ASSERT_FALSE(seeds.empty());
+  int total = 0;
+  const uint32_t interesting[] = {0, 1, 0x7fffffff, 0x80000000, 0xffffffff, 64, 0x7fc00000, 0x7f800000, 3};
+  for (const auto& seed : seeds) {
+    for (size_t n = 0; n <= seed.size(); ++n, ++total) EXPECT_NO_THROW(LLVMFuzzerTestOneInput(seed.data(), n));
+    for (int iter = 0; iter < 3000; ++iter, ++total) {
+      std::vector<uint8_t> b = seed;
+      int edits = 1 + int(rng() % 4);
+      for (int e = 0; e < edits && !b.empty(); ++e) {
+        size_t at = rng() % b.size();
+        switch (rng() % 4) {
+          case 0:
+            b[at] ^= uint8_t(1u << (rng() % 8));
+            break;
+          case 1:
+            b[at] = uint8_t(rng());
+            break;
+          case 2: {
+            uint32_t v = interesting[rng() % std::size(interesting)];
+            at &= ~size_t(3);
+            if (at + 4 <= b.size()) std::memcpy(&b[at], &v, 4);
+            break;
+          }
+          case 3:
+            b.resize(rng() % (b.size() + 1));
+            break;
+        }
+      }
+      EXPECT_NO_THROW(LLVMFuzzerTestOneInput(b.data(), b.size()));
+    }
+  }
+  EXPECT_GT(total, 9000);
+}
