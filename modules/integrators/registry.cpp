@@ -1,5 +1,6 @@
 #include "core/error.h"
 #include "integrators/integrator.h"
+#include "integrators/irrcache/irradiance_cache.h"
 #include "integrators/pt/path_tracer.h"
 
 namespace nytr::integrators {
@@ -10,6 +11,11 @@ const std::vector<IntegratorInfo>& integrator_registry() {
        "unidirectional path tracing with next-event estimation, multiple importance sampling of BSDF and "
        "light samples (power heuristic) and Russian roulette",
        [](const world::World& w) { return std::make_unique<PathTracer>(w); }},
+      {"irrcache",
+       "irradiance caching (Ward 1988, gradients of Ward & Heckbert 1992): direct light by light sampling, "
+       "diffuse indirect light from integrator.indirect.file (a .nyi) or baked before the image, glossy and "
+       "specular lobes by recursion",
+       [](const world::World& w) { return std::make_unique<irrcache::IrradianceCacheIntegrator>(w); }},
   };
   return registry;
 }

@@ -1,0 +1,572 @@
+#include "integrators/irrcache/irradiance_cache.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+
+#include "core/error.h"
+#include "core/file.h"
+#include "core/log.h"
+#include "film/film.h"
+#include "geometry/nyg.h"
+#include "heightmap/nyh.h"
+#include "integrators/pt/path_tracer.h"
+#include "polatsk/pool.h"
+#include "sampling/hash.h"
+#include "sampling/sampler.h"
+#include "sampling/warps.h"
+#include "scene/params.h"
+
+namespace nytr::integrators::irrcache {
+
+// ---- Terminal estimators ---------------------------------------------------------------------
+
+Color PathTraceEstimator::incident(const world::World& w, const intersect::Ray& ray, uint32_t query, float* dist,
+                                   uint64_t& rays) const {
+  intersect::Hit hit;
+  ++rays;
+  *dist = w.intersector->intersect(ray, hit) ? hit.t : kInfinity;
+  if (std::isinf(*dist)) return Color(0.f);  // the environment is direct light
+  // Gather rays leave a diffuse bounce: their texture lookups are blurred like the path tracer's.
+  LightEstimate e = estimate_light(w, ray, 0.f, 0.1f, query, samples_);
+  rays += e.rays;
+  return glm::max(e.L - e.emission, Color(0.f));
+}
+
+std::unique_ptr<TerminalEstimator> make_estimator(const CacheSettings& s) {
+  if (s.estimator == "path") return std::make_unique<PathTraceEstimator>(uint32_t(s.estimator_samples));
+  throw UsageError("unknown terminal estimator '" + s.estimator + "'; valid estimators: path");
+}
+
+// ---- Settings --------------------------------------------------------------------------------
+
+nlohmann::json CacheSettings::to_json() const {
+  return {{"accuracy", accuracy},
+          {"theta_samples", theta_samples},
+          {"estimator", estimator},
+          {"estimator_samples", estimator_samples},
+          {"min_spacing_px", min_spacing_px},
+          {"max_spacing_px", max_spacing_px},
+          {"coarse_step_px", coarse_step_px},
+          {"fine_step_px", fine_step_px},
+          {"gradients", gradients}};
+}
+
+CacheSettings parse_cache_settings(const nlohmann::json& block, const std::string& file, const std::string& path) {
+  CacheSettings s;
+  if (block.is_null()) return s;
+  if (!block.is_object()) throw InputError(file, path, "expected an object");
+  scene::Params p(block, file, path);
+  if (p.has("type") && p.get_string("type") != "irradiance_cache")
+    p.fail("type", "the irrcache integrator's indirect module is \"irradiance_cache\"");
+  if (p.has("file")) (void)p.get_string("file");  // read by the integrator
+  s.accuracy = p.get_float("accuracy", s.accuracy, 0.01f, 4.f);
+  s.theta_samples = p.get_int("theta_samples", s.theta_samples, 2, 256);
+  s.estimator = p.get_string("estimator", s.estimator);
+  if (s.estimator != "path") p.fail("estimator", "unknown terminal estimator '" + s.estimator + "' (valid: path)");
+  s.estimator_samples = p.get_int("estimator_samples", s.estimator_samples, 1, 4096);
+  s.min_spacing_px = p.get_float("min_spacing_px", s.min_spacing_px, 0.f, 1e6f);
+  s.max_spacing_px = p.get_float("max_spacing_px", s.max_spacing_px, s.min_spacing_px, 1e6f);
+  s.coarse_step_px = p.get_int("coarse_step_px", s.coarse_step_px, 1, 4096);
+  s.fine_step_px = p.get_int("fine_step_px", s.fine_step_px, 1, s.coarse_step_px);
+  s.gradients = p.get_bool("gradients", s.gradients);
+  p.report_unused();
+  return s;
+}
+
+// ---- One record ------------------------------------------------------------------------------
+
+Record compute_record(const world::World& w, const TerminalEstimator& est, const Vec3& p, const Vec3& n,
+                      float footprint, uint32_t index, const CacheSettings& s, uint64_t& rays) {
+  const int M = s.theta_samples, N = std::max(3, int(std::lround(kPi * float(M))));
+  const Frame frame(n);
+  std::vector<Color> L(size_t(M) * N);
+  std::vector<float> r(size_t(M) * N);
+  std::vector<float> theta(size_t(M) * N);
+  sampling::Sampler sampler(w.desc.seed, uint32_t(M * N));
+  Color sum(0.f);
+  double inv_r_sum = 0.0;
+  for (int j = 0; j < M; ++j)
+    for (int k = 0; k < N; ++k) {
+      const size_t c = size_t(j) * N + k;
+      // Gather rays number their own "pixels" (row -2): independent of camera samples and light queries.
+      sampler.start(IVec2(int(index & 0x7fffffffu), -2), uint32_t(c));
+      const Vec2 u = sampler.get_2d();
+      const float sin2 = (float(j) + u.x) / float(M);  // cosine-weighted strata: equal projected solid angle
+      const float th = std::asin(std::sqrt(sin2)), ph = 2.f * kPi * (float(k) + u.y) / float(N);
+      theta[c] = th;
+      const Vec3 d = frame.to_world(Vec3(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)));
+      const uint32_t query = uint32_t(sampling::hash(uint64_t(index), uint64_t(c)) & 0x7fffffffu);
+      float dist = kInfinity;
+      L[c] = est.incident(w, w.spawn(p, n, d), query, &dist, rays);
+      r[c] = dist;
+      sum += L[c];
+      if (std::isfinite(dist) && dist > 0.f) inv_r_sum += 1.0 / double(dist);
+    }
+  Record rec{};
+  const float cell = kPi / float(M * N);  // projected solid angle of one stratum
+  const Color E = sum * cell;
+  // Gradients in the local frame (z = n). Derivation and references in README.md.
+  Vec3 rot[3] = {Vec3(0.f), Vec3(0.f), Vec3(0.f)}, trans[3] = {Vec3(0.f), Vec3(0.f), Vec3(0.f)};
+  for (int k = 0; k < N; ++k) {
+    const float phc = 2.f * kPi * (float(k) + 0.5f) / float(N), phb = 2.f * kPi * float(k) / float(N);
+    const Vec3 uk(std::cos(phc), std::sin(phc), 0.f), vk(-std::sin(phc), std::cos(phc), 0.f);
+    const Vec3 vb(-std::sin(phb), std::cos(phb), 0.f);
+    const int kp = (k + N - 1) % N;
+    for (int j = 0; j < M; ++j) {
+      const size_t c = size_t(j) * N + k;
+      const float tan_t = std::tan(theta[c]);
+      for (int ch = 0; ch < 3; ++ch) rot[ch] += vk * (cell * tan_t * L[c][ch]);
+      const float s_lo = std::sqrt(float(j) / float(M)), s_hi = std::sqrt(float(j + 1) / float(M));
+      // Across the θ wall below row j (at sin θ⁻ = s_lo): rows j − 1 and j.
+      if (j > 0) {
+        const size_t b = size_t(j - 1) * N + k;
+        const float rm = std::min(r[c], r[b]);
+        if (std::isfinite(rm) && rm > 0.f) {
+          const float cos2 = 1.f - s_lo * s_lo;
+          const float g = (2.f * kPi / float(N)) * s_lo * cos2 / rm;
+          for (int ch = 0; ch < 3; ++ch) trans[ch] += uk * (g * (L[c][ch] - L[b][ch]));
+        }
+      }
+      // Across the φ wall before cell k: cells k − 1 and k of row j.
+      const size_t a = size_t(j) * N + kp;
+      const float rm = std::min(r[c], r[a]);
+      if (std::isfinite(rm) && rm > 0.f) {
+        const float g = (s_hi - s_lo) / rm;
+        for (int ch = 0; ch < 3; ++ch) trans[ch] += vb * (g * (L[c][ch] - L[a][ch]));
+      }
+    }
+  }
+  float R = inv_r_sum > 0.0 ? float(double(M * N) / inv_r_sum) : kInfinity;
+  // The gradient limit: a record does not extrapolate further than its own irradiance's size.
+  Vec3 tl = 0.2126f * trans[0] + 0.7152f * trans[1] + 0.0722f * trans[2];
+  const float gl = glm::length(tl);
+  if (gl > 0.f && luminance(E) > 0.f) R = std::min(R, luminance(E) / gl);
+  R = std::clamp(R, std::max(1e-6f, s.min_spacing_px * footprint), std::max(1e-6f, s.max_spacing_px * footprint));
+  for (int i = 0; i < 3; ++i) {
+    rec.p[i] = p[i];
+    rec.n[i] = n[i];
+    rec.E[i] = std::max(0.f, E[i]);
+  }
+  rec.radius = R;
+  for (int ch = 0; ch < 3; ++ch) {
+    const Vec3 rw = frame.to_world(rot[ch]), tw = frame.to_world(trans[ch]);
+    for (int i = 0; i < 3; ++i) {
+      rec.rot[ch][i] = s.gradients ? rw[i] : 0.f;
+      rec.trans[ch][i] = s.gradients ? tw[i] : 0.f;
+    }
+  }
+  return rec;
+}
+
+// ---- Interpolation ---------------------------------------------------------------------------
+
+float ward_weight(const Record& r, const Vec3& p, const Vec3& n) {
+  const Vec3 d = p - r.position();
+  const Vec3 rn = r.normal();
+  // Ward 1988: a record in front of p (d·(n + n_i)/2 < 0) sees a different part of the scene.
+  if (glm::dot(d, 0.5f * (n + rn)) < -0.05f * r.radius) return 0.f;
+  const float c = glm::dot(n, rn);
+  if (c <= 0.f) return 0.f;
+  const float e = glm::length(d) / r.radius + std::sqrt(std::max(0.f, 1.f - c));
+  return e > 0.f ? 1.f / e : kInfinity;
+}
+
+Color extrapolate(const Record& r, const Vec3& p, const Vec3& n) {
+  const Vec3 axis = glm::cross(r.normal(), n), d = p - r.position();
+  Color E = r.irradiance();
+  for (int c = 0; c < 3; ++c) E[c] += glm::dot(axis, r.rot_gradient(c)) + glm::dot(d, r.trans_gradient(c));
+  return glm::max(E, Color(0.f));
+}
+
+IrradianceCache::IrradianceCache(std::vector<Record> records) : records_(std::move(records)) { build(); }
+
+void IrradianceCache::add(const std::vector<Record>& records) {
+  records_.insert(records_.end(), records.begin(), records.end());
+  build();
+}
+
+// The loose octree of Ward 1988 §3.3: a record sits in the deepest node at least as large as its
+// sphere of influence (radius a·R, with a = 2 so any accuracy up to 2 finds it) that contains its
+// centre; a node's records all lie within its cube grown by half its size on each side.
+void IrradianceCache::build() {
+  nodes_.clear();
+  if (records_.empty()) return;
+  Bounds3 b;
+  for (const Record& r : records_) b.extend(r.position());
+  Node root;
+  root.center = b.center();
+  root.half = 0.5f * max_component(b.extent()) * 1.001f + 1e-6f;
+  nodes_.push_back(root);
+  for (uint32_t i = 0; i < records_.size(); ++i) insert(i);
+}
+
+void IrradianceCache::insert(uint32_t i) {
+  const Vec3 p = records_[i].position();
+  const float influence = 2.f * records_[i].radius;
+  int node = 0;
+  for (int depth = 0; depth < 24; ++depth) {
+    const float child_half = 0.5f * nodes_[size_t(node)].half;
+    if (child_half < influence) break;
+    const Vec3 c = nodes_[size_t(node)].center;
+    const int octant = (p.x > c.x ? 1 : 0) | (p.y > c.y ? 2 : 0) | (p.z > c.z ? 4 : 0);
+    if (nodes_[size_t(node)].child[octant] < 0) {
+      Node ch;
+      ch.half = child_half;
+      ch.center = c + Vec3(octant & 1 ? child_half : -child_half, octant & 2 ? child_half : -child_half,
+                           octant & 4 ? child_half : -child_half);
+      nodes_[size_t(node)].child[octant] = int(nodes_.size());
+      nodes_.push_back(ch);
+    }
+    node = nodes_[size_t(node)].child[octant];
+  }
+  nodes_[size_t(node)].items.push_back(i);
+}
+
+template <class F>
+void IrradianceCache::visit(const Vec3& p, F&& fn) const {
+  if (nodes_.empty()) return;
+  int stack[256];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& nd = nodes_[size_t(stack[--top])];
+    const Vec3 d = glm::abs(p - nd.center);
+    if (max_component(d) > 2.f * nd.half) continue;  // outside the loose cube
+    for (uint32_t i : nd.items) fn(i);
+    for (int c = 0; c < 8; ++c)
+      if (nd.child[c] >= 0 && top < 256) stack[top++] = nd.child[c];
+  }
+}
+
+bool IrradianceCache::interpolate(const Vec3& p, const Vec3& n, float a, bool gradients, Color* E,
+                                  float* weight_sum) const {
+  Color sum(0.f);
+  float wsum = 0.f;
+  const float threshold = 1.f / a;
+  visit(p, [&](uint32_t i) {
+    const Record& r = records_[i];
+    const float wgt = ward_weight(r, p, n);
+    if (!(wgt > threshold)) return;
+    const float wc = std::min(wgt, 1e6f);
+    sum += wc * (gradients ? extrapolate(r, p, n) : r.irradiance());
+    wsum += wc;
+  });
+  if (weight_sum) *weight_sum = wsum;
+  if (!(wsum > 0.f)) return false;
+  *E = sum / wsum;
+  return true;
+}
+
+void IrradianceCache::clamp_neighbours(float a) {
+  bool changed = false;
+  for (uint32_t i = 0; i < records_.size(); ++i) {
+    const Vec3 pi = records_[i].position();
+    visit(pi, [&](uint32_t j) {
+      if (j == i) return;
+      const float d = glm::length(records_[j].position() - pi);
+      if (d > a * (records_[i].radius + records_[j].radius)) return;  // influences do not overlap
+      const float lim = records_[j].radius + d;
+      if (records_[i].radius > lim) {
+        records_[i].radius = lim;
+        changed = true;
+      }
+    });
+  }
+  if (changed) build();
+}
+
+// ---- Baking ----------------------------------------------------------------------------------
+
+namespace {
+
+struct RecordArgs {
+  polatsk::BlobId job;
+  float p[3], n[3];
+  float footprint;
+  uint32_t index;
+};
+static_assert(sizeof(RecordArgs) <= 64);
+
+struct RecordResult {
+  Record record;
+  uint64_t rays;
+};
+
+struct BakeJob {
+  const world::World* world;
+  CacheSettings settings;
+  std::unique_ptr<TerminalEstimator> estimator;
+};
+
+std::vector<uint8_t> record_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
+  RecordArgs a = args.as<RecordArgs>();
+  auto job =
+      ctx.blobs().materialise<BakeJob>(a.job, [](const polatsk::BlobStore::Bytes&) -> std::shared_ptr<const BakeJob> {
+        throw RuntimeError("irrcache.record: the scene is not available in this process");
+      });
+  RecordResult out{};
+  out.record = compute_record(*job->world, *job->estimator, Vec3(a.p[0], a.p[1], a.p[2]), Vec3(a.n[0], a.n[1], a.n[2]),
+                              a.footprint, a.index, job->settings, out.rays);
+  return polatsk::result_of(out);
+}
+
+void register_tasks() {
+  static const bool once = [] {
+    polatsk::register_task("irrcache.record", record_task);
+    return true;
+  }();
+  (void)once;
+}
+
+// The first diffuse hit of the camera ray through pixel centre (x, y): position, normal facing the
+// viewer, the pixel's footprint there. False when the ray escapes or the surface has no diffuse lobe.
+bool camera_point(const world::World& w, float x, float y, Vec3* p, Vec3* n, float* footprint) {
+  intersect::Ray ray = w.camera.generate(Vec2(x, y));
+  intersect::Hit hit;
+  if (!w.intersector->intersect(ray, hit)) return false;
+  world::SurfaceInteraction si = w.interaction(ray, hit);
+  const pbs::CompiledMaterial& mat = *si.material;
+  pbs::ShadingPoint sp;
+  pbs::CompiledMaterial::Registers regs;
+  if (mat.reads_shading_point()) {
+    sp = w.shading_point(si, ray, w.camera.cone_width() + w.camera.cone_spread() * hit.t);
+    mat.eval_textures(sp, regs);
+  }
+  pbs::BSDF bsdf(Frame(si.N), si.Ng);
+  mat.build_bsdf(sp, regs, bsdf);
+  if (!(bsdf.flags() & pbs::kDiffuse)) return false;
+  Vec3 nn = bsdf.frame().n;
+  if (glm::dot(nn, -ray.d) < 0.f) nn = -nn;
+  *p = si.P;
+  *n = nn;
+  *footprint = w.camera.cone_width() + w.camera.cone_spread() * hit.t;
+  return true;
+}
+
+}  // namespace
+
+std::vector<Record> bake(const world::World& w, const CacheSettings& s, int threads, BakeStats* stats,
+                         const ProgressFn& progress) {
+  register_tasks();
+  auto t0 = std::chrono::steady_clock::now();
+  auto pool = polatsk::make_pool({threads, "", nullptr});
+  const std::string identity = "irrcache|" + scene_key(w) + "|" + s.to_json().dump() + "|" + w.desc.document.dump();
+  polatsk::BlobId id = pool->blobs().put(identity.data(), identity.size());
+  auto job = std::make_shared<BakeJob>();
+  job->world = &w;
+  job->settings = s;
+  job->estimator = make_estimator(s);
+  pool->blobs().put_materialised<BakeJob>(id, job);
+
+  IrradianceCache cache;
+  BakeStats st;
+  const int W = w.desc.film.width, H = w.desc.film.height;
+  std::vector<int> steps;
+  for (int step = s.coarse_step_px; step >= s.fine_step_px; step /= 2) steps.push_back(step);
+  if (steps.empty() || steps.back() != s.fine_step_px) steps.push_back(s.fine_step_px);
+  for (size_t pass = 0; pass < steps.size(); ++pass) {
+    const int step = steps[pass];
+    std::vector<polatsk::Task> tasks;
+    for (int y = step / 2; y < H; y += step)
+      for (int x = step / 2; x < W; x += step) {
+        Vec3 p, n;
+        float fp;
+        ++st.candidates;
+        if (!camera_point(w, float(x) + 0.5f, float(y) + 0.5f, &p, &n, &fp)) continue;
+        Color E;
+        if (cache.interpolate(p, n, s.accuracy, false, &E)) continue;
+        RecordArgs a{id, {p.x, p.y, p.z}, {n.x, n.y, n.z}, fp, uint32_t(cache.size() + tasks.size())};
+        tasks.push_back({"irrcache.record", polatsk::TaskArgs::of(a)});
+      }
+    std::vector<Record> fresh(tasks.size());
+    const double base = double(pass) / double(steps.size()), span = 1.0 / double(steps.size());
+    polatsk::RunStatus status = pool->run(
+        std::move(tasks),
+        [&](polatsk::TaskId tid, std::vector<uint8_t> bytes) {
+          RecordResult r = polatsk::result_as<RecordResult>(bytes);
+          fresh[tid] = r.record;
+          st.rays += r.rays;
+        },
+        [&](double f, const std::string&) { return progress ? progress(base + span * f, "records") : true; });
+    if (status == polatsk::RunStatus::cancelled) throw polatsk::Cancelled();
+    cache.add(fresh);  // task order: the same records for any thread count
+    cache.clamp_neighbours(s.accuracy);
+    ++st.passes;
+    log::debug("irradiance cache pass " + std::to_string(pass) + " (step " + std::to_string(step) +
+               " px): " + std::to_string(fresh.size()) + " records, " + std::to_string(cache.size()) + " in all");
+  }
+  st.records = cache.size();
+  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (stats) *stats = st;
+  return cache.records();
+}
+
+std::string scene_key(const world::World& w) {
+  nlohmann::json d = w.desc.document;
+  for (const char* k : {"camera", "film", "integrator", "seed", "outputs"}) d.erase(k);
+  std::string s = d.dump();
+  for (const auto& g : w.geometry_files) s += "|" + g->source_hash();
+  for (const auto& h : w.heightmap_files) s += "|" + h->source_hash();
+  return hash_hex(hash_bytes(s.data(), s.size()));
+}
+
+// ---- The integrator --------------------------------------------------------------------------
+
+namespace {
+
+const nlohmann::json& indirect_block(const world::World& w) {
+  static const nlohmann::json none;
+  const nlohmann::json& d = w.desc.document;
+  auto it = d.find("integrator");
+  if (it == d.end() || !it->is_object()) return none;
+  auto ind = it->find("indirect");
+  return ind == it->end() ? none : *ind;
+}
+
+}  // namespace
+
+IrradianceCacheIntegrator::IrradianceCacheIntegrator(const world::World& w)
+    : settings_(parse_cache_settings(indirect_block(w), w.desc.file, "/integrator/indirect")) {
+  const nlohmann::json& block = indirect_block(w);
+  if (block.is_object() && block.contains("file")) {
+    const std::string path = resolve_path(w.desc.base_dir, block["file"].get<std::string>());
+    irradiance::CacheFile f = irradiance::CacheFile::open(path);
+    f.require_scene(scene_key(w));
+    cache_ = IrradianceCache(std::vector<Record>(f.records(), f.records() + f.size()));
+    log::debug("irradiance cache " + path + ": " + std::to_string(cache_.size()) + " records");
+  } else {
+    BakeStats st;
+    cache_ = IrradianceCache(bake(w, settings_, 0, &st));
+    log::info("irradiance cache baked in the preparation pass: " + std::to_string(st.records) + " records, " +
+              std::to_string(st.seconds) + " s");
+  }
+  fallback_ = make_estimator(settings_);
+}
+
+IrradianceCacheIntegrator::IrradianceCacheIntegrator(const world::World& w, IrradianceCache cache, CacheSettings s)
+    : cache_(std::move(cache)), settings_(std::move(s)), fallback_(make_estimator(settings_)) {
+  (void)w;
+}
+
+void IrradianceCacheIntegrator::render_tile(const world::World& w, const Tile& tile, film::Film& film,
+                                            TileStats& stats) const {
+  sampling::Sampler sampler(w.desc.seed, uint32_t(w.desc.film.spp));
+  std::vector<Color> groups(w.light_group_names.size());
+  constexpr int kSpecularDepth = 16;
+  constexpr uint8_t kNonDiffuse = pbs::kReflection | pbs::kTransmission | pbs::kGlossy | pbs::kSpecular;
+  uint64_t rays = 0;
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (int x = tile.x0; x < tile.x1; ++x)
+      for (uint32_t s = tile.sample_begin; s < tile.sample_end; ++s) {
+        sampler.start(IVec2(x, y), s);
+        intersect::Ray ray = w.camera.generate(Vec2(float(x), float(y)) + sampler.get_pixel_2d());
+        std::fill(groups.begin(), groups.end(), Color(0.f));
+        film::SampleRecord rec;
+        Color L(0.f), emission(0.f), direct(0.f), indirect(0.f);
+        auto add = [&](Color c, int light, Color& part) {
+          if (!is_finite(c)) return;
+          L += c;
+          part += c;
+          if (!groups.empty() && light >= 0) groups[w.lights[size_t(light)].group] += c;
+        };
+        Color beta(1.f);
+        bool through_specular = true;  // emission seen so far only through delta lobes
+        float cone_width = w.camera.cone_width(), cone_spread = w.camera.cone_spread();
+        for (int depth = 0; depth < kSpecularDepth; ++depth) {
+          intersect::Hit hit;
+          ++rays;
+          if (!w.intersector->intersect(ray, hit)) {
+            if (through_specular)
+              for (int li : w.lights.escaped_lights())
+                add(beta * w.lights.escaped_Le(w.lights[size_t(li)], ray.d), li, depth == 0 ? emission : direct);
+            break;
+          }
+          world::SurfaceInteraction si = w.interaction(ray, hit);
+          const Vec3 wo = -ray.d;
+          if (depth == 0) {
+            rec.hit = true;
+            rec.alpha = 1.f;
+            rec.depth = w.camera.depth_of(si.P);
+            rec.P = si.P;
+            rec.N = si.N;
+            rec.object_id = si.object_id;
+            rec.material_id = si.material_id;
+          }
+          const pbs::CompiledMaterial& mat = *si.material;
+          const float footprint = cone_width + cone_spread * hit.t;
+          pbs::ShadingPoint sp;
+          pbs::CompiledMaterial::Registers regs;
+          if (mat.reads_shading_point()) {
+            sp = w.shading_point(si, ray, footprint);
+            mat.eval_textures(sp, regs);
+          }
+          if (si.light >= 0 && through_specular)
+            add(beta * mat.emission(regs, glm::dot(wo, si.Ng) > 0.f), si.light, depth == 0 ? emission : direct);
+          pbs::BSDF bsdf(Frame(si.N), si.Ng);
+          mat.build_bsdf(sp, regs, bsdf);
+          if (depth == 0) rec.albedo = bsdf.albedo();
+          if (bsdf.lobe_count() == 0) break;
+          if (bsdf.has_non_specular()) {
+            // Direct light: one light sample (light sampling alone; emission reached through
+            // diffuse and glossy lobes is counted here and nowhere else).
+            const Vec2 ul = sampler.get_2d();
+            Vec2 u2 = ul;
+            float pmf = 0.f;
+            const int li = w.lights.size() ? w.lights.choose(u2.x, &pmf, &u2.x) : -1;
+            if (li >= 0 && pmf > 0.f) {
+              auto ls = w.lights.sample_Li(w.lights[size_t(li)], si.P, u2);
+              if (ls && ls->pdf > 0.f && !is_black(ls->L)) {
+                Color f = bsdf.f(wo, ls->wi) * std::abs(glm::dot(ls->wi, bsdf.frame().n));
+                ++rays;
+                if (!is_black(f) && !w.intersector->occluded(w.spawn_to(si.P, si.Ng, ls->wi, ls->dist)))
+                  add(beta * f * ls->L / (pmf * ls->pdf), li, direct);
+              }
+            }
+            // Diffuse indirect light from the cache.
+            if (bsdf.flags() & pbs::kDiffuse) {
+              Vec3 n = bsdf.frame().n;
+              if (glm::dot(n, wo) < 0.f) n = -n;
+              const Color fd = bsdf.f_diffuse(wo, n);
+              Color E(0.f);
+              if (!cache_.interpolate(si.P, n, settings_.accuracy, settings_.gradients, &E) &&
+                  !cache_.interpolate(si.P, n, 2.f * settings_.accuracy, settings_.gradients, &E)) {
+                // No record applies (a point the placement passes did not see): one gather ray.
+                const Vec2 ug = sampler.get_2d();
+                const Vec3 d = Frame(n).to_world(sampling::square_to_cosine_hemisphere(ug));
+                const uint32_t q = uint32_t(sampling::hash(uint64_t(x), uint64_t(y), uint64_t(s), 1u) & 0x7fffffffu);
+                float dist;
+                E = kPi * fallback_->incident(w, w.spawn(si.P, si.Ng, d), q, &dist, rays);
+              }
+              add(beta * fd * E, -1, indirect);
+            }
+          } else {
+            (void)sampler.get_2d();
+          }
+          // Glossy and specular lobes by recursion.
+          if (!(bsdf.flags() & (pbs::kGlossy | pbs::kSpecular))) break;
+          const float uc = sampler.get_1d();
+          const Vec2 u = sampler.get_2d();
+          auto bs = bsdf.sample(wo, uc, u, pbs::TransportMode::radiance, kNonDiffuse);
+          if (!bs || is_black(bs->weight)) break;
+          beta *= bs->weight;
+          through_specular = through_specular && bs->is_specular();
+          cone_width = footprint;
+          if (!bs->is_specular()) cone_spread = std::max(cone_spread, 0.1f);
+          ray = w.spawn(si.P, si.Ng, bs->wi);
+          if (max_component(beta) < 1e-4f) break;
+        }
+        rec.L = L;
+        rec.emission = emission;
+        rec.direct = direct;
+        rec.indirect = indirect;
+        rec.light_groups = groups.empty() ? nullptr : groups.data();
+        film.add_sample(x, y, rec);
+        ++stats.camera_samples;
+      }
+  stats.rays += rays;
+}
+
+}  // namespace nytr::integrators::irrcache

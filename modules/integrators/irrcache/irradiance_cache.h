@@ -1,0 +1,150 @@
+// integrators/irrcache/irradiance_cache.h — irradiance caching with gradients (Ward, Rubinstein &
+// Clear 1988; Ward & Heckbert 1992), neighbour clamping and min/max record spacing (Křivánek et al.
+// 2006), records in a loose octree. See modules/integrators/irrcache/README.md.
+//
+// The cache holds *indirect* irradiance: light that reached a record through at least one
+// scattering. Direct light is the direct-lighting module's; the renderer (IrradianceCacheIntegrator)
+// adds f_diffuse × E from the cache for the diffuse part of each hit.
+//
+// A record's hemisphere integral comes from a terminal estimator chosen at run time
+// (TerminalEstimator: path tracing today, a photon-map final gather once photons exist): the cache
+// is written against that interface, not against one algorithm.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/progress.h"
+#include "integrators/integrator.h"
+#include "irradiance/nyi.h"
+#include "world/world.h"
+
+namespace nytr::integrators::irrcache {
+
+using irradiance::Record;
+
+// Radiance arriving at ray.o from -ray.d, less the emission of what the ray hits (so that the
+// integral over the hemisphere is the indirect irradiance), and the hit distance (infinity when the
+// ray escapes). `query` numbers the estimate (a pure function of (scene seed, query)).
+class TerminalEstimator {
+ public:
+  virtual ~TerminalEstimator() = default;
+  virtual Color incident(const world::World& w, const intersect::Ray& ray, uint32_t query, float* dist,
+                         uint64_t& rays) const = 0;
+  virtual std::string name() const = 0;
+};
+
+// Path tracing from the gather ray's hit (integrators::estimate_light), `samples` paths per ray.
+class PathTraceEstimator : public TerminalEstimator {
+ public:
+  explicit PathTraceEstimator(uint32_t samples = 1) : samples_(samples) {}
+  Color incident(const world::World& w, const intersect::Ray& ray, uint32_t query, float* dist,
+                 uint64_t& rays) const override;
+  std::string name() const override { return "path"; }
+
+ private:
+  uint32_t samples_;
+};
+
+// Settings of baking and lookup, read from the scene's `integrator.indirect` block (SPEC in
+// README.md) or set by nytr-irradiance's flags.
+struct CacheSettings {
+  float accuracy = 0.25f;       // Ward's a: a record is used within error a (smaller: more records)
+  int theta_samples = 16;       // M, hemisphere strata in θ; N = round(π M) in φ (Ward & Heckbert)
+  int estimator_samples = 1;    // paths per gather ray
+  float min_spacing_px = 1.5f;  // R ≥ this many pixel footprints at the record (Křivánek 2006)
+  float max_spacing_px = 40.f;  // R ≤ this many pixel footprints
+  int coarse_step_px = 32;      // first placement pass: one candidate every 32 pixels
+  int fine_step_px = 2;         // last pass
+  bool gradients = true;        // rotational and translational gradients in the interpolation
+  std::string estimator = "path";
+  nlohmann::json to_json() const;
+};
+// Reads the block (InputError naming the JSON path on a bad value); unknown keys warn.
+CacheSettings parse_cache_settings(const nlohmann::json& block, const std::string& file, const std::string& path);
+
+// One record at (p, n): M × N stratified cosine-weighted gather rays through the estimator; E, the
+// harmonic mean distance and both gradients. `footprint` is a pixel's size at p (world units),
+// `index` numbers the record (its gather rays' queries). R is clamped to the spacing limits and to
+// E / |∇t E| (the gradient limit, Křivánek 2006).
+Record compute_record(const world::World& w, const TerminalEstimator& est, const Vec3& p, const Vec3& n,
+                      float footprint, uint32_t index, const CacheSettings& s, uint64_t& rays);
+
+// The records with a loose octree over them: interpolation with Ward's weights.
+class IrradianceCache {
+ public:
+  IrradianceCache() = default;
+  explicit IrradianceCache(std::vector<Record> records);
+  void add(const std::vector<Record>& records);  // rebuilds the octree
+  const std::vector<Record>& records() const { return records_; }
+  size_t size() const { return records_.size(); }
+
+  // Ward's interpolation at (p, n) with accuracy a: the weighted mean of the records of weight
+  // w > 1/a, each extrapolated by its gradients (when `gradients`). False when no record applies.
+  bool interpolate(const Vec3& p, const Vec3& n, float a, bool gradients, Color* E, float* weight_sum = nullptr) const;
+  // Neighbour clamping (Křivánek 2006, §3.2): R_i ≤ R_j + |p_i − p_j| for every pair of records
+  // whose spheres of influence overlap, applied in index order (deterministic).
+  void clamp_neighbours(float a);
+
+ private:
+  struct Node {
+    Vec3 center{0.f};
+    float half = 0.f;
+    int child[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
+    std::vector<uint32_t> items;
+  };
+  void build();
+  void insert(uint32_t i);
+  template <class F>
+  void visit(const Vec3& p, F&& fn) const;
+  std::vector<Record> records_;
+  std::vector<Node> nodes_;
+};
+
+// Ward's weight of record r at (p, n) (0 when r lies in front of p, Ward 1988's test).
+float ward_weight(const Record& r, const Vec3& p, const Vec3& n);
+// E of record r extrapolated to (p, n) by its gradients (Ward & Heckbert 1992, eq. 3 and 4).
+Color extrapolate(const Record& r, const Vec3& p, const Vec3& n);
+
+struct BakeStats {
+  uint64_t records = 0, rays = 0, candidates = 0;
+  int passes = 0;
+  double seconds = 0;
+};
+
+// The passes of nytr-irradiance: coarse to fine over the camera's view (like POV-Ray's pretrace),
+// each pass's candidates at pixel centres on a grid of step coarse_step_px / 2^k; a candidate whose
+// hit is not yet covered by the records of the earlier passes becomes a record, each one polatsk
+// task ("irrcache.record": position and normal in, record out). Deterministic for any thread count.
+std::vector<Record> bake(const world::World& w, const CacheSettings& s, int threads, BakeStats* stats,
+                         const ProgressFn& progress = {});
+
+// The key of what indirect irradiance depends on: the scene document without camera, film,
+// integrator and seed, and the hashes of the geometry it loads. Records of a cache or photons of a
+// map made for another key are refused (exit 3).
+std::string scene_key(const world::World& w);
+
+// The estimator named in the settings ("path"); UsageError listing the names for another.
+std::unique_ptr<TerminalEstimator> make_estimator(const CacheSettings& s);
+
+// Direct light by light sampling at every non-specular hit, the diffuse part of indirect light from
+// the cache (f_diffuse × E), glossy and specular lobes by recursion (to `specular_depth`). Reads
+// its cache from `integrator.indirect.file` or bakes one when none is given (the preparation pass).
+class IrradianceCacheIntegrator : public Integrator {
+ public:
+  explicit IrradianceCacheIntegrator(const world::World& w);
+  IrradianceCacheIntegrator(const world::World& w, IrradianceCache cache, CacheSettings s);
+  void render_tile(const world::World& w, const Tile& tile, film::Film& film, TileStats& stats) const override;
+  std::string name() const override { return "irrcache"; }
+  const IrradianceCache& cache() const { return cache_; }
+
+ private:
+  IrradianceCache cache_;
+  CacheSettings settings_;
+  std::unique_ptr<TerminalEstimator> fallback_;
+};
+
+}  // namespace nytr::integrators::irrcache

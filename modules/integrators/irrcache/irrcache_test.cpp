@@ -1,0 +1,325 @@
+// Irradiance cache: records against Monte-Carlo, gradients against finite differences, the octree
+// against a linear scan, deterministic baking, and the renderer converging as the cache is refined.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+
+#include "core/error.h"
+#include "film/film.h"
+#include "integrators/irrcache/irradiance_cache.h"
+#include "integrators/pt/path_tracer.h"
+#include "nytr_test.h"
+#include "sampling/warps.h"
+#include "scene/scene.h"
+
+namespace nytr::integrators::irrcache {
+namespace {
+
+using test::ScratchDir;
+
+// A white floor (y = 0, [-2, 2]²) beside a red wall (x = 1, facing -x) under a point light: the
+// floor's indirect irradiance comes mostly from the wall and changes quickly towards it.
+std::unique_ptr<world::World> wall_scene(
+    const ScratchDir& dir, int size = 32,
+    const std::string& light = R"({"type": "point", "position": [0, 1.5, 0], "intensity": [12, 12, 12]})") {
+  geometry::write_geometry(dir / "floor.nyg", test::plane_y(-2, 2, -2, 2, 0, test::lambert_tree(0.7, 0.7, 0.7)));
+  geometry::write_geometry(dir / "wall.nyg", test::plane_y(0, 2, -2, 2, 0, test::lambert_tree(0.8, 0.15, 0.1)));
+  const std::string text = R"({
+    "camera": {"position": [-1.5, 2.5, 0], "look_at": [0.5, 0, 0], "fov": 60},
+    "film": {"width": )" + std::to_string(size) +
+                           R"(, "height": )" + std::to_string(size) + R"(, "spp": 4},
+    "lights": [)" + light + R"(],
+    "objects": [{"geometry": "floor.nyg"},
+                {"geometry": "wall.nyg",
+                 "transform": [{"rotate": {"axis": [0, 0, 1], "angle": 90}}, {"translate": [1, 0, 0]}]}]
+  })";
+  scene::SceneDesc desc =
+      scene::parse_scene(scene::parse_json_text(text, dir / "scene.json"), dir / "scene.json", dir.path());
+  return world::build_world(std::move(desc));
+}
+
+CacheSettings fine_settings() {
+  CacheSettings s;
+  s.theta_samples = 24;
+  s.estimator_samples = 2;
+  s.min_spacing_px = 0.f;
+  s.max_spacing_px = 1e6f;
+  return s;
+}
+
+}  // namespace
+
+TEST(IrradianceCache, RecordIrradianceAgreesWithMonteCarlo) {
+  ScratchDir dir;
+  auto w = wall_scene(dir);
+  PathTraceEstimator est(1);
+  const Vec3 p(0.4f, 0.f, 0.3f), n(0.f, 1.f, 0.f);
+  uint64_t rays = 0;
+  CacheSettings s = fine_settings();
+  // Independent estimates (different record numbers): their spread is the estimator's noise.
+  std::vector<Record> recs;
+  for (uint32_t i = 0; i < 6; ++i) recs.push_back(compute_record(*w, est, p, n, 0.01f, 1000 + i, s, rays));
+  // Plain Monte Carlo: cosine-weighted directions, E = π mean(L).
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  const int kN = 20000;
+  double sum = 0, sum2 = 0;
+  Frame f(n);
+  for (int i = 0; i < kN; ++i) {
+    Vec3 d = f.to_world(sampling::square_to_cosine_hemisphere(Vec2(u(rng), u(rng))));
+    float dist;
+    double v = kPi * luminance(est.incident(*w, w->spawn(p, n, d), uint32_t(5000000 + i), &dist, rays));
+    sum += v;
+    sum2 += v * v;
+  }
+  const double mc = sum / kN, mc_se = std::sqrt((sum2 / kN - mc * mc) / kN);
+  double rm = 0, rm2 = 0;
+  for (const Record& r : recs) {
+    rm += luminance(r.irradiance());
+    rm2 += sqr(luminance(r.irradiance()));
+  }
+  rm /= recs.size();
+  const double rec_se = std::sqrt(std::max(0.0, rm2 / recs.size() - rm * rm) / (recs.size() - 1));
+  ASSERT_GT(mc, 0.05);  // the wall lights the floor
+  EXPECT_NEAR(rm, mc, 4.0 * std::sqrt(mc_se * mc_se + rec_se * rec_se)) << "mc se " << mc_se << " rec se " << rec_se;
+}
+
+TEST(IrradianceCache, TranslationalGradientPredictsNeighbours) {
+  ScratchDir dir;
+  auto w = wall_scene(dir);
+  PathTraceEstimator est(2);
+  CacheSettings s = fine_settings();
+  const Vec3 n(0.f, 1.f, 0.f), p(0.3f, 0.f, 0.2f);
+  uint64_t rays = 0;
+  // The same record number everywhere: common random numbers, so differences are not noise.
+  const Record r0 = compute_record(*w, est, p, n, 0.01f, 7, s, rays);
+  int better = 0, total = 0;
+  for (Vec3 delta : {Vec3(0.08f, 0, 0), Vec3(-0.08f, 0, 0), Vec3(0, 0, 0.08f), Vec3(0.05f, 0, -0.05f)}) {
+    const Record r1 = compute_record(*w, est, p + delta, n, 0.01f, 7, s, rays);
+    const float truth = luminance(r1.irradiance());
+    const float alone = std::abs(luminance(r0.irradiance()) - truth);
+    const float pred = std::abs(luminance(extrapolate(r0, p + delta, n)) - truth);
+    EXPECT_LT(pred, alone) << "delta " << delta.x << "," << delta.z;
+    better += pred < 0.5f * alone;
+    ++total;
+  }
+  EXPECT_GE(better, total - 1);  // most predictions remove at least half of the change
+  // The finite difference towards the wall, against the gradient's x component.
+  const float h = 0.04f;
+  const Record a = compute_record(*w, est, p + Vec3(h, 0, 0), n, 0.01f, 7, s, rays);
+  const Record b = compute_record(*w, est, p - Vec3(h, 0, 0), n, 0.01f, 7, s, rays);
+  const float fd = (luminance(a.irradiance()) - luminance(b.irradiance())) / (2.f * h);
+  const float g = 0.2126f * r0.trans[0][0] + 0.7152f * r0.trans[1][0] + 0.0722f * r0.trans[2][0];
+  EXPECT_GT(fd, 0.f);  // brighter towards the wall
+  EXPECT_NEAR(g, fd, 0.3f * std::abs(fd));
+}
+
+TEST(IrradianceCache, RotationalGradientPredictsTiltedNormals) {
+  ScratchDir dir;
+  auto w = wall_scene(dir);
+  PathTraceEstimator est(2);
+  CacheSettings s = fine_settings();
+  const Vec3 p(0.3f, 0.f, 0.2f), n(0.f, 1.f, 0.f);
+  uint64_t rays = 0;
+  const Record r0 = compute_record(*w, est, p, n, 0.01f, 11, s, rays);
+  for (float deg : {8.f, -8.f}) {
+    const float a = glm::radians(deg);
+    const Vec3 n1(std::sin(a), std::cos(a), 0.f);  // tilted towards (+) or away from (-) the wall
+    const Record r1 = compute_record(*w, est, p, n1, 0.01f, 11, s, rays);
+    const float truth = luminance(r1.irradiance());
+    const float alone = std::abs(luminance(r0.irradiance()) - truth);
+    const float pred = std::abs(luminance(extrapolate(r0, p, n1)) - truth);
+    EXPECT_LT(pred, 0.5f * alone) << deg;
+  }
+}
+
+TEST(IrradianceCache, OctreeLookupEqualsLinearScan) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  std::vector<Record> recs;
+  for (int i = 0; i < 400; ++i) {
+    Record r{};
+    Vec3 n = glm::normalize(Vec3(0.3f * u(rng), 1.f, 0.3f * u(rng)));
+    for (int k = 0; k < 3; ++k) {
+      r.p[k] = 5.f * u(rng);
+      r.n[k] = n[k];
+      r.E[k] = 1.f + 0.5f * u(rng);
+      r.trans[0][k] = 0.1f * u(rng);
+    }
+    r.radius = 0.05f + 0.5f * (u(rng) + 1.f);
+    recs.push_back(r);
+  }
+  IrradianceCache cache(recs);
+  for (int q = 0; q < 300; ++q) {
+    Vec3 p(5.f * u(rng), 5.f * u(rng), 5.f * u(rng)), n = glm::normalize(Vec3(0.2f * u(rng), 1.f, 0.f));
+    for (float a : {0.2f, 0.5f, 1.f}) {
+      Color sum(0.f);
+      float wsum = 0.f;
+      for (const Record& r : recs) {
+        float wgt = ward_weight(r, p, n);
+        if (wgt > 1.f / a) {
+          sum += wgt * extrapolate(r, p, n);
+          wsum += wgt;
+        }
+      }
+      Color E(0.f);
+      float got_w = 0.f;
+      bool found = cache.interpolate(p, n, a, true, &E, &got_w);
+      EXPECT_EQ(found, wsum > 0.f);
+      EXPECT_NEAR(got_w, wsum, 1e-3f * wsum);
+      if (found) {
+        EXPECT_NEAR(E.r, sum.r / wsum, 1e-4f);
+      }
+    }
+  }
+}
+
+TEST(IrradianceCache, WardWeightProperties) {
+  Record r{};
+  r.n[1] = 1.f;
+  r.radius = 1.f;
+  r.E[0] = r.E[1] = r.E[2] = 1.f;
+  EXPECT_TRUE(std::isinf(ward_weight(r, Vec3(0.f), Vec3(0, 1, 0))));
+  EXPECT_NEAR(ward_weight(r, Vec3(0.5f, 0, 0), Vec3(0, 1, 0)), 2.f, 1e-5f);
+  EXPECT_EQ(ward_weight(r, Vec3(0.f), Vec3(0, -1, 0)), 0.f);         // facing away
+  EXPECT_EQ(ward_weight(r, Vec3(0, -0.5f, 0), Vec3(0, 1, 0)), 0.f);  // the record is in front
+  EXPECT_GT(ward_weight(r, Vec3(0.1f, 0, 0), Vec3(0, 1, 0)), ward_weight(r, Vec3(0.2f, 0, 0), Vec3(0, 1, 0)));
+  // Neighbour clamping: a large record beside a small one is limited to R_small + distance.
+  Record big = r, small = r;
+  big.radius = 10.f;
+  small.radius = 0.1f;
+  small.p[0] = 0.5f;
+  IrradianceCache c({big, small});
+  c.clamp_neighbours(0.5f);
+  EXPECT_NEAR(c.records()[0].radius, 0.6f, 1e-5f);
+  EXPECT_NEAR(c.records()[1].radius, 0.1f, 1e-6f);
+}
+
+TEST(IrradianceCache, BakingIsTheSameForAnyThreadCount) {
+  ScratchDir dir;
+  auto w = wall_scene(dir, 24);
+  CacheSettings s;
+  s.theta_samples = 6;
+  s.coarse_step_px = 8;
+  s.fine_step_px = 2;
+  BakeStats a, b;
+  std::vector<Record> one = bake(*w, s, 1, &a), two = bake(*w, s, 2, &b);
+  ASSERT_GT(one.size(), 4u);
+  ASSERT_EQ(one.size(), two.size());
+  EXPECT_EQ(std::memcmp(one.data(), two.data(), one.size() * sizeof(Record)), 0);
+  EXPECT_EQ(a.passes, 3);
+  EXPECT_GT(a.rays, 0u);
+  // Every camera-visible floor point the last pass looked at is covered.
+  IrradianceCache cache(one);
+  int covered = 0, looked = 0;
+  for (int y = 1; y < 24; y += 2)
+    for (int x = 1; x < 24; x += 2) {
+      intersect::Ray ray = w->camera.generate(Vec2(x + 0.5f, y + 0.5f));
+      intersect::Hit hit;
+      if (!w->intersector->intersect(ray, hit)) continue;
+      world::SurfaceInteraction si = w->interaction(ray, hit);
+      Vec3 n = glm::dot(si.N, ray.d) < 0.f ? si.N : -si.N;
+      Color E;
+      ++looked;
+      covered += cache.interpolate(si.P, n, s.accuracy, false, &E);
+    }
+  EXPECT_EQ(covered, looked);
+}
+
+TEST(IrradianceCache, SceneKeyIgnoresTheViewButNotTheScene) {
+  ScratchDir dir;
+  auto w = wall_scene(dir, 16);
+  auto v = wall_scene(dir, 32);  // another film size
+  EXPECT_EQ(scene_key(*w), scene_key(*v));
+  EXPECT_EQ(scene_key(*w).size(), 16u);
+  nlohmann::json doc = w->desc.document;
+  doc["lights"][0]["intensity"] = {1, 1, 1};
+  scene::SceneDesc d2 = scene::parse_scene(doc, dir / "scene.json", dir.path());
+  auto w2 = world::build_world(std::move(d2));
+  EXPECT_NE(scene_key(*w), scene_key(*w2));
+}
+
+TEST(IrradianceCache, SettingsAreCheckedWithTheirJsonPath) {
+  EXPECT_EQ(parse_cache_settings(nullptr, "s.json", "/integrator/indirect").accuracy, CacheSettings().accuracy);
+  CacheSettings s = parse_cache_settings({{"type", "irradiance_cache"}, {"accuracy", 0.1}, {"theta_samples", 8}},
+                                         "s.json", "/integrator/indirect");
+  EXPECT_FLOAT_EQ(s.accuracy, 0.1f);
+  EXPECT_EQ(s.theta_samples, 8);
+  try {
+    parse_cache_settings({{"accuracy", -1}}, "s.json", "/integrator/indirect");
+    ADD_FAILURE();
+  } catch (const nytr::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/integrator/indirect/accuracy"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parse_cache_settings({{"estimator", "magic"}}, "s.json", "/i"), nytr::InputError);
+  EXPECT_THROW(parse_cache_settings({{"type", "path"}}, "s.json", "/i"), nytr::InputError);
+}
+
+// The image converges to the path tracer's as the cache is refined (smaller a, more rays per
+// record). Both render with the same seeds, so the camera rays (pixel positions) and the point
+// light's direct term are the same: the per-pixel difference d = irrcache − pt is the cache's error
+// plus the path tracer's indirect noise. The noise is measured from two seeds (the spread of d) and
+// subtracted: the bias² = mean(d̄²) − mean(s²) must fall, by more than its standard error.
+TEST(IrradianceCache, RenderConvergesAsTheCacheIsRefined) {
+  ScratchDir dir;
+  // A directional light: no 1/r² hot spot on the wall, so the path tracer's noise is well behaved.
+  auto w = wall_scene(dir, 24, R"({"type": "directional", "direction": [0.6, -0.8, 0], "irradiance": [3, 3, 3]})");
+  const int W = 24, H = 24;
+  constexpr uint32_t kSpp = 256;
+  auto render = [&](const Integrator& integ, uint32_t seed) {
+    world::World& mw = const_cast<world::World&>(*w);
+    mw.desc.seed = seed;
+    film::Film f(film::FilmLayout{W, H, w->light_group_names, false});
+    TileStats st;
+    integ.render_tile(*w, Tile{0, 0, W, H, 0, kSpp}, f, st);
+    std::vector<double> px(size_t(W) * H);
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) px[size_t(y) * W + x] = luminance(f.beauty(x, y));
+    return px;
+  };
+  PathTracer pt(*w);
+  const auto pt1 = render(pt, 1), pt2 = render(pt, 2);
+  std::vector<double> bias2, bias2_se;
+  for (auto [a, m] : {std::pair{2.f, 2}, std::pair{0.5f, 6}, std::pair{0.1f, 24}}) {
+    CacheSettings s;
+    s.accuracy = a;
+    s.theta_samples = m;
+    s.coarse_step_px = 8;
+    s.fine_step_px = 1;
+    s.min_spacing_px = 0.f;
+    const_cast<world::World&>(*w).desc.seed = 0;
+    IrradianceCacheIntegrator ic(*w, IrradianceCache(bake(*w, s, 0, nullptr)), s);
+    const auto ic1 = render(ic, 1), ic2 = render(ic, 2);
+    std::vector<double> terms;
+    for (size_t i = 0; i < ic1.size(); ++i) {
+      const double d1 = ic1[i] - pt1[i], d2 = ic2[i] - pt2[i];
+      const double mean = 0.5 * (d1 + d2), half = 0.5 * (d1 - d2);
+      terms.push_back(mean * mean - half * half);  // unbiased for the squared bias of the pixel
+    }
+    double sum = 0, sum2 = 0;
+    for (double t : terms) {
+      sum += t;
+      sum2 += t * t;
+    }
+    const double n = double(terms.size()), mean = sum / n;
+    bias2.push_back(mean);
+    bias2_se.push_back(std::sqrt(std::max(0.0, sum2 / n - mean * mean) / (n - 1)));
+  }
+  auto report = [&] {
+    std::string r;
+    for (size_t i = 0; i < bias2.size(); ++i)
+      r += std::to_string(bias2[i]) + " ± " + std::to_string(bias2_se[i]) + "; ";
+    return r;
+  };
+  // The error falls from the coarsest cache to the next, and from there to the finest...
+  EXPECT_GT(bias2[0] - bias2[1], 3.0 * std::hypot(bias2_se[0], bias2_se[1])) << report();
+  EXPECT_GT(bias2[1] - bias2[2], -3.0 * std::hypot(bias2_se[1], bias2_se[2])) << report();
+  // ... where it is the path tracer's image within its noise.
+  EXPECT_LT(std::abs(bias2[2]), 3.0 * bias2_se[2]) << report();
+  std::printf("bias² by refinement: %s\n", report().c_str());
+}
+
+}  // namespace nytr::integrators::irrcache
