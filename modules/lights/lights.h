@@ -86,6 +86,26 @@ struct LightSample {
   bool delta = false;
 };
 
+// A ray leaving a light (light tracing, bidirectional paths, photon shooting). The flux (W) it
+// carries, before the light-choice probability, is
+//   Le * (n == 0 ? 1 : |dot(n, dir)|) / (pdf_pos * pdf_dir)
+// (for distant lights the cosine with n = dir is 1); its expectation over sample_Le is the light's
+// power (power(), up to the estimates documented there).
+struct EmissionSample {
+  Vec3 p{0.f};          // origin: a point on the light; distant lights (directional, sun, environment,
+                        // sky): a point on the disk of the scene's bounding-sphere radius facing dir,
+                        // one radius before the sphere's centre, so every ray crosses the whole scene
+  Vec3 n{0.f};          // surface normal at p on the emitting side (triangles); distant lights: dir;
+                        // point and spot: zero (no surface)
+  Vec3 dir{0.f};        // unit direction the light travels
+  Color Le{0.f};        // triangle: radiance along dir; point/spot: intensity (W/sr) along dir;
+                        // directional (delta): irradiance; sun with size, environment: radiance
+  float pdf_pos = 0.f;  // density of p w.r.t. area (delta position: 1)
+  float pdf_dir = 0.f;  // density of dir w.r.t. solid angle (delta direction: 1)
+  bool delta_pos = false, delta_dir = false;
+  Vec2 uv{0.f};  // triangles: the surface uv at p (textured emission was evaluated there)
+};
+
 class LightSet {
  public:
   LightSet();
@@ -119,6 +139,23 @@ class LightSet {
   // Radiance of one of those along an escaping direction.
   Color escaped_Le(const Light& light, const Vec3& dir) const;
   float power(const Light& light) const;
+
+  // Emission sampling (lights/emission.cpp). u_pos chooses the point (on the triangle, on the
+  // distant lights' disk), u_dir the direction (triangles: cosine-weighted about the emitting side's
+  // normal, a two-sided triangle choosing its side with u_dir.x, probability 1/2 each; point: uniform
+  // sphere; spot: uniform in the outer cone; sun with size: uniform in its cone; environments as
+  // sample_Li, reversed). nullopt when the sample carries nothing (a degenerate triangle, a spot
+  // with an empty cone, an environment direction of zero density). Choose the light with
+  // choose() / choice_pmf() (by power) first.
+  std::optional<EmissionSample> sample_Le(const Light& light, Vec2 u_pos, Vec2 u_dir) const;
+  // Densities sample_Le would have for an emission from p (surface normal n on the emitting side;
+  // triangles use their own normal and ignore n) along dir. The delta components come back as 1,
+  // as sample_Le reports them, whatever p and dir are; a direction or point sample_Le cannot produce
+  // gives 0.
+  void pdf_Le(const Light& light, const Vec3& p, const Vec3& n, const Vec3& dir, float* pdf_pos, float* pdf_dir) const;
+  // The bounding sphere distant lights are sized by (finalize()).
+  Vec3 scene_center() const { return center_; }
+  float scene_radius() const { return radius_; }
 
  private:
   std::vector<Light> lights_;
