@@ -47,10 +47,14 @@ using ResultFn = std::function<void(TaskId id, std::vector<uint8_t> result)>;
 
 struct PoolOptions {
   int threads = 0;           // local worker threads; 0 = all the cores this process may use
-  std::string cluster = {};  // "" = run locally; "host:port" = offload to a cluster (not built yet)
+  std::string cluster = {};  // "" = run locally; "host:port" = any node of a cluster (polatsk-node)
   // Store shared by the tasks; null = the pool makes its own. Pass one to keep blobs and
   // materialised objects across pools.
   std::shared_ptr<BlobStore> blobs = {};
+  // (Fields below come after the three above, which callers may give by position.)
+  std::string keys = {};  // CURVE key directory for the cluster; "" = the one set_cluster_keys gave
+  // Cluster only: false = this process schedules but runs no task itself (benchmarks of remote calls).
+  bool local_work = true;
 };
 
 class Pool {
@@ -72,8 +76,13 @@ class Pool {
   virtual std::string describe() const = 0;
 };
 
-// Throws nytr::UsageError for threads < 0, and for a non-empty cluster (the cluster backend is not
-// built yet).
+// Empty `cluster`: the local backend. Otherwise the cluster backend, whose calling process is a node
+// too (its `threads` run tasks beside the cluster's). Throws nytr::UsageError for threads < 0 or a
+// malformed address, nytr::RuntimeError when the cluster does not answer.
 std::unique_ptr<Pool> make_pool(const PoolOptions& options = {});
+
+// The process-wide default of PoolOptions::keys (a tool's --cluster-keys DIR).
+void set_cluster_keys(const std::string& dir);
+const std::string& cluster_keys();
 
 }  // namespace polatsk
