@@ -4,9 +4,10 @@
 #   benchmarks/effect_retune_bench.sh [SPP=64] [OUT_DIR=out/bench/retune]
 #
 # Renders the physical frame with its light breakdown (nytr-render, SPP samples per pixel), then
-# re-runs only the effector on it with a changed effect parameter (nytr-effect --physical), three
-# times, and prints the wall time of each process, the median re-run, and the ratio. Targets
-# (issue 4): a re-run of at most 1 s and at most 1/50 of the render time.
+# re-tunes it as a user does, with pipelines/retune.sh and a changed effect parameter (the script:
+# its up-to-date checks and nytr-effect --physical, which takes the size from the frame's header),
+# three times, and prints the wall time of each process, the median re-run, and the ratio. Targets
+# (issues 4 and 15): a re-run of at most 1 s and at most 1/50 of the render time.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 spp="${1:-64}"
@@ -19,19 +20,19 @@ sets=(--set "objects.0.geometry=\"$out/soda-can.nyg\"" --set "objects.1.geometry
 now() { date +%s.%N; }
 t0=$(now)
 "$bin/nytr-render" "$scene_dir/soda-can.json" "${sets[@]}" --set film.effect_channels=true --size 1920x1080 \
-  --spp "$spp" -q -o "$out/frame.exr"
+  --spp "$spp" -q -o "$out/soda-can-physical.exr"
 t1=$(now)
 render=$(awk "BEGIN {print $t1 - $t0}")
 runs=()
 for bands in 4 5 6; do
   t0=$(now)
-  "$bin/nytr-effect" "$scene_dir/soda-can.json" "${sets[@]}" --size 1920x1080 \
-    --set materials.can.nodes.toon.bands=$bands --physical "$out/frame.exr" -q -o "$out/retuned.exr"
+  NYTR_BIN="$bin" "$root/pipelines/retune.sh" "$scene_dir" "$out" --set materials.can.nodes.toon.bands=$bands \
+    2> "$out/retune.log"
   t1=$(now)
   runs+=("$(awk "BEGIN {print $t1 - $t0}")")
 done
 median=$(printf '%s\n' "${runs[@]}" | sort -g | sed -n 2p)
 printf 'render 1920x1080, %s spp:   %8.2f s\n' "$spp" "$render"
-printf 're-run (3 runs):           %s s\n' "$(printf '%.2f ' "${runs[@]}")"
+printf 'retune.sh (3 runs):           %s s\n' "$(printf '%.2f ' "${runs[@]}")"
 printf 're-run median:             %8.2f s   (target <= 1 s)\n' "$median"
 printf 're-run / render:           %8.4f     (target <= 0.02)\n' "$(awk "BEGIN {print $median / $render}")"

@@ -2,21 +2,25 @@
 # The three pipeline paths side by side: effector only (path A), physical only (path B) and
 # physical + effects (path C) of one scene folder, as one labelled PNG.
 #
-#   pipelines/contact-sheet.sh [SCENE_DIR] [OUT_DIR] [SIZE]
+# Usage: pipelines/contact-sheet.sh [-h|--help] [SCENE_DIR|SCENE.json] [OUT_DIR] [SIZE]
 #
+# Defaults: pipelines/scenes/soda-can, out/, 480x360. NYTR_BIN points at the tools (default:
+# build/bin); FORCE=1 redoes every stage.
 # Runs pipelines/path-a.sh and pipelines/path-c.sh (each skips what is up to date; path C's
 # physical frame is path B's image of the scene) and writes OUT_DIR/<scene>-sheet.png with
 # OpenImageIO's oiiotool.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-scene_dir="${1:-$root/pipelines/scenes/soda-can}"
-out="${2:-$root/out}"
-size="${3:-480x360}"
 # shellcheck source=lib.sh
 source "$root/pipelines/lib.sh"
+tag=contact-sheet
+positional 3 "$@"
+scene_dir="${args[0]:-$root/pipelines/scenes/soda-can}"
+out="${args[1]:-$root/out}"
+size="${args[2]:-480x360}"
 
-name="$(basename "$(cd "$scene_dir" && pwd)")"
+scene_folder  # checks the scene before the stages run; sets name
 "$root/pipelines/path-a.sh" "$scene_dir" "$out" "$size"
 "$root/pipelines/path-c.sh" "$scene_dir" "$out" "$size"
 sheet="$out/$name-sheet.png"

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages nytr builds and tests with, if any are missing.
 # As root it runs apt-get; otherwise it prints the exact command to run.
-# Usage: scripts/setup.sh [--with-blender]   (Blender only for the comparison benchmark)
+# Usage: scripts/setup.sh [--with-blender] [--with-examples]
+#   --with-blender   Blender: the comparison benchmark and the Blender compositor test of the EXRs
+#   --with-examples  glmark2-data and npm: the third-party models and HDRIs of scripts/fetch-examples.sh
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config
@@ -11,7 +13,12 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev python3
 )
-if [[ "${1:-}" == "--with-blender" ]]; then packages+=(blender); fi
+for a in "$@"; do
+  case "$a" in
+    --with-blender) packages+=(blender) ;;
+    --with-examples) packages+=(glmark2-data npm) ;;
+  esac
+done
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

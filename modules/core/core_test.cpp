@@ -69,6 +69,20 @@ TEST(Files, PathsAndHashes) {
   EXPECT_THROW(read_file_bytes("/no/such/file"), InputError);
 }
 
+TEST(Progress, BarShowsElapsedTimeAndEta) {
+  EXPECT_EQ(format_duration(0), "0:00");
+  EXPECT_EQ(format_duration(65.4), "1:05");
+  EXPECT_EQ(format_duration(3723), "1:02:03");
+  EXPECT_EQ(format_duration(-1), "--:--");
+  // A quarter done in 10 s: 30 s to go.
+  std::string bar = progress_bar_text("rendering", 0.25, 10.0);
+  EXPECT_EQ(bar, "rendering: [#######.......................]  25%  elapsed 0:10  ETA 0:30");
+  // Too early to tell.
+  EXPECT_NE(progress_bar_text("rendering", 0.0, 0.2).find("ETA --:--"), std::string::npos);
+  EXPECT_NE(progress_bar_text("rendering", 0.5, 0.5).find("ETA --:--"), std::string::npos);
+  EXPECT_NE(progress_bar_text("rendering", 1.0, 42.0).find("100%  elapsed 0:42  ETA 0:00"), std::string::npos);
+}
+
 TEST(Progress, ScaledProgressMapsSubSteps) {
   double last = -1;
   ProgressFn parent = [&](double f, const std::string&) {

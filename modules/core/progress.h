@@ -15,8 +15,15 @@ using ProgressFn = std::function<bool(double fraction, const std::string& label)
 // A progress function that maps [0, 1] of a sub-step onto [begin, end] of its parent.
 ProgressFn scaled_progress(ProgressFn parent, double begin, double end);
 
-// Reporter for stderr: a redrawn bar on a terminal, plain "label: 10%" lines otherwise (one line per
-// 10%). Silent when the log level is quiet. Thread-safe.
+// "1:05", "1:02:03": a duration in seconds as the progress bar prints it ("--:--" when unknown).
+std::string format_duration(double seconds);
+// The bar a terminal shows: "label: [####......]  42%  elapsed 0:12  ETA 0:17". The ETA is the
+// elapsed time scaled by what remains, shown once a fraction of a percent is done and a second has
+// passed (before, "ETA --:--").
+std::string progress_bar_text(const std::string& label, double fraction, double elapsed_seconds);
+
+// Reporter for stderr: a redrawn bar with elapsed time and ETA on a terminal, plain "label: 10%"
+// lines otherwise (one line per 10%). Silent when the log level is quiet. Thread-safe.
 class TerminalProgress {
  public:
   explicit TerminalProgress(std::string label);

@@ -12,6 +12,7 @@
 #include "core/file.h"
 #include "core/parallel.h"
 #include "core/tool.h"
+#include "effector/filter.h"
 #include "effector/through_specular.h"
 #include "film/film.h"
 #include "pbs/node.h"
@@ -250,7 +251,7 @@ void write_effect_frame(const EffectScene& scene, const BigVector<float>& rgba, 
 }
 
 CachedStats cached_to_files(const EffectScene& scene, const std::string& frame_path, const std::string& exr_path,
-                            const std::string& png_path, int spp, int threads) {
+                            const std::string& png_path, int spp, int threads, const FilterOptions* filter) {
   AtomicOutput exr_probe(exr_path);
   std::unique_ptr<AtomicOutput> png_probe;
   if (!png_path.empty()) png_probe = std::make_unique<AtomicOutput>(png_path);
@@ -258,15 +259,19 @@ CachedStats cached_to_files(const EffectScene& scene, const std::string& frame_p
   auto t0 = std::chrono::steady_clock::now();
   film::EffectFrame frame = film::read_effect_frame(frame_path);
   check_frame(scene, frame, frame_path);
+  auto tf = std::chrono::steady_clock::now();
+  if (filter) filter_frame(frame, *filter, threads);
   auto t1 = std::chrono::steady_clock::now();
+  stats.filter_seconds = filter ? std::chrono::duration<double>(t1 - tf).count() : 0.0;
   BigVector<float> rgba = apply_to_frame(scene, frame, spp, threads);
   auto t2 = std::chrono::steady_clock::now();
-  stats.read_seconds = std::chrono::duration<double>(t1 - t0).count();
+  stats.read_seconds = std::chrono::duration<double>(tf - t0).count();
   stats.effect_seconds = std::chrono::duration<double>(t2 - t1).count();
   write_effect_frame(scene, rgba, exr_path, png_path, spp,
                      {{"nytr/renderer", std::string("nytr-effect (path C: cached)")},
                       {"nytr/frame", frame_path},
                       {"nytr/read_seconds", stats.read_seconds},
+                      {"nytr/filter", std::string(filter ? "a-trous" : "none")},
                       {"nytr/effect_seconds", stats.effect_seconds}});
   stats.write_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
   return stats;

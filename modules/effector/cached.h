@@ -44,9 +44,13 @@ void write_effect_frame(const EffectScene& scene, const BigVector<float>& rgba, 
 
 struct CachedStats {
   double read_seconds = 0, effect_seconds = 0, write_seconds = 0;
+  double filter_seconds = 0;  // 0 without the filter
 };
-// read_effect_frame + check_frame + apply_to_frame + the EXR and PNG written atomically.
+// read_effect_frame + check_frame + (with `filter`, filter_frame: effector/filter.h) +
+// apply_to_frame + the EXR and PNG written atomically.
+struct FilterOptions;
 CachedStats cached_to_files(const EffectScene& scene, const std::string& frame_path, const std::string& exr_path,
-                            const std::string& png_path, int spp, int threads = 0);
+                            const std::string& png_path, int spp, int threads = 0,
+                            const FilterOptions* filter = nullptr);
 
 }  // namespace nytr::effector

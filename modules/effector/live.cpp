@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "core/file.h"
 #include "effector/cached.h"
+#include "effector/filter.h"
 #include "effector/through_specular.h"
 #include "film/effect_frame.h"
 #include "film/film.h"
@@ -45,7 +46,9 @@ LiveStats live_to_files(const EffectScene& scene, const std::string& exr_path, c
   stats.rays = rs.rays;
 
   // The cached path's code on the film's effect record: what write_exr stores as the effect part.
-  const film::EffectFrame frame = physical.effect_frame();
+  film::EffectFrame frame = physical.effect_frame();
+  // The filter before anything reads the breakdown, as the cached path does.
+  if (options.filter) filter_frame(frame, FilterOptions{}, options.threads);
   // Points seen through mirrors and glass: their own effects, on light queries to the physical part
   // with the pixel's physical sample budget spread over the effect samples.
   SpecularStats ss;
@@ -60,6 +63,7 @@ LiveStats live_to_files(const EffectScene& scene, const std::string& exr_path, c
   write_effect_frame(scene, rgba, exr_path, png_path, options.spp,
                      {{"nytr/renderer", std::string("nytr-effect (path C: live)")},
                       {"nytr/physical_spp", w.desc.film.spp},
+                      {"nytr/filter", std::string(options.filter ? "a-trous" : "none")},
                       {"nytr/render_seconds", stats.physical_seconds + stats.effect_seconds},
                       {"nytr/physical_seconds", stats.physical_seconds},
                       {"nytr/effect_seconds", stats.effect_seconds},

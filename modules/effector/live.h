@@ -13,8 +13,9 @@ namespace nytr::effector {
 struct LiveOptions {
   int threads = 0;
   int tile_size = 32;
-  int spp = 4;        // screen-space effect positions per pixel (as cached's --spp); film.spp is the physical one
-  int max_depth = 8;  // mirror and glass bounces followed to the surfaces they show (through_specular.h)
+  int spp = 4;          // screen-space effect positions per pixel (as cached's --spp); film.spp is the physical one
+  int max_depth = 8;    // mirror and glass bounces followed to the surfaces they show (through_specular.h)
+  bool filter = false;  // denoise the breakdown before the effects (effector/filter.h)
 };
 
 struct LiveStats {

@@ -153,7 +153,8 @@ class Film {
   // What the effector reads (film/effect_frame.h), resolved as write_exr resolves it; the film
   // must have effect_channels (NYTR_CHECK). write_exr stores exactly this as the effect part.
   EffectFrame effect_frame() const;
-  // 8-bit RGB PNG of the beauty: clamped to [0, 1], sRGB transfer curve, rounded; alpha ignored.
+  // 8-bit RGB PNG of the beauty through preview_transform (default: clamped to [0, 1]), sRGB
+  // transfer curve, rounded; alpha ignored.
   void write_png(const std::string& path) const;
 
  private:
@@ -182,6 +183,39 @@ struct ExrImage {
 };
 // Throws InputError naming the file on failure.
 ExrImage read_exr(const std::string& path);
+
+// An OpenEXR file's headers without its pixels (what nytr-info prints, and the size of a frame):
+// part 0's size, channels and attributes (as ExrImage has them), and the part names. Reads a few
+// kilobytes whatever the file's size. Throws InputError naming the file on failure.
+struct ExrHeader {
+  int width = 0, height = 0;
+  std::vector<std::string> channels, uint_channels;  // sorted; uint_channels: those of type UINT
+  std::map<std::string, std::string> attributes;
+  std::vector<std::string> parts;  // when the file has named parts
+};
+ExrHeader read_exr_header(const std::string& path);
+
+// How PNG previews turn linear light into display values: times 2^exposure (EV), then the view
+// transform. `standard` is the plain sRGB curve clamped at 1 (the default: a preview equals the
+// EXR's beauty where it is within [0, 1]); `filmic` is an AgX-like curve, a log2 encoding of
+// [-10, +6.5] EV about middle grey and a sigmoid over it, after a slight desaturation towards the
+// pixel's mean, so highlights roll off to white instead of clipping to a hue (docs/RENDERING.md).
+// One setting per process (the tools' --exposure and --view); every EXR written records it in the
+// attribute nytr/preview ("standard, exposure 0 EV").
+enum class ViewTransform { standard, filmic };
+struct PreviewSettings {
+  float exposure = 0.f;
+  ViewTransform view = ViewTransform::standard;
+};
+void set_preview_settings(const PreviewSettings& settings);
+PreviewSettings preview_settings();
+// "standard" / "filmic"; parse_view_transform throws UsageError naming the valid ones.
+std::string to_string(ViewTransform view);
+ViewTransform parse_view_transform(const std::string& name);
+// The text of nytr/preview for these settings.
+std::string preview_description(const PreviewSettings& settings);
+// The linear value the preview encodes with srgb8 (so that standard is the identity at EV 0).
+Color preview_transform(Color linear, const PreviewSettings& settings);
 
 // The 8-bit code of a linear value in previews: clamped to [0, 1], the IEC 61966-2-1 sRGB transfer
 // curve, rounded to nearest (NaN gives 0). Table-driven, equal to the formula for every float.

@@ -127,6 +127,8 @@ void insert_attributes(Imf::Header& header, const std::vector<Film::Attribute>& 
     else
       header.insert(a.name, Imf::IntAttribute(std::get<int>(a.value)));
   }
+  // How this run's PNG preview was made (replacing the value of a frame the caller copied from).
+  header.insert("nytr/preview", Imf::StringAttribute(preview_description(preview_settings())));
 }
 
 // Writes `path` through AtomicOutput: write(stream) puts the OpenEXR file on the stream; any failure
@@ -533,6 +535,35 @@ ExrImage read_exr(const std::string& path) {
     throw InputError(path, "", std::string("not a readable OpenEXR file: ") + e.what());
   }
   return img;
+}
+
+ExrHeader read_exr_header(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "no such file");
+  ExrHeader h;
+  try {
+    Imf::MultiPartInputFile file(path.c_str());
+    const Imf::Header& header = file.header(0);
+    const Imath::Box2i dw = header.dataWindow();
+    const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, ht = int64_t(dw.max.y) - dw.min.y + 1;
+    if (w <= 0 || ht <= 0 || w > (1 << 20) || ht > (1 << 20))
+      throw InputError(path, "", "data window of " + std::to_string(w) + "x" + std::to_string(ht) + " pixels");
+    h.width = int(w);
+    h.height = int(ht);
+    for (auto it = header.channels().begin(); it != header.channels().end(); ++it) {
+      h.channels.push_back(it.name());
+      if (it.channel().type == Imf::UINT) h.uint_channels.push_back(it.name());
+    }
+    read_attributes(header, h.attributes);
+    if (header.hasName())
+      for (int p = 0; p < file.parts(); ++p)
+        h.parts.push_back(file.header(p).hasName() ? file.header(p).name() : std::string());
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(path, "", std::string("not a readable OpenEXR file: ") + e.what());
+  }
+  return h;
 }
 
 namespace {

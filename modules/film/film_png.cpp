@@ -3,6 +3,7 @@
 #include <png.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <csetjmp>
@@ -92,13 +93,29 @@ void encode_png(const std::string& file, int w, int h, const uint8_t* rgb, const
   if (std::fclose(fp) != 0) throw OutputError(target, "cannot write PNG: the file could not be completed");
 }
 
+std::atomic<float> g_exposure{0.f};
+std::atomic<int> g_view{int(ViewTransform::standard)};
+
+// The sigmoid of the filmic view over t in [0, 1] (the log encoding), normalised to f(0) = 0,
+// f(1) = 1: a logistic of slope kSlope centred so that middle grey (t = 10 / 16.5) lands near its
+// sRGB code (0.46).
+constexpr float kLogMin = -10.f, kLogMax = 6.5f, kSlope = 7.5f, kCentre = 0.64f;
+float logistic(float t) { return 1.f / (1.f + std::exp(-kSlope * (t - kCentre))); }
+float filmic_curve(float t) {
+  static const float lo = logistic(0.f), hi = logistic(1.f);
+  return (logistic(std::clamp(t, 0.f, 1.f)) - lo) / (hi - lo);
+}
+float srgb_decode(float s) { return s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f); }
+
 // Encodes 8-bit sRGB of colour(x, y) (rows from the top) as a PNG through AtomicOutput.
 template <class ColourAt>
 void write_srgb_png(const std::string& path, int w, int h, ColourAt colour) {
   std::vector<uint8_t> pixels(size_t(w) * size_t(h) * 3);
+  const PreviewSettings settings = preview_settings();
+  const bool identity = settings.exposure == 0.f && settings.view == ViewTransform::standard;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      Color c = colour(x, y);
+      Color c = identity ? colour(x, y) : preview_transform(colour(x, y), settings);
       uint8_t* p = &pixels[(size_t(y) * size_t(w) + size_t(x)) * 3];
       p[0] = srgb8(c.r);
       p[1] = srgb8(c.g);
@@ -110,6 +127,47 @@ void write_srgb_png(const std::string& path, int w, int h, ColourAt colour) {
 }
 
 }  // namespace
+
+void set_preview_settings(const PreviewSettings& settings) {
+  g_exposure = settings.exposure;
+  g_view = int(settings.view);
+}
+
+PreviewSettings preview_settings() { return {g_exposure.load(), ViewTransform(g_view.load())}; }
+
+std::string to_string(ViewTransform view) { return view == ViewTransform::filmic ? "filmic" : "standard"; }
+
+ViewTransform parse_view_transform(const std::string& name) {
+  if (name == "standard") return ViewTransform::standard;
+  if (name == "filmic") return ViewTransform::filmic;
+  throw UsageError("--view takes standard or filmic (got '" + name + "')");
+}
+
+std::string preview_description(const PreviewSettings& settings) {
+  char ev[32];
+  std::snprintf(ev, sizeof ev, "%g", double(settings.exposure));
+  return to_string(settings.view) + ", exposure " + ev + " EV";
+}
+
+Color preview_transform(Color c, const PreviewSettings& settings) {
+  c *= std::exp2(settings.exposure);
+  if (settings.view == ViewTransform::standard) return c;
+  // Filmic: desaturate 15 % towards the mean (bright saturated light goes to white as on film),
+  // then per channel log2 about middle grey, the sigmoid, and back to the linear value whose sRGB
+  // code is the sigmoid's output.
+  Color out;
+  for (int k = 0; k < 3; ++k) {
+    float v = std::isnan(c[k]) ? 0.f : std::max(c[k], 0.f);
+    out[k] = v;
+  }
+  const float mean = (out.r + out.g + out.b) / 3.f;
+  for (int k = 0; k < 3; ++k) {
+    const float v = 0.85f * out[k] + 0.15f * mean;
+    const float t = (std::log2(std::max(v, 1e-10f) / 0.18f) - kLogMin) / (kLogMax - kLogMin);
+    out[k] = srgb_decode(filmic_curve(t));
+  }
+  return out;
+}
 
 uint8_t srgb8(float linear) {
   static const SrgbTable table;

@@ -556,6 +556,58 @@ TEST(Film, PngIsSrgbEncoded) {
   EXPECT_EQ(px[2], 118);  // 0.18 linear (middle grey) -> 0.4614 sRGB
 }
 
+TEST(Film, PreviewExposureAndFilmicView) {
+  const PreviewSettings standard{}, brighter{1.f, ViewTransform::standard}, filmic{0.f, ViewTransform::filmic};
+  // The default is the identity (the plain clamp happens in srgb8).
+  EXPECT_EQ(preview_transform(Color(0.3f, 2.f, 0.f), standard), Color(0.3f, 2.f, 0.f));
+  EXPECT_FLOAT_EQ(preview_transform(Color(0.3f), brighter).r, 0.6f);
+  EXPECT_FLOAT_EQ(preview_transform(Color(0.3f), {-2.f, ViewTransform::standard}).r, 0.075f);
+  // Filmic: black stays black, middle grey keeps about its code, the curve rises monotonically and
+  // highlights several stops above 1 are still distinct codes below 255.
+  EXPECT_EQ(srgb8(preview_transform(Color(0.f), filmic).r), 0);
+  EXPECT_NEAR(int(srgb8(preview_transform(Color(0.18f), filmic).r)), 118, 6);
+  int last = -1;
+  for (float v = 1e-4f; v < 64.f; v *= 1.25f) {
+    const int code = srgb8(preview_transform(Color(v), filmic).r);
+    EXPECT_GE(code, last) << v;
+    last = code;
+  }
+  const int c1 = srgb8(preview_transform(Color(1.f), filmic).r), c4 = srgb8(preview_transform(Color(4.f), filmic).r),
+            c8 = srgb8(preview_transform(Color(8.f), filmic).r);
+  EXPECT_LT(c1, c4);
+  EXPECT_LT(c4, c8);
+  EXPECT_LT(c8, 255);
+  // A saturated highlight goes towards white: its weakest channel rises.
+  const Color hot = preview_transform(Color(16.f, 0.5f, 0.5f), filmic);
+  EXPECT_GT(srgb8(hot.g), srgb8(preview_transform(Color(0.5f), filmic).g));
+  EXPECT_THROW(parse_view_transform("agx"), UsageError);
+  EXPECT_EQ(parse_view_transform("filmic"), ViewTransform::filmic);
+}
+
+TEST(Film, PngAndExrRecordThePreviewSettings) {
+  TempDir dir;
+  Film film(FilmLayout{2, 1, {}});
+  SampleRecord s;
+  s.L = Color(0.5f);
+  film.add_sample(0, 0, s);
+  s.L = Color(8.f);
+  film.add_sample(1, 0, s);
+  set_preview_settings({1.f, ViewTransform::filmic});
+  const std::string png = dir.file("p.png"), exr = dir.file("p.exr");
+  film.write_png(png);
+  film.write_exr(exr, {}, {}, {});
+  set_preview_settings({});
+  EXPECT_EQ(read_exr(exr).attributes.at("nytr/preview"), "filmic, exposure 1 EV");
+  auto in = OIIO::ImageInput::open(png);
+  ASSERT_TRUE(in);
+  std::vector<uint8_t> px(6);
+  ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()));
+  EXPECT_EQ(px[0], srgb8(preview_transform(Color(0.5f), {1.f, ViewTransform::filmic}).r));
+  EXPECT_LT(px[3], 255);  // 8 at +1 EV: not clipped
+  film.write_exr(exr, {}, {}, {});
+  EXPECT_EQ(read_exr(exr).attributes.at("nytr/preview"), "standard, exposure 0 EV");
+}
+
 TEST(Film, FailedWritesLeaveNoFile) {
   TempDir dir;
   Film film(FilmLayout{3, 2, {}});

@@ -1,8 +1,11 @@
 #include "lights/lights.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 
 #include "core/error.h"
+#include "core/log.h"
 #include "sampling/distribution.h"
 #include "sampling/spherical.h"
 #include "sampling/warps.h"
@@ -11,18 +14,69 @@ namespace nytr::lights {
 
 // ---- environment map ----
 
-EnvironmentMap::EnvironmentMap(std::shared_ptr<const pbs::Image> image, Color scale, const Mat4& rotation)
-    : image_(std::move(image)), scale_(scale) {
+EnvironmentMap::EnvironmentMap(std::shared_ptr<const pbs::Image> image, Color scale, const Mat4& rotation,
+                               const std::string& source)
+    : width_(image->width), height_(image->height) {
   to_world_ = glm::mat3(rotation);
   to_map_ = glm::transpose(to_world_);
-  const int w = image_->width, h = image_->height;
-  std::vector<float> weights(size_t(w) * size_t(h));
-  for (int y = 0; y < h; ++y) {
-    float sin_theta = std::sin((float(y) + 0.5f) / float(h) * kPi);
-    for (int x = 0; x < w; ++x) {
-      const float* p = &image_->rgb[(size_t(y) * size_t(w) + size_t(x)) * 3];
-      weights[size_t(y) * size_t(w) + size_t(x)] = luminance(Color(p[0], p[1], p[2]) * scale_) * sin_theta;
+  const int w = width_, h = height_;
+  const size_t n = size_t(w) * size_t(h);
+  rgb_.resize(n * 3);
+  double sum[3] = {0, 0, 0};
+  for (size_t t = 0; t < n; ++t) {
+    bool bad = false;
+    for (size_t c = 0; c < 3; ++c) {
+      float v = image->rgb[3 * t + c];
+      if (!(v >= 0.f) || !std::isfinite(v)) {
+        bad = true;
+        v = 0.f;
+      }
+      rgb_[3 * t + c] = v * scale[int(c)];
+      sum[c] += rgb_[3 * t + c];
     }
+    clamped_ += bad;
+  }
+  average_ = Color(float(sum[0] / double(n)), float(sum[1] / double(n)), float(sum[2] / double(n)));
+  const std::string name = source.empty() ? std::string("environment map") : source;
+  if (clamped_ > 0) {
+    char pct[32];
+    std::snprintf(pct, sizeof pct, "%.3g", 100.0 * double(clamped_) / double(n));
+    log::warn(name + ": " + std::to_string(clamped_) + " of " + std::to_string(n) + " texels (" + pct +
+              " %) are negative or not finite; set to 0");
+  }
+  // Luminance per texel, then the integral of its bilinear interpolation over each texel: the
+  // 1D weights 1/8, 3/4, 1/8 of the texel and its neighbours in each direction (wrapping in x,
+  // clamped in y, as eval() interpolates).
+  std::vector<float> lum(n), row(n), weights(n);
+  for (size_t i = 0; i < n; ++i)
+    lum[i] = std::max(0.f, luminance(Color(rgb_[3 * i], rgb_[3 * i + 1], rgb_[3 * i + 2])));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t r = size_t(y) * size_t(w);
+      row[r + size_t(x)] =
+          0.75f * lum[r + size_t(x)] + 0.125f * (lum[r + size_t((x + w - 1) % w)] + lum[r + size_t((x + 1) % w)]);
+    }
+  double total = 0, largest = 0;
+  for (int y = 0; y < h; ++y) {
+    const float sin_theta = std::sin((float(y) + 0.5f) / float(h) * kPi);
+    const size_t up = size_t(std::max(y - 1, 0)) * size_t(w), here = size_t(y) * size_t(w),
+                 down = size_t(std::min(y + 1, h - 1)) * size_t(w);
+    for (int x = 0; x < w; ++x) {
+      const size_t xi = size_t(x);
+      weights[here + xi] = (0.75f * row[here + xi] + 0.125f * (row[up + xi] + row[down + xi])) * sin_theta;
+      const double p = double(lum[here + xi]) * double(sin_theta);
+      total += p;
+      largest = std::max(largest, p);
+    }
+  }
+  max_share_ = total > 0 ? float(largest / total) : 0.f;
+  if (max_share_ > 0.5f) {
+    char pct[32];
+    std::snprintf(pct, sizeof pct, "%.0f", 100.0 * double(max_share_));
+    log::warn(name + ": one texel holds " + pct +
+              " % of the map's power (a sun a texel wide?): light sampling finds it, but surfaces that see it "
+              "through glossy or specular paths will show fireflies; a larger or blurred sun, or a directional "
+              "light for it, renders cleaner");
   }
   dist_ = std::make_unique<sampling::Distribution2D>(weights, w, h);
 }
@@ -31,12 +85,22 @@ EnvironmentMap::~EnvironmentMap() = default;
 
 Vec2 EnvironmentMap::to_uv(const Vec3& world_dir) const { return sampling::direction_to_latlong(to_map_ * world_dir); }
 
+Color EnvironmentMap::texel(int x, int y) const {
+  const float* p = &rgb_[(size_t(y) * size_t(width_) + size_t(x)) * 3];
+  return Color(p[0], p[1], p[2]);
+}
+
 Color EnvironmentMap::eval(const Vec3& world_dir) const {
-  Vec2 uv = to_uv(world_dir);
-  int x = std::clamp(int(uv.x * float(image_->width)), 0, image_->width - 1);
-  int y = std::clamp(int(uv.y * float(image_->height)), 0, image_->height - 1);
-  const float* p = &image_->rgb[(size_t(y) * size_t(image_->width) + size_t(x)) * 3];
-  return Color(p[0], p[1], p[2]) * scale_;
+  // Bilinear between texel centres: wrap in longitude, clamp at the poles.
+  const Vec2 uv = to_uv(world_dir);
+  const float fx = uv.x * float(width_) - 0.5f, fy = uv.y * float(height_) - 0.5f;
+  const float x0f = std::floor(fx), y0f = std::floor(fy);
+  const float tx = fx - x0f, ty = fy - y0f;
+  auto wrap = [&](int x) { return ((x % width_) + width_) % width_; };
+  const int x0 = wrap(int(x0f)), x1 = wrap(int(x0f) + 1);
+  const int y0 = std::clamp(int(y0f), 0, height_ - 1), y1 = std::clamp(int(y0f) + 1, 0, height_ - 1);
+  return (texel(x0, y0) * (1.f - tx) + texel(x1, y0) * tx) * (1.f - ty) +
+         (texel(x0, y1) * (1.f - tx) + texel(x1, y1) * tx) * ty;
 }
 
 Vec3 EnvironmentMap::sample(Vec2 u, float* pdf) const {
@@ -54,8 +118,6 @@ float EnvironmentMap::pdf(const Vec3& world_dir) const {
   float sin_theta = std::sin(uv.y * kPi);
   return sin_theta > 0.f ? dist_->pdf(uv) / (2.f * kPi * kPi * sin_theta) : 0.f;
 }
-
-Color EnvironmentMap::average() const { return image_->average() * scale_; }
 
 // ---- light set ----
 

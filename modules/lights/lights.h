@@ -22,22 +22,41 @@ class Distribution2D;
 
 namespace nytr::lights {
 
-// A lat-long environment map (convention of sampling/spherical.h) with importance sampling by
-// luminance × sin θ. Radiance is piecewise constant per texel, exactly the density's support.
+// A lat-long environment map (convention of sampling/spherical.h) with importance sampling.
+//
+// Radiance is bilinear between texel centres (wrapping in longitude, clamped at the poles), as
+// other renderers filter their background: a 512x256 HDRI behind a model is smooth, not a mosaic.
+// The sampling density stays piecewise constant per texel, with each texel's weight the integral of
+// that bilinear radiance's luminance over the texel (the [1/8, 3/4, 1/8] tensor filter of the 3x3
+// texels around it) times sin θ: positive wherever the radiance is, so light sampling, BSDF sampling
+// and their MIS weights see the same function and the same density, and the estimate is unbiased.
+//
+// Texels that are negative or not finite (HDRIs have them: ringing of the camera's or the
+// stitcher's resampling) are set to 0 at load, with a warning that says how many; a map in which
+// one texel holds most of the power (a sun a texel wide) is warned about too.
 class EnvironmentMap {
  public:
-  EnvironmentMap(std::shared_ptr<const pbs::Image> image, Color scale, const Mat4& rotation);
+  // `source` names the map in warnings (its file).
+  EnvironmentMap(std::shared_ptr<const pbs::Image> image, Color scale, const Mat4& rotation,
+                 const std::string& source = "");
   ~EnvironmentMap();
   Color eval(const Vec3& world_dir) const;
   // Direction with density w.r.t. solid angle.
   Vec3 sample(Vec2 u, float* pdf) const;
   float pdf(const Vec3& world_dir) const;
-  Color average() const;
+  Color average() const { return average_; }
+  // What the load found: texels set to 0, and the largest share of the power in one texel.
+  size_t clamped_texels() const { return clamped_; }
+  float max_texel_power_share() const { return max_share_; }
 
  private:
   Vec2 to_uv(const Vec3& world_dir) const;
-  std::shared_ptr<const pbs::Image> image_;
-  Color scale_;
+  Color texel(int x, int y) const;
+  int width_ = 0, height_ = 0;
+  std::vector<float> rgb_;  // the image's texels, cleaned, times the scale
+  Color average_{0.f};
+  size_t clamped_ = 0;
+  float max_share_ = 0.f;
   glm::mat3 to_map_, to_world_;
   std::unique_ptr<sampling::Distribution2D> dist_;
 };

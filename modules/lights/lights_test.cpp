@@ -7,6 +7,7 @@
 #include "sampling/chi2.h"
 #include "sampling/hash.h"
 #include "sampling/spherical.h"
+#include "sampling/warps.h"
 
 using namespace nytr;
 using namespace nytr::lights;
@@ -164,4 +165,123 @@ TEST(Lights, SunWithAngularSizeGivesItsIrradiance) {
   }
   EXPECT_NEAR(E / n, 1000.0, 0.1);
   EXPECT_EQ(set.escaped_lights().size(), 1u);
+}
+
+namespace {
+
+std::shared_ptr<pbs::Image> flat_image(int w, int h, float value) {
+  auto img = std::make_shared<pbs::Image>();
+  img->width = w;
+  img->height = h;
+  img->rgb.assign(size_t(w * h * 3), value);
+  return img;
+}
+
+float unit(int i, int dim) {
+  return sampling::bits_to_unit_float(uint32_t(sampling::hash(uint64_t(i), uint64_t(dim))));
+}
+
+void set_texel(pbs::Image& img, int x, int y, Color c) {
+  float* p = &img.rgb[size_t((y * img.width + x) * 3)];
+  p[0] = c.r;
+  p[1] = c.g;
+  p[2] = c.b;
+}
+
+}  // namespace
+
+TEST(Lights, EnvironmentMapClampsNegativeTexelsAndSaysHowMany) {
+  auto img = flat_image(8, 4, 0.5f);
+  set_texel(*img, 1, 1, Color(-3894.f, 0.2f, 0.2f));
+  set_texel(*img, 5, 2, Color(0.1f, -0.5f, -0.5f));  // one texel, however many bad components
+  set_texel(*img, 6, 3, Color(std::nanf(""), 0.f, 0.f));
+  testing::internal::CaptureStderr();
+  EnvironmentMap env(img, Color(1.f), Mat4(1.f), "studio.hdr");
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(env.clamped_texels(), 3u);
+  EXPECT_NE(err.find("studio.hdr: 3 of 32 texels"), std::string::npos) << err;
+  EXPECT_NE(err.find("set to 0"), std::string::npos) << err;
+  // No direction sees a negative value (bilinear lookups included), and none is NaN.
+  for (int i = 0; i < 4096; ++i) {
+    Vec2 u(unit(i, 1), unit(i, 2));
+    Color L = env.eval(sampling::square_to_uniform_sphere(u));
+    EXPECT_TRUE(L.r >= 0.f && L.g >= 0.f && L.b >= 0.f) << L.r << " " << L.g << " " << L.b;
+  }
+  // A clean map says nothing.
+  testing::internal::CaptureStderr();
+  EnvironmentMap clean(flat_image(8, 4, 0.5f), Color(1.f), Mat4(1.f), "clean.hdr");
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(clean.clamped_texels(), 0u);
+}
+
+TEST(Lights, EnvironmentMapWarnsWhenOneTexelHoldsMostPower) {
+  auto img = flat_image(64, 32, 0.01f);
+  set_texel(*img, 20, 10, Color(1e5f));
+  testing::internal::CaptureStderr();
+  EnvironmentMap sun(img, Color(1.f), Mat4(1.f), "sunny.exr");
+  std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_GT(sun.max_texel_power_share(), 0.9f);
+  EXPECT_NE(err.find("sunny.exr: one texel holds 9"), std::string::npos) << err;
+  // A sky without a sun texel: no warning.
+  testing::internal::CaptureStderr();
+  auto overcast = flat_image(16, 8, 0.2f);
+  set_texel(*overcast, 3, 2, Color(3.f));  // a bright patch, not most of the power
+  EnvironmentMap sky(overcast, Color(1.f), Mat4(1.f), "sky.exr");
+  err = testing::internal::GetCapturedStderr();
+  EXPECT_LT(sky.max_texel_power_share(), 0.5f);
+  EXPECT_EQ(err.find("one texel holds"), std::string::npos) << err;
+}
+
+TEST(Lights, EnvironmentMapIsBilinearBetweenTexelCentres) {
+  // Two columns: 0 and 1. Nearest-texel lookups give only 0 or 1; bilinear ones ramp between the
+  // texel centres (u = 0.25 and 0.75) and wrap around at u = 0.
+  auto img = flat_image(2, 2, 0.f);
+  set_texel(*img, 1, 0, Color(1.f));
+  set_texel(*img, 1, 1, Color(1.f));
+  EnvironmentMap env(img, Color(1.f), Mat4(1.f));
+  auto at = [&](float u) { return env.eval(sampling::latlong_to_direction(Vec2(u, 0.5f))).r; };
+  EXPECT_NEAR(at(0.25f), 0.f, 1e-4f);
+  EXPECT_NEAR(at(0.75f), 1.f, 1e-4f);
+  EXPECT_NEAR(at(0.5f), 0.5f, 1e-3f);
+  EXPECT_NEAR(at(0.375f), 0.25f, 1e-3f);
+  EXPECT_NEAR(at(0.0f + 1e-4f), 0.5f, 1e-3f);  // wraps: halfway between the last and the first column
+}
+
+TEST(Lights, FilteredEnvironmentKeepsTheEstimatorUnbiased) {
+  // A sparse map (a few bright texels among zeros): the bilinear radiance spills into zero texels,
+  // so the density must be positive there too, and E[L(wi) / pdf(wi)] over sample() must be the
+  // integral of L over the sphere, which a fine quadrature gives.
+  auto img = flat_image(32, 16, 0.f);
+  set_texel(*img, 4, 3, Color(20.f));
+  set_texel(*img, 17, 8, Color(5.f, 2.f, 1.f));
+  set_texel(*img, 31, 12, Color(8.f));
+  EnvironmentMap env(img, Color(1.f), Mat4(1.f));
+  double quad = 0;
+  const int nt = 1024, np = 2048;
+  for (int j = 0; j < nt; ++j) {
+    const double theta = (j + 0.5) / nt * kPi;
+    for (int i = 0; i < np; ++i) {
+      const double phi = (i + 0.5) / np * 2 * kPi;
+      Vec3 w = sampling::latlong_to_direction(Vec2(float((i + 0.5) / np), float((j + 0.5) / nt)));
+      const float L = luminance(env.eval(w));
+      if (L > 0.f) {
+        EXPECT_GT(env.pdf(w), 0.f) << "radiance without density at theta " << theta << " phi " << phi;
+      }
+      quad += double(L) * std::sin(theta) * (kPi / nt) * (2 * kPi / np);
+    }
+  }
+  double mc = 0, mc2 = 0;
+  const int n = 400000;
+  for (int i = 0; i < n; ++i) {
+    Vec2 u(unit(i, 7), unit(i, 8));
+    float pdf = 0.f;
+    Vec3 w = env.sample(u, &pdf);
+    ASSERT_GT(pdf, 0.f);
+    const double f = double(luminance(env.eval(w))) / double(pdf);
+    mc += f;
+    mc2 += f * f;
+  }
+  mc /= n;
+  const double sigma = std::sqrt(std::max(0.0, mc2 / n - mc * mc) / n);
+  EXPECT_NEAR(mc, quad, 4 * sigma + 1e-3 * quad) << "sigma " << sigma;
 }

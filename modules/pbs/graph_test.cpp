@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <sstream>
+
 #include "core/error.h"
 #include "core/log.h"
 
@@ -152,6 +155,27 @@ TEST(Registry, ListAndDescribeComeFromTheRegistry) {
   EXPECT_NE(d.find("exponent"), std::string::npos);
   EXPECT_NE(d.find("Lafortune"), std::string::npos);
   EXPECT_THROW(describe_node_text("nope"), UsageError);
+}
+
+TEST(Registry, ListCutsDescriptionsAtTheSentenceEnd) {
+  EXPECT_EQ(first_sentence("Rough glass: GGX microfacets (Walter et al. 2007) with Fresnel. Second sentence."),
+            "Rough glass: GGX microfacets (Walter et al. 2007) with Fresnel.");
+  EXPECT_EQ(first_sentence("Rim light: with f = 1 - |N . wo| at grazing angles, e.g. silhouettes. More."),
+            "Rim light: with f = 1 - |N . wo| at grazing angles, e.g. silhouettes.");
+  EXPECT_EQ(first_sentence("Weights (a. b. C.) and 0.5 steps. Next"), "Weights (a. b. C.) and 0.5 steps.");
+  EXPECT_EQ(first_sentence("No stop at all"), "No stop at all");
+  EXPECT_EQ(first_sentence("Ends here."), "Ends here.");
+  // The registry's own texts: no line of the list ends inside a bracket or after "et al.".
+  std::istringstream list(list_nodes_text());
+  std::string line;
+  int lines = 0;
+  while (std::getline(list, line)) {
+    ++lines;
+    EXPECT_EQ(std::count(line.begin(), line.end(), '('), std::count(line.begin(), line.end(), ')')) << line;
+    EXPECT_EQ(std::count(line.begin(), line.end(), '|') % 2, 0) << line;
+    EXPECT_FALSE(line.size() >= 6 && line.substr(line.size() - 6) == "et al.") << line;
+  }
+  EXPECT_EQ(lines, int(node_specs().size()));
 }
 
 TEST(Graph, CompilesMetalsGlassAndLafortune) {

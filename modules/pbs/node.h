@@ -46,6 +46,10 @@ const NodeSpec* find_node_spec(const std::string& type);
 std::string node_type_list();
 // Text of `--list nodes` and `--describe NODE` (throws UsageError listing the valid names).
 std::string list_nodes_text();
+// The first sentence of a node's manual, as --list prints it: up to the first full stop that ends a
+// sentence (followed by a space and a capital letter, or the end), not one of an abbreviation
+// ("et al.", "e.g."), an operator written " . " or a stop inside brackets.
+std::string first_sentence(const std::string& doc);
 std::string describe_node_text(const std::string& type);
 
 }  // namespace nytr::pbs

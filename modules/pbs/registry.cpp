@@ -1,4 +1,5 @@
 // The built-in nodes. Each entry is the node's manual: what it computes and every parameter.
+#include <cctype>
 #include <sstream>
 
 #include "core/error.h"
@@ -311,10 +312,34 @@ std::string node_type_list() {
   return s;
 }
 
+std::string first_sentence(const std::string& doc) {
+  static const char* const abbreviations[] = {"al", "e.g", "i.e", "etc", "cf", "vs", "eq", "Eq", "Fig", "approx"};
+  int depth = 0;
+  for (size_t i = 0; i < doc.size(); ++i) {
+    const char c = doc[i];
+    if (c == '(' || c == '[' || c == '{') ++depth;
+    if ((c == ')' || c == ']' || c == '}') && depth > 0) --depth;
+    if (c != '.' || depth > 0 || i == 0 || doc[i - 1] == ' ') continue;
+    if (i + 1 < doc.size()) {
+      if (doc[i + 1] != ' ') continue;  // 0.5, e.g, file.png
+      size_t j = i + 1;
+      while (j < doc.size() && doc[j] == ' ') ++j;
+      if (j < doc.size() && !(std::isupper(static_cast<unsigned char>(doc[j])) || doc[j] == '`')) continue;
+    }
+    size_t w = i;  // the word before the stop
+    while (w > 0 && (std::isalpha(static_cast<unsigned char>(doc[w - 1])) || doc[w - 1] == '.')) --w;
+    const std::string word = doc.substr(w, i - w);
+    bool abbreviation = false;
+    for (const char* a : abbreviations) abbreviation = abbreviation || word == a;
+    if (!abbreviation) return doc.substr(0, i + 1);
+  }
+  return doc;
+}
+
 std::string list_nodes_text() {
   std::ostringstream out;
   for (const NodeSpec& s : node_specs()) {
-    std::string first = s.doc.substr(0, s.doc.find(". ") == std::string::npos ? s.doc.size() : s.doc.find(". ") + 1);
+    std::string first = first_sentence(s.doc);
     out << s.type << std::string(s.type.size() < 16 ? 16 - s.type.size() : 1, ' ') << "[" << to_string(s.kind) << "] "
         << first << "\n";
   }

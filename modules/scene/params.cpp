@@ -1,6 +1,10 @@
 #include "scene/params.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <mutex>
+#include <vector>
 
 #include "core/error.h"
 #include "core/log.h"
@@ -132,10 +136,54 @@ std::vector<Params> Params::children(const std::string& key) const {
   return out;
 }
 
+std::string closest_key(const std::string& key, const std::set<std::string>& candidates) {
+  // Levenshtein distance, case-insensitive; a match within a third of the key's length (at least 1,
+  // at most 3 edits) is a likely typo.
+  auto distance = [](const std::string& a, const std::string& b) {
+    std::vector<size_t> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+      size_t diagonal = row[0];
+      row[0] = i;
+      for (size_t j = 1; j <= b.size(); ++j) {
+        const size_t up = row[j];
+        const bool same =
+            std::tolower(static_cast<unsigned char>(a[i - 1])) == std::tolower(static_cast<unsigned char>(b[j - 1]));
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
+        diagonal = up;
+      }
+    }
+    return row[b.size()];
+  };
+  const size_t limit = std::clamp<size_t>(key.size() / 3, 1, 3);
+  std::string best;
+  size_t best_d = limit + 1;
+  for (const std::string& c : candidates) {
+    const size_t d = distance(key, c);
+    if (d < best_d) {
+      best_d = d;
+      best = c;
+    }
+  }
+  return best;
+}
+
 void Params::report_unused() const {
-  for (auto it = j_.begin(); it != j_.end(); ++it)
-    if (!used_->count(it.key()))
-      log::warn(format_location(file_, path_of(it.key()), "unknown key '" + it.key() + "' ignored"));
+  // Each unknown key once per process, however many times the document is parsed.
+  static std::mutex mutex;
+  static std::set<std::string> reported;
+  for (auto it = j_.begin(); it != j_.end(); ++it) {
+    if (used_->count(it.key())) continue;
+    std::string message = "unknown key '" + it.key() + "' ignored";
+    const std::string suggestion = closest_key(it.key(), *used_);
+    if (!suggestion.empty()) message += " (did you mean '" + suggestion + "'?)";
+    std::string text = format_location(file_, path_of(it.key()), message);
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!reported.insert(text).second) continue;
+    }
+    log::warn(text);
+  }
 }
 
 void apply_override(json& doc, const std::string& assignment) {

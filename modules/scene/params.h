@@ -52,6 +52,10 @@ class Params {
   std::shared_ptr<std::set<std::string>> used_;
 };
 
+// The candidate nearest to a mistyped key (case-insensitive edit distance of at most a third of its
+// length, 1 to 3), or "" when none is that close: the "did you mean" of unknown-key warnings.
+std::string closest_key(const std::string& key, const std::set<std::string>& candidates);
+
 // Applies one --set override "a.b.0.c=value" to a JSON document: dots separate object keys and
 // array indices; the value is parsed as JSON when it is valid JSON, else taken as a string.
 // Missing objects along the path are created. Throws UsageError on a malformed override.

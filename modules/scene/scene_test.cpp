@@ -91,6 +91,32 @@ TEST(Scene, UnknownKeysWarn) {
   EXPECT_EQ(log::warning_count(), before + 2);
 }
 
+TEST(Scene, UnknownKeyWarnsOnceWithASuggestion) {
+  json doc = json::parse(kScene);
+  doc["camera"]["look_att"] = json::array({0, 0, 0});
+  doc["camera"]["look_at"] = json::array({0, 0, -1});
+  doc["lihgts"] = json::array();
+  int before = log::warning_count();
+  testing::internal::CaptureStderr();
+  parse_scene(doc, "typo.json", ".");
+  parse_scene(doc, "typo.json", ".");  // the tools parse a document more than once
+  std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(log::warning_count(), before + 2) << err;
+  EXPECT_NE(err.find("typo.json:/camera/look_att: unknown key 'look_att' ignored (did you mean 'look_at'?)"),
+            std::string::npos)
+      << err;
+  EXPECT_NE(err.find("/lihgts: unknown key 'lihgts' ignored (did you mean 'lights'?)"), std::string::npos) << err;
+}
+
+TEST(Params, ClosestKey) {
+  const std::set<std::string> keys = {"film", "camera", "lights", "objects", "materials"};
+  EXPECT_EQ(closest_key("flim", keys), "film");
+  EXPECT_EQ(closest_key("Camera", keys), "camera");
+  EXPECT_EQ(closest_key("material", keys), "materials");
+  EXPECT_EQ(closest_key("zoom", keys), "");
+  EXPECT_EQ(closest_key("x", keys), "");
+}
+
 TEST(Params, TypedGetters) {
   json j = json::parse(R"({"a": 1.5, "b": [1, 2, 3], "c": "x", "d": true, "n": 3})");
   Params p(j, "f", "/p");

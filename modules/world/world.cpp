@@ -432,7 +432,7 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
       l.type = lights::LightType::image_environment;
       auto img = images.load(ld.file, "linear", d.file, ld.json_path + "/file");
       w.environment_maps.push_back(std::make_unique<lights::EnvironmentMap>(
-          img, Color(ld.scale), glm::rotate(Mat4(1.f), glm::radians(ld.rotation), Vec3(0, 1, 0))));
+          img, Color(ld.scale), glm::rotate(Mat4(1.f), glm::radians(ld.rotation), Vec3(0, 1, 0)), ld.file));
       l.env = w.environment_maps.back().get();
     } else {
       l.type = lights::LightType::constant_environment;

@@ -74,4 +74,67 @@ set +e
 code=$?
 set -e
 [[ "$code" == 3 ]] || fail "a missing DEM exited with $code, not 3"
+# The oblique view frames all four corners of the DEM's box (issue 15): the eight corners at the
+# lowest and highest height project inside the image, for this long DEM and for a tall one.
+in_view() {  # in_view SCENE.json NYH
+  python3 - "$1" "$("$bin/nytr-info" "$2")" <<'PY'
+import json, math, re, sys
+scene, info = json.load(open(sys.argv[1])), sys.argv[2]
+W, H = map(int, re.search(r"size: +(\d+) x (\d+)", info).groups())
+sx, sy = map(float, re.search(r"spacing: +([\d.e+-]+) m east, ([\d.e+-]+) m north", info).groups())
+lo, hi = map(float, re.search(r"heights: +([\d.e+-]+) \.\. ([\d.e+-]+)", info).groups())
+k = float(re.search(r"exaggeration: +([\d.e+-]+)", info).group(1))
+cam, film = scene["camera"], scene["film"]
+p, t, up = [cam[n] for n in ("position", "look_at", "up")]
+f = [t[i] - p[i] for i in range(3)]; n = math.sqrt(sum(x * x for x in f)); f = [x / n for x in f]
+r = [f[1] * up[2] - f[2] * up[1], f[2] * up[0] - f[0] * up[2], f[0] * up[1] - f[1] * up[0]]
+n = math.sqrt(sum(x * x for x in r)); r = [x / n for x in r]
+u = [r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]]
+tv = math.tan(math.radians(cam["fov"]) / 2); th = tv * film["width"] / film["height"]
+for x in (0, (W - 1) * sx):
+    for y in (0, (H - 1) * sy):
+        for z in (lo * k, hi * k):
+            d = [x - p[0], y - p[1], z - p[2]]
+            zc = sum(d[i] * f[i] for i in range(3))
+            xc, yc = sum(d[i] * r[i] for i in range(3)), sum(d[i] * u[i] for i in range(3))
+            assert zc > 0 and abs(xc) <= th * zc and abs(yc) <= tv * zc, ("corner out of view", x, y, z)
+PY
+}
+in_view "$out/$n-oblique.json" "$out/$n.nyh" || fail "the oblique view cuts off a corner of the DEM"
+# A tall DEM (44 x 144, the crop turned) and a low one: 2 m of relief over 100 x 60 samples of 30 m
+# (auto exaggeration), with sea at 0 m in its west (water colour).
+python3 - "$dem" "$out/tall.asc" "$out/coast.asc" <<'PY'
+import sys
+lines = open(sys.argv[1]).read().split("\n")
+head, rows = lines[:6], [l.split() for l in lines[6:] if l.strip()]
+cols = [[rows[y][x] for y in range(len(rows))] for x in range(len(rows[0]))]
+with open(sys.argv[2], "w") as f:
+    f.write("ncols %d\nnrows %d\nxllcorner 0\nyllcorner 0\ncellsize 30\nNODATA_value -9999\n" % (len(cols[0]), len(cols)))
+    for c in cols: f.write(" ".join(c) + "\n")
+with open(sys.argv[3], "w") as f:
+    f.write("ncols 100\nnrows 60\nxllcorner 0\nyllcorner 0\ncellsize 30\nNODATA_value -9999\n")
+    for y in range(60):
+        f.write(" ".join("0" if x < 30 else "%.2f" % (2.0 * (x - 30) / 70 + 0.3 * ((x * 7 + y * 3) % 5) / 4) for x in range(100)) + "\n")
+PY
+"$root/pipelines/geodata.sh" "$out/tall.asc" -o "$out/tall" --size 32 --spp 1 --view oblique 2> "$out/log8" || fail "tall DEM"
+in_view "$out/tall/tall-oblique.json" "$out/tall/tall.nyh" || fail "the oblique view cuts off a corner of the tall DEM"
+"$root/pipelines/geodata.sh" "$out/coast.asc" -o "$out/coast" --size 64 --spp 2 --view both 2> "$out/log9" || fail "coast DEM"
+grep -q "low relief .*vertical exaggeration [0-9.]*" "$out/log9" || fail "low relief not exaggerated (or not said)"
+"$bin/nytr-info" "$out/coast/coast.nyh" | grep -q "exaggeration: 1$" && fail "the low DEM was not exaggerated"
+in_view "$out/coast/coast-oblique.json" "$out/coast/coast.nyh" || fail "the oblique view cuts off a corner of the low DEM"
+grep -q "at or below 0 m are coloured as water" "$out/log9" || fail "no water announced"
+grep -q "stage 1/3" "$out/log9" && grep -q "rendering" "$out/log9" || fail "no progress shown"
+# The map's west (sea) is blue, its east (land) is not.
+python3 - "$out/coast/coast-map.exr" <<'PY' || fail "the sea is not coloured as water"
+import subprocess, sys
+def mean(x0, x1):
+    out = subprocess.run(["oiiotool", sys.argv[1], "--cut", "%dx20+%d+10" % (x1 - x0, x0), "--ch", "R,G,B",
+                          "--printstats"], capture_output=True, text=True).stdout
+    for line in out.splitlines():
+        if "Stats Avg:" in line:
+            return [float(v) for v in line.split(":")[1].split()[:3]]
+sea, land = mean(2, 14), mean(40, 60)
+assert sea[2] > sea[0] * 1.5, ("sea", sea)
+assert not land[2] > land[0] * 1.5, ("land", land)
+PY
 echo "geodata pipeline ok"

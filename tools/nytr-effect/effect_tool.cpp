@@ -9,7 +9,9 @@
 #include "core/log.h"
 #include "effector/cached.h"
 #include "effector/effect_render.h"
+#include "effector/filter.h"
 #include "effector/live.h"
+#include "film/film.h"
 #include "pbs/texture.h"
 #include "render_tool.h"
 #include "scene/scene.h"
@@ -18,14 +20,24 @@ namespace nytr::tools {
 
 int run_effect(const EffectCommand& cmd) {
   if (file_extension(cmd.output) != "exr") throw UsageError("-o must name an .exr file (got '" + cmd.output + "')");
+  if (cmd.filter && !cmd.live && cmd.physical.empty())
+    throw UsageError("--filter denoises path C's light breakdown: give it with --physical FRAME.exr or --live");
   if (cmd.live && !cmd.physical.empty())
     throw UsageError("--live and --physical exclude each other (live renders the frame --physical reads)");
+  film::set_preview_settings({cmd.exposure, film::parse_view_transform(cmd.view)});
   auto t0 = std::chrono::steady_clock::now();
   // The scene document as nytr-render builds it from the same options.
   RenderCommand rc;
   rc.input = cmd.input;
   rc.size = cmd.size;
+  // Path C cached renders at the frame's size: read from its header (a few kilobytes) unless given.
+  if (!cmd.physical.empty() && !cmd.size) {
+    film::ExrHeader h = film::read_exr_header(cmd.physical);
+    rc.size = std::to_string(h.width) + "x" + std::to_string(h.height);
+  }
   rc.sets = cmd.sets;
+  rc.env = cmd.env;
+  rc.sky = cmd.sky;
   // Live renders what `nytr-render --set film.effect_channels=true` renders: the same document.
   if (cmd.live) rc.sets.push_back("film.effect_channels=true");
   SceneSource src = scene_source(rc);
@@ -47,12 +59,15 @@ int run_effect(const EffectCommand& cmd) {
   double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   if (!cmd.physical.empty()) {
-    effector::CachedStats s = effector::cached_to_files(scene, cmd.physical, cmd.output, png, cmd.spp, cmd.threads);
+    const effector::FilterOptions filter;
+    effector::CachedStats s = effector::cached_to_files(scene, cmd.physical, cmd.output, png, cmd.spp, cmd.threads,
+                                                        cmd.filter ? &filter : nullptr);
     char line[512];
-    std::snprintf(line, sizeof line,
-                  "%dx%d, path C cached from %s: read %.3f s, effects %.3f s, write %.3f s (load %.3f s)",
-                  scene.world->desc.film.width, scene.world->desc.film.height, cmd.physical.c_str(), s.read_seconds,
-                  s.effect_seconds, s.write_seconds, load_s);
+    std::snprintf(
+        line, sizeof line,
+        "%dx%d, path C cached from %s: read %.3f s, filter %.3f s, effects %.3f s, write %.3f s (load %.3f s)",
+        scene.world->desc.film.width, scene.world->desc.film.height, cmd.physical.c_str(), s.read_seconds,
+        s.filter_seconds, s.effect_seconds, s.write_seconds, load_s);
     log::info(line);
     return 0;
   }
@@ -62,6 +77,7 @@ int run_effect(const EffectCommand& cmd) {
     lo.tile_size = cmd.tile_size;
     lo.spp = cmd.spp;
     lo.max_depth = cmd.max_depth;
+    lo.filter = cmd.filter;
     TerminalProgress progress("rendering");
     effector::LiveStats s = effector::live_to_files(scene, cmd.output, png, lo, progress.fn(), load_s);
     progress.finish();

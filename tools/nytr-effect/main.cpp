@@ -32,7 +32,20 @@ int main(int argc, char** argv) {
                "Path C, live: render the physical light breakdown in-process (film.spp samples, as nytr-render "
                "with film.effect_channels=true) and re-run the effect nodes on it as --physical does; mirrors and "
                "glass show the effects of what they reflect and refract");
+  app.add_option("--env", cmd.env, "Light the scene with a lat-long environment image (HDRI), added to its lights")
+      ->type_name("FILE.exr|.hdr");
+  app.add_flag("--sky", cmd.sky, "Light the scene with a physical daylight sky and sun, added to its lights");
+  app.add_flag("--filter", cmd.filter,
+               "Path C: denoise the light breakdown before the effects (edge-aware a-trous wavelets guided by "
+               "albedo, normal, depth and object id), so effects on a frame of few samples follow the converged light");
   app.add_flag("--no-preview", cmd.no_preview, "Do not write the PNG preview");
+  app.add_option("--exposure", cmd.exposure, "PNG preview: scale the light by 2^EV before the view transform")
+      ->type_name("EV")
+      ->check(CLI::Range(-30.f, 30.f));
+  app.add_option("--view", cmd.view,
+                 "PNG preview: view transform, standard (sRGB, clipped at 1) or filmic (AgX-like, highlights roll "
+                 "off); recorded in the EXR's nytr/preview")
+      ->check(CLI::IsMember({"standard", "filmic"}));
   app.add_option("--list", list, "List things and exit: nodes");
   app.add_option("--describe", describe, "Print the manual of a shade-tree node and exit");
   return nytr::run_tool("nytr-effect", app, argc, argv, common, [&]() -> int {
@@ -45,7 +58,7 @@ int main(int argc, char** argv) {
       std::fputs(nytr::pbs::describe_node_text(describe).c_str(), stdout);
       return 0;
     }
-    if (cmd.input.empty()) throw nytr::UsageError("no input given (a scene .json); see --help");
+    if (cmd.input.empty()) throw nytr::UsageError("no input given (a scene .json or a .nyg); see --help");
     if (cmd.output.empty()) throw nytr::UsageError("no output given (-o OUT.exr)");
     if (!size.empty()) cmd.size = size;
     cmd.sets = common.sets;

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <functional>
 #include <map>
+#include <set>
 
 #include "core/error.h"
 #include "core/file.h"
@@ -107,10 +108,9 @@ void print_geometry_info(const std::string& path, std::ostream& out, const InfoO
 }
 
 void print_image_info(const std::string& path, std::ostream& out, const InfoOptions&) {
-  film::ExrImage img = film::read_exr(path);
-  size_t count = img.uint_channels.size();
-  for (const auto& [name, v] : img.channels) count += !img.uint_channels.count(name);
-  out << path << ": OpenEXR " << img.width << "x" << img.height << ", " << count << " channels";
+  // Headers only: a 1080p path-C frame is hundreds of megabytes of pixels nothing here prints.
+  film::ExrHeader img = film::read_exr_header(path);
+  out << path << ": OpenEXR " << img.width << "x" << img.height << ", " << img.channels.size() << " channels";
   if (!img.parts.empty()) {
     out << " in part 0 of " << img.parts.size() << " (";
     for (size_t p = 0; p < img.parts.size(); ++p) out << (p ? ", " : "") << img.parts[p];
@@ -124,9 +124,10 @@ void print_image_info(const std::string& path, std::ostream& out, const InfoOpti
     std::string layer = dot == std::string::npos ? "(beauty)" : name.substr(0, dot);
     layers[layer].push_back((dot == std::string::npos ? name : name.substr(dot + 1)) + type);
   };
-  for (const auto& [name, v] : img.channels)
-    if (!img.uint_channels.count(name)) add(name, "");
-  for (const auto& [name, v] : img.uint_channels) add(name, " (uint)");
+  const std::set<std::string> uints(img.uint_channels.begin(), img.uint_channels.end());
+  for (const auto& name : img.channels)
+    if (!uints.count(name)) add(name, "");
+  for (const auto& name : img.uint_channels) add(name, " (uint)");
   out << "  layers:\n";
   for (const auto& [layer, chans] : layers) {
     out << "    " << layer << ":";

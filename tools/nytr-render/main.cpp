@@ -46,7 +46,17 @@ int main(int argc, char** argv) {
          "Also write the image as a GeoTIFF with the heightmap's georeference (orthographic top-down view of one "
          "georeferenced .nyh, north up)")
       ->type_name("FILE.tif");
+  app.add_option("--env", cmd.env, "Light the scene with a lat-long environment image (HDRI), added to its lights")
+      ->type_name("FILE.exr|.hdr");
+  app.add_flag("--sky", cmd.sky, "Light the scene with a physical daylight sky and sun, added to its lights");
   app.add_flag("--no-preview", cmd.no_preview, "Do not write the PNG preview");
+  app.add_option("--exposure", cmd.exposure, "PNG preview: scale the light by 2^EV before the view transform")
+      ->type_name("EV")
+      ->check(CLI::Range(-30.f, 30.f));
+  app.add_option("--view", cmd.view,
+                 "PNG preview: view transform, standard (sRGB, clipped at 1) or filmic (AgX-like, highlights roll "
+                 "off); recorded in the EXR's nytr/preview")
+      ->check(CLI::IsMember({"standard", "filmic"}));
   app.add_option("--list", list, "List things and exit: nodes | integrators");
   app.add_option("--describe", describe, "Print the manual of a shade-tree node and exit");
   return nytr::run_tool("nytr-render", app, argc, argv, common, [&]() -> int {

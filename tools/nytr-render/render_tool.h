@@ -1,6 +1,7 @@
 // nytr-render as a library function: tests and pipelines call it in-process, main() only parses.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,9 +19,13 @@ struct RenderCommand {
   std::optional<int> spp;
   std::optional<int64_t> seed;
   std::optional<std::string> integrator;
+  std::string env;   // --env FILE.exr|.hdr: an image environment light (lat-long), added to the scene's lights
+  bool sky = false;  // --sky: a physical sky with its sun (Preetham), added to the scene's lights
   std::vector<std::string> sets;
   std::string geotiff;  // also write the beauty as a GeoTIFF (top-down orthographic view of a georeferenced .nyh)
   bool no_preview = false;
+  float exposure = 0.f;           // PNG preview: EV
+  std::string view = "standard";  // PNG preview: standard | filmic
   int threads = 0;
   int tile_size = 32;
 };
@@ -32,6 +37,17 @@ struct SceneSource {
   std::string document_json;
 };
 SceneSource scene_source(const RenderCommand& cmd);
+
+// True when the scene document has a light: a `lights` entry, or an object whose materials (the
+// scene's, or those its .nyg carries) hold an emission node. Geometry that cannot be opened counts
+// as lit (the world build reports it). Relative paths resolve against `base_dir`.
+bool scene_has_light(const nlohmann::json& doc, const std::string& base_dir);
+
+// Lights a scene that has none, the way a studio does: a neutral grey environment and a key light
+// (directional, 4° wide) from above the camera's left shoulder, named "default_environment" and
+// "default_key" (so the EXR header's nytr/scene_json records them). The camera must be in the
+// document.
+void add_default_lighting(nlohmann::json& doc);
 
 // Renders and writes the outputs; returns the process exit code (errors are thrown).
 int run_render(const RenderCommand& cmd);
