@@ -97,7 +97,7 @@ std::shared_ptr<const EffectJob> job_of(polatsk::TaskContext& ctx, polatsk::Blob
 }
 
 // The id most samples saw; escaped samples vote for the background, ties go to the smaller id (as
-// the film resolves id.object).
+// the film resolves IndexOB.X).
 uint32_t majority(std::vector<uint32_t>& ids) {
   std::sort(ids.begin(), ids.end());
   uint32_t best = film::kBackgroundId;

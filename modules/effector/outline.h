@@ -1,6 +1,6 @@
 // effector/outline.h — image-space outlines (the `outline` node) on whole channel images.
 //
-// The inputs are the channels nytr-render writes (depth.Z, N.X/Y/Z, id.object, id.material), so
+// The inputs are the channels nytr-render writes (depth.Z, N.X/Y/Z, IndexOB.X, IndexMA.X), so
 // path A (which makes them with its primary rays) and path C, cached (which reads them from the
 // EXR) draw the same lines from the same channels.
 #pragma once
@@ -28,7 +28,7 @@ struct GBuffer {
 // True when pixels a and b are on two sides of an edge for `params` (outline node definition).
 bool is_edge_pair(const GBuffer& g, size_t a, size_t b, const OutlineParams& params);
 
-// Ink coverage per pixel: for a pixel whose material (id.material) has an outline, clamp01(width - D)
+// Ink coverage per pixel: for a pixel whose material (IndexMA.X) has an outline, clamp01(width - D)
 // with D the distance to the nearest edge pixel under that outline's thresholds; 0 elsewhere.
 // `outline_of_material[id]` is null for materials without one.
 BigVector<float> outline_coverage(const GBuffer& g, const std::vector<const OutlineParams*>& outline_of_material);

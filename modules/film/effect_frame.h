@@ -1,12 +1,12 @@
 // film/effect_frame.h — what the effector reads from a physical frame (path C), in a form that loads
-// in a fraction of a second (formats/frame/SPEC.md, "The effect part").
+// in a fraction of a second (formats/frame/SPEC.md).
 //
-// A nytr-render frame with film.effect_channels is a two-part OpenEXR file: part 0 ("frame") holds
-// every channel of DESIGN.md §5 as before (ZIP, float, Cryptomatte); part 1 ("nytr.effect") holds,
-// uncompressed, only what the effect nodes and the outline read, per pixel: the beauty, alpha, depth,
-// P and the majority ids at full precision, N, emission, the light breakdown (fx.*) and the light
-// groups as half floats. Reading it is a copy, not a decompression: a 1920x1080 frame's part is
-// 182 MB and reads in about 0.1 s, where part 0's 67 ZIP channels take seconds.
+// A nytr-render frame with film.effect_channels is one uncompressed OpenEXR part (Blender's
+// compositor crashes on multi-part files) holding every channel of DESIGN.md §5 and the light
+// breakdown (fx.*). read_effect_frame reads only what the effect nodes and the outline need, per
+// pixel, into EffectPixel: the beauty, alpha, depth, P and the majority ids at full precision, N,
+// emission, the breakdown and the light groups as half floats. Reading it is a copy, not a
+// decompression.
 //
 // Film::effect_frame() builds the same record from an in-memory film (path C live), so the live and
 // the cached paths see the same bits.
@@ -41,7 +41,7 @@ struct EffectPixel {
   float alpha;                      // A
   float depth;                      // depth.Z (+inf where no sample hit)
   float P[3];                       // P.X/Y/Z
-  uint32_t object_id, material_id;  // id.object, id.material: the majority ids (kBackgroundId: none)
+  uint32_t object_id, material_id;  // IndexOB.X, IndexMA.X: the majority ids (kBackgroundId: none)
   uint16_t N[3];                    // N.X/Y/Z (half)
   uint16_t emission[3];             // emission.R/G/B (half)
   uint16_t fx[6][3];                // fx.direct_diffuse ... fx.albedo .R/G/B (half), in kEffectLayers order
@@ -50,7 +50,7 @@ struct EffectPixel {
 // The fx layers, in EffectPixel::fx order.
 inline constexpr const char* kEffectLayers[6] = {"fx.direct_diffuse",    "fx.direct_specular", "fx.indirect_diffuse",
                                                  "fx.indirect_specular", "fx.unshadowed",      "fx.albedo"};
-// The part's name in a multi-part frame.
+// The effect part's name in an older, two-part frame.
 inline constexpr const char* kEffectPartName = "nytr.effect";
 
 struct EffectFrame {
@@ -68,11 +68,10 @@ struct EffectFrame {
   Color group(size_t i, size_t g) const { return color(&groups[(i * light_groups.size() + g) * 3]); }
 };
 
-// Reads a frame's effect part; for a frame without one (a single-part EXR, e.g. written before the
-// part existed) it reads the channels of the same names from the whole file instead (slowly).
-// Throws InputError naming the file and the channel: not an OpenEXR file, a channel missing or of
-// the wrong type (fx.* missing in a single-part frame is not an error: has_breakdown = false), parts
-// of different sizes, sizes no frame has.
+// Reads a frame's effect record: from the frame's channels of those names (a single-part frame, as
+// nytr writes them), or from part "nytr.effect" of an older two-part frame. Throws InputError naming
+// the file and the channel: not an OpenEXR file, a channel missing or of the wrong type (fx.*
+// missing is not an error: has_breakdown = false), parts of different sizes, sizes no frame has.
 EffectFrame read_effect_frame(const std::string& path);
 
 // The lean outputs of path C. A one-part, ZIP-compressed OpenEXR file of R G B A (float) from

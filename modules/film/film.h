@@ -72,7 +72,7 @@ struct PixelRect {
   bool operator==(const PixelRect&) const = default;
 };
 
-// Id written to id.object / id.material where no sample hit anything.
+// Id written to IndexOB.X / IndexMA.X where no sample hit anything.
 inline constexpr uint32_t kBackgroundId = 0xFFFFFFFFu;
 
 struct EffectFrame;  // film/effect_frame.h
@@ -138,10 +138,9 @@ class Film {
     std::string name;
     std::variant<std::string, double, int> value;
   };
-  // A scanline, ZIP-compressed OpenEXR file of rect(), all channels float except the UINT id
-  // channels (with effect_channels, part 0 "frame" of a two-part file whose part 1 is the
-  // effect part of film/effect_frame.h):
-  //   R G B A; depth.Z; P.X P.Y P.Z; N.X N.Y N.Z; albedo.R/G/B; id.object id.material;
+  // A single-part scanline OpenEXR file of rect() (formats/frame/SPEC.md), ZIP-compressed (with
+  // effect_channels uncompressed, for path C's reads), all channels float except the UINT ids:
+  //   R G B A; depth.Z; P.X P.Y P.Z; N.X N.Y N.Z; albedo.R/G/B; IndexOB.X IndexMA.X;
   //   direct.R/G/B; indirect.R/G/B; emission.R/G/B; light.<group>.R/G/B; fx.<part>.R/G/B;
   //   CryptoObject00..02.R/G/B/A and CryptoMaterial00..02.R/G/B/A (6 ranks of (id, coverage)),
   // with the Cryptomatte header keys cryptomatte/<key>/{name,hash,conversion,manifest}, the

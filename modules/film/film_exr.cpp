@@ -237,8 +237,8 @@ std::vector<EffectChannel> effect_channels(const std::vector<std::string>& light
   c.push_back({"depth.Z", Imf::FLOAT, offsetof(EffectPixel, depth), false});
   for (int k = 0; k < 3; ++k)
     c.push_back({std::string("P") + xyz[k], Imf::FLOAT, offsetof(EffectPixel, P) + 4 * k, false});
-  c.push_back({"id.object", Imf::UINT, offsetof(EffectPixel, object_id), false});
-  c.push_back({"id.material", Imf::UINT, offsetof(EffectPixel, material_id), false});
+  c.push_back({"IndexOB.X", Imf::UINT, offsetof(EffectPixel, object_id), false});
+  c.push_back({"IndexMA.X", Imf::UINT, offsetof(EffectPixel, material_id), false});
   for (int k = 0; k < 3; ++k)
     c.push_back({std::string("N") + xyz[k], Imf::HALF, offsetof(EffectPixel, N) + 2 * k, false});
   for (int k = 0; k < 3; ++k)
@@ -304,7 +304,7 @@ void Film::write_exr(const std::string& path, const std::vector<std::string>& ob
         names.push_back(buf);
       }
   const size_t nf = names.size();
-  const std::vector<std::string> uint_names = {"id.object", "id.material"};
+  const std::vector<std::string> uint_names = {"IndexOB.X", "IndexMA.X"};
   for (const auto& n : names) header.channels().insert(n, Imf::Channel(Imf::FLOAT));
   for (const auto& n : uint_names) header.channels().insert(n, Imf::Channel(Imf::UINT));
 
@@ -373,29 +373,13 @@ void Film::write_exr(const std::string& path, const std::vector<std::string>& ob
     }
   };
 
+  // One part always: Blender's compositor (3.4) crashes on multi-part files. A frame with the
+  // effect channels is uncompressed, so that path C's re-run reads the channels it needs by copying
+  // (read_effect_frame), not by inflating every channel of the frame.
+  if (layout_.effect_channels) header.compression() = Imf::NO_COMPRESSION;
   write_exr_atomically(path, [&](FileOStream& stream) {
-    if (!layout_.effect_channels) {
-      Imf::OutputFile file(stream, header);
-      write_frame_part(file);
-      return;
-    }
-    // Two parts: the frame, and the effect part (uncompressed, what the effector reads).
-    header.setName("frame");
-    header.setType(Imf::SCANLINEIMAGE);
-    EffectFrame ef = effect_frame();
-    Imf::Header effect(display, data, 1.f, Imath::V2f(0, 0), 1.f, Imf::INCREASING_Y, Imf::NO_COMPRESSION);
-    effect.setName(kEffectPartName);
-    effect.setType(Imf::SCANLINEIMAGE);
-    for (const EffectChannel& c : effect_channels(ef.light_groups))
-      effect.channels().insert(c.name, Imf::Channel(c.type));
-    effect.insert("nytr/light_groups", Imf::StringAttribute(json_text(nlohmann::json(ef.light_groups))));
-    Imf::Header headers[2] = {header, effect};
-    Imf::MultiPartOutputFile file(stream, headers, 2);
-    Imf::OutputPart frame_part(file, 0);
-    write_frame_part(frame_part);
-    Imf::OutputPart effect_part(file, 1);
-    effect_part.setFrameBuffer(effect_framebuffer(ef, data));
-    effect_part.writePixels(ef.height);
+    Imf::OutputFile file(stream, header);
+    write_frame_part(file);
   });
 }
 
@@ -568,46 +552,65 @@ ExrHeader read_exr_header(const std::string& path) {
 
 namespace {
 
-// The effect record from a single-part frame's channels of the same names (frames written before the
-// effect part existed); fx.* may be missing (has_breakdown = false), the others may not.
-EffectFrame effect_frame_from_channels(const std::string& path, ExrImage&& img) {
+// The effect record from a single-part frame (what Film::write_exr writes: uncompressed with the
+// effect channels): the channels of effect_channels() read straight into the record's arrays,
+// OpenEXR converting FLOAT to the record's HALF fields. Light groups in the order of the header's
+// nytr/light_groups (else sorted from the channel names). fx.* may be missing (has_breakdown =
+// false), the others may not; frames from before the ids were renamed for Blender (id.object,
+// id.material) are read too.
+EffectFrame effect_frame_from_single_part(const std::string& path) {
+  Imf::InputFile file(path.c_str());
+  const Imf::Header& h = file.header();
+  const Imath::Box2i dw = h.dataWindow();
+  const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, hh = int64_t(dw.max.y) - dw.min.y + 1;
+  if (w <= 0 || hh <= 0 || w > (1 << 20) || hh > (1 << 20) ||
+      double(w) * double(hh) * (sizeof(EffectPixel) + 6.0 * 16) > double(int64_t(1) << 36))
+    throw InputError(path, "",
+                     "data window of " + std::to_string(w) + "x" + std::to_string(hh) + " pixels is not a frame's");
   EffectFrame f;
-  f.width = img.width;
-  f.height = img.height;
-  f.attributes = std::move(img.attributes);
-  std::set<std::string> groups;
-  for (const auto& [name, v] : img.channels)
-    if (name.starts_with("light.") && name.ends_with(".R")) groups.insert(name.substr(6, name.size() - 8));
-  f.light_groups.assign(groups.begin(), groups.end());
-  f.has_breakdown = img.channels.count(std::string(kEffectLayers[0]) + ".R") > 0;
-  const size_t n = size_t(f.width) * size_t(f.height), G = f.light_groups.size();
-  f.pixels.resize(n);
-  f.groups.resize(n * G * 3);
-  for (const EffectChannel& c : effect_channels(f.light_groups)) {
-    const bool fx = c.name.starts_with("fx.");
-    if (fx && !f.has_breakdown) continue;
-    if (c.type == Imf::UINT) {
-      auto it = img.uint_channels.find(c.name);
-      if (it == img.uint_channels.end()) throw InputError(path, "channel " + c.name, "missing (or not UINT)");
-      for (size_t i = 0; i < n; ++i) std::memcpy(reinterpret_cast<char*>(&f.pixels[i]) + c.offset, &it->second[i], 4);
-      continue;
-    }
-    auto it = img.channels.find(c.name);
-    if (it == img.channels.end())
-      throw InputError(path, "channel " + c.name,
-                       fx ? "missing (a frame rendered with --set film.effect_channels=true has it)" : "missing");
-    const std::vector<float>& v = it->second;
-    for (size_t i = 0; i < n; ++i) {
-      char* dst = c.group ? reinterpret_cast<char*>(&f.groups[i * G * 3]) + c.offset
-                          : reinterpret_cast<char*>(&f.pixels[i]) + c.offset;
-      if (c.type == Imf::FLOAT)
-        std::memcpy(dst, &v[i], 4);
-      else {
-        uint16_t h = float_to_half(v[i]);
-        std::memcpy(dst, &h, 2);
-      }
+  f.width = int(w);
+  f.height = int(hh);
+  read_attributes(h, f.attributes);
+  std::vector<std::string> groups;
+  bool listed = false;
+  if (const auto* a = h.findTypedAttribute<Imf::StringAttribute>("nytr/light_groups")) {
+    nlohmann::json g = nlohmann::json::parse(a->value(), nullptr, false);
+    if (g.is_array() && std::all_of(g.begin(), g.end(), [](const nlohmann::json& x) { return x.is_string(); })) {
+      groups = g.get<std::vector<std::string>>();
+      listed = true;
     }
   }
+  if (!listed) {
+    std::set<std::string> names;
+    for (auto it = h.channels().begin(); it != h.channels().end(); ++it) {
+      const std::string name = it.name();
+      if (name.starts_with("light.") && name.ends_with(".R")) names.insert(name.substr(6, name.size() - 8));
+    }
+    groups.assign(names.begin(), names.end());
+  }
+  f.light_groups = groups;
+  f.has_breakdown = h.channels().findChannel(std::string(kEffectLayers[0]) + ".R") != nullptr;
+  const size_t n = size_t(f.width) * size_t(f.height);
+  f.pixels.resize(n);
+  f.groups.resize(n * groups.size() * 3);
+  Imf::FrameBuffer all = effect_framebuffer(f, dw), fb;
+  for (auto it = all.begin(); it != all.end(); ++it) {
+    std::string name = it.name();
+    const bool fx = name.starts_with("fx.");
+    if (fx && !f.has_breakdown) continue;
+    const Imf::Channel* ch = h.channels().findChannel(name);
+    if (!ch && name == "IndexOB.X") ch = h.channels().findChannel(name = "id.object");
+    if (!ch && name == "IndexMA.X") ch = h.channels().findChannel(name = "id.material");
+    if (!ch)
+      throw InputError(path, "channel " + std::string(it.name()),
+                       fx ? "missing (a frame rendered with --set film.effect_channels=true has it)" : "missing");
+    if ((it.slice().type == Imf::UINT) != (ch->type == Imf::UINT) || ch->xSampling != 1 || ch->ySampling != 1)
+      throw InputError(path, "channel " + name,
+                       it.slice().type == Imf::UINT ? "must be UINT" : "must be HALF or FLOAT");
+    fb.insert(name, it.slice());
+  }
+  file.setFrameBuffer(fb);
+  file.readPixels(dw.min.y, dw.max.y);
   return f;
 }
 
@@ -627,7 +630,7 @@ EffectFrame read_effect_frame(const std::string& path) {
     }
     if (part < 0) {
       file.reset();
-      return effect_frame_from_channels(path, read_exr(path));
+      return effect_frame_from_single_part(path);
     }
     const Imf::Header& h = file->header(part);
     const std::string where = std::string("part ") + kEffectPartName;

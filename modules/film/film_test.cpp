@@ -343,9 +343,8 @@ TEST(Film, ExrRoundTripOfEveryChannel) {
   ExrImage img = read_exr(path);
   ASSERT_EQ(img.width, kLayout.width);
   ASSERT_EQ(img.height, kLayout.height);
-  std::set<std::string> expected = {"R",        "G",        "B",         "A",          "depth.Z", "P.X",
-                                    "P.Y",      "P.Z",      "N.X",       "N.Y",        "N.Z",     "albedo.R",
-                                    "albedo.G", "albedo.B", "id.object", "id.material"};
+  std::set<std::string> expected = {"R",   "G",   "B",   "A",        "depth.Z",  "P.X",      "P.Y",       "P.Z",
+                                    "N.X", "N.Y", "N.Z", "albedo.R", "albedo.G", "albedo.B", "IndexOB.X", "IndexMA.X"};
   for (std::string l : {"direct", "indirect", "emission", "light.key", "light.fill"})
     for (std::string c : {".R", ".G", ".B"}) expected.insert(l + c);
   for (std::string l : {"CryptoObject", "CryptoMaterial"})
@@ -371,13 +370,13 @@ TEST(Film, ExrRoundTripOfEveryChannel) {
       for (std::string l : {"albedo", "direct", "indirect", "emission", "light.key", "light.fill"})
         ASSERT_EQ(rgb(l, ".R", ".G", ".B", x, y), film.channel(l, x, y)) << l;
       size_t i = size_t(y) * img.width + x;
-      ASSERT_EQ(img.uint_channels.at("id.object")[i], film.object_id(x, y));
-      ASSERT_EQ(img.uint_channels.at("id.material")[i], film.material_id(x, y));
-      ASSERT_EQ(img.channels.at("id.object")[i], float(film.object_id(x, y)));
+      ASSERT_EQ(img.uint_channels.at("IndexOB.X")[i], film.object_id(x, y));
+      ASSERT_EQ(img.uint_channels.at("IndexMA.X")[i], film.material_id(x, y));
+      ASSERT_EQ(img.channels.at("IndexOB.X")[i], float(film.object_id(x, y)));
       if (film.hit_count(x, y) == 0) {
         ++no_hit;
         EXPECT_EQ(at("depth.Z", x, y), kInfinity);
-        EXPECT_EQ(img.uint_channels.at("id.object")[i], kBackgroundId);
+        EXPECT_EQ(img.uint_channels.at("IndexOB.X")[i], kBackgroundId);
         EXPECT_EQ(rgb("P", ".X", ".Y", ".Z", x, y), Vec3(0.f));
       }
       // Sum channels: direct + indirect + emission == beauty, light groups sum to the beauty.
@@ -747,7 +746,7 @@ bool same_bits(const EffectFrame& a, const EffectFrame& b) {
 
 }  // namespace
 
-TEST(EffectFrame, WrittenAsPartOneAndReadBackBitForBit) {
+TEST(EffectFrame, WrittenAsOneUncompressedPartAndReadBackBitForBit) {
   TempDir dir;
   const PixelRect rect{5, 3, 30, 20};
   Film film = effect_film(rect);
@@ -771,28 +770,32 @@ TEST(EffectFrame, WrittenAsPartOneAndReadBackBitForBit) {
   EXPECT_TRUE(back.has_breakdown);
   EXPECT_TRUE(same_bits(mem, back));
   EXPECT_EQ(back.attributes.at("nytr/scene_json"), "{}");
-  // Part 0 is the frame as without the effect part: every channel, read by the ordinary reader.
+  // One part (Blender's compositor crashes on several), every channel, read by the ordinary reader
+  // too; uncompressed, so that the effect channels are read by copying.
   ExrImage img = read_exr(path);
   EXPECT_EQ(img.width, 25);
   EXPECT_EQ(img.channels.count("fx.indirect_diffuse.B"), 1u);
   EXPECT_EQ(img.channels.count("CryptoObject00.R"), 1u);
   EXPECT_EQ(img.channels.at("R")[i], mem.pixels[i].rgb[0]);
   EXPECT_EQ(img.channels.at("P.Y")[i], mem.pixels[i].P[1]);
-  EXPECT_EQ(img.uint_channels.at("id.object")[i], mem.pixels[i].object_id);
-  EXPECT_EQ(img.parts, (std::vector<std::string>{"frame", kEffectPartName}));
-  // OpenImageIO sees two subimages, the second named after the part.
+  EXPECT_EQ(img.uint_channels.at("IndexOB.X")[i], mem.pixels[i].object_id);
+  EXPECT_TRUE(img.parts.empty());
+  EXPECT_EQ(img.attributes.at("compression"), "none");
   auto in = OIIO::ImageInput::open(path);
   ASSERT_TRUE(in);
-  ASSERT_TRUE(in->seek_subimage(1, 0));
-  EXPECT_EQ(in->spec().get_string_attribute("name"), kEffectPartName);
+  EXPECT_FALSE(in->seek_subimage(1, 0));
+  // A frame without the effect channels stays ZIP-compressed.
+  Film plain(kLayout);
+  render(plain, 2);
+  plain.write_exr(dir.file("plain.exr"), {}, {}, {});
+  EXPECT_EQ(read_exr(dir.file("plain.exr")).attributes.at("compression"), "zip");
 }
 
 TEST(EffectFrame, SinglePartFramesAreReadByChannelName) {
   TempDir dir;
   Film film = effect_film(PixelRect{0, 0, kLayout.width, kLayout.height});
   EffectFrame mem = film.effect_frame();
-  // The same channels in a one-part file (as frames were written before the effect part existed):
-  // rewrite part 0 alone through OpenImageIO, then read it as a frame.
+  // The same channels rewritten through OpenImageIO (ZIP, every channel float), then read as a frame.
   const std::string two = dir.file("two.exr"), one = dir.file("one.exr");
   film.write_exr(two, {}, {}, {});
   {
@@ -813,7 +816,8 @@ TEST(EffectFrame, SinglePartFramesAreReadByChannelName) {
     read_effect_frame(one);
     ADD_FAILURE() << "float ids accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("channel id."), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("channel Index"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("must be UINT"), std::string::npos) << e.what();
   }
   // A plain frame (no breakdown) reads with has_breakdown false and the same other data.
   Film plain(kLayout);

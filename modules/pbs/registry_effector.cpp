@@ -147,7 +147,7 @@ std::vector<NodeSpec> effector_node_specs() {
        "Image-space outline, on the pixels of the materials that have it; it must be the material's output. "
        "An edge pixel is one whose 4-neighbour differs in object id (the background counts as an id, when "
        "ids is true), or in depth by more than depth x the smaller of the two depths, or in shading normal by "
-       "more than `normal` degrees (channels depth.Z, N, id.object, as in nytr-render's EXR). A pixel at "
+       "more than `normal` degrees (channels depth.Z, N, IndexOB.X, as in nytr-render's EXR). A pixel at "
        "distance D pixels (centre to centre) from the nearest edge pixel gets ink coverage "
        "c = clamp01(width - D); out = mix(in, color, c). Not applied to what mirrors and glass show.",
        {{"input", S::closure, "", kInputDoc},

@@ -75,7 +75,7 @@ class PathA : public ::testing::Test {
     return Color(channel(img, "R")[i], channel(img, "G")[i], channel(img, "B")[i]);
   }
   uint32_t object(const film::ExrImage& img, int x, int y) {
-    return img.uint_channels.at("id.object")[size_t(y) * size_t(img.width) + size_t(x)];
+    return img.uint_channels.at("IndexOB.X")[size_t(y) * size_t(img.width) + size_t(x)];
   }
   // First pixel of the can from the left on row y.
   int left_edge(const film::ExrImage& img, int y) {
@@ -214,7 +214,7 @@ TEST_F(PathA, DirectLightEqualsThePhysicalRenderers) {
   ASSERT_EQ(rb.code, 0) << rb.err;
   film::ExrImage a = film::read_exr(dir_ / "a.exr"), b = film::read_exr(dir_ / "b.exr");
   const auto &da = channel(a, "direct.R"), &db = channel(b, "direct.R");
-  const auto& ids = a.uint_channels.at("id.object");
+  const auto& ids = a.uint_channels.at("IndexOB.X");
   int compared = 0;
   for (int y = 1; y + 1 < a.height; ++y)
     for (int x = 1; x + 1 < a.width; ++x) {
@@ -463,8 +463,8 @@ TEST_F(PathCLive, EffectsAreSeenInMirrors) {
   ASSERT_EQ(json::parse(f.attributes.at("nytr/material_names"))[mirror], "mirror");
   auto toon_pixels = [&](const film::ExrImage& img) {
     int n = 0;
-    for (size_t i = 0; i < f.uint_channels.at("id.material").size(); ++i) {
-      if (f.uint_channels.at("id.material")[i] != mirror) continue;
+    for (size_t i = 0; i < f.uint_channels.at("IndexMA.X").size(); ++i) {
+      if (f.uint_channels.at("IndexMA.X")[i] != mirror) continue;
       const float R = channel(img, "R")[i], G = channel(img, "G")[i], B = channel(img, "B")[i];
       const float k = (R - 0.09f) / 0.09f;
       n += std::abs(k - std::round(k)) < 2e-3f && k > -0.5f && k < 4.5f && std::abs(G - R) < 1e-5f &&
@@ -490,8 +490,8 @@ TEST_F(PathCLive, EffectsAreSeenInMirrors) {
   EXPECT_GT(std::stoi(n.attributes.at("nytr/specular_pixels")), 50);
   double sum_n = 0, sum_p = 0;
   int count = 0, differ = 0;
-  for (size_t i = 0; i < f.uint_channels.at("id.material").size(); ++i) {
-    if (f.uint_channels.at("id.material")[i] != mirror) continue;
+  for (size_t i = 0; i < f.uint_channels.at("IndexMA.X").size(); ++i) {
+    if (f.uint_channels.at("IndexMA.X")[i] != mirror) continue;
     sum_n += channel(n, "G")[i];
     sum_p += channel(p, "G")[i];
     differ += channel(n, "G")[i] != channel(p, "G")[i];

@@ -13,7 +13,7 @@ for f in soda-can.nyg soda-can-physical.exr soda-can-physical.png soda-can-c.exr
   [[ -s "$out/$f" ]] || { echo "missing $f"; cat "$out/log1"; exit 1; }
 done
 "$bin/nytr-info" "$out/soda-can-physical.exr" | grep -q "fx.direct_diffuse" || { echo "no light breakdown in the frame"; exit 1; }
-"$bin/nytr-info" "$out/soda-can-physical.exr" | grep -q "part 0 of 2 (frame, nytr.effect)" || { echo "no effect part in the frame"; exit 1; }
+"$bin/nytr-info" "$out/soda-can-physical.exr" | head -1 | grep -q "part" && { echo "the frame has several parts (Blender cannot read those)"; exit 1; }
 "$root/pipelines/path-c.sh" "$scene" "$out" 64x48 2 2> "$out/log2"
 grep -q "soda-can-physical.exr is up to date" "$out/log2" || { echo "render not skipped"; cat "$out/log2"; exit 1; }
 grep -q "soda-can-c.exr is up to date" "$out/log2" || { echo "effects not skipped"; cat "$out/log2"; exit 1; }

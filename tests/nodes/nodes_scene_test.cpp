@@ -56,7 +56,7 @@ TEST(NodeGallery, RendersFiniteBoundedAndComplete) {
     for (float a : channel(img, c)) ASSERT_LE(a, 1.f + 1e-5f) << c;
   // Every material (one per node) is seen in some pixel.
   auto names = nlohmann::json::parse(img.attributes.at("nytr/material_names"));
-  std::set<uint32_t> seen(img.uint_channels.at("id.material").begin(), img.uint_channels.at("id.material").end());
+  std::set<uint32_t> seen(img.uint_channels.at("IndexMA.X").begin(), img.uint_channels.at("IndexMA.X").end());
   for (size_t id = 0; id < names.size(); ++id) EXPECT_TRUE(seen.count(uint32_t(id))) << names[id] << " not visible";
   // The image is neither black nor exploding: mean radiance of a sunlit scene of albedo < 1.
   double mean = 0;

@@ -97,7 +97,7 @@ grep -q "lit by a neutral default" "$tmp/log" || { cat "$tmp/log"; fail "no defa
 python3 - "$bin" "$tmp/b/tri.exr" <<'PY' || fail "the triangle is not in the middle of path-b's image"
 import subprocess, sys
 # The centre pixel's object id is the triangle's (0), the corners see nothing (background id).
-out = subprocess.run(["oiiotool", sys.argv[2], "--ch", "id.object", "--dumpdata"], capture_output=True, text=True).stdout
+out = subprocess.run(["oiiotool", sys.argv[2], "--ch", "IndexOB.X", "--dumpdata"], capture_output=True, text=True).stdout
 vals = {}
 for line in out.splitlines():
     line = line.strip()

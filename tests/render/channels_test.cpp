@@ -5,8 +5,8 @@
 //     (every sample's contributions are split exactly; sums are kept in double, written as float);
 //   * emission only where the light is seen, and there exactly its radiance Ke;
 //   * albedo, N, P, depth consistent with the geometry and the materials of the box;
-//   * id.object indexes nytr/object_names, the Cryptomatte manifest names every object, and the
-//     Cryptomatte rank-0 id is the hash of the id.object name.
+//   * IndexOB.X indexes nytr/object_names, the Cryptomatte manifest names every object, and the
+//     Cryptomatte rank-0 id is the hash of the IndexOB.X name.
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -51,7 +51,7 @@ class Channels : public ::testing::Test {
   }
   void SetUp() override { ASSERT_NE(img_, nullptr); }
   const std::vector<float>& ch(const std::string& name) { return channel(*img_, name); }
-  const std::vector<uint32_t>& ids() { return img_->uint_channels.at("id.object"); }
+  const std::vector<uint32_t>& ids() { return img_->uint_channels.at("IndexOB.X"); }
   std::vector<std::string> object_names() { return json::parse(img_->attributes.at("nytr/object_names")); }
   uint32_t id_of(const std::string& name) {
     auto n = object_names();
@@ -260,7 +260,7 @@ TEST_F(Channels, ObjectIdsIndexTheNamesInTheHeader) {
   }
   EXPECT_EQ(seen.size(), names.size()) << "every object of the box is visible";
   // The float copy of the id channel agrees with the integer one.
-  const auto& idf = ch("id.object");
+  const auto& idf = ch("IndexOB.X");
   for (size_t i = 0; i < ids().size(); ++i)
     if (ids()[i] != film::kBackgroundId) EXPECT_EQ(idf[i], float(ids()[i]));
 }

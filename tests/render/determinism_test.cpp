@@ -44,7 +44,7 @@ TEST(Determinism, ThreadsAndTileSizesGiveIdenticalBits) {
   ASSERT_EQ(ref.height, 36);
   // Every channel the format promises is there (spot check of the layout, DESIGN.md §5).
   for (const char* ch : {"R", "G", "B", "A", "depth.Z", "P.X", "N.Z", "albedo.G", "direct.R", "indirect.B",
-                         "emission.G", "light.ceiling.R", "light.fill.B", "id.object", "CryptoObject00.R"})
+                         "emission.G", "light.ceiling.R", "light.fill.B", "IndexOB.X", "CryptoObject00.R"})
     EXPECT_TRUE(ref.channels.count(ch)) << "missing channel " << ch;
   for (size_t k = 1; k < imgs.size(); ++k) {
     const film::ExrImage& im = imgs[k];

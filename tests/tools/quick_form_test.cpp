@@ -60,7 +60,7 @@ TEST_F(QuickForm, AModelWithoutLightsIsLitByTheAnnouncedDefault) {
   film::ExrImage img = film::read_exr(out());
   // The spheres are lit: their mean brightness is that of a grey surface under light, not 0.
   const auto& R = channel(img, "R");
-  const auto& id = channel(img, "id.object");
+  const auto& id = channel(img, "IndexOB.X");
   double lit = 0;
   int n = 0;
   for (size_t i = 0; i < R.size(); ++i)
@@ -97,7 +97,7 @@ TEST_F(QuickForm, TheAutomaticCameraFramesTheModelFromPlusZ) {
   EXPECT_GT(doc["camera"]["position"][2].get<double>(), 0.6) << doc["camera"].dump();
   // Seen from +Z with +Y up, +X is to the right: "right" fills the right half, "left" the left one.
   json names = json::parse(img.attributes.at("nytr/object_names"));
-  const auto& id = channel(img, "id.object");
+  const auto& id = channel(img, "IndexOB.X");
   int left_px = 0, right_px = 0, misplaced = 0, on_border = 0;
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) {
@@ -116,7 +116,7 @@ TEST_F(QuickForm, TheAutomaticCameraFramesTheModelFromPlusZ) {
   r = render({dir_ / "spheres.nyg", "--size", "24x48", "--spp", "1", "-o", out(), "-q"});
   ASSERT_EQ(r.code, 0) << r.err;
   img = film::read_exr(out());
-  const auto& id2 = channel(img, "id.object");
+  const auto& id2 = channel(img, "IndexOB.X");
   for (int y = 0; y < img.height; ++y)
     for (int x : {0, img.width - 1}) EXPECT_GE(id2[size_t(y * img.width + x)], 2.f) << "cut at x " << x;
 }
@@ -184,7 +184,7 @@ TEST_F(QuickForm, EffectQuickFormIsLitToo) {
   EXPECT_NE(r.err.find("the scene has no light: lit by a neutral default"), std::string::npos) << r.err;
   film::ExrImage img = film::read_exr(out());
   const auto& R = channel(img, "R");
-  const auto& id = channel(img, "id.object");
+  const auto& id = channel(img, "IndexOB.X");
   double lit = 0;
   int n = 0;
   for (size_t i = 0; i < R.size(); ++i)

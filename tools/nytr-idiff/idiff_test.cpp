@@ -74,7 +74,7 @@ class IdiffTest : public ::testing::Test {
 }  // namespace
 
 TEST_F(IdiffTest, MatchesStoredReference) {
-  Result r = run("a.exr b.exr --channels R,G,B,A,depth.Z,id.object --fail 0.01");
+  Result r = run("a.exr b.exr --channels R,G,B,A,depth.Z,IndexOB.X --fail 0.01");
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_EQ(r.err, "");
   std::string ref = read_file_text(NYTR_IDIFF_REF_DIR "/basic.txt");
@@ -88,7 +88,7 @@ TEST_F(IdiffTest, Verdicts) {
   EXPECT_NE(same.out.find("PASS"), std::string::npos);
   // Every channel of the film's layout is listed, once.
   EXPECT_NE(same.out.find("\nCryptoObject00.R "), std::string::npos);
-  EXPECT_NE(same.out.find("\nid.material "), std::string::npos);
+  EXPECT_NE(same.out.find("\nIndexMA.X "), std::string::npos);
 
   Result within = run("a.exr b.exr --fail 0.1");  // red RMSE is 0.0625
   EXPECT_EQ(within.status, 0) << within.err;
