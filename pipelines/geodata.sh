@@ -131,7 +131,7 @@ else
 fi
 
 # 2. Scenes, from what the heightmap says of itself.
-echo "geodata: stage 2/3: the scenes (map and oblique view)" >&2
+echo "geodata: stage 2/3: the scene files" >&2
 read_info
 point=0; [[ "$(field 'samples are')" == points* ]] && point=1
 geo=0; [[ "$(field CRS)" != none ]] && geo=1
@@ -146,24 +146,28 @@ read -r map_h view_h <<< "$(awk -v w="$size" -v fw="$fw" -v fh="$fh" \
 # Water: heights at or below the sea level (object space: after exaggeration), when the DEM has any.
 water=0
 awk -v lo="$hmin" -v sea="$sea_level" 'BEGIN { exit !(lo <= sea) }' && water=1
+read -r zsea zsea1 <<< "$(awk -v k="$exaggeration" -v sea="$sea_level" 'BEGIN { printf "%.9g %.9g\n", sea * k, (sea + 1) * k }')"
 if [[ "$tint" == hypsometric ]]; then
   # Elevation (object space: after exaggeration) through the hypsometric ramp, over the DEM's range
   # above the sea.
-  read -r zlo zhi zsea zsea1 <<< "$(awk -v lo="$hmin" -v hi="$hmax" -v k="$exaggeration" -v sea="$sea_level" -v w="$water" \
-    'BEGIN { if (w && lo < sea) lo = sea; printf "%.9g %.9g %.9g %.9g\n", lo * k, (hi > lo ? hi : lo + 1) * k, sea * k, (sea + 1) * k }')"
-  land="\"land\": {\"type\": \"ramp\", \"input\": \"h\", \"min\": $zlo, \"max\": $zhi, \"preset\": \"hypsometric\"}"
+  read -r zlo zhi <<< "$(awk -v lo="$hmin" -v hi="$hmax" -v k="$exaggeration" -v sea="$sea_level" -v w="$water" \
+    'BEGIN { if (w && lo < sea) lo = sea; printf "%.9g %.9g\n", lo * k, (hi > lo ? hi : lo + 1) * k }')"
+  land_node="\"land\": {\"type\": \"ramp\", \"input\": \"h\", \"min\": $zlo, \"max\": $zhi, \"preset\": \"hypsometric\"}, "
+  land='"land"'
 else
-  read -r zsea zsea1 <<< "$(awk -v k="$exaggeration" -v sea="$sea_level" 'BEGIN { printf "%.9g %.9g\n", sea * k, (sea + 1) * k }')"
-  land='"land": {"type": "ramp", "input": "h", "stops": [[0, [0.42, 0.40, 0.34]], [1, [0.42, 0.40, 0.34]]]}'
+  land_node=""
+  land='[0.42, 0.40, 0.34]'
 fi
 if [[ "$water" == 1 ]]; then
   echo "geodata: heights at or below $sea_level m are coloured as water (--sea-level)" >&2
-  # wet: 1 at and below the sea level, 0 a metre above it; the tint blends land into water by it.
-  tint_nodes="$land, \"wet\": {\"type\": \"ramp\", \"input\": \"h\", \"min\": $zsea, \"max\": $zsea1, \"stops\": [[0, [1, 1, 1]], [1, [0, 0, 0]]]}, \"wetness\": {\"type\": \"separate\", \"input\": \"wet\", \"channel\": \"r\"}, \"tint\": {\"type\": \"blend\", \"a\": \"land\", \"b\": [0.05, 0.16, 0.30], \"factor\": \"wetness\"}"
+  # wet: 1 at and below the sea level, 0 a metre above it; the ground colour blends land into water by it.
+  nodes="$land_node\"wet\": {\"type\": \"ramp\", \"input\": \"h\", \"min\": $zsea, \"max\": $zsea1, \"stops\": [[0, [1, 1, 1]], [1, [0, 0, 0]]]}, \"wetness\": {\"type\": \"separate\", \"input\": \"wet\", \"channel\": \"r\"}, \"tint\": {\"type\": \"blend\", \"a\": $land, \"b\": [0.05, 0.16, 0.30], \"factor\": \"wetness\"}, \"g\": {\"type\": \"lambert\", \"color\": \"tint\"}"
+elif [[ "$tint" == hypsometric ]]; then
+  nodes="${land_node/\"land\"/\"tint\"}\"g\": {\"type\": \"lambert\", \"color\": \"tint\"}"
 else
-  tint_nodes="${land/\"land\"/\"tint\"}"
+  nodes="\"g\": {\"type\": \"lambert\", \"color\": $land}"
 fi
-material="\"materials\": {\"ground\": {\"nodes\": {\"h\": {\"type\": \"elevation\"}, $tint_nodes, \"g\": {\"type\": \"lambert\", \"color\": \"tint\"}}, \"output\": \"g\"}}"
+material="\"materials\": {\"ground\": {\"nodes\": {\"h\": {\"type\": \"elevation\"}, $nodes}, \"output\": \"g\"}}"
 sky="{\"name\": \"sky\", \"type\": \"sky\", \"up\": [0, 0, 1], \"turbidity\": $turbidity, \"scale\": $exposure, \"ground_albedo\": 0.2, \"sun\": $sun_json}"
 object="{\"name\": \"$name\", \"geometry\": \"$(basename "$nyh")\", \"material\": \"ground\"}"
 write_if_changed "$out/$name-map.json" <<EOF2

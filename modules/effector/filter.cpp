@@ -1,6 +1,8 @@
 #include "effector/filter.h"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "core/parallel.h"

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "geometry/nyg.h"
@@ -92,6 +93,21 @@ TEST(InfoTool, DescribesARenderedImage) {
        {"OpenEXR 64x64, 49 channels", "CryptoObject00: A B G R", "id: material (uint) object (uint)", "depth: Z",
         "nytr/integrator: pt", "nytr/spp: 16384", "cryptomatte/"})
     EXPECT_NE(r.out.find(expected), std::string::npos) << "missing '" << expected << "' in:\n" << r.out;
+}
+
+TEST(InfoTool, ReadsOnlyTheHeadersOfAnImage) {
+  // The Cornell reference with its pixel data cut short: the headers are whole, the pixels are not
+  // there to read. nytr-info describes it all the same (it reads a few kilobytes of a 300 MB frame).
+  std::string ref = std::string(NYTR_SOURCE_DIR) + "/tests/render/ref/cornell-64.exr";
+  fs::path dir = fresh_dir();
+  std::ifstream in(ref, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const fs::path cut = dir / "cut.exr";
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() * 7 / 10);
+  ToolRun r = run(dir, cut.string());
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("OpenEXR 64x64, 49 channels"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("nytr/spp: 16384"), std::string::npos) << r.out;
 }
 
 #include "heightmap/nyh.h"
