@@ -25,6 +25,7 @@ endif()
 
 include(cmake/NytrDependencies.cmake)
 include(cmake/NytrCpu.cmake)
+include(cmake/NytrFuzz.cmake)
 
 # Warning flags, carried by every nytr target.
 add_library(nytr_warnings INTERFACE)

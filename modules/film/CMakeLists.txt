@@ -8,3 +8,4 @@ target_link_libraries(nytr_film
 
 nytr_add_test(film_test SOURCES film_test.cpp
   LIBS nytr::film OpenEXR::OpenEXR OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+nytr_add_fuzzer(frame_fuzz SOURCES frame_fuzz.cpp LIBS nytr::film)

@@ -3,3 +3,4 @@ add_library(nytr::scene ALIAS nytr_scene)
 target_link_libraries(nytr_scene PUBLIC nytr::core nlohmann_json::nlohmann_json PRIVATE nytr::warnings)
 
 nytr_add_test(scene_test SOURCES scene_test.cpp LIBS nytr::scene)
+nytr_add_fuzzer(scene_fuzz SOURCES scene_fuzz.cpp LIBS nytr::scene)

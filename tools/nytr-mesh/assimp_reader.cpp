@@ -21,9 +21,11 @@ namespace fs = std::filesystem;
 namespace nytr::mesh {
 namespace {
 
-// Refuse a file that is not what its extension says before assimp sees it: assimp would otherwise
-// try its other importers on it and might accept garbage as some other format.
-void check_signature(const std::string& path, const std::string& format) {
+// Refuse a file that is not what its extension says before assimp sees it (assimp would otherwise
+// try its other importers on it and might accept garbage as some other format), and anything that
+// assimp would crash, assert, hang or allocate without bound on (ply_check.cpp, gltf_check.cpp).
+void check_input(const std::string& path, const std::string& format, const MeshOptions& options,
+                 std::vector<std::string>& inputs) {
   std::vector<uint8_t> b = read_file_bytes(path);
   auto starts = [&](const char* s) {
     return b.size() >= std::strlen(s) && std::memcmp(b.data(), s, std::strlen(s)) == 0;
@@ -32,23 +34,8 @@ void check_signature(const std::string& path, const std::string& format) {
     if (!(starts("ply\n") || starts("ply\r\n")))
       throw InputError(path, "byte 0", "not a PLY file (no 'ply' line at the start)");
     check_ply(path, b);
-  } else if (format == "glb") {
-    if (!starts("glTF")) throw InputError(path, "byte 0", "not a binary glTF file (no 'glTF' magic)");
-    if (b.size() < 20) throw InputError(path, "byte " + std::to_string(b.size()), "truncated GLB header");
   } else {
-    size_t i = starts("\xef\xbb\xbf") ? 3 : 0;
-    while (i < b.size() && std::isspace(b[i])) ++i;
-    if (i >= b.size() || b[i] != '{')
-      throw InputError(path, "byte " + std::to_string(i), "not a glTF file (expected a JSON object)");
-    // assimp says only "no suitable reader" for broken JSON; nlohmann says where.
-    try {
-      nlohmann::json parsed = nlohmann::json::parse(b.begin(), b.end());
-      (void)parsed;
-    } catch (const nlohmann::json::parse_error& e) {
-      std::string what = e.what();
-      if (size_t colon = what.find("parse error"); colon != std::string::npos) what = what.substr(colon);
-      throw InputError(path, "byte " + std::to_string(e.byte), "not valid JSON: " + what);
-    }
+    check_gltf(path, b, format == "glb", options, inputs);
   }
 }
 
@@ -64,11 +51,11 @@ Rgb tidy(const aiColor3D& c) { return {tidy(c.r), tidy(c.g), tidy(c.b)}; }
 
 class AssimpReader {
  public:
-  AssimpReader(const std::string& path, const std::string& output_path)
-      : path_(path), format_(file_extension(path)), output_(fs::absolute(output_path)) {}
+  AssimpReader(const std::string& path, const std::string& output_path, const MeshOptions& options)
+      : path_(path), format_(file_extension(path)), output_(fs::absolute(output_path)), options_(options) {}
 
   Imported read() {
-    check_signature(path_, format_);
+    check_input(path_, format_, options_, out_.inputs);
     Assimp::Importer importer;
     importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
     // No aiProcess_GenNormals / GenSmoothNormals: normals the file lacks are made with crease angles later.
@@ -108,6 +95,7 @@ class AssimpReader {
     const uint32_t pbase = uint32_t(out_.positions.size()), uvbase = uint32_t(out_.uvs.size()),
                    nbase = uint32_t(out_.normals.size());
     const bool has_uv = mesh->HasTextureCoords(0), has_n = mesh->HasNormals();
+    std::vector<bool> zero_normal(has_n ? mesh->mNumVertices : 0, false);
     for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
       const aiVector3D& v = mesh->mVertices[i];
       Vec3 p = Vec3(xf * glm::vec4(v.x, v.y, v.z, 1.f));
@@ -125,8 +113,11 @@ class AssimpReader {
         const aiVector3D& nn = mesh->mNormals[i];
         Vec3 n = normal_xf * Vec3(nn.x, nn.y, nn.z);
         if (!is_finite(n)) throw InputError(path_, where + ", vertex " + std::to_string(i), "non-finite normal");
-        float l = glm::length(n);
-        out_.normals.push_back(l > 0 ? n / l : n);
+        const float l = glm::length(n);
+        // A zero normal (or one too small to normalise) says nothing: the corner gets a computed one.
+        const bool usable = l > 0 && is_finite(n / l);
+        zero_normal[i] = !usable;
+        out_.normals.push_back(usable ? n / l : Vec3(0.f, 0.f, 1.f));
       }
     }
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
@@ -141,7 +132,7 @@ class AssimpReader {
         Imported::Corner c;
         c.p = pbase + k;
         c.uv = has_uv ? int32_t(uvbase + k) : -1;
-        c.n = has_n ? int32_t(nbase + k) : -1;
+        c.n = has_n && !zero_normal[k] ? int32_t(nbase + k) : -1;
         out_.corners.push_back(c);
       }
       out_.tri_object.push_back(object);
@@ -194,12 +185,12 @@ class AssimpReader {
   std::string texture_file(const std::string& ref, const std::string& material) {
     const aiTexture* t = scene_->GetEmbeddedTexture(ref.c_str());
     if (!t) {
-      fs::path p(ref);
-      if (p.is_relative()) p = fs::absolute(path_).parent_path() / p;
-      p = p.lexically_normal();
+      const std::string p =
+          resolve_reference(path_, ref, options_.allow_outside_files, path_, "material '" + material + "'", "texture");
       if (!fs::is_regular_file(p))
-        throw InputError(path_, "material '" + material + "'", "texture '" + p.string() + "' not found");
-      return p.string();
+        throw InputError(path_, "material '" + material + "'", "texture '" + p + "' not found");
+      out_.inputs.push_back(p);
+      return p;
     }
     unsigned n = 0;
     while (n < scene_->mNumTextures && scene_->mTextures[n] != t) ++n;
@@ -219,6 +210,7 @@ class AssimpReader {
 
   std::string path_, format_;
   fs::path output_;
+  const MeshOptions& options_;
   const aiScene* scene_ = nullptr;
   Imported out_;
   std::map<std::string, uint32_t> objects_;
@@ -228,8 +220,8 @@ class AssimpReader {
 
 }  // namespace
 
-Imported read_assimp(const std::string& path, const std::string& output_path) {
-  return AssimpReader(path, output_path).read();
+Imported read_assimp(const std::string& path, const std::string& output_path, const MeshOptions& options) {
+  return AssimpReader(path, output_path, options).read();
 }
 
 }  // namespace nytr::mesh

@@ -3,6 +3,7 @@
 
 #include "core/progress.h"
 #include "core/tool.h"
+#include "interrupt.h"
 #include "mesh_lib.h"
 
 int main(int argc, char** argv) {
@@ -20,7 +21,11 @@ int main(int argc, char** argv) {
       ->type_name("DEG")
       ->check(CLI::Range(0.0, 180.0))
       ->capture_default_str();
+  app.add_flag("--allow-outside-files", options.allow_outside_files,
+               "Read material libraries, textures and buffers that the model names outside its own folder "
+               "(../, absolute paths, symbolic links out of it); refused by default");
   return nytr::run_tool("nytr-mesh", app, argc, argv, common, [&] {
+    nytr::mesh::remove_temporaries_on_signal();
     nytr::TerminalProgress progress("nytr-mesh");
     nytr::mesh::build_geometry(input, output, options, progress.fn());
     progress.finish();

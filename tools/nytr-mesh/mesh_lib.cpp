@@ -1,5 +1,6 @@
 #include "mesh_lib.h"
 
+#include <algorithm>
 #include <bit>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include "core/log.h"
 #include "core/tool.h"
 #include "import.h"
+#include "interrupt.h"
 
 namespace fs = std::filesystem;
 
@@ -20,7 +22,8 @@ namespace nytr::mesh {
 
 std::string file_stem(const std::string& path) {
   std::string s = fs::path(path).stem().string();
-  return s.empty() ? "object" : s;
+  // A file name is not checked like a name inside the file: one that is not printable stands aside.
+  return s.empty() || !name_problem(s).empty() ? "object" : s;
 }
 
 namespace {
@@ -142,9 +145,9 @@ ImportResult import_mesh(const std::string& input, const std::string& output_pat
   const std::string source_hash = hash_file_hex(input);  // also: unreadable input fails here
   Imported in;
   if (format == "obj")
-    in = read_obj(input);
+    in = read_obj(input, options);
   else if (format == "ply" || format == "gltf" || format == "glb")
-    in = read_assimp(input, output_path);
+    in = read_assimp(input, output_path, options);
   else
     throw InputError(input, "",
                      "unsupported input format '." + format + "' (nytr-mesh reads .obj, .ply, .gltf and .glb)");
@@ -156,6 +159,12 @@ ImportResult import_mesh(const std::string& input, const std::string& output_pat
   ImportResult result;
   result.mesh = assemble(in);
   result.textures = std::move(in.textures);
+  result.inputs.push_back(fs::absolute(input).lexically_normal().string());
+  for (const std::string& f : in.inputs)
+    if (std::find(result.inputs.begin(), result.inputs.end(), f) == result.inputs.end()) result.inputs.push_back(f);
+  // Every reader checks names where it reads them, with its own place; this is the format's rule.
+  for (const std::string& name : result.mesh.object_names) check_name(name, input, "object '" + name + "'", "name");
+  for (const auto& m : result.mesh.materials) check_name(m.name, input, "material '" + m.name + "'", "name");
   result.mesh.source_path = fs::absolute(input).lexically_normal().string();
   result.mesh.source_hash = source_hash;
   result.mesh.settings_json = nlohmann::ordered_json{
@@ -171,19 +180,50 @@ ImportResult import_mesh(const std::string& input, const std::string& output_pat
   return result;
 }
 
+void check_output(const std::string& output, const std::vector<std::string>& inputs) {
+  if (file_extension(output) != "nyg")
+    throw UsageError("output '" + output + "': nytr-mesh writes .nyg geometry files (give -o NAME.nyg)");
+  for (const std::string& in : inputs)
+    if (same_file(in, output))
+      throw UsageError("output '" + output + "' is the input '" + in +
+                       "' (the same file, a hard link or a symbolic link to it): nothing was written");
+}
+
 void build_geometry(const std::string& input, const std::string& output, const MeshOptions& options,
                     const ProgressFn& progress) {
-  { AtomicOutput check(output); }  // an unwritable output fails before the work, not after
+  check_output(output, {input});
+  {  // an unwritable output fails before the work, not after
+    AtomicOutput check(output);
+    TemporaryGuard guard(check.temp_path());
+  }
   ImportResult r = import_mesh(input, output, options, progress);
+  // The files the import read are known now: neither the output nor an extracted texture may be one.
+  check_output(output, r.inputs);
+  for (const TextureFile& t : r.textures)
+    for (const std::string& in : r.inputs)
+      if (same_file(in, t.path))
+        throw UsageError("extracted texture '" + t.path + "' would overwrite the input '" + in +
+                         "': choose another output name");
+  // Every temporary is listed for removal on a signal (interrupt.h) while it exists.
   std::vector<std::unique_ptr<AtomicOutput>> textures;
+  std::vector<std::unique_ptr<TemporaryGuard>> guards;
+  auto write = [&](AtomicOutput& out, const uint8_t* data, size_t size) {
+    std::ofstream f(out.temp_path(), std::ios::binary | std::ios::trunc);
+    f.write(reinterpret_cast<const char*>(data), std::streamsize(size));
+    f.close();
+    if (!f) throw OutputError(out.target(), "write failed (disk full?)");
+  };
   for (const TextureFile& t : r.textures) {
     textures.push_back(std::make_unique<AtomicOutput>(t.path));
-    std::ofstream f(textures.back()->temp_path(), std::ios::binary | std::ios::trunc);
-    f.write(reinterpret_cast<const char*>(t.bytes.data()), std::streamsize(t.bytes.size()));
-    f.close();
-    if (!f) throw OutputError(t.path, "write failed");
+    guards.push_back(std::make_unique<TemporaryGuard>(textures.back()->temp_path()));
+    write(*textures.back(), t.bytes.data(), t.bytes.size());
   }
-  geometry::write_geometry(output, r.mesh);
+  // geometry::write_geometry's bytes, through an AtomicOutput whose temporary is listed.
+  AtomicOutput nyg(output);
+  TemporaryGuard nyg_guard(nyg.temp_path());
+  const std::vector<uint8_t> bytes = geometry::encode_geometry(r.mesh);
+  write(nyg, bytes.data(), bytes.size());
+  nyg.commit();
   for (auto& t : textures) t->commit();
   if (progress) progress(1.0, "done");
 }

@@ -22,6 +22,9 @@ struct MeshOptions {
   // Edges whose faces meet at more than this angle (degrees, between the face normals) stay
   // hard: 0 = flat shading, 180 = smooth everywhere. Only used where the file has no normals.
   double crease_angle_deg = 30.0;
+  // Reads material libraries, textures and buffers that the model names outside its own folder
+  // (`../x.mtl`, absolute paths, symbolic links pointing out). Off: such a model is refused.
+  bool allow_outside_files = false;
 };
 
 // A texture held inside the input (a .glb's embedded image), to be written next to the output.
@@ -33,6 +36,7 @@ struct TextureFile {
 struct ImportResult {
   geometry::MeshData mesh;
   std::vector<TextureFile> textures;  // the shade trees already name these paths
+  std::vector<std::string> inputs;    // every file read or referenced, the input first (absolute)
 };
 
 // Reads `input` (format from its extension: obj, ply, gltf, glb). `output_path` only names
@@ -40,8 +44,13 @@ struct ImportResult {
 ImportResult import_mesh(const std::string& input, const std::string& output_path, const MeshOptions& options,
                          const ProgressFn& progress = {});
 
+// Throws UsageError unless `output` ends in .nyg and is none of `inputs` (compared as files: a hard
+// link or a symbolic link to an input is that input).
+void check_output(const std::string& output, const std::vector<std::string>& inputs);
+
 // import_mesh + write: extracted textures first, then the .nyg (both through AtomicOutput). On
-// failure nothing is left under the output names.
+// failure nothing is left under the output names. The output is checked (check_output) against
+// the input before the work and against every file the import read after it.
 void build_geometry(const std::string& input, const std::string& output, const MeshOptions& options,
                     const ProgressFn& progress = {});
 
@@ -64,8 +73,12 @@ struct MtlMaterial {
   int line = 0, map_kd_line = 0, map_ks_line = 0, bump_line = 0, norm_line = 0;
 };
 
-// Parses an MTL file; throws InputError(path, "line N", ...) on malformed statements.
-std::vector<MtlMaterial> parse_mtl(const std::string& path);
+// Parses an MTL file; throws InputError(path, "line N", ...) on malformed statements, names that
+// are not printable UTF-8, numbers a float cannot hold and Kd/Ks/Tf components above 1. Texture
+// names are resolved against the MTL's folder and must stay inside the folder of `model` (the OBJ
+// that names the library; empty: the MTL itself) unless options.allow_outside_files.
+std::vector<MtlMaterial> parse_mtl(const std::string& path, const MeshOptions& options = {},
+                                   const std::string& model = "");
 
 // MTL -> shade tree:
 //   illum 3/5/8                       -> mirror {color Ks, or 1 when Ks is black or absent}

@@ -5,12 +5,14 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <string_view>
 
 #include "core/error.h"
 #include "core/file.h"
+#include "core/log.h"
 #include "import.h"
 
 namespace fs = std::filesystem;
@@ -84,7 +86,22 @@ bool parse_number(std::string_view s, double& out) {
   return ec == std::errc() && end == s.data() + s.size();
 }
 
-// Token i of `line` as a finite number.
+bool equals_ci(std::string_view a, std::string_view b) {
+  return a.size() == b.size() &&
+         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) { return std::tolower(x) == std::tolower(y); });
+}
+
+// The largest magnitude a value may have: what survives conversion to float (the .nyg and the
+// renderer store floats).
+constexpr double kMaxValue = 3.4028234663852886e38;
+
+std::string decimal(double v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+// Token i of `line` as a finite number that a float holds.
 double number_at(const std::string& path, const Line& line, size_t i, const char* what) {
   double v;
   if (i >= line.tokens.size())
@@ -97,12 +114,11 @@ double number_at(const std::string& path, const Line& line, size_t i, const char
     throw InputError(path, where(line),
                      std::string("'") + std::string(line.tokens[0]) + "': " + (std::isnan(v) ? "NaN" : "infinite") +
                          " value '" + std::string(line.tokens[i]) + "'");
+  if (std::abs(v) > kMaxValue)
+    throw InputError(path, where(line),
+                     std::string("'") + std::string(line.tokens[0]) + "': value '" + std::string(line.tokens[i]) +
+                         "' is out of float range");
   return v;
-}
-
-bool equals_ci(std::string_view a, std::string_view b) {
-  return a.size() == b.size() &&
-         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) { return std::tolower(x) == std::tolower(y); });
 }
 
 Rgb parse_color(const std::string& path, const Line& line) {
@@ -116,6 +132,15 @@ Rgb parse_color(const std::string& path, const Line& line) {
   if (c[0] < 0 || c[1] < 0 || c[2] < 0)
     throw InputError(path, where(line),
                      "'" + std::string(line.tokens[0]) + "': colour components must not be negative");
+  // Kd, Ks and Tf are fractions of light reflected or transmitted; Ke is emitted radiance, bounded
+  // only by what a float holds.
+  const bool fraction = !equals_ci(line.tokens[0], "Ke");
+  for (double v : c)
+    if (v > (fraction ? 1.0 : kMaxValue))
+      throw InputError(path, where(line),
+                       "'" + std::string(line.tokens[0]) + "': component " + decimal(v) +
+                           (fraction ? " is above 1 (a reflectance or transmittance is a fraction in [0, 1])"
+                                     : " is out of float range"));
   return c;
 }
 
@@ -149,11 +174,25 @@ std::string absolute_near(const std::string& base_file, const std::string& name)
   return p.lexically_normal().string();
 }
 
-// Ear clipping in the polygon's best-fit plane (Newell normal); a fan when that fails.
-std::vector<std::array<int, 3>> triangulate(const std::vector<Vec3>& p) {
+// Faces above this many vertices are refused; below it, ear clipping in a file gets a budget of
+// point-in-triangle tests (a second or so of work, plus 16 per byte of the file, far more than
+// ordinary n-gons need) and the face that exhausts it is refused too. Both name the line, so a
+// hostile 200k-vertex polygon costs milliseconds instead of minutes.
+constexpr size_t kMaxFaceVertices = 65536;
+constexpr uint64_t kTriangulationBudget = 200'000'000;
+
+// Ear clipping in the polygon's best-fit plane (Newell normal), over a linked ring of corners with
+// only the non-convex corners tested for lying inside an ear (the others cannot: Meisters' two ears
+// theorem, as in Eberly's "Triangulation by ear clipping"). A full turn of the ring without an ear
+// (a self-intersecting or degenerate polygon) clips the current corner anyway, so the loop always
+// ends. Returns false when the budget of containment tests runs out.
+bool triangulate(const std::vector<Vec3>& p, std::vector<std::array<int, 3>>& out, uint64_t& budget) {
   const int n = int(p.size());
-  std::vector<std::array<int, 3>> out;
-  if (n == 3) return {{0, 1, 2}};
+  out.clear();
+  if (n == 3) {
+    out.push_back({0, 1, 2});
+    return true;
+  }
   glm::dvec3 normal(0.0);
   for (int i = 0; i < n; ++i) {
     glm::dvec3 a(p[i]), b(p[(i + 1) % n]);
@@ -161,53 +200,81 @@ std::vector<std::array<int, 3>> triangulate(const std::vector<Vec3>& p) {
   }
   glm::dvec3 an = glm::abs(normal);
   int drop = an.x > an.y ? (an.x > an.z ? 0 : 2) : (an.y > an.z ? 1 : 2);
-  auto fan = [&](std::vector<int> idx) {
-    for (size_t i = 1; i + 1 < idx.size(); ++i) out.push_back({idx[0], idx[i], idx[i + 1]});
-  };
-  if (an[drop] == 0) {
-    std::vector<int> all(n);
-    for (int i = 0; i < n; ++i) all[i] = i;
-    fan(all);
-    return out;
+  if (!(an[drop] > 0) || !std::isfinite(an[drop])) {  // no plane: a fan
+    for (int i = 1; i + 1 < n; ++i) out.push_back({0, i, i + 1});
+    return true;
   }
   const int u = (drop + 1) % 3, v = (drop + 2) % 3;
   const double sign = normal[drop] > 0 ? 1.0 : -1.0;
-  std::vector<glm::dvec2> q(n);
-  for (int i = 0; i < n; ++i) q[i] = glm::dvec2(p[i][u], p[i][v]);
+  const size_t count = p.size();
+  std::vector<glm::dvec2> q(count);
+  for (int i = 0; i < n; ++i) q[size_t(i)] = glm::dvec2(p[i][u], p[i][v]);
   auto cross = [&](int a, int b, int c) {
-    return sign * ((q[b].x - q[a].x) * (q[c].y - q[a].y) - (q[b].y - q[a].y) * (q[c].x - q[a].x));
+    const glm::dvec2 &A = q[size_t(a)], &B = q[size_t(b)], &C = q[size_t(c)];
+    return sign * ((B.x - A.x) * (C.y - A.y) - (B.y - A.y) * (C.x - A.x));
   };
-  std::vector<int> idx(n);
-  for (int i = 0; i < n; ++i) idx[i] = i;
-  while (idx.size() > 3) {
-    const int m = int(idx.size());
-    bool clipped = false;
-    for (int i = 0; i < m && !clipped; ++i) {
-      int a = idx[(i + m - 1) % m], b = idx[i], c = idx[(i + 1) % m];
-      if (cross(a, b, c) <= 0) continue;  // reflex or degenerate corner
-      bool inside = false;
-      for (int k : idx) {
-        if (k == a || k == b || k == c) continue;
-        if (cross(a, b, k) >= 0 && cross(b, c, k) >= 0 && cross(c, a, k) >= 0) {
-          inside = true;
-          break;
-        }
-      }
-      if (inside) continue;
-      out.push_back({a, b, c});
-      idx.erase(idx.begin() + i);
-      clipped = true;
-    }
-    if (!clipped) break;
+  std::vector<int> prev(count), next(count);
+  for (int i = 0; i < n; ++i) prev[size_t(i)] = (i + n - 1) % n, next[size_t(i)] = (i + 1) % n;
+  std::vector<char> concave(count), removed(count, 0);
+  std::vector<int> candidates;  // corners that were concave when last looked at (stale entries skipped)
+  auto update = [&](int i) {
+    const bool c = cross(prev[size_t(i)], i, next[size_t(i)]) <= 0;
+    if (c && !concave[size_t(i)]) candidates.push_back(i);
+    concave[size_t(i)] = c;
+  };
+  for (int i = 0; i < n; ++i) {
+    concave[size_t(i)] = cross(prev[size_t(i)], i, next[size_t(i)]) <= 0;
+    if (concave[size_t(i)]) candidates.push_back(i);
   }
-  fan(idx);
-  return out;
+  auto is_ear = [&](int a, int b, int c) {
+    if (concave[size_t(b)]) return false;
+    size_t live = 0;
+    for (size_t j = 0; j < candidates.size(); ++j) {
+      const int k = candidates[j];
+      if (removed[size_t(k)] || !concave[size_t(k)]) continue;
+      candidates[live++] = k;  // compacts the list as it goes
+      if (k == a || k == c) continue;
+      if (budget == 0) return false;
+      --budget;
+      if (cross(a, b, k) >= 0 && cross(b, c, k) >= 0 && cross(c, a, k) >= 0) {
+        for (size_t r = j + 1; r < candidates.size(); ++r) candidates[live++] = candidates[r];
+        candidates.resize(live);
+        return false;
+      }
+    }
+    candidates.resize(live);
+    return true;
+  };
+  int remaining = n, cur = 0, stall = 0;
+  while (remaining > 3) {
+    if (budget == 0) return false;
+    const int a = prev[size_t(cur)], c = next[size_t(cur)];
+    if (is_ear(a, cur, c) || ++stall > remaining) {
+      out.push_back({a, cur, c});
+      removed[size_t(cur)] = 1;
+      next[size_t(a)] = c;
+      prev[size_t(c)] = a;
+      --remaining;
+      update(a);
+      update(c);
+      stall = 0;
+      cur = c;
+    } else {
+      cur = c;
+    }
+  }
+  out.push_back({prev[size_t(cur)], cur, next[size_t(cur)]});
+  return budget > 0;
 }
 
 }  // namespace
 
-std::vector<MtlMaterial> parse_mtl(const std::string& path) {
+std::vector<MtlMaterial> parse_mtl(const std::string& path, const MeshOptions& options, const std::string& model) {
   std::string text = read_file_text(path);
+  auto texture = [&](const Line& line) {
+    return resolve_reference(model.empty() ? path : model, map_file(path, line), options.allow_outside_files, path,
+                             where(line), "texture", path);
+  };
   std::vector<MtlMaterial> out;
   std::optional<double> tr;
   auto close = [&]() {
@@ -221,6 +288,7 @@ std::vector<MtlMaterial> parse_mtl(const std::string& path) {
       MtlMaterial m;
       m.name = line.rest();
       if (m.name.empty()) throw InputError(path, where(line), "'newmtl': expected a material name");
+      check_name(m.name, path, where(line), "'newmtl'");
       m.file = path;
       m.line = line.number;
       out.push_back(std::move(m));
@@ -262,16 +330,16 @@ std::vector<MtlMaterial> parse_mtl(const std::string& path) {
         throw InputError(path, where(line), "'illum': expected an illumination model 0-10");
       m.illum = int(v);
     } else if (equals_ci(key, "map_Kd")) {
-      m.map_kd = absolute_near(path, map_file(path, line));
+      m.map_kd = texture(line);
       m.map_kd_line = line.number;
     } else if (equals_ci(key, "map_Ks")) {
-      m.map_ks = absolute_near(path, map_file(path, line));
+      m.map_ks = texture(line);
       m.map_ks_line = line.number;
     } else if (equals_ci(key, "norm")) {
-      m.norm = absolute_near(path, map_file(path, line));
+      m.norm = texture(line);
       m.norm_line = line.number;
     } else {  // map_Bump, bump
-      m.bump = absolute_near(path, map_file(path, line));
+      m.bump = texture(line);
       m.bump_line = line.number;
       for (size_t i = 1; i + 1 < line.tokens.size(); ++i)
         if (line.tokens[i] == "-bm") m.bump_multiplier = number_at(path, line, i + 1, "a bump multiplier");
@@ -281,7 +349,7 @@ std::vector<MtlMaterial> parse_mtl(const std::string& path) {
   return out;
 }
 
-Imported read_obj(const std::string& path) {
+Imported read_obj(const std::string& path, const MeshOptions& options) {
   const std::string text = read_file_text(path);
   Imported out;
   std::map<std::string, MtlMaterial> library;
@@ -305,6 +373,10 @@ Imported read_obj(const std::string& path) {
 
   std::vector<Vec3> polygon;
   std::vector<Imported::Corner> polygon_corners;
+  std::vector<bool> zero_normals;
+  std::vector<std::array<int, 3>> triangles;
+  uint64_t budget = kTriangulationBudget + 16 * uint64_t(text.size());
+  bool warned_zero_normal = false;
   for_each_line(path, text, [&](const Line& line) {
     std::string_view key = line.tokens[0];
     if (key == "v") {
@@ -322,8 +394,16 @@ Imported read_obj(const std::string& path) {
       Vec3 n;
       for (int k = 0; k < 3; ++k) n[k] = float(number_at(path, line, size_t(1 + k), "3 normal components"));
       if (!is_finite(n)) throw InputError(path, where(line), "'vn': out of float range");
-      float l = glm::length(n);
-      out.normals.push_back(l > 0 && std::isfinite(l) ? n / l : n);
+      // A zero normal (or one too small to normalise) says nothing: corners that use it get
+      // computed normals instead (zero_normals marks it; the first is reported).
+      const float l = glm::length(n);
+      const bool usable = l > 0 && is_finite(n / l);
+      if (!usable && !warned_zero_normal) {
+        log::warn(path + ":" + where(line) + ": 'vn' of zero length; faces using it get computed normals");
+        warned_zero_normal = true;
+      }
+      zero_normals.push_back(!usable);
+      out.normals.push_back(usable ? n / l : Vec3(0.f, 0.f, 1.f));
     } else if (key == "f" || key == "fo") {
       if (line.tokens.size() < 4)
         throw InputError(path, where(line),
@@ -367,7 +447,7 @@ Imported read_obj(const std::string& path) {
         }
         c.p = uint32_t(resolved[0]);
         c.uv = int32_t(resolved[1]);
-        c.n = int32_t(resolved[2]);
+        c.n = resolved[2] >= 0 && !zero_normals[size_t(resolved[2])] ? int32_t(resolved[2]) : -1;
         polygon.push_back(out.positions[c.p]);
         polygon_corners.push_back(c);
       }
@@ -376,7 +456,15 @@ Imported read_obj(const std::string& path) {
         use_default_material();
         have_material = true;
       }
-      for (const auto& tri : triangulate(polygon)) {
+      if (polygon.size() > kMaxFaceVertices)
+        throw InputError(path, where(line),
+                         "face with " + std::to_string(polygon.size()) + " vertices (at most " +
+                             std::to_string(kMaxFaceVertices) + "; split it into smaller polygons)");
+      if (!triangulate(polygon, triangles, budget))
+        throw InputError(path, where(line),
+                         "face with " + std::to_string(polygon.size()) +
+                             " vertices is too complex to triangulate (split it into smaller polygons)");
+      for (const auto& tri : triangles) {
         for (int k : tri) out.corners.push_back(polygon_corners[size_t(k)]);
         out.tri_object.push_back(object);
         out.tri_material.push_back(material);
@@ -386,25 +474,30 @@ Imported read_obj(const std::string& path) {
       if (key == "g")  // several group names: one object named by all of them
         for (size_t i = 1; i < line.tokens.size(); ++i) name += (i > 1 ? " " : "") + std::string(line.tokens[i]);
       if (name.empty()) name = file_stem(path);
+      check_name(name, path, where(line), "'" + std::string(key) + "'");
       set_object(name);
     } else if (key == "mtllib") {
       if (line.tokens.size() < 2) throw InputError(path, where(line), "'mtllib': expected a file name");
       // One name with spaces, or several names.
       std::vector<std::string> files;
-      std::string whole = absolute_near(path, line.rest());
-      if (fs::is_regular_file(whole))
-        files.push_back(whole);
+      auto library_file = [&](const std::string& name) {
+        return resolve_reference(path, name, options.allow_outside_files, path, where(line), "material library");
+      };
+      std::error_code ec;
+      if (std::string whole = absolute_near(path, line.rest()); fs::is_regular_file(whole, ec))
+        files.push_back(library_file(line.rest()));
       else
-        for (size_t i = 1; i < line.tokens.size(); ++i)
-          files.push_back(absolute_near(path, std::string(line.tokens[i])));
+        for (size_t i = 1; i < line.tokens.size(); ++i) files.push_back(library_file(std::string(line.tokens[i])));
       for (const std::string& f : files) {
-        if (!fs::is_regular_file(f)) throw InputError(path, where(line), "material library '" + f + "' not found");
+        if (!fs::is_regular_file(f, ec)) throw InputError(path, where(line), "material library '" + f + "' not found");
         library_files.push_back(f);
-        for (MtlMaterial& m : parse_mtl(f)) library.emplace(m.name, std::move(m));  // first definition wins
+        out.inputs.push_back(f);
+        for (MtlMaterial& m : parse_mtl(f, options, path)) library.emplace(m.name, std::move(m));  // first wins
       }
     } else if (key == "usemtl") {
       std::string name = line.rest();
       if (name.empty()) throw InputError(path, where(line), "'usemtl': expected a material name");
+      check_name(name, path, where(line), "'usemtl'");
       auto it = library.find(name);
       if (it == library.end()) {
         std::string libs;
@@ -418,8 +511,12 @@ Imported read_obj(const std::string& path) {
         const MtlMaterial& m = it->second;
         for (const auto& [tex, tex_line] : {std::pair{&m.map_kd, m.map_kd_line}, std::pair{&m.map_ks, m.map_ks_line},
                                             std::pair{&m.bump, m.bump_line}, std::pair{&m.norm, m.norm_line}})
-          if (!tex->empty() && !fs::is_regular_file(*tex))
-            throw InputError(m.file, "line " + std::to_string(tex_line), "texture '" + *tex + "' not found");
+          if (!tex->empty()) {
+            std::error_code ec;
+            if (!fs::is_regular_file(*tex, ec))
+              throw InputError(m.file, "line " + std::to_string(tex_line), "texture '" + *tex + "' not found");
+            out.inputs.push_back(*tex);
+          }
         out.materials.push_back({name, mtl_shade_tree(m)});
       }
       material = slot->second;

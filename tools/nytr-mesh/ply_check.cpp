@@ -34,6 +34,13 @@ int type_size(const std::string& t) {
   return 0;
 }
 
+bool is_float(const std::string& t) { return t == "float" || t == "float32" || t == "double" || t == "float64"; }
+
+// Bounds on what assimp is handed: items per element, and vertices per face (assimp's polygon
+// triangulation is quadratic or worse in the vertex count).
+constexpr uint64_t kMaxElementCount = uint64_t(1) << 31;
+constexpr double kMaxFaceVertices = 1024;
+
 bool is_coordinate(const Element& e, const Property& p) {
   return e.name == "vertex" && !p.list && (p.name == "x" || p.name == "y" || p.name == "z");
 }
@@ -44,7 +51,7 @@ bool is_face_indices(const Element& e, const Property& p) {
 // A binary value of type t at p as a double.
 double load(const uint8_t* p, const std::string& t, bool swap) {
   uint8_t b[8];
-  int n = type_size(t);
+  const int n = std::clamp(type_size(t), 0, 8);
   std::memcpy(b, p, size_t(n));
   if (swap) std::reverse(b, b + n);
   auto as = [&](auto v) {
@@ -129,9 +136,63 @@ void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
   if (!ended)
     throw InputError(path, "line " + std::to_string(line_no), "the header has no 'end_header' line (truncated file?)");
   if (format.empty()) throw InputError(path, "line 2", "no 'format' line in the header");
-  uint64_t vertex_count = 0;
-  for (const Element& e : elements)
-    if (e.name == "vertex") vertex_count = e.count;
+  // What assimp reads must be what the data is: one vertex element with x, y and z, integer list
+  // counts and indices, counts the rest of the file can hold.
+  const uint64_t body = bytes.size() >= pos ? bytes.size() - pos : 0;
+  uint64_t vertex_count = 0, material_count = 0;
+  bool have_vertex = false;
+  for (const Element& e : elements) {
+    const std::string at = "element '" + e.name + "'";
+    if (e.name == "vertex") {
+      if (have_vertex) throw InputError(path, at, "a second 'vertex' element");
+      have_vertex = true;
+      vertex_count = e.count;
+      for (const char* axis : {"x", "y", "z"})
+        if (std::none_of(e.properties.begin(), e.properties.end(),
+                         [&](const Property& p) { return !p.list && p.name == axis; }))
+          throw InputError(path, at, std::string("vertices have no '") + axis + "' coordinate property");
+    }
+    if (e.name == "material") material_count = e.count;
+    if (e.name == "tristrips") throw InputError(path, at, "triangle strips are not supported (use faces)");
+    if (e.count > kMaxElementCount)
+      throw InputError(path, at, std::to_string(e.count) + " items (at most " + std::to_string(kMaxElementCount) + ")");
+    if (e.count > 0 && e.properties.empty()) throw InputError(path, at, "items without properties");
+    // Every item takes at least one byte per property (binary) or two characters (ASCII).
+    uint64_t least = 0;
+    for (size_t i = 0; i < e.properties.size(); ++i) {
+      const Property& p = e.properties[i];
+      for (size_t j = 0; j < i; ++j)
+        if (e.properties[j].name == p.name) throw InputError(path, at, "property '" + p.name + "' given twice");
+      if (p.list && (is_float(p.count_type) || (is_float(p.type) && is_face_indices(e, p))))
+        throw InputError(path, at, "list '" + p.name + "' needs integer counts and indices");
+      least += format == "ascii" ? 2 : uint64_t(p.list ? type_size(p.count_type) : type_size(p.type));
+    }
+    if (least > 0 && e.count > body / least)
+      throw InputError(path, at,
+                       std::to_string(e.count) + " items cannot fit in the " + std::to_string(body) +
+                           " bytes after the header (truncated file?)");
+  }
+  if (!have_vertex) throw InputError(path, "header", "no 'vertex' element");
+  auto check_list_length = [&](const Element& e, const Property& p, uint64_t item, double n, const std::string& at) {
+    if (!is_face_indices(e, p)) return;
+    if (n < 3)
+      throw InputError(
+          path, at,
+          "face " + std::to_string(item) + " has " + std::to_string(uint64_t(n)) + " vertices (at least 3 needed)");
+    if (n > double(kMaxFaceVertices))
+      throw InputError(path, at,
+                       "face " + std::to_string(item) + " has " + std::to_string(uint64_t(n)) + " vertices (at most " +
+                           std::to_string(uint64_t(kMaxFaceVertices)) + ")");
+  };
+  auto check_scalar = [&](const Element& e, const Property& p, uint64_t item, double v, const std::string& at) {
+    if (is_coordinate(e, p) && !std::isfinite(float(v)))
+      throw InputError(
+          path, at, std::string(std::isnan(v) ? "NaN" : "infinite") + " coordinate in vertex " + std::to_string(item));
+    if (e.name == "face" && p.name == "material_index" && (v < 0 || v >= double(std::max<uint64_t>(material_count, 1))))
+      throw InputError(path, at,
+                       "face " + std::to_string(item) + ": material index " + std::to_string(int64_t(v)) +
+                           " is out of range (" + std::to_string(material_count) + " materials)");
+  };
 
   if (format == "ascii") {
     // A stream of numbers; items need not keep to one line.
@@ -166,17 +227,16 @@ void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
           double v;
           next(e, i, v);
           if (!p.list) {
-            if (is_coordinate(e, p) && !std::isfinite(float(v)))
-              throw InputError(
-                  path, "line " + std::to_string(line_no),
-                  std::string(std::isnan(v) ? "NaN" : "infinite") + " coordinate in vertex " + std::to_string(i));
+            check_scalar(e, p, i, v, "line " + std::to_string(line_no));
             continue;
           }
-          if (v < 0 || v != std::floor(v)) throw InputError(path, "line " + std::to_string(line_no), "bad list length");
+          if (!(v >= 0) || v != std::floor(v) || v > 4294967295.0)
+            throw InputError(path, "line " + std::to_string(line_no), "bad list length");
+          check_list_length(e, p, i, v, "line " + std::to_string(line_no));
           for (uint64_t k = 0, n = uint64_t(v); k < n; ++k) {
             double x;
             next(e, i, x);
-            if (is_face_indices(e, p) && (x < 0 || x >= double(vertex_count)))
+            if (is_face_indices(e, p) && (!(x >= 0) || x != std::floor(x) || x >= double(vertex_count)))
               throw InputError(path, "line " + std::to_string(line_no),
                                "face " + std::to_string(i) + ": vertex index " + std::to_string(int64_t(x)) +
                                    " is out of range (" + std::to_string(vertex_count) + " vertices)");
@@ -199,26 +259,22 @@ void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
         if (!p.list) {
           int s = type_size(p.type);
           need(e, i, uint64_t(s));
-          if (is_coordinate(e, p)) {
-            double v = load(bytes.data() + pos, p.type, swap);
-            if (!std::isfinite(float(v)))
-              throw InputError(
-                  path, "byte " + std::to_string(pos),
-                  std::string(std::isnan(v) ? "NaN" : "infinite") + " coordinate in vertex " + std::to_string(i));
-          }
+          check_scalar(e, p, i, load(bytes.data() + pos, p.type, swap), "byte " + std::to_string(pos));
           pos += size_t(s);
           continue;
         }
         int cs = type_size(p.count_type), s = type_size(p.type);
         need(e, i, uint64_t(cs));
         double n = load(bytes.data() + pos, p.count_type, swap);
-        if (n < 0) throw InputError(path, "byte " + std::to_string(pos), "negative list length");
+        if (!(n >= 0) || n != std::floor(n) || n > 4294967295.0)
+          throw InputError(path, "byte " + std::to_string(pos), "bad list length");
+        check_list_length(e, p, i, n, "byte " + std::to_string(pos));
         pos += size_t(cs);
         need(e, i, uint64_t(n) * uint64_t(s));
         for (uint64_t k = 0; k < uint64_t(n); ++k, pos += size_t(s)) {
           if (!is_face_indices(e, p)) continue;
           double x = load(bytes.data() + pos, p.type, swap);
-          if (x < 0 || x >= double(vertex_count))
+          if (!(x >= 0) || x != std::floor(x) || x >= double(vertex_count))
             throw InputError(path, "byte " + std::to_string(pos),
                              "face " + std::to_string(i) + ": vertex index " + std::to_string(int64_t(x)) +
                                  " is out of range (" + std::to_string(vertex_count) + " vertices)");
