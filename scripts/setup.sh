@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages nytr builds and tests with, if any are missing.
 # As root it runs apt-get; otherwise it prints the exact command to run.
-# Usage: scripts/setup.sh [--with-blender]   (Blender only for the comparison benchmark)
+# Usage: scripts/setup.sh [--with-blender] [--with-examples]
+#   --with-blender   Blender: the comparison benchmark and the Blender compositor test of the EXRs
+#   --with-examples  glmark2-data and npm: the third-party models and HDRIs of scripts/fetch-examples.sh
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config
@@ -12,7 +14,12 @@ packages=(
   clang libclang-rt-14-dev python3
   libzmq3-dev cppzmq-dev libgrpc++-dev protobuf-compiler-grpc protobuf-compiler libprotobuf-dev slurm-wlm munge bc
 )
-if [[ "${1:-}" == "--with-blender" ]]; then packages+=(blender); fi
+for a in "$@"; do
+  case "$a" in
+    --with-blender) packages+=(blender) ;;
+    --with-examples) packages+=(glmark2-data npm) ;;
+  esac
+done
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
