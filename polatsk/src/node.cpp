@@ -54,13 +54,18 @@ struct Job {
   const TaskFn* fn = nullptr;
   TaskArgs args;
   std::shared_ptr<std::atomic<bool>> cancel;
+  bool fine = false;
 };
 
 struct Outgoing {
   std::string route;
   Header header;
   std::vector<uint8_t> bytes;
+  bool needs_worker = false;  // run on the main thread, it asked for a blob: hand it to a worker
 };
+
+// Thrown by a blob fetch on the main thread, which must stay free to receive the blob.
+struct NeedsWorker {};
 
 struct FetchWait {
   std::mutex mutex;
@@ -92,6 +97,7 @@ struct Peer {
 
 thread_local zmq::socket_t* tl_wake = nullptr;
 thread_local const std::string* tl_route = nullptr;
+thread_local bool tl_inline = false;
 
 class Node {
  public:
@@ -169,7 +175,7 @@ class Node {
       if (zap_) items.push_back({zap_->handle(), 0, ZMQ_POLLIN, 0});
       auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_gossip - Clock::now());
       net::poll(items.data(), items.size(), std::max(std::chrono::milliseconds(0), wait));
-      if (items[0].revents & ZMQ_POLLIN) drain_router();
+      if (items[0].revents & ZMQ_POLLIN) drain_router_and_start();
       if (items[1].revents & ZMQ_POLLIN) drain_wake();
       if (zap_ && (items[2].revents & ZMQ_POLLIN)) answer_zap();
       if (Clock::now() >= next_gossip) {
@@ -273,6 +279,11 @@ class Node {
     }
   }
 
+  void drain_router_and_start() {
+    drain_router();
+    start_arrived();
+  }
+
   void reply(const std::string& route, Header h, std::span<const uint8_t> bytes) {
     std::span<const uint8_t> frames[] = {bytes};
     net::send(router_, route, h, frames);
@@ -352,10 +363,79 @@ class Node {
         if (cancels_.size() > 256) cancels_.erase(cancels_.begin());  // old batches
       }
       j.cancel = c;
-      queue_.push_back(std::move(j));
+    }
+    j.fine = task_grain(name) == Grain::fine;
+    arrived_.push_back(std::move(j));
+  }
+
+  // The tasks of one drain of the socket. A single fine task on an idle node runs right here (no
+  // hand-over to a worker and back: the seed's latency case); anything else goes to the workers.
+  void start_arrived() {
+    if (arrived_.empty()) return;
+    bool idle;
+    {
+      std::lock_guard lock(mutex_);
+      idle = queue_.empty() && running_ == 0;
+    }
+    if (arrived_.size() == 1 && arrived_[0].fine && idle) {
+      Job j = std::move(arrived_[0]);
+      arrived_.clear();
+      tl_inline = true;
+      Outgoing out = execute(j, 0);
+      tl_inline = false;
+      if (!out.needs_worker) {
+        reply(out.route, out.header, out.bytes);
+        return;
+      }
+      arrived_.push_back(std::move(j));  // it needs a blob: fetching waits for this thread
+    }
+    {
+      std::lock_guard lock(mutex_);
+      for (auto& j : arrived_) queue_.push_back(std::move(j));
       load_.store(int(queue_.size()) + running_);
     }
-    cv_.notify_one();
+    arrived_.clear();
+    cv_.notify_all();
+  }
+
+  // Runs one job on this thread; the message to send back.
+  Outgoing execute(Job& j, int index) {
+    Outgoing out;
+    out.route = j.route;
+    out.header.a = j.batch;
+    out.header.b = j.task;
+    tl_route = &j.route;
+    auto start = Clock::now();
+    try {
+      if (j.cancel->load()) throw Cancelled();
+      TaskContext ctx(j.task, index, threads_, blobs_, *j.cancel);
+      out.bytes = (*j.fn)(ctx, j.args);
+      double seconds = net::seconds_since(start);
+      if (options_.speed_fraction < 1)
+        std::this_thread::sleep_for(std::chrono::duration<double>(seconds * (1 / options_.speed_fraction - 1)));
+      out.header.type = Type::result;
+      out.header.c = uint32_t(std::min(net::seconds_since(start) * 1e6, 4e9));
+      ++done_;
+    } catch (const NeedsWorker&) {
+      out.needs_worker = true;
+    } catch (const Cancelled&) {
+      out.header = Header{Type::failure, 2, j.batch, j.task, uint32_t(nytr::ExitCode::runtime)};
+      out.bytes.clear();
+    } catch (const NodeFault& e) {
+      out.header = Header{Type::failure, 1, j.batch, j.task, uint32_t(nytr::ExitCode::runtime)};
+      std::string msg = e.what();
+      out.bytes.assign(msg.begin(), msg.end());
+    } catch (const nytr::Error& e) {
+      out.header = Header{Type::failure, 0, j.batch, j.task, uint32_t(e.code())};
+      std::string msg = e.what();
+      out.bytes.assign(msg.begin(), msg.end());
+    } catch (const std::exception& e) {
+      out.header = Header{Type::failure, 0, j.batch, j.task, uint32_t(nytr::ExitCode::runtime)};
+      std::string msg = e.what();
+      out.bytes.assign(msg.begin(), msg.end());
+    }
+    tl_route = nullptr;
+    return out;
   }
 
   void work(int index) {
@@ -374,39 +454,7 @@ class Node {
         ++running_;
         load_.store(int(queue_.size()) + running_);
       }
-      Outgoing out;
-      out.route = j.route;
-      out.header.a = j.batch;
-      out.header.b = j.task;
-      tl_route = &j.route;
-      auto start = Clock::now();
-      try {
-        if (j.cancel->load()) throw Cancelled();
-        TaskContext ctx(j.task, index, threads_, blobs_, *j.cancel);
-        out.bytes = (*j.fn)(ctx, j.args);
-        double seconds = net::seconds_since(start);
-        if (options_.speed_fraction < 1)
-          std::this_thread::sleep_for(std::chrono::duration<double>(seconds * (1 / options_.speed_fraction - 1)));
-        out.header.type = Type::result;
-        out.header.c = uint32_t(std::min(net::seconds_since(start) * 1e6, 4e9));
-        ++done_;
-      } catch (const Cancelled&) {
-        out.header = Header{Type::failure, 2, j.batch, j.task, uint32_t(nytr::ExitCode::runtime)};
-        out.bytes.clear();
-      } catch (const NodeFault& e) {
-        out.header = Header{Type::failure, 1, j.batch, j.task, uint32_t(nytr::ExitCode::runtime)};
-        std::string msg = e.what();
-        out.bytes.assign(msg.begin(), msg.end());
-      } catch (const nytr::Error& e) {
-        out.header = Header{Type::failure, 0, j.batch, j.task, uint32_t(e.code())};
-        std::string msg = e.what();
-        out.bytes.assign(msg.begin(), msg.end());
-      } catch (const std::exception& e) {
-        out.header = Header{Type::failure, 0, j.batch, j.task, uint32_t(nytr::ExitCode::runtime)};
-        std::string msg = e.what();
-        out.bytes.assign(msg.begin(), msg.end());
-      }
-      tl_route = nullptr;
+      Outgoing out = execute(j, index);
       bool first;
       {
         std::lock_guard lock(mutex_);
@@ -421,6 +469,7 @@ class Node {
   }
 
   BlobStore::BytesPtr fetch(BlobId id) {
+    if (tl_inline) throw NeedsWorker{};
     if (!tl_route || !tl_wake) throw NodeFault("blob " + id.hex() + " is not on this node");
     auto wait = std::make_shared<FetchWait>();
     {
@@ -578,6 +627,7 @@ class Node {
   bool stopping_ = false;
   std::map<std::pair<std::string, uint64_t>, std::shared_ptr<std::atomic<bool>>> cancels_;
   std::vector<Outgoing> outbox_;
+  std::vector<Job> arrived_;  // main thread only
   std::vector<FetchRequest> fetch_requests_;
   std::map<uint64_t, Fetching> fetching_;
   std::atomic<int> load_{0};
