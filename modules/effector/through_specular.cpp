@@ -7,7 +7,7 @@
 #include "core/error.h"
 #include "effector/cached.h"
 #include "effector/whitted.h"
-#include "integrators/pt/path_tracer.h"
+#include "integrators/integrator.h"
 #include "polatsk/pool.h"
 #include "sampling/hash.h"
 
@@ -33,7 +33,11 @@ struct Surface {
 class Follower {
  public:
   Follower(const EffectScene& scene, int max_depth, uint32_t samples)
-      : scene_(scene), world_(*scene.world), max_depth_(max_depth), samples_(samples) {}
+      : scene_(scene),
+        world_(*scene.world),
+        query_(integrators::make_radiance_query(*scene.world)),
+        max_depth_(max_depth),
+        samples_(samples) {}
 
   bool reach(const intersect::Ray& ray, RayCone cone, Surface* s, uint64_t& rays) const {
     ++rays;
@@ -101,8 +105,8 @@ class Follower {
     }
     // A light-integration surface: the physical part's estimate, and this material's effects on it.
     ++st.queries;
-    const integrators::LightEstimate e =
-        integrators::estimate_light(world_, ray, cone.width, cone.spread, uint32_t(key ^ (key >> 32)), samples_);
+    const integrators::RadianceEstimate e =
+        query_->radiance(ray.o, ray.d, cone.width, cone.spread, uint32_t(key ^ (key >> 32)), samples_);
     st.rays += e.rays;
     LightBreakdown b = breakdown_of(e);
     if (s.lobes.count > 0 && depth < max_depth_) {
@@ -112,14 +116,14 @@ class Follower {
     return {prog.nodes.empty() ? b.total() : prog.evaluate(&b, pt), e.L};
   }
 
-  static LightBreakdown breakdown_of(const integrators::LightEstimate& e) {
+  static LightBreakdown breakdown_of(const integrators::RadianceEstimate& e) {
     LightBreakdown b;
-    b.direct_diffuse = e.fx.direct_diffuse;
-    b.direct_specular = e.fx.direct_specular;
-    b.indirect_diffuse = e.fx.indirect_diffuse;
-    b.indirect_specular = e.fx.indirect_specular;
-    b.unshadowed_direct = e.fx.unshadowed;
-    b.albedo = e.fx.diffuse_albedo;
+    b.direct_diffuse = e.direct_diffuse;
+    b.direct_specular = e.direct_specular;
+    b.indirect_diffuse = e.indirect_diffuse;
+    b.indirect_specular = e.indirect_specular;
+    b.unshadowed_direct = e.unshadowed;
+    b.albedo = e.diffuse_albedo;
     b.emission = e.emission;
     b.group_count = int(std::min(e.groups.size(), size_t(kMaxLightGroups)));
     for (int g = 0; g < b.group_count; ++g) b.group[size_t(g)] = e.groups[size_t(g)];
@@ -174,6 +178,7 @@ class Follower {
  private:
   const EffectScene& scene_;
   const world::World& world_;
+  std::unique_ptr<integrators::RadianceQuery> query_;  // the physical part's answer (path tracing)
   int max_depth_;
   uint32_t samples_;
 };

@@ -4,8 +4,8 @@
 // For each pixel whose material (its majority id) has perfect mirror or refraction lobes, every
 // effect sample's camera ray is followed through those lobes, as path A follows them
 // (specular_lobes), to `max_depth` bounces. At each surface it reaches that is not purely specular,
-// the physical part answers the light query (integrators::estimate_light: the light leaving that
-// point towards the ray, with its breakdown), and that surface's effect program runs on it. What the
+// the physical part answers the light query (integrators::RadianceQuery, the radiance-query interface: the light
+// leaving that point towards the ray, with its breakdown), and that surface's effect program runs on it. What the
 // mirror shows is then the effected light instead of the physical one:
 //   * a purely specular surface (no diffuse, no glossy lobe): its specular light is replaced, so it
 //     shows the effected surfaces exactly as path A does;

@@ -165,6 +165,24 @@ void Film::add_sample(int x, int y, const SampleRecord& s) {
   }
 }
 
+void Film::set_extra_layers(std::vector<std::string> names, std::vector<Color> pixels) {
+  NYTR_CHECK_MSG(pixels.size() == names.size() * size_t(rect_.width()) * size_t(rect_.height()),
+                 "film: extra layers do not match the film's pixels");
+  extra_names_ = std::move(names);
+  extra_pixels_ = std::move(pixels);
+}
+
+void Film::add_radiance(int x, int y, const SampleRecord& s) {
+  double* d = &sums_[index(x, y) * stride_];
+  add3(d + slot::L, s.L);
+  add3(d + slot::emission, s.emission);
+  add3(d + slot::direct, s.direct);
+  add3(d + slot::indirect, s.indirect);
+  if (s.light_groups) {
+    for (size_t g = 0; g < layout_.light_groups.size(); ++g) add3(d + slot::light_groups + 3 * g, s.light_groups[g]);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Tiles
 

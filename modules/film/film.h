@@ -96,6 +96,10 @@ class Film {
 
   // Adds one sample to pixel (x, y), which must lie inside rect() (NYTR_CHECK).
   void add_sample(int x, int y, const SampleRecord& s);
+  // Adds the radiance channels of `s` (L, emission, direct, indirect, light groups) to pixel (x, y)
+  // without counting a sample: splats of light paths (integrators/splat.h), which the pixel's mean
+  // then divides by its own sample count.
+  void add_radiance(int x, int y, const SampleRecord& s);
 
   // An empty film over [x0, x1) x [y0, y1) (inside rect(), not empty; NYTR_CHECK), same layout.
   Film tile(int x0, int y0, int x1, int y1) const;
@@ -156,6 +160,12 @@ class Film {
   // 8-bit RGB PNG of the beauty: clamped to [0, 1], sRGB transfer curve, rounded; alpha ignored.
   void write_png(const std::string& path) const;
 
+  // Resolved RGB layers an integrator adds beside the standard ones (bdpt's per-strategy images),
+  // written by write_exr as <name>.R/G/B: `pixels` holds names.size() planes of rect() in row order.
+  // Owned by the whole-image film only: neither serialised nor merged.
+  void set_extra_layers(std::vector<std::string> names, std::vector<Color> pixels);
+  const std::vector<std::string>& extra_layer_names() const { return extra_names_; }
+
  private:
   class IdList;  // sorted small list of (id, sample count), defined in film_internal.h
   size_t index(int x, int y) const;
@@ -167,6 +177,8 @@ class Film {
   std::vector<double> sums_;      // rect_ pixels x stride_
   std::vector<uint64_t> counts_;  // per pixel: samples, samples that hit
   std::vector<IdList> objects_, materials_;
+  std::vector<std::string> extra_names_;
+  std::vector<Color> extra_pixels_;
 };
 
 // An OpenEXR file read back: every channel as float (HALF widened, UINT converted, exactly below

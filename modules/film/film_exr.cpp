@@ -293,6 +293,9 @@ void Film::write_exr(const std::string& path, const std::vector<std::string>& ob
   if (layout_.effect_channels)
     for (const char* f : slot::fx_names)
       for (const char* c : {".R", ".G", ".B"}) names.push_back(std::string(f) + c);
+  [[maybe_unused]] const size_t extra_first = names.size();
+  for (const auto& e : extra_names_)
+    for (const char* c : {".R", ".G", ".B"}) names.push_back(e + c);
   [[maybe_unused]] const size_t crypto_first = names.size();
   for (const char* layer : {"CryptoObject", "CryptoMaterial"})
     for (int l = 0; l < kCryptoRanks / 2; ++l)
@@ -351,6 +354,12 @@ void Film::write_exr(const std::string& path, const std::vector<std::string>& ob
           if (layout_.effect_channels)
             for (size_t k = 0; k < 3 * slot::fx_count; ++k)
               mean(slot::fx_base(layout_) + k, k >= 3 * (slot::fx_count - 1) ? inv_h : inv_n);
+          NYTR_DCHECK(c == extra_first);
+          for (size_t e = 0; e < extra_names_.size(); ++e) {
+            const Color& px =
+                extra_pixels_[(e * size_t(rect_.height()) + size_t(y - rect_.y0)) * size_t(w) + size_t(x - rect_.x0)];
+            for (int k = 0; k < 3; ++k) v[c++] = px[k];
+          }
           NYTR_DCHECK(c == crypto_first);
           crypto_ranks(objects_[i].begin(), objects_[i].end(), n, objects, &v[c]);
           crypto_ranks(materials_[i].begin(), materials_[i].end(), n, materials, &v[c + 2 * kCryptoRanks]);

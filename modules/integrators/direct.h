@@ -28,11 +28,18 @@ struct DirectSample {
   Color unshadowed{0.f};
 };
 
+// How the direct light at a vertex is estimated (integrator setting `direct`): light samples and
+// BSDF-sampled hits on lights combined by the power heuristic (mis), light samples only (light), or
+// BSDF sampling only (bsdf: no shadow rays; delta lights are then never reached).
+enum class DirectMode : uint8_t { mis, light, bsdf };
+
 // One light sample at a surface point: the light `li` (chosen with probability `pmf`) sampled with
-// `u`, the shadow ray traced.
+// `u`, the shadow ray traced. `light_count` light samples are taken at the vertex (each weighted
+// 1 / light_count by the caller): the power heuristic counts them (Veach 1997 §9.2.4, n_i p_i), and
+// `mis` false weights the sample 1 (direct = light).
 inline DirectSample sample_direct_light(const world::World& w, const world::SurfaceInteraction& si,
                                         const pbs::BSDF& bsdf, const Vec3& wo, int li, float pmf, Vec2 u,
-                                        uint64_t& rays) {
+                                        uint64_t& rays, float light_count = 1.f, bool mis = true) {
   DirectSample out;
   if (li < 0 || !(pmf > 0.f)) return out;
   const lights::Light& light = w.lights[size_t(li)];
@@ -49,7 +56,7 @@ inline DirectSample sample_direct_light(const world::World& w, const world::Surf
   out.unshadowed = fL * inv_light_pdf;
   ++rays;
   if (w.intersector->occluded(w.spawn_to(si.P, si.Ng, ls->wi, ls->dist))) return out;
-  float weight = ls->delta ? 1.f : power_heuristic(light_pdf, bsdf_pdf);
+  float weight = ls->delta || !mis ? 1.f : power_heuristic(light_count * light_pdf, bsdf_pdf);
   out.L = fL * (weight * inv_light_pdf);
   out.light = li;
   out.valid = true;
@@ -69,10 +76,10 @@ inline DirectSample sample_direct(const world::World& w, const world::SurfaceInt
 // stratified over all the lights together (a quad light made of two triangles is sampled as one
 // net, not as two random halves of one), and no separate light-choice number is drawn.
 inline DirectSample sample_direct(const world::World& w, const world::SurfaceInteraction& si, const pbs::BSDF& bsdf,
-                                  const Vec3& wo, Vec2 u, uint64_t& rays) {
+                                  const Vec3& wo, Vec2 u, uint64_t& rays, float light_count = 1.f, bool mis = true) {
   float pmf = 0.f;
   int li = w.lights.choose(u.x, &pmf, &u.x);
-  return sample_direct_light(w, si, bsdf, wo, li, pmf, u, rays);
+  return sample_direct_light(w, si, bsdf, wo, li, pmf, u, rays, light_count, mis);
 }
 
 }  // namespace nytr::integrators

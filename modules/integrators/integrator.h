@@ -1,12 +1,18 @@
 // integrators/integrator.h — the interface every light-transport algorithm implements, and the
-// registry that makes them run-time configurable (DESIGN.md §4).
+// registry that makes them run-time modules (DESIGN.md §4; modules/integrators/README.md).
 //
-// An integrator renders the samples of one tile into a film tile. It must be a pure function of
-// (world, tile, sample range): samples come from sampling::Sampler, which depends only on (seed,
-// pixel, sample index, dimension), so tiles may run in any order, on any thread or machine.
-// Each integrator lives in its own folder (pt/ today; bdpt/, photon/ ... later) and registers here.
+// An integrator is made from its own settings (the scene's `integrator` object, read through
+// scene::Params: a wrong value is an InputError naming its JSON path, an unknown key a warning) at
+// scene load, before the world is built. It then renders tiles: the samples of a rectangle of
+// pixels into a film tile, plus splats (contributions to other pixels: integrators/splat.h). A tile
+// must be a pure function of (world, tile, sample range, the results of the preparation passes):
+// samples come from sampling::Sampler, which depends only on (seed, pixel, sample index,
+// dimension), so tiles may run in any order, on any thread or machine, and the image is the same
+// bits. Each integrator lives in its own folder (pt/, lt/, bdpt/, whitted/) and registers in
+// registry.cpp.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -20,8 +26,14 @@ class Film;
 namespace nytr::world {
 struct World;
 }
+namespace nytr::scene {
+class Params;
+struct SceneDesc;
+}  // namespace nytr::scene
 
 namespace nytr::integrators {
+
+class Splats;
 
 struct Tile {
   int x0, y0, x1, y1;         // pixel rectangle [x0, x1) x [y0, y1)
@@ -29,27 +41,112 @@ struct Tile {
   uint32_t sample_end = 1;
 };
 
+// What a tile task counted. Sent with the tile's film as explicit little-endian fields with a
+// checksum ("NYTS", u32 version, u64 camera_samples, rays, light_paths, nonfinite); deserialize()
+// validates and throws InputError ("tile stats", "byte N").
 struct TileStats {
   uint64_t camera_samples = 0;
-  uint64_t rays = 0;  // every ray traced: camera, bounce and shadow rays
+  uint64_t rays = 0;         // every ray traced: camera, bounce, shadow and connection rays
+  uint64_t light_paths = 0;  // light subpaths traced (lt, bdpt)
+  uint64_t nonfinite = 0;    // contributions that were NaN or infinite, dropped (a bug upstream)
+  TileStats& operator+=(const TileStats& o);
+  bool operator==(const TileStats&) const = default;
+  std::vector<uint8_t> serialize() const;
+  static TileStats deserialize(const uint8_t* data, size_t size);
+};
+
+// Where a tile's results go.
+struct TileOutput {
+  film::Film& film;  // covers at least the tile, in image pixel coordinates
+  Splats& splats;    // contributions to any pixel of the image
+  TileStats& stats;
+};
+
+// A pass run before the tiles (photon shooting, cache baking): `tasks` independent tasks, run as
+// polatsk tasks like the tiles; their results, in task-id order, go to `finish` once all are done
+// (serially, on the render's thread), which keeps whatever the tiles need. Task i must be a pure
+// function of (world, i, what earlier passes finished with), so the product is the same bits for
+// any thread count or machine. Passes run in the order given.
+struct PreparationPass {
+  std::string name;  // in logs and progress ("photons")
+  uint32_t tasks = 0;
+  std::function<std::vector<uint8_t>(const world::World& world, uint32_t task)> run;
+  std::function<void(const world::World& world, std::vector<std::vector<uint8_t>> results)> finish;
 };
 
 class Integrator {
  public:
   virtual ~Integrator() = default;
-  // Adds the tile's samples to `film` (a film covering at least the tile, in world pixel coords).
-  virtual void render_tile(const world::World& world, const Tile& tile, film::Film& film, TileStats& stats) const = 0;
   virtual std::string name() const = 0;
+  // Called once the world is built, before the preparation passes.
+  virtual void attach(const world::World& world) { (void)world; }
+  // The passes to run before the tiles (none by default). Called once, after attach().
+  virtual std::vector<PreparationPass> preparation_passes() { return {}; }
+  // Renders one tile. Called concurrently from many threads after the passes have finished.
+  virtual void render_tile(const world::World& world, const Tile& tile, TileOutput& out) const = 0;
+  // Radiance layers written beside the film's own (EXR layer names, e.g. bdpt's "strategy.s2t1"),
+  // filled through Splats::add_layer_only / add with a layer index into this list.
+  virtual std::vector<std::string> extra_layers() const { return {}; }
+};
+
+// The radiance-query interface (path C live, the final gather, tests): estimates of the light
+// arriving at a point, from any integrator that can answer it. Every estimate is a pure function of
+// (scene seed, query number, sample count), so callers may ask for any points in any order on any
+// thread.
+struct RadianceEstimate {
+  Color L{0.f}, emission{0.f}, direct{0.f}, indirect{0.f};  // means; direct + indirect + emission = L
+  // The light breakdown at the first hit, as the film's effect channels (film::EffectSample).
+  Color direct_diffuse{0.f}, direct_specular{0.f}, indirect_diffuse{0.f}, indirect_specular{0.f};
+  Color unshadowed{0.f}, diffuse_albedo{0.f};
+  std::vector<Color> groups;  // per light group, summing to L
+  bool hit = false;           // radiance(): false when the ray escaped (L = what the environment sends)
+  uint64_t rays = 0;
+};
+class RadianceQuery {
+ public:
+  virtual ~RadianceQuery() = default;
+  // Radiance arriving at x from direction ω: the light leaving the first surface along the ray
+  // (x, ω) back towards x (the ray's origin x, direction ω pointing away from x). `cone_width` and
+  // `cone_spread` give the ray's texture footprint.
+  virtual RadianceEstimate radiance(const Vec3& x, const Vec3& omega, float cone_width, float cone_spread,
+                                    uint32_t query, uint32_t samples) const = 0;
+  // Irradiance at x on the side of unit normal n: ∫ L cos dω over the hemisphere (W/m²), by
+  // cosine-weighted directions each estimated with radiance() (one sample each).
+  virtual RadianceEstimate irradiance(const Vec3& x, const Vec3& n, uint32_t query, uint32_t samples) const = 0;
+};
+
+struct SettingDoc {
+  std::string key, type, default_value, doc;
 };
 
 struct IntegratorInfo {
   std::string name, doc;
-  std::function<std::unique_ptr<Integrator>(const world::World&)> make;
+  bool unbiased = true;  // converges to the rendering equation's solution (tested against references)
+  // The integrator's own keys of the `integrator` object, beyond the shared ones (common_settings()).
+  std::vector<SettingDoc> settings;
+  // Reads the settings (throws InputError naming the JSON path); does not report unused keys.
+  std::function<std::unique_ptr<Integrator>(const scene::Params& settings)> make;
+  // Radiance queries, for integrators that answer them (null otherwise).
+  std::function<std::unique_ptr<RadianceQuery>(const world::World& world)> query;
 };
 
 const std::vector<IntegratorInfo>& integrator_registry();
+// The keys every integrator shares (scene::IntegratorDesc): type, max_depth, rr_depth, clamp,
+// filter.
+const std::vector<SettingDoc>& common_settings();
 // Throws UsageError listing the valid names.
-std::unique_ptr<Integrator> make_integrator(const std::string& name, const world::World& world);
+const IntegratorInfo& integrator_info(const std::string& name);
 std::string integrator_names();
+// The integrator the scene's `integrator` object asks for, made from its settings: an unknown type
+// is an InputError at /integrator/type, bad values InputErrors at their paths; unread keys are
+// warned about (scene::Params::report_unused). Needs only the scene description: call it before
+// building the world, so that bad settings fail before any BVH is built.
+std::unique_ptr<Integrator> configure(const scene::SceneDesc& desc);
+// A radiance query for the world by the integrator of that name ("pt" answers; others throw
+// UsageError).
+std::unique_ptr<RadianceQuery> make_radiance_query(const world::World& world, const std::string& name = "pt");
+// `nytr-render --list integrators` and `--describe NAME` (UsageError for an unknown name).
+std::string list_integrators_text();
+std::string describe_integrator_text(const std::string& name);
 
 }  // namespace nytr::integrators

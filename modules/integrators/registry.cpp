@@ -1,15 +1,52 @@
+// integrators/registry.cpp — the integrators nytr-render knows, their settings, and the wire form
+// of the tile statistics.
+#include <algorithm>
+#include <cstdio>
+
 #include "core/error.h"
+#include "integrators/bdpt/bdpt.h"
 #include "integrators/integrator.h"
+#include "integrators/lt/light_tracer.h"
 #include "integrators/pt/path_tracer.h"
+#include "integrators/whitted/whitted.h"
+#include "integrators/wire.h"
+#include "scene/params.h"
+#include "scene/scene.h"
 
 namespace nytr::integrators {
+
+const std::vector<SettingDoc>& common_settings() {
+  static const std::vector<SettingDoc> docs = {
+      {"type", "string", "pt", "the integrator (nytr-render --list integrators)"},
+      {"max_depth", "int", "1024", "most scattering events on a path (a safety limit: Russian roulette ends paths)"},
+      {"rr_depth", "int", "2", "bounces before Russian roulette starts"},
+      {"clamp", "float", "0", "largest component of one contribution (0: no clamping, unbiased)"},
+      {"filter", "string | object", "box",
+       "pixel filter: box | triangle | gaussian | mitchell | blackman_harris, or {\"type\", \"radius\"} (pixels; "
+       "defaults 0.5, 1, 1.5, 2, 2), by filter importance sampling"},
+  };
+  return docs;
+}
 
 const std::vector<IntegratorInfo>& integrator_registry() {
   static const std::vector<IntegratorInfo> registry = {
       {"pt",
        "unidirectional path tracing with next-event estimation, multiple importance sampling of BSDF and "
        "light samples (power heuristic) and Russian roulette",
-       [](const world::World& w) { return std::make_unique<PathTracer>(w); }},
+       true, path_tracer_settings(), [](const scene::Params& p) { return make_path_tracer(p); },
+       [](const world::World& w) { return make_path_tracer_query(w); }},
+      {"lt",
+       "light tracing: paths from the lights, each vertex connected to the camera and splatted (caustics seen "
+       "directly; no camera paths beyond the primary hit)",
+       true, light_tracer_settings(), [](const scene::Params& p) { return make_light_tracer(p); }, nullptr},
+      {"bdpt",
+       "bidirectional path tracing (Veach 1997): every connection of a camera and a light subpath, weighted by "
+       "the power heuristic",
+       true, bdpt_settings(), [](const scene::Params& p) { return make_bdpt(p); }, nullptr},
+      {"whitted",
+       "Whitted ray tracing: direct light from every light at each hit, perfect mirror and glass followed, "
+       "no indirect diffuse light (biased, fast previews)",
+       false, whitted_settings(), [](const scene::Params& p) { return make_whitted(p); }, nullptr},
   };
   return registry;
 }
@@ -20,10 +57,91 @@ std::string integrator_names() {
   return s;
 }
 
-std::unique_ptr<Integrator> make_integrator(const std::string& name, const world::World& world) {
+const IntegratorInfo& integrator_info(const std::string& name) {
   for (const IntegratorInfo& i : integrator_registry())
-    if (i.name == name) return i.make(world);
+    if (i.name == name) return i;
   throw UsageError("unknown integrator '" + name + "'; valid integrators: " + integrator_names());
+}
+
+std::unique_ptr<Integrator> configure(const scene::SceneDesc& desc) {
+  scene::Params p = scene::integrator_params(desc);
+  // The shared keys again, through this Params, so that they count as read here.
+  scene::parse_integrator(p);
+  const std::string type = desc.integrator.type;
+  auto it = std::find_if(integrator_registry().begin(), integrator_registry().end(),
+                         [&](const IntegratorInfo& i) { return i.name == type; });
+  if (it == integrator_registry().end())
+    p.fail("type", "unknown integrator '" + type + "'; valid integrators: " + integrator_names());
+  std::unique_ptr<Integrator> integrator = it->make(p);
+  p.report_unused();
+  return integrator;
+}
+
+std::unique_ptr<RadianceQuery> make_radiance_query(const world::World& world, const std::string& name) {
+  const IntegratorInfo& i = integrator_info(name);
+  if (!i.query) throw UsageError("integrator '" + name + "' does not answer radiance queries");
+  return i.query(world);
+}
+
+std::string list_integrators_text() {
+  std::string s;
+  for (const IntegratorInfo& i : integrator_registry()) {
+    char line[32];
+    std::snprintf(line, sizeof line, "%-8s ", i.name.c_str());
+    s += line + i.doc + "\n";
+  }
+  return s;
+}
+
+std::string describe_integrator_text(const std::string& name) {
+  const IntegratorInfo& i = integrator_info(name);
+  std::string s = i.name + " — " + i.doc + "\n" + (i.unbiased ? "unbiased" : "biased") +
+                  (i.query ? "; answers radiance queries" : "") + "\n\nSettings (scene \"integrator\" object):\n";
+  auto add = [&](const SettingDoc& d) {
+    s += "  " + d.key + " (" + d.type + ", default " + d.default_value + "): " + d.doc + "\n";
+  };
+  for (const SettingDoc& d : common_settings()) add(d);
+  for (const SettingDoc& d : i.settings) add(d);
+  return s;
+}
+
+// ---- TileStats ----
+
+namespace {
+constexpr char kStatsMagic[4] = {'N', 'Y', 'T', 'S'};
+constexpr uint32_t kStatsVersion = 1;
+}  // namespace
+
+TileStats& TileStats::operator+=(const TileStats& o) {
+  camera_samples += o.camera_samples;
+  rays += o.rays;
+  light_paths += o.light_paths;
+  nonfinite += o.nonfinite;
+  return *this;
+}
+
+std::vector<uint8_t> TileStats::serialize() const {
+  wire::Writer w;
+  w.put_bytes(kStatsMagic, 4);
+  w.put(kStatsVersion);
+  w.put(camera_samples);
+  w.put(rays);
+  w.put(light_paths);
+  w.put(nonfinite);
+  w.finish();
+  return std::move(w.bytes);
+}
+
+TileStats TileStats::deserialize(const uint8_t* data, size_t size) {
+  wire::Reader r(data, size, "tile stats", kStatsMagic);
+  if (r.get<uint32_t>("version") != kStatsVersion) r.fail("unsupported tile stats version");
+  TileStats s;
+  s.camera_samples = r.get<uint64_t>("camera_samples");
+  s.rays = r.get<uint64_t>("rays");
+  s.light_paths = r.get<uint64_t>("light_paths");
+  s.nonfinite = r.get<uint64_t>("nonfinite");
+  r.expect_end();
+  return s;
 }
 
 }  // namespace nytr::integrators

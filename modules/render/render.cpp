@@ -15,6 +15,7 @@
 #include "geometry/nyg.h"
 #include "heightmap/nyh.h"
 #include "integrators/integrator.h"
+#include "integrators/splat.h"
 #include "polatsk/interrupt.h"
 #include "polatsk/pool.h"
 
@@ -32,31 +33,70 @@ struct TileArgs {
   polatsk::BlobId world;
   integrators::Tile tile;
 };
+// One task of a preparation pass.
+struct PrepareArgs {
+  polatsk::BlobId world;
+  uint32_t pass, task;
+};
 
 // What a render task needs, materialised once per process from the world blob.
 struct RenderJob {
   const world::World* world;
-  std::unique_ptr<integrators::Integrator> integrator;
+  std::shared_ptr<integrators::Integrator> integrator;
+  std::vector<integrators::PreparationPass> passes;
   film::FilmLayout layout;
+  int layers = 0;  // the integrator's extra layers
 };
+
+std::shared_ptr<const RenderJob> job_of(polatsk::TaskContext& ctx, polatsk::BlobId id, const char* task) {
+  return ctx.blobs().materialise<RenderJob>(
+      id, [task](const polatsk::BlobStore::Bytes&) -> std::shared_ptr<const RenderJob> {
+        // Rebuilding a world from its blob (scene document + geometry hashes) is the cluster backend's
+        // job; locally the job is always pre-seeded by render().
+        throw RuntimeError(std::string(task) + ": the scene is not available in this process");
+      });
+}
+
+// A task's result: u64 length + bytes of the tile stats, of the splats, then the film tile.
+void put_part(std::vector<uint8_t>& out, const std::vector<uint8_t>& part) {
+  const uint64_t n = part.size();
+  const auto* p = reinterpret_cast<const uint8_t*>(&n);
+  out.insert(out.end(), p, p + 8);
+  out.insert(out.end(), part.begin(), part.end());
+}
+std::pair<const uint8_t*, size_t> get_part(const std::vector<uint8_t>& in, size_t& pos, const char* what) {
+  uint64_t n = 0;
+  if (in.size() - pos < 8) throw RuntimeError(std::string("render.tile: malformed result (no ") + what + ")");
+  std::memcpy(&n, in.data() + pos, 8);
+  pos += 8;
+  if (n > in.size() - pos) throw RuntimeError(std::string("render.tile: malformed result (truncated ") + what + ")");
+  std::pair<const uint8_t*, size_t> r{in.data() + pos, size_t(n)};
+  pos += size_t(n);
+  return r;
+}
 
 std::vector<uint8_t> render_tile_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
   TileArgs a = args.as<TileArgs>();
-  auto job = ctx.blobs().materialise<RenderJob>(
-      a.world, [](const polatsk::BlobStore::Bytes&) -> std::shared_ptr<const RenderJob> {
-        // Rebuilding a world from its blob (scene document + geometry hashes) is the cluster backend's
-        // job; locally the job is always pre-seeded by render().
-        throw RuntimeError("render.tile: the scene is not available in this process");
-      });
+  auto job = job_of(ctx, a.world, "render.tile");
   const world::World& w = *job->world;
   film::Film tile(job->layout, film::PixelRect{a.tile.x0, a.tile.y0, a.tile.x1, a.tile.y1});
   integrators::TileStats stats;
-  job->integrator->render_tile(w, a.tile, tile, stats);
-  std::vector<uint8_t> out(sizeof(stats));
-  std::memcpy(out.data(), &stats, sizeof(stats));
+  integrators::Splats splats;
+  integrators::TileOutput out{tile, splats, stats};
+  job->integrator->render_tile(w, a.tile, out);
+  std::vector<uint8_t> result;
+  put_part(result, stats.serialize());
+  put_part(result, splats.serialize());
   std::vector<uint8_t> bytes = tile.serialize();
-  out.insert(out.end(), bytes.begin(), bytes.end());
-  return out;
+  result.insert(result.end(), bytes.begin(), bytes.end());
+  return result;
+}
+
+std::vector<uint8_t> prepare_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
+  PrepareArgs a = args.as<PrepareArgs>();
+  auto job = job_of(ctx, a.world, "render.prepare");
+  if (a.pass >= job->passes.size()) throw RuntimeError("render.prepare: no pass " + std::to_string(a.pass));
+  return job->passes[a.pass].run(*job->world, a.task);
 }
 
 }  // namespace
@@ -64,6 +104,7 @@ std::vector<uint8_t> render_tile_task(polatsk::TaskContext& ctx, const polatsk::
 void register_render_tasks() {
   static const bool once = [] {
     polatsk::register_task("render.tile", render_tile_task);
+    polatsk::register_task("render.prepare", prepare_task);
     return true;
   }();
   (void)once;
@@ -85,32 +126,74 @@ RenderStats render(const world::World& world, film::Film& film, const RenderOpti
   polatsk::BlobId id = pool->blobs().put(identity.data(), identity.size());
   auto job = std::make_shared<RenderJob>();
   job->world = &world;
-  job->integrator = integrators::make_integrator(world.desc.integrator.type, world);
+  job->integrator = options.integrator ? options.integrator : std::shared_ptr(integrators::configure(world.desc));
+  job->integrator->attach(world);
+  job->passes = job->integrator->preparation_passes();
   job->layout = film.layout();
+  const std::vector<std::string> layers = job->integrator->extra_layers();
+  job->layers = int(layers.size());
   pool->blobs().put_materialised<RenderJob>(id, job);
 
-  const int W = world.desc.film.width, H = world.desc.film.height, T = std::max(8, options.tile_size);
-  std::vector<integrators::Tile> tiles;
-  for (int y = 0; y < H; y += T)
-    for (int x = 0; x < W; x += T)
-      tiles.push_back({x, y, std::min(W, x + T), std::min(H, y + T), 0, uint32_t(world.desc.film.spp)});
-  std::vector<polatsk::Task> tasks;
-  for (const auto& t : tiles) {
-    TileArgs a{id, t};
-    tasks.push_back({"render.tile", polatsk::TaskArgs::of(a), float((t.x1 - t.x0) * (t.y1 - t.y0))});
+  // Preparation passes, one batch each; results delivered in task-id order.
+  for (size_t p = 0; p < job->passes.size() && !stats.cancelled; ++p) {
+    const integrators::PreparationPass& pass = job->passes[p];
+    std::vector<polatsk::Task> tasks;
+    for (uint32_t t = 0; t < pass.tasks; ++t)
+      tasks.push_back({"render.prepare", polatsk::TaskArgs::of(PrepareArgs{id, uint32_t(p), t}), 1.f});
+    std::vector<std::vector<uint8_t>> results(pass.tasks);
+    polatsk::RunStatus st = pool->run(
+        std::move(tasks), [&](polatsk::TaskId t, std::vector<uint8_t> r) { results[size_t(t)] = std::move(r); },
+        [&](double f, const std::string&) { return progress ? progress(f, pass.name) : true; });
+    if (st == polatsk::RunStatus::cancelled) {
+      stats.cancelled = true;
+      break;
+    }
+    pass.finish(world, std::move(results));
   }
-  polatsk::RunStatus status = pool->run(
-      std::move(tasks),
-      [&](polatsk::TaskId, std::vector<uint8_t> result) {
-        integrators::TileStats ts;
-        if (result.size() < sizeof(ts)) throw RuntimeError("render.tile: malformed result");
-        std::memcpy(&ts, result.data(), sizeof(ts));
-        stats.camera_samples += ts.camera_samples;
-        stats.rays += ts.rays;
-        film.merge_tile(film::Film::deserialize(result.data() + sizeof(ts), result.size() - sizeof(ts)));
-      },
-      [&](double f, const std::string& label) { return progress ? progress(f, label) : true; });
-  stats.cancelled = status == polatsk::RunStatus::cancelled;
+
+  const int W = world.desc.film.width, H = world.desc.film.height, T = std::max(8, options.tile_size);
+  integrators::SplatImage splats(W, H, int(film.layout().light_groups.size()), layers);
+  if (!stats.cancelled) {
+    std::vector<integrators::Tile> tiles;
+    for (int y = 0; y < H; y += T)
+      for (int x = 0; x < W; x += T)
+        tiles.push_back({x, y, std::min(W, x + T), std::min(H, y + T), 0, uint32_t(world.desc.film.spp)});
+    std::vector<polatsk::Task> tasks;
+    for (const auto& t : tiles) {
+      TileArgs a{id, t};
+      tasks.push_back({"render.tile", polatsk::TaskArgs::of(a), float((t.x1 - t.x0) * (t.y1 - t.y0))});
+    }
+    polatsk::RunStatus status = pool->run(
+        std::move(tasks),
+        [&](polatsk::TaskId, std::vector<uint8_t> result) {
+          size_t pos = 0;
+          auto [sp, sn] = get_part(result, pos, "tile stats");
+          integrators::TileStats ts = integrators::TileStats::deserialize(sp, sn);
+          auto [pp, pn] = get_part(result, pos, "splats");
+          splats.add(integrators::Splats::deserialize(pp, pn, W, H, int(film.layout().light_groups.size()),
+                                                      int(layers.size())));
+          stats.camera_samples += ts.camera_samples;
+          stats.rays += ts.rays;
+          stats.light_paths += ts.light_paths;
+          stats.nonfinite += ts.nonfinite;
+          film.merge_tile(film::Film::deserialize(result.data() + pos, result.size() - pos));
+        },
+        [&](double f, const std::string& label) { return progress ? progress(f, label) : true; });
+    stats.cancelled = status == polatsk::RunStatus::cancelled;
+  }
+  // Splat sums are exact integers: adding them once, after every tile, gives the same bits for any
+  // order the tiles finished in.
+  splats.add_to(film);
+  stats.nonfinite += splats.dropped();
+  if (!layers.empty()) {
+    const film::PixelRect& r = film.rect();
+    std::vector<Color> px(size_t(r.width()) * size_t(r.height()) * layers.size());
+    size_t k = 0;
+    for (size_t l = 0; l < layers.size(); ++l)
+      for (int y = r.y0; y < r.y1; ++y)
+        for (int x = r.x0; x < r.x1; ++x) px[k++] = splats.layer_value(int(l), x, y, double(film.sample_count(x, y)));
+    film.set_extra_layers(layers, std::move(px));
+  }
   stats.render_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   stats.render_cpu_seconds = process_cpu_seconds() - cpu_start;
   return stats;
@@ -126,6 +209,8 @@ std::vector<film::Film::Attribute> header(const world::World& w, const RenderSta
       {"nytr/scene_hash", d.source_hash},
       {"nytr/scene_json", d.document.dump()},
       {"nytr/integrator", d.integrator.type},
+      {"nytr/integrator_settings", d.document.contains("integrator") ? d.document["integrator"].dump() : "{}"},
+      {"nytr/filter", d.integrator.filter.type + " " + std::to_string(d.integrator.filter.radius)},
       {"nytr/spp", d.film.spp},
       {"nytr/seed", int(d.seed)},
       {"nytr/max_depth", d.integrator.max_depth},
@@ -137,6 +222,8 @@ std::vector<film::Film::Attribute> header(const world::World& w, const RenderSta
       {"nytr/render_cpu_seconds", s.render_cpu_seconds},
       {"nytr/camera_samples", double(s.camera_samples)},
       {"nytr/rays", double(s.rays)},
+      {"nytr/light_paths", double(s.light_paths)},
+      {"nytr/nonfinite_samples", double(s.nonfinite)},
       {"nytr/light_groups", nlohmann::json(w.light_group_names).dump()},
       {"nytr/partial", int(s.cancelled)},
   };
@@ -159,6 +246,10 @@ RenderStats render_to_files(const world::World& world, const std::string& exr_pa
     return progress ? progress(f, label) : true;
   });
   stats.load_seconds = load_seconds;
+  if (stats.nonfinite > 0)
+    log::warn(std::to_string(stats.nonfinite) +
+              " contributions were NaN or infinite (or out of the splat range) and were dropped; the image may be "
+              "biased there (nytr/nonfinite_samples in the EXR header)");
   if (stats.cancelled || interrupt.requested()) {
     std::filesystem::path p(exr_path);
     std::string partial = (p.parent_path() / (p.stem().string() + ".partial.exr")).string();

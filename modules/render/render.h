@@ -1,7 +1,9 @@
 // render/render.h — the physical renderer as a library (nytr-render's main only parses and calls).
 //
-// Cuts the image into tile tasks that go through a polatsk pool (DESIGN.md §6), merges the tile
-// films in a fixed order, and writes the multi-channel EXR (§5) and its PNG preview.
+// Runs the integrator's preparation passes, then cuts the image into tile tasks that go through a
+// polatsk pool (DESIGN.md §6). Tile films cover disjoint pixels, so merging them in whatever order
+// the results arrive gives the same bits; splats (integrators/splat.h) are summed in fixed point,
+// exact in any order. Then writes the multi-channel EXR (§5) and its PNG preview.
 #pragma once
 
 #include <memory>
@@ -14,6 +16,9 @@
 namespace nytr::film {
 class Film;
 }
+namespace nytr::integrators {
+class Integrator;
+}
 
 namespace nytr::render {
 
@@ -21,12 +26,17 @@ struct RenderOptions {
   int threads = 0;
   std::string cluster;  // "" = local
   int tile_size = 32;
+  // The integrator, configured from the scene before the world was built (integrators::configure);
+  // null: render() configures it from world.desc.
+  std::shared_ptr<integrators::Integrator> integrator;
 };
 
 struct RenderStats {
   double load_seconds = 0, render_seconds = 0;
   double render_cpu_seconds = 0;  // process CPU time (user + system) spent rendering, all threads
   uint64_t camera_samples = 0, rays = 0;
+  uint64_t light_paths = 0;  // light subpaths (lt, bdpt)
+  uint64_t nonfinite = 0;    // NaN or infinite contributions dropped (and splats out of range)
   int threads = 0;
   bool cancelled = false;  // interrupted: the film holds whole tiles only
 };
@@ -40,7 +50,7 @@ RenderStats render(const world::World& world, film::Film& film, const RenderOpti
 RenderStats render_to_files(const world::World& world, const std::string& exr_path, const std::string& png_path,
                             const RenderOptions& options, const ProgressFn& progress, double load_seconds);
 
-// Registers the "render.tile" polatsk task (idempotent).
+// Registers the "render.tile" and "render.prepare" polatsk tasks (idempotent).
 void register_render_tasks();
 
 }  // namespace nytr::render

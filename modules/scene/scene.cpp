@@ -1,6 +1,7 @@
 #include "scene/scene.h"
 
 #include <glm/gtc/matrix_transform.hpp>
+#include <optional>
 #include <regex>
 
 #include "core/error.h"
@@ -174,6 +175,46 @@ void parse_sky(const Params& l, LightDesc& d) {
 
 }  // namespace
 
+IntegratorDesc parse_integrator(const Params& g) {
+  IntegratorDesc d;
+  d.type = g.get_string("type", "pt");
+  d.max_depth = g.get_int("max_depth", 1024, 1, 1 << 16);
+  d.rr_depth = g.get_int("rr_depth", 2, 0, 1 << 16);
+  d.clamp = g.get_float("clamp", 0.f, 0.f);
+  if (g.has("filter")) {
+    // "filter": "gaussian" or {"type": "gaussian", "radius": 1.5}.
+    const json& f = g.raw().at("filter");
+    std::optional<Params> fp;
+    if (f.is_string()) {
+      d.filter.type = g.get_string("filter");
+    } else {
+      if (!f.is_object()) g.fail("filter", "expected a filter name or an object {\"type\", \"radius\"}");
+      fp.emplace(g.child("filter"));
+      d.filter.type = fp->get_string("type", "box");
+    }
+    static const std::pair<const char*, float> kDefaults[] = {
+        {"box", 0.5f}, {"triangle", 1.f}, {"gaussian", 1.5f}, {"mitchell", 2.f}, {"blackman_harris", 2.f}};
+    float def = -1.f;
+    for (const auto& [name, radius] : kDefaults)
+      if (d.filter.type == name) def = radius;
+    if (def < 0.f) {
+      std::string key = fp ? "filter/type" : "filter";
+      g.fail(key, "unknown filter '" + d.filter.type +
+                      "'; valid filters: box, triangle, gaussian, mitchell, blackman_harris");
+    }
+    d.filter.radius = fp ? fp->get_float("radius", def, 0.05f, 16.f) : def;
+    if (fp) fp->report_unused();
+  }
+  return d;
+}
+
+Params integrator_params(const SceneDesc& desc) {
+  static const json kEmpty = json::object();
+  auto it = desc.document.find("integrator");
+  if (it == desc.document.end()) return Params(kEmpty, desc.file, "/integrator");
+  return Params(*it, desc.file, "/integrator");
+}
+
 SceneDesc parse_scene(json document, const std::string& file, const std::string& base_dir) {
   SceneDesc s;
   s.file = file;
@@ -209,14 +250,9 @@ SceneDesc parse_scene(json document, const std::string& file, const std::string&
     s.film.effect_channels = f.get_bool("effect_channels", false);
     f.report_unused();
   }
-  if (root.has("integrator")) {
-    Params g = root.child("integrator");
-    s.integrator.type = g.get_string("type", "pt");
-    s.integrator.max_depth = g.get_int("max_depth", 1024, 1, 1 << 16);
-    s.integrator.rr_depth = g.get_int("rr_depth", 2, 0, 1 << 16);
-    s.integrator.clamp = g.get_float("clamp", 0.f, 0.f);
-    g.report_unused();
-  }
+  // The integrator's own keys are read, and unread ones warned about, when it is configured
+  // (integrators::configure); here only the shared ones.
+  if (root.has("integrator")) s.integrator = parse_integrator(root.child("integrator"));
   s.seed = uint32_t(root.get_int("seed", 0, 0, INT32_MAX));
 
   int index = 0;

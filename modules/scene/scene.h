@@ -25,11 +25,21 @@ struct FilmDesc {
   bool effect_channels = false;  // write the fx.* light breakdown (path C's cached input)
 };
 
+// The pixel filter (formats/scene/SPEC.md, "integrator"), applied by filter importance sampling.
+struct FilterDesc {
+  std::string type = "box";  // box | triangle | gaussian | mitchell | blackman_harris
+  float radius = 0.5f;       // pixels; box 0.5 is one pixel wide (each sample in its own pixel)
+};
+
+// The settings every integrator shares. Each integrator reads its own keys of the same JSON object
+// (`integrator` of the document) through Params when it is configured (integrators/integrator.h);
+// parse_integrator reads only these, so the warning about unread keys is the integrator's to give.
 struct IntegratorDesc {
   std::string type = "pt";
   int max_depth = 1024;  // safety limit only; Russian roulette ends paths
   int rr_depth = 2;      // bounces before Russian roulette starts
   float clamp = 0.f;     // 0 = no clamping (unbiased default)
+  FilterDesc filter;
 };
 
 // A physical sky's sun position: given, or computed from a place and a time (lights/solar_position.h).
@@ -90,6 +100,12 @@ struct SceneDesc {
 SceneDesc parse_scene(nlohmann::json document, const std::string& file, const std::string& base_dir);
 // Reads and parses a scene file, applying --set overrides first.
 SceneDesc load_scene(const std::string& path, const std::vector<std::string>& overrides);
+class Params;
+// The shared integrator settings of an `integrator` object (marks them read in `p`).
+IntegratorDesc parse_integrator(const Params& p);
+// The Params of a scene's `integrator` object (an empty object when the scene has none).
+Params integrator_params(const SceneDesc& desc);
+
 // Parses JSON text with a line/column message on a syntax error.
 nlohmann::json parse_json_text(const std::string& text, const std::string& file);
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,38 @@ struct Camera {
   float cone_spread() const { return orthographic ? 0.f : 2.f * tan_half_fov / float(height); }
   // Distance along the viewing axis (the depth.Z channel).
   float depth_of(const Vec3& p) const { return glm::dot(p - position, forward); }
+
+  // Importance (world/camera.cpp; light tracing and bidirectional paths). Normalised to the whole
+  // film, as pbrt's: a pixel's value is the sum of the splats it receives divided by its sample
+  // count, when every camera sample of the image traces one light path. Perspective: a pinhole (a
+  // delta in position), We = 1 / (A cos⁴θ) with A the film's area on the plane at distance 1, θ the
+  // angle to the viewing axis. Orthographic: a delta in direction (forward), We = 1 / A with A the
+  // view's area in scene units.
+  //
+  // The film position (pixels, continuous) a ray leaving the camera passes through; false when it
+  // is outside the film or the ray cannot leave this camera (behind it; ortho: not along forward).
+  bool raster_of(const intersect::Ray& ray, Vec2* film) const;
+  // Importance of a ray leaving the camera (0 outside the film), with its film position.
+  float We(const intersect::Ray& ray, Vec2* film = nullptr) const;
+  // Densities generate() has for a ray: position w.r.t. area on the lens (pinhole: 1, a delta) or
+  // the view plane (ortho: 1 / A), direction w.r.t. solid angle (perspective: 1 / (A cos³θ); ortho:
+  // 1, a delta). Zero outside the film.
+  void pdf_We(const intersect::Ray& ray, float* pdf_pos, float* pdf_dir) const;
+  struct ImportanceSample {
+    Vec3 wi{0.f};      // from the reference point towards the camera
+    Vec3 p_lens{0.f};  // the camera point reached
+    float dist = 0.f;  // to p_lens
+    float Wi = 0.f;    // importance arriving along -wi (as We of the ray p_lens -> the point)
+    float pdf = 0.f;   // density of the connection: perspective dist² / cos θ (solid angle at the
+                       // point, of the pinhole's delta); orthographic 1 (a delta, no distance term)
+    Vec2 film{0.f};    // film position, pixels
+  };
+  // The connection of a scene point to the camera (no random numbers: both cameras are deltas);
+  // nullopt when the point is not seen through the film. The contribution of a light subpath
+  // vertex with throughput β and BSDF value f towards the camera is β f |cos| Wi / pdf.
+  std::optional<ImportanceSample> sample_Wi(const Vec3& p) const;
+  // The film's area on the plane at distance 1 (perspective) or the view's area (orthographic).
+  float film_area() const;
 };
 
 struct Instance {

@@ -48,20 +48,24 @@ int main(int argc, char** argv) {
       ->type_name("FILE.tif");
   app.add_flag("--no-preview", cmd.no_preview, "Do not write the PNG preview");
   app.add_option("--list", list, "List things and exit: nodes | integrators");
-  app.add_option("--describe", describe, "Print the manual of a shade-tree node and exit");
+  app.add_option("--describe", describe, "Print the manual of a shade-tree node or an integrator and exit");
   return nytr::run_tool("nytr-render", app, argc, argv, common, [&]() -> int {
     if (!list.empty()) {
       if (list == "nodes")
         std::fputs(nytr::pbs::list_nodes_text().c_str(), stdout);
       else if (list == "integrators")
-        for (const auto& i : nytr::integrators::integrator_registry())
-          std::printf("%-8s %s\n", i.name.c_str(), i.doc.c_str());
+        std::fputs(nytr::integrators::list_integrators_text().c_str(), stdout);
       else
         throw nytr::UsageError("--list takes nodes or integrators");
       return 0;
     }
     if (!describe.empty()) {
-      std::fputs(nytr::pbs::describe_node_text(describe).c_str(), stdout);
+      bool integrator = false;
+      for (const auto& i : nytr::integrators::integrator_registry()) integrator = integrator || i.name == describe;
+      std::fputs(
+          (integrator ? nytr::integrators::describe_integrator_text(describe) : nytr::pbs::describe_node_text(describe))
+              .c_str(),
+          stdout);
       return 0;
     }
     if (cmd.input.empty()) throw nytr::UsageError("no input given (a scene .json or a .nyg); see --help");

@@ -11,6 +11,7 @@
 #include "film/film.h"
 #include "geometry/nyg.h"
 #include "geotiff.h"
+#include "integrators/integrator.h"
 #include "render/render.h"
 #include "scene/params.h"
 #include "scene/scene.h"
@@ -105,6 +106,8 @@ int run_render(const RenderCommand& cmd) {
     AtomicOutput probe(cmd.output);
     if (!cmd.geotiff.empty()) AtomicOutput geotiff_probe(cmd.geotiff);
   }
+  // The integrator from its settings: bad ones fail here, before any geometry is loaded.
+  std::shared_ptr<integrators::Integrator> integrator = integrators::configure(desc);
   TerminalProgress load_progress("loading");
   auto world = world::build_world(std::move(desc), load_progress.fn());
   load_progress.finish();
@@ -115,6 +118,7 @@ int run_render(const RenderCommand& cmd) {
   render::RenderOptions opts;
   opts.threads = cmd.threads;
   opts.tile_size = cmd.tile_size;
+  opts.integrator = integrator;
   TerminalProgress progress("rendering");
   render::RenderStats s = render::render_to_files(*world, cmd.output, png, opts, progress.fn(), load_s);
   progress.finish();

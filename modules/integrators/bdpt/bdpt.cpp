@@ -1,0 +1,295 @@
+#include "integrators/bdpt/bdpt.h"
+
+#include <algorithm>
+#include <string>
+
+#include "core/check.h"
+#include "film/film.h"
+#include "integrators/bdpt/paths.h"
+#include "integrators/filter.h"
+#include "integrators/splat.h"
+#include "scene/params.h"
+#include "scene/scene.h"
+
+namespace nytr::integrators {
+
+namespace {
+
+using bdpt::Paths;
+using bdpt::Vertex;
+using bdpt::VertexType;
+
+// Sampler dimensions: the camera subpath from 0 (4 per bounce), the light subpath from
+// kLightDimensions (5, then 4 per bounce), the light samples of s = 1 from kConnectDimensions
+// (3 per camera vertex). Far apart (max_depth is at most 65536), so no subpath's length shifts
+// another's dimensions.
+constexpr uint32_t kLightDimensions = 1u << 20;
+constexpr uint32_t kConnectDimensions = 1u << 21;
+
+// A copy of `s` (at a dimension at most d) moved on to dimension d.
+sampling::Sampler at_dimension(const sampling::Sampler& s, uint32_t d) {
+  sampling::Sampler c = s;
+  c.skip(d - s.dimension());
+  return c;
+}
+
+Category category_of(int scatterings) {
+  return scatterings == 0 ? Category::emission : (scatterings == 1 ? Category::direct : Category::indirect);
+}
+
+struct Contribution {
+  Color L{0.f};
+  float weight = 0.f;  // the MIS weight already in L
+  int light = -1;
+  bool splat = false;
+  Vec2 film{0.f};
+};
+
+class Bdpt : public Integrator {
+ public:
+  explicit Bdpt(const scene::Params& p) : filter_(scene::parse_integrator(p).filter) {
+    strategies_ = p.get_bool("strategies", false);
+    strategy_depth_ = p.get_int("strategy_depth", 4, 0, 16);
+    if (strategies_) {
+      for (int depth = 0; depth <= strategy_depth_; ++depth)
+        for (int s = 0; s <= depth + 2; ++s) {
+          const int t = depth + 2 - s;
+          if (t < 1 || (s == 1 && t == 1)) continue;
+          layers_.push_back("strategy.s" + std::to_string(s) + "t" + std::to_string(t));
+        }
+      layers_.push_back("strategy.longer");
+    }
+  }
+  std::string name() const override { return "bdpt"; }
+  std::vector<std::string> extra_layers() const override { return layers_; }
+  void render_tile(const world::World& w, const Tile& tile, TileOutput& out) const override;
+
+ private:
+  // The layer of strategy (s, t), or the "longer" one.
+  int layer_of(int s, int t) const {
+    if (!strategies_) return -1;
+    const int depth = s + t - 2;
+    if (depth > strategy_depth_) return int(layers_.size()) - 1;
+    // Layers of depth d: s = 0, 2, 3, .., d + 1 (t >= 1, without (1, 1)): d + 2 of them, d + 1 at depth 0.
+    int index = 0;
+    for (int d = 0; d < depth; ++d) index += d == 0 ? 1 : d + 2;
+    int k = 0;
+    for (int ss = 0; ss < s; ++ss)
+      if (depth + 2 - ss >= 1 && !(ss == 1 && depth == 0)) ++k;
+    return index + k;
+  }
+  // One strategy's MIS-weighted contribution (nothing when it does not apply).
+  Contribution connect(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera, int s,
+                       int t, const sampling::Sampler& base, uint64_t& rays) const;
+
+  PixelFilter filter_;
+  bool strategies_ = false;
+  int strategy_depth_ = 4;
+  std::vector<std::string> layers_;
+};
+
+Contribution Bdpt::connect(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera,
+                           int s, int t, const sampling::Sampler& base, uint64_t& rays) const {
+  const world::World& w = paths.world();
+  Contribution c;
+  Vertex sampled;
+  const Vertex* sampled_ptr = nullptr;
+  if (s == 0) {
+    // The camera subpath reached a light (an emitter, or escaped to the distant lights).
+    const Vertex& pt = camera[size_t(t - 1)];
+    if (pt.type == VertexType::escaped) {
+      c.L = pt.beta * pt.Le;
+    } else if (pt.type == VertexType::surface && pt.light >= 0) {
+      c.L = pt.beta * pt.Le;
+      c.light = pt.light;
+    } else {
+      return c;
+    }
+  } else if (t == 1) {
+    // y_{s-1} seen by the camera: splatted.
+    const Vertex& qs = light[size_t(s - 1)];
+    if (!qs.connectible()) return c;
+    auto ws = w.camera.sample_Wi(qs.p);
+    if (!ws) return c;
+    sampled.type = VertexType::camera;
+    sampled.p = ws->p_lens;
+    sampled.ng = sampled.ns = w.camera.forward;
+    sampled.beta = Color(ws->Wi / ws->pdf);
+    Color f =
+        qs.type == VertexType::surface ? paths.f(qs, ws->wi, pbs::TransportMode::importance) : paths.Le(qs, ws->wi);
+    if (is_black(f)) return c;
+    const float cos = qs.type == VertexType::surface ? std::abs(glm::dot(ws->wi, qs.ns))
+                      : qs.has_surface_normal()      ? std::abs(glm::dot(ws->wi, qs.ng))
+                                                     : 1.f;
+    c.L = qs.beta * f * sampled.beta * cos;
+    if (is_black(c.L) || !paths.visible(qs, sampled, rays)) return Contribution{};
+    c.splat = true;
+    c.film = ws->film;
+    sampled_ptr = &sampled;
+  } else if (s == 1) {
+    // A light sample from z_{t-1} (next-event estimation).
+    const Vertex& pt = camera[size_t(t - 1)];
+    if (!pt.connectible()) return c;
+    const lights::LightSet& ls = w.lights;
+    sampling::Sampler cs = at_dimension(base, kConnectDimensions + 3u * uint32_t(t));
+    float u_choose = cs.get_1d();
+    Vec2 u = cs.get_2d();
+    float pmf = 0.f;
+    int li = ls.choose(u_choose, &pmf);
+    if (li < 0 || !(pmf > 0.f)) return c;
+    const lights::Light& l = ls[size_t(li)];
+    auto li_s = ls.sample_Li(l, pt.p, u);
+    if (!li_s || !(li_s->pdf > 0.f) || is_black(li_s->L)) return c;
+    sampled.type = VertexType::light;
+    sampled.light = li;
+    sampled.distant = l.type == lights::LightType::directional || l.is_environment();
+    sampled.delta_light = li_s->delta;
+    if (sampled.distant) {
+      sampled.dir = -li_s->wi;
+      sampled.p = pt.p + li_s->wi * (2.f * ls.scene_radius());
+    } else {
+      sampled.p = pt.p + li_s->wi * li_s->dist;
+      sampled.ng = sampled.ns = l.type == lights::LightType::triangle
+                                    ? (glm::dot(li_s->wi, l.normal) < 0.f ? l.normal : -l.normal)
+                                    : Vec3(0.f);
+    }
+    sampled.beta = li_s->L / (pmf * li_s->pdf);
+    sampled.pdf_fwd = paths.pdf_light_origin(sampled);
+    Color f = paths.f(pt, li_s->wi, pbs::TransportMode::radiance);
+    c.L = pt.beta * f * sampled.beta * std::abs(glm::dot(li_s->wi, pt.ns));
+    if (is_black(c.L)) return Contribution{};
+    ++rays;
+    if (w.intersector->occluded(w.spawn_to(pt.p, pt.ng, li_s->wi, li_s->dist))) return Contribution{};
+    c.light = li;
+    sampled_ptr = &sampled;
+  } else {
+    // y_{s-1} and z_{t-1} joined by a shadow ray.
+    const Vertex& qs = light[size_t(s - 1)];
+    const Vertex& pt = camera[size_t(t - 1)];
+    if (!qs.connectible() || !pt.connectible() || qs.type != VertexType::surface) return c;
+    Vec3 d = qs.p - pt.p;
+    float d2 = glm::dot(d, d);
+    if (!(d2 > 0.f)) return c;
+    Vec3 wn = d / std::sqrt(d2);  // from pt towards qs
+    Color fq = paths.f(qs, -wn, pbs::TransportMode::importance);
+    Color fp = paths.f(pt, wn, pbs::TransportMode::radiance);
+    const float g = std::abs(glm::dot(wn, qs.ns)) * std::abs(glm::dot(wn, pt.ns)) / d2;
+    c.L = qs.beta * fq * fp * pt.beta * g;
+    if (is_black(c.L) || !paths.visible(qs, pt, rays)) return Contribution{};
+  }
+  if (s > 0) c.light = s == 1 ? (sampled_ptr ? sampled_ptr->light : light[0].light) : light[0].light;
+  c.weight = bdpt::mis_weight(paths, light, camera, sampled_ptr, s, t);
+  c.L *= c.weight;
+  return c;
+}
+
+void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out) const {
+  film::Film& film = out.film;
+  const scene::IntegratorDesc& cfg = w.desc.integrator;
+  Paths paths(w);
+  bdpt::WalkSettings cam_ws, light_ws;
+  // At most max_depth scattering events: max_depth + 1 camera-side vertices besides the camera,
+  // max_depth light-side ones besides the light point.
+  cam_ws.max_vertices = cfg.max_depth + 2;
+  cam_ws.rr_depth = cfg.rr_depth;
+  cam_ws.cone_width = w.camera.cone_width();
+  cam_ws.cone_spread = w.camera.cone_spread();
+  light_ws.max_vertices = cfg.max_depth + 1;
+  light_ws.rr_depth = cfg.rr_depth;
+  light_ws.mode = pbs::TransportMode::importance;
+  sampling::Sampler sampler(w.desc.seed, uint32_t(w.desc.film.spp));
+  std::vector<Vertex> camera, light;
+  std::vector<Color> groups(w.light_group_names.size());
+  std::vector<PixelFilter::PixelWeight> weights;
+  CheckContext& ctx = check_context();
+  uint64_t rays = 0, nonfinite = 0;
+  const int W = w.desc.film.width, H = w.desc.film.height;
+
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (int x = tile.x0; x < tile.x1; ++x)
+      for (uint32_t si = tile.sample_begin; si < tile.sample_end; ++si) {
+        ctx.pixel_x = x;
+        ctx.pixel_y = y;
+        ctx.sample = int(si);
+        sampler.start(IVec2(x, y), si);
+        const sampling::Sampler base = sampler;
+        float fw = 1.f;
+        const Vec2 film_pos = filter_.sample_film(x, y, sampler.get_pixel_2d(), &fw);
+        const intersect::Ray ray = w.camera.generate(film_pos);
+        film::SampleRecord rec;
+        paths.camera_subpath(ray, sampler, cam_ws, camera, &rec, rays);
+        sampling::Sampler ls = at_dimension(base, kLightDimensions);
+        paths.light_subpath(ls, light_ws, light, rays);
+        ++out.stats.light_paths;
+
+        std::fill(groups.begin(), groups.end(), Color(0.f));
+        Color L(0.f), split[3] = {Color(0.f), Color(0.f), Color(0.f)};
+        const int nt = int(camera.size()), ns = int(light.size());
+        for (int t = 1; t <= nt; ++t)
+          for (int s = 0; s <= ns; ++s) {
+            const int depth = s + t - 2;
+            if (depth < 0 || depth > cfg.max_depth || (s == 1 && t == 1)) continue;
+            Contribution c = connect(paths, light, camera, s, t, base, rays);
+            if (is_black(c.L)) continue;
+            if (!is_finite(c.L)) {
+              ++nonfinite;
+              continue;
+            }
+            float scale = c.weight;  // of the unweighted value: MIS weight, then the clamp
+            if (cfg.clamp > 0.f) {
+              float m = max_component(c.L);
+              if (m > cfg.clamp) {
+                scale *= cfg.clamp / m;
+                c.L *= cfg.clamp / m;
+              }
+            }
+            const int group = c.light >= 0 && !groups.empty() ? int(w.lights[size_t(c.light)].group) : -1;
+            const int layer = layer_of(s, t);
+            if (c.splat) {
+              weights.clear();
+              filter_.splat_weights(c.film, W, H, weights);
+              for (const auto& pw : weights)
+                out.splats.add(pw.x, pw.y, c.L * pw.weight, category_of(depth), group, layer);
+              continue;
+            }
+            if (s == 0 && camera[size_t(t - 1)].type == VertexType::escaped) {
+              // Escaped: each distant light's share to its own group.
+              const Vertex& e = camera[size_t(t - 1)];
+              if (!groups.empty())
+                for (int li : w.lights.escaped_lights())
+                  groups[w.lights[size_t(li)].group] +=
+                      e.beta * w.lights.escaped_Le(w.lights[size_t(li)], e.dir) * (scale * fw);
+            } else if (group >= 0) {
+              groups[size_t(group)] += c.L * fw;
+            }
+            L += c.L * fw;
+            split[int(category_of(depth))] += c.L * fw;
+            if (layer >= 0) out.splats.add_layer_only(x, y, c.L * fw, layer);
+          }
+        rec.L = L;
+        rec.emission = split[0];
+        rec.direct = split[1];
+        rec.indirect = split[2];
+        rec.light_groups = groups.empty() ? nullptr : groups.data();
+        film.add_sample(x, y, rec);
+        ++out.stats.camera_samples;
+      }
+  ctx = CheckContext{};
+  out.stats.rays += rays;
+  out.stats.nonfinite += nonfinite;
+}
+
+}  // namespace
+
+std::vector<SettingDoc> bdpt_settings() {
+  return {
+      {"strategies", "bool", "false",
+       "also write one layer per strategy (strategy.s<S>t<T>, MIS-weighted, summing to the beauty) for the path "
+       "lengths up to strategy_depth, and strategy.longer for the rest"},
+      {"strategy_depth", "int", "4", "the longest path (scattering events) with layers of its own (0-16)"},
+  };
+}
+
+std::unique_ptr<Integrator> make_bdpt(const scene::Params& settings) { return std::make_unique<Bdpt>(settings); }
+
+}  // namespace nytr::integrators

@@ -1,0 +1,387 @@
+#include "integrators/bdpt/paths.h"
+
+#include <algorithm>
+
+#include "sampling/warps.h"
+
+namespace nytr::integrators::bdpt {
+
+namespace {
+
+// The spread of the ray cone after a rough bounce (as the path tracer's kRoughSpread).
+constexpr float kRoughSpread = 0.1f;
+
+}  // namespace
+
+Vec3 Paths::toward(const Vertex& from, const Vertex& to) const {
+  if (to.type == VertexType::escaped) return to.dir;
+  if (to.type == VertexType::light && to.distant) return -to.dir;
+  if (from.type == VertexType::light && from.distant) return from.dir;
+  return glm::normalize(to.p - from.p);
+}
+
+float Paths::convert(float pdf, const Vertex& from, const Vertex& to) const {
+  if (to.type == VertexType::escaped || (to.type == VertexType::light && to.distant)) return pdf;
+  if (from.type == VertexType::light && from.distant) {
+    // From a distant light the position on its disk carries the density: no distance term.
+    return to.has_surface_normal() ? pdf * std::abs(glm::dot(to.ng, from.dir)) : pdf;
+  }
+  Vec3 d = to.p - from.p;
+  float d2 = glm::dot(d, d);
+  if (!(d2 > 0.f)) return 0.f;
+  float inv = 1.f / d2;
+  if (to.has_surface_normal()) pdf *= std::abs(glm::dot(to.ng, d * std::sqrt(inv)));
+  return pdf * inv;
+}
+
+float Paths::pdf_camera(const Vertex& next) const {
+  const world::Camera& c = w_.camera;
+  intersect::Ray r;
+  if (c.orthographic) {
+    if (next.type == VertexType::escaped) return 0.f;
+    float depth = glm::dot(next.p - c.position, c.forward);
+    r.o = next.p - c.forward * depth;
+    r.d = c.forward;
+    float pp, pd;
+    c.pdf_We(r, &pp, &pd);
+    // A delta in direction: the plane's area density projected onto the vertex.
+    return next.has_surface_normal() ? pp * std::abs(glm::dot(next.ng, c.forward)) : pp;
+  }
+  r.o = c.position;
+  r.d = next.type == VertexType::escaped ? next.dir : glm::normalize(next.p - c.position);
+  float pp, pd;
+  c.pdf_We(r, &pp, &pd);
+  Vertex cam;
+  cam.type = VertexType::camera;
+  cam.p = c.position;
+  return convert(pd, cam, next);
+}
+
+float Paths::pdf_light(const Vertex& v, const Vertex& next) const {
+  const lights::LightSet& ls = w_.lights;
+  if (v.type == VertexType::escaped || (v.type == VertexType::light && v.distant)) {
+    // The disk of the distant lights: its area density, projected.
+    const float r = ls.scene_radius();
+    float pdf = 1.f / (kPi * r * r);
+    Vec3 d = v.type == VertexType::escaped ? -v.dir : v.dir;  // the direction light travels
+    return next.has_surface_normal() ? pdf * std::abs(glm::dot(next.ng, d)) : pdf;
+  }
+  if (v.light < 0) return 0.f;
+  const Vec3 d = toward(v, next);
+  float pp = 0.f, pd = 0.f;
+  ls.pdf_Le(ls[size_t(v.light)], v.p, v.ng, d, &pp, &pd);
+  return convert(pd, v, next);
+}
+
+float Paths::pdf_light_origin(const Vertex& v) const {
+  const lights::LightSet& ls = w_.lights;
+  if (v.type == VertexType::escaped || (v.type == VertexType::light && v.distant)) {
+    const Vec3 travel = v.type == VertexType::escaped ? -v.dir : v.dir;
+    if (v.type == VertexType::light && v.delta_light) return ls.choice_pmf(v.light);
+    float sum = 0.f;
+    for (int li : ls.escaped_lights()) {
+      float pp = 0.f, pd = 0.f;
+      ls.pdf_Le(ls[size_t(li)], v.p, travel, travel, &pp, &pd);
+      sum += ls.choice_pmf(li) * pd;
+    }
+    return sum;
+  }
+  if (v.light < 0) return 0.f;
+  float pp = 0.f, pd = 0.f;
+  ls.pdf_Le(ls[size_t(v.light)], v.p, v.ng, v.ng, &pp, &pd);
+  return ls.choice_pmf(v.light) * pp;
+}
+
+float Paths::pdf(const Vertex& cur, const Vertex* prev, const Vertex& next) const {
+  if (cur.type == VertexType::light || cur.type == VertexType::escaped) return pdf_light(cur, next);
+  if (cur.type == VertexType::camera) return pdf_camera(next);
+  if (!cur.has_bsdf) return 0.f;
+  const Vec3 wn = toward(cur, next);
+  const Vec3 wp = prev ? toward(cur, *prev) : cur.wo;
+  return convert(cur.bsdf.pdf(wp, wn), cur, next);
+}
+
+Color Paths::f(const Vertex& v, const Vec3& wi, pbs::TransportMode mode) const {
+  if (v.type != VertexType::surface || !v.has_bsdf) return Color(0.f);
+  Color f = v.bsdf.f(v.wo, wi, mode);
+  if (mode == pbs::TransportMode::importance) {
+    // Veach §5.3: the adjoint of shading normals, |wo·ns| |wi·ng| / (|wo·ng| |wi·ns|).
+    float num = std::abs(glm::dot(v.wo, v.ns)) * std::abs(glm::dot(wi, v.ng));
+    float den = std::abs(glm::dot(v.wo, v.ng)) * std::abs(glm::dot(wi, v.ns));
+    if (!(den > 0.f)) return Color(0.f);
+    f *= num / den;
+  }
+  return f;
+}
+
+Color Paths::Le(const Vertex& v, const Vec3& dir) const {
+  const lights::LightSet& ls = w_.lights;
+  if (v.type != VertexType::light || v.light < 0) return Color(0.f);
+  const lights::Light& l = ls[size_t(v.light)];
+  switch (l.type) {
+    case lights::LightType::point:
+      return l.intensity;
+    case lights::LightType::spot: {
+      float c = glm::dot(dir, l.axis);
+      if (c <= l.cos_outer) return Color(0.f);
+      if (c >= l.cos_inner) return l.intensity;
+      float t = (c - l.cos_outer) / (l.cos_inner - l.cos_outer);
+      return l.intensity * (t * t * (3.f - 2.f * t));
+    }
+    case lights::LightType::triangle: {
+      float c = glm::dot(dir, l.normal);
+      bool front = c > 0.f;
+      if (!front && !l.two_sided) return Color(0.f);
+      if (l.constant_emission) return front ? l.emission_front : l.emission_back;
+      pbs::ShadingPoint sp;
+      sp.P = v.p;
+      sp.N = l.normal;
+      sp.uv = v.uv;
+      sp.object_id = l.object_id;
+      return l.material->emission(sp, front);
+    }
+    default:
+      return Color(0.f);
+  }
+}
+
+bool Paths::visible(const Vertex& a, const Vertex& b, uint64_t& rays) const {
+  ++rays;
+  // From the surface end (offset along its ng), towards the other; spawn_to stops short of a point
+  // at the given distance, as the path tracer's shadow rays to light points.
+  const Vertex& from = a.type == VertexType::surface ? a : b;
+  const Vertex& to = a.type == VertexType::surface ? b : a;
+  const Vec3 d = toward(from, to);
+  const bool far = to.type == VertexType::escaped || (to.type == VertexType::light && to.distant);
+  const float dist = far ? kInfinity : glm::length(to.p - from.p);
+  if (!(dist > 0.f)) return false;
+  if (from.type == VertexType::surface) return !w_.intersector->occluded(w_.spawn_to(from.p, from.ng, d, dist));
+  intersect::Ray r;
+  r.o = from.p;
+  r.d = d;
+  r.tmin = 0.f;
+  r.tmax = dist * (1.f - 1e-4f);
+  return !w_.intersector->occluded(r);
+}
+
+void Paths::walk(intersect::Ray ray, Color beta, float pdf, sampling::Sampler& sampler, const WalkSettings& ws,
+                 std::vector<Vertex>& path, film::SampleRecord* rec, uint64_t& rays) const {
+  const bool importance = ws.mode == pbs::TransportMode::importance;
+  float cone_width = ws.cone_width, cone_spread = ws.cone_spread;
+  float eta_scale = 1.f;
+  const std::vector<int>& escaped = w_.lights.escaped_lights();
+  while (int(path.size()) < ws.max_vertices) {
+    const int bounce = int(path.size()) - 1;  // scattering events before this vertex
+    intersect::Hit hit;
+    ++rays;
+    if (!w_.intersector->intersect(ray, hit)) {
+      if (!importance && !escaped.empty()) {
+        Vertex v;
+        v.type = VertexType::escaped;
+        v.distant = true;
+        v.dir = ray.d;
+        v.p = ray.o + ray.d * (2.f * w_.lights.scene_radius() + glm::length(ray.o - w_.lights.scene_center()));
+        v.beta = beta;
+        v.pdf_fwd = pdf;
+        for (int li : escaped) v.Le += w_.lights.escaped_Le(w_.lights[size_t(li)], ray.d);
+        path.push_back(v);
+      }
+      return;
+    }
+    Vertex v;
+    v.type = VertexType::surface;
+    v.si = w_.interaction(ray, hit);
+    v.p = v.si.P;
+    v.ng = v.si.Ng;
+    v.ns = v.si.N;
+    v.wo = -ray.d;
+    v.beta = beta;
+    v.pdf_fwd = convert(pdf, path.back(), v);
+    const pbs::CompiledMaterial& mat = *v.si.material;
+    const float footprint = cone_width + cone_spread * hit.t;
+    pbs::ShadingPoint sp;
+    pbs::CompiledMaterial::Registers regs;
+    if (mat.reads_shading_point()) {
+      sp = w_.shading_point(v.si, ray, footprint);
+      mat.eval_textures(sp, regs);
+    }
+    if (v.si.light >= 0 && !importance) {
+      v.light = v.si.light;
+      v.Le = mat.emission(regs, glm::dot(v.wo, v.si.Ng) > 0.f);
+    }
+    v.bsdf = pbs::BSDF(Frame(v.si.N), v.si.Ng);
+    mat.build_bsdf(sp, regs, v.bsdf);
+    v.has_bsdf = v.bsdf.lobe_count() > 0;
+    v.ns = v.bsdf.frame().n;
+    if (rec && bounce == 0) {
+      rec->hit = true;
+      rec->alpha = 1.f;
+      rec->depth = w_.camera.depth_of(v.p);
+      rec->P = v.p;
+      rec->N = v.si.N;
+      rec->object_id = v.si.object_id;
+      rec->material_id = v.si.material_id;
+      rec->albedo = v.bsdf.albedo();
+    }
+    path.push_back(v);
+    if (!v.has_bsdf || int(path.size()) >= ws.max_vertices) return;
+
+    Vertex& cur = path.back();
+    float uc = sampler.get_1d();
+    Vec2 u = sampler.get_2d();
+    auto bs = cur.bsdf.sample(cur.wo, uc, u, ws.mode);
+    if (!bs || is_black(bs->weight)) return;
+    float pdf_rev = cur.bsdf.pdf(bs->wi, cur.wo);
+    float pdf_fwd = bs->pdf;
+    if (bs->is_specular()) {
+      cur.delta = true;
+      pdf_fwd = pdf_rev = 0.f;
+    }
+    beta *= bs->weight;
+    if (importance) {
+      float num = std::abs(glm::dot(cur.wo, cur.ns)) * std::abs(glm::dot(bs->wi, cur.ng));
+      float den = std::abs(glm::dot(cur.wo, cur.ng)) * std::abs(glm::dot(bs->wi, cur.ns));
+      if (!(den > 0.f)) return;
+      beta *= num / den;
+    }
+    Vertex& prev = path[path.size() - 2];
+    prev.pdf_rev = convert(pdf_rev, cur, prev);
+    if (bs->flags & pbs::kTransmission) eta_scale *= sqr(bs->eta);
+    cone_width = footprint;
+    if (!bs->is_specular()) cone_spread = std::max(cone_spread, kRoughSpread);
+    ray = w_.spawn(cur.p, cur.ng, bs->wi);
+    pdf = pdf_fwd;
+    // Russian roulette as the path tracer's (survival the square root of the throughput).
+    const float rr = max_component(beta * (importance ? 1.f : eta_scale));
+    if (bounce + 1 >= ws.rr_depth && rr < 1.f) {
+      const float survive = std::sqrt(rr);
+      if (sampler.get_1d() >= survive) return;
+      beta *= 1.f / survive;
+    } else {
+      sampler.skip(1);
+    }
+    if (!is_finite(beta)) return;
+  }
+}
+
+int Paths::camera_subpath(const intersect::Ray& ray, sampling::Sampler& sampler, const WalkSettings& ws,
+                          std::vector<Vertex>& path, film::SampleRecord* rec, uint64_t& rays) const {
+  path.clear();
+  if (ws.max_vertices <= 0) return 0;
+  Vertex c;
+  c.type = VertexType::camera;
+  c.p = ray.o;
+  c.ng = c.ns = w_.camera.forward;
+  c.beta = Color(1.f);
+  float pp = 0.f, pd = 0.f;
+  w_.camera.pdf_We(ray, &pp, &pd);
+  c.pdf_fwd = pp;
+  path.push_back(c);
+  walk(ray, Color(1.f), pd, sampler, ws, path, rec, rays);
+  if (path.size() > 1) path[1].pdf_fwd = pdf_camera(path[1]);
+  return int(path.size());
+}
+
+int Paths::light_subpath(sampling::Sampler& sampler, const WalkSettings& ws, std::vector<Vertex>& path,
+                         uint64_t& rays) const {
+  path.clear();
+  const lights::LightSet& ls = w_.lights;
+  float u_choose = sampler.get_1d();
+  Vec2 u_pos = sampler.get_2d(), u_dir = sampler.get_2d();
+  if (ws.max_vertices <= 0 || ls.size() == 0) return 0;
+  float pmf = 0.f;
+  int li = ls.choose(u_choose, &pmf);
+  if (li < 0 || !(pmf > 0.f)) return 0;
+  auto e = ls.sample_Le(ls[size_t(li)], u_pos, u_dir);
+  if (!e || !(e->pdf_pos > 0.f) || !(e->pdf_dir > 0.f) || is_black(e->Le)) return 0;
+  const lights::Light& l = ls[size_t(li)];
+  Vertex y;
+  y.type = VertexType::light;
+  y.light = li;
+  y.p = e->p;
+  y.ng = y.ns = e->n;
+  y.dir = e->dir;
+  y.uv = e->uv;
+  y.distant = l.type == lights::LightType::directional || l.is_environment();
+  y.delta_light = e->delta_pos || e->delta_dir;
+  y.beta = e->Le;
+  y.pdf_fwd = y.distant ? pdf_light_origin(y) : pmf * e->pdf_pos;
+  path.push_back(y);
+  const float cos = glm::dot(e->n, e->n) == 0.f ? 1.f : std::abs(glm::dot(e->n, e->dir));
+  const Color beta = e->Le * (cos / (pmf * e->pdf_pos * e->pdf_dir));
+  intersect::Ray ray;
+  if (y.distant) {
+    ray.o = e->p;
+  } else if (glm::dot(e->n, e->n) > 0.f) {
+    ray = w_.spawn(e->p, e->n, e->dir);
+  } else {
+    ray.o = e->p;
+  }
+  ray.d = e->dir;
+  walk(ray, beta, e->pdf_dir, sampler, ws, path, nullptr, rays);
+  if (y.distant && path.size() > 1) {
+    // The first hit's density is the disk's (its direction was the origin's).
+    path[1].pdf_fwd = e->pdf_pos * (path[1].has_surface_normal() ? std::abs(glm::dot(path[1].ng, e->dir)) : 1.f);
+  }
+  return int(path.size());
+}
+
+float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera,
+                 const Vertex* sampled, int s, int t) {
+  // Paths of no scattering come from s = 0 alone: (1, 1), a light point joined to the camera, is not
+  // a strategy (as in pbrt-v3), so a light seen directly is the camera subpath's.
+  if (s + t == 2) return 1.f;
+  // Scratch copies of what the ratios read: forward and reverse densities and the delta flags.
+  struct D {
+    float fwd, rev;
+    bool delta;
+  };
+  thread_local std::vector<D> cam, lig;
+  cam.resize(size_t(t));
+  lig.resize(size_t(s));
+  const Vertex& qs_ref = s == 1 && sampled ? *sampled : light[size_t(std::max(s - 1, 0))];
+  const Vertex& pt_ref = t == 1 && sampled ? *sampled : camera[size_t(std::max(t - 1, 0))];
+  for (int i = 0; i < t; ++i) {
+    const Vertex& v = i == t - 1 ? pt_ref : camera[size_t(i)];
+    cam[i] = {v.pdf_fwd, v.pdf_rev, v.delta};
+  }
+  for (int i = 0; i < s; ++i) {
+    const Vertex& v = i == s - 1 ? qs_ref : light[size_t(i)];
+    lig[i] = {v.pdf_fwd, v.pdf_rev, v.delta};
+  }
+  const Vertex* qs = s > 0 ? &qs_ref : nullptr;
+  const Vertex* pt = t > 0 ? &pt_ref : nullptr;
+  const Vertex* qs_prev = s > 1 ? &light[size_t(s - 2)] : nullptr;
+  const Vertex* pt_prev = t > 1 ? &camera[size_t(t - 2)] : nullptr;
+  // The densities of the connection vertices and their predecessors, had the other side made them.
+  if (pt) cam[t - 1].rev = s > 0 ? paths.pdf(*qs, qs_prev, *pt) : paths.pdf_light_origin(*pt);
+  if (pt_prev) cam[t - 2].rev = s > 0 ? paths.pdf(*pt, qs, *pt_prev) : paths.pdf_light(*pt, *pt_prev);
+  if (qs) lig[s - 1].rev = paths.pdf(*pt, pt_prev, *qs);
+  if (qs_prev) lig[s - 2].rev = paths.pdf(*qs, pt, *qs_prev);
+  if (pt) cam[t - 1].delta = false;
+  if (qs) lig[s - 1].delta = false;
+  // The light end: a delta light cannot be hit by a camera subpath (s = 0).
+  const Vertex* light_end = s == 1 ? qs : (s > 1 ? &light[0] : nullptr);
+  const bool end_delta = light_end && light_end->delta_light;
+
+  auto remap = [](float f) { return f != 0.f ? f * f : 1.f; };
+  float sum = 0.f, ri = 1.f;
+  for (int i = t - 1; i > 0; --i) {
+    // Strategy (s + t - i, i).
+    ri *= remap(cam[i].rev) / remap(cam[i].fwd);
+    if (cam[i].delta || cam[i - 1].delta) continue;
+    if (i == 1 && s + t - 1 == 1) continue;  // (1, 1)
+    sum += ri;
+  }
+  ri = 1.f;
+  for (int i = s - 1; i >= 0; --i) {
+    // Strategy (i, s + t - i).
+    ri *= remap(lig[i].rev) / remap(lig[i].fwd);
+    const bool delta_light_vertex = i > 0 ? lig[i - 1].delta : end_delta;
+    if (lig[i].delta || delta_light_vertex) continue;
+    sum += ri;
+  }
+  return 1.f / (1.f + sum);
+}
+
+}  // namespace nytr::integrators::bdpt

@@ -1,0 +1,106 @@
+// integrators/bdpt/paths.h — the subpaths of bidirectional path tracing and light tracing
+// (bdpt.h): vertices with their forward and reverse area densities, the random walks that make them,
+// and the densities the MIS weights need. Internal to the integrators module.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/math.h"
+#include "film/film.h"
+#include "intersect/intersector.h"
+#include "pbs/bsdf.h"
+#include "sampling/sampler.h"
+#include "world/world.h"
+
+namespace nytr::integrators::bdpt {
+
+enum class VertexType : uint8_t { camera, light, surface, escaped };
+
+struct Vertex {
+  VertexType type = VertexType::surface;
+  Color beta{0.f};  // throughput of the subpath up to and including this vertex's generation
+  Vec3 p{0.f};
+  // Surfaces: geometric and shading normals (same side). Lights: the emitting side's normal (0 for
+  // point and spot lights). Camera: its forward axis.
+  Vec3 ng{0.f}, ns{0.f};
+  Vec3 wo{0.f};                        // surfaces: towards the previous vertex of the subpath
+  Vec3 dir{0.f};                       // escaped and distant light vertices: the direction light travels / the ray went
+  bool delta = false;                  // surfaces: the walk left it by a delta lobe
+  bool distant = false;                // lights: a distant light (directional, environment); escaped vertices too
+  bool delta_light = false;            // lights: a delta in position or direction
+  float pdf_fwd = 0.f, pdf_rev = 0.f;  // area densities (solid angle for escaped / distant vertices)
+  int light = -1;                      // light vertices: the light; surfaces: the emitting triangle's light (-1: none)
+  Color Le{0.f};                       // camera-subpath surfaces on an emitter: the emission towards wo
+  Vec2 uv{0.f};                        // light vertices on triangles: the surface uv
+  bool has_bsdf = false;
+  pbs::BSDF bsdf;
+  world::SurfaceInteraction si;
+
+  bool connectible() const {
+    if (type == VertexType::surface) return has_bsdf && bsdf.has_non_specular();
+    if (type == VertexType::light) return !distant;
+    return type == VertexType::camera;
+  }
+  bool has_surface_normal() const {
+    return type == VertexType::surface || (type == VertexType::light && !distant && glm::dot(ng, ng) > 0.f);
+  }
+};
+
+struct WalkSettings {
+  int max_vertices = 0;
+  int rr_depth = 2;
+  pbs::TransportMode mode = pbs::TransportMode::radiance;
+  float cone_width = 0.f, cone_spread = 0.f;  // texture footprint of the first ray
+};
+
+class Paths {
+ public:
+  explicit Paths(const world::World& w) : w_(w) {}
+  const world::World& world() const { return w_; }
+
+  // The camera subpath for a camera ray through film position `film` (pixels): z0 the camera, then
+  // the random walk; the first hit's data goes to `rec`. Returns the vertex count.
+  int camera_subpath(const intersect::Ray& ray, sampling::Sampler& sampler, const WalkSettings& ws,
+                     std::vector<Vertex>& path, film::SampleRecord* rec, uint64_t& rays) const;
+  // The light subpath: y0 chosen by power and sampled by LightSet::sample_Le, then the random walk
+  // with the light response. Returns the vertex count (0 when no light emits).
+  int light_subpath(sampling::Sampler& sampler, const WalkSettings& ws, std::vector<Vertex>& path,
+                    uint64_t& rays) const;
+
+  // Solid-angle density `pdf` at `from` towards `to`, as the density of `to` (area, or unchanged for
+  // escaped and distant vertices).
+  float convert(float pdf, const Vertex& from, const Vertex& to) const;
+  // Unit direction from `from` towards `to`.
+  Vec3 toward(const Vertex& from, const Vertex& to) const;
+  // Density (of `next`) with which `cur` would sample `next`, having been reached from `prev`
+  // (surfaces: the BSDF's; lights: their emission's; the camera: its importance's).
+  float pdf(const Vertex& cur, const Vertex* prev, const Vertex& next) const;
+  // Density of a light (or emitter surface, or escaped vertex) `v` emitting towards `next`.
+  float pdf_light(const Vertex& v, const Vertex& next) const;
+  // Density of choosing and sampling the light point `v` (area; distant lights: the direction's
+  // solid-angle density summed over the lights a ray escaping along it reaches).
+  float pdf_light_origin(const Vertex& v) const;
+  // The camera's density for `next` (area; solid angle for escaped).
+  float pdf_camera(const Vertex& next) const;
+  // f at a surface vertex from direction wo to wi (world), with the shading-normal correction
+  // for the light response (Veach 1997 §5.3) in importance mode.
+  Color f(const Vertex& v, const Vec3& wi, pbs::TransportMode mode) const;
+  // Emission of a (finite) light vertex towards direction dir (radiance; point and spot: intensity).
+  Color Le(const Vertex& v, const Vec3& dir) const;
+  // Whether the straight segment between two vertices is unoccluded (traces one ray).
+  bool visible(const Vertex& a, const Vertex& b, uint64_t& rays) const;
+
+ private:
+  void walk(intersect::Ray ray, Color beta, float pdf, sampling::Sampler& sampler, const WalkSettings& ws,
+            std::vector<Vertex>& path, film::SampleRecord* rec, uint64_t& rays) const;
+  const world::World& w_;
+};
+
+// The power heuristic's weight of strategy (s, t) by the recursive form, for the path made of
+// light[0..s-1] (sampled light vertex light[0] when s == 1) and camera[0..t-1] (sampled camera
+// vertex camera[0] when t == 1), joined between light[s-1] and camera[t-1].
+float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera,
+                 const Vertex* sampled, int s, int t);
+
+}  // namespace nytr::integrators::bdpt
