@@ -217,7 +217,8 @@ TEST(Wire, TileStatsRoundTrip) {
 namespace {
 
 scene::SceneDesc scene_with(const std::string& integrator_json) {
-  nlohmann::json doc = nlohmann::json::parse(R"({"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0]}})");
+  nlohmann::json doc = nlohmann::json::parse(
+      R"({"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0]}, "objects": [{"geometry": "none.nyg"}]})");
   if (!integrator_json.empty()) doc["integrator"] = nlohmann::json::parse(integrator_json);
   return scene::parse_scene(doc, "s.json", ".");
 }

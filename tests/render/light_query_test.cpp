@@ -3,6 +3,7 @@
 // rays, determinism per query, its breakdown's identities, and irradiance.
 #include <gtest/gtest.h>
 
+#include "core/error.h"
 #include "integrators/integrator.h"
 #include "nytr_test.h"
 #include "scene/scene.h"
