@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "integrators/integrator.h"
 #include "nytr_test.h"
 
 namespace nytr::test {
@@ -26,7 +27,7 @@ struct FurnaceResult {
   std::vector<film::ExrImage> imgs;
 };
 
-FurnaceResult render_furnace(const ScratchDir& dir, double albedo) {
+FurnaceResult render_furnace(const ScratchDir& dir, double albedo, const std::string& integrator) {
   geometry::write_geometry(dir / "sphere.nyg", uv_sphere(0, 0, 0, 1.0, 64, 128, lambert_tree(albedo, albedo, albedo)));
   write_text(dir / "scene.json", R"({
     "camera": {"position": [0, 0, -4], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov": 40},
@@ -42,7 +43,8 @@ FurnaceResult render_furnace(const ScratchDir& dir, double albedo) {
   r.alpha.assign(n, 0.0);
   for (int k = 0; k < kSeeds; ++k) {
     std::string out = dir / ("furnace-" + std::to_string(k) + ".exr");
-    ToolRun t = render({dir / "scene.json", "-o", out, "--seed", std::to_string(k + 1), "--no-preview", "-q"});
+    ToolRun t = render({dir / "scene.json", "-o", out, "--seed", std::to_string(k + 1), "--integrator", integrator,
+                        "--no-preview", "-q"});
     EXPECT_EQ(t.code, 0) << t.err;
     EXPECT_EQ(t.err, "");
     r.imgs.push_back(film::read_exr(out));
@@ -70,9 +72,9 @@ FurnaceResult render_furnace(const ScratchDir& dir, double albedo) {
 // Float rounding of one sample's radiance through the path (a few dozen float operations).
 constexpr double kFloatEps = 1e-5;
 
-void check_furnace(double albedo) {
+void check_furnace(double albedo, const std::string& integrator) {
   ScratchDir dir;
-  FurnaceResult r = render_furnace(dir, albedo);
+  FurnaceResult r = render_furnace(dir, albedo, integrator);
   const size_t n = size_t(r.W) * r.H;
   // Every pixel: its t statistic against the closed form, at a family-wise false-alarm rate of
   // 1e-3 over all pixel-channels (Bonferroni), with K-1 degrees of freedom.
@@ -122,9 +124,10 @@ void check_furnace(double albedo) {
   double frac = double(within4) / checked;
   EXPECT_GE(frac, 0.99);
   std::printf(
-      "[furnace albedo %.2f] %d sphere pixels, mean per-pixel standard error %.4g (%d seeds x %d spp), "
+      "[furnace %s albedo %.2f] %d sphere pixels, mean per-pixel standard error %.4g (%d seeds x %d spp), "
       "%.2f%% within 4σ, max |t| %.2f (bound %.2f), sphere-mean |z| %.2f\n",
-      albedo, sphere_pixels, se_sum / checked, kSeeds, kSpp, 100 * frac, max_t, t_every, worst_mean_z);
+      integrator.c_str(), albedo, sphere_pixels, se_sum / checked, kSeeds, kSpp, 100 * frac, max_t, t_every,
+      worst_mean_z);
 }
 
 TEST(StudentT, KnownValues) {
@@ -134,9 +137,22 @@ TEST(StudentT, KnownValues) {
   EXPECT_NEAR(student_t_two_sided_quantile(0.05, 1e7), 1.959964, 1e-5);
 }
 
-TEST(Furnace, WhiteSphereIsOneEverywhere) { check_furnace(1.0); }
+// Every unbiased integrator of the registry.
+class Furnace : public ::testing::TestWithParam<std::string> {};
 
-TEST(Furnace, GreySphereIsAlbedoTimesEnvironment) { check_furnace(0.5); }
+TEST_P(Furnace, WhiteSphereIsOneEverywhere) { check_furnace(1.0, GetParam()); }
+
+TEST_P(Furnace, GreySphereIsAlbedoTimesEnvironment) { check_furnace(0.5, GetParam()); }
+
+std::vector<std::string> unbiased_integrators() {
+  std::vector<std::string> names;
+  for (const auto& i : integrators::integrator_registry())
+    if (i.unbiased) names.push_back(i.name);
+  return names;
+}
+
+INSTANTIATE_TEST_SUITE_P(Unbiased, Furnace, ::testing::ValuesIn(unbiased_integrators()),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 
 }  // namespace
 }  // namespace nytr::test

@@ -5,7 +5,7 @@ include(${PROJECT_SOURCE_DIR}/tests/support/nytr_test.cmake)
 
 nytr_integration_test(render_determinism_test SOURCES determinism_test.cpp)
 nytr_integration_test(render_channels_test SOURCES channels_test.cpp)
-nytr_integration_test(render_cornell_reference_test SOURCES cornell_reference_test.cpp)
+nytr_integration_test(render_cornell_reference_test SOURCES cornell_reference_test.cpp LIBS nytr::integrators)
 nytr_integration_test(render_registry_test SOURCES registry_test.cpp LIBS nytr::pbs nytr::integrators)
 nytr_integration_test(render_heightmap_test SOURCES heightmap_render_test.cpp LIBS nytr::intersect_heightmap nytr::format_heightmap)
 nytr_integration_test(render_ortho_camera_test SOURCES ortho_camera_test.cpp)

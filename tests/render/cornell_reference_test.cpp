@@ -8,10 +8,13 @@
 //     expected outside), and none beyond a Bonferroni bound at a 1e-3 family-wise rate;
 //   * the image mean (per channel) lies within 4σ of the reference's, σ from the per-pixel
 //     variances (pixels are independent: the sampler hashes the pixel);
-// and checks that it has power: the same statistics reject the reference scaled by 1%.
+// and checks that it has power: the same statistics reject the reference scaled by 1% (pt, 256
+// spp) or 3% (the other unbiased integrators of the registry, at 64 spp: lt and bdpt are slower per
+// sample and noisier on this diffuse scene). Parameterised over every unbiased integrator.
 #include <algorithm>
 #include <cmath>
 
+#include "integrators/integrator.h"
 #include "nytr_test.h"
 
 namespace nytr::test {
@@ -19,7 +22,8 @@ namespace {
 
 constexpr int kSeeds = 8, kSpp = 256, kSize = 64;
 
-std::vector<std::string> render_args(const std::string& nyg, const std::string& out, int seed) {
+std::vector<std::string> render_args(const std::string& nyg, const std::string& out, int seed, int spp,
+                                     const std::string& integrator) {
   return {nyg,
           "--camera-pos",
           "278,273,-800",
@@ -32,7 +36,9 @@ std::vector<std::string> render_args(const std::string& nyg, const std::string& 
           "--size",
           "64x64",
           "--spp",
-          std::to_string(kSpp),
+          std::to_string(spp),
+          "--integrator",
+          integrator,
           "--seed",
           std::to_string(seed),
           "--no-preview",
@@ -41,14 +47,19 @@ std::vector<std::string> render_args(const std::string& nyg, const std::string& 
           out};
 }
 
-TEST(CornellReference, MatchesConvergedReferenceWithinNoise) {
+class CornellReference : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(CornellReference, MatchesConvergedReferenceWithinNoise) {
+  const std::string integrator = GetParam();
+  const int spp = integrator == "pt" ? kSpp : 64;
+  const double power_scale = integrator == "pt" ? 1.01 : 1.03;
   const std::string ref_path = source_dir() + "/tests/render/ref/cornell-64.exr";
   ASSERT_TRUE(fs::exists(ref_path)) << ref_path << " is missing: run tests/render/make_reference.sh BUILD_DIR";
   film::ExrImage ref = film::read_exr(ref_path);
   ASSERT_EQ(ref.width, kSize);
   ASSERT_EQ(ref.height, kSize);
   const double ref_spp = std::stod(ref.attributes.at("nytr/spp"));
-  ASSERT_GE(ref_spp, 16.0 * kSpp) << "the reference must be far better converged than the test";
+  ASSERT_GE(ref_spp, 16.0 * spp) << "the reference must be far better converged than the test";
   // The reference must not share samples with the test renders.
   ASSERT_GT(std::stoi(ref.attributes.at("nytr/seed")), kSeeds);
 
@@ -57,7 +68,7 @@ TEST(CornellReference, MatchesConvergedReferenceWithinNoise) {
   std::vector<film::ExrImage> imgs;
   for (int k = 1; k <= kSeeds; ++k) {
     std::string out = dir / ("seed" + std::to_string(k) + ".exr");
-    ToolRun r = render(render_args(dir / "cornell.nyg", out, k));
+    ToolRun r = render(render_args(dir / "cornell.nyg", out, k, spp, integrator));
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_EQ(r.err, "");
     imgs.push_back(film::read_exr(out));
@@ -76,12 +87,12 @@ TEST(CornellReference, MatchesConvergedReferenceWithinNoise) {
     for (size_t i = 0; i < n; ++i) {
       // Variance of the test mean, plus the reference's: one seed's variance is se²·K at kSpp, so
       // at ref_spp it is se²·K·kSpp/ref_spp (an overestimate for a low-discrepancy sampler).
-      double var = s.stderr_[i] * s.stderr_[i] * (1.0 + kSeeds * kSpp / ref_spp);
+      double var = s.stderr_[i] * s.stderr_[i] * (1.0 + kSeeds * spp / ref_spp);
       double sigma = std::sqrt(var), diff = s.mean[i] - rv[i];
       sum_diff += diff;
       sum_var += var;
       sum_ref += rv[i];
-      sum_diff_scaled += s.mean[i] - 1.01 * rv[i];
+      sum_diff_scaled += s.mean[i] - power_scale * rv[i];
       ++checked;
       if (sigma == 0) {
         // No variance at all (a pixel seeing only the black outside): exact agreement.
@@ -96,31 +107,43 @@ TEST(CornellReference, MatchesConvergedReferenceWithinNoise) {
       double t = std::abs(diff) / sigma;
       max_t = std::max(max_t, t);
       within4 += t <= 4;
-      within4_scaled += std::abs(s.mean[i] - 1.01 * rv[i]) <= 4 * sigma;
+      within4_scaled += std::abs(s.mean[i] - power_scale * rv[i]) <= 4 * sigma;
       EXPECT_LE(t, t_every) << "pixel " << i % kSize << "," << i / kSize << " channel " << c << ": " << s.mean[i]
                             << " vs reference " << rv[i] << ", σ " << sigma;
     }
     double sigma_mean = std::sqrt(sum_var) / double(n), z = sum_diff / double(n) / sigma_mean;
     EXPECT_LE(std::abs(z), 4.0) << "channel " << c << ": image mean " << sum_diff / double(n) + sum_ref / double(n)
                                 << " vs reference " << sum_ref / double(n) << ", σ " << sigma_mean;
-    // Power: a 1% brighter reference is rejected by the image-mean criterion.
+    // Power: a 1% (3%) brighter reference is rejected by the image-mean criterion.
     double z_scaled = sum_diff_scaled / double(n) / sigma_mean;
-    EXPECT_GT(std::abs(z_scaled), 4.0) << "the test cannot see a 1% error in channel " << c;
+    EXPECT_GT(std::abs(z_scaled), 4.0) << "the test cannot see a " << (power_scale - 1) * 100 << "% error in channel "
+                                       << c;
     std::printf(
-        "[cornell %s] image mean %.5f vs reference %.5f: z = %.2f (σ of the mean %.3g, %.3g relative); "
-        "a 1%% error would give z = %.1f and %.1f%% of pixels within 4σ\n",
-        c, sum_diff / double(n) + sum_ref / double(n), sum_ref / double(n), z, sigma_mean,
-        sigma_mean / (sum_ref / double(n)), z_scaled, 100.0 * double(within4_scaled) / double(n));
+        "[cornell %s %s] image mean %.5f vs reference %.5f: z = %.2f (σ of the mean %.3g, %.3g relative); "
+        "a %.0f%% error would give z = %.1f and %.1f%% of pixels within 4σ\n",
+        integrator.c_str(), c, sum_diff / double(n) + sum_ref / double(n), sum_ref / double(n), z, sigma_mean,
+        sigma_mean / (sum_ref / double(n)), (power_scale - 1) * 100, z_scaled,
+        100.0 * double(within4_scaled) / double(n));
   }
   double frac = double(within4) / double(checked);
   EXPECT_GE(frac, 0.99) << "fraction of pixel-channels within 4σ of the reference";
   std::sort(sigmas.begin(), sigmas.end());
   std::printf(
-      "[cornell] %zu pixel-channels, %zu without variance; per-pixel σ median %.4g (mean relative %.3g); "
+      "[cornell %s] %zu pixel-channels, %zu without variance; per-pixel σ median %.4g (mean relative %.3g); "
       "%.2f%% within 4σ; max |t| %.2f (bound %.2f)\n",
-      checked, exact, sigmas.empty() ? 0.0 : sigmas[sigmas.size() / 2],
+      integrator.c_str(), checked, exact, sigmas.empty() ? 0.0 : sigmas[sigmas.size() / 2],
       sum_rel_sigma / double(std::max<size_t>(1, sigmas.size())), 100 * frac, max_t, t_every);
 }
+
+std::vector<std::string> unbiased_integrators() {
+  std::vector<std::string> names;
+  for (const auto& i : integrators::integrator_registry())
+    if (i.unbiased) names.push_back(i.name);
+  return names;
+}
+
+INSTANTIATE_TEST_SUITE_P(Unbiased, CornellReference, ::testing::ValuesIn(unbiased_integrators()),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 
 }  // namespace
 }  // namespace nytr::test

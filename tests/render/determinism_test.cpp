@@ -1,6 +1,7 @@
 // The image is a pure function of the scene, the seed and the sample count (DESIGN.md §4,
 // formats/scene/SPEC.md): rendering with 1 or 2 threads and 16- or 32-pixel tiles must give
-// bit-identical channel data, in every channel of the EXR.
+// bit-identical channel data, in every channel of the EXR — for every integrator, also those that
+// splat onto other pixels (lt, bdpt with its per-strategy layers) and with a wide filter.
 #include <cstring>
 
 #include "nytr_test.h"
@@ -22,7 +23,7 @@ bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
 }
 
-TEST(Determinism, ThreadsAndTileSizesGiveIdenticalBits) {
+void check_determinism(const std::vector<std::string>& sets, const std::vector<std::string>& extra_channels) {
   ScratchDir dir;
   build_cornell(dir / "cornell.nyg");
   write_text(dir / "scene.json", kScene);
@@ -33,8 +34,14 @@ TEST(Determinism, ThreadsAndTileSizesGiveIdenticalBits) {
   std::vector<film::ExrImage> imgs;
   for (const Config& c : configs) {
     std::string out = dir / ("t" + c.threads + "-tile" + c.tile + ".exr");
-    ToolRun r = render({dir / "scene.json", "-o", out, "--threads", c.threads, "--tile-size", c.tile, "--seed", "3",
-                        "--no-preview", "-q"});
+    std::vector<std::string> args = {
+        dir / "scene.json", "-o", out, "--threads", c.threads, "--tile-size", c.tile, "--seed", "3",
+        "--no-preview",     "-q"};
+    for (const std::string& s : sets) {
+      args.push_back("--set");
+      args.push_back(s);
+    }
+    ToolRun r = render(args);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_EQ(r.err, "");
     imgs.push_back(film::read_exr(out));
@@ -46,6 +53,7 @@ TEST(Determinism, ThreadsAndTileSizesGiveIdenticalBits) {
   for (const char* ch : {"R", "G", "B", "A", "depth.Z", "P.X", "N.Z", "albedo.G", "direct.R", "indirect.B",
                          "emission.G", "light.ceiling.R", "light.fill.B", "id.object", "CryptoObject00.R"})
     EXPECT_TRUE(ref.channels.count(ch)) << "missing channel " << ch;
+  for (const std::string& ch : extra_channels) EXPECT_TRUE(ref.channels.count(ch)) << "missing channel " << ch;
   for (size_t k = 1; k < imgs.size(); ++k) {
     const film::ExrImage& im = imgs[k];
     SCOPED_TRACE("--threads " + configs[k].threads + " --tile-size " + configs[k].tile + " vs --threads " +
@@ -75,6 +83,21 @@ TEST(Determinism, ThreadsAndTileSizesGiveIdenticalBits) {
       EXPECT_EQ(it->second, value) << "header attribute " << key;
     }
   }
+}
+
+TEST(Determinism, ThreadsAndTileSizesGiveIdenticalBits) { check_determinism({}, {}); }
+
+TEST(Determinism, LightTracingSplatsGiveIdenticalBits) { check_determinism({"integrator.type=lt"}, {}); }
+
+TEST(Determinism, BidirectionalWithStrategyLayersAndAWideFilter) {
+  check_determinism({"integrator.type=bdpt", "integrator.strategies=true", "integrator.strategy_depth=2",
+                     "integrator.filter={\"type\": \"gaussian\", \"radius\": 1.5}"},
+                    {"strategy.s0t2.R", "strategy.s2t1.G", "strategy.s1t3.B", "strategy.longer.R"});
+}
+
+TEST(Determinism, WhittedAndPtWithSeveralLightSamples) {
+  check_determinism({"integrator.type=whitted", "integrator.light_samples=2"}, {});
+  check_determinism({"integrator.light_samples=3", "integrator.direct=light", "integrator.filter=mitchell"}, {});
 }
 
 }  // namespace
