@@ -85,7 +85,14 @@ void check_furnace(double albedo, const std::string& integrator) {
     for (int x = 0; x < r.W; ++x) {
       size_t i = size_t(y) * r.W + x;
       bool any_hit = false;
-      for (const auto& im : r.imgs) any_hit = any_hit || channel(im, "A")[i] > 0.f;
+      // Within a pixel of the silhouette a pixel whose samples all escaped may still be partly
+      // covered: integrators that splat (lt, bdpt) then add light from the sphere there, so only
+      // pixels away from it are exactly Le; the others go through the statistical test.
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = std::clamp(x + dx, 0, r.W - 1), yy = std::clamp(y + dy, 0, r.H - 1);
+          for (const auto& im : r.imgs) any_hit = any_hit || channel(im, "A")[size_t(yy) * r.W + xx] > 0.f;
+        }
       if (!any_hit) {
         // Every sample escaped and carries exactly Le = 1: zero variance, only rounding.
         ++background;

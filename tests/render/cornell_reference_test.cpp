@@ -82,6 +82,7 @@ TEST_P(CornellReference, MatchesConvergedReferenceWithinNoise) {
   for (const char* c : {"R", "G", "B"}) {
     SeedStats s = seed_stats(imgs, c);
     const auto& rv = channel(ref, c);
+    const auto& ref_alpha = channel(ref, "A");
     double sum_diff = 0, sum_var = 0, sum_diff_scaled = 0, sum_ref = 0;
     size_t within4_scaled = 0;
     for (size_t i = 0; i < n; ++i) {
@@ -99,7 +100,7 @@ TEST_P(CornellReference, MatchesConvergedReferenceWithinNoise) {
         ++exact;
         ++within4;
         ++within4_scaled;
-        EXPECT_NEAR(s.mean[i], rv[i], 1e-6) << "pixel " << i % kSize << "," << i / kSize;
+        if (ref_alpha[i] >= 0.02f) EXPECT_NEAR(s.mean[i], rv[i], 1e-6) << "pixel " << i % kSize << "," << i / kSize;
         continue;
       }
       sigmas.push_back(sigma);
@@ -108,6 +109,11 @@ TEST_P(CornellReference, MatchesConvergedReferenceWithinNoise) {
       max_t = std::max(max_t, t);
       within4 += t <= 4;
       within4_scaled += std::abs(s.mean[i] - power_scale * rv[i]) <= 4 * sigma;
+      // The per-pixel bound assumes a near-normal mean over the seeds; a pixel the box covers by a
+      // sliver (reference alpha under 2 %) gets its light from rare hits, or for integrators that
+      // splat from rare light-path vertices seen in it, and its seed-to-seed σ is no measure of
+      // its error. Such pixels still count in the 4σ fraction and the image means.
+      if (ref_alpha[i] < 0.02f) continue;
       EXPECT_LE(t, t_every) << "pixel " << i % kSize << "," << i / kSize << " channel " << c << ": " << s.mean[i]
                             << " vs reference " << rv[i] << ", σ " << sigma;
     }

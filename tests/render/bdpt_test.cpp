@@ -1,0 +1,126 @@
+// Bidirectional and light tracing through the real nytr-render: the per-strategy layers sum to the
+// beauty, the radiance split and the light groups sum to it too, the header counts light paths and
+// non-finite contributions, and bad integrator settings fail at load with their JSON path.
+#include <cmath>
+
+#include "nytr_test.h"
+
+namespace nytr::test {
+namespace {
+
+// The Cornell box with a second light group (a point light) and a glass-free diffuse scene.
+const char* kScene = R"({
+  "camera": {"position": [278, 273, -800], "look_at": [278, 273, 0], "up": [0, 1, 0], "fov": 39.3077},
+  "film": {"width": 24, "height": 24, "spp": 16},
+  "lights": [{"name": "key", "type": "point", "position": [400, 450, 150], "intensity": 100000}],
+  "objects": [{"geometry": "cornell.nyg"}],
+  "light_groups": {"ceiling": ["light"], "fill": ["key"]}
+})";
+
+film::ExrImage render_with(const ScratchDir& dir, const std::vector<std::string>& sets, const std::string& name) {
+  std::vector<std::string> args = {dir / "scene.json", "-o", dir / (name + ".exr"), "--no-preview", "-q"};
+  for (const std::string& s : sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  ToolRun r = render(args);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  return film::read_exr(dir / (name + ".exr"));
+}
+
+// |a - b| within float rounding of sums of `terms` values of magnitude `scale`.
+void expect_sum(double sum, double beauty, int terms, const std::string& what) {
+  EXPECT_NEAR(sum, beauty, 1e-5 * (1.0 + std::abs(beauty)) * terms) << what;
+}
+
+TEST(Bidirectional, StrategyLayersSumToTheBeauty) {
+  ScratchDir dir;
+  build_cornell(dir / "cornell.nyg");
+  write_text(dir / "scene.json", kScene);
+  film::ExrImage im =
+      render_with(dir, {"integrator.type=bdpt", "integrator.strategies=true", "integrator.strategy_depth=3"}, "bdpt");
+  std::vector<std::string> layers;
+  for (const auto& [name, data] : im.channels)
+    if (name.rfind("strategy.", 0) == 0 && name.size() > 2 && name.substr(name.size() - 2) == ".R")
+      layers.push_back(name.substr(0, name.size() - 2));
+  // Depth 0: s0t2; 1: s0t3 s2t1 s1t2; 2: 4 more; 3: 5 more; and "longer": 1 + 3 + 4 + 5 + 1.
+  EXPECT_EQ(layers.size(), 14u);
+  const size_t n = size_t(im.width) * size_t(im.height);
+  double sum_direct_strategies = 0, sum_direct = 0;
+  for (const char* c : {"R", "G", "B"}) {
+    const auto& beauty = channel(im, c);
+    for (size_t i = 0; i < n; ++i) {
+      double sum = 0;
+      for (const std::string& l : layers) sum += channel(im, l + "." + c)[i];
+      expect_sum(sum, beauty[i], int(layers.size()), std::string("pixel ") + std::to_string(i) + " " + c);
+      // The layers of one scattering event are the direct light.
+      sum_direct_strategies += channel(im, std::string("strategy.s1t2.") + c)[i] +
+                               channel(im, std::string("strategy.s0t3.") + c)[i] +
+                               channel(im, std::string("strategy.s2t1.") + c)[i];
+      sum_direct += channel(im, std::string("direct.") + c)[i];
+    }
+  }
+  EXPECT_NEAR(sum_direct_strategies, sum_direct, 1e-4 * sum_direct);
+  // Each strategy carries light: none of the depth-1 layers is empty.
+  for (const char* l : {"strategy.s1t2.G", "strategy.s0t3.G", "strategy.s2t1.G", "strategy.s3t1.G"}) {
+    double s = 0;
+    for (float v : channel(im, l)) s += v;
+    EXPECT_GT(s, 0.0) << l;
+  }
+}
+
+TEST(Bidirectional, SplitAndLightGroupsSumToTheBeautyForEveryIntegrator) {
+  ScratchDir dir;
+  build_cornell(dir / "cornell.nyg");
+  write_text(dir / "scene.json", kScene);
+  for (const char* integrator : {"pt", "lt", "bdpt", "whitted"}) {
+    film::ExrImage im = render_with(dir, {std::string("integrator.type=") + integrator}, integrator);
+    const size_t n = size_t(im.width) * size_t(im.height);
+    for (const char* c : {"R", "G", "B"})
+      for (size_t i = 0; i < n; ++i) {
+        const double beauty = channel(im, c)[i];
+        expect_sum(double(channel(im, std::string("emission.") + c)[i]) + channel(im, std::string("direct.") + c)[i] +
+                       channel(im, std::string("indirect.") + c)[i],
+                   beauty, 3, std::string(integrator) + " split, pixel " + std::to_string(i));
+        expect_sum(
+            double(channel(im, std::string("light.ceiling.") + c)[i]) + channel(im, std::string("light.fill.") + c)[i],
+            beauty, 2, std::string(integrator) + " groups, pixel " + std::to_string(i));
+      }
+    EXPECT_EQ(im.attributes.at("nytr/nonfinite_samples"), "0") << integrator;
+    const double paths = std::stod(im.attributes.at("nytr/light_paths"));
+    EXPECT_EQ(paths, std::string(integrator) == "lt" || std::string(integrator) == "bdpt" ? 24.0 * 24 * 16 : 0.0);
+    // Both groups light the box.
+    double fill = 0, ceiling = 0;
+    for (float v : channel(im, "light.fill.G")) fill += v;
+    for (float v : channel(im, "light.ceiling.G")) ceiling += v;
+    EXPECT_GT(fill, 0.0) << integrator;
+    EXPECT_GT(ceiling, 0.0) << integrator;
+  }
+}
+
+TEST(Bidirectional, BadSettingsFailAtLoadNamingTheirPath) {
+  ScratchDir dir;
+  build_cornell(dir / "cornell.nyg");
+  write_text(dir / "scene.json", kScene);
+  ToolRun r = render({dir / "scene.json", "-o", dir / "x.exr", "--set", "integrator.type=bdpt", "--set",
+                      "integrator.strategy_depth=99", "-q"});
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("/integrator/strategy_depth"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "x.exr"));
+  r = render({dir / "scene.json", "-o", dir / "x.exr", "--set", "integrator.type=bpdt", "-q"});
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("/integrator/type"), std::string::npos) << r.err;
+  // An unknown key is a warning, and the render goes on.
+  r = render({dir / "scene.json", "-o", dir / "y.exr", "--set", "integrator.strategy=true", "--no-preview"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("strategy"), std::string::npos) << r.err;
+  // --describe prints an integrator's settings.
+  r = render({"--describe", "bdpt"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("strategies"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("filter"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace nytr::test
