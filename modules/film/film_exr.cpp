@@ -327,6 +327,10 @@ void Film::write_exr(const std::string& path, const std::vector<std::string>& ob
   header.insert("nytr/material_names", Imf::StringAttribute(json_text(nlohmann::json(material_names))));
 
   insert_attributes(header, attributes);
+  // The light groups in the film's order (the effect reader's channel order), unless the caller
+  // recorded them (nytr-render does, from the same list).
+  if (header.find("nytr/light_groups") == header.end())
+    header.insert("nytr/light_groups", Imf::StringAttribute(json_text(nlohmann::json(layout_.light_groups))));
 
   // Part 0's pixels, converted a band of rows at a time; `part` is an OutputFile or an OutputPart.
   auto write_frame_part = [&](auto& part) {

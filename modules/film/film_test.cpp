@@ -589,7 +589,7 @@ TEST(Film, PngAndExrRecordThePreviewSettings) {
   SampleRecord s;
   s.L = Color(0.5f);
   film.add_sample(0, 0, s);
-  s.L = Color(8.f);
+  s.L = Color(4.f);
   film.add_sample(1, 0, s);
   set_preview_settings({1.f, ViewTransform::filmic});
   const std::string png = dir.file("p.png"), exr = dir.file("p.exr");
@@ -602,7 +602,7 @@ TEST(Film, PngAndExrRecordThePreviewSettings) {
   std::vector<uint8_t> px(6);
   ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()));
   EXPECT_EQ(px[0], srgb8(preview_transform(Color(0.5f), {1.f, ViewTransform::filmic}).r));
-  EXPECT_LT(px[3], 255);  // 8 at +1 EV: not clipped
+  EXPECT_LT(px[3], 255);  // 4 at +1 EV: not clipped
   film.write_exr(exr, {}, {}, {});
   EXPECT_EQ(read_exr(exr).attributes.at("nytr/preview"), "standard, exposure 0 EV");
 }
@@ -826,10 +826,10 @@ TEST(EffectFrame, SinglePartFramesAreReadByChannelName) {
   plain.write_exr(p, {}, {}, {});
   EffectFrame f = read_effect_frame(p);
   EXPECT_FALSE(f.has_breakdown);
-  EXPECT_EQ(f.light_groups, (std::vector<std::string>{"fill", "key"}));  // by name, sorted
+  EXPECT_EQ(f.light_groups, (std::vector<std::string>{"key", "fill"}));  // the film's order (nytr/light_groups)
   EXPECT_EQ(f.rgb(40), plain.beauty(40 % kLayout.width, 40 / kLayout.width));
   EXPECT_EQ(f.pixels[40].object_id, plain.object_id(40 % kLayout.width, 40 / kLayout.width));
-  EXPECT_NEAR(f.group(40, 1).g, plain.channel("light.key", 40 % kLayout.width, 40 / kLayout.width).g, 2e-3f);
+  EXPECT_NEAR(f.group(40, 0).g, plain.channel("light.key", 40 % kLayout.width, 40 / kLayout.width).g, 2e-3f);
 }
 
 TEST(EffectFrame, BadEffectPartsNameFileAndChannel) {

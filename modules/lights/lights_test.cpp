@@ -216,12 +216,12 @@ TEST(Lights, EnvironmentMapClampsNegativeTexelsAndSaysHowMany) {
 
 TEST(Lights, EnvironmentMapWarnsWhenOneTexelHoldsMostPower) {
   auto img = flat_image(64, 32, 0.01f);
-  set_texel(*img, 20, 10, Color(1e5f));
+  set_texel(*img, 20, 10, Color(1e5f));  // 1e5 against 2047 texels of 0.01: 99.98 %
   testing::internal::CaptureStderr();
   EnvironmentMap sun(img, Color(1.f), Mat4(1.f), "sunny.exr");
   std::string err = testing::internal::GetCapturedStderr();
   EXPECT_GT(sun.max_texel_power_share(), 0.9f);
-  EXPECT_NE(err.find("sunny.exr: one texel holds 9"), std::string::npos) << err;
+  EXPECT_NE(err.find("sunny.exr: one texel holds 100 % of the map's power"), std::string::npos) << err;
   // A sky without a sun texel: no warning.
   testing::internal::CaptureStderr();
   auto overcast = flat_image(16, 8, 0.2f);

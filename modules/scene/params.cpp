@@ -137,23 +137,24 @@ std::vector<Params> Params::children(const std::string& key) const {
 }
 
 std::string closest_key(const std::string& key, const std::set<std::string>& candidates) {
-  // Levenshtein distance, case-insensitive; a match within a third of the key's length (at least 1,
-  // at most 3 edits) is a likely typo.
+  // Edit distance with transpositions (optimal string alignment: "flim" is one edit from "film"),
+  // case-insensitive; a match within a third of the key's length (at least 1, at most 3 edits) is
+  // a likely typo.
   auto distance = [](const std::string& a, const std::string& b) {
-    std::vector<size_t> row(b.size() + 1);
-    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-    for (size_t i = 1; i <= a.size(); ++i) {
-      size_t diagonal = row[0];
-      row[0] = i;
-      for (size_t j = 1; j <= b.size(); ++j) {
-        const size_t up = row[j];
-        const bool same =
-            std::tolower(static_cast<unsigned char>(a[i - 1])) == std::tolower(static_cast<unsigned char>(b[j - 1]));
-        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
-        diagonal = up;
+    auto lower = [](char c) { return std::tolower(static_cast<unsigned char>(c)); };
+    const size_t n = a.size(), m = b.size();
+    std::vector<size_t> d((n + 1) * (m + 1));
+    auto at = [&](size_t i, size_t j) -> size_t& { return d[i * (m + 1) + j]; };
+    for (size_t i = 0; i <= n; ++i) at(i, 0) = i;
+    for (size_t j = 0; j <= m; ++j) at(0, j) = j;
+    for (size_t i = 1; i <= n; ++i)
+      for (size_t j = 1; j <= m; ++j) {
+        const size_t cost = lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1;
+        at(i, j) = std::min({at(i - 1, j) + 1, at(i, j - 1) + 1, at(i - 1, j - 1) + cost});
+        if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) && lower(a[i - 2]) == lower(b[j - 1]))
+          at(i, j) = std::min(at(i, j), at(i - 2, j - 2) + 1);
       }
-    }
-    return row[b.size()];
+    return at(n, m);
   };
   const size_t limit = std::clamp<size_t>(key.size() / 3, 1, 3);
   std::string best;

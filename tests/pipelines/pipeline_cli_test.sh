@@ -94,10 +94,12 @@ grep -q "cd:" "$tmp/log" && fail "a bash cd error leaked"
 "$root/pipelines/path-b.sh" "$scene/tri.ply" "$tmp/b" 2 24x24 2> "$tmp/log" || { cat "$tmp/log"; fail "path-b.sh on tri.ply"; }
 grep -q "camera-pos" "$tmp/b/tri.exr.cmd" && fail "path-b.sh kept a fixed camera for tri.ply"
 grep -q "lit by a neutral default" "$tmp/log" || { cat "$tmp/log"; fail "no default light announced"; }
-python3 - "$bin" "$tmp/b/tri.exr" <<'PY' || fail "the triangle is not in the middle of path-b's image"
+oiiotool "$tmp/b/tri.exr" --ch IndexOB.X -o "$tmp/ids.exr"
+python3 - "$tmp/ids.exr" <<'PY' || fail "the triangle is not in the middle of path-b's image"
 import subprocess, sys
-# The centre pixel's object id is the triangle's (0), the corners see nothing (background id).
-out = subprocess.run(["oiiotool", sys.argv[2], "--ch", "IndexOB.X", "--dumpdata"], capture_output=True, text=True).stdout
+# The centre pixel's object id is the triangle's (0), the corners see nothing (the background id,
+# which OpenImageIO prints normalised, as 1).
+out = subprocess.run(["oiiotool", "--dumpdata", sys.argv[1]], capture_output=True, text=True).stdout
 vals = {}
 for line in out.splitlines():
     line = line.strip()
