@@ -47,15 +47,17 @@ check() {  # check FILE EXPECTED_PASS... : Blender reads FILE and offers each ex
   grep -q "^ok$" "$tmp/log" || { tail -20 "$tmp/log"; fail "blender did not read every pass of $(basename "$file")"; }
   ! grep -q "multilayer read:" "$tmp/log" || { grep "multilayer read:" "$tmp/log"; fail "blender dropped channels of $(basename "$file")"; }
   ! grep -q "channel with no rect" "$tmp/log" || fail "blender left channels of $(basename "$file") empty"
-  grep -q "^type MULTILAYER$" "$tmp/log" || fail "$(basename "$file") is not read as a multilayer EXR"
   for p in "$@"; do
     grep -qE "^pass $p [-0-9.e+]+$" "$tmp/log" || { grep "^pass\|^missing" "$tmp/log"; fail "no readable pass $p in $(basename "$file")"; }
   done
   ! grep -qE "^pass .* (nan|inf)" "$tmp/log" || fail "a pass of $(basename "$file") reads as NaN or inf"
-  echo "blender reads $(basename "$file"): $(grep -c '^pass ' "$tmp/log") passes"
+  echo "blender reads $(basename "$file") ($(sed -n 's/^type //p' "$tmp/log")): $(grep -c '^pass ' "$tmp/log") passes"
+  cp "$tmp/log" "$tmp/log-$(basename "$file")"
 }
 check "$tmp/frame.exr" -/Combined -/depth -/IndexOB -/IndexMA -/CryptoObject00 -/CryptoMaterial02 -/direct \
   fx/direct_diffuse fx/unshadowed fx/albedo light/key light/fill
-check "$tmp/effected.exr" -/Combined
+grep -q "^type MULTILAYER$" "$tmp/log-frame.exr" || fail "the frame is not read as a multilayer EXR"
+# Path C's output is R G B A alone: Blender reads it as a plain image (no layers to list).
+check "$tmp/effected.exr" -/Image -/Alpha
 check "$tmp/path-a.exr" -/Combined -/IndexOB -/N -/CryptoObject00 light/key
 echo "blender exr ok"
