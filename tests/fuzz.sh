@@ -1,13 +1,22 @@
 #!/usr/bin/env bash
-# A short libFuzzer run of the .nyg reader (formats/geometry/nyg_fuzz.cpp), built with clang,
-# AddressSanitizer and UBSan in build-fuzz/. Seeds: .nyg files made by nytr-mesh from the bundled
-# scene. NYTR_FUZZ_SECONDS sets the run time (default 60). A crash fails the run (exit 1) and
-# leaves the reproducer in build-fuzz/.
+# Short libFuzzer runs of every fuzz target (tests/fuzz/README.md): builds build-fuzz/ with clang,
+# AddressSanitizer and UBSan (NYTR_BUILD_FUZZERS=ON), then runs each bin/*_fuzz over its seed corpus
+# tests/fuzz/corpus/<target>/ for a share of the time budget. A target is found by its name, so a
+# new *_fuzz target (cmake/NytrFuzz.cmake) is run without changing this script.
+#
+# Environment:
+#   NYTR_FUZZ_SECONDS   seconds per target (default: NYTR_FUZZ_BUDGET / number of targets, at least 5)
+#   NYTR_FUZZ_BUDGET    total seconds when NYTR_FUZZ_SECONDS is unset (default 150: CI's share)
+#   NYTR_FUZZ_TARGETS   space-separated target names to run (default: all)
+#   NYTR_FUZZ_JOBS      targets run at once (default 1)
+#   NYTR_FUZZ_DIR       build folder (default build-fuzz)
+#   NYTR_FUZZ_SUMMARY   file that receives the summary table too
+# Exit 1 when any target crashed, leaked, hung (-timeout) or ran out of memory (-rss_limit_mb); the
+# reproducer is build-fuzz/findings/<target>-crash-* (rerun: build-fuzz/bin/<target> FILE).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="${NYTR_BUILD_DIR:-$root/build}"
-fuzz="$root/build-fuzz"
-seconds="${NYTR_FUZZ_SECONDS:-60}"
+fuzz="${NYTR_FUZZ_DIR:-$root/build-fuzz}"
+jobs="${NYTR_FUZZ_JOBS:-1}"
 generator=()
 command -v ninja >/dev/null && generator=(-G Ninja)
 if [[ ! -f "$fuzz/CMakeCache.txt" ]]; then
@@ -15,17 +24,70 @@ if [[ ! -f "$fuzz/CMakeCache.txt" ]]; then
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
     -DNYTR_BUILD_FUZZERS=ON -DNYTR_CPU=portable -DNYTR_BUILD_TESTS=OFF -DNYTR_BUILD_BENCHMARKS=OFF >/dev/null
 fi
-cmake --build "$fuzz" --target nyg_fuzz -j "$(nproc)"
-corpus="$fuzz/corpus"
-mkdir -p "$corpus"
-if [[ -z "$(ls -A "$corpus")" ]]; then
-  "$build/bin/nytr-mesh" -q "$root/pipelines/scenes/cornell-box/cornell-box.obj" -o "$corpus/cornell.nyg"
+cmake --build "$fuzz" --target nytr_fuzzers -j "$(nproc)"
+
+targets=()
+if [[ -n "${NYTR_FUZZ_TARGETS:-}" ]]; then
+  read -r -a targets <<< "$NYTR_FUZZ_TARGETS"
+else
+  for f in "$fuzz"/bin/*_fuzz; do [[ -x "$f" ]] && targets+=("$(basename "$f")"); done
 fi
-cd "$fuzz"
-echo "fuzz: nyg_fuzz for ${seconds}s" >&2
-"$fuzz/bin/nyg_fuzz" -max_total_time="$seconds" -print_final_stats=1 "$corpus" 2> "$fuzz/fuzz.log" || {
-  tail -n 40 "$fuzz/fuzz.log" >&2
-  echo "fuzz: the .nyg reader crashed; see $fuzz/fuzz.log and the crash-* file in $fuzz" >&2
-  exit 1
+(( ${#targets[@]} > 0 )) || { echo "fuzz: no *_fuzz targets in $fuzz/bin" >&2; exit 1; }
+seconds="${NYTR_FUZZ_SECONDS:-$(( ${NYTR_FUZZ_BUDGET:-150} / ${#targets[@]} ))}"
+(( seconds >= 5 )) || seconds=5
+
+mkdir -p "$fuzz/findings" "$fuzz/logs"
+run_one() {
+  local t="$1" seeds="$root/tests/fuzz/corpus/$1" work="$fuzz/corpus/$1"
+  mkdir -p "$work"
+  [[ -d "$seeds" ]] || { echo "fuzz: $t has no seed corpus (tests/fuzz/corpus/$t)" >&2; return 1; }
+  # New inputs go to the first folder (the build's), never into the committed seeds.
+  ( cd "$fuzz/findings" && "$fuzz/bin/$t" -max_total_time="$seconds" -print_final_stats=1 -timeout=20 \
+      -rss_limit_mb=2560 -artifact_prefix="$fuzz/findings/$t-" "$work" "$seeds" ) \
+    > "$fuzz/logs/$t.log" 2>&1
 }
-grep -E "stat::number_of_executed_units|Done" "$fuzz/fuzz.log" >&2 || true
+
+echo "fuzz: ${#targets[@]} targets, ${seconds}s each, $jobs at once" >&2
+declare -A status
+pending=("${targets[@]}")
+running=()
+while (( ${#pending[@]} > 0 || ${#running[@]} > 0 )); do
+  while (( ${#pending[@]} > 0 && ${#running[@]} < jobs )); do
+    t="${pending[0]}"
+    pending=("${pending[@]:1}")
+    run_one "$t" &
+    running+=("$!:$t")
+  done
+  still=()
+  for entry in "${running[@]}"; do
+    pid="${entry%%:*}" t="${entry#*:}"
+    if kill -0 "$pid" 2>/dev/null; then
+      still+=("$entry")
+    else
+      if wait "$pid"; then status[$t]=ok; else status[$t]=FAILED; fi
+    fi
+  done
+  running=("${still[@]+"${still[@]}"}")
+  (( ${#running[@]} == 0 )) || sleep 1
+done
+
+failed=0
+summary="$(printf '%-12s %8s %12s %8s %s\n' target seconds executions corpus result)"
+for t in "${targets[@]}"; do
+  log="$fuzz/logs/$t.log"
+  execs="$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || true)"
+  [[ -n "$execs" ]] || execs="$(grep -oE '^#[0-9]+' "$log" | tail -n 1 | tr -d '#' || true)"
+  corpus="$(ls "$fuzz/corpus/$t" | wc -l)"
+  result="${status[$t]}"
+  if [[ "$result" != ok ]]; then
+    failed=1
+    result="FAILED: $(grep -m1 -E 'ERROR: (libFuzzer|AddressSanitizer|UndefinedBehaviorSanitizer|LeakSanitizer)|runtime error|==ERROR|deadly signal|timeout|out-of-memory' "$log" || echo "see $log")"
+  fi
+  summary+=$'\n'"$(printf '%-12s %8s %12s %8s %s' "$t" "$seconds" "${execs:-?}" "$corpus" "$result")"
+done
+echo "$summary" >&2
+[[ -z "${NYTR_FUZZ_SUMMARY:-}" ]] || echo "$summary" > "$NYTR_FUZZ_SUMMARY"
+if (( failed )); then
+  echo "fuzz: findings in $fuzz/findings (logs in $fuzz/logs)" >&2
+  exit 1
+fi

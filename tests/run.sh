@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds nytr with its tests and runs the whole suite: every CTest test (unit, statistical,
-# analytic-scene, reference-image and tool tests) plus a short libFuzzer run of the .nyg reader.
+# analytic-scene, reference-image and tool tests) plus short libFuzzer runs of every reader (tests/fuzz.sh).
 #   tests/run.sh [ctest arguments...]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

@@ -135,6 +135,15 @@ struct Validator : formats::ByteValidator {
     for (size_t i = 0; i < list.size(); ++i) {
       if (list[i].empty())
         fail(s.offset, section_name(s.id), std::string(what) + " " + std::to_string(i) + " is empty");
+      // Names are printed (nytr-info, messages): no C0 or C1 control character, no DEL.
+      const std::string& n = list[i];
+      for (size_t k = 0; k < n.size(); ++k) {
+        const unsigned char c = static_cast<unsigned char>(n[k]);
+        if (c < 0x20 || c == 0x7f || (c == 0xc2 && k + 1 < n.size() && static_cast<unsigned char>(n[k + 1]) < 0xa0))
+          fail(s.offset, section_name(s.id),
+               std::string(what) + " name " + std::to_string(i) + " contains a control character at byte " +
+                   std::to_string(k + 1));
+      }
       if (!seen.insert(list[i]).second)
         fail(s.offset, section_name(s.id), std::string(what) + " name '" + list[i] + "' appears twice");
     }

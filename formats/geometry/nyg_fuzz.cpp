@@ -29,6 +29,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       NYTR_CHECK(f.triangle_object()[t] < f.object_names().size());
       NYTR_CHECK(f.triangle_material()[t] < f.materials().size());
     }
+    for (const std::string& name : f.object_names())
+      for (char c : name) NYTR_CHECK(static_cast<unsigned char>(c) >= 0x20 && c != 0x7f);
+    for (const auto& m : f.materials())
+      for (char c : m.name) NYTR_CHECK(static_cast<unsigned char>(c) >= 0x20 && c != 0x7f);
     volatile float sink = sum;  // keeps the loads alive
     (void)sink;
     NYTR_CHECK(!f.bounds().empty());

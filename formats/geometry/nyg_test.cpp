@@ -324,6 +324,19 @@ TEST_F(NygCorrupt, Names) {
   expect_refused(bytes, "section material_names", "stray bytes");
 }
 
+TEST_F(NygCorrupt, NamesWithControlCharacters) {
+  // "floor" with an ESC, a DEL or a C1 CSI (U+009B, two bytes, replacing "oo"): names are printed.
+  const Located l = locate(good, "object_names");
+  for (const std::string& bad : {std::string("\x1b"), std::string("\x7f"), std::string("\xc2\x9b")}) {
+    bytes = good;
+    std::memcpy(&bytes[l.offset + 4 + 1], bad.data(), bad.size());
+    expect_refused(bytes, "section object_names", "object name 0 contains a control character at byte 2");
+  }
+  bytes = good;
+  std::memcpy(&bytes[l.offset + 4 + 1], "\xc2\xa0", 2);  // U+00A0, a no-break space, is printable
+  EXPECT_NO_THROW(GeometryFile::from_memory(bytes.data(), bytes.size()));
+}
+
 TEST_F(NygCorrupt, MaterialCountsMustAgree) {
   Located names = locate(good, "material_names"), trees = locate(good, "materials");
   poke<uint32_t>(bytes, trees.entry + 12, 1);

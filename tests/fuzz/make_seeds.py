@@ -38,9 +38,9 @@ def obj_seeds():
                               (-3, 1), (-1, 1)]) + "f 1 2 3 4 5 6 7 8 9 10\n")
     put("obj_fuzz", "materials_objects.obj",
         "# two objects, four materials, negative indices, a continued line\nmtllib lib.mtl\n"
-        "o box part\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\n"
+        "o box part\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nvn 0 1 0\n"
         "usemtl red\nf -6 -5 -4\nf 1 3 \\\n 4\nusemtl glass\nf 1//1 2//1 5//1\n"
-        "o lamp\nusemtl lamp\nvn 0 1 0\nf 2//1 6//1 3//1\ns 1\nl 1 2\nusemtl textured\nvt 0.5 0.5\nf 1/1 2/1 6/1\n")
+        "o lamp\nusemtl lamp\nf 2//1 6//1 3//1\ns 1\nl 1 2\nusemtl textured\nvt 0.5 0.5\nf 1/1 2/1 6/1\n")
     put("obj_fuzz", "zero_normal.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nf 1//1 2//1 3//1\n")
 
 
@@ -216,6 +216,7 @@ def tool_seeds(build):
 
 if __name__ == "__main__":
     build = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "build"))
+    shutil.rmtree(CORPUS, ignore_errors=True)
     obj_seeds()
     mtl_seeds()
     ply_seeds()

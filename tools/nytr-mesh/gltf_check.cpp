@@ -4,6 +4,7 @@
 // dropped silently, node cycles recurse without end. Everything assimp would read is checked here
 // against the glTF 2.0 specification, with the JSON path (or the GLB byte) of each error.
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -26,6 +27,11 @@ using Json = nlohmann::json;
 constexpr int kMaxJsonDepth = 64;         // real files nest about 8 deep
 constexpr int kMaxNodeDepth = 1000;       // node hierarchy (assimp recurses over it)
 constexpr uint64_t kMaxCount = 1u << 30;  // elements per accessor
+
+std::string decimal(double v) {
+  char buf[32];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
 
 uint32_t le32(const uint8_t* p) {
   return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
@@ -248,7 +254,7 @@ class GltfCheck {
     if (!v.is_number()) fail(ptr, "expected a number");
     const double d = v.get<double>();
     if (!std::isfinite(d) || d < lo || d > hi)
-      fail(ptr, "value " + v.dump() + " is outside [" + Json(lo).dump() + ", " + Json(hi).dump() + "]");
+      fail(ptr, "value " + v.dump() + " is outside [" + decimal(lo) + ", " + decimal(hi) + "]");
     return d;
   }
   void numbers(const Json& obj, const char* key, const std::string& ptr, size_t n, double lo, double hi) const {

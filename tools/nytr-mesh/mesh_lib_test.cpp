@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
 
 #include "core/error.h"
+#include "import.h"
 #include "mesh_test_files.h"
 #include "pbs/graph.h"
 
@@ -517,4 +519,108 @@ TEST(BuildGeometry, WritesAFileTheReaderAccepts) {
   EXPECT_EQ(f.bounds().hi, Vec3(1.f));
   EXPECT_EQ(f.source_path(), dir + "/cube.obj");
   EXPECT_EQ(f.object_names(), std::vector<std::string>{"cube"});
+}
+
+TEST(Names, ValidUtf8WithoutControlCharactersOnly) {
+  EXPECT_EQ(name_problem("plain name"), "");
+  EXPECT_EQ(name_problem("caf\xc3\xa9 \xe6\x9c\xa8 \xf0\x9f\x8c\xb2"), "");  // 2-, 3- and 4-byte sequences
+  EXPECT_EQ(name_problem("a\tb"), "control character at byte 2 of the name");
+  EXPECT_EQ(name_problem("ab\x7f"), "control character at byte 3 of the name");
+  EXPECT_EQ(name_problem("\xc2\x9b[31m"), "control character at byte 1 of the name");  // C1 CSI
+  EXPECT_EQ(name_problem("caf\xe9"), "invalid UTF-8 at byte 4 of the name (truncated sequence)");
+  EXPECT_EQ(name_problem("\xc0\xaf"), "invalid UTF-8 at byte 1 of the name");          // overlong '/'
+  EXPECT_EQ(name_problem("\xe0\x80\xaf"), "invalid UTF-8 at byte 1 of the name");      // overlong
+  EXPECT_EQ(name_problem("\xed\xa0\x80"), "invalid UTF-8 at byte 1 of the name");      // a surrogate
+  EXPECT_EQ(name_problem("\xf4\x90\x80\x80"), "invalid UTF-8 at byte 1 of the name");  // above U+10FFFF
+  EXPECT_EQ(name_problem("a\x80"), "invalid UTF-8 at byte 2 of the name");
+  EXPECT_THROW(check_name("x\x01", "f.obj", "line 3", "'o'"), InputError);
+  EXPECT_NO_THROW(check_name("x", "f.obj", "line 3", "'o'"));
+}
+
+TEST(Files, ResolveReferenceKeepsInsideTheModelFolder) {
+  std::string dir = fresh_dir("resolve_reference");
+  fs::create_directories(dir + "/m/sub");
+  const std::string model = dir + "/m/model.obj";
+  EXPECT_EQ(resolve_reference(model, "sub/a.png", false, model, "line 1", "texture"), dir + "/m/sub/a.png");
+  EXPECT_EQ(resolve_reference(model, "sub/../b.png", false, model, "line 1", "texture"), dir + "/m/b.png");
+  // Resolved against another file's folder, still checked against the model's.
+  EXPECT_EQ(resolve_reference(model, "../c.png", false, model, "line 1", "texture", dir + "/m/sub/lib.mtl"),
+            dir + "/m/c.png");
+  for (const std::string& bad : {std::string("../x.png"), std::string("/etc/passwd"), std::string("sub/../../x.png"),
+                                 dir + "/x.png", std::string("")})
+    EXPECT_THROW(resolve_reference(model, bad, false, model, "line 1", "texture"), InputError) << bad;
+  EXPECT_EQ(resolve_reference(model, "../x.png", true, model, "line 1", "texture"), dir + "/x.png");
+  write_text(dir + "/outside.png", "x");
+  fs::create_symlink(dir + "/outside.png", dir + "/m/link.png");
+  EXPECT_THROW(resolve_reference(model, "link.png", false, model, "line 1", "texture"), InputError);
+  try {
+    resolve_reference(model, "../x.png", false, dir + "/m/lib.mtl", "line 7", "texture");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("lib.mtl:line 7: texture '../x.png' is outside the model's folder"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Files, SameFileAndCheckOutput) {
+  std::string dir = fresh_dir("same_file");
+  write_text(dir + "/a.obj", "x");
+  write_text(dir + "/b.obj", "x");
+  fs::create_hard_link(dir + "/a.obj", dir + "/hard.nyg");
+  fs::create_symlink(dir + "/a.obj", dir + "/soft.nyg");
+  EXPECT_TRUE(same_file(dir + "/a.obj", dir + "/a.obj"));
+  EXPECT_TRUE(same_file(dir + "/a.obj", dir + "/hard.nyg"));
+  EXPECT_TRUE(same_file(dir + "/soft.nyg", dir + "/a.obj"));
+  EXPECT_FALSE(same_file(dir + "/a.obj", dir + "/b.obj"));  // equal bytes, another file
+  EXPECT_FALSE(same_file(dir + "/a.obj", dir + "/missing.nyg"));
+  EXPECT_NO_THROW(check_output(dir + "/new.nyg", {dir + "/a.obj", dir + "/b.obj"}));
+  EXPECT_NO_THROW(check_output(dir + "/NEW.NYG", {dir + "/a.obj"}));
+  EXPECT_THROW(check_output(dir + "/hard.nyg", {dir + "/b.obj", dir + "/a.obj"}), UsageError);
+  EXPECT_THROW(check_output(dir + "/soft.nyg", {dir + "/a.obj"}), UsageError);
+  EXPECT_THROW(check_output(dir + "/a.obj", {}), UsageError);
+  EXPECT_THROW(check_output(dir + "/out", {}), UsageError);
+}
+
+TEST(GltfCheck, AcceptsTheTestFilesAndListsExternalFiles) {
+  std::string dir = fresh_dir("gltf_check");
+  write_bytes(dir + "/t.png", kTinyPng);
+  GltfOptions o;
+  o.texture = true;
+  o.external_image = "t.png";
+  const std::string text = triangle_gltf(o);
+  std::vector<std::string> inputs;
+  EXPECT_NO_THROW(check_gltf(dir + "/t.gltf", std::vector<uint8_t>(text.begin(), text.end()), false, {}, inputs));
+  EXPECT_EQ(inputs, std::vector<std::string>{dir + "/t.png"});
+  inputs.clear();
+  EXPECT_NO_THROW(check_gltf(dir + "/t.glb", triangle_glb(), true, {}, inputs));
+  EXPECT_TRUE(inputs.empty());
+  // The GLB's BIN chunk is the only buffer without a uri.
+  std::string no_uri = text;
+  no_uri.replace(no_uri.find("\"uri\": \"data:"), std::string("\"uri\": ").size(), "\"x\": ");
+  EXPECT_THROW(check_gltf(dir + "/t.gltf", std::vector<uint8_t>(no_uri.begin(), no_uri.end()), false, {}, inputs),
+               InputError);
+  // Every length of a truncated GLB is refused, none crashes.
+  const std::vector<uint8_t> glb = triangle_glb();
+  for (size_t n = 0; n < glb.size(); ++n)
+    EXPECT_THROW(check_gltf(dir + "/t.glb", std::vector<uint8_t>(glb.begin(), glb.begin() + std::ptrdiff_t(n)), true,
+                            {}, inputs),
+                 InputError)
+        << n;
+}
+
+TEST(PlyCheck, FacesNeedThreeIndicesAndVerticesNeedXyz) {
+  const std::string ply = triangle_ply_ascii();
+  auto bytes = [](const std::string& s) { return std::vector<uint8_t>(s.begin(), s.end()); };
+  EXPECT_NO_THROW(check_ply("t.ply", bytes(ply)));
+  for (const char* face : {"0", "1 0", "2 0 1"}) {
+    std::string bad = ply;
+    bad.replace(bad.find("3 0 1 2"), 7, face);
+    EXPECT_THROW(check_ply("t.ply", bytes(bad)), InputError) << face;
+  }
+  for (const char* axis : {"property float x\n", "property float y\n", "property float z\n"}) {
+    std::string bad = ply;
+    bad.erase(bad.find(axis), std::strlen(axis));
+    EXPECT_THROW(check_ply("t.ply", bytes(bad)), InputError) << axis;
+  }
 }

@@ -182,8 +182,8 @@ constexpr size_t kMaxFaceVertices = 65536;
 constexpr uint64_t kTriangulationBudget = 200'000'000;
 
 // Ear clipping in the polygon's best-fit plane (Newell normal), over a linked ring of corners with
-// only the non-convex corners tested for lying inside an ear (the others cannot: Meisters' two ears
-// theorem, as in Eberly's "Triangulation by ear clipping"). A full turn of the ring without an ear
+// only the non-convex corners tested for lying inside an ear (the others cannot: see Eberly,
+// "Triangulation by ear clipping"), found through a grid. A full turn of the ring without an ear
 // (a self-intersecting or degenerate polygon) clips the current corner anyway, so the loop always
 // ends. Returns false when the budget of containment tests runs out.
 bool triangulate(const std::vector<Vec3>& p, std::vector<std::array<int, 3>>& out, uint64_t& budget) {
@@ -216,33 +216,52 @@ bool triangulate(const std::vector<Vec3>& p, std::vector<std::array<int, 3>>& ou
   std::vector<int> prev(count), next(count);
   for (int i = 0; i < n; ++i) prev[size_t(i)] = (i + n - 1) % n, next[size_t(i)] = (i + 1) % n;
   std::vector<char> concave(count), removed(count, 0);
-  std::vector<int> candidates;  // corners that were concave when last looked at (stale entries skipped)
+  for (int i = 0; i < n; ++i) concave[size_t(i)] = cross(prev[size_t(i)], i, next[size_t(i)]) <= 0;
+  // The concave corners in a uniform grid over the polygon's bounds (about one per cell), so that
+  // an ear test looks only at the cells its triangle's bounds overlap.
+  glm::dvec2 lo(q[0]), hi(q[0]);
+  for (const glm::dvec2& x : q) lo = glm::min(lo, x), hi = glm::max(hi, x);
+  size_t concave_count = 0;
+  for (char c : concave) concave_count += size_t(c);
+  const int g = int(std::clamp(std::ceil(std::sqrt(double(concave_count))), 1.0, 1024.0));
+  const glm::dvec2 extent = glm::max(hi - lo, glm::dvec2(1e-300));
+  auto cell = [&](double x, int axis) {
+    const double t = (x - lo[axis]) / extent[axis] * g;
+    return t >= g ? g - 1 : t <= 0 ? 0 : int(t);  // NaN-safe: comparisons first
+  };
+  std::vector<std::vector<int>> grid(size_t(g) * size_t(g));
+  auto insert = [&](int i) {
+    grid[size_t(cell(q[size_t(i)].y, 1)) * size_t(g) + size_t(cell(q[size_t(i)].x, 0))].push_back(i);
+  };
+  for (int i = 0; i < n; ++i)
+    if (concave[size_t(i)]) insert(i);
   auto update = [&](int i) {
     const bool c = cross(prev[size_t(i)], i, next[size_t(i)]) <= 0;
-    if (c && !concave[size_t(i)]) candidates.push_back(i);
+    if (c && !concave[size_t(i)]) insert(i);
     concave[size_t(i)] = c;
   };
-  for (int i = 0; i < n; ++i) {
-    concave[size_t(i)] = cross(prev[size_t(i)], i, next[size_t(i)]) <= 0;
-    if (concave[size_t(i)]) candidates.push_back(i);
-  }
   auto is_ear = [&](int a, int b, int c) {
     if (concave[size_t(b)]) return false;
-    size_t live = 0;
-    for (size_t j = 0; j < candidates.size(); ++j) {
-      const int k = candidates[j];
-      if (removed[size_t(k)] || !concave[size_t(k)]) continue;
-      candidates[live++] = k;  // compacts the list as it goes
-      if (k == a || k == c) continue;
-      if (budget == 0) return false;
-      --budget;
-      if (cross(a, b, k) >= 0 && cross(b, c, k) >= 0 && cross(c, a, k) >= 0) {
-        for (size_t r = j + 1; r < candidates.size(); ++r) candidates[live++] = candidates[r];
-        candidates.resize(live);
-        return false;
+    const glm::dvec2 tlo = glm::min(q[size_t(a)], glm::min(q[size_t(b)], q[size_t(c)]));
+    const glm::dvec2 thi = glm::max(q[size_t(a)], glm::max(q[size_t(b)], q[size_t(c)]));
+    const int x0 = cell(tlo.x, 0), x1 = cell(thi.x, 0), y0 = cell(tlo.y, 1), y1 = cell(thi.y, 1);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        std::vector<int>& list = grid[size_t(y) * size_t(g) + size_t(x)];
+        for (size_t j = 0; j < list.size();) {
+          const int k = list[j];
+          if (removed[size_t(k)] || !concave[size_t(k)]) {  // stale: drop it
+            list[j] = list.back();
+            list.pop_back();
+            continue;
+          }
+          ++j;
+          if (k == a || k == c) continue;
+          if (budget == 0) return false;
+          --budget;
+          if (cross(a, b, k) >= 0 && cross(b, c, k) >= 0 && cross(c, a, k) >= 0) return false;
+        }
       }
-    }
-    candidates.resize(live);
     return true;
   };
   int remaining = n, cur = 0, stall = 0;
