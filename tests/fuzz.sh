@@ -24,7 +24,10 @@ if [[ ! -f "$fuzz/CMakeCache.txt" ]]; then
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
     -DNYTR_BUILD_FUZZERS=ON -DNYTR_CPU=portable -DNYTR_BUILD_TESTS=OFF -DNYTR_BUILD_BENCHMARKS=OFF >/dev/null
 fi
-cmake --build "$fuzz" --target nytr_fuzzers -j "$(nproc)"
+# nytr_fuzzers (cmake/NytrFuzz.cmake) and any other target named *_fuzz.
+mapfile -t extra < <(cmake --build "$fuzz" --target help 2>/dev/null | grep -oE '^[A-Za-z0-9_]+_fuzz(:|$)' | tr -d ':' |
+  sort -u)
+cmake --build "$fuzz" --target nytr_fuzzers "${extra[@]}" -j "$(nproc)"
 
 targets=()
 if [[ -n "${NYTR_FUZZ_TARGETS:-}" ]]; then
@@ -37,10 +40,18 @@ seconds="${NYTR_FUZZ_SECONDS:-$(( ${NYTR_FUZZ_BUDGET:-150} / ${#targets[@]} ))}"
 (( seconds >= 5 )) || seconds=5
 
 mkdir -p "$fuzz/findings" "$fuzz/logs"
+# Seeds: tests/fuzz/corpus/<target>/, else a fuzz_corpus/ folder beside the target's source.
+seeds_of() {
+  local t="$1" src
+  if [[ -d "$root/tests/fuzz/corpus/$t" ]]; then echo "$root/tests/fuzz/corpus/$t"; return; fi
+  src="$(find "$root/formats" "$root/modules" "$root/tools" -name "$t.cpp" -print -quit 2>/dev/null)"
+  [[ -n "$src" && -d "$(dirname "$src")/fuzz_corpus" ]] && echo "$(dirname "$src")/fuzz_corpus"
+}
 run_one() {
-  local t="$1" seeds="$root/tests/fuzz/corpus/$1" work="$fuzz/corpus/$1"
+  local t="$1" seeds work="$fuzz/corpus/$1"
+  seeds="$(seeds_of "$t")"
   mkdir -p "$work"
-  [[ -d "$seeds" ]] || { echo "fuzz: $t has no seed corpus (tests/fuzz/corpus/$t)" >&2; return 1; }
+  [[ -n "$seeds" ]] || { echo "fuzz: $t has no seed corpus (tests/fuzz/corpus/$t)" >&2; return 1; }
   # New inputs go to the first folder (the build's), never into the committed seeds.
   ( cd "$fuzz/findings" && "$fuzz/bin/$t" -max_total_time="$seconds" -print_final_stats=1 -timeout=20 \
       -rss_limit_mb=2560 -artifact_prefix="$fuzz/findings/$t-" "$work" "$seeds" ) \

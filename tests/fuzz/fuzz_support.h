@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -20,13 +21,19 @@ inline void write_file(const std::string& path, const void* data, size_t size) {
 }
 inline void write_file(const std::string& path, std::string_view text) { write_file(path, text.data(), text.size()); }
 
-// The process's folder, with a trailing '/'.
+// The process's folder, with a trailing '/'. Removed at exit through a plain buffer: the atexit
+// handler runs after function-local statics made later are gone.
 inline const std::string& folder() {
+  static char removed_at_exit[4096];
   static const std::string dir = [] {
     const char* tmp = std::getenv("TMPDIR");
     std::string templ = std::string(tmp && *tmp ? tmp : "/tmp") + "/nytr-fuzz-XXXXXX";
-    if (!mkdtemp(templ.data())) std::abort();
-    std::atexit([] { std::filesystem::remove_all(folder()); });
+    if (templ.size() >= sizeof removed_at_exit || !mkdtemp(templ.data())) std::abort();
+    std::memcpy(removed_at_exit, templ.c_str(), templ.size() + 1);
+    std::atexit([] {
+      std::error_code ec;
+      std::filesystem::remove_all(removed_at_exit, ec);
+    });
     return templ + "/";
   }();
   return dir;
