@@ -20,6 +20,7 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "core/file.h"
+#include "core/json.h"
 #include "core/mapped_file.h"
 #include "core/tool.h"
 
@@ -105,8 +106,8 @@ std::string vec_str(const float* v) {
 std::string check_shade_tree(const std::string& text) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
+    j = parse_json(text, "tree");  // nesting and number range limited (core/json.h)
+  } catch (const InputError& e) {
     return std::string("not valid JSON: ") + e.what();
   }
   if (!j.is_object()) return "expected a JSON object {\"nodes\": {...}, \"output\": \"name\"}";
@@ -364,9 +365,13 @@ void GeometryFile::validate() {
     v.fail(found[kProvenance]->offset, "provenance",
            "source hash '" + source_hash_ + "' is not 16 lower-case hex digits");
   {
-    nlohmann::json settings = nlohmann::json::parse(settings_json_, nullptr, false);
-    if (settings.is_discarded() || !settings.is_object())
-      v.fail(found[kProvenance]->offset, "provenance", "build settings are not a JSON object");
+    nlohmann::json settings;
+    try {
+      settings = parse_json(settings_json_, "settings");
+    } catch (const InputError&) {
+      settings = nullptr;
+    }
+    if (!settings.is_object()) v.fail(found[kProvenance]->offset, "provenance", "build settings are not a JSON object");
   }
 }
 

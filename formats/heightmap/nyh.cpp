@@ -19,6 +19,7 @@
 #include "common/binary.h"
 #include "core/error.h"
 #include "core/file.h"
+#include "core/json.h"
 #include "core/mapped_file.h"
 #include "core/tool.h"
 
@@ -364,6 +365,8 @@ void HeightmapFile::validate() {
   geo_.origin_y = g[4];
   geo_.step_x = g[5];
   geo_.step_y = g[6];
+  if (std::string problem = georeference_problem(geo_, height_min_, height_max_, width_, height_); !problem.empty())
+    v.fail(g_at, "georeference", problem);
   geo_.pixel_is_point = flags & kFlagPixelIsPoint;
   geo_.geographic = flags & kFlagGeographic;
   geo_.crs_wkt = v.strings(*found[kCrs])[0];
@@ -377,9 +380,38 @@ void HeightmapFile::validate() {
   if (!source_hash_.empty() && !is_hex16(source_hash_))
     v.fail(found[kProvenance]->offset, "provenance",
            "source hash '" + source_hash_ + "' is not 16 lower-case hex digits");
-  nlohmann::json settings = nlohmann::json::parse(settings_json_, nullptr, false);
-  if (settings.is_discarded() || !settings.is_object())
-    v.fail(found[kProvenance]->offset, "provenance", "build settings are not a JSON object");
+  nlohmann::json settings;
+  try {
+    settings = parse_json(settings_json_, "settings");  // nesting and number range limited
+  } catch (const InputError&) {
+    settings = nullptr;
+  }
+  if (!settings.is_object()) v.fail(found[kProvenance]->offset, "provenance", "build settings are not a JSON object");
+}
+
+std::string georeference_problem(const Georeference& g, double height_min, double height_max, uint32_t width,
+                                 uint32_t height) {
+  auto outside = [](const char* name, double v, double lo, double hi) -> std::string {
+    if (std::isfinite(v) && v >= lo && v <= hi) return {};
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s %.17g is outside [%g, %g]", name, v, lo, hi);
+    return buf;
+  };
+  for (std::string p :
+       {outside("spacing_x_m", g.spacing_x_m, kMinSpacing, kMaxSpacing),
+        outside("spacing_y_m", g.spacing_y_m, kMinSpacing, kMaxSpacing),
+        outside("exaggeration", g.exaggeration, kMinExaggeration, kMaxExaggeration),
+        outside("lowest height", height_min, -kMaxAbsHeight, kMaxAbsHeight),
+        outside("highest height", height_max, -kMaxAbsHeight, kMaxAbsHeight),
+        outside("grid width x spacing_x_m", double(width) * g.spacing_x_m, 0, kMaxExtent),
+        outside("grid height x spacing_y_m", double(height) * g.spacing_y_m, 0, kMaxExtent),
+        outside("|height| x exaggeration", std::max(std::fabs(height_min), std::fabs(height_max)) * g.exaggeration, 0,
+                kMaxExtent)})
+    if (!p.empty()) return p + " (a .nyh keeps its values usable as float32 by the intersector)";
+  if (!std::isfinite(g.origin_x) || !std::isfinite(g.origin_y) || !(g.step_x > 0) || !(g.step_y > 0) ||
+      !std::isfinite(g.step_x) || !std::isfinite(g.step_y))
+    return "origin and steps must be finite, the steps positive";
+  return {};
 }
 
 namespace {
@@ -436,6 +468,10 @@ uint64_t emit_heightmap(const HeightmapData& d, const Emit& emit) {
         pyramid[2 * node + 1] = hi;
       });
   const Georeference& g = d.geo;
+  if (std::string problem = georeference_problem(g, pyramid[2 * levels.back().offset],
+                                                 pyramid[2 * levels.back().offset + 1], d.width, d.height);
+      !problem.empty())
+    bad_data(problem);
   const double georef[kGeorefCount] = {g.spacing_x_m,
                                        g.spacing_y_m,
                                        g.exaggeration,

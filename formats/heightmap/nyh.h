@@ -53,6 +53,20 @@ struct Georeference {
   std::string crs_wkt;                      // may be empty (no CRS)
 };
 
+// Ranges a writer and reader accept (SPEC.md "Limits"): every value is used as float32 by the
+// intersector, whose arithmetic (quantised tile ranges, squared distances) must stay finite and
+// exact enough; the ranges hold any terrain with a wide margin.
+inline constexpr double kMinSpacing = 1e-6, kMaxSpacing = 1e9;            // metres between samples
+inline constexpr double kMinExaggeration = 1e-6, kMaxExaggeration = 1e6;  // vertical exaggeration
+inline constexpr double kMaxAbsHeight = 1e9;                              // |height| in metres
+inline constexpr double kMaxExtent = 1e15;  // metres: grid width x spacing, |height| x exaggeration
+
+// Empty when `g` and the height range [height_min, height_max] of a width x height grid are within
+// the limits above, otherwise what is wrong (naming the value, e.g. "exaggeration 1e-50 is outside
+// [1e-06, 1e+06]").
+std::string georeference_problem(const Georeference& g, double height_min, double height_max, uint32_t width,
+                                 uint32_t height);
+
 // What a builder fills and write_heightmap writes.
 struct HeightmapData {
   uint32_t width = 0, height = 0;

@@ -328,3 +328,41 @@ TEST(Nyh, MissingFileDirectoryAndRandomMutationsNeverCrash) {
   }
   EXPECT_LT(accepted, 4000);
 }
+
+// Issue 16, class 1: values that do not survive float32 or the intersector's arithmetic are refused
+// by the writer (RuntimeError: a builder bug) and by the reader (InputError naming the byte).
+TEST(Nyh, GeoreferenceLimitsOfFloat32) {
+  EXPECT_EQ(georeference_problem(sample_data().geo, -5, 5, 7, 5), "");
+  auto with = [](auto change) {
+    HeightmapData d = sample_data();
+    change(d);
+    return d;
+  };
+  const std::vector<HeightmapData> bad = {
+      with([](HeightmapData& d) { d.geo.spacing_x_m = 5e-324; }),
+      with([](HeightmapData& d) { d.geo.spacing_y_m = 1e10; }),
+      with([](HeightmapData& d) { d.geo.exaggeration = 1e-50; }),
+      with([](HeightmapData& d) { d.geo.exaggeration = 1e38; }),
+      with([](HeightmapData& d) { d.heights[5] = 3e38f; }),
+      with([](HeightmapData& d) { d.heights[5] = -2e9f; }),
+  };
+  for (const HeightmapData& d : bad) {
+    EXPECT_THROW(encode_heightmap(d), RuntimeError);
+  }
+  std::string e;
+  try {
+    encode_heightmap(bad[2]);
+  } catch (const RuntimeError& x) {
+    e = x.what();
+  }
+  EXPECT_NE(e.find("exaggeration 1e-50 is outside [1e-06, 1e+06]"), std::string::npos) << e;
+  // A hand-edited file: spacing_x_m 5e-324 at the start of the georeference section.
+  const std::vector<uint8_t> good = encode_heightmap(sample_data());
+  Located g = locate(good, "georeference");
+  std::vector<uint8_t> b = good;
+  poke<double>(b, g.offset, 5e-324);
+  expect_refused(b, "byte " + std::to_string(g.offset) + " (section georeference)", "spacing_x_m");
+  b = good;
+  poke<double>(b, g.offset + 16, 1e38);
+  expect_refused(b, "(section georeference)", "exaggeration");
+}

@@ -165,3 +165,215 @@ TEST(Parallel, EveryIndexOnceWhateverTheThreads) {
     }
   }
 }
+
+// ---- hostile input (issue 16) ----------------------------------------------------------------------
+
+#include <limits.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "core/json.h"
+
+namespace {
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+fs::path scratch(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("nytr_core_hostile_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+}  // namespace
+
+TEST(Json, NestingNumbersAndSyntaxNameTheLineAndColumn) {
+  EXPECT_EQ(parse_json(R"({"a": [1, 2, {"b": null}]})", "f.json")["a"][1], 2);
+  std::string deep = "{\"x\":\n" + std::string(300, '[') + std::string(300, ']') + "}";
+  EXPECT_EQ(error_of([&] { parse_json(deep, "f.json"); }),
+            "f.json:line 2, column 256: JSON nested deeper than 256 arrays and objects");
+  // Exactly the limit passes; brackets inside strings do not count.
+  parse_json(std::string(256, '[') + std::string(256, ']'), "f.json");
+  parse_json("[\"" + std::string(1000, '[') + "\\\"\"]", "f.json");
+  EXPECT_EQ(error_of([&] {
+              parse_json(std::string(100000, '[') + std::string(100000, ']'), "f");
+            }).rfind("f:line 1, column 257: ", 0),
+            0u);
+  std::string e = error_of([] { parse_json("{\n  \"spp\": 1e400}", "s.json"); });
+  EXPECT_EQ(e.rfind("s.json:line 2, column 10: number out of range", 0), 0u) << e;
+  e = error_of([] { parse_json("{\"a\": [1, 2", "s.json"); });
+  EXPECT_EQ(e.rfind("s.json:line 1, column ", 0), 0u) << e;
+  EXPECT_NE(e.find("invalid JSON"), std::string::npos) << e;
+  EXPECT_EQ(text_position("ab\ncd", 4), "line 2, column 2");
+  EXPECT_EQ(text_position("ab", 99), "line 1, column 3");
+}
+
+TEST(Files, InputsMustBeRegularFilesWithinTheirCap) {
+  fs::path d = scratch("inputs");
+  std::string f = (d / "a.txt").string(), fifo = (d / "p").string();
+  std::ofstream(f) << "0123456789";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(check_input_file(f), 10u);
+  EXPECT_EQ(read_file_text(f, 10), "0123456789");
+  EXPECT_EQ(error_of([&] { read_file_text(f, 9); }),
+            f + ": is 10 bytes, more than the limit of 9 bytes for this kind of file");
+  EXPECT_EQ(error_of([&] { read_file_bytes(fifo); }), fifo + ": is a FIFO (named pipe), not a regular file");
+  EXPECT_EQ(error_of([&] { read_file_bytes(d.string()); }), d.string() + ": is a directory, not a regular file");
+  EXPECT_EQ(error_of([] { read_file_bytes("/dev/zero"); }), "/dev/zero: is a character device, not a regular file");
+  EXPECT_EQ(error_of([&] { MappedFile::map(fifo); }), fifo + ": is a FIFO (named pipe), not a regular file");
+  EXPECT_NE(error_of([&] { read_file_bytes((d / "missing").string()); }).find("No such file"), std::string::npos);
+  // A /proc file reports size 0 but has content: read to the end.
+  EXPECT_FALSE(read_file_text("/proc/self/status").empty());
+  fs::remove_all(d);
+}
+
+TEST(Files, OutputThatIsAnInputIsRefused) {
+  fs::path d = scratch("same");
+  std::string in = (d / "in.tif").string(), hard = (d / "hard.tif").string(), sym = (d / "sym.tif").string();
+  std::ofstream(in) << "dem";
+  fs::create_hard_link(in, hard);
+  fs::create_symlink("in.tif", sym);
+  EXPECT_EQ(
+      error_of([&] {
+        check_output_not_input(in, {"", in});
+      }),
+      "output '" + in + "' is the input '" + in + "': writing it would destroy the input; choose another output name");
+  EXPECT_NE(error_of([&] { check_output_not_input(hard, {in}); }).find("(the same file through a link)"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { check_output_not_input(sym, {in}); }).find("through a link"), std::string::npos);
+  EXPECT_NE(error_of([&] { check_output_not_input(in, {sym}); }).find("through a link"), std::string::npos);
+  EXPECT_EQ(error_of([&] { check_output_not_input((d / "new.nyh").string(), {in}); }), "");
+  EXPECT_EQ(error_of([&] { check_output_not_input(in, {(d / "other").string()}); }), "");
+  try {
+    check_output_not_input(in, {in});
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::usage);
+  }
+  EXPECT_EQ(error_of([] { check_output_extension("a/b.EXR", {"exr"}); }), "");
+  EXPECT_EQ(error_of([] {
+              check_output_extension("b.png", {"exr", "tif"}, "--geotiff");
+            }),
+            "--geotiff 'b.png': the output must be a .exr or .tif file");
+  fs::remove_all(d);
+}
+
+TEST(AtomicOutput, TemporaryNamesStayWithinNameMax) {
+  fs::path d = scratch("names");
+  for (size_t n : {5u, 100u, 249u, 255u}) {
+    std::string name = std::string(n - 4, 'x') + ".exr";
+    AtomicOutput out((d / name).string());
+    EXPECT_LE(fs::path(out.temp_path()).filename().string().size(), size_t(NAME_MAX));
+    EXPECT_EQ(fs::path(out.temp_path()).extension(), ".exr");
+    std::ofstream(out.temp_path()) << "x";
+    out.commit();
+    EXPECT_TRUE(fs::exists(d / name));
+  }
+  // Multi-byte UTF-8 is not cut inside a character.
+  std::string utf8;
+  for (int i = 0; i < 125; ++i) utf8 += "\xc3\xa9";  // é
+  AtomicOutput u((d / (utf8 + ".exr")).string());
+  std::string t = fs::path(u.temp_path()).filename().string();
+  EXPECT_LE(t.size(), size_t(NAME_MAX));
+  size_t stem_end = t.size() - 4;
+  EXPECT_NE(static_cast<unsigned char>(t[stem_end - 1]), 0xc3u) << t;
+  EXPECT_THROW(AtomicOutput((d / (std::string(256, 'y'))).string()), OutputError);
+  fs::remove_all(d);
+}
+
+TEST(AtomicOutput, LeftoversOfDeadProcessesAreRemoved) {
+  fs::path d = scratch("stale");
+  std::string mine;
+  {
+    AtomicOutput out((d / "o.exr").string());
+    mine = fs::path(out.temp_path()).filename().string();
+    // The same name with the PID of a process that has ended.
+    pid_t child = fork();
+    if (child == 0) _exit(0);
+    waitpid(child, nullptr, 0);
+    std::string dead = mine;
+    std::string pid = std::to_string(getpid());
+    dead.replace(dead.find("-" + pid + "-"), pid.size() + 2, "-" + std::to_string(child) + "-");
+    std::ofstream(d / dead) << "left by a crash";
+    std::ofstream(d / ".nytr-other-host-1-0-o.exr") << "not ours to judge";
+    EXPECT_EQ(remove_stale_temporaries(d.string()), 1);
+    EXPECT_FALSE(fs::exists(d / dead));
+    EXPECT_TRUE(fs::exists(out.temp_path()));  // a live process's temporary stays
+    EXPECT_TRUE(fs::exists(d / ".nytr-other-host-1-0-o.exr"));
+  }
+  EXPECT_FALSE(fs::exists(d / mine));
+  fs::remove_all(d);
+}
+
+TEST(AtomicOutput, SignalRemovesTemporariesAndInterruptStopsCommit) {
+  fs::path d = scratch("signal");
+  {
+    AtomicOutput a((d / "a.exr").string());
+    AtomicOutput b((d / "b.exr").string());
+    remove_temporaries_now();
+    EXPECT_FALSE(fs::exists(a.temp_path()));
+    EXPECT_FALSE(fs::exists(b.temp_path()));
+  }
+  {
+    AtomicOutput out((d / "c.exr").string());
+    std::ofstream(out.temp_path()) << "x";
+    note_interrupt_signal();  // SIGTERM during the final write
+    EXPECT_THROW(out.commit(), RuntimeError);
+    EXPECT_FALSE(fs::exists(out.temp_path()));
+    EXPECT_FALSE(fs::exists(d / "c.exr"));
+  }
+  {
+    AtomicOutput after((d / "d.exr").string());  // created after the signal: completes
+    after.commit();
+    EXPECT_TRUE(fs::exists(d / "d.exr"));
+  }
+  // The handler of install_signal_cleanup, in a child: SIGTERM removes its temporary and kills it.
+  pid_t child = fork();
+  if (child == 0) {
+    install_signal_cleanup();
+    AtomicOutput out((d / "e.exr").string());
+    raise(SIGTERM);
+    _exit(0);  // not reached
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM);
+  for (const auto& e : fs::directory_iterator(d))
+    EXPECT_EQ(e.path().filename().string(), "d.exr") << "left behind: " << e.path();
+  fs::remove_all(d);
+}
+
+TEST(Tool, SizesAndNumbersParseWithoutOverflow) {
+  int w = 0, h = 0;
+  parse_size_option("640x480", "--size", 65536, &w, &h);
+  EXPECT_EQ(w, 640);
+  EXPECT_EQ(h, 480);
+  parse_size_option("65536x1", "--size", 65536, &w, &h);
+  EXPECT_EQ(w, 65536);
+  for (const char* bad : {"4294967328x32", "32x4294967328", "99999999999999999999x1", "0x8", "8x0", "-8x8", "8x8x", "8",
+                          "x8", "65537x1", " 8x8", "8x+8", "8 x8", ""})
+    EXPECT_THROW(parse_size_option(bad, "--size", 65536, &w, &h), UsageError) << bad;
+  EXPECT_EQ(parse_float_list("1,-2.5,3e2", "--camera-pos", 3), (std::vector<float>{1.f, -2.5f, 300.f}));
+  for (const char* bad : {"1e39,0,0", "nan,0,0", "inf,0,0", "1,2", "1,2,3,4", "1,,3", " 1,2,3", "1,2,3x", ""})
+    EXPECT_THROW(parse_float_list(bad, "--camera-pos", 3), UsageError) << bad;
+}
+
+TEST(Tool, ThreadsAreBounded) {
+  auto run = [](std::vector<std::string> args) {
+    CLI::App app;
+    CommonOptions o;
+    add_common_options(app, o);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    return run_tool("t", app, int(argv.size()), argv.data(), o, [] { return 0; });
+  };
+  EXPECT_EQ(run({"t", "--threads", "1024"}), 0);
+  EXPECT_EQ(run({"t", "--threads", "1025"}), 2);
+  EXPECT_EQ(run({"t", "--threads", "100000"}), 2);
+  EXPECT_EQ(run({"t", "--threads", "-1"}), 2);
+}

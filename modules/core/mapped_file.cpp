@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "core/file.h"
 
 namespace nytr {
 
@@ -20,14 +21,9 @@ constexpr size_t kAlignment = 64;
 
 MappedFile MappedFile::map(const std::string& path) {
   MappedFile f;
-  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw InputError(path, "", std::string("cannot open: ") + std::strerror(errno));
-  struct stat st {};
-  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    throw InputError(path, "", "not a regular file");
-  }
-  f.size_ = size_t(st.st_size);
+  uint64_t size = 0;
+  int fd = open_input_file(path, kMaxInputBytes, &size);  // a regular file: no FIFO, device or directory
+  f.size_ = size_t(size);
   if (f.size_ > 0) {
     void* m = mmap(nullptr, f.size_, PROT_READ, MAP_PRIVATE, fd, 0);
     if (m == MAP_FAILED) {

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/file.h"
+#include "core/json.h"
 #include "core/parallel.h"
 #include "core/tool.h"
 #include "effector/through_specular.h"
@@ -98,16 +99,45 @@ std::vector<int> frame_groups(const world::World& w, const film::EffectFrame& f)
   return out;
 }
 
+// A frame holds finite values (depth may be +inf where nothing was hit); a NaN or an infinity of a
+// hand-edited or corrupted frame is refused before it reaches the effected image.
+void check_frame_values(const film::EffectFrame& frame, const std::string& frame_path) {
+  auto bad_half = [](uint16_t h) { return (h & 0x7c00u) == 0x7c00u; };
+  auto where = [&](size_t i) {
+    return "pixel (" + std::to_string(i % size_t(frame.width)) + ", " + std::to_string(i / size_t(frame.width)) + ")";
+  };
+  const size_t G = frame.light_groups.size();
+  for (size_t i = 0; i < frame.pixels.size(); ++i) {
+    const film::EffectPixel& p = frame.pixels[i];
+    for (float v : {p.rgb[0], p.rgb[1], p.rgb[2], p.alpha})
+      if (!std::isfinite(v)) throw InputError(frame_path, where(i), "R G B A are not finite");
+    for (float v : {p.P[0], p.P[1], p.P[2]})
+      if (!std::isfinite(v)) throw InputError(frame_path, where(i), "P is not finite");
+    if (std::isnan(p.depth)) throw InputError(frame_path, where(i), "depth.Z is NaN");
+    for (uint16_t h : p.N)
+      if ((h & 0x7c00u) == 0x7c00u) throw InputError(frame_path, where(i), "N is not finite");
+    for (uint16_t h : p.emission)
+      if (bad_half(h)) throw InputError(frame_path, where(i), "emission is not finite");
+    for (const auto& layer : p.fx)
+      for (uint16_t h : layer)
+        if (bad_half(h)) throw InputError(frame_path, where(i), "an fx.* layer is not finite");
+    for (size_t k = 0; k < 3 * G && i * 3 * G + k < frame.groups.size(); ++k)
+      if (bad_half(frame.groups[i * 3 * G + k]))
+        throw InputError(frame_path, where(i), "a light.* group is not finite");
+  }
+}
+
 void check_frame(const EffectScene& scene, const film::EffectFrame& frame, const std::string& frame_path) {
+  check_frame_values(frame, frame_path);
   const world::World& w = *scene.world;
   auto attr = frame.attributes.find("nytr/scene_json");
   if (attr == frame.attributes.end())
     throw InputError(frame_path, "header", "not a nytr-render frame (no nytr/scene_json attribute)");
   nlohmann::json doc;
   try {
-    doc = nlohmann::json::parse(attr->second);
-  } catch (const nlohmann::json::exception&) {
-    throw InputError(frame_path, "header nytr/scene_json", "not valid JSON");
+    doc = parse_json(attr->second, frame_path + ":header nytr/scene_json");
+  } catch (const InputError& e) {
+    throw InputError(frame_path, "header nytr/scene_json", std::string("not valid JSON (") + e.what() + ")");
   }
   nlohmann::json a = physical_identity(doc), b = physical_identity(w.desc.document);
   if (a != b) {

@@ -115,6 +115,15 @@ bool EffectProgram::screen_space() const {
   return false;
 }
 
+namespace {
+// What an effect node hands on is light: a NaN, an infinity or a negative channel (a texture of -10
+// into multiply, screen of 1e38 values) becomes 0, so the effected image stays finite and >= 0.
+Color as_light(const Color& c) {
+  auto f = [](float v) { return std::isfinite(v) && v > 0.f ? v : 0.f; };
+  return Color(f(c.x), f(c.y), f(c.z));
+}
+}  // namespace
+
 Color EffectProgram::evaluate(const LightBreakdown* light, const EffectPoint& pt) const {
   if (nodes.empty()) return light[0].total();
   pbs::TextureProgram::Registers regs;
@@ -141,7 +150,7 @@ Color EffectProgram::evaluate(const LightBreakdown* light, const EffectPoint& pt
         break;
       case EffectType::rim:
         // Additive: the rim light comes on top of the whole input.
-        result[i] = in + rim_light(pt.sp.N, pt.wo, color(n.color, pt.sp), n.a, n.b);
+        result[i] = as_light(in + rim_light(pt.sp.N, pt.wo, color(n.color, pt.sp), n.a, n.b));
         continue;
       case EffectType::tint:
         e = tint(p, color(n.color, pt.sp), n.a);
@@ -162,7 +171,7 @@ Color EffectProgram::evaluate(const LightBreakdown* light, const EffectPoint& pt
         e = mix(p, color(n.color, pt.sp), halftone_ink(pt.film, darkness(p, n.range), n.a, n.b));
         break;
     }
-    result[i] = in - p + e;
+    result[i] = as_light(in - p + e);
   }
   return result[nodes.size() - 1];
 }

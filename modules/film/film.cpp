@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <set>
@@ -131,26 +132,35 @@ inline void add3(double* d, const Vec3& v) {
   d[1] += double(v.y);
   d[2] += double(v.z);
 }
+// Light: a NaN, an infinity or a negative value (a hostile texture through multiply, screen of
+// huge values) adds nothing, so every light channel stays finite and >= 0 (issue 16, class 11).
+inline double light(float v) { return std::isfinite(v) && v > 0.f ? double(v) : 0.0; }
+inline void add_light3(double* d, const Vec3& v) {
+  d[0] += light(v.x);
+  d[1] += light(v.y);
+  d[2] += light(v.z);
+}
 }  // namespace
 
 void Film::add_sample(int x, int y, const SampleRecord& s) {
   size_t i = index(x, y);
   double* d = &sums_[i * stride_];
-  add3(d + slot::L, s.L);
+  add_light3(d + slot::L, s.L);
   d[slot::alpha] += double(s.alpha);
-  add3(d + slot::emission, s.emission);
-  add3(d + slot::direct, s.direct);
-  add3(d + slot::indirect, s.indirect);
+  add_light3(d + slot::emission, s.emission);
+  add_light3(d + slot::direct, s.direct);
+  add_light3(d + slot::indirect, s.indirect);
   if (s.light_groups) {
-    for (size_t g = 0; g < layout_.light_groups.size(); ++g) add3(d + slot::light_groups + 3 * g, s.light_groups[g]);
+    for (size_t g = 0; g < layout_.light_groups.size(); ++g)
+      add_light3(d + slot::light_groups + 3 * g, s.light_groups[g]);
   }
   if (layout_.effect_channels && s.fx) {
     double* f = d + slot::fx_base(layout_);
-    add3(f, s.fx->direct_diffuse);
-    add3(f + 3, s.fx->direct_specular);
-    add3(f + 6, s.fx->indirect_diffuse);
-    add3(f + 9, s.fx->indirect_specular);
-    add3(f + 12, s.fx->unshadowed);
+    add_light3(f, s.fx->direct_diffuse);
+    add_light3(f + 3, s.fx->direct_specular);
+    add_light3(f + 6, s.fx->indirect_diffuse);
+    add_light3(f + 9, s.fx->indirect_specular);
+    add_light3(f + 12, s.fx->unshadowed);
     if (s.hit) add3(f + 15, s.fx->diffuse_albedo);
   }
   counts_[2 * i] += 1;

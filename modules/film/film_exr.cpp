@@ -39,6 +39,7 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "core/file.h"
+#include "core/json.h"
 #include "film/effect_frame.h"
 #include "film/film.h"
 #include "film/film_internal.h"
@@ -47,8 +48,9 @@ namespace nytr::film {
 
 namespace {
 
-constexpr int kCryptoRanks = 6;  // the specification's suggested default: 3 RGBA layers
-constexpr int kBandRows = 64;    // scanlines converted and handed to OpenEXR at a time
+constexpr int kCryptoRanks = 6;                          // the specification's suggested default: 3 RGBA layers
+constexpr int kBandRows = 64;                            // scanlines converted and handed to OpenEXR at a time, at most
+constexpr size_t kBandPixels = size_t(kBandRows) * 256;  // ... and about this many pixels
 
 // OpenEXR compresses and decompresses the line blocks of one call in parallel on its own thread
 // pool (a band of 64 lines is 4 ZIP blocks); size it to the machine once.
@@ -328,11 +330,14 @@ void Film::write_exr(const std::string& path, const std::vector<std::string>& ob
 
   // Part 0's pixels, converted a band of rows at a time; `part` is an OutputFile or an OutputPart.
   auto write_frame_part = [&](auto& part) {
-    std::vector<float> fbuf(nf * size_t(w) * kBandRows);
-    std::vector<uint32_t> ubuf(2 * size_t(w) * kBandRows);
+    // A band holds about kBandPixels pixels, never more rows than the image has: the buffers'
+    // size follows the pixel count, not the width (a 65536 x 1 image needs one row, not 64).
+    const int band_rows = std::clamp(int(kBandPixels / size_t(std::max(w, 1))), 1, std::min(kBandRows, rect_.height()));
+    std::vector<float> fbuf(nf * size_t(w) * size_t(band_rows));
+    std::vector<uint32_t> ubuf(2 * size_t(w) * size_t(band_rows));
     std::vector<float> v(nf);
-    for (int yb = rect_.y0; yb < rect_.y1; yb += kBandRows) {
-      const int rows = std::min(kBandRows, rect_.y1 - yb);
+    for (int yb = rect_.y0; yb < rect_.y1; yb += band_rows) {
+      const int rows = std::min(band_rows, rect_.y1 - yb);
       const size_t plane = size_t(w) * size_t(rows);
       for (int y = yb; y < yb + rows; ++y) {
         for (int x = rect_.x0; x < rect_.x1; ++x) {
@@ -478,8 +483,7 @@ void read_attributes(const Imf::Header& header, std::map<std::string, std::strin
 }  // namespace
 
 ExrImage read_exr(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "no such file");
+  check_input_file(path);  // a regular file: OpenEXR would block on a FIFO
   ExrImage img;
   try {
     use_all_cores_for_exr();
@@ -583,8 +587,7 @@ EffectFrame effect_frame_from_channels(const std::string& path, ExrImage&& img) 
 }  // namespace
 
 EffectFrame read_effect_frame(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "no such file");
+  check_input_file(path);  // a regular file: OpenEXR would block on a FIFO
   try {
     use_all_cores_for_exr();
     std::unique_ptr<Imf::MultiPartInputFile> file;
@@ -616,9 +619,9 @@ EffectFrame read_effect_frame(const std::string& path) {
     const auto* groups = h.findTypedAttribute<Imf::StringAttribute>("nytr/light_groups");
     if (!groups) throw InputError(path, where, "has no nytr/light_groups attribute");
     try {
-      nlohmann::json g = nlohmann::json::parse(groups->value());
+      nlohmann::json g = parse_json(groups->value(), path);
       f.light_groups = g.get<std::vector<std::string>>();
-    } catch (const nlohmann::json::exception&) {
+    } catch (const std::exception&) {  // InputError (syntax, depth) or nlohmann's type_error
       throw InputError(path, where + " attribute nytr/light_groups", "is not a JSON array of names");
     }
     const std::vector<EffectChannel> expected = effect_channels(f.light_groups);

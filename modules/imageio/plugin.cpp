@@ -4,16 +4,87 @@
 #include <OpenImageIO/texture.h>
 #include <cpl_conv.h>
 #include <cpl_error.h>
+#include <fcntl.h>
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <mutex>
 
 #include "imageio/imageio.h"
 
 namespace nytr::imageio {
 namespace {
+
+// Empty when `path` is a regular file; otherwise why it is not read (a FIFO would block
+// OpenImageIO for ever, /dev/zero or a directory never give an image).
+std::string not_regular_file(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return std::strerror(errno);
+  if (S_ISREG(st.st_mode)) return {};
+  if (S_ISDIR(st.st_mode)) return "is a directory, not a regular file";
+  if (S_ISFIFO(st.st_mode)) return "is a FIFO (named pipe), not a regular file";
+  return "is a device or socket, not a regular file";
+}
+
+// Decodes every scanline (or tile) once: a truncated or corrupt file fails here, when the scene is
+// loaded, not as black texels during the render. Memory: one row or tile row.
+bool decodes_completely_noisy(const std::string& path, std::string* error);
+
+// Codec libraries print to stderr themselves (libpng's "libpng error: IDAT: ..." before OpenImageIO
+// sees the error): their text is kept off the terminal while the file is decoded, and the message
+// comes back through `error` instead. OpenImageIO's own unretrieved errors are not printed at exit.
+bool decodes_completely(const std::string& path, std::string* error) {
+  static std::once_flag once;
+  std::call_once(once, [] { OIIO::attribute("oiio:print_uncaught_errors", 0); });
+  static std::mutex stderr_mutex;
+  std::lock_guard<std::mutex> lock(stderr_mutex);
+  std::fflush(stderr);
+  int saved = ::dup(2);
+  int null_fd = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+  if (saved >= 0 && null_fd >= 0) ::dup2(null_fd, 2);
+  bool ok = decodes_completely_noisy(path, error);
+  std::fflush(stderr);
+  if (saved >= 0) {
+    ::dup2(saved, 2);
+    ::close(saved);
+  }
+  if (null_fd >= 0) ::close(null_fd);
+  (void)OIIO::geterror();  // clear the global error, if any
+  return ok;
+}
+
+bool decodes_completely_noisy(const std::string& path, std::string* error) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) {
+    *error = OIIO::geterror();
+    return false;
+  }
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
+    *error = "unusable size";
+    return false;
+  }
+  const int rows = spec.tile_width > 0 ? std::max(spec.tile_height, 1) : 1;
+  std::vector<float> buf(size_t(spec.width) * size_t(spec.nchannels) * size_t(rows) * size_t(std::max(spec.depth, 1)));
+  for (int y = spec.y; y < spec.y + spec.height; y += rows) {
+    const int y1 = std::min(y + rows, spec.y + spec.height);
+    bool ok = spec.tile_width > 0
+                  ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, y, y1, spec.z, spec.z + std::max(spec.depth, 1),
+                                   0, spec.nchannels, OIIO::TypeDesc::FLOAT, buf.data())
+                  : in->read_scanlines(0, 0, y, y1, spec.z, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, buf.data());
+    if (!ok) {
+      *error = "cannot decode row " + std::to_string(y - spec.y) + " (truncated or corrupt): " + in->geterror();
+      return false;
+    }
+  }
+  return true;
+}
 
 bool is_float_type(const OIIO::TypeDesc& t) {
   return t.basetype == OIIO::TypeDesc::FLOAT || t.basetype == OIIO::TypeDesc::HALF ||
@@ -31,6 +102,11 @@ class OiioTextureCache final : public TextureCache {
   ~OiioTextureCache() override { OIIO::TextureSystem::destroy(ts_); }
 
   bool spec(const std::string& path, ImageSpec* out, std::string* error) override {
+    if (std::string why = not_regular_file(path); !why.empty()) {
+      *error = why;
+      return false;
+    }
+    if (!decodes_completely(path, error)) return false;
     OIIO::ImageSpec spec;
     if (!ts_->get_imagespec(OIIO::ustring(path), 0, spec)) {
       *error = ts_->geterror();
@@ -67,6 +143,10 @@ class Plugin final : public Backend {
   std::unique_ptr<TextureCache> texture_cache() const override { return std::make_unique<OiioTextureCache>(); }
 
   bool read(const std::string& path, ImageSpec* out, std::vector<float>* pixels, std::string* error) const override {
+    if (std::string why = not_regular_file(path); !why.empty()) {
+      *error = why;
+      return false;
+    }
     auto in = OIIO::ImageInput::open(path);
     if (!in) {
       *error = OIIO::geterror();

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/json.h"
 #include "core/log.h"
 
 namespace nytr::scene {
@@ -142,8 +143,12 @@ void apply_override(json& doc, const std::string& assignment) {
   auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) throw UsageError("--set expects key.path=value, got '" + assignment + "'");
   std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
-  json value = json::parse(text, nullptr, false);
-  if (value.is_discarded()) value = text;
+  json value;
+  try {
+    value = parse_json(text, "--set " + key);  // nesting and number range limited
+  } catch (const InputError&) {
+    value = text;  // not JSON: the value is the text itself
+  }
   json* node = &doc;
   size_t start = 0;
   while (true) {

@@ -1,10 +1,12 @@
 #include "scene/scene.h"
 
+#include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 #include <regex>
 
 #include "core/error.h"
 #include "core/file.h"
+#include "core/json.h"
 #include "core/log.h"
 #include "scene/params.h"
 
@@ -12,26 +14,7 @@ namespace nytr::scene {
 
 using json = nlohmann::json;
 
-json parse_json_text(const std::string& text, const std::string& file) {
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    // Turn the byte offset into a line and column.
-    size_t line = 1, col = 1;
-    for (size_t i = 0; i < std::min(text.size(), size_t(e.byte > 0 ? e.byte - 1 : 0)); ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        col = 1;
-      } else {
-        ++col;
-      }
-    }
-    std::string what = e.what();
-    auto pos = what.find("parse error");
-    throw InputError(file, "line " + std::to_string(line) + ", column " + std::to_string(col),
-                     "invalid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
-  }
-}
+json parse_json_text(const std::string& text, const std::string& file) { return parse_json(text, file); }
 
 namespace {
 
@@ -193,6 +176,11 @@ SceneDesc parse_scene(json document, const std::string& file, const std::string&
     s.camera.look_at = c.get_vec3("look_at");
     s.camera.up = c.get_vec3("up", Vec3(0, 1, 0));
     if (s.camera.type == "perspective") s.camera.fov = c.get_float("fov", 40.f, 1e-3f, 179.f);
+    // Beyond this, the viewing direction's length and cross products overflow float.
+    constexpr float kMaxCoordinate = 1e18f;
+    for (const auto& [key, v] : {std::pair{"position", s.camera.position}, std::pair{"look_at", s.camera.look_at}})
+      if (!(std::fabs(v.x) <= kMaxCoordinate && std::fabs(v.y) <= kMaxCoordinate && std::fabs(v.z) <= kMaxCoordinate))
+        c.fail(key, "coordinates beyond ±1e18 scene units: too far for float arithmetic");
     Vec3 fwd = s.camera.look_at - s.camera.position;
     if (!(glm::length(fwd) > 0.f)) c.fail("look_at", "look_at equals position");
     if (!(glm::length(glm::cross(fwd, s.camera.up)) > 1e-6f * glm::length(fwd) * glm::length(s.camera.up)))
@@ -257,6 +245,10 @@ SceneDesc parse_scene(json document, const std::string& file, const std::string&
       l.fail("type", "unknown light type '" + d.type + "' (valid: point, spot, directional, environment, sky)");
     }
     l.report_unused();
+    for (const LightDesc& other : s.lights)
+      if (other.name == d.name)
+        l.fail("name", "light name '" + d.name + "' is also the name of " + other.json_path +
+                           " (light groups and channels name lights: names must be unique)");
     s.lights.push_back(std::move(d));
   }
 
@@ -297,13 +289,28 @@ SceneDesc parse_scene(json document, const std::string& file, const std::string&
 
   if (const json* groups = root.get_json("light_groups")) {
     if (!groups->is_object()) root.fail("light_groups", "expected an object: group name -> [light or object names]");
+    // The film holds at most kMaxLightGroups groups, the "default" group of unlisted lights included.
+    if (groups->size() > kMaxLightGroups - 1)
+      root.fail("light_groups", std::to_string(groups->size()) + " light groups; at most " +
+                                    std::to_string(kMaxLightGroups - 1) + " (the film holds " +
+                                    std::to_string(kMaxLightGroups) + " with the default group)");
+    std::map<std::string, std::string> group_of_member;  // every light belongs to exactly one group
     for (auto it = groups->begin(); it != groups->end(); ++it) {
       std::vector<std::string> members;
       const std::string w = "/light_groups/" + it.key();
+      if (it.key().empty() || it.key().find('.') != std::string::npos)
+        throw InputError(file, w, "light-group name '" + it.key() + "' must be non-empty and contain no '.'");
       if (!it.value().is_array()) throw InputError(file, w, "expected an array of light or object names");
-      for (const json& m : it.value()) {
-        if (!m.is_string()) throw InputError(file, w, "expected names (strings)");
-        members.push_back(m.get<std::string>());
+      for (size_t i = 0; i < it.value().size(); ++i) {
+        const json& m = it.value()[i];
+        if (!m.is_string()) throw InputError(file, w + "/" + std::to_string(i), "expected names (strings)");
+        std::string name = m.get<std::string>();
+        auto [prev, fresh] = group_of_member.emplace(name, it.key());
+        if (!fresh)
+          throw InputError(file, w + "/" + std::to_string(i),
+                           "'" + name + "' is already in light group '" + prev->second +
+                               "'; every light belongs to exactly one group");
+        members.push_back(std::move(name));
       }
       s.light_groups.emplace_back(it.key(), std::move(members));
     }
@@ -314,7 +321,7 @@ SceneDesc parse_scene(json document, const std::string& file, const std::string&
 }
 
 SceneDesc load_scene(const std::string& path, const std::vector<std::string>& overrides) {
-  json doc = parse_json_text(read_file_text(path), path);
+  json doc = read_json_file(path);
   if (!doc.is_object()) throw InputError(path, "/", "a scene file must be a JSON object");
   for (const std::string& o : overrides) apply_override(doc, o);
   return parse_scene(std::move(doc), path, parent_directory(path));

@@ -86,11 +86,16 @@ struct SceneDesc {
   nlohmann::json document;                                                     // the JSON as read, after overrides
 };
 
+// Most light groups a film holds (the default group of lights no group lists included); the frame
+// reader refuses more (film.cpp).
+inline constexpr size_t kMaxLightGroups = 4096;
+
 // Parses a scene document. `file` names it in messages, `base_dir` resolves relative paths.
 SceneDesc parse_scene(nlohmann::json document, const std::string& file, const std::string& base_dir);
 // Reads and parses a scene file, applying --set overrides first.
 SceneDesc load_scene(const std::string& path, const std::vector<std::string>& overrides);
-// Parses JSON text with a line/column message on a syntax error.
+// Parses JSON text with a line/column message on a syntax error, too deep nesting or a number out of
+// range (core/json.h parse_json).
 nlohmann::json parse_json_text(const std::string& text, const std::string& file);
 
 }  // namespace nytr::scene

@@ -1,5 +1,6 @@
 #include "world/world.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <glm/gtc/matrix_transform.hpp>
@@ -483,6 +484,19 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
       w.lights.add(l);
     }
   }
+  // A member that names nothing is a typo that would silently move its light to "default".
+  for (const auto& [group, members] : d.light_groups)
+    for (size_t m = 0; m < members.size(); ++m) {
+      bool known = std::find(w.light_names.begin(), w.light_names.end(), members[m]) != w.light_names.end() ||
+                   std::find(w.object_names.begin(), w.object_names.end(), members[m]) != w.object_names.end() ||
+                   std::any_of(d.objects.begin(), d.objects.end(),
+                               [&](const scene::ObjectDesc& o) { return o.name == members[m]; }) ||
+                   std::any_of(d.lights.begin(), d.lights.end(),
+                               [&](const scene::LightDesc& l) { return l.name == members[m]; });
+      if (!known)
+        throw InputError(d.file, "/light_groups/" + group + "/" + std::to_string(m),
+                         "'" + members[m] + "' is no light and no object of the scene");
+    }
   if (!d.light_groups.empty() && used_default) w.light_group_names.push_back("default");
   // Patch lights without a group (they were added before the default group existed).
   {

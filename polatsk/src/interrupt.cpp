@@ -3,6 +3,8 @@
 #include <atomic>
 #include <mutex>
 
+#include "core/file.h"
+
 namespace polatsk {
 
 namespace {
@@ -13,9 +15,12 @@ std::mutex g_guard_mutex;
 int g_guard_depth = 0;
 
 extern "C" void on_interrupt(int sig) {
+  nytr::note_interrupt_signal();  // an output begun before the signal is not completed
   int expected = 0;
   if (!g_signal.compare_exchange_strong(expected, sig)) {
-    // Second signal: the user means it. Die the default way (both calls are async-signal-safe).
+    // Second signal: the user means it. Remove the temporaries and die the default way (all three
+    // calls are async-signal-safe).
+    nytr::remove_temporaries_now();
     ::signal(sig, SIG_DFL);
     ::raise(sig);
   }

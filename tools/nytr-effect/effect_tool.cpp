@@ -17,7 +17,8 @@
 namespace nytr::tools {
 
 int run_effect(const EffectCommand& cmd) {
-  if (file_extension(cmd.output) != "exr") throw UsageError("-o must name an .exr file (got '" + cmd.output + "')");
+  check_output_extension(cmd.output, {"exr"});
+  check_output_not_input(cmd.output, {cmd.input, cmd.physical});
   if (cmd.live && !cmd.physical.empty())
     throw UsageError("--live and --physical exclude each other (live renders the frame --physical reads)");
   auto t0 = std::chrono::steady_clock::now();
@@ -29,12 +30,15 @@ int run_effect(const EffectCommand& cmd) {
   // Live renders what `nytr-render --set film.effect_channels=true` renders: the same document.
   if (cmd.live) rc.sets.push_back("film.effect_channels=true");
   SceneSource src = scene_source(rc);
+  src.inputs.push_back(cmd.physical);
+  check_output_not_input(cmd.output, src.inputs);
   scene::SceneDesc desc = scene::parse_scene(nlohmann::json::parse(src.document_json), src.file, src.base_dir);
   std::string png;
   if (!cmd.no_preview) {
     std::filesystem::path p(cmd.output);
     png = (p.parent_path() / (p.stem().string() + ".png")).string();
   }
+  check_output_not_input(png, src.inputs);  // the preview beside the output
   {
     AtomicOutput probe(cmd.output);  // fail on an unwritable output before loading anything heavy
   }

@@ -7,6 +7,7 @@
 #include <ogr_spatialref.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <mutex>
@@ -234,10 +235,19 @@ std::string points_crs_wkt(const std::string& text) {
 }
 
 HeightmapData import_heightmap(const std::string& input, const HeightmapOptions& o, const ProgressFn& progress) {
-  if (!(o.exaggeration > 0) || !std::isfinite(o.exaggeration))
-    throw UsageError("--exaggeration must be positive, got " + std::to_string(o.exaggeration));
-  if (o.scale && (!(*o.scale > 0) || !std::isfinite(*o.scale)))
-    throw UsageError("--scale must be positive, got " + std::to_string(*o.scale));
+  auto in_range = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+  auto text = [](double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return std::string(buf);
+  };
+  // The .nyh limits (heightmap/nyh.h): values the intersector can use as float32.
+  if (!in_range(o.exaggeration, heightmap::kMinExaggeration, heightmap::kMaxExaggeration))
+    throw UsageError("--exaggeration must be within [1e-6, 1e6], got " + text(o.exaggeration));
+  if (o.scale && !in_range(*o.scale, heightmap::kMinSpacing, heightmap::kMaxSpacing))
+    throw UsageError("--scale must be within [1e-6, 1e9] metres, got " + text(*o.scale));
+  if (!o.points.empty() && o.spacing > 0 && !in_range(o.spacing, heightmap::kMinSpacing, heightmap::kMaxSpacing))
+    throw UsageError("--spacing must be within [1e-6, 1e9] metres, got " + text(o.spacing));
   if (o.tile_level < 1 || o.tile_level > heightmap::kMaxTileLevel) throw UsageError("--tile-level must be in [1, 12]");
   nlohmann::json settings = {{"tool", "nytr-heightmap"}, {"exaggeration", o.exaggeration}};
   HeightmapData d;
@@ -255,6 +265,7 @@ HeightmapData import_heightmap(const std::string& input, const HeightmapOptions&
   } else {
     if (!o.crs.empty()) throw UsageError("--crs is for --points; a raster's CRS comes from the raster");
     source = input;
+    check_input_file(input);  // a regular file: GDAL and OpenImageIO would block on a FIFO
     if (is_image_extension(file_extension(input)))
       d = read_oiio(input, o, progress, settings);
     else
@@ -262,6 +273,16 @@ HeightmapData import_heightmap(const std::string& input, const HeightmapOptions&
   }
   if (o.scale) settings["scale"] = *o.scale;
   d.geo.exaggeration = o.exaggeration;
+  {
+    float lo = INFINITY, hi = -INFINITY;
+    for (uint64_t i = 0; i < d.heights.size(); ++i)
+      if (!heightmap::is_nodata(d.nodata.empty() ? nullptr : d.nodata.data(), i)) {
+        lo = std::min(lo, d.heights[i]);
+        hi = std::max(hi, d.heights[i]);
+      }
+    if (std::string problem = heightmap::georeference_problem(d.geo, lo, hi, d.width, d.height); !problem.empty())
+      throw InputError(source, "", problem);
+  }
   d.tile_level = o.tile_level;
   d.source_path = std::filesystem::absolute(source).lexically_normal().string();
   d.source_hash = hash_file_hex(source);
@@ -271,6 +292,8 @@ HeightmapData import_heightmap(const std::string& input, const HeightmapOptions&
 
 void build_heightmap(const std::string& input, const std::string& output, const HeightmapOptions& options,
                      const ProgressFn& progress) {
+  check_output_extension(output, {"nyh"});
+  check_output_not_input(output, {input, options.points});
   HeightmapData d = import_heightmap(input, options, progress);
   if (progress && !progress(0.85, "writing")) throw RuntimeError("cancelled");
   heightmap::write_heightmap(output, d);

@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "core/file.h"
 #include "heightmap_lib.h"
 
 namespace nytr::heightmap_tool {
@@ -22,6 +23,7 @@ using Point = Kernel::Point_3;
 }  // namespace
 
 heightmap::HeightmapData rasterise_points(const std::string& path, double spacing, const ProgressFn& progress) {
+  check_input_file(path);  // a regular file: a FIFO or /dev/zero would block or never end
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot open the point file");
   std::vector<Point> points;
@@ -42,6 +44,10 @@ heightmap::HeightmapData rasterise_points(const std::string& path, double spacin
         throw InputError(path, "line " + std::to_string(number), "expected three finite numbers 'x y z'");
       p = end;
     }
+    if (std::fabs(v[2]) > heightmap::kMaxAbsHeight)
+      throw InputError(path, "line " + std::to_string(number),
+                       "height " + std::to_string(v[2]) + " is beyond the ±" +
+                           std::to_string(heightmap::kMaxAbsHeight) + " m a .nyh holds");
     points.emplace_back(v[0], v[1], v[2]);
     for (int k = 0; k < 2; ++k) {
       lo[k] = std::min(lo[k], v[k]);

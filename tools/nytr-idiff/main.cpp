@@ -1,5 +1,7 @@
 // nytr-idiff: parses the command line and calls nytr::idiff::run (idiff_tool.h).
 #include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
 
 #include "core/tool.h"
@@ -19,7 +21,14 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->type_name("LIST");
   auto* fail = app.add_option("--fail", o.fail_rmse, "Exit 1 if any compared channel's RMSE exceeds this")
-                   ->check(CLI::NonNegativeNumber)
+                   ->check(CLI::Validator(
+                       [](std::string& v) {
+                         char* end = nullptr;
+                         double d = std::strtod(v.c_str(), &end);
+                         bool ok = !v.empty() && *end == '\0' && std::isfinite(d) && d >= 0;
+                         return ok ? std::string() : "must be a finite number >= 0, got '" + v + "'";
+                       },
+                       "RMSE"))
                    ->type_name("RMSE");
   app.footer(
       "Exit status: 0 within the --fail threshold (always, without --fail), 1 differs,\n"

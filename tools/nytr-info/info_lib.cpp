@@ -72,6 +72,7 @@ void print_provenance(std::ostream& out, const File& f, size_t width, bool secti
 
 void print_info(const std::string& path, std::ostream& out, const InfoOptions& options) {
   const std::string ext = file_extension(path);
+  check_input_file(path);  // a regular file, before any reader opens it
   auto it = printers().find(ext);
   if (it == printers().end()) {
     std::string known;

@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "core/file.h"
+#include "core/json.h"
 #include "import.h"
 
 namespace fs = std::filesystem;
@@ -41,14 +42,8 @@ void check_signature(const std::string& path, const std::string& format) {
     if (i >= b.size() || b[i] != '{')
       throw InputError(path, "byte " + std::to_string(i), "not a glTF file (expected a JSON object)");
     // assimp says only "no suitable reader" for broken JSON; nlohmann says where.
-    try {
-      nlohmann::json parsed = nlohmann::json::parse(b.begin(), b.end());
-      (void)parsed;
-    } catch (const nlohmann::json::parse_error& e) {
-      std::string what = e.what();
-      if (size_t colon = what.find("parse error"); colon != std::string::npos) what = what.substr(colon);
-      throw InputError(path, "byte " + std::to_string(e.byte), "not valid JSON: " + what);
-    }
+    // parse_json also limits the nesting and number range (core/json.h).
+    (void)parse_json(std::string(b.begin(), b.end()), path);
   }
 }
 

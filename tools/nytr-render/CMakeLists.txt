@@ -1,7 +1,7 @@
 add_library(nytr_render_tool render_tool.cpp geotiff.cpp)
 target_include_directories(nytr_render_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(nytr_render_tool PUBLIC nytr::render nytr::scene nytr::format_geometry
-                      PRIVATE nytr::film nytr::format_heightmap nytr::intersect_heightmap nytr::effector nytr::imageio
+                      PRIVATE nytr::film nytr::format_heightmap nytr::intersect_heightmap nytr::effector nytr::imageio nytr::integrators
                       nytr::warnings)
 
 add_executable(nytr-render main.cpp)

@@ -1,5 +1,6 @@
 // nytr-render: the physical renderer (path B). See README.md and formats/scene/SPEC.md.
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <cstdio>
 
 #include "core/error.h"
@@ -11,11 +12,8 @@
 namespace {
 
 nytr::Vec3 parse_vec3(const std::string& s, const std::string& flag) {
-  float x, y, z;
-  char extra;
-  if (std::sscanf(s.c_str(), "%f,%f,%f%c", &x, &y, &z, &extra) != 3)
-    throw nytr::UsageError(flag + " expects X,Y,Z (got '" + s + "')");
-  return {x, y, z};
+  std::vector<float> v = nytr::parse_float_list(s, flag, 3);  // finite, no overflow
+  return {v[0], v[1], v[2]};
 }
 
 }  // namespace
@@ -38,7 +36,7 @@ int main(int argc, char** argv) {
   app.add_option("--fov", fov, "Vertical field of view in degrees");
   app.add_option("--size", size, "Image size WxH");
   app.add_option("--spp", spp, "Samples per pixel")->check(CLI::Range(1, 1 << 24));
-  app.add_option("--seed", seed, "Sampler seed")->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", seed, "Sampler seed (0 to 2147483647)")->check(CLI::Range(int64_t(0), int64_t(INT32_MAX)));
   app.add_option("--integrator", integrator, "Light-transport algorithm: " + nytr::integrators::integrator_names());
   app.add_option("--tile-size", cmd.tile_size, "Tile edge in pixels (work unit of a task)")->check(CLI::Range(8, 1024));
   app.add_option(

@@ -1,16 +1,22 @@
 #include "render_tool.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
 #include "core/error.h"
 #include "core/file.h"
+#include "core/json.h"
 #include "core/log.h"
+#include "core/tool.h"
 #include "effector/effect_render.h"
+#include "effector/effects.h"
 #include "film/film.h"
 #include "geometry/nyg.h"
 #include "geotiff.h"
+#include "integrators/integrator.h"
+#include "pbs/texture.h"
 #include "render/render.h"
 #include "scene/params.h"
 #include "scene/scene.h"
@@ -33,7 +39,13 @@ json quick_document(const RenderCommand& cmd) {
     Bounds3 b = g.bounds();
     Vec3 c = b.center(), e = b.extent();
     float fov = cmd.fov.value_or(40.f);
+    if (!(fov >= 1e-3f && fov <= 179.f))
+      throw UsageError("--fov must be within [0.001, 179] degrees, got " + std::to_string(fov));
     float radius = 0.5f * glm::length(e);
+    if (!(radius > 0.f) || !std::isfinite(radius))
+      throw InputError(cmd.input, "",
+                       "the geometry's bounds are a single point (or not finite): no camera can frame it; give "
+                       "--camera-pos and --camera-look");
     float dist = radius / std::sin(glm::radians(fov) * 0.5f);
     cam["position"] = vec(cmd.camera_pos.value_or(c - Vec3(0.f, 0.f, dist + 0.5f * e.z)));
     cam["look_at"] = vec(cmd.camera_look.value_or(c));
@@ -44,6 +56,23 @@ json quick_document(const RenderCommand& cmd) {
   doc["camera"] = cam;
   doc["film"] = json::object();
   return doc;
+}
+
+// Adds every string of `j` that names an existing regular file (relative to `base_dir`) to `out`.
+void collect_file_references(const json& j, const std::string& base_dir, std::vector<std::string>& out) {
+  std::vector<const json*> todo = {&j};
+  while (!todo.empty() && out.size() < 65536) {
+    const json* v = todo.back();
+    todo.pop_back();
+    if (v->is_structured()) {
+      for (const json& c : *v) todo.push_back(&c);
+    } else if (v->is_string()) {
+      const std::string& s = v->get_ref<const std::string&>();
+      std::error_code ec;
+      if (!s.empty() && s.size() < 4096 && std::filesystem::is_regular_file(resolve_path(base_dir, s), ec))
+        out.push_back(resolve_path(base_dir, s));
+    }
+  }
 }
 
 }  // namespace
@@ -57,7 +86,7 @@ SceneSource scene_source(const RenderCommand& cmd) {
   if (ext == "nyg") {
     doc = quick_document(cmd);
   } else if (ext == "json") {
-    doc = scene::parse_json_text(read_file_text(cmd.input), cmd.input);
+    doc = read_json_file(cmd.input);
     if (!doc.is_object()) throw InputError(cmd.input, "/", "a scene file must be a JSON object");
   } else {
     throw UsageError("input '" + cmd.input + "' must be a scene (.json) or a geometry file (.nyg)");
@@ -69,9 +98,7 @@ SceneSource scene_source(const RenderCommand& cmd) {
   if (cmd.fov) sets.push_back("camera.fov=" + json(*cmd.fov).dump());
   if (cmd.size) {
     int w = 0, h = 0;
-    char extra = 0;
-    if (std::sscanf(cmd.size->c_str(), "%dx%d%c", &w, &h, &extra) != 2 || w <= 0 || h <= 0)
-      throw UsageError("--size expects WxH with positive integers, got '" + *cmd.size + "'");
+    parse_size_option(*cmd.size, "--size", 65536, &w, &h);  // the film's limit
     sets.push_back("film.width=" + std::to_string(w));
     sets.push_back("film.height=" + std::to_string(h));
   }
@@ -81,23 +108,46 @@ SceneSource scene_source(const RenderCommand& cmd) {
   for (const std::string& s : cmd.sets) sets.push_back(s);
   for (const std::string& s : sets) scene::apply_override(doc, s);
   src.document_json = doc.dump();
+  src.inputs = {cmd.input};
+  collect_file_references(doc, src.base_dir, src.inputs);
   return src;
 }
 
 int run_render(const RenderCommand& cmd) {
-  if (file_extension(cmd.output) != "exr") throw UsageError("-o must name an .exr file (got '" + cmd.output + "')");
+  check_output_extension(cmd.output, {"exr"});
+  check_output_not_input(cmd.output, {cmd.input});
   auto t0 = std::chrono::steady_clock::now();
   SceneSource src = scene_source(cmd);
+  check_output_not_input(cmd.output, src.inputs);
+  if (!cmd.geotiff.empty()) check_output_not_input(cmd.geotiff, src.inputs);
   scene::SceneDesc desc = scene::parse_scene(json::parse(src.document_json), src.file, src.base_dir);
+  // An unknown integrator named in the scene file is bad input (exit 3 at its JSON path); one given
+  // with --integrator is a usage error.
+  if (!cmd.integrator) {
+    bool known = false;
+    for (const auto& i : integrators::integrator_registry()) known = known || i.name == desc.integrator.type;
+    if (!known)
+      throw InputError(
+          src.file, "/integrator/type",
+          "unknown integrator '" + desc.integrator.type + "'; valid integrators: " + integrators::integrator_names());
+  }
   // Path B renders the light of materials that end in effect nodes; nytr-effect applies the effects.
-  for (const auto& [name, graph] : effector::split_effect_materials(desc))
+  // Their effect nodes are checked now, as nytr-effect checks them, so that a path-C frame is not
+  // rendered for a scene nytr-effect then refuses (issue 16, class 13).
+  std::vector<std::string> groups;
+  for (const auto& [group, members] : desc.light_groups) groups.push_back(group);
+  if (!desc.light_groups.empty()) groups.push_back("default");
+  for (const auto& [name, graph] : effector::split_effect_materials(desc)) {
+    (void)effector::compile_effects(graph, groups, pbs::TextureFiles::shared());
     log::info("material '" + name + "': its effect nodes (output '" + graph.output +
               "') are left to nytr-effect; rendering the light-integration node beneath them");
+  }
   std::string png;
   if (!cmd.no_preview) {
     std::filesystem::path p(cmd.output);
     png = (p.parent_path() / (p.stem().string() + ".png")).string();
   }
+  check_output_not_input(png, src.inputs);  // the preview beside the output
   if (!cmd.geotiff.empty() && file_extension(cmd.geotiff) != "tif" && file_extension(cmd.geotiff) != "tiff")
     throw UsageError("--geotiff must name a .tif file (got '" + cmd.geotiff + "')");
   {

@@ -30,6 +30,9 @@ struct RenderCommand {
 struct SceneSource {
   std::string file, base_dir;
   std::string document_json;
+  // The scene file and every existing file its document names (geometry, textures, environment
+  // maps), resolved as the scene resolves paths: what no output may overwrite.
+  std::vector<std::string> inputs;
 };
 SceneSource scene_source(const RenderCommand& cmd);
 

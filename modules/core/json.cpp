@@ -1,0 +1,84 @@
+#include "core/json.h"
+
+#include <algorithm>
+
+#include "core/error.h"
+#include "core/file.h"
+
+namespace nytr {
+
+std::string text_position(const std::string& text, size_t offset) {
+  size_t line = 1, col = 1;
+  for (size_t i = 0; i < std::min(text.size(), offset); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(col);
+}
+
+namespace {
+
+// Byte offset where the nesting first exceeds `max_depth`, or npos. Brackets inside strings do not
+// count; the scan stops caring about validity (the parser reports that).
+size_t too_deep_at(const std::string& text, int max_depth) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    char c = text[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth) return i;
+    } else if (c == ']' || c == '}') {
+      if (depth > 0) --depth;
+    }
+  }
+  return std::string::npos;
+}
+
+// The message of a nlohmann exception without its "[json.exception.parse_error.101] " prefix.
+std::string library_text(const std::string& what) {
+  auto pos = what.find("] ");
+  return pos == std::string::npos ? what : what.substr(pos + 2);
+}
+
+}  // namespace
+
+nlohmann::json parse_json(const std::string& text, const std::string& file, int max_depth) {
+  size_t deep = too_deep_at(text, max_depth);
+  if (deep != std::string::npos)
+    throw InputError(file, text_position(text, deep),
+                     "JSON nested deeper than " + std::to_string(max_depth) + " arrays and objects");
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(file, text_position(text, e.byte > 0 ? e.byte - 1 : 0), "invalid JSON: " + library_text(e.what()));
+  } catch (const nlohmann::json::out_of_range& e) {
+    // "number overflow parsing '1e400'": find the number to name its place.
+    std::string what = library_text(e.what());
+    std::string where;
+    auto q1 = what.find('\''), q2 = what.rfind('\'');
+    if (q1 != std::string::npos && q2 > q1) {
+      size_t at = text.find(what.substr(q1 + 1, q2 - q1 - 1));
+      if (at != std::string::npos) where = text_position(text, at);
+    }
+    throw InputError(file, where, "number out of range (beyond double precision's ±1.8e308): " + what);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file, "", "invalid JSON: " + library_text(e.what()));
+  }
+}
+
+nlohmann::json read_json_file(const std::string& path, int max_depth) {
+  return parse_json(read_file_text(path, kMaxJsonBytes), path, max_depth);
+}
+
+}  // namespace nytr
