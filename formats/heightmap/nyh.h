@@ -56,7 +56,7 @@ struct Georeference {
 // Ranges a writer and reader accept (SPEC.md "Limits"): every value is used as float32 by the
 // intersector, whose arithmetic (quantised tile ranges, squared distances) must stay finite and
 // exact enough; the ranges hold any terrain with a wide margin.
-inline constexpr double kMinSpacing = 1e-6, kMaxSpacing = 1e9;            // metres between samples
+inline constexpr double kMinSpacing = 1e-9, kMaxSpacing = 1e9;            // metres between samples
 inline constexpr double kMinExaggeration = 1e-6, kMaxExaggeration = 1e6;  // vertical exaggeration
 inline constexpr double kMaxAbsHeight = 1e9;                              // |height| in metres
 inline constexpr double kMaxExtent = 1e15;  // metres: grid width x spacing, |height| x exaggeration

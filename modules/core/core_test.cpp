@@ -226,7 +226,7 @@ TEST(Files, InputsMustBeRegularFilesWithinTheirCap) {
   EXPECT_EQ(error_of([&] { read_file_bytes(d.string()); }), d.string() + ": is a directory, not a regular file");
   EXPECT_EQ(error_of([] { read_file_bytes("/dev/zero"); }), "/dev/zero: is a character device, not a regular file");
   EXPECT_EQ(error_of([&] { MappedFile::map(fifo); }), fifo + ": is a FIFO (named pipe), not a regular file");
-  EXPECT_NE(error_of([&] { read_file_bytes((d / "missing").string()); }).find("No such file"), std::string::npos);
+  EXPECT_EQ(error_of([&] { read_file_bytes((d / "missing").string()); }), (d / "missing").string() + ": no such file");
   // A /proc file reports size 0 but has content: read to the end.
   EXPECT_FALSE(read_file_text("/proc/self/status").empty());
   fs::remove_all(d);

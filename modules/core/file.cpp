@@ -182,7 +182,9 @@ void AtomicOutput::commit() {
 uint64_t check_input_file(const std::string& path, uint64_t max_bytes) {
   if (path.empty()) throw InputError(path, "", "empty file name");
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) throw InputError(path, "", std::string("cannot open: ") + std::strerror(errno));
+  if (::stat(path.c_str(), &st) != 0)
+    throw InputError(
+        path, "", errno == ENOENT ? std::string("no such file") : std::string("cannot open: ") + std::strerror(errno));
   check_stat(path, st, max_bytes);
   return uint64_t(st.st_size);
 }

@@ -20,11 +20,8 @@ std::string text_position(const std::string& text, size_t offset) {
   return "line " + std::to_string(line) + ", column " + std::to_string(col);
 }
 
-namespace {
-
-// Byte offset where the nesting first exceeds `max_depth`, or npos. Brackets inside strings do not
-// count; the scan stops caring about validity (the parser reports that).
-size_t too_deep_at(const std::string& text, int max_depth) {
+// The scan does not care about validity (the parser reports that).
+size_t json_depth_exceeded_at(const std::string& text, int max_depth) {
   int depth = 0;
   bool in_string = false;
   for (size_t i = 0; i < text.size(); ++i) {
@@ -45,6 +42,8 @@ size_t too_deep_at(const std::string& text, int max_depth) {
   return std::string::npos;
 }
 
+namespace {
+
 // The message of a nlohmann exception without its "[json.exception.parse_error.101] " prefix.
 std::string library_text(const std::string& what) {
   auto pos = what.find("] ");
@@ -54,7 +53,7 @@ std::string library_text(const std::string& what) {
 }  // namespace
 
 nlohmann::json parse_json(const std::string& text, const std::string& file, int max_depth) {
-  size_t deep = too_deep_at(text, max_depth);
+  size_t deep = json_depth_exceeded_at(text, max_depth);
   if (deep != std::string::npos)
     throw InputError(file, text_position(text, deep),
                      "JSON nested deeper than " + std::to_string(max_depth) + " arrays and objects");

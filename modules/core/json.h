@@ -23,6 +23,10 @@ nlohmann::json parse_json(const std::string& text, const std::string& file, int 
 // read_file_text(path, kMaxJsonBytes), then parse_json.
 nlohmann::json read_json_file(const std::string& path, int max_depth = kMaxJsonDepth);
 
+// Byte offset of the first bracket nested deeper than `max_depth` arrays and objects (brackets in
+// strings do not count), or std::string::npos: the check parse_json makes before parsing.
+size_t json_depth_exceeded_at(const std::string& text, int max_depth = kMaxJsonDepth);
+
 // "line L, column C" of byte `offset` in `text` (1-based; offsets past the end give the end).
 std::string text_position(const std::string& text, size_t offset);
 

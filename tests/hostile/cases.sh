@@ -51,7 +51,7 @@ scene_variant "s['materials'] = {'m': {'nodes': {'d': {'type': 'lambert', 'color
 python3 -c "import sys; t = open('in/deep_material.json').read(); open('in/deep_material.json', 'w').write(t.replace('\"DEEP\"', '[' * 400 + ']' * 400))"
 expect json.deep_material 3 "in/deep_material.json:line [0-9]+, column [0-9]+: JSON nested deeper" -- nytr-render in/deep_material.json -o out/o.exr
 python3 -c "print('{\"asset\": {\"version\": \"2.0\"}, \"x\": ' + '[' * 50000 + ']' * 50000 + '}')" > in/deep.gltf
-expect json.deep_gltf 3 "in/deep.gltf:line 1, column [0-9]+: JSON nested deeper" -- nytr-mesh in/deep.gltf -o out/o.nyg
+expect json.deep_gltf 3 "in/deep.gltf:byte [0-9]+: JSON nested deeper" -- nytr-mesh in/deep.gltf -o out/o.nyg
 expect json.deep_set 3 "" -- nytr-render $S -o out/o.exr --set "film.width=$(python3 -c "print('[' * 1000 + ']' * 1000)")"
 scene_variant "s['film']['spp'] = 1" num.json
 sed -i 's/"spp": 1/"spp": 1e400/' in/num.json
@@ -216,7 +216,7 @@ expect groups.dotted_name 3 "in/dotted.json:/light_groups/a.b: light-group name 
 
 # ---- 17: exit codes and messages -----------------------------------------------------------------
 expect codes.directory_scene 3 "in/dir.json: is a directory" -- nytr-render in/dir.json -o out/o.exr
-expect codes.missing_scene 3 "in/missing.json: cannot open: No such file" -- nytr-render in/missing.json -o out/o.exr
+expect codes.missing_scene 3 "in/missing.json: no such file" -- nytr-render in/missing.json -o out/o.exr
 expect codes.idiff_fail_nan 2 "--fail" -- nytr-idiff --fail nan in/frame.exr in/frame.exr
 expect codes.idiff_fail_negative 2 "--fail" -- nytr-idiff --fail -1 in/frame.exr in/frame.exr
 expect codes.unwritable_output 4 "/proc/o.exr" -- nytr-render $S -o /proc/o.exr

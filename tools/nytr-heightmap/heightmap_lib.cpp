@@ -245,9 +245,9 @@ HeightmapData import_heightmap(const std::string& input, const HeightmapOptions&
   if (!in_range(o.exaggeration, heightmap::kMinExaggeration, heightmap::kMaxExaggeration))
     throw UsageError("--exaggeration must be within [1e-6, 1e6], got " + text(o.exaggeration));
   if (o.scale && !in_range(*o.scale, heightmap::kMinSpacing, heightmap::kMaxSpacing))
-    throw UsageError("--scale must be within [1e-6, 1e9] metres, got " + text(*o.scale));
+    throw UsageError("--scale must be within [1e-9, 1e9] metres, got " + text(*o.scale));
   if (!o.points.empty() && o.spacing > 0 && !in_range(o.spacing, heightmap::kMinSpacing, heightmap::kMaxSpacing))
-    throw UsageError("--spacing must be within [1e-6, 1e9] metres, got " + text(o.spacing));
+    throw UsageError("--spacing must be within [1e-9, 1e9] metres, got " + text(o.spacing));
   if (o.tile_level < 1 || o.tile_level > heightmap::kMaxTileLevel) throw UsageError("--tile-level must be in [1, 12]");
   nlohmann::json settings = {{"tool", "nytr-heightmap"}, {"exaggeration", o.exaggeration}};
   HeightmapData d;

@@ -42,8 +42,20 @@ void check_signature(const std::string& path, const std::string& format) {
     if (i >= b.size() || b[i] != '{')
       throw InputError(path, "byte " + std::to_string(i), "not a glTF file (expected a JSON object)");
     // assimp says only "no suitable reader" for broken JSON; nlohmann says where.
-    // parse_json also limits the nesting and number range (core/json.h).
-    (void)parse_json(std::string(b.begin(), b.end()), path);
+    const std::string text(b.begin(), b.end());
+    if (size_t deep = json_depth_exceeded_at(text); deep != std::string::npos)
+      throw InputError(path, "byte " + std::to_string(deep),
+                       "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " arrays and objects");
+    try {
+      nlohmann::json parsed = nlohmann::json::parse(text);
+      (void)parsed;
+    } catch (const nlohmann::json::parse_error& e) {
+      std::string what = e.what();
+      if (size_t colon = what.find("parse error"); colon != std::string::npos) what = what.substr(colon);
+      throw InputError(path, "byte " + std::to_string(e.byte), "not valid JSON: " + what);
+    } catch (const nlohmann::json::exception& e) {  // a number out of range ("1e400")
+      throw InputError(path, "", std::string("not valid JSON: ") + e.what());
+    }
   }
 }
 
