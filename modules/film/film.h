@@ -72,7 +72,7 @@ struct PixelRect {
   bool operator==(const PixelRect&) const = default;
 };
 
-// Id written to id.object / id.material where no sample hit anything.
+// Id written to IndexOB.X / IndexMA.X where no sample hit anything.
 inline constexpr uint32_t kBackgroundId = 0xFFFFFFFFu;
 
 struct EffectFrame;  // film/effect_frame.h
@@ -138,10 +138,9 @@ class Film {
     std::string name;
     std::variant<std::string, double, int> value;
   };
-  // A scanline, ZIP-compressed OpenEXR file of rect(), all channels float except the UINT id
-  // channels (with effect_channels, part 0 "frame" of a two-part file whose part 1 is the
-  // effect part of film/effect_frame.h):
-  //   R G B A; depth.Z; P.X P.Y P.Z; N.X N.Y N.Z; albedo.R/G/B; id.object id.material;
+  // A single-part scanline OpenEXR file of rect() (formats/frame/SPEC.md), ZIP-compressed (with
+  // effect_channels uncompressed, for path C's reads), all channels float except the UINT ids:
+  //   R G B A; depth.Z; P.X P.Y P.Z; N.X N.Y N.Z; albedo.R/G/B; IndexOB.X IndexMA.X;
   //   direct.R/G/B; indirect.R/G/B; emission.R/G/B; light.<group>.R/G/B; fx.<part>.R/G/B;
   //   CryptoObject00..02.R/G/B/A and CryptoMaterial00..02.R/G/B/A (6 ranks of (id, coverage)),
   // with the Cryptomatte header keys cryptomatte/<key>/{name,hash,conversion,manifest}, the
@@ -153,7 +152,8 @@ class Film {
   // What the effector reads (film/effect_frame.h), resolved as write_exr resolves it; the film
   // must have effect_channels (NYTR_CHECK). write_exr stores exactly this as the effect part.
   EffectFrame effect_frame() const;
-  // 8-bit RGB PNG of the beauty: clamped to [0, 1], sRGB transfer curve, rounded; alpha ignored.
+  // 8-bit RGB PNG of the beauty through preview_transform (default: clamped to [0, 1]), sRGB
+  // transfer curve, rounded; alpha ignored.
   void write_png(const std::string& path) const;
 
  private:
@@ -182,6 +182,39 @@ struct ExrImage {
 };
 // Throws InputError naming the file on failure.
 ExrImage read_exr(const std::string& path);
+
+// An OpenEXR file's headers without its pixels (what nytr-info prints, and the size of a frame):
+// part 0's size, channels and attributes (as ExrImage has them), and the part names. Reads a few
+// kilobytes whatever the file's size. Throws InputError naming the file on failure.
+struct ExrHeader {
+  int width = 0, height = 0;
+  std::vector<std::string> channels, uint_channels;  // sorted; uint_channels: those of type UINT
+  std::map<std::string, std::string> attributes;
+  std::vector<std::string> parts;  // when the file has named parts
+};
+ExrHeader read_exr_header(const std::string& path);
+
+// How PNG previews turn linear light into display values: times 2^exposure (EV), then the view
+// transform. `standard` is the plain sRGB curve clamped at 1 (the default: a preview equals the
+// EXR's beauty where it is within [0, 1]); `filmic` is an AgX-like curve, a log2 encoding of
+// [-10, +6.5] EV about middle grey and a sigmoid over it, after a slight desaturation towards the
+// pixel's mean, so highlights roll off to white instead of clipping to a hue (docs/RENDERING.md).
+// One setting per process (the tools' --exposure and --view); every EXR written records it in the
+// attribute nytr/preview ("standard, exposure 0 EV").
+enum class ViewTransform { standard, filmic };
+struct PreviewSettings {
+  float exposure = 0.f;
+  ViewTransform view = ViewTransform::standard;
+};
+void set_preview_settings(const PreviewSettings& settings);
+PreviewSettings preview_settings();
+// "standard" / "filmic"; parse_view_transform throws UsageError naming the valid ones.
+std::string to_string(ViewTransform view);
+ViewTransform parse_view_transform(const std::string& name);
+// The text of nytr/preview for these settings.
+std::string preview_description(const PreviewSettings& settings);
+// The linear value the preview encodes with srgb8 (so that standard is the identity at EV 0).
+Color preview_transform(Color linear, const PreviewSettings& settings);
 
 // The 8-bit code of a linear value in previews: clamped to [0, 1], the IEC 61966-2-1 sRGB transfer
 // curve, rounded to nearest (NaN gives 0). Table-driven, equal to the formula for every float.

@@ -343,9 +343,8 @@ TEST(Film, ExrRoundTripOfEveryChannel) {
   ExrImage img = read_exr(path);
   ASSERT_EQ(img.width, kLayout.width);
   ASSERT_EQ(img.height, kLayout.height);
-  std::set<std::string> expected = {"R",        "G",        "B",         "A",          "depth.Z", "P.X",
-                                    "P.Y",      "P.Z",      "N.X",       "N.Y",        "N.Z",     "albedo.R",
-                                    "albedo.G", "albedo.B", "id.object", "id.material"};
+  std::set<std::string> expected = {"R",   "G",   "B",   "A",        "depth.Z",  "P.X",      "P.Y",       "P.Z",
+                                    "N.X", "N.Y", "N.Z", "albedo.R", "albedo.G", "albedo.B", "IndexOB.X", "IndexMA.X"};
   for (std::string l : {"direct", "indirect", "emission", "light.key", "light.fill"})
     for (std::string c : {".R", ".G", ".B"}) expected.insert(l + c);
   for (std::string l : {"CryptoObject", "CryptoMaterial"})
@@ -371,13 +370,13 @@ TEST(Film, ExrRoundTripOfEveryChannel) {
       for (std::string l : {"albedo", "direct", "indirect", "emission", "light.key", "light.fill"})
         ASSERT_EQ(rgb(l, ".R", ".G", ".B", x, y), film.channel(l, x, y)) << l;
       size_t i = size_t(y) * img.width + x;
-      ASSERT_EQ(img.uint_channels.at("id.object")[i], film.object_id(x, y));
-      ASSERT_EQ(img.uint_channels.at("id.material")[i], film.material_id(x, y));
-      ASSERT_EQ(img.channels.at("id.object")[i], float(film.object_id(x, y)));
+      ASSERT_EQ(img.uint_channels.at("IndexOB.X")[i], film.object_id(x, y));
+      ASSERT_EQ(img.uint_channels.at("IndexMA.X")[i], film.material_id(x, y));
+      ASSERT_EQ(img.channels.at("IndexOB.X")[i], float(film.object_id(x, y)));
       if (film.hit_count(x, y) == 0) {
         ++no_hit;
         EXPECT_EQ(at("depth.Z", x, y), kInfinity);
-        EXPECT_EQ(img.uint_channels.at("id.object")[i], kBackgroundId);
+        EXPECT_EQ(img.uint_channels.at("IndexOB.X")[i], kBackgroundId);
         EXPECT_EQ(rgb("P", ".X", ".Y", ".Z", x, y), Vec3(0.f));
       }
       // Sum channels: direct + indirect + emission == beauty, light groups sum to the beauty.
@@ -556,6 +555,58 @@ TEST(Film, PngIsSrgbEncoded) {
   EXPECT_EQ(px[2], 118);  // 0.18 linear (middle grey) -> 0.4614 sRGB
 }
 
+TEST(Film, PreviewExposureAndFilmicView) {
+  const PreviewSettings standard{}, brighter{1.f, ViewTransform::standard}, filmic{0.f, ViewTransform::filmic};
+  // The default is the identity (the plain clamp happens in srgb8).
+  EXPECT_EQ(preview_transform(Color(0.3f, 2.f, 0.f), standard), Color(0.3f, 2.f, 0.f));
+  EXPECT_FLOAT_EQ(preview_transform(Color(0.3f), brighter).r, 0.6f);
+  EXPECT_FLOAT_EQ(preview_transform(Color(0.3f), {-2.f, ViewTransform::standard}).r, 0.075f);
+  // Filmic: black stays black, middle grey keeps about its code, the curve rises monotonically and
+  // highlights several stops above 1 are still distinct codes below 255.
+  EXPECT_EQ(srgb8(preview_transform(Color(0.f), filmic).r), 0);
+  EXPECT_NEAR(int(srgb8(preview_transform(Color(0.18f), filmic).r)), 118, 6);
+  int last = -1;
+  for (float v = 1e-4f; v < 64.f; v *= 1.25f) {
+    const int code = srgb8(preview_transform(Color(v), filmic).r);
+    EXPECT_GE(code, last) << v;
+    last = code;
+  }
+  const int c1 = srgb8(preview_transform(Color(1.f), filmic).r), c4 = srgb8(preview_transform(Color(4.f), filmic).r),
+            c8 = srgb8(preview_transform(Color(8.f), filmic).r);
+  EXPECT_LT(c1, c4);
+  EXPECT_LT(c4, c8);
+  EXPECT_LT(c8, 255);
+  // A saturated highlight goes towards white: its weakest channel rises.
+  const Color hot = preview_transform(Color(16.f, 0.5f, 0.5f), filmic);
+  EXPECT_GT(srgb8(hot.g), srgb8(preview_transform(Color(0.5f), filmic).g));
+  EXPECT_THROW(parse_view_transform("agx"), UsageError);
+  EXPECT_EQ(parse_view_transform("filmic"), ViewTransform::filmic);
+}
+
+TEST(Film, PngAndExrRecordThePreviewSettings) {
+  TempDir dir;
+  Film film(FilmLayout{2, 1, {}});
+  SampleRecord s;
+  s.L = Color(0.5f);
+  film.add_sample(0, 0, s);
+  s.L = Color(8.f);
+  film.add_sample(1, 0, s);
+  set_preview_settings({1.f, ViewTransform::filmic});
+  const std::string png = dir.file("p.png"), exr = dir.file("p.exr");
+  film.write_png(png);
+  film.write_exr(exr, {}, {}, {});
+  set_preview_settings({});
+  EXPECT_EQ(read_exr(exr).attributes.at("nytr/preview"), "filmic, exposure 1 EV");
+  auto in = OIIO::ImageInput::open(png);
+  ASSERT_TRUE(in);
+  std::vector<uint8_t> px(6);
+  ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()));
+  EXPECT_EQ(px[0], srgb8(preview_transform(Color(0.5f), {1.f, ViewTransform::filmic}).r));
+  EXPECT_LT(px[3], 255);  // 8 at +1 EV: not clipped
+  film.write_exr(exr, {}, {}, {});
+  EXPECT_EQ(read_exr(exr).attributes.at("nytr/preview"), "standard, exposure 0 EV");
+}
+
 TEST(Film, FailedWritesLeaveNoFile) {
   TempDir dir;
   Film film(FilmLayout{3, 2, {}});
@@ -695,7 +746,7 @@ bool same_bits(const EffectFrame& a, const EffectFrame& b) {
 
 }  // namespace
 
-TEST(EffectFrame, WrittenAsPartOneAndReadBackBitForBit) {
+TEST(EffectFrame, WrittenAsOneUncompressedPartAndReadBackBitForBit) {
   TempDir dir;
   const PixelRect rect{5, 3, 30, 20};
   Film film = effect_film(rect);
@@ -719,28 +770,32 @@ TEST(EffectFrame, WrittenAsPartOneAndReadBackBitForBit) {
   EXPECT_TRUE(back.has_breakdown);
   EXPECT_TRUE(same_bits(mem, back));
   EXPECT_EQ(back.attributes.at("nytr/scene_json"), "{}");
-  // Part 0 is the frame as without the effect part: every channel, read by the ordinary reader.
+  // One part (Blender's compositor crashes on several), every channel, read by the ordinary reader
+  // too; uncompressed, so that the effect channels are read by copying.
   ExrImage img = read_exr(path);
   EXPECT_EQ(img.width, 25);
   EXPECT_EQ(img.channels.count("fx.indirect_diffuse.B"), 1u);
   EXPECT_EQ(img.channels.count("CryptoObject00.R"), 1u);
   EXPECT_EQ(img.channels.at("R")[i], mem.pixels[i].rgb[0]);
   EXPECT_EQ(img.channels.at("P.Y")[i], mem.pixels[i].P[1]);
-  EXPECT_EQ(img.uint_channels.at("id.object")[i], mem.pixels[i].object_id);
-  EXPECT_EQ(img.parts, (std::vector<std::string>{"frame", kEffectPartName}));
-  // OpenImageIO sees two subimages, the second named after the part.
+  EXPECT_EQ(img.uint_channels.at("IndexOB.X")[i], mem.pixels[i].object_id);
+  EXPECT_TRUE(img.parts.empty());
+  EXPECT_EQ(img.attributes.at("compression"), "none");
   auto in = OIIO::ImageInput::open(path);
   ASSERT_TRUE(in);
-  ASSERT_TRUE(in->seek_subimage(1, 0));
-  EXPECT_EQ(in->spec().get_string_attribute("name"), kEffectPartName);
+  EXPECT_FALSE(in->seek_subimage(1, 0));
+  // A frame without the effect channels stays ZIP-compressed.
+  Film plain(kLayout);
+  render(plain, 2);
+  plain.write_exr(dir.file("plain.exr"), {}, {}, {});
+  EXPECT_EQ(read_exr(dir.file("plain.exr")).attributes.at("compression"), "zip");
 }
 
 TEST(EffectFrame, SinglePartFramesAreReadByChannelName) {
   TempDir dir;
   Film film = effect_film(PixelRect{0, 0, kLayout.width, kLayout.height});
   EffectFrame mem = film.effect_frame();
-  // The same channels in a one-part file (as frames were written before the effect part existed):
-  // rewrite part 0 alone through OpenImageIO, then read it as a frame.
+  // The same channels rewritten through OpenImageIO (ZIP, every channel float), then read as a frame.
   const std::string two = dir.file("two.exr"), one = dir.file("one.exr");
   film.write_exr(two, {}, {}, {});
   {
@@ -761,7 +816,8 @@ TEST(EffectFrame, SinglePartFramesAreReadByChannelName) {
     read_effect_frame(one);
     ADD_FAILURE() << "float ids accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("channel id."), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("channel Index"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("must be UINT"), std::string::npos) << e.what();
   }
   // A plain frame (no breakdown) reads with has_breakdown false and the same other data.
   Film plain(kLayout);
