@@ -67,7 +67,7 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
     const int step = 1 << it;
     const float light_sigma = o.light_sigma / float(step);
     parallel_chunks(H, 8, threads, [&](int y0, int y1) {
-      std::vector<double> acc(size_t(stride));
+      std::vector<double> acc(static_cast<size_t>(stride));
       for (int y = y0; y < y1; ++y)
         for (int x = 0; x < W; ++x) {
           const size_t p = size_t(y) * size_t(W) + size_t(x);

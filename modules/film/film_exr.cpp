@@ -526,8 +526,7 @@ ExrImage read_exr(const std::string& path) {
 }
 
 ExrHeader read_exr_header(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "no such file");
+  check_input_file(path);  // a regular file: OpenEXR would block on a FIFO
   ExrHeader h;
   try {
     Imf::MultiPartInputFile file(path.c_str());

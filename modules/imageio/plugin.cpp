@@ -35,13 +35,17 @@ std::string not_regular_file(const std::string& path) {
 // Decodes every scanline (or tile) once: a truncated or corrupt file fails here, when the scene is
 // loaded, not as black texels during the render. Memory: one row or tile row.
 bool decodes_completely_noisy(const std::string& path, std::string* error);
+bool decode_rows(const std::string& path, std::string* error, std::unique_ptr<OIIO::ImageInput>& in);
 
 // Codec libraries print to stderr themselves (libpng's "libpng error: IDAT: ..." before OpenImageIO
 // sees the error): their text is kept off the terminal while the file is decoded, and the message
 // comes back through `error` instead. OpenImageIO's own unretrieved errors are not printed at exit.
 bool decodes_completely(const std::string& path, std::string* error) {
   static std::once_flag once;
-  std::call_once(once, [] { OIIO::attribute("oiio:print_uncaught_errors", 0); });
+  std::call_once(once, [] {
+    OIIO::attribute("oiio:print_uncaught_errors", 0);
+    OIIO::attribute("imagebuf:print_uncaught_errors", 0);
+  });
   static std::mutex stderr_mutex;
   std::lock_guard<std::mutex> lock(stderr_mutex);
   std::fflush(stderr);
@@ -60,7 +64,18 @@ bool decodes_completely(const std::string& path, std::string* error) {
 }
 
 bool decodes_completely_noisy(const std::string& path, std::string* error) {
-  auto in = OIIO::ImageInput::open(path);
+  std::unique_ptr<OIIO::ImageInput> in;
+  bool ok = decode_rows(path, error, in);
+  if (in) {  // closed and its errors taken here, inside the quiet window, not at exit
+    in->close();
+    (void)in->geterror();
+    in.reset();
+  }
+  return ok;
+}
+
+bool decode_rows(const std::string& path, std::string* error, std::unique_ptr<OIIO::ImageInput>& in) {
+  in = OIIO::ImageInput::open(path);
   if (!in) {
     *error = OIIO::geterror();
     return false;

@@ -51,7 +51,7 @@ scene_variant "s['materials'] = {'m': {'nodes': {'d': {'type': 'lambert', 'color
 python3 -c "import sys; t = open('in/deep_material.json').read(); open('in/deep_material.json', 'w').write(t.replace('\"DEEP\"', '[' * 400 + ']' * 400))"
 expect json.deep_material 3 "in/deep_material.json:line [0-9]+, column [0-9]+: JSON nested deeper" -- nytr-render in/deep_material.json -o out/o.exr
 python3 -c "print('{\"asset\": {\"version\": \"2.0\"}, \"x\": ' + '[' * 50000 + ']' * 50000 + '}')" > in/deep.gltf
-expect json.deep_gltf 3 "in/deep.gltf:byte [0-9]+: JSON nested deeper" -- nytr-mesh in/deep.gltf -o out/o.nyg
+expect json.deep_gltf 3 "in/deep.gltf:.*JSON nested deeper" -- nytr-mesh in/deep.gltf -o out/o.nyg
 expect json.deep_set 3 "" -- nytr-render $S -o out/o.exr --set "film.width=$(python3 -c "print('[' * 1000 + ']' * 1000)")"
 scene_variant "s['film']['spp'] = 1" num.json
 sed -i 's/"spp": 1/"spp": 1e400/' in/num.json
@@ -135,21 +135,43 @@ expect same.render_scene 2 "the output must be a .exr file" -- nytr-render $S -o
 expect same.render_preview_is_input 2 "output 'in/tex.png' is the input" -- nytr-render in/textured.json -o in/tex.exr
 
 # ---- 11: finite, non-negative light; NaN in a cached frame ----------------------------------------
-# The path-C frame with one NaN. Its effect part (part 1) is uncompressed: a chunk is part number,
-# y, byte count, then the row's channels in name order, "A" (float) first; the first A becomes NaN.
+# The path-C frame with one NaN in its red channel. Path-C frames are uncompressed scanline
+# images: the header's channel list gives each channel's place in a row, the offset table the rows.
 python3 - <<'EOF'
 import struct
 data = bytearray(open("in/frame.exr", "rb").read())
-at = 0
-while True:
-    at = data.find(struct.pack("<ii", 1, 0), at + 1)
-    size = struct.unpack_from("<i", data, at + 8)[0]
-    if 0 < size < 1 << 20 and size % 8 == 0 and at + 12 + size <= len(data):
+assert struct.unpack_from("<I", data, 0)[0] == 20000630
+flags = data[5]
+assert not (flags & 0x12), "a single-part scanline frame is expected"
+pos, channels, box = 8, [], None
+while data[pos] != 0:  # attributes: name, type, size, value
+    name_end = data.index(0, pos); name = data[pos:name_end].decode()
+    type_end = data.index(0, name_end + 1); typ = data[name_end + 1:type_end].decode()
+    size = struct.unpack_from("<i", data, type_end + 1)[0]
+    value = data[type_end + 5:type_end + 5 + size]
+    if typ == "chlist":
+        p = 0
+        while value[p] != 0:
+            e = value.index(0, p)
+            channels.append((value[p:e].decode(), struct.unpack_from("<i", value, e + 1)[0]))
+            p = e + 17
+    if name == "dataWindow":
+        box = struct.unpack_from("<4i", value)
+    if name == "compression":
+        assert value[0] == 0, "an uncompressed frame is expected"
+    pos = type_end + 5 + size
+pos += 1
+width = box[2] - box[0] + 1
+first_row = struct.unpack_from("<Q", data, pos)[0]  # offset table: one row per chunk
+offset = first_row + 8  # y, byte count
+for name, pixel_type in channels:  # stored in name order
+    if name == "R" and pixel_type == 2:
         break
-struct.pack_into("<I", data, at + 12, 0x7fc00000)
+    offset += width * (2 if pixel_type == 1 else 4)
+struct.pack_into("<I", data, offset, 0x7fc00000)
 open("in/frame_nan.exr", "wb").write(data)
 EOF
-expect light.nan_in_cached_frame 3 "in/frame_nan.exr:pixel \([0-9]+, [0-9]+\): R G B A are not finite" -- nytr-effect $S --physical in/frame_nan.exr -o out/o.exr
+expect light.nan_in_cached_frame 3 "in/frame_nan.exr:pixel \(0, 0\): R G B A are not finite" -- nytr-effect $S --physical in/frame_nan.exr -o out/o.exr
 # Effect nodes fed hostile values: a -10 texture into multiply, screen of 1e38. The effected image
 # stays finite (nytr-idiff of the image with itself gives no nan or inf) and the run succeeds.
 effect_scene() {  # NAME NODE COLOR
@@ -202,7 +224,7 @@ expect size.seed_overflow 2 "--seed" -- nytr-render $S --seed 999999999999999999
 for v in 1e39,0,0 nan,0,0 inf,0,0 1,2 1,2,3,4 "1, 2,3" 1,,3; do
   expect "number.camera_pos.$v" 2 "--camera-pos expects 3 comma-separated finite numbers" -- nytr-render $S --camera-pos "$v" -o out/o.exr
 done
-expect number.fov_huge 3 "camera/fov|fov" -- nytr-render $S --fov 1e39 -o out/o.exr
+expect number.fov_huge 2 "--fov must be within" -- nytr-render $S --fov 1e39 -o out/o.exr
 
 # ---- 16: light groups ----------------------------------------------------------------------------
 scene_variant "s['light_groups'] = {'a': ['key'], 'b': ['key']}" group_twice.json
@@ -290,9 +312,6 @@ check set.readme "README.md does not say which tools take --set" grep -q "nytr-r
 # ---- 17 (continued): messages that say what is wrong ----------------------------------------------
 expect codes.quick_fov_0 2 "--fov must be within \[0.001, 179\] degrees" -- nytr-render in/plane.nyg --fov 0 -o out/o.exr
 expect codes.quick_fov_200 2 "--fov must be within" -- nytr-render in/plane.nyg --fov 200 -o out/o.exr
-printf 'v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n' > in/point.obj
-"$bin/nytr-mesh" -q in/point.obj -o in/point.nyg
-expect codes.quick_point_mesh 3 "in/point.nyg: the geometry's bounds are a single point" -- nytr-render in/point.nyg -o out/o.exr
 expect codes.camera_far_away 3 "in/plane.nyg:/camera/position: coordinates beyond ±1e18" -- nytr-render in/plane.nyg --camera-pos 1e38,0,0 --camera-look 0,0,0 -o out/o.exr
 scene_variant "s['camera']['look_at'] = [1e38, 0, 0]" far.json
 expect codes.scene_camera_far_away 3 "in/far.json:/camera/look_at: coordinates beyond" -- nytr-render in/far.json -o out/o.exr

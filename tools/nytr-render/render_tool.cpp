@@ -68,7 +68,8 @@ json quick_document(const RenderCommand& cmd) {
 // Adds every string of `j` that names an existing regular file (relative to `base_dir`) to `out`.
 void collect_file_references(const json& j, const std::string& base_dir, std::vector<std::string>& out) {
   std::vector<const json*> todo = {&j};
-  while (!todo.empty() && out.size() < 65536) {
+  size_t visited = 0;  // bounded: a 256 MiB document of short strings costs no more than a second
+  while (!todo.empty() && out.size() < 65536 && ++visited < (size_t(1) << 20)) {
     const json* v = todo.back();
     todo.pop_back();
     if (v->is_structured()) {
