@@ -16,6 +16,8 @@ endif()
 option(NYTR_BUILD_TESTS "Build the test suite" ON)
 option(NYTR_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(NYTR_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+option(NYTR_WERROR "Warnings in nytr's own code are errors (CI's checked build)" OFF)
+set(NYTR_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined (CI's checked build)")
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -29,7 +31,18 @@ include(cmake/NytrCpu.cmake)
 # Warning flags, carried by every nytr target.
 add_library(nytr_warnings INTERFACE)
 add_library(nytr::warnings ALIAS nytr_warnings)
-target_compile_options(nytr_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter)
+# -Werror=switch: a switch over an enum without a default (the lobe, term and texture-op dispatch)
+# fails to build when it misses a value, so adding a node cannot forget a case.
+target_compile_options(nytr_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter -Werror=switch)
+if(NYTR_WERROR)
+  target_compile_options(nytr_warnings INTERFACE -Werror)
+endif()
+if(NYTR_SANITIZE)
+  # Every object, dependencies' headers included; a finding aborts the process (no recovery), so
+  # a test that trips one fails.
+  add_compile_options(-fsanitize=${NYTR_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${NYTR_SANITIZE})
+endif()
 
 if(NYTR_BUILD_TESTS)
   enable_testing()
@@ -45,8 +58,15 @@ function(nytr_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main nytr::warnings)
+  # Tests beside a module's, format's or tool's code are unit tests (label "unit", what the
+  # sanitizer build runs); the groups under tests/ are integration tests.
+  set(_labels integration)
+  if(NOT CMAKE_CURRENT_SOURCE_DIR MATCHES "^${PROJECT_SOURCE_DIR}/tests(/|$)")
+    set(_labels unit)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${name}."
-    PROPERTIES ENVIRONMENT "NYTR_SOURCE_DIR=${PROJECT_SOURCE_DIR};NYTR_BINARY_DIR=${PROJECT_BINARY_DIR}")
+    PROPERTIES ENVIRONMENT "NYTR_SOURCE_DIR=${PROJECT_SOURCE_DIR};NYTR_BINARY_DIR=${PROJECT_BINARY_DIR}"
+               LABELS ${_labels})
 endfunction()
 
 # The render hot path spans several libraries (BSDF, lights, sampling, world, integrators):

@@ -19,9 +19,9 @@
 
 #include "integrators/direct.h"
 #include "mesh_lib.h"
-#include "world/world.h"
 #include "sampling/sampler.h"
 #include "scene/scene.h"
+#include "world/world.h"
 
 using namespace nytr;
 

@@ -9,7 +9,7 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev libglm-dev libtbb-dev
   nlohmann-json3-dev libcli11-dev libassimp-dev libxxhash-dev libgdal-dev gdal-bin
   libgtest-dev libgmock-dev libbenchmark-dev
-  clang libclang-rt-14-dev python3
+  clang libclang-rt-14-dev clang-format-14 python3
 )
 if [[ "${1:-}" == "--with-blender" ]]; then packages+=(blender); fi
 missing=()

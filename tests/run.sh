@@ -1,11 +1,32 @@
 #!/usr/bin/env bash
-# Builds nytr with its tests and runs the whole suite: every CTest test (unit, statistical,
-# analytic-scene, reference-image and tool tests) plus a short libFuzzer run of the .nyg reader.
-#   tests/run.sh [ctest arguments...]
+# CI: every check, in order of cost, each timed.
+#   1. formatting (scripts/check_format.sh) and the layers of the include graph (scripts/check_layers.py)
+#   2. the Release build with its tests: every CTest test (unit, statistical, analytic-scene,
+#      reference-image and tool tests)
+#   3. a short libFuzzer run (tests/fuzz.sh)
+#   4. the checked build (tests/sanitize.sh): Debug, ASan + UBSan, -Werror; unit tests and the
+#      fuzz corpora
+#   tests/run.sh [ctest arguments for step 2...]
+# NYTR_CI_SKIP_SANITIZE=1 skips step 4 (a quick local run).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+start=$SECONDS
+stage() {
+  local name="$1"
+  shift
+  local t=$SECONDS
+  echo "ci: $name" >&2
+  "$@"
+  echo "ci: $name done in $((SECONDS - t)) s (total $((SECONDS - start)) s)" >&2
+}
 "$root/scripts/setup.sh"
-"$root/scripts/build.sh" -DNYTR_BUILD_TESTS=ON
+stage "format check" "$root/scripts/check_format.sh"
+stage "layer check" python3 "$root/scripts/check_layers.py"
 build="${NYTR_BUILD_DIR:-$root/build}"
-ctest --test-dir "$build" -j "$(nproc)" --output-on-failure "$@"
-"$root/tests/fuzz.sh"
+stage "release build" "$root/scripts/build.sh" -DNYTR_BUILD_TESTS=ON
+stage "release tests" ctest --test-dir "$build" -j "$(nproc)" --output-on-failure "$@"
+stage "fuzz" "$root/tests/fuzz.sh"
+if [[ -z "${NYTR_CI_SKIP_SANITIZE:-}" ]]; then
+  stage "sanitizer build and tests" "$root/tests/sanitize.sh"
+fi
+echo "ci: all checks passed in $((SECONDS - start)) s" >&2

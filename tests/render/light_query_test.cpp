@@ -5,8 +5,8 @@
 
 #include "integrators/pt/path_tracer.h"
 #include "nytr_test.h"
-#include "world/world.h"
 #include "scene/scene.h"
+#include "world/world.h"
 
 using namespace nytr;
 using namespace nytr::test;

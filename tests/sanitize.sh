@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# The checked build: Debug with AddressSanitizer and UndefinedBehaviorSanitizer (a finding aborts
+# the test that trips it), NYTR_DCHECKs on, and warnings in nytr's own code as errors; in
+# build-check/ (or $NYTR_CHECK_DIR). Runs the unit tests (ctest -L unit: the tests beside each
+# module's, format's and tool's code) and every fuzz target over its committed corpus
+# (tests/fuzz/corpus/TARGET/: each input once, no fuzzing; tests/fuzz.sh fuzzes).
+#   tests/sanitize.sh [ctest arguments...]
+# -Werror is checked here rather than in the Release build: GCC 12's optimiser reports false
+# -Wrestrict / -Wstringop-overflow warnings inside libstdc++ at -O3 with LTO (GCC bug 105329),
+# which a Debug build does not.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+check="${NYTR_CHECK_DIR:-$root/build-check}"
+generator=()
+command -v ninja >/dev/null && generator=(-G Ninja)
+if [[ ! -f "$check/CMakeCache.txt" ]]; then
+  # -O1: the unit tests' statistical checks take minutes at -O0 under the sanitizers.
+  cmake -S "$root" -B "$check" "${generator[@]}" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+    -DNYTR_SANITIZE=address,undefined -DNYTR_WERROR=ON -DNYTR_BUILD_TESTS=ON -DNYTR_BUILD_BENCHMARKS=OFF >/dev/null
+fi
+cmake --build "$check" -j "$(nproc)"
+# Leaks are not findings here: the process-wide caches (TextureFiles::shared, OpenImageIO's own)
+# live until exit by design.
+export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:strict_string_checks=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+ctest --test-dir "$check" -L unit -j "$(nproc)" --output-on-failure "$@"
+
+# The fuzz targets are libFuzzer binaries (clang, ASan + UBSan) in build-fuzz/, as tests/fuzz.sh
+# builds them.
+corpora=()
+for d in "$root"/tests/fuzz/corpus/*/; do [[ -d "$d" ]] && corpora+=("$d"); done
+if [[ ${#corpora[@]} -eq 0 ]]; then
+  echo "sanitize: no fuzz corpora under tests/fuzz/corpus" >&2
+  exit 0
+fi
+fuzz="$root/build-fuzz"
+if [[ ! -f "$fuzz/CMakeCache.txt" ]]; then
+  cmake -S "$root" -B "$fuzz" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+    -DNYTR_BUILD_FUZZERS=ON -DNYTR_CPU=portable -DNYTR_BUILD_TESTS=OFF -DNYTR_BUILD_BENCHMARKS=OFF >/dev/null
+fi
+for d in "${corpora[@]}"; do
+  target="$(basename "$d")"
+  cmake --build "$fuzz" --target "$target" -j "$(nproc)"
+  n="$(find "$d" -type f | wc -l)"
+  echo "sanitize: $target over its corpus ($n inputs)" >&2
+  # Files, not a directory: libFuzzer runs each once and exits; a crash fails the run.
+  find "$d" -type f -print0 | xargs -0 -r "$fuzz/bin/$target" >"$fuzz/$target-corpus.log" 2>&1 || {
+    tail -n 40 "$fuzz/$target-corpus.log" >&2
+    echo "sanitize: $target failed on an input of tests/fuzz/corpus/$target (log: $fuzz/$target-corpus.log)" >&2
+    exit 1
+  }
+done
