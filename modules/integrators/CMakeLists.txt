@@ -6,3 +6,4 @@ target_link_libraries(nytr_integrators PUBLIC nytr::world nytr::film nytr::sampl
 nytr_hot_path(nytr_integrators)
 # Global illumination (issue 13): one folder each, adding its sources and tests to this library.
 add_subdirectory(irrcache)
+add_subdirectory(photon)

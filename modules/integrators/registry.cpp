@@ -1,6 +1,7 @@
 #include "core/error.h"
 #include "integrators/integrator.h"
 #include "integrators/irrcache/irradiance_cache.h"
+#include "integrators/photon/photon_map.h"
 #include "integrators/pt/path_tracer.h"
 
 namespace nytr::integrators {
@@ -16,6 +17,11 @@ const std::vector<IntegratorInfo>& integrator_registry() {
        "diffuse indirect light from integrator.indirect.file (a .nyi) or baked before the image, glossy and "
        "specular lobes by recursion",
        [](const world::World& w) { return std::make_unique<irrcache::IrradianceCacheIntegrator>(w); }},
+      {"photon_map",
+       "photon mapping (Jensen 1996): direct light by light sampling, caustics from the caustic map, indirect "
+       "diffuse light by final gathering over the global map (integrator.photons: a .nyp, or shot before the "
+       "image), glossy and specular lobes by recursion",
+       [](const world::World& w) { return std::make_unique<photon::PhotonMapIntegrator>(w); }},
   };
   return registry;
 }

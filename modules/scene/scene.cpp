@@ -215,7 +215,10 @@ SceneDesc parse_scene(json document, const std::string& file, const std::string&
     s.integrator.max_depth = g.get_int("max_depth", 1024, 1, 1 << 16);
     s.integrator.rr_depth = g.get_int("rr_depth", 2, 0, 1 << 16);
     s.integrator.clamp = g.get_float("clamp", 0.f, 0.f);
-    (void)g.get_json("indirect");  // the indirect module's own block (integrators/irrcache parses it)
+    // Read by the global-illumination integrators themselves (integrators/irrcache, integrators/photon).
+    for (const char* k :
+         {"indirect", "photons", "gather_rays", "k", "max_radius", "filter", "global_photons", "caustic_photons"})
+      (void)g.get_json(k);
     g.report_unused();
   }
   s.seed = uint32_t(root.get_int("seed", 0, 0, INT32_MAX));

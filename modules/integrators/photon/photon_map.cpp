@@ -1,0 +1,412 @@
+#include "integrators/photon/photon_map.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "core/error.h"
+#include "core/file.h"
+#include "core/log.h"
+#include "film/film.h"
+#include "integrators/irrcache/irradiance_cache.h"
+#include "polatsk/pool.h"
+#include "sampling/warps.h"
+#include "scene/params.h"
+
+namespace nytr::integrators::photon {
+
+nlohmann::json ShootSettings::to_json() const {
+  return {{"global_photons", global_photons},
+          {"caustic_photons", caustic_photons},
+          {"paths_per_batch", paths_per_batch},
+          {"max_depth", max_depth}};
+}
+
+std::vector<Photon> shoot_batch(const world::World& w, int map, uint32_t batch, const ShootSettings& s,
+                                uint64_t& rays) {
+  std::vector<Photon> out;
+  if (w.lights.size() == 0) return out;
+  sampling::Sampler sampler(w.desc.seed, s.paths_per_batch);
+  for (uint32_t path = 0; path < s.paths_per_batch; ++path) {
+    // Photon paths number their own "pixels": row -3 (global) and -4 (caustic), column = batch.
+    sampler.start(IVec2(int(batch & 0x7fffffffu), -3 - map), path);
+    float pmf = 0.f;
+    const int li = w.lights.choose(sampler.get_1d(), &pmf);
+    const Vec2 u_pos = sampler.get_2d(), u_dir = sampler.get_2d();
+    if (li < 0 || !(pmf > 0.f)) continue;
+    auto es = w.lights.sample_Le(w.lights[size_t(li)], u_pos, u_dir);
+    if (!es || !(es->pdf_pos > 0.f) || !(es->pdf_dir > 0.f)) continue;
+    const float cosine = glm::dot(es->n, es->n) > 0.f ? std::abs(glm::dot(es->n, es->dir)) : 1.f;
+    Color flux = es->Le * (cosine / (es->pdf_pos * es->pdf_dir * pmf));
+    if (is_black(flux) || !is_finite(flux)) continue;
+    intersect::Ray ray = glm::dot(es->n, es->n) > 0.f ? w.spawn(es->p, es->n, es->dir) : intersect::Ray{es->p, es->dir};
+    bool specular_chain = true;
+    for (int depth = 0; depth < s.max_depth; ++depth) {
+      intersect::Hit hit;
+      ++rays;
+      if (!w.intersector->intersect(ray, hit)) break;
+      world::SurfaceInteraction si = w.interaction(ray, hit);
+      const pbs::CompiledMaterial& mat = *si.material;
+      pbs::ShadingPoint sp;
+      pbs::CompiledMaterial::Registers regs;
+      if (mat.reads_shading_point()) {
+        sp = w.shading_point(si, ray, 0.f);
+        mat.eval_textures(sp, regs);
+      }
+      pbs::BSDF bsdf(Frame(si.N), si.Ng);
+      mat.build_bsdf(sp, regs, bsdf);
+      if (bsdf.lobe_count() == 0) break;
+      const Vec3 wo = -ray.d;
+      if (bsdf.has_non_specular()) {
+        const bool store = map == 0 || (depth > 0 && specular_chain);
+        if (store) {
+          Photon ph{{si.P.x, si.P.y, si.P.z},
+                    uint32_t(std::min(depth + 1, 255)) << 8,
+                    {flux.r, flux.g, flux.b},
+                    {wo.x, wo.y, wo.z}};
+          out.push_back(ph);
+        }
+        if (map == 1) break;  // a caustic path ends at its first non-specular surface
+      }
+      const float uc = sampler.get_1d();
+      const Vec2 u = sampler.get_2d();
+      const float u_rr = sampler.get_1d();
+      auto bs = bsdf.sample(wo, uc, u, pbs::TransportMode::importance);  // the light response
+      if (!bs || is_black(bs->weight)) break;
+      if (!bs->is_specular()) {
+        specular_chain = false;
+        if (map == 1) break;
+      }
+      // Russian roulette by albedo (Jensen 2001, §5.2): survive with the sampled throughput's largest
+      // channel, so the surviving photon keeps about its power.
+      const float q = std::min(1.f, max_component(bs->weight));
+      if (!(q > 0.f) || u_rr >= q) break;
+      flux *= bs->weight / q;
+      ray = w.spawn(si.P, si.Ng, bs->wi);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+struct BatchArgs {
+  polatsk::BlobId job;
+  uint32_t map, batch;
+};
+
+struct ShootJob {
+  const world::World* world;
+  ShootSettings settings;
+};
+
+std::vector<uint8_t> batch_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
+  BatchArgs a = args.as<BatchArgs>();
+  auto job =
+      ctx.blobs().materialise<ShootJob>(a.job, [](const polatsk::BlobStore::Bytes&) -> std::shared_ptr<const ShootJob> {
+        throw RuntimeError("photons.batch: the scene is not available in this process");
+      });
+  uint64_t rays = 0;
+  std::vector<Photon> ph = shoot_batch(*job->world, int(a.map), a.batch, job->settings, rays);
+  std::vector<uint8_t> out(8 + ph.size() * sizeof(Photon));
+  std::memcpy(out.data(), &rays, 8);
+  if (!ph.empty()) std::memcpy(out.data() + 8, ph.data(), ph.size() * sizeof(Photon));
+  return out;
+}
+
+void register_tasks() {
+  static const bool once = [] {
+    polatsk::register_task("photons.batch", batch_task);
+    return true;
+  }();
+  (void)once;
+}
+
+constexpr uint32_t kBatchesPerRound = 16;
+
+}  // namespace
+
+void shoot(const world::World& w, const ShootSettings& s, int threads, std::vector<Photon>* global,
+           std::vector<Photon>* caustic, ShootStats* stats, const ProgressFn& progress) {
+  register_tasks();
+  auto t0 = std::chrono::steady_clock::now();
+  auto pool = polatsk::make_pool({threads, "", nullptr});
+  const std::string identity =
+      "photons|" + irrcache::scene_key(w) + "|" + s.to_json().dump() + "|" + std::to_string(w.desc.seed);
+  polatsk::BlobId id = pool->blobs().put(identity.data(), identity.size());
+  auto job = std::make_shared<ShootJob>();
+  job->world = &w;
+  job->settings = s;
+  pool->blobs().put_materialised<ShootJob>(id, job);
+  ShootStats st;
+  for (int map = 0; map < 2; ++map) {
+    std::vector<Photon>& dest = map == 0 ? *global : *caustic;
+    dest.clear();
+    const uint64_t target = map == 0 ? s.global_photons : s.caustic_photons;
+    // A scene that stores nothing in a map (no caustics) stops after emitting 64 paths per photon asked.
+    const uint64_t max_batches = std::max<uint64_t>(1, 64 * target / s.paths_per_batch + 1);
+    uint64_t used = 0;
+    bool done = target == 0;
+    while (!done) {
+      std::vector<polatsk::Task> tasks;
+      for (uint32_t b = 0; b < kBatchesPerRound; ++b)
+        tasks.push_back({"photons.batch", polatsk::TaskArgs::of(BatchArgs{id, uint32_t(map), uint32_t(used + b)})});
+      std::vector<std::vector<Photon>> results(kBatchesPerRound);
+      std::vector<uint64_t> batch_rays(kBatchesPerRound);
+      polatsk::RunStatus status = pool->run(
+          std::move(tasks),
+          [&](polatsk::TaskId tid, std::vector<uint8_t> bytes) {
+            std::memcpy(&batch_rays[tid], bytes.data(), 8);
+            results[tid] = polatsk::result_as_vector<Photon>(std::span(bytes).subspan(8));
+          },
+          [&](double f, const std::string&) {
+            const double frac = std::min(1.0, (double(dest.size()) + f) / double(std::max<uint64_t>(1, target)));
+            return progress ? progress(0.5 * map + 0.5 * frac, "photons") : true;
+          });
+      if (status == polatsk::RunStatus::cancelled) throw polatsk::Cancelled();
+      for (uint32_t b = 0; b < kBatchesPerRound && !done; ++b) {  // batch order: any thread count
+        dest.insert(dest.end(), results[b].begin(), results[b].end());
+        st.rays += batch_rays[b];
+        ++used;
+        done = dest.size() >= target || used >= max_batches;
+      }
+    }
+    const uint64_t emitted = used * s.paths_per_batch;
+    (map == 0 ? st.emitted_global : st.emitted_caustic) = emitted;
+    // Each path carried the light's flux over its densities: the map's photons share it out over
+    // every path emitted for the map (stored or not).
+    const float inv = 1.f / float(std::max<uint64_t>(1, emitted));
+    for (Photon& ph : dest)
+      for (float& c : ph.power) c *= inv;
+    st.batches += used;
+    photons::build_kdtree(dest);
+  }
+  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (stats) *stats = st;
+}
+
+Color radiance_estimate(const PhotonTree& tree, const Vec3& p, const Vec3& n, const Vec3& wo, const pbs::BSDF& bsdf,
+                        int k, float max_radius, bool cone) {
+  thread_local std::vector<photons::Neighbour> nb;
+  tree.k_nearest(p, size_t(k), max_radius * max_radius, nb);
+  if (nb.empty()) return Color(0.f);
+  // Fewer than k photons inside the search radius: their density is over the whole search disc (the
+  // farthest one's distance would make a lone photon a bright spot).
+  const float r2 = nb.size() < size_t(k) ? max_radius * max_radius : std::max(nb.back().dist2, 1e-12f);
+  const float r = std::sqrt(r2);
+  constexpr float kCone = 1.1f;
+  const bool front = glm::dot(wo, n) >= 0.f;
+  Color sum(0.f);
+  for (const photons::Neighbour& x : nb) {
+    const Photon& ph = tree[x.index];
+    const Vec3 wi = ph.direction();
+    if ((glm::dot(wi, n) >= 0.f) != front && !(bsdf.flags() & pbs::kTransmission)) continue;
+    Color c = bsdf.f(wo, wi) * ph.flux();
+    if (cone) c *= 1.f - std::sqrt(x.dist2) / (kCone * r);
+    sum += c;
+  }
+  float norm = kPi * r2;
+  if (cone) norm *= 1.f - 2.f / (3.f * kCone);
+  return sum / norm;
+}
+
+PhotonMapSettings parse_photon_map_settings(const nlohmann::json& block, const std::string& file,
+                                            const std::string& path) {
+  PhotonMapSettings s;
+  if (block.is_null()) return s;
+  if (!block.is_object()) throw InputError(file, path, "expected an object");
+  scene::Params p(block, file, path);
+  if (p.has("type")) (void)p.get_string("type");
+  s.file = p.get_string("photons", "");
+  s.gather_rays = p.get_int("gather_rays", s.gather_rays, 1, 4096);
+  s.k = p.get_int("k", s.k, 1, 100000);
+  s.max_radius = p.get_float("max_radius", s.max_radius, 0.f);
+  const std::string filter = p.get_string("filter", "cone");
+  if (filter != "cone" && filter != "box") p.fail("filter", "expected \"cone\" or \"box\"");
+  s.cone = filter == "cone";
+  s.shoot.global_photons = uint64_t(p.get_int("global_photons", int(s.shoot.global_photons), 1, 1 << 30));
+  s.shoot.caustic_photons = uint64_t(p.get_int("caustic_photons", int(s.shoot.caustic_photons), 0, 1 << 30));
+  return s;  // unknown keys of the integrator block are reported by the scene parser
+}
+
+namespace {
+
+float default_radius(const world::World& w, float r) { return r > 0.f ? r : 0.05f * w.lights.scene_radius(); }
+
+}  // namespace
+
+PhotonMapIntegrator::PhotonMapIntegrator(const world::World& w) {
+  const nlohmann::json& d = w.desc.document;
+  static const nlohmann::json none;
+  auto it = d.find("integrator");
+  settings_ = parse_photon_map_settings(it == d.end() ? none : *it, w.desc.file, "/integrator");
+  max_radius_ = default_radius(w, settings_.max_radius);
+  if (!settings_.file.empty()) {
+    const std::string path = resolve_path(w.desc.base_dir, settings_.file);
+    file_ = std::make_unique<photons::PhotonMapFile>(photons::PhotonMapFile::open(path));
+    file_->require_scene(irrcache::scene_key(w));
+    global_ = file_->global();
+    caustic_ = file_->caustic();
+  } else {
+    ShootStats st;
+    shoot(w, settings_.shoot, 0, &global_store_, &caustic_store_, &st);
+    global_ = PhotonTree(global_store_.data(), global_store_.size());
+    caustic_ = PhotonTree(caustic_store_.data(), caustic_store_.size());
+    log::info("photons shot in the preparation pass: " + std::to_string(global_.size()) + " global, " +
+              std::to_string(caustic_.size()) + " caustic");
+  }
+}
+
+PhotonMapIntegrator::PhotonMapIntegrator(const world::World& w, std::vector<Photon> global, std::vector<Photon> caustic,
+                                         PhotonMapSettings s)
+    : settings_(std::move(s)), global_store_(std::move(global)), caustic_store_(std::move(caustic)) {
+  max_radius_ = default_radius(w, settings_.max_radius);
+  global_ = PhotonTree(global_store_.data(), global_store_.size());
+  caustic_ = PhotonTree(caustic_store_.data(), caustic_store_.size());
+}
+
+// Final gathering (Jensen 2001, §9.3): cosine-distributed rays from the diffuse hit; each gather
+// hit answered from the global map (through up to 8 specular bounces); emission is left to the
+// direct-lighting module.
+Color PhotonMapIntegrator::gather(const world::World& w, const Vec3& p, const Vec3& n, const Vec3& ng,
+                                  const pbs::BSDF& bsdf, const Vec3& wo, sampling::Sampler& sampler,
+                                  uint64_t& rays) const {
+  const Frame frame(n);
+  Color sum(0.f);
+  const int G = settings_.gather_rays;
+  for (int g = 0; g < G; ++g) {
+    const Vec2 u = sampler.get_2d();
+    const Vec3 wi = frame.to_world(sampling::square_to_cosine_hemisphere(u));
+    // cosine-weighted: f cos / pdf = f π
+    Color beta = bsdf.f_diffuse(wo, wi) * kPi;
+    if (is_black(beta)) continue;
+    intersect::Ray ray = w.spawn(p, ng, wi);
+    for (int depth = 0; depth < 8; ++depth) {
+      intersect::Hit hit;
+      ++rays;
+      if (!w.intersector->intersect(ray, hit)) break;
+      world::SurfaceInteraction si = w.interaction(ray, hit);
+      const pbs::CompiledMaterial& mat = *si.material;
+      pbs::ShadingPoint sp;
+      pbs::CompiledMaterial::Registers regs;
+      if (mat.reads_shading_point()) {
+        sp = w.shading_point(si, ray, 0.1f * hit.t);
+        mat.eval_textures(sp, regs);
+      }
+      pbs::BSDF b(Frame(si.N), si.Ng);
+      mat.build_bsdf(sp, regs, b);
+      if (b.lobe_count() == 0) break;
+      if (b.has_non_specular()) {
+        sum += beta * radiance_estimate(global_, si.P, si.N, -ray.d, b, settings_.k, max_radius_, settings_.cone);
+        break;
+      }
+      auto bs = b.sample(-ray.d, 0.5f, Vec2(0.5f), pbs::TransportMode::radiance);
+      if (!bs) break;
+      beta *= bs->weight;
+      ray = w.spawn(si.P, si.Ng, bs->wi);
+    }
+  }
+  return sum / float(G);
+}
+
+void PhotonMapIntegrator::render_tile(const world::World& w, const Tile& tile, film::Film& film,
+                                      TileStats& stats) const {
+  sampling::Sampler sampler(w.desc.seed, uint32_t(w.desc.film.spp));
+  std::vector<Color> groups(w.light_group_names.size());
+  constexpr uint8_t kNonDiffuse = pbs::kReflection | pbs::kTransmission | pbs::kGlossy | pbs::kSpecular;
+  uint64_t rays = 0;
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (int x = tile.x0; x < tile.x1; ++x)
+      for (uint32_t s = tile.sample_begin; s < tile.sample_end; ++s) {
+        sampler.start(IVec2(x, y), s);
+        intersect::Ray ray = w.camera.generate(Vec2(float(x), float(y)) + sampler.get_pixel_2d());
+        std::fill(groups.begin(), groups.end(), Color(0.f));
+        film::SampleRecord rec;
+        Color L(0.f), emission(0.f), direct(0.f), indirect(0.f);
+        auto add = [&](Color c, int light, Color& part) {
+          if (!is_finite(c)) return;
+          L += c;
+          part += c;
+          if (!groups.empty() && light >= 0) groups[w.lights[size_t(light)].group] += c;
+        };
+        Color beta(1.f);
+        bool through_specular = true;
+        for (int depth = 0; depth < 16; ++depth) {
+          intersect::Hit hit;
+          ++rays;
+          if (!w.intersector->intersect(ray, hit)) {
+            if (through_specular)
+              for (int li : w.lights.escaped_lights())
+                add(beta * w.lights.escaped_Le(w.lights[size_t(li)], ray.d), li, depth == 0 ? emission : direct);
+            break;
+          }
+          world::SurfaceInteraction si = w.interaction(ray, hit);
+          const Vec3 wo = -ray.d;
+          if (depth == 0) {
+            rec.hit = true;
+            rec.alpha = 1.f;
+            rec.depth = w.camera.depth_of(si.P);
+            rec.P = si.P;
+            rec.N = si.N;
+            rec.object_id = si.object_id;
+            rec.material_id = si.material_id;
+          }
+          const pbs::CompiledMaterial& mat = *si.material;
+          pbs::ShadingPoint sp;
+          pbs::CompiledMaterial::Registers regs;
+          if (mat.reads_shading_point()) {
+            sp = w.shading_point(si, ray, w.camera.cone_spread() * hit.t);
+            mat.eval_textures(sp, regs);
+          }
+          if (si.light >= 0 && through_specular)
+            add(beta * mat.emission(regs, glm::dot(wo, si.Ng) > 0.f), si.light, depth == 0 ? emission : direct);
+          pbs::BSDF bsdf(Frame(si.N), si.Ng);
+          mat.build_bsdf(sp, regs, bsdf);
+          if (depth == 0) rec.albedo = bsdf.albedo();
+          if (bsdf.lobe_count() == 0) break;
+          if (bsdf.has_non_specular()) {
+            Vec2 u2 = sampler.get_2d();
+            float pmf = 0.f;
+            const int li = w.lights.size() ? w.lights.choose(u2.x, &pmf, &u2.x) : -1;
+            if (li >= 0 && pmf > 0.f) {
+              auto ls = w.lights.sample_Li(w.lights[size_t(li)], si.P, u2);
+              if (ls && ls->pdf > 0.f && !is_black(ls->L)) {
+                Color f = bsdf.f(wo, ls->wi) * std::abs(glm::dot(ls->wi, bsdf.frame().n));
+                ++rays;
+                if (!is_black(f) && !w.intersector->occluded(w.spawn_to(si.P, si.Ng, ls->wi, ls->dist)))
+                  add(beta * f * ls->L / (pmf * ls->pdf), li, direct);
+              }
+            }
+            // Caustics (L S+ D) from the caustic map.
+            if (caustic_.size())
+              add(beta * radiance_estimate(caustic_, si.P, si.N, wo, bsdf, settings_.k, max_radius_, settings_.cone),
+                  -1, indirect);
+            if (bsdf.flags() & pbs::kDiffuse) {
+              Vec3 n = bsdf.frame().n;
+              if (glm::dot(n, wo) < 0.f) n = -n;
+              add(beta * gather(w, si.P, n, si.Ng, bsdf, wo, sampler, rays), -1, indirect);
+            }
+          }
+          if (!(bsdf.flags() & (pbs::kGlossy | pbs::kSpecular))) break;
+          const float uc = sampler.get_1d();
+          const Vec2 u = sampler.get_2d();
+          auto bs = bsdf.sample(wo, uc, u, pbs::TransportMode::radiance, kNonDiffuse);
+          if (!bs || is_black(bs->weight)) break;
+          beta *= bs->weight;
+          through_specular = through_specular && bs->is_specular();
+          ray = w.spawn(si.P, si.Ng, bs->wi);
+          if (max_component(beta) < 1e-4f) break;
+        }
+        rec.L = L;
+        rec.emission = emission;
+        rec.direct = direct;
+        rec.indirect = indirect;
+        rec.light_groups = groups.empty() ? nullptr : groups.data();
+        film.add_sample(x, y, rec);
+        ++stats.camera_samples;
+      }
+  stats.rays += rays;
+}
+
+}  // namespace nytr::integrators::photon

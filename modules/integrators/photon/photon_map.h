@@ -1,0 +1,81 @@
+// integrators/photon/photon_map.h — photon shooting (Jensen 1996: global and caustic maps) and the
+// `photon_map` integrator (direct light by light sampling, caustics from the caustic map, indirect
+// diffuse light by final gathering over the global map, specular and glossy lobes by recursion).
+// See modules/integrators/photon/README.md; the file format is formats/photons/SPEC.md.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/progress.h"
+#include "integrators/integrator.h"
+#include "photons/nyp.h"
+#include "sampling/sampler.h"
+#include "world/world.h"
+
+namespace nytr::integrators::photon {
+
+using photons::Photon;
+using photons::PhotonTree;
+
+struct ShootSettings {
+  uint64_t global_photons = 200000;   // at least this many stored in the global map
+  uint64_t caustic_photons = 100000;  // ... and in the caustic map (fewer when the scene has no caustics)
+  uint32_t paths_per_batch = 4096;    // one polatsk task; its seed is a function of (scene seed, map, batch)
+  int max_depth = 64;                 // safety limit; Russian roulette by albedo ends paths
+  nlohmann::json to_json() const;
+};
+
+struct ShootStats {
+  uint64_t emitted_global = 0, emitted_caustic = 0, rays = 0, batches = 0;
+  double seconds = 0;
+};
+
+// One batch of photon paths (task "photons.batch"): map 0 = global (a photon at every non-specular
+// hit), 1 = caustic (at the first non-specular hit after one or more specular bounces, paths L S+ D).
+std::vector<Photon> shoot_batch(const world::World& w, int map, uint32_t batch, const ShootSettings& s, uint64_t& rays);
+
+// Shoots both maps as batches of polatsk tasks in rounds of a fixed number of batches, keeping whole
+// batches in batch order until each map holds its count: the same photons for any thread count.
+// The returned maps are kd-trees (photons::build_kdtree).
+void shoot(const world::World& w, const ShootSettings& s, int threads, std::vector<Photon>* global,
+           std::vector<Photon>* caustic, ShootStats* stats, const ProgressFn& progress = {});
+
+// Reflected radiance at a hit from the k nearest photons of `tree` within max_radius: Σ f Φ / (π r²)
+// with the cone filter (Jensen 2001, §7.2, k = 1.1) when `cone`. Photons arriving from below the
+// shading normal's side of wo are skipped.
+Color radiance_estimate(const PhotonTree& tree, const Vec3& p, const Vec3& n, const Vec3& wo, const pbs::BSDF& bsdf,
+                        int k, float max_radius, bool cone);
+
+struct PhotonMapSettings {
+  std::string file;        // a .nyp; empty: shoot in the preparation pass
+  int gather_rays = 16;    // final-gather rays per camera sample's diffuse hit
+  int k = 100;             // photons per density estimate
+  float max_radius = 0.f;  // 0: 1/20 of the scene's bounding-sphere radius
+  bool cone = true;
+  ShootSettings shoot;
+};
+PhotonMapSettings parse_photon_map_settings(const nlohmann::json& block, const std::string& file,
+                                            const std::string& path);
+
+class PhotonMapIntegrator : public Integrator {
+ public:
+  explicit PhotonMapIntegrator(const world::World& w);
+  PhotonMapIntegrator(const world::World& w, std::vector<Photon> global, std::vector<Photon> caustic,
+                      PhotonMapSettings s);
+  void render_tile(const world::World& w, const Tile& tile, film::Film& film, TileStats& stats) const override;
+  std::string name() const override { return "photon_map"; }
+
+ private:
+  Color gather(const world::World& w, const Vec3& p, const Vec3& n, const Vec3& ng, const pbs::BSDF& bsdf,
+               const Vec3& wo, sampling::Sampler& sampler, uint64_t& rays) const;
+  PhotonMapSettings settings_;
+  std::unique_ptr<photons::PhotonMapFile> file_;
+  std::vector<Photon> global_store_, caustic_store_;
+  PhotonTree global_, caustic_;
+  float max_radius_ = 1.f;
+};
+
+}  // namespace nytr::integrators::photon
