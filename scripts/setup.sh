@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages nytr builds and tests with, if any are missing.
 # As root it runs apt-get; otherwise it prints the exact command to run.
-# Usage: scripts/setup.sh [--with-blender]   (Blender only for the comparison benchmark)
+# Usage: scripts/setup.sh [--with-blender] [--with-povray]   (Blender, POV-Ray: only for the comparison benchmarks)
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config
@@ -11,7 +11,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev python3
 )
-if [[ "${1:-}" == "--with-blender" ]]; then packages+=(blender); fi
+for a in "$@"; do
+  case "$a" in --with-blender) packages+=(blender) ;; --with-povray) packages+=(povray) ;; esac
+done
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

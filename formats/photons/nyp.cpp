@@ -240,8 +240,10 @@ void PhotonMapFile::validate() {
   info_.tool_version = m["tool_version"].get<std::string>();
   info_.emitted_global = m["emitted_global"].get<uint64_t>();
   info_.emitted_caustic = m["emitted_caustic"].get<uint64_t>();
-  if (info_.emitted_global < L.counts[0] && L.counts[0] > 0)
-    v.fail(L.metadata_offset, "metadata", "/emitted_global: fewer paths emitted than global photons stored");
+  // A path stores a photon at every diffuse hit: more photons than paths is normal, photons without a
+  // path is not.
+  if ((L.counts[0] > 0 && info_.emitted_global == 0) || (L.counts[1] > 0 && info_.emitted_caustic == 0))
+    v.fail(L.metadata_offset, "metadata", "photons are stored but no paths were emitted for their map");
   const char* names[2] = {"global photons", "caustic photons"};
   const Photon* arrays[2];
   for (int i = 0; i < 2; ++i) {

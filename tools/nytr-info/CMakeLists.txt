@@ -1,7 +1,8 @@
 # nytr-info: describes intermediate files. The library does the work; main.cpp only parses.
-add_library(nytr_info_lib info_lib.cpp)
+add_library(nytr_info_lib info_lib.cpp info_gi.cpp)
 target_include_directories(nytr_info_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(nytr_info_lib PUBLIC nytr::core PRIVATE nytr::format_geometry nytr::format_heightmap nytr::film nytr::warnings)
+target_link_libraries(nytr_info_lib PUBLIC nytr::core PRIVATE nytr::format_geometry nytr::format_heightmap nytr::format_photons nytr::format_irradiance nytr::film
+                      nytr::warnings)
 
 add_executable(nytr-info main.cpp)
 target_link_libraries(nytr-info PRIVATE nytr_info_lib CLI11::CLI11 nytr::warnings)
@@ -13,3 +14,4 @@ if(TARGET info_tool_test)
   target_compile_definitions(info_tool_test PRIVATE NYTR_INFO_EXE="$<TARGET_FILE:nytr-info>"
                              NYTR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+nytr_add_test(info_gi_test SOURCES info_gi_test.cpp LIBS nytr_info_lib nytr::format_photons nytr::format_irradiance)

@@ -18,9 +18,8 @@ using Printer = std::function<void(const std::string&, std::ostream&, const Info
 // Adding a file type is one line here and one function.
 const std::map<std::string, Printer>& printers() {
   static const std::map<std::string, Printer> table = {
-      {"nyg", print_geometry_info},
-      {"exr", print_image_info},
-      {"nyh", print_heightmap_info},
+      {"nyg", print_geometry_info}, {"exr", print_image_info},      {"nyh", print_heightmap_info},
+      {"nyp", print_photon_info},   {"nyi", print_irradiance_info},
   };
   return table;
 }

@@ -23,6 +23,10 @@ void print_image_info(const std::string& path, std::ostream& out, const InfoOpti
 // A height grid from nytr-heightmap: size, spacing, georeference, CRS, no-data count, height
 // range, provenance (--sections adds the section table and the full CRS WKT).
 void print_heightmap_info(const std::string& path, std::ostream& out, const InfoOptions& options);
+// A photon map from nytr-photons (global and caustic map counts, bounds, power) and an irradiance
+// cache from nytr-irradiance (records, radii, mean irradiance); both with the scene and settings.
+void print_photon_info(const std::string& path, std::ostream& out, const InfoOptions& options);
+void print_irradiance_info(const std::string& path, std::ostream& out, const InfoOptions& options);
 // "name (KEYWORD)" of a WKT CRS ("WGS 84 / UTM zone 32N (PROJCRS)"), or "none" when empty.
 std::string crs_summary(const std::string& wkt);
 
