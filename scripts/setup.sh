@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages nytr builds and tests with, if any are missing.
 # As root it runs apt-get; otherwise it prints the exact command to run.
-# Usage: scripts/setup.sh [--with-blender] [--with-examples]
+# Usage: scripts/setup.sh [--with-blender] [--with-examples] [--with-povray]
 #   --with-blender   Blender: the comparison benchmark and the Blender compositor test of the EXRs
 #   --with-examples  glmark2-data and npm: the third-party models and HDRIs of scripts/fetch-examples.sh
+#   --with-povray    POV-Ray 3.7: the irradiance-cache comparison benchmark
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config
@@ -18,6 +19,7 @@ for a in "$@"; do
   case "$a" in
     --with-blender) packages+=(blender) ;;
     --with-examples) packages+=(glmark2-data npm) ;;
+    --with-povray) packages+=(povray) ;;
   esac
 done
 missing=()

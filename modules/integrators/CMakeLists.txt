@@ -9,3 +9,4 @@ nytr_hot_path(nytr_integrators)
 nytr_add_test(integrators_test SOURCES integrators_test.cpp LIBS nytr::integrators nytr::chi2)
 # Global illumination (issue 13): one folder each, adding its sources and tests to this library.
 add_subdirectory(irrcache)
+add_subdirectory(photon)

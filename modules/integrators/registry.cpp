@@ -8,6 +8,7 @@
 #include "integrators/integrator.h"
 #include "integrators/irrcache/irradiance_cache.h"
 #include "integrators/lt/light_tracer.h"
+#include "integrators/photon/photon_map.h"
 #include "integrators/pt/path_tracer.h"
 #include "integrators/whitted/whitted.h"
 #include "integrators/wire.h"
@@ -48,6 +49,37 @@ const std::vector<IntegratorInfo>& integrator_registry() {
        "Whitted ray tracing: direct light from every light at each hit, perfect mirror and glass followed, "
        "no indirect diffuse light (biased, fast previews)",
        false, whitted_settings(), [](const scene::Params& p) { return make_whitted(p); }, nullptr},
+      {"irrcache",
+       "irradiance caching (Ward 1988, gradients of Ward & Heckbert 1992): direct light by light sampling, "
+       "diffuse indirect light from integrator.indirect.file (a .nyi) or baked before the image, glossy and "
+       "specular lobes by recursion",
+       false,
+       {{"indirect", "object", "{}", "the irradiance cache: {\"file\": \"cache.nyi\"}, or its bake settings"}},
+       [](const scene::Params& p) {
+         (void)p.get_json("indirect");  // read by the integrator when it attaches to the world
+         return std::make_unique<irrcache::IrradianceCacheIntegrator>();
+       },
+       nullptr},
+      {"photon_map",
+       "photon mapping (Jensen 1996): direct light by light sampling, caustics from the caustic map, indirect "
+       "diffuse light by final gathering over the global map (integrator.photons: a .nyp, or shot before the "
+       "image), glossy and specular lobes by recursion",
+       false,
+       {{"photons", "string", "", "a .nyp made by nytr-photons for this scene (none: shot before the image)"},
+        {"gather_rays", "int", "", "final-gather rays per hit"},
+        {"k", "int", "", "photons per density estimate"},
+        {"max_radius", "number", "", "largest search radius (scene units)"},
+        {"density_filter", "string", "cone", "density-estimation kernel: cone or box"},
+        {"global_photons", "int", "", "global photons to shoot when no file is given"},
+        {"caustic_photons", "int", "", "caustic photons to shoot when no file is given"}},
+       [](const scene::Params& p) {
+         // Read by the integrator when it attaches to the world (integrators/photon).
+         for (const char* k :
+              {"photons", "gather_rays", "k", "max_radius", "density_filter", "global_photons", "caustic_photons"})
+           (void)p.get_json(k);
+         return std::make_unique<photon::PhotonMapIntegrator>();
+       },
+       nullptr},
   };
   return registry;
 }
