@@ -37,6 +37,8 @@ if [[ -z "$keys" ]]; then
   made_keys="$keys"
 fi
 cleanup() {
+  local status=$?
+  set +e
   if [[ -n "${step:-}" ]] && kill -0 "$step" 2>/dev/null; then
     # SIGTERM to the nodes themselves (they stop cleanly, exit 0); srun then ends on its own.
     scancel --signal=TERM "$SLURM_JOB_ID.0" 2>/dev/null || kill "$step" 2>/dev/null
@@ -45,7 +47,7 @@ cleanup() {
     wait "$step" 2>/dev/null
   fi
   [[ -n "$made_keys" ]] && rm -rf "$made_keys"
-  true
+  exit "$status"
 }
 trap cleanup EXIT
 
