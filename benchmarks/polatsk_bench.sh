@@ -21,7 +21,8 @@ cleanup() {
 }
 trap cleanup EXIT
 base=$((24000 + ($$ % 500) * 10))
-pin() { if command -v taskset > /dev/null && [[ $(nproc) -gt 1 ]]; then taskset -c "$1" "${@:2}"; else "${@:2}"; fi; }
+# Always run in a subshell (& or $(...)): it replaces that subshell, so $! is the program itself.
+pin() { if command -v taskset > /dev/null && [[ $(nproc) -gt 1 ]]; then exec taskset -c "$1" "${@:2}"; else exec "${@:2}"; fi; }
 field() { awk -v k="$1" '{for (i = 1; i < NF; ++i) if ($i == k) print $(i + 1)}' <<< "$2"; }
 ratio() { echo "scale=2; $1 / $2" | bc; }
 now() { date +%s.%N; }
@@ -34,13 +35,21 @@ pids+=($!)
 pin 1 "$bin/polatsk_rpc_bench" grpc-server $((base + 2)) &
 pids+=($!)
 sleep 1
-p_lat="$(pin 0 "$bin/polatsk-batch" --kind sin --tasks 1 --batches "$calls" --no-local --cluster "127.0.0.1:$base")"
-p_thr="$(pin 0 "$bin/polatsk-batch" --kind sin --tasks "$pipelined" --no-local --cluster "127.0.0.1:$base" -v 2> "$out/bytes.log")"
-z_lat="$(pin 0 "$bin/polatsk_rpc_bench" zmq-client $((base + 1)) "$calls")"
-g_lat="$(pin 0 "$bin/polatsk_rpc_bench" grpc-client $((base + 2)) "$calls" 1)"
-g_thr="$(pin 0 "$bin/polatsk_rpc_bench" grpc-client $((base + 2)) "$pipelined" 256)"
-pl=$(field per_task_us "$p_lat") pt=$(field tasks_per_s "$p_thr")
-zl=$(field per_call_us "$z_lat") gl=$(field per_call_us "$g_lat") gt=$(field calls_per_s "$g_thr")
+median() { tr ' ' '\n' <<< "$*" | sed '/^$/d' | sort -g | awk '{v[NR] = $1} END {print v[int((NR + 1) / 2)]}'; }
+rounds="${ROUNDS:-3}"
+PL="" PT="" ZL="" GL="" GT=""
+for round in $(seq 1 "$rounds"); do  # alternating rounds; the machine is shared, medians are printed
+  p_lat="$(pin 0 "$bin/polatsk-batch" --kind sin --tasks 1 --batches "$calls" --no-local --cluster "127.0.0.1:$base")"
+  p_thr="$(pin 0 "$bin/polatsk-batch" --kind sin --tasks "$pipelined" --no-local --cluster "127.0.0.1:$base" -v 2> "$out/bytes.log")"
+  z_lat="$(pin 0 "$bin/polatsk_rpc_bench" zmq-client $((base + 1)) "$calls")"
+  g_lat="$(pin 0 "$bin/polatsk_rpc_bench" grpc-client $((base + 2)) "$calls" 1)"
+  g_thr="$(pin 0 "$bin/polatsk_rpc_bench" grpc-client $((base + 2)) "$((pipelined / 4))" 256)"
+  PL+=" $(field per_task_us "$p_lat")" PT+=" $(field tasks_per_s "$p_thr")" ZL+=" $(field per_call_us "$z_lat")"
+  GL+=" $(field per_call_us "$g_lat")" GT+=" $(field calls_per_s "$g_thr")"
+  echo "round $round: polatsk $(field per_task_us "$p_lat") us, $(field tasks_per_s "$p_thr")/s; REQ/REP $(field per_call_us "$z_lat") us; gRPC $(field per_call_us "$g_lat") us, $(field calls_per_s "$g_thr")/s"
+done
+pl=$(median $PL) pt=$(median $PT) zl=$(median $ZL) gl=$(median $GL) gt=$(median $GT)
+echo "medians of $rounds rounds:"
 printf "%-34s %12s %14s\n" "" "latency (us)" "pipelined (/s)"
 printf "%-34s %12.1f %14.0f\n" "polatsk (batch of 1 / of $pipelined)" "$pl" "$pt"
 printf "%-34s %12.1f %14s\n" "ZeroMQ REQ/REP loop" "$zl" "-"
