@@ -182,6 +182,13 @@ TEST(Placement, SpeculatesOnStragglersOnly) {
   EXPECT_EQ(placement::pick_speculative(stalled, -1), 0);  // 5x over its prediction: copy it anyway
 }
 
+TEST(Registry, GrainIsDeclaredAtRegistration) {
+  register_builtin_tasks();
+  EXPECT_EQ(task_grain("polatsk.sin"), Grain::fine);
+  EXPECT_EQ(task_grain("polatsk.spin"), Grain::coarse);
+  EXPECT_THROW(task_grain("no.such.task"), nytr::RuntimeError);
+}
+
 TEST(Builtin, SpinResultIsAPureFunctionOfItsArguments) {
   SpinArgs a{123, 0, 64};
   EXPECT_EQ(spin_result(a), spin_result(a));

@@ -342,7 +342,9 @@ TEST(polatsk_pool, ParallelLoopInsideResultCallbackDoesNotDeadlock) {
 }
 
 TEST(polatsk_pool, Factory) {
+  // A cluster off loopback needs keys; a malformed address is a usage error too.
   EXPECT_THROW(polatsk::make_pool({.cluster = "head:5555"}), nytr::UsageError);
+  EXPECT_THROW(polatsk::make_pool({.cluster = "127.0.0.1"}), nytr::UsageError);
   EXPECT_THROW(polatsk::make_pool({.threads = -1}), nytr::UsageError);
   auto blobs = std::make_shared<polatsk::BlobStore>();
   auto pool = polatsk::make_pool({.threads = 2, .blobs = blobs});
