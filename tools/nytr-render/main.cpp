@@ -1,5 +1,6 @@
 // nytr-render: the physical renderer (path B). See README.md and formats/scene/SPEC.md.
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <cstdio>
 
 #include "core/error.h"
@@ -12,11 +13,8 @@
 namespace {
 
 nytr::Vec3 parse_vec3(const std::string& s, const std::string& flag) {
-  float x, y, z;
-  char extra;
-  if (std::sscanf(s.c_str(), "%f,%f,%f%c", &x, &y, &z, &extra) != 3)
-    throw nytr::UsageError(flag + " expects X,Y,Z (got '" + s + "')");
-  return {x, y, z};
+  std::vector<float> v = nytr::parse_float_list(s, flag, 3);  // finite, no overflow
+  return {v[0], v[1], v[2]};
 }
 
 }  // namespace
@@ -39,7 +37,7 @@ int main(int argc, char** argv) {
   app.add_option("--fov", fov, "Vertical field of view in degrees");
   app.add_option("--size", size, "Image size WxH");
   app.add_option("--spp", spp, "Samples per pixel")->check(CLI::Range(1, 1 << 24));
-  app.add_option("--seed", seed, "Sampler seed")->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", seed, "Sampler seed (0 to 2147483647)")->check(CLI::Range(int64_t(0), int64_t(INT32_MAX)));
   app.add_option("--integrator", integrator, "Light-transport algorithm: " + nytr::integrators::integrator_names());
   app.add_option("--tile-size", cmd.tile_size, "Tile edge in pixels (work unit of a task)")->check(CLI::Range(8, 1024));
   app.add_option(
@@ -60,20 +58,24 @@ int main(int argc, char** argv) {
                  "off); recorded in the EXR's nytr/preview")
       ->check(CLI::IsMember({"standard", "filmic"}));
   app.add_option("--list", list, "List things and exit: nodes | integrators");
-  app.add_option("--describe", describe, "Print the manual of a shade-tree node and exit");
+  app.add_option("--describe", describe, "Print the manual of a shade-tree node or an integrator and exit");
   return nytr::run_tool("nytr-render", app, argc, argv, common, [&]() -> int {
     if (!list.empty()) {
       if (list == "nodes")
         std::fputs(nytr::pbs::list_nodes_text().c_str(), stdout);
       else if (list == "integrators")
-        for (const auto& i : nytr::integrators::integrator_registry())
-          std::printf("%-8s %s\n", i.name.c_str(), i.doc.c_str());
+        std::fputs(nytr::integrators::list_integrators_text().c_str(), stdout);
       else
         throw nytr::UsageError("--list takes nodes or integrators");
       return 0;
     }
     if (!describe.empty()) {
-      std::fputs(nytr::pbs::describe_node_text(describe).c_str(), stdout);
+      bool integrator = false;
+      for (const auto& i : nytr::integrators::integrator_registry()) integrator = integrator || i.name == describe;
+      std::fputs(
+          (integrator ? nytr::integrators::describe_integrator_text(describe) : nytr::pbs::describe_node_text(describe))
+              .c_str(),
+          stdout);
       return 0;
     }
     if (cmd.input.empty()) throw nytr::UsageError("no input given (a scene .json or a .nyg); see --help");

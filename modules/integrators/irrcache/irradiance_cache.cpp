@@ -30,7 +30,7 @@ Color PathTraceEstimator::incident(const world::World& w, const intersect::Ray& 
   *dist = w.intersector->intersect(ray, hit) ? hit.t : kInfinity;
   if (std::isinf(*dist)) return Color(0.f);  // the environment is direct light
   // Gather rays leave a diffuse bounce: their texture lookups are blurred like the path tracer's.
-  LightEstimate e = estimate_light(w, ray, 0.f, 0.1f, query, samples_);
+  RadianceEstimate e = make_path_tracer_query(w)->radiance(ray.o, ray.d, 0.f, 0.1f, query, samples_);
   rays += e.rays;
   return glm::max(e.L - e.emission, Color(0.f));
 }
@@ -428,8 +428,9 @@ const nlohmann::json& indirect_block(const world::World& w) {
 
 }  // namespace
 
-IrradianceCacheIntegrator::IrradianceCacheIntegrator(const world::World& w)
-    : settings_(parse_cache_settings(indirect_block(w), w.desc.file, "/integrator/indirect")) {
+void IrradianceCacheIntegrator::attach(const world::World& w) {
+  if (fallback_) return;  // made with its cache
+  settings_ = parse_cache_settings(indirect_block(w), w.desc.file, "/integrator/indirect");
   const nlohmann::json& block = indirect_block(w);
   if (block.is_object() && block.contains("file")) {
     const std::string path = resolve_path(w.desc.base_dir, block["file"].get<std::string>());
@@ -451,8 +452,9 @@ IrradianceCacheIntegrator::IrradianceCacheIntegrator(const world::World& w, Irra
   (void)w;
 }
 
-void IrradianceCacheIntegrator::render_tile(const world::World& w, const Tile& tile, film::Film& film,
-                                            TileStats& stats) const {
+void IrradianceCacheIntegrator::render_tile(const world::World& w, const Tile& tile, TileOutput& out) const {
+  film::Film& film = out.film;
+  TileStats& stats = out.stats;
   sampling::Sampler sampler(w.desc.seed, uint32_t(w.desc.film.spp));
   std::vector<Color> groups(w.light_group_names.size());
   constexpr int kSpecularDepth = 16;
