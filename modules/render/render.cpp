@@ -213,13 +213,24 @@ RenderStats render(const world::World& world, film::Film& film, const RenderOpti
   RenderStats stats;
   auto start = std::chrono::steady_clock::now();
   double cpu_start = process_cpu_seconds();
-  auto pool = polatsk::make_pool({options.threads, options.cluster, nullptr});
+  auto integrator = options.integrator ? options.integrator : std::shared_ptr(integrators::configure(world.desc));
+  integrator->attach(world);
+  std::vector<integrators::PreparationPass> passes = integrator->preparation_passes();
+  // A cluster node rebuilds the world from the scene, not what preparation passes finished with: an
+  // integrator with passes renders on this machine, so the image stays the same bits.
+  std::string cluster = options.cluster;
+  if (!cluster.empty() && !passes.empty()) {
+    log::warn("--cluster: the " + world.desc.integrator.type + " integrator prepares state (" + passes.front().name +
+              ") cluster nodes cannot rebuild yet; rendering on this machine only");
+    cluster.clear();
+  }
+  auto pool = polatsk::make_pool({options.threads, cluster, nullptr});
   stats.threads = pool->worker_count();
 
   // The world blob names the scene by content: the final document and the geometry it uses. On a
   // cluster it is the whole description a node rebuilds the world from.
   std::string identity;
-  if (options.cluster.empty()) {
+  if (cluster.empty()) {
     identity = world.desc.document.dump();
     for (const auto& g : world.geometry_files) identity += "|" + g->source_hash();
     for (const auto& h : world.heightmap_files) identity += "|" + h->source_hash();
@@ -229,9 +240,8 @@ RenderStats render(const world::World& world, film::Film& film, const RenderOpti
   polatsk::BlobId id = pool->blobs().put(identity.data(), identity.size());
   auto job = std::make_shared<RenderJob>();
   job->world = &world;
-  job->integrator = options.integrator ? options.integrator : std::shared_ptr(integrators::configure(world.desc));
-  job->integrator->attach(world);
-  job->passes = job->integrator->preparation_passes();
+  job->integrator = integrator;
+  job->passes = std::move(passes);
   job->layout = film.layout();
   const std::vector<std::string> layers = job->integrator->extra_layers();
   job->layers = int(layers.size());
