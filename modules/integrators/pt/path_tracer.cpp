@@ -80,6 +80,24 @@ struct PtSettings {
   const Indirect* indirect = nullptr;  // null: the path goes on ("path")
 };
 
+// Light samples 2 .. light_samples at a vertex (each weighted 1 / light_samples). Out of line, so
+// that the path loop of the default single light sample stays as compact as it was.
+[[gnu::noinline]] void extra_light_samples(const world::World& w, const world::SurfaceInteraction& si,
+                                           const pbs::BSDF& bsdf, const Vec3& wo, const sampling::Sampler& sampler,
+                                           int depth, const PtSettings& pt, const Color& beta, Contributions& acc,
+                                           uint64_t& rays) {
+  const float light_count = float(pt.light_samples), inv = 1.f / light_count;
+  const bool mis = pt.direct != DirectMode::light;
+  const bool breakdown = acc.fx != nullptr;
+  sampling::Sampler extra = sampler;
+  extra.skip(kExtraLightDimensions + uint32_t(depth) * 2u * uint32_t(pt.light_samples) - extra.dimension());
+  for (int k = 1; k < pt.light_samples; ++k) {
+    DirectSample more = sample_direct(w, si, bsdf, wo, extra.get_2d(), rays, light_count, mis);
+    if (breakdown && depth == 0) acc.fx->unshadowed += beta * more.unshadowed * inv;
+    if (more.valid) acc.add(beta * more.L * inv, more.light, depth + 1);
+  }
+}
+
 // One path from `ray` (a camera ray, or the ray whose first hit is a light query's point): its
 // contributions go to `acc`, the first hit to `rec`. `first`, when given, is the ray's hit already
 // traced (`first_found` whether there is one): camera rays are traced a pixel's batch at a time.
@@ -188,13 +206,7 @@ struct PtSettings {
           acc.fx->unshadowed += beta * ds.unshadowed * inv;
         }
         if (ds.valid) acc.add(beta * ds.L * inv, ds.light, depth + 1);
-        sampling::Sampler extra = sampler;
-        extra.skip(kExtraLightDimensions + uint32_t(depth) * 2u * uint32_t(pt.light_samples) - extra.dimension());
-        for (int k = 1; k < pt.light_samples; ++k) {
-          DirectSample more = sample_direct(w, si, bsdf, wo, extra.get_2d(), rays, light_count, bsdf_hits);
-          if (breakdown && depth == 0) acc.fx->unshadowed += beta * more.unshadowed * inv;
-          if (more.valid) acc.add(beta * more.L * inv, more.light, depth + 1);
-        }
+        extra_light_samples(w, si, bsdf, wo, sampler, depth, pt, beta, acc, rays);
       } else {
         if (breakdown && depth == 0) {
           if (ds.valid) acc.diffuse_share = share(bsdf.f_diffuse(wo, ds.wi), bsdf.f(wo, ds.wi));
