@@ -58,7 +58,8 @@ cpu_of() { sed -n 's/.*; cpu \([0-9.]*\) s.*/\1/p' "$1" | tail -1; }
 # RMSE over R, G, B of $1 against $2, optionally over a crop "WxH+X+Y".
 rmse() {
   local crop=() ; [[ -n "${3:-}" ]] && crop=(--cut "$3")
-  oiiotool "$1" --ch R,G,B "${crop[@]}" "$2" --ch R,G,B "${crop[@]}" --diff 2>/dev/null \
+  # (oiiotool --diff exits 1 when the images differ, as they do.)
+  { oiiotool "$1" --ch R,G,B "${crop[@]}" "$2" --ch R,G,B "${crop[@]}" --diff 2>/dev/null || true; } \
     | sed -n 's/.*RMS error = \([0-9.e+-]*\).*/\1/p'
 }
 calc() { awk "BEGIN { printf \"%.4g\", $1 }"; }
