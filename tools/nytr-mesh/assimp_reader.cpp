@@ -185,6 +185,7 @@ class AssimpReader {
   std::string texture_file(const std::string& ref, const std::string& material) {
     const aiTexture* t = scene_->GetEmbeddedTexture(ref.c_str());
     if (!t) {
+      check_name(ref, path_, "material '" + material + "'", "texture file name");
       const std::string p =
           resolve_reference(path_, ref, options_.allow_outside_files, path_, "material '" + material + "'", "texture");
       if (!fs::is_regular_file(p))
@@ -202,6 +203,10 @@ class AssimpReader {
     if (ext.empty() || ext.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789") != std::string::npos) ext = "bin";
     if (ext == "jpeg") ext = "jpg";
     fs::path file = output_.parent_path() / (output_.stem().string() + ".tex" + std::to_string(n) + "." + ext);
+    // The path goes into the shade tree (JSON text), which holds UTF-8 only.
+    if (!name_problem(file.string()).empty())
+      throw UsageError("output '" + output_.string() +
+                       "': the name of a texture extracted beside it must be printable UTF-8; choose another name");
     const uint8_t* bytes = reinterpret_cast<const uint8_t*>(t->pcData);
     out_.textures.push_back({file.lexically_normal().string(), std::vector<uint8_t>(bytes, bytes + t->mWidth)});
     extracted_.emplace(n, out_.textures.back().path);

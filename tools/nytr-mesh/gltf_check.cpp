@@ -320,8 +320,11 @@ class GltfCheck {
       return out;
     }
     if (uri.find("://") != std::string::npos) fail(ptr, std::string(what) + " URI '" + uri + "' is not a local file");
+    const std::string decoded = percent_decode(uri);
+    if (std::string problem = name_problem(decoded); !problem.empty())
+      fail(ptr, std::string(what) + " file name: " + problem);
     const std::string file =
-        resolve_reference(path_, percent_decode(uri), options_.allow_outside_files, path_, "JSON " + ptr, what);
+        resolve_reference(path_, decoded, options_.allow_outside_files, path_, "JSON " + ptr, what);
     std::error_code ec;
     if (!fs::is_regular_file(file, ec)) fail(ptr, std::string(what) + " '" + file + "' not found");
     inputs_.push_back(file);
@@ -487,7 +490,10 @@ class GltfCheck {
           (void)bytes;
         } else {
           if (u.find("://") != std::string::npos) fail(join(ptr, "uri"), "image URI '" + u + "' is not a local file");
-          const std::string file = resolve_reference(path_, percent_decode(u), options_.allow_outside_files, path_,
+          const std::string decoded = percent_decode(u);
+          if (std::string problem = name_problem(decoded); !problem.empty())
+            fail(join(ptr, "uri"), "image file name: " + problem);
+          const std::string file = resolve_reference(path_, decoded, options_.allow_outside_files, path_,
                                                      "JSON " + join(ptr, "uri"), "image");
           std::error_code ec;
           if (!fs::is_regular_file(file, ec)) fail(join(ptr, "uri"), "image '" + file + "' not found");

@@ -284,6 +284,13 @@ TEST(MeshTool, BadInputsExitWith3AndLeaveNoOutput) {
       {"obj invalid utf-8 material", "u.obj", "v 0 0 0\nusemtl \xff\xfe\n",
        "u.obj:line 2: 'usemtl': invalid UTF-8 at byte 1"},
       {"obj overlong utf-8", "u.obj", "o \xc0\xaf\n" + tri, "u.obj:line 1: 'o': invalid UTF-8 at byte 1"},
+      {"mtl invalid utf-8 texture name",
+       "t.obj",
+       "mtllib t.mtl\n" + tri,
+       "t.mtl:line 2: 'map_Kd' file name: invalid UTF-8 at byte 1",
+       {{"t.mtl", "newmtl a\nmap_Kd \xaa.png\n"}}},
+      {"gltf percent-encoded invalid utf-8 image", "p.gltf", gltf_with_image("%FF.png"),
+       "p.gltf:JSON /images/0/uri: image file name: invalid UTF-8 at byte 1"},
       // Class 14: references out of the model's folder.
       {"obj mtllib outside", "o.obj", "mtllib ../../etc/passwd\n" + tri,
        "o.obj:line 1: material library '../../etc/passwd' is outside the model's folder"},

@@ -291,8 +291,11 @@ bool triangulate(const std::vector<Vec3>& p, std::vector<std::array<int, 3>>& ou
 std::vector<MtlMaterial> parse_mtl(const std::string& path, const MeshOptions& options, const std::string& model) {
   std::string text = read_file_text(path);
   auto texture = [&](const Line& line) {
-    return resolve_reference(model.empty() ? path : model, map_file(path, line), options.allow_outside_files, path,
-                             where(line), "texture", path);
+    // The name goes into the shade tree (JSON text): printable UTF-8 only, like every name.
+    const std::string file = map_file(path, line);
+    check_name(file, path, where(line), "'" + std::string(line.tokens[0]) + "' file name");
+    return resolve_reference(model.empty() ? path : model, file, options.allow_outside_files, path, where(line),
+                             "texture", path);
   };
   std::vector<MtlMaterial> out;
   std::optional<double> tr;
@@ -500,6 +503,7 @@ Imported read_obj(const std::string& path, const MeshOptions& options) {
       // One name with spaces, or several names.
       std::vector<std::string> files;
       auto library_file = [&](const std::string& name) {
+        check_name(name, path, where(line), "'mtllib' file name");
         return resolve_reference(path, name, options.allow_outside_files, path, where(line), "material library");
       };
       std::error_code ec;
