@@ -477,6 +477,7 @@ TEST(MeshTool, LargePolygonsTriangulateInBoundedTime) {
 TEST(MeshTool, InterruptLeavesNoTemporary) {
   std::string dir = fresh_dir("tool_interrupt");
   write_text(dir + "/s.obj", sphere_obj(700, 700));
+  int interrupted = 0;
   for (const char* sig : {"INT", "TERM"}) {
     SCOPED_TRACE(sig);
     // Signals at several moments of the run; whenever it lands, only the input is left.
@@ -493,6 +494,8 @@ TEST(MeshTool, InterruptLeavesNoTemporary) {
       }
       EXPECT_EQ(status, std::string(sig) == "INT" ? "130\n" : "143\n");
       expect_only(dir, {"s.obj"});
+      ++interrupted;
     }
   }
+  EXPECT_GE(interrupted, 4);  // most signals landed during the run, not after it
 }
