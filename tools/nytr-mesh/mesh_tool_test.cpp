@@ -222,6 +222,8 @@ TEST(MeshTool, BadInputsExitWith3AndLeaveNoOutput) {
        "l.ply:element 'face': list 'vertex_indices' needs integer counts and indices"},
       {"ply huge face", "h.ply", ply_with_face("2000 " + repeat("0 ", 2000)),
        "h.ply:line 13: face 0 has 2000 vertices (at most 1024)"},
+      {"ply NUL in a property name", "n.ply", replace(triangle_ply_ascii(), "float y", std::string("float \0y", 8)),
+       "n.ply:line 5: byte 16 of the header line is not printable ASCII"},
       // Class 7: a huge OBJ polygon is refused at once.
       {"obj huge face", "h.obj", huge_face_obj(70000), "h.obj:line 70001: face with 70000 vertices (at most 65536"},
       // Class 8: GLB lengths are checked against the file before anything is allocated.

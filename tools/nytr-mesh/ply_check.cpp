@@ -85,6 +85,10 @@ void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
     pos = eol + 1;
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    // The header is ASCII text; assimp splits it differently around NUL and other control bytes.
+    for (size_t i = 0; i < line.size(); ++i)
+      if (const unsigned char c = static_cast<unsigned char>(line[i]); (c < 0x20 && c != '\t') || c >= 0x7f)
+        line_error("byte " + std::to_string(i + 1) + " of the header line is not printable ASCII");
     std::vector<std::string> t;
     for (size_t i = 0; i < line.size();) {
       while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
