@@ -37,7 +37,7 @@ class TerminalEstimator {
   virtual std::string name() const = 0;
 };
 
-// Path tracing from the gather ray's hit (integrators::estimate_light), `samples` paths per ray.
+// Path tracing from the gather ray's hit (the path tracer's radiance query), `samples` paths per ray.
 class PathTraceEstimator : public TerminalEstimator {
  public:
   explicit PathTraceEstimator(uint32_t samples = 1) : samples_(samples) {}
@@ -135,9 +135,11 @@ std::unique_ptr<TerminalEstimator> make_estimator(const CacheSettings& s);
 // its cache from `integrator.indirect.file` or bakes one when none is given (the preparation pass).
 class IrradianceCacheIntegrator : public Integrator {
  public:
-  explicit IrradianceCacheIntegrator(const world::World& w);
+  IrradianceCacheIntegrator() = default;
   IrradianceCacheIntegrator(const world::World& w, IrradianceCache cache, CacheSettings s);
-  void render_tile(const world::World& w, const Tile& tile, film::Film& film, TileStats& stats) const override;
+  // Reads the cache named by integrator.indirect.file, or bakes one.
+  void attach(const world::World& w) override;
+  void render_tile(const world::World& w, const Tile& tile, TileOutput& out) const override;
   std::string name() const override { return "irrcache"; }
   const IrradianceCache& cache() const { return cache_; }
 

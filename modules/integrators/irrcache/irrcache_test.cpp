@@ -11,6 +11,7 @@
 #include "film/film.h"
 #include "integrators/irrcache/irradiance_cache.h"
 #include "integrators/pt/path_tracer.h"
+#include "integrators/splat.h"
 #include "nytr_test.h"
 #include "sampling/warps.h"
 #include "scene/scene.h"
@@ -274,13 +275,16 @@ TEST(IrradianceCache, RenderConvergesAsTheCacheIsRefined) {
     mw.desc.seed = seed;
     film::Film f(film::FilmLayout{W, H, w->light_group_names, false});
     TileStats st;
-    integ.render_tile(*w, Tile{0, 0, W, H, 0, kSpp}, f, st);
+    Splats splats;
+    TileOutput out{f, splats, st};
+    integ.render_tile(*w, Tile{0, 0, W, H, 0, kSpp}, out);
     std::vector<double> px(size_t(W) * H);
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x) px[size_t(y) * W + x] = luminance(f.beauty(x, y));
     return px;
   };
-  PathTracer pt(*w);
+  std::unique_ptr<Integrator> pt_made = configure(w->desc);  // the scene's default: pt
+  const Integrator& pt = *pt_made;
   const auto pt1 = render(pt, 1), pt2 = render(pt, 2);
   std::vector<double> bias2, bias2_se;
   for (auto [a, m] : {std::pair{2.f, 2}, std::pair{0.5f, 6}, std::pair{0.1f, 24}}) {
