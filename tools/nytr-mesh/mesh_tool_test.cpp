@@ -222,6 +222,8 @@ TEST(MeshTool, BadInputsExitWith3AndLeaveNoOutput) {
        "l.ply:element 'face': list 'vertex_indices' needs integer counts and indices"},
       {"ply huge face", "h.ply", ply_with_face("2000 " + repeat("0 ", 2000)),
        "h.ply:line 13: face 0 has 2000 vertices (at most 1024)"},
+      {"ply NUL in a property name", "n.ply", replace(triangle_ply_ascii(), "float y", std::string("float \0y", 8)),
+       "n.ply:line 5: byte 16 of the header line is not printable ASCII"},
       // Class 7: a huge OBJ polygon is refused at once.
       {"obj huge face", "h.obj", huge_face_obj(70000), "h.obj:line 70001: face with 70000 vertices (at most 65536"},
       // Class 8: GLB lengths are checked against the file before anything is allocated.
@@ -284,6 +286,13 @@ TEST(MeshTool, BadInputsExitWith3AndLeaveNoOutput) {
       {"obj invalid utf-8 material", "u.obj", "v 0 0 0\nusemtl \xff\xfe\n",
        "u.obj:line 2: 'usemtl': invalid UTF-8 at byte 1"},
       {"obj overlong utf-8", "u.obj", "o \xc0\xaf\n" + tri, "u.obj:line 1: 'o': invalid UTF-8 at byte 1"},
+      {"mtl invalid utf-8 texture name",
+       "t.obj",
+       "mtllib t.mtl\n" + tri,
+       "t.mtl:line 2: 'map_Kd' file name: invalid UTF-8 at byte 1",
+       {{"t.mtl", "newmtl a\nmap_Kd \xaa.png\n"}}},
+      {"gltf percent-encoded invalid utf-8 image", "p.gltf", gltf_with_image("%FF.png"),
+       "p.gltf:JSON /images/0/uri: image file name: invalid UTF-8 at byte 1"},
       // Class 14: references out of the model's folder.
       {"obj mtllib outside", "o.obj", "mtllib ../../etc/passwd\n" + tri,
        "o.obj:line 1: material library '../../etc/passwd' is outside the model's folder"},
@@ -470,6 +479,7 @@ TEST(MeshTool, LargePolygonsTriangulateInBoundedTime) {
 TEST(MeshTool, InterruptLeavesNoTemporary) {
   std::string dir = fresh_dir("tool_interrupt");
   write_text(dir + "/s.obj", sphere_obj(700, 700));
+  int interrupted = 0;
   for (const char* sig : {"INT", "TERM"}) {
     SCOPED_TRACE(sig);
     // Signals at several moments of the run; whenever it lands, only the input is left.
@@ -486,6 +496,8 @@ TEST(MeshTool, InterruptLeavesNoTemporary) {
       }
       EXPECT_EQ(status, std::string(sig) == "INT" ? "130\n" : "143\n");
       expect_only(dir, {"s.obj"});
+      ++interrupted;
     }
   }
+  EXPECT_GE(interrupted, 4);  // most signals landed during the run, not after it
 }
