@@ -72,7 +72,16 @@ struct EffectFrame {
 // nytr writes them), or from part "nytr.effect" of an older two-part frame. Throws InputError naming
 // the file and the channel: not an OpenEXR file, a channel missing or of the wrong type (fx.*
 // missing is not an error: has_breakdown = false), parts of different sizes, sizes no frame has.
+//
+// A frame with the breakdown has an effect sidecar beside it (effect_sidecar_path; written by
+// Film::write_exr, formats/frame/SPEC.md): the same record as raw bytes, bound to the frame by the
+// token in its header attribute nytr/effect_sidecar. read_effect_frame copies it when it belongs to
+// the frame (token, size, light groups, length) and else reads the frame's channels, with a
+// warning naming the refused sidecar; a stale sidecar is never used.
 EffectFrame read_effect_frame(const std::string& path);
+
+// The effect sidecar of a frame: `frame_path` + ".nyfx".
+std::string effect_sidecar_path(const std::string& frame_path);
 
 // The lean outputs of path C. A one-part, ZIP-compressed OpenEXR file of R G B A (float) from
 // `rgba` (width x height x 4, row-major from the top) with the attributes (the rules of

@@ -22,8 +22,10 @@
 #include <ImfThreading.h>
 #include <ImfVecAttribute.h>
 #include <half.h>
+#include <sys/stat.h>
 
 #include <algorithm>
+#include <bit>
 #include <cerrno>
 #include <cmath>
 #include <cstddef>
@@ -32,6 +34,7 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <set>
 #include <thread>
 #include <unordered_map>
@@ -40,6 +43,7 @@
 #include "core/error.h"
 #include "core/file.h"
 #include "core/json.h"
+#include "core/log.h"
 #include "film/effect_frame.h"
 #include "film/film.h"
 #include "film/film_internal.h"
@@ -135,8 +139,9 @@ void insert_attributes(Imf::Header& header, const std::vector<Film::Attribute>& 
 
 // Writes `path` through AtomicOutput: write(stream) puts the OpenEXR file on the stream; any failure
 // is an OutputError naming the path, and nothing is left under it.
-template <class Write>
-void write_exr_atomically(const std::string& path, const Write& write) {
+template <class Write, class BeforeCommit = void (*)(const std::string&)>
+void write_exr_atomically(
+    const std::string& path, const Write& write, const BeforeCommit& before_commit = [](const std::string&) {}) {
   AtomicOutput out(path);
   {
     FileOStream stream(out.temp_path());
@@ -149,6 +154,7 @@ void write_exr_atomically(const std::string& path, const Write& write) {
     }
     if (!stream.close()) throw OutputError(path, "cannot write OpenEXR: " + stream.error());
   }
+  before_commit(out.temp_path());  // e.g. the effect sidecar, stamped with the finished file
   out.commit();
 }
 
@@ -275,7 +281,118 @@ Imf::FrameBuffer effect_framebuffer(EffectFrame& f, const Imath::Box2i& dw) {
   return fb;
 }
 
+// The effect sidecar (formats/frame/SPEC.md, "The effect sidecar"): a fixed header, the light
+// groups' names as JSON, then the EffectPixel array and the group halves as in memory.
+constexpr char kSidecarMagic[8] = {'n', 'y', 't', 'r', '.', 'f', 'x', '1'};
+constexpr size_t kTokenChars = 32;
+struct SidecarHeader {
+  char magic[8];
+  uint32_t width, height;
+  uint32_t pixel_bytes;  // sizeof(EffectPixel)
+  uint32_t names_bytes;  // the light groups' JSON array that follows
+  char token[kTokenChars];
+  uint64_t group_count;
+  uint64_t frame_bytes;    // the frame file's size ...
+  int64_t frame_mtime_ns;  // ... and modification time when the sidecar was written
+};
+static_assert(sizeof(SidecarHeader) == 80);
+
+// The frame file's size and modification time (ns), false if it cannot be stat'ed.
+bool frame_stamp(const std::string& path, uint64_t& bytes, int64_t& mtime_ns) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) return false;
+  bytes = uint64_t(st.st_size);
+  mtime_ns = int64_t(st.st_mtim.tv_sec) * 1000000000 + int64_t(st.st_mtim.tv_nsec);
+  return true;
+}
+static_assert(std::endian::native == std::endian::little, "the sidecar is little-endian, as the host");
+
+// A fresh random identity shared by a frame and its sidecar.
+std::string new_sidecar_token() {
+  std::random_device rd;
+  std::string t;
+  static const char* hex = "0123456789abcdef";
+  for (size_t i = 0; i < kTokenChars / 8; ++i) {
+    uint32_t v = rd();
+    for (int k = 0; k < 8; ++k, v >>= 4) t.push_back(hex[v & 15u]);
+  }
+  return t;
+}
+
+// Writes the sidecar `path` (to the temporary `temp`) of the frame written to `frame_temp`.
+void write_sidecar(const std::string& temp, const std::string& path, const EffectFrame& f, const std::string& token,
+                   const std::string& frame_temp) {
+  SidecarHeader h{};
+  if (!frame_stamp(frame_temp, h.frame_bytes, h.frame_mtime_ns))
+    throw OutputError(path, std::string("cannot stat the frame: ") + std::strerror(errno));
+  FILE* file = std::fopen(temp.c_str(), "wb");
+  if (!file) throw OutputError(path, std::string("cannot create temporary file: ") + std::strerror(errno));
+  const std::string names = json_text(nlohmann::json(f.light_groups));
+  std::memcpy(h.magic, kSidecarMagic, sizeof h.magic);
+  h.width = uint32_t(f.width);
+  h.height = uint32_t(f.height);
+  h.pixel_bytes = uint32_t(sizeof(EffectPixel));
+  h.names_bytes = uint32_t(names.size());
+  std::memcpy(h.token, token.data(), kTokenChars);
+  h.group_count = f.light_groups.size();
+  bool ok = std::fwrite(&h, sizeof h, 1, file) == 1 && std::fwrite(names.data(), 1, names.size(), file) == names.size();
+  ok = ok && std::fwrite(f.pixels.data(), sizeof(EffectPixel), f.pixels.size(), file) == f.pixels.size();
+  ok = ok && std::fwrite(f.groups.data(), sizeof(uint16_t), f.groups.size(), file) == f.groups.size();
+  const std::string error = ok ? "" : std::strerror(errno);
+  if (std::fclose(file) != 0 && ok) throw OutputError(path, std::string("cannot write: ") + std::strerror(errno));
+  if (!ok) throw OutputError(path, "cannot write: " + error);
+}
+
+// The record from the sidecar of `frame_path` when it belongs to the frame (same token, size and
+// light groups, complete); otherwise false, with a warning when a sidecar was there but refused.
+bool read_sidecar(const std::string& frame_path, const Imf::Header& header, EffectFrame& f) {
+  const std::string path = effect_sidecar_path(frame_path);
+  const auto* token = header.findTypedAttribute<Imf::StringAttribute>("nytr/effect_sidecar");
+  FILE* file = std::fopen(path.c_str(), "rb");
+  if (!file) return false;
+  auto refuse = [&](const std::string& why) {
+    std::fclose(file);
+    log::warn(path + ": not used (" + why + "); reading " + frame_path + " instead");
+    return false;
+  };
+  if (!token || token->value().size() != kTokenChars) return refuse("the frame names no sidecar");
+  SidecarHeader h{};
+  if (std::fread(&h, sizeof h, 1, file) != 1 || std::memcmp(h.magic, kSidecarMagic, sizeof h.magic) != 0)
+    return refuse("not an effect sidecar");
+  uint64_t frame_bytes = 0;
+  int64_t frame_mtime = 0;
+  if (std::memcmp(h.token, token->value().data(), kTokenChars) != 0 ||
+      !frame_stamp(frame_path, frame_bytes, frame_mtime) || frame_bytes != h.frame_bytes ||
+      frame_mtime != h.frame_mtime_ns)
+    return refuse("stale: written with another frame, or the frame was rewritten since");
+  const Imath::Box2i dw = header.dataWindow();
+  const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, hh = int64_t(dw.max.y) - dw.min.y + 1;
+  if (h.pixel_bytes != sizeof(EffectPixel) || int64_t(h.width) != w || int64_t(h.height) != hh ||
+      h.names_bytes > (1u << 20) || h.group_count != f.light_groups.size())
+    return refuse("its size or layout differs from the frame's");
+  std::string names(h.names_bytes, '\0');
+  if (std::fread(names.data(), 1, names.size(), file) != names.size() ||
+      names != json_text(nlohmann::json(f.light_groups)))
+    return refuse("its light groups differ from the frame's");
+  const size_t n = size_t(w) * size_t(hh);
+  std::error_code ec;
+  const uintmax_t expected = sizeof h + names.size() + n * sizeof(EffectPixel) + n * 3 * h.group_count * 2;
+  if (std::filesystem::file_size(path, ec) != expected || ec) return refuse("truncated or too long");
+  f.pixels.resize(n);
+  f.groups.resize(n * 3 * h.group_count);
+  if (std::fread(f.pixels.data(), sizeof(EffectPixel), n, file) != n ||
+      std::fread(f.groups.data(), sizeof(uint16_t), f.groups.size(), file) != f.groups.size())
+    return refuse("cannot be read");
+  std::fclose(file);
+  f.width = int(w);
+  f.height = int(hh);
+  f.has_breakdown = true;
+  return true;
+}
+
 }  // namespace
+
+std::string effect_sidecar_path(const std::string& frame_path) { return frame_path + ".nyfx"; }
 
 uint16_t float_to_half(float f) { return half(f).bits(); }
 
@@ -394,10 +511,20 @@ void Film::write_exr(const std::string& path, const std::vector<std::string>& ob
   // One part always: Blender's compositor (3.4) crashes on multi-part files. A frame with the
   // effect channels is uncompressed, so that path C's re-run reads the channels it needs by copying
   // (read_effect_frame), not by inflating every channel of the frame.
-  if (layout_.effect_channels) header.compression() = Imf::NO_COMPRESSION;
-  write_exr_atomically(path, [&](FileOStream& stream) {
+  auto write = [&](FileOStream& stream) {
     Imf::OutputFile file(stream, header);
     write_frame_part(file);
+  };
+  if (!layout_.effect_channels) return write_exr_atomically(path, write);
+  header.compression() = Imf::NO_COMPRESSION;
+  // The effect record beside it (path C reads that instead of the channels), bound to this frame
+  // by a fresh token and the frame file's size and time; both are renamed into place at the end.
+  const std::string token = new_sidecar_token();
+  header.insert("nytr/effect_sidecar", Imf::StringAttribute(token));
+  AtomicOutput sidecar(effect_sidecar_path(path));
+  write_exr_atomically(path, write, [&](const std::string& frame_temp) {
+    write_sidecar(sidecar.temp_path(), sidecar.target(), effect_frame(), token, frame_temp);
+    sidecar.commit();
   });
 }
 
@@ -605,6 +732,7 @@ EffectFrame effect_frame_from_single_part(const std::string& path) {
     groups.assign(names.begin(), names.end());
   }
   f.light_groups = groups;
+  if (read_sidecar(path, h, f)) return f;  // the same record, copied instead of gathered from 67 channels
   f.has_breakdown = h.channels().findChannel(std::string(kEffectLayers[0]) + ".R") != nullptr;
   const size_t n = size_t(f.width) * size_t(f.height);
   f.pixels.resize(n);

@@ -14,10 +14,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -789,6 +792,67 @@ TEST(EffectFrame, WrittenAsOneUncompressedPartAndReadBackBitForBit) {
   render(plain, 2);
   plain.write_exr(dir.file("plain.exr"), {}, {}, {});
   EXPECT_EQ(read_exr(dir.file("plain.exr")).attributes.at("compression"), "zip");
+}
+
+TEST(EffectFrame, TheSidecarHoldsTheRecordAndAStaleOneIsNotUsed) {
+  TempDir dir;
+  Film film = effect_film(PixelRect{5, 3, 30, 20});
+  const EffectFrame mem = film.effect_frame();
+  const std::string path = dir.file("frame.exr"), side = effect_sidecar_path(path);
+  EXPECT_EQ(side, path + ".nyfx");
+  film.write_exr(path, {"a", "b"}, {"m"}, {{"nytr/scene_json", std::string("{}")}});
+  ASSERT_TRUE(std::filesystem::exists(side));
+  EffectFrame back = read_effect_frame(path);
+  EXPECT_TRUE(back.has_breakdown);
+  EXPECT_TRUE(same_bits(mem, back));
+  EXPECT_EQ(back.attributes.at("nytr/scene_json"), "{}");
+  EXPECT_EQ(back.attributes.count("nytr/effect_sidecar"), 1u);
+  // No temporary is left beside the two.
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"frame.exr", "frame.exr.nyfx"}));
+
+  auto bytes = [](const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  auto put = [](const std::string& p, const std::string& b) {
+    std::ofstream(p, std::ios::binary | std::ios::trunc) << b;
+  };
+  // The record is read from the sidecar: a changed beauty byte in it shows in the record.
+  const std::string good = bytes(side);
+  ASSERT_EQ(good.size(), 80 + std::string("[\"key\",\"fill\"]").size() + mem.pixels.size() * sizeof(EffectPixel) +
+                             mem.groups.size() * 2);
+  std::string changed = good;
+  const size_t beauty0 = good.size() - mem.groups.size() * 2 - mem.pixels.size() * sizeof(EffectPixel);
+  changed[beauty0 + 3] = char(changed[beauty0 + 3] ^ 0x80);  // the sign bit of pixel 0's R
+  put(side, changed);
+  EXPECT_EQ(std::bit_cast<uint32_t>(read_effect_frame(path).pixels[0].rgb[0]),
+            std::bit_cast<uint32_t>(mem.pixels[0].rgb[0]) ^ 0x80000000u);
+
+  // Frame re-rendered: the old sidecar (another token) is not used, the channels are read.
+  std::filesystem::remove(side);
+  film.write_exr(path, {"a", "b"}, {"m"}, {{"nytr/scene_json", std::string("{}")}});
+  put(side, changed);
+  EXPECT_TRUE(same_bits(mem, read_effect_frame(path)));
+  // The frame rewritten by another program keeping the header (same token, another time).
+  film.write_exr(path, {"a", "b"}, {"m"}, {{"nytr/scene_json", std::string("{}")}});
+  const std::string fresh = bytes(side);
+  std::string fresh_changed = fresh;
+  fresh_changed[beauty0 + 3] = char(fresh_changed[beauty0 + 3] ^ 0x80);
+  put(side, fresh_changed);
+  EXPECT_FALSE(same_bits(mem, read_effect_frame(path)));  // still in use
+  std::filesystem::last_write_time(path, std::filesystem::last_write_time(path) - std::chrono::seconds(5));
+  EXPECT_TRUE(same_bits(mem, read_effect_frame(path)));
+  // Truncated, not a sidecar, or missing: the channels are read, with the same bits.
+  film.write_exr(path, {"a", "b"}, {"m"}, {{"nytr/scene_json", std::string("{}")}});
+  const std::string current = bytes(side);
+  std::string flipped = current;
+  flipped[beauty0 + 3] = char(flipped[beauty0 + 3] ^ 0x80);
+  put(side, flipped.substr(0, flipped.size() - 1));
+  EXPECT_TRUE(same_bits(mem, read_effect_frame(path)));
+  put(side, "not a sidecar");
+  EXPECT_TRUE(same_bits(mem, read_effect_frame(path)));
+  std::filesystem::remove(side);
+  EXPECT_TRUE(same_bits(mem, read_effect_frame(path)));
 }
 
 TEST(EffectFrame, SinglePartFramesAreReadByChannelName) {
