@@ -83,7 +83,7 @@ EffectFrame read_effect_frame(const std::string& path);
 // The effect sidecar of a frame: `frame_path` + ".nyfx".
 std::string effect_sidecar_path(const std::string& frame_path);
 
-// The lean outputs of path C. A one-part, ZIP-compressed OpenEXR file of R G B A (float) from
+// The lean outputs of path C. A one-part, uncompressed OpenEXR file of R G B A (float) from
 // `rgba` (width x height x 4, row-major from the top) with the attributes (the rules of
 // Film::write_exr: UsageError for reserved or repeated names), written through AtomicOutput;
 // OutputError on failure.

@@ -829,9 +829,9 @@ void write_rgba_exr(const std::string& path, int width, int height, const BigVec
                     const std::vector<Film::Attribute>& attributes) {
   NYTR_CHECK(width > 0 && height > 0 && rgba.size() == size_t(width) * size_t(height) * 4);
   use_all_cores_for_exr();
-  Imf::Header header(width, height, 1.f, Imath::V2f(0, 0), 1.f, Imf::INCREASING_Y, Imf::ZIP_COMPRESSION);
-  // The quickest deflate level: this file is re-written at every re-tune.
-  header.zipCompressionLevel() = 1;
+  // Uncompressed: this file is re-written at every re-tune, and deflating its 33 MB (1920x1080)
+  // took most of a re-run's write time on a loaded machine; Blender reads it as any other.
+  Imf::Header header(width, height, 1.f, Imath::V2f(0, 0), 1.f, Imf::INCREASING_Y, Imf::NO_COMPRESSION);
   Imf::FrameBuffer fb;
   for (int k = 0; k < 4; ++k) {
     const std::string name(1, "RGBA"[k]);

@@ -953,6 +953,7 @@ TEST(EffectFrame, RgbaOutputsRoundTrip) {
   BigVector<float> rgba(size_t(w) * h * 4);
   for (size_t i = 0; i < rgba.size(); ++i) rgba[i] = float(i) * 0.01f;
   write_rgba_exr(dir.file("o.exr"), w, h, rgba, {{"nytr/renderer", std::string("x")}, {"nytr/spp", 4}});
+  EXPECT_EQ(read_exr(dir.file("o.exr")).attributes.at("compression"), "none");
   ExrImage img = read_exr(dir.file("o.exr"));
   EXPECT_EQ(img.channels.size(), 4u);
   EXPECT_EQ(img.channels.at("G")[7], rgba[7 * 4 + 1]);
