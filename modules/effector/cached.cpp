@@ -152,7 +152,7 @@ BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFram
   std::vector<const OutlineParams*> outline_of(scene.programs.size(), nullptr);
   for (size_t m = 0; m < scene.programs.size(); ++m)
     if (scene.programs[m].outline) outline_of[m] = &*scene.programs[m].outline;
-  const BigVector<float> cov = outline_coverage(g, outline_of);
+  const BigVector<float> cov = outline_coverage(g, outline_of, threads);
   const std::vector<int> groups = frame_groups(w, f);
   BigVector<float> rgba(n * 4);
   auto shade_rows = [&](int y0, int y1) {

@@ -276,7 +276,7 @@ EffectStats render_effects(const EffectScene& scene, film::Film& film, GBuffer* 
   std::vector<const OutlineParams*> outline_of(scene.programs.size(), nullptr);
   for (size_t m = 0; m < scene.programs.size(); ++m)
     if (scene.programs[m].outline) outline_of[m] = &*scene.programs[m].outline;
-  job->outline = outline_coverage(g, outline_of);
+  job->outline = outline_coverage(g, outline_of, options.threads);
   job->outline_color.assign(job->outline.size(), Color(0.f));
   for (size_t i = 0; i < job->outline.size(); ++i)
     if (job->outline[i] > 0.f) job->outline_color[i] = outline_of[g.material_id[i]]->color;

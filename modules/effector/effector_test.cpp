@@ -8,6 +8,7 @@
 #include "effector/breakdown.h"
 #include "effector/cached.h"
 #include "effector/effects.h"
+#include "effector/nodes/nodes.h"
 #include "effector/outline.h"
 #include "film/film.h"
 #include "pbs/graph.h"
@@ -450,6 +451,31 @@ TEST(Outline, DepthNormalAndIdEdges) {
   EXPECT_TRUE(is_edge_pair(g, g.index(3, 4), g.index(4, 4), p));
   p.depth = 0.f;
   EXPECT_FALSE(is_edge_pair(g, g.index(3, 4), g.index(4, 4), p));
+}
+
+}  // namespace
+}  // namespace nytr::effector
+
+namespace nytr::effector {
+namespace {
+
+TEST(EffectNodes, EveryEffectorEntryHasItsCompileStep) {
+  // The registry's effector entries (pbs/registry_effector.cpp) and the effector's compile steps
+  // (effector/nodes/nodes.h) name the same nodes; the outline is compiled as the output instead.
+  int effects = 0;
+  for (const pbs::NodeSpec& s : pbs::node_specs()) {
+    if (s.kind != pbs::NodeKind::effector) {
+      EXPECT_EQ(effect_compile_fn(s.type), nullptr) << s.type;
+      continue;
+    }
+    if (s.type == "outline") continue;
+    EXPECT_NE(effect_compile_fn(s.type), nullptr) << s.type;
+    ++effects;
+  }
+#define NYTR_COUNT_EFFECT(name) +1
+  EXPECT_EQ(effects, 0 NYTR_EFFECT_NODES(NYTR_COUNT_EFFECT));
+#undef NYTR_COUNT_EFFECT
+  EXPECT_EQ(effect_compile_fn("no_such_node"), nullptr);
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 #include <set>
 
 #include "core/error.h"
+#include "effector/effect_compiler.h"
+#include "effector/nodes/nodes.h"
 #include "pbs/graph.h"
 
 namespace nytr::effector {
@@ -181,183 +183,71 @@ namespace {
 
 using json = nlohmann::json;
 
-class EffectCompiler {
- public:
-  EffectCompiler(const pbs::Graph& g, const std::vector<std::string>& groups, pbs::TextureFiles& files,
-                 EffectProgram& p)
-      : g_(g), groups_(groups), files_(files), p_(p), textures_(g, files, p.textures) {}
-
-  InputError fail(const std::string& node, const std::string& param, const std::string& msg) const {
-    return InputError(g_.file, g_.json_path + "/nodes/" + node + (param.empty() ? "" : "/" + param), msg);
-  }
-
-  float scalar(const pbs::Node& n, const std::string& param, float lo, float hi, bool lo_open = false) const {
-    const pbs::Input& in = n.inputs.at(param);
-    if (in.connected)
-      throw fail(n.name, param,
-                 "effect parameter '" + param + "' of '" + n.name + "' must be a constant number, not a texture");
-    float v = in.value.get<float>();
-    if (!(v >= lo && v <= hi) || (lo_open && v == lo))
-      throw fail(n.name, param,
-                 "value " + std::to_string(v) + " outside " + (lo_open ? "(" : "[") + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
-    return v;
-  }
-
-  int integer(const pbs::Node& n, const std::string& param, int lo, int hi) const {
-    float v = scalar(n, param, float(lo), float(hi));
-    if (v != std::floor(v)) throw fail(n.name, param, "expected an integer, got " + std::to_string(v));
-    return int(v);
-  }
-
-  Color constant_color(const pbs::Node& n, const std::string& param) const {
-    const pbs::Input& in = n.inputs.at(param);
-    if (in.connected)
-      throw fail(n.name, param,
-                 "effect parameter '" + param + "' of '" + n.name + "' must be a constant colour, not a texture");
-    return in.value.is_number() ? Color(in.value.get<float>())
-                                : Color(in.value[0].get<float>(), in.value[1].get<float>(), in.value[2].get<float>());
-  }
-
-  // A colour that may be a texture: compiled into the program's texture registers.
-  pbs::TexSlot color(const pbs::Node& n, const std::string& param) { return textures_.slot(n, param); }
-
-  Component component(const pbs::Node& n) const {
-    Component c;
-    std::string error;
-    if (!Component::parse(n.inputs.at("component").value.get<std::string>(), groups_, &c, &error))
-      throw fail(n.name, "component", error);
-    return c;
-  }
-
-  // Refuses effect results inside the light-integration subtree of `root`.
-  void check_physical(const std::string& root) const {
-    std::set<std::string> seen;
-    std::function<void(const std::string&)> walk = [&](const std::string& name) {
-      if (!seen.insert(name).second) return;
-      const pbs::Node& n = g_.nodes.at(name);
-      for (const auto& [param, in] : n.inputs) {
-        if (!in.connected) continue;
-        if (g_.nodes.at(in.node).spec->kind == pbs::NodeKind::effector)
-          throw fail(name, param,
-                     "light-integration node '" + name + "' takes the effector result of '" + in.node +
-                         "'; effect results may feed only effector nodes (path " + in.node + " -> " + name + ")");
-        walk(in.node);
-      }
-    };
-    walk(root);
-  }
-
-  // Compiles the node `name` (and its inputs first); returns {is_root, index}.
-  std::pair<bool, int> visit(const std::string& name) {
-    if (auto it = done_.find(name); it != done_.end()) return it->second;
-    const pbs::Node& n = g_.nodes.at(name);
-    if (n.spec->kind == pbs::NodeKind::light_integration) {
-      check_physical(name);
-      pbs::Graph sub = g_;
-      sub.output = name;
-      if (p_.roots.size() >= EffectProgram::kMaxRoots)
-        throw fail(name, "",
-                   "too many light-integration nodes read by effect nodes in one material (at most " +
-                       std::to_string(EffectProgram::kMaxRoots) + ")");
-      p_.roots.push_back(std::make_shared<pbs::CompiledMaterial>(pbs::compile(sub, files_)));
-      p_.root_names.push_back(name);
-      return done_[name] = {true, int(p_.roots.size() - 1)};
-    }
-    const std::string& type = n.spec->type;
-    if (type == "outline")
-      throw fail(name, "",
-                 "an outline is image space and must be the material's output ('" + name + "' feeds another node)");
-    auto input = visit(n.inputs.at("input").node);
-    EffectNode e;
-    e.name = name;
-    if (input.first) {
-      e.input_root = input.second;
-      e.light_root = input.second;
-    } else {
-      e.input_node = input.second;
-      e.light_root = p_.nodes[size_t(input.second)].light_root;
-    }
-    if (n.spec->find_param("component")) e.component = component(n);
-    if (type == "toon_ramp") {
-      e.type = EffectType::toon_ramp;
-      e.toon.bands = integer(n, "bands", 1, 64);
-      e.toon.dark = constant_color(n, "dark");
-      e.toon.light = constant_color(n, "light");
-      e.toon.softness = scalar(n, "softness", 0.f, 1.f);
-      e.toon.range = scalar(n, "range", 0.f, 1e30f, true);
-    } else if (type == "posterize") {
-      e.type = EffectType::posterize;
-      e.levels = integer(n, "levels", 2, 256);
-      e.range = scalar(n, "range", 0.f, 1e30f, true);
-    } else if (type == "shadow_emphasis") {
-      e.type = EffectType::shadow_emphasis;
-      e.color = color(n, "color");
-      e.a = scalar(n, "strength", 0.f, 1.f);
-    } else if (type == "indirect_boost") {
-      e.type = EffectType::indirect_boost;
-      e.a = scalar(n, "factor", 0.f, 1e30f);
-      e.color = color(n, "color");
-    } else if (type == "rim") {
-      e.type = EffectType::rim;
-      e.color = color(n, "color");
-      e.a = scalar(n, "width", 0.f, 1.f, true);
-      e.b = scalar(n, "intensity", 0.f, 1e30f);
-    } else if (type == "tint" || type == "multiply" || type == "screen" || type == "overlay") {
-      e.type = type == "tint"       ? EffectType::tint
-               : type == "multiply" ? EffectType::multiply
-               : type == "screen"   ? EffectType::screen
-                                    : EffectType::overlay;
-      e.color = color(n, "color");
-      e.a = scalar(n, "amount", 0.f, 1.f);
-    } else if (type == "hatching") {
-      e.type = EffectType::hatching;
-      e.a = scalar(n, "spacing", 1.f, 1000.f);
-      e.b = scalar(n, "angle", -1e6f, 1e6f);
-      e.cross = n.inputs.at("cross").value.get<bool>();
-      e.color = color(n, "color");
-      e.range = scalar(n, "range", 0.f, 1e30f, true);
-    } else if (type == "halftone") {
-      e.type = EffectType::halftone;
-      e.a = scalar(n, "cell", 1.f, 1000.f);
-      e.b = scalar(n, "angle", -1e6f, 1e6f);
-      e.color = color(n, "color");
-      e.range = scalar(n, "range", 0.f, 1e30f, true);
-    } else {
-      throw fail(name, "type", "node type '" + type + "' is not evaluated by the effector");
-    }
-    if (p_.nodes.size() >= kMaxEffectNodes)
-      throw fail(name, "", "too many effect nodes in one material (at most " + std::to_string(kMaxEffectNodes) + ")");
-    p_.nodes.push_back(std::move(e));
-    return done_[name] = {false, int(p_.nodes.size() - 1)};
-  }
-
-  void run() {
-    const pbs::Node& out = g_.nodes.at(g_.output);
-    std::string top = g_.output;
-    if (out.spec->type == "outline") {
-      OutlineParams o;
-      o.width = scalar(out, "width", 0.f, 32.f, true);
-      o.color = constant_color(out, "color");
-      o.depth = scalar(out, "depth", -1e30f, 1e30f);
-      o.normal_degrees = scalar(out, "normal", 0.f, 1e6f);
-      o.ids = out.inputs.at("ids").value.get<bool>();
-      p_.outline = o;
-      top = out.inputs.at("input").node;
-    }
-    visit(top);
-  }
-
- private:
-  const pbs::Graph& g_;
-  const std::vector<std::string>& groups_;
-  pbs::TextureFiles& files_;
-  EffectProgram& p_;
-  pbs::TextureCompiler textures_;
-  std::map<std::string, std::pair<bool, int>> done_;
-};
+#define NYTR_EFFECT_ENTRY(name) {#name, compile_##name},
+const std::map<std::string, EffectCompileFn> kEffectNodes = {NYTR_EFFECT_NODES(NYTR_EFFECT_ENTRY)};
+#undef NYTR_EFFECT_ENTRY
 
 }  // namespace
+
+EffectCompileFn effect_compile_fn(const std::string& type) {
+  auto it = kEffectNodes.find(type);
+  return it == kEffectNodes.end() ? nullptr : it->second;
+}
+
+std::pair<bool, int> EffectCompiler::visit(const std::string& name) {
+  if (auto it = done_.find(name); it != done_.end()) return it->second;
+  const pbs::Node& n = g_.nodes.at(name);
+  if (n.spec->kind == pbs::NodeKind::light_integration) {
+    check_physical(name);
+    pbs::Graph sub = g_;
+    sub.output = name;
+    if (p_.roots.size() >= EffectProgram::kMaxRoots)
+      throw fail(name, "",
+                 "too many light-integration nodes read by effect nodes in one material (at most " +
+                     std::to_string(EffectProgram::kMaxRoots) + ")");
+    p_.roots.push_back(std::make_shared<pbs::CompiledMaterial>(pbs::compile(sub, files_)));
+    p_.root_names.push_back(name);
+    return done_[name] = {true, int(p_.roots.size() - 1)};
+  }
+  const std::string& type = n.spec->type;
+  if (type == "outline")
+    throw fail(name, "",
+               "an outline is image space and must be the material's output ('" + name + "' feeds another node)");
+  auto input = visit(n.inputs.at("input").node);
+  EffectNode e;
+  e.name = name;
+  if (input.first) {
+    e.input_root = input.second;
+    e.light_root = input.second;
+  } else {
+    e.input_node = input.second;
+    e.light_root = p_.nodes[size_t(input.second)].light_root;
+  }
+  if (n.spec->find_param("component")) e.component = component(n);
+  EffectCompileFn compile = effect_compile_fn(type);
+  if (!compile) throw fail(name, "type", "node type '" + type + "' is not evaluated by the effector");
+  compile(*this, n, e);
+  if (p_.nodes.size() >= kMaxEffectNodes)
+    throw fail(name, "", "too many effect nodes in one material (at most " + std::to_string(kMaxEffectNodes) + ")");
+  p_.nodes.push_back(std::move(e));
+  return done_[name] = {false, int(p_.nodes.size() - 1)};
+}
+
+void EffectCompiler::run() {
+  const pbs::Node& out = g_.nodes.at(g_.output);
+  std::string top = g_.output;
+  if (out.spec->type == "outline") {
+    OutlineParams o;
+    o.width = scalar(out, "width", 0.f, 32.f, true);
+    o.color = constant_color(out, "color");
+    o.depth = scalar(out, "depth", -1e30f, 1e30f);
+    o.normal_degrees = scalar(out, "normal", 0.f, 1e6f);
+    o.ids = out.inputs.at("ids").value.get<bool>();
+    p_.outline = o;
+    top = out.inputs.at("input").node;
+  }
+  visit(top);
+}
 
 EffectProgram compile_effects(const pbs::Graph& graph, const std::vector<std::string>& light_groups,
                               pbs::TextureFiles& files) {

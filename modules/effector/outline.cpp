@@ -60,7 +60,8 @@ bool is_edge_pixel(const GBuffer& g, int x, int y, const OutlineParams& p, float
 
 }  // namespace
 
-BigVector<float> outline_coverage(const GBuffer& g, const std::vector<const OutlineParams*>& outline_of_material) {
+BigVector<float> outline_coverage(const GBuffer& g, const std::vector<const OutlineParams*>& outline_of_material,
+                                  int threads) {
   BigVector<float> cov(size_t(g.width) * size_t(g.height), 0.f);
   // One edge mask per outline (materials may share thresholds, but each has its own node), made
   // before the coverage pass.
@@ -70,12 +71,12 @@ BigVector<float> outline_coverage(const GBuffer& g, const std::vector<const Outl
     std::vector<uint8_t>& e = edges[p];
     e.resize(cov.size());
     const float cos_limit = std::cos(glm::radians(p->normal_degrees));
-    parallel_chunks(g.height, 16, 0, [&](int y0, int y1) {
+    parallel_chunks(g.height, 16, threads, [&](int y0, int y1) {
       for (int y = y0; y < y1; ++y)
         for (int x = 0; x < g.width; ++x) e[g.index(x, y)] = is_edge_pixel(g, x, y, *p, cos_limit);
     });
   }
-  parallel_chunks(g.height, 16, 0, [&](int y0, int y1) {
+  parallel_chunks(g.height, 16, threads, [&](int y0, int y1) {
     for (int y = y0; y < y1; ++y) {
       for (int x = 0; x < g.width; ++x) {
         uint32_t m = g.material_id[g.index(x, y)];

@@ -31,6 +31,8 @@ bool is_edge_pair(const GBuffer& g, size_t a, size_t b, const OutlineParams& par
 // Ink coverage per pixel: for a pixel whose material (id.material) has an outline, clamp01(width - D)
 // with D the distance to the nearest edge pixel under that outline's thresholds; 0 elsewhere.
 // `outline_of_material[id]` is null for materials without one.
-BigVector<float> outline_coverage(const GBuffer& g, const std::vector<const OutlineParams*>& outline_of_material);
+// `threads` bounds the threads the passes use (0: all cores; the tools' --threads).
+BigVector<float> outline_coverage(const GBuffer& g, const std::vector<const OutlineParams*>& outline_of_material,
+                                  int threads = 0);
 
 }  // namespace nytr::effector

@@ -7,7 +7,7 @@ set_target_properties(nytr_imageio_plugin PROPERTIES OUTPUT_NAME nytr_imageio PR
 target_include_directories(nytr_imageio_plugin PRIVATE ${PROJECT_SOURCE_DIR}/modules)
 target_link_libraries(nytr_imageio_plugin PRIVATE OpenImageIO::OpenImageIO GDAL::GDAL nytr::warnings)
 
-add_library(nytr_imageio imageio.cpp)
+add_library(nytr_imageio imageio.cpp image.cpp)
 add_library(nytr::imageio ALIAS nytr_imageio)
 target_include_directories(nytr_imageio PUBLIC ${PROJECT_SOURCE_DIR}/modules)
 target_compile_definitions(nytr_imageio PRIVATE NYTR_IMAGEIO_BUILD_PATH="$<TARGET_FILE:nytr_imageio_plugin>")
@@ -16,3 +16,4 @@ target_link_libraries(nytr_imageio PUBLIC nytr::core PRIVATE ${CMAKE_DL_LIBS} ny
 add_dependencies(nytr_imageio nytr_imageio_plugin)
 
 nytr_add_test(imageio_test SOURCES imageio_test.cpp LIBS nytr::imageio ${CMAKE_DL_LIBS})
+nytr_hot_path(nytr_imageio)

@@ -1,8 +1,9 @@
 // intersect/intersector.h — the intersector interface (DESIGN.md §4).
 //
-// The renderer only sees this: rays in, hits out. Implementations (Embree triangle meshes with
-// instancing today; the heightmap's min-max-mipmap traversal as Embree user geometry later) are
-// interchangeable; Embree's headers stay in their .cpp files.
+// The renderer only sees this: rays in, hits out. One implementation, EmbreeScene: triangle meshes
+// with instancing, and heightmaps as Embree user geometry whose intersect callback is the
+// min-max-mipmap traversal (heightmap.h). Embree's headers stay in the .cpp files. Every query is
+// a virtual call on this interface.
 #pragma once
 
 #include <cstdint>

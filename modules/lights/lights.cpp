@@ -11,7 +11,7 @@ namespace nytr::lights {
 
 // ---- environment map ----
 
-EnvironmentMap::EnvironmentMap(std::shared_ptr<const pbs::Image> image, Color scale, const Mat4& rotation)
+EnvironmentMap::EnvironmentMap(std::shared_ptr<const imageio::Image> image, Color scale, const Mat4& rotation)
     : image_(std::move(image)), scale_(scale) {
   to_world_ = glm::mat3(rotation);
   to_map_ = glm::transpose(to_world_);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/math.h"
+#include "imageio/image.h"
 #include "pbs/material.h"
 
 namespace nytr::sampling {
@@ -26,7 +27,7 @@ namespace nytr::lights {
 // luminance × sin θ. Radiance is piecewise constant per texel, exactly the density's support.
 class EnvironmentMap {
  public:
-  EnvironmentMap(std::shared_ptr<const pbs::Image> image, Color scale, const Mat4& rotation);
+  EnvironmentMap(std::shared_ptr<const imageio::Image> image, Color scale, const Mat4& rotation);
   ~EnvironmentMap();
   Color eval(const Vec3& world_dir) const;
   // Direction with density w.r.t. solid angle.
@@ -36,7 +37,7 @@ class EnvironmentMap {
 
  private:
   Vec2 to_uv(const Vec3& world_dir) const;
-  std::shared_ptr<const pbs::Image> image_;
+  std::shared_ptr<const imageio::Image> image_;
   Color scale_;
   glm::mat3 to_map_, to_world_;
   std::unique_ptr<sampling::Distribution2D> dist_;

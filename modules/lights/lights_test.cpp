@@ -13,8 +13,8 @@ using namespace nytr::lights;
 
 namespace {
 
-std::shared_ptr<pbs::Image> test_image(int w, int h) {
-  auto img = std::make_shared<pbs::Image>();
+std::shared_ptr<imageio::Image> test_image(int w, int h) {
+  auto img = std::make_shared<imageio::Image>();
   img->width = w;
   img->height = h;
   img->rgb.resize(size_t(w * h * 3));

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/check.h"
+#include "imageio/image.h"
 #include "pbs/material.h"
 #include "sampling/spherical.h"
 
@@ -141,7 +142,7 @@ Sky make_sky(const SkySettings& s) {
   // A uniform disk of radiance L gives E = L π sin²θmax at normal incidence.
   sky.sun_irradiance = sky.sun_radiance * float(kPiD * (1.0 - cos_max * cos_max));
 
-  auto img = std::make_shared<pbs::Image>();
+  auto img = std::make_shared<imageio::Image>();
   const int w = s.width, h = s.width / 2;
   img->width = w;
   img->height = h;

@@ -25,7 +25,7 @@
 
 #include "core/math.h"
 
-namespace nytr::pbs {
+namespace nytr::imageio {
 struct Image;
 }
 
@@ -86,12 +86,12 @@ struct SkySettings {
 };
 
 struct Sky {
-  std::shared_ptr<pbs::Image> map;  // lat-long in the sky frame (sampling/spherical.h convention)
-  Vec3 sun_direction{0.f};          // towards the sun, sky frame
-  Color sun_radiance{0.f};          // radiance of the disk
-  Color sun_irradiance{0.f};        // from the disk at normal incidence
-  Color sky_irradiance{0.f};        // the tabulated sky's irradiance on a horizontal surface
-  Color ground_radiance{0.f};       // what the map holds below the horizon
+  std::shared_ptr<imageio::Image> map;  // lat-long in the sky frame (sampling/spherical.h convention)
+  Vec3 sun_direction{0.f};              // towards the sun, sky frame
+  Color sun_radiance{0.f};              // radiance of the disk
+  Color sun_irradiance{0.f};            // from the disk at normal incidence
+  Color sky_irradiance{0.f};            // the tabulated sky's irradiance on a horizontal surface
+  Color ground_radiance{0.f};           // what the map holds below the horizon
 };
 
 // Direction in the sky frame for an azimuth (clockwise from north) and elevation, degrees.

@@ -194,8 +194,12 @@ Color BSDF::f_diffuse(const Vec3& wo_w, const Vec3& wi_w) const {
       case LobeType::lafortune:
         sum += weights_[i] * l.lafortune.kd * kInvPi;
         break;
-      default:
-        break;
+      case LobeType::mirror:
+      case LobeType::dielectric:
+      case LobeType::conductor:
+      case LobeType::rough_conductor:
+      case LobeType::rough_dielectric:
+        break;  // no diffuse part
     }
   }
   return sum;

@@ -85,7 +85,9 @@ enum class LobeType : uint8_t {
   lafortune
 };
 
-// The closed family of lobes, dispatched by a switch (STYLE.md: values in the hot loop). Every member
+// The closed family of lobes, dispatched by a switch with a case per LobeType and no default
+// (-Werror=switch: a lobe added to the enum without its case does not build; STYLE.md: values in
+// the hot loop). Every member
 // has flags(), f(wo, wi, mode), pdf(wo, wi), sample(wo, uc, u, mode), albedo() and view() (the four
 // responses of DESIGN.md §2: view response, BSDF value, sampler + density, and the light response as
 // f / sample in TransportMode::importance).
@@ -121,9 +123,10 @@ struct Lobe {
         return fn(rough_conductor);
       case LobeType::rough_dielectric:
         return fn(rough_dielectric);
-      default:
+      case LobeType::lafortune:
         return fn(lafortune);
     }
+    __builtin_unreachable();  // every LobeType has its case: no default, so -Werror=switch catches a new one
   }
 };
 

@@ -1,6 +1,8 @@
 // pbs/bsdf_contract.h — what every lobe shares: transport mode, lobe flags, the sample record and
-// the classical view response. Lobes live in bsdf.h (the spine's four) and lobes/*.h (one file per
-// model); all work in the local shading frame (z = shading normal), f WITHOUT the cosine factor.
+// the classical view response. Lobes live in bsdf.h (the spine's four: Lambert, Phong, mirror,
+// smooth dielectric) and lobes/: conductor.h (smooth conductor), microfacet.h (the two GGX lobes,
+// rough conductor and rough dielectric) and lafortune.h; all work in the local shading frame
+// (z = shading normal), f WITHOUT the cosine factor.
 #pragma once
 
 #include <cstdint>

@@ -1,7 +1,6 @@
 #include "pbs/graph.h"
 
 #include <algorithm>
-#include <functional>
 #include <limits>
 #include <set>
 
@@ -173,29 +172,59 @@ Graph Graph::parse(const json& tree, const std::string& material_name, const std
     }
   }
 
-  // Cycles: depth-first search over every node, reporting the nodes on the cycle.
+  // Cycles and depth: one depth-first search over every node, iterative (a tree's depth is the
+  // user's), reporting the nodes on a cycle. A node's depth is the longest chain of connections
+  // beneath it; past kMaxDepth the tree is refused, so that the compilers, which recurse over
+  // connections, stay within bounded stack.
   std::map<std::string, int> state;  // 0 new, 1 on stack, 2 done
-  std::vector<std::string> stack;
-  std::function<void(const std::string&)> visit = [&](const std::string& name) {
-    state[name] = 1;
-    stack.push_back(name);
-    const Node& n = g.nodes.at(name);
-    for (const ParamSpec& ps : n.spec->params) {
-      const Input& in = n.inputs.at(ps.name);
-      if (!in.connected) continue;
-      if (state[in.node] == 1) {
-        auto from = std::find(stack.begin(), stack.end(), in.node);
-        std::vector<std::string> cycle(from, stack.end());
-        cycle.push_back(in.node);
-        throw fail("/nodes/" + name + "/" + ps.name, "cycle in the shade tree: " + join_path(cycle));
-      }
-      if (state[in.node] == 0) visit(in.node);
-    }
-    stack.pop_back();
-    state[name] = 2;
+  std::map<std::string, int> depth;  // of done nodes: 1 + the deepest input
+  struct Visit {
+    const Node* node;
+    size_t param = 0;  // next parameter to follow
+    int deepest = 0;   // deepest input so far
   };
-  for (const auto& [name, n] : g.nodes)
-    if (state[name] == 0) visit(name);
+  std::vector<Visit> stack;
+  for (const auto& [root, root_node] : g.nodes) {
+    if (state[root] != 0) continue;
+    state[root] = 1;
+    stack.push_back({&root_node});
+    while (!stack.empty()) {
+      Visit& f = stack.back();
+      const std::vector<ParamSpec>& params = f.node->spec->params;
+      if (f.param == params.size()) {
+        const std::string& name = f.node->name;
+        int d = f.deepest + 1;
+        if (d > kMaxDepth)
+          throw fail("/nodes/" + name, "material '" + material_name + "': the shade tree is more than " +
+                                           std::to_string(kMaxDepth) + " nodes deep at node '" + name +
+                                           "' (a chain of connections at most " + std::to_string(kMaxDepth) +
+                                           " nodes long)");
+        depth[name] = d;
+        state[name] = 2;
+        stack.pop_back();
+        if (!stack.empty()) stack.back().deepest = std::max(stack.back().deepest, d);
+        continue;
+      }
+      const ParamSpec& ps = params[f.param++];
+      const Input& in = f.node->inputs.at(ps.name);
+      if (!in.connected) continue;
+      int& st = state[in.node];
+      if (st == 1) {
+        std::vector<std::string> cycle;
+        size_t from = 0;
+        while (stack[from].node->name != in.node) ++from;
+        for (size_t i = from; i < stack.size(); ++i) cycle.push_back(stack[i].node->name);
+        cycle.push_back(in.node);
+        throw fail("/nodes/" + f.node->name + "/" + ps.name, "cycle in the shade tree: " + join_path(cycle));
+      }
+      if (st == 2) {
+        f.deepest = std::max(f.deepest, depth[in.node]);
+        continue;
+      }
+      st = 1;
+      stack.push_back({&g.nodes.at(in.node)});  // invalidates f
+    }
+  }
 
   auto out = g.nodes.find(g.output);
   if (out == g.nodes.end()) throw fail("/output", "output node '" + g.output + "' does not exist");
@@ -203,12 +232,14 @@ Graph Graph::parse(const json& tree, const std::string& material_name, const std
     throw fail("/output",
                "the output '" + g.output + "' is a texture node; it must be a light-integration or effector node");
   std::set<std::string> used;
-  std::function<void(const std::string&)> mark = [&](const std::string& name) {
-    if (!used.insert(name).second) return;
+  std::vector<std::string> pending = {g.output};
+  while (!pending.empty()) {
+    std::string name = std::move(pending.back());
+    pending.pop_back();
+    if (!used.insert(name).second) continue;
     for (const auto& [p, in] : g.nodes.at(name).inputs)
-      if (in.connected) mark(in.node);
-  };
-  mark(g.output);
+      if (in.connected) pending.push_back(in.node);
+  }
   for (const auto& [name, n] : g.nodes)
     if (!used.count(name))
       log::warn(
@@ -217,42 +248,21 @@ Graph Graph::parse(const json& tree, const std::string& material_name, const std
 }
 
 std::vector<std::string> Graph::reachable(NodeKind kind) const {
+  // Depth-first, inputs in parameter-name order (each node where it is first reached), iterative.
   std::vector<std::string> out;
   std::set<std::string> seen;
-  std::function<void(const std::string&)> walk = [&](const std::string& name) {
-    if (!seen.insert(name).second) return;
+  std::vector<std::string> pending = {output};
+  while (!pending.empty()) {
+    std::string name = std::move(pending.back());
+    pending.pop_back();
+    if (!seen.insert(name).second) continue;
     const Node& n = nodes.at(name);
     if (n.spec->kind == kind) out.push_back(name);
-    for (const auto& [p, in] : n.inputs)
-      if (in.connected) walk(in.node);
-  };
-  walk(output);
+    for (auto it = n.inputs.rbegin(); it != n.inputs.rend(); ++it)
+      if (it->second.connected) pending.push_back(it->second.node);
+  }
   return out;
 }
-
-namespace {
-
-int choice(const Graph& g, const Node& n, const std::string& param, const std::vector<std::string>& valid) {
-  const std::string v = n.inputs.at(param).value.get<std::string>();
-  for (size_t i = 0; i < valid.size(); ++i)
-    if (valid[i] == v) return int(i);
-  std::string list;
-  for (const std::string& s : valid) list += (list.empty() ? "" : ", ") + s;
-  throw InputError(g.file, g.json_path + "/nodes/" + n.name + "/" + param,
-                   "'" + v + "' is not a valid " + param + "; valid: " + list);
-}
-
-// Hypsometric tints (a conventional lowland-green to snow-white progression over [0, 1]).
-const std::vector<std::pair<float, Color>>& hypsometric_ramp() {
-  static const std::vector<std::pair<float, Color>> r = {
-      {0.00f, Color(0.005f, 0.100f, 0.030f)}, {0.15f, Color(0.050f, 0.250f, 0.050f)},
-      {0.35f, Color(0.450f, 0.500f, 0.150f)}, {0.55f, Color(0.500f, 0.300f, 0.100f)},
-      {0.75f, Color(0.300f, 0.180f, 0.100f)}, {0.90f, Color(0.600f, 0.600f, 0.600f)},
-      {1.00f, Color(0.950f, 0.950f, 0.950f)}};
-  return r;
-}
-
-}  // namespace
 
 TextureCompiler::TextureCompiler(const Graph& g, TextureFiles& files, TextureProgram& program)
     : g_(g), files_(files), program_(program) {
@@ -298,115 +308,36 @@ void TextureCompiler::check_range(const Node& n, const std::string& param, const
   }
 }
 
+int TextureCompiler::choice(const Node& n, const std::string& param, const std::vector<std::string>& valid) const {
+  const std::string v = n.inputs.at(param).value.get<std::string>();
+  for (size_t i = 0; i < valid.size(); ++i)
+    if (valid[i] == v) return int(i);
+  std::string list;
+  for (const std::string& s : valid) list += (list.empty() ? "" : ", ") + s;
+  throw InputError(g_.file, g_.json_path + "/nodes/" + n.name + "/" + param,
+                   "'" + v + "' is not a valid " + param + "; valid: " + list);
+}
+
+std::string TextureCompiler::where(const Node& n) const { return g_.json_path + "/nodes/" + n.name; }
+
 TexSlot TextureCompiler::texture(const std::string& name) {
   if (auto cached = regs_.find(name); cached != regs_.end()) return cached->second;
   const Node& t = g_.nodes.at(name);
-  const std::string where = g_.json_path + "/nodes/" + t.name;
-  const std::string& type = t.spec->type;
-  if (type == "constant") return regs_[name] = slot(t, "value");
-  if (t.spec->kind != NodeKind::texture)
-    throw InputError(g_.file, where, "node type '" + type + "' cannot be evaluated as a texture");
-  static const std::vector<std::string> kCoords = {"uv", "world", "object"};
-  TexOp op;
-  auto emit_input = [&](TexOpKind kind) {
-    TexOp u;
-    u.kind = kind;
-    return push(u, where);
-  };
-  if (type == "image_texture") {
-    op.kind = TexOpKind::image;
-    op.data = files_.open(t.inputs.at("file").value.get<std::string>(),
-                          t.inputs.at("colorspace").value.get<std::string>(), g_.file, where + "/file");
-    op.mode = uint8_t(choice(g_, t, "wrap", {"periodic", "clamp", "black", "mirror"}));
-    op.mode2 = uint8_t(choice(g_, t, "interpolation", {"smartcubic", "cubic", "linear", "closest"}));
-    op.in[0] = slot(t, "scale");
-    const Input& uv = t.inputs.at("uv");
-    op.in[1] = uv.connected || !uv.value.is_null() ? slot(t, "uv") : emit_input(TexOpKind::uv);
-  } else if (type == "checker" || type == "grid") {
-    op.kind = type == "checker" ? TexOpKind::checker : TexOpKind::grid;
-    op.mode = uint8_t(choice(g_, t, "coordinates", kCoords));
-    op.in[0] = slot(t, type == "checker" ? "color1" : "line_color");
-    op.in[1] = slot(t, type == "checker" ? "color2" : "fill_color");
-    op.in[2] = slot(t, "scale");
-    if (type == "grid") op.in[3] = ranged(t, "line_width", 0.f, 1.f);
-  } else if (type == "value_noise" || type == "fractal_noise") {
-    op.kind = type == "value_noise" ? TexOpKind::value_noise : TexOpKind::fractal_noise;
-    op.mode = uint8_t(choice(g_, t, "coordinates", kCoords));
-    op.in[0] = slot(t, "scale");
-    op.in[4] = ranged(t, "seed", 0.f, 65535.f);
-    if (op.kind == TexOpKind::fractal_noise) {
-      op.in[1] = ranged(t, "octaves", 1.f, 16.f);
-      op.in[2] = ranged(t, "lacunarity", 1.f, 8.f);
-      op.in[3] = ranged(t, "gain", 0.f, 1.f);
-    }
-  } else if (type == "blend") {
-    op.kind = TexOpKind::blend;
-    op.in[0] = slot(t, "a");
-    op.in[1] = slot(t, "b");
-    op.in[2] = ranged(t, "factor", 0.f, 1.f);
-  } else if (type == "math") {
-    op.kind = TexOpKind::math;
-    op.mode = uint8_t(choice(g_, t, "operation",
-                             {"add", "subtract", "multiply", "divide", "power", "minimum", "maximum", "clamp", "remap",
-                              "abs", "one_minus"}));
-    const char* names[] = {"a", "b", "min", "max", "to_min", "to_max"};
-    for (int i = 0; i < 6; ++i) op.in[size_t(i)] = slot(t, names[i]);
-  } else if (type == "ramp") {
-    op.kind = TexOpKind::ramp;
-    op.in[0] = slot(t, "input");
-    op.in[1] = slot(t, "min");
-    op.in[2] = slot(t, "max");
-    ColorRamp ramp;
-    ramp.interpolation = Interpolation(choice(g_, t, "interpolation", {"linear", "constant", "smooth"}));
-    int preset = choice(g_, t, "preset", {"custom", "hypsometric", "grey"});
-    if (preset == 1) {
-      for (const auto& [pos, c] : hypsometric_ramp()) {
-        ramp.positions.push_back(pos);
-        ramp.colors.push_back(c);
-      }
-    } else if (preset == 2) {
-      ramp.positions = {0.f, 1.f};
-      ramp.colors = {Color(0.f), Color(1.f)};
-    } else {
-      for (const nlohmann::json& stop : t.inputs.at("stops").value) {
-        ramp.positions.push_back(stop[0].get<float>());
-        const nlohmann::json& c = stop[1];
-        ramp.colors.push_back(c.is_number() ? Color(c.get<float>())
-                                            : Color(c[0].get<float>(), c[1].get<float>(), c[2].get<float>()));
-      }
-    }
-    op.data = uint32_t(program_.ramps.size());
-    program_.ramps.push_back(std::move(ramp));
-  } else if (type == "separate") {
-    op.kind = TexOpKind::separate;
-    op.mode = uint8_t(choice(g_, t, "channel", {"r", "g", "b", "luminance", "average"}));
-    op.in[0] = slot(t, "input");
-  } else if (type == "uv") {
-    op.kind = TexOpKind::uv;
-  } else if (type == "position" || type == "normal") {
-    op.kind = type == "position" ? TexOpKind::position : TexOpKind::normal;
-    op.mode = uint8_t(choice(g_, t, "space", {"object", "world"}));
-  } else if (type == "object_id") {
-    op.kind = TexOpKind::object_id;
-    op.mode = uint8_t(choice(g_, t, "output", {"id", "random"}));
-    op.in[0] = ranged(t, "seed", 0.f, 65535.f);
-  } else if (type == "elevation" || type == "slope" || type == "aspect") {
-    op.kind = type == "elevation" ? TexOpKind::elevation : type == "slope" ? TexOpKind::slope : TexOpKind::aspect;
-    int axis = choice(g_, t, "up", {"x", "y", "z"});
-    if (type == "aspect" && axis == 0)
-      throw InputError(g_.file, where + "/up", "aspect needs up = z (north +y) or up = y (north -z)");
-    op.mode = uint8_t(axis | (choice(g_, t, "space", {"object", "world"}) ? 4 : 0));
-  } else if (type == "facing_ratio") {
-    op.kind = TexOpKind::facing_ratio;
-  } else {
-    throw InputError(g_.file, where, "node type '" + type + "' cannot be evaluated as a texture");
-  }
-  return regs_[name] = push(op, where);
+  if (t.spec->kind != NodeKind::texture || !t.spec->texture)
+    throw InputError(g_.file, where(t), "node type '" + t.spec->type + "' cannot be evaluated as a texture");
+  TexSlot s = t.spec->texture(*this, t);
+  return regs_[name] = s;
 }
 
-TexSlot TextureCompiler::push(const TexOp& op, const std::string& where) {
+TexSlot TextureCompiler::implicit(TexOpKind kind, const Node& n) {
+  TexOp op;
+  op.kind = kind;
+  return push(op, n);
+}
+
+TexSlot TextureCompiler::push(const TexOp& op, const Node& n) {
   if (program_.ops.size() >= size_t(TextureProgram::kMaxOps))
-    throw InputError(g_.file, where,
+    throw InputError(g_.file, where(n),
                      "too many texture nodes in one tree (at most " + std::to_string(TextureProgram::kMaxOps) + ")");
   TexSlot s;
   s.reg = int32_t(program_.ops.size());
@@ -414,157 +345,58 @@ TexSlot TextureCompiler::push(const TexOp& op, const std::string& where) {
   return s;
 }
 
-namespace {
+ClosureCompiler::ClosureCompiler(const Graph& g, TextureFiles& files, CompiledMaterial& m)
+    : g_(g), m_(m), tex_(g, files, m.program) {}
 
-class Compiler {
- public:
-  Compiler(const Graph& g, TextureFiles& files, CompiledMaterial& m) : g_(g), m_(m), tex_(g, files, m.program) {}
+InputError ClosureCompiler::error(const Node& n, const std::string& param, const std::string& message) const {
+  return InputError(g_.file, g_.json_path + "/nodes/" + n.name + (param.empty() ? "" : "/" + param), message);
+}
 
-  TexSlot slot(const Node& n, const std::string& param) { return tex_.slot(n, param); }
-  TexSlot ranged(const Node& n, const std::string& param, float lo, float hi) { return tex_.ranged(n, param, lo, hi); }
+void ClosureCompiler::closure(const std::string& name, const Color& weight, const std::vector<WeightFactor>& factors) {
+  const Node& n = g_.nodes.at(name);
+  if (n.spec->kind != NodeKind::light_integration || !n.spec->closure)
+    throw error(n, "", "node type '" + n.spec->type + "' is not evaluated by the physical renderer");
+  n.spec->closure(*this, n, weight, factors);
+}
 
-  // GGX width: `alpha` when >= 0, else roughness² (lobes/microfacet.h).
-  void alpha(const Node& n, ClosureTerm& t) {
-    TexSlot a = ranged(n, "alpha", -1.f, 1.f);
-    if (!a.is_constant() || a.value.r >= 0.f) {
-      t.scalar = a;
-    } else {
-      t.scalar = ranged(n, "roughness", 0.f, 1.f);
-      t.alpha_from_roughness = true;
-    }
-  }
+ClosureTerm ClosureCompiler::term(const Color& weight, const std::vector<WeightFactor>& factors) const {
+  ClosureTerm t;
+  t.weight = weight;
+  t.factors = factors;
+  return t;
+}
 
-  // Flattens the closure rooted at `name` into weighted terms.
-  void closure(const std::string& name, Color weight, std::vector<WeightFactor> factors) {
-    const Node& n = g_.nodes.at(name);
-    const std::string& type = n.spec->type;
-    const std::string where = g_.json_path + "/nodes/" + name;
-    ClosureTerm t;
-    t.weight = weight;
-    t.factors = factors;
-    if (type == "add") {
-      closure(n.inputs.at("a").node, weight, factors);
-      closure(n.inputs.at("b").node, weight, factors);
-      return;
-    }
-    if (type == "mix") {
-      TexSlot f = slot(n, "factor");
-      if (f.is_constant()) {
-        float k = f.value.r;
-        if (!(k >= 0.f && k <= 1.f)) throw InputError(g_.file, where + "/factor", "mix factor must be in [0, 1]");
-        closure(n.inputs.at("a").node, weight * (1.f - k), factors);
-        closure(n.inputs.at("b").node, weight * k, factors);
-      } else {
-        auto fa = factors, fb = factors;
-        fa.push_back({f, true});
-        fb.push_back({f, false});
-        closure(n.inputs.at("a").node, weight, fa);
-        closure(n.inputs.at("b").node, weight, fb);
-      }
-      return;
-    }
-    if (type == "normal_map" || type == "bump") {
-      const NormalPerturbation::Kind kind =
-          type == "bump" ? NormalPerturbation::Kind::bump : NormalPerturbation::Kind::normal_map;
-      if (m_.normal.kind != NormalPerturbation::Kind::none && m_.normal.node != name)
-        throw InputError(
-            g_.file, where,
-            "a material has one shading normal, but both '" + m_.normal.node + "' and '" + name + "' perturb it");
-      m_.normal.kind = kind;
-      m_.normal.node = name;
-      m_.normal.input = slot(n, type == "bump" ? "height" : "color");
-      m_.normal.strength = ranged(n, "strength", type == "bump" ? -1e30f : 0.f, 1e30f);
-      size_t before = m_.terms.size();
-      closure(n.inputs.at("input").node, weight, factors);
-      covered_ += m_.terms.size() - before;
-      return;
-    }
-    if (type == "lambert") {
-      t.kind = ClosureTerm::Kind::lambert;
-      t.color = slot(n, "color");
-    } else if (type == "phong") {
-      t.kind = ClosureTerm::Kind::phong;
-      t.color = slot(n, "diffuse");
-      t.specular = slot(n, "specular");
-      t.scalar = ranged(n, "exponent", 0.f, 1e6f);
-    } else if (type == "mirror") {
-      t.kind = ClosureTerm::Kind::mirror;
-      t.color = slot(n, "color");
-    } else if (type == "dielectric") {
-      t.kind = ClosureTerm::Kind::dielectric;
-      t.color = slot(n, "color");
-      t.eta = ranged(n, "ior", 1e-3f, 100.f);
-    } else if (type == "conductor" || type == "rough_conductor") {
-      t.kind = type == "conductor" ? ClosureTerm::Kind::conductor : ClosureTerm::Kind::rough_conductor;
-      std::string preset = n.inputs.at("preset").value.get<std::string>();
-      if (preset == "custom") {
-        t.eta = slot(n, "eta");
-        t.k = slot(n, "k");
-      } else {
-        Color eta, k;
-        if (!conductor_preset(preset, &eta, &k))
-          throw InputError(
-              g_.file, where + "/preset",
-              "unknown conductor preset '" + preset + "'; valid: " + conductor_preset_names() + ", custom");
-        t.eta.value = eta;
-        t.k.value = k;
-      }
-      t.specular = slot(n, "color");
-      if (type == "rough_conductor") alpha(n, t);
-    } else if (type == "rough_dielectric") {
-      t.kind = ClosureTerm::Kind::rough_dielectric;
-      t.color = slot(n, "color");
-      t.eta = ranged(n, "ior", 1e-3f, 100.f);
-      alpha(n, t);
-    } else if (type == "lafortune") {
-      t.kind = ClosureTerm::Kind::lafortune;
-      t.color = slot(n, "diffuse");
-      t.specular = slot(n, "specular");
-      LafortuneTerms terms;
-      for (const json& l : n.inputs.at("lobes").value) {
-        float nn = l[3].get<float>();
-        float rho = l.size() == 5 ? l[4].get<float>() : 1.f;
-        terms.t[terms.count++] = {l[0].get<float>(), l[1].get<float>(), l[2].get<float>(), nn,
-                                  rho * (nn + 2.f) * kInv2Pi};
-      }
-      t.lafortune = uint32_t(m_.lafortune_terms.size());
-      m_.lafortune_terms.push_back(terms);
-    } else if (type == "emission") {
-      t.kind = ClosureTerm::Kind::emission;
-      t.color = slot(n, "color");
-      t.scalar = ranged(n, "strength", 0.f, 1e30f);
-      t.two_sided = n.inputs.at("two_sided").value.get<bool>();
-    } else {
-      throw InputError(g_.file, where, "node type '" + type + "' is not evaluated by the physical renderer");
-    }
-    if (m_.terms.size() >= size_t(BSDF::kMaxLobes) * 2)
-      throw InputError(g_.file, where,
-                       "too many terms in one material (at most " + std::to_string(BSDF::kMaxLobes) + " lobes)");
-    m_.terms.push_back(std::move(t));
-  }
+void ClosureCompiler::emit(const Node& n, ClosureTerm t) {
+  if (m_.terms.size() >= size_t(BSDF::kMaxLobes) * 2)
+    throw error(n, "", "too many terms in one material (at most " + std::to_string(BSDF::kMaxLobes) + " lobes)");
+  m_.terms.push_back(std::move(t));
+}
 
-  // Terms under the normal_map/bump node: all of them must be (one shading frame per BSDF).
-  size_t covered_ = 0;
-
- private:
-  const Graph& g_;
-  CompiledMaterial& m_;
-  TextureCompiler tex_;
-};
-
-}  // namespace
+void ClosureCompiler::perturb_normal(const Node& n, NormalPerturbation::Kind kind, const std::string& input,
+                                     float strength_lo, const Color& weight, const std::vector<WeightFactor>& factors) {
+  if (m_.normal.kind != NormalPerturbation::Kind::none && m_.normal.node != n.name)
+    throw error(n, "",
+                "a material has one shading normal, but both '" + m_.normal.node + "' and '" + n.name + "' perturb it");
+  m_.normal.kind = kind;
+  m_.normal.node = n.name;
+  m_.normal.input = slot(n, input);
+  m_.normal.strength = ranged(n, "strength", strength_lo, 1e30f);
+  size_t before = m_.terms.size();
+  closure(n.inputs.at("input").node, weight, factors);
+  covered += m_.terms.size() - before;
+}
 
 CompiledMaterial compile(const Graph& graph, TextureFiles& files) {
   CompiledMaterial m;
   m.name = graph.material_name;
-  Compiler c(graph, files, m);
+  ClosureCompiler c(graph, files, m);
   const Node& out = graph.nodes.at(graph.output);
   if (out.spec->kind != NodeKind::light_integration)
     throw InputError(
         graph.file, graph.json_path + "/output",
         "effector nodes are evaluated by nytr-effect; the physical renderer needs a light-integration output");
   c.closure(graph.output, Color(1.f), {});
-  if (m.normal.kind != NormalPerturbation::Kind::none && c.covered_ != m.terms.size())
+  if (m.normal.kind != NormalPerturbation::Kind::none && c.covered != m.terms.size())
     throw InputError(graph.file, graph.json_path + "/nodes/" + m.normal.node,
                      "'" + m.normal.node +
                          "' perturbs the shading normal of part of the material only; a BSDF has one "

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include "core/error.h"
 #include "core/log.h"
 
@@ -194,4 +196,59 @@ TEST(Graph, MetalAndLobeErrors) {
   EXPECT_NE(error_of(json::parse(R"({"nodes": {"m": {"type": "rough_conductor", "roughness": 2}}, "output": "m"})"))
                 .find("outside [0"),
             std::string::npos);
+}
+
+namespace {
+
+// A chain of `count` nodes of `type` (each reading the one before through `param`) under a lambert
+// output, as a scene or a .nyg material could hold it.
+json chain(const std::string& type, const std::string& param, int count, bool closure) {
+  json nodes = json::object();
+  nodes["n0"] = closure ? json{{"type", "lambert"}} : json{{"type", "uv"}};
+  for (int i = 1; i < count; ++i) {
+    json& n = nodes["n" + std::to_string(i)];
+    n = {{"type", type}, {param, "n" + std::to_string(i - 1)}};
+    if (closure) n["b"] = "n0";  // add and mix need both closures
+  }
+  if (closure) return {{"nodes", nodes}, {"output", "n" + std::to_string(count - 1)}};
+  nodes["out"] = {{"type", "lambert"}, {"color", "n" + std::to_string(count - 1)}};
+  return {{"nodes", nodes}, {"output", "out"}};
+}
+
+}  // namespace
+
+TEST(Graph, TenThousandNodeChainsAreRefusedNamingTheMaterial) {
+  // Issue 16: a tree's depth is the user's; the builder must neither recurse over it nor crash.
+  for (const auto& [type, param, closure] :
+       {std::tuple{"mix", "a", true}, std::tuple{"math", "a", false}, std::tuple{"add", "a", true}}) {
+    json tree = chain(type, param, 10000, closure);
+    try {
+      compile_material(tree, "deep", "model.nyg", "/materials/deep", ".");
+      ADD_FAILURE() << type << ": a 10000-node chain compiled";
+    } catch (const InputError& e) {
+      std::string msg = e.what();
+      EXPECT_NE(msg.find("model.nyg"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("material 'deep'"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("/materials/deep/nodes/n"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("more than 256 nodes deep"), std::string::npos) << msg;
+    }
+  }
+}
+
+TEST(Graph, DepthLimitIsExactlyKMaxDepth) {
+  // uv, then math nodes, then the lambert output: a chain of `count` + 1 nodes.
+  auto parse = [](int count) {
+    return Graph::parse(chain("math", "a", count, false), "m", "scene.json", "/materials/m", ".");
+  };
+  EXPECT_NO_THROW(parse(Graph::kMaxDepth - 1));
+  EXPECT_THROW(parse(Graph::kMaxDepth), InputError);
+}
+
+TEST(Graph, ACycleInALongChainIsStillNamed) {
+  json tree = chain("math", "a", 200, false);
+  tree["nodes"]["n0"] = {{"type", "math"}, {"a", "n199"}};
+  std::string e = error_of(tree);
+  EXPECT_NE(e.find("cycle in the shade tree"), std::string::npos) << e;
+  EXPECT_NE(e.find("cycle in the shade tree: n0 -> n199 -> n198 -> "), std::string::npos) << e;
+  EXPECT_NE(e.find(" -> n2 -> n1 -> n0"), std::string::npos) << e;
 }

@@ -3,9 +3,11 @@
 // At load, a material's light-integration part is flattened into a short list of weighted terms
 // (add and mix distribute over their inputs) whose parameters are texture slots: a constant or a
 // register of the material's texture program (texture.h). At a hit the program runs once
-// (eval_textures), then build_bsdf() fills a BSDF value and emission() reads the emitted radiance;
-// there is no virtual call and no allocation per bounce. A normal_map or bump node perturbs the
-// shading frame of the whole BSDF.
+// (eval_textures), then build_bsdf() fills a BSDF value and emission() reads the emitted radiance:
+// the terms and the lobes are dispatched by switches over closed enums and held by value, so
+// building and evaluating a BSDF makes no virtual call and no allocation (image texture lookups,
+// texture.h, and the intersection queries around it are virtual calls). A normal_map or bump node
+// perturbs the shading frame of the whole BSDF.
 #pragma once
 
 #include <memory>
@@ -17,17 +19,6 @@
 #include "pbs/texture.h"
 
 namespace nytr::pbs {
-
-// A float RGB image held in memory, bilinear and repeating (uv (0,0) = bottom-left): environment
-// maps, which the lights module importance-samples texel by texel. Surface textures go through
-// TextureFiles (texture.h) instead.
-struct Image {
-  int width = 0, height = 0;
-  std::vector<float> rgb;  // linear, row 0 = top
-  std::string path;
-  Color lookup(Vec2 uv) const;
-  Color average() const;
-};
 
 // A scalar weight factor from a mix node: value or 1 - value.
 struct WeightFactor {

@@ -1,15 +1,35 @@
-// pbs/node.h — the shade-tree node registry: every node type with its kind, sockets and manual.
+// pbs/node.h — the shade-tree node registry: every node type with its kind, sockets, manual and
+// compile step.
 //
-// The registry is the single source of truth: the graph builder validates against it, the compiler
-// dispatches on it, and `nytr-render --list nodes` / `--describe NODE` print it. Adding a node is
-// one entry in registry.cpp plus its lobe or texture code.
+// The registry is the single source of truth: the graph builder validates against it, the compilers
+// call the compile function its entry carries, and `nytr-render --list nodes` / `--describe NODE`
+// print it. A physical node is one file under nodes/ (its NodeSpec and compile step; a texture
+// node's evaluation in the header beside it) and one line in nodes/nodes.h; README.md has the
+// recipe for each kind. The effector's nodes are described in registry_effector.cpp and compiled
+// by modules/effector/nodes/ (pbs validates graphs of both halves, the effector evaluates them).
 #pragma once
 
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
+#include "core/math.h"
+
 namespace nytr::pbs {
+
+struct Node;
+struct TexSlot;
+struct WeightFactor;
+class TextureCompiler;
+class ClosureCompiler;
+
+// The compile step of a texture node: emits its op into the compiler's program and returns the
+// slot that holds its value (TextureCompiler::push), or a constant.
+using TextureCompileFn = TexSlot (*)(TextureCompiler& c, const Node& n);
+// The compile step of a light-integration node: adds its terms (ClosureCompiler::emit) with the
+// weight the nodes above give it, or compiles its closure inputs (ClosureCompiler::closure).
+using ClosureCompileFn = void (*)(ClosureCompiler& c, const Node& n, const Color& weight,
+                                  const std::vector<WeightFactor>& factors);
 
 // DESIGN.md §2: the kind decides which half of the architecture evaluates a node.
 enum class NodeKind { texture, light_integration, effector };
@@ -35,9 +55,14 @@ struct NodeSpec {
   SocketType output;
   std::string doc;
   std::vector<ParamSpec> params;
+  // The compile step: `texture` for texture nodes, `closure` for light-integration nodes; effector
+  // nodes have neither (modules/effector/nodes/ compiles them).
+  TextureCompileFn texture = nullptr;
+  ClosureCompileFn closure = nullptr;
   const ParamSpec* find_param(const std::string& name) const;
 };
 
+// Every node: the physical ones of nodes/nodes.h, then the effector's.
 const std::vector<NodeSpec>& node_specs();
 // The effector half's nodes (registry_effector.cpp), appended to node_specs().
 std::vector<NodeSpec> effector_node_specs();

@@ -2,7 +2,8 @@
 // evaluates on top of light-integration results. The physical renderer never evaluates them.
 //
 // Each entry is the node's manual and its definition; modules/effector/effects.cpp implements
-// exactly these formulas and modules/effector/README.md maps them onto the light breakdown. Symbols:
+// exactly these formulas, modules/effector/nodes/NAME.cpp compiles each node's parameters, and
+// modules/effector/README.md maps them onto the light breakdown. Symbols:
 // Y(c) is the Rec.709 luminance of a colour, mix(a, b, t) = (1 - t) a + t b, smoothstep is the
 // cubic Hermite step, clamp01 clamps to [0, 1].
 #include "pbs/node.h"

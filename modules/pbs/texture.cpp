@@ -11,6 +11,23 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "imageio/imageio.h"
+#include "pbs/nodes/aspect.h"
+#include "pbs/nodes/blend.h"
+#include "pbs/nodes/checker.h"
+#include "pbs/nodes/elevation.h"
+#include "pbs/nodes/facing_ratio.h"
+#include "pbs/nodes/fractal_noise.h"
+#include "pbs/nodes/grid.h"
+#include "pbs/nodes/image_texture.h"
+#include "pbs/nodes/math.h"
+#include "pbs/nodes/normal.h"
+#include "pbs/nodes/object_id.h"
+#include "pbs/nodes/position.h"
+#include "pbs/nodes/ramp.h"
+#include "pbs/nodes/separate.h"
+#include "pbs/nodes/slope.h"
+#include "pbs/nodes/uv.h"
+#include "pbs/nodes/value_noise.h"
 #include "sampling/hash.h"
 
 namespace nytr::pbs {
@@ -79,15 +96,13 @@ Color ColorRamp::eval(float t) const {
     case Interpolation::smooth:
       f = f * f * (3.f - 2.f * f);
       break;
-    default:
+    case Interpolation::linear:
       break;
   }
   return colors[i - 1] * (1.f - f) + colors[i] * f;
 }
 
 // ---- image files ----------------------------------------------------------------------------------
-
-float srgb_to_linear(float v) { return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f); }
 
 struct TextureFiles::Impl {
   std::unique_ptr<imageio::TextureCache> cache;
@@ -200,166 +215,64 @@ Color TextureFiles::average(uint32_t image) const {
 
 // ---- the program ------------------------------------------------------------------------------------
 
-namespace {
-
-Vec3 coordinates(Coordinates c, const ShadingPoint& sp) {
-  switch (c) {
-    case Coordinates::uv:
-      return Vec3(sp.uv, 0.f);
-    case Coordinates::world:
-      return sp.P;
-    default:
-      return sp.P_object;
-  }
-}
-
-float apply_math(MathOp op, float a, float b, float lo, float hi, float to_lo, float to_hi) {
-  switch (op) {
-    case MathOp::add:
-      return a + b;
-    case MathOp::subtract:
-      return a - b;
-    case MathOp::multiply:
-      return a * b;
-    case MathOp::divide:
-      return b != 0.f ? a / b : 0.f;
-    case MathOp::power: {
-      float r = std::pow(a, b);
-      return std::isfinite(r) ? r : 0.f;  // negative base with a fractional exponent
-    }
-    case MathOp::minimum:
-      return std::min(a, b);
-    case MathOp::maximum:
-      return std::max(a, b);
-    case MathOp::clamp:
-      return std::clamp(a, std::min(lo, hi), std::max(lo, hi));
-    case MathOp::remap:
-      return hi != lo ? to_lo + (a - lo) * (to_hi - to_lo) / (hi - lo) : to_lo;
-    case MathOp::abs:
-      return std::abs(a);
-    default:
-      return 1.f - a;  // one_minus
-  }
-}
-
-// A pattern seed from a parameter value (texture-valued seeds are clamped to [0, 65535] and floored).
-uint32_t seed(float v) { return uint32_t(std::clamp(v, 0.f, 65535.f)); }
-
-// The axis index (0 x, 1 y, 2 z) of "up" for elevation, slope and aspect.
-int up_axis(uint8_t mode) { return mode & 3; }
-bool uses_world(uint8_t mode) { return mode & 4; }
-
-}  // namespace
-
+// One case per op kind, no default: a kind without its node's evaluation does not build
+// (-Werror=switch). Each eval_NODE is inlined from nodes/NODE.h.
 void TextureProgram::run(const ShadingPoint& sp, Registers& regs) const {
+  using namespace texture_eval;
   for (size_t i = 0; i < ops.size(); ++i) {
     const TexOp& op = ops[i];
-    auto in = [&](int k) { return get(op.in[size_t(k)], regs); };
-    auto sc = [&](int k) { return get(op.in[size_t(k)], regs).r; };
     Color r(0.f);
     switch (op.kind) {
-      case TexOpKind::image: {
-        Color uvw = in(1);
-        r = files->lookup(op.data, Vec2(uvw.x, uvw.y), sp.duv_dx, sp.duv_dy, Wrap(op.mode), TexelFilter(op.mode2)) *
-            in(0);
+      case TexOpKind::image:
+        r = eval_image_texture(op, sp, regs, *this);
         break;
-      }
-      case TexOpKind::checker: {
-        Vec3 p = coordinates(Coordinates(op.mode), sp) * sc(2);
-        int64_t sum = int64_t(std::floor(p.x)) + int64_t(std::floor(p.y)) +
-                      (Coordinates(op.mode) == Coordinates::uv ? 0 : int64_t(std::floor(p.z)));
-        r = (sum & 1) ? in(1) : in(0);
+      case TexOpKind::checker:
+        r = eval_checker(op, sp, regs, *this);
         break;
-      }
-      case TexOpKind::grid: {
-        Vec3 p = coordinates(Coordinates(op.mode), sp) * sc(2);
-        float half = 0.5f * std::clamp(sc(3), 0.f, 1.f);
-        int axes = Coordinates(op.mode) == Coordinates::uv ? 2 : 3;
-        bool line = false;
-        for (int a = 0; a < axes; ++a) {
-          float f = p[a] - std::floor(p[a]);
-          line = line || f < half || f > 1.f - half;
-        }
-        r = line ? in(0) : in(1);
+      case TexOpKind::grid:
+        r = eval_grid(op, sp, regs, *this);
         break;
-      }
       case TexOpKind::value_noise:
-        r = Color(value_noise(coordinates(Coordinates(op.mode), sp) * sc(0), seed(sc(4))));
+        r = eval_value_noise(op, sp, regs, *this);
         break;
       case TexOpKind::fractal_noise:
-        r = Color(fractal_noise(coordinates(Coordinates(op.mode), sp) * sc(0), sc(1), sc(2), sc(3), seed(sc(4))));
+        r = eval_fractal_noise(op, sp, regs, *this);
         break;
-      case TexOpKind::blend: {
-        float f = std::clamp(sc(2), 0.f, 1.f);
-        r = in(0) * (1.f - f) + in(1) * f;
+      case TexOpKind::blend:
+        r = eval_blend(op, sp, regs, *this);
         break;
-      }
-      case TexOpKind::math: {
-        Color a = in(0), b = in(1), lo = in(2), hi = in(3), tlo = in(4), thi = in(5);
-        for (int c = 0; c < 3; ++c) r[c] = apply_math(MathOp(op.mode), a[c], b[c], lo[c], hi[c], tlo[c], thi[c]);
+      case TexOpKind::math:
+        r = eval_math(op, sp, regs, *this);
         break;
-      }
-      case TexOpKind::ramp: {
-        float lo = sc(1), hi = sc(2);
-        float t = hi != lo ? (sc(0) - lo) / (hi - lo) : 0.f;
-        r = ramps[op.data].eval(t);
+      case TexOpKind::ramp:
+        r = eval_ramp(op, sp, regs, *this);
         break;
-      }
-      case TexOpKind::separate: {
-        Color c = in(0);
-        switch (op.mode) {
-          case 0:
-          case 1:
-          case 2:
-            r = Color(c[op.mode]);
-            break;
-          case 3:
-            r = Color(luminance(c));
-            break;
-          default:
-            r = Color((c.r + c.g + c.b) / 3.f);
-            break;
-        }
+      case TexOpKind::separate:
+        r = eval_separate(op, sp, regs, *this);
         break;
-      }
       case TexOpKind::uv:
-        r = Color(sp.uv, 0.f);
+        r = eval_uv(op, sp, regs, *this);
         break;
       case TexOpKind::position:
-        r = op.mode ? sp.P : sp.P_object;
+        r = eval_position(op, sp, regs, *this);
         break;
       case TexOpKind::normal:
-        r = op.mode ? sp.N : sp.N_object;
+        r = eval_normal(op, sp, regs, *this);
         break;
       case TexOpKind::object_id:
-        if (op.mode == 0) {
-          r = Color(float(sp.object_id));
-        } else {
-          uint64_t h = sampling::hash(sp.object_id, seed(sc(0)));
-          r = Color(float(h & 0xffff), float((h >> 16) & 0xffff), float((h >> 32) & 0xffff)) * (1.f / 65535.f);
-        }
+        r = eval_object_id(op, sp, regs, *this);
         break;
-      case TexOpKind::elevation: {
-        const Vec3& p = uses_world(op.mode) ? sp.P : sp.P_object;
-        r = Color(p[up_axis(op.mode)]);
+      case TexOpKind::elevation:
+        r = eval_elevation(op, sp, regs, *this);
         break;
-      }
-      case TexOpKind::slope: {
-        const Vec3& n = uses_world(op.mode) ? sp.N : sp.N_object;
-        r = Color(std::acos(std::clamp(std::abs(n[up_axis(op.mode)]), 0.f, 1.f)) * (180.f / kPi));
+      case TexOpKind::slope:
+        r = eval_slope(op, sp, regs, *this);
         break;
-      }
-      case TexOpKind::aspect: {
-        // The compass direction the slope faces (downhill), clockwise from north. Z up: north +y,
-        // east +x. Y up: north -z, east +x.
-        const Vec3& n = uses_world(op.mode) ? sp.N : sp.N_object;
-        float east = n.x, north = up_axis(op.mode) == 2 ? n.y : -n.z;
-        float deg = east == 0.f && north == 0.f ? 0.f : std::atan2(east, north) * (180.f / kPi);
-        r = Color(deg < 0.f ? deg + 360.f : deg);
+      case TexOpKind::aspect:
+        r = eval_aspect(op, sp, regs, *this);
         break;
-      }
       case TexOpKind::facing_ratio:
-        r = Color(std::abs(glm::dot(sp.N, sp.wo)));
+        r = eval_facing_ratio(op, sp, regs, *this);
         break;
     }
     regs[i] = r;
@@ -388,9 +301,16 @@ bool TextureProgram::needs_object_space() const {
       case TexOpKind::elevation:
       case TexOpKind::slope:
       case TexOpKind::aspect:
-        if (!uses_world(op.mode)) return true;
+        if (!texture_eval::uses_world(op.mode)) return true;
         break;
-      default:
+      case TexOpKind::image:
+      case TexOpKind::blend:
+      case TexOpKind::math:
+      case TexOpKind::ramp:
+      case TexOpKind::separate:
+      case TexOpKind::uv:
+      case TexOpKind::object_id:
+      case TexOpKind::facing_ratio:
         break;
     }
   }

@@ -3,9 +3,11 @@
 // Texture nodes are pure functions of the shading point (DESIGN.md §2). At load, every texture
 // node a material reads is compiled into one TexOp of the material's TextureProgram, in dependency
 // order; op i writes register i. A parameter is a TexSlot: a constant, or the register of the node
-// it is connected to. At a hit the program runs once (run()) and every slot is a register read —
-// no virtual call, no allocation, no recursion per bounce. A material without texture nodes has an
-// empty program and pays nothing.
+// it is connected to. At a hit the program runs once (run()) and every slot is a register read:
+// one switch per op, no allocation, no recursion per bounce; the only indirect call is an image
+// texture's lookup, which goes through OpenImageIO's texture system behind the imageio interface
+// (a virtual call per lookup). A material without texture nodes has an empty program and pays
+// nothing.
 //
 // Image textures go through OpenImageIO's TextureSystem (mip-mapped, filtered by the ray
 // footprint: ShadingPoint::duv_dx / duv_dy); its headers stay in texture.cpp.
@@ -17,11 +19,13 @@
 #include <vector>
 
 #include "core/math.h"
+#include "imageio/image.h"
 
 namespace nytr::pbs {
 
 // What texture nodes may read about the shading point. The integrator fills what the material's
-// program needs (CompiledMaterial::needs()); the rest keeps its defaults.
+// program needs (CompiledMaterial::needs_differentials() and needs_object_space()); the rest keeps
+// its defaults.
 struct ShadingPoint {
   Vec3 P{0.f};            // world position
   Vec3 N{0.f, 0.f, 1.f};  // shading normal (world, unit)
@@ -139,8 +143,8 @@ class TextureProgram {
   Color eval(const TexSlot& s, const ShadingPoint& sp) const;
 };
 
-// The sRGB transfer curve decoded (IEC 61966-2-1): an encoded value in [0, 1] to linear.
-float srgb_to_linear(float v);
+// The sRGB transfer curve decoded (imageio/image.h).
+using imageio::srgb_to_linear;
 
 // Value noise: a smooth (quintic-interpolated) function of 3D position with values in [0, 1], equal
 // to a hash of the lattice point at every integer lattice point (Perlin 2002's fade, value lattice).

@@ -1,5 +1,5 @@
-add_library(nytr_scene params.cpp scene.cpp)
+add_library(nytr_scene params.cpp scene.cpp source.cpp)
 add_library(nytr::scene ALIAS nytr_scene)
-target_link_libraries(nytr_scene PUBLIC nytr::core nlohmann_json::nlohmann_json PRIVATE nytr::warnings)
+target_link_libraries(nytr_scene PUBLIC nytr::core nlohmann_json::nlohmann_json PRIVATE nytr::format_geometry nytr::warnings)
 
 nytr_add_test(scene_test SOURCES scene_test.cpp LIBS nytr::scene)

@@ -196,3 +196,46 @@ TEST(Scene, SkyErrorsNameThePlace) {
             std::string::npos);
   EXPECT_NE(err(R"({"type": "cloud"})").find("sky)"), std::string::npos);  // the list of valid types names it
 }
+
+#include <filesystem>
+#include <fstream>
+
+#include "scene/source.h"
+
+TEST(SceneSource, AppliesTheCommandLineSettingsLast) {
+  const std::string dir = (std::filesystem::temp_directory_path() / "nytr-scene-source-test").string();
+  std::filesystem::create_directories(dir);
+  const std::string file = dir + "/s.json";
+  std::ofstream(file) << kScene;
+  SourceOptions o;
+  o.input = file;
+  o.size = "20x10";
+  o.spp = 3;
+  o.seed = 9;
+  o.camera_pos = Vec3(1, 2, 3);
+  o.fov = 30.f;
+  o.integrator = "pt";
+  o.sets = {"film.spp=5"};
+  SceneSource src = scene_source(o);
+  EXPECT_EQ(src.file, file);
+  EXPECT_EQ(src.base_dir, dir);
+  json doc = json::parse(src.document_json);
+  EXPECT_EQ(doc["film"]["width"], 20);
+  EXPECT_EQ(doc["film"]["height"], 10);
+  EXPECT_EQ(doc["film"]["spp"], 5);  // --set after --spp
+  EXPECT_EQ(doc["seed"], 9);
+  EXPECT_EQ(doc["camera"]["position"], json::array({1.f, 2.f, 3.f}));
+  EXPECT_EQ(doc["camera"]["look_at"], json::array({0, 1, 0}));  // the file's
+  EXPECT_EQ(doc["camera"]["fov"], 30.f);
+  EXPECT_EQ(doc["integrator"]["type"], "pt");
+
+  o.size = "20by10";
+  EXPECT_THROW(scene_source(o), UsageError);
+  o.size.reset();
+  o.input = dir + "/s.obj";
+  EXPECT_THROW(scene_source(o), UsageError);
+  std::ofstream(dir + "/list.json") << "[1, 2]";
+  o.input = dir + "/list.json";
+  EXPECT_THROW(scene_source(o), InputError);
+  std::filesystem::remove_all(dir);
+}

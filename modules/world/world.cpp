@@ -11,6 +11,7 @@
 #include "core/log.h"
 #include "geometry/nyg.h"
 #include "heightmap/nyh.h"
+#include "imageio/image.h"
 #include "intersect/heightmap.h"
 #include "lights/sky.h"
 #include "lights/solar_position.h"
@@ -265,7 +266,7 @@ std::unique_ptr<World> build_world(scene::SceneDesc desc, const ProgressFn& prog
   const scene::SceneDesc& d = w.desc;
   w.camera = Camera(d.camera, d.film.width, d.film.height);
   auto embree = std::make_unique<intersect::EmbreeScene>();
-  pbs::ImageCache images;
+  imageio::ImageCache images;
 
   // Scene materials first, so their ids are stable.
   std::map<std::string, uint32_t> scene_material;

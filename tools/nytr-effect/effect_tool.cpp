@@ -11,8 +11,8 @@
 #include "effector/effect_render.h"
 #include "effector/live.h"
 #include "pbs/texture.h"
-#include "render_tool.h"
 #include "scene/scene.h"
+#include "scene/source.h"
 
 namespace nytr::tools {
 
@@ -22,13 +22,13 @@ int run_effect(const EffectCommand& cmd) {
     throw UsageError("--live and --physical exclude each other (live renders the frame --physical reads)");
   auto t0 = std::chrono::steady_clock::now();
   // The scene document as nytr-render builds it from the same options.
-  RenderCommand rc;
+  scene::SourceOptions rc;
   rc.input = cmd.input;
   rc.size = cmd.size;
   rc.sets = cmd.sets;
   // Live renders what `nytr-render --set film.effect_channels=true` renders: the same document.
   if (cmd.live) rc.sets.push_back("film.effect_channels=true");
-  SceneSource src = scene_source(rc);
+  scene::SceneSource src = scene::scene_source(rc);
   scene::SceneDesc desc = scene::parse_scene(nlohmann::json::parse(src.document_json), src.file, src.base_dir);
   std::string png;
   if (!cmd.no_preview) {

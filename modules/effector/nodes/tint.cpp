@@ -1,0 +1,15 @@
+// The tint effect node's compile step: its parameters, checked, into an EffectNode of type
+// EffectType::tint. Its manual: modules/pbs/registry_effector.cpp; its formula: tint()
+// (effects.h), evaluated by EffectProgram::evaluate.
+#include "effector/effect_compiler.h"
+#include "effector/nodes/nodes.h"
+
+namespace nytr::effector {
+
+void compile_tint(EffectCompiler& c, const pbs::Node& n, EffectNode& e) {
+  e.type = EffectType::tint;
+  e.color = c.color(n, "color");
+  e.a = c.scalar(n, "amount", 0.f, 1.f);
+}
+
+}  // namespace nytr::effector
