@@ -196,6 +196,8 @@ TEST(Parallel, AtMostTheRequestedThreads) {
     });
     EXPECT_LE(ids.size(), size_t(threads)) << threads;
     EXPECT_GE(ids.size(), 1u);
-    if (threads == 1) EXPECT_EQ(*ids.begin(), std::this_thread::get_id());
+    if (threads == 1) {
+      EXPECT_EQ(*ids.begin(), std::this_thread::get_id());
+    }
   }
 }
