@@ -41,6 +41,12 @@ if(NYTR_SANITIZE)
   # Every object, dependencies' headers included; a finding aborts the process (no recovery), so
   # a test that trips one fails.
   add_compile_options(-fsanitize=${NYTR_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  # The sanitizers' instrumentation makes GCC 12 report -Wmaybe-uninitialized inside libstdc++
+  # (std::regex's std::function states, included by scene.cpp); GCC documents that warning as
+  # unreliable under -fsanitize. Without this the checked build's -Werror fails on library code.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=${NYTR_SANITIZE})
 endif()
 
