@@ -255,8 +255,8 @@ TEST(Emission, ConstantEnvironment) {
 
 namespace {
 
-std::shared_ptr<pbs::Image> env_image(int w, int h) {
-  auto img = std::make_shared<pbs::Image>();
+std::shared_ptr<imageio::Image> env_image(int w, int h) {
+  auto img = std::make_shared<imageio::Image>();
   img->width = w;
   img->height = h;
   img->rgb.resize(size_t(w * h * 3));
@@ -269,7 +269,7 @@ std::shared_ptr<pbs::Image> env_image(int w, int h) {
 
 // ∫ L dω of a lat-long map (red channel): each texel is constant over its patch of solid angle
 // Δφ (cos θ0 - cos θ1).
-double map_integral(const pbs::Image& img, double scale) {
+double map_integral(const imageio::Image& img, double scale) {
   double sum = 0;
   for (int y = 0; y < img.height; ++y) {
     double t0 = kPi * y / img.height, t1 = kPi * (y + 1) / img.height;

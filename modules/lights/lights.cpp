@@ -14,7 +14,7 @@ namespace nytr::lights {
 
 // ---- environment map ----
 
-EnvironmentMap::EnvironmentMap(std::shared_ptr<const pbs::Image> image, Color scale, const Mat4& rotation,
+EnvironmentMap::EnvironmentMap(std::shared_ptr<const imageio::Image> image, Color scale, const Mat4& rotation,
                                const std::string& source)
     : width_(image->width), height_(image->height) {
   to_world_ = glm::mat3(rotation);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/math.h"
+#include "imageio/image.h"
 #include "pbs/material.h"
 
 namespace nytr::sampling {
@@ -37,7 +38,7 @@ namespace nytr::lights {
 class EnvironmentMap {
  public:
   // `source` names the map in warnings (its file).
-  EnvironmentMap(std::shared_ptr<const pbs::Image> image, Color scale, const Mat4& rotation,
+  EnvironmentMap(std::shared_ptr<const imageio::Image> image, Color scale, const Mat4& rotation,
                  const std::string& source = "");
   ~EnvironmentMap();
   Color eval(const Vec3& world_dir) const;

@@ -14,8 +14,8 @@ using namespace nytr::lights;
 
 namespace {
 
-std::shared_ptr<pbs::Image> test_image(int w, int h) {
-  auto img = std::make_shared<pbs::Image>();
+std::shared_ptr<imageio::Image> test_image(int w, int h) {
+  auto img = std::make_shared<imageio::Image>();
   img->width = w;
   img->height = h;
   img->rgb.resize(size_t(w * h * 3));
@@ -169,8 +169,8 @@ TEST(Lights, SunWithAngularSizeGivesItsIrradiance) {
 
 namespace {
 
-std::shared_ptr<pbs::Image> flat_image(int w, int h, float value) {
-  auto img = std::make_shared<pbs::Image>();
+std::shared_ptr<imageio::Image> flat_image(int w, int h, float value) {
+  auto img = std::make_shared<imageio::Image>();
   img->width = w;
   img->height = h;
   img->rgb.assign(size_t(w * h * 3), value);
@@ -181,7 +181,7 @@ float unit(int i, int dim) {
   return sampling::bits_to_unit_float(uint32_t(sampling::hash(uint64_t(i), uint64_t(dim))));
 }
 
-void set_texel(pbs::Image& img, int x, int y, Color c) {
+void set_texel(imageio::Image& img, int x, int y, Color c) {
   float* p = &img.rgb[size_t((y * img.width + x) * 3)];
   p[0] = c.r;
   p[1] = c.g;

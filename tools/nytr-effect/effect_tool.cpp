@@ -13,8 +13,8 @@
 #include "effector/live.h"
 #include "film/film.h"
 #include "pbs/texture.h"
-#include "render_tool.h"
 #include "scene/scene.h"
+#include "scene/source.h"
 
 namespace nytr::tools {
 
@@ -28,7 +28,7 @@ int run_effect(const EffectCommand& cmd) {
   film::set_preview_settings({cmd.exposure, film::parse_view_transform(cmd.view)});
   auto t0 = std::chrono::steady_clock::now();
   // The scene document as nytr-render builds it from the same options.
-  RenderCommand rc;
+  scene::SourceOptions rc;
   rc.input = cmd.input;
   rc.size = cmd.size;
   // Path C cached renders at the frame's size: read from its header (a few kilobytes) unless given.
@@ -41,7 +41,7 @@ int run_effect(const EffectCommand& cmd) {
   rc.sky = cmd.sky;
   // Live renders what `nytr-render --set film.effect_channels=true` renders: the same document.
   if (cmd.live) rc.sets.push_back("film.effect_channels=true");
-  SceneSource src = scene_source(rc);
+  scene::SceneSource src = scene::scene_source(rc);
   src.inputs.push_back(cmd.physical);
   check_output_not_input(cmd.output, src.inputs);
   scene::SceneDesc desc = scene::parse_scene(nlohmann::json::parse(src.document_json), src.file, src.base_dir);

@@ -9,8 +9,8 @@
 #include "core/progress.h"
 #include "integrators/irrcache/irradiance_cache.h"
 #include "irradiance/nyi.h"
-#include "render_tool.h"
 #include "scene/scene.h"
+#include "scene/source.h"
 
 namespace nytr::tools {
 
@@ -18,11 +18,11 @@ int run_irradiance(const IrradianceCommand& cmd) {
   if (file_extension(cmd.output) != "nyi") throw UsageError("-o must name a .nyi file (got '" + cmd.output + "')");
   if (file_extension(cmd.input) != "json") throw UsageError("input '" + cmd.input + "' must be a scene (.json)");
   auto t0 = std::chrono::steady_clock::now();
-  RenderCommand rc;
+  scene::SourceOptions rc;
   rc.input = cmd.input;
   rc.size = cmd.size;
   rc.sets = cmd.sets;
-  SceneSource src = scene_source(rc);
+  scene::SceneSource src = scene::scene_source(rc);
   nlohmann::json doc = nlohmann::json::parse(src.document_json);
   // The command line's settings go into the integrator.indirect block: one place checks them all.
   nlohmann::json& block = doc["integrator"]["indirect"];

@@ -10,8 +10,8 @@
 #include "integrators/irrcache/irradiance_cache.h"
 #include "integrators/photon/photon_map.h"
 #include "photons/nyp.h"
-#include "render_tool.h"
 #include "scene/scene.h"
+#include "scene/source.h"
 
 namespace nytr::tools {
 
@@ -19,11 +19,11 @@ int run_photons(const PhotonsCommand& cmd) {
   if (file_extension(cmd.output) != "nyp") throw UsageError("-o must name a .nyp file (got '" + cmd.output + "')");
   if (file_extension(cmd.input) != "json") throw UsageError("input '" + cmd.input + "' must be a scene (.json)");
   auto t0 = std::chrono::steady_clock::now();
-  RenderCommand rc;
+  scene::SourceOptions rc;
   rc.input = cmd.input;
   rc.sets = cmd.sets;
   rc.seed = cmd.seed;
-  SceneSource src = scene_source(rc);
+  scene::SceneSource src = scene::scene_source(rc);
   nlohmann::json doc = nlohmann::json::parse(src.document_json);
   scene::SceneDesc desc = scene::parse_scene(doc, src.file, src.base_dir);
   integrators::photon::ShootSettings s;
