@@ -1,5 +1,5 @@
 # nytr-mesh: OBJ+MTL / PLY / glTF -> .nyg. The library does the work; main.cpp only parses.
-add_library(nytr_mesh_lib mesh_lib.cpp obj_reader.cpp assimp_reader.cpp materials.cpp ply_check.cpp gltf_check.cpp files.cpp interrupt.cpp
+add_library(nytr_mesh_lib mesh_lib.cpp obj_reader.cpp assimp_reader.cpp materials.cpp ply_check.cpp gltf_check.cpp files.cpp
   crease_normals.cpp)
 add_library(nytr::mesh_lib ALIAS nytr_mesh_lib)
 target_include_directories(nytr_mesh_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -3,7 +3,6 @@
 
 #include "core/progress.h"
 #include "core/tool.h"
-#include "interrupt.h"
 #include "mesh_lib.h"
 
 int main(int argc, char** argv) {
@@ -25,7 +24,6 @@ int main(int argc, char** argv) {
                "Read material libraries, textures and buffers that the model names outside its own folder "
                "(../, absolute paths, symbolic links out of it); refused by default");
   return nytr::run_tool("nytr-mesh", app, argc, argv, common, [&] {
-    nytr::mesh::remove_temporaries_on_signal();
     nytr::TerminalProgress progress("nytr-mesh");
     nytr::mesh::build_geometry(input, output, options, progress.fn());
     progress.finish();

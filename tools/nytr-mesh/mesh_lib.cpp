@@ -14,7 +14,6 @@
 #include "core/log.h"
 #include "core/tool.h"
 #include "import.h"
-#include "interrupt.h"
 
 namespace fs = std::filesystem;
 
@@ -181,21 +180,14 @@ ImportResult import_mesh(const std::string& input, const std::string& output_pat
 }
 
 void check_output(const std::string& output, const std::vector<std::string>& inputs) {
-  if (file_extension(output) != "nyg")
-    throw UsageError("output '" + output + "': nytr-mesh writes .nyg geometry files (give -o NAME.nyg)");
-  for (const std::string& in : inputs)
-    if (same_file(in, output))
-      throw UsageError("output '" + output + "' is the input '" + in +
-                       "' (the same file, a hard link or a symbolic link to it): nothing was written");
+  check_output_extension(output, {"nyg"});
+  check_output_not_input(output, inputs);
 }
 
 void build_geometry(const std::string& input, const std::string& output, const MeshOptions& options,
                     const ProgressFn& progress) {
   check_output(output, {input});
-  {  // an unwritable output fails before the work, not after
-    AtomicOutput check(output);
-    TemporaryGuard guard(check.temp_path());
-  }
+  { AtomicOutput check(output); }  // an unwritable output fails before the work, not after
   ImportResult r = import_mesh(input, output, options, progress);
   // The files the import read are known now: neither the output nor an extracted texture may be one.
   check_output(output, r.inputs);
@@ -204,26 +196,16 @@ void build_geometry(const std::string& input, const std::string& output, const M
       if (same_file(in, t.path))
         throw UsageError("extracted texture '" + t.path + "' would overwrite the input '" + in +
                          "': choose another output name");
-  // Every temporary is listed for removal on a signal (interrupt.h) while it exists.
+  // AtomicOutput lists every temporary for removal when a signal ends the process (core/file.h).
   std::vector<std::unique_ptr<AtomicOutput>> textures;
-  std::vector<std::unique_ptr<TemporaryGuard>> guards;
-  auto write = [&](AtomicOutput& out, const uint8_t* data, size_t size) {
-    std::ofstream f(out.temp_path(), std::ios::binary | std::ios::trunc);
-    f.write(reinterpret_cast<const char*>(data), std::streamsize(size));
-    f.close();
-    if (!f) throw OutputError(out.target(), "write failed (disk full?)");
-  };
   for (const TextureFile& t : r.textures) {
     textures.push_back(std::make_unique<AtomicOutput>(t.path));
-    guards.push_back(std::make_unique<TemporaryGuard>(textures.back()->temp_path()));
-    write(*textures.back(), t.bytes.data(), t.bytes.size());
+    std::ofstream f(textures.back()->temp_path(), std::ios::binary | std::ios::trunc);
+    f.write(reinterpret_cast<const char*>(t.bytes.data()), std::streamsize(t.bytes.size()));
+    f.close();
+    if (!f) throw OutputError(t.path, "write failed (disk full?)");
   }
-  // geometry::write_geometry's bytes, through an AtomicOutput whose temporary is listed.
-  AtomicOutput nyg(output);
-  TemporaryGuard nyg_guard(nyg.temp_path());
-  const std::vector<uint8_t> bytes = geometry::encode_geometry(r.mesh);
-  write(nyg, bytes.data(), bytes.size());
-  nyg.commit();
+  geometry::write_geometry(output, r.mesh);
   for (auto& t : textures) t->commit();
   if (progress) progress(1.0, "done");
 }

@@ -45,7 +45,8 @@ ImportResult import_mesh(const std::string& input, const std::string& output_pat
                          const ProgressFn& progress = {});
 
 // Throws UsageError unless `output` ends in .nyg and is none of `inputs` (compared as files: a hard
-// link or a symbolic link to an input is that input).
+// link or a symbolic link to an input is that input): core's check_output_extension and
+// check_output_not_input.
 void check_output(const std::string& output, const std::vector<std::string>& inputs);
 
 // import_mesh + write: extracted textures first, then the .nyg (both through AtomicOutput). On

@@ -380,18 +380,18 @@ TEST(MeshTool, OutputThatIsAnInputIsRefused) {
     std::string output, expected;
   };
   for (const Case& c : std::vector<Case>{
-           {"x.obj", "nytr-mesh writes .nyg geometry files"},
-           {"m.mtl", "nytr-mesh writes .nyg geometry files"},
-           {"X.OBJ", "nytr-mesh writes .nyg geometry files"},
-           {"hard.nyg", "is the input '" + dir + "/x.obj' (the same file"},
-           {"soft.nyg", "is the input '" + dir + "/x.obj' (the same file"},
-           {"mtl_link.nyg", "is the input '" + dir + "/m.mtl' (the same file"},
+           {"x.obj", "': the output must be a"},
+           {"m.mtl", "': the output must be a"},
+           {"X.OBJ", "': the output must be a"},
+           {"hard.nyg", "' is the input '" + dir + "/x.obj' (the same file through a link)"},
+           {"soft.nyg", "' is the input '" + dir + "/x.obj' (the same file through a link)"},
+           {"mtl_link.nyg", "' is the input '" + dir + "/m.mtl' (the same file through a link)"},
        }) {
     SCOPED_TRACE(c.output);
     ToolRun r = run(dir, dir + "/x.obj -o " + dir + "/" + c.output);
     EXPECT_EQ(r.code, 2) << r.err;
-    EXPECT_NE(r.err.find("nytr-mesh: error: output '" + dir + "/" + c.output + "'"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("nytr-mesh: error: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("'" + dir + "/" + c.output + c.expected), std::string::npos) << r.err;
     EXPECT_EQ(slurp(dir + "/x.obj"), obj);
     EXPECT_EQ(slurp(dir + "/m.mtl"), mtl);
     expect_only(dir, files);
