@@ -37,8 +37,8 @@ const std::vector<IntegratorInfo>& integrator_registry() {
        [](const world::World& w) { return make_path_tracer_query(w); }},
       {"lt",
        "light tracing: paths from the lights, each vertex connected to the camera and splatted (caustics seen "
-       "directly; no camera paths beyond the primary hit)",
-       true, light_tracer_settings(), [](const scene::Params& p) { return make_light_tracer(p); }, nullptr},
+       "directly; no camera paths beyond the primary hit, so what a perfect mirror or clear glass shows is missing)",
+       false, light_tracer_settings(), [](const scene::Params& p) { return make_light_tracer(p); }, nullptr},
       {"bdpt",
        "bidirectional path tracing (Veach 1997): every connection of a camera and a light subpath, weighted by "
        "the power heuristic",

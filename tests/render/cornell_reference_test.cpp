@@ -143,8 +143,9 @@ TEST_P(CornellReference, MatchesConvergedReferenceWithinNoise) {
 
 std::vector<std::string> unbiased_integrators() {
   std::vector<std::string> names;
+  // And lt, which converges on scenes whose camera sees no delta lobe (these are such scenes).
   for (const auto& i : integrators::integrator_registry())
-    if (i.unbiased) names.push_back(i.name);
+    if (i.unbiased || i.name == "lt") names.push_back(i.name);
   return names;
 }
 
