@@ -390,38 +390,41 @@ TEST(Tool, ThreadsAreBounded) {
   EXPECT_EQ(run({"t", "--threads", "1025"}), 2);
   EXPECT_EQ(run({"t", "--threads", "100000"}), 2);
   EXPECT_EQ(run({"t", "--threads", "-1"}), 2);
+}
+
 #include <mutex>
 #include <set>
 #include <stdexcept>
 #include <thread>
 
-  TEST(Parallel, AThrowingBodyReachesTheCaller) {
-    // The exception comes back to the caller (no std::terminate), whatever the thread count.
-    for (int threads : {0, 1, 2}) {
-      std::atomic<int> ran{0};
-      EXPECT_THROW(nytr::parallel_chunks(1000, 4, threads,
-                                         [&](int b, int) {
-                                           ran++;
-                                           if (b == 400) throw std::runtime_error("chunk 100");
-                                         }),
-                   std::runtime_error)
-          << threads;
-      EXPECT_GE(ran.load(), 1);
-    }
+TEST(Parallel, AThrowingBodyReachesTheCaller) {
+  // The exception comes back to the caller (no std::terminate), whatever the thread count.
+  for (int threads : {0, 1, 2}) {
+    std::atomic<int> ran{0};
+    EXPECT_THROW(nytr::parallel_chunks(1000, 4, threads,
+                                       [&](int b, int) {
+                                         ran++;
+                                         if (b == 400) throw std::runtime_error("chunk 100");
+                                       }),
+                 std::runtime_error)
+        << threads;
+    EXPECT_GE(ran.load(), 1);
   }
+}
 
-  TEST(Parallel, AtMostTheRequestedThreads) {
-    for (int threads : {1, 2}) {
-      std::mutex m;
-      std::set<std::thread::id> ids;
-      nytr::parallel_chunks(2000, 1, threads, [&](int, int) {
-        std::lock_guard<std::mutex> lock(m);
-        ids.insert(std::this_thread::get_id());
-      });
-      EXPECT_LE(ids.size(), size_t(threads)) << threads;
-      EXPECT_GE(ids.size(), 1u);
-      if (threads == 1) {
-        EXPECT_EQ(*ids.begin(), std::this_thread::get_id());
-      }
+TEST(Parallel, AtMostTheRequestedThreads) {
+  for (int threads : {1, 2}) {
+    std::mutex m;
+    std::set<std::thread::id> ids;
+    nytr::parallel_chunks(2000, 1, threads, [&](int, int) {
+      std::lock_guard<std::mutex> lock(m);
+      ids.insert(std::this_thread::get_id());
+    });
+    EXPECT_LE(ids.size(), size_t(threads)) << threads;
+    EXPECT_GE(ids.size(), 1u);
+    if (threads == 1) {
+      EXPECT_EQ(*ids.begin(), std::this_thread::get_id());
     }
   }
+}
+}
