@@ -427,4 +427,3 @@ TEST(Parallel, AtMostTheRequestedThreads) {
     }
   }
 }
-}
