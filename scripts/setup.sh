@@ -18,7 +18,11 @@ packages=(
 for a in "$@"; do
   case "$a" in
     --with-blender) packages+=(blender) ;;
-    --with-examples) packages+=(glmark2-data npm) ;;
+    --with-examples)
+      packages+=(glmark2-data)
+      # A machine with its own Node.js (not Debian's) already has npm, and Debian's npm conflicts with it.
+      command -v npm >/dev/null || packages+=(npm)
+      ;;
     --with-povray) packages+=(povray) ;;
   esac
 done

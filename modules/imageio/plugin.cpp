@@ -74,10 +74,15 @@ bool decodes_completely_noisy(const std::string& path, std::string* error) {
   return ok;
 }
 
+// A codec's error text holds one line per level that saw the failure ("Read error: hit end of
+// file\nPNG read error: IDAT: ...\nPNG library error"): the first says what happened, and one error
+// stays one line on the terminal.
+std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+
 bool decode_rows(const std::string& path, std::string* error, std::unique_ptr<OIIO::ImageInput>& in) {
   in = OIIO::ImageInput::open(path);
   if (!in) {
-    *error = OIIO::geterror();
+    *error = first_line(OIIO::geterror());
     return false;
   }
   const OIIO::ImageSpec& spec = in->spec();
@@ -94,7 +99,7 @@ bool decode_rows(const std::string& path, std::string* error, std::unique_ptr<OI
                                    0, spec.nchannels, OIIO::TypeDesc::FLOAT, buf.data())
                   : in->read_scanlines(0, 0, y, y1, spec.z, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, buf.data());
     if (!ok) {
-      *error = "cannot decode row " + std::to_string(y - spec.y) + " (truncated or corrupt): " + in->geterror();
+      *error = "cannot decode row " + std::to_string(y - spec.y) + " (truncated or corrupt): " + first_line(in->geterror());
       return false;
     }
   }
@@ -124,7 +129,7 @@ class OiioTextureCache final : public TextureCache {
     if (!decodes_completely(path, error)) return false;
     OIIO::ImageSpec spec;
     if (!ts_->get_imagespec(OIIO::ustring(path), 0, spec)) {
-      *error = ts_->geterror();
+      *error = first_line(ts_->geterror());
       return false;
     }
     out->width = spec.width;
@@ -164,7 +169,7 @@ class Plugin final : public Backend {
     }
     auto in = OIIO::ImageInput::open(path);
     if (!in) {
-      *error = OIIO::geterror();
+      *error = first_line(OIIO::geterror());
       return false;
     }
     const OIIO::ImageSpec& spec = in->spec();
@@ -180,7 +185,7 @@ class Plugin final : public Backend {
     }
     pixels->resize(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels->data())) {
-      *error = in->geterror();
+      *error = first_line(in->geterror());
       return false;
     }
     return true;

@@ -592,7 +592,7 @@ TEST_F(PathAErrors, MissingFiles) {
 
 TEST_F(PathAErrors, UsageAndOutput) {
   expect_error({write(scene())}, 2, {"no output given"});
-  expect_error({write(scene()), "-o", dir_ / "out/out.png"}, 2, {"-o must name an .exr"});
+  expect_error({write(scene()), "-o", dir_ / "out/out.png"}, 2, {"-o", "out.png", "the output must be a .exr file"});
   expect_error({write(scene()), "--spp", "0", "-o", out()}, 2, {"--spp"});
   expect_error({write(scene()), "--size", "12", "-o", out()}, 2, {"--size expects WxH"});
   expect_error({write(scene()), "-o", dir_ / "missing-dir/out.exr"}, 4, {"missing-dir"});

@@ -57,9 +57,22 @@ TEST(PhotonsTool, Refusals) {
   EXPECT_THROW(run_photons(c), UsageError);
   c.output = dir / "missing-dir/x.nyp";
   EXPECT_THROW(run_photons(c), OutputError);
+  c.input = write_scene(dir, R"({"type": "point", "position": [0, 1, 0]})");
+  c.output = dir / "x.nyp";
+  EXPECT_THROW(run_photons(c), InputError);  // a light without its intensity
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.nyp"));
+}
+
+TEST(PhotonsTool, ASceneWithoutLightIsShotUnderTheDefaultLighting) {
+  // As nytr-render lights it (scene::add_default_lighting), so the map matches the image it serves.
+  test::ScratchDir dir;
+  PhotonsCommand c;
   c.input = write_scene(dir, "");
   c.output = dir / "x.nyp";
-  EXPECT_THROW(run_photons(c), InputError);  // no lights
+  c.photons = 2000;
+  c.caustic_photons = 0;
+  EXPECT_EQ(run_photons(c), 0);
+  EXPECT_GE(photons::PhotonMapFile::open(dir / "x.nyp").global().size(), 1000u);
 }
 
 TEST(IrradianceTool, WritesTheSameCacheForAnyThreadCount) {

@@ -36,14 +36,15 @@ int run_render(const RenderCommand& cmd) {
   scene::SceneDesc desc = scene::parse_scene(json::parse(src.document_json), src.file, src.base_dir);
   // An unknown integrator named in the scene file is bad input (exit 3 at its JSON path); one given
   // with --integrator is a usage error.
-  if (!cmd.integrator) {
-    bool known = false;
-    for (const auto& i : integrators::integrator_registry()) known = known || i.name == desc.integrator.type;
-    if (!known)
-      throw InputError(
-          src.file, "/integrator/type",
-          "unknown integrator '" + desc.integrator.type + "'; valid integrators: " + integrators::integrator_names());
-  }
+  bool known = false;
+  for (const auto& i : integrators::integrator_registry()) known = known || i.name == desc.integrator.type;
+  if (!known && cmd.integrator)
+    throw UsageError("--integrator: unknown integrator '" + *cmd.integrator +
+                     "'; valid integrators: " + integrators::integrator_names());
+  if (!known)
+    throw InputError(
+        src.file, "/integrator/type",
+        "unknown integrator '" + desc.integrator.type + "'; valid integrators: " + integrators::integrator_names());
   // Path B renders the light of materials that end in effect nodes; nytr-effect applies the effects.
   // Their effect nodes are checked now, as nytr-effect checks them, so that a path-C frame is not
   // rendered for a scene nytr-effect then refuses (issue 16, class 13).
