@@ -99,7 +99,8 @@ bool decode_rows(const std::string& path, std::string* error, std::unique_ptr<OI
                                    0, spec.nchannels, OIIO::TypeDesc::FLOAT, buf.data())
                   : in->read_scanlines(0, 0, y, y1, spec.z, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, buf.data());
     if (!ok) {
-      *error = "cannot decode row " + std::to_string(y - spec.y) + " (truncated or corrupt): " + first_line(in->geterror());
+      *error =
+          "cannot decode row " + std::to_string(y - spec.y) + " (truncated or corrupt): " + first_line(in->geterror());
       return false;
     }
   }
