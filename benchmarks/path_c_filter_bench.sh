@@ -29,7 +29,7 @@ effect() {  # effect FRAME OUT [--filter]
   "$bin/nytr-effect" "$scene" "${sets[@]}" --physical "$f" -o "$o" "$@" 2>&1 | sed -n 's/.*filter \([0-9.]*\) s.*/\1/p'
 }
 # Share of pixels over 0.2: oiiotool prints "N pixels (P%) over 0.2".
-over() { oiiotool "$1" "$2" --ch R,G,B --fail 0.2 --failpercent 100 --diff 2>&1 | sed -nE 's/.* ([0-9.e+-]+)% over.*/\1/p' | head -1; }
+over() { oiiotool "$1" --ch R,G,B "$2" --ch R,G,B --fail 0.2 --failpercent 100 --diff 2>&1 | sed -nE 's/.*\(([0-9.e+-]+)%\) over 0.2.*/\1/p' | head -1; }
 frame "$ref_spp" "$out/ref-frame.exr"
 effect "$out/ref-frame.exr" "$out/ref-effect.exr" > /dev/null
 printf '%-6s %16s %16s %16s %10s\n' spp "frame > 0.2" "effect > 0.2" "filtered > 0.2" "filter s"

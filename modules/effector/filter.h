@@ -29,7 +29,7 @@ struct FilterOptions {
   float normal_power = 64.f;
   float plane_sigma = 0.02f;  // relative to depth
   float albedo_sigma = 0.1f;
-  float light_sigma = 1.0f;  // relative luminance difference at pass 0
+  float light_sigma = 0.25f;  // relative luminance difference at pass 0
 };
 
 // Filters `frame`'s breakdown (fx.*, beauty, light groups) in place; rows on `threads` threads (0:

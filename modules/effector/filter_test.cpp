@@ -22,7 +22,7 @@ float noise(size_t i, int k) {
 // 64 x 32: object 0 on the left half, a plane facing +Z; object 1 on the right, columns 32-47 facing
 // +Z and 48-63 facing +X (a crease). Direct diffuse light: 0.3 left, 0.8 right of 32, 0.5 beyond the
 // crease; albedo 0.5, or a checker of 0.2 / 0.8 on the left half's top rows (texture). The measured
-// light is the truth times (1 + 0.5 noise).
+// light is the truth times (1 + 0.25 u), u uniform in [-1, 1] (about what 32 spp leave).
 struct Scene {
   film::EffectFrame frame;
   std::vector<Color> truth;  // direct diffuse per pixel
@@ -58,7 +58,7 @@ Scene make_scene() {
       const float light = x < 32 ? 0.3f : crease ? 0.5f : 0.8f;  // irradiance / pi
       const Color t(light * a);
       s.truth[i] = t;
-      const float m = 1.f + 0.5f * noise(i, 0);
+      const float m = 1.f + 0.25f * noise(i, 0);
       for (int k = 0; k < 3; ++k) {
         p.fx[0][k] = film::float_to_half(t[k] * m);
         p.fx[4][k] = film::float_to_half(t[k] * m);
