@@ -24,6 +24,7 @@
 #include <half.h>
 
 #include <algorithm>
+#include <bit>
 #include <cerrno>
 #include <cmath>
 #include <cstddef>
@@ -556,6 +557,57 @@ ExrHeader read_exr_header(const std::string& path) {
 
 namespace {
 
+// An uncompressed scanline file's channels `names` into planes of n values each (float bits, or
+// uint), from the raw line data: OpenEXR's generic per-value conversion into slices takes seconds
+// for a 1920x1080 frame, the copy a fraction of one. False (nothing promised about `planes`) for a
+// compressed or subsampled file, a line of an unexpected size, or a big-endian host: the caller
+// then reads through the slices.
+bool read_raw_planes(Imf::InputFile& file, const std::vector<std::string>& names, BigVector<uint32_t>& planes,
+                     size_t n) {
+  const Imf::Header& h = file.header();
+  if (std::endian::native != std::endian::little || h.compression() != Imf::NO_COMPRESSION) return false;
+  const Imath::Box2i dw = h.dataWindow();
+  const size_t w = size_t(int64_t(dw.max.x) - dw.min.x + 1);
+  struct Column {
+    size_t offset;
+    Imf::PixelType type;
+  };
+  std::map<std::string, Column> columns;
+  size_t line = 0;
+  for (auto it = h.channels().begin(); it != h.channels().end(); ++it) {
+    if (it.channel().xSampling != 1 || it.channel().ySampling != 1) return false;
+    columns[it.name()] = Column{line, it.channel().type};
+    line += (it.channel().type == Imf::HALF ? 2 : 4) * w;
+  }
+  std::vector<const Column*> of(names.size());
+  for (size_t k = 0; k < names.size(); ++k) {
+    auto c = columns.find(names[k]);
+    if (c == columns.end()) return false;
+    of[k] = &c->second;
+  }
+  for (int y = dw.min.y; y <= dw.max.y; ++y) {
+    const char* data = nullptr;
+    int size = 0;
+    file.rawPixelData(y, data, size);
+    if (size < 0 || size_t(size) != line) return false;
+    const size_t row = size_t(y - dw.min.y) * w;
+    for (size_t k = 0; k < names.size(); ++k) {
+      uint32_t* dst = &planes[k * n + row];
+      const char* src = data + of[k]->offset;
+      if (of[k]->type == Imf::HALF) {
+        for (size_t x = 0; x < w; ++x) {
+          uint16_t bits;
+          std::memcpy(&bits, src + 2 * x, 2);
+          dst[x] = std::bit_cast<uint32_t>(half_to_float(bits));
+        }
+      } else {
+        std::memcpy(dst, src, 4 * w);  // FLOAT or UINT, little-endian as the file
+      }
+    }
+  }
+  return true;
+}
+
 // The effect record from a single-part frame (what Film::write_exr writes: uncompressed with the
 // effect channels): the channels of effect_channels() read straight into the record's arrays,
 // OpenEXR converting FLOAT to the record's HALF fields. Light groups in the order of the header's
@@ -597,24 +649,63 @@ EffectFrame effect_frame_from_single_part(const std::string& path) {
   const size_t n = size_t(f.width) * size_t(f.height);
   f.pixels.resize(n);
   f.groups.resize(n * groups.size() * 3);
-  Imf::FrameBuffer all = effect_framebuffer(f, dw), fb;
-  for (auto it = all.begin(); it != all.end(); ++it) {
-    std::string name = it.name();
+  // Each channel into a contiguous plane of its own (OpenEXR copies those quickly; a strided,
+  // converting slice per channel into the 88-byte records is several times slower), then the
+  // records are filled from the planes, rows in parallel.
+  const std::vector<EffectChannel> channels = effect_channels(groups);
+  std::vector<const EffectChannel*> used;
+  for (const EffectChannel& c : channels) {
+    if (c.name.starts_with("fx.") && !f.has_breakdown) continue;
+    used.push_back(&c);
+  }
+  BigVector<uint32_t> planes(used.size() * n);  // float bits or uint ids
+  std::vector<std::string> file_names;          // the channel each plane reads (older frames: id.object ...)
+  Imf::FrameBuffer fb;
+  for (size_t k = 0; k < used.size(); ++k) {
+    const EffectChannel& c = *used[k];
+    std::string name = c.name;
     const bool fx = name.starts_with("fx.");
-    if (fx && !f.has_breakdown) continue;
     const Imf::Channel* ch = h.channels().findChannel(name);
     if (!ch && name == "IndexOB.X") ch = h.channels().findChannel(name = "id.object");
     if (!ch && name == "IndexMA.X") ch = h.channels().findChannel(name = "id.material");
     if (!ch)
-      throw InputError(path, "channel " + std::string(it.name()),
+      throw InputError(path, "channel " + c.name,
                        fx ? "missing (a frame rendered with --set film.effect_channels=true has it)" : "missing");
-    if ((it.slice().type == Imf::UINT) != (ch->type == Imf::UINT) || ch->xSampling != 1 || ch->ySampling != 1)
-      throw InputError(path, "channel " + name,
-                       it.slice().type == Imf::UINT ? "must be UINT" : "must be HALF or FLOAT");
-    fb.insert(name, it.slice());
+    if ((c.type == Imf::UINT) != (ch->type == Imf::UINT) || ch->xSampling != 1 || ch->ySampling != 1)
+      throw InputError(path, "channel " + name, c.type == Imf::UINT ? "must be UINT" : "must be HALF or FLOAT");
+    fb.insert(name, Imf::Slice::Make(c.type == Imf::UINT ? Imf::UINT : Imf::FLOAT, &planes[k * n], dw));
+    file_names.push_back(name);
   }
-  file.setFrameBuffer(fb);
-  file.readPixels(dw.min.y, dw.max.y);
+  if (!read_raw_planes(file, file_names, planes, n)) {
+    file.setFrameBuffer(fb);
+    file.readPixels(dw.min.y, dw.max.y);
+  }
+  const size_t G = groups.size();
+  auto fill = [&](size_t i0, size_t i1) {
+    for (size_t k = 0; k < used.size(); ++k) {
+      const EffectChannel& c = *used[k];
+      const uint32_t* src = &planes[k * n];
+      for (size_t i = i0; i < i1; ++i) {
+        char* dst = c.group ? reinterpret_cast<char*>(&f.groups[i * G * 3]) + c.offset
+                            : reinterpret_cast<char*>(&f.pixels[i]) + c.offset;
+        if (c.type == Imf::HALF) {
+          const uint16_t hv = float_to_half(std::bit_cast<float>(src[i]));
+          std::memcpy(dst, &hv, 2);
+        } else {
+          std::memcpy(dst, &src[i], 4);
+        }
+      }
+    }
+  };
+  const size_t chunk = 1 << 16;
+  std::vector<std::thread> threads;
+  const size_t workers =
+      std::max<size_t>(1, std::min<size_t>(std::thread::hardware_concurrency(), (n + chunk - 1) / chunk));
+  for (size_t t = 0; t < workers; ++t)
+    threads.emplace_back([&, t] {
+      for (size_t i0 = t * chunk; i0 < n; i0 += workers * chunk) fill(i0, std::min(n, i0 + chunk));
+    });
+  for (std::thread& t : threads) t.join();
   return f;
 }
 
