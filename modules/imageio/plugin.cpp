@@ -34,6 +34,13 @@ std::string not_regular_file(const std::string& path) {
 
 // Decodes every scanline (or tile) once: a truncated or corrupt file fails here, when the scene is
 // loaded, not as black texels during the render. Memory: one row or tile row.
+// OpenImageIO's messages may span lines (a codec's text, then the plugin's): one line for ours.
+std::string one_line(std::string text) {
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  for (size_t p; (p = text.find('\n')) != std::string::npos;) text.replace(p, 1, "; ");
+  return text;
+}
+
 bool decodes_completely_noisy(const std::string& path, std::string* error);
 bool decode_rows(const std::string& path, std::string* error, std::unique_ptr<OIIO::ImageInput>& in);
 
@@ -60,6 +67,7 @@ bool decodes_completely(const std::string& path, std::string* error) {
   }
   if (null_fd >= 0) ::close(null_fd);
   (void)OIIO::geterror();  // clear the global error, if any
+  *error = one_line(*error);
   return ok;
 }
 
@@ -124,7 +132,7 @@ class OiioTextureCache final : public TextureCache {
     if (!decodes_completely(path, error)) return false;
     OIIO::ImageSpec spec;
     if (!ts_->get_imagespec(OIIO::ustring(path), 0, spec)) {
-      *error = ts_->geterror();
+      *error = one_line(ts_->geterror());
       return false;
     }
     out->width = spec.width;
@@ -164,7 +172,7 @@ class Plugin final : public Backend {
     }
     auto in = OIIO::ImageInput::open(path);
     if (!in) {
-      *error = OIIO::geterror();
+      *error = one_line(OIIO::geterror());
       return false;
     }
     const OIIO::ImageSpec& spec = in->spec();
@@ -180,7 +188,7 @@ class Plugin final : public Backend {
     }
     pixels->resize(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels->data())) {
-      *error = in->geterror();
+      *error = one_line(in->geterror());
       return false;
     }
     return true;

@@ -250,11 +250,17 @@ signal_case() {  # NAME SIGNALS... : start a slow render, send each signal 0.6 s
   shift
   name="signal.$n"
   if [[ -n "$only" ]] && ! [[ "$name" =~ $only ]]; then return; fi
-  "$bin/nytr-render" -q in/slow.json -o out/s.exr --threads 1 2> err &
+  "$bin/nytr-render" in/slow.json -o out/s.exr --threads 1 2> err &
   local pid=$!
-  sleep 1.0
-  for s in "$@"; do kill -s "$s" $pid 2> /dev/null; sleep 0.6; done
+  # Signal once the render runs (its progress says "rendering"), not while the scene still loads.
   local waited=0
+  while ! grep -q "rendering" err 2> /dev/null && kill -0 $pid 2> /dev/null && [[ $waited -lt 300 ]]; do
+    sleep 0.1
+    waited=$((waited + 1))
+  done
+  sleep 0.3
+  for s in "$@"; do kill -s "$s" $pid 2> /dev/null; sleep 0.6; done
+  waited=0
   while kill -0 $pid 2> /dev/null && [[ $waited -lt 200 ]]; do sleep 0.1; waited=$((waited + 1)); done
   kill -s KILL $pid 2> /dev/null
   wait $pid 2> /dev/null
