@@ -14,6 +14,7 @@
 #include "pbs/graph.h"
 #include "polatsk/interrupt.h"
 #include "polatsk/pool.h"
+#include "scene/remote.h"
 
 namespace nytr::effector {
 
@@ -69,6 +70,7 @@ namespace {
 
 struct TileArgs {
   polatsk::BlobId job;
+  polatsk::BlobId outline;  // the shading batch's outline coverage (zero for the G-buffer batch)
   int x0, y0, x1, y1;
 };
 
@@ -80,19 +82,80 @@ struct GPixel {
 
 struct EffectJob {
   const EffectScene* scene = nullptr;
+  std::unique_ptr<EffectScene> owned;  // on a cluster node: the scene rebuilt from the blob
   std::unique_ptr<WhittedTracer> tracer;
   EffectOptions options;
   film::FilmLayout layout;
-  // Filled between the two batches.
-  BigVector<float> outline;          // coverage per pixel
-  std::vector<Color> outline_color;  // per pixel
 };
+
+// The outline coverage of the whole image, made between the two batches from the G-buffer. As a
+// blob: the covered pixels only, each u32 index, f32 coverage, f32 r g b.
+struct Outline {
+  BigVector<float> coverage;  // per pixel
+  std::vector<Color> color;   // per pixel
+};
+struct OutlineEntry {
+  uint32_t index;
+  float coverage, r, g, b;
+};
+static_assert(sizeof(OutlineEntry) == 20);
+
+std::vector<uint8_t> outline_bytes(const Outline& o) {
+  std::vector<OutlineEntry> entries;
+  for (size_t i = 0; i < o.coverage.size(); ++i)
+    if (o.coverage[i] > 0.f) entries.push_back({uint32_t(i), o.coverage[i], o.color[i].r, o.color[i].g, o.color[i].b});
+  const uint64_t pixels = o.coverage.size();
+  std::vector<uint8_t> out(8 + entries.size() * sizeof(OutlineEntry));
+  std::memcpy(out.data(), &pixels, 8);
+  if (!entries.empty()) std::memcpy(out.data() + 8, entries.data(), entries.size() * sizeof(OutlineEntry));
+  return out;
+}
+
+std::shared_ptr<const Outline> outline_of_bytes(const polatsk::BlobStore::Bytes& bytes, size_t pixels) {
+  uint64_t n = 0;
+  if (bytes.size() < 8 || (bytes.size() - 8) % sizeof(OutlineEntry) != 0)
+    throw RuntimeError("effect.tile: the outline blob is malformed");
+  std::memcpy(&n, bytes.data(), 8);
+  if (n != pixels) throw RuntimeError("effect.tile: the outline blob is for another image size");
+  auto o = std::make_shared<Outline>();
+  o->coverage.assign(pixels, 0.f);
+  o->color.assign(pixels, Color(0.f));
+  const size_t count = (bytes.size() - 8) / sizeof(OutlineEntry);
+  for (size_t k = 0; k < count; ++k) {
+    OutlineEntry e;
+    std::memcpy(&e, bytes.data() + 8 + k * sizeof(OutlineEntry), sizeof(e));
+    if (e.index >= pixels || !(e.coverage > 0.f && e.coverage <= 1.f))
+      throw RuntimeError("effect.tile: the outline blob is malformed");
+    o->coverage[e.index] = e.coverage;
+    o->color[e.index] = Color(e.r, e.g, e.b);
+  }
+  return o;
+}
+
+// On a cluster node: the scene as nytr-effect loaded it (scene/remote.h), the tracer and the options.
+std::shared_ptr<const EffectJob> rebuild_job(polatsk::BlobStore& blobs, const polatsk::BlobStore::Bytes& bytes) {
+  scene::RemoteScene remote = scene::rebuild_remote_scene(blobs, bytes, "effect.tile", /*tool_trees=*/false);
+  const nlohmann::json& x = remote.extra;
+  for (const char* key : {"spp", "max_depth", "tile_size", "width", "height", "light_groups", "effect_channels"})
+    if (!x.contains(key)) throw RuntimeError(std::string("effect.tile: the scene blob has no ") + key);
+  auto job = std::make_shared<EffectJob>();
+  job->owned = std::make_unique<EffectScene>(load_effect_scene(std::move(remote.desc)));
+  job->scene = job->owned.get();
+  job->options.spp = x["spp"].get<int>();
+  job->options.max_depth = x["max_depth"].get<int>();
+  job->options.tile_size = x["tile_size"].get<int>();
+  job->options.threads = 1;
+  job->tracer = std::make_unique<WhittedTracer>(*job->scene->world, job->scene->programs,
+                                                WhittedSettings{job->options.max_depth});
+  job->layout = film::FilmLayout{x["width"].get<int>(), x["height"].get<int>(),
+                                 x["light_groups"].get<std::vector<std::string>>(), x["effect_channels"].get<bool>()};
+  return job;
+}
 
 std::shared_ptr<const EffectJob> job_of(polatsk::TaskContext& ctx, polatsk::BlobId id) {
   return ctx.blobs().materialise<EffectJob>(
-      id, [](const polatsk::BlobStore::Bytes&) -> std::shared_ptr<const EffectJob> {
-        // Rebuilding the scene from its blob is the cluster backend's job; locally it is pre-seeded.
-        throw RuntimeError("effect tasks: the scene is not available in this process");
+      id, [&ctx](const polatsk::BlobStore::Bytes& bytes) -> std::shared_ptr<const EffectJob> {
+        return rebuild_job(ctx.blobs(), bytes);  // locally the job is always pre-seeded
       });
 }
 
@@ -160,13 +223,16 @@ std::vector<uint8_t> tile_task(polatsk::TaskContext& ctx, const polatsk::TaskArg
   TileArgs a = args.as<TileArgs>();
   auto job = job_of(ctx, a.job);
   const world::World& w = *job->scene->world;
+  const size_t pixels = size_t(job->layout.width) * size_t(job->layout.height);
+  auto outline = ctx.blobs().materialise<Outline>(
+      a.outline, [pixels](const polatsk::BlobStore::Bytes& bytes) { return outline_of_bytes(bytes, pixels); });
   film::Film tile(job->layout, film::PixelRect{a.x0, a.y0, a.x1, a.y1});
   uint64_t rays = 0;
   for (int y = a.y0; y < a.y1; ++y) {
     ctx.throw_if_cancelled();
     for (int x = a.x0; x < a.x1; ++x) {
       size_t pix = size_t(y) * size_t(job->layout.width) + size_t(x);
-      float cov = job->outline[pix];
+      float cov = outline->coverage[pix];
       for (int s = 0; s < job->options.spp; ++s) {
         Vec2 film_pos = Vec2(float(x), float(y)) + sample_offset(s);
         intersect::Ray ray = w.camera.generate(film_pos);
@@ -176,7 +242,7 @@ std::vector<uint8_t> tile_task(polatsk::TaskContext& ctx, const polatsk::TaskArg
         effector::RayCone cone{w.camera.cone_width(), w.camera.cone_spread()};
         Color L = job->tracer->trace(ray, cone, film_pos, 0, &light, &hit, &si, rays);
         film::SampleRecord rec;
-        rec.L = L * (1.f - cov) + job->outline_color[pix] * cov;
+        rec.L = L * (1.f - cov) + outline->color[pix] * cov;
         rec.alpha = hit ? 1.f : 0.f;
         // The light channels hold the Whitted light before effects (README.md).
         rec.emission = light.emission;
@@ -224,12 +290,26 @@ EffectStats render_effects(const EffectScene& scene, film::Film& film, GBuffer* 
   if (options.spp < 1) throw UsageError("samples per pixel must be at least 1");
   EffectStats stats;
   auto start = std::chrono::steady_clock::now();
-  auto pool = polatsk::make_pool({options.threads, "", nullptr});
+  auto pool = polatsk::make_pool({options.threads, options.cluster, nullptr});
   stats.threads = pool->worker_count();
 
-  std::string identity = "nytr-effect|" + w.desc.document.dump() + "|" + std::to_string(options.spp) + "|" +
-                         std::to_string(options.max_depth);
-  for (const auto& g : w.geometry_files) identity += "|" + g->source_hash();
+  // The job's blob: locally a key for the pre-seeded job; on a cluster the scene nodes rebuild.
+  std::string identity;
+  if (options.cluster.empty()) {
+    identity = "nytr-effect|" + w.desc.document.dump() + "|" + std::to_string(options.spp) + "|" +
+               std::to_string(options.max_depth);
+    for (const auto& g : w.geometry_files) identity += "|" + g->source_hash();
+  } else {
+    const film::FilmLayout layout = film.layout();
+    identity = scene::remote_scene_blob(w.desc, pool->blobs(),
+                                        {{"spp", options.spp},
+                                         {"max_depth", options.max_depth},
+                                         {"tile_size", options.tile_size},
+                                         {"width", layout.width},
+                                         {"height", layout.height},
+                                         {"light_groups", layout.light_groups},
+                                         {"effect_channels", layout.effect_channels}});
+  }
   polatsk::BlobId id = pool->blobs().put(identity.data(), identity.size());
   auto job = std::make_shared<EffectJob>();
   job->scene = &scene;
@@ -241,7 +321,8 @@ EffectStats render_effects(const EffectScene& scene, film::Film& film, GBuffer* 
   const int W = w.desc.film.width, H = w.desc.film.height, T = std::max(8, options.tile_size);
   std::vector<TileArgs> tiles;
   for (int y = 0; y < H; y += T)
-    for (int x = 0; x < W; x += T) tiles.push_back({id, x, y, std::min(W, x + T), std::min(H, y + T)});
+    for (int x = 0; x < W; x += T)
+      tiles.push_back({id, polatsk::BlobId{}, x, y, std::min(W, x + T), std::min(H, y + T)});
   auto batch = [&](const char* name) {
     std::vector<polatsk::Task> tasks;
     for (const TileArgs& t : tiles)
@@ -276,10 +357,14 @@ EffectStats render_effects(const EffectScene& scene, film::Film& film, GBuffer* 
   std::vector<const OutlineParams*> outline_of(scene.programs.size(), nullptr);
   for (size_t m = 0; m < scene.programs.size(); ++m)
     if (scene.programs[m].outline) outline_of[m] = &*scene.programs[m].outline;
-  job->outline = outline_coverage(g, outline_of, options.threads);
-  job->outline_color.assign(job->outline.size(), Color(0.f));
-  for (size_t i = 0; i < job->outline.size(); ++i)
-    if (job->outline[i] > 0.f) job->outline_color[i] = outline_of[g.material_id[i]]->color;
+  auto outline = std::make_shared<Outline>();
+  outline->coverage = outline_coverage(g, outline_of, options.threads);
+  outline->color.assign(outline->coverage.size(), Color(0.f));
+  for (size_t i = 0; i < outline->coverage.size(); ++i)
+    if (outline->coverage[i] > 0.f) outline->color[i] = outline_of[g.material_id[i]]->color;
+  const polatsk::BlobId outline_id = pool->blobs().put(outline_bytes(*outline));
+  pool->blobs().put_materialised<Outline>(outline_id, outline);
+  for (TileArgs& t : tiles) t.outline = outline_id;
 
   // Batch 2: shading.
   status = pool->run(

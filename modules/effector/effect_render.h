@@ -46,6 +46,7 @@ struct EffectOptions {
   int spp = 4;        // camera samples per pixel
   int max_depth = 8;  // reflection / refraction bounces
   int tile_size = 32;
+  std::string cluster;  // --cluster HOST:PORT: the tiles run on that polatsk cluster ("" = this machine)
 };
 
 struct EffectStats {

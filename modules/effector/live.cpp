@@ -32,6 +32,7 @@ LiveStats live_to_files(const EffectScene& scene, const std::string& exr_path, c
   film::Film physical(film::FilmLayout{w.desc.film.width, w.desc.film.height, w.light_group_names, true});
   render::RenderOptions ro;
   ro.threads = options.threads;
+  ro.cluster = options.cluster;
   ro.tile_size = options.tile_size;
   polatsk::InterruptGuard interrupt;
   render::RenderStats rs = render::render(w, physical, ro, [&](double f, const std::string& label) {

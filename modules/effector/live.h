@@ -16,6 +16,7 @@ struct LiveOptions {
   int spp = 4;          // screen-space effect positions per pixel (as cached's --spp); film.spp is the physical one
   int max_depth = 8;    // mirror and glass bounces followed to the surfaces they show (through_specular.h)
   bool filter = false;  // denoise the breakdown before the effects (effector/filter.h)
+  std::string cluster;  // --cluster HOST:PORT: the physical tiles run on that polatsk cluster ("" = here)
 };
 
 struct LiveStats {

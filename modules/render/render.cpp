@@ -21,6 +21,7 @@
 #include "integrators/splat.h"
 #include "polatsk/interrupt.h"
 #include "polatsk/pool.h"
+#include "scene/remote.h"
 #include "scene/scene.h"
 
 namespace nytr::render {
@@ -53,90 +54,23 @@ struct RenderJob {
   int layers = 0;  // the integrator's extra layers
 };
 
-// Every "file" and "geometry" string of a scene document that names an existing file, resolved.
-void scene_files(const nlohmann::json& j, const std::string& base_dir, std::vector<std::string>& out) {
-  if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      if ((it.key() == "file" || it.key() == "geometry") && it->is_string()) {
-        std::string path = resolve_path(base_dir, it->get<std::string>());
-        if (std::filesystem::is_regular_file(path) && std::find(out.begin(), out.end(), path) == out.end())
-          out.push_back(path);
-      } else {
-        scene_files(*it, base_dir, out);
-      }
-    }
-  } else if (j.is_array()) {
-    for (const auto& v : j) scene_files(v, base_dir, out);
-  }
-}
-
-void rewrite_files(nlohmann::json& j, const std::string& base_dir, const std::map<std::string, std::string>& to) {
-  if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      if ((it.key() == "file" || it.key() == "geometry") && it->is_string()) {
-        auto f = to.find(resolve_path(base_dir, it->get<std::string>()));
-        if (f != to.end()) *it = f->second;
-      } else {
-        rewrite_files(*it, base_dir, to);
-      }
-    }
-  } else if (j.is_array()) {
-    for (auto& v : j) rewrite_files(v, base_dir, to);
-  }
-}
-
-// The world blob of a cluster render: the final scene document, the film layout and the content
-// hash of every file the scene reads (each put as a blob of its own, fetched once per node).
+// The world blob of a cluster render: the scene (scene/remote.h) and the film layout.
 std::string cluster_world_blob(const world::World& w, const film::FilmLayout& layout, polatsk::BlobStore& blobs) {
-  nlohmann::json files = nlohmann::json::object();
-  std::vector<std::string> paths;
-  scene_files(w.desc.document, w.desc.base_dir, paths);
-  for (const auto& path : paths) files[path] = blobs.put(read_file_bytes(path)).hex();
-  nlohmann::json j = {{"document", w.desc.document},
-                      {"file", w.desc.file},
-                      {"base_dir", w.desc.base_dir},
-                      {"width", layout.width},
-                      {"height", layout.height},
-                      {"light_groups", layout.light_groups},
-                      {"effect_channels", layout.effect_channels},
-                      {"files", files}};
-  return j.dump();
+  return scene::remote_scene_blob(w.desc, blobs,
+                                  {{"width", layout.width},
+                                   {"height", layout.height},
+                                   {"light_groups", layout.light_groups},
+                                   {"effect_channels", layout.effect_channels}});
 }
 
-// On a cluster node: the files go to a cache named by content, the document is pointed at them and
-// the world is built as the tool built it.
+// On a cluster node: the world built as the tool built it, and the integrator made and attached.
 std::shared_ptr<const RenderJob> rebuild_job(polatsk::BlobStore& blobs, const polatsk::BlobStore::Bytes& bytes) {
-  nlohmann::json j = nlohmann::json::parse(bytes.begin(), bytes.end(), nullptr, false);
-  if (j.is_discarded() || !j.contains("document") || !j.contains("files"))
-    throw RuntimeError("render.tile: the scene blob is not a cluster render description");
-  const char* tmp = std::getenv("TMPDIR");
-  std::filesystem::path cache = std::filesystem::path(tmp && *tmp ? tmp : "/tmp") / "polatsk-cache";
-  std::map<std::string, std::string> to;
-  for (auto it = j["files"].begin(); it != j["files"].end(); ++it) {
-    polatsk::BlobId id = polatsk::BlobId::from_hex(it->get<std::string>());
-    std::filesystem::path dir = cache / id.hex();
-    std::filesystem::path target = dir / std::filesystem::path(it.key()).filename();
-    if (!std::filesystem::exists(target)) {
-      auto data = blobs.get(id);
-      std::filesystem::create_directories(dir);
-      std::filesystem::path part = target;
-      part += ".part" + std::to_string(::getpid());
-      {
-        std::ofstream out(part, std::ios::binary | std::ios::trunc);
-        out.write(reinterpret_cast<const char*>(data->data()), std::streamsize(data->size()));
-        if (!out.flush()) throw RuntimeError("render.tile: cannot write the cached file " + part.string());
-      }
-      std::filesystem::rename(part, target);
-      blobs.erase(id);  // on disk now; the bytes are not needed twice
-    }
-    to[it.key()] = target.string();
-  }
-  std::string base_dir = j["base_dir"].get<std::string>();
-  nlohmann::json document = j["document"];
-  rewrite_files(document, base_dir, to);
-  scene::SceneDesc desc = scene::parse_scene(document, j["file"].get<std::string>(), base_dir);
+  scene::RemoteScene remote = scene::rebuild_remote_scene(blobs, bytes, "render.tile");
+  const nlohmann::json& j = remote.extra;
+  if (!j.contains("width") || !j.contains("height") || !j.contains("light_groups") || !j.contains("effect_channels"))
+    throw RuntimeError("render.tile: the scene blob has no film layout");
   auto job = std::make_shared<RenderJob>();
-  job->owned = world::build_world(std::move(desc));
+  job->owned = world::build_world(std::move(remote.desc));
   job->world = job->owned.get();
   job->integrator = std::shared_ptr(integrators::configure(job->world->desc));
   job->integrator->attach(*job->world);

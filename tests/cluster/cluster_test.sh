@@ -160,6 +160,44 @@ grep -Eq "tcp://127.0.0.1:$(port 4): [1-9][0-9]* results" "$out/render.log" || f
   fail "cluster render differs from the local one: $(cat "$out/idiff.log")"
 echo "ok: nytr-render --cluster is bit-identical to the local render"
 
+# 8b. The effector through the cluster: path A's tiles, path C live's physical tiles, and nytr-render
+# on a scene whose materials end in effect nodes (the nodes build the physical part, as the tool).
+mkdir -p "$out/can"
+cp "$root/pipelines/scenes/soda-can/"{soda-can.json,label.png} "$out/can/"
+"$bin/nytr-mesh" -q "$root/pipelines/scenes/soda-can/soda-can.obj" -o "$out/can/soda-can.nyg"
+"$bin/nytr-mesh" -q "$root/pipelines/scenes/soda-can/ground.obj" -o "$out/can/ground.nyg"
+can_case() {  # can_case NAME TOOL ARGS...: the tool locally and through the cluster, compared bit for bit
+  local name="$1" tool="$2"
+  shift 2
+  timeout 120 "$bin/$tool" -q "$out/can/soda-can.json" "$@" --threads 1 -o "$out/$name-local.exr" --no-preview
+  timeout 120 "$bin/$tool" "$out/can/soda-can.json" "$@" --threads 1 -o "$out/$name-cluster.exr" --no-preview \
+    --cluster "127.0.0.1:$(port 1)" -v 2> "$out/$name.log" || fail "$name through the cluster failed"
+  grep -Eq "tcp://127.0.0.1:[0-9]+: [1-9][0-9]* results" "$out/$name.log" || fail "no $name task ran on a node"
+  "$bin/nytr-idiff" "$out/$name-cluster.exr" "$out/$name-local.exr" --fail 0 > "$out/idiff.log" 2>&1 ||
+    fail "$name through the cluster differs from the local one: $(cat "$out/idiff.log")"
+}
+can_case path-a nytr-effect --size 320x240 --tile-size 16
+can_case path-c-live nytr-effect --live --size 160x120 --tile-size 16
+can_case path-b-effect-scene nytr-render --size 160x120 --spp 2 --tile-size 16 --set film.effect_channels=true
+echo "ok: nytr-effect (path A, path C live) and nytr-render on effect materials are bit-identical through the cluster"
+
+# 8c. The two GI stage tools: photon batches and irradiance records on the nodes, the same files.
+cp "$out/cornell.nyg" "$out/can/cornell-box.nyg"
+printf '%s' '{"camera": {"position": [278, 273, -800], "look_at": [278, 273, 0], "up": [0, 1, 0], "fov": 39.3077},
+  "film": {"width": 64, "height": 64}, "objects": [{"geometry": "cornell-box.nyg"}]}' > "$out/can/gi.json"
+gi_case() {  # gi_case NAME TOOL EXT ARGS...
+  local name="$1" tool="$2" ext="$3"
+  shift 3
+  timeout 120 "$bin/$tool" -q "$out/can/gi.json" "$@" --threads 1 -o "$out/$name-local.$ext"
+  timeout 120 "$bin/$tool" "$out/can/gi.json" "$@" --threads 1 -o "$out/$name-cluster.$ext" \
+    --cluster "127.0.0.1:$(port 1)" -v 2> "$out/$name.log" || fail "$name through the cluster failed"
+  grep -Eq "tcp://127.0.0.1:[0-9]+: [1-9][0-9]* results" "$out/$name.log" || fail "no $name task ran on a node"
+  cmp -s "$out/$name-local.$ext" "$out/$name-cluster.$ext" || fail "$name through the cluster wrote other bytes"
+}
+gi_case photons nytr-photons nyp --photons 40000 --caustic-photons 0
+gi_case irradiance nytr-irradiance nyi --accuracy 0.5 --theta-samples 4
+echo "ok: nytr-photons and nytr-irradiance write the same bytes through the cluster"
+
 # 9. CURVE keys: a member with the cluster's keys works, a wrong key is refused with a clear error.
 "$bin/polatsk-node" --make-keys "$out/keys" > /dev/null
 "$bin/polatsk-node" --make-keys "$out/other" > /dev/null

@@ -23,6 +23,8 @@ int run_effect(const EffectCommand& cmd) {
   check_output_not_input(cmd.output, {cmd.input, cmd.physical});
   if (cmd.filter && !cmd.live && cmd.physical.empty())
     throw UsageError("--filter denoises path C's light breakdown: give it with --physical FRAME.exr or --live");
+  if (!cmd.cluster.empty() && !cmd.physical.empty())
+    log::warn("--cluster: path C cached re-runs the effects on this machine (its work is a pass over the frame)");
   if (cmd.live && !cmd.physical.empty())
     throw UsageError("--live and --physical exclude each other (live renders the frame --physical reads)");
   film::set_preview_settings({cmd.exposure, film::parse_view_transform(cmd.view)});
@@ -78,6 +80,7 @@ int run_effect(const EffectCommand& cmd) {
   if (cmd.live) {
     effector::LiveOptions lo;
     lo.threads = cmd.threads;
+    lo.cluster = cmd.cluster;
     lo.tile_size = cmd.tile_size;
     lo.spp = cmd.spp;
     lo.max_depth = cmd.max_depth;
@@ -97,6 +100,7 @@ int run_effect(const EffectCommand& cmd) {
   }
   effector::EffectOptions opts;
   opts.threads = cmd.threads;
+  opts.cluster = cmd.cluster;
   opts.spp = cmd.spp;
   opts.max_depth = cmd.max_depth;
   opts.tile_size = cmd.tile_size;

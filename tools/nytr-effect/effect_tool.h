@@ -25,6 +25,7 @@ struct EffectCommand {
   std::string view = "standard";  // PNG preview: standard | filmic
   int threads = 0;
   int tile_size = 32;
+  std::string cluster;  // --cluster HOST:PORT ("" = this machine): path A's tiles, path C live's physical tiles
 };
 
 // Path A (renders with the Whitted tracer and the effect nodes) or, with `physical`, path C cached

@@ -7,6 +7,7 @@
 #include "core/tool.h"
 #include "effect_tool.h"
 #include "pbs/node.h"
+#include "polatsk/cli.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"nytr-effect: effector rendering (path A: Whitted ray tracing + effect nodes) of a scene (.json)"};
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
                  "PNG preview: view transform, standard (sRGB, clipped at 1) or filmic (AgX-like, highlights roll "
                  "off); recorded in the EXR's nytr/preview")
       ->check(CLI::IsMember({"standard", "filmic"}));
+  polatsk::add_cluster_options(app, cmd.cluster);
   app.add_option("--list", list, "List things and exit: nodes");
   app.add_option("--describe", describe, "Print the manual of a shade-tree node and exit");
   return nytr::run_tool("nytr-effect", app, argc, argv, common, [&]() -> int {

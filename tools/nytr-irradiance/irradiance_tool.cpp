@@ -42,7 +42,7 @@ int run_irradiance(const IrradianceCommand& cmd) {
   TerminalProgress progress("baking");
   integrators::irrcache::BakeStats st;
   std::vector<irradiance::Record> records =
-      integrators::irrcache::bake(*world, settings, cmd.threads, &st, progress.fn());
+      integrators::irrcache::bake(*world, settings, cmd.threads, &st, progress.fn(), cmd.cluster);
   progress.finish();
   irradiance::CacheInfo info;
   info.scene = cmd.input;

@@ -16,6 +16,7 @@ struct IrradianceCommand {
   std::optional<int> theta_samples, estimator_samples;
   std::vector<std::string> sets;
   int threads = 0;
+  std::string cluster;  // --cluster HOST:PORT: the record tasks run on that polatsk cluster too
 };
 
 // Bakes and writes the cache; returns the exit code (errors are thrown). Logs records, rays, time.

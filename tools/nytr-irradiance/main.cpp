@@ -5,6 +5,7 @@
 #include "core/error.h"
 #include "core/tool.h"
 #include "irradiance_tool.h"
+#include "polatsk/cli.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"nytr-irradiance: bakes the irradiance cache of a scene (.json) into a .nyi file"};
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   app.add_option("--theta-samples", theta, "Hemisphere strata in theta (M; pi M in phi), 16")
       ->check(CLI::Range(2, 256));
   app.add_option("--estimator-samples", paths, "Paths per gather ray, 1")->check(CLI::Range(1, 4096));
+  polatsk::add_cluster_options(app, cmd.cluster);
   return nytr::run_tool("nytr-irradiance", app, argc, argv, common, [&]() -> int {
     if (cmd.input.empty()) throw nytr::UsageError("no input given (a scene .json); see --help");
     if (cmd.output.empty()) throw nytr::UsageError("no output given (-o CACHE.nyi)");

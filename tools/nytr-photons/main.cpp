@@ -5,6 +5,7 @@
 #include "core/error.h"
 #include "core/tool.h"
 #include "photons_tool.h"
+#include "polatsk/cli.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"nytr-photons: shoots the photon maps of a scene (.json) into a .nyp file"};
@@ -19,6 +20,7 @@ int main(int argc, char** argv) {
   app.add_option("--caustic-photons", caustic, "Photons to store in the caustic map (100000; 0: none)")
       ->check(CLI::Range(int64_t(0), int64_t(1) << 30));
   app.add_option("--seed", seed, "Sampler seed (the scene's by default)")->check(CLI::NonNegativeNumber);
+  polatsk::add_cluster_options(app, cmd.cluster);
   return nytr::run_tool("nytr-photons", app, argc, argv, common, [&]() -> int {
     if (cmd.input.empty()) throw nytr::UsageError("no input given (a scene .json); see --help");
     if (cmd.output.empty()) throw nytr::UsageError("no output given (-o PHOTONS.nyp)");

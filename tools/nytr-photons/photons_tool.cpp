@@ -37,7 +37,7 @@ int run_photons(const PhotonsCommand& cmd) {
   TerminalProgress progress("shooting");
   std::vector<photons::Photon> global, caustic;
   integrators::photon::ShootStats st;
-  integrators::photon::shoot(*world, s, cmd.threads, &global, &caustic, &st, progress.fn());
+  integrators::photon::shoot(*world, s, cmd.threads, &global, &caustic, &st, progress.fn(), cmd.cluster);
   progress.finish();
   photons::PhotonMapInfo info;
   info.scene = cmd.input;

@@ -16,6 +16,7 @@ struct PhotonsCommand {
   std::optional<int64_t> seed;
   std::vector<std::string> sets;
   int threads = 0;
+  std::string cluster;  // --cluster HOST:PORT: the photon batches run on that polatsk cluster too
 };
 
 // Shoots and writes the maps; returns the exit code (errors are thrown). Logs counts, rays, time.

@@ -7,6 +7,8 @@
 #include "core/tool.h"
 #include "effector/effect_render.h"
 #include "effector/through_specular.h"
+#include "integrators/irrcache/irradiance_cache.h"
+#include "integrators/photon/photon_map.h"
 #include "polatsk/builtin.h"
 #include "polatsk/node.h"
 #include "render/render.h"
@@ -30,6 +32,8 @@ int main(int argc, char** argv) {
     nytr::render::register_render_tasks();
     nytr::effector::register_effect_tasks();
     nytr::effector::register_specular_tasks();
+    nytr::integrators::photon::register_photon_tasks();
+    nytr::integrators::irrcache::register_irrcache_tasks();
     polatsk::register_builtin_tasks();
     if (!make_keys.empty()) {
       polatsk::make_cluster_keys(make_keys);

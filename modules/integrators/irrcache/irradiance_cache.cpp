@@ -18,6 +18,7 @@
 #include "sampling/sampler.h"
 #include "sampling/warps.h"
 #include "scene/params.h"
+#include "scene/remote.h"
 
 namespace nytr::integrators::irrcache {
 
@@ -297,16 +298,26 @@ struct RecordResult {
 
 struct BakeJob {
   const world::World* world;
+  std::unique_ptr<world::World> owned;  // on a cluster node: the world rebuilt from the blob
   CacheSettings settings;
   std::unique_ptr<TerminalEstimator> estimator;
 };
 
+// On a cluster node: the world as the tool built it, the cache settings and their estimator.
+std::shared_ptr<const BakeJob> rebuild_job(polatsk::BlobStore& blobs, const polatsk::BlobStore::Bytes& bytes) {
+  scene::RemoteScene remote = scene::rebuild_remote_scene(blobs, bytes, "irrcache.record");
+  auto job = std::make_shared<BakeJob>();
+  job->settings = parse_cache_settings(remote.extra, remote.desc.file, "/integrator/indirect");
+  job->estimator = make_estimator(job->settings);
+  job->owned = world::build_world(std::move(remote.desc));
+  job->world = job->owned.get();
+  return job;
+}
+
 std::vector<uint8_t> record_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
   RecordArgs a = args.as<RecordArgs>();
-  auto job =
-      ctx.blobs().materialise<BakeJob>(a.job, [](const polatsk::BlobStore::Bytes&) -> std::shared_ptr<const BakeJob> {
-        throw RuntimeError("irrcache.record: the scene is not available in this process");
-      });
+  auto job = ctx.blobs().materialise<BakeJob>(
+      a.job, [&ctx](const polatsk::BlobStore::Bytes& bytes) { return rebuild_job(ctx.blobs(), bytes); });
   RecordResult out{};
   out.record = compute_record(*job->world, *job->estimator, Vec3(a.p[0], a.p[1], a.p[2]), Vec3(a.n[0], a.n[1], a.n[2]),
                               a.footprint, a.index, job->settings, out.rays);
@@ -348,12 +359,17 @@ bool camera_point(const world::World& w, float x, float y, Vec3* p, Vec3* n, flo
 
 }  // namespace
 
+void register_irrcache_tasks() { register_tasks(); }
+
 std::vector<Record> bake(const world::World& w, const CacheSettings& s, int threads, BakeStats* stats,
-                         const ProgressFn& progress) {
+                         const ProgressFn& progress, const std::string& cluster) {
   register_tasks();
   auto t0 = std::chrono::steady_clock::now();
-  auto pool = polatsk::make_pool({threads, "", nullptr});
-  const std::string identity = "irrcache|" + scene_key(w) + "|" + s.to_json().dump() + "|" + w.desc.document.dump();
+  auto pool = polatsk::make_pool({threads, cluster, nullptr});
+  // Locally a key for the pre-seeded job; on a cluster the scene its nodes rebuild.
+  const std::string identity =
+      cluster.empty() ? "irrcache|" + scene_key(w) + "|" + s.to_json().dump() + "|" + w.desc.document.dump()
+                      : scene::remote_scene_blob(w.desc, pool->blobs(), s.to_json());
   polatsk::BlobId id = pool->blobs().put(identity.data(), identity.size());
   auto job = std::make_shared<BakeJob>();
   job->world = &w;

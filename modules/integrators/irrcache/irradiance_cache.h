@@ -119,8 +119,13 @@ struct BakeStats {
 // each pass's candidates at pixel centres on a grid of step coarse_step_px / 2^k; a candidate whose
 // hit is not yet covered by the records of the earlier passes becomes a record, each one polatsk
 // task ("irrcache.record": position and normal in, record out). Deterministic for any thread count.
+// Registers the "irrcache.record" polatsk task (idempotent; polatsk-node calls it).
+void register_irrcache_tasks();
+
+// With `cluster` (HOST:PORT) the record tasks run on that polatsk cluster too (its nodes rebuild the
+// scene, scene/remote.h): the same records as on this machine alone.
 std::vector<Record> bake(const world::World& w, const CacheSettings& s, int threads, BakeStats* stats,
-                         const ProgressFn& progress = {});
+                         const ProgressFn& progress = {}, const std::string& cluster = {});
 
 // The key of what indirect irradiance depends on: the scene document without camera, film,
 // integrator and seed, and the hashes of the geometry it loads. Records of a cache or photons of a

@@ -13,6 +13,7 @@
 #include "polatsk/pool.h"
 #include "sampling/warps.h"
 #include "scene/params.h"
+#include "scene/remote.h"
 
 namespace nytr::integrators::photon {
 
@@ -98,15 +99,32 @@ struct BatchArgs {
 
 struct ShootJob {
   const world::World* world;
+  std::unique_ptr<world::World> owned;  // on a cluster node: the world rebuilt from the blob
   ShootSettings settings;
 };
 
+// On a cluster node: the world as the tool built it and the shooting settings.
+std::shared_ptr<const ShootJob> rebuild_job(polatsk::BlobStore& blobs, const polatsk::BlobStore::Bytes& bytes) {
+  scene::RemoteScene remote = scene::rebuild_remote_scene(blobs, bytes, "photons.batch");
+  const nlohmann::json& x = remote.extra;
+  auto job = std::make_shared<ShootJob>();
+  try {
+    job->settings.global_photons = x.at("global_photons").get<uint64_t>();
+    job->settings.caustic_photons = x.at("caustic_photons").get<uint64_t>();
+    job->settings.paths_per_batch = x.at("paths_per_batch").get<uint32_t>();
+    job->settings.max_depth = x.at("max_depth").get<int>();
+  } catch (const nlohmann::json::exception&) {
+    throw RuntimeError("photons.batch: the scene blob has no shooting settings");
+  }
+  job->owned = world::build_world(std::move(remote.desc));
+  job->world = job->owned.get();
+  return job;
+}
+
 std::vector<uint8_t> batch_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
   BatchArgs a = args.as<BatchArgs>();
-  auto job =
-      ctx.blobs().materialise<ShootJob>(a.job, [](const polatsk::BlobStore::Bytes&) -> std::shared_ptr<const ShootJob> {
-        throw RuntimeError("photons.batch: the scene is not available in this process");
-      });
+  auto job = ctx.blobs().materialise<ShootJob>(
+      a.job, [&ctx](const polatsk::BlobStore::Bytes& bytes) { return rebuild_job(ctx.blobs(), bytes); });
   uint64_t rays = 0;
   std::vector<Photon> ph = shoot_batch(*job->world, int(a.map), a.batch, job->settings, rays);
   std::vector<uint8_t> out(8 + ph.size() * sizeof(Photon));
@@ -127,13 +145,17 @@ constexpr uint32_t kBatchesPerRound = 16;
 
 }  // namespace
 
+void register_photon_tasks() { register_tasks(); }
+
 void shoot(const world::World& w, const ShootSettings& s, int threads, std::vector<Photon>* global,
-           std::vector<Photon>* caustic, ShootStats* stats, const ProgressFn& progress) {
+           std::vector<Photon>* caustic, ShootStats* stats, const ProgressFn& progress, const std::string& cluster) {
   register_tasks();
   auto t0 = std::chrono::steady_clock::now();
-  auto pool = polatsk::make_pool({threads, "", nullptr});
-  const std::string identity =
-      "photons|" + irrcache::scene_key(w) + "|" + s.to_json().dump() + "|" + std::to_string(w.desc.seed);
+  auto pool = polatsk::make_pool({threads, cluster, nullptr});
+  // Locally a key for the pre-seeded job; on a cluster the scene its nodes rebuild.
+  const std::string identity = cluster.empty() ? "photons|" + irrcache::scene_key(w) + "|" + s.to_json().dump() + "|" +
+                                                     std::to_string(w.desc.seed)
+                                               : scene::remote_scene_blob(w.desc, pool->blobs(), s.to_json());
   polatsk::BlobId id = pool->blobs().put(identity.data(), identity.size());
   auto job = std::make_shared<ShootJob>();
   job->world = &w;

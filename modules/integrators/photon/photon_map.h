@@ -40,8 +40,14 @@ std::vector<Photon> shoot_batch(const world::World& w, int map, uint32_t batch, 
 // Shoots both maps as batches of polatsk tasks in rounds of a fixed number of batches, keeping whole
 // batches in batch order until each map holds its count: the same photons for any thread count.
 // The returned maps are kd-trees (photons::build_kdtree).
+// Registers the "photons.batch" polatsk task (idempotent; polatsk-node calls it).
+void register_photon_tasks();
+
+// With `cluster` (HOST:PORT), the batches run on that polatsk cluster too: its nodes rebuild the
+// scene (scene/remote.h), and the maps are the same bits as on this machine alone.
 void shoot(const world::World& w, const ShootSettings& s, int threads, std::vector<Photon>* global,
-           std::vector<Photon>* caustic, ShootStats* stats, const ProgressFn& progress = {});
+           std::vector<Photon>* caustic, ShootStats* stats, const ProgressFn& progress = {},
+           const std::string& cluster = {});
 
 // Reflected radiance at a hit from the k nearest photons of `tree` within max_radius: Σ f Φ / (π r²)
 // with the cone filter (Jensen 2001, §7.2, k = 1.1) when `cone`. Photons arriving from below the
