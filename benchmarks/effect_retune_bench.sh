@@ -23,16 +23,26 @@ t0=$(now)
   --spp "$spp" -q -o "$out/soda-can-physical.exr"
 t1=$(now)
 render=$(awk "BEGIN {print $t1 - $t0}")
-runs=()
+runs=() alone=()
 for bands in 4 5 6; do
   t0=$(now)
   NYTR_BIN="$bin" "$root/pipelines/retune.sh" "$scene_dir" "$out" --set materials.can.nodes.toon.bands=$bands \
     2> "$out/retune.log"
   t1=$(now)
   runs+=("$(awk "BEGIN {print $t1 - $t0}")")
+  sed -n 's/.*path C cached from [^:]*: /  nytr-effect phases: /p' "$out/retune.log" >&2
+  # The same nytr-effect command alone (as retune.sh printed it): the rest is the script's own.
+  read -r -a cmd <<< "$(sed -n 's/^+ \(.*nytr-effect .*\)$/\1/p' "$out/retune.log")"
+  t0=$(now)
+  "${cmd[@]}" -q
+  t1=$(now)
+  alone+=("$(awk "BEGIN {print $t1 - $t0}")")
 done
 median=$(printf '%s\n' "${runs[@]}" | sort -g | sed -n 2p)
+median_alone=$(printf '%s\n' "${alone[@]}" | sort -g | sed -n 2p)
 printf 'render 1920x1080, %s spp:   %8.2f s\n' "$spp" "$render"
 printf 'retune.sh (3 runs):           %s s\n' "$(printf '%.2f ' "${runs[@]}")"
-printf 're-run median:             %8.2f s   (target <= 1 s)\n' "$median"
+printf 'nytr-effect alone (3 runs):   %s s\n' "$(printf '%.2f ' "${alone[@]}")"
+printf 're-run median:             %8.2f s   (target <= 1 s; the script itself %.2f s)\n' "$median" \
+  "$(awk "BEGIN {print $median - $median_alone}")"
 printf 're-run / render:           %8.4f     (target <= 0.02)\n' "$(awk "BEGIN {print $median / $render}")"

@@ -85,10 +85,50 @@ mesh_inputs() {
 # and the array `sets` gets the --set options that point the objects at those files. A .nyg that
 # sits in the scene folder itself is used as it is. An object whose model is missing, or in a format
 # nytr-mesh does not read, stops the run here (exit 3), naming the file.
+#
+# The plan (which model makes which .nyg, and the --set options) is kept in OUT/.<scene>.models and
+# reused while it is newer than the scene file and its folder (a model added or removed changes the
+# folder), so that a re-run (retune.sh) starts no interpreter: only the up-to-date checks are made.
 scene_models() {
   local scene_file="$1" dest="$2" kind a b
-  local -a plan
+  local plan_file
+  plan_file="$dest/.$(basename "${scene_file%.json}").models"
+  local -a plan=()
   sets=()
+  if newer "$plan_file" "$scene_file" "$(dirname "$scene_file")" && [[ "${FORCE:-0}" != 1 ]]; then
+    mapfile -t plan < "$plan_file"
+  fi
+  # The first line names the scene file the plan was made from (another scene of the same name may
+  # have used OUT).
+  if [[ ${#plan[@]} == 0 || "${plan[0]}" != "scene"$'\t'"$scene_file" ]]; then
+    scene_plan "$scene_file" "$dest"
+    plan=("scene"$'\t'"$scene_file" "${plan[@]}")
+    # Kept only when it holds no error (an error is reported again on the next run).
+    if [[ "${plan[*]}" != *error$'\t'* ]]; then
+      printf '%s\n' "${plan[@]}" > "$plan_file.tmp" && mv "$plan_file.tmp" "$plan_file"
+    fi
+  fi
+  for line in "${plan[@]}"; do
+    IFS=$'\t' read -r kind a b <<< "$line"
+    case "$kind" in
+      error) echo "$tag: $a" >&2; exit 3 ;;
+      mesh)
+        mesh_inputs "$a"
+        if newer "$b" "${inputs[@]}" "$bin/nytr-mesh" && [[ "${FORCE:-0}" != 1 ]]; then
+          echo "$tag: $b is up to date" >&2
+        else
+          run "$bin/nytr-mesh" -q "$a" -o "$b"
+        fi ;;
+      set) sets+=(--set "$a") ;;
+      scene) ;;
+    esac
+  done
+}
+
+# scene_plan SCENE OUT: scene_models' plan (lines "mesh SRC NYG", "set KEY=VALUE", "error TEXT",
+# tab-separated) into the array `plan`, from the scene file.
+scene_plan() {
+  local scene_file="$1" dest="$2"
   mapfile -t plan < <(python3 - "$scene_file" "$dest" "${model_formats[@]}" <<'PY'
 import json, os, sys
 scene, out, formats = sys.argv[1], sys.argv[2], sys.argv[3:]
@@ -124,18 +164,4 @@ for i, o in enumerate(objects):
     print("set\tobjects.%d.geometry=%s" % (i, json.dumps(nyg)))
 PY
   )
-  for line in "${plan[@]}"; do
-    IFS=$'\t' read -r kind a b <<< "$line"
-    case "$kind" in
-      error) echo "$tag: $a" >&2; exit 3 ;;
-      mesh)
-        mesh_inputs "$a"
-        if newer "$b" "${inputs[@]}" "$bin/nytr-mesh" && [[ "${FORCE:-0}" != 1 ]]; then
-          echo "$tag: $b is up to date" >&2
-        else
-          run "$bin/nytr-mesh" -q "$a" -o "$b"
-        fi ;;
-      set) sets+=(--set "$a") ;;
-    esac
-  done
 }

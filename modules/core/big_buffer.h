@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <new>
+#include <utility>
 #include <vector>
 
 namespace nytr {
@@ -39,5 +40,30 @@ struct BigBufferAllocator {
 // A std::vector whose storage comes from big_buffer_allocate.
 template <class T>
 using BigVector = std::vector<T, BigBufferAllocator<T>>;
+
+// The same storage, for scratch arrays whose every element is written before it is read:
+// resize(n) default-initialises (a float is left as the memory was) instead of zeroing, which for a
+// frame-sized array is a serial pass over all of it.
+template <class T>
+struct BigScratchAllocator : BigBufferAllocator<T> {
+  using value_type = T;
+  template <class U>
+  struct rebind {
+    using other = BigScratchAllocator<U>;
+  };
+  BigScratchAllocator() = default;
+  template <class U>
+  BigScratchAllocator(const BigScratchAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept(noexcept(::new (static_cast<void*>(p)) U)) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+template <class T>
+using BigScratch = std::vector<T, BigScratchAllocator<T>>;
 
 }  // namespace nytr

@@ -100,36 +100,78 @@ std::vector<int> frame_groups(const world::World& w, const film::EffectFrame& f)
   return out;
 }
 
+namespace {
+
 // A frame holds finite values (depth may be +inf where nothing was hit); a NaN or an infinity of a
-// hand-edited or corrupted frame is refused before it reaches the effected image.
-void check_frame_values(const film::EffectFrame& frame, const std::string& frame_path) {
+// hand-edited or corrupted frame is refused before it reaches the effected image. What is wrong
+// with pixel i, or null.
+const char* bad_value(const film::EffectFrame& frame, size_t i) {
   auto bad_half = [](uint16_t h) { return (h & 0x7c00u) == 0x7c00u; };
-  auto where = [&](size_t i) {
-    return "pixel (" + std::to_string(i % size_t(frame.width)) + ", " + std::to_string(i / size_t(frame.width)) + ")";
-  };
-  const size_t G = frame.light_groups.size();
-  for (size_t i = 0; i < frame.pixels.size(); ++i) {
-    const film::EffectPixel& p = frame.pixels[i];
-    for (float v : {p.rgb[0], p.rgb[1], p.rgb[2], p.alpha})
-      if (!std::isfinite(v)) throw InputError(frame_path, where(i), "R G B A are not finite");
-    for (float v : {p.P[0], p.P[1], p.P[2]})
-      if (!std::isfinite(v)) throw InputError(frame_path, where(i), "P is not finite");
-    if (std::isnan(p.depth)) throw InputError(frame_path, where(i), "depth.Z is NaN");
-    for (uint16_t h : p.N)
-      if ((h & 0x7c00u) == 0x7c00u) throw InputError(frame_path, where(i), "N is not finite");
-    for (uint16_t h : p.emission)
-      if (bad_half(h)) throw InputError(frame_path, where(i), "emission is not finite");
-    for (const auto& layer : p.fx)
-      for (uint16_t h : layer)
-        if (bad_half(h)) throw InputError(frame_path, where(i), "an fx.* layer is not finite");
-    for (size_t k = 0; k < 3 * G && i * 3 * G + k < frame.groups.size(); ++k)
-      if (bad_half(frame.groups[i * 3 * G + k]))
-        throw InputError(frame_path, where(i), "a light.* group is not finite");
+  const film::EffectPixel& p = frame.pixels[i];
+  for (float v : {p.rgb[0], p.rgb[1], p.rgb[2], p.alpha})
+    if (!std::isfinite(v)) return "R G B A are not finite";
+  for (float v : {p.P[0], p.P[1], p.P[2]})
+    if (!std::isfinite(v)) return "P is not finite";
+  if (std::isnan(p.depth)) return "depth.Z is NaN";
+  for (uint16_t h : p.N)
+    if (bad_half(h)) return "N is not finite";
+  for (uint16_t h : p.emission)
+    if (bad_half(h)) return "emission is not finite";
+  for (const auto& layer : p.fx)
+    for (uint16_t h : layer)
+      if (bad_half(h)) return "an fx.* layer is not finite";
+  const size_t G3 = 3 * frame.light_groups.size();
+  for (size_t k = 0; k < G3 && i * G3 + k < frame.groups.size(); ++k)
+    if (bad_half(frame.groups[i * G3 + k])) return "a light.* group is not finite";
+  return nullptr;
+}
+
+// The first bad pixel of each band of rows (parallel_chunks' chunks of kRows rows), found while the
+// band is read for something else; throw_first() refuses the frame at the first in pixel order.
+class ValueCheck {
+ public:
+  static constexpr int kRows = 16;
+  ValueCheck(const film::EffectFrame& frame, const std::string* path)
+      : frame_(frame), path_(path), first_(path ? size_t(frame.height + kRows - 1) / kRows : 0, kNone) {}
+  bool on() const { return path_ != nullptr; }
+  // Pixel i, in the band of rows starting at y0 (call in pixel order within a band).
+  void pixel(int y0, size_t i) {
+    size_t& f = first_[size_t(y0 / kRows)];
+    if (f == kNone && bad_value(frame_, i)) f = i;
   }
+  void throw_first() const {
+    for (size_t i : first_)
+      if (i != kNone)
+        throw InputError(*path_,
+                         "pixel (" + std::to_string(i % size_t(frame_.width)) + ", " +
+                             std::to_string(i / size_t(frame_.width)) + ")",
+                         bad_value(frame_, i));
+  }
+
+ private:
+  static constexpr size_t kNone = ~size_t(0);
+  const film::EffectFrame& frame_;
+  const std::string* path_;
+  std::vector<size_t> first_;
+};
+
+}  // namespace
+
+void check_frame_values(const film::EffectFrame& frame, const std::string& frame_path, int threads) {
+  ValueCheck check(frame, &frame_path);
+  const size_t W = size_t(frame.width);
+  parallel_chunks(frame.height, ValueCheck::kRows, threads, [&](int y0, int y1) {
+    for (size_t i = size_t(y0) * W; i < size_t(y1) * W; ++i) check.pixel(y0, i);
+  });
+  check.throw_first();
 }
 
 void check_frame(const EffectScene& scene, const film::EffectFrame& frame, const std::string& frame_path) {
   check_frame_values(frame, frame_path);
+  check_frame_header(scene, frame, frame_path);
+}
+
+void check_frame_header(const EffectScene& scene, const film::EffectFrame& frame, const std::string& frame_path) {
   const world::World& w = *scene.world;
   auto attr = frame.attributes.find("nytr/scene_json");
   if (attr == frame.attributes.end())
@@ -166,26 +208,38 @@ void check_frame(const EffectScene& scene, const film::EffectFrame& frame, const
     if (groups[g] < 0) throw InputError(frame_path, "channel light." + w.light_group_names[g] + ".R", "missing");
 }
 
-BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFrame& f, int spp, int threads,
-                                const std::vector<SpecularReplacement>* replaced) {
+BigScratch<float> apply_to_frame(const EffectScene& scene, const film::EffectFrame& f, int spp, int threads,
+                                 const std::vector<SpecularReplacement>* replaced, const std::string* check_values_of) {
   const world::World& w = *scene.world;
   const int W = f.width, H = f.height;
-  const size_t n = size_t(W) * size_t(H);
   GBuffer g;
-  g.resize(W, H);
-  for (size_t i = 0; i < n; ++i) {
-    const film::EffectPixel& p = f.pixels[i];
-    g.depth[i] = p.depth;
-    g.N[i] = Vec3(film::half_to_float(p.N[0]), film::half_to_float(p.N[1]), film::half_to_float(p.N[2]));
-    g.object_id[i] = p.object_id;
-    g.material_id[i] = p.material_id;
-  }
+  g.width = W;
+  g.height = H;
+  const size_t n = size_t(W) * size_t(H);
+  g.depth.resize(n);
+  g.N.resize(n);
+  g.object_id.resize(n);
+  g.material_id.resize(n);
+  // The outline's guides out of the records, the values checked on the way (the frame's one full
+  // read before the shading pass).
+  ValueCheck check(f, check_values_of);
+  parallel_chunks(H, ValueCheck::kRows, threads, [&](int y0, int y1) {
+    for (size_t i = size_t(y0) * size_t(W); i < size_t(y1) * size_t(W); ++i) {
+      const film::EffectPixel& p = f.pixels[i];
+      g.depth[i] = p.depth;
+      g.N[i] = Vec3(film::half_to_float(p.N[0]), film::half_to_float(p.N[1]), film::half_to_float(p.N[2]));
+      g.object_id[i] = p.object_id;
+      g.material_id[i] = p.material_id;
+      if (check.on()) check.pixel(y0, i);
+    }
+  });
+  check.throw_first();
   std::vector<const OutlineParams*> outline_of(scene.programs.size(), nullptr);
   for (size_t m = 0; m < scene.programs.size(); ++m)
     if (scene.programs[m].outline) outline_of[m] = &*scene.programs[m].outline;
   const BigVector<float> cov = outline_coverage(g, outline_of, threads);
   const std::vector<int> groups = frame_groups(w, f);
-  BigVector<float> rgba(n * 4);
+  BigScratch<float> rgba(n * 4);  // every value written below
   auto shade_rows = [&](int y0, int y1) {
     // The first replacement at or after this band.
     const SpecularReplacement* next = nullptr;
@@ -237,7 +291,7 @@ BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFram
   return rgba;
 }
 
-void write_effect_frame(const EffectScene& scene, const BigVector<float>& rgba, const std::string& exr_path,
+void write_effect_frame(const EffectScene& scene, std::span<const float> rgba, const std::string& exr_path,
                         const std::string& png_path, int spp, const std::vector<film::Film::Attribute>& attributes) {
   const world::World& w = *scene.world;
   std::vector<film::Film::Attribute> header = attributes;
@@ -288,12 +342,14 @@ CachedStats cached_to_files(const EffectScene& scene, const std::string& frame_p
   CachedStats stats;
   auto t0 = std::chrono::steady_clock::now();
   film::EffectFrame frame = film::read_effect_frame(frame_path);
-  check_frame(scene, frame, frame_path);
+  // The values are checked in apply_to_frame's first pass, unless the filter reads them first.
+  check_frame_header(scene, frame, frame_path);
+  if (filter) check_frame_values(frame, frame_path, threads);
   auto tf = std::chrono::steady_clock::now();
   if (filter) filter_frame(frame, *filter, threads);
   auto t1 = std::chrono::steady_clock::now();
   stats.filter_seconds = filter ? std::chrono::duration<double>(t1 - tf).count() : 0.0;
-  BigVector<float> rgba = apply_to_frame(scene, frame, spp, threads);
+  const BigScratch<float> rgba = apply_to_frame(scene, frame, spp, threads, nullptr, filter ? nullptr : &frame_path);
   auto t2 = std::chrono::steady_clock::now();
   stats.read_seconds = std::chrono::duration<double>(tf - t0).count();
   stats.effect_seconds = std::chrono::duration<double>(t2 - t1).count();

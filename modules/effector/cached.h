@@ -2,6 +2,7 @@
 // wrote (`film.effect_channels`), without rendering again (README.md, "Path C").
 #pragma once
 
+#include <span>
 #include <string>
 
 #include "effector/breakdown.h"
@@ -23,6 +24,11 @@ std::vector<int> frame_groups(const world::World& world, const film::EffectFrame
 // anything but its effect nodes and sampling settings — or of another size, without a light group or
 // the breakdown the effects read, and a scene whose effect colours are textures (the frame has no uv).
 void check_frame(const EffectScene& scene, const film::EffectFrame& frame, const std::string& frame_path);
+// check_frame's two halves: the header (scene, size, channels) and the pixel values (NaN or
+// infinity anywhere but an infinite depth: InputError naming the first such pixel); the values
+// pass runs rows on `threads` threads (0: all cores).
+void check_frame_header(const EffectScene& scene, const film::EffectFrame& frame, const std::string& frame_path);
+void check_frame_values(const film::EffectFrame& frame, const std::string& frame_path, int threads = 0);
 
 // Refuses (InputError naming the scene file) effect colours that are textures: a frame, cached or
 // live, holds no uv. Part of check_frame; path C live calls it alone.
@@ -32,14 +38,17 @@ void check_programs_for_frame(const EffectScene& scene);
 // (row-major from the top; A is the frame's). Screen-space effects are evaluated at `spp` positions
 // per pixel. `replaced` (sorted by pixel; path C live's effects seen through mirrors and glass)
 // gives some pixels' effected light instead; the outline is drawn over them all the same. Rows run
-// in parallel on `threads` threads (0: all cores); the result does not depend on it.
+// in parallel on `threads` threads (0: all cores); the result does not depend on it. With
+// `check_values_of` (the frame's path), the values are checked as check_frame_values does, in the
+// pass that reads the records first.
 struct SpecularReplacement;
-BigVector<float> apply_to_frame(const EffectScene& scene, const film::EffectFrame& frame, int spp, int threads = 0,
-                                const std::vector<SpecularReplacement>* replaced = nullptr);
+BigScratch<float> apply_to_frame(const EffectScene& scene, const film::EffectFrame& frame, int spp, int threads = 0,
+                                 const std::vector<SpecularReplacement>* replaced = nullptr,
+                                 const std::string* check_values_of = nullptr);
 
 // Writes a path C result (apply_to_frame's image) as an R G B A EXR and, unless `png_path` is empty,
 // a PNG, with the scene's header attributes after `attributes` (nytr/renderer, timing, source).
-void write_effect_frame(const EffectScene& scene, const BigVector<float>& rgba, const std::string& exr_path,
+void write_effect_frame(const EffectScene& scene, std::span<const float> rgba, const std::string& exr_path,
                         const std::string& png_path, int spp, const std::vector<film::Film::Attribute>& attributes);
 
 struct CachedStats {

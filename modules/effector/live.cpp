@@ -58,7 +58,7 @@ LiveStats live_to_files(const EffectScene& scene, const std::string& exr_path, c
   stats.specular_pixels = ss.pixels;
   stats.light_queries = ss.queries;
   stats.rays += ss.rays;
-  const BigVector<float> rgba = apply_to_frame(scene, frame, options.spp, options.threads, &through);
+  const BigScratch<float> rgba = apply_to_frame(scene, frame, options.spp, options.threads, &through);
   stats.effect_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   write_effect_frame(scene, rgba, exr_path, png_path, options.spp,
                      {{"nytr/renderer", std::string("nytr-effect (path C: live)")},

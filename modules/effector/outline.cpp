@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <tuple>
 #include <vector>
 
 #include "core/parallel.h"
@@ -65,15 +66,37 @@ BigVector<float> outline_coverage(const GBuffer& g, const std::vector<const Outl
   BigVector<float> cov(size_t(g.width) * size_t(g.height), 0.f);
   // One edge mask per outline (materials may share thresholds, but each has its own node), made
   // before the coverage pass.
-  std::map<const OutlineParams*, std::vector<uint8_t>> edges;
+  // With each mask, per row the count of edge pixels left of each x (W + 1 entries a row), so the
+  // search below skips in one step the rows of its square that hold none (most of them).
+  struct Mask {
+    std::vector<uint8_t> edge;
+    std::vector<uint32_t> before;
+  };
+  // Outlines of the same thresholds (ids, depth, normal angle) share one mask.
+  using Thresholds = std::tuple<bool, float, float>;
+  auto thresholds = [](const OutlineParams& p) { return Thresholds(p.ids, p.depth, p.normal_degrees); };
+  std::map<Thresholds, Mask> masks;
+  std::map<const OutlineParams*, const Mask*> edges;
+  const size_t W1 = size_t(g.width) + 1;
   for (const OutlineParams* p : outline_of_material) {
     if (!p || edges.count(p)) continue;
-    std::vector<uint8_t>& e = edges[p];
-    e.resize(cov.size());
+    auto [it, fresh] = masks.try_emplace(thresholds(*p));
+    edges[p] = &it->second;
+    if (!fresh) continue;
+    Mask& m = it->second;
+    m.edge.resize(cov.size());
+    m.before.resize(W1 * size_t(g.height));
     const float cos_limit = std::cos(glm::radians(p->normal_degrees));
     parallel_chunks(g.height, 16, threads, [&](int y0, int y1) {
-      for (int y = y0; y < y1; ++y)
-        for (int x = 0; x < g.width; ++x) e[g.index(x, y)] = is_edge_pixel(g, x, y, *p, cos_limit);
+      for (int y = y0; y < y1; ++y) {
+        uint32_t* before = &m.before[size_t(y) * W1];
+        before[0] = 0;
+        for (int x = 0; x < g.width; ++x) {
+          const uint8_t e = is_edge_pixel(g, x, y, *p, cos_limit);
+          m.edge[g.index(x, y)] = e;
+          before[x + 1] = before[x] + e;
+        }
+      }
     });
   }
   parallel_chunks(g.height, 16, threads, [&](int y0, int y1) {
@@ -82,16 +105,23 @@ BigVector<float> outline_coverage(const GBuffer& g, const std::vector<const Outl
         uint32_t m = g.material_id[g.index(x, y)];
         if (m >= outline_of_material.size() || !outline_of_material[m]) continue;
         const OutlineParams& p = *outline_of_material[m];
-        const std::vector<uint8_t>& e = edges.at(&p);
+        const Mask& mask = *edges.at(&p);
+        const std::vector<uint8_t>& e = mask.edge;
         // Search the square that can hold an edge pixel nearer than `width`.
         int r = int(std::ceil(p.width));
+        const int x0 = std::max(0, x - r), x1 = std::min(g.width - 1, x + r);
         float best = kInfinity;
-        for (int oy = -r; oy <= r; ++oy)
-          for (int ox = -r; ox <= r; ++ox) {
-            int sx = x + ox, sy = y + oy;
-            if (sx < 0 || sy < 0 || sx >= g.width || sy >= g.height || !e[g.index(sx, sy)]) continue;
+        for (int oy = -r; oy <= r; ++oy) {
+          const int sy = y + oy;
+          if (sy < 0 || sy >= g.height) continue;
+          const uint32_t* before = &mask.before[size_t(sy) * W1];
+          if (before[x1 + 1] == before[x0]) continue;  // no edge pixel in this row of the square
+          for (int sx = x0; sx <= x1; ++sx) {
+            if (!e[g.index(sx, sy)]) continue;
+            const int ox = sx - x;
             best = std::min(best, std::sqrt(float(ox * ox + oy * oy)));
           }
+        }
         cov[g.index(x, y)] = std::clamp(p.width - best, 0.f, 1.f);
       }
     }

@@ -18,9 +18,9 @@ namespace nytr::effector {
 // nothing was hit.
 struct GBuffer {
   int width = 0, height = 0;
-  BigVector<float> depth;
-  BigVector<Vec3> N;
-  BigVector<uint32_t> object_id, material_id;
+  BigScratch<float> depth;  // scratch: resize() leaves the values to the caller to write
+  BigScratch<Vec3> N;
+  BigScratch<uint32_t> object_id, material_id;
   void resize(int w, int h);
   size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
 };

@@ -12,10 +12,14 @@
 // the cached paths see the same bits.
 #pragma once
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <map>
+#include <memory>
+#include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/big_buffer.h"
@@ -53,6 +57,77 @@ inline constexpr const char* kEffectLayers[6] = {"fx.direct_diffuse",    "fx.dir
 // The effect part's name in an older, two-part frame.
 inline constexpr const char* kEffectPartName = "nytr.effect";
 
+// The record's arrays: memory of their own, or a view of a file mapped copy-on-write (the effect
+// sidecar, read in place: writing an element changes this process's copy, never the file). A copy is
+// always one of its own; resize() drops a view for memory of its own.
+template <class T>
+class FrameArray {
+ public:
+  FrameArray() = default;
+  FrameArray(const FrameArray& o) : own_(o.begin(), o.end()) { point_at_own(); }
+  FrameArray(FrameArray&& o) noexcept { *this = std::move(o); }
+  FrameArray& operator=(const FrameArray& o) {
+    if (this != &o) {
+      BigVector<T> copy(o.begin(), o.end());
+      own_.swap(copy);
+      mapping_.reset();
+      point_at_own();
+    }
+    return *this;
+  }
+  FrameArray& operator=(FrameArray&& o) noexcept {
+    own_ = std::move(o.own_);
+    mapping_ = std::move(o.mapping_);
+    data_ = o.data_;
+    size_ = o.size_;
+    o.data_ = nullptr;
+    o.size_ = 0;
+    return *this;
+  }
+
+  void resize(size_t n) {
+    if (mapping_) {
+      BigVector<T> copy(begin(), begin() + std::min(n, size_));
+      own_.swap(copy);
+      mapping_.reset();
+    }
+    own_.resize(n);
+    point_at_own();
+  }
+  // Views `n` elements at `data`, kept valid by `mapping` (which unmaps when the last holder goes).
+  void view(std::shared_ptr<void> mapping, T* data, size_t n) {
+    own_ = BigVector<T>();
+    mapping_ = std::move(mapping);
+    data_ = data;
+    size_ = n;
+  }
+  bool is_view() const { return mapping_ != nullptr; }
+
+  size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  T* data() { return data_; }
+  const T* data() const { return data_; }
+  T& operator[](size_t i) { return data_[i]; }
+  const T& operator[](size_t i) const { return data_[i]; }
+  T* begin() { return data_; }
+  T* end() { return data_ + size_; }
+  const T* begin() const { return data_; }
+  const T* end() const { return data_ + size_; }
+  friend bool operator==(const FrameArray& a, const FrameArray& b) {
+    return a.size_ == b.size_ && std::equal(a.begin(), a.end(), b.begin());
+  }
+
+ private:
+  void point_at_own() {
+    data_ = own_.data();
+    size_ = own_.size();
+  }
+  BigVector<T> own_;
+  std::shared_ptr<void> mapping_;
+  T* data_ = nullptr;
+  size_t size_ = 0;
+};
+
 struct EffectFrame {
   int width = 0, height = 0;
   // The frame's header attributes (part 0), as read_exr gives them.
@@ -60,8 +135,8 @@ struct EffectFrame {
   // False only for a frame read from a plain EXR without fx.* channels (then fx is zero).
   bool has_breakdown = false;
   std::vector<std::string> light_groups;
-  BigVector<EffectPixel> pixels;  // row by row from the top of the data window
-  BigVector<uint16_t> groups;     // per pixel, light_groups.size() x R G B halves
+  FrameArray<EffectPixel> pixels;  // row by row from the top of the data window
+  FrameArray<uint16_t> groups;     // per pixel, light_groups.size() x R G B halves
 
   Color rgb(size_t i) const { return Color(pixels[i].rgb[0], pixels[i].rgb[1], pixels[i].rgb[2]); }
   static Color color(const uint16_t* h) { return Color(half_to_float(h[0]), half_to_float(h[1]), half_to_float(h[2])); }
@@ -87,9 +162,9 @@ std::string effect_sidecar_path(const std::string& frame_path);
 // `rgba` (width x height x 4, row-major from the top) with the attributes (the rules of
 // Film::write_exr: UsageError for reserved or repeated names), written through AtomicOutput;
 // OutputError on failure.
-void write_rgba_exr(const std::string& path, int width, int height, const BigVector<float>& rgba,
+void write_rgba_exr(const std::string& path, int width, int height, std::span<const float> rgba,
                     const std::vector<Film::Attribute>& attributes);
 // 8-bit RGB PNG of `rgba`'s colour: clamped to [0, 1], sRGB transfer curve, rounded.
-void write_rgba_png(const std::string& path, int width, int height, const BigVector<float>& rgba);
+void write_rgba_png(const std::string& path, int width, int height, std::span<const float> rgba);
 
 }  // namespace nytr::film

@@ -21,8 +21,11 @@
 #include <ImfStringVectorAttribute.h>
 #include <ImfThreading.h>
 #include <ImfVecAttribute.h>
+#include <fcntl.h>
 #include <half.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <bit>
@@ -283,7 +286,7 @@ Imf::FrameBuffer effect_framebuffer(EffectFrame& f, const Imath::Box2i& dw) {
 
 // The effect sidecar (formats/frame/SPEC.md, "The effect sidecar"): a fixed header, the light
 // groups' names as JSON, then the EffectPixel array and the group halves as in memory.
-constexpr char kSidecarMagic[8] = {'n', 'y', 't', 'r', '.', 'f', 'x', '1'};
+constexpr char kSidecarMagic[8] = {'n', 'y', 't', 'r', '.', 'f', 'x', '2'};
 constexpr size_t kTokenChars = 32;
 struct SidecarHeader {
   char magic[8];
@@ -296,6 +299,10 @@ struct SidecarHeader {
   int64_t frame_mtime_ns;  // ... and modification time when the sidecar was written
 };
 static_assert(sizeof(SidecarHeader) == 80);
+// Where the records start: after the header and the names, zero-padded to 8 bytes, so that they
+// are read in place from a mapping of the file.
+size_t sidecar_records_offset(size_t names_bytes) { return (sizeof(SidecarHeader) + names_bytes + 7) & ~size_t(7); }
+static_assert(sizeof(EffectPixel) % 8 == 0 && alignof(EffectPixel) <= 8);
 
 // The frame file's size and modification time (ns), false if it cannot be stat'ed.
 bool frame_stamp(const std::string& path, uint64_t& bytes, int64_t& mtime_ns) {
@@ -335,7 +342,10 @@ void write_sidecar(const std::string& temp, const std::string& path, const Effec
   h.names_bytes = uint32_t(names.size());
   std::memcpy(h.token, token.data(), kTokenChars);
   h.group_count = f.light_groups.size();
+  const char zeros[8] = {};
+  const size_t pad = sidecar_records_offset(names.size()) - sizeof h - names.size();
   bool ok = std::fwrite(&h, sizeof h, 1, file) == 1 && std::fwrite(names.data(), 1, names.size(), file) == names.size();
+  ok = ok && std::fwrite(zeros, 1, pad, file) == pad;
   ok = ok && std::fwrite(f.pixels.data(), sizeof(EffectPixel), f.pixels.size(), file) == f.pixels.size();
   ok = ok && std::fwrite(f.groups.data(), sizeof(uint16_t), f.groups.size(), file) == f.groups.size();
   const std::string error = ok ? "" : std::strerror(errno);
@@ -344,21 +354,25 @@ void write_sidecar(const std::string& temp, const std::string& path, const Effec
 }
 
 // The record from the sidecar of `frame_path` when it belongs to the frame (same token, size and
-// light groups, complete); otherwise false, with a warning when a sidecar was there but refused.
+// light groups, complete), viewed in place in a copy-on-write mapping of the file (nothing is copied
+// until a page is touched, and then by the kernel from its page cache); otherwise false, with a
+// warning when a sidecar was there but refused.
 bool read_sidecar(const std::string& frame_path, const Imf::Header& header, EffectFrame& f) {
   const std::string path = effect_sidecar_path(frame_path);
   const auto* token = header.findTypedAttribute<Imf::StringAttribute>("nytr/effect_sidecar");
-  FILE* file = std::fopen(path.c_str(), "rb");
-  if (!file) return false;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
   auto refuse = [&](const std::string& why) {
-    std::fclose(file);
+    ::close(fd);
     log::warn(path + ": not used (" + why + "); reading " + frame_path + " instead");
     return false;
   };
+  struct stat st;
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) return refuse("not a regular file");
   if (!token || token->value().size() != kTokenChars) return refuse("the frame names no sidecar");
   SidecarHeader h{};
-  if (std::fread(&h, sizeof h, 1, file) != 1 || std::memcmp(h.magic, kSidecarMagic, sizeof h.magic) != 0)
-    return refuse("not an effect sidecar");
+  if (::pread(fd, &h, sizeof h, 0) != ssize_t(sizeof h) || std::memcmp(h.magic, kSidecarMagic, sizeof h.magic) != 0)
+    return refuse("not an effect sidecar of this version");
   uint64_t frame_bytes = 0;
   int64_t frame_mtime = 0;
   if (std::memcmp(h.token, token->value().data(), kTokenChars) != 0 ||
@@ -370,20 +384,21 @@ bool read_sidecar(const std::string& frame_path, const Imf::Header& header, Effe
   if (h.pixel_bytes != sizeof(EffectPixel) || int64_t(h.width) != w || int64_t(h.height) != hh ||
       h.names_bytes > (1u << 20) || h.group_count != f.light_groups.size())
     return refuse("its size or layout differs from the frame's");
+  const size_t n = size_t(w) * size_t(hh), records = sidecar_records_offset(h.names_bytes);
+  const uint64_t expected = records + n * sizeof(EffectPixel) + n * 3 * h.group_count * 2;
+  if (uint64_t(st.st_size) != expected) return refuse("truncated or too long");
   std::string names(h.names_bytes, '\0');
-  if (std::fread(names.data(), 1, names.size(), file) != names.size() ||
+  if (::pread(fd, names.data(), names.size(), sizeof h) != ssize_t(names.size()) ||
       names != json_text(nlohmann::json(f.light_groups)))
     return refuse("its light groups differ from the frame's");
-  const size_t n = size_t(w) * size_t(hh);
-  std::error_code ec;
-  const uintmax_t expected = sizeof h + names.size() + n * sizeof(EffectPixel) + n * 3 * h.group_count * 2;
-  if (std::filesystem::file_size(path, ec) != expected || ec) return refuse("truncated or too long");
-  f.pixels.resize(n);
-  f.groups.resize(n * 3 * h.group_count);
-  if (std::fread(f.pixels.data(), sizeof(EffectPixel), n, file) != n ||
-      std::fread(f.groups.data(), sizeof(uint16_t), f.groups.size(), file) != f.groups.size())
-    return refuse("cannot be read");
-  std::fclose(file);
+  void* map = ::mmap(nullptr, size_t(expected), PROT_READ | PROT_WRITE, MAP_PRIVATE, fd, 0);
+  if (map == MAP_FAILED) return refuse(std::string("cannot be mapped: ") + std::strerror(errno));
+  ::close(fd);  // the mapping stays
+  const size_t bytes = size_t(expected);
+  std::shared_ptr<void> mapping(map, [bytes](void* p) { ::munmap(p, bytes); });
+  char* base = static_cast<char*>(map);
+  f.pixels.view(mapping, reinterpret_cast<EffectPixel*>(base + records), n);
+  f.groups.view(mapping, reinterpret_cast<uint16_t*>(base + records + n * sizeof(EffectPixel)), n * 3 * h.group_count);
   f.width = int(w);
   f.height = int(hh);
   f.has_breakdown = true;
@@ -915,7 +930,7 @@ EffectFrame read_effect_frame(const std::string& path) {
   }
 }
 
-void write_rgba_exr(const std::string& path, int width, int height, const BigVector<float>& rgba,
+void write_rgba_exr(const std::string& path, int width, int height, std::span<const float> rgba,
                     const std::vector<Film::Attribute>& attributes) {
   NYTR_CHECK(width > 0 && height > 0 && rgba.size() == size_t(width) * size_t(height) * 4);
   use_all_cores_for_exr();

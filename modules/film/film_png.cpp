@@ -79,9 +79,9 @@ void encode_png(const std::string& file, int w, int h, const uint8_t* rgb, const
     throw OutputError(target, "cannot write PNG: " + error);
   }
   png_init_io(png, fp);
-  // Previews: a quick deflate level and one row filter (files somewhat larger than with the
-  // defaults, written several times faster).
-  png_set_compression_level(png, 3);
+  // Previews: the quickest deflate level and one row filter (files somewhat larger than with the
+  // defaults, written several times faster: a 1920x1080 preview is re-written at every re-tune).
+  png_set_compression_level(png, 1);
   png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);  // one filter: no per-row trial of all five
   png_set_IHDR(png, info, png_uint_32(w), png_uint_32(h), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
@@ -181,7 +181,7 @@ void Film::write_png(const std::string& path) const {
   write_srgb_png(path, rect_.width(), rect_.height(), [&](int x, int y) { return beauty(x + rect_.x0, y + rect_.y0); });
 }
 
-void write_rgba_png(const std::string& path, int width, int height, const BigVector<float>& rgba) {
+void write_rgba_png(const std::string& path, int width, int height, std::span<const float> rgba) {
   NYTR_CHECK(width > 0 && height > 0 && rgba.size() == size_t(width) * size_t(height) * 4);
   write_srgb_png(path, width, height, [&](int x, int y) {
     const float* p = &rgba[(size_t(y) * size_t(width) + size_t(x)) * 4];

@@ -772,6 +772,14 @@ TEST(EffectFrame, WrittenAsOneUncompressedPartAndReadBackBitForBit) {
   EffectFrame back = read_effect_frame(path);
   EXPECT_TRUE(back.has_breakdown);
   EXPECT_TRUE(same_bits(mem, back));
+  // Read in place from a mapping of the sidecar; a write changes only this copy, never the file.
+  EXPECT_TRUE(back.pixels.is_view());
+  EXPECT_TRUE(back.groups.is_view());
+  back.pixels[0].rgb[0] += 1.f;
+  EXPECT_TRUE(same_bits(mem, read_effect_frame(path)));
+  EffectFrame copy = back;
+  EXPECT_FALSE(copy.pixels.is_view());
+  EXPECT_EQ(copy.pixels[0].rgb[0], back.pixels[0].rgb[0]);
   EXPECT_EQ(back.attributes.at("nytr/scene_json"), "{}");
   // One part (Blender's compositor crashes on several), every channel, read by the ordinary reader
   // too; uncompressed, so that the effect channels are read by copying.
@@ -819,8 +827,9 @@ TEST(EffectFrame, TheSidecarHoldsTheRecordAndAStaleOneIsNotUsed) {
   };
   // The record is read from the sidecar: a changed beauty byte in it shows in the record.
   const std::string good = bytes(side);
-  ASSERT_EQ(good.size(), 80 + std::string("[\"key\",\"fill\"]").size() + mem.pixels.size() * sizeof(EffectPixel) +
-                             mem.groups.size() * 2);
+  // Header, names padded to 8 bytes, records.
+  ASSERT_EQ(good.size(), (80 + std::string("[\"key\",\"fill\"]").size() + 7) / 8 * 8 +
+                             mem.pixels.size() * sizeof(EffectPixel) + mem.groups.size() * 2);
   std::string changed = good;
   const size_t beauty0 = good.size() - mem.groups.size() * 2 - mem.pixels.size() * sizeof(EffectPixel);
   changed[beauty0 + 3] = char(changed[beauty0 + 3] ^ 0x80);  // the sign bit of pixel 0's R

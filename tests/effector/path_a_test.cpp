@@ -303,6 +303,20 @@ TEST_F(PathC, NeutralEffectsGiveTheFramesBeauty) {
   expect_beauty_from_breakdown(a, c);
 }
 
+// The re-tune needs no --size: nytr-effect --physical renders at the frame's size, read from its
+// header (the scene file says 480x360, the frame is 96x72).
+TEST_F(PathC, TakesTheSizeFromTheFrame) {
+  std::string f = frame();
+  std::vector<std::string> args = {can_dir() + "/soda-can.json", "-q", "--physical", f, "-o", dir_ / "s.exr"};
+  std::vector<std::string> sets = geometry_sets();
+  args.insert(args.end(), sets.begin(), sets.end() - 2);  // without --size
+  ToolRun r = effect(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  film::ExrImage out = film::read_exr(dir_ / "s.exr");
+  EXPECT_EQ(out.width, 96);
+  EXPECT_EQ(out.height, 72);
+}
+
 TEST_F(PathC, RetunedEffectsWithoutRendering) {
   std::string f = frame();
   ToolRun r = cached(f, dir_ / "c.exr");
