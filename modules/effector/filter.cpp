@@ -1,6 +1,7 @@
 #include "effector/filter.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <utility>
 #include <vector>
@@ -15,7 +16,6 @@ namespace {
 // diffuse ones demodulated), the beauty, then the light groups.
 struct Layers {
   int count = 0;
-  size_t n = 0;
   std::vector<float> data;  // pixel-major: n x count x 3
   float* at(size_t i) { return &data[i * size_t(count) * 3]; }
   const float* at(size_t i) const { return &data[i * size_t(count) * 3]; }
@@ -26,6 +26,22 @@ struct Layers {
 constexpr bool kDemodulated[5] = {true, false, true, false, true};
 constexpr float kAlbedoFloor = 1e-3f;
 
+// The three guides, each with its own variance: the direct light (fx 0, 1, 4 and the light groups,
+// which are direct light), the indirect light (fx 2, 3) and the beauty. A layer is weighted by its
+// guide's luminance differences.
+enum Guide : int { kDirect = 0, kIndirect = 1, kBeauty = 2, kGuides = 3 };
+constexpr int kBeautyLayer = 5;
+Guide guide_of_layer(int layer) {
+  if (layer == 2 || layer == 3) return kIndirect;
+  if (layer == kBeautyLayer) return kBeauty;
+  return kDirect;
+}
+// The guide values of pixel i: demodulated direct diffuse, demodulated indirect diffuse, beauty.
+std::array<float, kGuides> guides(const float* v) {
+  return {luminance(Color(v[0], v[1], v[2])), luminance(Color(v[6], v[7], v[8])),
+          luminance(Color(v[15], v[16], v[17]))};
+}
+
 }  // namespace
 
 void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
@@ -35,15 +51,21 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
   const int groups = int(f.light_groups.size());
   Layers cur;
   cur.count = 5 + 1 + groups;
-  cur.n = n;
-  cur.data.resize(n * size_t(cur.count) * 3);
+  const int stride = cur.count * 3;
+  cur.data.resize(n * size_t(stride));
+  std::vector<uint8_t> guide_of(size_t(stride) * 1);
+  for (int k = 0; k < stride; ++k) guide_of[size_t(k)] = uint8_t(guide_of_layer(k / 3));
   std::vector<Vec3> N(n), albedo(n);
+  // Pixels the filter leaves alone (the background, no normal); the others are only mixed with
+  // pixels of the same object.
+  std::vector<uint8_t> surface(n);
   for (size_t i = 0; i < n; ++i) {
     const film::EffectPixel& p = f.pixels[i];
     albedo[i] = film::EffectFrame::color(p.fx[5]);
     const Vec3 nn = film::EffectFrame::color(p.N);
     const float len = glm::length(nn);
     N[i] = len > 0.f ? nn / len : Vec3(0.f);
+    surface[i] = p.object_id != film::kBackgroundId && std::isfinite(p.depth) && N[i] != Vec3(0.f);
     float* v = cur.at(i);
     for (int l = 0; l < 5; ++l) {
       const Color c = film::EffectFrame::color(p.fx[l]);
@@ -55,33 +77,122 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
       for (int k = 0; k < 3; ++k) v[18 + g * 3 + k] = c[k];
     }
   }
+  // The geometric weight of tap q for pixel p (0: another object, a surface facing elsewhere, off
+  // p's tangent plane, another albedo).
+  auto geometric = [&](size_t p, size_t q) {
+    const film::EffectPixel& pp = f.pixels[p];
+    const film::EffectPixel& pq = f.pixels[q];
+    if (!surface[q] || pq.object_id != pp.object_id) return 0.f;
+    if (q == p) return 1.f;
+    const float c = std::max(0.f, glm::dot(N[p], N[q]));
+    float w = std::pow(c, o.normal_power);
+    const Vec3 d(pq.P[0] - pp.P[0], pq.P[1] - pp.P[1], pq.P[2] - pp.P[2]);
+    w *= std::exp(-std::abs(glm::dot(N[p], d)) / (o.plane_sigma * std::max(pp.depth, 1e-6f)));
+    const Vec3 da = albedo[p] - albedo[q];
+    w *= std::exp(-glm::dot(da, da) / (o.albedo_sigma * o.albedo_sigma));
+    return w;
+  };
+
+  // Each guide's noise variance per pixel. The frame holds no per-pixel sample variance, so it is
+  // estimated from second differences: along a direction d, e = l_p - (l_{p-d} + l_{p+d}) / 2 has
+  // variance 1.5 σ² for independent noise, and no part of a linear gradient. Of the four directions
+  // (two axes, two diagonals) whose both neighbours lie on p's surface, the smallest e² is kept, as
+  // one of them runs along any shadow or band edge through p (so an edge is not taken for noise);
+  // the 3x3 mean of that, divided by 1.5 times the mean of the smallest of four χ²₁ (0.1208), is
+  // the variance. It is then carried through the passes.
+  std::vector<std::array<float, kGuides>> g(n), var(n), var_next(n), e2(n);
+  auto fill_guides = [&]() {
+    parallel_chunks(H, 8, threads, [&](int y0, int y1) {
+      for (size_t p = size_t(y0) * size_t(W); p < size_t(y1) * size_t(W); ++p) g[p] = guides(cur.at(p));
+    });
+  };
+  fill_guides();
+  auto same_surface = [&](size_t p, size_t q) { return geometric(p, q) > 0.5f; };
+  parallel_chunks(H, 8, threads, [&](int y0, int y1) {
+    const int dx[4] = {1, 0, 1, 1}, dy[4] = {0, 1, 1, -1};
+    for (int y = y0; y < y1; ++y)
+      for (int x = 0; x < W; ++x) {
+        const size_t p = size_t(y) * size_t(W) + size_t(x);
+        std::array<float, kGuides> best;
+        best.fill(kInfinity);
+        bool any = false;
+        if (surface[p])
+          for (int d = 0; d < 4; ++d) {
+            const int ax = x - dx[d], ay = y - dy[d], bx = x + dx[d], by = y + dy[d];
+            if (ax < 0 || bx < 0 || ax >= W || bx >= W || ay < 0 || by < 0 || ay >= H || by >= H) continue;
+            const size_t a = size_t(ay) * size_t(W) + size_t(ax), b = size_t(by) * size_t(W) + size_t(bx);
+            if (!same_surface(p, a) || !same_surface(p, b)) continue;
+            any = true;
+            for (int c = 0; c < kGuides; ++c) {
+              const float e = g[p][size_t(c)] - 0.5f * (g[a][size_t(c)] + g[b][size_t(c)]);
+              best[size_t(c)] = std::min(best[size_t(c)], e * e);
+            }
+          }
+        if (!any) best.fill(-1.f);  // no estimate here: left out of the neighbours' mean
+        e2[p] = best;
+      }
+  });
+  parallel_chunks(H, 8, threads, [&](int y0, int y1) {
+    constexpr double kScale = 1.0 / (1.5 * 0.1208);
+    for (int y = y0; y < y1; ++y)
+      for (int x = 0; x < W; ++x) {
+        const size_t p = size_t(y) * size_t(W) + size_t(x);
+        std::array<double, kGuides> m{};
+        int count = 0;
+        if (surface[p])
+          for (int j = -1; j <= 1; ++j)
+            for (int i = -1; i <= 1; ++i) {
+              const int qx = x + i, qy = y + j;
+              if (qx < 0 || qy < 0 || qx >= W || qy >= H) continue;
+              const size_t q = size_t(qy) * size_t(W) + size_t(qx);
+              if (e2[q][0] < 0.f || !same_surface(p, q)) continue;
+              for (int c = 0; c < kGuides; ++c) m[size_t(c)] += e2[q][size_t(c)];
+              ++count;
+            }
+        for (int c = 0; c < kGuides; ++c) var[p][size_t(c)] = count ? float(m[size_t(c)] / count * kScale) : 0.f;
+      }
+  });
+
   Layers next = cur;
   const float h[5] = {1.f / 16, 1.f / 4, 3.f / 8, 1.f / 4, 1.f / 16};
-  const int stride = cur.count * 3;
-  // The luminance the light weight compares: the beauty of the current iterate.
-  auto light_of = [&](const Layers& L, size_t i) {
-    const float* v = L.at(i);
-    return luminance(Color(v[15], v[16], v[17]));
-  };
+  const float h3[3] = {1.f / 4, 1.f / 2, 1.f / 4};
   for (int it = 0; it < o.iterations; ++it) {
     const int step = 1 << it;
-    const float light_sigma = o.light_sigma / float(step);
+    if (it > 0) fill_guides();
     parallel_chunks(H, 8, threads, [&](int y0, int y1) {
       std::vector<double> acc(static_cast<size_t>(stride));
       for (int y = y0; y < y1; ++y)
         for (int x = 0; x < W; ++x) {
           const size_t p = size_t(y) * size_t(W) + size_t(x);
-          const film::EffectPixel& pp = f.pixels[p];
           float* out = next.at(p);
           const float* in = cur.at(p);
-          if (pp.object_id == film::kBackgroundId || !std::isfinite(pp.depth) || N[p] == Vec3(0.f)) {
+          if (!surface[p]) {
             std::copy(in, in + stride, out);
+            var_next[p] = var[p];
             continue;
           }
-          const Vec3 Pp(pp.P[0], pp.P[1], pp.P[2]);
-          const float Yp = light_of(cur, p);
+          // The light weight's scale: each guide's standard deviation, its variance blurred over
+          // the 3x3 neighbours on the surface (as SVGF, Schied et al. 2017).
+          std::array<float, kGuides> scale{};
+          {
+            std::array<double, kGuides> vs{};
+            double ws = 0;
+            for (int j = -1; j <= 1; ++j)
+              for (int i = -1; i <= 1; ++i) {
+                const int qx = x + i, qy = y + j;
+                if (qx < 0 || qy < 0 || qx >= W || qy >= H) continue;
+                const size_t q = size_t(qy) * size_t(W) + size_t(qx);
+                if (!surface[q] || f.pixels[q].object_id != f.pixels[p].object_id) continue;
+                const float w = h3[i + 1] * h3[j + 1];
+                for (int c = 0; c < kGuides; ++c) vs[size_t(c)] += w * var[q][size_t(c)];
+                ws += w;
+              }
+            for (int c = 0; c < kGuides; ++c)
+              scale[size_t(c)] = o.light_sigma * float(std::sqrt(vs[size_t(c)] / ws)) +
+                                 o.light_floor * std::max(g[p][size_t(c)], 1e-4f);
+          }
           std::fill(acc.begin(), acc.end(), 0.0);
-          double wsum = 0;
+          std::array<double, kGuides> wsum{}, vsum{};
           for (int j = -2; j <= 2; ++j) {
             const int qy = y + j * step;
             if (qy < 0 || qy >= H) continue;
@@ -89,32 +200,27 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
               const int qx = x + i * step;
               if (qx < 0 || qx >= W) continue;
               const size_t q = size_t(qy) * size_t(W) + size_t(qx);
-              const film::EffectPixel& pq = f.pixels[q];
-              if (pq.object_id != pp.object_id) continue;
-              float w = h[i + 2] * h[j + 2];
-              if (q != p) {
-                const float c = std::max(0.f, glm::dot(N[p], N[q]));
-                w *= std::pow(c, o.normal_power);
-                const Vec3 Pq(pq.P[0], pq.P[1], pq.P[2]);
-                const float plane = std::abs(glm::dot(N[p], Pq - Pp)) / (o.plane_sigma * std::max(pp.depth, 1e-6f));
-                w *= std::exp(-plane);
-                const Vec3 da = albedo[p] - albedo[q];
-                w *= std::exp(-glm::dot(da, da) / (o.albedo_sigma * o.albedo_sigma));
-                const float Yq = light_of(cur, q);
-                const float dl = (Yp - Yq) / (light_sigma * (Yp + Yq) + 1e-6f);
-                w *= std::exp(-dl * dl);
-              }
-              if (!(w > 0.f)) continue;
+              const float wg = h[i + 2] * h[j + 2] * geometric(p, q);
+              if (!(wg > 0.f)) continue;
+              std::array<float, kGuides> w;
+              for (int c = 0; c < kGuides; ++c)
+                w[size_t(c)] = wg * std::exp(-std::abs(g[p][size_t(c)] - g[q][size_t(c)]) / scale[size_t(c)]);
               const float* v = cur.at(q);
-              for (int k = 0; k < stride; ++k) acc[size_t(k)] += double(w) * double(v[k]);
-              wsum += w;
+              for (int k = 0; k < stride; ++k) acc[size_t(k)] += double(w[guide_of[size_t(k)]]) * double(v[k]);
+              for (int c = 0; c < kGuides; ++c) {
+                wsum[size_t(c)] += w[size_t(c)];
+                vsum[size_t(c)] += double(w[size_t(c)]) * w[size_t(c)] * var[q][size_t(c)];
+              }
             }
           }
-          // The centre tap always counts (its weight is the kernel's), so wsum > 0.
-          for (int k = 0; k < stride; ++k) out[k] = float(acc[size_t(k)] / wsum);
+          // The centre tap always counts (its light weights are 1), so every wsum > 0.
+          for (int k = 0; k < stride; ++k) out[k] = float(acc[size_t(k)] / wsum[guide_of[size_t(k)]]);
+          for (int c = 0; c < kGuides; ++c)
+            var_next[p][size_t(c)] = float(vsum[size_t(c)] / (wsum[size_t(c)] * wsum[size_t(c)]));
         }
     });
     std::swap(cur, next);
+    std::swap(var, var_next);
   }
   for (size_t i = 0; i < n; ++i) {
     film::EffectPixel& p = f.pixels[i];

@@ -11,9 +11,18 @@
 //   * plane distance: exp(-|N_p . (P_q - P_p)| / (plane_sigma · depth_p)), so a tap off the pixel's
 //     tangent plane (a step, a crease) does not blur across it, however far along the plane it is;
 //   * albedo: exp(-|a_p - a_q|² / albedo_sigma²) (texture edges);
-//   * light: exp(-(Y_p - Y_q)² / (light_sigma_k · (Y_p + Y_q) + ε)²) on the luminance of the current
-//     iterate's total light, with light_sigma_k = light_sigma · 2^-k (Dammertz's σ_rt halving), so
-//     shadow edges survive once the noise has been averaged away.
+//   * light, variance-guided (as SVGF, Schied et al. 2017): exp(-|l_p - l_q| / (light_sigma · σ_p +
+//     light_floor · l_p)) with l the luminance of the tap's guide in the current iterate and σ_p its
+//     standard deviation at p. There are three guides, each weighting its own layers: the direct
+//     light (direct diffuse and specular, the unshadowed direct light, the light groups; guided by
+//     the demodulated direct diffuse light), the indirect light (guided by the demodulated indirect
+//     diffuse light) and the beauty. The frame holds no per-pixel sample variance: it is estimated
+//     from second differences on the same surface, in the direction along which the guide is
+//     smoothest (so neither a gradient nor an edge counts as noise), blurred over 3x3 before use,
+//     and carried through the passes (Σ w² var / (Σ w)²). So the nearly noise-free
+//     direct light of a point light keeps its shading and shadow edges while the noisy sky and
+//     indirect light are averaged over a wide footprint: what a toon ramp thresholds follows the
+//     converged light.
 // The diffuse parts (direct, indirect, and the unshadowed direct light) are divided by the albedo
 // before filtering and multiplied back after, so texture detail is not blurred (demodulation); the
 // specular parts, the beauty and the light groups are filtered as they are. Emission, depth, ids,
@@ -29,7 +38,8 @@ struct FilterOptions {
   float normal_power = 64.f;
   float plane_sigma = 0.02f;  // relative to depth
   float albedo_sigma = 0.1f;
-  float light_sigma = 0.25f;  // relative luminance difference at pass 0
+  float light_sigma = 4.f;     // in standard deviations of the guide
+  float light_floor = 0.005f;  // ... plus this share of the guide's value (noise-free light)
 };
 
 // Filters `frame`'s breakdown (fx.*, beauty, light groups) in place; rows on `threads` threads (0:
