@@ -127,6 +127,29 @@ geometry::MeshData assemble(Imported& in) {
   return m;
 }
 
+// The shade trees name texture files by absolute path; in the .nyg a file in the output's folder or
+// below it (every extracted texture, and a model's own textures when the .nyg is written beside the
+// model) is named relative to that folder, which the renderer resolves against the .nyg's own
+// folder: the folder can be moved or copied whole. Files elsewhere keep their absolute path.
+void relative_texture_paths(std::vector<geometry::MaterialRecord>& materials, const std::string& output_path) {
+  const fs::path dir = fs::absolute(output_path).lexically_normal().parent_path();
+  for (geometry::MaterialRecord& m : materials) {
+    nlohmann::ordered_json tree = nlohmann::ordered_json::parse(m.tree_json, nullptr, false);
+    if (!tree.is_object() || !tree.contains("nodes") || !tree["nodes"].is_object()) continue;
+    bool changed = false;
+    for (auto& [name, node] : tree["nodes"].items()) {
+      if (!node.is_object() || !node.contains("file") || !node["file"].is_string()) continue;
+      const fs::path file = fs::path(node["file"].get<std::string>()).lexically_normal();
+      if (!file.is_absolute()) continue;
+      const fs::path rel = file.lexically_relative(dir);
+      if (rel.empty() || *rel.begin() == "..") continue;
+      node["file"] = rel.generic_string();
+      changed = true;
+    }
+    if (changed) m.tree_json = tree.dump();
+  }
+}
+
 }  // namespace
 
 ImportResult import_mesh(const std::string& input, const std::string& output_path, const MeshOptions& options,
@@ -158,6 +181,8 @@ ImportResult import_mesh(const std::string& input, const std::string& output_pat
   ImportResult result;
   result.mesh = assemble(in);
   result.textures = std::move(in.textures);
+  for (TextureFile& t : result.textures) t.path = fs::absolute(t.path).lexically_normal().string();
+  relative_texture_paths(result.mesh.materials, output_path);
   result.inputs.push_back(fs::absolute(input).lexically_normal().string());
   for (const std::string& f : in.inputs)
     if (std::find(result.inputs.begin(), result.inputs.end(), f) == result.inputs.end()) result.inputs.push_back(f);
@@ -208,6 +233,9 @@ void build_geometry(const std::string& input, const std::string& output, const M
   geometry::write_geometry(output, r.mesh);
   for (auto& t : textures) t->commit();
   if (progress) progress(1.0, "done");
+  // Where the model's embedded images went (the .nyg names them relative to its folder).
+  for (const TextureFile& t : r.textures)
+    log::info("extracted texture " + t.path + " (" + std::to_string(t.bytes.size()) + " bytes)");
 }
 
 }  // namespace nytr::mesh

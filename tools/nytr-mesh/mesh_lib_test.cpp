@@ -490,15 +490,16 @@ TEST(GltfImport, GlbEmbeddedTextureIsExtractedNextToTheOutput) {
   ASSERT_EQ(f.materials().size(), 1u);
   json t = json::parse(f.materials()[0].tree_json);
   EXPECT_EQ(output_node(t)["type"], "add");
-  std::string file = t["nodes"]["base_color"]["file"];
-  EXPECT_EQ(file, (fs::path(dir) / "scene.tex0.png").string());
+  // Named relative to the .nyg's folder, where the renderer looks for it.
+  EXPECT_EQ(t["nodes"]["base_color"]["file"], "scene.tex0.png");
+  const std::string file = dir + "/scene.tex0.png";
   ASSERT_TRUE(fs::exists(file));
   EXPECT_EQ(fs::file_size(file), kTinyPng.size());
   EXPECT_EQ(t["nodes"]["bsdf"]["type"], "add");  // a dielectric: diffuse base + coat
   EXPECT_EQ(t["nodes"]["diffuse_color"]["a"], "base_color");
 }
 
-TEST(GltfImport, ExternalTexturePathIsAbsolute) {
+TEST(GltfImport, ExternalTexturePathIsRelativeInTheOutputsFolderElseAbsolute) {
   std::string dir = fresh_dir("gltf_tex");
   GltfOptions o;
   o.texture = true;
@@ -507,7 +508,32 @@ TEST(GltfImport, ExternalTexturePathIsAbsolute) {
   write_text(dir + "/t.gltf", triangle_gltf(o));
   ImportResult r = import_mesh(dir + "/t.gltf", dir + "/o.nyg", {});
   EXPECT_TRUE(r.textures.empty());
+  EXPECT_EQ(json::parse(r.mesh.materials[0].tree_json)["nodes"]["base_color"]["file"], "base.png");
+  fs::create_directories(dir + "/out");
+  r = import_mesh(dir + "/t.gltf", dir + "/out/o.nyg", {});
   EXPECT_EQ(json::parse(r.mesh.materials[0].tree_json)["nodes"]["base_color"]["file"], dir + "/base.png");
+}
+
+// A .nyg and the textures extracted beside it keep working when their folder is moved: the material
+// compiles (its texture read) against the moved .nyg's folder, as the renderer does it.
+TEST(BuildGeometry, ExtractedTexturesFollowAMovedFolder) {
+  std::string dir = fresh_dir("moved");
+  GltfOptions o;
+  o.texture = true;
+  fs::create_directories(dir + "/a");
+  write_bytes(dir + "/model.glb", triangle_glb(o));
+  // A relative output path, from another working directory.
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir);
+  build_geometry("model.glb", "a/m.nyg", {});
+  fs::current_path(cwd);
+  fs::rename(dir + "/a", dir + "/b");
+  geometry::GeometryFile f = geometry::GeometryFile::open(dir + "/b/m.nyg");
+  ASSERT_EQ(f.materials().size(), 1u);
+  json tree = json::parse(f.materials()[0].tree_json);
+  EXPECT_EQ(tree["nodes"]["base_color"]["file"], "m.tex0.png");
+  EXPECT_NO_THROW(pbs::compile_material(tree, "m", dir + "/b/m.nyg", "/materials/m", dir + "/b"));
+  EXPECT_THROW(pbs::compile_material(tree, "m", dir + "/b/m.nyg", "/materials/m", dir + "/a"), nytr::Error);
 }
 
 TEST(BuildGeometry, WritesAFileTheReaderAccepts) {

@@ -143,6 +143,10 @@ TEST(MeshTool, GoodGltfGlbAndPly) {
     EXPECT_NO_THROW(nytr::geometry::GeometryFile::open(dir + "/" + in + ".nyg")) << in;
   }
   EXPECT_TRUE(fs::exists(dir + "/t.glb.tex0.png"));
+  // Without -q the tool says what it extracted and where.
+  ToolRun r = run(dir, dir + "/t.glb -o " + dir + "/u.nyg");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("extracted texture " + dir + "/u.tex0.png"), std::string::npos) << r.err;
 }
 
 TEST(MeshTool, BadInputsExitWith3AndLeaveNoOutput) {
