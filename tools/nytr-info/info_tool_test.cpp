@@ -90,7 +90,7 @@ TEST(InfoTool, DescribesARenderedImage) {
   ToolRun r = run(dir, ref);
   EXPECT_EQ(r.code, 0) << r.err;
   for (const char* expected :
-       {"OpenEXR 64x64, 49 channels", "CryptoObject00: A B G R", "id: material (uint) object (uint)", "depth: Z",
+       {"OpenEXR 64x64, 49 channels", "CryptoObject00: A B G R", "IndexMA: X (uint)", "IndexOB: X (uint)", "depth: Z",
         "nytr/integrator: pt", "nytr/spp: 16384", "cryptomatte/"})
     EXPECT_NE(r.out.find(expected), std::string::npos) << "missing '" << expected << "' in:\n" << r.out;
 }
