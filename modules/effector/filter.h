@@ -36,9 +36,9 @@ namespace nytr::effector {
 struct FilterOptions {
   int iterations = 5;
   float normal_power = 64.f;
-  float plane_sigma = 0.02f;  // relative to depth
+  float plane_sigma = 0.005f;  // relative to depth
   float albedo_sigma = 0.1f;
-  float light_sigma = 4.f;     // in standard deviations of the guide
+  float light_sigma = 2.f;     // in standard deviations of the guide
   float light_floor = 0.005f;  // ... plus this share of the guide's value (noise-free light)
 };
 
