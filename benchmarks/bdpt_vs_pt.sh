@@ -1,19 +1,23 @@
 #!/usr/bin/env bash
 # Bidirectional vs unidirectional path tracing: time x MSE against a converged reference.
 #
-#   benchmarks/bdpt_vs_pt.sh [--size N] [--ref-spp N] [--threads N] [--out DIR] [--spp "A B .."]
+#   benchmarks/bdpt_vs_pt.sh [--size N] [--ref-spp N] [--threads N] [--out DIR] [--spp "A B .."] [--no-cycles]
 #   benchmarks/bdpt_vs_pt.sh --before BIN_DIR [--rounds N]      (pt's throughput, A/B)
 #
 # 1. The caustic scene (pipelines/scenes/cornell-glass: the Cornell box with a glass sphere for the
 #    short block and a 60 mm ceiling light): a reference by bdpt at --ref-spp (default 2048; seed
 #    7, independent of the compared renders' seed 0), then pt and bdpt at each --spp (default
-#    "16 64"); for each render the CPU seconds of the nytr-render process (its own "cpu" figure,
-#    all threads: the machine is shared, wall time is not a measure), the RMSE of R,G,B against the
+#    "16 64") and Blender's Cycles (CPU path tracing, benchmarks/cycles_cornell.py with the sphere's
+#    material as a sharp Glass BSDF of index 1.5, the same camera, box filter, no clamping, no
+#    denoising; skipped by --no-cycles or when `blender` is missing); for each render the CPU seconds of the nytr-render process (its own "cpu" figure,
+#    all threads: the machine is shared, wall time is not a measure; Cycles: the CPU seconds of its
+#    render call, which includes its scene sync and BVH build), the RMSE of R,G,B against the
 #    reference over the whole image and over the caustic region (the floor under the sphere:
 #    pixels x 20-45 %, y 78-95 % of the image), and the efficiency 1 / (time x MSE); the ratio
-#    bdpt / pt of the efficiencies at the largest spp.
+#    bdpt / pt and bdpt / cycles of the efficiencies at the largest spp.
 # 2. The plain Cornell box (pipelines/scenes/cornell-box) at 64x64 against
-#    tests/render/ref/cornell-64.exr (pt, 16384 spp): the same figures, whole image.
+#    tests/render/ref/cornell-64.exr (pt, 16384 spp): the same figures, whole image, for pt, bdpt
+#    and Cycles.
 # 3. With --before BIN_DIR: pt on the plain Cornell box (256x256, 256 spp) by BIN_DIR/nytr-render
 #    and by this tree's, alternating, --rounds times (default 3); prints the process CPU seconds of
 #    each run and the median ratio after/before (above 1: this tree is slower).
@@ -34,6 +38,8 @@ out=out/bdpt-bench
 before=""
 rounds=3
 bin="${NYTR_BIN:-build/bin}"
+blender="${BLENDER:-blender}"
+cycles=1
 
 usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; }
 die_usage() { echo "bdpt_vs_pt.sh: $*" >&2; usage >&2; exit 2; }
@@ -46,6 +52,7 @@ while [[ $# -gt 0 ]]; do
     --out) out="${2:?}"; shift 2 ;;
     --before) before="${2:?}"; shift 2 ;;
     --rounds) rounds="${2:?}"; shift 2 ;;
+    --no-cycles) cycles=0; shift ;;
     -h|--help) usage; exit 0 ;;
     *) die_usage "unknown argument $1" ;;
   esac
@@ -63,6 +70,15 @@ rmse() {
     | sed -n 's/.*RMS error = \([0-9.e+-]*\).*/\1/p'
 }
 calc() { awk "BEGIN { printf \"%.4g\", $1 }"; }
+[[ $cycles -eq 1 ]] && ! command -v "$blender" >/dev/null && { echo "bdpt_vs_pt.sh: '$blender' not found: Cycles skipped" >&2; cycles=0; }
+# Cycles: cycles_render OBJ SPP SIZE OUT.exr [cycles_cornell.py options]; prints its render CPU seconds.
+cycles_render() {
+  local obj="$1" spp="$2" sz="$3" o="$4"; shift 4
+  "$blender" -b --factory-startup -t "$threads" --python-exit-code 1 -P benchmarks/cycles_cornell.py -- \
+    "$o" "$spp" "$threads" "$sz" "$sz" --obj "$obj" --camera-pos 278,273,-800 --camera-look 278,273,0 \
+    --camera-up 0,1,0 --fov 39.3077 "$@" > "${o%.exr}.log" 2>&1 || { tail -n 20 "${o%.exr}.log" >&2; return 1; }
+  sed -n 's/^CYCLES_RESULT.*render_cpu_s=\([0-9.]*\).*/\1/p' "${o%.exr}.log"
+}
 
 if [[ -n "$before" ]]; then
   [[ -x "$before/nytr-render" ]] || die_usage "--before: $before/nytr-render missing"
@@ -110,9 +126,19 @@ for spp in $spps; do
     eff[$integ-$spp-c]=$effc
     echo "glass $integ $spp spp: cpu $cpu s, rmse whole $e_all, rmse caustic $e_c, efficiency whole ${eff[$integ-$spp]}, caustic $effc"
   done
+  if [[ $cycles -eq 1 ]]; then
+    o="$out/glass-cycles-$spp.exr"
+    cpu=$(cycles_render pipelines/scenes/cornell-glass/cornell-glass.obj "$spp" "$size" "$o" --glass glass --ior 1.5) || exit 1
+    e_all=$(rmse "$o" "$ref")
+    e_c=$(rmse "$o" "$ref" "$caustic")
+    eff[cycles-$spp]=$(calc "1 / ($cpu * $e_all * $e_all)")
+    eff[cycles-$spp-c]=$(calc "1 / ($cpu * $e_c * $e_c)")
+    echo "glass cycles $spp spp: cpu $cpu s, rmse whole $e_all, rmse caustic $e_c, efficiency whole ${eff[cycles-$spp]}, caustic ${eff[cycles-$spp-c]}"
+  fi
 done
 last=${spps##* }
 echo "glass efficiency ratio bdpt/pt at $last spp: whole $(calc "${eff[bdpt-$last]} / ${eff[pt-$last]}"), caustic $(calc "${eff[bdpt-$last-c]} / ${eff[pt-$last-c]}")"
+[[ $cycles -eq 1 ]] && echo "glass efficiency ratio bdpt/cycles at $last spp: whole $(calc "${eff[bdpt-$last]} / ${eff[cycles-$last]}"), caustic $(calc "${eff[bdpt-$last-c]} / ${eff[cycles-$last-c]}")"
 
 # ---- 2. plain Cornell box against the test reference
 "$bin/nytr-mesh" pipelines/scenes/cornell-box/cornell-box.obj -o "$out/cornell.nyg" -q
@@ -126,4 +152,13 @@ for integ in pt bdpt; do
   eff[c-$integ]=$(calc "1 / ($cpu * $e * $e)")
   echo "cornell $integ 256 spp: cpu $cpu s, rmse whole $e, efficiency ${eff[c-$integ]}"
 done
+if [[ $cycles -eq 1 ]]; then
+  o="$out/cornell-cycles.exr"
+  cpu=$(cycles_render pipelines/scenes/cornell-box/cornell-box.obj 256 64 "$o") || exit 1
+  e=$(rmse "$o" tests/render/ref/cornell-64.exr)
+  eff[c-cycles]=$(calc "1 / ($cpu * $e * $e)")
+  echo "cornell cycles 256 spp: cpu $cpu s, rmse whole $e, efficiency ${eff[c-cycles]}"
+fi
 echo "cornell efficiency ratio bdpt/pt: $(calc "${eff[c-bdpt]} / ${eff[c-pt]}")"
+[[ $cycles -eq 1 ]] && echo "cornell efficiency ratio bdpt/cycles: $(calc "${eff[c-bdpt]} / ${eff[c-cycles]}"), pt/cycles: $(calc "${eff[c-pt]} / ${eff[c-cycles]}")"
+exit 0

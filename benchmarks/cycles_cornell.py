@@ -1,11 +1,13 @@
 # Render the bundled Cornell box with Blender's Cycles, matched to nytr's conventions.
 #
 #   blender -b --factory-startup -t THREADS --python-exit-code 1 -P benchmarks/cycles_cornell.py -- \
-#       OUT.exr SPP THREADS WIDTH HEIGHT [--obj FILE.obj] [--verify] [--seed N]
+#       OUT.exr SPP THREADS WIDTH HEIGHT [--obj FILE.obj] [--verify] [--seed N] [--glass MTL [--ior N]]
 #
 # Written for Blender 3.4 (Debian 12). The geometry is built directly from the OBJ numbers
 # (no importer, no axis conversion: Blender coordinates == OBJ coordinates, same triangles, same
 # winding). Materials come from the OBJ's MTL (Kd -> Diffuse BSDF, Ke -> front-face Emission).
+# --glass MTL (repeatable) renders that material as a sharp Glass BSDF of index --ior (default 1.5),
+# as nytr's "dielectric" node (the caustic scene of benchmarks/bdpt_vs_pt.sh).
 # --verify additionally (1) imports the OBJ with bpy.ops.wm.obj_import (identity axes) and checks
 # that the importer would give the same triangles, (2) checks Blender's camera projection against
 # an independent pinhole model (the one nytr's --camera-pos/--camera-look/--camera-up/--fov
@@ -42,6 +44,9 @@ def parse_args():
     p.add_argument("--fov", type=float, default=39.3077, help="vertical field of view, degrees")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--verify", action="store_true")
+    p.add_argument("--glass", action="append", default=[], metavar="MATERIAL",
+                   help="render this MTL material as a smooth dielectric (Glass BSDF, sharp) instead of Kd")
+    p.add_argument("--ior", type=float, default=1.5, help="index of refraction of the --glass materials")
     a = p.parse_args(argv)
     for k in ("camera_pos", "camera_look", "camera_up"):
         setattr(a, k, Vector([float(x) for x in getattr(a, k).split(",")]))
@@ -90,13 +95,21 @@ def parse_mtl(path):
 
 
 # --------------------------------------------------------------------------- scene
-def make_material(name, m):
+def make_material(name, m, glass_ior=None):
     mat = bpy.data.materials.new(name)
     mat.use_nodes = True
     nt = mat.node_tree
     nt.nodes.clear()
     out = nt.nodes.new("ShaderNodeOutputMaterial")
     out.target = "ALL"
+    if glass_ior is not None:
+        # nytr's "dielectric" node: smooth, colourless, Fresnel-weighted reflection and refraction.
+        glass = nt.nodes.new("ShaderNodeBsdfGlass")
+        glass.distribution = "SHARP"
+        glass.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+        glass.inputs["IOR"].default_value = glass_ior
+        nt.links.new(glass.outputs["BSDF"], out.inputs["Surface"])
+        return mat
     diff = nt.nodes.new("ShaderNodeBsdfDiffuse")
     diff.inputs["Color"].default_value = (*m.get("Kd", (0.0, 0.0, 0.0)), 1.0)
     diff.inputs["Roughness"].default_value = 0.0  # Lambert (0 = Lambert, >0 = Oren-Nayar)
@@ -129,7 +142,7 @@ def build_scene(args):
     scene = bpy.context.scene
     objects, mtllib = parse_obj(args.obj)
     mats = parse_mtl(os.path.join(os.path.dirname(args.obj), mtllib))
-    materials = {name: make_material(name, m) for name, m in mats.items()}
+    materials = {name: make_material(name, m, args.ior if name in args.glass else None) for name, m in mats.items()}
     for name, matname, faces in objects:
         verts, polys, index = [], [], {}
         for face in faces:

@@ -150,3 +150,35 @@ TEST(LightResponse, SmoothDielectricRefractionIsAdjoint) {
   EXPECT_NEAR(rad->weight.r, 1.f / (1.5f * 1.5f), 1e-4f);
   EXPECT_NEAR(imp->weight.r, 1.f, 1e-4f);
 }
+
+TEST(LightResponse, MirrorIsAdjoint) {
+  // The delta form of f*(wo, wi) = f(wi, wo): the importance sample from the mirror direction goes
+  // back to wo with the weight the radiance sample from wo had, through the BSDF wrapper (frame,
+  // side checks), above and below the surface and at grazing angles.
+  Lobe l;
+  l.type = LobeType::mirror;
+  l.mirror = {Color(0.9f, 0.6f, 0.3f)};
+  BSDF b(Frame(), Vec3(0, 0, 1));
+  b.add(l, Color(1.f));
+  for (float theta : {0.f, 30.f, 60.f, 89.f, 120.f, 170.f}) {
+    for (float phi : {0.f, 1.f, 4.f}) {
+      const float t = glm::radians(theta);
+      const Vec3 wo(std::sin(t) * std::cos(phi), std::sin(t) * std::sin(phi), std::cos(t));
+      auto rad = b.sample(wo, 0.3f, Vec2(0.2f, 0.7f), TransportMode::radiance);
+      ASSERT_TRUE(rad) << theta;
+      EXPECT_TRUE(rad->is_specular());
+      EXPECT_NEAR(rad->wi.x, -wo.x, 1e-5f);
+      EXPECT_NEAR(rad->wi.y, -wo.y, 1e-5f);
+      EXPECT_NEAR(rad->wi.z, wo.z, 1e-5f);
+      auto imp = b.sample(rad->wi, 0.3f, Vec2(0.2f, 0.7f), TransportMode::importance);
+      ASSERT_TRUE(imp) << theta;
+      EXPECT_NEAR(imp->wi.x, wo.x, 1e-5f);
+      EXPECT_NEAR(imp->wi.y, wo.y, 1e-5f);
+      EXPECT_NEAR(imp->wi.z, wo.z, 1e-5f);
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_NEAR(imp->weight[k], rad->weight[k], 1e-6f) << theta << " " << k;
+        EXPECT_NEAR(rad->weight[k], l.mirror.R[k], 1e-6f) << theta << " " << k;
+      }
+    }
+  }
+}

@@ -26,13 +26,6 @@ using bdpt::VertexType;
 constexpr uint32_t kLightDimensions = 1u << 20;
 constexpr uint32_t kConnectDimensions = 1u << 21;
 
-// A copy of `s` (at a dimension at most d) moved on to dimension d.
-sampling::Sampler at_dimension(const sampling::Sampler& s, uint32_t d) {
-  sampling::Sampler c = s;
-  c.skip(d - s.dimension());
-  return c;
-}
-
 Category category_of(int scatterings) {
   return scatterings == 0 ? Category::emission : (scatterings == 1 ? Category::direct : Category::indirect);
 }
@@ -79,8 +72,11 @@ class Bdpt : public Integrator {
     return index + k;
   }
   // One strategy's MIS-weighted contribution (nothing when it does not apply).
+  // `aux` is a sampler of the current pixel and sample (restarted at the dimensions it needs),
+  // `sampled` scratch space for the vertex s = 1 and t = 1 sample.
   Contribution connect(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera, int s,
-                       int t, const sampling::Sampler& base, uint64_t& rays) const;
+                       int t, sampling::Sampler& aux, IVec2 pixel, uint32_t sample, Vertex& sampled,
+                       uint64_t& rays) const;
 
   PixelFilter filter_;
   bool strategies_ = false;
@@ -89,11 +85,13 @@ class Bdpt : public Integrator {
 };
 
 Contribution Bdpt::connect(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera,
-                           int s, int t, const sampling::Sampler& base, uint64_t& rays) const {
+                           int s, int t, sampling::Sampler& aux, IVec2 pixel, uint32_t sample, Vertex& sampled,
+                           uint64_t& rays) const {
   const world::World& w = paths.world();
   Contribution c;
-  Vertex sampled;
   const Vertex* sampled_ptr = nullptr;
+  sampled.delta = false;
+  sampled.pdf_rev = 0.f;
   if (s == 0) {
     // The camera subpath reached a light (an emitter, or escaped to the distant lights).
     const Vertex& pt = camera[size_t(t - 1)];
@@ -114,6 +112,9 @@ Contribution Bdpt::connect(const Paths& paths, const std::vector<Vertex>& light,
     sampled.type = VertexType::camera;
     sampled.p = ws->p_lens;
     sampled.ng = sampled.ns = w.camera.forward;
+    sampled.light = -1;
+    sampled.distant = sampled.delta_light = false;
+    sampled.pdf_fwd = 0.f;
     sampled.beta = Color(ws->Wi / ws->pdf);
     Color f =
         qs.type == VertexType::surface ? paths.f(qs, ws->wi, pbs::TransportMode::importance) : paths.Le(qs, ws->wi);
@@ -131,9 +132,9 @@ Contribution Bdpt::connect(const Paths& paths, const std::vector<Vertex>& light,
     const Vertex& pt = camera[size_t(t - 1)];
     if (!pt.connectible()) return c;
     const lights::LightSet& ls = w.lights;
-    sampling::Sampler cs = at_dimension(base, kConnectDimensions + 3u * uint32_t(t));
-    float u_choose = cs.get_1d();
-    Vec2 u = cs.get_2d();
+    aux.start(pixel, sample, kConnectDimensions + 3u * uint32_t(t));
+    float u_choose = aux.get_1d();
+    Vec2 u = aux.get_2d();
     float pmf = 0.f;
     int li = ls.choose(u_choose, &pmf);
     if (li < 0 || !(pmf > 0.f)) return c;
@@ -147,6 +148,7 @@ Contribution Bdpt::connect(const Paths& paths, const std::vector<Vertex>& light,
     if (sampled.distant) {
       sampled.dir = -li_s->wi;
       sampled.p = pt.p + li_s->wi * (2.f * ls.scene_radius());
+      sampled.ng = sampled.ns = Vec3(0.f);
     } else {
       sampled.p = pt.p + li_s->wi * li_s->dist;
       sampled.ng = sampled.ns = l.type == lights::LightType::triangle
@@ -198,7 +200,11 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
   light_ws.rr_depth = cfg.rr_depth;
   light_ws.mode = pbs::TransportMode::importance;
   sampling::Sampler sampler(w.desc.seed, uint32_t(w.desc.film.spp));
+  sampling::Sampler aux = sampler;  // the light subpath's and the light samples' dimensions
   std::vector<Vertex> camera, light;
+  camera.reserve(16);
+  light.reserve(16);
+  Vertex sampled;
   std::vector<Color> groups(w.light_group_names.size());
   std::vector<PixelFilter::PixelWeight> weights;
   CheckContext& ctx = check_context();
@@ -212,14 +218,13 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
         ctx.pixel_y = y;
         ctx.sample = int(si);
         sampler.start(IVec2(x, y), si);
-        const sampling::Sampler base = sampler;
         float fw = 1.f;
         const Vec2 film_pos = filter_.sample_film(x, y, sampler.get_pixel_2d(), &fw);
         const intersect::Ray ray = w.camera.generate(film_pos);
         film::SampleRecord rec;
         paths.camera_subpath(ray, sampler, cam_ws, camera, &rec, rays);
-        sampling::Sampler ls = at_dimension(base, kLightDimensions);
-        paths.light_subpath(ls, light_ws, light, rays);
+        aux.start(IVec2(x, y), si, kLightDimensions);
+        paths.light_subpath(aux, light_ws, light, rays);
         ++out.stats.light_paths;
 
         std::fill(groups.begin(), groups.end(), Color(0.f));
@@ -229,7 +234,7 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
           for (int s = 0; s <= ns; ++s) {
             const int depth = s + t - 2;
             if (depth < 0 || depth > cfg.max_depth || (s == 1 && t == 1)) continue;
-            Contribution c = connect(paths, light, camera, s, t, base, rays);
+            Contribution c = connect(paths, light, camera, s, t, aux, IVec2(x, y), si, sampled, rays);
             if (is_black(c.L)) continue;
             if (!is_finite(c.L)) {
               ++nonfinite;

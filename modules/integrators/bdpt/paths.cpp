@@ -20,8 +20,13 @@ Vec3 Paths::toward(const Vertex& from, const Vertex& to) const {
   return glm::normalize(to.p - from.p);
 }
 
-float Paths::convert(float pdf, const Vertex& from, const Vertex& to) const {
+float Paths::convert(float pdf, const Vertex& from, const Vertex& to, bool to_delta) const {
   if (to.type == VertexType::escaped || (to.type == VertexType::light && to.distant)) return pdf;
+  if (to_delta && to.type == VertexType::surface && !(from.type == VertexType::light && from.distant)) {
+    if (!from.has_surface_normal()) return pdf;  // the camera, point and spot lights: solid angle
+    const float c = std::abs(glm::dot(from.ng, toward(from, to)));
+    return c > 0.f ? pdf / c : 0.f;
+  }
   if (from.type == VertexType::light && from.distant) {
     // From a distant light the position on its disk carries the density: no distance term.
     return to.has_surface_normal() ? pdf * std::abs(glm::dot(to.ng, from.dir)) : pdf;
@@ -57,7 +62,7 @@ float Paths::pdf_camera(const Vertex& next) const {
   return convert(pd, cam, next);
 }
 
-float Paths::pdf_light(const Vertex& v, const Vertex& next) const {
+float Paths::pdf_light(const Vertex& v, const Vertex& next, bool next_delta) const {
   const lights::LightSet& ls = w_.lights;
   if (v.type == VertexType::escaped || (v.type == VertexType::light && v.distant)) {
     // The disk of the distant lights: its area density, projected.
@@ -70,7 +75,7 @@ float Paths::pdf_light(const Vertex& v, const Vertex& next) const {
   const Vec3 d = toward(v, next);
   float pp = 0.f, pd = 0.f;
   ls.pdf_Le(ls[size_t(v.light)], v.p, v.ng, d, &pp, &pd);
-  return convert(pd, v, next);
+  return convert(pd, v, next, next_delta);
 }
 
 float Paths::pdf_light_origin(const Vertex& v) const {
@@ -92,13 +97,13 @@ float Paths::pdf_light_origin(const Vertex& v) const {
   return ls.choice_pmf(v.light) * pp;
 }
 
-float Paths::pdf(const Vertex& cur, const Vertex* prev, const Vertex& next) const {
-  if (cur.type == VertexType::light || cur.type == VertexType::escaped) return pdf_light(cur, next);
+float Paths::pdf(const Vertex& cur, const Vertex* prev, const Vertex& next, bool next_delta) const {
+  if (cur.type == VertexType::light || cur.type == VertexType::escaped) return pdf_light(cur, next, next_delta);
   if (cur.type == VertexType::camera) return pdf_camera(next);
   if (!cur.has_bsdf) return 0.f;
   const Vec3 wn = toward(cur, next);
   const Vec3 wp = prev ? toward(cur, *prev) : cur.wo;
-  return convert(cur.bsdf.pdf(wp, wn), cur, next);
+  return convert(cur.bsdf.pdf(wp, wn), cur, next, next_delta);
 }
 
 Color Paths::f(const Vertex& v, const Vec3& wi, pbs::TransportMode mode) const {
@@ -167,6 +172,8 @@ bool Paths::visible(const Vertex& a, const Vertex& b, uint64_t& rays) const {
 void Paths::walk(intersect::Ray ray, Color beta, float pdf, sampling::Sampler& sampler, const WalkSettings& ws,
                  std::vector<Vertex>& path, film::SampleRecord* rec, uint64_t& rays) const {
   const bool importance = ws.mode == pbs::TransportMode::importance;
+  const float beta0 = max_component(beta);
+  const float inv_beta0 = beta0 > 0.f ? 1.f / beta0 : 1.f;
   float cone_width = ws.cone_width, cone_spread = ws.cone_spread;
   float eta_scale = 1.f;
   const std::vector<int>& escaped = w_.lights.escaped_lights();
@@ -176,19 +183,21 @@ void Paths::walk(intersect::Ray ray, Color beta, float pdf, sampling::Sampler& s
     ++rays;
     if (!w_.intersector->intersect(ray, hit)) {
       if (!importance && !escaped.empty()) {
-        Vertex v;
+        path.emplace_back();
+        Vertex& v = path.back();
         v.type = VertexType::escaped;
         v.distant = true;
         v.dir = ray.d;
         v.p = ray.o + ray.d * (2.f * w_.lights.scene_radius() + glm::length(ray.o - w_.lights.scene_center()));
         v.beta = beta;
-        v.pdf_fwd = pdf;
+        v.pdf_fwd = v.pdf_fwd_psa = pdf;
         for (int li : escaped) v.Le += w_.lights.escaped_Le(w_.lights[size_t(li)], ray.d);
-        path.push_back(v);
       }
       return;
     }
-    Vertex v;
+    path.emplace_back();
+    Vertex& v = path.back();
+    const Vertex& from = path[path.size() - 2];
     v.type = VertexType::surface;
     v.si = w_.interaction(ray, hit);
     v.p = v.si.P;
@@ -196,7 +205,8 @@ void Paths::walk(intersect::Ray ray, Color beta, float pdf, sampling::Sampler& s
     v.ns = v.si.N;
     v.wo = -ray.d;
     v.beta = beta;
-    v.pdf_fwd = convert(pdf, path.back(), v);
+    v.pdf_fwd = convert(pdf, from, v);
+    v.pdf_fwd_psa = convert(pdf, from, v, true);
     const pbs::CompiledMaterial& mat = *v.si.material;
     const float footprint = cone_width + cone_spread * hit.t;
     pbs::ShadingPoint sp;
@@ -223,7 +233,6 @@ void Paths::walk(intersect::Ray ray, Color beta, float pdf, sampling::Sampler& s
       rec->material_id = v.si.material_id;
       rec->albedo = v.bsdf.albedo();
     }
-    path.push_back(v);
     if (!v.has_bsdf || int(path.size()) >= ws.max_vertices) return;
 
     Vertex& cur = path.back();
@@ -245,14 +254,17 @@ void Paths::walk(intersect::Ray ray, Color beta, float pdf, sampling::Sampler& s
       beta *= num / den;
     }
     Vertex& prev = path[path.size() - 2];
-    prev.pdf_rev = convert(pdf_rev, cur, prev);
+    prev.pdf_rev = convert(pdf_rev, cur, prev, prev.delta);
     if (bs->flags & pbs::kTransmission) eta_scale *= sqr(bs->eta);
     cone_width = footprint;
     if (!bs->is_specular()) cone_spread = std::max(cone_spread, kRoughSpread);
     ray = w_.spawn(cur.p, cur.ng, bs->wi);
     pdf = pdf_fwd;
-    // Russian roulette as the path tracer's (survival the square root of the throughput).
-    const float rr = max_component(beta * (importance ? 1.f : eta_scale));
+    // Russian roulette as the path tracer's (survival the square root of the throughput), on the
+    // throughput relative to the subpath's start: a light subpath starts with the light's flux over
+    // its choice probability (thousands of watts on the Cornell box), which compared with 1 kept
+    // every light subpath going until the product of its albedos had fallen below 1 / flux.
+    const float rr = max_component(beta * (importance ? 1.f : eta_scale)) * inv_beta0;
     if (bounce + 1 >= ws.rr_depth && rr < 1.f) {
       const float survive = std::sqrt(rr);
       if (sampler.get_1d() >= survive) return;
@@ -322,6 +334,7 @@ int Paths::light_subpath(sampling::Sampler& sampler, const WalkSettings& ws, std
   if (y.distant && path.size() > 1) {
     // The first hit's density is the disk's (its direction was the origin's).
     path[1].pdf_fwd = e->pdf_pos * (path[1].has_surface_normal() ? std::abs(glm::dot(path[1].ng, e->dir)) : 1.f);
+    path[1].pdf_fwd_psa = path[1].pdf_fwd;
   }
   return int(path.size());
 }
@@ -341,13 +354,17 @@ float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std
   lig.resize(size_t(s));
   const Vertex& qs_ref = s == 1 && sampled ? *sampled : light[size_t(std::max(s - 1, 0))];
   const Vertex& pt_ref = t == 1 && sampled ? *sampled : camera[size_t(std::max(t - 1, 0))];
+  // The connection vertices are not delta in this path (their densities stay areal); the others
+  // left by a delta lobe take the step into them in projected solid angle (see paths.h).
   for (int i = 0; i < t; ++i) {
     const Vertex& v = i == t - 1 ? pt_ref : camera[size_t(i)];
-    cam[i] = {v.pdf_fwd, v.pdf_rev, v.delta};
+    const bool delta = i < t - 1 && v.delta;
+    cam[i] = {delta ? v.pdf_fwd_psa : v.pdf_fwd, v.pdf_rev, delta};
   }
   for (int i = 0; i < s; ++i) {
     const Vertex& v = i == s - 1 ? qs_ref : light[size_t(i)];
-    lig[i] = {v.pdf_fwd, v.pdf_rev, v.delta};
+    const bool delta = i < s - 1 && v.delta;
+    lig[i] = {delta ? v.pdf_fwd_psa : v.pdf_fwd, v.pdf_rev, delta};
   }
   const Vertex* qs = s > 0 ? &qs_ref : nullptr;
   const Vertex* pt = t > 0 ? &pt_ref : nullptr;
@@ -355,11 +372,11 @@ float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std
   const Vertex* pt_prev = t > 1 ? &camera[size_t(t - 2)] : nullptr;
   // The densities of the connection vertices and their predecessors, had the other side made them.
   if (pt) cam[t - 1].rev = s > 0 ? paths.pdf(*qs, qs_prev, *pt) : paths.pdf_light_origin(*pt);
-  if (pt_prev) cam[t - 2].rev = s > 0 ? paths.pdf(*pt, qs, *pt_prev) : paths.pdf_light(*pt, *pt_prev);
+  if (pt_prev)
+    cam[t - 2].rev =
+        s > 0 ? paths.pdf(*pt, qs, *pt_prev, pt_prev->delta) : paths.pdf_light(*pt, *pt_prev, pt_prev->delta);
   if (qs) lig[s - 1].rev = paths.pdf(*pt, pt_prev, *qs);
-  if (qs_prev) lig[s - 2].rev = paths.pdf(*qs, pt, *qs_prev);
-  if (pt) cam[t - 1].delta = false;
-  if (qs) lig[s - 1].delta = false;
+  if (qs_prev) lig[s - 2].rev = paths.pdf(*qs, pt, *qs_prev, qs_prev->delta);
   // The light end: a delta light cannot be hit by a camera subpath (s = 0).
   const Vertex* light_end = s == 1 ? qs : (s > 1 ? &light[0] : nullptr);
   const bool end_delta = light_end && light_end->delta_light;

@@ -30,9 +30,12 @@ struct Vertex {
   bool distant = false;                // lights: a distant light (directional, environment); escaped vertices too
   bool delta_light = false;            // lights: a delta in position or direction
   float pdf_fwd = 0.f, pdf_rev = 0.f;  // area densities (solid angle for escaped / distant vertices)
-  int light = -1;                      // light vertices: the light; surfaces: the emitting triangle's light (-1: none)
-  Color Le{0.f};                       // camera-subpath surfaces on an emitter: the emission towards wo
-  Vec2 uv{0.f};                        // light vertices on triangles: the surface uv
+  // pdf_fwd as a projected-solid-angle density at the previous vertex: what the MIS ratios use when
+  // this vertex is left by a delta lobe (see mis_weight). pdf_rev of a delta vertex is stored so.
+  float pdf_fwd_psa = 0.f;
+  int light = -1;  // light vertices: the light; surfaces: the emitting triangle's light (-1: none)
+  Color Le{0.f};   // camera-subpath surfaces on an emitter: the emission towards wo
+  Vec2 uv{0.f};    // light vertices on triangles: the surface uv
   bool has_bsdf = false;
   pbs::BSDF bsdf;
   world::SurfaceInteraction si;
@@ -69,15 +72,17 @@ class Paths {
                     uint64_t& rays) const;
 
   // Solid-angle density `pdf` at `from` towards `to`, as the density of `to` (area, or unchanged for
-  // escaped and distant vertices).
-  float convert(float pdf, const Vertex& from, const Vertex& to) const;
+  // escaped and distant vertices). With `to_delta` (`to` is a vertex of a specular chain) and a finite
+  // `from`: the projected-solid-angle density at `from` instead (mis_weight says why).
+  float convert(float pdf, const Vertex& from, const Vertex& to, bool to_delta = false) const;
   // Unit direction from `from` towards `to`.
   Vec3 toward(const Vertex& from, const Vertex& to) const;
   // Density (of `next`) with which `cur` would sample `next`, having been reached from `prev`
   // (surfaces: the BSDF's; lights: their emission's; the camera: its importance's).
-  float pdf(const Vertex& cur, const Vertex* prev, const Vertex& next) const;
+  // `next_delta`: `next` is left by a delta lobe (its density in projected solid angle, as convert).
+  float pdf(const Vertex& cur, const Vertex* prev, const Vertex& next, bool next_delta = false) const;
   // Density of a light (or emitter surface, or escaped vertex) `v` emitting towards `next`.
-  float pdf_light(const Vertex& v, const Vertex& next) const;
+  float pdf_light(const Vertex& v, const Vertex& next, bool next_delta = false) const;
   // Density of choosing and sampling the light point `v` (area; distant lights: the direction's
   // solid-angle density summed over the lights a ray escaping along it reaches).
   float pdf_light_origin(const Vertex& v) const;
@@ -100,6 +105,20 @@ class Paths {
 // The power heuristic's weight of strategy (s, t) by the recursive form, for the path made of
 // light[0..s-1] (sampled light vertex light[0] when s == 1) and camera[0..t-1] (sampled camera
 // vertex camera[0] when t == 1), joined between light[s-1] and camera[t-1].
+//
+// Specular chains. pbrt-v3 (and Mitsuba's BDPT) count a delta vertex's density as 1 but keep the
+// area density of the step into it, cos_in cos_out / d² of the segment from the chain's end. When
+// two strategies build the same chain from opposite ends (a caustic: light -> glass -> glass ->
+// floor seen by the camera, against the camera subpath reaching the light through the glass), the
+// true ratio of their densities has the chain's generalised geometry term in both numerator and
+// denominator, and it cancels: what is left is the projected-solid-angle density of the step into
+// the chain at each end (Veach 1997 §8.2's measure). The area form keeps 1/d² of the first segment
+// at each end instead, which under a sphere resting on the floor (d of a few mm at the floor, some
+// hundreds at the light) gives the camera-side strategy the weight by factors of 10^4 and its noise.
+// So the step into a delta vertex is measured in projected solid angle at its finite end (both
+// subpaths' stored densities and the connection's), which is exact for chains between media of
+// equal index (the η² of étendue is ignored otherwise) and changes nothing when both strategies
+// enter the chain from the same side. Distant lights keep the area form.
 float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera,
                  const Vertex* sampled, int s, int t);
 
