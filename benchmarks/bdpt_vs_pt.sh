@@ -13,7 +13,7 @@
 #    all threads: the machine is shared, wall time is not a measure; Cycles: the CPU seconds of its
 #    render call, which includes its scene sync and BVH build), the RMSE of R,G,B against the
 #    reference over the whole image and over the caustic region (the floor under the sphere:
-#    pixels x 20-45 %, y 78-95 % of the image), and the efficiency 1 / (time x MSE); the ratio
+#    pixels x 52-76 %, y 86-95 % of the image: the caustic and the shadow around it), and the efficiency 1 / (time x MSE); the ratio
 #    bdpt / pt and bdpt / cycles of the efficiencies at the largest spp.
 # 2. The plain Cornell box (pipelines/scenes/cornell-box) at 64x64 against
 #    tests/render/ref/cornell-64.exr (pt, 16384 spp): the same figures, whole image, for pt, bdpt
@@ -105,7 +105,7 @@ fi
 "$bin/nytr-mesh" pipelines/scenes/cornell-glass/cornell-glass.obj -o "$out/cornell-glass.nyg" -q
 cp pipelines/scenes/cornell-glass/scene.json "$out/glass.json"
 common=(--size "${size}x${size}" --threads "$threads" --no-preview -q)
-x0=$((size * 20 / 100)); x1=$((size * 45 / 100)); y0=$((size * 78 / 100)); y1=$((size * 95 / 100))
+x0=$((size * 52 / 100)); x1=$((size * 76 / 100)); y0=$((size * 86 / 100)); y1=$((size * 95 / 100))
 caustic="$((x1 - x0))x$((y1 - y0))+$x0+$y0"
 if [[ ! -f "$out/glass-ref-$size-$ref_spp.exr" ]]; then
   "$bin/nytr-render" "$out/glass.json" "${common[@]}" --integrator bdpt --spp "$ref_spp" --seed 7 \

@@ -2,6 +2,9 @@
 // beauty, the radiance split and the light groups sum to it too, the header counts light paths and
 // non-finite contributions, and bad integrator settings fail at load with their JSON path.
 #include <cmath>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "nytr_test.h"
 
@@ -68,6 +71,56 @@ TEST(Bidirectional, StrategyLayersSumToTheBeauty) {
     for (float v : channel(im, l)) s += v;
     EXPECT_GT(s, 0.0) << l;
   }
+}
+
+TEST(Bidirectional, EveryStrategyAloneConvergesToTheSameImage) {
+  // The Cornell box lit by its area light alone (every strategy reaches every path: no delta light,
+  // no delta lobe): the unweighted images of one path length are independent estimates of the same
+  // integral. Their image means over kSeeds renders, against each other at 4.5 standard errors of
+  // the difference (a family of 7 pairs and 3 channels: a false alarm about 1e-4).
+  ScratchDir dir;
+  build_cornell(dir / "cornell.nyg");
+  write_text(dir / "scene.json", R"({
+    "camera": {"position": [278, 273, -800], "look_at": [278, 273, 0], "up": [0, 1, 0], "fov": 39.3077},
+    "film": {"width": 16, "height": 16, "spp": 64},
+    "objects": [{"geometry": "cornell.nyg"}]})");
+  constexpr int kSeeds = 8;
+  const std::vector<std::vector<std::string>> lengths = {{"s0t3", "s1t2", "s2t1"}, {"s0t4", "s1t3", "s2t2", "s3t1"}};
+  std::map<std::string, std::vector<double>> means;  // strategy.channel -> per seed image mean
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    film::ExrImage im = render_with(dir,
+                                    {"integrator.type=bdpt", "integrator.strategies=true",
+                                     "integrator.strategy_depth=2", "seed=" + std::to_string(seed)},
+                                    "u" + std::to_string(seed));
+    for (const auto& group : lengths)
+      for (const std::string& st : group)
+        for (const char* c : {"R", "G", "B"}) {
+          double sum = 0;
+          for (float v : channel(im, "unweighted." + st + "." + c)) sum += v;
+          means[st + "." + c].push_back(sum / double(im.width * im.height));
+        }
+  }
+  auto stats = [&](const std::string& key, double* mean, double* se2) {
+    const auto& v = means[key];
+    double m = 0, var = 0;
+    for (double x : v) m += x;
+    m /= double(v.size());
+    for (double x : v) var += (x - m) * (x - m);
+    *mean = m;
+    *se2 = var / double(v.size() - 1) / double(v.size());
+  };
+  for (const auto& group : lengths)
+    for (const char* c : {"R", "G", "B"}) {
+      double m0, s0;
+      stats(group[0] + "." + c, &m0, &s0);
+      EXPECT_GT(m0, 0.0) << group[0] << " " << c;
+      for (size_t k = 1; k < group.size(); ++k) {
+        double m, s2;
+        stats(group[k] + "." + c, &m, &s2);
+        EXPECT_LE(std::abs(m - m0), 4.5 * std::sqrt(s0 + s2))
+            << group[k] << " " << m << " vs " << group[0] << " " << m0 << " channel " << c;
+      }
+    }
 }
 
 TEST(Bidirectional, SplitAndLightGroupsSumToTheBeautyForEveryIntegrator) {

@@ -32,7 +32,8 @@ Category category_of(int scatterings) {
 
 struct Contribution {
   Color L{0.f};
-  float weight = 0.f;  // the MIS weight already in L
+  float weight = 0.f;     // the MIS weight already in L
+  Color unweighted{0.f};  // L before the weight
   int light = -1;
   bool splat = false;
   Vec2 film{0.f};
@@ -51,6 +52,12 @@ class Bdpt : public Integrator {
           layers_.push_back("strategy.s" + std::to_string(s) + "t" + std::to_string(t));
         }
       layers_.push_back("strategy.longer");
+      // Veach's unweighted images: each strategy's own estimate of the paths it can sample (those
+      // of its length, less what it cannot reach: s = 0 no delta light, t = 1 nothing seen
+      // through a delta lobe); on a scene every strategy reaches, all of one length converge to
+      // the same image.
+      weighted_layers_ = int(layers_.size());
+      for (int i = 0; i + 1 < weighted_layers_; ++i) layers_.push_back("unweighted." + layers_[size_t(i)].substr(9));
     }
   }
   std::string name() const override { return "bdpt"; }
@@ -62,7 +69,7 @@ class Bdpt : public Integrator {
   int layer_of(int s, int t) const {
     if (!strategies_) return -1;
     const int depth = s + t - 2;
-    if (depth > strategy_depth_) return int(layers_.size()) - 1;
+    if (depth > strategy_depth_) return weighted_layers_ - 1;
     // Layers of depth d: s = 0, 2, 3, .., d + 1 (t >= 1, without (1, 1)): d + 2 of them, d + 1 at depth 0.
     int index = 0;
     for (int d = 0; d < depth; ++d) index += d == 0 ? 1 : d + 2;
@@ -70,6 +77,11 @@ class Bdpt : public Integrator {
     for (int ss = 0; ss < s; ++ss)
       if (depth + 2 - ss >= 1 && !(ss == 1 && depth == 0)) ++k;
     return index + k;
+  }
+  // The unweighted layer of strategy (s, t), -1 when there is none.
+  int unweighted_layer_of(int s, int t) const {
+    if (!strategies_ || s + t - 2 > strategy_depth_) return -1;
+    return weighted_layers_ + layer_of(s, t);
   }
   // One strategy's MIS-weighted contribution (nothing when it does not apply).
   // `aux` is a sampler of the current pixel and sample (restarted at the dimensions it needs),
@@ -81,6 +93,7 @@ class Bdpt : public Integrator {
   PixelFilter filter_;
   bool strategies_ = false;
   int strategy_depth_ = 4;
+  int weighted_layers_ = 0;
   std::vector<std::string> layers_;
 };
 
@@ -181,6 +194,7 @@ Contribution Bdpt::connect(const Paths& paths, const std::vector<Vertex>& light,
   }
   if (s > 0) c.light = s == 1 ? (sampled_ptr ? sampled_ptr->light : light[0].light) : light[0].light;
   c.weight = bdpt::mis_weight(paths, light, camera, sampled_ptr, s, t);
+  c.unweighted = c.L;
   c.L *= c.weight;
   return c;
 }
@@ -249,12 +263,14 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
               }
             }
             const int group = c.light >= 0 && !groups.empty() ? int(w.lights[size_t(c.light)].group) : -1;
-            const int layer = layer_of(s, t);
+            const int layer = layer_of(s, t), unweighted = unweighted_layer_of(s, t);
             if (c.splat) {
               weights.clear();
               filter_.splat_weights(c.film, W, H, weights);
-              for (const auto& pw : weights)
+              for (const auto& pw : weights) {
                 out.splats.add(pw.x, pw.y, c.L * pw.weight, category_of(depth), group, layer);
+                if (unweighted >= 0) out.splats.add_layer_only(pw.x, pw.y, c.unweighted * pw.weight, unweighted);
+              }
               continue;
             }
             if (s == 0 && camera[size_t(t - 1)].type == VertexType::escaped) {
@@ -270,6 +286,7 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
             L += c.L * fw;
             split[int(category_of(depth))] += c.L * fw;
             if (layer >= 0) out.splats.add_layer_only(x, y, c.L * fw, layer);
+            if (unweighted >= 0) out.splats.add_layer_only(x, y, c.unweighted * fw, unweighted);
           }
         rec.L = L;
         rec.emission = split[0];
@@ -289,7 +306,8 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
 std::vector<SettingDoc> bdpt_settings() {
   return {
       {"strategies", "bool", "false",
-       "also write one layer per strategy (strategy.s<S>t<T>, MIS-weighted, summing to the beauty) for the path "
+       "also write one layer per strategy (strategy.s<S>t<T>, MIS-weighted, summing to the beauty; "
+       "unweighted.s<S>t<T>, the strategy's own estimate) for the path "
        "lengths up to strategy_depth, and strategy.longer for the rest"},
       {"strategy_depth", "int", "4", "the longest path (scattering events) with layers of its own (0-16)"},
   };

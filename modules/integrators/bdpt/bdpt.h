@@ -18,7 +18,9 @@
 // count s + t - 3 (emission 0, direct 1, indirect more; s + t - 2 vertices between the ends); light
 // groups from the light the path starts at. Setting strategies = true writes, for every path length
 // up to strategy_depth, one layer per strategy ("strategy.s<S>t<T>", MIS-weighted: they sum to the
-// beauty) and "strategy.longer" for the longer paths.
+// beauty) and "strategy.longer" for the longer paths, and Veach's unweighted images
+// ("unweighted.s<S>t<T>": each strategy's own estimate, for checking that every strategy converges).
+// The fx.* effect channels stay zero: a t = 1 splat would need the split carried by the splats.
 #pragma once
 
 #include <memory>
