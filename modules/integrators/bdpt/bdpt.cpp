@@ -26,20 +26,14 @@ using bdpt::VertexType;
 constexpr uint32_t kLightDimensions = 1u << 20;
 constexpr uint32_t kConnectDimensions = 1u << 21;
 
-// A copy of `s` (at a dimension at most d) moved on to dimension d.
-sampling::Sampler at_dimension(const sampling::Sampler& s, uint32_t d) {
-  sampling::Sampler c = s;
-  c.skip(d - s.dimension());
-  return c;
-}
-
 Category category_of(int scatterings) {
   return scatterings == 0 ? Category::emission : (scatterings == 1 ? Category::direct : Category::indirect);
 }
 
 struct Contribution {
   Color L{0.f};
-  float weight = 0.f;  // the MIS weight already in L
+  float weight = 0.f;     // the MIS weight already in L
+  Color unweighted{0.f};  // L before the weight
   int light = -1;
   bool splat = false;
   Vec2 film{0.f};
@@ -58,6 +52,12 @@ class Bdpt : public Integrator {
           layers_.push_back("strategy.s" + std::to_string(s) + "t" + std::to_string(t));
         }
       layers_.push_back("strategy.longer");
+      // Veach's unweighted images: each strategy's own estimate of the paths it can sample (those
+      // of its length, less what it cannot reach: s = 0 no delta light, t = 1 nothing seen
+      // through a delta lobe); on a scene every strategy reaches, all of one length converge to
+      // the same image.
+      weighted_layers_ = int(layers_.size());
+      for (int i = 0; i + 1 < weighted_layers_; ++i) layers_.push_back("unweighted." + layers_[size_t(i)].substr(9));
     }
   }
   std::string name() const override { return "bdpt"; }
@@ -69,7 +69,7 @@ class Bdpt : public Integrator {
   int layer_of(int s, int t) const {
     if (!strategies_) return -1;
     const int depth = s + t - 2;
-    if (depth > strategy_depth_) return int(layers_.size()) - 1;
+    if (depth > strategy_depth_) return weighted_layers_ - 1;
     // Layers of depth d: s = 0, 2, 3, .., d + 1 (t >= 1, without (1, 1)): d + 2 of them, d + 1 at depth 0.
     int index = 0;
     for (int d = 0; d < depth; ++d) index += d == 0 ? 1 : d + 2;
@@ -78,22 +78,33 @@ class Bdpt : public Integrator {
       if (depth + 2 - ss >= 1 && !(ss == 1 && depth == 0)) ++k;
     return index + k;
   }
+  // The unweighted layer of strategy (s, t), -1 when there is none.
+  int unweighted_layer_of(int s, int t) const {
+    if (!strategies_ || s + t - 2 > strategy_depth_) return -1;
+    return weighted_layers_ + layer_of(s, t);
+  }
   // One strategy's MIS-weighted contribution (nothing when it does not apply).
+  // `aux` is a sampler of the current pixel and sample (restarted at the dimensions it needs),
+  // `sampled` scratch space for the vertex s = 1 and t = 1 sample.
   Contribution connect(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera, int s,
-                       int t, const sampling::Sampler& base, uint64_t& rays) const;
+                       int t, sampling::Sampler& aux, IVec2 pixel, uint32_t sample, Vertex& sampled,
+                       uint64_t& rays) const;
 
   PixelFilter filter_;
   bool strategies_ = false;
   int strategy_depth_ = 4;
+  int weighted_layers_ = 0;
   std::vector<std::string> layers_;
 };
 
 Contribution Bdpt::connect(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera,
-                           int s, int t, const sampling::Sampler& base, uint64_t& rays) const {
+                           int s, int t, sampling::Sampler& aux, IVec2 pixel, uint32_t sample, Vertex& sampled,
+                           uint64_t& rays) const {
   const world::World& w = paths.world();
   Contribution c;
-  Vertex sampled;
   const Vertex* sampled_ptr = nullptr;
+  sampled.delta = false;
+  sampled.pdf_rev = 0.f;
   if (s == 0) {
     // The camera subpath reached a light (an emitter, or escaped to the distant lights).
     const Vertex& pt = camera[size_t(t - 1)];
@@ -114,6 +125,9 @@ Contribution Bdpt::connect(const Paths& paths, const std::vector<Vertex>& light,
     sampled.type = VertexType::camera;
     sampled.p = ws->p_lens;
     sampled.ng = sampled.ns = w.camera.forward;
+    sampled.light = -1;
+    sampled.distant = sampled.delta_light = false;
+    sampled.pdf_fwd = 0.f;
     sampled.beta = Color(ws->Wi / ws->pdf);
     Color f =
         qs.type == VertexType::surface ? paths.f(qs, ws->wi, pbs::TransportMode::importance) : paths.Le(qs, ws->wi);
@@ -131,9 +145,9 @@ Contribution Bdpt::connect(const Paths& paths, const std::vector<Vertex>& light,
     const Vertex& pt = camera[size_t(t - 1)];
     if (!pt.connectible()) return c;
     const lights::LightSet& ls = w.lights;
-    sampling::Sampler cs = at_dimension(base, kConnectDimensions + 3u * uint32_t(t));
-    float u_choose = cs.get_1d();
-    Vec2 u = cs.get_2d();
+    aux.start(pixel, sample, kConnectDimensions + 3u * uint32_t(t));
+    float u_choose = aux.get_1d();
+    Vec2 u = aux.get_2d();
     float pmf = 0.f;
     int li = ls.choose(u_choose, &pmf);
     if (li < 0 || !(pmf > 0.f)) return c;
@@ -147,6 +161,7 @@ Contribution Bdpt::connect(const Paths& paths, const std::vector<Vertex>& light,
     if (sampled.distant) {
       sampled.dir = -li_s->wi;
       sampled.p = pt.p + li_s->wi * (2.f * ls.scene_radius());
+      sampled.ng = sampled.ns = Vec3(0.f);
     } else {
       sampled.p = pt.p + li_s->wi * li_s->dist;
       sampled.ng = sampled.ns = l.type == lights::LightType::triangle
@@ -179,6 +194,7 @@ Contribution Bdpt::connect(const Paths& paths, const std::vector<Vertex>& light,
   }
   if (s > 0) c.light = s == 1 ? (sampled_ptr ? sampled_ptr->light : light[0].light) : light[0].light;
   c.weight = bdpt::mis_weight(paths, light, camera, sampled_ptr, s, t);
+  c.unweighted = c.L;
   c.L *= c.weight;
   return c;
 }
@@ -198,7 +214,11 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
   light_ws.rr_depth = cfg.rr_depth;
   light_ws.mode = pbs::TransportMode::importance;
   sampling::Sampler sampler(w.desc.seed, uint32_t(w.desc.film.spp));
+  sampling::Sampler aux = sampler;  // the light subpath's and the light samples' dimensions
   std::vector<Vertex> camera, light;
+  camera.reserve(16);
+  light.reserve(16);
+  Vertex sampled;
   std::vector<Color> groups(w.light_group_names.size());
   std::vector<PixelFilter::PixelWeight> weights;
   CheckContext& ctx = check_context();
@@ -212,14 +232,13 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
         ctx.pixel_y = y;
         ctx.sample = int(si);
         sampler.start(IVec2(x, y), si);
-        const sampling::Sampler base = sampler;
         float fw = 1.f;
         const Vec2 film_pos = filter_.sample_film(x, y, sampler.get_pixel_2d(), &fw);
         const intersect::Ray ray = w.camera.generate(film_pos);
         film::SampleRecord rec;
         paths.camera_subpath(ray, sampler, cam_ws, camera, &rec, rays);
-        sampling::Sampler ls = at_dimension(base, kLightDimensions);
-        paths.light_subpath(ls, light_ws, light, rays);
+        aux.start(IVec2(x, y), si, kLightDimensions);
+        paths.light_subpath(aux, light_ws, light, rays);
         ++out.stats.light_paths;
 
         std::fill(groups.begin(), groups.end(), Color(0.f));
@@ -229,7 +248,7 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
           for (int s = 0; s <= ns; ++s) {
             const int depth = s + t - 2;
             if (depth < 0 || depth > cfg.max_depth || (s == 1 && t == 1)) continue;
-            Contribution c = connect(paths, light, camera, s, t, base, rays);
+            Contribution c = connect(paths, light, camera, s, t, aux, IVec2(x, y), si, sampled, rays);
             if (is_black(c.L)) continue;
             if (!is_finite(c.L)) {
               ++nonfinite;
@@ -244,12 +263,14 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
               }
             }
             const int group = c.light >= 0 && !groups.empty() ? int(w.lights[size_t(c.light)].group) : -1;
-            const int layer = layer_of(s, t);
+            const int layer = layer_of(s, t), unweighted = unweighted_layer_of(s, t);
             if (c.splat) {
               weights.clear();
               filter_.splat_weights(c.film, W, H, weights);
-              for (const auto& pw : weights)
+              for (const auto& pw : weights) {
                 out.splats.add(pw.x, pw.y, c.L * pw.weight, category_of(depth), group, layer);
+                if (unweighted >= 0) out.splats.add_layer_only(pw.x, pw.y, c.unweighted * pw.weight, unweighted);
+              }
               continue;
             }
             if (s == 0 && camera[size_t(t - 1)].type == VertexType::escaped) {
@@ -265,6 +286,7 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
             L += c.L * fw;
             split[int(category_of(depth))] += c.L * fw;
             if (layer >= 0) out.splats.add_layer_only(x, y, c.L * fw, layer);
+            if (unweighted >= 0) out.splats.add_layer_only(x, y, c.unweighted * fw, unweighted);
           }
         rec.L = L;
         rec.emission = split[0];
@@ -284,7 +306,8 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
 std::vector<SettingDoc> bdpt_settings() {
   return {
       {"strategies", "bool", "false",
-       "also write one layer per strategy (strategy.s<S>t<T>, MIS-weighted, summing to the beauty) for the path "
+       "also write one layer per strategy (strategy.s<S>t<T>, MIS-weighted, summing to the beauty; "
+       "unweighted.s<S>t<T>, the strategy's own estimate) for the path "
        "lengths up to strategy_depth, and strategy.longer for the rest"},
       {"strategy_depth", "int", "4", "the longest path (scattering events) with layers of its own (0-16)"},
   };
