@@ -40,12 +40,9 @@ seconds="${NYTR_FUZZ_SECONDS:-$(( ${NYTR_FUZZ_BUDGET:-150} / ${#targets[@]} ))}"
 (( seconds >= 5 )) || seconds=5
 
 mkdir -p "$fuzz/findings" "$fuzz/logs"
-# Seeds: tests/fuzz/corpus/<target>/, else a fuzz_corpus/ folder beside the target's source.
+# Seeds: tests/fuzz/corpus/<target>/.
 seeds_of() {
-  local t="$1" src
-  if [[ -d "$root/tests/fuzz/corpus/$t" ]]; then echo "$root/tests/fuzz/corpus/$t"; return; fi
-  src="$(find "$root/formats" "$root/modules" "$root/tools" -name "$t.cpp" -print -quit 2>/dev/null)"
-  [[ -n "$src" && -d "$(dirname "$src")/fuzz_corpus" ]] && echo "$(dirname "$src")/fuzz_corpus"
+  if [[ -d "$root/tests/fuzz/corpus/$1" ]]; then echo "$root/tests/fuzz/corpus/$1"; fi
 }
 run_one() {
   local t="$1" seeds work="$fuzz/corpus/$1"

@@ -1,4 +1,4 @@
-// Runs nyp_fuzz's entry point over the committed seed corpus (fuzz_corpus/*.nyp, the seeds the
+// Runs nyp_fuzz's entry point over the committed seed corpus (tests/fuzz/corpus/nyp_fuzz/*.nyp, the seeds the
 // libFuzzer target starts from) and over thousands of mutated and truncated copies of them, so the
 // reader is fuzzed a little on every ctest run even when libFuzzer is not built. A crash, a sanitizer
 // report or any exception other than InputError fails the test.
@@ -24,7 +24,7 @@ namespace {
 
 fs::path corpus_dir() {
   const char* src = std::getenv("NYTR_SOURCE_DIR");
-  return fs::path(src ? src : ".") / "formats/photons/fuzz_corpus";
+  return fs::path(src ? src : ".") / "tests/fuzz/corpus/nyp_fuzz";
 }
 
 // The seeds as the committed corpus holds them (regenerate with NYTR_WRITE_CORPUS=1).
