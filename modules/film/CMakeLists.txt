@@ -1,4 +1,4 @@
-add_library(nytr_film film.cpp film_exr.cpp film_png.cpp cryptomatte.cpp)
+add_library(nytr_film film.cpp film_exr.cpp exr_bounds.cpp film_png.cpp cryptomatte.cpp)
 add_library(nytr::film ALIAS nytr_film)
 target_include_directories(nytr_film PUBLIC ${PROJECT_SOURCE_DIR}/modules)
 # OpenEXR and libpng stay private: film.h does not include them.

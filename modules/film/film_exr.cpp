@@ -609,7 +609,7 @@ void read_attributes(const Imf::Header& header, std::map<std::string, std::strin
 }  // namespace
 
 ExrImage read_exr(const std::string& path) {
-  check_input_file(path);  // a regular file: OpenEXR would block on a FIFO
+  check_exr_bounds(path);  // a regular file (OpenEXR would block on a FIFO) whose header fits in it
   ExrImage img;
   try {
     use_all_cores_for_exr();
@@ -666,7 +666,7 @@ ExrImage read_exr(const std::string& path) {
 }
 
 ExrHeader read_exr_header(const std::string& path) {
-  check_input_file(path);  // a regular file: OpenEXR would block on a FIFO
+  check_exr_bounds(path);  // a regular file (OpenEXR would block on a FIFO) whose header fits in it
   ExrHeader h;
   try {
     Imf::MultiPartInputFile file(path.c_str());
@@ -851,7 +851,7 @@ EffectFrame effect_frame_from_single_part(const std::string& path) {
 }  // namespace
 
 EffectFrame read_effect_frame(const std::string& path) {
-  check_input_file(path);  // a regular file: OpenEXR would block on a FIFO
+  check_exr_bounds(path);  // a regular file (OpenEXR would block on a FIFO) whose header fits in it
   try {
     use_all_cores_for_exr();
     std::unique_ptr<Imf::MultiPartInputFile> file;

@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <utility>
 
 #include "film/film.h"
@@ -74,5 +75,15 @@ class Film::IdList {
     IdEntry* heap_;
   };
 };
+
+// Every OpenEXR file nytr reads is first checked here (exr_bounds.cpp), before OpenEXR allocates for
+// what its header says: the headers (at most kMaxExrHeaderBytes) parse, every attribute fits in the
+// file, a preview's size matches its bytes, no part is deep, and each part's chunk offset table and
+// data window (its channels' bytes, with the largest ratio its compression can reach) fit in the
+// bytes after the headers; tiles are at most kMaxExrTileBytes. Throws InputError naming the file
+// and the byte or part.
+inline constexpr uint64_t kMaxExrHeaderBytes = uint64_t(128) << 20;
+inline constexpr uint64_t kMaxExrTileBytes = uint64_t(256) << 20;
+void check_exr_bounds(const std::string& path);
 
 }  // namespace nytr::film
