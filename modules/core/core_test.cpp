@@ -220,6 +220,13 @@ TEST(Json, NestingNumbersAndSyntaxNameTheLineAndColumn) {
             0u);
   std::string e = error_of([] { parse_json("{\n  \"spp\": 1e400}", "s.json"); });
   EXPECT_EQ(e.rfind("s.json:line 2, column 10: number out of range", 0), 0u) << e;
+  // The place is the number's, not an equal spelling in a string.
+  e = error_of([] { parse_json("{\"n\": \"1e400\", \"a\": 1e400}", "s.json"); });
+  EXPECT_EQ(e.rfind("s.json:line 1, column 21: number out of range", 0), 0u) << e;
+  e = error_of([] { parse_json("[1e77777]", "s.json"); });
+  EXPECT_EQ(e.rfind("s.json:line 1, column 2: number out of range", 0), 0u) << e;
+  e = error_of([] { parse_json("[\"-1e400\", -1e400]", "s.json"); });
+  EXPECT_EQ(e.rfind("s.json:line 1, column 12: number out of range", 0), 0u) << e;
   e = error_of([] { parse_json("{\"a\": [1, 2", "s.json"); });
   EXPECT_EQ(e.rfind("s.json:line 1, column ", 0), 0u) << e;
   EXPECT_NE(e.find("invalid JSON"), std::string::npos) << e;

@@ -50,6 +50,30 @@ std::string library_text(const std::string& what) {
   return pos == std::string::npos ? what : what.substr(pos + 2);
 }
 
+// Offset of the first number token spelled `number` outside strings ("1e400" in a name does not
+// count), or npos.
+size_t number_token_at(const std::string& text, const std::string& number) {
+  auto token_char = [](char c) {
+    return (c >= '0' && c <= '9') || c == '.' || c == 'e' || c == 'E' || c == '+' || c == '-';
+  };
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (text.compare(i, number.size(), number) == 0 && (i == 0 || !token_char(text[i - 1])) &&
+               (i + number.size() == text.size() || !token_char(text[i + number.size()]))) {
+      return i;
+    }
+  }
+  return std::string::npos;
+}
+
 }  // namespace
 
 nlohmann::json parse_json(const std::string& text, const std::string& file, int max_depth) {
@@ -67,7 +91,7 @@ nlohmann::json parse_json(const std::string& text, const std::string& file, int 
     std::string where;
     auto q1 = what.find('\''), q2 = what.rfind('\'');
     if (q1 != std::string::npos && q2 > q1) {
-      size_t at = text.find(what.substr(q1 + 1, q2 - q1 - 1));
+      size_t at = number_token_at(text, what.substr(q1 + 1, q2 - q1 - 1));
       if (at != std::string::npos) where = text_position(text, at);
     }
     throw InputError(file, where, "number out of range (beyond double precision's ±1.8e308): " + what);
