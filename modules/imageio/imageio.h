@@ -24,13 +24,17 @@ struct ImageSpec {
   int width = 0, height = 0, channels = 0;
   bool is_float = false;   // float, half or double pixels
   std::string colorspace;  // the file's oiio:ColorSpace ("" when it says nothing)
+  // TextureCache::spec: texels with a negative or non-finite value, which lookups see as 0.
+  uint64_t clamped_texels = 0;
 };
 
 // One OpenImageIO TextureSystem: mip-mapped, filtered lookups, plain images mip-mapped on the fly.
 class TextureCache {
  public:
   virtual ~TextureCache() = default;
-  // The image's spec; false (and `error`, possibly empty) when it cannot be read.
+  // The image's spec; false (and `error`, possibly empty) when it cannot be read. Every texel is
+  // decoded once here: a texture is used as colour, so one with negative or non-finite values is
+  // then read whole, those values set to 0, and looked up from memory (spec.clamped_texels).
   virtual bool spec(const std::string& path, ImageSpec* out, std::string* error) = 0;
   // An opaque handle for texture(), valid for the cache's life.
   virtual void* handle(const std::string& path) = 0;

@@ -1,5 +1,6 @@
 // libnytr_imageio.so: the one place nytr calls OpenImageIO and GDAL (imageio.h says why). It
 // depends on nothing of nytr's, so that it holds no second copy of any nytr state.
+#include <OpenImageIO/imagecache.h>
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/texture.h>
 #include <cpl_conv.h>
@@ -12,8 +13,11 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <map>
+#include <memory>
 #include <mutex>
 
 #include "imageio/imageio.h"
@@ -41,13 +45,70 @@ std::string one_line(std::string text) {
   return text;
 }
 
-bool decodes_completely_noisy(const std::string& path, std::string* error);
-bool decode_rows(const std::string& path, std::string* error, std::unique_ptr<OIIO::ImageInput>& in);
+// A texture's pixels with every negative or non-finite value set to 0 (its spec as the file's, in
+// float, one untiled level): what the texture system reads instead of the file when the file has
+// such texels. Kept by the name the system knows it by (clamped_name), for the process's life.
+struct ClampedImage {
+  OIIO::ImageSpec spec;
+  std::vector<float> pixels;
+};
+std::mutex clamped_mutex;
+std::map<std::string, std::shared_ptr<const ClampedImage>>& clamped_images() {
+  static auto* images = new std::map<std::string, std::shared_ptr<const ClampedImage>>;
+  return *images;
+}
+std::string clamped_name(const std::string& path) { return path + "#nytr-clamped"; }
+
+// The ImageInput the texture system opens for clamped_name(path): it serves the ClampedImage.
+class ClampedInput final : public OIIO::ImageInput {
+ public:
+  const char* format_name() const override { return "nytr-clamped"; }
+  bool open(const std::string& name, OIIO::ImageSpec& newspec) override {
+    std::lock_guard<std::mutex> lock(clamped_mutex);
+    auto it = clamped_images().find(name);
+    if (it == clamped_images().end()) return false;
+    image_ = it->second;
+    m_spec = image_->spec;
+    newspec = m_spec;
+    return true;
+  }
+  bool close() override {
+    image_.reset();
+    return true;
+  }
+  bool read_native_scanline(int subimage, int miplevel, int y, int z, void* data) override {
+    if (!image_ || subimage != 0 || miplevel != 0 || z != m_spec.z || y < m_spec.y || y >= m_spec.y + m_spec.height)
+      return false;
+    const size_t row = size_t(m_spec.width) * size_t(m_spec.nchannels);
+    std::memcpy(data, &image_->pixels[size_t(y - m_spec.y) * row], row * sizeof(float));
+    return true;
+  }
+
+ private:
+  std::shared_ptr<const ClampedImage> image_;
+};
+OIIO::ImageInput* create_clamped_input() { return new ClampedInput; }
+
+bool bad_value(float v) { return !(v >= 0.f) || !std::isfinite(v); }
+
+bool decodes_completely_noisy(const std::string& path, std::string* error, uint64_t* bad_texels);
+bool decode_rows(const std::string& path, std::string* error, uint64_t* bad_texels,
+                 std::unique_ptr<OIIO::ImageInput>& in);
 
 // Codec libraries print to stderr themselves (libpng's "libpng error: IDAT: ..." before OpenImageIO
 // sees the error): their text is kept off the terminal while the file is decoded, and the message
 // comes back through `error` instead. OpenImageIO's own unretrieved errors are not printed at exit.
-bool decodes_completely(const std::string& path, std::string* error) {
+template <class Decode>
+bool quietly(const Decode& decode, std::string* error);
+
+// Counts the texels with a negative or non-finite value in `bad_texels`.
+bool decodes_completely(const std::string& path, std::string* error, uint64_t* bad_texels) {
+  return quietly([&] { return decodes_completely_noisy(path, error, bad_texels); }, error);
+}
+
+// Runs decode() with the codecs' own stderr text kept off the terminal; `error` comes back on one line.
+template <class Decode>
+bool quietly(const Decode& decode, std::string* error) {
   static std::once_flag once;
   std::call_once(once, [] {
     OIIO::attribute("oiio:print_uncaught_errors", 0);
@@ -59,7 +120,7 @@ bool decodes_completely(const std::string& path, std::string* error) {
   int saved = ::dup(2);
   int null_fd = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
   if (saved >= 0 && null_fd >= 0) ::dup2(null_fd, 2);
-  bool ok = decodes_completely_noisy(path, error);
+  bool ok = decode();
   std::fflush(stderr);
   if (saved >= 0) {
     ::dup2(saved, 2);
@@ -71,9 +132,9 @@ bool decodes_completely(const std::string& path, std::string* error) {
   return ok;
 }
 
-bool decodes_completely_noisy(const std::string& path, std::string* error) {
+bool decodes_completely_noisy(const std::string& path, std::string* error, uint64_t* bad_texels) {
   std::unique_ptr<OIIO::ImageInput> in;
-  bool ok = decode_rows(path, error, in);
+  bool ok = decode_rows(path, error, bad_texels, in);
   if (in) {  // closed and its errors taken here, inside the quiet window, not at exit
     in->close();
     (void)in->geterror();
@@ -82,7 +143,9 @@ bool decodes_completely_noisy(const std::string& path, std::string* error) {
   return ok;
 }
 
-bool decode_rows(const std::string& path, std::string* error, std::unique_ptr<OIIO::ImageInput>& in) {
+bool decode_rows(const std::string& path, std::string* error, uint64_t* bad_texels,
+                 std::unique_ptr<OIIO::ImageInput>& in) {
+  *bad_texels = 0;
   in = OIIO::ImageInput::open(path);
   if (!in) {
     *error = OIIO::geterror();
@@ -105,6 +168,62 @@ bool decode_rows(const std::string& path, std::string* error, std::unique_ptr<OI
       *error = "cannot decode row " + std::to_string(y - spec.y) + " (truncated or corrupt): " + in->geterror();
       return false;
     }
+    const size_t texels = size_t(spec.width) * size_t(y1 - y) * size_t(std::max(spec.depth, 1));
+    for (size_t t = 0; t < texels; ++t)
+      *bad_texels += std::any_of(&buf[t * size_t(spec.nchannels)], &buf[(t + 1) * size_t(spec.nchannels)], bad_value);
+  }
+  return true;
+}
+
+bool load_clamped(const std::string& path, const std::string& name, std::string* error);
+
+// Reads `path` whole (once per process), sets its negative and non-finite values to 0 and
+// registers the result under clamped_name(path) with `ts`'s cache.
+bool add_clamped(OIIO::TextureSystem* ts, const std::string& path, std::string* error) {
+  const std::string name = clamped_name(path);
+  bool loaded;
+  {
+    std::lock_guard<std::mutex> lock(clamped_mutex);
+    loaded = clamped_images().count(name) > 0;
+  }
+  if (!loaded && !load_clamped(path, name, error)) return false;
+  if (!ts->imagecache()->add_file(OIIO::ustring(name), create_clamped_input)) {
+    *error = one_line(ts->geterror());
+    return false;
+  }
+  return true;
+}
+
+bool load_clamped(const std::string& path, const std::string& name, std::string* error) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) {
+    *error = one_line(OIIO::geterror());
+    return false;
+  }
+  auto image = std::make_shared<ClampedImage>();
+  image->spec = in->spec();
+  OIIO::ImageSpec& spec = image->spec;
+  const int64_t values = int64_t(spec.width) * spec.height * std::max(spec.depth, 1) * spec.nchannels;
+  if (values > (int64_t(1) << 28)) {
+    *error = "has negative or non-finite texels, and is too large (" + std::to_string(values) +
+             " values) to be corrected in memory";
+    return false;
+  }
+  image->pixels.resize(size_t(values));
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image->pixels.data())) {
+    *error = one_line(in->geterror());
+    return false;
+  }
+  in->close();
+  for (float& v : image->pixels)
+    if (bad_value(v)) v = 0.f;
+  spec.set_format(OIIO::TypeDesc::FLOAT);
+  spec.channelformats.clear();
+  spec.tile_width = spec.tile_height = spec.tile_depth = 0;
+  spec.depth = 1;
+  {
+    std::lock_guard<std::mutex> lock(clamped_mutex);
+    clamped_images().emplace(name, std::move(image));
   }
   return true;
 }
@@ -129,12 +248,15 @@ class OiioTextureCache final : public TextureCache {
       *error = why;
       return false;
     }
-    if (!decodes_completely(path, error)) return false;
+    uint64_t bad = 0;
+    if (!decodes_completely(path, error, &bad)) return false;
     OIIO::ImageSpec spec;
     if (!ts_->get_imagespec(OIIO::ustring(path), 0, spec)) {
       *error = one_line(ts_->geterror());
       return false;
     }
+    if (bad > 0 && !add_clamped(ts_, path, error)) return false;
+    out->clamped_texels = bad;
     out->width = spec.width;
     out->height = spec.height;
     out->channels = spec.nchannels;
@@ -142,7 +264,14 @@ class OiioTextureCache final : public TextureCache {
     out->colorspace = spec.get_string_attribute("oiio:ColorSpace");
     return true;
   }
-  void* handle(const std::string& path) override { return ts_->get_texture_handle(OIIO::ustring(path)); }
+  void* handle(const std::string& path) override {
+    bool clamped;
+    {
+      std::lock_guard<std::mutex> lock(clamped_mutex);
+      clamped = clamped_images().count(clamped_name(path)) > 0;
+    }
+    return ts_->get_texture_handle(OIIO::ustring(clamped ? clamped_name(path) : path));
+  }
   bool texture(void* handle, int interpolation, int wrap, float s, float t, float dsdx, float dtdx, float dsdy,
                float dtdy, int channels, float* out) override {
     static constexpr OIIO::TextureOpt::InterpMode kInterp[] = {
@@ -170,6 +299,10 @@ class Plugin final : public Backend {
       *error = why;
       return false;
     }
+    return quietly([&] { return read_noisy(path, out, pixels, error); }, error);
+  }
+
+  bool read_noisy(const std::string& path, ImageSpec* out, std::vector<float>* pixels, std::string* error) const {
     auto in = OIIO::ImageInput::open(path);
     if (!in) {
       *error = one_line(OIIO::geterror());

@@ -10,6 +10,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "core/log.h"
 #include "imageio/imageio.h"
 #include "pbs/nodes/aspect.h"
 #include "pbs/nodes/blend.h"
@@ -128,6 +129,11 @@ struct TextureFiles::Impl {
       throw InputError(f.scene_file, f.where, "cannot read texture '" + f.path + "'" + (err.empty() ? "" : ": " + err));
     if (spec.width <= 0 || spec.height <= 0 || spec.channels <= 0)
       throw InputError(f.scene_file, f.where, "texture '" + f.path + "' has an unusable size");
+    if (spec.clamped_texels > 0)
+      log::warn(format_location(f.scene_file, f.where,
+                                "texture '" + f.path + "': " + std::to_string(spec.clamped_texels) + " of " +
+                                    std::to_string(uint64_t(spec.width) * uint64_t(spec.height)) +
+                                    " texels are negative or not finite; set to 0"));
     f.handle = cache->handle(f.path);
     f.channels = spec.channels >= 3 ? 3 : 1;
     f.srgb = f.colorspace == "srgb";
