@@ -277,7 +277,10 @@ bool triangulate(const std::vector<Vec3>& p, std::vector<std::array<int, 3>>& ou
       update(a);
       update(c);
       stall = 0;
-      cur = c;
+      // On past c: continuing at c would clip a fan around a, whose ever longer triangles overlap
+      // ever more grid cells (a quadratic cost on a 65536-gon); skipping one clips the ring's
+      // corners alternately, so each turn halves it and the triangles stay local.
+      cur = next[size_t(c)];
     } else {
       cur = c;
     }
