@@ -2,7 +2,8 @@
 # The checked build: Debug with AddressSanitizer and UndefinedBehaviorSanitizer (a finding aborts
 # the test that trips it), NYTR_DCHECKs on, and warnings in nytr's own code as errors; in
 # build-check/ (or $NYTR_CHECK_DIR). Runs the unit tests (ctest -L unit: the tests beside each
-# module's, format's and tool's code) and every fuzz target over its committed corpus
+# module's, format's and tool's code), the hostile-input suite (tests/hostile) with its tools, and
+# every fuzz target over its committed corpus
 # (tests/fuzz/corpus/TARGET/: each input once, no fuzzing; tests/fuzz.sh fuzzes).
 #   tests/sanitize.sh [ctest arguments...]
 # -Werror is checked here rather than in the Release build: GCC 12's optimiser reports false
@@ -24,6 +25,10 @@ cmake --build "$check" -j "$(nproc)"
 export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 ctest --test-dir "$check" -L unit -j "$(nproc)" --output-on-failure "$@"
+
+# The hostile-input suite (tests/hostile/README.md) against this build's tools: a sanitizer report
+# fails its case (the suite allows 4x the time under a sanitizer and skips the memory cap).
+NYTR_HOSTILE_BUILD_DIR="$check" "$root/tests/hostile/run.sh"
 
 # The fuzz targets are libFuzzer binaries (clang, ASan + UBSan) in build-fuzz/, as tests/fuzz.sh
 # builds them.

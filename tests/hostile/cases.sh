@@ -41,6 +41,82 @@ expect nyh.read_spacing_subnormal 3 "spacing_subnormal.nyh:byte [0-9]+ \(section
 expect nyh.read_exaggeration_huge 3 "exaggeration_huge.nyh:.*exaggeration" -- nytr-render in/hm2.json -o out/o.exr
 expect nyh.info_spacing_subnormal 3 "spacing_subnormal.nyh:.*spacing_x_m" -- nytr-info in/spacing_subnormal.nyh
 
+# ---- 2: shade trees deeper than the node limit, refused naming the material -----------------------
+for t in mix math; do
+  python3 - "$t" <<'EOF'
+import json, sys
+kind = sys.argv[1]
+s = json.load(open("in/scene.json"))
+nodes = {"n0": {"type": "lambert"} if kind == "mix" else {"type": "uv"}}
+for i in range(1, 10000):
+    nodes["n%d" % i] = {"type": kind, "a": "n%d" % (i - 1)}
+    if kind == "mix":
+        nodes["n%d" % i]["b"] = "n0"
+if kind == "mix":
+    tree = {"nodes": nodes, "output": "n9999"}
+else:
+    nodes["out"] = {"type": "lambert", "color": "n9999"}
+    tree = {"nodes": nodes, "output": "out"}
+s["materials"] = {"deep": tree}
+s["objects"][0]["material"] = "deep"
+json.dump(s, open("in/chain_%s.json" % kind, "w"))
+EOF
+  for tool in nytr-render nytr-effect; do
+    expect "tree.chain_10000_$t.$tool" 3 "in/chain_$t.json:/materials/deep/nodes/n[0-9]+: .*more than 256 nodes deep" -- $tool in/chain_$t.json -o out/o.exr
+  done
+done
+
+# ---- 5, 7, 8, 14: importers (nytr-mesh); tools/nytr-mesh/mesh_tool_test.cpp has every variant -----
+ply_head='ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n'
+printf "${ply_head}0\n" > in/face0.ply
+expect import.ply_face_of_0_indices 3 "in/face0.ply:line 13: face 0 has 0 vertices" -- nytr-mesh in/face0.ply -o out/o.nyg
+printf "${ply_head//property float z\\n/}3 0 1 2\n" > in/noz.ply
+expect import.ply_vertices_without_z 3 "in/noz.ply:element 'vertex': vertices have no 'z' coordinate" -- nytr-mesh in/noz.ply -o out/o.nyg
+# A polygon of 200000 vertices is refused at once; one of 60000 (a circle) triangulates within the bound.
+python3 - <<'EOF'
+import math
+for n, name in ((200000, "in/face200k.obj"), (60000, "in/face60k.obj")):
+    with open(name, "w") as f:
+        for i in range(n):
+            a = 2 * math.pi * i / n
+            f.write("v %.9f %.9f 0\n" % (math.cos(a), math.sin(a)))
+        f.write("f " + " ".join(str(i + 1) for i in range(n)) + "\n")
+EOF
+expect import.obj_face_200000 3 "in/face200k.obj:line 200001: face with 200000 vertices \(at most 65536" -- nytr-mesh in/face200k.obj -o out/o.nyg
+expect import.obj_face_60000 0 "" --keep o.nyg -- nytr-mesh -q in/face60k.obj -o out/o.nyg
+# A GLB whose JSON chunk claims 4 GB in a 40-byte file: refused before anything is allocated.
+python3 - <<'EOF'
+import struct
+body = b'{"asset":{"version":"2.0"}}    '
+data = b"glTF" + struct.pack("<II", 2, 12 + 8 + len(body)) + struct.pack("<I", 0xFFFFFFF0) + b"JSON" + body
+open("in/chunk4g.glb", "wb").write(data)
+EOF
+expect import.glb_chunk_claims_4gb 3 "in/chunk4g.glb:byte 12: chunk 0 claims 4294967280 bytes" -- nytr-mesh in/chunk4g.glb -o out/o.nyg
+# glTF: a NaN position, a byteStride below its element.
+python3 - <<'EOF'
+import json, struct
+open("in/tri.bin", "wb").write(struct.pack("<9f", 0, 0, 0, 1, float("nan"), 0, 0, 1, 0))
+g = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+     "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+     "buffers": [{"uri": "tri.bin", "byteLength": 36}],
+     "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}],
+     "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                    "min": [0, 0, 0], "max": [1, 1, 0]}]}
+json.dump(g, open("in/nan.gltf", "w"))
+g["bufferViews"][0]["byteStride"] = 8
+json.dump(g, open("in/stride.gltf", "w"))
+EOF
+expect import.gltf_nan_position 3 "in/nan.gltf:JSON /meshes/0/primitives/0/attributes/POSITION: NaN position in element 1" -- nytr-mesh in/nan.gltf -o out/o.nyg
+expect import.gltf_byte_stride_small 3 "in/stride.gltf:JSON /bufferViews/0/byteStride: byteStride 8 is smaller than the 12-byte elements" -- nytr-mesh in/stride.gltf -o out/o.nyg
+# OBJ/MTL: a reflectance beyond float, a library outside the model's folder, a control character.
+printf 'newmtl a\nKd 1e39 0 0\n' > in/k39.mtl
+printf 'mtllib k39.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n' > in/k39.obj
+expect import.mtl_kd_1e39 3 "in/k39.mtl:line 2: 'Kd': value '1e39' is out of float range" -- nytr-mesh in/k39.obj -o out/o.nyg
+printf 'mtllib ../../etc/passwd\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' > in/escape.obj
+expect import.obj_mtllib_outside 3 "in/escape.obj:line 1: material library '../../etc/passwd' is outside the model's folder" -- nytr-mesh in/escape.obj -o out/o.nyg
+printf 'o lamp\001\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' > in/ctrl.obj
+expect import.obj_control_character 3 "in/ctrl.obj:line 1: 'o': control character at byte 5" -- nytr-mesh in/ctrl.obj -o out/o.nyg
+
 # ---- 3: JSON nesting -----------------------------------------------------------------------------
 python3 -c "print('{\"camera\": ' + '[' * 100000 + ']' * 100000 + '}')" > in/deep.json
 expect json.deep_scene_100000 3 "in/deep.json:line 1, column 2[0-9]{2}: JSON nested deeper than 256" -- nytr-render in/deep.json -o out/o.exr
@@ -56,6 +132,15 @@ expect json.deep_set 3 "" -- nytr-render $S -o out/o.exr --set "film.width=$(pyt
 scene_variant "s['film']['spp'] = 1" num.json
 sed -i 's/"spp": 1/"spp": 1e400/' in/num.json
 expect json.number_1e400 3 "in/num.json:line [0-9]+, column [0-9]+: number out of range" -- nytr-render in/num.json -o out/o.exr
+# Numbers beyond double: the place is the number's (a name spelled like it earlier does not count).
+for v in 1e77777 -1e400; do
+  scene_variant "s['lights'][0]['name'] = '$v'; s['lights'][0]['intensity'] = 'NUMBER'" "num_$v.json"
+  sed -i "s/\"NUMBER\"/$v/" "in/num_$v.json"
+  col=$(python3 -c "import sys; t = open('in/num_$v.json').read().split('\n'); l = [i for i, x in enumerate(t) if 'intensity' in x][0]; print(l + 1, t[l].index('$v') + 1)")
+  expect "json.number_$v" 3 "in/num_$v.json:line ${col% *}, column ${col#* }: number out of range" -- nytr-render in/num_$v.json -o out/o.exr
+  expect "json.number_$v.effect" 3 "in/num_$v.json:line ${col% *}, column ${col#* }: number out of range" -- nytr-effect in/num_$v.json -o out/o.exr
+done
+expect json.number_set_1e400 3 "in/scene.json:/film/spp: expected an integer" -- nytr-render $S --set film.spp=1e400 -o out/o.exr
 printf '{"camera": {"position": [0, 3, 0]' > in/truncated.json
 expect json.truncated 3 "in/truncated.json:line 1, column [0-9]+: invalid JSON" -- nytr-render in/truncated.json -o out/o.exr
 
@@ -98,6 +183,35 @@ expect input.idiff_fifo 3 "in/fifo.exr: is a FIFO" -- nytr-idiff in/fifo.exr in/
 scene_variant "s['objects'] = [{'geometry': 'fifo.nyg'}]" geo_fifo.json
 expect input.geometry_fifo 3 "in/geo_fifo.json:/objects/0/geometry: .*in/fifo.nyg.*(is a FIFO|not a regular file)" -- nytr-render in/geo_fifo.json -o out/o.exr
 expect input.physical_fifo 3 "in/fifo.exr: is a FIFO" -- nytr-effect $S --physical in/fifo.exr -o out/o.exr
+# Frame headers that claim more than the file holds: bounded before OpenEXR allocates for them (a
+# mutated header made it allocate 1.5 GB and read for minutes). Variants of in/frame.exr.
+python3 - <<'EOF'
+import struct
+data = open("in/frame.exr", "rb").read()
+def attribute(name):  # offset of the size field of the attribute `name`
+    at = data.index(name.encode() + b"\0")
+    return data.index(b"\0", at + len(name) + 1) + 1
+def patched(name, fmt, *values, extra=0):
+    d = bytearray(data)
+    struct.pack_into(fmt, d, attribute(name) + 4 + extra, *values)
+    return d
+open("in/frame_tall.exr", "wb").write(patched("dataWindow", "<4i", 0, 0, 7, (1 << 27) - 1))
+open("in/frame_wide.exr", "wb").write(patched("dataWindow", "<4i", -(1 << 30), 0, (1 << 30), 7))
+d = patched("dataWindow", "<4i", 0, 0, 8191, 8191)
+d[attribute("compression") + 4] = 3  # ZIP
+open("in/frame_zip_8192.exr", "wb").write(d)
+open("in/frame_attribute_size.exr", "wb").write(patched("channels", "<i", 0x7FFFFFF0, extra=-4))
+# A preview attribute of 65535 x 65535 pixels in 8 bytes, before the end of the header.
+first = attribute("channels") - len(b"channels\0chlist\0")
+preview = b"preview\0preview\0" + struct.pack("<iII", 8, 65535, 65535)
+open("in/frame_preview.exr", "wb").write(data[:first] + preview + data[first:])
+EOF
+for f in frame_tall frame_wide frame_zip_8192; do
+  expect "frame.$f.effect" 3 "in/$f.exr: a data window of [0-9]+x[0-9]+ pixels .*needs" -- nytr-effect $S --physical in/$f.exr -o out/o.exr
+  expect "frame.$f.idiff" 3 "in/$f.exr: a data window of [0-9]+x[0-9]+ pixels .*needs" -- nytr-idiff in/$f.exr in/frame.exr
+done
+expect frame.attribute_size 3 "in/frame_attribute_size.exr:byte [0-9]+: attribute 'channels' claims 2147483632 bytes" -- nytr-effect $S --physical in/frame_attribute_size.exr -o out/o.exr
+expect frame.preview_huge 3 "in/frame_preview.exr:byte [0-9]+: attribute 'preview': a preview of 65535x65535 pixels in 8 bytes" -- nytr-idiff in/frame_preview.exr in/frame.exr
 truncate -s 300M in/huge.json
 expect input.scene_over_size_cap 3 "in/huge.json: is 314572800 bytes, more than the limit" -- nytr-render in/huge.json -o out/o.exr
 rm -f in/huge.json
@@ -194,6 +308,46 @@ check light.effect_multiply_negative_finite "the effected image holds nan or inf
 check light.effect_screen_huge_finite "the effected image holds nan or inf" finite_image in/fx_screen_huge.json
 check light.effect_screen_negative_finite "the effected image holds nan or inf" finite_image in/fx_screen_negative.json
 
+# Image textures with negative and non-finite texels (-10, NaN, +Inf, -Inf in a float EXR): set to 0
+# when the texture is read, with one warning that counts them; the images stay finite and >= 0.
+python3 - <<'EOF'
+import struct
+# A 4x4 RGB float EXR, uncompressed, written by hand (the tools write no such texture).
+w = h = 4
+values = [0.5] * (w * h)
+values[0], values[5], values[10], values[15] = -10.0, float("nan"), float("inf"), float("-inf")
+def attr(name, typ, data):
+    return name.encode() + b"\0" + typ.encode() + b"\0" + struct.pack("<i", len(data)) + data
+chl = b"".join(c.encode() + b"\0" + struct.pack("<iB3xii", 2, 0, 1, 1) for c in "BGR") + b"\0"
+header = struct.pack("<ii", 20000630, 2)
+header += attr("channels", "chlist", chl) + attr("compression", "compression", b"\0")
+header += attr("dataWindow", "box2i", struct.pack("<4i", 0, 0, w - 1, h - 1))
+header += attr("displayWindow", "box2i", struct.pack("<4i", 0, 0, w - 1, h - 1))
+header += attr("lineOrder", "lineOrder", b"\0") + attr("pixelAspectRatio", "float", struct.pack("<f", 1))
+header += attr("screenWindowCenter", "v2f", struct.pack("<ff", 0, 0))
+header += attr("screenWindowWidth", "float", struct.pack("<f", 1)) + b"\0"
+rows = [struct.pack("<ii", y, 12 * w) + b"".join(struct.pack("<f", values[y * w + x]) for c in range(3) for x in range(w))
+        for y in range(h)]
+table, at = b"", len(header) + 8 * h
+for r in rows:
+    table += struct.pack("<Q", at)
+    at += len(r)
+open("in/bad_texels.exr", "wb").write(header + table + b"".join(rows))
+EOF
+texture_scene in/bad_texels.exr > in/tex_bad_texels.json
+expect light.texture_bad_texels 0 "tex_bad_texels.json:/materials/m/nodes/t/file: texture '.*bad_texels.exr': 4 of 16 texels are negative or not finite; set to 0" --keep o.exr -- nytr-render in/tex_bad_texels.json -o out/o.exr --no-preview
+check light.texture_bad_texels_one_warning "not exactly one warning" test "$(grep -c "warning" err)" -eq 1
+texture_images_finite() {  # TOOL ARGS...: the tool's image of in/tex_bad_texels.json is finite and >= 0
+  "$bin/$1" -q in/tex_bad_texels.json -o out/f.exr --no-preview "${@:2}" 2> err || return 1
+  python3 "$here/exr_values.py" out/f.exr R G B > stdout 2>> err
+  local r=$?
+  rm -f out/f.exr out/f.exr.nyfx
+  [[ $r == 0 ]] || return 1
+  grep -Eq "^min [0-9][^ ]* max [0-9][^ ]* nonfinite 0$" stdout || { cat stdout >> err; return 1; }
+}
+check light.texture_bad_texels_render_finite "the render holds nan, inf or negative values" texture_images_finite nytr-render --set film.effect_channels=true
+check light.texture_bad_texels_effect_finite "the effected image holds nan, inf or negative values" texture_images_finite nytr-effect
+
 # ---- 12: an unreadable texture is an input error, quietly ----------------------------------------
 texture_scene in/truncated.png > in/tex_truncated.json
 expect texture.truncated_png 3 "in/tex_truncated.json:/materials/m/nodes/t.*truncated.png" -- nytr-render -q in/tex_truncated.json -o out/o.exr
@@ -204,6 +358,19 @@ expect texture.garbage_png 3 "in/tex_garbage.json:/materials/m/nodes/t.*garbage.
 texture_scene in/missing.png > in/tex_missing.json
 expect texture.missing 3 "in/tex_missing.json:/materials/m/nodes/t.*missing.png" -- nytr-render -q in/tex_missing.json -o out/o.exr
 expect texture.truncated_effect 3 "in/tex_truncated.json:/materials/m/nodes/t" -- nytr-effect -q in/tex_truncated.json -o out/o.exr
+# The same as environment maps, through --env and as an environment light's file: refused, on one line.
+head -c 3000 in/frame.exr > in/truncated.exr
+printf 'not an exr at all' > in/garbage.exr
+for f in truncated.png truncated.exr garbage.png garbage.exr; do
+  for t in nytr-render nytr-effect; do
+    [[ $f == *.png ]] && continue  # --env takes .exr and .hdr (a usage error otherwise)
+    expect "texture.env_flag_$f.$t" 3 "in/$f" -- $t -q $S --env in/$f -o out/o.exr
+    check "texture.env_flag_$f.$t.one_line" "stderr under -q has more than the error line" test "$(wc -l < err)" -le 1
+  done
+  scene_variant "s['lights'] = [{'type': 'environment', 'file': '$f'}]" "env_$f.json"
+  expect "texture.env_light_$f" 3 "in/env_$f.json:/lights/0/file.*$f" -- nytr-render -q "in/env_$f.json" -o out/o.exr
+  check "texture.env_light_$f.one_line" "stderr under -q has more than the error line" test "$(wc -l < err)" -le 1
+done
 
 # ---- 13: validation before the first ray ---------------------------------------------------------
 scene_variant "s['materials'] = {'m': {'nodes': {'d': {'type': 'lambert'}, 'p': {'type': 'posterize', 'input': 'd', 'levels': 9999}}, 'output': 'p'}}; s['objects'][0]['material'] = 'm'; s['film']['width'] = 4096; s['film']['height'] = 4096; s['film']['spp'] = 64" bad_effect.json
@@ -278,6 +445,40 @@ signal_case int_twice INT INT
 signal_case term_twice TERM TERM
 signal_case hup HUP
 signal_case term_once TERM
+# SIGTERM and SIGINT while the final EXR is written (sent as soon as the output's temporary holds
+# data, polled every 10 ms): the run fails, its temporary is removed, and the output's previous
+# file under the target name is untouched.
+scene_variant "s['film']['width'] = 2048; s['film']['height'] = 2048; s['film']['spp'] = 1" big.json
+for sig in TERM INT; do
+  name="signal.${sig,,}_while_writing_exr"
+  if [[ -n "$only" ]] && ! [[ "$name" =~ $only ]]; then continue; fi
+  printf 'the previous render\n' > out/w.exr
+  "$bin/nytr-render" -q in/big.json -o out/w.exr --no-preview 2> err &
+  pid=$!
+  seen=0
+  for _ in $(seq 1 $((limit_s * 100))); do
+    if [[ -n "$(find out -name '.nytr-*w.exr' -size +0 2> /dev/null | head -1)" ]]; then
+      seen=1
+      kill -s "$sig" $pid
+      break
+    fi
+    kill -0 $pid 2> /dev/null || break
+    sleep 0.01
+  done
+  timeout "$limit_s" tail --pid=$pid -f /dev/null
+  kill -s KILL $pid 2> /dev/null
+  wait $pid
+  rc=$?
+  if [[ $seen == 0 ]]; then
+    fail_case "the output's temporary was never seen with data (exit $rc)"
+    continue
+  fi
+  left="$(find "$W" -name '.nytr-*' | tr '\n' ' ')"
+  others="$(cd out && find . -mindepth 1 ! -name w.exr | tr '\n' ' ')"
+  check "$name" "exit $rc, temporaries: '$left', out/w.exr: '$(head -c 40 out/w.exr)', also in out/: '$others'" \
+    test "$rc" != 0 -a -z "$left" -a "$(cat out/w.exr)" = "the previous render" -a -z "$others"
+  rm -rf out/* out/.[!.]* 2> /dev/null
+done
 # A crash (SIGKILL: no handler runs) leaves the probe temporaries; the next run in that directory
 # removes them (their process no longer runs).
 if [[ -z "$only" || "signal.kill_leftovers_cleaned" =~ $only ]]; then
