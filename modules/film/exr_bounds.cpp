@@ -23,15 +23,16 @@ namespace {
 // 128 equal bytes in 2; deflate (ZIP, ZIPS, and PXR24's final stage, which also drops a quarter of
 // each float) at most 1032 : 1; PIZ's Huffman codes a run of up to 255 equal values in a few bits;
 // B44A stores a flat 4x4 block of halves in 3 bytes; DWA keeps one DC value per 8x8 block and
-// deflates those. Each is rounded up generously: the bound refuses only files that cannot be.
+// deflates those, and run-length codes then deflates its other channels (64 x 1032). Each is
+// rounded up generously: the bound refuses only files that cannot be.
 struct Codec {
   const char* name;
   int lines;
   double ratio;
 };
 constexpr Codec kCodecs[] = {
-    {"none", 1, 1.0},   {"RLE", 1, 128.0},   {"ZIPS", 1, 1100.0}, {"ZIP", 16, 1100.0},     {"PIZ", 32, 2100.0},
-    {"PXR24", 16, 1500.0}, {"B44", 32, 2.5}, {"B44A", 32, 11.0},   {"DWAA", 32, 80000.0}, {"DWAB", 256, 80000.0},
+    {"none", 1, 1.0},      {"RLE", 1, 128.0}, {"ZIPS", 1, 1100.0}, {"ZIP", 16, 1100.0},    {"PIZ", 32, 2100.0},
+    {"PXR24", 16, 1500.0}, {"B44", 32, 2.5},  {"B44A", 32, 11.0},  {"DWAA", 32, 200000.0}, {"DWAB", 256, 200000.0},
 };
 
 struct Part {
@@ -88,7 +89,7 @@ class HeaderReader {
   int32_t i32(size_t at) const { return int32_t(u32(at)); }
 
   std::vector<Part> read() {
-    if (b_.size() < 8 || u32(0) != 20000630u) fail(0, "not an OpenEXR file (no magic number)");
+    if (b_.size() < 8 || u32(0) != 20000630u) fail(0, "not a readable OpenEXR file: no magic number");
     const uint32_t version = u32(4);
     if ((version & 0xff) != 2) fail(4, "OpenEXR file version " + std::to_string(version & 0xff) + " (2 is read)");
     const bool single_tiled = version & 0x200, long_names = version & 0x400, deep = version & 0x800,
@@ -167,8 +168,8 @@ class HeaderReader {
         if (c.type < 0 || c.type > 2)
           fail(at, where + ": channel '" + c.name + "' has pixel type " + std::to_string(c.type));
         if (c.xs < 1 || c.ys < 1)
-          fail(at, where + ": channel '" + c.name + "' has sampling " + std::to_string(c.xs) + "x" +
-                       std::to_string(c.ys));
+          fail(at,
+               where + ": channel '" + c.name + "' has sampling " + std::to_string(c.xs) + "x" + std::to_string(c.ys));
         part.channels.push_back(std::move(c));
         p = e + 17;
       }
@@ -183,8 +184,8 @@ class HeaderReader {
       if (size < 8) fail(at, where + " of " + std::to_string(size) + " bytes");
       const double need = 8.0 + 4.0 * double(u32(v)) * double(u32(v + 4));
       if (need != double(size))
-        fail(at, where + ": a preview of " + std::to_string(u32(v)) + "x" + std::to_string(u32(v + 4)) +
-                     " pixels in " + std::to_string(size) + " bytes");
+        fail(at, where + ": a preview of " + std::to_string(u32(v)) + "x" + std::to_string(u32(v + 4)) + " pixels in " +
+                     std::to_string(size) + " bytes");
     }
   }
 
@@ -227,9 +228,9 @@ void check_exr_bounds(const std::string& path) {
     if (p.deep) throw InputError(path, part, "deep images are not supported");
     if (!p.has_window) throw InputError(path, part, "the header has no dataWindow");
     if (p.compression < 0 || p.compression >= int(std::size(kCodecs)))
-      throw InputError(path, part,
-                       p.compression < 0 ? "the header has no compression"
-                                         : "unknown compression " + std::to_string(p.compression));
+      throw InputError(
+          path, part,
+          p.compression < 0 ? "the header has no compression" : "unknown compression " + std::to_string(p.compression));
     const int64_t w = p.x1 - p.x0 + 1, h = p.y1 - p.y0 + 1;
     if (w <= 0 || h <= 0)
       throw InputError(path, part,
@@ -267,8 +268,9 @@ void check_exr_bounds(const std::string& path) {
     if (table_bytes + stored_bytes > after_header)
       throw InputError(path, part,
                        "a data window of " + std::to_string(w) + "x" + std::to_string(h) + " pixels of " +
-                           std::to_string(int(pixel_bytes)) + " bytes (" + codec.name + " compression) needs more than the " +
-                           std::to_string(int64_t(after_header)) + " bytes after the header");
+                           std::to_string(int(pixel_bytes)) + " bytes (" + codec.name +
+                           " compression) needs more than the " + std::to_string(int64_t(after_header)) +
+                           " bytes after the header");
   }
 }
 

@@ -649,6 +649,89 @@ TEST(Film, ReadExrNamesTheFile) {
   EXPECT_THROW(read_exr(junk), InputError);
 }
 
+// The bound of the header against the file (exr_bounds.cpp) takes every compression's best case:
+// constant images, which compress the most, of every compression OpenEXR writes, are read.
+TEST(Film, ConstantImagesOfEveryCompressionAreRead) {
+  TempDir dir;
+  const int w = 512, h = 512;
+  std::vector<half> pixels(size_t(w) * h, half(0.25f));
+  for (int c = 0; c < int(Imf::NUM_COMPRESSION_METHODS); ++c) {
+    SCOPED_TRACE(c);
+    const std::string path = dir.file("constant" + std::to_string(c) + ".exr");
+    {
+      Imf::Header header(w, h);
+      header.compression() = Imf::Compression(c);
+      header.setType(Imf::SCANLINEIMAGE);
+      Imf::FrameBuffer fb;
+      for (const char* name : {"B", "G", "R"}) {
+        header.channels().insert(name, Imf::Channel(Imf::HALF));
+        fb.insert(name, Imf::Slice(Imf::HALF, reinterpret_cast<char*>(pixels.data()), sizeof(half), sizeof(half) * w));
+      }
+      Imf::MultiPartOutputFile file(path.c_str(), &header, 1);
+      Imf::OutputPart part(file, 0);
+      part.setFrameBuffer(fb);
+      part.writePixels(h);
+    }
+    ExrImage img = read_exr(path);
+    ASSERT_EQ(img.width, w);
+    EXPECT_NEAR(img.channels.at("G")[size_t(w) * h - 1], 0.25f, 1e-3f);  // DWA is lossy
+  }
+}
+
+// A header that claims more than the file holds is refused before OpenEXR allocates for it.
+TEST(Film, HeadersBeyondTheFileAreRefused) {
+  TempDir dir;
+  const std::string path = dir.file("small.exr");
+  {
+    Imf::Header header(4, 4);
+    header.compression() = Imf::ZIP_COMPRESSION;
+    header.setType(Imf::SCANLINEIMAGE);
+    header.channels().insert("Y", Imf::Channel(Imf::FLOAT));
+    std::vector<float> y(16, 1.f);
+    Imf::FrameBuffer fb;
+    fb.insert("Y", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(y.data()), 4, 16));
+    Imf::MultiPartOutputFile file(path.c_str(), &header, 1);
+    Imf::OutputPart part(file, 0);
+    part.setFrameBuffer(fb);
+    part.writePixels(4);
+  }
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto with = [&](const std::string& name, const std::string& value) {  // the attribute's value replaced
+    std::string b = bytes;
+    const size_t at = b.find(name + '\0') + name.size() + 1;
+    const size_t v = b.find('\0', at) + 1 + 4;
+    b.replace(v, value.size(), value);
+    const std::string out = dir.file("edited.exr");
+    std::ofstream(out, std::ios::binary) << b;
+    return out;
+  };
+  auto box = [](int32_t x1, int32_t y1) {
+    std::string s(16, '\0');
+    std::memcpy(&s[8], &x1, 4);
+    std::memcpy(&s[12], &y1, 4);
+    return s;
+  };
+  auto error = [](const std::string& file) {
+    try {
+      read_exr(file);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("read");
+  };
+  // 4096 x 16 floats (one chunk) cannot come from the few bytes after the header, even deflated at 1032 : 1.
+  std::string e = error(with("dataWindow", box(4095, 15)));
+  EXPECT_NE(e.find("edited.exr: a data window of 4096x16 pixels of 4 bytes (ZIP compression) needs more than"),
+            std::string::npos)
+      << e;
+  e = error(with("dataWindow", box(3, (1 << 30))));
+  EXPECT_NE(e.find("needs 67108865 chunks"), std::string::npos) << e;
+  e = error(with("compression", std::string(1, char(42))));
+  EXPECT_NE(e.find("edited.exr: unknown compression 42"), std::string::npos) << e;
+  EXPECT_EQ(error(path), "read");
+}
+
 TEST(Film, EffectChannelsAccumulateSerializeAndWrite) {
   FilmLayout layout{3, 2, {"key"}, true};
   Film film(layout);
