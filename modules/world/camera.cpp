@@ -1,8 +1,33 @@
-// world/camera.cpp — the camera's importance: the adjoint of generate() (world.h) for light
-// tracing and bidirectional path tracing (Veach 1997 §8.1.1; pbrt-v3 §16.1.1 for the pinhole).
+// world/camera.cpp — camera rays, and the camera's importance: the adjoint of generate() (world.h)
+// for light tracing and bidirectional path tracing (Veach 1997 §8.1.1; pbrt-v3 §16.1.1 for the pinhole).
 #include "world/world.h"
 
 namespace nytr::world {
+
+Camera::Camera(const scene::CameraDesc& d, int w, int h) : position(d.position), width(w), height(h) {
+  forward = glm::normalize(d.look_at - d.position);
+  right = glm::normalize(glm::cross(forward, d.up));
+  up = glm::cross(right, forward);
+  tan_half_fov = std::tan(glm::radians(d.fov) * 0.5f);
+  aspect = float(w) / float(h);
+  orthographic = d.type == "orthographic";
+  half_height = 0.5f * d.ortho_height;
+}
+
+intersect::Ray Camera::generate(Vec2 film) const {
+  float nx = 2.f * film.x / float(width) - 1.f, ny = 1.f - 2.f * film.y / float(height);
+  intersect::Ray r;
+  if (orthographic) {
+    r.o = position + right * (nx * half_height * aspect) + up * (ny * half_height);
+    r.d = forward;
+    return r;
+  }
+  float sx = nx * tan_half_fov * aspect;
+  float sy = ny * tan_half_fov;
+  r.o = position;
+  r.d = glm::normalize(forward + sx * right + sy * up);
+  return r;
+}
 
 float Camera::film_area() const {
   if (orthographic) return 4.f * half_height * half_height * aspect;
