@@ -6,6 +6,7 @@
 #include <exception>
 #include <filesystem>
 #include <memory>
+#include <set>
 #include <thread>
 
 #include "core/error.h"
@@ -20,36 +21,41 @@
 
 namespace nytr::effector {
 
-namespace {
-
-// The physical part of a material tree (JSON): below the chain of effect nodes at the output, the
-// nodes reachable through connections (string values naming nodes). Unconnected nodes drop out.
-nlohmann::json physical_nodes(const nlohmann::json& tree) {
+// Both walks keep a visited set: the tree comes from a frame's header as well as from the scene, so
+// a cycle of effect inputs must end the walk, and a node shared by many paths is expanded once.
+nlohmann::json physical_part(const nlohmann::json& tree) {
   if (!tree.is_object() || !tree.contains("nodes") || !tree["nodes"].is_object() || !tree.contains("output") ||
       !tree["output"].is_string())
     return tree;
   const nlohmann::json& nodes = tree["nodes"];
-  auto kind_of = [&](const std::string& name) {
+  auto is_effect = [&](const std::string& name) {
     const nlohmann::json& n = nodes[name];
     const pbs::NodeSpec* spec = n.contains("type") && n["type"].is_string() ? pbs::find_node_spec(n["type"]) : nullptr;
-    return spec ? spec->kind : pbs::NodeKind::texture;
+    return spec && spec->kind == pbs::NodeKind::effector;
   };
   std::string root = tree["output"];
-  while (nodes.contains(root) && kind_of(root) == pbs::NodeKind::effector && nodes[root].contains("input") &&
-         nodes[root]["input"].is_string())
-    root = nodes[root]["input"];
+  std::set<std::string> chain = {root};
+  while (nodes.contains(root) && is_effect(root) && nodes[root].contains("input") && nodes[root]["input"].is_string()) {
+    std::string next = nodes[root]["input"];
+    if (!chain.insert(next).second) break;  // a cycle of effect nodes: stop where it closes
+    root = next;
+  }
   nlohmann::json out = nlohmann::json::object();
+  std::set<std::string> seen = {root};
   std::vector<std::string> pending = {root};
   while (!pending.empty()) {
     std::string n = pending.back();
     pending.pop_back();
-    if (!nodes.contains(n) || out.contains(n)) continue;
+    if (!nodes.contains(n)) continue;
     out[n] = nodes[n];
     for (const auto& [param, v] : nodes[n].items())
-      if (param != "type" && v.is_string() && nodes.contains(v.get<std::string>())) pending.push_back(v);
+      if (param != "type" && v.is_string() && nodes.contains(v.get<std::string>()) && seen.insert(v).second)
+        pending.push_back(v);
   }
   return nlohmann::json{{"nodes", out}, {"output", root}};
 }
+
+namespace {
 
 // The parts of a scene document that decide the physical image: everything but the effect nodes
 // and the sampling settings.
@@ -62,7 +68,7 @@ nlohmann::json physical_identity(const nlohmann::json& document) {
     id["film"].erase("effect_channels");
   }
   if (id.contains("materials") && id["materials"].is_object())
-    for (auto& [name, tree] : id["materials"].items()) tree = physical_nodes(tree);
+    for (auto& [name, tree] : id["materials"].items()) tree = physical_part(tree);
   return id;
 }
 

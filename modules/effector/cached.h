@@ -2,6 +2,7 @@
 // wrote (`film.effect_channels`), without rendering again (README.md, "Path C").
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "effector/breakdown.h"
@@ -10,6 +11,12 @@
 #include "film/film.h"
 
 namespace nytr::effector {
+
+// The physical part of a material tree (JSON): below the chain of effect nodes at the output, the
+// nodes reachable through connections (string values naming nodes); unconnected nodes drop out.
+// Two frames whose materials differ only in their effect nodes have equal physical parts. Any JSON
+// is accepted (a tree that is not one is returned as it is): a cycle ends the walk.
+nlohmann::json physical_part(const nlohmann::json& tree);
 
 // The breakdown of pixel `pixel` (row-major index) from the frame (README.md table): fx.*, emission,
 // and light.<group> for the frame's groups `group_of[k]` (k = the scene's light-group index).

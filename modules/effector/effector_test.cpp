@@ -478,5 +478,46 @@ TEST(EffectNodes, EveryEffectorEntryHasItsCompileStep) {
   EXPECT_EQ(effect_compile_fn("no_such_node"), nullptr);
 }
 
+// The physical part of a tree (what a cached frame must share with the scene) is everything below
+// the effect chain; a sub-DAG shared by many paths is expanded once, and a cycle of effect inputs
+// (a hand-edited frame header) ends the walk instead of looping.
+TEST(PhysicalPart, EffectChainDropsAndSharedSubDagIsWalkedOnce) {
+  // 48 layers, each node naming the next twice: 2^48 paths from the root, 49 nodes.
+  auto layer = [](int i) {
+    std::string name = "t";
+    name += std::to_string(i);
+    return name;
+  };
+  json nodes = json::object();
+  const int layers = 48;
+  for (int i = 0; i < layers; ++i)
+    nodes[layer(i)] = {{"type", "mix"}, {"a", layer(i + 1)}, {"b", layer(i + 1)}, {"factor", 0.5}};
+  nodes[layer(layers)] = {{"type", "constant"}, {"value", 0.5}};
+  nodes["paint"] = {{"type", "lambert"}, {"color", "t0"}};
+  nodes["unused"] = {{"type", "lambert"}, {"color", 0.1}};
+  json toon = {{"nodes", nodes}, {"output", "boost"}};
+  toon["nodes"]["toon"] = {{"type", "toon_ramp"}, {"input", "paint"}, {"bands", 2}};
+  toon["nodes"]["boost"] = {{"type", "indirect_boost"}, {"input", "toon"}, {"factor", 3}};
+  json poster = {{"nodes", nodes}, {"output", "p"}};
+  poster["nodes"]["p"] = {{"type", "posterize"}, {"input", "paint"}, {"levels", 4}};
+  json a = physical_part(toon), b = physical_part(poster);
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a["output"], "paint");
+  EXPECT_EQ(a["nodes"].size(), size_t(layers + 2));  // paint, t0 .. t48
+  EXPECT_FALSE(a["nodes"].contains("unused"));
+  EXPECT_FALSE(a["nodes"].contains("toon"));
+}
+
+TEST(PhysicalPart, ACycleOfEffectInputsEnds) {
+  json tree = json::parse(R"({"nodes": {"p": {"type": "posterize", "input": "q"},
+                                        "q": {"type": "posterize", "input": "p"}}, "output": "p"})");
+  json part = physical_part(tree);
+  EXPECT_EQ(part["output"], "q");  // the chain stops where it closes
+  EXPECT_EQ(part["nodes"].size(), 2u);
+  json self = json::parse(R"({"nodes": {"p": {"type": "posterize", "input": "p"}}, "output": "p"})");
+  EXPECT_EQ(physical_part(self)["nodes"].size(), 1u);
+  EXPECT_EQ(physical_part(json::parse("[1, 2]")), json::parse("[1, 2]"));
+}
+
 }  // namespace
 }  // namespace nytr::effector
