@@ -44,6 +44,9 @@ int run_tool(const std::string& name, CLI::App& app, int argc, char** argv, cons
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     log::error(std::string(e.what()) + " (see " + name + " --help)");
     return int(ExitCode::usage);
+  } catch (const Error& e) {  // an option's own parser (add_option_function) refused its value: as in body()
+    log::error(e.what());
+    return int(e.code());
   }
   apply_common_options(options);
   try {

@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "integrators/bdpt/bdpt.h"
+#include "integrators/catalogue.h"
 #include "integrators/integrator.h"
 #include "integrators/irrcache/irradiance_cache.h"
 #include "integrators/lt/light_tracer.h"
@@ -136,6 +137,15 @@ std::string describe_integrator_text(const std::string& name) {
   for (const SettingDoc& d : common_settings()) add(d);
   for (const SettingDoc& d : i.settings) add(d);
   return s;
+}
+
+Catalogue integrator_catalogue() {
+  auto has = [](const std::string& name) {
+    for (const IntegratorInfo& i : integrator_registry())
+      if (i.name == name) return true;
+    return false;
+  };
+  return {"integrators", "an integrator", list_integrators_text, has, describe_integrator_text};
 }
 
 // ---- TileStats ----

@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "pbs/node.h"
+#include "pbs/node_catalogue.h"
 #include "pbs/nodes/nodes.h"
 
 namespace nytr::pbs {
@@ -123,6 +124,11 @@ std::string describe_node_text(const std::string& type) {
         << (p.default_json.empty() ? std::string("required") : "default " + p.default_json) << "): " << p.doc << "\n";
   }
   return out.str();
+}
+
+Catalogue node_catalogue() {
+  return {"nodes", "a shade-tree node", list_nodes_text,
+          [](const std::string& name) { return find_node_spec(name) != nullptr; }, describe_node_text};
 }
 
 }  // namespace nytr::pbs

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -17,6 +16,7 @@
 
 #include "film/film.h"
 #include "geometry/nyg.h"
+#include "tool_run.h"
 
 namespace nytr::test {
 
@@ -63,31 +63,6 @@ class ScratchDir {
  private:
   std::string path_;
 };
-
-inline std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-struct ToolRun {
-  int code = -1;
-  std::string out, err;
-};
-
-// Runs `exe args...` (each argument quoted) with a 120 s guard against hangs; captures both streams.
-inline ToolRun run_tool(const std::string& exe, const std::vector<std::string>& args) {
-  ScratchDir io;
-  std::string cmd = "timeout 120 " + shell_quote(exe);
-  for (const auto& a : args) cmd += " " + shell_quote(a);
-  cmd += " >" + shell_quote(io / "stdout") + " 2>" + shell_quote(io / "stderr") + " </dev/null";
-  int status = std::system(cmd.c_str());
-  ToolRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(io / "stdout");
-  r.err = slurp(io / "stderr");
-  return r;
-}
 
 #ifdef NYTR_RENDER_BIN
 inline ToolRun render(const std::vector<std::string>& args) { return run_tool(NYTR_RENDER_BIN, args); }

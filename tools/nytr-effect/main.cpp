@@ -7,18 +7,18 @@
 #include "core/tool.h"
 #include "effect_tool.h"
 #include "pbs/node.h"
+#include "pbs/node_catalogue.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"nytr-effect: effector rendering (path A: Whitted ray tracing + effect nodes) of a scene (.json)"};
   nytr::CommonOptions common;
   nytr::add_common_options(app, common);
   nytr::tools::EffectCommand cmd;
-  std::string size, list, describe;
   app.add_option("input", cmd.input, "Scene file (.json), or a geometry file (.nyg) with its own materials");
   app.add_option("-o,--output", cmd.output,
                  "Output EXR (path A: every channel; path C: the effected R G B A, the frame keeps the rest); a PNG "
                  "preview is written beside it");
-  app.add_option("--size", size, "Image size WxH (overrides film.width/height)");
+  app.add_option("--size", cmd.size, "Image size WxH (overrides film.width/height)");
   app.add_option("--spp", cmd.spp, "Camera samples per pixel (antialiasing; film.spp is the physical renderer's)")
       ->check(CLI::Range(1, 4096));
   app.add_option("--max-depth", cmd.max_depth,
@@ -46,21 +46,11 @@ int main(int argc, char** argv) {
                  "PNG preview: view transform, standard (sRGB, clipped at 1) or filmic (AgX-like, highlights roll "
                  "off); recorded in the EXR's nytr/preview")
       ->check(CLI::IsMember({"standard", "filmic"}));
-  app.add_option("--list", list, "List things and exit: nodes");
-  app.add_option("--describe", describe, "Print the manual of a shade-tree node and exit");
+  nytr::CatalogueOptions catalogues(app, {nytr::pbs::node_catalogue()});
   return nytr::run_tool("nytr-effect", app, argc, argv, common, [&]() -> int {
-    if (!list.empty()) {
-      if (list != "nodes") throw nytr::UsageError("--list takes nodes");
-      std::fputs(nytr::pbs::list_nodes_text().c_str(), stdout);
-      return 0;
-    }
-    if (!describe.empty()) {
-      std::fputs(nytr::pbs::describe_node_text(describe).c_str(), stdout);
-      return 0;
-    }
+    if (catalogues.print()) return 0;
     if (cmd.input.empty()) throw nytr::UsageError("no input given (a scene .json or a .nyg); see --help");
     if (cmd.output.empty()) throw nytr::UsageError("no output given (-o OUT.exr)");
-    if (!size.empty()) cmd.size = size;
     cmd.sets = common.sets;
     cmd.threads = common.threads;
     return nytr::tools::run_effect(cmd);

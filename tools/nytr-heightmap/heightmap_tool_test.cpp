@@ -1,11 +1,12 @@
 // Runs the real nytr-heightmap binary on small rasters made here with GDAL (no network): a
 // geographic GeoTIFF with a known georeference and no-data, a projected pixel-is-point one, an image,
 // an EXR with NaN, scattered points; and bad inputs, each refused with exit 3 and no output left.
+#include "heightmap_tool.h"
+
 #include <OpenImageIO/imageio.h>
 #include <gdal_priv.h>
 #include <gtest/gtest.h>
 #include <ogr_spatialref.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -16,17 +17,14 @@
 #include <sstream>
 
 #include "heightmap/nyh.h"
-#include "heightmap_lib.h"
+#include "tool_run.h"
 
 namespace fs = std::filesystem;
 using nytr::heightmap::HeightmapFile;
 
 namespace {
 
-struct ToolRun {
-  int code;
-  std::string out, err;
-};
+using nytr::test::ToolRun;
 
 std::string slurp(const std::string& p) {
   std::ifstream f(p, std::ios::binary);
@@ -42,14 +40,9 @@ std::string fresh_dir(const std::string& name) {
   return d.string();
 }
 
-ToolRun run(const std::string& dir, const std::string& args) {
-  std::string cmd = "timeout 60 " + std::string(NYTR_HEIGHTMAP_EXE) + " " + args + " >" + dir + "/stdout.txt 2>" + dir +
-                    "/stderr.txt";
-  int status = std::system(cmd.c_str());
-  ToolRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir + "/stdout.txt"), slurp(dir + "/stderr.txt")};
-  fs::remove(dir + "/stdout.txt");
-  fs::remove(dir + "/stderr.txt");
-  return r;
+// `args` are shell words; the streams are captured outside `dir`, so only the tool writes there.
+ToolRun run(const std::string&, const std::string& args) {
+  return nytr::test::run_command(std::string(NYTR_HEIGHTMAP_EXE) + " " + args, "", 60);
 }
 
 void expect_only(const std::string& dir, std::set<std::string> names) {
@@ -121,9 +114,9 @@ TEST(HeightmapTool, GeographicGeoTiffSpacingAndNodata) {
   EXPECT_EQ(f.source_hash().size(), 16u);
   EXPECT_NE(f.settings_json().find("gdal:GTiff"), std::string::npos);
   // The library's own ellipsoid formula at the equator and the pole.
-  auto eq = nytr::heightmap_tool::metres_per_radian(0, 6378137, 298.257223563);
+  auto eq = nytr::tools::metres_per_radian(0, 6378137, 298.257223563);
   EXPECT_NEAR(eq.east, 6378137, 1e-6);
-  EXPECT_NEAR(nytr::heightmap_tool::metres_per_radian(M_PI / 2, 6378137, 298.257223563).east, 0, 1e-6);
+  EXPECT_NEAR(nytr::tools::metres_per_radian(M_PI / 2, 6378137, 298.257223563).east, 0, 1e-6);
 
   // --nodata overrides the file's value; the old no-data value becomes a (very low) height.
   r = run(dir, dir + "/dem.tif -o " + dir + "/dem2.nyh --nodata 110 -q");

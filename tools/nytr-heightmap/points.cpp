@@ -12,9 +12,9 @@
 
 #include "core/error.h"
 #include "core/file.h"
-#include "heightmap_lib.h"
+#include "heightmap_tool.h"
 
-namespace nytr::heightmap_tool {
+namespace nytr::tools {
 namespace {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Traits = CGAL::Projection_traits_xy_3<Kernel>;
@@ -107,4 +107,4 @@ heightmap::HeightmapData rasterise_points(const std::string& path, double spacin
   return d;
 }
 
-}  // namespace nytr::heightmap_tool
+}  // namespace nytr::tools

@@ -11,6 +11,7 @@ target_link_options(nytr-idiff PRIVATE -Wl,--as-needed)
 
 nytr_add_test(nytr_idiff_test SOURCES idiff_test.cpp LIBS nytr_idiff_tool)
 if(TARGET nytr_idiff_test)
+  target_include_directories(nytr_idiff_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)  # tool_run.h
   # The test runs the binary and reads the stored reference output.
   add_dependencies(nytr_idiff_test nytr-idiff)
   target_compile_definitions(nytr_idiff_test PRIVATE

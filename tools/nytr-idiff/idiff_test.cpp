@@ -2,7 +2,6 @@
 // its stdout with the stored reference (ref/) and checks the exit status of each verdict; plus
 // the library function in-process.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -14,6 +13,7 @@
 #include "core/file.h"
 #include "film/film.h"
 #include "idiff_tool.h"
+#include "tool_run.h"
 
 namespace fs = std::filesystem;
 using namespace nytr;
@@ -53,19 +53,9 @@ class IdiffTest : public ::testing::Test {
     f.write_exr(path(name), {"o0", "o1", "o2"}, {"m"}, {});
   }
 
-  struct Result {
-    int status;
-    std::string out, err;
-  };
   // Runs the binary with `args` (already quoted where needed) in the test directory.
-  Result run(const std::string& args) const {
-    std::string cmd = "cd '" + dir_.string() + "' && '" NYTR_IDIFF_BINARY "' " + args + " >out.txt 2>err.txt";
-    int rc = std::system(cmd.c_str());
-    Result r;
-    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    r.out = read_file_text(path("out.txt"));
-    r.err = read_file_text(path("err.txt"));
-    return r;
+  test::ToolRun run(const std::string& args) const {
+    return test::run_command(test::shell_quote(NYTR_IDIFF_BINARY) + " " + args, dir_.string());
   }
 
   fs::path dir_;
@@ -74,48 +64,48 @@ class IdiffTest : public ::testing::Test {
 }  // namespace
 
 TEST_F(IdiffTest, MatchesStoredReference) {
-  Result r = run("a.exr b.exr --channels R,G,B,A,depth.Z,IndexOB.X --fail 0.01");
-  EXPECT_EQ(r.status, 1) << r.err;
+  test::ToolRun r = run("a.exr b.exr --channels R,G,B,A,depth.Z,IndexOB.X --fail 0.01");
+  EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_EQ(r.err, "");
   std::string ref = read_file_text(NYTR_IDIFF_REF_DIR "/basic.txt");
   EXPECT_EQ(r.out, ref);
 }
 
 TEST_F(IdiffTest, Verdicts) {
-  Result same = run("a.exr a.exr --fail 0");
-  EXPECT_EQ(same.status, 0) << same.err;
+  test::ToolRun same = run("a.exr a.exr --fail 0");
+  EXPECT_EQ(same.code, 0) << same.err;
   EXPECT_EQ(same.err, "");
   EXPECT_NE(same.out.find("PASS"), std::string::npos);
   // Every channel of the film's layout is listed, once.
   EXPECT_NE(same.out.find("\nCryptoObject00.R "), std::string::npos);
   EXPECT_NE(same.out.find("\nIndexMA.X "), std::string::npos);
 
-  Result within = run("a.exr b.exr --fail 0.1");  // red RMSE is 0.0625
-  EXPECT_EQ(within.status, 0) << within.err;
-  Result without = run("a.exr b.exr");  // no threshold: a report, exit 0
-  EXPECT_EQ(without.status, 0);
+  test::ToolRun within = run("a.exr b.exr --fail 0.1");  // red RMSE is 0.0625
+  EXPECT_EQ(within.code, 0) << within.err;
+  test::ToolRun without = run("a.exr b.exr");  // no threshold: a report, exit 0
+  EXPECT_EQ(without.code, 0);
   EXPECT_EQ(without.out.find("PASS"), std::string::npos);
   EXPECT_EQ(without.err, "");
 }
 
 TEST_F(IdiffTest, BadInputAndUsage) {
-  Result size = run("a.exr c.exr");
-  EXPECT_EQ(size.status, 3);
+  test::ToolRun size = run("a.exr c.exr");
+  EXPECT_EQ(size.code, 3);
   EXPECT_NE(size.err.find("c.exr: image size 4x3 differs from a.exr's 4x4"), std::string::npos) << size.err;
   EXPECT_EQ(size.out, "");
-  EXPECT_EQ(run("a.exr missing.exr").status, 3);
-  Result channel = run("a.exr b.exr --channels R,Q");
-  EXPECT_EQ(channel.status, 3);
+  EXPECT_EQ(run("a.exr missing.exr").code, 3);
+  test::ToolRun channel = run("a.exr b.exr --channels R,Q");
+  EXPECT_EQ(channel.code, 3);
   EXPECT_NE(channel.err.find("no channel 'Q'"), std::string::npos) << channel.err;
-  EXPECT_EQ(run("a.exr").status, 2);
-  EXPECT_EQ(run("a.exr b.exr --fail -1").status, 2);
-  EXPECT_EQ(run("a.exr b.exr --bogus").status, 2);
-  EXPECT_EQ(run("--help").status, 0);
+  EXPECT_EQ(run("a.exr").code, 2);
+  EXPECT_EQ(run("a.exr b.exr --fail -1").code, 2);
+  EXPECT_EQ(run("a.exr b.exr --bogus").code, 2);
+  EXPECT_EQ(run("--help").code, 0);
 }
 
 TEST_F(IdiffTest, StatisticsInProcess) {
   film::ExrImage a = film::read_exr(path("a.exr")), b = film::read_exr(path("b.exr"));
-  auto stats = idiff::compare(a, "a.exr", b, "b.exr", {"R", "G", "depth.Z"});
+  auto stats = tools::compare(a, "a.exr", b, "b.exr", {"R", "G", "depth.Z"});
   ASSERT_EQ(stats.size(), 3u);
   // One pixel of 16 differs by 0.25 (exact in float); the reference value there is 0.75.
   EXPECT_DOUBLE_EQ(stats[0].rmse, std::sqrt(0.0625 / 16));
@@ -129,16 +119,15 @@ TEST_F(IdiffTest, StatisticsInProcess) {
 
   // A value that is infinite in only one image makes the channel's error infinite.
   b.channels["depth.Z"][0] = std::numeric_limits<float>::infinity();
-  auto inf = idiff::compare(a, "a.exr", b, "b.exr", {"depth.Z"});
+  auto inf = tools::compare(a, "a.exr", b, "b.exr", {"depth.Z"});
   EXPECT_EQ(inf[0].nonfinite, 1u);
   EXPECT_TRUE(std::isinf(inf[0].rmse));
 
   std::ostringstream out;
-  idiff::Options o;
+  tools::IdiffCommand o;
   o.a = path("a.exr");
   o.b = path("b.exr");
-  o.fail_given = true;
   o.fail_rmse = 0.01;
-  EXPECT_EQ(idiff::run(o, out), 1);
+  EXPECT_EQ(tools::run_idiff(o, out), 1);
   EXPECT_NE(out.str().find("FAIL"), std::string::npos);
 }

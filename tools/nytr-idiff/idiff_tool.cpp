@@ -9,7 +9,7 @@
 #include "core/error.h"
 #include "core/log.h"
 
-namespace nytr::idiff {
+namespace nytr::tools {
 
 namespace {
 
@@ -105,7 +105,7 @@ std::vector<ChannelStats> compare(const film::ExrImage& a, const std::string& a_
   return out;
 }
 
-int run(const Options& o, std::ostream& out) {
+int run_idiff(const IdiffCommand& o, std::ostream& out) {
   film::ExrImage a = film::read_exr(o.a);
   film::ExrImage b = film::read_exr(o.b);
   std::vector<ChannelStats> stats = compare(a, o.a, b, o.b, o.channels);
@@ -121,16 +121,16 @@ int run(const Options& o, std::ostream& out) {
         << pad(number(s.max_error), 12) << "  " << number(s.rel_mse);
     if (s.nonfinite) out << "  (" << s.nonfinite << " non-finite)";
     out << "\n";
-    if (o.fail_given && !(s.rmse <= o.fail_rmse)) failed.push_back(s.name);
+    if (o.fail_rmse && !(s.rmse <= *o.fail_rmse)) failed.push_back(s.name);
   }
-  if (!o.fail_given) return 0;
+  if (!o.fail_rmse) return 0;
   if (failed.empty()) {
-    out << "PASS: RMSE <= " << number(o.fail_rmse) << " in all " << stats.size() << " channels\n";
+    out << "PASS: RMSE <= " << number(*o.fail_rmse) << " in all " << stats.size() << " channels\n";
     return 0;
   }
-  out << "FAIL: RMSE > " << number(o.fail_rmse) << " in " << failed.size() << " of " << stats.size()
+  out << "FAIL: RMSE > " << number(*o.fail_rmse) << " in " << failed.size() << " of " << stats.size()
       << " channels: " << join(failed) << "\n";
   return 1;
 }
 
-}  // namespace nytr::idiff
+}  // namespace nytr::tools

@@ -17,12 +17,13 @@
 
 #include <cstddef>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "film/film.h"
 
-namespace nytr::idiff {
+namespace nytr::tools {
 
 struct ChannelStats {
   std::string name;
@@ -35,15 +36,14 @@ struct ChannelStats {
 std::vector<ChannelStats> compare(const film::ExrImage& a, const std::string& a_name, const film::ExrImage& b,
                                   const std::string& b_name, const std::vector<std::string>& channels);
 
-struct Options {
+struct IdiffCommand {
   std::string a, b;                   // the image and the reference
   std::vector<std::string> channels;  // empty: every channel both have
-  bool fail_given = false;
-  double fail_rmse = 0;  // with fail_given: verdict threshold on each channel's RMSE
+  std::optional<double> fail_rmse;    // verdict threshold on each channel's RMSE (none: a report only)
 };
 
 // Reads both files, prints the table (and, with a threshold, a PASS/FAIL line) to `out` and returns
 // the exit status (0 or 1). Throws nytr::InputError for bad input (exit 3).
-int run(const Options& options, std::ostream& out);
+int run_idiff(const IdiffCommand& cmd, std::ostream& out);
 
-}  // namespace nytr::idiff
+}  // namespace nytr::tools

@@ -2,11 +2,11 @@
 #include <cstdio>
 
 #include "core/math.h"
-#include "info_lib.h"
+#include "info_tool.h"
 #include "irradiance/nyi.h"
 #include "photons/nyp.h"
 
-namespace nytr::info {
+namespace nytr::tools {
 namespace {
 
 std::string vec3(const Vec3& v) {
@@ -69,4 +69,4 @@ void print_irradiance_info(const std::string& path, std::ostream& out, const Inf
   if (options.sections) out << "  layout:    112-byte records (position, normal, E, radius, gradients)\n";
 }
 
-}  // namespace nytr::info
+}  // namespace nytr::tools

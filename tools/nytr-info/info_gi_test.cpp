@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "info_lib.h"
+#include "info_tool.h"
 #include "irradiance/nyi.h"
 #include "photons/nyp.h"
 
@@ -21,7 +21,7 @@ TEST(InfoGi, PrintsAPhotonMap) {
   const fs::path p = fs::temp_directory_path() / ("info_gi_" + std::to_string(::getpid()) + ".nyp");
   photons::write_photon_map(p.string(), g, {}, {"box.json", "0123456789abcdef", {{"global_photons", 5}}, 40, 80, ""});
   std::ostringstream out;
-  info::print_info(p.string(), out);
+  tools::print_info(p.string(), out);
   const std::string s = out.str();
   EXPECT_NE(s.find("photon map (.nyp) version 1"), std::string::npos) << s;
   EXPECT_NE(s.find("5 photons from 40 emitted paths"), std::string::npos) << s;
@@ -31,7 +31,7 @@ TEST(InfoGi, PrintsAPhotonMap) {
   // A truncated copy is refused.
   fs::resize_file(p, fs::file_size(p) - 1);
   std::ostringstream bad;
-  EXPECT_THROW(info::print_info(p.string(), bad), InputError);
+  EXPECT_THROW(tools::print_info(p.string(), bad), InputError);
   fs::remove(p);
 }
 
@@ -46,7 +46,7 @@ TEST(InfoGi, PrintsAnIrradianceCache) {
   const fs::path p = fs::temp_directory_path() / ("info_gi_" + std::to_string(::getpid()) + ".nyi");
   irradiance::write_cache(p.string(), {r, r2}, {"box.json", "0123456789abcdef", {{"accuracy", 0.25}}, ""});
   std::ostringstream out;
-  info::print_info(p.string(), out);
+  tools::print_info(p.string(), out);
   const std::string s = out.str();
   EXPECT_NE(s.find("irradiance cache (.nyi) version 1"), std::string::npos) << s;
   EXPECT_NE(s.find("records:   2"), std::string::npos) << s;

@@ -1,6 +1,5 @@
 // Runs the real nytr-info binary on a file written by write_geometry.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -9,28 +8,16 @@
 #include <sstream>
 
 #include "geometry/nyg.h"
+#include "tool_run.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct ToolRun {
-  int code;
-  std::string out, err;
-};
+using nytr::test::ToolRun;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-ToolRun run(const fs::path& dir, const std::string& args) {
-  std::string cmd = "timeout 60 " + std::string(NYTR_INFO_EXE) + " " + args + " >" + (dir / "o.txt").string() + " 2>" +
-                    (dir / "e.txt").string();
-  int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "o.txt"), slurp(dir / "e.txt")};
+ToolRun run(const fs::path&, const std::string& args) {
+  return nytr::test::run_command(std::string(NYTR_INFO_EXE) + " " + args, "", 60);
 }
 
 fs::path fresh_dir() {
@@ -111,7 +98,7 @@ TEST(InfoTool, ReadsOnlyTheHeadersOfAnImage) {
 }
 
 #include "heightmap/nyh.h"
-#include "info_lib.h"
+#include "info_tool.h"
 
 TEST(InfoTool, DescribesAHeightmap) {
   fs::path dir = fresh_dir();
@@ -158,8 +145,8 @@ TEST(InfoTool, DescribesAHeightmap) {
 }
 
 TEST(InfoTool, CrsSummary) {
-  EXPECT_EQ(nytr::info::crs_summary(""), "none");
-  EXPECT_EQ(nytr::info::crs_summary(R"(PROJCRS["WGS 84 / UTM zone 32N",BASEGEOGCRS["WGS 84"]])"),
+  EXPECT_EQ(nytr::tools::crs_summary(""), "none");
+  EXPECT_EQ(nytr::tools::crs_summary(R"(PROJCRS["WGS 84 / UTM zone 32N",BASEGEOGCRS["WGS 84"]])"),
             "WGS 84 / UTM zone 32N (PROJCRS)");
-  EXPECT_EQ(nytr::info::crs_summary("garbage"), "(unparsed WKT, 7 characters)");
+  EXPECT_EQ(nytr::tools::crs_summary("garbage"), "(unparsed WKT, 7 characters)");
 }

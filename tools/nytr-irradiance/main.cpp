@@ -11,24 +11,17 @@ int main(int argc, char** argv) {
   nytr::CommonOptions common;
   nytr::add_common_options(app, common);
   nytr::tools::IrradianceCommand cmd;
-  std::string size;
-  float accuracy = -1;
-  int theta = 0, paths = 0;
   app.add_option("input", cmd.input, "Scene file (.json)");
   app.add_option("-o,--output", cmd.output, "Output irradiance cache (.nyi)");
-  app.add_option("--size", size, "Image size WxH the records are placed over (default: the scene's film)");
-  app.add_option("--accuracy", accuracy, "Ward's a (integrator.indirect.accuracy, 0.25): smaller, more records")
+  app.add_option("--size", cmd.size, "Image size WxH the records are placed over (default: the scene's film)");
+  app.add_option("--accuracy", cmd.accuracy, "Ward's a (integrator.indirect.accuracy, 0.25): smaller, more records")
       ->check(CLI::Range(0.01, 4.0));
-  app.add_option("--theta-samples", theta, "Hemisphere strata in theta (M; pi M in phi), 16")
+  app.add_option("--theta-samples", cmd.theta_samples, "Hemisphere strata in theta (M; pi M in phi), 16")
       ->check(CLI::Range(2, 256));
-  app.add_option("--estimator-samples", paths, "Paths per gather ray, 1")->check(CLI::Range(1, 4096));
+  app.add_option("--estimator-samples", cmd.estimator_samples, "Paths per gather ray, 1")->check(CLI::Range(1, 4096));
   return nytr::run_tool("nytr-irradiance", app, argc, argv, common, [&]() -> int {
     if (cmd.input.empty()) throw nytr::UsageError("no input given (a scene .json); see --help");
     if (cmd.output.empty()) throw nytr::UsageError("no output given (-o CACHE.nyi)");
-    if (!size.empty()) cmd.size = size;
-    if (accuracy > 0) cmd.accuracy = accuracy;
-    if (theta > 0) cmd.theta_samples = theta;
-    if (paths > 0) cmd.estimator_samples = paths;
     cmd.sets = common.sets;
     cmd.threads = common.threads;
     return nytr::tools::run_irradiance(cmd);

@@ -1,5 +1,5 @@
 // nytr-mesh as a library: OBJ+MTL, PLY and glTF 2.0 in, a .nyg geometry file out
-// (DESIGN.md §3). The tool's main() only parses the command line and calls build_geometry();
+// (DESIGN.md §3). The tool's main() only parses the command line and calls run_mesh() (mesh_tool.h);
 // tests and polatsk tasks call these functions in-process.
 //
 // Import: triangulates; keeps object names (OBJ `o`/`g`, glTF node or mesh names, the PLY file's

@@ -1,7 +1,6 @@
 // Runs the real nytr-mesh binary: good input gives a clean stderr; each kind of bad input gives
 // exit code 3, one error naming the file and place, and no output file.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cmath>
 #include <cstring>
@@ -14,16 +13,14 @@
 
 #include "geometry/nyg.h"
 #include "mesh_test_files.h"
+#include "tool_run.h"
 
 namespace fs = std::filesystem;
 using namespace nytr::mesh::testfiles;
 
 namespace {
 
-struct ToolRun {
-  int code;
-  std::string out, err;
-};
+using nytr::test::ToolRun;
 
 std::string slurp(const std::string& p) {
   std::ifstream f(p, std::ios::binary);
@@ -32,15 +29,9 @@ std::string slurp(const std::string& p) {
   return s.str();
 }
 
-ToolRun run(const std::string& dir, const std::string& args) {
-  // timeout: a hang in an importer fails the test instead of blocking the suite.
-  std::string cmd =
-      "timeout 60 " + std::string(NYTR_MESH_EXE) + " " + args + " >" + dir + "/stdout.txt 2>" + dir + "/stderr.txt";
-  int status = std::system(cmd.c_str());
-  ToolRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir + "/stdout.txt"), slurp(dir + "/stderr.txt")};
-  fs::remove(dir + "/stdout.txt");
-  fs::remove(dir + "/stderr.txt");
-  return r;
+// `args` are shell words; the streams are captured outside `dir`, so only the tool writes there.
+ToolRun run(const std::string&, const std::string& args) {
+  return nytr::test::run_command(std::string(NYTR_MESH_EXE) + " " + args, "", 60);
 }
 
 // Only the input files are left in `dir`: no output, no temporary.

@@ -5,16 +5,26 @@
 
 #include "core/error.h"
 #include "core/tool.h"
+#include "integrators/catalogue.h"
 #include "integrators/integrator.h"
 #include "pbs/node.h"
+#include "pbs/node_catalogue.h"
 #include "polatsk/cli.h"
 #include "render_tool.h"
 
 namespace {
 
-nytr::Vec3 parse_vec3(const std::string& s, const std::string& flag) {
-  std::vector<float> v = nytr::parse_float_list(s, flag, 3);  // finite, no overflow
-  return {v[0], v[1], v[2]};
+// An X,Y,Z option read straight into `field` (finite, no overflow: parse_float_list's UsageError).
+void add_vec3_option(CLI::App& app, const std::string& flag, std::optional<nytr::Vec3>& field,
+                     const std::string& help) {
+  app.add_option_function<std::string>(
+         flag,
+         [&field, flag](const std::string& s) {
+           std::vector<float> v = nytr::parse_float_list(s, flag, 3);
+           field = nytr::Vec3(v[0], v[1], v[2]);
+         },
+         help)
+      ->type_name("X,Y,Z");
 }
 
 }  // namespace
@@ -24,21 +34,17 @@ int main(int argc, char** argv) {
   nytr::CommonOptions common;
   nytr::add_common_options(app, common);
   nytr::tools::RenderCommand cmd;
-  std::string pos, look, up, list, describe;
-  float fov = -1;
-  int spp = 0;
-  int64_t seed = -1;
-  std::string size, integrator;
   app.add_option("input", cmd.input, "Scene file (.json) or geometry file (.nyg, quick form)");
   app.add_option("-o,--output", cmd.output, "Output multi-channel EXR; a PNG preview is written beside it");
-  app.add_option("--camera-pos", pos, "Camera position X,Y,Z");
-  app.add_option("--camera-look", look, "Point the camera looks at X,Y,Z");
-  app.add_option("--camera-up", up, "Camera up vector X,Y,Z");
-  app.add_option("--fov", fov, "Vertical field of view in degrees");
-  app.add_option("--size", size, "Image size WxH");
-  app.add_option("--spp", spp, "Samples per pixel")->check(CLI::Range(1, 1 << 24));
-  app.add_option("--seed", seed, "Sampler seed (0 to 2147483647)")->check(CLI::Range(int64_t(0), int64_t(INT32_MAX)));
-  app.add_option("--integrator", integrator, "Light-transport algorithm: " + nytr::integrators::integrator_names());
+  add_vec3_option(app, "--camera-pos", cmd.camera_pos, "Camera position X,Y,Z");
+  add_vec3_option(app, "--camera-look", cmd.camera_look, "Point the camera looks at X,Y,Z");
+  add_vec3_option(app, "--camera-up", cmd.camera_up, "Camera up vector X,Y,Z");
+  app.add_option("--fov", cmd.fov, "Vertical field of view in degrees");  // range checked with the scene (camera.fov)
+  app.add_option("--size", cmd.size, "Image size WxH");
+  app.add_option("--spp", cmd.spp, "Samples per pixel")->check(CLI::Range(1, 1 << 24));
+  app.add_option("--seed", cmd.seed, "Sampler seed (0 to 2147483647)")
+      ->check(CLI::Range(int64_t(0), int64_t(INT32_MAX)));
+  app.add_option("--integrator", cmd.integrator, "Light-transport algorithm: " + nytr::integrators::integrator_names());
   app.add_option("--tile-size", cmd.tile_size, "Tile edge in pixels (work unit of a task)")->check(CLI::Range(8, 1024));
   app.add_option(
          "--geotiff", cmd.geotiff,
@@ -57,37 +63,11 @@ int main(int argc, char** argv) {
                  "PNG preview: view transform, standard (sRGB, clipped at 1) or filmic (AgX-like, highlights roll "
                  "off); recorded in the EXR's nytr/preview")
       ->check(CLI::IsMember({"standard", "filmic"}));
-  app.add_option("--list", list, "List things and exit: nodes | integrators");
-  app.add_option("--describe", describe, "Print the manual of a shade-tree node or an integrator and exit");
+  nytr::CatalogueOptions catalogues(app, {nytr::pbs::node_catalogue(), nytr::integrators::integrator_catalogue()});
   return nytr::run_tool("nytr-render", app, argc, argv, common, [&]() -> int {
-    if (!list.empty()) {
-      if (list == "nodes")
-        std::fputs(nytr::pbs::list_nodes_text().c_str(), stdout);
-      else if (list == "integrators")
-        std::fputs(nytr::integrators::list_integrators_text().c_str(), stdout);
-      else
-        throw nytr::UsageError("--list takes nodes or integrators");
-      return 0;
-    }
-    if (!describe.empty()) {
-      bool integrator = false;
-      for (const auto& i : nytr::integrators::integrator_registry()) integrator = integrator || i.name == describe;
-      std::fputs(
-          (integrator ? nytr::integrators::describe_integrator_text(describe) : nytr::pbs::describe_node_text(describe))
-              .c_str(),
-          stdout);
-      return 0;
-    }
+    if (catalogues.print()) return 0;
     if (cmd.input.empty()) throw nytr::UsageError("no input given (a scene .json or a .nyg); see --help");
     if (cmd.output.empty()) throw nytr::UsageError("no output given (-o OUT.exr)");
-    if (!pos.empty()) cmd.camera_pos = parse_vec3(pos, "--camera-pos");
-    if (!look.empty()) cmd.camera_look = parse_vec3(look, "--camera-look");
-    if (!up.empty()) cmd.camera_up = parse_vec3(up, "--camera-up");
-    if (fov != -1) cmd.fov = fov;  // range checked with the scene (camera.fov)
-    if (!size.empty()) cmd.size = size;
-    if (spp > 0) cmd.spp = spp;
-    if (seed >= 0) cmd.seed = seed;
-    if (!integrator.empty()) cmd.integrator = integrator;
     cmd.sets = common.sets;
     cmd.threads = common.threads;
     return nytr::tools::run_render(cmd);

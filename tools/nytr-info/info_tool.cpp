@@ -1,4 +1,4 @@
-#include "info_lib.h"
+#include "info_tool.h"
 
 #include <cstdio>
 #include <functional>
@@ -11,7 +11,7 @@
 #include "geometry/nyg.h"
 #include "heightmap/nyh.h"
 
-namespace nytr::info {
+namespace nytr::tools {
 namespace {
 
 using Printer = std::function<void(const std::string&, std::ostream&, const InfoOptions&)>;
@@ -169,4 +169,10 @@ void print_heightmap_info(const std::string& path, std::ostream& out, const Info
   if (options.sections && !g.crs_wkt.empty()) out << "  CRS WKT:      " << g.crs_wkt << "\n";
 }
 
-}  // namespace nytr::info
+int run_info(const InfoCommand& cmd, std::ostream& out) {
+  for (const std::string& f : cmd.files) print_info(f, out, cmd);
+  out.flush();
+  return 0;
+}
+
+}  // namespace nytr::tools

@@ -1,4 +1,4 @@
-#include "heightmap_lib.h"
+#include "heightmap_tool.h"
 
 #include <OpenImageIO/imageio.h>
 #include <cpl_conv.h>
@@ -17,7 +17,7 @@
 #include "core/file.h"
 #include "core/log.h"
 
-namespace nytr::heightmap_tool {
+namespace nytr::tools {
 namespace {
 
 using heightmap::HeightmapData;
@@ -290,14 +290,15 @@ HeightmapData import_heightmap(const std::string& input, const HeightmapOptions&
   return d;
 }
 
-void build_heightmap(const std::string& input, const std::string& output, const HeightmapOptions& options,
-                     const ProgressFn& progress) {
-  check_output_extension(output, {"nyh"});
-  check_output_not_input(output, {input, options.points});
-  HeightmapData d = import_heightmap(input, options, progress);
+int run_heightmap(const HeightmapCommand& cmd, const ProgressFn& progress) {
+  if (cmd.input.empty() == cmd.points.empty()) throw UsageError("give either INPUT or --points FILE");
+  check_output_extension(cmd.output, {"nyh"});
+  check_output_not_input(cmd.output, {cmd.input, cmd.points});
+  HeightmapData d = import_heightmap(cmd.input, cmd, progress);
   if (progress && !progress(0.85, "writing")) throw RuntimeError("cancelled");
-  heightmap::write_heightmap(output, d);
+  heightmap::write_heightmap(cmd.output, d);
   if (progress) progress(1.0, "done");
+  return 0;
 }
 
-}  // namespace nytr::heightmap_tool
+}  // namespace nytr::tools

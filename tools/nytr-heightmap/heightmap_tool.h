@@ -1,6 +1,6 @@
 // nytr-heightmap as a library: a DEM (any raster GDAL reads: GeoTIFF, SRTM .hgt, ASCII grids, ...),
 // a plain image or EXR through OpenImageIO, or scattered points (CGAL Delaunay, rasterised) in; a
-// .nyh height grid out (formats/heightmap/SPEC.md). main.cpp only parses and calls build_heightmap().
+// .nyh height grid out (formats/heightmap/SPEC.md). main.cpp only parses and calls run_heightmap().
 //
 // Georeference: spacing converted to metres (projected CRS: by its linear unit; geographic CRS: on
 // its ellipsoid at the grid's centre latitude, so the east-west spacing shrinks with cos(latitude));
@@ -15,7 +15,7 @@
 #include "core/progress.h"
 #include "heightmap/nyh.h"
 
-namespace nytr::heightmap_tool {
+namespace nytr::tools {
 
 struct HeightmapOptions {
   std::optional<double> nodata;  // overrides the file's no-data value
@@ -35,9 +35,14 @@ struct HeightmapOptions {
 heightmap::HeightmapData import_heightmap(const std::string& input, const HeightmapOptions& options,
                                           const ProgressFn& progress = {});
 
-// import_heightmap + write_heightmap (through AtomicOutput: nothing under `output` on failure).
-void build_heightmap(const std::string& input, const std::string& output, const HeightmapOptions& options,
-                     const ProgressFn& progress = {});
+// The command line: the input raster (empty with `points`), the .nyh to write and the options.
+struct HeightmapCommand : HeightmapOptions {
+  std::string input, output;
+};
+
+// import_heightmap + write_heightmap (through AtomicOutput: nothing under `output` on failure);
+// returns the exit code (errors are thrown).
+int run_heightmap(const HeightmapCommand& cmd, const ProgressFn& progress = {});
 
 // Metres per unit step of latitude and longitude at `lat_rad` on an ellipsoid (semi-major axis a,
 // inverse flattening inv_f; 0 = sphere): {M(φ), N(φ) cos φ} in metres per radian.
@@ -54,4 +59,4 @@ std::string points_crs_wkt(const std::string& user_input);
 // The point-cloud path (points.cpp, the only file that includes CGAL).
 heightmap::HeightmapData rasterise_points(const std::string& path, double spacing, const ProgressFn& progress);
 
-}  // namespace nytr::heightmap_tool
+}  // namespace nytr::tools
