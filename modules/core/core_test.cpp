@@ -164,6 +164,9 @@ TEST(BigBuffer, SmallAndBigBlocksHoldTheirData) {
   EXPECT_THROW(nytr::BigBufferAllocator<double>().allocate(size_t(-1) / 4), std::bad_alloc);
 }
 
+#include <mutex>
+#include <set>
+
 #include "core/parallel.h"
 
 TEST(Parallel, EveryIndexOnceWhateverTheThreads) {
@@ -176,6 +179,49 @@ TEST(Parallel, EveryIndexOnceWhateverTheThreads) {
         for (int i = b; i < e; ++i) seen[size_t(i)]++;
       });
       for (int i = 0; i < count; ++i) ASSERT_EQ(seen[size_t(i)].load(), 1) << threads << " " << count << " " << i;
+    }
+  }
+}
+
+#if defined(__SSE__)
+#include <xmmintrin.h>
+
+TEST(Parallel, EveryChunkRunsInTheCallersFloatingPointEnvironment) {
+  // With and without flush-to-zero / denormals-are-zero on the caller (parallel.h: Embree leaves
+  // TBB's implicit arena flushing), each chunk sees the caller's MXCSR and computes as it would.
+  const unsigned saved = _mm_getcsr();
+  for (unsigned ftz_daz : {0u, 0x8040u}) {
+    _mm_setcsr((saved & ~0x8040u) | ftz_daz);
+    const unsigned caller = _mm_getcsr() & ~0x3fu;  // the control bits, not the sticky flags
+    volatile float tiny = 1e-39f;                   // a denormal
+    const float expected = tiny * 1.f;
+    for (int threads : {1, 2, 3}) {
+      std::atomic<int> wrong{0};
+      nytr::parallel_chunks(64, 1, threads, [&](int, int) {
+        if ((_mm_getcsr() & ~0x3fu) != caller || tiny * 1.f != expected) wrong++;
+      });
+      EXPECT_EQ(wrong.load(), 0) << "FTZ|DAZ " << ftz_daz << ", " << threads << " threads";
+    }
+  }
+  _mm_setcsr(saved);
+}
+#endif
+
+TEST(Parallel, TheChunksAreTheCallersWhateverTheThreads) {
+  // [k*chunk, (k+1)*chunk), each once: what a body may rely on, never TBB's own split of the range.
+  for (int threads : {1, 2, 3, 8}) {
+    std::mutex m;
+    std::set<std::pair<int, int>> chunks;
+    nytr::parallel_chunks(1003, 10, threads, [&](int b, int e) {
+      std::lock_guard<std::mutex> lock(m);
+      EXPECT_TRUE(chunks.insert({b, e}).second) << b;
+    });
+    ASSERT_EQ(chunks.size(), 101u) << threads;
+    int k = 0;
+    for (const auto& [b, e] : chunks) {
+      EXPECT_EQ(b, 10 * k) << threads;
+      EXPECT_EQ(e, std::min(1003, 10 * (k + 1))) << threads;
+      ++k;
     }
   }
 }

@@ -407,6 +407,27 @@ TEST_F(PathCLive, EqualsRenderThenCachedPerPixel) {
   EXPECT_EQ(expect_same(film::read_exr(dir_ / "c6.exr"), film::read_exr(dir_ / "l6.exr"), 0.f), 4);
 }
 
+// Path C's row passes (outline, effects, the filter: core/parallel.h) and live's physical tiles give
+// the same bits for any thread count.
+TEST_F(PathCLive, TheImageDoesNotDependOnTheThreadCount) {
+  std::string f = frame();
+  std::vector<film::ExrImage> filtered, lived;
+  for (const char* threads : {"1", "2", "3"}) {
+    const std::string c = dir_ / (std::string("c") + threads + ".exr");
+    ToolRun r = cached(f, c, {"--filter", "--threads", threads});
+    ASSERT_EQ(r.code, 0) << r.err;
+    filtered.push_back(film::read_exr(c));
+    const std::string l = dir_ / (std::string("l") + threads + ".exr");
+    r = live(l, {"--threads", threads});
+    ASSERT_EQ(r.code, 0) << r.err;
+    lived.push_back(film::read_exr(l));
+  }
+  for (size_t k = 1; k < filtered.size(); ++k) {
+    EXPECT_EQ(expect_same(filtered[0], filtered[k], 0.f), 4) << k;
+    EXPECT_EQ(expect_same(lived[0], lived[k], 0.f), 4) << k;
+  }
+}
+
 TEST_F(PathCLive, NeutralEffectsGiveThePhysicalBeauty) {
   std::string f = frame();
   ToolRun r =
