@@ -15,11 +15,11 @@ class App;
 namespace nytr {
 
 struct Catalogue {
-  std::string kind;  // the --list value: "nodes", "integrators"
-  std::string noun;  // one entry in --describe's help: "a shade-tree node", "an integrator"
-  std::function<std::string()> list;                            // `--list KIND`: one line per entry
-  std::function<bool(const std::string&)> has;                  // whether NAME is one of its entries
-  std::function<std::string(const std::string&)> describe;      // an entry's manual (UsageError if unknown)
+  std::string kind;                             // the --list value: "nodes", "integrators"
+  std::string noun;                             // one entry in --describe's help: "a shade-tree node", "an integrator"
+  std::function<std::string()> list;            // `--list KIND`: one line per entry
+  std::function<bool(const std::string&)> has;  // whether NAME is one of its entries
+  std::function<std::string(const std::string&)> describe;  // an entry's manual (UsageError if unknown)
 };
 
 class CatalogueOptions {
