@@ -79,7 +79,8 @@ std::vector<std::string> scene_files(const nlohmann::json& document, const std::
 
 std::string remote_scene_blob(const SceneDesc& desc, polatsk::BlobStore& blobs, const nlohmann::json& extra) {
   nlohmann::json files = nlohmann::json::object();
-  for (const auto& path : scene_files(desc.document, desc.base_dir)) files[path] = blobs.put(read_file_bytes(path)).hex();
+  for (const auto& path : scene_files(desc.document, desc.base_dir))
+    files[path] = blobs.put(read_file_bytes(path)).hex();
   // The material trees as the tool left them (nytr-effect and nytr-render replace a tree that ends
   // in effect nodes by its physical part before building the world): the node builds the same.
   nlohmann::json material_trees = nlohmann::json::object();

@@ -75,8 +75,9 @@ TEST(RemoteScene, ANodeRebuildsTheSceneFromCachedCopiesOfItsFiles) {
 
 TEST(RemoteScene, RefusesABlobThatIsNotARemoteScene) {
   polatsk::BlobStore node;
-  for (std::string bad : {"", "not json", "[]", R"({"kind": "other", "document": {}})",
-                          R"({"kind": "nytr.remote_scene", "document": {}, "files": {"a": 1}, "file": "s", "base_dir": "/"})"}) {
+  for (std::string bad :
+       {"", "not json", "[]", R"({"kind": "other", "document": {}})",
+        R"({"kind": "nytr.remote_scene", "document": {}, "files": {"a": 1}, "file": "s", "base_dir": "/"})"}) {
     polatsk::BlobStore::Bytes bytes(bad.begin(), bad.end());
     try {
       scene::rebuild_remote_scene(node, bytes, "test.task");
