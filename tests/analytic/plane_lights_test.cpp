@@ -12,18 +12,29 @@
 // with H the Hessian of L and Σ the covariance of the hit points over the pixel footprint, which
 // for a footprint spanned by ex, ez (from the neighbours' P) is (ex exᵀ + ez ezᵀ)/12. So each pixel
 // is compared with L(P̄) + B, B = ½ tr(H Σ), allowing |B| for the uncertainty of that correction,
-// 5 standard errors of the residual measured over K seeds, and float rounding.
+// t standard errors of the residual measured over K seeds, and float rounding; t is the Student
+// quantile (K - 1 degrees of freedom) at a family-wise false-alarm rate of 1e-3 over all compared
+// pixel-channels (Bonferroni), as in the furnace tests. The mean residual over the image is held to
+// 4 of its standard errors: the sharper test of a bias.
+//
+// Every test runs for every unbiased integrator of the registry, and for lt, which converges here
+// (the camera sees nothing but the diffuse plane): a delta light is reached by pt's and bdpt's
+// light samples and by lt's (and bdpt's t = 1) splats of the light subpath's first vertex.
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
 
+#include "integrators/integrator.h"
 #include "nytr_test.h"
 
 namespace nytr::test {
 namespace {
 
-constexpr int kSize = 48, kSpp = 16, kSeeds = 4;
+// lt's and bdpt's splats make a pixel's value a random count of light-subpath hits (relative
+// standard deviation 0.1-0.9 at 16 spp): the standard error must come from enough seeds to be a
+// measure (with 3 degrees of freedom, 5 standard errors are exceeded by 1.5 % of the pixels).
+constexpr int kSize = 48, kSpp = 16, kSeeds = 16;
 constexpr double kPi = 3.14159265358979323846;
 const std::array<double, 3> kRho = {0.8, 0.5, 0.3};
 constexpr double kHalf = 1.5;       // the plane is [-1.5, 1.5]² at y = 0
@@ -35,7 +46,7 @@ struct Img {
   std::vector<film::ExrImage> seeds;
 };
 
-Img render_plane(const ScratchDir& dir, const std::string& light_json) {
+Img render_plane(const ScratchDir& dir, const std::string& light_json, const std::string& integrator) {
   geometry::write_geometry(dir / "plane.nyg",
                            plane_y(-kHalf, kHalf, -kHalf, kHalf, 0.0, lambert_tree(kRho[0], kRho[1], kRho[2])));
   write_text(dir / "scene.json", R"({
@@ -49,7 +60,8 @@ Img render_plane(const ScratchDir& dir, const std::string& light_json) {
   Img img;
   for (int k = 0; k < kSeeds; ++k) {
     std::string out = dir / ("plane-" + std::to_string(k) + ".exr");
-    ToolRun t = render({dir / "scene.json", "-o", out, "--seed", std::to_string(k + 7), "--no-preview", "-q"});
+    ToolRun t = render({dir / "scene.json", "-o", out, "--seed", std::to_string(k + 7), "--integrator", integrator,
+                        "--no-preview", "-q"});
     EXPECT_EQ(t.code, 0) << t.err;
     EXPECT_EQ(t.err, "");
     img.seeds.push_back(film::read_exr(out));
@@ -76,7 +88,13 @@ Vec pixel_centre_on_plane(int x, int y) {
 
 struct Checked {
   int compared = 0, zero = 0;
-  double max_rel_err = 0, max_bias_rel = 0, max_se_rel = 0;
+  double max_rel_err = 0, max_bias_rel = 0, max_se_rel = 0, max_t = 0, mean_z[3] = {0, 0, 0};
+};
+
+// One pixel-channel's residual (rendered - closed form, averaged over the seeds).
+struct Residual {
+  int x, y, ch;
+  double m, se, bias_bound, expect_mean;
 };
 
 // `inside(x, z)`: where the closed form `L` holds; `dark(x, z)`: where the radiance is exactly 0.
@@ -85,6 +103,7 @@ struct Checked {
 Checked compare(const Img& img, const Radiance& L, const std::function<bool(double, double)>& inside,
                 const std::function<bool(double, double)>& dark) {
   Checked out;
+  std::vector<Residual> residuals;
   const char* rgb[3] = {"R", "G", "B"};
   for (int y = 1; y + 1 < kSize; ++y)
     for (int x = 1; x + 1 < kSize; ++x) {
@@ -144,32 +163,50 @@ Checked compare(const Img& img, const Radiance& L, const std::function<bool(doub
         for (double r : res) m += r / kSeeds;
         for (double r : res) v += (r - m) * (r - m);
         double se = std::sqrt(v / (kSeeds - 1) / kSeeds);
-        double tol = bias_bound + 5 * se + kFloatEps * std::abs(expect_mean);
-        EXPECT_LE(std::abs(m), tol) << "pixel " << x << "," << y << " channel " << ch << ": rendered "
-                                    << m + expect_mean << ", closed form " << expect_mean << " (bias bound "
-                                    << bias_bound << ", standard error " << se << ")";
-        if (expect_mean > 0) {
-          out.max_rel_err = std::max(out.max_rel_err, std::abs(m) / expect_mean);
-          out.max_bias_rel = std::max(out.max_bias_rel, bias_bound / expect_mean);
-          out.max_se_rel = std::max(out.max_se_rel, se / expect_mean);
-        }
+        residuals.push_back({x, y, ch, m, se, bias_bound, expect_mean});
       }
     }
+  const double t_every = student_t_two_sided_quantile(1e-3 / double(std::max<size_t>(residuals.size(), 1)), kSeeds - 1);
+  double sum[3] = {0, 0, 0}, var[3] = {0, 0, 0}, bias[3] = {0, 0, 0};
+  for (const Residual& r : residuals) {
+    const double tol = r.bias_bound + t_every * r.se + kFloatEps * std::abs(r.expect_mean);
+    EXPECT_LE(std::abs(r.m), tol) << "pixel " << r.x << "," << r.y << " channel " << r.ch << ": rendered "
+                                  << r.m + r.expect_mean << ", closed form " << r.expect_mean << " (bias bound "
+                                  << r.bias_bound << ", standard error " << r.se << ", t bound " << t_every << ")";
+    sum[r.ch] += r.m;
+    var[r.ch] += r.se * r.se;
+    bias[r.ch] += r.bias_bound + kFloatEps * std::abs(r.expect_mean);
+    if (r.se > 0) out.max_t = std::max(out.max_t, std::abs(r.m) / r.se);
+    if (r.expect_mean > 0) {
+      out.max_rel_err = std::max(out.max_rel_err, std::abs(r.m) / r.expect_mean);
+      out.max_bias_rel = std::max(out.max_bias_rel, r.bias_bound / r.expect_mean);
+      out.max_se_rel = std::max(out.max_se_rel, r.se / r.expect_mean);
+    }
+  }
+  for (int ch = 0; ch < 3 && out.compared > 0; ++ch) {
+    const double n = out.compared, mean = sum[ch] / n, sigma = std::sqrt(var[ch]) / n, b = bias[ch] / n;
+    out.mean_z[ch] = sigma > 0 ? mean / sigma : 0;
+    EXPECT_LE(std::abs(mean), b + 4 * sigma) << "channel " << ch << ": mean residual over the compared pixels " << mean
+                                             << ", σ " << sigma << ", bias bound " << b;
+  }
   return out;
 }
 
 void report(const char* what, const Checked& c) {
   std::printf(
       "[%s] %d pixels compared, %d dark; max relative error %.3g, max relative bias bound %.3g, "
-      "max relative standard error %.3g\n",
-      what, c.compared, c.zero, c.max_rel_err, c.max_bias_rel, c.max_se_rel);
+      "max relative standard error %.3g, max |t| %.2f, image-mean z %.2f %.2f %.2f\n",
+      what, c.compared, c.zero, c.max_rel_err, c.max_bias_rel, c.max_se_rel, c.max_t, c.mean_z[0], c.mean_z[1],
+      c.mean_z[2]);
 }
 
-TEST(PlaneLights, PointLight) {
+class PlaneLights : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PlaneLights, PointLight) {
   const std::array<double, 3> I = {5.0, 3.0, 1.0};
   const Vec Lp = {0.3, 1.0, -0.2};
   ScratchDir dir;
-  Img img = render_plane(dir, R"({"type": "point", "position": [0.3, 1.0, -0.2], "intensity": [5, 3, 1]})");
+  Img img = render_plane(dir, R"({"type": "point", "position": [0.3, 1.0, -0.2], "intensity": [5, 3, 1]})", GetParam());
   Radiance L = [&](double x, double z) {
     double dx = Lp.x - x, dy = Lp.y, dz = Lp.z - z, d2 = dx * dx + dy * dy + dz * dz, d = std::sqrt(d2);
     std::array<double, 3> r;
@@ -178,17 +215,18 @@ TEST(PlaneLights, PointLight) {
   };
   Checked c = compare(
       img, L, [](double, double) { return true; }, [](double, double) { return false; });
-  report("point light", c);
+  report(("point light, " + GetParam()).c_str(), c);
   EXPECT_GT(c.compared, kSize * kSize / 2);
 }
 
-TEST(PlaneLights, DirectionalLightOfZeroSize) {
+TEST_P(PlaneLights, DirectionalLightOfZeroSize) {
   const std::array<double, 3> E = {2.0, 1.5, 4.0};
   double D[3] = {0.3, -1.0, 0.2}, len = std::sqrt(D[0] * D[0] + D[1] * D[1] + D[2] * D[2]);
   ScratchDir dir;
   Img img = render_plane(
       dir,
-      R"({"type": "directional", "direction": [0.3, -1.0, 0.2], "irradiance": [2, 1.5, 4], "angular_diameter": 0})");
+      R"({"type": "directional", "direction": [0.3, -1.0, 0.2], "irradiance": [2, 1.5, 4], "angular_diameter": 0})",
+      GetParam());
   Radiance L = [&](double, double) {
     std::array<double, 3> r;
     for (int c = 0; c < 3; ++c) r[size_t(c)] = kRho[size_t(c)] / kPi * E[size_t(c)] * (-D[1] / len);
@@ -196,10 +234,14 @@ TEST(PlaneLights, DirectionalLightOfZeroSize) {
   };
   Checked c = compare(
       img, L, [](double, double) { return true; }, [](double, double) { return false; });
-  report("directional light", c);
+  report(("directional light, " + GetParam()).c_str(), c);
   EXPECT_GT(c.compared, kSize * kSize / 2);
-  // A constant integrand: every sample is the same number, so the pixels agree to float rounding.
-  EXPECT_LE(c.max_rel_err, kFloatEps);
+  // A constant integrand: pt's every sample (its light sample of the delta light) is the same
+  // number, so its pixels agree to float rounding. lt and bdpt add splats of light subpaths, whose
+  // count per pixel is random: for them the statistical comparison above is the test.
+  if (GetParam() == "pt") {
+    EXPECT_LE(c.max_rel_err, kFloatEps);
+  }
 }
 
 // A sun of angular diameter 20° straight overhead: a uniform disk of radiance E / (π sin²θmax)
@@ -208,11 +250,12 @@ TEST(PlaneLights, DirectionalLightOfZeroSize) {
 // the per-pixel standard deviation: the image mean within 4 standard errors of ρE/π, and 99% of
 // the pixels within 4σ (a normal law leaves 0.006% outside; the per-pixel law of a 16-spp estimate
 // is not quite normal, so no bound on the single worst pixel).
-TEST(PlaneLights, DirectionalLightWithAngularSize) {
+TEST_P(PlaneLights, DirectionalLightWithAngularSize) {
   const std::array<double, 3> E = {2.0, 1.5, 4.0};
   ScratchDir dir;
   Img img = render_plane(
-      dir, R"({"type": "directional", "direction": [0, -1, 0], "irradiance": [2, 1.5, 4], "angular_diameter": 20})");
+      dir, R"({"type": "directional", "direction": [0, -1, 0], "irradiance": [2, 1.5, 4], "angular_diameter": 20})",
+      GetParam());
   const char* rgb[3] = {"R", "G", "B"};
   for (int c = 0; c < 3; ++c) {
     const double expected = kRho[size_t(c)] / kPi * E[size_t(c)];
@@ -241,17 +284,19 @@ TEST(PlaneLights, DirectionalLightWithAngularSize) {
     }
     EXPECT_GE(double(within4) / double(v.size()), 0.99) << "channel " << c;
     std::printf(
-        "[sun 20°, channel %d] %zu pixels: mean %.6f vs %.6f (z = %.2f), per-pixel σ %.3g (%.2g relative), worst %.2f "
+        "[sun 20°, %s, channel %d] %zu pixels: mean %.6f vs %.6f (z = %.2f), per-pixel σ %.3g (%.2g relative), worst "
+        "%.2f "
         "σ\n",
-        c, v.size(), m, expected, (m - expected) / se, sd, sd / expected, worst / sd);
+        GetParam().c_str(), c, v.size(), m, expected, (m - expected) / se, sd, sd / expected, worst / sd);
   }
 }
 
-TEST(PlaneLights, SpotLightOnAxis) {
+TEST_P(PlaneLights, SpotLightOnAxis) {
   const double I = 4.0, h = 1.2, cone = 40.0, falloff = 10.0;
   ScratchDir dir;
   Img img = render_plane(dir, R"({"type": "spot", "position": [0, 1.2, 0], "direction": [0, -1, 0], "intensity": 4,
-                                  "cone_angle": 40, "cone_falloff": 10})");
+                                  "cone_angle": 40, "cone_falloff": 10})",
+                         GetParam());
   auto angle = [&](double x, double z) { return std::atan2(std::sqrt(x * x + z * z), h) * 180.0 / kPi; };
   Radiance L = [&](double x, double z) {
     double d2 = x * x + z * z + h * h, d = std::sqrt(d2);
@@ -262,10 +307,20 @@ TEST(PlaneLights, SpotLightOnAxis) {
   Checked c = compare(
       img, L, [&](double x, double z) { return angle(x, z) < cone - falloff; },
       [&](double x, double z) { return angle(x, z) > cone; });
-  report("spot light", c);
+  report(("spot light, " + GetParam()).c_str(), c);
   EXPECT_GT(c.compared, 100);
   EXPECT_GT(c.zero, 100);
 }
+
+std::vector<std::string> integrators_under_test() {
+  std::vector<std::string> names;
+  for (const auto& i : integrators::integrator_registry())
+    if (i.unbiased || i.name == "lt") names.push_back(i.name);
+  return names;
+}
+
+INSTANTIATE_TEST_SUITE_P(Unbiased, PlaneLights, ::testing::ValuesIn(integrators_under_test()),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 
 }  // namespace
 }  // namespace nytr::test
