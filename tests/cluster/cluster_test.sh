@@ -151,11 +151,12 @@ echo "ok: rogue members dropped (garbage, old version, unasked result, false fai
 
 # 8. A real render: nytr-render --cluster gives the same pixels as the local render.
 "$bin/nytr-mesh" "$root/pipelines/scenes/cornell-box/cornell-box.obj" -o "$out/cornell.nyg" -q
-cam=(--camera-pos 278,273,-800 --camera-look 278,273,0 --camera-up 0,1,0 --fov 39.3077 --size 64x48 --spp 4)
+cam=(--camera-pos 278,273,-800 --camera-look 278,273,0 --camera-up 0,1,0 --fov 39.3077 --size 96x72 --spp 8)
 timeout 120 "$bin/nytr-render" "$out/cornell.nyg" "${cam[@]}" --tile-size 16 --threads 1 -o "$out/local.exr" -q
 timeout 120 "$bin/nytr-render" "$out/cornell.nyg" "${cam[@]}" --tile-size 16 --threads 1 -o "$out/cluster.exr" \
   --cluster "127.0.0.1:$(port 1)" -v 2> "$out/render.log" || fail "cluster render failed"
-grep -Eq "tcp://127.0.0.1:$(port 4): [1-9][0-9]* results" "$out/render.log" || fail "no render tile ran on a node"
+# Which members get tiles depends on their measured speeds and the machine's load: any member will do.
+grep -Eq "tcp://127.0.0.1:[0-9]+: [1-9][0-9]* results" "$out/render.log" || fail "no render tile ran on a node"
 "$bin/nytr-idiff" "$out/cluster.exr" "$out/local.exr" --fail 0 > "$out/idiff.log" 2>&1 ||
   fail "cluster render differs from the local one: $(cat "$out/idiff.log")"
 echo "ok: nytr-render --cluster is bit-identical to the local render"
