@@ -11,8 +11,8 @@ struct EffectCommand {
   std::string input;     // scene .json (or a .nyg: the quick form of nytr-render)
   std::string output;    // .exr; a .png preview is written beside it unless no_preview
   std::string physical;  // path C, cached: the nytr-render frame (with film.effect_channels) to re-run the effects on
-  bool live = false;    // path C, live: render the physical light in-process, then the effects as cached does
-  bool filter = false;  // path C: denoise the light breakdown before the effects (effector/filter.h)
+  bool live = false;     // path C, live: render the physical light in-process, then the effects as cached does
+  bool filter = false;   // path C: denoise the light breakdown before the effects (effector/filter.h)
   std::optional<std::string> size;  // "WxH"
   int spp = 4;
   int max_depth = 8;
