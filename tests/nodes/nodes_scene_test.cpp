@@ -30,8 +30,9 @@ TEST(NodeGallery, UsesEveryPhysicalNodeOfTheRegistry) {
   for (const auto& [name, m] : scene["materials"].items())
     for (const auto& [n, node] : m["nodes"].items()) used.insert(node["type"].get<std::string>());
   for (const pbs::NodeSpec& s : pbs::node_specs())
-    if (s.kind != pbs::NodeKind::effector)
+    if (s.kind != pbs::NodeKind::effector) {
       EXPECT_TRUE(used.count(s.type)) << "the gallery does not use node " << s.type;
+    }
 }
 
 TEST(NodeGallery, RendersFiniteBoundedAndComplete) {

@@ -236,8 +236,9 @@ TEST_F(Channels, AlbedoNormalPositionDepth) {
     }
   EXPECT_GT(hits, kW * kH / 2);
   for (const auto& [name, e] : kBox)
-    if (name != "light")
-      EXPECT_GT(interior_count[name], 0) << name << " is never seen well inside";  // the light is a sliver at 64x64
+    if (name != "light") {  // the light is a sliver at 64x64
+      EXPECT_GT(interior_count[name], 0) << name << " is never seen well inside";
+    }
   std::printf("[channels] %d pixels hit, %d escaped\n", hits, misses);
 }
 
@@ -251,8 +252,12 @@ TEST_F(Channels, ObjectIdsIndexTheNamesInTheHeader) {
   for (size_t i = 0; i < ids().size(); ++i) {
     uint32_t id = ids()[i];
     // The id covering most of the pixel; escaped samples count for the background.
-    if (A[i] < 0.5f) EXPECT_EQ(id, film::kBackgroundId) << "pixel " << i;
-    if (A[i] == 1.f) EXPECT_NE(id, film::kBackgroundId) << "pixel " << i;
+    if (A[i] < 0.5f) {
+      EXPECT_EQ(id, film::kBackgroundId) << "pixel " << i;
+    }
+    if (A[i] == 1.f) {
+      EXPECT_NE(id, film::kBackgroundId) << "pixel " << i;
+    }
     if (id != film::kBackgroundId) {
       ASSERT_LT(id, names.size()) << "pixel " << i;
       seen.insert(id);
@@ -262,7 +267,9 @@ TEST_F(Channels, ObjectIdsIndexTheNamesInTheHeader) {
   // The float copy of the id channel agrees with the integer one.
   const auto& idf = ch("IndexOB.X");
   for (size_t i = 0; i < ids().size(); ++i)
-    if (ids()[i] != film::kBackgroundId) EXPECT_EQ(idf[i], float(ids()[i]));
+    if (ids()[i] != film::kBackgroundId) {
+      EXPECT_EQ(idf[i], float(ids()[i]));
+    }
 }
 
 TEST_F(Channels, CryptomatteManifestNamesEveryObject) {

@@ -100,7 +100,9 @@ TEST_P(CornellReference, MatchesConvergedReferenceWithinNoise) {
         ++exact;
         ++within4;
         ++within4_scaled;
-        if (ref_alpha[i] >= 0.02f) EXPECT_NEAR(s.mean[i], rv[i], 1e-6) << "pixel " << i % kSize << "," << i / kSize;
+        if (ref_alpha[i] >= 0.02f) {
+          EXPECT_NEAR(s.mean[i], rv[i], 1e-6) << "pixel " << i % kSize << "," << i / kSize;
+        }
         continue;
       }
       sigmas.push_back(sigma);
