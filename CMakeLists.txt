@@ -71,8 +71,10 @@ function(nytr_add_test name)
   if(NOT CMAKE_CURRENT_SOURCE_DIR MATCHES "^${PROJECT_SOURCE_DIR}/tests(/|$)")
     set(_labels unit)
   endif()
+  # One ENVIRONMENT value only: the properties are written out as a flat list, and a second value
+  # would take LABELS as its property name, leaving the tests unlabelled (ctest -L unit found none).
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${name}."
-    PROPERTIES ENVIRONMENT "NYTR_SOURCE_DIR=${PROJECT_SOURCE_DIR};NYTR_BINARY_DIR=${PROJECT_BINARY_DIR}"
+    PROPERTIES ENVIRONMENT "NYTR_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
                LABELS ${_labels})
 endfunction()
 

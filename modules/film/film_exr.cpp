@@ -346,8 +346,11 @@ void write_sidecar(const std::string& temp, const std::string& path, const Effec
   const size_t pad = sidecar_records_offset(names.size()) - sizeof h - names.size();
   bool ok = std::fwrite(&h, sizeof h, 1, file) == 1 && std::fwrite(names.data(), 1, names.size(), file) == names.size();
   ok = ok && std::fwrite(zeros, 1, pad, file) == pad;
-  ok = ok && std::fwrite(f.pixels.data(), sizeof(EffectPixel), f.pixels.size(), file) == f.pixels.size();
-  ok = ok && std::fwrite(f.groups.data(), sizeof(uint16_t), f.groups.size(), file) == f.groups.size();
+  // fwrite's buffer may not be null even for a count of 0 (a frame without light groups).
+  ok = ok && (f.pixels.size() == 0 ||
+              std::fwrite(f.pixels.data(), sizeof(EffectPixel), f.pixels.size(), file) == f.pixels.size());
+  ok = ok && (f.groups.size() == 0 ||
+              std::fwrite(f.groups.data(), sizeof(uint16_t), f.groups.size(), file) == f.groups.size());
   const std::string error = ok ? "" : std::strerror(errno);
   if (std::fclose(file) != 0 && ok) throw OutputError(path, std::string("cannot write: ") + std::strerror(errno));
   if (!ok) throw OutputError(path, "cannot write: " + error);
