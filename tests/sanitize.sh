@@ -22,7 +22,9 @@ fi
 cmake --build "$check" -j "$(nproc)"
 # Leaks are not findings here: the process-wide caches (TextureFiles::shared, OpenImageIO's own)
 # live until exit by design.
-export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:strict_string_checks=1"
+# new_delete_type_mismatch=0: OpenImageIO 2.4's own TextureSystem::destroy frees its implementation
+# object with the base class's size (ASan reports it inside libOpenImageIO, from any texture cache).
+export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:strict_string_checks=1:new_delete_type_mismatch=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 ctest --test-dir "$check" -L unit -j "$(nproc)" --output-on-failure "$@"
 
