@@ -12,6 +12,7 @@
 #include <cmath>
 
 #include "integrators/integrator.h"
+#include "integrators_under_test.h"
 #include "nytr_test.h"
 
 namespace nytr::test {
@@ -151,16 +152,7 @@ TEST_P(Furnace, WhiteSphereIsOneEverywhere) { check_furnace(1.0, GetParam()); }
 
 TEST_P(Furnace, GreySphereIsAlbedoTimesEnvironment) { check_furnace(0.5, GetParam()); }
 
-std::vector<std::string> unbiased_integrators() {
-  std::vector<std::string> names;
-  // And lt, which converges on scenes whose camera sees no delta lobe (these are such scenes).
-  for (const auto& i : integrators::integrator_registry())
-    if (i.unbiased || i.name == "lt") names.push_back(i.name);
-  return names;
-}
-
-INSTANTIATE_TEST_SUITE_P(Unbiased, Furnace, ::testing::ValuesIn(unbiased_integrators()),
-                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
+INSTANTIATE_TEST_SUITE_P(Unbiased, Furnace, ::testing::ValuesIn(converging_integrators()), integrator_param_name);
 
 }  // namespace
 }  // namespace nytr::test

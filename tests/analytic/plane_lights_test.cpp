@@ -26,6 +26,7 @@
 #include <functional>
 
 #include "integrators/integrator.h"
+#include "integrators_under_test.h"
 #include "nytr_test.h"
 
 namespace nytr::test {
@@ -312,15 +313,7 @@ TEST_P(PlaneLights, SpotLightOnAxis) {
   EXPECT_GT(c.zero, 100);
 }
 
-std::vector<std::string> integrators_under_test() {
-  std::vector<std::string> names;
-  for (const auto& i : integrators::integrator_registry())
-    if (i.unbiased || i.name == "lt") names.push_back(i.name);
-  return names;
-}
-
-INSTANTIATE_TEST_SUITE_P(Unbiased, PlaneLights, ::testing::ValuesIn(integrators_under_test()),
-                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
+INSTANTIATE_TEST_SUITE_P(Unbiased, PlaneLights, ::testing::ValuesIn(converging_integrators()), integrator_param_name);
 
 }  // namespace
 }  // namespace nytr::test

@@ -251,30 +251,16 @@ expect same.render_preview_is_input 2 "output 'in/tex.png' is the input" -- nytr
 # ---- 11: finite, non-negative light; NaN in a cached frame ----------------------------------------
 # The path-C frame with one NaN in its red channel. Path-C frames are uncompressed scanline
 # images: the header's channel list gives each channel's place in a row, the offset table the rows.
-python3 - <<'EOF'
-import struct
+HOSTILE_DIR="$here" python3 - <<'EOF'
+import os, struct, sys
+sys.path.insert(0, os.environ["HOSTILE_DIR"])
+from exr_values import read_header
 data = bytearray(open("in/frame.exr", "rb").read())
 assert struct.unpack_from("<I", data, 0)[0] == 20000630
 flags = data[5]
 assert not (flags & 0x12), "a single-part scanline frame is expected"
-pos, channels, box = 8, [], None
-while data[pos] != 0:  # attributes: name, type, size, value
-    name_end = data.index(0, pos); name = data[pos:name_end].decode()
-    type_end = data.index(0, name_end + 1); typ = data[name_end + 1:type_end].decode()
-    size = struct.unpack_from("<i", data, type_end + 1)[0]
-    value = data[type_end + 5:type_end + 5 + size]
-    if typ == "chlist":
-        p = 0
-        while value[p] != 0:
-            e = value.index(0, p)
-            channels.append((value[p:e].decode(), struct.unpack_from("<i", value, e + 1)[0]))
-            p = e + 17
-    if name == "dataWindow":
-        box = struct.unpack_from("<4i", value)
-    if name == "compression":
-        assert value[0] == 0, "an uncompressed frame is expected"
-    pos = type_end + 5 + size
-pos += 1
+pos, channels, box, compression = read_header(data)
+assert compression == 0, "an uncompressed frame is expected"
 width = box[2] - box[0] + 1
 first_row = struct.unpack_from("<Q", data, pos)[0]  # offset table: one row per chunk
 offset = first_row + 8  # y, byte count

@@ -9,11 +9,9 @@ import sys
 import zlib
 
 
-def main():
-    path, wanted = sys.argv[1], sys.argv[2:] or ["R", "G", "B"]
-    data = open(path, "rb").read()
-    if struct.unpack_from("<I", data, 0)[0] != 20000630 or data[5] & 0x1E:
-        sys.exit("%s: not a single-part scanline OpenEXR file" % path)
+def read_header(data):
+    """The header of a single-part scanline OpenEXR file's bytes: (offset of the line offset table,
+    [(channel name, pixel type)] in stored (name) order, data window (x0, y0, x1, y1), compression)."""
     pos, channels, box, compression = 8, [], None, None
     while data[pos] != 0:
         name_end = data.index(0, pos)
@@ -33,11 +31,19 @@ def main():
         elif name == "compression":
             compression = value[0]
         pos = type_end + 5 + size
+    return pos + 1, channels, box, compression
+
+
+def main():
+    path, wanted = sys.argv[1], sys.argv[2:] or ["R", "G", "B"]
+    data = open(path, "rb").read()
+    if struct.unpack_from("<I", data, 0)[0] != 20000630 or data[5] & 0x1E:
+        sys.exit("%s: not a single-part scanline OpenEXR file" % path)
+    pos, channels, box, compression = read_header(data)
     lines = {0: 1, 2: 1, 3: 16}.get(compression)  # none, ZIPS, ZIP
     if lines is None:
         print("%s: compression %d is not read here" % (path, compression), file=sys.stderr)
         sys.exit(2)
-    pos += 1
     width, height = box[2] - box[0] + 1, box[3] - box[1] + 1
     line_bytes = sum(width * (2 if t == 1 else 4) for _, t in channels)
     lo, hi, bad = math.inf, -math.inf, 0
@@ -67,4 +73,5 @@ def main():
     print("min %g max %g nonfinite %d" % (lo, hi, bad))
 
 
-main()
+if __name__ == "__main__":
+    main()

@@ -15,6 +15,7 @@
 #include <cmath>
 
 #include "integrators/integrator.h"
+#include "integrators_under_test.h"
 #include "nytr_test.h"
 
 namespace nytr::test {
@@ -143,16 +144,8 @@ TEST_P(CornellReference, MatchesConvergedReferenceWithinNoise) {
       sum_rel_sigma / double(std::max<size_t>(1, sigmas.size())), 100 * frac, max_t, t_every);
 }
 
-std::vector<std::string> unbiased_integrators() {
-  std::vector<std::string> names;
-  // And lt, which converges on scenes whose camera sees no delta lobe (these are such scenes).
-  for (const auto& i : integrators::integrator_registry())
-    if (i.unbiased || i.name == "lt") names.push_back(i.name);
-  return names;
-}
-
-INSTANTIATE_TEST_SUITE_P(Unbiased, CornellReference, ::testing::ValuesIn(unbiased_integrators()),
-                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
+INSTANTIATE_TEST_SUITE_P(Unbiased, CornellReference, ::testing::ValuesIn(converging_integrators()),
+                         integrator_param_name);
 
 }  // namespace
 }  // namespace nytr::test
