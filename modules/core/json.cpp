@@ -20,12 +20,15 @@ std::string text_position(const std::string& text, size_t offset) {
   return "line " + std::to_string(line) + ", column " + std::to_string(col);
 }
 
-// The scan does not care about validity (the parser reports that).
-size_t json_depth_exceeded_at(const std::string& text, int max_depth) {
-  int depth = 0;
+namespace {
+
+// The offset of the first character outside strings (and not a quote) for which `stop(i)` is true,
+// or npos. The scan does not care about validity (the parser reports that).
+template <class Stop>
+size_t find_outside_strings(const std::string& text, Stop stop) {
   bool in_string = false;
   for (size_t i = 0; i < text.size(); ++i) {
-    char c = text[i];
+    const char c = text[i];
     if (in_string) {
       if (c == '\\')
         ++i;
@@ -33,13 +36,23 @@ size_t json_depth_exceeded_at(const std::string& text, int max_depth) {
         in_string = false;
     } else if (c == '"') {
       in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > max_depth) return i;
-    } else if (c == ']' || c == '}') {
-      if (depth > 0) --depth;
+    } else if (stop(i)) {
+      return i;
     }
   }
   return std::string::npos;
+}
+
+}  // namespace
+
+size_t json_depth_exceeded_at(const std::string& text, int max_depth) {
+  int depth = 0;
+  return find_outside_strings(text, [&](size_t i) {
+    const char c = text[i];
+    if (c == '[' || c == '{') return ++depth > max_depth;
+    if ((c == ']' || c == '}') && depth > 0) --depth;
+    return false;
+  });
 }
 
 namespace {
@@ -56,22 +69,10 @@ size_t number_token_at(const std::string& text, const std::string& number) {
   auto token_char = [](char c) {
     return (c >= '0' && c <= '9') || c == '.' || c == 'e' || c == 'E' || c == '+' || c == '-';
   };
-  bool in_string = false;
-  for (size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (in_string) {
-      if (c == '\\')
-        ++i;
-      else if (c == '"')
-        in_string = false;
-    } else if (c == '"') {
-      in_string = true;
-    } else if (text.compare(i, number.size(), number) == 0 && (i == 0 || !token_char(text[i - 1])) &&
-               (i + number.size() == text.size() || !token_char(text[i + number.size()]))) {
-      return i;
-    }
-  }
-  return std::string::npos;
+  return find_outside_strings(text, [&](size_t i) {
+    return text.compare(i, number.size(), number) == 0 && (i == 0 || !token_char(text[i - 1])) &&
+           (i + number.size() == text.size() || !token_char(text[i + number.size()]));
+  });
 }
 
 }  // namespace
