@@ -65,6 +65,11 @@ function(nytr_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main nytr::warnings)
+  # A test links the machine code of the hot-path libraries (their objects are fat, see
+  # nytr_hot_path) instead of optimising them again at link time: about 20 s per test binary.
+  if(NYTR_IPO_SUPPORTED AND CMAKE_BUILD_TYPE STREQUAL "Release" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_link_options(${name} PRIVATE -fno-lto)
+  endif()
   # Tests beside a module's, format's or tool's code are unit tests (label "unit", what the
   # sanitizer build runs); the groups under tests/ are integration tests.
   set(_labels integration)
@@ -83,9 +88,15 @@ endfunction()
 include(CheckIPOSupported)
 check_ipo_supported(RESULT NYTR_IPO_SUPPORTED OUTPUT _ipo_msg)
 # -fno-math-errno lets sqrt and friends compile to single instructions (nytr never reads errno).
+# A library's objects are fat (LTO bytecode and machine code): the tools optimise across the
+# libraries at link time, the tests link the machine code as it is (nytr_add_test).
 function(nytr_hot_path target)
   if(NYTR_IPO_SUPPORTED AND CMAKE_BUILD_TYPE STREQUAL "Release")
     set_property(TARGET ${target} PROPERTY INTERPROCEDURAL_OPTIMIZATION TRUE)
+    get_target_property(_type ${target} TYPE)
+    if(_type STREQUAL "STATIC_LIBRARY" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${target} PRIVATE -ffat-lto-objects)
+    endif()
   endif()
   target_compile_options(${target} PRIVATE -fno-math-errno)
 endfunction()

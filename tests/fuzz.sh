@@ -96,6 +96,19 @@ done
 echo "$summary" >&2
 [[ -z "${NYTR_FUZZ_SUMMARY:-}" ]] || echo "$summary" > "$NYTR_FUZZ_SUMMARY"
 if (( failed )); then
+  # CI keeps only this output: each failure's report and a small reproducer go into it.
+  for t in "${targets[@]}"; do
+    [[ "${status[$t]}" == ok ]] && continue
+    echo "fuzz: $t report:" >&2
+    sed -n '/ERROR: \|deadly signal\|runtime error/,$p' "$fuzz/logs/$t.log" | grep -v '^"' | head -n 60 >&2
+    for f in "$fuzz/findings/$t"-*; do
+      [[ -f "$f" ]] || continue
+      if (( $(stat -c %s "$f") <= 8192 )); then
+        echo "fuzz: reproducer $(basename "$f") (base64; decode and run $fuzz/bin/$t FILE):" >&2
+        base64 -w 120 "$f" >&2
+      fi
+    done
+  done
   echo "fuzz: findings in $fuzz/findings (logs in $fuzz/logs)" >&2
   exit 1
 fi

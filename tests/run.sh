@@ -4,8 +4,9 @@
 #   2. the Release build with its tests: every CTest test (unit, statistical, analytic-scene,
 #      reference-image and tool tests)
 #   3. short libFuzzer runs of every reader (tests/fuzz.sh)
-#   4. the checked build (tests/sanitize.sh): Debug, ASan + UBSan, -Werror; unit tests and the
-#      fuzz corpora
+#   4. the checked build (tests/sanitize.sh): clang, -O1, ASan + UBSan, -Werror; the unit tests,
+#      the hostile-input suite and the fuzz corpora
+# docs/CI.md says why the builds are made so.
 #   tests/run.sh [ctest arguments for step 2...]
 # NYTR_CI_SKIP_SANITIZE=1 skips step 4 (a quick local run).
 set -euo pipefail

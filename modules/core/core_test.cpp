@@ -95,6 +95,25 @@ TEST(Progress, ScaledProgressMapsSubSteps) {
   EXPECT_FALSE(sub(1.0, "x"));  // cancellation passes through
 }
 
+TEST(Math, NormalizeDirectionKeepsUnitLengthAtEveryScale) {
+  for (float scale : {1e-38f, 1e-30f, 1e-20f, 1e-3f, 1.f, 1e20f, 1e30f, 3e38f}) {
+    for (Vec3 d : {Vec3(1, 2, 3), Vec3(-1, 0, 0), Vec3(0, 1e-3f, 1), Vec3(1, 1, 1)}) {
+      Vec3 v = d * scale;
+      if (v == Vec3(0.f) || !is_finite(v)) continue;  // (3 * 3e38 overflows, 1e-38 * 1e-3 underflows)
+      ASSERT_TRUE(normalize_direction(v)) << scale;
+      EXPECT_NEAR(glm::length(v), 1.f, 1e-6f) << scale;
+      EXPECT_NEAR(glm::dot(v, glm::normalize(d)), 1.f, 1e-5f) << scale;
+    }
+  }
+  Vec3 zero(0.f), nan(0.f, std::nanf(""), 1.f), inf(INFINITY, 0.f, 0.f);
+  EXPECT_FALSE(normalize_direction(zero));
+  EXPECT_FALSE(normalize_direction(nan));
+  EXPECT_FALSE(normalize_direction(inf));
+  Vec3 denormal(1e-45f, 0.f, 0.f);  // the smallest float still has a direction
+  ASSERT_TRUE(normalize_direction(denormal));
+  EXPECT_EQ(denormal, Vec3(1, 0, 0));
+}
+
 TEST(Math, FrameIsOrthonormal) {
   for (Vec3 n : {Vec3(0, 0, 1), Vec3(0, 0, -1), glm::normalize(Vec3(1, 2, 3)), Vec3(1, 0, 0)}) {
     Frame f(n);

@@ -28,6 +28,18 @@ inline float max_component(const Vec3& v) { return std::max(v.x, std::max(v.y, v
 inline bool is_black(const Color& c) { return c.r == 0.f && c.g == 0.f && c.b == 0.f; }
 inline bool is_finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 inline float safe_sqrt(float x) { return std::sqrt(std::max(0.f, x)); }
+// `v` scaled to unit length, or false when it has no direction (zero or not finite). Divides by
+// the largest component first, so neither the squares of huge components (1e30: the length
+// overflows and v / length is 0) nor those of tiny ones (1e-25: the squares are denormal and the
+// length is inexact) spoil the result.
+inline bool normalize_direction(Vec3& v) {
+  if (!is_finite(v)) return false;
+  const float m = std::max(std::abs(v.x), std::max(std::abs(v.y), std::abs(v.z)));
+  if (!(m > 0.f)) return false;
+  const Vec3 s = v / m;
+  v = s / std::sqrt(s.x * s.x + s.y * s.y + s.z * s.z);
+  return true;
+}
 inline float sqr(float x) { return x * x; }
 
 // Orthonormal basis around a unit normal (Duff et al. 2017, "Building an orthonormal basis,

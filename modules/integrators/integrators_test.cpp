@@ -49,8 +49,9 @@ TEST(Filter, UnitBoxIsThePixelCornerPlusU) {
 }
 
 TEST(Filter, SamplesFollowTheFilterAndWeightsNormalise) {
-  for (const auto& [type, radius] : std::vector<std::pair<std::string, float>>{
+  for (const auto& [type, radius_of_type] : std::vector<std::pair<std::string, float>>{
            {"box", 1.5f}, {"triangle", 1.f}, {"gaussian", 1.5f}, {"mitchell", 2.f}, {"blackman_harris", 2.f}}) {
+    const float radius = radius_of_type;  // (clang 14 cannot capture a structured binding)
     PixelFilter f(filter(type, radius));
     EXPECT_FALSE(f.is_unit_box());
     // Offsets mapped to the unit square over [-r, r]²: their density is |f| / ∫|f| (tabulated).

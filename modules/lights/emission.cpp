@@ -77,7 +77,7 @@ std::optional<EmissionSample> LightSet::sample_Le(const Light& l, Vec2 u_pos, Ve
         s.delta_dir = true;
       } else {
         s.dir = -glm::normalize(Frame(l.axis).to_world(sampling::square_to_uniform_cone(u_dir, l.cos_max)));
-        s.Le = l.irradiance / (kPi * (1.f - l.cos_max * l.cos_max));
+        s.Le = l.disk_radiance();
         s.pdf_dir = sampling::uniform_cone_pdf(l.cos_max);
       }
       distant_origin();

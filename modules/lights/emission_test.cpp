@@ -115,7 +115,6 @@ void expect_disk_positions(const LightSet& set, const Light& l) {
   sampling::Chi2Options o;
   o.samples = 200000;
   o.theta_bins = o.phi_bins = 12;
-  Vec3 last_dir(0.f);
   auto res = sampling::chi2_square(
       [&](Vec2 u, float) -> std::optional<Vec2> {
         auto s = set.sample_Le(l, u, Vec2(rng.next_float(), rng.next_float()));

@@ -221,7 +221,7 @@ std::optional<LightSample> LightSet::sample_Li(const Light& l, const Vec3& p, Ve
       s.wi = f.to_world(sampling::square_to_uniform_cone(u, l.cos_max));
       s.pdf = sampling::uniform_cone_pdf(l.cos_max);
       // Uniform disk of radiance L gives irradiance E = L π sin²θmax at normal incidence.
-      s.L = l.irradiance / (kPi * (1.f - l.cos_max * l.cos_max));
+      s.L = l.disk_radiance();
       return s;
     }
     case LightType::constant_environment: {
@@ -300,8 +300,7 @@ Color LightSet::escaped_Le(const Light& l, const Vec3& dir) const {
     case LightType::image_environment:
       return l.env->eval(dir);
     case LightType::directional:
-      if (l.cos_max < 1.f && glm::dot(dir, l.axis) >= l.cos_max)
-        return l.irradiance / (kPi * (1.f - l.cos_max * l.cos_max));
+      if (l.cos_max < 1.f && glm::dot(dir, l.axis) >= l.cos_max) return l.disk_radiance();
       return Color(0.f);
     default:
       return Color(0.f);

@@ -96,6 +96,10 @@ struct Light {
   bool is_environment() const {
     return type == LightType::constant_environment || type == LightType::image_environment;
   }
+  // The radiance of a directional light with an angular size (cos_max < 1) seen from inside its
+  // cone: E / (π sin²θ). sin²θ is taken as (1 - cos)(1 + cos), both factors exact to rounding;
+  // 1 - cos² loses ~1e-5 of the sun's radiance to the rounding of cos² unless the compiler fuses it.
+  Color disk_radiance() const { return irradiance / (kPi * ((1.f - cos_max) * (1.f + cos_max))); }
 };
 
 struct LightSample {

@@ -68,7 +68,7 @@ Color sun_radiance(double elevation_deg, double turbidity, bool above_atmosphere
   return glm::max(xyz_to_rec709(X, Y, Z), Color(0.f));
 }
 
-PreethamSky::PreethamSky(double T, double theta_s) : T_(T), theta_s_(theta_s) {
+PreethamSky::PreethamSky(double T, double theta_s) {
   // Perez coefficients as linear functions of turbidity (appendix A.2).
   const double Y[5] = {0.1787 * T - 1.4630, -0.3554 * T + 0.4275, -0.0227 * T + 5.3251, 0.1206 * T - 2.5771,
                        -0.0670 * T + 0.3703};

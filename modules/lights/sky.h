@@ -66,7 +66,6 @@ class PreethamSky {
 
  private:
   double perez(const double* c, double theta, double gamma) const;
-  double T_, theta_s_;
   double cY_[5], cx_[5], cy_[5];
   double Yz_, xz_, yz_;
   double denY_, denx_, deny_;  // the Perez function at (0, θs), the normalisation of eq. 3

@@ -41,15 +41,16 @@ class LightGroups {
   void check_members(const World& w) const {
     for (const auto& [group, members] : d_.light_groups)
       for (size_t m = 0; m < members.size(); ++m) {
-        bool known = std::find(w.light_names.begin(), w.light_names.end(), members[m]) != w.light_names.end() ||
-                     std::find(w.object_names.begin(), w.object_names.end(), members[m]) != w.object_names.end() ||
+        const std::string& member = members[m];
+        bool known = std::find(w.light_names.begin(), w.light_names.end(), member) != w.light_names.end() ||
+                     std::find(w.object_names.begin(), w.object_names.end(), member) != w.object_names.end() ||
                      std::any_of(d_.objects.begin(), d_.objects.end(),
-                                 [&](const scene::ObjectDesc& o) { return o.name == members[m]; }) ||
+                                 [&](const scene::ObjectDesc& o) { return o.name == member; }) ||
                      std::any_of(d_.lights.begin(), d_.lights.end(),
-                                 [&](const scene::LightDesc& l) { return l.name == members[m]; });
+                                 [&](const scene::LightDesc& l) { return l.name == member; });
         if (!known)
           throw InputError(d_.file, "/light_groups/" + group + "/" + std::to_string(m),
-                           "'" + members[m] + "' is no light and no object of the scene");
+                           "'" + member + "' is no light and no object of the scene");
       }
   }
 

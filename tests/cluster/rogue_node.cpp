@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
     zmq::socket_t seed(ctx, zmq::socket_type::dealer);
     seed.set(zmq::sockopt::linger, 0);
     seed.connect(net::endpoint(join, "--join"));
-    std::mt19937 rng(uint32_t(::getpid()));
+    std::mt19937 rng(static_cast<uint32_t>(::getpid()));
     InterruptGuard guard;
     uint64_t heartbeat = 0;
     auto next = net::Clock::now();

@@ -223,7 +223,7 @@ peak_kib() {  # peak RSS of a good render of WxH
   rm -f out/m.exr
   [[ $rc == 0 ]] && cat "$W/rss" || echo 0
 }
-if [[ -z "$only" || "exr.wide_memory" =~ $only ]]; then
+if selected exr.wide_memory; then
   square=$(peak_kib 256x256) wide=$(peak_kib 65536x1)
   echo "     exr memory: 256x256 ${square} KiB, 65536x1 ${wide} KiB"
   check exr.wide_memory "65536x1 peaked at ${wide} KiB against ${square} KiB for 256x256 (more than 3x)" \
@@ -322,7 +322,7 @@ open("in/bad_texels.exr", "wb").write(header + table + b"".join(rows))
 EOF
 texture_scene in/bad_texels.exr > in/tex_bad_texels.json
 expect light.texture_bad_texels 0 "tex_bad_texels.json:/materials/m/nodes/t/file: texture '.*bad_texels.exr': 4 of 16 texels are negative or not finite; set to 0" --keep o.exr -- nytr-render in/tex_bad_texels.json -o out/o.exr --no-preview
-check light.texture_bad_texels_one_warning "not exactly one warning" test "$(grep -c "warning" err)" -eq 1
+follow light.texture_bad_texels_one_warning "not exactly one warning" test "$(grep -c "warning" err)" -eq 1
 texture_images_finite() {  # TOOL ARGS...: the tool's image of in/tex_bad_texels.json is finite and >= 0
   "$bin/$1" -q in/tex_bad_texels.json -o out/f.exr --no-preview "${@:2}" 2> err || return 1
   python3 "$here/exr_values.py" out/f.exr R G B > stdout 2>> err
@@ -337,7 +337,7 @@ check light.texture_bad_texels_effect_finite "the effected image holds nan, inf 
 # ---- 12: an unreadable texture is an input error, quietly ----------------------------------------
 texture_scene in/truncated.png > in/tex_truncated.json
 expect texture.truncated_png 3 "in/tex_truncated.json:/materials/m/nodes/t.*truncated.png" -- nytr-render -q in/tex_truncated.json -o out/o.exr
-check texture.truncated_png_one_line "stderr under -q has more than the error line" test "$(wc -l < err)" -le 1
+follow texture.truncated_png_one_line "stderr under -q has more than the error line" test "$(wc -l < err)" -le 1
 printf 'not a png at all' > in/garbage.png
 texture_scene in/garbage.png > in/tex_garbage.json
 expect texture.garbage_png 3 "in/tex_garbage.json:/materials/m/nodes/t.*garbage.png" -- nytr-render -q in/tex_garbage.json -o out/o.exr
@@ -351,11 +351,11 @@ for f in truncated.png truncated.exr garbage.png garbage.exr; do
   for t in nytr-render nytr-effect; do
     [[ $f == *.png ]] && continue  # --env takes .exr and .hdr (a usage error otherwise)
     expect "texture.env_flag_$f.$t" 3 "in/$f" -- $t -q $S --env in/$f -o out/o.exr
-    check "texture.env_flag_$f.$t.one_line" "stderr under -q has more than the error line" test "$(wc -l < err)" -le 1
+    follow "texture.env_flag_$f.$t.one_line" "stderr under -q has more than the error line" test "$(wc -l < err)" -le 1
   done
   scene_variant "s['lights'] = [{'type': 'environment', 'file': '$f'}]" "env_$f.json"
   expect "texture.env_light_$f" 3 "in/env_$f.json:/lights/0/file.*$f" -- nytr-render -q "in/env_$f.json" -o out/o.exr
-  check "texture.env_light_$f.one_line" "stderr under -q has more than the error line" test "$(wc -l < err)" -le 1
+  follow "texture.env_light_$f.one_line" "stderr under -q has more than the error line" test "$(wc -l < err)" -le 1
 done
 
 # ---- 13: validation before the first ray ---------------------------------------------------------
@@ -402,7 +402,7 @@ signal_case() {  # NAME SIGNALS... : start a slow render, send each signal 0.6 s
   local n="$1"
   shift
   name="signal.$n"
-  if [[ -n "$only" ]] && ! [[ "$name" =~ $only ]]; then return; fi
+  selected "$name" || return 0
   "$bin/nytr-render" in/slow.json -o out/s.exr --threads 1 2> err &
   local pid=$!
   # Signal once the render runs (its progress says "rendering"), not while the scene still loads.
@@ -437,7 +437,7 @@ signal_case term_once TERM
 scene_variant "s['film']['width'] = 2048; s['film']['height'] = 2048; s['film']['spp'] = 1" big.json
 for sig in TERM INT; do
   name="signal.${sig,,}_while_writing_exr"
-  if [[ -n "$only" ]] && ! [[ "$name" =~ $only ]]; then continue; fi
+  selected "$name" || continue
   printf 'the previous render\n' > out/w.exr
   "$bin/nytr-render" -q in/big.json -o out/w.exr --no-preview 2> err &
   pid=$!
@@ -467,7 +467,7 @@ for sig in TERM INT; do
 done
 # A crash (SIGKILL: no handler runs) leaves the probe temporaries; the next run in that directory
 # removes them (their process no longer runs).
-if [[ -z "$only" || "signal.kill_leftovers_cleaned" =~ $only ]]; then
+if selected signal.kill_leftovers_cleaned; then
   "$bin/nytr-render" -q in/slow.json -o out/s.exr --threads 1 2> /dev/null &
   pid=$!
   sleep 1.0
@@ -514,7 +514,7 @@ expect codes.flag_integrator_unknown 2 "unknown integrator 'nonsense'" -- nytr-r
 
 # ---- 18 (continued): Ctrl-C on nytr-mesh while it writes ------------------------------------------
 # SIGINT as soon as the temporary appears (polled every 10 ms): it is removed, nothing is written.
-if [[ -z "$only" || "signal.mesh_int_while_writing" =~ $only ]]; then
+if selected signal.mesh_int_while_writing; then
   python3 - <<'PYEOF' > in/grid.obj
 n = 300
 for y in range(n + 1):

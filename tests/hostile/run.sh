@@ -7,6 +7,9 @@
 #   tests/hostile/run.sh [BIN_DIR]      BIN_DIR defaults to $NYTR_HOSTILE_BUILD_DIR/bin, else build/bin
 #   NYTR_HOSTILE_BUILD_DIR=build-asan tests/hostile/run.sh     the sanitizer build's tools
 #   NYTR_HOSTILE_ONLY=regex             run only the cases whose name matches
+#   NYTR_HOSTILE_SHARD=K/N              run only every N-th case, starting at the K-th (0 <= K < N):
+#                                       the N shards together run every case once, in parallel
+#                                       (each shard has its own scratch directory)
 #
 # Inputs are generated in a scratch directory by the tools themselves (nytr-mesh, nytr-render,
 # nytr-heightmap) plus printf/python3; nothing is downloaded. Prints one line per case and a summary;
@@ -20,6 +23,27 @@ for t in nytr-render nytr-effect nytr-mesh nytr-heightmap nytr-info nytr-idiff; 
   [[ -x "$bin/$t" ]] || { echo "missing $bin/$t"; exit 2; }
 done
 only="${NYTR_HOSTILE_ONLY:-}"
+shard_k=0 shard_n=1
+if [[ -n "${NYTR_HOSTILE_SHARD:-}" ]]; then
+  if ! [[ "$NYTR_HOSTILE_SHARD" =~ ^([0-9]+)/([1-9][0-9]*)$ ]] || (( BASH_REMATCH[1] >= BASH_REMATCH[2] )); then
+    echo "NYTR_HOSTILE_SHARD must be K/N with 0 <= K < N, not '$NYTR_HOSTILE_SHARD'"
+    exit 2
+  fi
+  shard_k=${BASH_REMATCH[1]} shard_n=${BASH_REMATCH[2]}
+fi
+case_index=-1
+# selected NAME: whether this run takes the case (NYTR_HOSTILE_ONLY, then the shard).
+# A block of work that ends in its own check calls it first with that check's name; the check's
+# second call is answered the same way without counting the case twice.
+selected_name="" selected_answer=1
+selected() {
+  if [[ "$1" == "$selected_name" ]]; then return $selected_answer; fi
+  selected_name="$1" selected_answer=1
+  if [[ -n "$only" ]] && ! [[ "$1" =~ $only ]]; then return 1; fi
+  case_index=$((case_index + 1))
+  (( case_index % shard_n == shard_k )) && selected_answer=0
+  return $selected_answer
+}
 sanitized=0
 if nm -C "$bin/nytr-render" 2>/dev/null | grep -q "__asan_init"; then sanitized=1; fi
 [[ -n "${NYTR_HOSTILE_SANITIZED:-}" ]] && sanitized=1
@@ -116,7 +140,7 @@ expect() {
   local keep=""
   if [[ "$1" == "--keep" ]]; then keep="$2"; shift 2; fi
   [[ "$1" == "--" ]] && shift
-  if [[ -n "$only" ]] && ! [[ "$name" =~ $only ]]; then return; fi
+  selected "$name" || return 0
   local tool="$1"
   shift
   [[ -x "$bin/$tool" ]] && tool="$bin/$tool"
@@ -151,7 +175,21 @@ expect() {
 check() {
   name="$1" message="$2"
   shift 2
-  if [[ -n "$only" ]] && ! [[ "$name" =~ $only ]]; then return; fi
+  selected "$name" || return 0
+  if "$@"; then
+    echo "ok   $name"
+    pass=$((pass + 1))
+  else
+    fail_case "$message"
+  fi
+}
+
+# follow NAME MESSAGE COMMAND...: a check of what the case just before it left behind (its err, its
+# output): it runs exactly when that case ran, so a shard never checks another case's stderr.
+follow() {
+  name="$1" message="$2"
+  shift 2
+  [[ $selected_answer == 0 ]] || return 0
   if "$@"; then
     echo "ok   $name"
     pass=$((pass + 1))
@@ -164,7 +202,9 @@ build_inputs || { echo "cannot build the inputs"; exit 2; }
 S=in/scene.json
 source "$here/cases.sh"
 
-echo "hostile: $pass passed, $fail failed"
+shard_note=""
+(( shard_n > 1 )) && shard_note=" (shard $shard_k/$shard_n)"
+echo "hostile: $pass passed, $fail failed$shard_note"
 if [[ $fail -gt 0 ]]; then
   printf '  failed: %s\n' "${failed_names[@]}"
   exit 1

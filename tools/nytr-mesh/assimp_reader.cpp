@@ -114,11 +114,10 @@ class AssimpReader {
         const aiVector3D& nn = mesh->mNormals[i];
         Vec3 n = normal_xf * Vec3(nn.x, nn.y, nn.z);
         if (!is_finite(n)) throw InputError(path_, where + ", vertex " + std::to_string(i), "non-finite normal");
-        const float l = glm::length(n);
-        // A zero normal (or one too small to normalise) says nothing: the corner gets a computed one.
-        const bool usable = l > 0 && is_finite(n / l);
+        // A zero normal says nothing: the corner gets a computed one.
+        const bool usable = normalize_direction(n);
         zero_normal[i] = !usable;
-        out_.normals.push_back(usable ? n / l : Vec3(0.f, 0.f, 1.f));
+        out_.normals.push_back(usable ? n : Vec3(0.f, 0.f, 1.f));
       }
     }
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {

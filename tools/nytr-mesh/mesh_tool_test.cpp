@@ -442,6 +442,23 @@ TEST(MeshTool, ZeroNormalsAreComputedInstead) {
   }
 }
 
+// A `vn` of huge or tiny components is a direction all the same: stored at unit length (its
+// length once overflowed to infinity and the normal was written as zero).
+TEST(MeshTool, NormalsOfExtremeMagnitudeAreStoredAtUnitLength) {
+  std::string dir = fresh_dir("tool_extreme_normal");
+  write_text(dir + "/x.obj",
+             "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 3e38 3e38\nvn 1e-30 0 1e-30\nvn 0 0 2e-41\nf 1//1 2//2 3//3\n");
+  ToolRun r = run(dir, dir + "/x.obj -o " + dir + "/x.nyg -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nytr::geometry::GeometryFile f = nytr::geometry::GeometryFile::open(dir + "/x.nyg");
+  ASSERT_NE(f.normals(), nullptr);
+  ASSERT_EQ(f.vertex_count(), 3u);
+  const float h = std::sqrt(0.5f);
+  const float want[3][3] = {{0, h, h}, {h, 0, h}, {0, 0, 1}};
+  for (uint32_t i = 0; i < 3; ++i)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(f.normals()[3 * i + k], want[i][k], 1e-6f) << i << " " << k;
+}
+
 // Class 7: polygon triangulation is bounded: a 60000-vertex comb (half its corners concave) and a
 // 65536-vertex circle finish well within the run's timeout, with every triangle in the output.
 TEST(MeshTool, LargePolygonsTriangulateInBoundedTime) {

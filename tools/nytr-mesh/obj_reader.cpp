@@ -421,14 +421,13 @@ Imported read_obj(const std::string& path, const MeshOptions& options) {
       if (!is_finite(n)) throw InputError(path, where(line), "'vn': out of float range");
       // A zero normal (or one too small to normalise) says nothing: corners that use it get
       // computed normals instead (zero_normals marks it; the first is reported).
-      const float l = glm::length(n);
-      const bool usable = l > 0 && is_finite(n / l);
+      const bool usable = normalize_direction(n);
       if (!usable && !warned_zero_normal) {
         log::warn(path + ":" + where(line) + ": 'vn' of zero length; faces using it get computed normals");
         warned_zero_normal = true;
       }
       zero_normals.push_back(!usable);
-      out.normals.push_back(usable ? n / l : Vec3(0.f, 0.f, 1.f));
+      out.normals.push_back(usable ? n : Vec3(0.f, 0.f, 1.f));
     } else if (key == "f" || key == "fo") {
       if (line.tokens.size() < 4)
         throw InputError(path, where(line),

@@ -273,6 +273,7 @@ TEST(IrradianceCache, RenderConvergesAsTheCacheIsRefined) {
   auto render = [&](const Integrator& integ, uint32_t seed) {
     world::World& mw = const_cast<world::World&>(*w);
     mw.desc.seed = seed;
+    mw.desc.film.spp = int(kSpp);  // the sampler draws its sample sets for the tile's sample range
     film::Film f(film::FilmLayout{W, H, w->light_group_names, false});
     TileStats st;
     Splats splats;
