@@ -36,6 +36,15 @@ Guide guide_of_layer(int layer) {
   if (layer == kBeautyLayer) return kBeauty;
   return kDirect;
 }
+// The weight classes: a guide's weights, with (odd) or without (even) the albedo weight. A layer's
+// class is its guide's, with the albedo weight unless it is demodulated; each guide's variance is
+// carried with the weights of its own layer's class (fx 0, fx 2, the beauty).
+constexpr int kClasses = 2 * kGuides;
+int class_of_layer(int layer) {
+  const bool demodulated = layer < 5 && kDemodulated[layer];
+  return 2 * guide_of_layer(layer) + (demodulated ? 0 : 1);
+}
+constexpr int kGuideClass[kGuides] = {0, 2, 5};
 // The guide values of pixel i: demodulated direct diffuse, demodulated indirect diffuse, beauty.
 std::array<float, kGuides> guides(const float* v) {
   return {luminance(Color(v[0], v[1], v[2])), luminance(Color(v[6], v[7], v[8])),
@@ -53,8 +62,8 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
   cur.count = 5 + 1 + groups;
   const int stride = cur.count * 3;
   cur.data.resize(n * size_t(stride));
-  std::vector<uint8_t> guide_of(size_t(stride) * 1);
-  for (int k = 0; k < stride; ++k) guide_of[size_t(k)] = uint8_t(guide_of_layer(k / 3));
+  std::vector<uint8_t> class_of(static_cast<size_t>(stride));
+  for (int k = 0; k < stride; ++k) class_of[size_t(k)] = uint8_t(class_of_layer(k / 3));
   std::vector<Vec3> N(n), albedo(n);
   // Pixels the filter leaves alone (the background, no normal); the others are only mixed with
   // pixels of the same object.
@@ -78,7 +87,9 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
     }
   }
   // The geometric weight of tap q for pixel p (0: another object, a surface facing elsewhere, off
-  // p's tangent plane, another albedo).
+  // p's tangent plane), and the albedo weight, which only the layers filtered as they are (not
+  // demodulated) get: texture in the demodulated layers is divided out, so stopping them at
+  // albedo edges would only shrink their footprint on a textured surface to its texture's cells.
   auto geometric = [&](size_t p, size_t q) {
     const film::EffectPixel& pp = f.pixels[p];
     const film::EffectPixel& pq = f.pixels[q];
@@ -88,9 +99,11 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
     float w = std::pow(c, o.normal_power);
     const Vec3 d(pq.P[0] - pp.P[0], pq.P[1] - pp.P[1], pq.P[2] - pp.P[2]);
     w *= std::exp(-std::abs(glm::dot(N[p], d)) / (o.plane_sigma * std::max(pp.depth, 1e-6f)));
-    const Vec3 da = albedo[p] - albedo[q];
-    w *= std::exp(-glm::dot(da, da) / (o.albedo_sigma * o.albedo_sigma));
     return w;
+  };
+  auto albedo_weight = [&](size_t p, size_t q) {
+    const Vec3 da = albedo[p] - albedo[q];
+    return std::exp(-glm::dot(da, da) / (o.albedo_sigma * o.albedo_sigma));
   };
 
   // Each guide's noise variance per pixel. The frame holds no per-pixel sample variance, so it is
@@ -107,7 +120,12 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
     });
   };
   fill_guides();
-  auto same_surface = [&](size_t p, size_t q) { return geometric(p, q) > 0.5f; };
+  // The variance estimate compares neighbours on the same surface; for the beauty guide, which is
+  // not demodulated, also of the same albedo (for the demodulated guides texture is no edge).
+  auto same_surface = [&](size_t p, size_t q, int guide) {
+    const float w = geometric(p, q);
+    return (guide == kBeauty ? w * albedo_weight(p, q) : w) > 0.5f;
+  };
   parallel_chunks(H, 8, threads, [&](int y0, int y1) {
     const int dx[4] = {1, 0, 1, 1}, dy[4] = {0, 1, 1, -1};
     for (int y = y0; y < y1; ++y)
@@ -115,20 +133,20 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
         const size_t p = size_t(y) * size_t(W) + size_t(x);
         std::array<float, kGuides> best;
         best.fill(kInfinity);
-        bool any = false;
         if (surface[p])
           for (int d = 0; d < 4; ++d) {
             const int ax = x - dx[d], ay = y - dy[d], bx = x + dx[d], by = y + dy[d];
             if (ax < 0 || bx < 0 || ax >= W || bx >= W || ay < 0 || by < 0 || ay >= H || by >= H) continue;
             const size_t a = size_t(ay) * size_t(W) + size_t(ax), b = size_t(by) * size_t(W) + size_t(bx);
-            if (!same_surface(p, a) || !same_surface(p, b)) continue;
-            any = true;
             for (int c = 0; c < kGuides; ++c) {
+              if (!same_surface(p, a, c) || !same_surface(p, b, c)) continue;
               const float e = g[p][size_t(c)] - 0.5f * (g[a][size_t(c)] + g[b][size_t(c)]);
               best[size_t(c)] = std::min(best[size_t(c)], e * e);
             }
           }
-        if (!any) best.fill(-1.f);  // no estimate here: left out of the neighbours' mean
+        // No estimate (no direction on the surface): left out of the neighbours' mean.
+        for (float& e : best)
+          if (e == kInfinity) e = -1.f;
         e2[p] = best;
       }
   });
@@ -138,18 +156,21 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
       for (int x = 0; x < W; ++x) {
         const size_t p = size_t(y) * size_t(W) + size_t(x);
         std::array<double, kGuides> m{};
-        int count = 0;
+        std::array<int, kGuides> count{};
         if (surface[p])
           for (int j = -1; j <= 1; ++j)
             for (int i = -1; i <= 1; ++i) {
               const int qx = x + i, qy = y + j;
               if (qx < 0 || qy < 0 || qx >= W || qy >= H) continue;
               const size_t q = size_t(qy) * size_t(W) + size_t(qx);
-              if (e2[q][0] < 0.f || !same_surface(p, q)) continue;
-              for (int c = 0; c < kGuides; ++c) m[size_t(c)] += e2[q][size_t(c)];
-              ++count;
+              for (int c = 0; c < kGuides; ++c) {
+                if (e2[q][size_t(c)] < 0.f || !same_surface(p, q, c)) continue;
+                m[size_t(c)] += e2[q][size_t(c)];
+                ++count[size_t(c)];
+              }
             }
-        for (int c = 0; c < kGuides; ++c) var[p][size_t(c)] = count ? float(m[size_t(c)] / count * kScale) : 0.f;
+        for (int c = 0; c < kGuides; ++c)
+          var[p][size_t(c)] = count[size_t(c)] ? float(m[size_t(c)] / count[size_t(c)] * kScale) : 0.f;
       }
   });
 
@@ -192,7 +213,8 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
                                  o.light_floor * std::max(g[p][size_t(c)], 1e-4f);
           }
           std::fill(acc.begin(), acc.end(), 0.0);
-          std::array<double, kGuides> wsum{}, vsum{};
+          std::array<double, kClasses> wsum{};
+          std::array<double, kGuides> vsum{};
           for (int j = -2; j <= 2; ++j) {
             const int qy = y + j * step;
             if (qy < 0 || qy >= H) continue;
@@ -202,21 +224,27 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
               const size_t q = size_t(qy) * size_t(W) + size_t(qx);
               const float wg = h[i + 2] * h[j + 2] * geometric(p, q);
               if (!(wg > 0.f)) continue;
-              std::array<float, kGuides> w;
-              for (int c = 0; c < kGuides; ++c)
-                w[size_t(c)] = wg * std::exp(-std::abs(g[p][size_t(c)] - g[q][size_t(c)]) / scale[size_t(c)]);
-              const float* v = cur.at(q);
-              for (int k = 0; k < stride; ++k) acc[size_t(k)] += double(w[guide_of[size_t(k)]]) * double(v[k]);
+              const float wa = albedo_weight(p, q);
+              std::array<float, kClasses> w;
               for (int c = 0; c < kGuides; ++c) {
-                wsum[size_t(c)] += w[size_t(c)];
-                vsum[size_t(c)] += double(w[size_t(c)]) * w[size_t(c)] * var[q][size_t(c)];
+                w[size_t(2 * c)] = wg * std::exp(-std::abs(g[p][size_t(c)] - g[q][size_t(c)]) / scale[size_t(c)]);
+                w[size_t(2 * c + 1)] = w[size_t(2 * c)] * wa;
+              }
+              const float* v = cur.at(q);
+              for (int k = 0; k < stride; ++k) acc[size_t(k)] += double(w[class_of[size_t(k)]]) * double(v[k]);
+              for (int c = 0; c < kClasses; ++c) wsum[size_t(c)] += w[size_t(c)];
+              for (int c = 0; c < kGuides; ++c) {
+                const double wc = w[size_t(kGuideClass[c])];
+                vsum[size_t(c)] += wc * wc * var[q][size_t(c)];
               }
             }
           }
-          // The centre tap always counts (its light weights are 1), so every wsum > 0.
-          for (int k = 0; k < stride; ++k) out[k] = float(acc[size_t(k)] / wsum[guide_of[size_t(k)]]);
-          for (int c = 0; c < kGuides; ++c)
-            var_next[p][size_t(c)] = float(vsum[size_t(c)] / (wsum[size_t(c)] * wsum[size_t(c)]));
+          // The centre tap always counts (its weights are 1), so every wsum > 0.
+          for (int k = 0; k < stride; ++k) out[k] = float(acc[size_t(k)] / wsum[class_of[size_t(k)]]);
+          for (int c = 0; c < kGuides; ++c) {
+            const double ws = wsum[size_t(kGuideClass[c])];
+            var_next[p][size_t(c)] = float(vsum[size_t(c)] / (ws * ws));
+          }
         }
     });
     std::swap(cur, next);

@@ -10,7 +10,11 @@
 //   * normal: max(0, N_p . N_q)^normal_power (as SVGF, Schied et al. 2017);
 //   * plane distance: exp(-|N_p . (P_q - P_p)| / (plane_sigma · depth_p)), so a tap off the pixel's
 //     tangent plane (a step, a crease) does not blur across it, however far along the plane it is;
-//   * albedo: exp(-|a_p - a_q|² / albedo_sigma²) (texture edges);
+//   * albedo: exp(-|a_p - a_q|² / albedo_sigma²) (texture edges), only for the layers filtered as
+//     they are (specular, beauty, light groups): the diffuse layers are demodulated, so their
+//     texture is divided out, and stopping them at albedo edges would only shrink their footprint on
+//     a textured surface (a label's letters and stripes) to single texture cells, leaving the
+//     low-frequency noise that moves toon-band edges;
 //   * light, variance-guided (as SVGF, Schied et al. 2017): exp(-|l_p - l_q| / (light_sigma · σ_p +
 //     light_floor · l_p)) with l the luminance of the tap's guide in the current iterate and σ_p its
 //     standard deviation at p. There are three guides, each weighting its own layers: the direct

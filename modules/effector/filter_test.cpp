@@ -127,3 +127,54 @@ TEST(Filter, BackgroundPixelsAreLeftAlone) {
   filter_frame(f);
   for (size_t i = 0; i < s.truth.size(); ++i) ASSERT_EQ(f.pixels[i].rgb[0], s.frame.pixels[i].rgb[0]);
 }
+
+// A fine texture (a different albedo in every pixel) does not stop the filter on the demodulated
+// light: the light is as well denoised as on the same surface without texture, while the beauty
+// (filtered as it is, texture included) keeps its texture.
+TEST(Filter, TextureDoesNotShrinkTheDemodulatedFootprint) {
+  auto make = [](bool textured) {
+    film::EffectFrame f;
+    f.width = f.height = 64;
+    f.has_breakdown = true;
+    f.pixels.resize(64 * 64);
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x) {
+        const size_t i = size_t(y) * 64 + size_t(x);
+        film::EffectPixel& p = f.pixels[i];
+        p = film::EffectPixel{};
+        p.P[0] = float(x) * 0.01f;
+        p.P[1] = float(y) * 0.01f;
+        p.depth = 5.f;
+        p.alpha = 1.f;
+        p.N[2] = film::float_to_half(1.f);
+        const float a = textured ? 0.5f + 0.4f * noise(i, 7) : 0.5f;
+        for (int k = 0; k < 3; ++k) p.fx[5][k] = film::float_to_half(a);
+        const float light = 0.4f * a * (1.f + 0.25f * noise(i, 0));
+        for (int k = 0; k < 3; ++k) {
+          p.fx[0][k] = film::float_to_half(light);
+          p.rgb[k] = light;
+        }
+      }
+    return f;
+  };
+  // RMS error of the demodulated direct light (truth 0.4) and of the beauty (truth 0.4 a).
+  auto rmse = [](const film::EffectFrame& f, bool beauty) {
+    double e = 0;
+    for (const film::EffectPixel& p : f.pixels) {
+      const float a = film::half_to_float(p.fx[5][0]);
+      const double d = beauty ? p.rgb[0] - 0.4f * a : film::half_to_float(p.fx[0][0]) / a - 0.4f;
+      e += d * d;
+    }
+    return std::sqrt(e / double(f.pixels.size()));
+  };
+  film::EffectFrame plain = make(false), textured = make(true);
+  const double before = rmse(textured, false);
+  filter_frame(plain);
+  filter_frame(textured);
+  const double plain_after = rmse(plain, false), textured_after = rmse(textured, false);
+  EXPECT_LT(textured_after, before / 4) << before << " -> " << textured_after;
+  EXPECT_LT(textured_after, 1.5 * plain_after) << plain_after << " (plain) vs " << textured_after;
+  // The beauty is not demodulated: the albedo edges keep its texture (each pixel its own, within
+  // the noise it started with, 0.25 / sqrt(3) of the truth).
+  EXPECT_LT(rmse(textured, true), 0.4 * 0.5 * 0.25 / std::sqrt(3.0)) << rmse(textured, true);
+}
