@@ -113,7 +113,7 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
   // one of them runs along any shadow or band edge through p (so an edge is not taken for noise);
   // the 3x3 mean of that, divided by 1.5 times the mean of the smallest of four χ²₁ (0.1208), is
   // the variance. It is then carried through the passes.
-  std::vector<std::array<float, kGuides>> g(n), var(n), var_next(n), e2(n);
+  std::vector<std::array<float, kGuides>> g(n), var(n), var_next(n), e2(n), sigma(n);
   auto fill_guides = [&]() {
     parallel_chunks(H, 8, threads, [&](int y0, int y1) {
       for (size_t p = size_t(y0) * size_t(W); p < size_t(y1) * size_t(W); ++p) g[p] = guides(cur.at(p));
@@ -174,12 +174,74 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
       }
   });
 
+  const float h3[3] = {1.f / 4, 1.f / 2, 1.f / 4};
+  // The first pass compares the guides blurred over 3x3 on the surface, not the raw ones. The raw
+  // noise of path-traced light is skewed (rare bright paths): light weights that compare a pixel's
+  // own noise down-weight a bright sample at every neighbour, but not at its own pixel, which is
+  // averaged down with the others, so the filtered light loses energy (32 spp soda can: the ground's
+  // indirect light 10 % low, 1 % with the blur and the symmetric scale below). Later passes compare
+  // the iterate, already smooth.
+  auto prefilter_guides = [&]() {
+    std::vector<std::array<float, kGuides>> blurred(n);
+    parallel_chunks(H, 8, threads, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y)
+        for (int x = 0; x < W; ++x) {
+          const size_t p = size_t(y) * size_t(W) + size_t(x);
+          if (!surface[p]) {
+            blurred[p] = g[p];
+            continue;
+          }
+          std::array<double, kGuides> a{}, ws{};
+          for (int j = -1; j <= 1; ++j)
+            for (int i = -1; i <= 1; ++i) {
+              const int qx = x + i, qy = y + j;
+              if (qx < 0 || qy < 0 || qx >= W || qy >= H) continue;
+              const size_t q = size_t(qy) * size_t(W) + size_t(qx);
+              const float wg = h3[i + 1] * h3[j + 1] * geometric(p, q);
+              if (!(wg > 0.f)) continue;
+              for (int c = 0; c < kGuides; ++c) {
+                const float w = c == kBeauty ? wg * albedo_weight(p, q) : wg;
+                a[size_t(c)] += w * g[q][size_t(c)];
+                ws[size_t(c)] += w;
+              }
+            }
+          // The centre tap has weight 1/4 in every class, so every ws > 0.
+          for (int c = 0; c < kGuides; ++c) blurred[p][size_t(c)] = float(a[size_t(c)] / ws[size_t(c)]);
+        }
+    });
+    g.swap(blurred);
+  };
+
   Layers next = cur;
   const float h[5] = {1.f / 16, 1.f / 4, 3.f / 8, 1.f / 4, 1.f / 16};
-  const float h3[3] = {1.f / 4, 1.f / 2, 1.f / 4};
   for (int it = 0; it < o.iterations; ++it) {
     const int step = 1 << it;
-    if (it > 0) fill_guides();
+    if (it == 0)
+      prefilter_guides();
+    else
+      fill_guides();
+    // The light weight's scale: each guide's standard deviation, its variance blurred over the 3x3
+    // neighbours on the surface (as SVGF, Schied et al. 2017).
+    parallel_chunks(H, 8, threads, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y)
+        for (int x = 0; x < W; ++x) {
+          const size_t p = size_t(y) * size_t(W) + size_t(x);
+          std::array<double, kGuides> vs{};
+          double ws = 0;
+          if (surface[p])
+            for (int j = -1; j <= 1; ++j)
+              for (int i = -1; i <= 1; ++i) {
+                const int qx = x + i, qy = y + j;
+                if (qx < 0 || qy < 0 || qx >= W || qy >= H) continue;
+                const size_t q = size_t(qy) * size_t(W) + size_t(qx);
+                if (!surface[q] || f.pixels[q].object_id != f.pixels[p].object_id) continue;
+                const float w = h3[i + 1] * h3[j + 1];
+                for (int c = 0; c < kGuides; ++c) vs[size_t(c)] += w * var[q][size_t(c)];
+                ws += w;
+              }
+          for (int c = 0; c < kGuides; ++c) sigma[p][size_t(c)] = ws > 0 ? float(std::sqrt(vs[size_t(c)] / ws)) : 0.f;
+        }
+    });
     parallel_chunks(H, 8, threads, [&](int y0, int y1) {
       std::vector<double> acc(static_cast<size_t>(stride));
       for (int y = y0; y < y1; ++y)
@@ -191,26 +253,6 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
             std::copy(in, in + stride, out);
             var_next[p] = var[p];
             continue;
-          }
-          // The light weight's scale: each guide's standard deviation, its variance blurred over
-          // the 3x3 neighbours on the surface (as SVGF, Schied et al. 2017).
-          std::array<float, kGuides> scale{};
-          {
-            std::array<double, kGuides> vs{};
-            double ws = 0;
-            for (int j = -1; j <= 1; ++j)
-              for (int i = -1; i <= 1; ++i) {
-                const int qx = x + i, qy = y + j;
-                if (qx < 0 || qy < 0 || qx >= W || qy >= H) continue;
-                const size_t q = size_t(qy) * size_t(W) + size_t(qx);
-                if (!surface[q] || f.pixels[q].object_id != f.pixels[p].object_id) continue;
-                const float w = h3[i + 1] * h3[j + 1];
-                for (int c = 0; c < kGuides; ++c) vs[size_t(c)] += w * var[q][size_t(c)];
-                ws += w;
-              }
-            for (int c = 0; c < kGuides; ++c)
-              scale[size_t(c)] = o.light_sigma * float(std::sqrt(vs[size_t(c)] / ws)) +
-                                 o.light_floor * std::max(g[p][size_t(c)], 1e-4f);
           }
           std::fill(acc.begin(), acc.end(), 0.0);
           std::array<double, kClasses> wsum{};
@@ -226,9 +268,13 @@ void filter_frame(film::EffectFrame& f, const FilterOptions& o, int threads) {
               if (!(wg > 0.f)) continue;
               const float wa = albedo_weight(p, q);
               std::array<float, kClasses> w;
-              for (int c = 0; c < kGuides; ++c) {
-                w[size_t(2 * c)] = wg * std::exp(-std::abs(g[p][size_t(c)] - g[q][size_t(c)]) / scale[size_t(c)]);
-                w[size_t(2 * c + 1)] = w[size_t(2 * c)] * wa;
+              for (size_t c = 0; c < kGuides; ++c) {
+                // The same scale for p and q (the larger of theirs), so that w_pq = w_qp: a bright
+                // outlier is not averaged down at its own pixel more than its neighbours take of it.
+                const float scale = o.light_sigma * std::max(sigma[p][c], sigma[q][c]) +
+                                    o.light_floor * std::max({g[p][c], g[q][c], 1e-4f});
+                w[2 * c] = wg * std::exp(-std::abs(g[p][c] - g[q][c]) / scale);
+                w[2 * c + 1] = w[2 * c] * wa;
               }
               const float* v = cur.at(q);
               for (int k = 0; k < stride; ++k) acc[size_t(k)] += double(w[class_of[size_t(k)]]) * double(v[k]);

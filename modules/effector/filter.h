@@ -15,9 +15,14 @@
 //     texture is divided out, and stopping them at albedo edges would only shrink their footprint on
 //     a textured surface (a label's letters and stripes) to single texture cells, leaving the
 //     low-frequency noise that moves toon-band edges;
-//   * light, variance-guided (as SVGF, Schied et al. 2017): exp(-|l_p - l_q| / (light_sigma · σ_p +
-//     light_floor · l_p)) with l the luminance of the tap's guide in the current iterate and σ_p its
-//     standard deviation at p. There are three guides, each weighting its own layers: the direct
+//   * light, variance-guided (as SVGF, Schied et al. 2017): exp(-|l_p - l_q| / (light_sigma · σ +
+//     light_floor · l)) with l the luminance of the tap's guide in the current iterate, σ its
+//     standard deviation and both the larger of p's and q's (so that w_pq = w_qp). The first pass
+//     compares the guides blurred over 3x3 on the surface, the later ones the iterate: path-traced
+//     noise is skewed (rare bright paths), and weights that compare a pixel's own raw noise
+//     down-weight a bright sample everywhere but average it down at its own pixel, so the light
+//     lost energy (the 32 spp soda can's ground: indirect light 10 % low; 1 % now). There are
+//     three guides, each weighting its own layers: the direct
 //     light (direct diffuse and specular, the unshadowed direct light, the light groups; guided by
 //     the demodulated direct diffuse light), the indirect light (guided by the demodulated indirect
 //     diffuse light) and the beauty. The frame holds no per-pixel sample variance: it is estimated

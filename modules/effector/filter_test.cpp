@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "film/film.h"
 #include "sampling/hash.h"
@@ -177,4 +178,60 @@ TEST(Filter, TextureDoesNotShrinkTheDemodulatedFootprint) {
   // The beauty is not demodulated: the albedo edges keep its texture (each pixel its own, within
   // the noise it started with, 0.25 / sqrt(3) of the truth).
   EXPECT_LT(rmse(textured, true), 0.4 * 0.5 * 0.25 / std::sqrt(3.0)) << rmse(textured, true);
+}
+
+// Path-traced indirect light is skewed noise: mostly dim samples and a few bright paths. The filter
+// keeps its mean (the image's energy): here 64 x 64 pixels of a plane whose demodulated indirect
+// light is 0.1 (± 50 %) with probability 0.95 and 1.9 else, as few-spp indirect light looks; the
+// filtered mean is compared with the input's own mean.
+TEST(Filter, SkewedNoiseKeepsItsMean) {
+  film::EffectFrame f;
+  f.width = f.height = 64;
+  f.has_breakdown = true;
+  f.pixels.resize(64 * 64);
+  double before = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const size_t i = size_t(y) * 64 + size_t(x);
+      film::EffectPixel& p = f.pixels[i];
+      p = film::EffectPixel{};
+      p.P[0] = float(x) * 0.01f;
+      p.P[1] = float(y) * 0.01f;
+      p.depth = 5.f;
+      p.alpha = 1.f;
+      p.N[2] = film::float_to_half(1.f);
+      const float albedo = 0.5f, direct = 0.3f;
+      const float indirect = albedo * (noise(i, 3) > 0.9f ? 1.9f : 0.1f * (1.f + 0.5f * noise(i, 4)));
+      before += indirect;
+      for (int k = 0; k < 3; ++k) {
+        p.fx[5][k] = film::float_to_half(albedo);
+        p.fx[0][k] = p.fx[4][k] = film::float_to_half(direct);
+        p.fx[2][k] = film::float_to_half(indirect);
+        p.rgb[k] = direct + indirect;
+      }
+    }
+  before /= double(f.pixels.size());
+  auto mean_after = [&](int iterations) {
+    film::EffectFrame g = f;
+    FilterOptions o;
+    o.iterations = iterations;
+    filter_frame(g, o);
+    double indirect = 0, beauty = 0;
+    for (const film::EffectPixel& p : g.pixels) {
+      indirect += film::half_to_float(p.fx[2][0]);
+      beauty += p.rgb[0];
+    }
+    return std::pair(indirect / double(g.pixels.size()), beauty / double(g.pixels.size()));
+  };
+  // The first pass compares blurred guides with a symmetric scale: it keeps the mean (comparing the
+  // raw guides, a pixel's own scale, it lost 15 %).
+  const auto [one_pass, one_pass_beauty] = mean_after(1);
+  EXPECT_NEAR(one_pass, before, 0.02 * before);
+  EXPECT_NEAR(one_pass_beauty, 0.3 + before, 0.02 * (0.3 + before));
+  // The later passes lose a little (3 % here: a bright region, after the first pass a minority of
+  // blobs, takes in more of its dim surroundings than it gives them, the weights being normalised
+  // per receiving pixel); the raw guides lost 27 %.
+  const auto [all_passes, all_passes_beauty] = mean_after(FilterOptions{}.iterations);
+  EXPECT_NEAR(all_passes, before, 0.05 * before);
+  EXPECT_NEAR(all_passes_beauty, 0.3 + before, 0.05 * (0.3 + before));
 }
