@@ -226,6 +226,7 @@ BigScratch<float> apply_to_frame(const EffectScene& scene, const film::EffectFra
   g.N.resize(n);
   g.object_id.resize(n);
   g.material_id.resize(n);
+  BigScratch<float> alpha(n);
   // The outline's guides out of the records, the values checked on the way (the frame's one full
   // read before the shading pass).
   ValueCheck check(f, check_values_of);
@@ -236,6 +237,7 @@ BigScratch<float> apply_to_frame(const EffectScene& scene, const film::EffectFra
       g.N[i] = Vec3(film::half_to_float(p.N[0]), film::half_to_float(p.N[1]), film::half_to_float(p.N[2]));
       g.object_id[i] = p.object_id;
       g.material_id[i] = p.material_id;
+      alpha[i] = p.alpha;
       if (check.on()) check.pixel(y0, i);
     }
   });
@@ -243,7 +245,7 @@ BigScratch<float> apply_to_frame(const EffectScene& scene, const film::EffectFra
   std::vector<const OutlineParams*> outline_of(scene.programs.size(), nullptr);
   for (size_t m = 0; m < scene.programs.size(); ++m)
     if (scene.programs[m].outline) outline_of[m] = &*scene.programs[m].outline;
-  const BigVector<float> cov = outline_coverage(g, outline_of, threads);
+  const OutlineInk ink = outline_ink(g, std::span<const float>(alpha.data(), n), outline_of, threads);
   const std::vector<int> groups = frame_groups(w, f);
   BigScratch<float> rgba(n * 4);  // every value written below
   auto shade_rows = [&](int y0, int y1) {
@@ -284,7 +286,7 @@ BigScratch<float> apply_to_frame(const EffectScene& scene, const film::EffectFra
           }
           L = sum / float(n);
         }
-        if (cov[i] > 0.f) L = L * (1.f - cov[i]) + outline_of[m]->color * cov[i];
+        if (ink.weight[i] > 0.f) L = L * (1.f - ink.weight[i]) + ink.color[i];
         float* o = &rgba[i * 4];
         o[0] = L.r;
         o[1] = L.g;

@@ -427,6 +427,47 @@ TEST(Outline, SilhouetteCoverageIsWidthMinusDistance) {
   for (float c : outline_coverage(g, {nullptr})) EXPECT_EQ(c, 0.f);
 }
 
+// A silhouette pixel a little more or a little less than half covered by the object belongs to the
+// object or to the background by its majority id; its ink follows the share, not the id (path C).
+TEST(Outline, SilhouetteInkFollowsTheCoverageNotTheMajority) {
+  OutlineParams p;
+  p.width = 1.5f;
+  for (const float share : {0.55f, 0.45f}) {
+    GBuffer g = half_and_half();
+    std::vector<float> alpha(g.depth.size(), 0.f);
+    for (int y = 0; y < 6; ++y) {
+      for (int x = 0; x < 3; ++x) alpha[g.index(x, y)] = 1.f;
+      alpha[g.index(3, y)] = share;
+      if (share < 0.5f) g.object_id[g.index(3, y)] = g.material_id[g.index(3, y)] = 0xFFFFFFFFu;
+    }
+    const OutlineInk ink = outline_ink(g, alpha, {&p});
+    for (int y = 0; y < 6; ++y) {
+      EXPECT_FLOAT_EQ(ink.weight[g.index(3, y)], share) << share;
+      EXPECT_FLOAT_EQ(ink.color[g.index(3, y)].r, 0.f);
+      EXPECT_EQ(ink.weight[g.index(5, y)], 0.f);
+    }
+  }
+  // Between two surfaces the share comes from the depth and normal means: a pixel 30 % on a wall
+  // at depth 4 facing +X, 70 % on a floor at depth 2 facing +Z.
+  GBuffer g = half_and_half();
+  for (int y = 0; y < 6; ++y)
+    for (int x = 4; x < 8; ++x) {
+      const size_t i = g.index(x, y);
+      g.depth[i] = 4.f;
+      g.N[i] = Vec3(1, 0, 0);
+      g.object_id[i] = g.material_id[i] = 1;
+    }
+  const size_t m = g.index(3, 2);
+  g.depth[m] = 0.7f * 2.f + 0.3f * 4.f;
+  g.N[m] = 0.7f * Vec3(0, 0, 1) + 0.3f * Vec3(1, 0, 0);
+  const std::vector<float> alpha(g.depth.size(), 1.f);
+  EXPECT_NEAR(majority_share(g, alpha, m, g.index(4, 2), g.index(2, 2), g.index(5, 2)), 0.7f, 1e-5f);
+  // Surfaces too alike to tell keep the majority's share.
+  g.depth[g.index(5, 2)] = 2.05f;
+  g.N[g.index(5, 2)] = Vec3(0, 0, 1);
+  EXPECT_EQ(majority_share(g, alpha, m, g.index(4, 2), g.index(2, 2), g.index(5, 2)), 1.f);
+}
+
 TEST(Outline, DepthNormalAndIdEdges) {
   GBuffer g = half_and_half();
   OutlineParams p;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "core/big_buffer.h"
@@ -34,5 +35,29 @@ bool is_edge_pair(const GBuffer& g, size_t a, size_t b, const OutlineParams& par
 // `threads` bounds the threads the passes use (0: all cores; the tools' --threads).
 BigVector<float> outline_coverage(const GBuffer& g, const std::vector<const OutlineParams*>& outline_of_material,
                                   int threads = 0);
+
+// Path C's outline, where a pixel's record holds the means of its samples and the majority ids. A
+// silhouette pixel covered about half by each of two objects belongs to either by a coin flip of
+// its samples, and so would its ink: at few samples per pixel the outline flickers along
+// silhouettes (and never converges there). Here a pixel with a 4-neighbour of another object is
+// shared between the two: its ink is c × its own material's ink + (1 − c) × the ink it would get
+// as the other object's pixel, c the majority object's share of it (majority_share), so the ink
+// is continuous in the pixel's coverage and converges with the samples. Every other pixel gets
+// outline_coverage's ink. The output is L (1 − weight) + color (color premultiplied by the weight).
+struct OutlineInk {
+  BigVector<float> weight;
+  BigVector<Color> color;
+};
+OutlineInk outline_ink(const GBuffer& g, std::span<const float> alpha,
+                       const std::vector<const OutlineParams*>& outline_of_material, int threads = 0);
+
+// The share of silhouette pixel p that its majority object covers, in [1/2, 1], q its 4-neighbour
+// of another object, a and b pixels of p's and q's objects one pixel further from the edge (or p
+// and q). Against the background it is the pixel's alpha (the share of samples that hit), or 1 −
+// alpha on the background's side. Between two surfaces p's depth and normal, means over its
+// samples, are c (d_a, N_a) + (1 − c) (d_b, N_b): c by least squares, the depths relative to the
+// nearer one; 1 where the two surfaces are too alike to tell (depths within 10 %, normals within
+// 6°).
+float majority_share(const GBuffer& g, std::span<const float> alpha, size_t p, size_t q, size_t a, size_t b);
 
 }  // namespace nytr::effector

@@ -326,10 +326,13 @@ TEST_F(PathC, RetunedEffectsWithoutRendering) {
   int y = int(cam.pixel(Vec3(0, 8, 3.3f)).y);
   int e = left_edge(a, y);  // the can's silhouette in the frame (the output holds the beauty only)
   ASSERT_GE(e, 0);
-  Color ink = beauty(c, e, y);
-  EXPECT_NEAR(ink.r, 0.02f, 1e-4f);  // the outline at the silhouette
+  // The outline at the silhouette: all ink one pixel in; the silhouette pixel, shared with the
+  // ground, has ink in the can's share of it.
+  Color ink = beauty(c, e + 1, y);
+  EXPECT_NEAR(ink.r, 0.02f, 1e-4f);
   EXPECT_NEAR(ink.b, 0.04f, 1e-4f);
-  EXPECT_GT(luminance(beauty(a, e, y)), 0.02f);
+  EXPECT_GT(luminance(beauty(a, e + 1, y)), 0.02f);
+  EXPECT_LT(luminance(beauty(c, e, y)), luminance(beauty(a, e, y)));
   // Another effect parameter is not another scene: re-tuning is accepted, and changes the can.
   r = cached(f, dir_ / "c5.exr", {"--set", "materials.can.nodes.toon.bands=6"});
   ASSERT_EQ(r.code, 0) << r.err;
