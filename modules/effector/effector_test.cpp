@@ -432,6 +432,7 @@ TEST(Outline, SilhouetteCoverageIsWidthMinusDistance) {
 TEST(Outline, SilhouetteInkFollowsTheCoverageNotTheMajority) {
   OutlineParams p;
   p.width = 1.5f;
+  std::vector<std::vector<float>> inner;  // the ink of columns 1 and 2, per share
   for (const float share : {0.55f, 0.45f}) {
     GBuffer g = half_and_half();
     std::vector<float> alpha(g.depth.size(), 0.f);
@@ -446,7 +447,14 @@ TEST(Outline, SilhouetteInkFollowsTheCoverageNotTheMajority) {
       EXPECT_FLOAT_EQ(ink.color[g.index(3, y)].r, 0.f);
       EXPECT_EQ(ink.weight[g.index(5, y)], 0.f);
     }
+    inner.push_back({ink.weight[g.index(1, 3)], ink.weight[g.index(2, 3)]});
   }
+  // The pixels further in: their distance to the silhouette moves with the coverage (0.1 pixel
+  // here), not by the pixel the majority's flip moves the edge pixels (their ink changed by 0.5).
+  EXPECT_NEAR(inner[0][0], 0.f, 1e-6f);
+  EXPECT_NEAR(inner[1][0], 0.05f, 1e-6f);
+  EXPECT_NEAR(inner[0][1], 0.95f, 1e-6f);
+  EXPECT_NEAR(inner[1][1], 1.f, 1e-6f);
   // Between two surfaces the share comes from the depth and normal means: a pixel 30 % on a wall
   // at depth 4 facing +X, 70 % on a floor at depth 2 facing +Z.
   GBuffer g = half_and_half();

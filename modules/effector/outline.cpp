@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <span>
 #include <tuple>
 #include <vector>
@@ -49,13 +50,19 @@ bool is_edge_pair(const GBuffer& g, size_t a, size_t b, const OutlineParams& p) 
 
 namespace {
 
-bool is_edge_pixel(const GBuffer& g, int x, int y, const OutlineParams& p, float cos_limit) {
+// `silhouette`, where given, marks the pixels shared with another object: their depth and normal are
+// means over both objects, so their depth and normal steps to their own object's pixels are not
+// edges (the silhouette is, through the ids).
+bool is_edge_pixel(const GBuffer& g, int x, int y, const OutlineParams& p, float cos_limit,
+                   const std::vector<uint8_t>* silhouette = nullptr) {
   size_t a = g.index(x, y);
   const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
   for (int k = 0; k < 4; ++k) {
     int nx = x + dx[k], ny = y + dy[k];
     if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
-    if (edge_between(g, a, g.index(nx, ny), p, cos_limit)) return true;
+    const size_t b = g.index(nx, ny);
+    if (silhouette && g.object_id[a] == g.object_id[b] && ((*silhouette)[a] || (*silhouette)[b])) continue;
+    if (edge_between(g, a, b, p, cos_limit)) return true;
   }
   return false;
 }
@@ -64,10 +71,59 @@ bool is_edge_pixel(const GBuffer& g, int x, int y, const OutlineParams& p, float
 
 namespace {
 
-// The edge masks of a set of outlines, and the coverage a pixel gets under one of them.
+// A silhouette pixel (x, y): its first 4-neighbour q of another object, and the pixels one further
+// from the edge on each side (a of p's object, b of q's; p or q where there is none).
+struct Shared {
+  size_t q, a, b;
+};
+std::optional<Shared> shared_with(const GBuffer& g, int x, int y) {
+  const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
+  const size_t p = g.index(x, y);
+  for (int k = 0; k < 4; ++k) {
+    const int qx = x + dx[k], qy = y + dy[k];
+    if (qx < 0 || qy < 0 || qx >= g.width || qy >= g.height) continue;
+    const size_t q = g.index(qx, qy);
+    if (g.object_id[q] == g.object_id[p]) continue;
+    const int ax = x - dx[k], ay = y - dy[k], bx = qx + dx[k], by = qy + dy[k];
+    const bool a_in =
+        ax >= 0 && ay >= 0 && ax < g.width && ay < g.height && g.object_id[g.index(ax, ay)] == g.object_id[p];
+    const bool b_in =
+        bx >= 0 && by >= 0 && bx < g.width && by < g.height && g.object_id[g.index(bx, by)] == g.object_id[q];
+    return Shared{q, a_in ? g.index(ax, ay) : p, b_in ? g.index(bx, by) : q};
+  }
+  return std::nullopt;
+}
+
+// The edge masks of a set of outlines, and the coverage a pixel gets under one of them. With
+// `alpha`, the distances to silhouette edge pixels are corrected by where the silhouette lies in
+// them: an edge pixel e shared with q's object is at distance D = |r - e| + c_e + s_q - 1 from
+// pixel r, c_e its majority's share of e and s_q that object's share of q (so D = |r - e| when
+// the silhouette runs along e's border, and D moves with the coverage instead of jumping a pixel
+// when e's majority flips).
 class EdgeMasks {
  public:
-  EdgeMasks(const GBuffer& g, const std::vector<const OutlineParams*>& outline_of_material, int threads) : g_(g) {
+  EdgeMasks(const GBuffer& g, const std::vector<const OutlineParams*>& outline_of_material, int threads,
+            std::span<const float> alpha = {})
+      : g_(g) {
+    if (!alpha.empty()) {
+      offset_.assign(size_t(g.width) * size_t(g.height), 0.f);
+      silhouette_.assign(size_t(g.width) * size_t(g.height), 0);
+      parallel_chunks(g.height, 16, threads, [&](int y0, int y1) {
+        for (int y = y0; y < y1; ++y)
+          for (int x = 0; x < g.width; ++x) {
+            const std::optional<Shared> s = shared_with(g, x, y);
+            if (!s) continue;
+            silhouette_[g.index(x, y)] = 1;
+            const size_t e = g.index(x, y);
+            const float c = majority_share(g, alpha, e, s->q, s->a, s->b);
+            // q's share of its own majority, seen from q towards e.
+            const int qx = int(s->q % size_t(g.width)), qy = int(s->q / size_t(g.width));
+            const std::optional<Shared> t = shared_with(g, qx, qy);
+            const float cq = t ? majority_share(g, alpha, s->q, t->q, t->a, t->b) : 1.f;
+            offset_[e] = c + (1.f - cq) - 1.f;
+          }
+      });
+    }
     // One edge mask per outline (materials may share thresholds, but each has its own node), made
     // before the coverage pass; outlines of the same thresholds (ids, depth, normal angle) share one.
     // With each mask, per row the count of edge pixels left of each x (W + 1 entries a row), so the
@@ -90,7 +146,7 @@ class EdgeMasks {
           uint32_t* before = &m.before[size_t(y) * W1];
           before[0] = 0;
           for (int x = 0; x < g.width; ++x) {
-            const uint8_t e = is_edge_pixel(g, x, y, *p, cos_limit);
+            const uint8_t e = is_edge_pixel(g, x, y, *p, cos_limit, alpha.empty() ? nullptr : &silhouette_);
             m.edge[g.index(x, y)] = e;
             before[x + 1] = before[x] + e;
           }
@@ -104,8 +160,9 @@ class EdgeMasks {
     const Mask& mask = *edges_.at(&p);
     const std::vector<uint8_t>& e = mask.edge;
     const size_t W1 = size_t(g_.width) + 1;
-    // Search the square that can hold an edge pixel nearer than `width`.
-    const int r = int(std::ceil(p.width));
+    // Search the square that can hold an edge pixel nearer than `width` (half a pixel more with
+    // the silhouette offsets).
+    const int r = int(std::ceil(p.width + (offset_.empty() ? 0.f : 0.5f)));
     const int x0 = std::max(0, x - r), x1 = std::min(g_.width - 1, x + r);
     float best = kInfinity;
     for (int oy = -r; oy <= r; ++oy) {
@@ -116,7 +173,8 @@ class EdgeMasks {
       for (int sx = x0; sx <= x1; ++sx) {
         if (!e[g_.index(sx, sy)]) continue;
         const int ox = sx - x;
-        best = std::min(best, std::sqrt(float(ox * ox + oy * oy)));
+        const float d = std::sqrt(float(ox * ox + oy * oy));
+        best = std::min(best, offset_.empty() ? d : std::max(0.f, d + offset_[g_.index(sx, sy)]));
       }
     }
     return std::clamp(p.width - best, 0.f, 1.f);
@@ -128,6 +186,8 @@ class EdgeMasks {
     std::vector<uint32_t> before;
   };
   const GBuffer& g_;
+  std::vector<float> offset_;        // per pixel, with alpha
+  std::vector<uint8_t> silhouette_;  // per pixel, with alpha: shared with another object
   std::map<std::tuple<bool, float, float>, Mask> masks_;
   std::map<const OutlineParams*, const Mask*> edges_;
 };
@@ -177,9 +237,8 @@ OutlineInk outline_ink(const GBuffer& g, std::span<const float> alpha,
   OutlineInk ink;
   ink.weight.assign(n, 0.f);
   ink.color.assign(n, Color(0.f));
-  const EdgeMasks masks(g, outline_of_material, threads);
+  const EdgeMasks masks(g, outline_of_material, threads, alpha);
   parallel_chunks(g.height, 16, threads, [&](int y0, int y1) {
-    const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
     for (int y = y0; y < y1; ++y)
       for (int x = 0; x < g.width; ++x) {
         const size_t p = g.index(x, y);
@@ -187,25 +246,14 @@ OutlineInk outline_ink(const GBuffer& g, std::span<const float> alpha,
         const float cov = own ? masks.coverage(x, y, *own) : 0.f;
         float weight = cov;
         Color color = own ? own->color * cov : Color(0.f);
-        // The first 4-neighbour of another object: p is a silhouette pixel, shared with that object.
-        for (int k = 0; k < 4; ++k) {
-          const int qx = x + dx[k], qy = y + dy[k];
-          if (qx < 0 || qy < 0 || qx >= g.width || qy >= g.height) continue;
-          const size_t q = g.index(qx, qy);
-          if (g.object_id[q] == g.object_id[p]) continue;
-          // Each surface's own values one pixel further from the edge, where it has one.
-          const int ax = x - dx[k], ay = y - dy[k], bx = qx + dx[k], by = qy + dy[k];
-          const bool a_in =
-              ax >= 0 && ay >= 0 && ax < g.width && ay < g.height && g.object_id[g.index(ax, ay)] == g.object_id[p];
-          const bool b_in =
-              bx >= 0 && by >= 0 && bx < g.width && by < g.height && g.object_id[g.index(bx, by)] == g.object_id[q];
-          const float c = majority_share(g, alpha, p, q, a_in ? g.index(ax, ay) : p, b_in ? g.index(bx, by) : q);
-          const OutlineParams* other = outline_of(outline_of_material, g.material_id[q]);
+        // A silhouette pixel, shared with the other object.
+        if (const std::optional<Shared> sh = shared_with(g, x, y)) {
+          const float c = majority_share(g, alpha, p, sh->q, sh->a, sh->b);
+          const OutlineParams* other = outline_of(outline_of_material, g.material_id[sh->q]);
           const float cov_other = other ? masks.coverage(x, y, *other) : 0.f;
           weight = c * cov + (1.f - c) * cov_other;
           color = (own ? own->color * (c * cov) : Color(0.f)) +
                   (other ? other->color * ((1.f - c) * cov_other) : Color(0.f));
-          break;
         }
         ink.weight[p] = weight;
         ink.color[p] = color;

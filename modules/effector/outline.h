@@ -41,9 +41,13 @@ BigVector<float> outline_coverage(const GBuffer& g, const std::vector<const Outl
 // its samples, and so would its ink: at few samples per pixel the outline flickers along
 // silhouettes (and never converges there). Here a pixel with a 4-neighbour of another object is
 // shared between the two: its ink is c × its own material's ink + (1 − c) × the ink it would get
-// as the other object's pixel, c the majority object's share of it (majority_share), so the ink
-// is continuous in the pixel's coverage and converges with the samples. Every other pixel gets
-// outline_coverage's ink. The output is L (1 − weight) + color (color premultiplied by the weight).
+// as the other object's pixel, c the majority object's share of it (majority_share). The distance
+// D of the pixels further in to a silhouette edge pixel e moves with where the silhouette lies in
+// e: D = |r − e| + c_e + s − 1, s the share of e's object in e's neighbour across the silhouette;
+// and the depth and normal of a silhouette pixel, means over both objects, make no depth or normal
+// edge with its own object's pixels. So the ink is continuous in the pixels' coverage and
+// converges with the samples. The output is L (1 − weight) + color (color premultiplied by the
+// weight).
 struct OutlineInk {
   BigVector<float> weight;
   BigVector<Color> color;
