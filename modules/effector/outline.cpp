@@ -78,7 +78,12 @@ struct Shared {
 };
 std::optional<Shared> shared_with(const GBuffer& g, int x, int y) {
   const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
-  const size_t p = g.index(x, y);
+  const size_t p = g.index(x, y), W = size_t(g.width);
+  const uint32_t id = g.object_id[p];
+  // Inside an object (most pixels): no neighbour of another one.
+  if (x > 0 && y > 0 && x + 1 < g.width && y + 1 < g.height && g.object_id[p - 1] == id && g.object_id[p + 1] == id &&
+      g.object_id[p - W] == id && g.object_id[p + W] == id)
+    return std::nullopt;
   for (int k = 0; k < 4; ++k) {
     const int qx = x + dx[k], qy = y + dy[k];
     if (qx < 0 || qy < 0 || qx >= g.width || qy >= g.height) continue;
@@ -106,7 +111,7 @@ class EdgeMasks {
             std::span<const float> alpha = {})
       : g_(g) {
     if (!alpha.empty()) {
-      offset_.assign(size_t(g.width) * size_t(g.height), 0.f);
+      offset_.resize(size_t(g.width) * size_t(g.height));  // read only where silhouette_ is set
       silhouette_.assign(size_t(g.width) * size_t(g.height), 0);
       parallel_chunks(g.height, 16, threads, [&](int y0, int y1) {
         for (int y = y0; y < y1; ++y)
@@ -162,7 +167,7 @@ class EdgeMasks {
     const size_t W1 = size_t(g_.width) + 1;
     // Search the square that can hold an edge pixel nearer than `width` (half a pixel more with
     // the silhouette offsets).
-    const int r = int(std::ceil(p.width + (offset_.empty() ? 0.f : 0.5f)));
+    const int r = int(std::ceil(p.width + (silhouette_.empty() ? 0.f : 0.5f)));
     const int x0 = std::max(0, x - r), x1 = std::min(g_.width - 1, x + r);
     float best = kInfinity;
     for (int oy = -r; oy <= r; ++oy) {
@@ -174,7 +179,8 @@ class EdgeMasks {
         if (!e[g_.index(sx, sy)]) continue;
         const int ox = sx - x;
         const float d = std::sqrt(float(ox * ox + oy * oy));
-        best = std::min(best, offset_.empty() ? d : std::max(0.f, d + offset_[g_.index(sx, sy)]));
+        const size_t i = g_.index(sx, sy);
+        best = std::min(best, silhouette_.empty() || !silhouette_[i] ? d : std::max(0.f, d + offset_[i]));
       }
     }
     return std::clamp(p.width - best, 0.f, 1.f);
