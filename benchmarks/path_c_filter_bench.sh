@@ -9,6 +9,11 @@
 # --fail 0.2) of the physical frame against the reference frame, and of the effected image without
 # and with the filter against the reference effect image, plus the filter's time. Goal (issue 15): at
 # 32 spp the filtered effect image has no more such pixels than the physical frame.
+# The reference is not free of noise where it counts: a toon band's soft edge spans a few per cent
+# of light, and at 1024 spp the can's indirect light still varies by several per cent from pixel to
+# pixel, so the 1024 spp reference's band edges are themselves off from a 4096 spp one in a few
+# pixels (4 of 43 200); REF_SPP=4096 (about four times the reference's render time) is the tighter
+# test.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 size="${1:-240x180}"
@@ -18,6 +23,7 @@ bin="${NYTR_BIN:-$root/build/bin}"
 scene_dir="$root/pipelines/scenes/soda-can"
 scene="$scene_dir/soda-can.json"
 mkdir -p "$out"
+out="$(cd "$out" && pwd)"  # the models' paths below are set from it
 NYTR_BIN="$bin" "$root/pipelines/path-c.sh" "$scene_dir" "$out" "$size" 1 > /dev/null 2>&1  # the models
 sets=(--set "objects.0.geometry=\"$out/soda-can.nyg\"" --set "objects.1.geometry=\"$out/ground.nyg\"")
 frame() {  # frame SPP OUT
