@@ -422,6 +422,18 @@ TEST_F(PathCLive, EqualsRenderThenCachedPerPixel) {
   ToolRun l6 = live(dir_ / "l6.exr", {"--set", "materials.can.nodes.toon.bands=6"});
   ASSERT_EQ(l6.code, 0) << l6.err;
   EXPECT_EQ(expect_same(film::read_exr(dir_ / "c6.exr"), film::read_exr(dir_ / "l6.exr"), 0.f), 4);
+  // And so does the filter: it runs on the same record before the effects.
+  ToolRun cf = cached(f, dir_ / "cf.exr", {"--filter"});
+  ASSERT_EQ(cf.code, 0) << cf.err;
+  ToolRun lf = live(dir_ / "lf.exr", {"--filter"});
+  ASSERT_EQ(lf.code, 0) << lf.err;
+  const film::ExrImage cfi = film::read_exr(dir_ / "cf.exr"), lfi = film::read_exr(dir_ / "lf.exr");
+  EXPECT_EQ(lfi.attributes.at("nytr/filter"), "a-trous");
+  EXPECT_EQ(expect_same(cfi, lfi, 0.f), 4);
+  int filtered = 0;
+  for (size_t i = 0; i < channel(lfi, "R").size(); ++i)
+    filtered += std::abs(channel(lfi, "R")[i] - channel(l, "R")[i]) > 1e-3f;
+  EXPECT_GT(filtered, 50);  // not vacuous: the filter changed the image
 }
 
 // Path C's row passes (outline, effects, the filter: core/parallel.h) and live's physical tiles give
