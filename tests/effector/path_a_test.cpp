@@ -326,10 +326,13 @@ TEST_F(PathC, RetunedEffectsWithoutRendering) {
   int y = int(cam.pixel(Vec3(0, 8, 3.3f)).y);
   int e = left_edge(a, y);  // the can's silhouette in the frame (the output holds the beauty only)
   ASSERT_GE(e, 0);
-  Color ink = beauty(c, e, y);
-  EXPECT_NEAR(ink.r, 0.02f, 1e-4f);  // the outline at the silhouette
+  // The outline at the silhouette: all ink one pixel in; the silhouette pixel, shared with the
+  // ground, has ink in the can's share of it.
+  Color ink = beauty(c, e + 1, y);
+  EXPECT_NEAR(ink.r, 0.02f, 1e-4f);
   EXPECT_NEAR(ink.b, 0.04f, 1e-4f);
-  EXPECT_GT(luminance(beauty(a, e, y)), 0.02f);
+  EXPECT_GT(luminance(beauty(a, e + 1, y)), 0.02f);
+  EXPECT_LT(luminance(beauty(c, e, y)), luminance(beauty(a, e, y)));
   // Another effect parameter is not another scene: re-tuning is accepted, and changes the can.
   r = cached(f, dir_ / "c5.exr", {"--set", "materials.can.nodes.toon.bands=6"});
   ASSERT_EQ(r.code, 0) << r.err;
@@ -419,6 +422,18 @@ TEST_F(PathCLive, EqualsRenderThenCachedPerPixel) {
   ToolRun l6 = live(dir_ / "l6.exr", {"--set", "materials.can.nodes.toon.bands=6"});
   ASSERT_EQ(l6.code, 0) << l6.err;
   EXPECT_EQ(expect_same(film::read_exr(dir_ / "c6.exr"), film::read_exr(dir_ / "l6.exr"), 0.f), 4);
+  // And so does the filter: it runs on the same record before the effects.
+  ToolRun cf = cached(f, dir_ / "cf.exr", {"--filter"});
+  ASSERT_EQ(cf.code, 0) << cf.err;
+  ToolRun lf = live(dir_ / "lf.exr", {"--filter"});
+  ASSERT_EQ(lf.code, 0) << lf.err;
+  const film::ExrImage cfi = film::read_exr(dir_ / "cf.exr"), lfi = film::read_exr(dir_ / "lf.exr");
+  EXPECT_EQ(lfi.attributes.at("nytr/filter"), "a-trous");
+  EXPECT_EQ(expect_same(cfi, lfi, 0.f), 4);
+  int filtered = 0;
+  for (size_t i = 0; i < channel(lfi, "R").size(); ++i)
+    filtered += std::abs(channel(lfi, "R")[i] - channel(l, "R")[i]) > 1e-3f;
+  EXPECT_GT(filtered, 50);  // not vacuous: the filter changed the image
 }
 
 // Path C's row passes (outline, effects, the filter: core/parallel.h) and live's physical tiles give
