@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <random>
 
 #include "core/error.h"
@@ -142,6 +143,119 @@ TEST(Splats, FixedPointSumsDoNotDependOnOrder) {
   for (const auto& r : a.records())
     if (r.x == 2 && r.y == 1) direct += r.L[0];
   EXPECT_NEAR(one.beauty_sum(2, 1).r, direct, 1e-6 * direct + 1e-4);
+}
+
+namespace {
+
+// The same splats kept as records and summed in the task (Splats::set_image), the summed ones also
+// through their wire form: every channel the owner's image holds is the same bits.
+void expect_summed_equals_records(float huge, bool overflows) {
+  constexpr int W = 8, H = 4, G = 2, L = 3;
+  Splats records, summed;
+  summed.set_image(W, H, G, L);
+  sampling::Pcg32 rng(11);
+  for (int i = 0; i < 5000; ++i) {
+    float v = std::exp(12.f * rng.next_float() - 6.f);
+    if (i % 997 == 0) v = std::numeric_limits<float>::quiet_NaN();
+    if (i % 13 == 0) v = huge;  // many on few pixels: sums past 2^63 units when huge is large
+    const int x = i % 13 == 0 ? 3 : int(rng.next_float() * W), y = i % 13 == 0 ? 2 : int(rng.next_float() * H);
+    const int group = i % 3 == 0 ? -1 : i % 2, layer = i % 5 == 0 ? i % 3 : -1;
+    for (Splats* s : {&records, &summed}) {
+      if (i % 7 == 0)
+        s->add_layer_only(x, y, Color(0.25f * v, v, 0.1f), 1 + i % 2);
+      else
+        s->add(x, y, Color(v, 0.5f * v, 0.1f), Category(i % 3), group, layer);
+    }
+  }
+  EXPECT_FALSE(records.summed());
+  ASSERT_TRUE(summed.summed());
+  EXPECT_EQ(summed.size(), records.size());
+  // Only the splats whose sums would leave 64 bits stay records.
+  EXPECT_EQ(summed.records().empty(), !overflows);
+  const std::vector<uint8_t> bytes = summed.serialize();
+  const Splats back = Splats::deserialize(bytes.data(), bytes.size(), W, H, G, L);
+  const std::vector<std::string> layers = {"l0", "l1", "l2"};
+  SplatImage a(W, H, G, layers), b(W, H, G, layers), c(W, H, G, layers);
+  a.add(records);
+  b.add(summed);
+  c.add(back);
+  EXPECT_GT(a.dropped(), 0u);
+  EXPECT_EQ(b.dropped(), a.dropped());
+  EXPECT_EQ(c.dropped(), a.dropped());
+  film::FilmLayout layout{W, H, {"g0", "g1"}, false};
+  film::Film fa(layout), fb(layout), fc(layout);
+  a.add_to(fa);
+  b.add_to(fb);
+  c.add_to(fc);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      for (const char* ch : {"emission", "direct", "indirect", "light.g0", "light.g1"}) {
+        EXPECT_EQ(fb.channel(ch, x, y), fa.channel(ch, x, y)) << ch << " " << x << "," << y;
+        EXPECT_EQ(fc.channel(ch, x, y), fa.channel(ch, x, y)) << ch << " " << x << "," << y;
+      }
+      EXPECT_EQ(b.beauty_sum(x, y), a.beauty_sum(x, y));
+      EXPECT_EQ(c.beauty_sum(x, y), a.beauty_sum(x, y));
+      for (int l = 0; l < L; ++l) {
+        EXPECT_EQ(b.layer_value(l, x, y, 3.0), a.layer_value(l, x, y, 3.0));
+        EXPECT_EQ(c.layer_value(l, x, y, 3.0), a.layer_value(l, x, y, 3.0));
+      }
+    }
+  EXPECT_GT(a.beauty_sum(3, 2).r, 0.f);
+}
+
+}  // namespace
+
+TEST(Splats, SummedInTheTaskIsTheSameBitsAsRecords) { expect_summed_equals_records(2.f, false); }
+
+TEST(Splats, SummedInTheTaskKeepsSumsBeyond64Bits) {
+  // 385 splats of 6e10 on one pixel: 2.3e13 radiance units, past 2^63 fixed-point units.
+  expect_summed_equals_records(6e10f, true);
+}
+
+TEST(Splats, SummedFromSetImageUnlessTheSumsWouldBeTooLarge) {
+  Splats early, late, big;
+  early.set_image(64, 64, 0, 0);
+  for (Splats* s : {&early, &late, &big})
+    for (int i = 0; i < 10000; ++i) s->add(i % 64, i / 64 % 64, Color(1.f), Category::direct, -1, -1);
+  late.set_image(64, 64, 0, 0);  // the records so far are summed too
+  big.set_image(1 << 14, 1 << 14, 0, 0);
+  EXPECT_TRUE(early.summed());
+  EXPECT_TRUE(late.summed());
+  EXPECT_FALSE(big.summed());
+  EXPECT_EQ(big.records().size(), 10000u);
+  SplatImage a(64, 64, 0, {}), b(64, 64, 0, {});
+  a.add(early);
+  b.add(late);
+  EXPECT_EQ(a.beauty_sum(0, 0), Color(3.f));  // i = 0, 4096, 8192
+  EXPECT_EQ(b.beauty_sum(0, 0), Color(3.f));
+  EXPECT_EQ(a.beauty_sum(63, 63), Color(2.f));
+  // A task's sum image goes back to the pool zeroed: the next task's sums start from 0.
+  early.clear();
+  early.add(5, 5, Color(2.f), Category::direct, -1, -1);
+  SplatImage c(64, 64, 0, {});
+  c.add(early);
+  EXPECT_EQ(c.beauty_sum(0, 0), Color(0.f));
+  EXPECT_EQ(c.beauty_sum(5, 5), Color(2.f));
+}
+
+TEST(Wire, SummedSplatsRejectAnotherLayoutAndBadBytes) {
+  Splats s;
+  s.set_image(2, 2, 1, 0);
+  for (int i = 0; i < 100; ++i) s.add(i % 2, 1, Color(1.f), Category::indirect, 0, -1);
+  ASSERT_TRUE(s.summed());
+  const auto bytes = s.serialize();
+  EXPECT_NO_THROW(Splats::deserialize(bytes.data(), bytes.size(), 2, 2, 1, 0));
+  EXPECT_THROW(Splats::deserialize(bytes.data(), bytes.size(), 3, 2, 1, 0), InputError);
+  EXPECT_THROW(Splats::deserialize(bytes.data(), bytes.size(), 2, 2, 0, 0), InputError);
+  EXPECT_THROW(Splats::deserialize(bytes.data(), bytes.size(), 2, 2, 1, 1), InputError);
+  EXPECT_THROW(Splats::deserialize(bytes.data(), bytes.size() - 1, 2, 2, 1, 0), InputError);
+  for (size_t i = 4; i + 8 < bytes.size(); i += 5) {
+    auto bad = bytes;
+    bad[i] ^= 0x10;
+    EXPECT_THROW(Splats::deserialize(bad.data(), bad.size(), 2, 2, 1, 0), InputError) << "byte " << i;
+  }
+  SplatImage other(2, 2, 0, {});
+  EXPECT_THROW(other.add(s), RuntimeError);
 }
 
 TEST(Splats, AddToFilmDividesBySampleCount) {

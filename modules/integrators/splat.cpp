@@ -1,49 +1,224 @@
 #include "integrators/splat.h"
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <utility>
 
+#include "core/error.h"
 #include "film/film.h"
 #include "integrators/wire.h"
 
 namespace nytr::integrators {
 
+// A task's per-pixel sums: (pixel * triples + triple) * 3 + channel, and one bit per (pixel, triple)
+// touched. Zero wherever the bit is clear; a grid goes back to the pool zeroed.
+struct SplatGrid {
+  int width = 0, height = 0, triples = 0;
+  std::vector<int64_t> sums;
+  std::vector<uint64_t> touched;
+};
+
 namespace {
 
 constexpr char kMagic[4] = {'N', 'Y', 'S', 'P'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;
 constexpr double kScale = 16777216.0;             // 2^24: fixed-point units per radiance unit
 constexpr double kLimit = 1152921504606846976.0;  // 2^60: largest magnitude of one splat, in units
+constexpr size_t kRecordBytes = 4 + 4 + 12 + 1 + 1 + 2 + 2;
+constexpr size_t kSumBytes = 4 + 2 + 3 * 8;
+
+// A splat's value in fixed-point units; false (nothing to add) when a channel is not finite or too large.
+bool quantize(const float L[3], int64_t v[3]) {
+  for (int c = 0; c < 3; ++c) {
+    const double d = double(L[c]) * kScale;
+    if (!(std::abs(d) < kLimit)) return false;
+    v[c] = std::llround(d);
+  }
+  return true;
+}
+
+// Free sum images, zeroed. Tasks take one per Splats::set_image and give it back when their Splats
+// goes; SplatImage's destructor (the end of a render) empties the pool.
+std::mutex pool_mutex;
+std::vector<std::unique_ptr<SplatGrid>> pool;
+
+SplatGrid* take_grid(int width, int height, int triples) {
+  {
+    std::lock_guard<std::mutex> lock(pool_mutex);
+    for (size_t i = 0; i < pool.size(); ++i)
+      if (pool[i]->width == width && pool[i]->height == height && pool[i]->triples == triples) {
+        SplatGrid* g = pool[i].release();
+        pool.erase(pool.begin() + std::ptrdiff_t(i));
+        return g;
+      }
+  }
+  auto g = std::make_unique<SplatGrid>();
+  g->width = width;
+  g->height = height;
+  g->triples = triples;
+  const size_t n = size_t(width) * size_t(height) * size_t(triples);
+  g->sums.assign(3 * n, 0);
+  g->touched.assign((n + 63) / 64, 0);
+  return g.release();
+}
+
+void give_back(SplatGrid* g) {
+  for (size_t w = 0; w < g->touched.size(); ++w)
+    for (uint64_t bits = g->touched[w]; bits; bits &= bits - 1) {
+      const size_t i = w * 64 + size_t(std::countr_zero(bits));
+      g->sums[3 * i] = g->sums[3 * i + 1] = g->sums[3 * i + 2] = 0;
+    }
+  std::fill(g->touched.begin(), g->touched.end(), 0);
+  std::lock_guard<std::mutex> lock(pool_mutex);
+  pool.emplace_back(g);
+}
+
+// Little-endian stores and loads at a byte pointer (wire.h's layout, without a vector call per field).
+template <class T>
+uint8_t* store(uint8_t* p, const T& v) {
+  std::memcpy(p, &v, sizeof(T));
+  return p + sizeof(T);
+}
+template <class T>
+const uint8_t* load(const uint8_t* p, T& v) {
+  std::memcpy(&v, p, sizeof(T));
+  return p + sizeof(T);
+}
 
 }  // namespace
 
-void Splats::add(int x, int y, const Color& L, Category category, int group, int layer) {
-  records_.push_back({uint32_t(x),
-                      uint32_t(y),
-                      {L.r, L.g, L.b},
-                      uint8_t(layer >= 0 ? 3 : 1),
-                      uint8_t(category),
-                      int16_t(group),
-                      int16_t(layer)});
+Splats::Splats(Splats&& o) noexcept { *this = std::move(o); }
+
+Splats& Splats::operator=(Splats&& o) noexcept {
+  if (this == &o) return *this;
+  if (grid_) give_back(grid_);
+  records_ = std::move(o.records_);
+  sums_ = std::move(o.sums_);
+  grid_ = std::exchange(o.grid_, nullptr);
+  summed_ = o.summed_;
+  count_ = o.count_;
+  dropped_ = o.dropped_;
+  width_ = o.width_;
+  height_ = o.height_;
+  groups_ = o.groups_;
+  layers_ = o.layers_;
+  return *this;
 }
 
-void Splats::add_layer_only(int x, int y, const Color& L, int layer) {
-  records_.push_back({uint32_t(x), uint32_t(y), {L.r, L.g, L.b}, 2, 0, -1, int16_t(layer)});
+Splats::~Splats() {
+  if (grid_) give_back(grid_);
+}
+
+void Splats::set_image(int width, int height, int groups, int layers) {
+  if (summed_) {
+    if (width != width_ || height != height_ || groups != groups_ || layers != layers_)
+      throw RuntimeError("Splats::set_image: the splats are already summed for another image");
+    return;
+  }
+  const size_t bytes = size_t(std::max(width, 0)) * size_t(std::max(height, 0)) * size_t(3 + groups + layers) * 24;
+  if (width <= 0 || height <= 0 || groups < 0 || layers < 0 || bytes > kMaxSumBytes) return;
+  width_ = width;
+  height_ = height;
+  groups_ = groups;
+  layers_ = layers;
+  grid_ = take_grid(width, height, triples());
+  summed_ = true;
+  std::vector<Record> before = std::move(records_);
+  records_.clear();
+  for (const Record& r : before) sum(r);
+}
+
+void Splats::clear() {
+  records_.clear();
+  sums_.clear();
+  if (grid_) {
+    give_back(grid_);
+    grid_ = take_grid(width_, height_, triples());
+  }
+  count_ = 0;
+  dropped_ = 0;
+}
+
+void Splats::sum(const Record& r) {
+  int64_t v[3];
+  const bool bad_layer = (r.flags & 2) && (r.layer < 0 || r.layer >= layers_);
+  if (r.x >= uint32_t(width_) || r.y >= uint32_t(height_) || r.group < -1 || r.group >= groups_ || bad_layer ||
+      !quantize(r.L, v)) {
+    ++dropped_;
+    return;
+  }
+  // The triples the splat adds to.
+  size_t t[3];
+  int n = 0;
+  if (r.flags & 1) {
+    t[n++] = r.category;
+    if (r.group >= 0) t[n++] = 3 + size_t(r.group);
+  }
+  if (r.flags & 2) t[n++] = 3 + size_t(groups_) + size_t(r.layer);
+  SplatGrid& g = *grid_;
+  const size_t base = (size_t(r.y) * size_t(width_) + size_t(r.x)) * size_t(g.triples);
+  int64_t out[3][3];
+  for (int k = 0; k < n; ++k)
+    for (int c = 0; c < 3; ++c)
+      if (__builtin_add_overflow(g.sums[3 * (base + t[k]) + size_t(c)], v[c], &out[k][c])) {
+        records_.push_back(r);  // a sum past 64 bits: the owner adds this one in 128
+        return;
+      }
+  for (int k = 0; k < n; ++k) {
+    const size_t i = base + t[k];
+    for (int c = 0; c < 3; ++c) g.sums[3 * i + size_t(c)] = out[k][c];
+    g.touched[i / 64] |= uint64_t(1) << (i % 64);
+  }
+}
+
+template <class F>
+void Splats::for_each_sum(F&& fn) const {
+  if (grid_) {
+    const SplatGrid& g = *grid_;
+    for (size_t w = 0; w < g.touched.size(); ++w)
+      for (uint64_t bits = g.touched[w]; bits; bits &= bits - 1) {
+        const size_t i = w * 64 + size_t(std::countr_zero(bits));
+        fn(uint32_t(i / size_t(g.triples)), uint32_t(i % size_t(g.triples)), &g.sums[3 * i]);
+      }
+    return;
+  }
+  for (const Sum& s : sums_) fn(s.pixel, uint32_t(s.triple), s.v);
 }
 
 std::vector<uint8_t> Splats::serialize() const {
+  size_t sums = 0;
+  for_each_sum([&](uint32_t, uint32_t, const int64_t*) { ++sums; });
   wire::Writer w;
+  w.bytes.reserve(4 + 4 + 3 * 8 + records_.size() * kRecordBytes + 4 * 4 + 8 + sums * kSumBytes + 8);
   w.put_bytes(kMagic, 4);
   w.put(kVersion);
+  w.put(uint64_t(count_));
+  w.put(dropped_);
   w.put(uint64_t(records_.size()));
   for (const Record& r : records_) {
-    w.put(r.x);
-    w.put(r.y);
-    for (float v : r.L) w.put(v);
-    w.put(r.flags);
-    w.put(r.category);
-    w.put(r.group);
-    w.put(r.layer);
+    uint8_t b[kRecordBytes], *p = b;
+    p = store(p, r.x);
+    p = store(p, r.y);
+    for (float v : r.L) p = store(p, v);
+    p = store(p, r.flags);
+    p = store(p, r.category);
+    p = store(p, r.group);
+    store(p, r.layer);
+    w.put_bytes(b, kRecordBytes);
   }
+  for (int v : {width_, height_, groups_, layers_}) w.put(uint32_t(summed_ ? v : 0));
+  w.put(uint64_t(sums));
+  for_each_sum([&](uint32_t pixel, uint32_t triple, const int64_t* v) {
+    uint8_t b[kSumBytes], *p = b;
+    p = store(p, pixel);
+    p = store(p, uint16_t(triple));
+    for (int c = 0; c < 3; ++c) p = store(p, v[c]);
+    w.put_bytes(b, kSumBytes);
+  });
   w.finish();
   return std::move(w.bytes);
 }
@@ -51,25 +226,60 @@ std::vector<uint8_t> Splats::serialize() const {
 Splats Splats::deserialize(const uint8_t* data, size_t size, int width, int height, int groups, int layers) {
   wire::Reader r(data, size, "splat data", kMagic);
   if (r.get<uint32_t>("version") != kVersion) r.fail("unsupported splat data version");
-  uint64_t n = r.get<uint64_t>("record count");
-  constexpr size_t kRecordBytes = 4 + 4 + 12 + 1 + 1 + 2 + 2;
-  if (n > r.left() / kRecordBytes) r.fail("record count " + std::to_string(n) + " exceeds the data");
   Splats s;
+  s.count_ = size_t(r.get<uint64_t>("splat count"));
+  s.dropped_ = r.get<uint64_t>("dropped count");
+  const uint64_t n = r.get<uint64_t>("record count");
+  if (n > r.left() / kRecordBytes) r.fail("record count " + std::to_string(n) + " exceeds the data");
   s.records_.reserve(size_t(n));
   for (uint64_t i = 0; i < n; ++i) {
     Record rec;
-    rec.x = r.get<uint32_t>("x");
-    rec.y = r.get<uint32_t>("y");
+    const uint8_t* p = data + r.pos();
+    p = load(p, rec.x);
+    p = load(p, rec.y);
+    for (float& v : rec.L) p = load(p, v);
+    p = load(p, rec.flags);
+    p = load(p, rec.category);
+    p = load(p, rec.group);
+    load(p, rec.layer);
     if (rec.x >= uint32_t(width) || rec.y >= uint32_t(height)) r.fail("splat outside the image");
-    for (float& v : rec.L) v = r.get<float>("value");
-    rec.flags = r.get<uint8_t>("flags");
-    rec.category = r.get<uint8_t>("category");
-    rec.group = r.get<int16_t>("group");
-    rec.layer = r.get<int16_t>("layer");
     if (rec.flags == 0 || rec.flags > 3 || rec.category > 2) r.fail("bad splat flags or category");
     if (rec.group < -1 || rec.group >= groups) r.fail("light group out of range");
     if ((rec.flags & 2) ? (rec.layer < 0 || rec.layer >= layers) : rec.layer != -1) r.fail("layer out of range");
+    r.skip(kRecordBytes);
     s.records_.push_back(rec);
+  }
+  const uint32_t w = r.get<uint32_t>("width"), h = r.get<uint32_t>("height");
+  const uint32_t g = r.get<uint32_t>("groups"), l = r.get<uint32_t>("layers");
+  const uint64_t m = r.get<uint64_t>("sum count");
+  s.summed_ = w != 0;
+  if (s.summed_ && (w != uint32_t(width) || h != uint32_t(height) || g != uint32_t(groups) || l != uint32_t(layers)))
+    r.fail("splats summed for a " + std::to_string(w) + "x" + std::to_string(h) + " image with " + std::to_string(g) +
+           " light groups and " + std::to_string(l) + " layers, not " + std::to_string(width) + "x" +
+           std::to_string(height) + ", " + std::to_string(groups) + ", " + std::to_string(layers));
+  if (!s.summed_ && (h != 0 || g != 0 || l != 0 || m != 0)) r.fail("sums without an image layout");
+  if (m > r.left() / kSumBytes) r.fail("sum count " + std::to_string(m) + " exceeds the data");
+  if (s.summed_) {
+    s.width_ = width;
+    s.height_ = height;
+    s.groups_ = groups;
+    s.layers_ = layers;
+  }
+  const uint64_t pixels = uint64_t(width) * uint64_t(height), triples = uint64_t(s.triples());
+  s.sums_.reserve(size_t(m));
+  uint64_t last = 0;
+  for (uint64_t i = 0; i < m; ++i) {
+    Sum sum;
+    const uint8_t* p = data + r.pos();
+    p = load(p, sum.pixel);
+    p = load(p, sum.triple);
+    for (int64_t& v : sum.v) p = load(p, v);
+    const uint64_t key = uint64_t(sum.pixel) * triples + sum.triple;
+    if (sum.pixel >= pixels || sum.triple >= triples) r.fail("sum outside the image layout");
+    if (i > 0 && key <= last) r.fail("sums out of order");
+    last = key;
+    r.skip(kSumBytes);
+    s.sums_.push_back(sum);
   }
   r.expect_end();
   return s;
@@ -78,21 +288,28 @@ Splats Splats::deserialize(const uint8_t* data, size_t size, int width, int heig
 SplatImage::SplatImage(int width, int height, int groups, std::vector<std::string> layers)
     : width_(width), height_(height), groups_(groups), layers_(std::move(layers)) {}
 
+SplatImage::~SplatImage() {
+  std::lock_guard<std::mutex> lock(pool_mutex);
+  pool.clear();
+}
+
 void SplatImage::add(const Splats& s) {
-  if (s.empty()) return;
+  if (s.empty() && s.dropped_ == 0) return;
+  if (s.summed_ &&
+      (s.width_ != width_ || s.height_ != height_ || s.groups_ != groups_ || s.layers_ != int(layers_.size())))
+    throw RuntimeError("SplatImage::add: splats summed for another image layout");
   if (sums_.empty()) sums_.assign(size_t(width_) * size_t(height_) * stride(), 0);
+  dropped_ += s.dropped_;
+  s.for_each_sum([&](uint32_t pixel, uint32_t triple, const int64_t* v) {
+    __int128* p = &sums_[size_t(pixel) * stride()];
+    // The beauty is the sum of its split: every beauty splat is in exactly one category.
+    if (triple < 3)
+      for (int c = 0; c < 3; ++c) p[c] += v[c];
+    for (int c = 0; c < 3; ++c) p[3 + 3 * size_t(triple) + size_t(c)] += v[c];
+  });
   for (const Splats::Record& r : s.records()) {
-    __int128 v[3];
-    bool ok = true;
-    for (int c = 0; c < 3; ++c) {
-      double d = double(r.L[c]) * kScale;
-      if (!(std::abs(d) < kLimit)) {
-        ok = false;
-        break;
-      }
-      v[c] = __int128(std::llround(d));
-    }
-    if (!ok) {
+    int64_t v[3];
+    if (!quantize(r.L, v)) {
       ++dropped_;
       continue;
     }

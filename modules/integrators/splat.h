@@ -1,17 +1,28 @@
 // integrators/splat.h — contributions that land on pixels other than the camera sample's own:
 // light tracing and bidirectional t = 1 connections, and the per-strategy layers.
 //
-// Determinism. A tile task collects its splats as records (Splats); the render owner adds them to
-// one SplatImage. The sums are fixed point (2^-24 units in 128-bit integers), so addition is exact
+// Determinism. A tile task collects its splats (Splats); the render owner adds them to one
+// SplatImage. The sums are fixed point (2^-24 units in 128-bit integers), so addition is exact
 // and associative: the image is the same bits for any thread count, tile size, task order or
 // machine, as long as each splat's float value is (and it is: a pure function of the sampler's
 // (seed, pixel, sample, dimension)). A splat's value is rounded to 2^-24 (6e-8) once; values whose
 // magnitude reaches 2^60 and non-finite ones are not added but counted (dropped()).
 //
+// Two forms, one result. Once the integrator has told a task's Splats the image's layout
+// (set_image), its splats are summed in the task itself, in the same fixed point, into a per-pixel
+// image of 64-bit sums (pooled: one per concurrent task, reused across tasks and zeroed where it
+// was touched); the task then returns the touched sums, not every splat. A light-tracing tile sends
+// splats all over the image, a few to some hundreds per pixel and task: summed where they are made,
+// they are neither stored, copied nor read back one by one, and the owner adds one sum per touched
+// pixel. The owner's integers are the same (the same rounding of the same values, added exactly),
+// so the image is the same bits either way. Without set_image, or when the sums would take more
+// than kMaxSumBytes, the splats stay records; a splat whose sum would leave 64 bits is kept as a
+// record.
 // Units: the film convention of world::Camera's importance: a pixel's value is its camera samples'
 // mean plus its splat sum divided by its sample count.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -28,20 +39,52 @@ namespace nytr::integrators {
 // (one scattering), indirect (more).
 enum class Category : uint8_t { emission = 0, direct = 1, indirect = 2 };
 
+struct SplatGrid;
+
 class Splats {
  public:
+  // The largest per-pixel sum image a task keeps (bigger images keep records).
+  static constexpr size_t kMaxSumBytes = size_t(64) << 20;
+
+  Splats() = default;
+  Splats(Splats&& o) noexcept;
+  Splats& operator=(Splats&& o) noexcept;
+  Splats(const Splats&) = delete;
+  Splats& operator=(const Splats&) = delete;
+  ~Splats();
+
+  // The image these splats land on: width x height pixels, `groups` light groups, `layers` extra
+  // layers. Turns on the summed form (above), from this splat on.
+  void set_image(int width, int height, int groups, int layers);
   // Splat `L` on pixel (x, y), counted in `category`, light group `group` (-1: none) and extra layer
   // `layer` (-1: none; layers are the integrator's, e.g. bdpt's strategies).
-  void add(int x, int y, const Color& L, Category category, int group, int layer);
+  void add(int x, int y, const Color& L, Category category, int group, int layer) {
+    push({uint32_t(x),
+          uint32_t(y),
+          {L.r, L.g, L.b},
+          uint8_t(layer >= 0 ? 3 : 1),
+          uint8_t(category),
+          int16_t(group),
+          int16_t(layer)});
+  }
   // Adds only to extra layer `layer` (the beauty and its split get the contribution elsewhere).
-  void add_layer_only(int x, int y, const Color& L, int layer);
-  size_t size() const { return records_.size(); }
-  bool empty() const { return records_.empty(); }
-  void clear() { records_.clear(); }
+  void add_layer_only(int x, int y, const Color& L, int layer) {
+    push({uint32_t(x), uint32_t(y), {L.r, L.g, L.b}, 2, 0, -1, int16_t(layer)});
+  }
+  // The number of splats added (records or summed).
+  size_t size() const { return count_; }
+  bool empty() const { return count_ == 0; }
+  // Whether the splats are summed (set_image, or read from a task that summed them).
+  bool summed() const { return summed_; }
+  void clear();
 
-  // Little-endian bytes: "NYSP", u32 version 1, u64 record count, records (u32 x, u32 y, f32 r g b,
-  // u8 flags, u8 category, i16 group, i16 layer). deserialize() validates every field against the
-  // image size, group and layer counts and throws InputError ("splat data", "byte N") on bad bytes.
+  // Little-endian bytes: "NYSP", u32 version 2, u64 splat count, u64 dropped count, u64 record
+  // count, records (u32 x, u32 y, f32 r g b, u8 flags, u8 category, i16 group, i16 layer), u32
+  // width, height, groups, layers (all 0 for records only), u64 sum count, sums (u32 pixel
+  // y * width + x, u16 triple: 0-2 emission, direct, indirect, then the groups, then the layers;
+  // i64 R G B in 2^-24 units; in increasing (pixel, triple) order), then the xxHash64 of all
+  // before. deserialize() validates every field against the image size, group and layer counts
+  // and throws InputError ("splat data", "byte N") on bad bytes.
   std::vector<uint8_t> serialize() const;
   static Splats deserialize(const uint8_t* data, size_t size, int width, int height, int groups, int layers);
 
@@ -52,15 +95,45 @@ class Splats {
     uint8_t category;
     int16_t group, layer;
   };
+  // The records (in the summed form only the splats whose sums would have left 64 bits).
   const std::vector<Record>& records() const { return records_; }
 
  private:
+  friend class SplatImage;
+  struct Sum {
+    uint32_t pixel;
+    uint16_t triple;
+    int64_t v[3];
+  };
+  void push(const Record& r) {
+    ++count_;
+    if (grid_)
+      sum(r);
+    else
+      records_.push_back(r);
+  }
+  void sum(const Record& r);
+  // Calls fn(pixel, triple, const int64_t v[3]) for every sum, in increasing (pixel, triple) order.
+  template <class F>
+  void for_each_sum(F&& fn) const;
+  int triples() const { return 3 + groups_ + layers_; }
+
   std::vector<Record> records_;
+  SplatGrid* grid_ = nullptr;  // summed form while splats are added (pooled)
+  std::vector<Sum> sums_;      // summed form read from bytes
+  bool summed_ = false;
+  size_t count_ = 0;
+  uint64_t dropped_ = 0;  // summed form: splats not added (non-finite, too large, out of the layout)
+  int width_ = 0, height_ = 0, groups_ = 0, layers_ = 0;
 };
 
 class SplatImage {
  public:
   SplatImage(int width, int height, int groups, std::vector<std::string> layers);
+  // Releases the pooled sum images of tasks (Splats::set_image) no task holds: the render is over.
+  ~SplatImage();
+  SplatImage(const SplatImage&) = delete;
+  SplatImage& operator=(const SplatImage&) = delete;
   void add(const Splats& s);
   uint64_t dropped() const { return dropped_; }
   bool empty() const { return sums_.empty(); }

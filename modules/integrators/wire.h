@@ -59,6 +59,12 @@ class Reader {
     pos_ += sizeof(T);
     return v;
   }
+  // Moves past `n` bytes that the caller reads in place at data + pos().
+  void skip(size_t n) {
+    if (n > size_ - pos_)
+      fail("truncated: " + std::to_string(n) + " bytes needed, " + std::to_string(size_ - pos_) + " left");
+    pos_ += n;
+  }
   size_t pos() const { return pos_; }
   size_t left() const { return size_ - pos_; }
   void expect_end() const {

@@ -224,6 +224,7 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
   CheckContext& ctx = check_context();
   uint64_t rays = 0, nonfinite = 0;
   const int W = w.desc.film.width, H = w.desc.film.height;
+  out.splats.set_image(W, H, int(groups.size()), int(layers_.size()));
 
   for (int y = tile.y0; y < tile.y1; ++y)
     for (int x = tile.x0; x < tile.x1; ++x)

@@ -43,6 +43,7 @@ void LightTracer::render_tile(const world::World& w, const Tile& tile, TileOutpu
   CheckContext& ctx = check_context();
   uint64_t rays = 0, nonfinite = 0;
   const int W = w.desc.film.width, H = w.desc.film.height;
+  out.splats.set_image(W, H, int(groups.size()), 0);
   auto clamped = [&](Color c) {
     if (cfg.clamp > 0.f) {
       float m = max_component(c);
