@@ -97,9 +97,9 @@ class Bdpt : public Integrator {
   std::vector<std::string> layers_;
 };
 
-Contribution Bdpt::connect(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera,
-                           int s, int t, sampling::Sampler& aux, IVec2 pixel, uint32_t sample, Vertex& sampled,
-                           uint64_t& rays) const {
+[[gnu::flatten]] Contribution Bdpt::connect(const Paths& paths, const std::vector<Vertex>& light,
+                                            const std::vector<Vertex>& camera, int s, int t, sampling::Sampler& aux,
+                                            IVec2 pixel, uint32_t sample, Vertex& sampled, uint64_t& rays) const {
   const world::World& w = paths.world();
   Contribution c;
   const Vertex* sampled_ptr = nullptr;

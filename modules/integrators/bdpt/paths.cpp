@@ -13,32 +13,6 @@ constexpr float kRoughSpread = 0.1f;
 
 }  // namespace
 
-Vec3 Paths::toward(const Vertex& from, const Vertex& to) const {
-  if (to.type == VertexType::escaped) return to.dir;
-  if (to.type == VertexType::light && to.distant) return -to.dir;
-  if (from.type == VertexType::light && from.distant) return from.dir;
-  return glm::normalize(to.p - from.p);
-}
-
-float Paths::convert(float pdf, const Vertex& from, const Vertex& to, bool to_delta) const {
-  if (to.type == VertexType::escaped || (to.type == VertexType::light && to.distant)) return pdf;
-  if (to_delta && to.type == VertexType::surface && !(from.type == VertexType::light && from.distant)) {
-    if (!from.has_surface_normal()) return pdf;  // the camera, point and spot lights: solid angle
-    const float c = std::abs(glm::dot(from.ng, toward(from, to)));
-    return c > 0.f ? pdf / c : 0.f;
-  }
-  if (from.type == VertexType::light && from.distant) {
-    // From a distant light the position on its disk carries the density: no distance term.
-    return to.has_surface_normal() ? pdf * std::abs(glm::dot(to.ng, from.dir)) : pdf;
-  }
-  Vec3 d = to.p - from.p;
-  float d2 = glm::dot(d, d);
-  if (!(d2 > 0.f)) return 0.f;
-  float inv = 1.f / d2;
-  if (to.has_surface_normal()) pdf *= std::abs(glm::dot(to.ng, d * std::sqrt(inv)));
-  return pdf * inv;
-}
-
 float Paths::pdf_camera(const Vertex& next) const {
   const world::Camera& c = w_.camera;
   intersect::Ray r;
@@ -169,8 +143,9 @@ bool Paths::visible(const Vertex& a, const Vertex& b, uint64_t& rays) const {
   return !w_.intersector->occluded(r);
 }
 
-void Paths::walk(intersect::Ray ray, Color beta, float pdf, sampling::Sampler& sampler, const WalkSettings& ws,
-                 std::vector<Vertex>& path, film::SampleRecord* rec, uint64_t& rays) const {
+[[gnu::flatten]] void Paths::walk(intersect::Ray ray, Color beta, float pdf, sampling::Sampler& sampler,
+                                  const WalkSettings& ws, std::vector<Vertex>& path, film::SampleRecord* rec,
+                                  uint64_t& rays) const {
   const bool importance = ws.mode == pbs::TransportMode::importance;
   const float beta0 = max_component(beta);
   const float inv_beta0 = beta0 > 0.f ? 1.f / beta0 : 1.f;

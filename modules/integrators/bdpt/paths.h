@@ -102,6 +102,33 @@ class Paths {
   const world::World& w_;
 };
 
+// Inline: every connection and MIS weight calls them several times.
+inline Vec3 Paths::toward(const Vertex& from, const Vertex& to) const {
+  if (to.type == VertexType::escaped) return to.dir;
+  if (to.type == VertexType::light && to.distant) return -to.dir;
+  if (from.type == VertexType::light && from.distant) return from.dir;
+  return glm::normalize(to.p - from.p);
+}
+
+inline float Paths::convert(float pdf, const Vertex& from, const Vertex& to, bool to_delta) const {
+  if (to.type == VertexType::escaped || (to.type == VertexType::light && to.distant)) return pdf;
+  if (to_delta && to.type == VertexType::surface && !(from.type == VertexType::light && from.distant)) {
+    if (!from.has_surface_normal()) return pdf;  // the camera, point and spot lights: solid angle
+    const float c = std::abs(glm::dot(from.ng, toward(from, to)));
+    return c > 0.f ? pdf / c : 0.f;
+  }
+  if (from.type == VertexType::light && from.distant) {
+    // From a distant light the position on its disk carries the density: no distance term.
+    return to.has_surface_normal() ? pdf * std::abs(glm::dot(to.ng, from.dir)) : pdf;
+  }
+  Vec3 d = to.p - from.p;
+  float d2 = glm::dot(d, d);
+  if (!(d2 > 0.f)) return 0.f;
+  float inv = 1.f / d2;
+  if (to.has_surface_normal()) pdf *= std::abs(glm::dot(to.ng, d * std::sqrt(inv)));
+  return pdf * inv;
+}
+
 // The power heuristic's weight of strategy (s, t) by the recursive form, for the path made of
 // light[0..s-1] (sampled light vertex light[0] when s == 1) and camera[0..t-1] (sampled camera
 // vertex camera[0] when t == 1), joined between light[s-1] and camera[t-1].
