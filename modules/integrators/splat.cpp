@@ -99,6 +99,8 @@ Splats& Splats::operator=(Splats&& o) noexcept {
   records_ = std::move(o.records_);
   sums_ = std::move(o.sums_);
   grid_ = std::exchange(o.grid_, nullptr);
+  sums_base_ = std::exchange(o.sums_base_, nullptr);
+  sums_stride_ = o.sums_stride_;
   summed_ = o.summed_;
   count_ = o.count_;
   dropped_ = o.dropped_;
@@ -126,6 +128,8 @@ void Splats::set_image(int width, int height, int groups, int layers) {
   groups_ = groups;
   layers_ = layers;
   grid_ = take_grid(width, height, triples());
+  sums_base_ = grid_->sums.data();
+  sums_stride_ = 3 * size_t(triples());
   summed_ = true;
   std::vector<Record> before = std::move(records_);
   records_.clear();
@@ -138,6 +142,7 @@ void Splats::clear() {
   if (grid_) {
     give_back(grid_);
     grid_ = take_grid(width_, height_, triples());
+    sums_base_ = grid_->sums.data();
   }
   count_ = 0;
   dropped_ = 0;

@@ -71,6 +71,15 @@ class Splats {
   void add_layer_only(int x, int y, const Color& L, int layer) {
     push({uint32_t(x), uint32_t(y), {L.r, L.g, L.b}, 2, 0, -1, int16_t(layer)});
   }
+  // Starts bringing pixel (x, y)'s beauty sums into the cache (summed form; nothing otherwise): an
+  // integrator that knows where a splat may land calls it before the work that decides whether it
+  // does (a shadow ray), so that adding it does not wait for memory.
+  void prefetch(int x, int y) const {
+    if (!sums_base_ || uint32_t(x) >= uint32_t(width_) || uint32_t(y) >= uint32_t(height_)) return;
+    const int64_t* p = sums_base_ + (size_t(y) * size_t(width_) + size_t(x)) * sums_stride_;
+    __builtin_prefetch(p, 1);
+    __builtin_prefetch(p + 8, 1);  // the three categories span 72 bytes
+  }
   // The number of splats added (records or summed).
   size_t size() const { return count_; }
   bool empty() const { return count_ == 0; }
@@ -119,8 +128,10 @@ class Splats {
   int triples() const { return 3 + groups_ + layers_; }
 
   std::vector<Record> records_;
-  SplatGrid* grid_ = nullptr;  // summed form while splats are added (pooled)
-  std::vector<Sum> sums_;      // summed form read from bytes
+  SplatGrid* grid_ = nullptr;           // summed form while splats are added (pooled)
+  const int64_t* sums_base_ = nullptr;  // grid_'s sums, and the values per pixel (prefetch)
+  size_t sums_stride_ = 0;
+  std::vector<Sum> sums_;  // summed form read from bytes
   bool summed_ = false;
   size_t count_ = 0;
   uint64_t dropped_ = 0;  // summed form: splats not added (non-finite, too large, out of the layout)

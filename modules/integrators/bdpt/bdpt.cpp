@@ -1,6 +1,7 @@
 #include "integrators/bdpt/bdpt.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "core/check.h"
@@ -88,7 +89,7 @@ class Bdpt : public Integrator {
   // `sampled` scratch space for the vertex s = 1 and t = 1 sample.
   Contribution connect(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera, int s,
                        int t, sampling::Sampler& aux, IVec2 pixel, uint32_t sample, Vertex& sampled,
-                       uint64_t& rays) const;
+                       const Splats& splats, uint64_t& rays) const;
 
   PixelFilter filter_;
   bool strategies_ = false;
@@ -99,7 +100,8 @@ class Bdpt : public Integrator {
 
 [[gnu::flatten]] Contribution Bdpt::connect(const Paths& paths, const std::vector<Vertex>& light,
                                             const std::vector<Vertex>& camera, int s, int t, sampling::Sampler& aux,
-                                            IVec2 pixel, uint32_t sample, Vertex& sampled, uint64_t& rays) const {
+                                            IVec2 pixel, uint32_t sample, Vertex& sampled, const Splats& splats,
+                                            uint64_t& rays) const {
   const world::World& w = paths.world();
   Contribution c;
   const Vertex* sampled_ptr = nullptr;
@@ -122,6 +124,7 @@ class Bdpt : public Integrator {
     if (!qs.connectible()) return c;
     auto ws = w.camera.sample_Wi(qs.p);
     if (!ws) return c;
+    splats.prefetch(int(std::floor(ws->film.x)), int(std::floor(ws->film.y)));
     sampled.type = VertexType::camera;
     sampled.p = ws->p_lens;
     sampled.ng = sampled.ns = w.camera.forward;
@@ -249,7 +252,7 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
           for (int s = 0; s <= ns; ++s) {
             const int depth = s + t - 2;
             if (depth < 0 || depth > cfg.max_depth || (s == 1 && t == 1)) continue;
-            Contribution c = connect(paths, light, camera, s, t, aux, IVec2(x, y), si, sampled, rays);
+            Contribution c = connect(paths, light, camera, s, t, aux, IVec2(x, y), si, sampled, out.splats, rays);
             if (is_black(c.L)) continue;
             if (!is_finite(c.L)) {
               ++nonfinite;

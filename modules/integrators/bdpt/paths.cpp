@@ -1,6 +1,8 @@
 #include "integrators/bdpt/paths.h"
 
 #include <algorithm>
+#include <memory>
+#include <type_traits>
 
 #include "sampling/warps.h"
 
@@ -194,7 +196,9 @@ bool Paths::visible(const Vertex& a, const Vertex& b, uint64_t& rays) const {
       v.light = v.si.light;
       v.Le = mat.emission(regs, glm::dot(v.wo, v.si.Ng) > 0.f);
     }
-    v.bsdf = pbs::BSDF(Frame(v.si.N), v.si.Ng);
+    // Built in place: the vertex is in the path already (a BSDF is half a kilobyte).
+    static_assert(std::is_trivially_destructible_v<pbs::BSDF>);
+    std::construct_at(&v.bsdf, Frame(v.si.N), v.si.Ng);
     mat.build_bsdf(sp, regs, v.bsdf);
     v.has_bsdf = v.bsdf.lobe_count() > 0;
     v.ns = v.bsdf.frame().n;
@@ -211,7 +215,9 @@ bool Paths::visible(const Vertex& a, const Vertex& b, uint64_t& rays) const {
     if (!v.has_bsdf || int(path.size()) >= ws.max_vertices) return;
 
     Vertex& cur = path.back();
-    float uc = sampler.get_1d();
+    // A lone Lambert lobe ignores the lobe-choice number (as the path tracer): not computed.
+    const bool needs_uc = cur.bsdf.lobe_count() > 1 || (cur.bsdf.flags() & (pbs::kGlossy | pbs::kSpecular));
+    float uc = needs_uc ? sampler.get_1d() : (sampler.skip(1), 0.5f);
     Vec2 u = sampler.get_2d();
     auto bs = cur.bsdf.sample(cur.wo, uc, u, ws.mode);
     if (!bs || is_black(bs->weight)) return;
@@ -324,9 +330,21 @@ float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std
     float fwd, rev;
     bool delta;
   };
-  thread_local std::vector<D> cam, lig;
-  cam.resize(size_t(t));
-  lig.resize(size_t(s));
+  // On the stack for the usual lengths (a thread_local vector cost a TLS look-up and a resize per
+  // weight); the rare longer paths use a heap copy.
+  constexpr int kStack = 32;
+  D cam_stack[kStack], lig_stack[kStack];
+  std::vector<D> cam_heap, lig_heap;
+  D* cam = cam_stack;
+  D* lig = lig_stack;
+  if (t > kStack) {
+    cam_heap.resize(size_t(t));
+    cam = cam_heap.data();
+  }
+  if (s > kStack) {
+    lig_heap.resize(size_t(s));
+    lig = lig_heap.data();
+  }
   const Vertex& qs_ref = s == 1 && sampled ? *sampled : light[size_t(std::max(s - 1, 0))];
   const Vertex& pt_ref = t == 1 && sampled ? *sampled : camera[size_t(std::max(t - 1, 0))];
   // The connection vertices are not delta in this path (their densities stay areal); the others
