@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <random>
 
@@ -256,6 +257,28 @@ TEST(Wire, SummedSplatsRejectAnotherLayoutAndBadBytes) {
   }
   SplatImage other(2, 2, 0, {});
   EXPECT_THROW(other.add(s), RuntimeError);
+}
+
+TEST(Splats, RoundToTheFixedPointHalfAwayFromZero) {
+  // Values at and next to the halves of a 2^-24 unit, and over many magnitudes, both signs: the
+  // sum of one splat is llround(value * 2^24) units, in either form.
+  std::vector<float> values;
+  for (int k = -6; k <= 6; ++k) {
+    const float half = (float(k) + 0.5f) * 0x1p-24f;
+    values.insert(values.end(), {half, std::nextafter(half, 1.f), std::nextafter(half, -1.f)});
+  }
+  sampling::Pcg32 rng(9);
+  for (int i = 0; i < 200; ++i) values.push_back((rng.next_float() - 0.5f) * std::exp(30.f * rng.next_float() - 20.f));
+  for (float v : values)
+    for (bool sum : {false, true}) {
+      Splats s;
+      if (sum) s.set_image(1, 1, 0, 0);
+      s.add(0, 0, Color(v), Category::direct, -1, -1);
+      SplatImage img(1, 1, 0, {});
+      img.add(s);
+      const float expect = float(double(std::llround(double(v) * 16777216.0)) / 16777216.0);
+      EXPECT_EQ(img.beauty_sum(0, 0).r, expect) << v << (sum ? " summed" : " records");
+    }
 }
 
 TEST(Splats, AddToFilmDividesBySampleCount) {

@@ -36,7 +36,9 @@ bool quantize(const float L[3], int64_t v[3]) {
   for (int c = 0; c < 3; ++c) {
     const double d = double(L[c]) * kScale;
     if (!(std::abs(d) < kLimit)) return false;
-    v[c] = std::llround(d);
+    // std::llround (half away from zero) without its library call: d - trunc(d) is exact.
+    const double t = std::trunc(d), f = d - t;
+    v[c] = int64_t(t) + (f >= 0.5 ? 1 : 0) - (f <= -0.5 ? 1 : 0);
   }
   return true;
 }
