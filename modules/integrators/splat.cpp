@@ -44,19 +44,23 @@ bool quantize(const float L[3], int64_t v[3]) {
 }
 
 // Free sum images, zeroed. Tasks take one per Splats::set_image and give it back when their Splats
-// goes; SplatImage's destructor (the end of a render) empties the pool.
+// goes; SplatImage's destructor (the end of a render) empties the pool, and taking one for another
+// layout drops those of the others (a cluster node, which has no SplatImage, keeps at most one per
+// concurrent task of the last render's layout).
 std::mutex pool_mutex;
 std::vector<std::unique_ptr<SplatGrid>> pool;
 
 SplatGrid* take_grid(int width, int height, int triples) {
   {
     std::lock_guard<std::mutex> lock(pool_mutex);
-    for (size_t i = 0; i < pool.size(); ++i)
-      if (pool[i]->width == width && pool[i]->height == height && pool[i]->triples == triples) {
-        SplatGrid* g = pool[i].release();
-        pool.erase(pool.begin() + std::ptrdiff_t(i));
-        return g;
-      }
+    std::erase_if(pool, [&](const std::unique_ptr<SplatGrid>& g) {
+      return g->width != width || g->height != height || g->triples != triples;
+    });
+    if (!pool.empty()) {
+      SplatGrid* g = pool.back().release();
+      pool.pop_back();
+      return g;
+    }
   }
   auto g = std::make_unique<SplatGrid>();
   g->width = width;
