@@ -305,7 +305,7 @@ SplatImage::~SplatImage() {
 }
 
 void SplatImage::add(const Splats& s) {
-  if (s.empty() && s.dropped_ == 0) return;
+  if (s.records_.empty() && s.sums_.empty() && !s.grid_ && s.dropped_ == 0) return;
   if (s.summed_ &&
       (s.width_ != width_ || s.height_ != height_ || s.groups_ != groups_ || s.layers_ != int(layers_.size())))
     throw RuntimeError("SplatImage::add: splats summed for another image layout");
