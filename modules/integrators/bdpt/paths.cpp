@@ -1,6 +1,8 @@
 #include "integrators/bdpt/paths.h"
 
 #include <algorithm>
+#include <memory>
+#include <type_traits>
 
 #include "sampling/warps.h"
 
@@ -12,32 +14,6 @@ namespace {
 constexpr float kRoughSpread = 0.1f;
 
 }  // namespace
-
-Vec3 Paths::toward(const Vertex& from, const Vertex& to) const {
-  if (to.type == VertexType::escaped) return to.dir;
-  if (to.type == VertexType::light && to.distant) return -to.dir;
-  if (from.type == VertexType::light && from.distant) return from.dir;
-  return glm::normalize(to.p - from.p);
-}
-
-float Paths::convert(float pdf, const Vertex& from, const Vertex& to, bool to_delta) const {
-  if (to.type == VertexType::escaped || (to.type == VertexType::light && to.distant)) return pdf;
-  if (to_delta && to.type == VertexType::surface && !(from.type == VertexType::light && from.distant)) {
-    if (!from.has_surface_normal()) return pdf;  // the camera, point and spot lights: solid angle
-    const float c = std::abs(glm::dot(from.ng, toward(from, to)));
-    return c > 0.f ? pdf / c : 0.f;
-  }
-  if (from.type == VertexType::light && from.distant) {
-    // From a distant light the position on its disk carries the density: no distance term.
-    return to.has_surface_normal() ? pdf * std::abs(glm::dot(to.ng, from.dir)) : pdf;
-  }
-  Vec3 d = to.p - from.p;
-  float d2 = glm::dot(d, d);
-  if (!(d2 > 0.f)) return 0.f;
-  float inv = 1.f / d2;
-  if (to.has_surface_normal()) pdf *= std::abs(glm::dot(to.ng, d * std::sqrt(inv)));
-  return pdf * inv;
-}
 
 float Paths::pdf_camera(const Vertex& next) const {
   const world::Camera& c = w_.camera;
@@ -169,8 +145,9 @@ bool Paths::visible(const Vertex& a, const Vertex& b, uint64_t& rays) const {
   return !w_.intersector->occluded(r);
 }
 
-void Paths::walk(intersect::Ray ray, Color beta, float pdf, sampling::Sampler& sampler, const WalkSettings& ws,
-                 std::vector<Vertex>& path, film::SampleRecord* rec, uint64_t& rays) const {
+[[gnu::flatten]] void Paths::walk(intersect::Ray ray, Color beta, float pdf, sampling::Sampler& sampler,
+                                  const WalkSettings& ws, std::vector<Vertex>& path, film::SampleRecord* rec,
+                                  uint64_t& rays) const {
   const bool importance = ws.mode == pbs::TransportMode::importance;
   const float beta0 = max_component(beta);
   const float inv_beta0 = beta0 > 0.f ? 1.f / beta0 : 1.f;
@@ -219,7 +196,9 @@ void Paths::walk(intersect::Ray ray, Color beta, float pdf, sampling::Sampler& s
       v.light = v.si.light;
       v.Le = mat.emission(regs, glm::dot(v.wo, v.si.Ng) > 0.f);
     }
-    v.bsdf = pbs::BSDF(Frame(v.si.N), v.si.Ng);
+    // Built in place: the vertex is in the path already (a BSDF is half a kilobyte).
+    static_assert(std::is_trivially_destructible_v<pbs::BSDF>);
+    std::construct_at(&v.bsdf, Frame(v.si.N), v.si.Ng);
     mat.build_bsdf(sp, regs, v.bsdf);
     v.has_bsdf = v.bsdf.lobe_count() > 0;
     v.ns = v.bsdf.frame().n;
@@ -236,7 +215,9 @@ void Paths::walk(intersect::Ray ray, Color beta, float pdf, sampling::Sampler& s
     if (!v.has_bsdf || int(path.size()) >= ws.max_vertices) return;
 
     Vertex& cur = path.back();
-    float uc = sampler.get_1d();
+    // A lone Lambert lobe ignores the lobe-choice number (as the path tracer): not computed.
+    const bool needs_uc = cur.bsdf.lobe_count() > 1 || (cur.bsdf.flags() & (pbs::kGlossy | pbs::kSpecular));
+    float uc = needs_uc ? sampler.get_1d() : (sampler.skip(1), 0.5f);
     Vec2 u = sampler.get_2d();
     auto bs = cur.bsdf.sample(cur.wo, uc, u, ws.mode);
     if (!bs || is_black(bs->weight)) return;
@@ -349,9 +330,21 @@ float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std
     float fwd, rev;
     bool delta;
   };
-  thread_local std::vector<D> cam, lig;
-  cam.resize(size_t(t));
-  lig.resize(size_t(s));
+  // On the stack for the usual lengths (a thread_local vector cost a TLS look-up and a resize per
+  // weight); the rare longer paths use a heap copy.
+  constexpr int kStack = 32;
+  D cam_stack[kStack], lig_stack[kStack];
+  std::vector<D> cam_heap, lig_heap;
+  D* cam = cam_stack;
+  D* lig = lig_stack;
+  if (t > kStack) {
+    cam_heap.resize(size_t(t));
+    cam = cam_heap.data();
+  }
+  if (s > kStack) {
+    lig_heap.resize(size_t(s));
+    lig = lig_heap.data();
+  }
   const Vertex& qs_ref = s == 1 && sampled ? *sampled : light[size_t(std::max(s - 1, 0))];
   const Vertex& pt_ref = t == 1 && sampled ? *sampled : camera[size_t(std::max(t - 1, 0))];
   // The connection vertices are not delta in this path (their densities stay areal); the others
