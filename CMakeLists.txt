@@ -29,6 +29,12 @@ include(cmake/NytrDependencies.cmake)
 include(cmake/NytrCpu.cmake)
 include(cmake/NytrFuzz.cmake)
 
+# No fused multiply-add unless the source writes one (std::fma): GCC's default contracts a * b + c
+# wherever inlining brings the two together, so one function could round differently in two
+# executables (a cluster node's tile and the tool's own differed in the last bit) or in two builds.
+# Without contraction every operation rounds as written, and the bits depend on the source alone.
+add_compile_options(-ffp-contract=off)
+
 # Warning flags, carried by every nytr target.
 add_library(nytr_warnings INTERFACE)
 add_library(nytr::warnings ALIAS nytr_warnings)

@@ -14,4 +14,5 @@ if(NYTR_BUILD_BENCHMARKS)
   add_executable(heightmap_bench ${PROJECT_SOURCE_DIR}/benchmarks/heightmap_bench.cpp)
   target_link_libraries(heightmap_bench PRIVATE nytr::intersect_heightmap embree nytr::warnings)
   set_target_properties(heightmap_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  nytr_hot_path(heightmap_bench)  # measures the intersector as the tools link it
 endif()

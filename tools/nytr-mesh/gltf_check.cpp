@@ -202,6 +202,11 @@ class GltfCheck {
     } catch (const std::out_of_range&) {
       if (!too_deep) throw;
       throw InputError(path_, "", "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+    } catch (const Json::out_of_range& e) {
+      // A number beyond double's range (1e444): the library's own type, not std::out_of_range.
+      std::string what = e.what();
+      if (size_t p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
+      throw InputError(path_, "", "not valid JSON: " + what);
     }
   }
 

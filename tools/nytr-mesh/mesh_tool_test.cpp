@@ -249,6 +249,8 @@ TEST(MeshTool, BadInputsExitWith3AndLeaveNoOutput) {
       {"gltf JSON nested too deep", "d.gltf",
        "{\"asset\": {\"version\": \"2.0\"}, \"extras\": " + repeat("[", 100000) + repeat("]", 100000) + "}",
        "d.gltf: JSON nested deeper than 64 levels"},
+      {"gltf number beyond double", "h.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"scene\": 4e444}",
+       "h.gltf: not valid JSON: number overflow parsing '4e444'"},
       {"gltf version 1", "o.gltf", edit_gltf("/asset/version", "1.0"),
        "o.gltf:JSON /asset/version: glTF version '1.0'"},
       {"gltf draco", "x.gltf", edit_gltf("/extensionsRequired", nlohmann::json{"KHR_draco_mesh_compression"}),
