@@ -194,6 +194,8 @@ TEST(MeshTool, BadInputsExitWith3AndLeaveNoOutput) {
       {"index ply", "x.ply", triangle_ply_ascii("", 7),
        "x.ply:line 13: face 0: vertex index 7 is out of range (3 vertices)"},
       {"index binary ply", "x.ply", bytes_str(triangle_ply_binary(3)), "face 0: vertex index 3 is out of range"},
+      {"index beyond any integer ply", "x.ply", ply_with_face("3 0 1 2.7e57"),
+       "x.ply:line 13: face 0: vertex index 2.7e+57 is out of range (3 vertices)"},
       {"garbage gltf", "g.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [ {",
        "g.gltf:byte 44: not valid JSON"},
       {"not json gltf", "g.gltf", "PK\x03\x04", "g.gltf:byte 0: not a glTF file"},

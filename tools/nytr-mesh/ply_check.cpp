@@ -6,6 +6,7 @@
 #include <bit>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string_view>
 
@@ -14,6 +15,15 @@
 
 namespace nytr::mesh {
 namespace {
+
+// A vertex index as the file wrote it: an integer when it is one, else the number (a cast of
+// 2.7e57 to an integer is undefined).
+std::string index_text(double x) {
+  if (x == std::floor(x) && std::abs(x) < 9e15) return std::to_string(int64_t(x));  // (NaN fails both)
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
 
 struct Property {
   std::string name;
@@ -192,10 +202,11 @@ void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
     if (is_coordinate(e, p) && !std::isfinite(float(v)))
       throw InputError(
           path, at, std::string(std::isnan(v) ? "NaN" : "infinite") + " coordinate in vertex " + std::to_string(item));
-    if (e.name == "face" && p.name == "material_index" && (v < 0 || v >= double(std::max<uint64_t>(material_count, 1))))
+    if (e.name == "face" && p.name == "material_index" &&
+        !(v >= 0 && v < double(std::max<uint64_t>(material_count, 1))))
       throw InputError(path, at,
-                       "face " + std::to_string(item) + ": material index " + std::to_string(int64_t(v)) +
-                           " is out of range (" + std::to_string(material_count) + " materials)");
+                       "face " + std::to_string(item) + ": material index " + index_text(v) + " is out of range (" +
+                           std::to_string(material_count) + " materials)");
   };
 
   if (format == "ascii") {
@@ -242,8 +253,8 @@ void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
             next(e, i, x);
             if (is_face_indices(e, p) && (!(x >= 0) || x != std::floor(x) || x >= double(vertex_count)))
               throw InputError(path, "line " + std::to_string(line_no),
-                               "face " + std::to_string(i) + ": vertex index " + std::to_string(int64_t(x)) +
-                                   " is out of range (" + std::to_string(vertex_count) + " vertices)");
+                               "face " + std::to_string(i) + ": vertex index " + index_text(x) + " is out of range (" +
+                                   std::to_string(vertex_count) + " vertices)");
           }
         }
     return;
@@ -280,8 +291,8 @@ void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
           double x = load(bytes.data() + pos, p.type, swap);
           if (!(x >= 0) || x != std::floor(x) || x >= double(vertex_count))
             throw InputError(path, "byte " + std::to_string(pos),
-                             "face " + std::to_string(i) + ": vertex index " + std::to_string(int64_t(x)) +
-                                 " is out of range (" + std::to_string(vertex_count) + " vertices)");
+                             "face " + std::to_string(i) + ": vertex index " + index_text(x) + " is out of range (" +
+                                 std::to_string(vertex_count) + " vertices)");
         }
       }
 }
