@@ -191,6 +191,8 @@ TEST(MeshTool, BadInputsExitWith3AndLeaveNoOutput) {
        "t.ply:element 'vertex': 3 items cannot fit in the 31 bytes after the header (truncated file?)"},
       {"nan binary ply", "n.ply", bytes_str(triangle_ply_binary(2, nan)), "n.ply:byte 169: NaN coordinate in vertex 0"},
       {"nan ascii ply", "n.ply", triangle_ply_ascii("nan 0 0"), "n.ply:line 10: NaN coordinate in vertex 0"},
+      {"denormal ascii ply", "d.ply", triangle_ply_ascii("1e-44 0 0"),
+       "d.ply:line 10: coordinate 1e-44 in vertex 0 is below float's normal range"},
       {"index ply", "x.ply", triangle_ply_ascii("", 7),
        "x.ply:line 13: face 0: vertex index 7 is out of range (3 vertices)"},
       {"index binary ply", "x.ply", bytes_str(triangle_ply_binary(3)), "face 0: vertex index 3 is out of range"},

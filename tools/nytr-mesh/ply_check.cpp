@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <string_view>
 
 #include "core/error.h"
@@ -202,6 +203,12 @@ void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
     if (is_coordinate(e, p) && !std::isfinite(float(v)))
       throw InputError(
           path, at, std::string(std::isnan(v) ? "NaN" : "infinite") + " coordinate in vertex " + std::to_string(item));
+    // Two corners at denormal coordinates (1e-44) make assimp's triangulation abort on its own
+    // consistency assert (ply_fuzz); no model needs them, so they are refused with a clear message.
+    if (is_coordinate(e, p) && v != 0 && std::abs(float(v)) < std::numeric_limits<float>::min())
+      throw InputError(path, at,
+                       "coordinate " + index_text(v) + " in vertex " + std::to_string(item) +
+                           " is below float's normal range (1.2e-38); write it as 0");
     if (e.name == "face" && p.name == "material_index" &&
         !(v >= 0 && v < double(std::max<uint64_t>(material_count, 1))))
       throw InputError(path, at,
