@@ -20,6 +20,17 @@ float noise(size_t i, int k) {
   return 2.f * sampling::bits_to_unit_float(uint32_t(sampling::hash(uint64_t(i), uint64_t(k)))) - 1.f;
 }
 
+// Pixel (x, y) of a covered plane 5 units away facing the camera (+Z), 0.01 apart; no light yet.
+film::EffectPixel plane_pixel(int x, int y) {
+  film::EffectPixel p{};
+  p.P[0] = float(x) * 0.01f;
+  p.P[1] = float(y) * 0.01f;
+  p.depth = 5.f;
+  p.alpha = 1.f;
+  p.N[2] = film::float_to_half(1.f);
+  return p;
+}
+
 // 64 x 32: object 0 on the left half, a plane facing +Z; object 1 on the right, columns 32-47 facing
 // +Z and 48-63 facing +X (a crease). Direct diffuse light: 0.3 left, 0.8 right of 32, 0.5 beyond the
 // crease; albedo 0.5, or a checker of 0.2 / 0.8 on the left half's top rows (texture). The measured
@@ -142,12 +153,7 @@ TEST(Filter, TextureDoesNotShrinkTheDemodulatedFootprint) {
       for (int x = 0; x < 64; ++x) {
         const size_t i = size_t(y) * 64 + size_t(x);
         film::EffectPixel& p = f.pixels[i];
-        p = film::EffectPixel{};
-        p.P[0] = float(x) * 0.01f;
-        p.P[1] = float(y) * 0.01f;
-        p.depth = 5.f;
-        p.alpha = 1.f;
-        p.N[2] = film::float_to_half(1.f);
+        p = plane_pixel(x, y);
         const float a = textured ? 0.5f + 0.4f * noise(i, 7) : 0.5f;
         for (int k = 0; k < 3; ++k) p.fx[5][k] = film::float_to_half(a);
         const float light = 0.4f * a * (1.f + 0.25f * noise(i, 0));
@@ -194,12 +200,7 @@ TEST(Filter, SkewedNoiseKeepsItsMean) {
     for (int x = 0; x < 64; ++x) {
       const size_t i = size_t(y) * 64 + size_t(x);
       film::EffectPixel& p = f.pixels[i];
-      p = film::EffectPixel{};
-      p.P[0] = float(x) * 0.01f;
-      p.P[1] = float(y) * 0.01f;
-      p.depth = 5.f;
-      p.alpha = 1.f;
-      p.N[2] = film::float_to_half(1.f);
+      p = plane_pixel(x, y);
       const float albedo = 0.5f, direct = 0.3f;
       const float indirect = albedo * (noise(i, 3) > 0.9f ? 1.9f : 0.1f * (1.f + 0.5f * noise(i, 4)));
       before += indirect;
