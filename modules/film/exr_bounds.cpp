@@ -49,6 +49,40 @@ struct Part {
   std::vector<Channel> channels;
 };
 
+// The value sizes of OpenEXR's fixed-size attribute types (ImfStandardAttributes, OpenEXR 3.1);
+// 0 for a type of variable size or one OpenEXR does not know (it reads those by the stated size).
+int fixed_size(const std::string& type) {
+  static constexpr std::pair<const char*, int> kSizes[] = {
+      {"box2i", 16},
+      {"box2f", 16},
+      {"chromaticities", 32},
+      {"compression", 1},
+      {"deepImageState", 1},
+      {"double", 8},
+      {"envmap", 1},
+      {"float", 4},
+      {"int", 4},
+      {"keycode", 28},
+      {"lineOrder", 1},
+      {"m33d", 72},
+      {"m33f", 36},
+      {"m44d", 128},
+      {"m44f", 64},
+      {"rational", 8},
+      {"tiledesc", 9},
+      {"timecode", 8},
+      {"v2d", 16},
+      {"v2f", 8},
+      {"v2i", 8},
+      {"v3d", 24},
+      {"v3f", 12},
+      {"v3i", 12},
+  };
+  for (const auto& [name, size] : kSizes)
+    if (type == name) return size;
+  return 0;
+}
+
 class HeaderReader {
  public:
   HeaderReader(const std::string& path, const std::vector<unsigned char>& bytes, uint64_t file_size)
@@ -135,18 +169,33 @@ class HeaderReader {
  private:
   void value(Part& part, size_t at, const std::string& attr, const std::string& type, size_t v, size_t size) {
     const std::string where = "attribute '" + attr + "'";
+    // OpenEXR reads a value of a type it knows by the type, not by the stated size, and goes on
+    // reading where the value ended: a size that differs from what the type consumes makes it read
+    // the following bytes as the next attribute's name and size (a 24-byte "double" let a 5 KB
+    // file ask for 1.6 GB). So the stated size must be exactly what OpenEXR will consume.
+    if (const int fixed = fixed_size(type); fixed > 0 && size != size_t(fixed))
+      fail(at, where + " of type " + type + " is " + std::to_string(size) + " bytes (" + std::to_string(fixed) +
+                   " expected)");
+    if (type == "floatvector" && size % 4 != 0)
+      fail(at, where + " of type floatvector is " + std::to_string(size) + " bytes (not a multiple of 4)");
+    if (type == "stringvector") {  // strings, each an int length and its characters, filling the value
+      for (size_t p = v, stop = v + size; p < stop;) {
+        if (stop - p < 4) fail(at, where + ": a string length runs past the attribute's end");
+        const int32_t n = i32(p);
+        if (n < 0 || size_t(n) > stop - p - 4)
+          fail(at, where + ": a string of " + std::to_string(n) + " bytes runs past the attribute's end");
+        p += 4 + size_t(n);
+      }
+    }
     if (type == "box2i" && attr == "dataWindow") {
-      if (size != 16) fail(at, where + " of " + std::to_string(size) + " bytes (16 expected)");
       part.has_window = true;
       part.x0 = i32(v);
       part.y0 = i32(v + 4);
       part.x1 = i32(v + 8);
       part.y1 = i32(v + 12);
     } else if (type == "compression" && attr == "compression") {
-      if (size != 1) fail(at, where + " of " + std::to_string(size) + " bytes (1 expected)");
       part.compression = b_[v];
     } else if (type == "tiledesc" && attr == "tiles") {
-      if (size != 9) fail(at, where + " of " + std::to_string(size) + " bytes (9 expected)");
       part.tile_x = u32(v);
       part.tile_y = u32(v + 4);
     } else if (type == "string" && attr == "type") {
@@ -173,9 +222,12 @@ class HeaderReader {
         part.channels.push_back(std::move(c));
         p = e + 17;
       }
+      // OpenEXR reads entries up to the empty name, whatever the stated size.
+      if (p + 1 != stop)
+        fail(at, where + ": the channel list ends " +
+                     (p >= stop ? std::string("past the attribute's end") : "before the attribute's end"));
     } else if (type == "int" && attr == "chunkCount") {
       // A multi-part file's offset table has this many entries; OpenEXR allocates them first.
-      if (size != 4) fail(at, where + " of " + std::to_string(size) + " bytes (4 expected)");
       part.chunk_count = i32(v);
       if (part.chunk_count < 0 || uint64_t(part.chunk_count) * 8 > file_size_ - v)
         fail(at, where + ": " + std::to_string(part.chunk_count) + " chunks, more than the file can hold");

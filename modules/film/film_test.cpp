@@ -729,6 +729,28 @@ TEST(Film, HeadersBeyondTheFileAreRefused) {
   EXPECT_NE(e.find("needs 67108865 chunks"), std::string::npos) << e;
   e = error(with("compression", std::string(1, char(42))));
   EXPECT_NE(e.find("edited.exr: unknown compression 42"), std::string::npos) << e;
+  // A stated size that differs from what OpenEXR reads for the type: OpenEXR would go on reading
+  // inside the value as if it were the next attribute (a fuzzed 5 KB file asked it for 1.6 GB).
+  auto resized = [&](const std::string& name, int32_t more) {  // the attribute's stated size changed
+    std::string b = bytes;
+    const size_t at = b.find(name + '\0') + name.size() + 1;
+    const size_t size_at = b.find('\0', at) + 1;
+    int32_t size;
+    std::memcpy(&size, &b[size_at], 4);
+    size += more;
+    std::memcpy(&b[size_at], &size, 4);
+    b.insert(size_at + 4, std::string(size_t(std::max(more, 0)), '\0'));  // the file keeps its layout otherwise
+    const std::string out = dir.file("edited.exr");
+    std::ofstream(out, std::ios::binary) << b;
+    return out;
+  };
+  e = error(resized("compression", 1));
+  EXPECT_NE(e.find("edited.exr:byte "), std::string::npos) << e;
+  EXPECT_NE(e.find("attribute 'compression' of type compression is 2 bytes (1 expected)"), std::string::npos) << e;
+  e = error(resized("channels", 17));
+  EXPECT_NE(e.find("attribute 'channels': the channel list ends before the attribute's end"), std::string::npos) << e;
+  e = error(resized("channels", -1));
+  EXPECT_NE(e.find("attribute 'channels': the channel list ends past the attribute's end"), std::string::npos) << e;
   EXPECT_EQ(error(path), "read");
 }
 
