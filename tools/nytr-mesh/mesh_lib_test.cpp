@@ -650,3 +650,26 @@ TEST(PlyCheck, FacesNeedThreeIndicesAndVerticesNeedXyz) {
     EXPECT_THROW(check_ply("t.ply", bytes(bad)), InputError) << axis;
   }
 }
+
+// The check must read the header as assimp does: assimp takes the first of two format lines (a
+// fuzzed file with "format ascii ci\tply" then "format binary_big_endian 1.0" made it leak).
+TEST(PlyCheck, OneFormatLineOfVersionOne) {
+  const std::string ply = triangle_ply_ascii();
+  auto error = [&](const std::string& from, const std::string& to) {
+    std::string bad = ply;
+    bad.replace(bad.find(from), from.size(), to);
+    try {
+      check_ply("t.ply", std::vector<uint8_t>(bad.begin(), bad.end()));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(error("format ascii 1.0\n", "format ascii 1.0\nformat binary_big_endian 1.0\n"),
+            "t.ply:line 3: a second 'format' line");
+  EXPECT_EQ(error("format ascii 1.0\n", "format ascii 2.0\n"),
+            "t.ply:line 2: expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
+  EXPECT_EQ(error("format ascii 1.0\n", "format ascii 1.0 x\n"),
+            "t.ply:line 2: expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
+  EXPECT_EQ(error("format ascii 1.0\n", "format ascii 1.0\n"), "accepted");
+}

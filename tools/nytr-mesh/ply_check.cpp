@@ -114,7 +114,12 @@ void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
     }
     if (t.empty() || t[0] == "comment" || t[0] == "obj_info") continue;
     if (t[0] == "format") {
-      if (t.size() < 3 || (t[1] != "ascii" && t[1] != "binary_little_endian" && t[1] != "binary_big_endian"))
+      // One format line, exactly as the PLY specification writes it: assimp takes the first of
+      // two and reads "ascii ci\tply" as ASCII, so a second line made this check read a different
+      // file from the one assimp read (it then leaked its half-built mesh).
+      if (!format.empty()) line_error("a second 'format' line");
+      if (t.size() != 3 || (t[1] != "ascii" && t[1] != "binary_little_endian" && t[1] != "binary_big_endian") ||
+          t[2] != "1.0")
         line_error("expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
       format = t[1];
     } else if (t[0] == "element") {
