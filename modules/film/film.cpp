@@ -191,6 +191,14 @@ void Film::add_radiance(int x, int y, const SampleRecord& s) {
   if (s.light_groups) {
     for (size_t g = 0; g < layout_.light_groups.size(); ++g) add3(d + slot::light_groups + 3 * g, s.light_groups[g]);
   }
+  // The light breakdown's radiance parts (a splat has no unshadowed light or albedo of its own).
+  if (layout_.effect_channels && s.fx) {
+    double* f = d + slot::fx_base(layout_);
+    add3(f, s.fx->direct_diffuse);
+    add3(f + 3, s.fx->direct_specular);
+    add3(f + 6, s.fx->indirect_diffuse);
+    add3(f + 9, s.fx->indirect_specular);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

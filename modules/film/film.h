@@ -96,7 +96,8 @@ class Film {
 
   // Adds one sample to pixel (x, y), which must lie inside rect() (NYTR_CHECK).
   void add_sample(int x, int y, const SampleRecord& s);
-  // Adds the radiance channels of `s` (L, emission, direct, indirect, light groups) to pixel (x, y)
+  // Adds the radiance channels of `s` (L, emission, direct, indirect, light groups, and the light
+  // breakdown's direct and indirect parts when the layout has effect channels) to pixel (x, y)
   // without counting a sample: splats of light paths (integrators/splat.h), which the pixel's mean
   // then divides by its own sample count.
   void add_radiance(int x, int y, const SampleRecord& s);

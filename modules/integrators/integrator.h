@@ -128,6 +128,10 @@ struct IntegratorInfo {
   std::function<std::unique_ptr<Integrator>(const scene::Params& settings)> make;
   // Radiance queries, for integrators that answer them (null otherwise).
   std::function<std::unique_ptr<RadianceQuery>(const world::World& world)> query;
+  // Whether it writes the light breakdown (film::EffectSample: the fx.* channels of
+  // film.effect_channels). A scene that asks for the channels from one that does not is refused:
+  // the channels would be written, and black.
+  bool breakdown = false;
 };
 
 const std::vector<IntegratorInfo>& integrator_registry();

@@ -150,11 +150,12 @@ TEST(Splats, FixedPointSumsDoNotDependOnOrder) {
 namespace {
 
 // The same splats kept as records and summed in the task (Splats::set_image), the summed ones also
-// through their wire form: every channel the owner's image holds is the same bits.
+// through their wire form: every channel the owner's image holds is the same bits, the light
+// breakdown's parts (add_fx) included.
 void expect_summed_equals_records(float huge, bool overflows) {
   constexpr int W = 8, H = 4, G = 2, L = 3;
   Splats records, summed;
-  summed.set_image(W, H, G, L);
+  summed.set_image(W, H, G, L, true);
   sampling::Pcg32 rng(11);
   for (int i = 0; i < 5000; ++i) {
     float v = std::exp(12.f * rng.next_float() - 6.f);
@@ -165,6 +166,8 @@ void expect_summed_equals_records(float huge, bool overflows) {
     for (Splats* s : {&records, &summed}) {
       if (i % 7 == 0)
         s->add_layer_only(x, y, Color(0.25f * v, v, 0.1f), 1 + i % 2);
+      else if (i % 11 == 0)
+        s->add_fx(x, y, Color(v, 0.75f * v, 0.2f), FxChannel(i % 4));
       else
         s->add(x, y, Color(v, 0.5f * v, 0.1f), Category(i % 3), group, layer);
     }
@@ -175,34 +178,43 @@ void expect_summed_equals_records(float huge, bool overflows) {
   // Only the splats whose sums would leave 64 bits stay records.
   EXPECT_EQ(summed.records().empty(), !overflows);
   const std::vector<uint8_t> bytes = summed.serialize();
-  const Splats back = Splats::deserialize(bytes.data(), bytes.size(), W, H, G, L);
+  const Splats back = Splats::deserialize(bytes.data(), bytes.size(), W, H, G, L, true);
   const std::vector<std::string> layers = {"l0", "l1", "l2"};
-  SplatImage a(W, H, G, layers), b(W, H, G, layers), c(W, H, G, layers);
+  SplatImage a(W, H, G, layers, true), b(W, H, G, layers, true), c(W, H, G, layers, true);
   a.add(records);
   b.add(summed);
   c.add(back);
   EXPECT_GT(a.dropped(), 0u);
   EXPECT_EQ(b.dropped(), a.dropped());
   EXPECT_EQ(c.dropped(), a.dropped());
-  film::FilmLayout layout{W, H, {"g0", "g1"}, false};
+  film::FilmLayout layout{W, H, {"g0", "g1"}, true};
   film::Film fa(layout), fb(layout), fc(layout);
   a.add_to(fa);
   b.add_to(fb);
   c.add_to(fc);
+  // A sample per pixel, so that the channels' means are the sums (the film divides by its count).
+  for (film::Film* f : {&fa, &fb, &fc})
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) f->add_sample(x, y, film::SampleRecord{});
+  double fx_total = 0;
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
-      for (const char* ch : {"emission", "direct", "indirect", "light.g0", "light.g1"}) {
+      for (const char* ch : {"emission", "direct", "indirect", "light.g0", "light.g1", "fx.direct_diffuse",
+                             "fx.direct_specular", "fx.indirect_diffuse", "fx.indirect_specular"}) {
         EXPECT_EQ(fb.channel(ch, x, y), fa.channel(ch, x, y)) << ch << " " << x << "," << y;
         EXPECT_EQ(fc.channel(ch, x, y), fa.channel(ch, x, y)) << ch << " " << x << "," << y;
       }
       EXPECT_EQ(b.beauty_sum(x, y), a.beauty_sum(x, y));
       EXPECT_EQ(c.beauty_sum(x, y), a.beauty_sum(x, y));
+      for (const char* ch : {"fx.direct_diffuse", "fx.direct_specular", "fx.indirect_diffuse", "fx.indirect_specular"})
+        fx_total += fa.channel(ch, x, y).g;
       for (int l = 0; l < L; ++l) {
         EXPECT_EQ(b.layer_value(l, x, y, 3.0), a.layer_value(l, x, y, 3.0));
         EXPECT_EQ(c.layer_value(l, x, y, 3.0), a.layer_value(l, x, y, 3.0));
       }
     }
   EXPECT_GT(a.beauty_sum(3, 2).r, 0.f);
+  EXPECT_GT(fx_total, 0.0);  // the fx splats landed, in the fx channels
 }
 
 }  // namespace
@@ -258,6 +270,25 @@ TEST(Wire, SummedSplatsRejectAnotherLayoutAndBadBytes) {
   }
   SplatImage other(2, 2, 0, {});
   EXPECT_THROW(other.add(s), RuntimeError);
+  // The light breakdown's parts are part of the layout: sums made with them are refused without,
+  // and the other way round.
+  SplatImage with_fx(2, 2, 1, {}, true);
+  EXPECT_THROW(with_fx.add(s), RuntimeError);
+  EXPECT_THROW(Splats::deserialize(bytes.data(), bytes.size(), 2, 2, 1, 0, true), InputError);
+  Splats f;
+  f.set_image(2, 2, 1, 0, true);
+  f.add_fx(1, 0, Color(1.f), FxChannel::indirect_specular);
+  const auto fbytes = f.serialize();
+  EXPECT_NO_THROW(Splats::deserialize(fbytes.data(), fbytes.size(), 2, 2, 1, 0, true));
+  EXPECT_THROW(Splats::deserialize(fbytes.data(), fbytes.size(), 2, 2, 1, 0, false), InputError);
+  // An fx splat on an image without fx is dropped and counted, in either form.
+  Splats plain, plain_records;
+  plain.set_image(2, 2, 1, 0);
+  for (Splats* p : {&plain, &plain_records}) p->add_fx(0, 0, Color(1.f), FxChannel::direct_diffuse);
+  SplatImage none(2, 2, 1, {});
+  none.add(plain);
+  none.add(plain_records);
+  EXPECT_EQ(none.dropped(), 2u);
 }
 
 TEST(Splats, RoundToTheFixedPointHalfAwayFromZero) {

@@ -37,7 +37,7 @@ const std::vector<IntegratorInfo>& integrator_registry() {
        "unidirectional path tracing with next-event estimation, multiple importance sampling of BSDF and "
        "light samples (power heuristic) and Russian roulette",
        true, path_tracer_settings(), [](const scene::Params& p) { return make_path_tracer(p); },
-       [](const world::World& w) { return make_path_tracer_query(w); }},
+       [](const world::World& w) { return make_path_tracer_query(w); }, true},
       {"lt",
        "light tracing: paths from the lights, each vertex connected to the camera and splatted (caustics seen "
        "directly; no camera paths beyond the primary hit, so what a perfect mirror or clear glass shows is missing)",
@@ -45,7 +45,7 @@ const std::vector<IntegratorInfo>& integrator_registry() {
       {"bdpt",
        "bidirectional path tracing (Veach 1997): every connection of a camera and a light subpath, weighted by "
        "the power heuristic",
-       true, bdpt_settings(), [](const scene::Params& p) { return make_bdpt(p); }, nullptr},
+       true, bdpt_settings(), [](const scene::Params& p) { return make_bdpt(p); }, nullptr, true},
       {"whitted",
        "Whitted ray tracing: direct light from every light at each hit, perfect mirror and glass followed, "
        "no indirect diffuse light (biased, fast previews)",
@@ -106,6 +106,15 @@ std::unique_ptr<Integrator> configure(const scene::SceneDesc& desc) {
                          [&](const IntegratorInfo& i) { return i.name == type; });
   if (it == integrator_registry().end())
     p.fail("type", "unknown integrator '" + type + "'; valid integrators: " + integrator_names());
+  if (desc.film.effect_channels && !it->breakdown) {
+    std::string with;
+    for (const IntegratorInfo& i : integrator_registry())
+      if (i.breakdown) with += (with.empty() ? "" : ", ") + i.name;
+    p.fail("type", "the " + type +
+                       " integrator does not write the light breakdown that film.effect_channels asks for "
+                       "(the fx.* channels the effector reads); integrators that do: " +
+                       with);
+  }
   std::unique_ptr<Integrator> integrator = it->make(p);
   p.report_unused();
   return integrator;
@@ -130,7 +139,9 @@ std::string list_integrators_text() {
 std::string describe_integrator_text(const std::string& name) {
   const IntegratorInfo& i = integrator_info(name);
   std::string s = i.name + " — " + i.doc + "\n" + (i.unbiased ? "unbiased" : "biased") +
-                  (i.query ? "; answers radiance queries" : "") + "\n\nSettings (scene \"integrator\" object):\n";
+                  (i.query ? "; answers radiance queries" : "") +
+                  (i.breakdown ? "; writes the light breakdown (film.effect_channels)" : "") +
+                  "\n\nSettings (scene \"integrator\" object):\n";
   auto add = [&](const SettingDoc& d) {
     s += "  " + d.key + " (" + d.type + ", default " + d.default_value + "): " + d.doc + "\n";
   };

@@ -25,7 +25,7 @@ struct SplatGrid {
 namespace {
 
 constexpr char kMagic[4] = {'N', 'Y', 'S', 'P'};
-constexpr uint32_t kVersion = 2;
+constexpr uint32_t kVersion = 3;
 constexpr double kScale = 16777216.0;             // 2^24: fixed-point units per radiance unit
 constexpr double kLimit = 1152921504606846976.0;  // 2^60: largest magnitude of one splat, in units
 constexpr size_t kRecordBytes = 4 + 4 + 12 + 1 + 1 + 2 + 2;
@@ -114,6 +114,7 @@ Splats& Splats::operator=(Splats&& o) noexcept {
   height_ = o.height_;
   groups_ = o.groups_;
   layers_ = o.layers_;
+  fx_ = o.fx_;
   return *this;
 }
 
@@ -121,18 +122,20 @@ Splats::~Splats() {
   if (grid_) give_back(grid_);
 }
 
-void Splats::set_image(int width, int height, int groups, int layers) {
+void Splats::set_image(int width, int height, int groups, int layers, bool fx) {
   if (summed_) {
-    if (width != width_ || height != height_ || groups != groups_ || layers != layers_)
+    if (width != width_ || height != height_ || groups != groups_ || layers != layers_ || fx != fx_)
       throw RuntimeError("Splats::set_image: the splats are already summed for another image");
     return;
   }
-  const size_t bytes = size_t(std::max(width, 0)) * size_t(std::max(height, 0)) * size_t(3 + groups + layers) * 24;
+  const size_t bytes =
+      size_t(std::max(width, 0)) * size_t(std::max(height, 0)) * size_t(3 + groups + layers + (fx ? 4 : 0)) * 24;
   if (width <= 0 || height <= 0 || groups < 0 || layers < 0 || bytes > kMaxSumBytes) return;
   width_ = width;
   height_ = height;
   groups_ = groups;
   layers_ = layers;
+  fx_ = fx;
   grid_ = take_grid(width, height, triples());
   sums_base_ = grid_->sums.data();
   sums_stride_ = 3 * size_t(triples());
@@ -157,8 +160,9 @@ void Splats::clear() {
 void Splats::sum(const Record& r) {
   int64_t v[3];
   const bool bad_layer = (r.flags & 2) && (r.layer < 0 || r.layer >= layers_);
+  const bool bad_fx = (r.flags & 4) && (!fx_ || r.category > 3);
   if (r.x >= uint32_t(width_) || r.y >= uint32_t(height_) || r.group < -1 || r.group >= groups_ || bad_layer ||
-      !quantize(r.L, v)) {
+      bad_fx || !quantize(r.L, v)) {
     ++dropped_;
     return;
   }
@@ -170,6 +174,7 @@ void Splats::sum(const Record& r) {
     if (r.group >= 0) t[n++] = 3 + size_t(r.group);
   }
   if (r.flags & 2) t[n++] = 3 + size_t(groups_) + size_t(r.layer);
+  if (r.flags & 4) t[n++] = 3 + size_t(groups_) + size_t(layers_) + size_t(r.category);
   SplatGrid& g = *grid_;
   const size_t base = (size_t(r.y) * size_t(width_) + size_t(r.x)) * size_t(g.triples);
   int64_t out[3][3];
@@ -221,7 +226,7 @@ std::vector<uint8_t> Splats::serialize() const {
     store(p, r.layer);
     w.put_bytes(b, kRecordBytes);
   }
-  for (int v : {width_, height_, groups_, layers_}) w.put(uint32_t(summed_ ? v : 0));
+  for (int v : {width_, height_, groups_, layers_, int(fx_)}) w.put(uint32_t(summed_ ? v : 0));
   w.put(uint64_t(sums));
   for_each_sum([&](uint32_t pixel, uint32_t triple, const int64_t* v) {
     uint8_t b[kSumBytes], *p = b;
@@ -234,7 +239,7 @@ std::vector<uint8_t> Splats::serialize() const {
   return std::move(w.bytes);
 }
 
-Splats Splats::deserialize(const uint8_t* data, size_t size, int width, int height, int groups, int layers) {
+Splats Splats::deserialize(const uint8_t* data, size_t size, int width, int height, int groups, int layers, bool fx) {
   wire::Reader r(data, size, "splat data", kMagic);
   if (r.get<uint32_t>("version") != kVersion) r.fail("unsupported splat data version");
   Splats s;
@@ -254,27 +259,31 @@ Splats Splats::deserialize(const uint8_t* data, size_t size, int width, int heig
     p = load(p, rec.group);
     load(p, rec.layer);
     if (rec.x >= uint32_t(width) || rec.y >= uint32_t(height)) r.fail("splat outside the image");
-    if (rec.flags == 0 || rec.flags > 3 || rec.category > 2) r.fail("bad splat flags or category");
+    if (rec.flags == 4 ? (!fx || rec.category > 3) : (rec.flags == 0 || rec.flags > 3 || rec.category > 2))
+      r.fail("bad splat flags or category");
     if (rec.group < -1 || rec.group >= groups) r.fail("light group out of range");
     if ((rec.flags & 2) ? (rec.layer < 0 || rec.layer >= layers) : rec.layer != -1) r.fail("layer out of range");
     r.skip(kRecordBytes);
     s.records_.push_back(rec);
   }
   const uint32_t w = r.get<uint32_t>("width"), h = r.get<uint32_t>("height");
-  const uint32_t g = r.get<uint32_t>("groups"), l = r.get<uint32_t>("layers");
+  const uint32_t g = r.get<uint32_t>("groups"), l = r.get<uint32_t>("layers"), f = r.get<uint32_t>("fx");
   const uint64_t m = r.get<uint64_t>("sum count");
   s.summed_ = w != 0;
-  if (s.summed_ && (w != uint32_t(width) || h != uint32_t(height) || g != uint32_t(groups) || l != uint32_t(layers)))
+  if (s.summed_ && (w != uint32_t(width) || h != uint32_t(height) || g != uint32_t(groups) || l != uint32_t(layers) ||
+                    f != uint32_t(fx)))
     r.fail("splats summed for a " + std::to_string(w) + "x" + std::to_string(h) + " image with " + std::to_string(g) +
-           " light groups and " + std::to_string(l) + " layers, not " + std::to_string(width) + "x" +
-           std::to_string(height) + ", " + std::to_string(groups) + ", " + std::to_string(layers));
-  if (!s.summed_ && (h != 0 || g != 0 || l != 0 || m != 0)) r.fail("sums without an image layout");
+           " light groups, " + std::to_string(l) + " layers and fx " + std::to_string(f) + ", not " +
+           std::to_string(width) + "x" + std::to_string(height) + ", " + std::to_string(groups) + ", " +
+           std::to_string(layers) + ", " + std::to_string(int(fx)));
+  if (!s.summed_ && (h != 0 || g != 0 || l != 0 || f != 0 || m != 0)) r.fail("sums without an image layout");
   if (m > r.left() / kSumBytes) r.fail("sum count " + std::to_string(m) + " exceeds the data");
   if (s.summed_) {
     s.width_ = width;
     s.height_ = height;
     s.groups_ = groups;
     s.layers_ = layers;
+    s.fx_ = fx;
   }
   const uint64_t pixels = uint64_t(width) * uint64_t(height), triples = uint64_t(s.triples());
   s.sums_.reserve(size_t(m));
@@ -296,8 +305,8 @@ Splats Splats::deserialize(const uint8_t* data, size_t size, int width, int heig
   return s;
 }
 
-SplatImage::SplatImage(int width, int height, int groups, std::vector<std::string> layers)
-    : width_(width), height_(height), groups_(groups), layers_(std::move(layers)) {}
+SplatImage::SplatImage(int width, int height, int groups, std::vector<std::string> layers, bool fx)
+    : width_(width), height_(height), groups_(groups), layers_(std::move(layers)), fx_(fx) {}
 
 SplatImage::~SplatImage() {
   std::lock_guard<std::mutex> lock(pool_mutex);
@@ -306,8 +315,8 @@ SplatImage::~SplatImage() {
 
 void SplatImage::add(const Splats& s) {
   if (s.records_.empty() && s.sums_.empty() && !s.grid_ && s.dropped_ == 0) return;
-  if (s.summed_ &&
-      (s.width_ != width_ || s.height_ != height_ || s.groups_ != groups_ || s.layers_ != int(layers_.size())))
+  if (s.summed_ && (s.width_ != width_ || s.height_ != height_ || s.groups_ != groups_ ||
+                    s.layers_ != int(layers_.size()) || s.fx_ != fx_))
     throw RuntimeError("SplatImage::add: splats summed for another image layout");
   if (sums_.empty()) sums_.assign(size_t(width_) * size_t(height_) * stride(), 0);
   dropped_ += s.dropped_;
@@ -334,6 +343,13 @@ void SplatImage::add(const Splats& s) {
       if (r.group >= 0) add3(12 + 3 * size_t(r.group));
     }
     if (r.flags & 2) add3(12 + 3 * size_t(groups_) + 3 * size_t(r.layer));
+    if (r.flags & 4) {
+      if (!fx_ || r.category > 3) {
+        ++dropped_;
+        continue;
+      }
+      add3(fx_offset() + 3 * size_t(r.category));
+    }
   }
 }
 
@@ -357,6 +373,15 @@ void SplatImage::add_to(film::Film& film) const {
       s.indirect = to_color(p + 9);
       for (int g = 0; g < groups_; ++g) groups[size_t(g)] = to_color(p + 12 + 3 * g);
       s.light_groups = groups.empty() ? nullptr : groups.data();
+      film::EffectSample fx;
+      if (fx_) {
+        const __int128* f = p + fx_offset();
+        fx.direct_diffuse = to_color(f);
+        fx.direct_specular = to_color(f + 3);
+        fx.indirect_diffuse = to_color(f + 6);
+        fx.indirect_specular = to_color(f + 9);
+        s.fx = &fx;
+      }
       film.add_radiance(x, y, s);
     }
 }

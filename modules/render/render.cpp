@@ -199,7 +199,8 @@ RenderStats render(const world::World& world, film::Film& film, const RenderOpti
   }
 
   const int W = world.desc.film.width, H = world.desc.film.height, T = std::max(8, options.tile_size);
-  integrators::SplatImage splats(W, H, int(film.layout().light_groups.size()), layers);
+  const bool fx = film.layout().effect_channels;
+  integrators::SplatImage splats(W, H, int(film.layout().light_groups.size()), layers, fx);
   if (!stats.cancelled) {
     std::vector<integrators::Tile> tiles;
     for (int y = 0; y < H; y += T)
@@ -218,7 +219,7 @@ RenderStats render(const world::World& world, film::Film& film, const RenderOpti
           integrators::TileStats ts = integrators::TileStats::deserialize(sp, sn);
           auto [pp, pn] = get_part(result, pos, "splats");
           splats.add(integrators::Splats::deserialize(pp, pn, W, H, int(film.layout().light_groups.size()),
-                                                      int(layers.size())));
+                                                      int(layers.size()), fx));
           stats.camera_samples += ts.camera_samples;
           stats.rays += ts.rays;
           stats.light_paths += ts.light_paths;

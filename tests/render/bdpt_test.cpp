@@ -175,5 +175,98 @@ TEST(Bidirectional, BadSettingsFailAtLoadNamingTheirPath) {
   EXPECT_NE(r.out.find("filter"), std::string::npos) << r.out;
 }
 
+// The light breakdown (film.effect_channels: the fx.* channels the effector's path C reads) from
+// bdpt is pt's: a glossy floor (phong: diffuse and specular parts), a sphere shadowing a point light
+// (unshadowed light differs from direct) and a constant environment (indirect light). Image means
+// of every fx channel over kSeeds renders of each, against each other at 4.5 standard errors of the
+// difference (6 channels x 3 colours: a false alarm about 1e-4); each part is non-zero, and the
+// diffuse and specular parts of the direct light sum to the direct light in every pixel.
+TEST(Bidirectional, LightBreakdownIsThePathTracers) {
+  ScratchDir dir;
+  geometry::write_geometry(dir / "floor.nyg", plane_y(-3, 3, -3, 3, 0, R"({"nodes": {"p": {"type": "phong",
+      "diffuse": [0.5, 0.4, 0.3], "specular": 0.3, "exponent": 12}}, "output": "p"})"));
+  geometry::write_geometry(dir / "ball.nyg",
+                           uv_sphere(0, 0.7, 0, 0.5, 16, 32,
+                                     R"({"nodes": {"l": {"type": "lambert", "color": [0.7, 0.7, 0.7]}},
+                                                           "output": "l"})"));
+  write_text(dir / "scene.json", R"({
+    "camera": {"position": [0, 2.2, 4], "look_at": [0, 0.2, 0], "up": [0, 1, 0], "fov": 45},
+    "film": {"width": 16, "height": 12, "spp": 32, "effect_channels": true},
+    "lights": [{"name": "key", "type": "point", "position": [0.8, 3, -1.2], "intensity": 12},
+               {"name": "sky", "type": "environment", "radiance": [0.3, 0.35, 0.4]}],
+    "integrator": {"max_depth": 6},
+    "objects": [{"geometry": "floor.nyg"}, {"geometry": "ball.nyg"}]})");
+  constexpr int kSeeds = 6;
+  const std::vector<std::string> fx = {"fx.direct_diffuse",    "fx.direct_specular", "fx.indirect_diffuse",
+                                       "fx.indirect_specular", "fx.unshadowed",      "fx.albedo"};
+  std::map<std::string, std::vector<double>> means;  // integrator.channel.colour -> per seed image mean
+  for (const char* integrator : {"pt", "bdpt"})
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      film::ExrImage im =
+          render_with(dir, {std::string("integrator.type=") + integrator, "seed=" + std::to_string(seed)},
+                      std::string(integrator) + std::to_string(seed));
+      const size_t n = size_t(im.width) * size_t(im.height);
+      for (const std::string& ch : fx)
+        for (const char* c : {"R", "G", "B"}) {
+          double sum = 0;
+          for (float v : channel(im, ch + "." + c)) sum += v;
+          means[std::string(integrator) + "." + ch + "." + c].push_back(sum / double(n));
+        }
+      for (const char* c : {"R", "G", "B"})
+        for (size_t i = 0; i < n; ++i)
+          expect_sum(double(channel(im, std::string("fx.direct_diffuse.") + c)[i]) +
+                         channel(im, std::string("fx.direct_specular.") + c)[i],
+                     channel(im, std::string("direct.") + c)[i], 2,
+                     std::string(integrator) + " direct parts, pixel " + std::to_string(i));
+    }
+  auto stats = [&](const std::string& key, double* mean, double* se2) {
+    const auto& v = means[key];
+    double m = 0, var = 0;
+    for (double x : v) m += x;
+    m /= double(v.size());
+    for (double x : v) var += (x - m) * (x - m);
+    *mean = m;
+    *se2 = var / double(v.size() - 1) / double(v.size());
+  };
+  for (const std::string& ch : fx)
+    for (const char* c : {"R", "G", "B"}) {
+      double mp, sp, mb, sb;
+      stats("pt." + ch + "." + c, &mp, &sp);
+      stats("bdpt." + ch + "." + c, &mb, &sb);
+      EXPECT_GT(mb, 0.0) << ch << "." << c;
+      EXPECT_LE(std::abs(mb - mp), 4.5 * std::sqrt(sp + sb)) << ch << "." << c << ": bdpt " << mb << ", pt " << mp;
+    }
+  // The shadow: less direct light than unshadowed light.
+  double direct = 0, unshadowed = 0, se;
+  for (const char* part : {"fx.direct_diffuse.G", "fx.direct_specular.G"}) {
+    double m;
+    stats(std::string("bdpt.") + part, &m, &se);
+    direct += m;
+  }
+  stats("bdpt.fx.unshadowed.G", &unshadowed, &se);
+  EXPECT_LT(direct, 0.95 * unshadowed);
+}
+
+// Integrators that do not write the light breakdown refuse film.effect_channels at load, naming the
+// setting, instead of writing black fx.* channels.
+TEST(Bidirectional, IntegratorsWithoutTheLightBreakdownRefuseEffectChannels) {
+  ScratchDir dir;
+  build_cornell(dir / "cornell.nyg");
+  write_text(dir / "scene.json", kScene);
+  for (const char* integrator : {"lt", "whitted"}) {
+    ToolRun r = render({dir / "scene.json", "-o", dir / "x.exr", "--set", std::string("integrator.type=") + integrator,
+                        "--set", "film.effect_channels=true", "-q"});
+    EXPECT_EQ(r.code, 3) << integrator << ": " << r.err;
+    EXPECT_NE(r.err.find("/integrator/type: the " + std::string(integrator) +
+                         " integrator does not write the light breakdown that film.effect_channels asks for"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("integrators that do: pt, bdpt"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "x.exr"));
+  }
+  ToolRun r = render({"--describe", "bdpt"});
+  EXPECT_NE(r.out.find("writes the light breakdown"), std::string::npos) << r.out;
+}
+
 }  // namespace
 }  // namespace nytr::test

@@ -7,6 +7,7 @@
 #include "core/check.h"
 #include "film/film.h"
 #include "integrators/bdpt/paths.h"
+#include "integrators/direct.h"
 #include "integrators/filter.h"
 #include "integrators/splat.h"
 #include "scene/params.h"
@@ -22,10 +23,11 @@ using bdpt::VertexType;
 
 // Sampler dimensions: the camera subpath from 0 (4 per bounce), the light subpath from
 // kLightDimensions (5, then 4 per bounce), the light samples of s = 1 from kConnectDimensions
-// (3 per camera vertex). Far apart (max_depth is at most 65536), so no subpath's length shifts
-// another's dimensions.
+// (3 per camera vertex), the light breakdown's unshadowed light sample from kBreakdownDimensions.
+// Far apart (max_depth is at most 65536), so no subpath's length shifts another's dimensions.
 constexpr uint32_t kLightDimensions = 1u << 20;
 constexpr uint32_t kConnectDimensions = 1u << 21;
+constexpr uint32_t kBreakdownDimensions = 1u << 22;
 
 Category category_of(int scatterings) {
   return scatterings == 0 ? Category::emission : (scatterings == 1 ? Category::direct : Category::indirect);
@@ -38,7 +40,19 @@ struct Contribution {
   int light = -1;
   bool splat = false;
   Vec2 film{0.f};
+  // For the light breakdown: t = 2, the direction the path leaves the primary hit z1 by (towards
+  // the light side); t = 1, the direction from the splatted vertex towards the lens.
+  Vec3 dir{0.f};
 };
+
+// Per channel f_diffuse / f of `bsdf` from wo to wi, clamped to [0, 1] (0 where f is 0): the share of
+// a contribution through that scattering which the surface's diffuse lobes carry.
+Color diffuse_share(const pbs::BSDF& bsdf, const Vec3& wo, const Vec3& wi) {
+  const Color d = bsdf.f_diffuse(wo, wi), f = bsdf.f(wo, wi);
+  Color r(0.f);
+  for (int i = 0; i < 3; ++i) r[i] = f[i] > 0.f ? std::clamp(d[i] / f[i], 0.f, 1.f) : 0.f;
+  return r;
+}
 
 class Bdpt : public Integrator {
  public:
@@ -142,6 +156,7 @@ class Bdpt : public Integrator {
     if (is_black(c.L) || !paths.visible(qs, sampled, rays)) return Contribution{};
     c.splat = true;
     c.film = ws->film;
+    c.dir = ws->wi;
     sampled_ptr = &sampled;
   } else if (s == 1) {
     // A light sample from z_{t-1} (next-event estimation).
@@ -179,6 +194,7 @@ class Bdpt : public Integrator {
     ++rays;
     if (w.intersector->occluded(w.spawn_to(pt.p, pt.ng, li_s->wi, li_s->dist))) return Contribution{};
     c.light = li;
+    c.dir = li_s->wi;
     sampled_ptr = &sampled;
   } else {
     // y_{s-1} and z_{t-1} joined by a shadow ray.
@@ -194,6 +210,7 @@ class Bdpt : public Integrator {
     const float g = std::abs(glm::dot(wn, qs.ns)) * std::abs(glm::dot(wn, pt.ns)) / d2;
     c.L = qs.beta * fq * fp * pt.beta * g;
     if (is_black(c.L) || !paths.visible(qs, pt, rays)) return Contribution{};
+    c.dir = wn;
   }
   if (s > 0) c.light = s == 1 ? (sampled_ptr ? sampled_ptr->light : light[0].light) : light[0].light;
   c.weight = bdpt::mis_weight(paths, light, camera, sampled_ptr, s, t);
@@ -227,7 +244,12 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
   CheckContext& ctx = check_context();
   uint64_t rays = 0, nonfinite = 0;
   const int W = w.desc.film.width, H = w.desc.film.height;
-  out.splats.set_image(W, H, int(groups.size()), int(layers_.size()));
+  // The light breakdown (film effect channels, what the effector's path C reads), as pt defines
+  // it: each contribution's direct or indirect part split by the diffuse share of the surface the
+  // camera sees at the direction the path leaves it (a splat: at the splatted vertex), the
+  // unshadowed direct light there by one light sample, and its diffuse albedo.
+  const bool breakdown = film.layout().effect_channels;
+  out.splats.set_image(W, H, int(groups.size()), int(layers_.size()), breakdown);
 
   for (int y = tile.y0; y < tile.y1; ++y)
     for (int x = tile.x0; x < tile.x1; ++x)
@@ -248,6 +270,19 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
         std::fill(groups.begin(), groups.end(), Color(0.f));
         Color L(0.f), split[3] = {Color(0.f), Color(0.f), Color(0.f)};
         const int nt = int(camera.size()), ns = int(light.size());
+        film::EffectSample fx;
+        const Vertex* z1 = nullptr;  // the primary hit, when it has a BSDF (breakdown only)
+        Color walk_share(0.f);       // the diffuse share at z1 along the camera subpath's next step
+        if (breakdown && nt >= 2 && camera[1].type == VertexType::surface && camera[1].has_bsdf) {
+          z1 = &camera[1];
+          fx.diffuse_albedo = z1->bsdf.view_response().diffuse;
+          if (nt >= 3 && !z1->delta) walk_share = diffuse_share(z1->bsdf, z1->wo, paths.toward(*z1, camera[2]));
+          if (z1->bsdf.has_non_specular() && w.lights.size() > 0) {
+            aux.start(IVec2(x, y), si, kBreakdownDimensions);
+            const DirectSample ds = sample_direct(w, z1->si, z1->bsdf, z1->wo, aux.get_2d(), rays);
+            if (is_finite(ds.unshadowed)) fx.unshadowed = z1->beta * ds.unshadowed * fw;
+          }
+        }
         for (int t = 1; t <= nt; ++t)
           for (int s = 0; s <= ns; ++s) {
             const int depth = s + t - 2;
@@ -269,11 +304,21 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
             const int group = c.light >= 0 && !groups.empty() ? int(w.lights[size_t(c.light)].group) : -1;
             const int layer = layer_of(s, t), unweighted = unweighted_layer_of(s, t);
             if (c.splat) {
+              // The splatted vertex y_{s-1} is what the camera sees: its diffuse share from the
+              // lens direction to the light subpath's previous vertex.
+              Color share(0.f);
+              if (breakdown) share = diffuse_share(light[size_t(s - 1)].bsdf, c.dir, light[size_t(s - 1)].wo);
+              const bool direct = category_of(depth) == Category::direct;
               weights.clear();
               filter_.splat_weights(c.film, W, H, weights);
               for (const auto& pw : weights) {
                 out.splats.add(pw.x, pw.y, c.L * pw.weight, category_of(depth), group, layer);
                 if (unweighted >= 0) out.splats.add_layer_only(pw.x, pw.y, c.unweighted * pw.weight, unweighted);
+                if (breakdown) {
+                  const Color d = c.L * share * pw.weight, g = c.L * pw.weight - d;
+                  out.splats.add_fx(pw.x, pw.y, d, direct ? FxChannel::direct_diffuse : FxChannel::indirect_diffuse);
+                  out.splats.add_fx(pw.x, pw.y, g, direct ? FxChannel::direct_specular : FxChannel::indirect_specular);
+                }
               }
               continue;
             }
@@ -289,6 +334,12 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
             }
             L += c.L * fw;
             split[int(category_of(depth))] += c.L * fw;
+            if (z1 && depth >= 1) {
+              const Color share = t >= 3 ? walk_share : diffuse_share(z1->bsdf, z1->wo, c.dir);
+              const Color d = c.L * share * fw, g = c.L * fw - d;
+              (depth == 1 ? fx.direct_diffuse : fx.indirect_diffuse) += d;
+              (depth == 1 ? fx.direct_specular : fx.indirect_specular) += g;
+            }
             if (layer >= 0) out.splats.add_layer_only(x, y, c.L * fw, layer);
             if (unweighted >= 0) out.splats.add_layer_only(x, y, c.unweighted * fw, unweighted);
           }
@@ -297,6 +348,7 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
         rec.direct = split[1];
         rec.indirect = split[2];
         rec.light_groups = groups.empty() ? nullptr : groups.data();
+        if (breakdown) rec.fx = &fx;
         film.add_sample(x, y, rec);
         ++out.stats.camera_samples;
       }
