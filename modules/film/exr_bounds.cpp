@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -140,7 +141,8 @@ class HeaderReader {
       Part part;
       part.tiled = single_tiled && !multipart;
       part.deep = deep && !multipart;
-      for (;;) {  // attributes up to the NUL ending the header
+      std::set<std::string> names;  // OpenEXR keeps the last of two values of one name
+      for (;;) {                    // attributes up to the NUL ending the header
         if (pos_ >= b_.size()) past_end(pos_);
         if (b_[pos_] == 0) {
           ++pos_;
@@ -149,6 +151,7 @@ class HeaderReader {
         const size_t at = pos_;
         const std::string attr = name(max_name, "attribute name");
         const std::string type = name(max_name, "attribute type");
+        if (!names.insert(attr).second) fail(at, "attribute '" + attr + "' is given twice");
         const int32_t size = i32(pos_);
         pos_ += 4;
         if (size < 0 || uint64_t(size) > file_size_ - pos_)
@@ -202,7 +205,9 @@ class HeaderReader {
       const std::string t(reinterpret_cast<const char*>(&b_[v]), size);
       part.tiled = t == "tiledimage" || t == "deeptile";
       part.deep = t == "deepscanline" || t == "deeptile";
-    } else if (type == "chlist" && attr == "channels") {
+    } else if (type == "chlist") {
+      // Every chlist, whatever its name: OpenEXR reads each one as a channel list, up to its empty
+      // name (only "channels" describes the image).
       const size_t stop = v + size;
       size_t p = v;
       while (p < stop && b_[p] != 0) {
@@ -219,7 +224,7 @@ class HeaderReader {
         if (c.xs < 1 || c.ys < 1)
           fail(at,
                where + ": channel '" + c.name + "' has sampling " + std::to_string(c.xs) + "x" + std::to_string(c.ys));
-        part.channels.push_back(std::move(c));
+        if (attr == "channels") part.channels.push_back(std::move(c));
         p = e + 17;
       }
       // OpenEXR reads entries up to the empty name, whatever the stated size.
@@ -231,7 +236,7 @@ class HeaderReader {
       part.chunk_count = i32(v);
       if (part.chunk_count < 0 || uint64_t(part.chunk_count) * 8 > file_size_ - v)
         fail(at, where + ": " + std::to_string(part.chunk_count) + " chunks, more than the file can hold");
-    } else if (type == "preview" && attr == "preview") {
+    } else if (type == "preview") {
       // OpenEXR allocates width x height RGBA bytes for the preview before reading them.
       if (size < 8) fail(at, where + " of " + std::to_string(size) + " bytes");
       const double need = 8.0 + 4.0 * double(u32(v)) * double(u32(v + 4));

@@ -1,6 +1,7 @@
 #include "film/film.h"
 
 #include <ImfChannelList.h>
+#include <ImfChannelListAttribute.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfMultiPartOutputFile.h>
@@ -687,6 +688,9 @@ TEST(Film, HeadersBeyondTheFileAreRefused) {
     header.compression() = Imf::ZIP_COMPRESSION;
     header.setType(Imf::SCANLINEIMAGE);
     header.channels().insert("Y", Imf::Channel(Imf::FLOAT));
+    Imf::ChannelList aux;  // an attribute of type chlist that is not the image's channel list
+    aux.insert("Z", Imf::Channel(Imf::HALF));
+    header.insert("aux", Imf::ChannelListAttribute(aux));
     std::vector<float> y(16, 1.f);
     Imf::FrameBuffer fb;
     fb.insert("Y", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(y.data()), 4, 16));
@@ -751,6 +755,18 @@ TEST(Film, HeadersBeyondTheFileAreRefused) {
   EXPECT_NE(e.find("attribute 'channels': the channel list ends before the attribute's end"), std::string::npos) << e;
   e = error(resized("channels", -1));
   EXPECT_NE(e.find("attribute 'channels': the channel list ends past the attribute's end"), std::string::npos) << e;
+  // Any attribute of type chlist is read as a channel list, and a name given twice is refused.
+  auto renamed = [&](const std::string& from, const std::string& to) {
+    std::string b = bytes;
+    b.replace(b.find(from + '\0'), from.size(), to);
+    const std::string out = dir.file("edited.exr");
+    std::ofstream(out, std::ios::binary) << b;
+    return out;
+  };
+  e = error(resized("aux", 17));
+  EXPECT_NE(e.find("attribute 'aux': the channel list ends before the attribute's end"), std::string::npos) << e;
+  e = error(renamed("aux", "channels"));
+  EXPECT_NE(e.find("attribute 'channels' is given twice"), std::string::npos) << e;
   EXPECT_EQ(error(path), "read");
 }
 
