@@ -672,4 +672,8 @@ TEST(PlyCheck, OneFormatLineOfVersionOne) {
   EXPECT_EQ(error("format ascii 1.0\n", "format ascii 1.0 x\n"),
             "t.ply:line 2: expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
   EXPECT_EQ(error("format ascii 1.0\n", "format ascii 1.0\n"), "accepted");
+  // Only white space after the last declared item (assimp reads on, fails and leaks its mesh).
+  EXPECT_EQ(error("3 0 1 2\n", "3 0 1 2\n \t\r\n\n"), "accepted");
+  EXPECT_EQ(error("3 0 1 2\n", "3 0 1 2\n\n1 2 3\n"),
+            "t.ply:line 15: data after the last item the header declares (6 bytes)");
 }

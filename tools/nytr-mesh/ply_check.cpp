@@ -269,6 +269,18 @@ void check_ply(const std::string& path, const std::vector<uint8_t>& bytes) {
                                    std::to_string(vertex_count) + " vertices)");
           }
         }
+    // Only white space after the last item: assimp reads on past the declared items, and fails on
+    // what follows after it has built its mesh, which it then leaks (ply_fuzz).
+    for (; pos < text.size(); ++pos) {
+      const char c = text[pos];
+      if (c == '\n') {
+        ++line_no;
+      } else if (c != ' ' && c != '\t' && c != '\r') {
+        throw InputError(
+            path, "line " + std::to_string(line_no),
+            "data after the last item the header declares (" + std::to_string(text.size() - pos) + " bytes)");
+      }
+    }
     return;
   }
 
