@@ -182,63 +182,107 @@ Color extrapolate(const Record& r, const Vec3& p, const Vec3& n) {
   return glm::max(E, Color(0.f));
 }
 
-IrradianceCache::IrradianceCache(std::vector<Record> records) : records_(std::move(records)) { build(); }
+IrradianceCache::IrradianceCache(std::vector<Record> records, float max_accuracy)
+    : records_(std::move(records)), max_accuracy_(max_accuracy) {
+  build();
+}
 
 void IrradianceCache::add(const std::vector<Record>& records) {
   records_.insert(records_.end(), records.begin(), records.end());
   build();
 }
 
-// The loose octree of Ward 1988 §3.3: a record sits in the deepest node at least as large as its
-// sphere of influence (radius a·R, with a = 2 so any accuracy up to 2 finds it) that contains its
-// centre; a node's records all lie within its cube grown by half its size on each side.
+// The grid: bounds of the records' centres, cells of edge h, each record in the cells its sphere
+// of radius max_accuracy · R touches (clamped to the grid: a lookup outside is clamped the same way,
+// and clamping is monotone, so it still meets every sphere that contains it). h starts at twice
+// the median sphere radius (a typical sphere touches 2³ cells) and doubles while the grid would
+// hold more than 2²¹ cells or 32 references per record.
 void IrradianceCache::build() {
-  nodes_.clear();
+  cell_start_.clear();
+  probes_.clear();
+  dims_ = glm::ivec3(0);
   if (records_.empty()) return;
+  const size_t n = records_.size();
   Bounds3 b;
-  for (const Record& r : records_) b.extend(r.position());
-  Node root;
-  root.center = b.center();
-  root.half = 0.5f * max_component(b.extent()) * 1.001f + 1e-6f;
-  nodes_.push_back(root);
-  for (uint32_t i = 0; i < records_.size(); ++i) insert(i);
-}
-
-void IrradianceCache::insert(uint32_t i) {
-  const Vec3 p = records_[i].position();
-  const float influence = 2.f * records_[i].radius;
-  int node = 0;
-  for (int depth = 0; depth < 24; ++depth) {
-    const float child_half = 0.5f * nodes_[size_t(node)].half;
-    if (child_half < influence) break;
-    const Vec3 c = nodes_[size_t(node)].center;
-    const int octant = (p.x > c.x ? 1 : 0) | (p.y > c.y ? 2 : 0) | (p.z > c.z ? 4 : 0);
-    if (nodes_[size_t(node)].child[octant] < 0) {
-      Node ch;
-      ch.half = child_half;
-      ch.center = c + Vec3(octant & 1 ? child_half : -child_half, octant & 2 ? child_half : -child_half,
-                           octant & 4 ? child_half : -child_half);
-      nodes_[size_t(node)].child[octant] = int(nodes_.size());
-      nodes_.push_back(ch);
-    }
-    node = nodes_[size_t(node)].child[octant];
+  std::vector<float> radii(n);
+  for (size_t i = 0; i < n; ++i) {
+    b.extend(records_[i].position());
+    radii[i] = max_accuracy_ * std::min(records_[i].radius, 1e30f);
   }
-  nodes_[size_t(node)].items.push_back(i);
+  std::vector<float> sorted = radii;
+  std::nth_element(sorted.begin(), sorted.begin() + long(n / 2), sorted.end());
+  const Vec3 extent = b.extent();
+  float h = std::max({2.f * sorted[n / 2], 1e-3f * max_component(extent), 1e-6f});
+  auto range = [&](size_t i, const glm::ivec3& dims, float inv, glm::ivec3* lo, glm::ivec3* hi) {
+    const Vec3 c = records_[i].position();
+    for (int k = 0; k < 3; ++k) {
+      const float l = (c[k] - radii[i] - b.lo[k]) * inv, u = (c[k] + radii[i] - b.lo[k]) * inv;
+      (*lo)[k] = int(std::clamp(std::floor(l), 0.f, float(dims[k] - 1)));
+      (*hi)[k] = int(std::clamp(std::floor(u), 0.f, float(dims[k] - 1)));
+    }
+  };
+  glm::ivec3 dims;
+  for (;;) {
+    for (int k = 0; k < 3; ++k) dims[k] = std::max(1, int(std::ceil(extent[k] / h)) + (extent[k] > 0.f ? 0 : 1));
+    const double cells = double(dims.x) * dims.y * dims.z;
+    double refs = 0;
+    if (cells <= double(1 << 21)) {
+      for (size_t i = 0; i < n; ++i) {
+        glm::ivec3 lo, hi;
+        range(i, dims, 1.f / h, &lo, &hi);
+        refs += double(hi.x - lo.x + 1) * (hi.y - lo.y + 1) * (hi.z - lo.z + 1);
+      }
+      if (refs <= 32.0 * double(n) + 4096.0) break;
+    }
+    h *= 2.f;
+  }
+  lo_ = b.lo;
+  inv_cell_ = 1.f / h;
+  dims_ = dims;
+  const size_t cells = size_t(dims.x) * dims.y * dims.z;
+  cell_start_.assign(cells + 1, 0);
+  auto each_cell = [&](size_t i, auto&& fn) {
+    glm::ivec3 lo, hi;
+    range(i, dims, inv_cell_, &lo, &hi);
+    for (int z = lo.z; z <= hi.z; ++z)
+      for (int y = lo.y; y <= hi.y; ++y)
+        for (int x = lo.x; x <= hi.x; ++x) fn((size_t(z) * dims.y + y) * dims.x + x);
+  };
+  for (size_t i = 0; i < n; ++i) each_cell(i, [&](size_t c) { ++cell_start_[c + 1]; });
+  for (size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  probes_.resize(cell_start_[cells]);
+  std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (size_t i = 0; i < n; ++i) {
+    const Record& r = records_[i];
+    const Probe pr{{r.p[0], r.p[1], r.p[2]}, r.radius * r.radius, {r.n[0], r.n[1], r.n[2]}, uint32_t(i)};
+    each_cell(i, [&](size_t c) { probes_[fill[c]++] = pr; });  // index order within each cell
+  }
 }
 
+glm::ivec3 IrradianceCache::cell_of(const Vec3& p) const {
+  glm::ivec3 c;
+  for (int k = 0; k < 3; ++k) c[k] = int(std::clamp(std::floor((p[k] - lo_[k]) * inv_cell_), 0.f, float(dims_[k] - 1)));
+  return c;
+}
+
+// Calls fn(record index, Ward weight) for each record whose weight at (p, n) exceeds 1/a, in index
+// order (so the sums are the same whatever the cell). Only the cheap sphere test |p − p_i|² < a² R²
+// touches records that cannot count.
 template <class F>
-void IrradianceCache::visit(const Vec3& p, F&& fn) const {
-  if (nodes_.empty()) return;
-  int stack[256];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& nd = nodes_[size_t(stack[--top])];
-    const Vec3 d = glm::abs(p - nd.center);
-    if (max_component(d) > 2.f * nd.half) continue;  // outside the loose cube
-    for (uint32_t i : nd.items) fn(i);
-    for (int c = 0; c < 8; ++c)
-      if (nd.child[c] >= 0 && top < 256) stack[top++] = nd.child[c];
+void IrradianceCache::candidates(const Vec3& p, float a, F&& fn) const {
+  if (records_.empty()) return;
+  const float threshold = 1.f / a, a2 = a * a;
+  if (a > max_accuracy_) {  // the grid's spheres are too small for this accuracy: every record
+    for (uint32_t i = 0; i < records_.size(); ++i) fn(i, threshold);
+    return;
+  }
+  const glm::ivec3 c = cell_of(p);
+  const size_t cell = (size_t(c.z) * dims_.y + c.y) * dims_.x + c.x;
+  for (uint32_t k = cell_start_[cell], e = cell_start_[cell + 1]; k < e; ++k) {
+    const Probe& pr = probes_[k];
+    const float dx = p.x - pr.p[0], dy = p.y - pr.p[1], dz = p.z - pr.p[2];
+    if (!(dx * dx + dy * dy + dz * dz < a2 * pr.r2)) continue;
+    fn(pr.index, threshold);
   }
 }
 
@@ -246,8 +290,7 @@ bool IrradianceCache::interpolate(const Vec3& p, const Vec3& n, float a, bool gr
                                   float* weight_sum) const {
   Color sum(0.f);
   float wsum = 0.f;
-  const float threshold = 1.f / a;
-  visit(p, [&](uint32_t i) {
+  candidates(p, a, [&](uint32_t i, float threshold) {
     const Record& r = records_[i];
     const float wgt = ward_weight(r, p, n);
     if (!(wgt > threshold)) return;
@@ -261,20 +304,41 @@ bool IrradianceCache::interpolate(const Vec3& p, const Vec3& n, float a, bool gr
   return true;
 }
 
+// Two influences overlap when |p_i − p_j| ≤ a (R_i + R_j): some point q lies in both spheres, q is
+// in a cell both spheres touch, so the cells of sphere i's box hold every such j (for a ≤ the grid's
+// accuracy; beyond it every pair is tested). R_i's test uses its value before this record's clamping,
+// so the result does not depend on the order its neighbours are met in.
 void IrradianceCache::clamp_neighbours(float a) {
   bool changed = false;
-  for (uint32_t i = 0; i < records_.size(); ++i) {
+  const size_t n = records_.size();
+  std::vector<uint32_t> seen(n, UINT32_MAX);
+  for (uint32_t i = 0; i < n; ++i) {
     const Vec3 pi = records_[i].position();
-    visit(pi, [&](uint32_t j) {
-      if (j == i) return;
+    const float Ri = records_[i].radius;
+    float R = Ri;
+    auto consider = [&](uint32_t j) {
+      if (j == i || seen[j] == i) return;
+      seen[j] = i;
       const float d = glm::length(records_[j].position() - pi);
-      if (d > a * (records_[i].radius + records_[j].radius)) return;  // influences do not overlap
-      const float lim = records_[j].radius + d;
-      if (records_[i].radius > lim) {
-        records_[i].radius = lim;
-        changed = true;
-      }
-    });
+      if (d > a * (Ri + records_[j].radius)) return;  // influences do not overlap
+      R = std::min(R, records_[j].radius + d);
+    };
+    if (a > max_accuracy_ || dims_.x == 0) {
+      for (uint32_t j = 0; j < n; ++j) consider(j);
+    } else {
+      const float ext = a * std::min(Ri, 1e30f);
+      const glm::ivec3 lo = cell_of(pi - Vec3(ext)), hi = cell_of(pi + Vec3(ext));
+      for (int z = lo.z; z <= hi.z; ++z)
+        for (int y = lo.y; y <= hi.y; ++y)
+          for (int x = lo.x; x <= hi.x; ++x) {
+            const size_t cell = (size_t(z) * dims_.y + y) * dims_.x + x;
+            for (uint32_t k = cell_start_[cell], e = cell_start_[cell + 1]; k < e; ++k) consider(probes_[k].index);
+          }
+    }
+    if (R < Ri) {
+      records_[i].radius = R;
+      changed = true;
+    }
   }
   if (changed) build();
 }
@@ -377,7 +441,7 @@ std::vector<Record> bake(const world::World& w, const CacheSettings& s, int thre
   job->estimator = make_estimator(s);
   pool->blobs().put_materialised<BakeJob>(id, job);
 
-  IrradianceCache cache;
+  IrradianceCache cache({}, s.accuracy);  // looked up and clamped at accuracy a only
   BakeStats st;
   const int W = w.desc.film.width, H = w.desc.film.height;
   std::vector<int> steps;
@@ -452,11 +516,11 @@ void IrradianceCacheIntegrator::attach(const world::World& w) {
     const std::string path = resolve_path(w.desc.base_dir, block["file"].get<std::string>());
     irradiance::CacheFile f = irradiance::CacheFile::open(path);
     f.require_scene(scene_key(w));
-    cache_ = IrradianceCache(std::vector<Record>(f.records(), f.records() + f.size()));
+    cache_ = IrradianceCache(std::vector<Record>(f.records(), f.records() + f.size()), 2.f * settings_.accuracy);
     log::debug("irradiance cache " + path + ": " + std::to_string(cache_.size()) + " records");
   } else {
     BakeStats st;
-    cache_ = IrradianceCache(bake(w, settings_, 0, &st));
+    cache_ = IrradianceCache(bake(w, settings_, 0, &st), 2.f * settings_.accuracy);
     log::info("irradiance cache baked in the preparation pass: " + std::to_string(st.records) + " records, " +
               std::to_string(st.seconds) + " s");
   }
@@ -464,8 +528,12 @@ void IrradianceCacheIntegrator::attach(const world::World& w) {
 }
 
 IrradianceCacheIntegrator::IrradianceCacheIntegrator(const world::World& w, IrradianceCache cache, CacheSettings s)
-    : cache_(std::move(cache)), settings_(std::move(s)), fallback_(make_estimator(settings_)) {
+    : settings_(std::move(s)), fallback_(make_estimator(settings_)) {
   (void)w;
+  // Lookups at a and 2a (the fallback): the grid is built for 2a.
+  cache_ = cache.max_accuracy() == 2.f * settings_.accuracy
+               ? std::move(cache)
+               : IrradianceCache(cache.records(), 2.f * settings_.accuracy);
 }
 
 void IrradianceCacheIntegrator::render_tile(const world::World& w, const Tile& tile, TileOutput& out) const {

@@ -1,6 +1,6 @@
 // integrators/irrcache/irradiance_cache.h — irradiance caching with gradients (Ward, Rubinstein &
 // Clear 1988; Ward & Heckbert 1992), neighbour clamping and min/max record spacing (Křivánek et al.
-// 2006), records in a loose octree. See modules/integrators/irrcache/README.md.
+// 2006), records in a uniform grid over their spheres of influence. See modules/integrators/irrcache/README.md.
 //
 // The cache holds *indirect* irradiance: light that reached a record through at least one
 // scattering. Direct light is the direct-lighting module's; the renderer (IrradianceCacheIntegrator)
@@ -73,14 +73,19 @@ CacheSettings parse_cache_settings(const nlohmann::json& block, const std::strin
 Record compute_record(const world::World& w, const TerminalEstimator& est, const Vec3& p, const Vec3& n,
                       float footprint, uint32_t index, const CacheSettings& s, uint64_t& rays);
 
-// The records with a loose octree over them: interpolation with Ward's weights.
+// The records with a uniform grid over their spheres of influence: interpolation with Ward's weights.
+// A record can count at (p, n) only where |p − p_i| < a R_i (its weight is at most R_i / |p − p_i|),
+// so the grid holds each record in every cell its sphere of radius max_accuracy · R_i touches; a
+// lookup at accuracy a ≤ max_accuracy reads one cell (a contiguous run of compact probes, no
+// allocation), a larger a scans every record.
 class IrradianceCache {
  public:
   IrradianceCache() = default;
-  explicit IrradianceCache(std::vector<Record> records);
-  void add(const std::vector<Record>& records);  // rebuilds the octree
+  explicit IrradianceCache(std::vector<Record> records, float max_accuracy = 2.f);
+  void add(const std::vector<Record>& records);  // rebuilds the grid
   const std::vector<Record>& records() const { return records_; }
   size_t size() const { return records_.size(); }
+  float max_accuracy() const { return max_accuracy_; }
 
   // Ward's interpolation at (p, n) with accuracy a: the weighted mean of the records of weight
   // w > 1/a, each extrapolated by its gradients (when `gradients`). False when no record applies.
@@ -90,18 +95,24 @@ class IrradianceCache {
   void clamp_neighbours(float a);
 
  private:
-  struct Node {
-    Vec3 center{0.f};
-    float half = 0.f;
-    int child[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
-    std::vector<uint32_t> items;
+  // What the lookup reads of a record: its centre, R², normal and index (32 bytes).
+  struct Probe {
+    float p[3];
+    float r2;
+    float n[3];
+    uint32_t index;
   };
   void build();
-  void insert(uint32_t i);
+  glm::ivec3 cell_of(const Vec3& p) const;
   template <class F>
-  void visit(const Vec3& p, F&& fn) const;
+  void candidates(const Vec3& p, float a, F&& fn) const;
   std::vector<Record> records_;
-  std::vector<Node> nodes_;
+  float max_accuracy_ = 2.f;
+  Vec3 lo_{0.f};
+  float inv_cell_ = 0.f;
+  glm::ivec3 dims_{0};
+  std::vector<uint32_t> cell_start_;  // cells + 1 offsets into probes_ (CSR)
+  std::vector<Probe> probes_;         // per cell, its records in index order
 };
 
 // Ward's weight of record r at (p, n) (0 when r lies in front of p, Ward 1988's test).

@@ -137,7 +137,9 @@ TEST(IrradianceCache, RotationalGradientPredictsTiltedNormals) {
   }
 }
 
-TEST(IrradianceCache, OctreeLookupEqualsLinearScan) {
+// The grid against a linear scan: built for accuracies 2 and 0.5, queried at accuracies below and
+// above the grid's (a linear scan then) and at points beyond the records' bounds (clamped cells).
+TEST(IrradianceCache, GridLookupEqualsLinearScan) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> u(-1.f, 1.f);
   std::vector<Record> recs;
@@ -150,31 +152,72 @@ TEST(IrradianceCache, OctreeLookupEqualsLinearScan) {
       r.E[k] = 1.f + 0.5f * u(rng);
       r.trans[0][k] = 0.1f * u(rng);
     }
-    r.radius = 0.05f + 0.5f * (u(rng) + 1.f);
+    r.radius = i % 50 == 0 ? 4.f : 0.05f + 0.5f * (u(rng) + 1.f);  // a few large ones span many cells
     recs.push_back(r);
   }
-  IrradianceCache cache(recs);
-  for (int q = 0; q < 300; ++q) {
-    Vec3 p(5.f * u(rng), 5.f * u(rng), 5.f * u(rng)), n = glm::normalize(Vec3(0.2f * u(rng), 1.f, 0.f));
-    for (float a : {0.2f, 0.5f, 1.f}) {
-      Color sum(0.f);
-      float wsum = 0.f;
-      for (const Record& r : recs) {
-        float wgt = ward_weight(r, p, n);
-        if (wgt > 1.f / a) {
-          sum += wgt * extrapolate(r, p, n);
-          wsum += wgt;
+  for (float built : {2.f, 0.5f}) {
+    IrradianceCache cache(recs, built);
+    int found_count = 0;
+    for (int q = 0; q < 600; ++q) {
+      const float span = q % 3 == 0 ? 8.f : 5.f;  // a third of the points lie beyond the records' bounds
+      Vec3 p(span * u(rng), span * u(rng), span * u(rng)), n = glm::normalize(Vec3(0.2f * u(rng), 1.f, 0.f));
+      for (float a : {0.2f, 0.5f, 1.f}) {
+        Color sum(0.f);
+        float wsum = 0.f;
+        for (const Record& r : recs) {
+          float wgt = ward_weight(r, p, n);
+          if (wgt > 1.f / a) {
+            sum += wgt * extrapolate(r, p, n);
+            wsum += wgt;
+          }
+        }
+        Color E(0.f);
+        float got_w = 0.f;
+        bool found = cache.interpolate(p, n, a, true, &E, &got_w);
+        found_count += found;
+        EXPECT_EQ(found, wsum > 0.f) << "built for " << built << ", a " << a;
+        EXPECT_NEAR(got_w, wsum, 1e-3f * wsum);
+        if (found) {
+          EXPECT_NEAR(E.r, sum.r / wsum, 1e-4f);
         }
       }
-      Color E(0.f);
-      float got_w = 0.f;
-      bool found = cache.interpolate(p, n, a, true, &E, &got_w);
-      EXPECT_EQ(found, wsum > 0.f);
-      EXPECT_NEAR(got_w, wsum, 1e-3f * wsum);
-      if (found) {
-        EXPECT_NEAR(E.r, sum.r / wsum, 1e-4f);
-      }
     }
+    EXPECT_GT(found_count, 200);
+  }
+}
+
+// Neighbour clamping through the grid equals the pairwise rule applied in index order.
+TEST(IrradianceCache, NeighbourClampingEqualsPairwiseRule) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  std::vector<Record> recs;
+  for (int i = 0; i < 300; ++i) {
+    Record r{};
+    r.p[0] = 4.f * u(rng);
+    r.p[2] = 4.f * u(rng);
+    r.n[1] = 1.f;
+    r.radius = 0.02f + (i % 7 == 0 ? 2.f : 0.3f) * u(rng);
+    recs.push_back(r);
+  }
+  for (float a : {0.25f, 1.f}) {
+    std::vector<Record> want = recs;
+    for (size_t i = 0; i < want.size(); ++i) {
+      float R = want[i].radius;
+      for (size_t j = 0; j < want.size(); ++j) {
+        if (j == i) continue;
+        const float d = glm::length(want[j].position() - want[i].position());
+        if (d <= a * (want[i].radius + want[j].radius)) R = std::min(R, want[j].radius + d);
+      }
+      want[i].radius = R;
+    }
+    IrradianceCache cache(recs, 0.5f);  // a = 1 is beyond the grid's accuracy: the pairwise path
+    cache.clamp_neighbours(a);
+    int clamped = 0;
+    for (size_t i = 0; i < want.size(); ++i) {
+      EXPECT_EQ(cache.records()[i].radius, want[i].radius) << i;
+      clamped += want[i].radius < recs[i].radius;
+    }
+    EXPECT_GT(clamped, 10);
   }
 }
 
