@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 
 #include "core/error.h"
 #include "core/file.h"
@@ -30,6 +31,11 @@ int run_irradiance(const IrradianceCommand& cmd) {
   if (cmd.accuracy) block["accuracy"] = *cmd.accuracy;
   if (cmd.theta_samples) block["theta_samples"] = *cmd.theta_samples;
   if (cmd.estimator_samples) block["estimator_samples"] = *cmd.estimator_samples;
+  if (cmd.estimator) block["estimator"] = *cmd.estimator;
+  if (cmd.photons) {  // relative to where the tool runs, not to the scene
+    block["photons"] = std::filesystem::absolute(*cmd.photons).string();
+    if (!cmd.estimator) block["estimator"] = "photons";
+  }
   if (block.contains("file")) block.erase("file");  // the cache being made, not one to read
   if (!doc["integrator"].contains("type")) doc["integrator"]["type"] = "irrcache";
   integrators::irrcache::CacheSettings settings =
@@ -55,9 +61,10 @@ int run_irradiance(const IrradianceCommand& cmd) {
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   char line[256];
   std::snprintf(line, sizeof line,
-                "%zu records in %d passes (%llu candidates), %.2f Mrays: bake %.3f s (%.1f records/s), total %.3f s",
+                "%zu records in %d passes (%llu candidates), %.2f Mrays, estimator %s: bake %.3f s (%.1f records/s), "
+                "total %.3f s",
                 records.size(), st.passes, static_cast<unsigned long long>(st.candidates), double(st.rays) * 1e-6,
-                st.seconds, double(records.size()) / std::max(1e-9, st.seconds), total);
+                settings.estimator.c_str(), st.seconds, double(records.size()) / std::max(1e-9, st.seconds), total);
   log::info(line);
   return 0;
 }

@@ -14,6 +14,8 @@ struct IrradianceCommand {
   std::optional<std::string> size;  // "WxH": the view the records are placed over
   std::optional<float> accuracy;
   std::optional<int> theta_samples, estimator_samples;
+  std::optional<std::string> estimator;  // --estimator path|photons
+  std::optional<std::string> photons;    // --photons P.nyp: final gathering over its global map
   std::vector<std::string> sets;
   int threads = 0;
   std::string cluster;  // --cluster HOST:PORT: the record tasks run on that polatsk cluster too

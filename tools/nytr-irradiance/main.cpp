@@ -20,6 +20,13 @@ int main(int argc, char** argv) {
   app.add_option("--theta-samples", cmd.theta_samples, "Hemisphere strata in theta (M; pi M in phi), 16")
       ->check(CLI::Range(2, 256));
   app.add_option("--estimator-samples", cmd.estimator_samples, "Paths per gather ray, 1")->check(CLI::Range(1, 4096));
+  app.add_option("--estimator", cmd.estimator,
+                 "Terminal estimator of the gather rays: path (path tracing) or photons (final gathering over a "
+                 "photon map; shot before the records unless --photons names one)")
+      ->check(CLI::IsMember({"path", "photons"}));
+  app.add_option("--photons", cmd.photons,
+                 "A .nyp made by nytr-photons for this scene: final gathering over its global map (refused, exit 3, "
+                 "for another scene)");
   polatsk::add_cluster_options(app, cmd.cluster);
   return nytr::run_tool("nytr-irradiance", app, argc, argv, common, [&]() -> int {
     if (cmd.input.empty()) throw nytr::UsageError("no input given (a scene .json); see --help");

@@ -12,6 +12,7 @@
 #include "film/film.h"
 #include "geometry/nyg.h"
 #include "heightmap/nyh.h"
+#include "integrators/photon/photon_map.h"
 #include "integrators/pt/path_tracer.h"
 #include "polatsk/pool.h"
 #include "sampling/hash.h"
@@ -36,23 +37,165 @@ Color PathTraceEstimator::incident(const world::World& w, const intersect::Ray& 
   return glm::max(e.L - e.emission, Color(0.f));
 }
 
-std::unique_ptr<TerminalEstimator> make_estimator(const CacheSettings& s) {
+PhotonGatherEstimator::PhotonGatherEstimator(const world::World& w, photons::PhotonTree global, int k, float max_radius,
+                                             bool cone, std::vector<photons::Photon> owned,
+                                             std::unique_ptr<photons::PhotonMapFile> file)
+    : world_(&w),
+      owned_(std::move(owned)),
+      file_(std::move(file)),
+      global_(global),
+      k_(k),
+      max_radius_(max_radius),
+      cone_(cone) {}
+
+RadianceEstimate PhotonGatherEstimator::trace(const intersect::Ray& first, uint32_t query, float* dist) const {
+  const world::World& w = *world_;
+  RadianceEstimate e;
+  *dist = kInfinity;
+  intersect::Ray ray = first;
+  Color beta(1.f);
+  sampling::Sampler sampler(w.desc.seed, 1u);
+  sampler.start(IVec2(int(query & 0x7fffffffu), -3), 0u);  // row -3: the specular choices of gather rays
+  for (int depth = 0; depth <= 8; ++depth) {
+    intersect::Hit hit;
+    ++e.rays;
+    if (!w.intersector->intersect(ray, hit)) {
+      if (depth > 0)  // the environment seen through a mirror is light the record's direct term misses
+        for (int li : w.lights.escaped_lights()) e.L += beta * w.lights.escaped_Le(w.lights[size_t(li)], ray.d);
+      break;
+    }
+    if (depth == 0) {
+      *dist = hit.t;
+      e.hit = true;
+    }
+    world::SurfaceInteraction si = w.interaction(ray, hit);
+    const pbs::CompiledMaterial& mat = *si.material;
+    pbs::ShadingPoint sp;
+    pbs::CompiledMaterial::Registers regs;
+    if (mat.reads_shading_point()) {
+      sp = w.shading_point(si, ray, 0.1f * hit.t);  // a diffuse bounce's blur, as the path estimator's
+      mat.eval_textures(sp, regs);
+    }
+    if (si.light >= 0) {
+      const Color Le = beta * mat.emission(regs, glm::dot(-ray.d, si.Ng) > 0.f);
+      e.L += Le;
+      if (depth == 0) e.emission += Le;
+    }
+    pbs::BSDF bsdf(Frame(si.N), si.Ng);
+    mat.build_bsdf(sp, regs, bsdf);
+    if (bsdf.lobe_count() == 0) break;
+    if (bsdf.has_non_specular()) {
+      const Color Lr = beta * photon::radiance_estimate(global_, si.P, si.N, -ray.d, bsdf, k_, max_radius_, cone_);
+      e.L += Lr;
+      e.indirect += Lr;  // direct and indirect light at the hit are not told apart
+      break;
+    }
+    const float uc = sampler.get_1d();
+    const Vec2 u = sampler.get_2d();
+    auto bs = bsdf.sample(-ray.d, uc, u, pbs::TransportMode::radiance);
+    if (!bs || is_black(bs->weight)) break;
+    beta *= bs->weight;
+    ray = w.spawn(si.P, si.Ng, bs->wi);
+  }
+  return e;
+}
+
+Color PhotonGatherEstimator::incident(const world::World& w, const intersect::Ray& ray, uint32_t query, float* dist,
+                                      uint64_t& rays) const {
+  (void)w;
+  RadianceEstimate e = trace(ray, query, dist);
+  rays += e.rays;
+  return glm::max(e.L - e.emission, Color(0.f));
+}
+
+RadianceEstimate PhotonGatherEstimator::radiance(const Vec3& x, const Vec3& omega, float cone_width, float cone_spread,
+                                                 uint32_t query, uint32_t samples) const {
+  (void)cone_width;
+  (void)cone_spread;
+  (void)samples;  // the density estimate is one lookup; more samples would repeat it
+  float dist;
+  intersect::Ray ray;
+  ray.o = x;
+  ray.d = omega;
+  return trace(ray, query, &dist);
+}
+
+RadianceEstimate PhotonGatherEstimator::irradiance(const Vec3& x, const Vec3& n, uint32_t query,
+                                                   uint32_t samples) const {
+  (void)query;
+  (void)samples;
+  thread_local std::vector<photons::Neighbour> nb;
+  RadianceEstimate e;
+  global_.k_nearest(x, size_t(k_), max_radius_ * max_radius_, nb);
+  if (nb.empty()) return e;
+  const float r2 = nb.size() < size_t(k_) ? max_radius_ * max_radius_ : std::max(nb.back().dist2, 1e-12f);
+  const float r = std::sqrt(r2);
+  constexpr float kCone = 1.1f;  // Jensen 2001, §7.2, as photon::radiance_estimate
+  Color sum(0.f);
+  for (const photons::Neighbour& q : nb) {
+    const photons::Photon& ph = global_[q.index];
+    if (glm::dot(ph.direction(), n) <= 0.f) continue;
+    sum += cone_ ? ph.flux() * (1.f - std::sqrt(q.dist2) / (kCone * r)) : ph.flux();
+  }
+  const float norm = kPi * r2 * (cone_ ? 1.f - 2.f / (3.f * kCone) : 1.f);
+  e.L = e.indirect = sum / norm;
+  e.hit = true;
+  return e;
+}
+
+std::unique_ptr<TerminalEstimator> make_estimator(const world::World& w, const CacheSettings& s, int threads) {
   if (s.estimator == "path") return std::make_unique<PathTraceEstimator>(uint32_t(s.estimator_samples));
-  throw UsageError("unknown terminal estimator '" + s.estimator + "'; valid estimators: path");
+  if (s.estimator != "photons")
+    throw UsageError("unknown terminal estimator '" + s.estimator + "'; valid estimators: path, photons");
+  const float radius = s.max_radius > 0.f ? s.max_radius : 0.05f * w.lights.scene_radius();
+  if (!s.photons.empty()) {
+    const std::string path = resolve_path(w.desc.base_dir, s.photons);
+    auto file = std::make_unique<photons::PhotonMapFile>(photons::PhotonMapFile::open(path));
+    file->require_scene(scene_key(w));
+    const photons::PhotonTree tree = file->global();
+    if (tree.size() == 0)
+      throw InputError(path, "global map", "no global photons: the irradiance cache's final gather reads that map");
+    log::debug("irradiance cache: final gathering over " + std::to_string(tree.size()) + " photons of " + path);
+    return std::make_unique<PhotonGatherEstimator>(w, tree, s.k, radius, s.cone, std::vector<photons::Photon>{},
+                                                   std::move(file));
+  }
+  photon::ShootSettings shoot;
+  shoot.global_photons = s.global_photons;
+  shoot.caustic_photons = 0;  // the cache reads the global map only
+  std::vector<photons::Photon> global, caustic;
+  photon::ShootStats st;
+  photon::shoot(w, shoot, threads, &global, &caustic, &st);
+  if (global.empty())
+    throw InputError(w.desc.file, "/integrator/indirect/estimator",
+                     "no photon reached a non-specular surface: final gathering has nothing to read");
+  log::info("irradiance cache: " + std::to_string(global.size()) + " photons shot for final gathering (" +
+            std::to_string(st.seconds) + " s)");
+  const photons::PhotonTree tree(global.data(), global.size());  // the buffer moves with the vector
+  return std::make_unique<PhotonGatherEstimator>(w, tree, s.k, radius, s.cone, std::move(global));
 }
 
 // ---- Settings --------------------------------------------------------------------------------
 
 nlohmann::json CacheSettings::to_json() const {
-  return {{"accuracy", accuracy},
-          {"theta_samples", theta_samples},
-          {"estimator", estimator},
-          {"estimator_samples", estimator_samples},
-          {"min_spacing_px", min_spacing_px},
-          {"max_spacing_px", max_spacing_px},
-          {"coarse_step_px", coarse_step_px},
-          {"fine_step_px", fine_step_px},
-          {"gradients", gradients}};
+  nlohmann::json j = {{"accuracy", accuracy},
+                      {"theta_samples", theta_samples},
+                      {"estimator", estimator},
+                      {"estimator_samples", estimator_samples},
+                      {"min_spacing_px", min_spacing_px},
+                      {"max_spacing_px", max_spacing_px},
+                      {"coarse_step_px", coarse_step_px},
+                      {"fine_step_px", fine_step_px},
+                      {"gradients", gradients}};
+  if (estimator == "photons") {
+    j["k"] = k;
+    j["max_radius"] = max_radius;
+    j["density_filter"] = cone ? "cone" : "box";
+    if (photons.empty())
+      j["global_photons"] = global_photons;
+    else
+      j["photons"] = photons;
+  }
+  return j;
 }
 
 CacheSettings parse_cache_settings(const nlohmann::json& block, const std::string& file, const std::string& path) {
@@ -65,8 +208,19 @@ CacheSettings parse_cache_settings(const nlohmann::json& block, const std::strin
   if (p.has("file")) (void)p.get_string("file");  // read by the integrator
   s.accuracy = p.get_float("accuracy", s.accuracy, 0.01f, 4.f);
   s.theta_samples = p.get_int("theta_samples", s.theta_samples, 2, 256);
-  s.estimator = p.get_string("estimator", s.estimator);
-  if (s.estimator != "path") p.fail("estimator", "unknown terminal estimator '" + s.estimator + "' (valid: path)");
+  // A photon file alone chooses final gathering; with "estimator": "path" it is a contradiction.
+  s.photons = p.get_string("photons", "");
+  s.estimator = p.get_string("estimator", s.photons.empty() ? s.estimator : "photons");
+  if (s.estimator != "path" && s.estimator != "photons")
+    p.fail("estimator", "unknown terminal estimator '" + s.estimator + "' (valid: path, photons)");
+  if (!s.photons.empty() && s.estimator != "photons")
+    p.fail("photons", "a photon map is read by the \"photons\" estimator, not \"" + s.estimator + "\"");
+  s.k = p.get_int("k", s.k, 1, 100000);
+  s.max_radius = p.get_float("max_radius", s.max_radius, 0.f, 1e30f);
+  const std::string filter = p.get_string("density_filter", "cone");
+  if (filter != "cone" && filter != "box") p.fail("density_filter", "expected \"cone\" or \"box\"");
+  s.cone = filter == "cone";
+  s.global_photons = uint64_t(p.get_int("global_photons", int(s.global_photons), 1, 1 << 30));
   s.estimator_samples = p.get_int("estimator_samples", s.estimator_samples, 1, 4096);
   s.min_spacing_px = p.get_float("min_spacing_px", s.min_spacing_px, 0.f, 1e6f);
   s.max_spacing_px = p.get_float("max_spacing_px", s.max_spacing_px, s.min_spacing_px, 1e6f);
@@ -364,7 +518,8 @@ struct BakeJob {
   const world::World* world;
   std::unique_ptr<world::World> owned;  // on a cluster node: the world rebuilt from the blob
   CacheSettings settings;
-  std::unique_ptr<TerminalEstimator> estimator;
+  std::unique_ptr<TerminalEstimator> owned_estimator;
+  const TerminalEstimator* estimator = nullptr;
 };
 
 // On a cluster node: the world as the tool built it, the cache settings and their estimator.
@@ -372,9 +527,11 @@ std::shared_ptr<const BakeJob> rebuild_job(polatsk::BlobStore& blobs, const pola
   scene::RemoteScene remote = scene::rebuild_remote_scene(blobs, bytes, "irrcache.record");
   auto job = std::make_shared<BakeJob>();
   job->settings = parse_cache_settings(remote.extra, remote.desc.file, "/integrator/indirect");
-  job->estimator = make_estimator(job->settings);
   job->owned = world::build_world(std::move(remote.desc));
   job->world = job->owned.get();
+  // A photon file must be readable by the node; without one the node shoots the same photons.
+  job->owned_estimator = make_estimator(*job->world, job->settings);
+  job->estimator = job->owned_estimator.get();
   return job;
 }
 
@@ -426,7 +583,7 @@ bool camera_point(const world::World& w, float x, float y, Vec3* p, Vec3* n, flo
 void register_irrcache_tasks() { register_tasks(); }
 
 std::vector<Record> bake(const world::World& w, const CacheSettings& s, int threads, BakeStats* stats,
-                         const ProgressFn& progress, const std::string& cluster) {
+                         const ProgressFn& progress, const std::string& cluster, const TerminalEstimator* estimator) {
   register_tasks();
   auto t0 = std::chrono::steady_clock::now();
   auto pool = polatsk::make_pool({threads, cluster, nullptr});
@@ -438,7 +595,8 @@ std::vector<Record> bake(const world::World& w, const CacheSettings& s, int thre
   auto job = std::make_shared<BakeJob>();
   job->world = &w;
   job->settings = s;
-  job->estimator = make_estimator(s);
+  if (!estimator) job->owned_estimator = make_estimator(w, s, threads);
+  job->estimator = estimator ? estimator : job->owned_estimator.get();
   pool->blobs().put_materialised<BakeJob>(id, job);
 
   IrradianceCache cache({}, s.accuracy);  // looked up and clamped at accuracy a only
@@ -520,16 +678,16 @@ void IrradianceCacheIntegrator::attach(const world::World& w) {
     log::debug("irradiance cache " + path + ": " + std::to_string(cache_.size()) + " records");
   } else {
     BakeStats st;
-    cache_ = IrradianceCache(bake(w, settings_, 0, &st), 2.f * settings_.accuracy);
+    fallback_ = make_estimator(w, settings_);
+    cache_ = IrradianceCache(bake(w, settings_, 0, &st, {}, {}, fallback_.get()), 2.f * settings_.accuracy);
     log::info("irradiance cache baked in the preparation pass: " + std::to_string(st.records) + " records, " +
               std::to_string(st.seconds) + " s");
   }
-  fallback_ = make_estimator(settings_);
+  if (!fallback_) fallback_ = make_estimator(w, settings_);
 }
 
 IrradianceCacheIntegrator::IrradianceCacheIntegrator(const world::World& w, IrradianceCache cache, CacheSettings s)
-    : settings_(std::move(s)), fallback_(make_estimator(settings_)) {
-  (void)w;
+    : settings_(std::move(s)), fallback_(make_estimator(w, settings_)) {
   // Lookups at a and 2a (the fallback): the grid is built for 2a.
   cache_ = cache.max_accuracy() == 2.f * settings_.accuracy
                ? std::move(cache)

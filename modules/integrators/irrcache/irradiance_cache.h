@@ -7,8 +7,8 @@
 // adds f_diffuse × E from the cache for the diffuse part of each hit.
 //
 // A record's hemisphere integral comes from a terminal estimator chosen at run time
-// (TerminalEstimator: path tracing today, a photon-map final gather once photons exist): the cache
-// is written against that interface, not against one algorithm.
+// (TerminalEstimator: path tracing, or final gathering over a photon map): the cache is written
+// against that interface, not against one algorithm.
 #pragma once
 
 #include <cstdint>
@@ -20,6 +20,7 @@
 #include "core/progress.h"
 #include "integrators/integrator.h"
 #include "irradiance/nyi.h"
+#include "photons/nyp.h"
 #include "world/world.h"
 
 namespace nytr::integrators::irrcache {
@@ -49,18 +50,58 @@ class PathTraceEstimator : public TerminalEstimator {
   uint32_t samples_;
 };
 
+// Final gathering over a photon map (Jensen 1996; the classic photon-map final gather feeding an
+// irradiance cache): the gather ray is followed through specular bounces (up to 8) to its first
+// non-specular hit, whose reflected radiance towards the ray's origin is the global map's density
+// estimate there (photon::radiance_estimate: k nearest within max_radius, cone or box filter); light
+// emitted by a surface met after a specular bounce is added (it is indirect light at the record).
+// Implements the radiance-query interface; `incident` is its radiance less the first hit's emission.
+class PhotonGatherEstimator : public TerminalEstimator, public RadianceQuery {
+ public:
+  // `global` must outlive the estimator unless `owned` holds it (photons shot in the preparation
+  // pass) or `file` maps it.
+  PhotonGatherEstimator(const world::World& w, photons::PhotonTree global, int k, float max_radius, bool cone,
+                        std::vector<photons::Photon> owned = {}, std::unique_ptr<photons::PhotonMapFile> file = {});
+  Color incident(const world::World& w, const intersect::Ray& ray, uint32_t query, float* dist,
+                 uint64_t& rays) const override;
+  std::string name() const override { return "photons"; }
+  RadianceEstimate radiance(const Vec3& x, const Vec3& omega, float cone_width, float cone_spread, uint32_t query,
+                            uint32_t samples) const override;
+  // Σ Φ / (π r²) over the k nearest photons arriving on n's side (cone or box filter as set).
+  RadianceEstimate irradiance(const Vec3& x, const Vec3& n, uint32_t query, uint32_t samples) const override;
+  const photons::PhotonTree& photons() const { return global_; }
+
+ private:
+  RadianceEstimate trace(const intersect::Ray& ray, uint32_t query, float* dist) const;
+  const world::World* world_;
+  std::vector<photons::Photon> owned_;
+  std::unique_ptr<photons::PhotonMapFile> file_;
+  photons::PhotonTree global_;
+  int k_;
+  float max_radius_;
+  bool cone_;
+};
+
 // Settings of baking and lookup, read from the scene's `integrator.indirect` block (SPEC in
 // README.md) or set by nytr-irradiance's flags.
 struct CacheSettings {
-  float accuracy = 0.25f;       // Ward's a: a record is used within error a (smaller: more records)
-  int theta_samples = 16;       // M, hemisphere strata in θ; N = round(π M) in φ (Ward & Heckbert)
-  int estimator_samples = 1;    // paths per gather ray
-  float min_spacing_px = 1.5f;  // R ≥ this many pixel footprints at the record (Křivánek 2006)
-  float max_spacing_px = 40.f;  // R ≤ this many pixel footprints
-  int coarse_step_px = 32;      // first placement pass: one candidate every 32 pixels
-  int fine_step_px = 2;         // last pass
-  bool gradients = true;        // rotational and translational gradients in the interpolation
-  std::string estimator = "path";
+  float accuracy = 0.25f;          // Ward's a: a record is used within error a (smaller: more records)
+  int theta_samples = 16;          // M, hemisphere strata in θ; N = round(π M) in φ (Ward & Heckbert)
+  int estimator_samples = 1;       // paths per gather ray
+  float min_spacing_px = 1.5f;     // R ≥ this many pixel footprints at the record (Křivánek 2006)
+  float max_spacing_px = 40.f;     // R ≤ this many pixel footprints
+  int coarse_step_px = 32;         // first placement pass: one candidate every 32 pixels
+  int fine_step_px = 2;            // last pass
+  bool gradients = true;           // rotational and translational gradients in the interpolation
+  std::string estimator = "path";  // "path" or "photons"
+  // The "photons" estimator: a .nyp (its global map; made for this scene, refused otherwise), or
+  // when empty `global_photons` shot before the records; k nearest photons within max_radius (0:
+  // 1/20 of the scene's bounding radius, as photon_map), cone filter or box.
+  std::string photons;
+  int k = 100;
+  float max_radius = 0.f;
+  bool cone = true;
+  uint64_t global_photons = 200000;
   nlohmann::json to_json() const;
 };
 // Reads the block (InputError naming the JSON path on a bad value); unknown keys warn.
@@ -135,16 +176,21 @@ void register_irrcache_tasks();
 
 // With `cluster` (HOST:PORT) the record tasks run on that polatsk cluster too (its nodes rebuild the
 // scene, scene/remote.h): the same records as on this machine alone.
+// `estimator`, when given, answers the gather rays (else one is made from the settings).
 std::vector<Record> bake(const world::World& w, const CacheSettings& s, int threads, BakeStats* stats,
-                         const ProgressFn& progress = {}, const std::string& cluster = {});
+                         const ProgressFn& progress = {}, const std::string& cluster = {},
+                         const TerminalEstimator* estimator = nullptr);
 
 // The key of what indirect irradiance depends on: the scene document without camera, film,
 // integrator and seed, and the hashes of the geometry it loads. Records of a cache or photons of a
 // map made for another key are refused (exit 3).
 std::string scene_key(const world::World& w);
 
-// The estimator named in the settings ("path"); UsageError listing the names for another.
-std::unique_ptr<TerminalEstimator> make_estimator(const CacheSettings& s);
+// The estimator named in the settings ("path" or "photons"); UsageError listing the names for
+// another. "photons" reads the .nyp named by s.photons (resolved against the scene's directory;
+// InputError, exit 3, for a file made for another scene or without a global map) or shoots
+// s.global_photons with `threads`.
+std::unique_ptr<TerminalEstimator> make_estimator(const world::World& w, const CacheSettings& s, int threads = 0);
 
 // Direct light by light sampling at every non-specular hit, the diffuse part of indirect light from
 // the cache (f_diffuse × E), glossy and specular lobes by recursion (to `specular_depth`). Reads

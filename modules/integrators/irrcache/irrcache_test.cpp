@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "film/film.h"
 #include "integrators/irrcache/irradiance_cache.h"
+#include "integrators/photon/photon_map.h"
 #include "integrators/pt/path_tracer.h"
 #include "integrators/splat.h"
 #include "nytr_test.h"
@@ -86,6 +87,121 @@ TEST(IrradianceCache, RecordIrradianceAgreesWithMonteCarlo) {
   const double rec_se = std::sqrt(std::max(0.0, rm2 / recs.size() - rm * rm) / (recs.size() - 1));
   ASSERT_GT(mc, 0.05);  // the wall lights the floor
   EXPECT_NEAR(rm, mc, 4.0 * std::sqrt(mc_se * mc_se + rec_se * rec_se)) << "mc se " << mc_se << " rec se " << rec_se;
+}
+
+// Inside a closed Lambert sphere (albedo ρ, radius R) lit by a point light of intensity I at its
+// centre, every wall point gets E_d = I / R² and sees every other point with the same form factor,
+// so the radiosity B is uniform, B = ρ (E_d + B), and the indirect irradiance is exactly
+// E = ρ E_d / (1 − ρ). Both terminal estimators must give it:
+// * path: unbiased (Russian roulette, no depth cut that matters: ρ^1024);
+// * photons (box filter, k nearest): on a sphere the wall points within 3D distance r of a wall
+//   point cover a cap of area exactly π r² (Archimedes), every photon carries the same flux (roulette
+//   by the grey albedo), so the photons within r are Poisson with mean λ π r² and the k-nearest
+//   estimate k / (π r_k²) has mean λ k / (k − 1) (π r_k² λ is Gamma(k, 1)): the expected record is
+//   E k / (k − 1).
+// Each estimator makes 6 independent records (photons: 6 maps of their own seeds); the tolerance is
+// 4 standard errors of their mean plus the tessellation's share (rings = 64: the facets lie within
+// R (1 − cos(π/64)) of the sphere, 0.12 % in distance, twice that in irradiance: 0.5 % allowed).
+TEST(IrradianceCache, PhotonAndPathEstimatorsMatchTheClosedSphere) {
+  ScratchDir dir;
+  const double rho = 0.5, I = 4.0, R = 1.0;
+  geometry::write_geometry(dir / "sphere.nyg", test::uv_sphere(0, 0, 0, R, 64, 128, test::lambert_tree(rho, rho, rho)));
+  auto world_with_seed = [&](int seed) {
+    const std::string text = R"({
+      "camera": {"position": [0, 0, 0.5], "look_at": [0, 0, -1], "fov": 60},
+      "film": {"width": 16, "height": 16, "spp": 1}, "seed": )" +
+                             std::to_string(seed) + R"(,
+      "lights": [{"type": "point", "position": [0, 0, 0], "intensity": [4, 4, 4]}],
+      "objects": [{"geometry": "sphere.nyg"}]
+    })";
+    return world::build_world(
+        scene::parse_scene(scene::parse_json_text(text, dir / "scene.json"), dir / "scene.json", dir.path()));
+  };
+  const double expect_E = rho * (I / (R * R)) / (1.0 - rho);
+  auto wall_point = [](const world::World& w, Vec3* p, Vec3* n) {
+    intersect::Ray ray;
+    ray.o = Vec3(0.f);
+    ray.d = glm::normalize(Vec3(0.3f, -0.5f, 0.8f));
+    intersect::Hit hit;
+    ASSERT_TRUE(w.intersector->intersect(ray, hit));
+    world::SurfaceInteraction si = w.interaction(ray, hit);
+    *p = si.P;
+    *n = glm::dot(si.N, ray.d) < 0.f ? si.N : -si.N;  // towards the centre
+  };
+  auto mean_se = [](const std::vector<double>& v, double* se) {
+    double m = 0, m2 = 0;
+    for (double x : v) m += x;
+    m /= double(v.size());
+    for (double x : v) m2 += (x - m) * (x - m);
+    *se = std::sqrt(m2 / double(v.size() - 1) / double(v.size()));
+    return m;
+  };
+  CacheSettings s;
+  s.theta_samples = 8;
+  s.min_spacing_px = 0.f;
+  s.max_spacing_px = 1e6f;
+  uint64_t rays = 0;
+  std::vector<double> path_E, photon_E;
+  auto w0 = world_with_seed(1);
+  Vec3 p, n;
+  wall_point(*w0, &p, &n);
+  PathTraceEstimator path(4);  // 4 paths per gather ray: the paths' roulette is the noisy part
+  for (uint32_t i = 0; i < 6; ++i)
+    path_E.push_back(luminance(compute_record(*w0, path, p, n, 0.01f, 100 + i, s, rays).irradiance()));
+  CacheSettings ps = s;
+  ps.estimator = "photons";
+  ps.global_photons = 60000;
+  ps.k = 100;
+  ps.max_radius = 0.4f;
+  ps.cone = false;
+  for (int seed = 0; seed < 6; ++seed) {
+    auto w = world_with_seed(10 + seed);
+    auto est = make_estimator(*w, ps, 0);
+    ASSERT_EQ(est->name(), "photons");
+    photon_E.push_back(luminance(compute_record(*w, *est, p, n, 0.01f, 7, ps, rays).irradiance()));
+  }
+  double path_se, photon_se;
+  const double path_m = mean_se(path_E, &path_se), photon_m = mean_se(photon_E, &photon_se);
+  const double k = ps.k;
+  std::printf("closed %.4f path %.4f (se %.4f) photons %.4f (se %.4f)\n", expect_E, path_m, path_se, photon_m,
+              photon_se);
+  EXPECT_NEAR(path_m, expect_E, 4.0 * path_se + 0.005 * expect_E) << "se " << path_se;
+  EXPECT_NEAR(photon_m, expect_E * k / (k - 1.0), 4.0 * photon_se + 0.005 * expect_E) << "se " << photon_se;
+  // The two agree with each other within their joint noise (the k/(k − 1) bias removed).
+  EXPECT_NEAR(photon_m * (k - 1.0) / k, path_m, 4.0 * std::hypot(path_se, photon_se) + 0.005 * expect_E);
+  // And the noise is small enough for the test to mean something (1 % of E or better).
+  EXPECT_LT(path_se, 0.01 * expect_E);
+  EXPECT_LT(photon_se, 0.01 * expect_E);
+}
+
+// A photon map shot in another scene is refused (InputError: exit 3 in the tools), and so is a
+// file that is not one.
+TEST(IrradianceCache, PhotonFileOfAnotherSceneIsRefused) {
+  ScratchDir dir;
+  auto w = wall_scene(dir, 16);
+  auto other = wall_scene(dir, 16, R"({"type": "point", "position": [0, 1.2, 0], "intensity": [12, 12, 12]})");
+  std::vector<photons::Photon> global, caustic;
+  photon::ShootSettings shoot;
+  shoot.global_photons = 2000;
+  shoot.caustic_photons = 0;
+  photon::ShootStats st;
+  photon::shoot(*other, shoot, 1, &global, &caustic, &st);
+  photons::PhotonMapInfo info;
+  info.scene_key = scene_key(*other);
+  info.emitted_global = st.emitted_global;
+  photons::write_photon_map(dir / "other.nyp", global, caustic, info);
+  CacheSettings s;
+  s.estimator = "photons";
+  s.photons = dir / "other.nyp";
+  EXPECT_THROW(make_estimator(*w, s), nytr::InputError);
+  EXPECT_EQ(make_estimator(*other, s)->name(), "photons");  // its own scene reads it
+  test::write_text(dir / "junk.nyp", "not a photon map");
+  s.photons = dir / "junk.nyp";
+  EXPECT_THROW(make_estimator(*w, s), nytr::InputError);
+  // Settings: a photon file chooses the estimator; naming another one with it is an error.
+  EXPECT_EQ(parse_cache_settings({{"photons", "p.nyp"}}, "s.json", "/i").estimator, "photons");
+  EXPECT_THROW(parse_cache_settings({{"photons", "p.nyp"}, {"estimator", "path"}}, "s.json", "/i"), nytr::InputError);
+  EXPECT_THROW(parse_cache_settings({{"density_filter", "gauss"}}, "s.json", "/i"), nytr::InputError);
 }
 
 TEST(IrradianceCache, TranslationalGradientPredictsNeighbours) {
