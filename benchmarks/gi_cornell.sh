@@ -8,15 +8,19 @@
 # Every figure is the whole tool process as a user runs it (wall seconds and CPU seconds; the cores
 # are shared, so CPU seconds are the steadier measure) and the RMSE over R,G,B against one
 # converged reference (nytr PT at --reference-spp, 16384 by default, seed 7; made once and kept in
-# OUT/reference.exr). Printed (stdout):
+# OUT/reference.exr). Equal time is real: the budget is the CPU time of the PT run at 256 spp, and
+# each irrcache setting renders at the spp that fills what its bake left of that budget (the cost
+# per sample from its 16- and 64-spp runs); PT's RMSE at irrcache's actual total is read off PT's
+# log-log curve (4 ... 1024 spp). Printed (stdout):
 #   reference: ...
-#   irrcache a=A M=M: bake W s (C cpu s, R records), render W s (C cpu s), total W s, rmse E
+#   irrcache a=A M=M: bake W s (C cpu s, R records), render 16 spp W s (C cpu s), total W s (C cpu s), rmse E
 #   pt spp=N: W s (C cpu s), rmse E                                 (the convergence curve of PT)
-#   equal time: irrcache rmse E at T s; pt rmse E' (log-log interpolated at T s); ratio E'/E
+#   equal time a=A M=M spp=S: bake+render C cpu s (budget B); rmse E; pt rmse E' at C cpu s; ratio E'/E
+#   photons ...: the same with final gathering over a photon map (nytr-photons, then --photons)
 #   povray count=N: W s (C cpu s), rmse E
 #   to povray's rmse: irrcache a=A in T s: time ratio povray/nytr R (wall) R' (cpu)
 #   bake threads 1: W s, R records/s; threads 2: W s, R records/s; speed-up S
-# Images: OUT/*.exr and .png (the README's previews come from here). Exit 0, 1 a run failed, 2 usage.
+# Images: OUT/*.exr and the .png previews nytr-render writes beside them (the README's come from here). Exit 0, 1 a run failed, 2 usage.
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -43,6 +47,10 @@ obj="$root/pipelines/scenes/cornell-box/cornell-box.obj"
 nyg="$out/cornell-box.nyg"
 "$bin/nytr-mesh" -q "$obj" -o "$nyg"
 common=("$scene" --set "objects.0.geometry=\"$nyg\"" --size "$size")
+pt=(--set 'integrator={"type":"pt"}')  # the scene's integrator block is irrcache's
+# fit CPU16 CPU64: the fixed and per-sample CPU cost of a render from its 16- and 64-spp runs.
+fit() { awk -v a="$1" -v b="$2" 'BEGIN { c1 = (b - a) / 48; c0 = a - 16 * c1; if (c0 < 0) c0 = 0; printf "%.6f %.6f", c0, c1 }'; }
+add() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.3f", a + b }'; }
 
 # timed LOG CMD...: runs CMD (output to LOG); sets wall and cpu (user + sys of the process).
 timed() {
@@ -59,42 +67,23 @@ rmse() {  # image reference -> RMS error over R,G,B
 
 ref="$out/reference.exr"
 if [[ ! -f "$ref" ]]; then
-  timed "$out/reference.log" "$bin/nytr-render" "${common[@]}" --set integrator.type=pt --spp "$ref_spp" --seed 7 -o "$ref"
+  timed "$out/reference.log" "$bin/nytr-render" "${common[@]}" "${pt[@]}" --spp "$ref_spp" --seed 7 -o "$ref"
   echo "reference: nytr pt $ref_spp spp, $wall s (made now)"
 else
   echo "reference: $ref (kept)"
 fi
 
-# ---- irradiance cache, several accuracies (the convergence of the cache) ----
-declare -A ic_total ic_rmse ic_cpu
-configs=("1.0 6" "0.5 10" "0.25 16" "0.15 24")
-for c in "${configs[@]}"; do
-  read -r a m <<< "$c"
-  key="$a"
-  cache="$out/irrcache-$a.nyi"
-  timed "$out/bake-$a.log" "$bin/nytr-irradiance" "${common[@]}" --accuracy "$a" --theta-samples "$m" -o "$cache"
-  bw=$wall; bc=$cpu
-  records="$(awk '/records in/ { for (i = 1; i <= NF; ++i) if ($(i+1) == "records") print $i }' "$out/bake-$a.log" | head -1)"
-  timed "$out/render-$a.log" "$bin/nytr-render" "${common[@]}" --set integrator.type=irrcache \
-    --set "integrator.indirect={\"type\":\"irradiance_cache\",\"file\":\"$cache\",\"accuracy\":$a}" --spp 16 \
-    -o "$out/irrcache-$a.exr"
-  ic_total[$key]="$(awk -v a="$bw" -v b="$wall" 'BEGIN { printf "%.3f", a + b }')"
-  ic_cpu[$key]="$(awk -v a="$bc" -v b="$cpu" 'BEGIN { printf "%.3f", a + b }')"
-  ic_rmse[$key]="$(rmse "$out/irrcache-$a.exr" "$ref")"
-  echo "irrcache a=$a M=$m: bake $bw s ($bc cpu s, ${records:-?} records), render $wall s ($cpu cpu s)," \
-       "total ${ic_total[$key]} s (${ic_cpu[$key]} cpu s), rmse ${ic_rmse[$key]}"
-done
-
 # ---- path tracing: the curve ----
 pt_t=(); pt_e=()
-for spp in 4 16 64 256; do
-  timed "$out/pt-$spp.log" "$bin/nytr-render" "${common[@]}" --set integrator.type=pt --spp "$spp" -o "$out/pt-$spp.exr"
+for spp in 4 16 64 256 1024; do
+  timed "$out/pt-$spp.log" "$bin/nytr-render" "${common[@]}" "${pt[@]}" --spp "$spp" -o "$out/pt-$spp.exr"
   e="$(rmse "$out/pt-$spp.exr" "$ref")"
   pt_t+=("$cpu"); pt_e+=("$e")
+  [[ $spp == 256 ]] && { budget=$cpu; pt256_e=$e; }
   echo "pt spp=$spp: $wall s ($cpu cpu s), rmse $e"
 done
 
-# PT's RMSE at a given CPU time, interpolated on the log-log curve (clamped to its ends).
+# PT's RMSE at a given CPU time, interpolated on the log-log curve (extrapolated as 1/sqrt(t)).
 pt_at() {
   awk -v T="$1" -v ts="${pt_t[*]}" -v es="${pt_e[*]}" 'BEGIN {
     n = split(ts, t, " "); split(es, e, " ");
@@ -104,10 +93,64 @@ pt_at() {
       print exp(log(e[i]) + f * (log(e[i+1]) - log(e[i]))); exit }
     print e[n] * sqrt(t[n] / T) }'
 }
-a=0.25
-pe="$(pt_at "${ic_cpu[$a]}")"
-echo "equal time: irrcache a=$a rmse ${ic_rmse[$a]} at ${ic_cpu[$a]} cpu s; pt rmse $pe at the same cpu time;" \
-     "ratio $(awk -v p="$pe" -v i="${ic_rmse[$a]}" 'BEGIN { printf "%.2f", p / i }')"
+
+# ---- irradiance cache, several accuracies (the convergence of the cache) ----
+# run_cache LABEL BAKE-ARGS...: bakes, renders at 16 and 64 spp, then at the spp that fills the budget.
+declare -A ic_total ic_rmse ic_cpu ic_wall
+run_cache() {
+  local label="$1" a="$2"; shift 2
+  local cache="$out/irrcache-$label.nyi"
+  timed "$out/bake-$label.log" "$bin/nytr-irradiance" "${common[@]}" --accuracy "$a" "$@" -o "$cache"
+  local bw bc
+  bw="$(add "$wall" "$pre_wall")"; bc="$(add "$cpu" "$pre_cpu")"  # + the photons the bake read, if any
+  local records
+  records="$(awk '/records in/ { for (i = 1; i <= NF; ++i) if ($(i+1) == "records") print $i }' "$out/bake-$label.log" | head -1)"
+  local ind="integrator.indirect={\"type\":\"irradiance_cache\",\"file\":\"$cache\",\"accuracy\":$a}"
+  local c16 c64 w16
+  timed "$out/render-$label-16.log" "$bin/nytr-render" "${common[@]}" --set integrator.type=irrcache --set "$ind" \
+    --spp 16 -o "$out/irrcache-$label.exr"
+  c16=$cpu; w16=$wall
+  ic_total[$label]="$(add "$bw" "$w16")"; ic_cpu[$label]="$(add "$bc" "$c16")"
+  ic_rmse[$label]="$(rmse "$out/irrcache-$label.exr" "$ref")"
+  echo "irrcache $label: bake $bw s ($bc cpu s, ${records:-?} records), render 16 spp $w16 s ($c16 cpu s)," \
+       "total ${ic_total[$label]} s (${ic_cpu[$label]} cpu s), rmse ${ic_rmse[$label]}"
+  timed "$out/render-$label-64.log" "$bin/nytr-render" "${common[@]}" --set integrator.type=irrcache --set "$ind" \
+    --spp 64 -o "$out/irrcache-$label-64.exr"
+  c64=$cpu
+  local c0 c1 spp
+  read -r c0 c1 <<< "$(fit "$c16" "$c64")"
+  spp="$(awk -v B="$budget" -v b="$bc" -v c0="$c0" -v c1="$c1" 'BEGIN { s = int((B - b - c0) / c1); print (s < 1 ? 0 : s) }')"
+  if [[ $spp == 0 ]]; then
+    echo "equal time $label: the bake alone ($bc cpu s) exceeds the budget ($budget cpu s)"
+    return
+  fi
+  timed "$out/render-$label-eq.log" "$bin/nytr-render" "${common[@]}" --set integrator.type=irrcache --set "$ind" \
+    --spp "$spp" -o "$out/irrcache-$label-eq.exr"
+  local tot e pe
+  tot="$(add "$bc" "$cpu")"
+  e="$(rmse "$out/irrcache-$label-eq.exr" "$ref")"
+  pe="$(pt_at "$tot")"
+  echo "equal time $label spp=$spp: bake+render $tot cpu s (budget $budget: pt 256 spp, rmse $pt256_e);" \
+       "rmse $e; pt rmse $pe at $tot cpu s; ratio $(awk -v p="$pe" -v i="$e" 'BEGIN { printf "%.2f", p / i }')"
+}
+configs=("1.0 6" "0.5 10" "0.25 16" "0.15 24")
+labels=()
+pre_wall=0; pre_cpu=0
+for c in "${configs[@]}"; do
+  read -r a m <<< "$c"
+  run_cache "a$a-M$m" "$a" --theta-samples "$m"
+  labels+=("a$a-M$m")
+done
+
+# ---- final gathering over a photon map: photons -> cache -> render ----
+timed "$out/photons.log" "$bin/nytr-photons" "$scene" --set "objects.0.geometry=\"$nyg\"" --photons 200000 \
+  --caustic-photons 0 -o "$out/global.nyp"
+ph_wall=$wall; ph_cpu=$cpu
+echo "photons: 200000 global photons, $ph_wall s ($ph_cpu cpu s)"
+pre_wall=$ph_wall; pre_cpu=$ph_cpu  # the shooting is part of the cache's time
+run_cache "photons-a0.5-M6" 0.5 --theta-samples 6 --photons "$out/global.nyp"
+labels+=("photons-a0.5-M6")
+pre_wall=0; pre_cpu=0
 
 # ---- POV-Ray radiosity ----
 if [[ $do_povray == 1 ]]; then
@@ -120,14 +163,13 @@ if [[ $do_povray == 1 ]]; then
   pov_e="$(rmse "$out/povray.exr" "$ref")"
   echo "povray count=400 error_bound=0.5: $pov_wall s ($pov_cpu cpu s), rmse $pov_e"
   best=""
-  for c in "${configs[@]}"; do
-    read -r a m <<< "$c"
-    if awk -v e="${ic_rmse[$a]}" -v p="$pov_e" 'BEGIN { exit !(e <= p) }'; then
-      if [[ -z "$best" ]] || awk -v x="${ic_cpu[$a]}" -v y="${ic_cpu[$best]}" 'BEGIN { exit !(x < y) }'; then best=$a; fi
+  for l in "${labels[@]}"; do
+    if awk -v e="${ic_rmse[$l]}" -v p="$pov_e" 'BEGIN { exit !(e <= p) }'; then
+      if [[ -z "$best" ]] || awk -v x="${ic_cpu[$l]}" -v y="${ic_cpu[$best]}" 'BEGIN { exit !(x < y) }'; then best=$l; fi
     fi
   done
   if [[ -n "$best" ]]; then
-    echo "to povray's rmse: irrcache a=$best (rmse ${ic_rmse[$best]}) in ${ic_total[$best]} s (${ic_cpu[$best]} cpu s):" \
+    echo "to povray's rmse: irrcache $best at 16 spp (rmse ${ic_rmse[$best]}) in ${ic_total[$best]} s (${ic_cpu[$best]} cpu s):" \
          "time ratio povray/nytr $(awk -v p="$pov_wall" -v n="${ic_total[$best]}" 'BEGIN { printf "%.1f", p / n }') (wall)" \
          "$(awk -v p="$pov_cpu" -v n="${ic_cpu[$best]}" 'BEGIN { printf "%.1f", p / n }') (cpu)"
   else
@@ -144,3 +186,4 @@ done
 cmp -s "$out/threads-1.nyi" "$out/threads-2.nyi" && same=identical || same=DIFFERENT
 echo "bake threads 1: $w1 s, $r1 records/s; threads 2: $w2 s, $r2 records/s; speed-up" \
      "$(awk -v a="$r1" -v b="$r2" 'BEGIN { printf "%.2f", b / a }'); files $same"
+
