@@ -96,7 +96,7 @@ pt_at() {
 
 # ---- irradiance cache, several accuracies (the convergence of the cache) ----
 # run_cache LABEL BAKE-ARGS...: bakes, renders at 16 and 64 spp, then at the spp that fills the budget.
-declare -A ic_total ic_rmse ic_cpu ic_wall
+declare -A ic_total ic_rmse ic_cpu ic_wall ic_bake_w ic_bake_c
 run_cache() {
   local label="$1" a="$2"; shift 2
   local cache="$out/irrcache-$label.nyi"
@@ -112,6 +112,7 @@ run_cache() {
   c16=$cpu; w16=$wall
   ic_total[$label]="$(add "$bw" "$w16")"; ic_cpu[$label]="$(add "$bc" "$c16")"
   ic_rmse[$label]="$(rmse "$out/irrcache-$label.exr" "$ref")"
+  ic_bake_w[$label]=$bw; ic_bake_c[$label]=$bc
   echo "irrcache $label: bake $bw s ($bc cpu s, ${records:-?} records), render 16 spp $w16 s ($c16 cpu s)," \
        "total ${ic_total[$label]} s (${ic_cpu[$label]} cpu s), rmse ${ic_rmse[$label]}"
   timed "$out/render-$label-64.log" "$bin/nytr-render" "${common[@]}" --set integrator.type=irrcache --set "$ind" \
@@ -119,7 +120,10 @@ run_cache() {
   c64=$cpu
   local c0 c1 spp
   read -r c0 c1 <<< "$(fit "$c16" "$c64")"
-  spp="$(awk -v B="$budget" -v b="$bc" -v c0="$c0" -v c1="$c1" 'BEGIN { s = int((B - b - c0) / c1); print (s < 1 ? 0 : s) }')"
+  # A power of two: the sampler's samples of a pixel are a (0,m,2)-net only then (a few samples past
+  # one cost more error than they remove), so irrcache stops at or under the budget.
+  spp="$(awk -v B="$budget" -v b="$bc" -v c0="$c0" -v c1="$c1" 'BEGIN { s = int((B - b - c0) / c1); p = 0
+    if (s >= 1) { p = 1; while (2 * p <= s) p *= 2 } print p }')"
   if [[ $spp == 0 ]]; then
     echo "equal time $label: the bake alone ($bc cpu s) exceeds the budget ($budget cpu s)"
     return
@@ -162,6 +166,18 @@ if [[ $do_povray == 1 ]]; then
   pov_wall=$wall; pov_cpu=$cpu
   pov_e="$(rmse "$out/povray.exr" "$ref")"
   echo "povray count=400 error_bound=0.5: $pov_wall s ($pov_cpu cpu s), rmse $pov_e"
+  # The cheapest cache rendered at fewer samples too: the cheapest run to POV-Ray's error.
+  l0="${labels[0]}"
+  for spp in 1 2 4 8; do
+    l="$l0-spp$spp"
+    timed "$out/render-$l.log" "$bin/nytr-render" "${common[@]}" --set integrator.type=irrcache \
+      --set "integrator.indirect={\"type\":\"irradiance_cache\",\"file\":\"$out/irrcache-$l0.nyi\",\"accuracy\":1.0}" \
+      --spp "$spp" -o "$out/irrcache-$l.exr"
+    ic_total[$l]="$(add "${ic_bake_w[$l0]}" "$wall")"; ic_cpu[$l]="$(add "${ic_bake_c[$l0]}" "$cpu")"
+    ic_rmse[$l]="$(rmse "$out/irrcache-$l.exr" "$ref")"
+    echo "irrcache $l0 at $spp spp: total ${ic_total[$l]} s (${ic_cpu[$l]} cpu s), rmse ${ic_rmse[$l]}"
+    labels+=("$l")
+  done
   best=""
   for l in "${labels[@]}"; do
     if awk -v e="${ic_rmse[$l]}" -v p="$pov_e" 'BEGIN { exit !(e <= p) }'; then
@@ -169,7 +185,7 @@ if [[ $do_povray == 1 ]]; then
     fi
   done
   if [[ -n "$best" ]]; then
-    echo "to povray's rmse: irrcache $best at 16 spp (rmse ${ic_rmse[$best]}) in ${ic_total[$best]} s (${ic_cpu[$best]} cpu s):" \
+    echo "to povray's rmse: irrcache $best (rmse ${ic_rmse[$best]}) in ${ic_total[$best]} s (${ic_cpu[$best]} cpu s):" \
          "time ratio povray/nytr $(awk -v p="$pov_wall" -v n="${ic_total[$best]}" 'BEGIN { printf "%.1f", p / n }') (wall)" \
          "$(awk -v p="$pov_cpu" -v n="${ic_cpu[$best]}" 'BEGIN { printf "%.1f", p / n }') (cpu)"
   else

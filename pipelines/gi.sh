@@ -10,7 +10,8 @@
 # cornell-gi-irrcache.exr/.png. A stage is skipped when its output is newer than its inputs and was
 # made by the same command (FORCE=1 redoes every stage): render other sizes or sample counts from one
 # photon map and one cache without shooting or baking again. Extra settings: PHOTON_ARGS (e.g.
-# "--photons 500000"), BAKE_ARGS (e.g. "--accuracy 0.15"), RENDER_ARGS. NYTR_BIN points at the tools.
+# "--photons 500000"), BAKE_ARGS (e.g. "--accuracy 0.15"), RENDER_ARGS; CACHE_ESTIMATOR=photons bakes
+# the cache by final gathering over the photon map (nytr-irradiance --photons). NYTR_BIN points at the tools.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -48,7 +49,12 @@ read -r -a render_args <<< "${RENDER_ARGS:-}"
 deps=("$scene" "$bin/nytr-photons" "$out"/*.nyg)
 stamped "$photons" "$bin/nytr-photons" "$scene" "${sets[@]}" "${photon_args[@]}" -o "$photons"
 deps=("$scene" "$bin/nytr-irradiance" "$out"/*.nyg)
-stamped "$cache" "$bin/nytr-irradiance" "$scene" "${sets[@]}" --size "$size" "${bake_args[@]}" -o "$cache"
+gather=()
+if [[ "${CACHE_ESTIMATOR:-path}" == photons ]]; then  # final gathering over the photons just shot
+  gather=(--photons "$photons")
+  deps+=("$photons")
+fi
+stamped "$cache" "$bin/nytr-irradiance" "$scene" "${sets[@]}" --size "$size" "${gather[@]}" "${bake_args[@]}" -o "$cache"
 deps=("$scene" "$bin/nytr-render" "$photons" "$out"/*.nyg)
 stamped "$out/$name-photon_map.exr" "$bin/nytr-render" "$scene" "${sets[@]}" --set integrator.type=photon_map \
   --set "integrator.photons=\"$photons\"" --size "$size" --spp "$spp" \
