@@ -12,6 +12,7 @@
 #include "film/film.h"
 #include "geometry/nyg.h"
 #include "heightmap/nyh.h"
+#include "integrators/photon/photon_map.h"
 #include "integrators/pt/path_tracer.h"
 #include "polatsk/pool.h"
 #include "sampling/hash.h"
@@ -36,23 +37,165 @@ Color PathTraceEstimator::incident(const world::World& w, const intersect::Ray& 
   return glm::max(e.L - e.emission, Color(0.f));
 }
 
-std::unique_ptr<TerminalEstimator> make_estimator(const CacheSettings& s) {
+PhotonGatherEstimator::PhotonGatherEstimator(const world::World& w, photons::PhotonTree global, int k, float max_radius,
+                                             bool cone, std::vector<photons::Photon> owned,
+                                             std::unique_ptr<photons::PhotonMapFile> file)
+    : world_(&w),
+      owned_(std::move(owned)),
+      file_(std::move(file)),
+      global_(global),
+      k_(k),
+      max_radius_(max_radius),
+      cone_(cone) {}
+
+RadianceEstimate PhotonGatherEstimator::trace(const intersect::Ray& first, uint32_t query, float* dist) const {
+  const world::World& w = *world_;
+  RadianceEstimate e;
+  *dist = kInfinity;
+  intersect::Ray ray = first;
+  Color beta(1.f);
+  sampling::Sampler sampler(w.desc.seed, 1u);
+  sampler.start(IVec2(int(query & 0x7fffffffu), -3), 0u);  // row -3: the specular choices of gather rays
+  for (int depth = 0; depth <= 8; ++depth) {
+    intersect::Hit hit;
+    ++e.rays;
+    if (!w.intersector->intersect(ray, hit)) {
+      if (depth > 0)  // the environment seen through a mirror is light the record's direct term misses
+        for (int li : w.lights.escaped_lights()) e.L += beta * w.lights.escaped_Le(w.lights[size_t(li)], ray.d);
+      break;
+    }
+    if (depth == 0) {
+      *dist = hit.t;
+      e.hit = true;
+    }
+    world::SurfaceInteraction si = w.interaction(ray, hit);
+    const pbs::CompiledMaterial& mat = *si.material;
+    pbs::ShadingPoint sp;
+    pbs::CompiledMaterial::Registers regs;
+    if (mat.reads_shading_point()) {
+      sp = w.shading_point(si, ray, 0.1f * hit.t);  // a diffuse bounce's blur, as the path estimator's
+      mat.eval_textures(sp, regs);
+    }
+    if (si.light >= 0) {
+      const Color Le = beta * mat.emission(regs, glm::dot(-ray.d, si.Ng) > 0.f);
+      e.L += Le;
+      if (depth == 0) e.emission += Le;
+    }
+    pbs::BSDF bsdf(Frame(si.N), si.Ng);
+    mat.build_bsdf(sp, regs, bsdf);
+    if (bsdf.lobe_count() == 0) break;
+    if (bsdf.has_non_specular()) {
+      const Color Lr = beta * photon::radiance_estimate(global_, si.P, si.N, -ray.d, bsdf, k_, max_radius_, cone_);
+      e.L += Lr;
+      e.indirect += Lr;  // direct and indirect light at the hit are not told apart
+      break;
+    }
+    const float uc = sampler.get_1d();
+    const Vec2 u = sampler.get_2d();
+    auto bs = bsdf.sample(-ray.d, uc, u, pbs::TransportMode::radiance);
+    if (!bs || is_black(bs->weight)) break;
+    beta *= bs->weight;
+    ray = w.spawn(si.P, si.Ng, bs->wi);
+  }
+  return e;
+}
+
+Color PhotonGatherEstimator::incident(const world::World& w, const intersect::Ray& ray, uint32_t query, float* dist,
+                                      uint64_t& rays) const {
+  (void)w;
+  RadianceEstimate e = trace(ray, query, dist);
+  rays += e.rays;
+  return glm::max(e.L - e.emission, Color(0.f));
+}
+
+RadianceEstimate PhotonGatherEstimator::radiance(const Vec3& x, const Vec3& omega, float cone_width, float cone_spread,
+                                                 uint32_t query, uint32_t samples) const {
+  (void)cone_width;
+  (void)cone_spread;
+  (void)samples;  // the density estimate is one lookup; more samples would repeat it
+  float dist;
+  intersect::Ray ray;
+  ray.o = x;
+  ray.d = omega;
+  return trace(ray, query, &dist);
+}
+
+RadianceEstimate PhotonGatherEstimator::irradiance(const Vec3& x, const Vec3& n, uint32_t query,
+                                                   uint32_t samples) const {
+  (void)query;
+  (void)samples;
+  thread_local std::vector<photons::Neighbour> nb;
+  RadianceEstimate e;
+  global_.k_nearest(x, size_t(k_), max_radius_ * max_radius_, nb);
+  if (nb.empty()) return e;
+  const float r2 = nb.size() < size_t(k_) ? max_radius_ * max_radius_ : std::max(nb.back().dist2, 1e-12f);
+  const float r = std::sqrt(r2);
+  constexpr float kCone = 1.1f;  // Jensen 2001, §7.2, as photon::radiance_estimate
+  Color sum(0.f);
+  for (const photons::Neighbour& q : nb) {
+    const photons::Photon& ph = global_[q.index];
+    if (glm::dot(ph.direction(), n) <= 0.f) continue;
+    sum += cone_ ? ph.flux() * (1.f - std::sqrt(q.dist2) / (kCone * r)) : ph.flux();
+  }
+  const float norm = kPi * r2 * (cone_ ? 1.f - 2.f / (3.f * kCone) : 1.f);
+  e.L = e.indirect = sum / norm;
+  e.hit = true;
+  return e;
+}
+
+std::unique_ptr<TerminalEstimator> make_estimator(const world::World& w, const CacheSettings& s, int threads) {
   if (s.estimator == "path") return std::make_unique<PathTraceEstimator>(uint32_t(s.estimator_samples));
-  throw UsageError("unknown terminal estimator '" + s.estimator + "'; valid estimators: path");
+  if (s.estimator != "photons")
+    throw UsageError("unknown terminal estimator '" + s.estimator + "'; valid estimators: path, photons");
+  const float radius = s.max_radius > 0.f ? s.max_radius : 0.05f * w.lights.scene_radius();
+  if (!s.photons.empty()) {
+    const std::string path = resolve_path(w.desc.base_dir, s.photons);
+    auto file = std::make_unique<photons::PhotonMapFile>(photons::PhotonMapFile::open(path));
+    file->require_scene(scene_key(w));
+    const photons::PhotonTree tree = file->global();
+    if (tree.size() == 0)
+      throw InputError(path, "global map", "no global photons: the irradiance cache's final gather reads that map");
+    log::debug("irradiance cache: final gathering over " + std::to_string(tree.size()) + " photons of " + path);
+    return std::make_unique<PhotonGatherEstimator>(w, tree, s.k, radius, s.cone, std::vector<photons::Photon>{},
+                                                   std::move(file));
+  }
+  photon::ShootSettings shoot;
+  shoot.global_photons = s.global_photons;
+  shoot.caustic_photons = 0;  // the cache reads the global map only
+  std::vector<photons::Photon> global, caustic;
+  photon::ShootStats st;
+  photon::shoot(w, shoot, threads, &global, &caustic, &st);
+  if (global.empty())
+    throw InputError(w.desc.file, "/integrator/indirect/estimator",
+                     "no photon reached a non-specular surface: final gathering has nothing to read");
+  log::info("irradiance cache: " + std::to_string(global.size()) + " photons shot for final gathering (" +
+            std::to_string(st.seconds) + " s)");
+  const photons::PhotonTree tree(global.data(), global.size());  // the buffer moves with the vector
+  return std::make_unique<PhotonGatherEstimator>(w, tree, s.k, radius, s.cone, std::move(global));
 }
 
 // ---- Settings --------------------------------------------------------------------------------
 
 nlohmann::json CacheSettings::to_json() const {
-  return {{"accuracy", accuracy},
-          {"theta_samples", theta_samples},
-          {"estimator", estimator},
-          {"estimator_samples", estimator_samples},
-          {"min_spacing_px", min_spacing_px},
-          {"max_spacing_px", max_spacing_px},
-          {"coarse_step_px", coarse_step_px},
-          {"fine_step_px", fine_step_px},
-          {"gradients", gradients}};
+  nlohmann::json j = {{"accuracy", accuracy},
+                      {"theta_samples", theta_samples},
+                      {"estimator", estimator},
+                      {"estimator_samples", estimator_samples},
+                      {"min_spacing_px", min_spacing_px},
+                      {"max_spacing_px", max_spacing_px},
+                      {"coarse_step_px", coarse_step_px},
+                      {"fine_step_px", fine_step_px},
+                      {"gradients", gradients}};
+  if (estimator == "photons") {
+    j["k"] = k;
+    j["max_radius"] = max_radius;
+    j["density_filter"] = cone ? "cone" : "box";
+    if (photons.empty())
+      j["global_photons"] = global_photons;
+    else
+      j["photons"] = photons;
+  }
+  return j;
 }
 
 CacheSettings parse_cache_settings(const nlohmann::json& block, const std::string& file, const std::string& path) {
@@ -65,8 +208,19 @@ CacheSettings parse_cache_settings(const nlohmann::json& block, const std::strin
   if (p.has("file")) (void)p.get_string("file");  // read by the integrator
   s.accuracy = p.get_float("accuracy", s.accuracy, 0.01f, 4.f);
   s.theta_samples = p.get_int("theta_samples", s.theta_samples, 2, 256);
-  s.estimator = p.get_string("estimator", s.estimator);
-  if (s.estimator != "path") p.fail("estimator", "unknown terminal estimator '" + s.estimator + "' (valid: path)");
+  // A photon file alone chooses final gathering; with "estimator": "path" it is a contradiction.
+  s.photons = p.get_string("photons", "");
+  s.estimator = p.get_string("estimator", s.photons.empty() ? s.estimator : "photons");
+  if (s.estimator != "path" && s.estimator != "photons")
+    p.fail("estimator", "unknown terminal estimator '" + s.estimator + "' (valid: path, photons)");
+  if (!s.photons.empty() && s.estimator != "photons")
+    p.fail("photons", "a photon map is read by the \"photons\" estimator, not \"" + s.estimator + "\"");
+  s.k = p.get_int("k", s.k, 1, 100000);
+  s.max_radius = p.get_float("max_radius", s.max_radius, 0.f, 1e30f);
+  const std::string filter = p.get_string("density_filter", "cone");
+  if (filter != "cone" && filter != "box") p.fail("density_filter", "expected \"cone\" or \"box\"");
+  s.cone = filter == "cone";
+  s.global_photons = uint64_t(p.get_int("global_photons", int(s.global_photons), 1, 1 << 30));
   s.estimator_samples = p.get_int("estimator_samples", s.estimator_samples, 1, 4096);
   s.min_spacing_px = p.get_float("min_spacing_px", s.min_spacing_px, 0.f, 1e6f);
   s.max_spacing_px = p.get_float("max_spacing_px", s.max_spacing_px, s.min_spacing_px, 1e6f);
@@ -182,63 +336,107 @@ Color extrapolate(const Record& r, const Vec3& p, const Vec3& n) {
   return glm::max(E, Color(0.f));
 }
 
-IrradianceCache::IrradianceCache(std::vector<Record> records) : records_(std::move(records)) { build(); }
+IrradianceCache::IrradianceCache(std::vector<Record> records, float max_accuracy)
+    : records_(std::move(records)), max_accuracy_(max_accuracy) {
+  build();
+}
 
 void IrradianceCache::add(const std::vector<Record>& records) {
   records_.insert(records_.end(), records.begin(), records.end());
   build();
 }
 
-// The loose octree of Ward 1988 §3.3: a record sits in the deepest node at least as large as its
-// sphere of influence (radius a·R, with a = 2 so any accuracy up to 2 finds it) that contains its
-// centre; a node's records all lie within its cube grown by half its size on each side.
+// The grid: bounds of the records' centres, cells of edge h, each record in the cells its sphere
+// of radius max_accuracy · R touches (clamped to the grid: a lookup outside is clamped the same way,
+// and clamping is monotone, so it still meets every sphere that contains it). h starts at twice
+// the median sphere radius (a typical sphere touches 2³ cells) and doubles while the grid would
+// hold more than 2²¹ cells or 32 references per record.
 void IrradianceCache::build() {
-  nodes_.clear();
+  cell_start_.clear();
+  probes_.clear();
+  dims_ = glm::ivec3(0);
   if (records_.empty()) return;
+  const size_t n = records_.size();
   Bounds3 b;
-  for (const Record& r : records_) b.extend(r.position());
-  Node root;
-  root.center = b.center();
-  root.half = 0.5f * max_component(b.extent()) * 1.001f + 1e-6f;
-  nodes_.push_back(root);
-  for (uint32_t i = 0; i < records_.size(); ++i) insert(i);
-}
-
-void IrradianceCache::insert(uint32_t i) {
-  const Vec3 p = records_[i].position();
-  const float influence = 2.f * records_[i].radius;
-  int node = 0;
-  for (int depth = 0; depth < 24; ++depth) {
-    const float child_half = 0.5f * nodes_[size_t(node)].half;
-    if (child_half < influence) break;
-    const Vec3 c = nodes_[size_t(node)].center;
-    const int octant = (p.x > c.x ? 1 : 0) | (p.y > c.y ? 2 : 0) | (p.z > c.z ? 4 : 0);
-    if (nodes_[size_t(node)].child[octant] < 0) {
-      Node ch;
-      ch.half = child_half;
-      ch.center = c + Vec3(octant & 1 ? child_half : -child_half, octant & 2 ? child_half : -child_half,
-                           octant & 4 ? child_half : -child_half);
-      nodes_[size_t(node)].child[octant] = int(nodes_.size());
-      nodes_.push_back(ch);
-    }
-    node = nodes_[size_t(node)].child[octant];
+  std::vector<float> radii(n);
+  for (size_t i = 0; i < n; ++i) {
+    b.extend(records_[i].position());
+    radii[i] = max_accuracy_ * std::min(records_[i].radius, 1e30f);
   }
-  nodes_[size_t(node)].items.push_back(i);
+  std::vector<float> sorted = radii;
+  std::nth_element(sorted.begin(), sorted.begin() + long(n / 2), sorted.end());
+  const Vec3 extent = b.extent();
+  float h = std::max({2.f * sorted[n / 2], 1e-3f * max_component(extent), 1e-6f});
+  auto range = [&](size_t i, const glm::ivec3& dims, float inv, glm::ivec3* lo, glm::ivec3* hi) {
+    const Vec3 c = records_[i].position();
+    for (int k = 0; k < 3; ++k) {
+      const float l = (c[k] - radii[i] - b.lo[k]) * inv, u = (c[k] + radii[i] - b.lo[k]) * inv;
+      (*lo)[k] = int(std::clamp(std::floor(l), 0.f, float(dims[k] - 1)));
+      (*hi)[k] = int(std::clamp(std::floor(u), 0.f, float(dims[k] - 1)));
+    }
+  };
+  glm::ivec3 dims;
+  for (;;) {
+    for (int k = 0; k < 3; ++k) dims[k] = std::max(1, int(std::ceil(extent[k] / h)) + (extent[k] > 0.f ? 0 : 1));
+    const double cells = double(dims.x) * dims.y * dims.z;
+    double refs = 0;
+    if (cells <= double(1 << 21)) {
+      for (size_t i = 0; i < n; ++i) {
+        glm::ivec3 lo, hi;
+        range(i, dims, 1.f / h, &lo, &hi);
+        refs += double(hi.x - lo.x + 1) * (hi.y - lo.y + 1) * (hi.z - lo.z + 1);
+      }
+      if (refs <= 32.0 * double(n) + 4096.0) break;
+    }
+    h *= 2.f;
+  }
+  lo_ = b.lo;
+  inv_cell_ = 1.f / h;
+  dims_ = dims;
+  const size_t cells = size_t(dims.x) * dims.y * dims.z;
+  cell_start_.assign(cells + 1, 0);
+  auto each_cell = [&](size_t i, auto&& fn) {
+    glm::ivec3 lo, hi;
+    range(i, dims, inv_cell_, &lo, &hi);
+    for (int z = lo.z; z <= hi.z; ++z)
+      for (int y = lo.y; y <= hi.y; ++y)
+        for (int x = lo.x; x <= hi.x; ++x) fn((size_t(z) * dims.y + y) * dims.x + x);
+  };
+  for (size_t i = 0; i < n; ++i) each_cell(i, [&](size_t c) { ++cell_start_[c + 1]; });
+  for (size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  probes_.resize(cell_start_[cells]);
+  std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (size_t i = 0; i < n; ++i) {
+    const Record& r = records_[i];
+    const Probe pr{{r.p[0], r.p[1], r.p[2]}, r.radius * r.radius, {r.n[0], r.n[1], r.n[2]}, uint32_t(i)};
+    each_cell(i, [&](size_t c) { probes_[fill[c]++] = pr; });  // index order within each cell
+  }
 }
 
+glm::ivec3 IrradianceCache::cell_of(const Vec3& p) const {
+  glm::ivec3 c;
+  for (int k = 0; k < 3; ++k) c[k] = int(std::clamp(std::floor((p[k] - lo_[k]) * inv_cell_), 0.f, float(dims_[k] - 1)));
+  return c;
+}
+
+// Calls fn(record index, Ward weight) for each record whose weight at (p, n) exceeds 1/a, in index
+// order (so the sums are the same whatever the cell). Only the cheap sphere test |p − p_i|² < a² R²
+// touches records that cannot count.
 template <class F>
-void IrradianceCache::visit(const Vec3& p, F&& fn) const {
-  if (nodes_.empty()) return;
-  int stack[256];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& nd = nodes_[size_t(stack[--top])];
-    const Vec3 d = glm::abs(p - nd.center);
-    if (max_component(d) > 2.f * nd.half) continue;  // outside the loose cube
-    for (uint32_t i : nd.items) fn(i);
-    for (int c = 0; c < 8; ++c)
-      if (nd.child[c] >= 0 && top < 256) stack[top++] = nd.child[c];
+void IrradianceCache::candidates(const Vec3& p, float a, F&& fn) const {
+  if (records_.empty()) return;
+  const float threshold = 1.f / a, a2 = a * a;
+  if (a > max_accuracy_) {  // the grid's spheres are too small for this accuracy: every record
+    for (uint32_t i = 0; i < records_.size(); ++i) fn(i, threshold);
+    return;
+  }
+  const glm::ivec3 c = cell_of(p);
+  const size_t cell = (size_t(c.z) * dims_.y + c.y) * dims_.x + c.x;
+  for (uint32_t k = cell_start_[cell], e = cell_start_[cell + 1]; k < e; ++k) {
+    const Probe& pr = probes_[k];
+    const float dx = p.x - pr.p[0], dy = p.y - pr.p[1], dz = p.z - pr.p[2];
+    if (!(dx * dx + dy * dy + dz * dz < a2 * pr.r2)) continue;
+    fn(pr.index, threshold);
   }
 }
 
@@ -246,8 +444,7 @@ bool IrradianceCache::interpolate(const Vec3& p, const Vec3& n, float a, bool gr
                                   float* weight_sum) const {
   Color sum(0.f);
   float wsum = 0.f;
-  const float threshold = 1.f / a;
-  visit(p, [&](uint32_t i) {
+  candidates(p, a, [&](uint32_t i, float threshold) {
     const Record& r = records_[i];
     const float wgt = ward_weight(r, p, n);
     if (!(wgt > threshold)) return;
@@ -261,20 +458,41 @@ bool IrradianceCache::interpolate(const Vec3& p, const Vec3& n, float a, bool gr
   return true;
 }
 
+// Two influences overlap when |p_i − p_j| ≤ a (R_i + R_j): some point q lies in both spheres, q is
+// in a cell both spheres touch, so the cells of sphere i's box hold every such j (for a ≤ the grid's
+// accuracy; beyond it every pair is tested). R_i's test uses its value before this record's clamping,
+// so the result does not depend on the order its neighbours are met in.
 void IrradianceCache::clamp_neighbours(float a) {
   bool changed = false;
-  for (uint32_t i = 0; i < records_.size(); ++i) {
+  const size_t n = records_.size();
+  std::vector<uint32_t> seen(n, UINT32_MAX);
+  for (uint32_t i = 0; i < n; ++i) {
     const Vec3 pi = records_[i].position();
-    visit(pi, [&](uint32_t j) {
-      if (j == i) return;
+    const float Ri = records_[i].radius;
+    float R = Ri;
+    auto consider = [&](uint32_t j) {
+      if (j == i || seen[j] == i) return;
+      seen[j] = i;
       const float d = glm::length(records_[j].position() - pi);
-      if (d > a * (records_[i].radius + records_[j].radius)) return;  // influences do not overlap
-      const float lim = records_[j].radius + d;
-      if (records_[i].radius > lim) {
-        records_[i].radius = lim;
-        changed = true;
-      }
-    });
+      if (d > a * (Ri + records_[j].radius)) return;  // influences do not overlap
+      R = std::min(R, records_[j].radius + d);
+    };
+    if (a > max_accuracy_ || dims_.x == 0) {
+      for (uint32_t j = 0; j < n; ++j) consider(j);
+    } else {
+      const float ext = a * std::min(Ri, 1e30f);
+      const glm::ivec3 lo = cell_of(pi - Vec3(ext)), hi = cell_of(pi + Vec3(ext));
+      for (int z = lo.z; z <= hi.z; ++z)
+        for (int y = lo.y; y <= hi.y; ++y)
+          for (int x = lo.x; x <= hi.x; ++x) {
+            const size_t cell = (size_t(z) * dims_.y + y) * dims_.x + x;
+            for (uint32_t k = cell_start_[cell], e = cell_start_[cell + 1]; k < e; ++k) consider(probes_[k].index);
+          }
+    }
+    if (R < Ri) {
+      records_[i].radius = R;
+      changed = true;
+    }
   }
   if (changed) build();
 }
@@ -300,7 +518,8 @@ struct BakeJob {
   const world::World* world;
   std::unique_ptr<world::World> owned;  // on a cluster node: the world rebuilt from the blob
   CacheSettings settings;
-  std::unique_ptr<TerminalEstimator> estimator;
+  std::unique_ptr<TerminalEstimator> owned_estimator;
+  const TerminalEstimator* estimator = nullptr;
 };
 
 // On a cluster node: the world as the tool built it, the cache settings and their estimator.
@@ -308,9 +527,11 @@ std::shared_ptr<const BakeJob> rebuild_job(polatsk::BlobStore& blobs, const pola
   scene::RemoteScene remote = scene::rebuild_remote_scene(blobs, bytes, "irrcache.record");
   auto job = std::make_shared<BakeJob>();
   job->settings = parse_cache_settings(remote.extra, remote.desc.file, "/integrator/indirect");
-  job->estimator = make_estimator(job->settings);
   job->owned = world::build_world(std::move(remote.desc));
   job->world = job->owned.get();
+  // A photon file must be readable by the node; without one the node shoots the same photons.
+  job->owned_estimator = make_estimator(*job->world, job->settings);
+  job->estimator = job->owned_estimator.get();
   return job;
 }
 
@@ -362,7 +583,7 @@ bool camera_point(const world::World& w, float x, float y, Vec3* p, Vec3* n, flo
 void register_irrcache_tasks() { register_tasks(); }
 
 std::vector<Record> bake(const world::World& w, const CacheSettings& s, int threads, BakeStats* stats,
-                         const ProgressFn& progress, const std::string& cluster) {
+                         const ProgressFn& progress, const std::string& cluster, const TerminalEstimator* estimator) {
   register_tasks();
   auto t0 = std::chrono::steady_clock::now();
   auto pool = polatsk::make_pool({threads, cluster, nullptr});
@@ -374,10 +595,11 @@ std::vector<Record> bake(const world::World& w, const CacheSettings& s, int thre
   auto job = std::make_shared<BakeJob>();
   job->world = &w;
   job->settings = s;
-  job->estimator = make_estimator(s);
+  if (!estimator) job->owned_estimator = make_estimator(w, s, threads);
+  job->estimator = estimator ? estimator : job->owned_estimator.get();
   pool->blobs().put_materialised<BakeJob>(id, job);
 
-  IrradianceCache cache;
+  IrradianceCache cache({}, s.accuracy);  // looked up and clamped at accuracy a only
   BakeStats st;
   const int W = w.desc.film.width, H = w.desc.film.height;
   std::vector<int> steps;
@@ -452,20 +674,24 @@ void IrradianceCacheIntegrator::attach(const world::World& w) {
     const std::string path = resolve_path(w.desc.base_dir, block["file"].get<std::string>());
     irradiance::CacheFile f = irradiance::CacheFile::open(path);
     f.require_scene(scene_key(w));
-    cache_ = IrradianceCache(std::vector<Record>(f.records(), f.records() + f.size()));
+    cache_ = IrradianceCache(std::vector<Record>(f.records(), f.records() + f.size()), 2.f * settings_.accuracy);
     log::debug("irradiance cache " + path + ": " + std::to_string(cache_.size()) + " records");
   } else {
     BakeStats st;
-    cache_ = IrradianceCache(bake(w, settings_, 0, &st));
+    fallback_ = make_estimator(w, settings_);
+    cache_ = IrradianceCache(bake(w, settings_, 0, &st, {}, {}, fallback_.get()), 2.f * settings_.accuracy);
     log::info("irradiance cache baked in the preparation pass: " + std::to_string(st.records) + " records, " +
               std::to_string(st.seconds) + " s");
   }
-  fallback_ = make_estimator(settings_);
+  if (!fallback_) fallback_ = make_estimator(w, settings_);
 }
 
 IrradianceCacheIntegrator::IrradianceCacheIntegrator(const world::World& w, IrradianceCache cache, CacheSettings s)
-    : cache_(std::move(cache)), settings_(std::move(s)), fallback_(make_estimator(settings_)) {
-  (void)w;
+    : settings_(std::move(s)), fallback_(make_estimator(w, settings_)) {
+  // Lookups at a and 2a (the fallback): the grid is built for 2a.
+  cache_ = cache.max_accuracy() == 2.f * settings_.accuracy
+               ? std::move(cache)
+               : IrradianceCache(cache.records(), 2.f * settings_.accuracy);
 }
 
 void IrradianceCacheIntegrator::render_tile(const world::World& w, const Tile& tile, TileOutput& out) const {
