@@ -8,15 +8,15 @@
 #   NYTR_FUZZ_SECONDS   seconds per target (default: NYTR_FUZZ_BUDGET / number of targets, at least 5)
 #   NYTR_FUZZ_BUDGET    total seconds when NYTR_FUZZ_SECONDS is unset (default 150: CI's share)
 #   NYTR_FUZZ_TARGETS   space-separated target names to run (default: all)
-#   NYTR_FUZZ_JOBS      targets run at once (default 1)
-#   NYTR_FUZZ_DIR       build folder (default build-fuzz)
+#   NYTR_FUZZ_JOBS      targets run at once (default: the cores, nproc)
+#   NYTR_FUZZ_DIR       build folder (default build-fuzz; tests/sanitize.sh passes the checked build's)
 #   NYTR_FUZZ_SUMMARY   file that receives the summary table too
 # Exit 1 when any target crashed, leaked, hung (-timeout) or ran out of memory (-rss_limit_mb); the
 # reproducer is build-fuzz/findings/<target>-crash-* (rerun: build-fuzz/bin/<target> FILE).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 fuzz="${NYTR_FUZZ_DIR:-$root/build-fuzz}"
-jobs="${NYTR_FUZZ_JOBS:-1}"
+jobs="${NYTR_FUZZ_JOBS:-$(nproc)}"
 generator=()
 command -v ninja >/dev/null && generator=(-G Ninja)
 if [[ ! -f "$fuzz/CMakeCache.txt" ]]; then

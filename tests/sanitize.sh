@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The checked build: clang, -O1, with AddressSanitizer and UndefinedBehaviorSanitizer (a finding aborts
 # the test that trips it), NYTR_DCHECKs on, and warnings in nytr's own code as errors; in
-# build-check/ (or $NYTR_CHECK_DIR). Runs the unit tests (ctest -L unit: the tests beside each
-# module's, format's and tool's code), the hostile-input suite (tests/hostile) with its tools, and
-# every fuzz target over its committed corpus
-# (tests/fuzz/corpus/TARGET/: each input once, no fuzzing; tests/fuzz.sh fuzzes).
+# build-check/ (or $NYTR_CHECK_DIR). It builds the unit tests, the tools and the libFuzzer targets
+# (not the integration tests under tests/, which the Release build runs), then runs, each timed:
+#   1. the unit tests (ctest -L unit: the tests beside each module's, format's and tool's code);
+#   2. the hostile-input suite (tests/hostile) against this build's tools;
+#   3. short fuzz runs of every target from its committed corpus (tests/fuzz.sh with this build:
+#      each committed input first, then new ones; NYTR_FUZZ_BUDGET seconds of CPU, 150 by default).
 #   tests/sanitize.sh [ctest arguments...]
 # -Werror is checked here rather than in the Release build: GCC 12's optimiser reports false
 # -Wrestrict / -Wstringop-overflow warnings inside libstdc++ at -O3 with LTO (GCC bug 105329),
@@ -22,10 +24,14 @@ if [[ ! -f "$check/CMakeCache.txt" ]]; then
   # the -Werror note above), so both compilers see every file.
   cmake -S "$root" -B "$check" "${generator[@]}" -DCMAKE_BUILD_TYPE=Debug \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" \
-    -DNYTR_SANITIZE=address,undefined -DNYTR_WERROR=ON -DNYTR_BUILD_TESTS=ON \
-    -DNYTR_BUILD_BENCHMARKS=OFF >/dev/null
+    -DNYTR_SANITIZE=address,undefined -DNYTR_WERROR=ON -DNYTR_BUILD_TESTS=ON -DNYTR_BUILD_INTEGRATION_TESTS=OFF \
+    -DNYTR_BUILD_FUZZERS=ON -DNYTR_BUILD_BENCHMARKS=OFF >/dev/null
 fi
+start=$SECONDS
+step() { echo "sanitize: $1 done in $((SECONDS - t)) s (total $((SECONDS - start)) s)" >&2; t=$SECONDS; }
+t=$SECONDS
 cmake --build "$check" -j "$(nproc)"
+step build
 # Leaks are not findings here: the process-wide caches (TextureFiles::shared, OpenImageIO's own)
 # live until exit by design.
 # new_delete_type_mismatch=0: OpenImageIO 2.4's own TextureSystem::destroy frees its implementation
@@ -33,6 +39,7 @@ cmake --build "$check" -j "$(nproc)"
 export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:strict_string_checks=1:new_delete_type_mismatch=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 ctest --test-dir "$check" -L unit -j "$(nproc)" --output-on-failure "$@"
+step "unit tests"
 
 # The hostile-input suite (tests/hostile/README.md) against this build's tools: a sanitizer report
 # fails its case (the suite allows 4x the time under a sanitizer and skips the memory cap).
@@ -53,30 +60,10 @@ if (( hostile_failed )); then
   echo "sanitize: the hostile-input suite failed under the sanitizers (the FAIL lines above)" >&2
   exit 1
 fi
+step "hostile-input suite"
 
-# The fuzz targets are libFuzzer binaries (clang, ASan + UBSan) in build-fuzz/, as tests/fuzz.sh
-# builds them.
-corpora=()
-for d in "$root"/tests/fuzz/corpus/*/; do [[ -d "$d" ]] && corpora+=("$d"); done
-if [[ ${#corpora[@]} -eq 0 ]]; then
-  echo "sanitize: no fuzz corpora under tests/fuzz/corpus" >&2
-  exit 0
-fi
-fuzz="$root/build-fuzz"
-if [[ ! -f "$fuzz/CMakeCache.txt" ]]; then
-  cmake -S "$root" -B "$fuzz" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release \
-    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-    -DNYTR_BUILD_FUZZERS=ON -DNYTR_CPU=portable -DNYTR_BUILD_TESTS=OFF -DNYTR_BUILD_BENCHMARKS=OFF >/dev/null
-fi
-for d in "${corpora[@]}"; do
-  target="$(basename "$d")"
-  cmake --build "$fuzz" --target "$target" -j "$(nproc)"
-  n="$(find "$d" -type f | wc -l)"
-  echo "sanitize: $target over its corpus ($n inputs)" >&2
-  # Files, not a directory: libFuzzer runs each once and exits; a crash fails the run.
-  find "$d" -type f -print0 | xargs -0 -r "$fuzz/bin/$target" >"$fuzz/$target-corpus.log" 2>&1 || {
-    tail -n 40 "$fuzz/$target-corpus.log" >&2
-    echo "sanitize: $target failed on an input of tests/fuzz/corpus/$target (log: $fuzz/$target-corpus.log)" >&2
-    exit 1
-  }
-done
+# The fuzz targets, from this build. Leaks are findings here (libFuzzer checks each input), as
+# they are in build-fuzz/: a fuzz target holds no process-wide cache.
+ASAN_OPTIONS="strict_string_checks=1:new_delete_type_mismatch=0" NYTR_FUZZ_DIR="$check" \
+  NYTR_FUZZ_JOBS="${NYTR_FUZZ_JOBS:-$(nproc)}" "$root/tests/fuzz.sh"
+step fuzz

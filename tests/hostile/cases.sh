@@ -434,7 +434,7 @@ signal_case term_once TERM
 # SIGTERM and SIGINT while the final EXR is written (sent as soon as the output's temporary holds
 # data, polled every 10 ms): the run fails, its temporary is removed, and the output's previous
 # file under the target name is untouched.
-scene_variant "s['film']['width'] = 2048; s['film']['height'] = 2048; s['film']['spp'] = 1" big.json
+scene_variant "s['film']['width'] = 1024; s['film']['height'] = 1024; s['film']['spp'] = 1" big.json
 for sig in TERM INT; do
   name="signal.${sig,,}_while_writing_exr"
   selected "$name" || continue
