@@ -285,6 +285,43 @@ TEST(Bsdf, DielectricFresnelAndSnell) {
   EXPECT_NEAR(back->wi.z, wo.z, 1e-4f);
 }
 
+// The light response of the smooth dielectric against its radiance response, path by path: a
+// radiance sample wo -> wi and the importance sample of the reversed direction wi -> wo have the
+// same discrete probability (Fresnel is symmetric across the interface), and their throughputs
+// differ exactly by the radiance scaling (η_wi / η_wo)², which only radiance carries (Veach 1997,
+// §5.2). Through a slab (in, then out) the two scalings cancel, so a camera path and the photon
+// path that retraces it carry the same throughput: the dielectric is not why photon caustics
+// through glass could come out dimmer than the path tracer's.
+TEST(Bsdf, DielectricLightResponseIsTheAdjointOfTheRadianceResponse) {
+  sampling::Pcg32 rng(29);
+  for (float eta : {1.33f, 1.5f, 2.4f})
+    for (int i = 0; i < 2000; ++i) {
+      Vec3 wo = dir_from_angles(89.f * rng.next_float(), 360.f * rng.next_float());
+      if (i & 1) wo.z = -wo.z;  // from inside
+      DielectricLobe glass{eta, Color(0.9f, 0.7f, 0.5f)};
+      const float uc = rng.next_float();
+      auto r = glass.sample(wo, uc, Vec2(0.f), TransportMode::radiance);
+      if (!r) continue;  // total internal reflection has no refraction to pick
+      // The same choice from the reversed direction: reflection stays reflection.
+      const bool refracted = bool(r->flags & kTransmission);
+      auto l = glass.sample(r->wi, refracted ? 0.9999999f : 0.f, Vec2(0.f), TransportMode::importance);
+      ASSERT_TRUE(l) << "eta " << eta << " wo " << wo.x << " " << wo.y << " " << wo.z;
+      ASSERT_EQ(l->flags, r->flags);
+      EXPECT_NEAR(l->wi.x, wo.x, 2e-4f);
+      EXPECT_NEAR(l->wi.y, wo.y, 2e-4f);
+      EXPECT_NEAR(l->wi.z, wo.z, 2e-4f);
+      EXPECT_NEAR(l->pdf, r->pdf, 2e-4f) << "Fresnel differs across the interface";
+      const float e2 = refracted ? r->eta * r->eta : 1.f;  // (η_wi / η_wo)²
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(l->weight[k], r->weight[k] * e2, 1e-5f * e2);
+      if (refracted) {
+        // Out again from the far side: the scaling is the inverse, so a path that enters and leaves
+        // the glass carries the same throughput as a camera path and as a photon path.
+        auto out = glass.sample(Vec3(-r->wi.x, -r->wi.y, r->wi.z), 0.9999999f, Vec2(0.f), TransportMode::radiance);
+        if (out && (out->flags & kTransmission)) EXPECT_NEAR(out->eta * r->eta, 1.f, 1e-5f);
+      }
+    }
+}
+
 TEST(Bsdf, GeometricNormalStopsLightLeaks) {
   // Shading normal tilted away from the geometric normal: no reflection towards directions under
   // the true surface.

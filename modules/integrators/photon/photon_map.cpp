@@ -75,6 +75,13 @@ std::vector<Photon> shoot_batch(const world::World& w, int map, uint32_t batch, 
       const float u_rr = sampler.get_1d();
       auto bs = bsdf.sample(wo, uc, u, pbs::TransportMode::importance);  // the light response
       if (!bs || is_black(bs->weight)) break;
+      // The adjoint of shading normals (Veach 1997, §5.3): a light path carries f* = f |wo·ns| |wi·ng| /
+      // (|wo·ng| |wi·ns|), as bdpt's and lt's light subpaths do.
+      const Vec3& ns = bsdf.frame().n;
+      const float num = std::abs(glm::dot(wo, ns)) * std::abs(glm::dot(bs->wi, si.Ng));
+      const float den = std::abs(glm::dot(wo, si.Ng)) * std::abs(glm::dot(bs->wi, ns));
+      if (!(den > 0.f)) break;
+      bs->weight *= num / den;
       if (!bs->is_specular()) {
         specular_chain = false;
         if (map == 1) break;

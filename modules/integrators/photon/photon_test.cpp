@@ -123,17 +123,15 @@ TEST(PhotonMap, ShootingIsTheSameForAnyThreadCount) {
 }
 
 // A glass sphere under a small area light focuses it into a caustic on the plane (the path tracer
-// finds it through the glass: the light has an area). The photon_map image and the path tracer's
-// agree (the image mean, the caustic seen past and through the sphere) within the path tracer's
-// noise (measured over seeds) plus the density estimate's 1/√k and a blur bias of 10 %.
-//
-// Disabled: it fails. Measured (24x24, PT 4 seeds x 256 spp): PT 0.2998 ± 0.0026, photon_map 0.2797,
-// the same without the caustic map 0.2403, so the caustic map gives 0.039 where the path tracer
-// finds 0.060 ± 0.003, and the gap does not close with 4x the photons or k = 25 (not the density
-// estimate's blur). Open: the shading-normal correction of the adjoint BSDF (Veach 1997, §5.3) is
-// not applied to photon paths, and the light response of the glass lobes has not been checked
-// against the radiance response here. Run with --gtest_also_run_disabled_tests.
-TEST(PhotonMap, DISABLED_CausticUnderAGlassSphereMatchesThePathTracer) {
+// finds it through the glass: the light has an area). The photon_map image mean and the path
+// tracer's agree within 4 standard errors of their difference, both measured over seeds: a
+// photon_map render is noisy twice, by its camera samples and by the photons its seed shot, and a
+// single render says little. (Measured, 8 seeds each: photon_map 0.2955 ± 0.0016 at 256 spp, PT
+// 0.2954 at 8192 spp; one 16-spp photon_map render spreads over 0.282 .. 0.310, and seed 9 gave
+// 0.2797, which once read as a caustic a third too dim against a tolerance that counted only the
+// path tracer's noise.) The caustic map's share of the mean, about 0.037, must be resolved: the
+// tolerance is asserted to be under a third of it.
+TEST(PhotonMap, CausticUnderAGlassSphereMatchesThePathTracer) {
   ScratchDir dir;
   geometry::write_geometry(dir / "ball.nyg",
                            test::uv_sphere(0, 0.45, 0, 0.3, 24, 48,
@@ -150,6 +148,7 @@ TEST(PhotonMap, DISABLED_CausticUnderAGlassSphereMatchesThePathTracer) {
   const int W = 24, H = 24;
   auto render = [&](const Integrator& integ, uint32_t spp, uint32_t seed) {
     mw.desc.seed = seed;
+    mw.desc.film.spp = int(spp);  // the integrators size their samplers by it
     film::Film f(film::FilmLayout{W, H, w->light_group_names, false});
     TileStats st;
     Splats splats;
@@ -160,26 +159,36 @@ TEST(PhotonMap, DISABLED_CausticUnderAGlassSphereMatchesThePathTracer) {
       for (int x = 0; x < W; ++x) sum += luminance(f.beauty(x, y));
     return sum / (W * H);
   };
+  auto mean_se = [](const std::vector<double>& v) {
+    double m = 0, var = 0;
+    for (double r : v) m += r / double(v.size());
+    for (double r : v) var += (r - m) * (r - m) / double(v.size() - 1);
+    return std::pair{m, std::sqrt(var / double(v.size()))};
+  };
   std::unique_ptr<Integrator> pt_made = configure(w->desc);  // the scene's default: pt
-  const Integrator& pt = *pt_made;
-  std::vector<double> ref;
-  for (uint32_t seed = 1; seed <= 4; ++seed) ref.push_back(render(pt, 256, seed));
-  double m = 0, v = 0;
-  for (double r : ref) m += r / ref.size();
-  for (double r : ref) v += (r - m) * (r - m) / (ref.size() - 1);
-  const double se = std::sqrt(v / ref.size());
+  std::vector<double> ref, got, dark;
+  for (uint32_t seed = 1; seed <= 4; ++seed) ref.push_back(render(*pt_made, 1024, seed));
   PhotonMapSettings s;
-  s.shoot.global_photons = 50000;
+  s.shoot.global_photons = 20000;
   s.shoot.caustic_photons = 50000;
-  s.gather_rays = 8;
+  s.gather_rays = 4;
   s.k = 100;
-  std::vector<Photon> g, c;
-  ShootStats st;
-  shoot(*w, s.shoot, 0, &g, &c, &st);
-  ASSERT_GT(c.size(), 1000u);  // the sphere focuses light onto the plane
-  PhotonMapIntegrator pm(*w, g, c, s);
-  const double got = render(pm, 16, 9);
-  EXPECT_NEAR(got, m, 4.0 * se + m * (1.0 / std::sqrt(double(s.k)) + 0.1)) << "pt " << m << " ± " << se;
+  for (uint32_t seed = 11; seed <= 18; ++seed) {
+    mw.desc.seed = seed;  // the photons of each render are shot with its seed
+    std::vector<Photon> g, c;
+    ShootStats st;
+    shoot(*w, s.shoot, 0, &g, &c, &st);
+    ASSERT_GT(c.size(), 1000u);  // the sphere focuses light onto the plane
+    PhotonMapIntegrator pm(*w, g, c, s);
+    got.push_back(render(pm, 64, seed));
+    if (seed == 11) dark.push_back(render(PhotonMapIntegrator(*w, g, {}, s), 64, seed));
+  }
+  const auto [m_pt, se_pt] = mean_se(ref);
+  const auto [m_pm, se_pm] = mean_se(got);
+  const double caustic = got[0] - dark[0], tol = 4.0 * std::hypot(se_pt, se_pm);
+  EXPECT_LT(tol, caustic / 3.0) << "the test cannot tell a caustic a third too dim";
+  EXPECT_NEAR(m_pm, m_pt, tol) << "pt " << m_pt << " ± " << se_pt << ", photon_map " << m_pm << " ± " << se_pm
+                               << ", of which caustics " << caustic;
 }
 
 TEST(PhotonMap, SettingsAreCheckedWithTheirJsonPath) {
