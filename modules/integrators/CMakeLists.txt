@@ -10,3 +10,4 @@ nytr_add_test(integrators_test SOURCES integrators_test.cpp LIBS nytr::integrato
 # Global illumination (issue 13): one folder each, adding its sources and tests to this library.
 add_subdirectory(irrcache)
 add_subdirectory(photon)
+add_subdirectory(sppm)

@@ -11,6 +11,7 @@
 #include "integrators/lt/light_tracer.h"
 #include "integrators/photon/photon_map.h"
 #include "integrators/pt/path_tracer.h"
+#include "integrators/sppm/sppm.h"
 #include "integrators/whitted/whitted.h"
 #include "integrators/wire.h"
 #include "scene/params.h"
@@ -81,6 +82,13 @@ const std::vector<IntegratorInfo>& integrator_registry() {
          return std::make_unique<photon::PhotonMapIntegrator>();
        },
        nullptr},
+      {"sppm",
+       "stochastic progressive photon mapping (Hachisuka & Jensen 2009): per pass, camera paths through "
+       "specular lobes to their first non-specular hit (direct light there by light sampling, the direct-lighting "
+       "module), then a photon pass whose photons after their first bounce are gathered at those points within "
+       "radii that shrink with alpha; consistent (the error falls to 0 as passes grow), the same bits for any "
+       "thread count",
+       false, sppm::sppm_settings(), [](const scene::Params& p) { return sppm::make_sppm(p); }, nullptr},
   };
   return registry;
 }

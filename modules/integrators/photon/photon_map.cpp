@@ -10,6 +10,7 @@
 #include "core/log.h"
 #include "film/film.h"
 #include "integrators/irrcache/irradiance_cache.h"
+#include "integrators/photon/photon_path.h"
 #include "polatsk/pool.h"
 #include "sampling/warps.h"
 #include "scene/params.h"
@@ -32,67 +33,15 @@ std::vector<Photon> shoot_batch(const world::World& w, int map, uint32_t batch, 
   for (uint32_t path = 0; path < s.paths_per_batch; ++path) {
     // Photon paths number their own "pixels": row -3 (global) and -4 (caustic), column = batch.
     sampler.start(IVec2(int(batch & 0x7fffffffu), -3 - map), path);
-    float pmf = 0.f;
-    const int li = w.lights.choose(sampler.get_1d(), &pmf);
-    const Vec2 u_pos = sampler.get_2d(), u_dir = sampler.get_2d();
-    if (li < 0 || !(pmf > 0.f)) continue;
-    auto es = w.lights.sample_Le(w.lights[size_t(li)], u_pos, u_dir);
-    if (!es || !(es->pdf_pos > 0.f) || !(es->pdf_dir > 0.f)) continue;
-    const float cosine = glm::dot(es->n, es->n) > 0.f ? std::abs(glm::dot(es->n, es->dir)) : 1.f;
-    Color flux = es->Le * (cosine / (es->pdf_pos * es->pdf_dir * pmf));
-    if (is_black(flux) || !is_finite(flux)) continue;
-    intersect::Ray ray = glm::dot(es->n, es->n) > 0.f ? w.spawn(es->p, es->n, es->dir) : intersect::Ray{es->p, es->dir};
-    bool specular_chain = true;
-    for (int depth = 0; depth < s.max_depth; ++depth) {
-      intersect::Hit hit;
-      ++rays;
-      if (!w.intersector->intersect(ray, hit)) break;
-      world::SurfaceInteraction si = w.interaction(ray, hit);
-      const pbs::CompiledMaterial& mat = *si.material;
-      pbs::ShadingPoint sp;
-      pbs::CompiledMaterial::Registers regs;
-      if (mat.reads_shading_point()) {
-        sp = w.shading_point(si, ray, 0.f);
-        mat.eval_textures(sp, regs);
-      }
-      pbs::BSDF bsdf(Frame(si.N), si.Ng);
-      mat.build_bsdf(sp, regs, bsdf);
-      if (bsdf.lobe_count() == 0) break;
-      const Vec3 wo = -ray.d;
-      if (bsdf.has_non_specular()) {
-        const bool store = map == 0 || (depth > 0 && specular_chain);
-        if (store) {
-          Photon ph{{si.P.x, si.P.y, si.P.z},
-                    uint32_t(std::min(depth + 1, 255)) << 8,
-                    {flux.r, flux.g, flux.b},
-                    {wo.x, wo.y, wo.z}};
-          out.push_back(ph);
-        }
-        if (map == 1) break;  // a caustic path ends at its first non-specular surface
-      }
-      const float uc = sampler.get_1d();
-      const Vec2 u = sampler.get_2d();
-      const float u_rr = sampler.get_1d();
-      auto bs = bsdf.sample(wo, uc, u, pbs::TransportMode::importance);  // the light response
-      if (!bs || is_black(bs->weight)) break;
-      // The adjoint of shading normals (Veach 1997, §5.3): a light path carries f* = f |wo·ns| |wi·ng| /
-      // (|wo·ng| |wi·ns|), as bdpt's and lt's light subpaths do.
-      const Vec3& ns = bsdf.frame().n;
-      const float num = std::abs(glm::dot(wo, ns)) * std::abs(glm::dot(bs->wi, si.Ng));
-      const float den = std::abs(glm::dot(wo, si.Ng)) * std::abs(glm::dot(bs->wi, ns));
-      if (!(den > 0.f)) break;
-      bs->weight *= num / den;
-      if (!bs->is_specular()) {
-        specular_chain = false;
-        if (map == 1) break;
-      }
-      // Russian roulette by albedo (Jensen 2001, §5.2): survive with the sampled throughput's largest
-      // channel, so the surviving photon keeps about its power.
-      const float q = std::min(1.f, max_component(bs->weight));
-      if (!(q > 0.f) || u_rr >= q) break;
-      flux *= bs->weight / q;
-      ray = w.spawn(si.P, si.Ng, bs->wi);
-    }
+    rays += trace_photon_path(w, sampler, s.max_depth, [&](const PhotonHit& h) {
+      // The caustic map keeps paths L S+ D only and ends each path at its first non-specular hit.
+      if (map == 0 || (h.depth > 0 && h.specular_chain))
+        out.push_back(Photon{{h.si.P.x, h.si.P.y, h.si.P.z},
+                             uint32_t(std::min(h.depth + 1, 255)) << 8,
+                             {h.flux.r, h.flux.g, h.flux.b},
+                             {h.wo.x, h.wo.y, h.wo.z}});
+      return map == 0;
+    });
   }
   return out;
 }
