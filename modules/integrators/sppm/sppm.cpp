@@ -20,9 +20,9 @@ namespace nytr::integrators::sppm {
 
 namespace {
 
-constexpr int kTile = 16;                   // pixels per side of a visible-point task
-constexpr uint32_t kPathsPerBatch = 4096;   // photon paths per photon task
-constexpr int kPhotonRow = -16;             // photon paths of pass p use sampler row -16 - p
+constexpr int kTile = 16;                  // pixels per side of a visible-point task
+constexpr uint32_t kPathsPerBatch = 4096;  // photon paths per photon task
+constexpr int kPhotonRow = -16;            // photon paths of pass p use sampler row -16 - p
 
 // One pixel's result of a visible-point task (copied as bytes: every member is trivially copyable).
 struct VisibleOut {
@@ -73,8 +73,8 @@ struct SppmIntegrator::Grid {
   uint32_t mask = 0;
   std::vector<uint32_t> start, items;
   uint32_t slot(int x, int y, int z) const {
-    const uint64_t h = (uint64_t(uint32_t(x)) * 73856093u) ^ (uint64_t(uint32_t(y)) * 19349663u) ^
-                       (uint64_t(uint32_t(z)) * 83492791u);
+    const uint64_t h =
+        (uint64_t(uint32_t(x)) * 73856093u) ^ (uint64_t(uint32_t(y)) * 19349663u) ^ (uint64_t(uint32_t(z)) * 83492791u);
     return uint32_t(h) & mask;
   }
   int cell(float v, float o) const { return int(std::floor((v - o) * inv_cell)); }
@@ -129,14 +129,14 @@ std::vector<PreparationPass> SppmIntegrator::preparation_passes() {
   const uint32_t batches = uint32_t((uint64_t(settings_.photons_per_pass) + kPathsPerBatch - 1) / kPathsPerBatch);
   for (int p = 0; p < settings_.passes; ++p) {
     const std::string label = "sppm pass " + std::to_string(p + 1) + "/" + std::to_string(settings_.passes);
-    passes.push_back({label + ": visible points", uint32_t(tiles_x_ * tiles_y_),
-                      [this, p](const world::World& w, uint32_t t) { return visible_task(w, uint32_t(p), t); },
-                      [this](const world::World& w, std::vector<std::vector<uint8_t>> r) {
-                        visible_finish(w, std::move(r));
-                      }});
-    passes.push_back({label + ": photons", batches,
-                      [this, p](const world::World& w, uint32_t t) { return photon_task(w, uint32_t(p), t); },
-                      [this](const world::World&, std::vector<std::vector<uint8_t>> r) { photon_finish(std::move(r)); }});
+    passes.push_back(
+        {label + ": visible points", uint32_t(tiles_x_ * tiles_y_),
+         [this, p](const world::World& w, uint32_t t) { return visible_task(w, uint32_t(p), t); },
+         [this](const world::World& w, std::vector<std::vector<uint8_t>> r) { visible_finish(w, std::move(r)); }});
+    passes.push_back(
+        {label + ": photons", batches,
+         [this, p](const world::World& w, uint32_t t) { return photon_task(w, uint32_t(p), t); },
+         [this](const world::World&, std::vector<std::vector<uint8_t>> r) { photon_finish(std::move(r)); }});
   }
   return passes;
 }
@@ -231,8 +231,7 @@ void SppmIntegrator::visible_finish(const world::World&, std::vector<std::vector
       alpha_sum_[o.pixel] += o.alpha;
       rays_ += o.rays;
       points_[o.pixel] = o.vp;
-      if (passes_done_ == 0)
-        first_[o.pixel] = FirstHit{o.hit, o.depth, o.P, o.N, o.albedo, o.object_id, o.material_id};
+      if (passes_done_ == 0) first_[o.pixel] = FirstHit{o.hit, o.depth, o.P, o.N, o.albedo, o.object_id, o.material_id};
     }
   }
   // The grid of this pass's visible points.

@@ -39,7 +39,8 @@ std::unique_ptr<world::World> caustic_scene(const ScratchDir& dir, int size) {
   const std::string n = std::to_string(size);
   const std::string text = R"({
     "camera": {"position": [0, 3, -3], "look_at": [0, 0, 0], "fov": 50},
-    "film": {"width": )" + n + R"(, "height": )" + n + R"(, "spp": 1},
+    "film": {"width": )" + n +
+                           R"(, "height": )" + n + R"(, "spp": 1},
     "objects": [{"geometry": "plane.nyg"}, {"geometry": "ball.nyg"},
                 {"geometry": "lamp.nyg", "transform": [{"rotate": {"axis": [1, 0, 0], "angle": 180}}, {"translate": [0, 1.2, 0]}]}]
   })";
@@ -119,8 +120,8 @@ std::pair<double, double> mean_se(const std::vector<double>& v) {
 }  // namespace
 
 TEST(Sppm, SettingsAreCheckedWithTheirJsonPath) {
-  const nlohmann::json good = {{"type", "sppm"}, {"passes", 8}, {"photons_per_pass", 1000}, {"initial_radius", 0.5},
-                               {"alpha", 0.5}};
+  const nlohmann::json good = {
+      {"type", "sppm"}, {"passes", 8}, {"photons_per_pass", 1000}, {"initial_radius", 0.5}, {"alpha", 0.5}};
   SppmSettings s = parse_sppm_settings(scene::Params(good, "s.json", "/integrator"));
   EXPECT_EQ(s.passes, 8);
   EXPECT_EQ(s.photons_per_pass, 1000);
