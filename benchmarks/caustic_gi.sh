@@ -7,15 +7,18 @@
 # The caustic scene pipelines/scenes/cornell-glass (the Cornell box with a glass sphere and a small
 # ceiling light) at --size (default 128), and the caustic region of benchmarks/bdpt_vs_pt.sh (the
 # floor under the sphere: pixels x 52-76 %, y 86-95 %).
-# 1. A reference by bdpt at --ref-spp (default 2048, seed 7; kept in --out and reused).
+# 1. A reference: the mean of two bdpt renders at --ref-spp (default 2048, seeds 7 and 8; kept in
+#    --out and reused). Its own noise, rmse(seed 7, seed 8) / 2, is printed: no render can score
+#    below it (an error E against the reference is √(e² + floor²) for the render's own error e).
 # 2. sppm at each pass count of --passes (default "8 16 32 64"), --photons photon paths a pass
 #    (default 100000), --radius initial radius (default 5, scene units; 0 is Mitsuba's guess): the
 #    convergence curve.
 # 3. photon_map at --pm-spp (default 4) with --pm-gather final-gather rays (default 8), photons
 #    shot in its preparation pass (200000 global, 100000 caustic).
 # 4. pt at equal CPU time with sppm at the most passes and with photon_map: its spp is set from a
-#    16-spp calibration run to the other's CPU seconds, and its RMSE is also scaled to exactly
-#    those seconds by MSE ∝ 1 / time (pt is unbiased).
+#    16-spp calibration run to the other's CPU seconds, corrected once by that render's own seconds
+#    per sample, and its RMSE is also scaled to exactly those seconds by MSE ∝ 1 / time (pt is
+#    unbiased).
 # Every time is the CPU seconds (user + system, all threads) of the whole nytr-render process,
 # loading and photon shooting included, from bash's `time` (the machine is shared: wall time is
 # not a measure). Each render's RMSE over R, G, B against the reference, whole image and caustic
@@ -84,10 +87,16 @@ cp pipelines/scenes/cornell-glass/scene.json "$out/glass.json"
 x0=$((size * 52 / 100)); x1=$((size * 76 / 100)); y0=$((size * 86 / 100)); y1=$((size * 95 / 100))
 caustic="$((x1 - x0))x$((y1 - y0))+$x0+$y0"
 ref="$out/ref-$size-$ref_spp.exr"
-if [[ ! -f "$ref" ]]; then
-  cpu=$(run "ref-$size-$ref_spp" --integrator bdpt --spp "$ref_spp" --seed 7) || exit 1
-  echo "reference bdpt $ref_spp spp: cpu $cpu s"
-fi
+for seed in 7 8; do
+  if [[ ! -f "$out/ref-$size-$ref_spp-$seed.exr" ]]; then
+    cpu=$(run "ref-$size-$ref_spp-$seed" --integrator bdpt --spp "$ref_spp" --seed "$seed") || exit 1
+    echo "reference bdpt $ref_spp spp seed $seed: cpu $cpu s"
+  fi
+done
+oiiotool "$out/ref-$size-$ref_spp-7.exr" --ch R,G,B "$out/ref-$size-$ref_spp-8.exr" --ch R,G,B --add --mulc 0.5 -o "$ref"
+echo "reference noise (rmse of its two halves / 2): whole $(calc "$(rmse "$out/ref-$size-$ref_spp-7.exr" \
+  "$out/ref-$size-$ref_spp-8.exr") / 2"), caustic $(calc "$(rmse "$out/ref-$size-$ref_spp-7.exr" \
+  "$out/ref-$size-$ref_spp-8.exr" "$caustic") / 2")"
 
 report() {  # report NAME LABEL CPU
   local e_all e_c
@@ -117,6 +126,9 @@ declare -A ratio
 for who in sppm pm; do
   target=$cpu_sppm; [[ $who == pm ]] && target=$cpu_pm
   spp=$(awk -v t="$target" -v c="$cpu16" 'BEGIN { s = int(16 * t / c + 0.5); print (s < 1 ? 1 : s) }')
+  cpu=$(run "pt-$who" --integrator pt --spp "$spp" --seed 0) || exit 1
+  # Once more with the spp corrected by this run's own CPU seconds per sample.
+  spp=$(awk -v t="$target" -v c="$cpu" -v s="$spp" 'BEGIN { n = int(s * t / c + 0.5); print (n < 1 ? 1 : n) }')
   cpu=$(run "pt-$who" --integrator pt --spp "$spp" --seed 0) || exit 1
   report "pt-$who" "pt $spp spp (the time of $who)" "$cpu"
   eval "e_pt=\$rmse_c_pt_$who; a_pt=\$rmse_all_pt_$who"
