@@ -511,6 +511,8 @@ expect codes.scene_camera_far_away 3 "in/far.json:/camera/look_at: coordinates b
 scene_variant "s['integrator'] = {'type': 'nonsense'}" integrator.json
 expect codes.scene_integrator_unknown 3 "in/integrator.json:/integrator/type: unknown integrator 'nonsense'" -- nytr-render in/integrator.json -o out/o.exr
 expect codes.flag_integrator_unknown 2 "unknown integrator 'nonsense'" -- nytr-render $S --integrator nonsense -o out/o.exr
+scene_variant "s['integrator'] = {'type': 'sppm', 'alpha': 1}" sppm_alpha.json
+expect codes.scene_sppm_alpha 3 "in/sppm_alpha.json:/integrator/alpha: expected a number between 0 and 1" -- nytr-render in/sppm_alpha.json -o out/o.exr
 
 # ---- 18 (continued): Ctrl-C on nytr-mesh while it writes ------------------------------------------
 # SIGINT as soon as the temporary appears (polled every 10 ms): it is removed, nothing is written.
