@@ -191,7 +191,7 @@ TEST(Sppm, ErrorFallsAsPassesGrow) {
     ref[p] = m;
     ref_var += v / kRefSeeds / double(n);
   }
-  constexpr int kSeeds = 8;
+  constexpr int kSeeds = 12;
   const std::vector<int> pass_counts = {1, 4, 16, 64};
   std::vector<double> mean(pass_counts.size()), se(pass_counts.size()), image_mean(pass_counts.size()),
       image_se(pass_counts.size());
