@@ -21,12 +21,13 @@
 #    unbiased).
 # Every time is the CPU seconds (user + system, all threads) of the whole nytr-render process,
 # loading and photon shooting included, from bash's `time` (the machine is shared: wall time is
-# not a measure). Each render's RMSE over R, G, B against the reference, whole image and caustic
-# region, and at the end the ratios rmse(pt) / rmse(x) in the caustic region at equal time (above
-# 1: x beats pt there). A mosaic of the caustic region (reference, pt, photon_map, sppm at equal
+# not a measure). Each render's RMSE over R, G, B against the reference, over the whole image,
+# below the light (rows 22-100 %: without the light's edge pixels) and over the caustic region, and
+# at the end the ratios rmse(pt) / rmse(x) at equal time (above 1: x beats pt there). A mosaic of the caustic region (reference, pt, photon_map, sppm at equal
 # time) is written to OUT/caustic-crops.png.
 #
-# Output: one line per render, "integrator setting: cpu X s, rmse whole E1, rmse caustic E2".
+# Output: one line per render, "integrator setting: cpu X s, rmse whole E1, rmse below the light E2,
+# rmse caustic E3".
 # Exit: 0 ok, 1 a render failed, 2 usage error.
 set -euo pipefail
 
@@ -86,6 +87,9 @@ run() {
 cp pipelines/scenes/cornell-glass/scene.json "$out/glass.json"
 x0=$((size * 52 / 100)); x1=$((size * 76 / 100)); y0=$((size * 86 / 100)); y1=$((size * 95 / 100))
 caustic="$((x1 - x0))x$((y1 - y0))+$x0+$y0"
+# Below the light: rows 22-100 % (the 60 mm light's edge pixels, radiance ~50 half covered, are
+# camera noise that only the samples per pixel reduce; they dominate a low-spp image's RMSE).
+yb=$((size * 22 / 100)); below="${size}x$((size - yb))+0+$yb"
 ref="$out/ref-$size-$ref_spp.exr"
 for seed in 7 8; do
   if [[ ! -f "$out/ref-$size-$ref_spp-$seed.exr" ]]; then
@@ -99,11 +103,11 @@ echo "reference noise (rmse of its two halves / 2): whole $(calc "$(rmse "$out/r
   "$out/ref-$size-$ref_spp-8.exr" "$caustic") / 2")"
 
 report() {  # report NAME LABEL CPU
-  local e_all e_c
-  e_all=$(rmse "$out/$1.exr" "$ref"); e_c=$(rmse "$out/$1.exr" "$ref" "$caustic")
-  echo "$2: cpu $3 s, rmse whole $e_all, rmse caustic $e_c"
+  local e_all e_c e_b
+  e_all=$(rmse "$out/$1.exr" "$ref"); e_c=$(rmse "$out/$1.exr" "$ref" "$caustic"); e_b=$(rmse "$out/$1.exr" "$ref" "$below")
+  echo "$2: cpu $3 s, rmse whole $e_all, rmse below the light $e_b, rmse caustic $e_c"
   local v=${1//-/_}
-  eval "rmse_all_$v=$e_all; rmse_c_$v=$e_c"
+  eval "rmse_all_$v=$e_all; rmse_c_$v=$e_c; rmse_b_$v=$e_b"
 }
 
 # ---- sppm: the convergence curve
@@ -131,12 +135,17 @@ for who in sppm pm; do
   spp=$(awk -v t="$target" -v c="$cpu" -v s="$spp" 'BEGIN { n = int(s * t / c + 0.5); print (n < 1 ? 1 : n) }')
   cpu=$(run "pt-$who" --integrator pt --spp "$spp" --seed 0) || exit 1
   report "pt-$who" "pt $spp spp (the time of $who)" "$cpu"
-  eval "e_pt=\$rmse_c_pt_$who; a_pt=\$rmse_all_pt_$who"
-  # pt's caustic RMSE scaled to exactly the other's CPU seconds (MSE ∝ 1 / time).
+  eval "e_pt=\$rmse_c_pt_$who; a_pt=\$rmse_all_pt_$who; b_pt=\$rmse_b_pt_$who"
+  # pt's RMSE scaled to exactly the other's CPU seconds (MSE ∝ 1 / time).
   e_pt_t=$(calc "$e_pt * sqrt($cpu / $target)")
   a_pt_t=$(calc "$a_pt * sqrt($cpu / $target)")
-  if [[ $who == sppm ]]; then eval "e_x=\$rmse_c_sppm_$last; a_x=\$rmse_all_sppm_$last"; else e_x=$rmse_c_pm; a_x=$rmse_all_pm; fi
-  echo "equal time ($target s): rmse(pt) / rmse($who) caustic $(calc "$e_pt_t / $e_x"), whole $(calc "$a_pt_t / $a_x")"
+  b_pt_t=$(calc "$b_pt * sqrt($cpu / $target)")
+  if [[ $who == sppm ]]; then
+    eval "e_x=\$rmse_c_sppm_$last; a_x=\$rmse_all_sppm_$last; b_x=\$rmse_b_sppm_$last"
+  else
+    e_x=$rmse_c_pm; a_x=$rmse_all_pm; b_x=$rmse_b_pm
+  fi
+  echo "equal time ($target s): rmse(pt) / rmse($who) caustic $(calc "$e_pt_t / $e_x"), below the light $(calc "$b_pt_t / $b_x"), whole $(calc "$a_pt_t / $a_x")"
 done
 
 # ---- the caustic region side by side (scaled x4): reference, pt, photon_map, sppm at equal time
