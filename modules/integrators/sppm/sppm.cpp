@@ -253,7 +253,10 @@ void SppmIntegrator::visible_finish(const world::World&, std::vector<std::vector
   if (count > 0) {
     g->lo = b.lo;
     g->hi = b.hi;
-    g->inv_cell = 1.f / r_max;
+    // Cells as wide as the largest radius, but no more than 2^24 of them along an axis (the cell
+    // coordinates stay far inside an int).
+    const float extent = std::max({b.hi.x - b.lo.x, b.hi.y - b.lo.y, b.hi.z - b.lo.z});
+    g->inv_cell = std::min(1.f / r_max, 16777216.f / std::max(extent, 1e-30f));
     auto for_cells = [&](size_t i, auto&& fn) {
       const Vec3 lo = points_[i].P - Vec3(pixels_[i].R), hi = points_[i].P + Vec3(pixels_[i].R);
       for (int z = g->cell(lo.z, g->lo.z); z <= g->cell(hi.z, g->lo.z); ++z)
