@@ -317,7 +317,9 @@ TEST(Bsdf, DielectricLightResponseIsTheAdjointOfTheRadianceResponse) {
         // Out again from the far side: the scaling is the inverse, so a path that enters and leaves
         // the glass carries the same throughput as a camera path and as a photon path.
         auto out = glass.sample(Vec3(-r->wi.x, -r->wi.y, r->wi.z), 0.9999999f, Vec2(0.f), TransportMode::radiance);
-        if (out && (out->flags & kTransmission)) EXPECT_NEAR(out->eta * r->eta, 1.f, 1e-5f);
+        if (out && (out->flags & kTransmission)) {
+          EXPECT_NEAR(out->eta * r->eta, 1.f, 1e-5f);
+        }
       }
     }
 }
