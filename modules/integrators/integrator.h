@@ -132,6 +132,10 @@ struct IntegratorInfo {
   // film.effect_channels). A scene that asks for the channels from one that does not is refused:
   // the channels would be written, and black.
   bool breakdown = false;
+  // Whether its light-group layers sum to the beauty (every contribution knows its light). A scene
+  // with light_groups is refused by one whose estimates do not (photon density, a cache's
+  // irradiance): its layers would silently miss that light.
+  bool light_groups = true;
 };
 
 const std::vector<IntegratorInfo>& integrator_registry();

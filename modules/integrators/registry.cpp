@@ -61,7 +61,9 @@ const std::vector<IntegratorInfo>& integrator_registry() {
          (void)p.get_json("indirect");  // read by the integrator when it attaches to the world
          return std::make_unique<irrcache::IrradianceCacheIntegrator>();
        },
-       nullptr},
+       nullptr,
+       false,
+       false},
       {"photon_map",
        "photon mapping (Jensen 1996): direct light by light sampling, caustics from the caustic map, indirect "
        "diffuse light by final gathering over the global map (integrator.photons: a .nyp, or shot before the "
@@ -81,14 +83,16 @@ const std::vector<IntegratorInfo>& integrator_registry() {
            (void)p.get_json(k);
          return std::make_unique<photon::PhotonMapIntegrator>();
        },
-       nullptr},
+       nullptr,
+       false,
+       false},
       {"sppm",
        "stochastic progressive photon mapping (Hachisuka & Jensen 2009): per pass, camera paths through "
        "specular lobes to their first non-specular hit (direct light there by light sampling, the direct-lighting "
        "module), then a photon pass whose photons after their first bounce are gathered at those points within "
        "radii that shrink with alpha; consistent (the error falls to 0 as passes grow), the same bits for any "
        "thread count",
-       false, sppm::sppm_settings(), [](const scene::Params& p) { return sppm::make_sppm(p); }, nullptr},
+       false, sppm::sppm_settings(), [](const scene::Params& p) { return sppm::make_sppm(p); }, nullptr, false, false},
   };
   return registry;
 }
@@ -123,6 +127,15 @@ std::unique_ptr<Integrator> configure(const scene::SceneDesc& desc) {
                        "(the fx.* channels the effector reads); integrators that do: " +
                        with);
   }
+  if (!desc.light_groups.empty() && !it->light_groups) {
+    std::string with;
+    for (const IntegratorInfo& i : integrator_registry())
+      if (i.light_groups) with += (with.empty() ? "" : ", ") + i.name;
+    p.fail("type", "the " + type +
+                       " integrator's light-group layers would miss the light of its photon or cache "
+                       "estimates (the scene has light_groups); integrators whose layers sum to the beauty: " +
+                       with);
+  }
   std::unique_ptr<Integrator> integrator = it->make(p);
   p.report_unused();
   return integrator;
@@ -149,6 +162,7 @@ std::string describe_integrator_text(const std::string& name) {
   std::string s = i.name + " — " + i.doc + "\n" + (i.unbiased ? "unbiased" : "biased") +
                   (i.query ? "; answers radiance queries" : "") +
                   (i.breakdown ? "; writes the light breakdown (film.effect_channels)" : "") +
+                  (i.light_groups ? "" : "; no light groups (their layers would miss light)") +
                   "\n\nSettings (scene \"integrator\" object):\n";
   auto add = [&](const SettingDoc& d) {
     s += "  " + d.key + " (" + d.type + ", default " + d.default_value + "): " + d.doc + "\n";

@@ -266,6 +266,17 @@ TEST(Bidirectional, IntegratorsWithoutTheLightBreakdownRefuseEffectChannels) {
   }
   ToolRun r = render({"--describe", "bdpt"});
   EXPECT_NE(r.out.find("writes the light breakdown"), std::string::npos) << r.out;
+  // Integrators whose photon or cache estimates do not know their light refuse light groups (the
+  // scene has two), rather than write layers that do not sum to the beauty.
+  for (const char* integrator : {"photon_map", "irrcache", "sppm"}) {
+    r = render({dir / "scene.json", "-o", dir / "x.exr", "--set", std::string("integrator.type=") + integrator, "-q"});
+    EXPECT_EQ(r.code, 3) << integrator << ": " << r.err;
+    EXPECT_NE(r.err.find("/integrator/type: the " + std::string(integrator) + " integrator's light-group layers"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("layers sum to the beauty: pt, lt, bdpt, whitted"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "x.exr"));
+  }
 }
 
 }  // namespace
