@@ -60,7 +60,8 @@ const std::vector<IntegratorInfo>& integrator_registry() {
          (void)p.get_json("indirect");  // read by the integrator when it attaches to the world
          return std::make_unique<irrcache::IrradianceCacheIntegrator>();
        },
-       nullptr},
+       nullptr,
+       true},
       {"photon_map",
        "photon mapping (Jensen 1996): direct light by light sampling, caustics from the caustic map, indirect "
        "diffuse light by final gathering over the global map (integrator.photons: a .nyp, or shot before the "

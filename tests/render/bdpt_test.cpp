@@ -261,7 +261,7 @@ TEST(Bidirectional, IntegratorsWithoutTheLightBreakdownRefuseEffectChannels) {
                          " integrator does not write the light breakdown that film.effect_channels asks for"),
               std::string::npos)
         << r.err;
-    EXPECT_NE(r.err.find("integrators that do: pt, bdpt"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("integrators that do: pt, bdpt, irrcache"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "x.exr"));
   }
   ToolRun r = render({"--describe", "bdpt"});

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <mutex>
+#include <set>
 
 #include "core/error.h"
 #include "core/file.h"
@@ -12,8 +13,10 @@
 #include "film/film.h"
 #include "geometry/nyg.h"
 #include "heightmap/nyh.h"
+#include "integrators/direct.h"
 #include "integrators/photon/photon_map.h"
 #include "integrators/pt/path_tracer.h"
+#include "pbs/graph.h"
 #include "polatsk/pool.h"
 #include "sampling/hash.h"
 #include "sampling/sampler.h"
@@ -642,9 +645,38 @@ std::vector<Record> bake(const world::World& w, const CacheSettings& s, int thre
   return cache.records();
 }
 
+namespace {
+
+nlohmann::json light_part(const world::World& w, const scene::MaterialDesc& m) {
+  const pbs::Graph g = pbs::Graph::parse(m.tree, m.name, w.desc.file, m.json_path, w.desc.base_dir);
+  std::string root = g.output;
+  while (g.nodes.at(root).spec->kind == pbs::NodeKind::effector) root = g.nodes.at(root).inputs.at("input").node;
+  std::set<std::string> keep;
+  std::vector<std::string> todo = {root};
+  while (!todo.empty()) {
+    const std::string n = todo.back();
+    todo.pop_back();
+    if (!keep.insert(n).second) continue;
+    for (const auto& [param, in] : g.nodes.at(n).inputs)
+      if (in.connected) todo.push_back(in.node);
+  }
+  nlohmann::json out;
+  out["nodes"] = nlohmann::json::object();
+  for (const std::string& n : keep) out["nodes"][n] = m.tree.at("nodes").at(n);
+  out["output"] = root;
+  return out;
+}
+
+}  // namespace
+
 std::string scene_key(const world::World& w) {
   nlohmann::json d = w.desc.document;
   for (const char* k : {"camera", "film", "integrator", "seed", "outputs"}) d.erase(k);
+  // The materials by what the light depends on: the nodes reachable from the output through the
+  // connections, below any effect nodes (whose light input is followed: they only change what
+  // nytr-effect draws, so re-tuning them keeps the photons and the cache), in their document form.
+  if (d.contains("materials") && d["materials"].is_object())
+    for (const auto& [name, m] : w.desc.materials) d["materials"][name] = light_part(w, m);
   std::string s = d.dump();
   for (const auto& g : w.geometry_files) s += "|" + g->source_hash();
   for (const auto& h : w.heightmap_files) s += "|" + h->source_hash();
@@ -694,6 +726,29 @@ IrradianceCacheIntegrator::IrradianceCacheIntegrator(const world::World& w, Irra
                : IrradianceCache(cache.records(), 2.f * settings_.accuracy);
 }
 
+namespace {
+
+// Per channel a / b, 0 where b is 0, clamped to [0, 1] (the path tracer's diffuse share).
+Color share(const Color& a, const Color& b) {
+  Color r(0.f);
+  for (int i = 0; i < 3; ++i) r[i] = b[i] > 0.f ? std::clamp(a[i] / b[i], 0.f, 1.f) : 0.f;
+  return r;
+}
+
+}  // namespace
+
+// Contributions are tagged as the path tracer tags them, by the scattering events before the light
+// reached the camera: 0 emission seen directly, 1 direct, more indirect (a light sample at depth d
+// is d + 1, the cache's light at depth d is d + 2: it scattered at least once before). With the
+// light breakdown (film.effect_channels) each scattered contribution is split by the diffuse share
+// of the primary hit at the direction it left that hit, as pt splits it (docs/RENDERING.md):
+// * the primary hit's light sample by f_diffuse / f at the light's direction;
+// * the cached irradiance by f_diffuse × E: all diffuse;
+// * what the glossy and specular recursion brings back by the share of the lobes it sampled (mask
+//   kNonDiffuse): those lobes have no diffuse term (every lobe with one, Lambert, Phong and
+//   Lafortune, carries kDiffuse and is not followed), so it is all glossy / specular.
+// `unshadowed` is the primary hit's light sample without its shadow test, `diffuse_albedo` its view
+// response's diffuse reflectance.
 void IrradianceCacheIntegrator::render_tile(const world::World& w, const Tile& tile, TileOutput& out) const {
   film::Film& film = out.film;
   TileStats& stats = out.stats;
@@ -701,7 +756,8 @@ void IrradianceCacheIntegrator::render_tile(const world::World& w, const Tile& t
   std::vector<Color> groups(w.light_group_names.size());
   constexpr int kSpecularDepth = 16;
   constexpr uint8_t kNonDiffuse = pbs::kReflection | pbs::kTransmission | pbs::kGlossy | pbs::kSpecular;
-  uint64_t rays = 0;
+  const bool breakdown = film.layout().effect_channels;
+  uint64_t rays = 0, nonfinite = 0;
   for (int y = tile.y0; y < tile.y1; ++y)
     for (int x = tile.x0; x < tile.x1; ++x)
       for (uint32_t s = tile.sample_begin; s < tile.sample_end; ++s) {
@@ -709,13 +765,25 @@ void IrradianceCacheIntegrator::render_tile(const world::World& w, const Tile& t
         intersect::Ray ray = w.camera.generate(Vec2(float(x), float(y)) + sampler.get_pixel_2d());
         std::fill(groups.begin(), groups.end(), Color(0.f));
         film::SampleRecord rec;
+        film::EffectSample fx;
+        if (breakdown) rec.fx = &fx;
         Color L(0.f), emission(0.f), direct(0.f), indirect(0.f);
-        auto add = [&](Color c, int light, Color& part) {
-          if (!is_finite(c)) return;
+        // `diffuse`: the diffuse share of the contribution (breakdown only).
+        auto add = [&](Color c, int light, int scatterings, const Color& diffuse) {
+          if (!is_finite(c)) {
+            ++nonfinite;
+            return;
+          }
           L += c;
-          part += c;
+          (scatterings == 0 ? emission : scatterings == 1 ? direct : indirect) += c;
           if (!groups.empty() && light >= 0) groups[w.lights[size_t(light)].group] += c;
+          if (breakdown && scatterings > 0) {
+            const Color d = c * diffuse, g = c - d;
+            (scatterings == 1 ? fx.direct_diffuse : fx.indirect_diffuse) += d;
+            (scatterings == 1 ? fx.direct_specular : fx.indirect_specular) += g;
+          }
         };
+        const Color kAllDiffuse(1.f), kNoDiffuse(0.f);
         Color beta(1.f);
         bool through_specular = true;  // emission seen so far only through delta lobes
         float cone_width = w.camera.cone_width(), cone_spread = w.camera.cone_spread();
@@ -725,7 +793,7 @@ void IrradianceCacheIntegrator::render_tile(const world::World& w, const Tile& t
           if (!w.intersector->intersect(ray, hit)) {
             if (through_specular)
               for (int li : w.lights.escaped_lights())
-                add(beta * w.lights.escaped_Le(w.lights[size_t(li)], ray.d), li, depth == 0 ? emission : direct);
+                add(beta * w.lights.escaped_Le(w.lights[size_t(li)], ray.d), li, depth, kNoDiffuse);
             break;
           }
           world::SurfaceInteraction si = w.interaction(ray, hit);
@@ -748,26 +816,24 @@ void IrradianceCacheIntegrator::render_tile(const world::World& w, const Tile& t
             mat.eval_textures(sp, regs);
           }
           if (si.light >= 0 && through_specular)
-            add(beta * mat.emission(regs, glm::dot(wo, si.Ng) > 0.f), si.light, depth == 0 ? emission : direct);
+            add(beta * mat.emission(regs, glm::dot(wo, si.Ng) > 0.f), si.light, depth, kNoDiffuse);
           pbs::BSDF bsdf(Frame(si.N), si.Ng);
           mat.build_bsdf(sp, regs, bsdf);
-          if (depth == 0) rec.albedo = bsdf.albedo();
+          if (depth == 0) {
+            rec.albedo = bsdf.albedo();
+            if (breakdown) fx.diffuse_albedo = bsdf.view_response().diffuse;
+          }
           if (bsdf.lobe_count() == 0) break;
           if (bsdf.has_non_specular()) {
             // Direct light: one light sample (light sampling alone; emission reached through
             // diffuse and glossy lobes is counted here and nowhere else).
             const Vec2 ul = sampler.get_2d();
-            Vec2 u2 = ul;
-            float pmf = 0.f;
-            const int li = w.lights.size() ? w.lights.choose(u2.x, &pmf, &u2.x) : -1;
-            if (li >= 0 && pmf > 0.f) {
-              auto ls = w.lights.sample_Li(w.lights[size_t(li)], si.P, u2);
-              if (ls && ls->pdf > 0.f && !is_black(ls->L)) {
-                Color f = bsdf.f(wo, ls->wi) * std::abs(glm::dot(ls->wi, bsdf.frame().n));
-                ++rays;
-                if (!is_black(f) && !w.intersector->occluded(w.spawn_to(si.P, si.Ng, ls->wi, ls->dist)))
-                  add(beta * f * ls->L / (pmf * ls->pdf), li, direct);
-              }
+            if (w.lights.size() > 0) {
+              const DirectSample ds = sample_direct(w, si, bsdf, wo, ul, rays, 1.f, false);
+              if (breakdown && depth == 0) fx.unshadowed += ds.unshadowed;
+              if (ds.valid)
+                add(beta * ds.L, ds.light, depth + 1,
+                    breakdown && depth == 0 ? share(bsdf.f_diffuse(wo, ds.wi), bsdf.f(wo, ds.wi)) : kNoDiffuse);
             }
             // Diffuse indirect light from the cache.
             if (bsdf.flags() & pbs::kDiffuse) {
@@ -784,7 +850,7 @@ void IrradianceCacheIntegrator::render_tile(const world::World& w, const Tile& t
                 float dist;
                 E = kPi * fallback_->incident(w, w.spawn(si.P, si.Ng, d), q, &dist, rays);
               }
-              add(beta * fd * E, -1, indirect);
+              add(beta * fd * E, -1, depth + 2, depth == 0 ? kAllDiffuse : kNoDiffuse);
             }
           } else {
             (void)sampler.get_2d();
@@ -811,6 +877,7 @@ void IrradianceCacheIntegrator::render_tile(const world::World& w, const Tile& t
         ++stats.camera_samples;
       }
   stats.rays += rays;
+  stats.nonfinite += nonfinite;
 }
 
 }  // namespace nytr::integrators::irrcache

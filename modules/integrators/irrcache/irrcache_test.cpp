@@ -400,6 +400,26 @@ TEST(IrradianceCache, SceneKeyIgnoresTheViewButNotTheScene) {
   scene::SceneDesc d2 = scene::parse_scene(doc, dir / "scene.json", dir.path());
   auto w2 = world::build_world(std::move(d2));
   EXPECT_NE(scene_key(*w), scene_key(*w2));
+  // A scene material counts by the nodes its light depends on: an effect node beside them (path C
+  // re-tunes it) leaves the key, a changed light-integration node does not.
+  auto with_material = [&](const nlohmann::json& m) {
+    nlohmann::json d = w->desc.document;
+    d["materials"]["floor"] = m;
+    d["objects"][0]["material"] = "floor";
+    return scene_key(*world::build_world(scene::parse_scene(d, dir / "scene.json", dir.path())));
+  };
+  const nlohmann::json lambert = {{"nodes", {{"d", {{"type", "lambert"}, {"color", 0.5}}}}}, {"output", "d"}};
+  nlohmann::json with_effect = lambert;
+  with_effect["nodes"]["t"] = {{"type", "toon_ramp"}, {"input", "d"}, {"bands", 3}};
+  nlohmann::json retuned = with_effect;
+  retuned["nodes"]["t"]["bands"] = 5;
+  nlohmann::json darker = lambert;
+  darker["nodes"]["d"]["color"] = 0.4;
+  const std::string k = with_material(lambert);
+  EXPECT_NE(k, scene_key(*w));
+  EXPECT_EQ(with_material(with_effect), k);
+  EXPECT_EQ(with_material(retuned), k);
+  EXPECT_NE(with_material(darker), k);
 }
 
 TEST(IrradianceCache, SettingsAreCheckedWithTheirJsonPath) {
@@ -484,6 +504,141 @@ TEST(IrradianceCache, RenderConvergesAsTheCacheIsRefined) {
   // ... where it is the path tracer's image within its noise.
   EXPECT_LT(std::abs(bias2[2]), 3.0 * bias2_se[2]) << report();
   std::printf("bias² by refinement: %s\n", report().c_str());
+}
+
+}  // namespace nytr::integrators::irrcache
+
+namespace nytr::integrators::irrcache {
+namespace {
+
+// A floor of Lambert mixed with rough silver (diffuse and glossy lobes), a red wall beside it
+// (indirect light; 0.7 high), a grey sphere over the floor, two suns of 8°: one lights the wall, the other
+// comes towards the camera (the floor's glossy highlight, the sphere's soft shadow in view).
+std::unique_ptr<world::World> breakdown_scene(const ScratchDir& dir, int size, int spp) {
+  const std::string floor = R"({"nodes": {"d": {"type": "lambert", "color": 0.6},
+      "g": {"type": "rough_conductor", "preset": "silver", "roughness": 0.25},
+      "m": {"type": "mix", "a": "d", "b": "g", "factor": 0.35}}, "output": "m"})";
+  geometry::write_geometry(dir / "floor.nyg", test::plane_y(-2, 2, -2, 2, 0, floor));
+  geometry::write_geometry(dir / "wall.nyg", test::plane_y(0, 0.7, -2, 2, 0, test::lambert_tree(0.8, 0.15, 0.1)));
+  geometry::write_geometry(dir / "ball.nyg",
+                           test::uv_sphere(-0.2, 0.45, 0.2, 0.35, 24, 48, test::lambert_tree(0.5, 0.5, 0.5)));
+  const std::string text = R"({
+    "camera": {"position": [-1.5, 2.5, 0], "look_at": [0.5, 0, 0], "fov": 60},
+    "film": {"width": )" + std::to_string(size) +
+                           R"(, "height": )" + std::to_string(size) + R"(, "spp": )" + std::to_string(spp) + R"(},
+    "lights": [{"type": "directional", "direction": [0.6, -0.8, 0], "irradiance": [3, 3, 3], "angular_diameter": 8},
+               {"type": "directional", "direction": [-0.6, -0.8, 0.1], "irradiance": [1.5, 1.5, 1.5],
+                "angular_diameter": 8}],
+    "objects": [{"geometry": "floor.nyg"}, {"geometry": "ball.nyg"},
+                {"geometry": "wall.nyg",
+                 "transform": [{"rotate": {"axis": [0, 0, 1], "angle": 90}}, {"translate": [1, 0, 0]}]}]
+  })";
+  scene::SceneDesc desc =
+      scene::parse_scene(scene::parse_json_text(text, dir / "scene.json"), dir / "scene.json", dir.path());
+  desc.film.effect_channels = true;
+  return world::build_world(std::move(desc));
+}
+
+}  // namespace
+
+// irrcache writes the light breakdown by pt's definitions: its fx channels are pt's but for the
+// cache's bias, which only the indirect parts carry. Both integrators render each of two seeds;
+// per pixel and channel, d = irrcache − pt of each seed gives an unbiased estimate of the squared
+// bias, mean(d̄²) − mean(s²) (the noise of both renderers measured by the spread of the two seeds
+// and subtracted), with its standard error over the pixels.
+// * Direct light (its diffuse and glossy parts, unshadowed) and the diffuse albedo are unbiased in
+//   both: their squared bias is zero within 3 standard errors.
+// * The indirect parts may be as wrong as the cache is: the allowance is the squared bias of the
+//   film's indirect channel (the cache's own measured error against pt: all of its bias is there,
+//   without the direct light's noise; the beauty's is printed beside it) plus 3 standard errors.
+//   Light counted in the wrong part (the cache's light as glossy, the recursion's as diffuse) errs
+//   by that part's whole mean square, which is checked to exceed the allowance.
+// And on every pixel the parts sum to the film's direct and indirect channels.
+TEST(IrradianceCache, LightBreakdownAgreesWithThePathTracer) {
+  ScratchDir dir;
+  const int W = 24, H = 24;
+  constexpr uint32_t kSpp = 256;
+  auto w = breakdown_scene(dir, W, int(kSpp));
+  const std::vector<std::string> names = {"indirect",  "fx.direct_diffuse",   "fx.direct_specular",   "fx.unshadowed",
+                                          "fx.albedo", "fx.indirect_diffuse", "fx.indirect_specular", "beauty"};
+  constexpr size_t kUnbiased = 5, kParts = 7;       // names[1..4]: unbiased; [5..6] carry the cache's bias
+  using Planes = std::vector<std::vector<double>>;  // per channel, per pixel: luminance
+  auto render = [&](const Integrator& integ, uint32_t seed) {
+    world::World& mw = const_cast<world::World&>(*w);
+    mw.desc.seed = seed;
+    film::Film f(film::FilmLayout{W, H, w->light_group_names, true});
+    TileStats st;
+    Splats splats;
+    TileOutput out{f, splats, st};
+    integ.render_tile(*w, Tile{0, 0, W, H, 0, kSpp}, out);
+    Planes planes(names.size(), std::vector<double>(size_t(W) * H));
+    int checked = 0;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        for (size_t c = 0; c < names.size(); ++c) planes[c][size_t(y) * W + x] = luminance(f.channel(names[c], x, y));
+        // The parts sum to the film's direct and indirect light (float sums of the same terms).
+        for (const char* part : {"direct", "indirect"}) {
+          const Color whole = f.channel(part, x, y);
+          const Color sum = f.channel(std::string("fx.") + part + "_diffuse", x, y) +
+                            f.channel(std::string("fx.") + part + "_specular", x, y);
+          for (int i = 0; i < 3; ++i)
+            EXPECT_NEAR(sum[i], whole[i], 1e-5f * (1.f + whole[i]))
+                << integ.name() << " " << part << " " << x << "," << y;
+        }
+        ++checked;
+      }
+    EXPECT_EQ(checked, W * H);
+    return planes;
+  };
+  std::unique_ptr<Integrator> pt = configure(w->desc);  // the scene's default: pt
+  CacheSettings s;
+  s.accuracy = 0.15f;
+  s.theta_samples = 16;
+  s.coarse_step_px = 8;
+  s.fine_step_px = 1;
+  s.min_spacing_px = 0.f;
+  const_cast<world::World&>(*w).desc.seed = 0;
+  IrradianceCacheIntegrator ic(*w, IrradianceCache(bake(*w, s, 0, nullptr)), s);
+  const Planes pt1 = render(*pt, 1), pt2 = render(*pt, 2), ic1 = render(ic, 1), ic2 = render(ic, 2);
+
+  std::vector<double> bias2(names.size()), se(names.size()), power(names.size());
+  for (size_t c = 0; c < names.size(); ++c) {
+    double sum = 0, sum2 = 0, p = 0;
+    const size_t n = pt1[c].size();
+    for (size_t i = 0; i < n; ++i) {
+      const double d1 = ic1[c][i] - pt1[c][i], d2 = ic2[c][i] - pt2[c][i];
+      const double t = sqr(0.5 * (d1 + d2)) - sqr(0.5 * (d1 - d2));
+      sum += t;
+      sum2 += t * t;
+      p += 0.5 * (sqr(pt1[c][i]) + sqr(pt2[c][i]));
+    }
+    bias2[c] = sum / double(n);
+    se[c] = std::sqrt(std::max(0.0, sum2 / double(n) - sqr(bias2[c])) / double(n - 1));
+    power[c] = p / double(n);
+  }
+  auto fmt = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return std::string(b);
+  };
+  std::string report;
+  for (size_t c = 0; c < names.size(); ++c)
+    report += names[c] + ": bias² " + fmt(bias2[c]) + " ± " + fmt(se[c]) + " (mean square " + fmt(power[c]) + "); ";
+  std::printf("%s\n", report.c_str());
+  for (size_t c = 1; c < kParts; ++c) {
+    const double allowance = c < kUnbiased ? 3.0 * se[c] : bias2[0] + 3.0 * std::hypot(se[0], se[c]);
+    EXPECT_LE(std::abs(bias2[c]), allowance) << names[c] << ": " << report;
+    // Not vacuous: a part written black (or its light counted in another part) would err by its
+    // whole mean square, which exceeds the allowance.
+    EXPECT_GT(power[c], allowance) << names[c] << ": " << report;
+  }
+  // Shadows (the sphere's, the wall's): unshadowed light exceeds the direct light there.
+  double shadowed = 0, lit = 0;
+  for (size_t i = 0; i < ic1[0].size(); ++i) {
+    shadowed += ic1[3][i] - ic1[1][i] - ic1[2][i];
+    lit += ic1[3][i];
+  }
+  EXPECT_GT(shadowed, 0.02 * lit);
 }
 
 }  // namespace nytr::integrators::irrcache
