@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "film/effect_frame.h"
 #include "nytr_test.h"
 
 namespace nytr::test {
@@ -14,6 +15,7 @@ namespace {
 using json = nlohmann::json;
 
 ToolRun effect(const std::vector<std::string>& args) { return run_tool(NYTR_EFFECT_BIN, args); }
+ToolRun irradiance(const std::vector<std::string>& args) { return run_tool(NYTR_IRRADIANCE_BIN, args); }
 
 std::string can_dir() { return source_dir() + "/pipelines/scenes/soda-can"; }
 
@@ -550,6 +552,64 @@ TEST_F(PathCLive, EffectsAreSeenInMirrors) {
   ASSERT_GT(count, 300);
   EXPECT_GT(differ, 50);  // not vacuous: the mirror's light was estimated again
   EXPECT_NEAR(sum_n / count, sum_p / count, 0.03 * sum_p / count);
+}
+
+// The scene's integrator is the irradiance cache (irrcache writes the light breakdown): baked by
+// nytr-irradiance and read from its .nyi, or baked in the preparation pass when the scene names no
+// file. Live equals nytr-render + cached on the same samples bit for bit, with the scene's effects
+// and with neutral ones, whose image is the frame's beauty.
+TEST_F(PathCLive, TheIrradianceCacheIsTheIndirectModule) {
+  const std::string cache = dir_ / "can.nyi";
+  std::vector<std::string> bake = {can_dir() + "/soda-can.json", "-q", "-o", cache};
+  for (const auto& a : geometry_sets()) bake.push_back(a);
+  ToolRun r = irradiance(bake);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<std::string> neutral = {
+      "--set", R"(materials.can.nodes.ink={"type": "tint", "input": "paint", "amount": 0})",
+      "--set", "materials.lid.output=\"metal\"",
+      "--set", "materials.ground.output=\"floor\""};
+  for (const bool from_file : {true, false}) {
+    SCOPED_TRACE(from_file ? "cache from nytr-irradiance" : "cache baked in the preparation pass");
+    const json indirect = from_file ? json{{"type", "irradiance_cache"}, {"file", cache}}
+                                    : json{{"type", "irradiance_cache"}, {"accuracy", 0.5}};
+    const std::vector<std::string> integrator = {
+        "--set", "integrator=" + json{{"type", "irrcache"}, {"indirect", indirect}}.dump()};
+    const std::string f = dir_ / (from_file ? "ic-frame.exr" : "ic-frame-baked.exr");
+    std::vector<std::string> args = {can_dir() + "/soda-can.json", "-q", "--spp", "4", "--set",
+                                     "film.effect_channels=true",  "-o", f};
+    for (const auto& a : geometry_sets()) args.push_back(a);
+    args.insert(args.end(), integrator.begin(), integrator.end());
+    r = render(args);
+    ASSERT_EQ(r.code, 0) << r.err;
+    film::ExrImage frame_img = film::read_exr(f);
+    EXPECT_EQ(frame_img.attributes.at("nytr/integrator"), "irrcache");
+    for (const bool neutral_effects : {false, true}) {
+      std::vector<std::string> extra = integrator;
+      if (neutral_effects) extra.insert(extra.end(), neutral.begin(), neutral.end());
+      const std::string tag = std::string(from_file ? "f" : "b") + (neutral_effects ? "n" : "e");
+      ToolRun c = cached(f, dir_ / ("ic-c" + tag + ".exr"), extra);
+      ASSERT_EQ(c.code, 0) << c.err;
+      ToolRun l = live(dir_ / ("ic-l" + tag + ".exr"), extra);
+      ASSERT_EQ(l.code, 0) << l.err;
+      EXPECT_EQ(l.err, "");
+      film::ExrImage ci = film::read_exr(dir_ / ("ic-c" + tag + ".exr")),
+                     li = film::read_exr(dir_ / ("ic-l" + tag + ".exr"));
+      EXPECT_EQ(li.attributes.at("nytr/renderer"), "nytr-effect (path C: live)");
+      EXPECT_EQ(expect_same(ci, li, 0.f), 4);
+      if (neutral_effects) expect_beauty_from_breakdown(frame_img, li);
+    }
+  }
+  // Not vacuous: the cache's indirect light is in the breakdown the effects read.
+  film::EffectFrame fr = film::read_effect_frame(dir_ / "ic-frame.exr");
+  double indirect = 0, total = 0;
+  for (size_t i = 0; i < size_t(fr.width) * fr.height; ++i) {
+    const film::EffectPixel& p = fr.pixels[i];
+    for (int k = 0; k < 3; ++k) {
+      indirect += film::half_to_float(p.fx[2][k]);  // fx.indirect_diffuse
+      total += p.rgb[k];
+    }
+  }
+  EXPECT_GT(indirect, 0.05 * total);
 }
 
 TEST_F(PathCLive, LiveWithPhysicalIsAUsageErrorAndTexturedEffectsAreRefused) {

@@ -1,6 +1,6 @@
 add_library(nytr_irradiance_tool irradiance_tool.cpp)
 target_include_directories(nytr_irradiance_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(nytr_irradiance_tool PUBLIC nytr::core PRIVATE nytr::integrators nytr::scene
+target_link_libraries(nytr_irradiance_tool PUBLIC nytr::core PRIVATE nytr::integrators nytr::scene nytr::effector
                       nytr::format_irradiance nytr::warnings)
 
 add_executable(nytr-irradiance main.cpp)

@@ -8,6 +8,7 @@
 #include "core/file.h"
 #include "core/log.h"
 #include "core/progress.h"
+#include "effector/effect_render.h"
 #include "integrators/irrcache/irradiance_cache.h"
 #include "irradiance/nyi.h"
 #include "scene/scene.h"
@@ -41,6 +42,9 @@ int run_irradiance(const IrradianceCommand& cmd) {
   integrators::irrcache::CacheSettings settings =
       integrators::irrcache::parse_cache_settings(block, src.file, "/integrator/indirect");
   scene::SceneDesc desc = scene::parse_scene(doc, src.file, src.base_dir);
+  // Materials that end in effect nodes: their light-integration part, as nytr-render renders them
+  // (the effects do not change the light, so the same file serves every re-tune of them).
+  (void)effector::split_effect_materials(desc);
   { AtomicOutput probe(cmd.output); }  // an unwritable output fails before the work
   TerminalProgress load_progress("loading");
   auto world = world::build_world(std::move(desc), load_progress.fn());

@@ -1,6 +1,6 @@
 add_library(nytr_photons_tool photons_tool.cpp)
 target_include_directories(nytr_photons_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(nytr_photons_tool PUBLIC nytr::core PRIVATE nytr::integrators nytr::scene
+target_link_libraries(nytr_photons_tool PUBLIC nytr::core PRIVATE nytr::integrators nytr::scene nytr::effector
                       nytr::format_photons nytr::warnings)
 
 add_executable(nytr-photons main.cpp)

@@ -7,6 +7,7 @@
 #include "core/file.h"
 #include "core/log.h"
 #include "core/progress.h"
+#include "effector/effect_render.h"
 #include "integrators/irrcache/irradiance_cache.h"
 #include "integrators/photon/photon_map.h"
 #include "photons/nyp.h"
@@ -26,6 +27,9 @@ int run_photons(const PhotonsCommand& cmd) {
   scene::SceneSource src = scene::scene_source(rc);
   nlohmann::json doc = nlohmann::json::parse(src.document_json);
   scene::SceneDesc desc = scene::parse_scene(doc, src.file, src.base_dir);
+  // Materials that end in effect nodes: their light-integration part, as nytr-render renders them
+  // (the effects do not change the light, so the same file serves every re-tune of them).
+  (void)effector::split_effect_materials(desc);
   integrators::photon::ShootSettings s;
   if (cmd.photons) s.global_photons = *cmd.photons;
   if (cmd.caustic_photons) s.caustic_photons = *cmd.caustic_photons;
