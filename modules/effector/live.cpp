@@ -11,6 +11,7 @@
 #include "effector/through_specular.h"
 #include "film/effect_frame.h"
 #include "film/film.h"
+#include "integrators/integrator.h"
 #include "polatsk/interrupt.h"
 #include "render/render.h"
 
@@ -30,7 +31,11 @@ LiveStats live_to_files(const EffectScene& scene, const std::string& exr_path, c
   auto t0 = std::chrono::steady_clock::now();
   // The film nytr-render would write for the same document: same layout, same tiles, same samples.
   film::Film physical(film::FilmLayout{w.desc.film.width, w.desc.film.height, w.light_group_names, true});
+  // The scene's integrator, made here so that its light queries (below) use what its preparation
+  // passes made (the irradiance cache's records).
+  std::shared_ptr<integrators::Integrator> integrator = integrators::configure(w.desc);
   render::RenderOptions ro;
+  ro.integrator = integrator;
   ro.threads = options.threads;
   ro.cluster = options.cluster;
   ro.tile_size = options.tile_size;
@@ -54,8 +59,9 @@ LiveStats live_to_files(const EffectScene& scene, const std::string& exr_path, c
   // with the pixel's physical sample budget spread over the effect samples.
   SpecularStats ss;
   const int per_query = std::max(1, (w.desc.film.spp + options.spp - 1) / options.spp);
-  const std::vector<SpecularReplacement> through =
-      effects_through_specular(scene, frame, options.spp, per_query, options.max_depth, options.threads, &ss);
+  const std::unique_ptr<integrators::RadianceQuery> query = integrator->radiance_query(w);
+  const std::vector<SpecularReplacement> through = effects_through_specular(
+      scene, frame, options.spp, per_query, options.max_depth, options.threads, &ss, query.get());
   stats.specular_pixels = ss.pixels;
   stats.light_queries = ss.queries;
   stats.rays += ss.rays;

@@ -32,10 +32,11 @@ struct Surface {
 
 class Follower {
  public:
-  Follower(const EffectScene& scene, int max_depth, uint32_t samples)
+  Follower(const EffectScene& scene, int max_depth, uint32_t samples, const integrators::RadianceQuery* query)
       : scene_(scene),
         world_(*scene.world),
-        query_(integrators::make_radiance_query(*scene.world)),
+        owned_(query ? nullptr : integrators::make_radiance_query(*scene.world)),
+        query_(query ? query : owned_.get()),
         max_depth_(max_depth),
         samples_(samples) {}
 
@@ -178,7 +179,8 @@ class Follower {
  private:
   const EffectScene& scene_;
   const world::World& world_;
-  std::unique_ptr<integrators::RadianceQuery> query_;  // the physical part's answer (path tracing)
+  std::unique_ptr<integrators::RadianceQuery> owned_;  // path tracing, when no query was given
+  const integrators::RadianceQuery* query_;            // the physical part's answer
   int max_depth_;
   uint32_t samples_;
 };
@@ -188,6 +190,7 @@ struct SpecularJob {
   const film::EffectFrame* frame = nullptr;
   std::vector<int> groups;
   int spp = 1, samples = 1, max_depth = 8;
+  const integrators::RadianceQuery* query = nullptr;
 };
 
 struct BandArgs {
@@ -201,7 +204,7 @@ std::vector<uint8_t> band_task(polatsk::TaskContext& ctx, const polatsk::TaskArg
       a.job, [](const polatsk::BlobStore::Bytes&) -> std::shared_ptr<const SpecularJob> {
         throw RuntimeError("effect.specular: the scene is not available in this process");
       });
-  const Follower follow(*job->scene, job->max_depth, uint32_t(job->samples));
+  const Follower follow(*job->scene, job->max_depth, uint32_t(job->samples), job->query);
   SpecularStats st;
   std::vector<SpecularReplacement> out;
   for (int y = a.y0; y < a.y1; ++y) {
@@ -232,7 +235,8 @@ void register_specular_tasks() {
 
 std::vector<SpecularReplacement> effects_through_specular(const EffectScene& scene, const film::EffectFrame& frame,
                                                           int spp, int samples, int max_depth, int threads,
-                                                          SpecularStats* stats) {
+                                                          SpecularStats* stats,
+                                                          const integrators::RadianceQuery* query) {
   register_specular_tasks();
   const world::World& w = *scene.world;
   auto pool = polatsk::make_pool({threads, "", nullptr});
@@ -246,6 +250,7 @@ std::vector<SpecularReplacement> effects_through_specular(const EffectScene& sce
   job->spp = std::max(1, spp);
   job->samples = std::max(1, samples);
   job->max_depth = max_depth;
+  job->query = query;
   pool->blobs().put_materialised<SpecularJob>(id, job);
   constexpr int kRows = 8;
   std::vector<BandArgs> bands;

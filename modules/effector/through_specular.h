@@ -23,6 +23,7 @@
 #include "core/math.h"
 #include "effector/effect_render.h"
 #include "film/effect_frame.h"
+#include "integrators/integrator.h"
 
 namespace nytr::effector {
 
@@ -38,10 +39,13 @@ struct SpecularStats {
 };
 
 // The replacements for `frame` (sorted by pixel): `spp` effect samples per pixel (apply_to_frame's),
-// `samples` physical paths per light query, lobes followed to `max_depth`.
+// `samples` physical paths per light query, lobes followed to `max_depth`. The light queries go to
+// `query` (the integrator that rendered the frame: Integrator::radiance_query) or, when null, to
+// path tracing (integrators::make_radiance_query).
 std::vector<SpecularReplacement> effects_through_specular(const EffectScene& scene, const film::EffectFrame& frame,
                                                           int spp, int samples, int max_depth, int threads,
-                                                          SpecularStats* stats);
+                                                          SpecularStats* stats,
+                                                          const integrators::RadianceQuery* query = nullptr);
 
 void register_specular_tasks();
 

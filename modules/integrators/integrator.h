@@ -34,6 +34,7 @@ struct SceneDesc;
 namespace nytr::integrators {
 
 class Splats;
+class RadianceQuery;
 
 struct Tile {
   int x0, y0, x1, y1;         // pixel rectangle [x0, x1) x [y0, y1)
@@ -87,6 +88,10 @@ class Integrator {
   // Radiance layers written beside the film's own (EXR layer names, e.g. bdpt's "strategy.s2t1"),
   // filled through Splats::add_layer_only / add with a layer index into this list.
   virtual std::vector<std::string> extra_layers() const { return {}; }
+  // Radiance queries answered as this integrator renders, with what its preparation passes made
+  // (the irradiance cache's records), for path C live's light queries; valid while the integrator
+  // lives. Null (the default): make_radiance_query's (path tracing).
+  virtual std::unique_ptr<RadianceQuery> radiance_query(const world::World& world) const;
 };
 
 // The radiance-query interface (path C live, the final gather, tests): estimates of the light

@@ -86,6 +86,11 @@ const std::vector<IntegratorInfo>& integrator_registry() {
   return registry;
 }
 
+std::unique_ptr<RadianceQuery> Integrator::radiance_query(const world::World& world) const {
+  (void)world;
+  return nullptr;
+}
+
 std::string integrator_names() {
   std::string s;
   for (const IntegratorInfo& i : integrator_registry()) s += (s.empty() ? "" : ", ") + i.name;

@@ -502,56 +502,64 @@ TEST_F(PathCLive, EffectsAreSeenInMirrors) {
   scene["film"] = {{"width", 96}, {"height", 72}, {"spp", 16}};
   const std::string file = dir_ / "mirror-scene.json";
   write_text(file, scene.dump());
-  ToolRun r = render({file, "-q", "--set", "film.effect_channels=true", "-o", dir_ / "mf.exr"});
-  ASSERT_EQ(r.code, 0) << r.err;
-  r = effect({file, "-q", "--physical", dir_ / "mf.exr", "-o", dir_ / "mc.exr"});
-  ASSERT_EQ(r.code, 0) << r.err;
-  r = effect({file, "-q", "--live", "-o", dir_ / "ml.exr"});
-  ASSERT_EQ(r.code, 0) << r.err;
-  film::ExrImage f = film::read_exr(dir_ / "mf.exr"), c = film::read_exr(dir_ / "mc.exr"),
-                 l = film::read_exr(dir_ / "ml.exr");
-  EXPECT_GT(std::stoi(l.attributes.at("nytr/specular_pixels")), 50);
-  const uint32_t mirror = 3;  // material ids in name order: can, ground, lid, mirror
-  ASSERT_EQ(json::parse(f.attributes.at("nytr/material_names"))[mirror], "mirror");
-  auto toon_pixels = [&](const film::ExrImage& img) {
-    int n = 0;
+  // pt, and the irradiance cache (baked in the preparation pass), whose light queries answer the
+  // mirror from its cache.
+  for (const std::string integrator :
+       {R"(integrator={"type": "pt"})", R"(integrator={"type": "irrcache", "indirect": {"accuracy": 0.5}})"}) {
+    SCOPED_TRACE(integrator);
+    ToolRun r = render({file, "-q", "--set", integrator, "--set", "film.effect_channels=true", "-o", dir_ / "mf.exr"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    r = effect({file, "-q", "--set", integrator, "--physical", dir_ / "mf.exr", "-o", dir_ / "mc.exr"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    r = effect({file, "-q", "--set", integrator, "--live", "-o", dir_ / "ml.exr"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    film::ExrImage f = film::read_exr(dir_ / "mf.exr"), c = film::read_exr(dir_ / "mc.exr"),
+                   l = film::read_exr(dir_ / "ml.exr");
+    EXPECT_GT(std::stoi(l.attributes.at("nytr/specular_pixels")), 50);
+    const uint32_t mirror = 3;  // material ids in name order: can, ground, lid, mirror
+    ASSERT_EQ(json::parse(f.attributes.at("nytr/material_names"))[mirror], "mirror");
+    auto toon_pixels = [&](const film::ExrImage& img) {
+      int n = 0;
+      for (size_t i = 0; i < f.uint_channels.at("IndexMA.X").size(); ++i) {
+        if (f.uint_channels.at("IndexMA.X")[i] != mirror) continue;
+        const float R = channel(img, "R")[i], G = channel(img, "G")[i], B = channel(img, "B")[i];
+        const float k = (R - 0.09f) / 0.09f;
+        n += std::abs(k - std::round(k)) < 2e-3f && k > -0.5f && k < 4.5f && std::abs(G - R) < 1e-5f &&
+             std::abs(B - R) < 1e-5f;
+      }
+      return n;
+    };
+    EXPECT_GT(toon_pixels(l), 40);  // the can in the mirror, toon-shaded
+    EXPECT_LT(toon_pixels(c), 3);   // cached: the mirror shows the can's physical light
+    EXPECT_LT(toon_pixels(f), 3);
+    // Neutral effects: the mirror shows the physical light, estimated anew (the same within noise).
+    json neutral = {{"nodes",
+                     {{"paint", {{"type", "lambert"}, {"color", 0.5}}},
+                      {"t", {{"type", "tint"}, {"input", "paint"}, {"amount", 0}}}}},
+                    {"output", "t"}};
+    r = effect({file, "-q", "--set", integrator, "--live", "--set", "materials.can=" + neutral.dump(), "--set",
+                "materials.lid=" + neutral.dump(), "--set", "materials.ground.output=\"floor\"", "-o",
+                dir_ / "mn.exr"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    r = render({file, "-q", "--set", integrator, "--set", "materials.can=" + neutral.dump(), "--set",
+                "materials.lid=" + neutral.dump(), "--set", "materials.ground.output=\"floor\"", "-o",
+                dir_ / "mp.exr"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    film::ExrImage n = film::read_exr(dir_ / "mn.exr"), p = film::read_exr(dir_ / "mp.exr");
+    EXPECT_GT(std::stoi(n.attributes.at("nytr/specular_pixels")), 50);
+    double sum_n = 0, sum_p = 0;
+    int count = 0, differ = 0;
     for (size_t i = 0; i < f.uint_channels.at("IndexMA.X").size(); ++i) {
       if (f.uint_channels.at("IndexMA.X")[i] != mirror) continue;
-      const float R = channel(img, "R")[i], G = channel(img, "G")[i], B = channel(img, "B")[i];
-      const float k = (R - 0.09f) / 0.09f;
-      n += std::abs(k - std::round(k)) < 2e-3f && k > -0.5f && k < 4.5f && std::abs(G - R) < 1e-5f &&
-           std::abs(B - R) < 1e-5f;
+      sum_n += channel(n, "G")[i];
+      sum_p += channel(p, "G")[i];
+      differ += channel(n, "G")[i] != channel(p, "G")[i];
+      ++count;
     }
-    return n;
-  };
-  EXPECT_GT(toon_pixels(l), 40);  // the can in the mirror, toon-shaded
-  EXPECT_LT(toon_pixels(c), 3);   // cached: the mirror shows the can's physical light
-  EXPECT_LT(toon_pixels(f), 3);
-  // Neutral effects: the mirror shows the physical light, estimated anew (the same within noise).
-  json neutral = {{"nodes",
-                   {{"paint", {{"type", "lambert"}, {"color", 0.5}}},
-                    {"t", {{"type", "tint"}, {"input", "paint"}, {"amount", 0}}}}},
-                  {"output", "t"}};
-  r = effect({file, "-q", "--live", "--set", "materials.can=" + neutral.dump(), "--set",
-              "materials.lid=" + neutral.dump(), "--set", "materials.ground.output=\"floor\"", "-o", dir_ / "mn.exr"});
-  ASSERT_EQ(r.code, 0) << r.err;
-  r = render({file, "-q", "--set", "materials.can=" + neutral.dump(), "--set", "materials.lid=" + neutral.dump(),
-              "--set", "materials.ground.output=\"floor\"", "-o", dir_ / "mp.exr"});
-  ASSERT_EQ(r.code, 0) << r.err;
-  film::ExrImage n = film::read_exr(dir_ / "mn.exr"), p = film::read_exr(dir_ / "mp.exr");
-  EXPECT_GT(std::stoi(n.attributes.at("nytr/specular_pixels")), 50);
-  double sum_n = 0, sum_p = 0;
-  int count = 0, differ = 0;
-  for (size_t i = 0; i < f.uint_channels.at("IndexMA.X").size(); ++i) {
-    if (f.uint_channels.at("IndexMA.X")[i] != mirror) continue;
-    sum_n += channel(n, "G")[i];
-    sum_p += channel(p, "G")[i];
-    differ += channel(n, "G")[i] != channel(p, "G")[i];
-    ++count;
+    ASSERT_GT(count, 300);
+    EXPECT_GT(differ, 50);  // not vacuous: the mirror's light was estimated again
+    EXPECT_NEAR(sum_n / count, sum_p / count, 0.03 * sum_p / count);
   }
-  ASSERT_GT(count, 300);
-  EXPECT_GT(differ, 50);  // not vacuous: the mirror's light was estimated again
-  EXPECT_NEAR(sum_n / count, sum_p / count, 0.03 * sum_p / count);
 }
 
 // The scene's integrator is the irradiance cache (irrcache writes the light breakdown): baked by

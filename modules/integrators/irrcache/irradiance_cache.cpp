@@ -749,13 +749,228 @@ Color share(const Color& a, const Color& b) {
 //   Lafortune, carries kDiffuse and is not followed), so it is all glossy / specular.
 // `unshadowed` is the primary hit's light sample without its shadow test, `diffuse_albedo` its view
 // response's diffuse reflectance.
+namespace {
+
+// One path of the integrator from `ray`: its contributions and primary-hit data into `rec` (with the
+// breakdown into `fx` when given), `groups` per light group. `key` numbers the path's fallback
+// gather ray (a pure function of the caller's sample).
+void trace_sample(const world::World& w, const IrradianceCache& cache, const CacheSettings& settings,
+                  const TerminalEstimator& fallback, intersect::Ray ray, float cone_width, float cone_spread,
+                  sampling::Sampler& sampler, uint32_t key, film::SampleRecord& rec, film::EffectSample* fx,
+                  std::vector<Color>& groups, uint64_t& rays, uint64_t& nonfinite) {
+  constexpr int kSpecularDepth = 16;
+  constexpr uint8_t kNonDiffuse = pbs::kReflection | pbs::kTransmission | pbs::kGlossy | pbs::kSpecular;
+  const bool breakdown = fx != nullptr;
+  Color L(0.f), emission(0.f), direct(0.f), indirect(0.f);
+  // `diffuse`: the diffuse share of the contribution (breakdown only).
+  auto add = [&](Color c, int light, int scatterings, const Color& diffuse) {
+    if (!is_finite(c)) {
+      ++nonfinite;
+      return;
+    }
+    L += c;
+    (scatterings == 0 ? emission : scatterings == 1 ? direct : indirect) += c;
+    if (!groups.empty() && light >= 0) groups[w.lights[size_t(light)].group] += c;
+    if (breakdown && scatterings > 0) {
+      const Color d = c * diffuse, g = c - d;
+      (scatterings == 1 ? fx->direct_diffuse : fx->indirect_diffuse) += d;
+      (scatterings == 1 ? fx->direct_specular : fx->indirect_specular) += g;
+    }
+  };
+  const Color kAllDiffuse(1.f), kNoDiffuse(0.f);
+  Color beta(1.f);
+  bool through_specular = true;  // emission seen so far only through delta lobes
+  for (int depth = 0; depth < kSpecularDepth; ++depth) {
+    intersect::Hit hit;
+    ++rays;
+    if (!w.intersector->intersect(ray, hit)) {
+      if (through_specular)
+        for (int li : w.lights.escaped_lights())
+          add(beta * w.lights.escaped_Le(w.lights[size_t(li)], ray.d), li, depth, kNoDiffuse);
+      break;
+    }
+    world::SurfaceInteraction si = w.interaction(ray, hit);
+    const Vec3 wo = -ray.d;
+    if (depth == 0) {
+      rec.hit = true;
+      rec.alpha = 1.f;
+      rec.depth = w.camera.depth_of(si.P);
+      rec.P = si.P;
+      rec.N = si.N;
+      rec.object_id = si.object_id;
+      rec.material_id = si.material_id;
+    }
+    const pbs::CompiledMaterial& mat = *si.material;
+    const float footprint = cone_width + cone_spread * hit.t;
+    pbs::ShadingPoint sp;
+    pbs::CompiledMaterial::Registers regs;
+    if (mat.reads_shading_point()) {
+      sp = w.shading_point(si, ray, footprint);
+      mat.eval_textures(sp, regs);
+    }
+    if (si.light >= 0 && through_specular)
+      add(beta * mat.emission(regs, glm::dot(wo, si.Ng) > 0.f), si.light, depth, kNoDiffuse);
+    pbs::BSDF bsdf(Frame(si.N), si.Ng);
+    mat.build_bsdf(sp, regs, bsdf);
+    if (depth == 0) {
+      rec.albedo = bsdf.albedo();
+      if (breakdown) fx->diffuse_albedo = bsdf.view_response().diffuse;
+    }
+    if (bsdf.lobe_count() == 0) break;
+    if (bsdf.has_non_specular()) {
+      // Direct light: one light sample (light sampling alone; emission reached through diffuse
+      // and glossy lobes is counted here and nowhere else).
+      const Vec2 ul = sampler.get_2d();
+      if (w.lights.size() > 0) {
+        const DirectSample ds = sample_direct(w, si, bsdf, wo, ul, rays, 1.f, false);
+        if (breakdown && depth == 0) fx->unshadowed += ds.unshadowed;
+        if (ds.valid)
+          add(beta * ds.L, ds.light, depth + 1,
+              breakdown && depth == 0 ? share(bsdf.f_diffuse(wo, ds.wi), bsdf.f(wo, ds.wi)) : kNoDiffuse);
+      }
+      // Diffuse indirect light from the cache.
+      if (bsdf.flags() & pbs::kDiffuse) {
+        Vec3 n = bsdf.frame().n;
+        if (glm::dot(n, wo) < 0.f) n = -n;
+        const Color fd = bsdf.f_diffuse(wo, n);
+        Color E(0.f);
+        if (!cache.interpolate(si.P, n, settings.accuracy, settings.gradients, &E) &&
+            !cache.interpolate(si.P, n, 2.f * settings.accuracy, settings.gradients, &E)) {
+          // No record applies (a point the placement passes did not see): one gather ray.
+          const Vec2 ug = sampler.get_2d();
+          const Vec3 d = Frame(n).to_world(sampling::square_to_cosine_hemisphere(ug));
+          float dist;
+          E = kPi * fallback.incident(w, w.spawn(si.P, si.Ng, d), key, &dist, rays);
+        }
+        add(beta * fd * E, -1, depth + 2, depth == 0 ? kAllDiffuse : kNoDiffuse);
+      }
+    } else {
+      (void)sampler.get_2d();
+    }
+    // Glossy and specular lobes by recursion.
+    if (!(bsdf.flags() & (pbs::kGlossy | pbs::kSpecular))) break;
+    const float uc = sampler.get_1d();
+    const Vec2 u = sampler.get_2d();
+    auto bs = bsdf.sample(wo, uc, u, pbs::TransportMode::radiance, kNonDiffuse);
+    if (!bs || is_black(bs->weight)) break;
+    beta *= bs->weight;
+    through_specular = through_specular && bs->is_specular();
+    cone_width = footprint;
+    if (!bs->is_specular()) cone_spread = std::max(cone_spread, 0.1f);
+    ray = w.spawn(si.P, si.Ng, bs->wi);
+    if (max_component(beta) < 1e-4f) break;
+  }
+  rec.L = L;
+  rec.emission = emission;
+  rec.direct = direct;
+  rec.indirect = indirect;
+}
+
+// The integrator's radiance queries (path C live's light queries at surfaces seen in mirrors and
+// glass): the paths of its camera samples from the query's ray, with the integrator's cache.
+class CacheQuery : public RadianceQuery {
+ public:
+  CacheQuery(const world::World& w, const IrradianceCache& cache, const CacheSettings& settings,
+             const TerminalEstimator& fallback)
+      : w_(w), cache_(cache), settings_(settings), fallback_(fallback) {}
+  RadianceEstimate radiance(const Vec3& x, const Vec3& omega, float cone_width, float cone_spread, uint32_t query,
+                            uint32_t samples) const override {
+    intersect::Ray ray;
+    ray.o = x;
+    ray.d = omega;
+    return estimate(ray, cone_width, cone_spread, query, samples, -1);
+  }
+  RadianceEstimate irradiance(const Vec3& x, const Vec3& n, uint32_t query, uint32_t samples) const override {
+    // E = π E_cos[L] over cosine-weighted directions (dimensions 0-1 of row -2), as pt's query.
+    RadianceEstimate out;
+    out.groups.assign(w_.light_group_names.size(), Color(0.f));
+    if (samples == 0) return out;
+    sampling::Sampler sampler(w_.desc.seed, samples);
+    const Frame frame(n);
+    for (uint32_t s = 0; s < samples; ++s) {
+      sampler.start(IVec2(int(query & 0x7fffffffu), -2), s);
+      const Vec3 d = frame.to_world(sampling::square_to_cosine_hemisphere(sampler.get_2d()));
+      RadianceEstimate e = estimate(w_.spawn(x, n, d), 0.f, 0.1f, uint32_t(sampling::hash(query, s)), 1, -4);
+      out.hit = out.hit || e.hit;
+      for (auto [a, b] : {std::pair{&out.L, &e.L},
+                          {&out.emission, &e.emission},
+                          {&out.direct, &e.direct},
+                          {&out.indirect, &e.indirect}})
+        *a += *b;
+      for (size_t g = 0; g < out.groups.size(); ++g) out.groups[g] += e.groups[g];
+      out.rays += e.rays;
+    }
+    const float k = kPi / float(samples);
+    for (Color* c : {&out.L, &out.emission, &out.direct, &out.indirect}) *c *= k;
+    for (Color& g : out.groups) g *= k;
+    return out;
+  }
+
+ private:
+  // `row`: the sampler's row of the query's "pixels" (below every camera pixel).
+  RadianceEstimate estimate(const intersect::Ray& ray, float cone_width, float cone_spread, uint32_t query,
+                            uint32_t samples, int row) const {
+    RadianceEstimate out;
+    out.groups.assign(w_.light_group_names.size(), Color(0.f));
+    if (samples == 0) return out;
+    sampling::Sampler sampler(w_.desc.seed, samples);
+    std::vector<Color> groups(out.groups.size());
+    uint64_t nonfinite = 0;
+    for (uint32_t s = 0; s < samples; ++s) {
+      sampler.start(IVec2(int(query & 0x7fffffffu), row), s);
+      sampler.skip(2);  // a camera sample's film position: the path's dimensions are a camera path's
+      std::fill(groups.begin(), groups.end(), Color(0.f));
+      film::SampleRecord rec;
+      film::EffectSample fx;
+      const uint32_t key =
+          uint32_t(sampling::hash(uint64_t(query), uint64_t(uint32_t(row)), uint64_t(s), 1u) & 0x7fffffffu);
+      trace_sample(w_, cache_, settings_, fallback_, ray, cone_width, cone_spread, sampler, key, rec, &fx, groups,
+                   out.rays, nonfinite);
+      out.hit = out.hit || rec.hit;
+      out.L += rec.L;
+      out.emission += rec.emission;
+      out.direct += rec.direct;
+      out.indirect += rec.indirect;
+      out.direct_diffuse += fx.direct_diffuse;
+      out.direct_specular += fx.direct_specular;
+      out.indirect_diffuse += fx.indirect_diffuse;
+      out.indirect_specular += fx.indirect_specular;
+      out.unshadowed += fx.unshadowed;
+      out.diffuse_albedo += fx.diffuse_albedo;
+      for (size_t g = 0; g < groups.size(); ++g) out.groups[g] += groups[g];
+    }
+    const float inv = 1.f / float(samples);
+    for (Color* c : {&out.L, &out.emission, &out.direct, &out.indirect, &out.direct_diffuse, &out.direct_specular,
+                     &out.indirect_diffuse, &out.indirect_specular, &out.unshadowed, &out.diffuse_albedo})
+      *c *= inv;
+    for (Color& g : out.groups) g *= inv;
+    return out;
+  }
+  const world::World& w_;
+  const IrradianceCache& cache_;
+  const CacheSettings& settings_;
+  const TerminalEstimator& fallback_;
+};
+
+}  // namespace
+
+// Contributions are tagged as the path tracer tags them, by the scattering events before the light
+// reached the camera: 0 emission seen directly, 1 direct, more indirect (a light sample at depth d
+// is d + 1, the cache's light at depth d is d + 2: it scattered at least once before). With the
+// light breakdown (film.effect_channels) each scattered contribution is split by the diffuse share
+// of the primary hit at the direction it left that hit, as pt splits it (docs/RENDERING.md):
+// * the primary hit's light sample by f_diffuse / f at the light's direction;
+// * the cached irradiance by f_diffuse × E: all diffuse;
+// * what the glossy and specular recursion brings back by the share of the lobes it sampled (mask
+//   kNonDiffuse): those lobes have no diffuse term (every lobe with one, Lambert, Phong and
+//   Lafortune, carries kDiffuse and is not followed), so it is all glossy / specular.
+// `unshadowed` is the primary hit's light sample without its shadow test, `diffuse_albedo` its view
+// response's diffuse reflectance.
 void IrradianceCacheIntegrator::render_tile(const world::World& w, const Tile& tile, TileOutput& out) const {
   film::Film& film = out.film;
   TileStats& stats = out.stats;
   sampling::Sampler sampler(w.desc.seed, uint32_t(w.desc.film.spp));
   std::vector<Color> groups(w.light_group_names.size());
-  constexpr int kSpecularDepth = 16;
-  constexpr uint8_t kNonDiffuse = pbs::kReflection | pbs::kTransmission | pbs::kGlossy | pbs::kSpecular;
   const bool breakdown = film.layout().effect_channels;
   uint64_t rays = 0, nonfinite = 0;
   for (int y = tile.y0; y < tile.y1; ++y)
@@ -767,117 +982,20 @@ void IrradianceCacheIntegrator::render_tile(const world::World& w, const Tile& t
         film::SampleRecord rec;
         film::EffectSample fx;
         if (breakdown) rec.fx = &fx;
-        Color L(0.f), emission(0.f), direct(0.f), indirect(0.f);
-        // `diffuse`: the diffuse share of the contribution (breakdown only).
-        auto add = [&](Color c, int light, int scatterings, const Color& diffuse) {
-          if (!is_finite(c)) {
-            ++nonfinite;
-            return;
-          }
-          L += c;
-          (scatterings == 0 ? emission : scatterings == 1 ? direct : indirect) += c;
-          if (!groups.empty() && light >= 0) groups[w.lights[size_t(light)].group] += c;
-          if (breakdown && scatterings > 0) {
-            const Color d = c * diffuse, g = c - d;
-            (scatterings == 1 ? fx.direct_diffuse : fx.indirect_diffuse) += d;
-            (scatterings == 1 ? fx.direct_specular : fx.indirect_specular) += g;
-          }
-        };
-        const Color kAllDiffuse(1.f), kNoDiffuse(0.f);
-        Color beta(1.f);
-        bool through_specular = true;  // emission seen so far only through delta lobes
-        float cone_width = w.camera.cone_width(), cone_spread = w.camera.cone_spread();
-        for (int depth = 0; depth < kSpecularDepth; ++depth) {
-          intersect::Hit hit;
-          ++rays;
-          if (!w.intersector->intersect(ray, hit)) {
-            if (through_specular)
-              for (int li : w.lights.escaped_lights())
-                add(beta * w.lights.escaped_Le(w.lights[size_t(li)], ray.d), li, depth, kNoDiffuse);
-            break;
-          }
-          world::SurfaceInteraction si = w.interaction(ray, hit);
-          const Vec3 wo = -ray.d;
-          if (depth == 0) {
-            rec.hit = true;
-            rec.alpha = 1.f;
-            rec.depth = w.camera.depth_of(si.P);
-            rec.P = si.P;
-            rec.N = si.N;
-            rec.object_id = si.object_id;
-            rec.material_id = si.material_id;
-          }
-          const pbs::CompiledMaterial& mat = *si.material;
-          const float footprint = cone_width + cone_spread * hit.t;
-          pbs::ShadingPoint sp;
-          pbs::CompiledMaterial::Registers regs;
-          if (mat.reads_shading_point()) {
-            sp = w.shading_point(si, ray, footprint);
-            mat.eval_textures(sp, regs);
-          }
-          if (si.light >= 0 && through_specular)
-            add(beta * mat.emission(regs, glm::dot(wo, si.Ng) > 0.f), si.light, depth, kNoDiffuse);
-          pbs::BSDF bsdf(Frame(si.N), si.Ng);
-          mat.build_bsdf(sp, regs, bsdf);
-          if (depth == 0) {
-            rec.albedo = bsdf.albedo();
-            if (breakdown) fx.diffuse_albedo = bsdf.view_response().diffuse;
-          }
-          if (bsdf.lobe_count() == 0) break;
-          if (bsdf.has_non_specular()) {
-            // Direct light: one light sample (light sampling alone; emission reached through
-            // diffuse and glossy lobes is counted here and nowhere else).
-            const Vec2 ul = sampler.get_2d();
-            if (w.lights.size() > 0) {
-              const DirectSample ds = sample_direct(w, si, bsdf, wo, ul, rays, 1.f, false);
-              if (breakdown && depth == 0) fx.unshadowed += ds.unshadowed;
-              if (ds.valid)
-                add(beta * ds.L, ds.light, depth + 1,
-                    breakdown && depth == 0 ? share(bsdf.f_diffuse(wo, ds.wi), bsdf.f(wo, ds.wi)) : kNoDiffuse);
-            }
-            // Diffuse indirect light from the cache.
-            if (bsdf.flags() & pbs::kDiffuse) {
-              Vec3 n = bsdf.frame().n;
-              if (glm::dot(n, wo) < 0.f) n = -n;
-              const Color fd = bsdf.f_diffuse(wo, n);
-              Color E(0.f);
-              if (!cache_.interpolate(si.P, n, settings_.accuracy, settings_.gradients, &E) &&
-                  !cache_.interpolate(si.P, n, 2.f * settings_.accuracy, settings_.gradients, &E)) {
-                // No record applies (a point the placement passes did not see): one gather ray.
-                const Vec2 ug = sampler.get_2d();
-                const Vec3 d = Frame(n).to_world(sampling::square_to_cosine_hemisphere(ug));
-                const uint32_t q = uint32_t(sampling::hash(uint64_t(x), uint64_t(y), uint64_t(s), 1u) & 0x7fffffffu);
-                float dist;
-                E = kPi * fallback_->incident(w, w.spawn(si.P, si.Ng, d), q, &dist, rays);
-              }
-              add(beta * fd * E, -1, depth + 2, depth == 0 ? kAllDiffuse : kNoDiffuse);
-            }
-          } else {
-            (void)sampler.get_2d();
-          }
-          // Glossy and specular lobes by recursion.
-          if (!(bsdf.flags() & (pbs::kGlossy | pbs::kSpecular))) break;
-          const float uc = sampler.get_1d();
-          const Vec2 u = sampler.get_2d();
-          auto bs = bsdf.sample(wo, uc, u, pbs::TransportMode::radiance, kNonDiffuse);
-          if (!bs || is_black(bs->weight)) break;
-          beta *= bs->weight;
-          through_specular = through_specular && bs->is_specular();
-          cone_width = footprint;
-          if (!bs->is_specular()) cone_spread = std::max(cone_spread, 0.1f);
-          ray = w.spawn(si.P, si.Ng, bs->wi);
-          if (max_component(beta) < 1e-4f) break;
-        }
-        rec.L = L;
-        rec.emission = emission;
-        rec.direct = direct;
-        rec.indirect = indirect;
+        const uint32_t key = uint32_t(sampling::hash(uint64_t(x), uint64_t(y), uint64_t(s), 1u) & 0x7fffffffu);
+        trace_sample(w, cache_, settings_, *fallback_, ray, w.camera.cone_width(), w.camera.cone_spread(), sampler, key,
+                     rec, breakdown ? &fx : nullptr, groups, rays, nonfinite);
         rec.light_groups = groups.empty() ? nullptr : groups.data();
         film.add_sample(x, y, rec);
         ++stats.camera_samples;
       }
   stats.rays += rays;
   stats.nonfinite += nonfinite;
+}
+
+std::unique_ptr<RadianceQuery> IrradianceCacheIntegrator::radiance_query(const world::World& w) const {
+  if (!fallback_) return nullptr;  // not attached: no cache yet
+  return std::make_unique<CacheQuery>(w, cache_, settings_, *fallback_);
 }
 
 }  // namespace nytr::integrators::irrcache

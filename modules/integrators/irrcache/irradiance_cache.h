@@ -203,6 +203,8 @@ class IrradianceCacheIntegrator : public Integrator {
   // Reads the cache named by integrator.indirect.file, or bakes one.
   void attach(const world::World& w) override;
   void render_tile(const world::World& w, const Tile& tile, TileOutput& out) const override;
+  // The light of its camera paths from a query's ray, with this cache (after attach()).
+  std::unique_ptr<RadianceQuery> radiance_query(const world::World& w) const override;
   std::string name() const override { return "irrcache"; }
   const IrradianceCache& cache() const { return cache_; }
 

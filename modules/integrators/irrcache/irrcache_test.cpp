@@ -642,3 +642,44 @@ TEST(IrradianceCache, LightBreakdownAgreesWithThePathTracer) {
 }
 
 }  // namespace nytr::integrators::irrcache
+
+namespace nytr::integrators::irrcache {
+
+// The integrator's radiance queries (path C live asks them at surfaces seen in mirrors) answer as
+// its camera paths do, from its cache: at a Lambert floor point covered by records the indirect
+// light of a query is f_diffuse × E of the cache there, the same for every query number and
+// sample count (no path is traced for it), and its breakdown is all indirect_diffuse; the direct
+// part is a light sample, as in the image. A path tracer's answer varies from query to query.
+TEST(IrradianceCache, RadianceQueriesAnswerFromTheCache) {
+  ScratchDir dir;
+  auto w = wall_scene(dir, 24);
+  CacheSettings s;
+  s.coarse_step_px = 8;
+  s.fine_step_px = 1;
+  IrradianceCacheIntegrator ic(*w, IrradianceCache(bake(*w, s, 0, nullptr)), s);
+  std::unique_ptr<RadianceQuery> q = ic.radiance_query(*w);
+  ASSERT_NE(q, nullptr);
+  std::unique_ptr<RadianceQuery> pt = make_path_tracer_query(*w);
+  // From the camera towards a floor point the records cover (the camera looks at it).
+  const Vec3 o = w->camera.generate(Vec2(12.f, 12.f)).o, p(0.2f, 0.f, 0.1f);
+  const Vec3 d = glm::normalize(p - o);
+  Color E(0.f);
+  ASSERT_TRUE(ic.cache().interpolate(p, Vec3(0, 1, 0), s.accuracy, s.gradients, &E));
+  const RadianceEstimate a = q->radiance(o, d, 0.f, 0.f, 7, 4), b = q->radiance(o, d, 0.f, 0.f, 8, 1);
+  ASSERT_TRUE(a.hit);
+  EXPECT_GT(luminance(a.indirect), 0.f);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(a.indirect[i], 0.7f / kPi * E[i], 1e-3f * E[i]) << i;  // the floor's f_diffuse = 0.7 / π
+    EXPECT_EQ(a.indirect[i], b.indirect[i]) << i;
+    EXPECT_EQ(a.indirect_diffuse[i], a.indirect[i]) << i;
+    EXPECT_EQ(a.indirect_specular[i], 0.f) << i;
+    EXPECT_NEAR(a.direct_diffuse[i] + a.direct_specular[i], a.direct[i], 1e-6f) << i;
+    EXPECT_NEAR(a.diffuse_albedo[i], 0.7f, 1e-6f) << i;
+  }
+  // A point light: the direct light is exact, the same for both.
+  EXPECT_NEAR(luminance(a.direct), luminance(pt->radiance(o, d, 0.f, 0.f, 7, 4).direct), 1e-4f);
+  const RadianceEstimate c = pt->radiance(o, d, 0.f, 0.f, 7, 4), e = pt->radiance(o, d, 0.f, 0.f, 8, 4);
+  EXPECT_NE(luminance(c.indirect), luminance(e.indirect));
+}
+
+}  // namespace nytr::integrators::irrcache
