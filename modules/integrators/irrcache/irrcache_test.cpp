@@ -680,6 +680,25 @@ TEST(IrradianceCache, RadianceQueriesAnswerFromTheCache) {
   EXPECT_NEAR(luminance(a.direct), luminance(pt->radiance(o, d, 0.f, 0.f, 7, 4).direct), 1e-4f);
   const RadianceEstimate c = pt->radiance(o, d, 0.f, 0.f, 7, 4), e = pt->radiance(o, d, 0.f, 0.f, 8, 4);
   EXPECT_NE(luminance(c.indirect), luminance(e.indirect));
+  // Irradiance on the floor (cosine-weighted rays, each answered as a camera path would be): the
+  // path tracer's within 4 standard errors of the two means (the cache's bias is far below them).
+  auto stats = [&](const RadianceQuery& rq, double* mean, double* se) {
+    constexpr int kN = 2000;
+    double sum = 0, sum2 = 0;
+    for (int i = 0; i < kN; ++i) {
+      const double v = luminance(rq.irradiance(p, Vec3(0, 1, 0), uint32_t(100 + i), 1).L);
+      sum += v;
+      sum2 += v * v;
+    }
+    *mean = sum / kN;
+    *se = std::sqrt(std::max(0.0, sum2 / kN - sqr(*mean)) / (kN - 1));
+  };
+  double m_ic, se_ic, m_pt, se_pt;
+  stats(*q, &m_ic, &se_ic);
+  stats(*pt, &m_pt, &se_pt);
+  ASSERT_GT(m_pt, 0.1);
+  EXPECT_NEAR(m_ic, m_pt, 4.0 * std::hypot(se_ic, se_pt)) << "se " << se_ic << ", " << se_pt;
+  std::printf("floor irradiance: cache query %.4f ± %.4f, pt %.4f ± %.4f\n", m_ic, se_ic, m_pt, se_pt);
 }
 
 }  // namespace nytr::integrators::irrcache
