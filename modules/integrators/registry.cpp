@@ -62,7 +62,7 @@ const std::vector<IntegratorInfo>& integrator_registry() {
          return std::make_unique<irrcache::IrradianceCacheIntegrator>();
        },
        nullptr,
-       false,
+       true,
        false},
       {"photon_map",
        "photon mapping (Jensen 1996): direct light by light sampling, caustics from the caustic map, indirect "
@@ -95,6 +95,11 @@ const std::vector<IntegratorInfo>& integrator_registry() {
        false, sppm::sppm_settings(), [](const scene::Params& p) { return sppm::make_sppm(p); }, nullptr, false, false},
   };
   return registry;
+}
+
+std::unique_ptr<RadianceQuery> Integrator::radiance_query(const world::World& world) const {
+  (void)world;
+  return nullptr;
 }
 
 std::string integrator_names() {

@@ -182,8 +182,9 @@ std::vector<Record> bake(const world::World& w, const CacheSettings& s, int thre
                          const TerminalEstimator* estimator = nullptr);
 
 // The key of what indirect irradiance depends on: the scene document without camera, film,
-// integrator and seed, and the hashes of the geometry it loads. Records of a cache or photons of a
-// map made for another key are refused (exit 3).
+// integrator and seed, each material by the nodes its light depends on (those reachable from its
+// output below any effect nodes: re-tuned effects keep the key), and the hashes of the geometry it
+// loads. Records of a cache or photons of a map made for another key are refused (exit 3).
 std::string scene_key(const world::World& w);
 
 // The estimator named in the settings ("path" or "photons"); UsageError listing the names for
@@ -202,6 +203,8 @@ class IrradianceCacheIntegrator : public Integrator {
   // Reads the cache named by integrator.indirect.file, or bakes one.
   void attach(const world::World& w) override;
   void render_tile(const world::World& w, const Tile& tile, TileOutput& out) const override;
+  // The light of its camera paths from a query's ray, with this cache (after attach()).
+  std::unique_ptr<RadianceQuery> radiance_query(const world::World& w) const override;
   std::string name() const override { return "irrcache"; }
   const IrradianceCache& cache() const { return cache_; }
 
