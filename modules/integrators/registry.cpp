@@ -74,12 +74,15 @@ const std::vector<IntegratorInfo>& integrator_registry() {
         {"k", "int", "", "photons per density estimate"},
         {"max_radius", "number", "", "largest search radius (scene units)"},
         {"density_filter", "string", "cone", "density-estimation kernel: cone or box"},
+        {"precomputed_irradiance", "bool", "false",
+         "answer diffuse gather hits from irradiance precomputed at photon positions (Christensen 1999)"},
+        {"irradiance_stride", "int", "4", "precomputed_irradiance: every n-th global photon gets a record"},
         {"global_photons", "int", "", "global photons to shoot when no file is given"},
         {"caustic_photons", "int", "", "caustic photons to shoot when no file is given"}},
        [](const scene::Params& p) {
          // Read by the integrator when it attaches to the world (integrators/photon).
-         for (const char* k :
-              {"photons", "gather_rays", "k", "max_radius", "density_filter", "global_photons", "caustic_photons"})
+         for (const char* k : {"photons", "gather_rays", "k", "max_radius", "density_filter", "precomputed_irradiance",
+                               "irradiance_stride", "global_photons", "caustic_photons"})
            (void)p.get_json(k);
          return std::make_unique<photon::PhotonMapIntegrator>();
        },

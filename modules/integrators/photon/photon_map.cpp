@@ -189,6 +189,123 @@ Color radiance_estimate(const PhotonTree& tree, const Vec3& p, const Vec3& n, co
   return sum / norm;
 }
 
+Color irradiance_estimate(const PhotonTree& tree, const Vec3& p, const Vec3& n, const Vec3& ng, int k, float max_radius,
+                          bool cone) {
+  if (tree.size() == 0) return Color(0.f);
+  thread_local std::vector<photons::Neighbour> nb;
+  tree.k_nearest(p, size_t(k), max_radius * max_radius, nb);
+  if (nb.empty()) return Color(0.f);
+  const float r2 = nb.size() < size_t(k) ? max_radius * max_radius : std::max(nb.back().dist2, 1e-12f);
+  const float r = std::sqrt(r2);
+  constexpr float kCone = 1.1f;
+  Color sum(0.f);
+  for (const photons::Neighbour& x : nb) {
+    const Photon& ph = tree[x.index];
+    const Vec3 wi = ph.direction();
+    if (glm::dot(wi, n) < 0.f || !(glm::dot(wi, ng) > 0.f)) continue;  // the other side
+    Color c = ph.flux();
+    if (cone) c *= 1.f - std::sqrt(x.dist2) / (kCone * r);
+    sum += c;
+  }
+  float norm = kPi * r2;
+  if (cone) norm *= 1.f - 2.f / (3.f * kCone);
+  return sum / norm;
+}
+
+namespace {
+
+struct IrradianceJob {
+  const world::World* world;
+  PhotonTree global;
+  int stride, k;
+  float max_radius;
+  bool cone;
+};
+
+struct IrradianceArgs {
+  polatsk::BlobId job;
+  uint64_t begin, end;  // photon indices of the global map
+};
+
+// One record: the photon's surface found again along its incoming ray (it was stored where a ray
+// arriving along -wi hit; the segment from p + ε wi back to p is the end of that ray, so its first
+// hit is the photon's surface), the normal on the photon's side, and the irradiance there.
+bool irradiance_record(const IrradianceJob& job, size_t i, Photon* out) {
+  const world::World& w = *job.world;
+  const Photon& ph = job.global[i];
+  const Vec3 p = ph.position(), wi = ph.direction();
+  const float eps = 1e-4f * std::max(1e-3f, w.lights.scene_radius());
+  intersect::Ray ray{p + eps * wi, -wi, 0.f, 2.f * eps};
+  intersect::Hit hit;
+  if (!w.intersector->intersect(ray, hit)) return false;
+  const world::SurfaceInteraction si = w.interaction(ray, hit);
+  const Vec3 ng = glm::dot(si.Ng, wi) < 0.f ? -si.Ng : si.Ng;
+  const Vec3 n = glm::dot(si.N, ng) < 0.f ? -si.N : si.N;
+  const Color E = irradiance_estimate(job.global, p, n, ng, job.k, job.max_radius, job.cone);
+  if (!is_finite(E)) return false;
+  *out = Photon{{p.x, p.y, p.z}, 0u, {E.r, E.g, E.b}, {n.x, n.y, n.z}};
+  return true;
+}
+
+std::vector<uint8_t> irradiance_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
+  IrradianceArgs a = args.as<IrradianceArgs>();
+  auto job = ctx.blobs().materialise<IrradianceJob>(
+      a.job, [](const polatsk::BlobStore::Bytes&) -> std::shared_ptr<const IrradianceJob> {
+        throw RuntimeError("photons.irradiance: the task runs in the process that holds the photons");
+      });
+  std::vector<Photon> out;
+  Photon rec;
+  for (uint64_t i = a.begin; i < a.end; i += uint64_t(job->stride))
+    if (irradiance_record(*job, size_t(i), &rec)) out.push_back(rec);
+  std::vector<uint8_t> bytes(out.size() * sizeof(Photon));
+  if (!out.empty()) std::memcpy(bytes.data(), out.data(), bytes.size());
+  return bytes;
+}
+
+void register_irradiance_task() {
+  static const bool once = [] {
+    polatsk::register_task("photons.irradiance", irradiance_task);
+    return true;
+  }();
+  (void)once;
+}
+
+}  // namespace
+
+std::vector<Photon> precompute_irradiance(const world::World& w, const PhotonTree& global, int stride, int k,
+                                          float max_radius, bool cone, int threads) {
+  register_irradiance_task();
+  std::vector<Photon> records;
+  if (global.size() == 0) return records;
+  auto pool = polatsk::make_pool({threads, {}, nullptr});
+  const std::string identity = "photons.irradiance";  // the pool is this call's own
+  polatsk::BlobId id = pool->blobs().put(identity.data(), identity.size());
+  auto job = std::make_shared<IrradianceJob>(IrradianceJob{&w, global, std::max(1, stride), k, max_radius, cone});
+  pool->blobs().put_materialised<IrradianceJob>(id, job);
+  // Ranges of a whole number of strides, so the records are the same for any range size too.
+  const uint64_t chunk = uint64_t(job->stride) * 1024;
+  std::vector<polatsk::Task> tasks;
+  for (uint64_t b = 0; b < global.size(); b += chunk)
+    tasks.push_back({"photons.irradiance",
+                     polatsk::TaskArgs::of(IrradianceArgs{id, b, std::min<uint64_t>(b + chunk, global.size())})});
+  std::vector<std::vector<Photon>> results(tasks.size());
+  polatsk::RunStatus status = pool->run(std::move(tasks), [&](polatsk::TaskId tid, std::vector<uint8_t> bytes) {
+    results[tid] = polatsk::result_as_vector<Photon>(bytes);
+  });
+  if (status == polatsk::RunStatus::cancelled) throw polatsk::Cancelled();
+  for (const auto& r : results) records.insert(records.end(), r.begin(), r.end());  // photon order
+  photons::build_kdtree(records);
+  return records;
+}
+
+const Photon* find_irradiance(const PhotonTree& irradiance, const Vec3& p, const Vec3& n, float max_radius) {
+  thread_local std::vector<photons::Neighbour> nb;
+  irradiance.k_nearest(p, 16, max_radius * max_radius, nb);
+  for (const photons::Neighbour& x : nb)  // nearest first
+    if (glm::dot(irradiance[x.index].direction(), n) > 0.9f) return &irradiance[x.index];
+  return nullptr;
+}
+
 PhotonMapSettings parse_photon_map_settings(const nlohmann::json& block, const std::string& file,
                                             const std::string& path) {
   PhotonMapSettings s;
@@ -203,6 +320,8 @@ PhotonMapSettings parse_photon_map_settings(const nlohmann::json& block, const s
   const std::string filter = p.get_string("density_filter", "cone");
   if (filter != "cone" && filter != "box") p.fail("density_filter", "expected \"cone\" or \"box\"");
   s.cone = filter == "cone";
+  s.precomputed_irradiance = p.get_bool("precomputed_irradiance", false);
+  s.irradiance_stride = p.get_int("irradiance_stride", s.irradiance_stride, 1, 1 << 20);
   s.shoot.global_photons = uint64_t(p.get_int("global_photons", int(s.shoot.global_photons), 1, 1 << 30));
   s.shoot.caustic_photons = uint64_t(p.get_int("caustic_photons", int(s.shoot.caustic_photons), 0, 1 << 30));
   return s;  // unknown keys of the integrator block are reported by the scene parser
@@ -236,6 +355,18 @@ void PhotonMapIntegrator::attach(const world::World& w) {
     log::info("photons shot in the preparation pass: " + std::to_string(global_.size()) + " global, " +
               std::to_string(caustic_.size()) + " caustic");
   }
+  prepare_irradiance(w);
+}
+
+void PhotonMapIntegrator::prepare_irradiance(const world::World& w) {
+  if (!settings_.precomputed_irradiance) return;
+  auto t0 = std::chrono::steady_clock::now();
+  irradiance_store_ = precompute_irradiance(w, global_, settings_.irradiance_stride, settings_.k, max_radius_,
+                                            settings_.cone, settings_.threads);
+  irradiance_ = PhotonTree(irradiance_store_.data(), irradiance_store_.size());
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  log::info("precomputed irradiance at " + std::to_string(irradiance_.size()) + " photon positions in " +
+            std::to_string(secs) + " s");
 }
 
 PhotonMapIntegrator::PhotonMapIntegrator(const world::World& w, std::vector<Photon> global, std::vector<Photon> caustic,
@@ -245,6 +376,21 @@ PhotonMapIntegrator::PhotonMapIntegrator(const world::World& w, std::vector<Phot
   max_radius_ = default_radius(w, settings_.max_radius);
   global_ = PhotonTree(global_store_.data(), global_store_.size());
   caustic_ = PhotonTree(caustic_store_.data(), caustic_store_.size());
+  prepare_irradiance(w);
+}
+
+Color PhotonMapIntegrator::global_radiance(const world::World& w, const world::SurfaceInteraction& si, const Vec3& wo,
+                                           const pbs::BSDF& b) const {
+  (void)w;
+  // Christensen's records hold irradiance, so they answer the diffuse part alone: a gather hit with
+  // glossy lobes keeps the density estimate (the records would lose its glossy reflection).
+  if (irradiance_.size() && !(b.flags() & pbs::kGlossy)) {
+    const Vec3 ng = glm::dot(si.Ng, wo) < 0.f ? -si.Ng : si.Ng;
+    const Vec3 n = glm::dot(si.N, ng) < 0.f ? -si.N : si.N;
+    if (const Photon* rec = find_irradiance(irradiance_, si.P, n, max_radius_))
+      return b.f_diffuse(wo, n) * rec->flux();  // (ρ/π) E
+  }
+  return radiance_estimate(global_, si.P, si.N, wo, b, settings_.k, max_radius_, settings_.cone);
 }
 
 // Final gathering (Jensen 2001, §9.3): cosine-distributed rays from the diffuse hit; each gather
@@ -279,7 +425,7 @@ Color PhotonMapIntegrator::gather(const world::World& w, const Vec3& p, const Ve
       mat.build_bsdf(sp, regs, b);
       if (b.lobe_count() == 0) break;
       if (b.has_non_specular()) {
-        sum += beta * radiance_estimate(global_, si.P, si.N, -ray.d, b, settings_.k, max_radius_, settings_.cone);
+        sum += beta * global_radiance(w, si, -ray.d, b);
         break;
       }
       auto bs = b.sample(-ray.d, 0.5f, Vec2(0.5f), pbs::TransportMode::radiance);

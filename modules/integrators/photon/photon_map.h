@@ -55,12 +55,37 @@ void shoot(const world::World& w, const ShootSettings& s, int threads, std::vect
 Color radiance_estimate(const PhotonTree& tree, const Vec3& p, const Vec3& n, const Vec3& wo, const pbs::BSDF& bsdf,
                         int k, float max_radius, bool cone);
 
+// Irradiance at a surface point from the k nearest photons of `tree` within max_radius: Σ Φ / (π r²)
+// over the photons arriving on the side of the normal n (shading) and ng (geometric), with the same
+// radius rule and filter as radiance_estimate. For a Lambert BSDF of albedo ρ, radiance_estimate is
+// ρ/π times this.
+Color irradiance_estimate(const PhotonTree& tree, const Vec3& p, const Vec3& n, const Vec3& ng, int k, float max_radius,
+                          bool cone);
+
+// Precomputed irradiance at photon positions (Christensen 1999, "Faster photon map global
+// illumination"). Every `stride`-th photon of the global map (in its heap order) gets the surface
+// normal of the point it was stored at, found again by a ray along its own incoming direction
+// (the file stores none), and the irradiance there on the photon's side (irradiance_estimate).
+// The result is a kd-tree of records in the Photon layout: position, `power` = E (W/m², RGB),
+// `wi` = the unit normal on the side the photons arrived from. Each record is a pure function of
+// (world, map, index), computed as polatsk tasks "photons.irradiance" over ranges of photons and
+// concatenated in photon order: the same records for any thread count.
+std::vector<Photon> precompute_irradiance(const world::World& w, const PhotonTree& global, int stride, int k,
+                                          float max_radius, bool cone, int threads);
+
+// The nearest record of `irradiance` (precompute_irradiance) within max_radius of p whose normal
+// agrees with n (cosine above 0.9) among the 16 nearest; nullptr when there is none.
+const Photon* find_irradiance(const PhotonTree& irradiance, const Vec3& p, const Vec3& n, float max_radius);
+
 struct PhotonMapSettings {
   std::string file;        // a .nyp; empty: shoot in the preparation pass
   int gather_rays = 16;    // final-gather rays per camera sample's diffuse hit
   int k = 100;             // photons per density estimate
   float max_radius = 0.f;  // 0: 1/20 of the scene's bounding-sphere radius
   bool cone = true;
+  bool precomputed_irradiance = false;  // gather hits answered from precompute_irradiance's records
+  int irradiance_stride = 4;            // every n-th global photon gets a record
+  int threads = 0;                      // preparation-pass threads (0: all cores); not a scene key
   ShootSettings shoot;
 };
 PhotonMapSettings parse_photon_map_settings(const nlohmann::json& block, const std::string& file,
@@ -79,10 +104,17 @@ class PhotonMapIntegrator : public Integrator {
  private:
   Color gather(const world::World& w, const Vec3& p, const Vec3& n, const Vec3& ng, const pbs::BSDF& bsdf,
                const Vec3& wo, sampling::Sampler& sampler, uint64_t& rays) const;
+  // The global map's radiance at a gather hit: the precomputed irradiance record when enabled and
+  // found, the k-nearest density estimate otherwise.
+  Color global_radiance(const world::World& w, const world::SurfaceInteraction& si, const Vec3& wo,
+                        const pbs::BSDF& b) const;
+  void prepare_irradiance(const world::World& w);
   PhotonMapSettings settings_;
   std::unique_ptr<photons::PhotonMapFile> file_;
   std::vector<Photon> global_store_, caustic_store_;
   PhotonTree global_, caustic_;
+  std::vector<Photon> irradiance_store_;
+  PhotonTree irradiance_;
   float max_radius_ = 1.f;
   bool attached_ = false;  // photons read or shot (attach) or given (constructor)
 };

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "core/error.h"
@@ -191,6 +192,153 @@ TEST(PhotonMap, CausticUnderAGlassSphereMatchesThePathTracer) {
                                << ", of which caustics " << caustic;
 }
 
+// Precomputed irradiance (Christensen 1999). At a record's own position, with its normal, the record
+// is the density estimate itself: ρ/π · E equals radiance_estimate with a Lambert BSDF (float
+// summation order aside). Away from the records, the nearest record stands in for the point: against
+// the closed form of the plane, the tolerance of RadianceEstimateMatchesTheClosedForm plus the
+// first-order change of L over the distance δ to the record used, |∇L| δ with |∇L|/L = 3 ρ_xz / d²
+// for L ∝ h / d³ (ρ_xz the distance from the axis); k nearest photons with k = 400 and 200000 photons.
+TEST(PhotonMap, PrecomputedIrradianceMatchesTheDensityEstimate) {
+  ScratchDir dir;
+  auto w = plane_scene(dir);
+  ShootSettings s;
+  s.global_photons = 200000;
+  s.caustic_photons = 0;
+  std::vector<Photon> g, c;
+  ShootStats st;
+  shoot(*w, s, 0, &g, &c, &st);
+  PhotonTree tree(g.data(), g.size());
+  const int k = 400;
+  const float max_radius = 10.f;
+  std::vector<Photon> irr = precompute_irradiance(*w, tree, 4, k, max_radius, false, 0);
+  // Every 4th photon gets a record: the normal is found again for each one (the plane is the only
+  // surface, and every photon on it arrived from above).
+  EXPECT_EQ(irr.size(), (g.size() + 3) / 4);
+  PhotonTree records(irr.data(), irr.size());
+  pbs::BSDF bsdf(Frame(Vec3(0, 1, 0)), Vec3(0, 1, 0));
+  pbs::Lobe lobe;
+  lobe.type = pbs::LobeType::lambert;
+  lobe.lambert.R = Color(float(kRho));
+  bsdf.add(lobe, Color(1.f));
+  const Vec3 wo = glm::normalize(Vec3(0, 1, -1));
+  for (size_t i = 0; i < irr.size(); i += irr.size() / 16) {
+    const Photon& r = irr[i];
+    EXPECT_NEAR(r.direction().y, 1.f, 1e-5f);  // the plane's normal, on the lit side
+    const double direct = radiance_estimate(tree, r.position(), Vec3(0, 1, 0), wo, bsdf, k, max_radius, false).r;
+    EXPECT_NEAR(kRho / kPi * r.power[0], direct, 1e-5 * direct);
+  }
+  for (float x : {0.f, 0.3f, -0.5f, 0.8f}) {
+    const Vec3 p(x, 0.f, 0.2f);
+    const double d2 = double(x) * x + 0.04 + kH * kH, cos_t = kH / std::sqrt(d2);
+    const double truth = kRho / kPi * kI * cos_t / d2;
+    const Photon* rec = find_irradiance(records, p, Vec3(0, 1, 0), max_radius);
+    ASSERT_NE(rec, nullptr);
+    EXPECT_EQ(find_irradiance(records, p, Vec3(0, -1, 0), max_radius), nullptr);  // the unlit side has none
+    const double delta = glm::length(rec->position() - p);
+    std::vector<photons::Neighbour> nb;
+    tree.k_nearest(rec->position(), k, kInfinity, nb);
+    const double curvature = 12.0 / d2 * nb.back().dist2 / 8.0;
+    const double slope = 3.0 * std::sqrt(double(x) * x + 0.04) / d2 * delta;
+    const double est = kRho / kPi * rec->power[0];
+    EXPECT_NEAR(est, truth, truth * (4.0 / std::sqrt(double(k)) + curvature + slope)) << "x = " << x;
+    EXPECT_LT(delta, 0.05);  // 50000 records over 16 m²: the nearest is a few centimetres away
+  }
+}
+
+// Inside a closed Lambert sphere (irrcache_test's PhotonAndPathEstimatorsMatchTheClosedSphere: every
+// wall point has the indirect irradiance E = ρ (I / R²) / (1 − ρ) and direct I / R², so the photons
+// carry E_total = I / (R² (1 − ρ))) the photons within distance r of a wall point cover a cap of area
+// π r² exactly, and each photon has the same power (roulette by the grey albedo). A record sits *on*
+// a photon, which is its own nearest neighbour: were the photons a Poisson process, the other k − 1
+// would make π r² λ Gamma(k − 1, 1) and the box estimate k / (π r²) would have the mean
+// E_total k / (k − 2). The photons are more even than Poisson (the sampler's low-discrepancy
+// points stratify the direct photons), which shrinks that bias towards 0: the records' mean lies in
+// [E_total, E_total k / (k − 2)] (k = 50: 4.2 %), widened by 4 standard errors of the spread over 6
+// maps (their own seeds) and the tessellation's 0.5 % (as in irrcache_test). Measured: 1.026 E_total.
+TEST(PhotonMap, PrecomputedIrradianceMatchesTheClosedSphere) {
+  ScratchDir dir;
+  const double rho = 0.5, I = 4.0, R = 1.0;
+  geometry::write_geometry(dir / "sphere.nyg", test::uv_sphere(0, 0, 0, R, 64, 128, test::lambert_tree(rho, rho, rho)));
+  const int k = 50;
+  std::vector<double> means;
+  for (int seed = 0; seed < 6; ++seed) {
+    const std::string text = R"({
+      "camera": {"position": [0, 0, 0.5], "look_at": [0, 0, -1], "fov": 60},
+      "film": {"width": 16, "height": 16, "spp": 1}, "seed": )" +
+                             std::to_string(20 + seed) + R"(,
+      "lights": [{"type": "point", "position": [0, 0, 0], "intensity": [4, 4, 4]}],
+      "objects": [{"geometry": "sphere.nyg"}]
+    })";
+    auto w = world::build_world(
+        scene::parse_scene(scene::parse_json_text(text, dir / "scene.json"), dir / "scene.json", dir.path()));
+    ShootSettings s;
+    s.global_photons = 60000;
+    s.caustic_photons = 0;
+    std::vector<Photon> g, c;
+    ShootStats st;
+    shoot(*w, s, 0, &g, &c, &st);
+    PhotonTree tree(g.data(), g.size());
+    std::vector<Photon> irr = precompute_irradiance(*w, tree, 8, k, 0.5f, false, 0);
+    ASSERT_EQ(irr.size(), (g.size() + 7) / 8);
+    double sum = 0;
+    for (const Photon& r : irr) {
+      EXPECT_LT(glm::dot(r.direction(), r.position()), 0.f);  // the normal faces the centre
+      sum += r.power[0];
+    }
+    means.push_back(sum / double(irr.size()));
+  }
+  double m = 0, var = 0;
+  for (double v : means) m += v / double(means.size());
+  for (double v : means) var += (v - m) * (v - m) / double(means.size() - 1);
+  const double se = std::sqrt(var / double(means.size()));
+  const double E_total = I / (R * R) / (1.0 - rho), poisson = E_total * k / (k - 2.0);
+  const double tol = 4.0 * se + 0.005 * E_total;
+  std::printf("closed sphere: records %.4f, closed form %.4f, Poisson bias %.4f, se %.4f\n", m, E_total, poisson, se);
+  EXPECT_GT(m, E_total - tol) << "se " << se;
+  EXPECT_LT(m, poisson + tol) << "se " << se;
+  EXPECT_LT(se, 0.005 * E_total);  // the window is the bias's, not the noise's
+}
+
+// The records are a pure function of the photons: the same bytes for 1 and 2 threads, and so is a
+// render that uses them.
+TEST(PhotonMap, PrecomputedIrradianceIsTheSameForAnyThreadCount) {
+  ScratchDir dir;
+  auto w = plane_scene(dir);
+  ShootSettings s;
+  s.global_photons = 20000;
+  s.caustic_photons = 0;
+  std::vector<Photon> g, c;
+  ShootStats st;
+  shoot(*w, s, 1, &g, &c, &st);
+  PhotonTree tree(g.data(), g.size());
+  std::vector<Photon> a = precompute_irradiance(*w, tree, 4, 50, 0.3f, true, 1);
+  std::vector<Photon> b = precompute_irradiance(*w, tree, 4, 50, 0.3f, true, 2);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 4000u);
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(Photon)), 0);
+  auto image = [&](int threads) {
+    PhotonMapSettings ps;
+    ps.precomputed_irradiance = true;
+    ps.gather_rays = 2;
+    ps.threads = threads;
+    PhotonMapIntegrator pm(*w, g, c, ps);
+    film::Film f(film::FilmLayout{24, 24, w->light_group_names, false});
+    TileStats ts;
+    Splats splats;
+    TileOutput out{f, splats, ts};
+    pm.render_tile(*w, Tile{0, 0, 24, 24, 0, 2}, out);
+    std::vector<float> px;
+    for (int y = 0; y < 24; ++y)
+      for (int x = 0; x < 24; ++x) {
+        const Color v = f.beauty(x, y);
+        px.insert(px.end(), {v.r, v.g, v.b});
+      }
+    return px;
+  };
+  const std::vector<float> i1 = image(1), i2 = image(2);
+  EXPECT_EQ(std::memcmp(i1.data(), i2.data(), i1.size() * sizeof(float)), 0);
+}
+
 TEST(PhotonMap, SettingsAreCheckedWithTheirJsonPath) {
   PhotonMapSettings s =
       parse_photon_map_settings({{"photons", "p.nyp"}, {"gather_rays", 4}, {"k", 50}}, "s.json", "/integrator");
@@ -204,6 +352,12 @@ TEST(PhotonMap, SettingsAreCheckedWithTheirJsonPath) {
     EXPECT_NE(std::string(e.what()).find("/integrator/gather_rays"), std::string::npos) << e.what();
   }
   EXPECT_THROW(parse_photon_map_settings({{"density_filter", "gauss"}}, "s.json", "/integrator"), nytr::InputError);
+  PhotonMapSettings pi =
+      parse_photon_map_settings({{"precomputed_irradiance", true}, {"irradiance_stride", 8}}, "s.json", "/integrator");
+  EXPECT_TRUE(pi.precomputed_irradiance);
+  EXPECT_EQ(pi.irradiance_stride, 8);
+  EXPECT_FALSE(parse_photon_map_settings({{"k", 5}}, "s.json", "/integrator").precomputed_irradiance);
+  EXPECT_THROW(parse_photon_map_settings({{"irradiance_stride", 0}}, "s.json", "/integrator"), nytr::InputError);
 }
 
 }  // namespace nytr::integrators::photon
