@@ -339,6 +339,60 @@ TEST(PhotonMap, PrecomputedIrradianceIsTheSameForAnyThreadCount) {
   EXPECT_EQ(std::memcmp(i1.data(), i2.data(), i1.size() * sizeof(float)), 0);
 }
 
+// A render with precomputed irradiance has the image mean of one without (same photons, same camera
+// samples, so the two differ only in how a gather hit is answered). A floor beside a red wall under a
+// point light: the floor's indirect light is the wall's. What may differ: a record sits on a photon,
+// which biases its estimate up by at most k / (k − 2) against k / (k − 1) at a gather hit (Poisson
+// photons; the closed-sphere test above), 1/(k − 2) of the indirect light; the nearest record's
+// offset from the hit, whose first-order change averages out over the hits; and the noise of the
+// difference, 4 standard errors of the per-pixel differences (taken as independent).
+TEST(PhotonMap, PrecomputedIrradianceKeepsTheImageMean) {
+  ScratchDir dir;
+  geometry::write_geometry(dir / "wall.nyg", test::plane_y(0, 2, -2, 2, 0, test::lambert_tree(0.8, 0.15, 0.1)));
+  auto w = plane_scene(
+      dir,
+      R"(, {"geometry": "wall.nyg", "transform": [{"rotate": {"axis": [0, 0, 1], "angle": 90}}, {"translate": [1, 0, 0]}]})");
+  ShootSettings shoot;
+  shoot.global_photons = 100000;
+  shoot.caustic_photons = 0;
+  std::vector<Photon> g, c;
+  ShootStats st;
+  nytr::integrators::photon::shoot(*w, shoot, 0, &g, &c, &st);
+  const int W = 24, H = 24;
+  auto render = [&](const PhotonMapIntegrator& pm) {
+    film::Film f(film::FilmLayout{W, H, w->light_group_names, false});
+    TileStats ts;
+    Splats splats;
+    TileOutput out{f, splats, ts};
+    pm.render_tile(*w, Tile{0, 0, W, H, 0, 16}, out);
+    std::vector<double> px;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) px.push_back(luminance(f.beauty(x, y)));
+    return px;
+  };
+  PhotonMapSettings s;
+  s.gather_rays = 8;
+  s.k = 100;
+  const std::vector<double> off = render(PhotonMapIntegrator(*w, g, c, s));
+  const std::vector<double> dark = render(PhotonMapIntegrator(*w, {}, c, s));
+  s.precomputed_irradiance = true;
+  const std::vector<double> on = render(PhotonMapIntegrator(*w, g, c, s));
+  double m_off = 0, m_on = 0, m_dark = 0, m_d = 0, v_d = 0;
+  const double n = double(off.size());
+  for (size_t i = 0; i < off.size(); ++i) {
+    m_off += off[i] / n;
+    m_on += on[i] / n;
+    m_dark += dark[i] / n;
+    m_d += (on[i] - off[i]) / n;
+  }
+  for (size_t i = 0; i < off.size(); ++i) v_d += sqr(on[i] - off[i] - m_d) / (n - 1);
+  const double indirect = m_off - m_dark, se = std::sqrt(v_d / n);
+  std::printf("image mean: off %.5f, on %.5f, indirect %.5f, se of the difference %.5f\n", m_off, m_on, indirect, se);
+  ASSERT_GT(indirect, 0.05 * m_off);  // the gather carries a share of the image (measured: 9.5 %)
+  EXPECT_NEAR(m_on, m_off, indirect / (s.k - 2.0) + 4.0 * se);
+  EXPECT_LT(se, 0.01 * indirect);
+}
+
 TEST(PhotonMap, SettingsAreCheckedWithTheirJsonPath) {
   PhotonMapSettings s =
       parse_photon_map_settings({{"photons", "p.nyp"}, {"gather_rays", 4}, {"k", 50}}, "s.json", "/integrator");
