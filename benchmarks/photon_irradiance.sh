@@ -11,6 +11,8 @@
 # 3. photon_map at --spp (default 16) with --gather final-gather rays (default 16): the k-nearest
 #    density estimate at each gather hit (off), then "precomputed_irradiance": true (on), then on
 #    again at the largest power-of-two spp whose CPU time stays within the off run's (equal time).
+# 4. pt at 256 spp, its RMSE scaled to each photon_map run's CPU seconds by MSE ∝ 1 / time (pt is
+#    unbiased): rmse(pt) / rmse(photon_map) at equal time (above 1: photon_map wins).
 # Times: wall and CPU seconds (user + system) of each whole process, loading, reading the photons
 # and the precomputation included (bash's `time`; the machine is shared, so compare the ratios of
 # one run). RMSE over R, G, B against the reference (oiiotool --diff). Previews beside the EXRs.
@@ -92,3 +94,11 @@ if [[ "$eq" -gt "$spp" ]]; then
   pm "on-$eq" "$eq" true
   echo "equal time: rmse off / on-$eq $(ratio "$off_e" "$e") (cpu $off_cpu s against $cpu s)"
 fi
+
+# ---- pt at equal time
+timed "$out/pt-256.log" "$bin/nytr-render" "${common[@]}" --set 'integrator={"type":"pt"}' --spp 256 -o "$out/pt-256.exr"
+pt_cpu=$cpu pt_e="$(rmse "$out/pt-256.exr" "$ref")"
+echo "pt 256 spp: wall $wall s, cpu $pt_cpu s, rmse $pt_e"
+at() { awk -v e="$pt_e" -v t="$pt_cpu" -v c="$1" 'BEGIN { printf "%.4g", e * sqrt(t / c) }'; }
+echo "pt at off's cpu: rmse $(at "$off_cpu"), pt / off $(ratio "$(at "$off_cpu")" "$off_e")"
+echo "pt at on's cpu: rmse $(at "$on_cpu"), pt / on $(ratio "$(at "$on_cpu")" "$on_e")"

@@ -379,9 +379,8 @@ PhotonMapIntegrator::PhotonMapIntegrator(const world::World& w, std::vector<Phot
   prepare_irradiance(w);
 }
 
-Color PhotonMapIntegrator::global_radiance(const world::World& w, const world::SurfaceInteraction& si, const Vec3& wo,
+Color PhotonMapIntegrator::global_radiance(const world::SurfaceInteraction& si, const Vec3& wo,
                                            const pbs::BSDF& b) const {
-  (void)w;
   // Christensen's records hold irradiance, so they answer the diffuse part alone: a gather hit with
   // glossy lobes keeps the density estimate (the records would lose its glossy reflection).
   if (irradiance_.size() && !(b.flags() & pbs::kGlossy)) {
@@ -425,7 +424,7 @@ Color PhotonMapIntegrator::gather(const world::World& w, const Vec3& p, const Ve
       mat.build_bsdf(sp, regs, b);
       if (b.lobe_count() == 0) break;
       if (b.has_non_specular()) {
-        sum += beta * global_radiance(w, si, -ray.d, b);
+        sum += beta * global_radiance(si, -ray.d, b);
         break;
       }
       auto bs = b.sample(-ray.d, 0.5f, Vec2(0.5f), pbs::TransportMode::radiance);

@@ -1,6 +1,7 @@
 // integrators/photon/photon_map.h — photon shooting (Jensen 1996: global and caustic maps) and the
 // `photon_map` integrator (direct light by light sampling, caustics from the caustic map, indirect
-// diffuse light by final gathering over the global map, specular and glossy lobes by recursion).
+// diffuse light by final gathering over the global map, specular and glossy lobes by recursion), with
+// irradiance precomputed at photon positions (Christensen 1999) as an option.
 // See modules/integrators/photon/README.md; the file format is formats/photons/SPEC.md.
 #pragma once
 
@@ -106,8 +107,7 @@ class PhotonMapIntegrator : public Integrator {
                const Vec3& wo, sampling::Sampler& sampler, uint64_t& rays) const;
   // The global map's radiance at a gather hit: the precomputed irradiance record when enabled and
   // found, the k-nearest density estimate otherwise.
-  Color global_radiance(const world::World& w, const world::SurfaceInteraction& si, const Vec3& wo,
-                        const pbs::BSDF& b) const;
+  Color global_radiance(const world::SurfaceInteraction& si, const Vec3& wo, const pbs::BSDF& b) const;
   void prepare_irradiance(const world::World& w);
   PhotonMapSettings settings_;
   std::unique_ptr<photons::PhotonMapFile> file_;
