@@ -32,7 +32,8 @@ constexpr double kPingEvery = 0.25;    // seconds between pings to each node
 constexpr double kDeadAfter = 2.0;     // a node silent this long is dropped and its tasks re-issued
 constexpr double kMembersEvery = 0.5;  // seconds between membership refreshes
 constexpr double kSeedTimeout = 3.0;   // the first node must answer within this
-constexpr int kFineDepth = 64;         // fine tasks in flight per remote thread (hides the round trip)
+constexpr int kFineDepth =
+    512;  // fine tasks in flight per remote thread: hides the round trip (64: 141k sin() tasks/s, 512: 238k)
 
 double fmt_ms(double s) { return s * 1000.0; }
 
