@@ -12,6 +12,7 @@
 #include "common/record_file.h"
 #include "core/error.h"
 #include "core/file.h"
+#include "core/parallel.h"
 #include "core/tool.h"
 
 static_assert(std::endian::native == std::endian::little, ".nyp is little-endian and is queried in place");
@@ -27,8 +28,17 @@ struct Builder {
   std::vector<Photon> out;
   std::vector<uint32_t> idx;
 
-  // Places idx[begin, end) as the subtree rooted at heap position `node`.
-  void build(size_t begin, size_t end, size_t node) {
+  struct Subtree {
+    size_t begin, end, node;
+  };
+
+  // Places idx[begin, end) as the subtree rooted at heap position `node`; with `rest`, the
+  // subtrees `levels` below it are not built but listed there (for build_kdtree's parallel part).
+  void build(size_t begin, size_t end, size_t node, int levels = -1, std::vector<Subtree>* rest = nullptr) {
+    if (rest && levels == 0) {
+      rest->push_back({begin, end, node});
+      return;
+    }
     const size_t n = end - begin;
     Bounds3 b;
     for (size_t i = begin; i < end; ++i) b.extend(in[idx[i]].position());
@@ -44,8 +54,8 @@ struct Builder {
     const bool leaf = n == 1;
     ph.flags = (ph.flags & ~3u) | (leaf ? kLeaf : uint32_t(axis));
     out[node] = ph;
-    if (m > begin) build(begin, m, 2 * node + 1);
-    if (end > m + 1) build(m + 1, end, 2 * node + 2);
+    if (m > begin) build(begin, m, 2 * node + 1, levels - 1, rest);
+    if (end > m + 1) build(m + 1, end, 2 * node + 2, levels - 1, rest);
   }
 };
 
@@ -147,11 +157,21 @@ size_t left_subtree_size(size_t n) {
   return (full - 1) / 2 + std::min(last, cap);
 }
 
-void build_kdtree(std::vector<Photon>& photons) {
+void build_kdtree(std::vector<Photon>& photons, int threads) {
   if (photons.empty()) return;
   Builder b{photons, std::vector<Photon>(photons.size()), std::vector<uint32_t>(photons.size())};
   std::iota(b.idx.begin(), b.idx.end(), 0u);
-  b.build(0, photons.size(), 0);
+  if (threads == 1 || photons.size() < (size_t(1) << 16)) {
+    b.build(0, photons.size(), 0);
+  } else {
+    // The top 5 levels here, then their 32 subtrees (disjoint index ranges and heap positions) in
+    // parallel: the same tree as the serial build, node for node.
+    std::vector<Builder::Subtree> rest;
+    b.build(0, photons.size(), 0, 5, &rest);
+    parallel_chunks(int(rest.size()), 1, threads, [&](int begin, int end) {
+      for (int i = begin; i < end; ++i) b.build(rest[size_t(i)].begin, rest[size_t(i)].end, rest[size_t(i)].node);
+    });
+  }
   photons = std::move(b.out);
 }
 

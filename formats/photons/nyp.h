@@ -38,8 +38,10 @@ inline constexpr uint32_t kLeaf = 3;
 
 // Reorders `photons` into a left-balanced kd-tree in heap order (Jensen 2001, §6.3: node i has its
 // children at 2i+1 and 2i+2, no pointers), each node's axis the widest of its subtree's bounds;
-// sets the axis bits of `flags`. Deterministic: ties are broken by the original order.
-void build_kdtree(std::vector<Photon>& photons);
+// sets the axis bits of `flags`. Deterministic: ties are broken by the original order, so the tree
+// is the same bytes for any `threads` (0: all cores; the subtrees below the top levels are built in
+// parallel, each a disjoint range of photons and of heap positions).
+void build_kdtree(std::vector<Photon>& photons, int threads = 1);
 
 // Size of the left subtree of a left-balanced tree of n ≥ 1 nodes.
 size_t left_subtree_size(size_t n);

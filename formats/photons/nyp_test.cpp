@@ -67,6 +67,22 @@ TEST(Nyp, LeftSubtreeSizeIsThatOfACompleteTree) {
   }
 }
 
+// The parallel build (subtrees below the top levels on several threads) is the serial tree, byte for
+// byte; ties on the split axis included (a grid of equal coordinates).
+TEST(Nyp, KdTreeIsTheSameForAnyThreadCount) {
+  for (size_t n : {size_t(70000), size_t(200003)}) {
+    std::vector<Photon> p = random_photons(n, uint32_t(n));
+    for (size_t i = 0; i < n; i += 3) p[i].p[0] = float(i % 7);  // many equal x coordinates
+    std::vector<Photon> serial = p, two = p, all = p;
+    build_kdtree(serial, 1);
+    build_kdtree(two, 2);
+    build_kdtree(all, 0);
+    ASSERT_EQ(serial.size(), n);
+    EXPECT_EQ(std::memcmp(serial.data(), two.data(), n * sizeof(Photon)), 0) << n;
+    EXPECT_EQ(std::memcmp(serial.data(), all.data(), n * sizeof(Photon)), 0) << n;
+  }
+}
+
 TEST(Nyp, KdTreeQueriesAgreeWithLinearScan) {
   for (size_t n : {size_t(1), size_t(2), size_t(3), size_t(17), size_t(1000)}) {
     std::vector<Photon> p = random_photons(n, uint32_t(n));

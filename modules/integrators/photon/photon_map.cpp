@@ -158,7 +158,7 @@ void shoot(const world::World& w, const ShootSettings& s, int threads, std::vect
     for (Photon& ph : dest)
       for (float& c : ph.power) c *= inv;
     st.batches += used;
-    photons::build_kdtree(dest);
+    photons::build_kdtree(dest, threads);
   }
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (stats) *stats = st;
@@ -294,7 +294,7 @@ std::vector<Photon> precompute_irradiance(const world::World& w, const PhotonTre
   });
   if (status == polatsk::RunStatus::cancelled) throw polatsk::Cancelled();
   for (const auto& r : results) records.insert(records.end(), r.begin(), r.end());  // photon order
-  photons::build_kdtree(records);
+  photons::build_kdtree(records, 0);
   return records;
 }
 
