@@ -4,6 +4,7 @@
 #include <memory>
 #include <type_traits>
 
+#include "integrators/primary_hit.h"
 #include "sampling/warps.h"
 
 namespace nytr::integrators::bdpt {
@@ -203,13 +204,7 @@ bool Paths::visible(const Vertex& a, const Vertex& b, uint64_t& rays) const {
     v.has_bsdf = v.bsdf.lobe_count() > 0;
     v.ns = v.bsdf.frame().n;
     if (rec && bounce == 0) {
-      rec->hit = true;
-      rec->alpha = 1.f;
-      rec->depth = w_.camera.depth_of(v.p);
-      rec->P = v.p;
-      rec->N = v.si.N;
-      rec->object_id = v.si.object_id;
-      rec->material_id = v.si.material_id;
+      record_primary_hit(w_, v.si, *rec);
       rec->albedo = v.bsdf.albedo();
     }
     if (!v.has_bsdf || int(path.size()) >= ws.max_vertices) return;

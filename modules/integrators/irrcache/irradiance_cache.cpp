@@ -15,6 +15,7 @@
 #include "heightmap/nyh.h"
 #include "integrators/direct.h"
 #include "integrators/photon/photon_map.h"
+#include "integrators/primary_hit.h"
 #include "integrators/pt/path_tracer.h"
 #include "pbs/graph.h"
 #include "polatsk/pool.h"
@@ -791,15 +792,7 @@ void trace_sample(const world::World& w, const IrradianceCache& cache, const Cac
     }
     world::SurfaceInteraction si = w.interaction(ray, hit);
     const Vec3 wo = -ray.d;
-    if (depth == 0) {
-      rec.hit = true;
-      rec.alpha = 1.f;
-      rec.depth = w.camera.depth_of(si.P);
-      rec.P = si.P;
-      rec.N = si.N;
-      rec.object_id = si.object_id;
-      rec.material_id = si.material_id;
-    }
+    if (depth == 0) record_primary_hit(w, si, rec);
     const pbs::CompiledMaterial& mat = *si.material;
     const float footprint = cone_width + cone_spread * hit.t;
     pbs::ShadingPoint sp;

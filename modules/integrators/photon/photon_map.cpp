@@ -11,6 +11,7 @@
 #include "film/film.h"
 #include "integrators/irrcache/irradiance_cache.h"
 #include "integrators/photon/photon_path.h"
+#include "integrators/primary_hit.h"
 #include "polatsk/pool.h"
 #include "sampling/warps.h"
 #include "scene/params.h"
@@ -470,15 +471,7 @@ void PhotonMapIntegrator::render_tile(const world::World& w, const Tile& tile, T
           }
           world::SurfaceInteraction si = w.interaction(ray, hit);
           const Vec3 wo = -ray.d;
-          if (depth == 0) {
-            rec.hit = true;
-            rec.alpha = 1.f;
-            rec.depth = w.camera.depth_of(si.P);
-            rec.P = si.P;
-            rec.N = si.N;
-            rec.object_id = si.object_id;
-            rec.material_id = si.material_id;
-          }
+          if (depth == 0) record_primary_hit(w, si, rec);
           const pbs::CompiledMaterial& mat = *si.material;
           pbs::ShadingPoint sp;
           pbs::CompiledMaterial::Registers regs;

@@ -8,6 +8,7 @@
 #include "integrators/direct.h"
 #include "integrators/filter.h"
 #include "integrators/indirect.h"
+#include "integrators/primary_hit.h"
 #include "integrators/splat.h"
 #include "sampling/sampler.h"
 #include "sampling/warps.h"
@@ -149,15 +150,7 @@ struct PtSettings {
     }
     world::SurfaceInteraction si = w.interaction(ray, hit);
     const Vec3 wo = -ray.d;
-    if (depth == 0) {
-      rec.hit = true;
-      rec.alpha = 1.f;
-      rec.depth = w.camera.depth_of(si.P);
-      rec.P = si.P;
-      rec.N = si.N;
-      rec.object_id = si.object_id;
-      rec.material_id = si.material_id;
-    }
+    if (depth == 0) record_primary_hit(w, si, rec);
     const pbs::CompiledMaterial& mat = *si.material;
     const float footprint = cone_width + cone_spread * hit.t;
     pbs::ShadingPoint sp;

@@ -4,6 +4,7 @@
 #include "film/film.h"
 #include "integrators/direct.h"
 #include "integrators/filter.h"
+#include "integrators/primary_hit.h"
 #include "integrators/splat.h"
 #include "sampling/sampler.h"
 #include "scene/params.h"
@@ -77,15 +78,7 @@ void Whitted::render_tile(const world::World& w, const Tile& tile, TileOutput& o
             sp = w.shading_point(si, ray, footprint);
             mat.eval_textures(sp, regs);
           }
-          if (depth == 0) {
-            rec.hit = true;
-            rec.alpha = 1.f;
-            rec.depth = w.camera.depth_of(si.P);
-            rec.P = si.P;
-            rec.N = si.N;
-            rec.object_id = si.object_id;
-            rec.material_id = si.material_id;
-          }
+          if (depth == 0) record_primary_hit(w, si, rec);
           if (si.light >= 0) add(beta * mat.emission(regs, glm::dot(wo, si.Ng) > 0.f), si.light, scatterings);
           pbs::BSDF bsdf(Frame(si.N), si.Ng);
           mat.build_bsdf(sp, regs, bsdf);
