@@ -358,6 +358,7 @@ TEST(PhotonMap, PrecomputedIrradianceKeepsTheImageMean) {
   std::vector<Photon> g, c;
   ShootStats st;
   nytr::integrators::photon::shoot(*w, shoot, 0, &g, &c, &st);
+  w->desc.film.spp = 16;  // the integrator sizes its sampler by it: the 16 samples rendered below
   const int W = 24, H = 24;
   auto render = [&](const PhotonMapIntegrator& pm) {
     film::Film f(film::FilmLayout{W, H, w->light_group_names, false});
