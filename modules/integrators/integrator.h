@@ -22,7 +22,8 @@
 
 namespace nytr::film {
 class Film;
-}
+struct EffectSample;
+}  // namespace nytr::film
 namespace nytr::world {
 struct World;
 }
@@ -106,6 +107,12 @@ struct RadianceEstimate {
   std::vector<Color> groups;  // per light group, summing to L
   bool hit = false;           // radiance(): false when the ray escaped (L = what the environment sends)
   uint64_t rays = 0;
+
+  // Adds one sample's values (its light breakdown from `fx`, its groups from `sample_groups`, as many
+  // as `groups`); divide(n) then turns the sums of n samples into means.
+  void add_sample(const Color& sample_L, const Color& sample_emission, const Color& sample_direct,
+                  const Color& sample_indirect, const film::EffectSample& fx, const std::vector<Color>& sample_groups);
+  void divide(uint32_t samples);
 };
 class RadianceQuery {
  public:

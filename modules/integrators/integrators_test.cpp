@@ -219,6 +219,32 @@ void expect_summed_equals_records(float huge, bool overflows) {
 
 }  // namespace
 
+TEST(RadianceEstimate, SamplesAddUpToTheirMeans) {
+  RadianceEstimate e;
+  e.groups.assign(2, Color(0.f));
+  film::EffectSample fx;
+  fx.direct_diffuse = Color(1.f, 2.f, 3.f);
+  fx.unshadowed = Color(4.f);
+  fx.diffuse_albedo = Color(0.5f);
+  const std::vector<Color> groups = {Color(1.f), Color(3.f)};
+  e.add_sample(Color(4.f), Color(1.f), Color(2.f), Color(1.f), fx, groups);
+  fx.indirect_specular = Color(2.f);
+  e.add_sample(Color(8.f), Color(0.f), Color(6.f), Color(2.f), fx, groups);
+  e.divide(2);
+  EXPECT_EQ(e.L, Color(6.f));
+  EXPECT_EQ(e.emission, Color(0.5f));
+  EXPECT_EQ(e.direct, Color(4.f));
+  EXPECT_EQ(e.indirect, Color(1.5f));
+  EXPECT_EQ(e.direct_diffuse, Color(1.f, 2.f, 3.f));
+  EXPECT_EQ(e.indirect_specular, Color(1.f));
+  EXPECT_EQ(e.unshadowed, Color(4.f));
+  EXPECT_EQ(e.diffuse_albedo, Color(0.5f));
+  EXPECT_EQ(e.groups[0], Color(1.f));
+  EXPECT_EQ(e.groups[1], Color(3.f));
+  e.divide(0);  // no samples: the sums stay
+  EXPECT_EQ(e.L, Color(6.f));
+}
+
 TEST(Splats, SummedInTheTaskIsTheSameBitsAsRecords) { expect_summed_equals_records(2.f, false); }
 
 TEST(Splats, SummedInTheTaskKeepsSumsBeyond64Bits) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "film/film.h"
 #include "integrators/bdpt/bdpt.h"
 #include "integrators/catalogue.h"
 #include "integrators/integrator.h"
@@ -126,19 +127,22 @@ std::unique_ptr<Integrator> configure(const scene::SceneDesc& desc) {
                          [&](const IntegratorInfo& i) { return i.name == type; });
   if (it == integrator_registry().end())
     p.fail("type", "unknown integrator '" + type + "'; valid integrators: " + integrator_names());
-  if (desc.film.effect_channels && !it->breakdown) {
-    std::string with;
+  // The registry's names with a property, "a, b, c".
+  auto names_with = [](bool IntegratorInfo::*property) {
+    std::string names;
     for (const IntegratorInfo& i : integrator_registry())
-      if (i.breakdown) with += (with.empty() ? "" : ", ") + i.name;
+      if (i.*property) names += (names.empty() ? "" : ", ") + i.name;
+    return names;
+  };
+  if (desc.film.effect_channels && !it->breakdown) {
+    const std::string with = names_with(&IntegratorInfo::breakdown);
     p.fail("type", "the " + type +
                        " integrator does not write the light breakdown that film.effect_channels asks for "
                        "(the fx.* channels the effector reads); integrators that do: " +
                        with);
   }
   if (!desc.light_groups.empty() && !it->light_groups) {
-    std::string with;
-    for (const IntegratorInfo& i : integrator_registry())
-      if (i.light_groups) with += (with.empty() ? "" : ", ") + i.name;
+    const std::string with = names_with(&IntegratorInfo::light_groups);
     p.fail("type", "the " + type +
                        " integrator's light-group layers would miss the light of its photon or cache "
                        "estimates (the scene has light_groups); integrators whose layers sum to the beauty: " +
@@ -187,6 +191,33 @@ Catalogue integrator_catalogue() {
     return false;
   };
   return {"integrators", "an integrator", list_integrators_text, has, describe_integrator_text};
+}
+
+// ---- RadianceEstimate ----
+
+void RadianceEstimate::add_sample(const Color& sample_L, const Color& sample_emission, const Color& sample_direct,
+                                  const Color& sample_indirect, const film::EffectSample& fx,
+                                  const std::vector<Color>& sample_groups) {
+  L += sample_L;
+  emission += sample_emission;
+  direct += sample_direct;
+  indirect += sample_indirect;
+  direct_diffuse += fx.direct_diffuse;
+  direct_specular += fx.direct_specular;
+  indirect_diffuse += fx.indirect_diffuse;
+  indirect_specular += fx.indirect_specular;
+  unshadowed += fx.unshadowed;
+  diffuse_albedo += fx.diffuse_albedo;
+  for (size_t g = 0; g < groups.size() && g < sample_groups.size(); ++g) groups[g] += sample_groups[g];
+}
+
+void RadianceEstimate::divide(uint32_t samples) {
+  if (samples == 0) return;
+  const float inv = 1.f / float(samples);
+  for (Color* c : {&L, &emission, &direct, &indirect, &direct_diffuse, &direct_specular, &indirect_diffuse,
+                   &indirect_specular, &unshadowed, &diffuse_albedo})
+    *c *= inv;
+  for (Color& g : groups) g *= inv;
 }
 
 // ---- TileStats ----

@@ -920,23 +920,9 @@ class CacheQuery : public RadianceQuery {
       trace_sample(w_, cache_, settings_, fallback_, ray, cone_width, cone_spread, sampler, key, rec, &fx, groups,
                    out.rays, nonfinite);
       out.hit = out.hit || rec.hit;
-      out.L += rec.L;
-      out.emission += rec.emission;
-      out.direct += rec.direct;
-      out.indirect += rec.indirect;
-      out.direct_diffuse += fx.direct_diffuse;
-      out.direct_specular += fx.direct_specular;
-      out.indirect_diffuse += fx.indirect_diffuse;
-      out.indirect_specular += fx.indirect_specular;
-      out.unshadowed += fx.unshadowed;
-      out.diffuse_albedo += fx.diffuse_albedo;
-      for (size_t g = 0; g < groups.size(); ++g) out.groups[g] += groups[g];
+      out.add_sample(rec.L, rec.emission, rec.direct, rec.indirect, fx, groups);
     }
-    const float inv = 1.f / float(samples);
-    for (Color* c : {&out.L, &out.emission, &out.direct, &out.indirect, &out.direct_diffuse, &out.direct_specular,
-                     &out.indirect_diffuse, &out.indirect_specular, &out.unshadowed, &out.diffuse_albedo})
-      *c *= inv;
-    for (Color& g : out.groups) g *= inv;
+    out.divide(samples);
     return out;
   }
   const world::World& w_;

@@ -272,23 +272,9 @@ RadianceEstimate estimate_light(const world::World& w, const PtSettings& pt, con
     film::SampleRecord rec;
     trace_path(w, ray, cone_width, cone_spread, sampler, acc, rec, rays, pt);
     out.hit = out.hit || rec.hit;
-    out.L += acc.L;
-    out.emission += acc.emission;
-    out.direct += acc.direct;
-    out.indirect += acc.indirect;
-    out.direct_diffuse += fx.direct_diffuse;
-    out.direct_specular += fx.direct_specular;
-    out.indirect_diffuse += fx.indirect_diffuse;
-    out.indirect_specular += fx.indirect_specular;
-    out.unshadowed += fx.unshadowed;
-    out.diffuse_albedo += fx.diffuse_albedo;
-    for (size_t g = 0; g < groups.size(); ++g) out.groups[g] += groups[g];
+    out.add_sample(acc.L, acc.emission, acc.direct, acc.indirect, fx, groups);
   }
-  const float inv = 1.f / float(samples);
-  for (Color* c : {&out.L, &out.emission, &out.direct, &out.indirect, &out.direct_diffuse, &out.direct_specular,
-                   &out.indirect_diffuse, &out.indirect_specular, &out.unshadowed, &out.diffuse_albedo})
-    *c *= inv;
-  for (Color& g : out.groups) g *= inv;
+  out.divide(samples);
   out.rays = rays;
   return out;
 }
