@@ -485,6 +485,9 @@ TEST(polatsk_interrupt, SignalStopsThePoolAndHandlersAreRestored) {
     EXPECT_FALSE(guard.requested());
     polatsk::register_task("test.interrupt", [](TaskContext& ctx, const TaskArgs&) {
       if (ctx.task_id() == 50) std::raise(SIGTERM);
+      // The tasks after the signal take a little time, so that the batch cannot finish before the
+      // pool has seen the request (instantaneous tasks all finished first in 1 run of 7).
+      if (ctx.task_id() > 50) std::this_thread::sleep_for(std::chrono::microseconds(200));
       return std::vector<uint8_t>{};
     });
     size_t count = 0;
