@@ -653,13 +653,13 @@ nlohmann::json light_part(const world::World& w, const scene::MaterialDesc& m) {
   std::string root = g.output;
   while (g.nodes.at(root).spec->kind == pbs::NodeKind::effector) root = g.nodes.at(root).inputs.at("input").node;
   std::set<std::string> keep;
-  std::vector<std::string> todo = {root};
-  while (!todo.empty()) {
-    const std::string n = todo.back();
-    todo.pop_back();
+  std::vector<std::string> stack = {root};
+  while (!stack.empty()) {
+    const std::string n = stack.back();
+    stack.pop_back();
     if (!keep.insert(n).second) continue;
     for (const auto& [param, in] : g.nodes.at(n).inputs)
-      if (in.connected) todo.push_back(in.node);
+      if (in.connected) stack.push_back(in.node);
   }
   nlohmann::json out;
   out["nodes"] = nlohmann::json::object();
