@@ -37,12 +37,17 @@ void expect_sum(double sum, double beauty, int terms, const std::string& what) {
   EXPECT_NEAR(sum, beauty, 1e-5 * (1.0 + std::abs(beauty)) * terms) << what;
 }
 
-TEST(Bidirectional, StrategyLayersSumToTheBeauty) {
+// Every strategy taken for every camera sample, and light subpaths and inner connections for a part
+// of them only (light_paths, connections: the layers still sum to the beauty).
+class StrategyLayers : public ::testing::TestWithParam<std::vector<std::string>> {};
+
+TEST_P(StrategyLayers, SumToTheBeauty) {
   ScratchDir dir;
   build_cornell(dir / "cornell.nyg");
   write_text(dir / "scene.json", kScene);
-  film::ExrImage im =
-      render_with(dir, {"integrator.type=bdpt", "integrator.strategies=true", "integrator.strategy_depth=3"}, "bdpt");
+  std::vector<std::string> sets = {"integrator.type=bdpt", "integrator.strategies=true", "integrator.strategy_depth=3"};
+  sets.insert(sets.end(), GetParam().begin(), GetParam().end());
+  film::ExrImage im = render_with(dir, sets, "bdpt");
   std::vector<std::string> layers;
   for (const auto& [name, data] : im.channels)
     if (name.rfind("strategy.", 0) == 0 && name.size() > 2 && name.substr(name.size() - 2) == ".R")
@@ -73,6 +78,14 @@ TEST(Bidirectional, StrategyLayersSumToTheBeauty) {
   }
 }
 
+INSTANTIATE_TEST_SUITE_P(Bidirectional, StrategyLayers,
+                         ::testing::Values(std::vector<std::string>{},
+                                           std::vector<std::string>{"integrator.light_paths=0.5",
+                                                                    "integrator.connections=0.5"}),
+                         [](const ::testing::TestParamInfo<std::vector<std::string>>& i) {
+                           return i.param.empty() ? std::string("EveryStrategyEverySample") : "FewerLightPaths";
+                         });
+
 TEST(Bidirectional, EveryStrategyAloneConvergesToTheSameImage) {
   // The Cornell box lit by its area light alone (every strategy reaches every path: no delta light,
   // no delta lobe): the unweighted images of one path length are independent estimates of the same
@@ -86,41 +99,49 @@ TEST(Bidirectional, EveryStrategyAloneConvergesToTheSameImage) {
     "objects": [{"geometry": "cornell.nyg"}]})");
   constexpr int kSeeds = 8;
   const std::vector<std::vector<std::string>> lengths = {{"s0t3", "s1t2", "s2t1"}, {"s0t4", "s1t3", "s2t2", "s3t1"}};
-  std::map<std::string, std::vector<double>> means;  // strategy.channel -> per seed image mean
-  for (int seed = 0; seed < kSeeds; ++seed) {
-    film::ExrImage im = render_with(dir,
-                                    {"integrator.type=bdpt", "integrator.strategies=true",
-                                     "integrator.strategy_depth=2", "seed=" + std::to_string(seed)},
-                                    "u" + std::to_string(seed));
-    for (const auto& group : lengths)
-      for (const std::string& st : group)
-        for (const char* c : {"R", "G", "B"}) {
-          double sum = 0;
-          for (float v : channel(im, "unweighted." + st + "." + c)) sum += v;
-          means[st + "." + c].push_back(sum / double(im.width * im.height));
-        }
-  }
-  auto stats = [&](const std::string& key, double* mean, double* se2) {
-    const auto& v = means[key];
-    double m = 0, var = 0;
-    for (double x : v) m += x;
-    m /= double(v.size());
-    for (double x : v) var += (x - m) * (x - m);
-    *mean = m;
-    *se2 = var / double(v.size() - 1) / double(v.size());
-  };
-  for (const auto& group : lengths)
-    for (const char* c : {"R", "G", "B"}) {
-      double m0, s0;
-      stats(group[0] + "." + c, &m0, &s0);
-      EXPECT_GT(m0, 0.0) << group[0] << " " << c;
-      for (size_t k = 1; k < group.size(); ++k) {
-        double m, s2;
-        stats(group[k] + "." + c, &m, &s2);
-        EXPECT_LE(std::abs(m - m0), 4.5 * std::sqrt(s0 + s2))
-            << group[k] << " " << m << " vs " << group[0] << " " << m0 << " channel " << c;
+  // Also with light subpaths and inner connections for a part of the samples: a strategy's own
+  // estimate is then scaled by its count, and still converges to the same image.
+  for (const std::string& counts : {std::string(), std::string("integrator.light_paths=0.5")}) {
+    SCOPED_TRACE(counts.empty() ? "every strategy every sample" : counts);
+    std::map<std::string, std::vector<double>> means;  // strategy.channel -> per seed image mean
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      std::vector<std::string> sets = {"integrator.type=bdpt", "integrator.strategies=true",
+                                       "integrator.strategy_depth=2", "seed=" + std::to_string(seed)};
+      if (!counts.empty()) {
+        sets.push_back(counts);
+        sets.push_back("integrator.connections=0.5");
       }
+      film::ExrImage im = render_with(dir, sets, "u" + std::to_string(seed));
+      for (const auto& group : lengths)
+        for (const std::string& st : group)
+          for (const char* c : {"R", "G", "B"}) {
+            double sum = 0;
+            for (float v : channel(im, "unweighted." + st + "." + c)) sum += v;
+            means[st + "." + c].push_back(sum / double(im.width * im.height));
+          }
     }
+    auto stats = [&](const std::string& key, double* mean, double* se2) {
+      const auto& v = means[key];
+      double m = 0, var = 0;
+      for (double x : v) m += x;
+      m /= double(v.size());
+      for (double x : v) var += (x - m) * (x - m);
+      *mean = m;
+      *se2 = var / double(v.size() - 1) / double(v.size());
+    };
+    for (const auto& group : lengths)
+      for (const char* c : {"R", "G", "B"}) {
+        double m0, s0;
+        stats(group[0] + "." + c, &m0, &s0);
+        EXPECT_GT(m0, 0.0) << group[0] << " " << c;
+        for (size_t k = 1; k < group.size(); ++k) {
+          double m, s2;
+          stats(group[k] + "." + c, &m, &s2);
+          EXPECT_LE(std::abs(m - m0), 4.5 * std::sqrt(s0 + s2))
+              << group[k] << " " << m << " vs " << group[0] << " " << m0 << " channel " << c;
+        }
+      }
+  }
 }
 
 TEST(Bidirectional, SplitAndLightGroupsSumToTheBeautyForEveryIntegrator) {
@@ -161,6 +182,13 @@ TEST(Bidirectional, BadSettingsFailAtLoadNamingTheirPath) {
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("/integrator/strategy_depth"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "x.exr"));
+  for (const char* bad : {"integrator.light_paths=0", "integrator.light_paths=1.5", "integrator.connections=-1"}) {
+    r = render({dir / "scene.json", "-o", dir / "x.exr", "--set", "integrator.type=bdpt", "--set", bad, "-q"});
+    EXPECT_EQ(r.code, 3) << bad << ": " << r.err;
+    const std::string key = std::string(bad).substr(11, std::string(bad).find('=') - 11);
+    EXPECT_NE(r.err.find("/integrator/" + key), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "x.exr"));
+  }
   r = render({dir / "scene.json", "-o", dir / "x.exr", "--set", "integrator.type=bpdt", "-q"});
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("/integrator/type"), std::string::npos) << r.err;

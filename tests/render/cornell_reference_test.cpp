@@ -12,6 +12,7 @@
 // spp) or 3% (the other unbiased integrators of the registry, at 64 spp: lt and bdpt are slower per
 // sample and noisier on this diffuse scene). Parameterised over every unbiased integrator.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 
 #include "integrators/integrator.h"
@@ -23,8 +24,8 @@ namespace {
 
 constexpr int kSeeds = 8, kSpp = 256, kSize = 64;
 
-std::vector<std::string> render_args(const std::string& nyg, const std::string& out, int seed, int spp,
-                                     const std::string& integrator) {
+std::vector<std::string> render_args_of(const std::string& nyg, const std::string& out, int seed, int spp,
+                                        const std::string& integrator) {
   return {nyg,
           "--camera-pos",
           "278,273,-800",
@@ -48,12 +49,32 @@ std::vector<std::string> render_args(const std::string& nyg, const std::string& 
           out};
 }
 
+// An integrator under test: its name, then optional ":key=value" settings of its `integrator` object
+// ("bdpt:light_paths=0.3": bdpt tracing a light subpath for 30% of the camera samples).
+std::vector<std::string> render_args(const std::string& nyg, const std::string& out, int seed, int spp,
+                                     const std::string& spec) {
+  std::vector<std::string> sets;
+  std::string integrator = spec;
+  if (size_t colon = spec.find(':'); colon != std::string::npos) {
+    integrator = spec.substr(0, colon);
+    for (size_t b = colon + 1; b <= spec.size();) {
+      size_t e = std::min(spec.find(':', b), spec.size());
+      sets.push_back("--set");
+      sets.push_back("integrator." + spec.substr(b, e - b));
+      b = e + 1;
+    }
+  }
+  std::vector<std::string> args = render_args_of(nyg, out, seed, spp, integrator);
+  args.insert(args.end(), sets.begin(), sets.end());
+  return args;
+}
+
 class CornellReference : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(CornellReference, MatchesConvergedReferenceWithinNoise) {
   const std::string integrator = GetParam();
   const int spp = integrator == "pt" ? kSpp : 64;
-  const double power_scale = integrator == "pt" ? 1.01 : 1.03;
+  const double power_scale = integrator == "pt" ? 1.01 : 1.03;  // bdpt's variants as bdpt
   const std::string ref_path = source_dir() + "/tests/render/ref/cornell-64.exr";
   ASSERT_TRUE(fs::exists(ref_path)) << ref_path << " is missing: run tests/render/make_reference.sh BUILD_DIR";
   film::ExrImage ref = film::read_exr(ref_path);
@@ -146,6 +167,15 @@ TEST_P(CornellReference, MatchesConvergedReferenceWithinNoise) {
 
 INSTANTIATE_TEST_SUITE_P(Unbiased, CornellReference, ::testing::ValuesIn(converging_integrators()),
                          integrator_param_name);
+// bdpt taking its light subpaths and inner connections for a part of the camera samples only: the
+// estimates of the strategies taken less often are scaled, and MIS weighs them by their counts.
+INSTANTIATE_TEST_SUITE_P(Counted, CornellReference,
+                         ::testing::Values("bdpt:light_paths=0.3:connections=0.4", "bdpt:connections=0.25"),
+                         [](const ::testing::TestParamInfo<std::string>& i) {
+                           std::string n;
+                           for (char c : i.param) n += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+                           return n;
+                         });
 
 }  // namespace
 }  // namespace nytr::test

@@ -23,11 +23,13 @@ using bdpt::VertexType;
 
 // Sampler dimensions: the camera subpath from 0 (4 per bounce), the light subpath from
 // kLightDimensions (5, then 4 per bounce), the light samples of s = 1 from kConnectDimensions
-// (3 per camera vertex), the light breakdown's unshadowed light sample from kBreakdownDimensions.
+// (3 per camera vertex), the light breakdown's unshadowed light sample from kBreakdownDimensions,
+// the choices of light_paths and connections below 1 from kCountDimensions (2).
 // Far apart (max_depth is at most 65536), so no subpath's length shifts another's dimensions.
 constexpr uint32_t kLightDimensions = 1u << 20;
 constexpr uint32_t kConnectDimensions = 1u << 21;
 constexpr uint32_t kBreakdownDimensions = 1u << 22;
+constexpr uint32_t kCountDimensions = 1u << 23;
 
 Category category_of(int scatterings) {
   return scatterings == 0 ? Category::emission : (scatterings == 1 ? Category::direct : Category::indirect);
@@ -58,6 +60,8 @@ class Bdpt : public Integrator {
  public:
   explicit Bdpt(const scene::Params& p) : filter_(scene::parse_integrator(p).filter) {
     strategies_ = p.get_bool("strategies", false);
+    counts_.light_paths = p.get_float("light_paths", 1.f, 1e-3f, 1.f);
+    counts_.connections = p.get_float("connections", 1.f, 1e-3f, 1.f);
     strategy_depth_ = p.get_int("strategy_depth", 4, 0, 16);
     if (strategies_) {
       for (int depth = 0; depth <= strategy_depth_; ++depth)
@@ -106,6 +110,7 @@ class Bdpt : public Integrator {
                        const Splats& splats, uint64_t& rays) const;
 
   PixelFilter filter_;
+  bdpt::StrategyCounts counts_;
   bool strategies_ = false;
   int strategy_depth_ = 4;
   int weighted_layers_ = 0;
@@ -213,7 +218,9 @@ class Bdpt : public Integrator {
     c.dir = wn;
   }
   if (s > 0) c.light = s == 1 ? (sampled_ptr ? sampled_ptr->light : light[0].light) : light[0].light;
-  c.weight = bdpt::mis_weight(paths, light, camera, sampled_ptr, s, t);
+  // A strategy taken n < 1 times per camera sample: its estimate is f / (n p) when it is taken.
+  if (!counts_.all_one()) c.L *= 1.f / counts_.of(s, t);
+  c.weight = bdpt::mis_weight(paths, light, camera, sampled_ptr, s, t, counts_);
   c.unweighted = c.L;
   c.L *= c.weight;
   return c;
@@ -263,9 +270,19 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
         const intersect::Ray ray = w.camera.generate(film_pos);
         film::SampleRecord rec;
         paths.camera_subpath(ray, sampler, cam_ws, camera, &rec, rays);
-        aux.start(IVec2(x, y), si, kLightDimensions);
-        paths.light_subpath(aux, light_ws, light, rays);
-        ++out.stats.light_paths;
+        // With light_paths or connections below 1, whether this sample takes them (StrategyCounts).
+        bool traces_light = true, joins_inner = true;
+        if (!counts_.all_one()) {
+          aux.start(IVec2(x, y), si, kCountDimensions);
+          traces_light = aux.get_1d() < counts_.light_paths;
+          joins_inner = aux.get_1d() < counts_.connections;
+        }
+        light.clear();
+        if (traces_light) {
+          aux.start(IVec2(x, y), si, kLightDimensions);
+          paths.light_subpath(aux, light_ws, light, rays);
+          ++out.stats.light_paths;
+        }
 
         std::fill(groups.begin(), groups.end(), Color(0.f));
         Color L(0.f), split[3] = {Color(0.f), Color(0.f), Color(0.f)};
@@ -283,10 +300,13 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
             if (is_finite(ds.unshadowed)) fx.unshadowed = z1->beta * ds.unshadowed * fw;
           }
         }
+        // s = 1 samples a light of its own: it needs no light subpath.
+        const int s_max = traces_light ? ns : std::min(1, int(w.lights.size()));
         for (int t = 1; t <= nt; ++t)
-          for (int s = 0; s <= ns; ++s) {
+          for (int s = 0; s <= s_max; ++s) {
             const int depth = s + t - 2;
             if (depth < 0 || depth > cfg.max_depth || (s == 1 && t == 1)) continue;
+            if (s >= 2 && t >= 2 && !joins_inner) continue;
             Contribution c = connect(paths, light, camera, s, t, aux, IVec2(x, y), si, sampled, out.splats, rays);
             if (is_black(c.L)) continue;
             if (!is_finite(c.L)) {
@@ -366,6 +386,12 @@ std::vector<SettingDoc> bdpt_settings() {
        "unweighted.s<S>t<T>, the strategy's own estimate) for the path "
        "lengths up to strategy_depth, and strategy.longer for the rest"},
       {"strategy_depth", "int", "4", "the longest path (scattering events) with layers of its own (0-16)"},
+      {"light_paths", "float", "1",
+       "light subpaths per camera sample, (0, 1]: below 1 a camera sample traces one with this probability "
+       "(the t = 1 and joined strategies are then taken that often, and MIS weighs them so)"},
+      {"connections", "float", "1",
+       "the probability, (0, 1], that a camera sample with a light subpath joins the two subpaths' inner "
+       "vertices (s >= 2, t >= 2; weighed by MIS as taken that often)"},
   };
 }
 

@@ -20,7 +20,11 @@
 // up to strategy_depth, one layer per strategy ("strategy.s<S>t<T>", MIS-weighted: they sum to the
 // beauty) and "strategy.longer" for the longer paths, and Veach's unweighted images
 // ("unweighted.s<S>t<T>": each strategy's own estimate, for checking that every strategy converges).
-// The fx.* effect channels stay zero: a t = 1 splat would need the split carried by the splats.
+// The fx.* effect channels (the light breakdown) are pt's definitions; t = 1 splats carry theirs.
+//
+// light_paths and connections below 1 trace the light subpath (and join the inner vertices) for
+// that share of the camera samples only, chosen by a sampler dimension; MIS weighs each strategy by
+// how often it is taken (paths.h, StrategyCounts), so every setting converges to the same image.
 #pragma once
 
 #include <memory>

@@ -316,7 +316,7 @@ int Paths::light_subpath(sampling::Sampler& sampler, const WalkSettings& ws, std
 }
 
 float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera,
-                 const Vertex* sampled, int s, int t) {
+                 const Vertex* sampled, int s, int t, const StrategyCounts& counts) {
   // Paths of no scattering come from s = 0 alone: (1, 1), a light point joined to the camera, is not
   // a strategy (as in pbrt-v3), so a light seen directly is the camera subpath's.
   if (s + t == 2) return 1.f;
@@ -340,22 +340,22 @@ float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std
     lig_heap.resize(size_t(s));
     lig = lig_heap.data();
   }
-  const Vertex& qs_ref = s == 1 && sampled ? *sampled : light[size_t(std::max(s - 1, 0))];
-  const Vertex& pt_ref = t == 1 && sampled ? *sampled : camera[size_t(std::max(t - 1, 0))];
+  const Vertex* qs_end = s == 1 && sampled ? sampled : (s > 0 ? &light[size_t(s - 1)] : nullptr);
+  const Vertex* pt_end = t == 1 && sampled ? sampled : (t > 0 ? &camera[size_t(t - 1)] : nullptr);
   // The connection vertices are not delta in this path (their densities stay areal); the others
   // left by a delta lobe take the step into them in projected solid angle (see paths.h).
   for (int i = 0; i < t; ++i) {
-    const Vertex& v = i == t - 1 ? pt_ref : camera[size_t(i)];
+    const Vertex& v = i == t - 1 ? *pt_end : camera[size_t(i)];
     const bool delta = i < t - 1 && v.delta;
     cam[i] = {delta ? v.pdf_fwd_psa : v.pdf_fwd, v.pdf_rev, delta};
   }
   for (int i = 0; i < s; ++i) {
-    const Vertex& v = i == s - 1 ? qs_ref : light[size_t(i)];
+    const Vertex& v = i == s - 1 ? *qs_end : light[size_t(i)];
     const bool delta = i < s - 1 && v.delta;
     lig[i] = {delta ? v.pdf_fwd_psa : v.pdf_fwd, v.pdf_rev, delta};
   }
-  const Vertex* qs = s > 0 ? &qs_ref : nullptr;
-  const Vertex* pt = t > 0 ? &pt_ref : nullptr;
+  const Vertex* qs = qs_end;
+  const Vertex* pt = pt_end;
   const Vertex* qs_prev = s > 1 ? &light[size_t(s - 2)] : nullptr;
   const Vertex* pt_prev = t > 1 ? &camera[size_t(t - 2)] : nullptr;
   // The densities of the connection vertices and their predecessors, had the other side made them.
@@ -370,13 +370,20 @@ float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std
   const bool end_delta = light_end && light_end->delta_light;
 
   auto remap = [](float f) { return f != 0.f ? f * f : 1.f; };
+  // Each strategy's ratio times its count's, relative to this strategy's (1 when all counts are).
+  const bool counted = !counts.all_one();
+  const float inv_n = counted ? 1.f / counts.of(s, t) : 1.f;
+  auto count_ratio = [&](int ss, int tt) {
+    const float r = counts.of(ss, tt) * inv_n;
+    return r * r;
+  };
   float sum = 0.f, ri = 1.f;
   for (int i = t - 1; i > 0; --i) {
     // Strategy (s + t - i, i).
     ri *= remap(cam[i].rev) / remap(cam[i].fwd);
     if (cam[i].delta || cam[i - 1].delta) continue;
     if (i == 1 && s + t - 1 == 1) continue;  // (1, 1)
-    sum += ri;
+    sum += counted ? ri * count_ratio(s + t - i, i) : ri;
   }
   ri = 1.f;
   for (int i = s - 1; i >= 0; --i) {
@@ -384,7 +391,7 @@ float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std
     ri *= remap(lig[i].rev) / remap(lig[i].fwd);
     const bool delta_light_vertex = i > 0 ? lig[i - 1].delta : end_delta;
     if (lig[i].delta || delta_light_vertex) continue;
-    sum += ri;
+    sum += counted ? ri * count_ratio(i, s + t - i) : ri;
   }
   return 1.f / (1.f + sum);
 }

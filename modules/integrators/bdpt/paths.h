@@ -146,7 +146,19 @@ inline float Paths::convert(float pdf, const Vertex& from, const Vertex& to, boo
 // subpaths' stored densities and the connection's), which is exact for chains between media of
 // equal index (the η² of étendue is ignored otherwise) and changes nothing when both strategies
 // enter the chain from the same side. Distant lights keep the area form.
+//
+// Sample counts. A camera sample traces its light subpath with probability `light_paths` and joins
+// the two subpaths' inner vertices (s >= 2, t >= 2) with probability `connections` given a light
+// subpath; strategies are then taken 1 (s <= 1), light_paths (t = 1) or light_paths * connections
+// (the others) times per camera sample, and the power heuristic weighs each strategy's density by
+// its count, (n_i p_i)^2 / sum_j (n_j p_j)^2 (Veach 1997 §9.2.2, the multi-sample model). With both
+// 1 (the default) every count is 1 and the weights are pbrt-v3's.
+struct StrategyCounts {
+  float light_paths = 1.f, connections = 1.f;
+  float of(int s, int t) const { return s <= 1 ? 1.f : (t == 1 ? light_paths : light_paths * connections); }
+  bool all_one() const { return light_paths == 1.f && connections == 1.f; }
+};
 float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera,
-                 const Vertex* sampled, int s, int t);
+                 const Vertex* sampled, int s, int t, const StrategyCounts& counts = {});
 
 }  // namespace nytr::integrators::bdpt
