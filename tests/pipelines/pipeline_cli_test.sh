@@ -13,7 +13,7 @@ export NYTR_BIN="$bin"
 fail() { echo "FAIL: $*"; exit 1; }
 
 # 1. --help and unknown options, for every script.
-for s in path-a path-b path-c retune gallery contact-sheet geodata; do
+for s in path-a path-b path-c retune gallery contact-sheet geodata pt-vs-bdpt; do
   script="$root/pipelines/$s.sh"
   out="$("$script" --help)" || fail "$s.sh --help exited $?"
   grep -q "Usage: pipelines/$s.sh" <<< "$out" || fail "$s.sh --help prints no usage line"
@@ -110,4 +110,13 @@ for line in out.splitlines():
 assert vals[(12, 12)] == 0, vals[(12, 12)]
 assert vals[(0, 0)] != 0 and vals[(23, 23)] != 0, (vals[(0, 0)], vals[(23, 23)])
 PY
+# 3. pt-vs-bdpt.sh end to end, small: both renders, pt's spp from the pilot, the side-by-side PNG.
+"$root/pipelines/pt-vs-bdpt.sh" "$tmp/pvb" 2 24x24 > "$tmp/o" 2> "$tmp/e" || { cat "$tmp/e"; fail "pt-vs-bdpt.sh failed"; }
+grep -q "^pt-vs-bdpt: pt [0-9]* spp, cpu .* bdpt 2 spp" "$tmp/o" || { cat "$tmp/o"; fail "pt-vs-bdpt.sh printed no summary"; }
+[[ "$(oiiotool --info "$tmp/pvb/pt-vs-bdpt.png")" == *"48 x   24"* ]] || fail "pt-vs-bdpt.png is not the two renders side by side"
+set +e
+"$root/pipelines/pt-vs-bdpt.sh" "$tmp/pvb2" 0 > /dev/null 2> "$tmp/e"
+code=$?
+set -e
+[[ $code == 2 ]] || fail "pt-vs-bdpt.sh BDPT_SPP=0 exited $code, not 2"
 echo "pipeline CLI ok"

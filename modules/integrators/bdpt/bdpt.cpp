@@ -307,6 +307,14 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
             const int depth = s + t - 2;
             if (depth < 0 || depth > cfg.max_depth || (s == 1 && t == 1)) continue;
             if (s >= 2 && t >= 2 && !joins_inner) continue;
+            // What connect() would refuse at once, refused here: most (s, t) of a sample do not apply
+            // (s = 0 off the lights, vertices left by a delta lobe), and the call is not free.
+            const Vertex& zt = camera[size_t(t - 1)];
+            if (s == 0 ? !(zt.type == VertexType::escaped || (zt.type == VertexType::surface && zt.light >= 0))
+                       : (t > 1 && !zt.connectible()) ||
+                             (s > 1 && (!light[size_t(s - 1)].connectible() ||
+                                        (t > 1 && light[size_t(s - 1)].type != VertexType::surface))))
+              continue;
             Contribution c = connect(paths, light, camera, s, t, aux, IVec2(x, y), si, sampled, out.splats, rays);
             if (is_black(c.L)) continue;
             if (!is_finite(c.L)) {
