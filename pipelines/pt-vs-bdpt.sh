@@ -11,7 +11,7 @@
 # bdpt renders first, with "light_paths": 0.1 (a light subpath for one camera sample in ten: on this
 # scene the camera's own noise dominates, modules/integrators/README.md); then pt renders a 16-spp
 # pilot, and at the spp that gives it the CPU seconds bdpt took (whole nytr-render processes, all
-# threads).
+# threads; corrected once by its own seconds per sample when it missed them by over 5 %).
 # Environment:
 #   NYTR_BIN    the tools' folder (default: build/bin)
 #   THREADS     render threads (default: all)
@@ -55,6 +55,13 @@ bdpt_cpu="$(cpu_of "$out/bdpt.log")"
 render pt-pilot --integrator pt --spp 16
 pt_spp="$(awk -v b="$bdpt_cpu" -v p="$(cpu_of "$out/pt-pilot.log")" 'BEGIN { n = int(16 * b / p + 0.5); print n < 1 ? 1 : n }')"
 render pt --integrator pt --spp "$pt_spp"
+# Once more if pt missed bdpt's time by over 5 % (the pilot's fixed costs, a loaded machine).
+again="$(awk -v b="$bdpt_cpu" -v p="$(cpu_of "$out/pt.log")" -v n="$pt_spp" \
+  'BEGIN { m = int(n * b / p + 0.5); if (m < 1) m = 1; d = m - n; if (d < 0) d = -d; print (d > 0.05 * n) ? m : "" }')"
+if [[ -n "$again" ]]; then
+  pt_spp="$again"
+  render pt --integrator pt --spp "$pt_spp"
+fi
 rm -f "$out/pt-pilot.exr"
 run oiiotool "$out/pt.exr" --ch R,G,B "$out/bdpt.exr" --ch R,G,B --mosaic 2x1 --colorconvert linear sRGB -d uint8 \
   -o "$out/pt-vs-bdpt.png"
