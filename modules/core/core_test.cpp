@@ -271,6 +271,25 @@ fs::path scratch(const std::string& name) {
 }
 }  // namespace
 
+TEST(Files, HashOfAFileIsItsBytesHashStreamedInChunks) {
+  fs::path d = scratch("hash");
+  auto write = [&](const std::string& name, const std::vector<uint8_t>& b) {
+    std::ofstream(d / name, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
+    return (d / name).string();
+  };
+  // 3.5 MiB: four reads of the 1 MiB chunk, the last one partial.
+  std::vector<uint8_t> bytes(size_t(7) << 19);
+  for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = uint8_t((i * 2654435761u) >> 13);
+  const std::string f = write("f.bin", bytes);
+  EXPECT_EQ(hash_file_hex(f), hash_hex(hash_bytes(bytes.data(), bytes.size())));
+  bytes.back() ^= 1;
+  EXPECT_NE(hash_file_hex(write("g.bin", bytes)), hash_file_hex(f));
+  EXPECT_EQ(hash_file_hex(write("empty.bin", {})), hash_hex(hash_bytes(nullptr, 0)));
+  EXPECT_THROW(hash_file_hex((d / "missing").string()), InputError);
+  EXPECT_THROW(hash_file_hex(d.string()), InputError);  // a directory
+  fs::remove_all(d);
+}
+
 TEST(Json, NestingNumbersAndSyntaxNameTheLineAndColumn) {
   EXPECT_EQ(parse_json(R"({"a": [1, 2, {"b": null}]})", "f.json")["a"][1], 2);
   std::string deep = "{\"x\":\n" + std::string(300, '[') + std::string(300, ']') + "}";

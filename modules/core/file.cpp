@@ -13,8 +13,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <mutex>
 #include <set>
+#include <vector>
 
 #include "core/error.h"
 
@@ -299,8 +301,32 @@ std::string hash_hex(uint64_t h) {
 }
 
 std::string hash_file_hex(const std::string& path) {
-  auto b = read_file_bytes(path);
-  return hash_hex(hash_bytes(b.data(), b.size()));
+  // Streamed in chunks: the same digest as hash_bytes of the whole file, in constant memory (a DEM
+  // or a scan of some gigabytes is not read into memory just to name its source).
+  uint64_t size = 0;
+  const int fd = open_input_file(path, kMaxInputBytes, &size);
+  std::unique_ptr<XXH64_state_t, decltype(&XXH64_freeState)> state(XXH64_createState(), XXH64_freeState);
+  std::vector<uint8_t> chunk(size_t(1) << 20);
+  uint64_t n = 0;
+  try {
+    if (!state || XXH64_reset(state.get(), 0) == XXH_ERROR) throw RuntimeError("hash_file_hex: no hash state");
+    for (;;) {
+      const ssize_t r = ::read(fd, chunk.data(), chunk.size());
+      if (r < 0 && errno == EINTR) continue;
+      if (r < 0)
+        throw InputError(path, "byte " + std::to_string(n), std::string("read error: ") + std::strerror(errno));
+      if (r == 0) break;
+      n += uint64_t(r);
+      if (n > kMaxInputBytes)
+        throw InputError(path, "", "more than the limit of " + std::to_string(kMaxInputBytes) + " bytes");
+      XXH64_update(state.get(), chunk.data(), size_t(r));
+    }
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  ::close(fd);
+  return hash_hex(XXH64_digest(state.get()));
 }
 
 }  // namespace nytr
