@@ -32,6 +32,16 @@ film::ExrImage render_with(const ScratchDir& dir, const std::vector<std::string>
   return film::read_exr(dir / (name + ".exr"));
 }
 
+// The mean of per-seed values and the squared standard error of that mean.
+void mean_and_se2(const std::vector<double>& v, double* mean, double* se2) {
+  double m = 0, var = 0;
+  for (double x : v) m += x;
+  m /= double(v.size());
+  for (double x : v) var += (x - m) * (x - m);
+  *mean = m;
+  *se2 = var / double(v.size() - 1) / double(v.size());
+}
+
 // |a - b| within float rounding of sums of `terms` values of magnitude `scale`.
 void expect_sum(double sum, double beauty, int terms, const std::string& what) {
   EXPECT_NEAR(sum, beauty, 1e-5 * (1.0 + std::abs(beauty)) * terms) << what;
@@ -120,15 +130,7 @@ TEST(Bidirectional, EveryStrategyAloneConvergesToTheSameImage) {
             means[st + "." + c].push_back(sum / double(im.width * im.height));
           }
     }
-    auto stats = [&](const std::string& key, double* mean, double* se2) {
-      const auto& v = means[key];
-      double m = 0, var = 0;
-      for (double x : v) m += x;
-      m /= double(v.size());
-      for (double x : v) var += (x - m) * (x - m);
-      *mean = m;
-      *se2 = var / double(v.size() - 1) / double(v.size());
-    };
+    auto stats = [&](const std::string& key, double* mean, double* se2) { mean_and_se2(means[key], mean, se2); };
     for (const auto& group : lengths)
       for (const char* c : {"R", "G", "B"}) {
         double m0, s0;
@@ -247,15 +249,7 @@ TEST(Bidirectional, LightBreakdownIsThePathTracers) {
                      channel(im, std::string("direct.") + c)[i], 2,
                      std::string(integrator) + " direct parts, pixel " + std::to_string(i));
     }
-  auto stats = [&](const std::string& key, double* mean, double* se2) {
-    const auto& v = means[key];
-    double m = 0, var = 0;
-    for (double x : v) m += x;
-    m /= double(v.size());
-    for (double x : v) var += (x - m) * (x - m);
-    *mean = m;
-    *se2 = var / double(v.size() - 1) / double(v.size());
-  };
+  auto stats = [&](const std::string& key, double* mean, double* se2) { mean_and_se2(means[key], mean, se2); };
   for (const std::string& ch : fx)
     for (const char* c : {"R", "G", "B"}) {
       double mp, sp, mb, sb;
