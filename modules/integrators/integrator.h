@@ -5,7 +5,7 @@
 // scene::Params: a wrong value is an InputError naming its JSON path, an unknown key a warning) at
 // scene load, before the world is built. It then renders tiles: the samples of a rectangle of
 // pixels into a film tile, plus splats (contributions to other pixels: integrators/splat.h). A tile
-// must be a pure function of (world, tile, sample range, the results of the preparation passes):
+// must be a pure function of (world, tile, sample range, the prepared state of its preparation passes):
 // samples come from sampling::Sampler, which depends only on (seed, pixel, sample index,
 // dimension), so tiles may run in any order, on any thread or machine, and the image is the same
 // bits. Each integrator lives in its own folder (pt/, lt/, bdpt/, whitted/) and registers in
@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,25 +66,55 @@ struct TileOutput {
 };
 
 // A pass run before the tiles (photon shooting, cache baking): `tasks` independent tasks, run as
-// polatsk tasks like the tiles; their results, in task-id order, go to `finish` once all are done
-// (serially, on the render's thread), which keeps whatever the tiles need. Task i must be a pure
-// function of (world, i, what earlier passes finished with), so the product is the same bits for
-// any thread count or machine. Passes run in the order given.
+// polatsk tasks ("render.prepare") like the tiles, each by Integrator::run_pass_task; their results,
+// in task-id order, go to Integrator::finish_pass once all are done (serially, on the render's
+// thread), which keeps whatever later passes and the tiles need.
 struct PreparationPass {
   std::string name;  // in logs and progress ("photons")
   uint32_t tasks = 0;
-  std::function<std::vector<uint8_t>(const world::World& world, uint32_t task)> run;
-  std::function<void(const world::World& world, std::vector<std::vector<uint8_t>> results)> finish;
 };
 
+// The life cycle (modules/integrators/README.md): made from its settings; attach(world); then, as
+// long as next_pass() returns a pass, that pass's tasks (run_pass_task, anywhere) and its
+// finish_pass (here); then render_tile for every tile, anywhere.
+//
+// The preparation product. What the passes have made so far is the integrator's *prepared state*.
+// A render on a polatsk cluster does not run finish_pass on the nodes: before each pass and before
+// the tiles the render driver takes prepared_state() on its own machine, publishes the bytes as a
+// blob (content-hashed: it crosses the network once per node), and names it in the tasks'
+// arguments; a node restores it with restore_prepared_state() into an integrator it made from the
+// same scene and attached, and runs the tasks with that. So:
+// * prepared_state() holds everything the next pass's tasks (or, when next_pass() is empty, the
+//   tiles and extra_layers()) read of what earlier passes made, and what next_pass() depends on:
+//   an integrator restored from it returns the same next_pass() and its run_pass_task / render_tile
+//   return the same bytes. It may leave out what only later finish_pass calls need (the
+//   coordinator's integrator keeps that); empty means "nothing beyond attach()".
+// * restore_prepared_state() is called once, on an integrator just attached to the same world; it
+//   validates what it reads (a magic number, version and sizes; integrators/prepared_state.h does it
+//   with a checksum) and throws RuntimeError on malformed bytes, never reading past them.
+// * attach() must be cheap and must not run the preparation itself (every node calls it): the work
+//   belongs in passes, which run on the render's pool (`--threads`, `--cluster`).
+// Locally (no cluster) the state is never serialised: the tasks use this integrator directly.
 class Integrator {
  public:
   virtual ~Integrator() = default;
   virtual std::string name() const = 0;
   // Called once the world is built, before the preparation passes.
   virtual void attach(const world::World& world) { (void)world; }
-  // The passes to run before the tiles (none by default). Called once, after attach().
-  virtual std::vector<PreparationPass> preparation_passes() { return {}; }
+  // The next pass to run, or none once the tiles can run (the default: no passes). Called after
+  // attach() and after each finish_pass(); a pure function of the prepared state.
+  virtual std::optional<PreparationPass> next_pass() const { return std::nullopt; }
+  // Task `task` of the pass next_pass() returns: a pure function of (world, task, prepared state),
+  // called concurrently from many threads and machines.
+  virtual std::vector<uint8_t> run_pass_task(const world::World& world, uint32_t task) const;
+  // The results of that pass's tasks in task-id order; keeps what later passes and the tiles need.
+  // `threads` is the render's budget (its --threads; 0: every core) for parallel loops run here
+  // (a kd-tree build); the product must be the same bits for any value.
+  virtual void finish_pass(const world::World& world, std::vector<std::vector<uint8_t>> results, int threads);
+  // The prepared state as bytes (above). Empty by default.
+  virtual std::vector<uint8_t> prepared_state() const { return {}; }
+  // Restores prepared_state()'s bytes (above). The default accepts empty bytes only.
+  virtual void restore_prepared_state(const world::World& world, const uint8_t* data, size_t size);
   // Renders one tile. Called concurrently from many threads after the passes have finished.
   virtual void render_tile(const world::World& world, const Tile& tile, TileOutput& out) const = 0;
   // Radiance layers written beside the film's own (EXR layer names, e.g. bdpt's "strategy.s2t1"),

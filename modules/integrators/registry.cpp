@@ -106,6 +106,25 @@ std::unique_ptr<RadianceQuery> Integrator::radiance_query(const world::World& wo
   return nullptr;
 }
 
+std::vector<uint8_t> Integrator::run_pass_task(const world::World& world, uint32_t task) const {
+  (void)world;
+  throw RuntimeError(name() + ": no preparation pass has task " + std::to_string(task));
+}
+
+void Integrator::finish_pass(const world::World& world, std::vector<std::vector<uint8_t>> results, int threads) {
+  (void)world;
+  (void)results;
+  (void)threads;
+  throw RuntimeError(name() + ": no preparation pass to finish");
+}
+
+void Integrator::restore_prepared_state(const world::World& world, const uint8_t* data, size_t size) {
+  (void)world;
+  (void)data;
+  if (size != 0)
+    throw RuntimeError(name() + ": prepared state of " + std::to_string(size) + " bytes for an integrator that keeps none");
+}
+
 std::string integrator_names() {
   std::string s;
   for (const IntegratorInfo& i : integrator_registry()) s += (s.empty() ? "" : ", ") + i.name;

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
+#include <set>
 
 #include "core/error.h"
 #include "core/file.h"
@@ -21,6 +23,7 @@
 #include "integrators/splat.h"
 #include "polatsk/interrupt.h"
 #include "polatsk/pool.h"
+#include "scene/params.h"
 #include "scene/remote.h"
 #include "scene/scene.h"
 
@@ -33,14 +36,16 @@ double process_cpu_seconds() {
   return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
-// The argument record of one tile task (well under polatsk's 512 bytes).
+// The argument record of one tile task (well under polatsk's 512 bytes). `state` names the blob of
+// the integrator's prepared state (integrator.h); 0: nothing beyond attach() (every local render).
 struct TileArgs {
-  polatsk::BlobId world;
+  polatsk::BlobId world, state;
   integrators::Tile tile;
 };
-// One task of a preparation pass.
+// One task of a preparation pass (`pass` counts the passes from 0: a check that the state is the
+// pass's).
 struct PrepareArgs {
-  polatsk::BlobId world;
+  polatsk::BlobId world, state;
   uint32_t pass, task;
 };
 
@@ -48,10 +53,17 @@ struct PrepareArgs {
 struct RenderJob {
   const world::World* world;
   std::unique_ptr<world::World> owned;  // on a cluster node: the world rebuilt from the blob
-  std::shared_ptr<integrators::Integrator> integrator;
-  std::vector<integrators::PreparationPass> passes;
+  std::shared_ptr<integrators::Integrator> integrator;  // attached (the tool's own: prepared as well)
   film::FilmLayout layout;
   int layers = 0;  // the integrator's extra layers
+  // The integrator restored from the prepared state the tasks last named. One at a time: a batch's
+  // tasks all name one state, and states are as large as a pass's product (sppm's visible points).
+  mutable std::mutex state_mutex;
+  mutable polatsk::BlobId state_id;
+  mutable std::shared_ptr<const integrators::Integrator> state_integrator;
+  // The threads of this process that ran preparation tasks (RenderStats::preparation_threads).
+  mutable std::mutex workers_mutex;
+  mutable std::set<int> prepare_workers;
 };
 
 // The world blob of a cluster render: the scene (scene/remote.h) and the film layout.
@@ -74,7 +86,6 @@ std::shared_ptr<const RenderJob> rebuild_job(polatsk::BlobStore& blobs, const po
   job->world = job->owned.get();
   job->integrator = std::shared_ptr(integrators::configure(job->world->desc));
   job->integrator->attach(*job->world);
-  job->passes = job->integrator->preparation_passes();
   job->layout = film::FilmLayout{j["width"].get<int>(), j["height"].get<int>(),
                                  j["light_groups"].get<std::vector<std::string>>(), j["effect_channels"].get<bool>()};
   job->layers = int(job->integrator->extra_layers().size());
@@ -86,6 +97,28 @@ std::shared_ptr<const RenderJob> job_of(polatsk::TaskContext& ctx, polatsk::Blob
       id, [&ctx](const polatsk::BlobStore::Bytes& bytes) -> std::shared_ptr<const RenderJob> {
         return rebuild_job(ctx.blobs(), bytes);  // locally the job is always pre-seeded by render()
       });
+}
+
+// The integrator in prepared state `state`: the job's own for 0, else one made from the scene,
+// attached and restored from the state's bytes (on every process of a cluster, the tool's too: its
+// own integrator changes in the next finish_pass while copies of a pass's tasks may still run).
+std::shared_ptr<const integrators::Integrator> prepared_integrator(polatsk::TaskContext& ctx, const RenderJob& job,
+                                                                   polatsk::BlobId state) {
+  if (state.hash == 0) return job.integrator;
+  std::lock_guard lock(job.state_mutex);
+  if (job.state_integrator && job.state_id == state) return job.state_integrator;
+  polatsk::BlobStore::BytesPtr bytes = ctx.blobs().get(state);
+  const world::World& w = *job.world;
+  std::shared_ptr<integrators::Integrator> integ =
+      integrators::integrator_info(w.desc.integrator.type).make(scene::integrator_params(w.desc));
+  integ->attach(w);
+  integ->restore_prepared_state(w, bytes->data(), bytes->size());
+  // A node keeps the restored integrator, not the bytes (the tool keeps its blobs until the pass
+  // is over: the nodes fetch them from it).
+  if (job.owned) ctx.blobs().erase(state);
+  job.state_id = state;
+  job.state_integrator = std::move(integ);
+  return job.state_integrator;
 }
 
 // A task's result: u64 length + bytes of the tile stats, of the splats, then the film tile.
@@ -109,12 +142,13 @@ std::pair<const uint8_t*, size_t> get_part(const std::vector<uint8_t>& in, size_
 std::vector<uint8_t> render_tile_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
   TileArgs a = args.as<TileArgs>();
   auto job = job_of(ctx, a.world);
+  auto integrator = prepared_integrator(ctx, *job, a.state);
   const world::World& w = *job->world;
   film::Film tile(job->layout, film::PixelRect{a.tile.x0, a.tile.y0, a.tile.x1, a.tile.y1});
   integrators::TileStats stats;
   integrators::Splats splats;
   integrators::TileOutput out{tile, splats, stats};
-  job->integrator->render_tile(w, a.tile, out);
+  integrator->render_tile(w, a.tile, out);
   std::vector<uint8_t> result;
   put_part(result, stats.serialize());
   put_part(result, splats.serialize());
@@ -126,8 +160,16 @@ std::vector<uint8_t> render_tile_task(polatsk::TaskContext& ctx, const polatsk::
 std::vector<uint8_t> prepare_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
   PrepareArgs a = args.as<PrepareArgs>();
   auto job = job_of(ctx, a.world);
-  if (a.pass >= job->passes.size()) throw RuntimeError("render.prepare: no pass " + std::to_string(a.pass));
-  return job->passes[a.pass].run(*job->world, a.task);
+  auto integrator = prepared_integrator(ctx, *job, a.state);
+  std::optional<integrators::PreparationPass> pass = integrator->next_pass();
+  if (!pass || a.task >= pass->tasks)
+    throw RuntimeError("render.prepare: the prepared state has no pass " + std::to_string(a.pass) + " with task " +
+                       std::to_string(a.task));
+  {
+    std::lock_guard lock(job->workers_mutex);
+    job->prepare_workers.insert(ctx.worker_index());
+  }
+  return integrator->run_pass_task(*job->world, a.task);
 }
 
 }  // namespace
@@ -149,15 +191,7 @@ RenderStats render(const world::World& world, film::Film& film, const RenderOpti
   double cpu_start = process_cpu_seconds();
   auto integrator = options.integrator ? options.integrator : std::shared_ptr(integrators::configure(world.desc));
   integrator->attach(world);
-  std::vector<integrators::PreparationPass> passes = integrator->preparation_passes();
-  // A cluster node rebuilds the world from the scene, not what preparation passes finished with: an
-  // integrator with passes renders on this machine, so the image stays the same bits.
-  std::string cluster = options.cluster;
-  if (!cluster.empty() && !passes.empty()) {
-    log::warn("--cluster: the " + world.desc.integrator.type + " integrator prepares state (" + passes.front().name +
-              ") cluster nodes cannot rebuild yet; rendering on this machine only");
-    cluster.clear();
-  }
+  const std::string& cluster = options.cluster;
   auto pool = polatsk::make_pool({options.threads, cluster, nullptr});
   stats.threads = pool->worker_count();
 
@@ -175,28 +209,47 @@ RenderStats render(const world::World& world, film::Film& film, const RenderOpti
   auto job = std::make_shared<RenderJob>();
   job->world = &world;
   job->integrator = integrator;
-  job->passes = std::move(passes);
   job->layout = film.layout();
   const std::vector<std::string> layers = job->integrator->extra_layers();
   job->layers = int(layers.size());
   pool->blobs().put_materialised<RenderJob>(id, job);
 
+  // The prepared state the next batch's tasks read, published on a cluster (integrator.h). Locally
+  // every task uses this integrator itself: nothing is serialised.
+  polatsk::BlobId state{};
+  auto publish_state = [&] {
+    if (cluster.empty()) return;
+    if (state.hash != 0) pool->blobs().erase(state);  // its batch is over
+    const std::vector<uint8_t> bytes = integrator->prepared_state();
+    state = bytes.empty() ? polatsk::BlobId{} : pool->blobs().put(bytes.data(), bytes.size());
+    stats.state_bytes += bytes.size();
+  };
+
   // Preparation passes, one batch each; results delivered in task-id order.
-  for (size_t p = 0; p < job->passes.size() && !stats.cancelled; ++p) {
-    const integrators::PreparationPass& pass = job->passes[p];
+  for (uint32_t p = 0; !stats.cancelled; ++p) {
+    const std::optional<integrators::PreparationPass> pass = integrator->next_pass();
+    if (!pass) break;
+    publish_state();
     std::vector<polatsk::Task> tasks;
-    for (uint32_t t = 0; t < pass.tasks; ++t)
-      tasks.push_back({"render.prepare", polatsk::TaskArgs::of(PrepareArgs{id, uint32_t(p), t}), 1.f});
-    std::vector<std::vector<uint8_t>> results(pass.tasks);
+    for (uint32_t t = 0; t < pass->tasks; ++t)
+      tasks.push_back({"render.prepare", polatsk::TaskArgs::of(PrepareArgs{id, state, p, t}), 1.f});
+    std::vector<std::vector<uint8_t>> results(pass->tasks);
     polatsk::RunStatus st = pool->run(
         std::move(tasks), [&](polatsk::TaskId t, std::vector<uint8_t> r) { results[size_t(t)] = std::move(r); },
-        [&](double f, const std::string&) { return progress ? progress(f, pass.name) : true; });
+        [&](double f, const std::string&) { return progress ? progress(f, pass->name) : true; });
     if (st == polatsk::RunStatus::cancelled) {
       stats.cancelled = true;
       break;
     }
-    pass.finish(world, std::move(results));
+    integrator->finish_pass(world, std::move(results), options.threads);
+    ++stats.preparation_passes;
+    stats.preparation_tasks += pass->tasks;
   }
+  {
+    std::lock_guard lock(job->workers_mutex);
+    stats.preparation_threads = int(job->prepare_workers.size());
+  }
+  if (!stats.cancelled) publish_state();
 
   const int W = world.desc.film.width, H = world.desc.film.height, T = std::max(8, options.tile_size);
   const bool fx = film.layout().effect_channels;
@@ -208,7 +261,7 @@ RenderStats render(const world::World& world, film::Film& film, const RenderOpti
         tiles.push_back({x, y, std::min(W, x + T), std::min(H, y + T), 0, uint32_t(world.desc.film.spp)});
     std::vector<polatsk::Task> tasks;
     for (const auto& t : tiles) {
-      TileArgs a{id, t};
+      TileArgs a{id, state, t};
       tasks.push_back({"render.tile", polatsk::TaskArgs::of(a), float((t.x1 - t.x0) * (t.y1 - t.y0))});
     }
     polatsk::RunStatus status = pool->run(

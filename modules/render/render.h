@@ -1,6 +1,7 @@
 // render/render.h — the physical renderer as a library (nytr-render's main only parses and calls).
 //
-// Runs the integrator's preparation passes, then cuts the image into tile tasks that go through a
+// Runs the integrator's preparation passes through the same pool (on a cluster each pass's tasks
+// read the prepared state from a blob: integrators/integrator.h), then cuts the image into tile tasks that go through a
 // polatsk pool (DESIGN.md §6). Tile films cover disjoint pixels, so merging them in whatever order
 // the results arrive gives the same bits; splats (integrators/splat.h) are summed in fixed point,
 // exact in any order. Then writes the multi-channel EXR (§5) and its PNG preview.
@@ -38,6 +39,12 @@ struct RenderStats {
   uint64_t light_paths = 0;  // light subpaths (lt, bdpt)
   uint64_t nonfinite = 0;    // NaN or infinite contributions dropped (and splats out of range)
   int threads = 0;
+  // The integrator's preparation passes (integrator.h): how many ran, their tasks, and how many
+  // threads of this process ran those tasks; on a cluster, the bytes of prepared state published.
+  int preparation_passes = 0;
+  uint64_t preparation_tasks = 0;
+  int preparation_threads = 0;
+  uint64_t state_bytes = 0;
   bool cancelled = false;  // interrupted: the film holds whole tiles only
 };
 

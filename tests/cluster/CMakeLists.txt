@@ -13,3 +13,7 @@ set_target_properties(rogue-node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BIN
 
 add_test(NAME cluster.slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(cluster.slurm PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+
+# Integrators with preparation passes (sppm, photon_map, irrcache) through the cluster.
+add_test(NAME cluster.prepare COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/prepare_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(cluster.prepare PROPERTIES TIMEOUT 600)

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstring>
 
+#include "core/error.h"
 #include "film/film.h"
 #include "integrators/integrator.h"
 #include "integrators/splat.h"
@@ -25,36 +27,31 @@ class PassIntegrator : public integrators::Integrator {
  public:
   std::string name() const override { return "pass-test"; }
   void attach(const world::World&) override { ++attached; }
-  std::vector<integrators::PreparationPass> preparation_passes() override {
-    std::vector<integrators::PreparationPass> passes(2);
-    passes[0].name = "a";
-    passes[0].tasks = 37;
-    passes[0].run = [this](const world::World&, uint32_t i) {
-      ++runs;
-      EXPECT_FALSE(a_done);
-      return bytes_of(uint64_t(i) * i);
-    };
-    passes[0].finish = [this](const world::World&, std::vector<std::vector<uint8_t>> r) {
-      ASSERT_EQ(r.size(), 37u);
+  std::optional<integrators::PreparationPass> next_pass() const override {
+    if (finished == 0) return integrators::PreparationPass{"a", 37};
+    if (finished == 1) return integrators::PreparationPass{"b", 5};
+    return std::nullopt;
+  }
+  std::vector<uint8_t> run_pass_task(const world::World&, uint32_t i) const override {
+    ++runs;
+    if (finished == 0) return bytes_of(uint64_t(i) * i);
+    EXPECT_EQ(finished, 1);  // passes run in order: b's tasks see a's product
+    return bytes_of(a_sum + i);
+  }
+  void finish_pass(const world::World&, std::vector<std::vector<uint8_t>> r, int threads) override {
+    EXPECT_EQ(threads, expected_threads);
+    if (finished == 0) {
+      EXPECT_EQ(r.size(), 37u);
       a_sum = 0;
       for (size_t i = 0; i < r.size(); ++i) {
         EXPECT_EQ(value_of(r[i]), uint64_t(i) * i) << "results out of task order";
         a_sum += value_of(r[i]);
       }
-      a_done = true;
-    };
-    passes[1].name = "b";
-    passes[1].tasks = 5;
-    passes[1].run = [this](const world::World&, uint32_t i) {
-      ++runs;
-      EXPECT_TRUE(a_done);  // passes run in order: b's tasks see a's product
-      return bytes_of(a_sum + i);
-    };
-    passes[1].finish = [this](const world::World&, std::vector<std::vector<uint8_t>> r) {
+    } else {
       b_sum = 0;
       for (const auto& x : r) b_sum += value_of(x);
-    };
-    return passes;
+    }
+    ++finished;
   }
   void render_tile(const world::World&, const integrators::Tile& tile, integrators::TileOutput& out) const override {
     EXPECT_NE(b_sum, 0u);
@@ -80,8 +77,9 @@ class PassIntegrator : public integrators::Integrator {
     for (int k = 0; k < 8; ++k) v |= uint64_t(b[size_t(k)]) << (8 * k);
     return v;
   }
-  std::atomic<int> runs{0}, attached{0};
-  std::atomic<bool> a_done{false};
+  mutable std::atomic<int> runs{0};
+  std::atomic<int> attached{0};
+  int finished = 0, expected_threads = 0;
   uint64_t a_sum = 0, b_sum = 0;
 };
 
@@ -97,6 +95,7 @@ TEST(PreparationPasses, RunInOrderWithResultsInTaskOrder) {
   auto world = world::build_world(scene::load_scene(dir / "s.json", {}));
   for (int threads : {1, 2}) {
     auto integ = std::make_shared<PassIntegrator>();
+    integ->expected_threads = threads;
     render::RenderOptions opts;
     opts.threads = threads;
     opts.tile_size = 8;  // 3 x 2 tiles
@@ -104,6 +103,11 @@ TEST(PreparationPasses, RunInOrderWithResultsInTaskOrder) {
     film::Film film(film::FilmLayout{20, 12, {}, false});
     render::RenderStats st = render::render(*world, film, opts, {});
     EXPECT_FALSE(st.cancelled);
+    EXPECT_EQ(st.preparation_passes, 2);
+    EXPECT_EQ(st.preparation_tasks, 37u + 5u);
+    EXPECT_EQ(st.threads, threads);
+    EXPECT_GE(st.preparation_threads, 1);
+    EXPECT_LE(st.preparation_threads, threads);  // the passes ran on the render's pool
     EXPECT_EQ(integ->attached.load(), 1);
     EXPECT_EQ(integ->runs.load(), 37 + 5);
     const uint64_t a = 36 * 37 * 73 / 6;  // Σ i², i < 37
@@ -116,3 +120,169 @@ TEST(PreparationPasses, RunInOrderWithResultsInTaskOrder) {
     EXPECT_FLOAT_EQ(film.channel("indirect", 0, 0).r, 3.f);
   }
 }
+
+namespace {
+
+// The integrators with preparation passes, on the Cornell box at a small budget.
+struct Prepared {
+  const char* name;
+  const char* integrator;  // the scene's integrator block
+};
+const Prepared kPrepared[] = {
+    {"sppm", R"({"type": "sppm", "passes": 3, "photons_per_pass": 8000})"},
+    {"photon_map", R"({"type": "photon_map", "global_photons": 8000, "caustic_photons": 1000, "gather_rays": 2,
+                      "precomputed_irradiance": true})"},
+    {"irrcache", R"({"type": "irrcache", "indirect": {"type": "irradiance_cache", "accuracy": 0.5,
+                    "theta_samples": 3, "coarse_step_px": 8, "fine_step_px": 4}})"},
+    {"irrcache_photons", R"({"type": "irrcache", "indirect": {"type": "irradiance_cache", "accuracy": 0.5,
+                            "theta_samples": 3, "coarse_step_px": 8, "fine_step_px": 4, "estimator": "photons",
+                            "global_photons": 8000}})"},
+};
+
+class PreparedState : public ::testing::TestWithParam<Prepared> {};
+
+std::unique_ptr<world::World> prepared_scene(const ScratchDir& dir, const char* integrator) {
+  build_cornell(dir / "cornell.nyg");
+  write_text(dir / "s.json", std::string(R"({
+    "camera": {"position": [278, 273, -800], "look_at": [278, 273, 0], "fov": 39.3},
+    "film": {"width": 24, "height": 16, "spp": 1},
+    "integrator": )") + integrator + R"(,
+    "objects": [{"geometry": "cornell.nyg"}]})");
+  return world::build_world(scene::load_scene(dir / "s.json", {}));
+}
+
+std::vector<Color> beauty(const world::World& w, std::shared_ptr<integrators::Integrator> integ, int threads,
+                          render::RenderStats* stats = nullptr) {
+  render::RenderOptions opts;
+  opts.threads = threads;
+  opts.tile_size = 8;
+  opts.integrator = std::move(integ);
+  film::Film film(film::FilmLayout{w.desc.film.width, w.desc.film.height, {}, false});
+  render::RenderStats st = render::render(w, film, opts, {});
+  if (stats) *stats = st;
+  std::vector<Color> px;
+  for (int y = 0; y < w.desc.film.height; ++y)
+    for (int x = 0; x < w.desc.film.width; ++x) px.push_back(film.beauty(x, y));
+  return px;
+}
+
+// One tile over the whole image, by an integrator whose passes are done (render() would attach it
+// again).
+std::vector<Color> tile_beauty(const world::World& w, const integrators::Integrator& integ) {
+  film::Film film(film::FilmLayout{w.desc.film.width, w.desc.film.height, {}, false});
+  integrators::Splats splats;
+  integrators::TileStats stats;
+  integrators::TileOutput out{film, splats, stats};
+  integ.render_tile(w, {0, 0, w.desc.film.width, w.desc.film.height, 0, uint32_t(w.desc.film.spp)}, out);
+  EXPECT_GT(stats.camera_samples, 0u);
+  std::vector<Color> px;
+  for (int y = 0; y < w.desc.film.height; ++y)
+    for (int x = 0; x < w.desc.film.width; ++x) px.push_back(film.beauty(x, y));
+  return px;
+}
+
+bool same_bits(const std::vector<Color>& a, const std::vector<Color>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Color)) == 0;
+}
+
+std::shared_ptr<integrators::Integrator> attached(const world::World& w) {
+  std::shared_ptr<integrators::Integrator> integ = integrators::configure(w.desc);
+  integ->attach(w);
+  return integ;
+}
+
+}  // namespace
+
+// The preparation runs on the render's pool: with --threads 1 one worker ran every pass's tasks
+// (attach() shoots and bakes nothing), and the image is the same bits with 2 threads.
+TEST_P(PreparedState, PassesRunOnTheRendersPool) {
+  ScratchDir dir;
+  auto w = prepared_scene(dir, GetParam().integrator);
+  auto integ = attached(*w);
+  ASSERT_TRUE(integ->next_pass().has_value()) << "attach() did the preparation itself";
+  render::RenderStats one, two;
+  const std::vector<Color> a = beauty(*w, integ, 1, &one);
+  EXPECT_EQ(one.threads, 1);
+  EXPECT_GT(one.preparation_passes, 0);
+  EXPECT_GT(one.preparation_tasks, 0u);
+  EXPECT_EQ(one.preparation_threads, 1);
+  EXPECT_EQ(one.state_bytes, 0u);  // locally nothing is serialised
+  const std::vector<Color> b = beauty(*w, attached(*w), 2, &two);
+  EXPECT_EQ(two.threads, 2);
+  EXPECT_LE(two.preparation_threads, 2);
+  EXPECT_EQ(two.preparation_tasks, one.preparation_tasks);
+  EXPECT_TRUE(same_bits(a, b)) << GetParam().name << ": 1 and 2 threads differ";
+}
+
+// What a cluster node does: before every pass an integrator freshly attached and restored from the
+// prepared state runs the pass's tasks, and one restored after the last pass renders the tiles;
+// every task result and the image are the same bits as the integrator that ran the passes.
+TEST_P(PreparedState, RestoredStateGivesTheSameTasksAndImage) {
+  ScratchDir dir;
+  auto w = prepared_scene(dir, GetParam().integrator);
+  auto integ = attached(*w);
+  int passes = 0;
+  while (auto pass = integ->next_pass()) {
+    const std::vector<uint8_t> state = integ->prepared_state();
+    auto node = attached(*w);
+    node->restore_prepared_state(*w, state.data(), state.size());
+    auto again = node->next_pass();
+    ASSERT_TRUE(again.has_value());
+    EXPECT_EQ(again->name, pass->name);
+    ASSERT_EQ(again->tasks, pass->tasks);
+    std::vector<std::vector<uint8_t>> results(pass->tasks);
+    for (uint32_t t = 0; t < pass->tasks; ++t) {
+      results[t] = node->run_pass_task(*w, t);
+      if (t % 7 == 0) {
+        EXPECT_EQ(results[t], integ->run_pass_task(*w, t)) << pass->name << " task " << t;
+      }
+    }
+    integ->finish_pass(*w, std::move(results), 1);
+    ++passes;
+  }
+  EXPECT_GT(passes, 0);
+  const std::vector<uint8_t> state = integ->prepared_state();
+  ASSERT_FALSE(state.empty());
+  auto node = attached(*w);
+  node->restore_prepared_state(*w, state.data(), state.size());
+  EXPECT_FALSE(node->next_pass().has_value());
+  EXPECT_TRUE(same_bits(tile_beauty(*w, *node), tile_beauty(*w, *integ)))
+      << GetParam().name << ": the restored state renders otherwise";
+}
+
+// A corrupt, truncated or foreign state is refused with a RuntimeError naming it.
+TEST_P(PreparedState, MalformedStateIsRefused) {
+  ScratchDir dir;
+  auto w = prepared_scene(dir, GetParam().integrator);
+  auto integ = attached(*w);
+  (void)beauty(*w, integ, 1);
+  const std::vector<uint8_t> good = integ->prepared_state();
+  ASSERT_GT(good.size(), 16u);
+  auto refused = [&](std::vector<uint8_t> bytes, const std::string& why) {
+    auto node = attached(*w);
+    try {
+      node->restore_prepared_state(*w, bytes.data(), bytes.size());
+      ADD_FAILURE() << GetParam().name << ": accepted a state with " << why;
+    } catch (const RuntimeError& e) {
+      EXPECT_NE(std::string(e.what()).find("prepared state"), std::string::npos) << e.what();
+    }
+  };
+  std::vector<uint8_t> flipped = good;
+  flipped[good.size() / 2] ^= 0x40;
+  refused(flipped, "a flipped byte");
+  refused(std::vector<uint8_t>(good.begin(), good.begin() + std::ptrdiff_t(good.size() - 9)), "a truncated end");
+  refused(std::vector<uint8_t>(good.begin(), good.begin() + 5), "5 bytes");
+  std::vector<uint8_t> magic = good;
+  magic[0] = 'X';
+  refused(magic, "another magic number");
+  // Another integrator's state: a valid blob, for the wrong reader.
+  const std::string other = std::string(GetParam().name) == "sppm" ? kPrepared[1].integrator : kPrepared[0].integrator;
+  ScratchDir dir2;
+  auto w2 = prepared_scene(dir2, other.c_str());
+  auto o = attached(*w2);
+  (void)beauty(*w2, o, 1);
+  refused(o->prepared_state(), "another integrator's state");
+}
+
+INSTANTIATE_TEST_SUITE_P(Integrators, PreparedState, ::testing::ValuesIn(kPrepared),
+                         [](const ::testing::TestParamInfo<Prepared>& i) { return std::string(i.param.name); });

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <set>
 
+#include "core/check.h"
 #include "core/error.h"
 #include "core/file.h"
 #include "core/log.h"
@@ -15,6 +16,7 @@
 #include "heightmap/nyh.h"
 #include "integrators/direct.h"
 #include "integrators/photon/photon_map.h"
+#include "integrators/prepared_state.h"
 #include "integrators/primary_hit.h"
 #include "integrators/pt/path_tracer.h"
 #include "pbs/graph.h"
@@ -507,9 +509,7 @@ namespace {
 
 struct RecordArgs {
   polatsk::BlobId job;
-  float p[3], n[3];
-  float footprint;
-  uint32_t index;
+  RecordCandidate candidate;
 };
 static_assert(sizeof(RecordArgs) <= 64);
 
@@ -543,10 +543,7 @@ std::vector<uint8_t> record_task(polatsk::TaskContext& ctx, const polatsk::TaskA
   RecordArgs a = args.as<RecordArgs>();
   auto job = ctx.blobs().materialise<BakeJob>(
       a.job, [&ctx](const polatsk::BlobStore::Bytes& bytes) { return rebuild_job(ctx.blobs(), bytes); });
-  RecordResult out{};
-  out.record = compute_record(*job->world, *job->estimator, Vec3(a.p[0], a.p[1], a.p[2]), Vec3(a.n[0], a.n[1], a.n[2]),
-                              a.footprint, a.index, job->settings, out.rays);
-  return polatsk::result_of(out);
+  return record_bytes(*job->world, *job->estimator, a.candidate, job->settings);
 }
 
 void register_tasks() {
@@ -586,6 +583,63 @@ bool camera_point(const world::World& w, float x, float y, Vec3* p, Vec3* n, flo
 
 void register_irrcache_tasks() { register_tasks(); }
 
+std::vector<uint8_t> record_bytes(const world::World& w, const TerminalEstimator& est, const RecordCandidate& c,
+                                  const CacheSettings& s) {
+  RecordResult out{};
+  out.record = compute_record(w, est, Vec3(c.p[0], c.p[1], c.p[2]), Vec3(c.n[0], c.n[1], c.n[2]), c.footprint, c.index,
+                              s, out.rays);
+  return polatsk::result_of(out);
+}
+
+Baking::Baking(const world::World& w, const CacheSettings& s) : cache({}, s.accuracy), w_(&w), settings_(s) {
+  for (int step = s.coarse_step_px; step >= s.fine_step_px; step /= 2) steps_.push_back(step);
+  if (steps_.empty() || steps_.back() != s.fine_step_px) steps_.push_back(s.fine_step_px);
+  find_candidates();
+}
+
+// Candidates at pixel centres on a grid of this pass's step whose hit no record covers yet.
+void Baking::find_candidates() {
+  candidates_.clear();
+  if (done()) return;
+  const int W = w_->desc.film.width, H = w_->desc.film.height, step = steps_[pass_];
+  for (int y = step / 2; y < H; y += step)
+    for (int x = step / 2; x < W; x += step) {
+      Vec3 p, n;
+      float fp;
+      ++stats.candidates;
+      if (!camera_point(*w_, float(x) + 0.5f, float(y) + 0.5f, &p, &n, &fp)) continue;
+      Color E;
+      if (cache.interpolate(p, n, settings_.accuracy, false, &E)) continue;
+      candidates_.push_back({{p.x, p.y, p.z}, {n.x, n.y, n.z}, fp, uint32_t(cache.size() + candidates_.size())});
+    }
+}
+
+void Baking::add_records(const std::vector<std::vector<uint8_t>>& results) {
+  NYTR_CHECK(!done() && results.size() == candidates_.size());
+  std::vector<Record> fresh(results.size());
+  for (size_t i = 0; i < results.size(); ++i) {
+    const RecordResult r = polatsk::result_as<RecordResult>(results[i]);
+    fresh[i] = r.record;
+    stats.rays += r.rays;
+  }
+  cache.add(fresh);  // task order: the same records for any thread count
+  cache.clamp_neighbours(settings_.accuracy);
+  log::debug("irradiance cache pass " + std::to_string(pass_) + " (step " + std::to_string(steps_[pass_]) +
+             " px): " + std::to_string(fresh.size()) + " records, " + std::to_string(cache.size()) + " in all");
+  ++stats.passes;
+  stats.records = cache.size();
+  ++pass_;
+  find_candidates();
+}
+
+void Baking::restore_pass(size_t pass, std::vector<RecordCandidate> candidates) {
+  if (pass >= steps_.size())
+    throw RuntimeError("irradiance cache: no placement pass " + std::to_string(pass) + " of " +
+                       std::to_string(steps_.size()));
+  pass_ = pass;
+  candidates_ = std::move(candidates);
+}
+
 std::vector<Record> bake(const world::World& w, const CacheSettings& s, int threads, BakeStats* stats,
                          const ProgressFn& progress, const std::string& cluster, const TerminalEstimator* estimator) {
   register_tasks();
@@ -603,47 +657,24 @@ std::vector<Record> bake(const world::World& w, const CacheSettings& s, int thre
   job->estimator = estimator ? estimator : job->owned_estimator.get();
   pool->blobs().put_materialised<BakeJob>(id, job);
 
-  IrradianceCache cache({}, s.accuracy);  // looked up and clamped at accuracy a only
-  BakeStats st;
-  const int W = w.desc.film.width, H = w.desc.film.height;
-  std::vector<int> steps;
-  for (int step = s.coarse_step_px; step >= s.fine_step_px; step /= 2) steps.push_back(step);
-  if (steps.empty() || steps.back() != s.fine_step_px) steps.push_back(s.fine_step_px);
-  for (size_t pass = 0; pass < steps.size(); ++pass) {
-    const int step = steps[pass];
+  Baking baking(w, s);
+  while (!baking.done()) {
     std::vector<polatsk::Task> tasks;
-    for (int y = step / 2; y < H; y += step)
-      for (int x = step / 2; x < W; x += step) {
-        Vec3 p, n;
-        float fp;
-        ++st.candidates;
-        if (!camera_point(w, float(x) + 0.5f, float(y) + 0.5f, &p, &n, &fp)) continue;
-        Color E;
-        if (cache.interpolate(p, n, s.accuracy, false, &E)) continue;
-        RecordArgs a{id, {p.x, p.y, p.z}, {n.x, n.y, n.z}, fp, uint32_t(cache.size() + tasks.size())};
-        tasks.push_back({"irrcache.record", polatsk::TaskArgs::of(a)});
-      }
-    std::vector<Record> fresh(tasks.size());
-    const double base = double(pass) / double(steps.size()), span = 1.0 / double(steps.size());
+    for (const RecordCandidate& c : baking.candidates())
+      tasks.push_back({"irrcache.record", polatsk::TaskArgs::of(RecordArgs{id, c})});
+    std::vector<std::vector<uint8_t>> results(tasks.size());
+    const double base = double(baking.pass()) / double(baking.passes()), span = 1.0 / double(baking.passes());
     polatsk::RunStatus status = pool->run(
-        std::move(tasks),
-        [&](polatsk::TaskId tid, std::vector<uint8_t> bytes) {
-          RecordResult r = polatsk::result_as<RecordResult>(bytes);
-          fresh[tid] = r.record;
-          st.rays += r.rays;
-        },
+        std::move(tasks), [&](polatsk::TaskId tid, std::vector<uint8_t> bytes) { results[tid] = std::move(bytes); },
         [&](double f, const std::string&) { return progress ? progress(base + span * f, "records") : true; });
     if (status == polatsk::RunStatus::cancelled) throw polatsk::Cancelled();
-    cache.add(fresh);  // task order: the same records for any thread count
-    cache.clamp_neighbours(s.accuracy);
-    ++st.passes;
-    log::debug("irradiance cache pass " + std::to_string(pass) + " (step " + std::to_string(step) +
-               " px): " + std::to_string(fresh.size()) + " records, " + std::to_string(cache.size()) + " in all");
+    baking.add_records(results);
   }
-  st.records = cache.size();
+  BakeStats st = baking.stats;
+  st.records = baking.cache.size();
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (stats) *stats = st;
-  return cache.records();
+  return baking.cache.records();
 }
 
 namespace {
@@ -700,27 +731,159 @@ const nlohmann::json& indirect_block(const world::World& w) {
 }  // namespace
 
 void IrradianceCacheIntegrator::attach(const world::World& w) {
-  if (fallback_) return;  // made with its cache
+  if (made_) return;  // made with its cache
   settings_ = parse_cache_settings(indirect_block(w), w.desc.file, "/integrator/indirect");
   const nlohmann::json& block = indirect_block(w);
+  const bool shoots = settings_.estimator == "photons" && settings_.photons.empty();
+  if (shoots) {
+    // make_estimator would shoot them here; they are the first preparation passes instead.
+    photon::ShootSettings shoot;
+    shoot.global_photons = settings_.global_photons;
+    shoot.caustic_photons = 0;  // the cache reads the global map only
+    shooting_ = std::make_unique<photon::Shooting>(shoot);
+  } else {
+    fallback_ = make_estimator(w, settings_);
+  }
   if (block.is_object() && block.contains("file")) {
     const std::string path = resolve_path(w.desc.base_dir, block["file"].get<std::string>());
     irradiance::CacheFile f = irradiance::CacheFile::open(path);
     f.require_scene(scene_key(w));
     cache_ = IrradianceCache(std::vector<Record>(f.records(), f.records() + f.size()), 2.f * settings_.accuracy);
     log::debug("irradiance cache " + path + ": " + std::to_string(cache_.size()) + " records");
+    cache_file_ = true;
+    stage_ = shoots ? Stage::shooting : Stage::tiles;
   } else {
-    BakeStats st;
-    fallback_ = make_estimator(w, settings_);
-    cache_ = IrradianceCache(bake(w, settings_, 0, &st, {}, {}, fallback_.get()), 2.f * settings_.accuracy);
-    log::info("irradiance cache baked in the preparation pass: " + std::to_string(st.records) + " records, " +
-              std::to_string(st.seconds) + " s");
+    stage_ = shoots ? Stage::shooting : Stage::baking;
+    if (!shoots) baking_ = std::make_unique<Baking>(w, settings_);
   }
-  if (!fallback_) fallback_ = make_estimator(w, settings_);
+}
+
+void IrradianceCacheIntegrator::set_shot_photons(const world::World& w, std::vector<photons::Photon> global) {
+  if (global.empty())
+    throw InputError(w.desc.file, "/integrator/indirect/estimator",
+                     "no photon reached a non-specular surface: final gathering has nothing to read");
+  shot_ = global;
+  const float radius = settings_.max_radius > 0.f ? settings_.max_radius : 0.05f * w.lights.scene_radius();
+  const photons::PhotonTree tree(global.data(), global.size());  // the buffer moves with the vector
+  fallback_ = std::make_unique<PhotonGatherEstimator>(w, tree, settings_.k, radius, settings_.cone, std::move(global));
+}
+
+std::optional<PreparationPass> IrradianceCacheIntegrator::next_pass() const {
+  switch (stage_) {
+    case Stage::shooting:
+      return PreparationPass{"photons (final gathering)", photon::Shooting::kBatchesPerRound};
+    case Stage::baking:
+      return PreparationPass{"irradiance cache pass " + std::to_string(baking_->pass() + 1) + "/" +
+                                 std::to_string(baking_->passes()),
+                             uint32_t(baking_->candidates().size())};
+    case Stage::tiles:
+      break;
+  }
+  return std::nullopt;
+}
+
+std::vector<uint8_t> IrradianceCacheIntegrator::run_pass_task(const world::World& w, uint32_t task) const {
+  if (stage_ == Stage::shooting) {
+    photon::ShootSettings shoot;
+    shoot.global_photons = settings_.global_photons;
+    shoot.caustic_photons = 0;
+    return photon::shoot_batch_bytes(w, shooting_->map(), uint32_t(shooting_->first_batch() + task), shoot);
+  }
+  NYTR_CHECK(stage_ == Stage::baking && task < baking_->candidates().size());
+  return record_bytes(w, *fallback_, baking_->candidates()[task], settings_);
+}
+
+void IrradianceCacheIntegrator::finish_pass(const world::World& w, std::vector<std::vector<uint8_t>> results,
+                                            int threads) {
+  if (stage_ == Stage::shooting) {
+    shooting_->add_round(results, threads);
+    if (!shooting_->done()) return;
+    const photon::ShootStats st = shooting_->stats;
+    set_shot_photons(w, std::move(shooting_->global));
+    shooting_.reset();
+    log::info("irradiance cache: " + std::to_string(shot_.size()) + " photons shot for final gathering (" +
+              std::to_string(st.emitted_global) + " paths)");
+    if (cache_file_) {  // the records come from the file: no baking
+      stage_ = Stage::tiles;
+    } else {
+      stage_ = Stage::baking;
+      baking_ = std::make_unique<Baking>(w, settings_);
+    }
+    return;
+  }
+  NYTR_CHECK(stage_ == Stage::baking);
+  baking_->add_records(results);
+  if (!baking_->done()) return;
+  const BakeStats st = baking_->stats;
+  cache_ = IrradianceCache(baking_->cache.records(), 2.f * settings_.accuracy);
+  baking_.reset();
+  log::info("irradiance cache baked in the preparation pass: " + std::to_string(st.records) + " records in " +
+            std::to_string(st.passes) + " passes");
+  stage_ = Stage::tiles;
+}
+
+namespace {
+
+constexpr char kStateMagic[4] = {'N', 'Y', 'I', 'C'};
+constexpr uint32_t kStateVersion = 1;
+static_assert(std::is_trivially_copyable_v<RecordCandidate>);
+
+}  // namespace
+
+std::vector<uint8_t> IrradianceCacheIntegrator::prepared_state() const {
+  state::Writer out(kStateMagic, kStateVersion);
+  out.put(uint32_t(stage_));
+  if (stage_ == Stage::shooting) {
+    out.put(uint32_t(shooting_->map()));
+    out.put(shooting_->first_batch());
+    return out.finish();
+  }
+  out.put_vector(shot_);
+  if (stage_ == Stage::baking) {
+    out.put(uint64_t(baking_->pass()));
+    out.put_vector(baking_->candidates());
+  } else {
+    out.put_vector(cache_.records());
+  }
+  return out.finish();
+}
+
+void IrradianceCacheIntegrator::restore_prepared_state(const world::World& w, const uint8_t* data, size_t size) {
+  state::Reader in(data, size, "irrcache prepared state", kStateMagic, kStateVersion);
+  const uint32_t stage = in.get<uint32_t>("stage");
+  if (stage > uint32_t(Stage::tiles)) in.fail("unknown stage " + std::to_string(stage));
+  const bool shoots = settings_.estimator == "photons" && settings_.photons.empty();
+  if (stage == uint32_t(Stage::shooting)) {
+    if (!shoots) in.fail("a shooting stage for an estimator that shoots no photons");
+    const uint32_t map = in.get<uint32_t>("map");
+    const uint64_t first = in.get<uint64_t>("first batch");
+    if (map != 0) in.fail("no photon map " + std::to_string(map) + " for final gathering");
+    shooting_->restore_round(int(map), first);
+    stage_ = Stage::shooting;
+    in.expect_end();
+    return;
+  }
+  std::vector<photons::Photon> shot = in.get_vector<photons::Photon>("photons");
+  if (shot.empty() == shoots) in.fail(shoots ? "no photons for the final gathering" : "photons for an estimator that reads none");
+  if (shoots) {
+    shooting_.reset();
+    set_shot_photons(w, std::move(shot));
+  }
+  if (stage == uint32_t(Stage::baking)) {
+    const uint64_t pass = in.get<uint64_t>("pass");
+    std::vector<RecordCandidate> candidates = in.get_vector<RecordCandidate>("candidates");
+    if (!baking_) baking_ = std::make_unique<Baking>(w, settings_);
+    baking_->restore_pass(size_t(std::min<uint64_t>(pass, SIZE_MAX)), std::move(candidates));
+  } else {
+    baking_.reset();
+    cache_ = IrradianceCache(in.get_vector<Record>("records"), 2.f * settings_.accuracy);
+  }
+  stage_ = Stage(stage);
+  in.expect_end();
 }
 
 IrradianceCacheIntegrator::IrradianceCacheIntegrator(const world::World& w, IrradianceCache cache, CacheSettings s)
-    : settings_(std::move(s)), fallback_(make_estimator(w, settings_)) {
+    : settings_(std::move(s)), fallback_(make_estimator(w, settings_)), made_(true) {
   // Lookups at a and 2a (the fallback): the grid is built for 2a.
   cache_ = cache.max_accuracy() == 2.f * settings_.accuracy
                ? std::move(cache)

@@ -14,11 +14,13 @@
 #include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/progress.h"
 #include "integrators/integrator.h"
+#include "integrators/photon/photon_map.h"
 #include "irradiance/nyi.h"
 #include "photons/nyp.h"
 #include "world/world.h"
@@ -174,6 +176,44 @@ struct BakeStats {
 // Registers the "irrcache.record" polatsk task (idempotent; polatsk-node calls it).
 void register_irrcache_tasks();
 
+// A record to compute: a candidate of a placement pass (its pixel's hit) not yet covered.
+struct RecordCandidate {
+  float p[3], n[3];
+  float footprint;
+  uint32_t index;  // the record's number (its gather rays' queries)
+};
+// compute_record's record and rays as a task's bytes (task "irrcache.record", and the integrator's
+// baking passes).
+std::vector<uint8_t> record_bytes(const world::World& w, const TerminalEstimator& est, const RecordCandidate& c,
+                                  const CacheSettings& s);
+
+// The placement passes of bake(), as a state machine that bake() and the irrcache integrator's
+// preparation passes both drive: each pass's candidates (one task each), then add_records() with
+// their results in task order, which adds them, clamps the neighbours, and finds the next pass's
+// candidates (serially: camera rays and cache lookups). The candidates are all a pass's tasks need.
+class Baking {
+ public:
+  Baking(const world::World& w, const CacheSettings& s);
+  bool done() const { return pass_ >= steps_.size(); }
+  size_t pass() const { return pass_; }
+  size_t passes() const { return steps_.size(); }
+  const std::vector<RecordCandidate>& candidates() const { return candidates_; }
+  // RuntimeError for a malformed result.
+  void add_records(const std::vector<std::vector<uint8_t>>& results);
+  // Sets the pass and its candidates, for a process that runs a pass's tasks only.
+  void restore_pass(size_t pass, std::vector<RecordCandidate> candidates);
+  IrradianceCache cache;  // looked up and clamped at the settings' accuracy
+  BakeStats stats;        // records, rays, candidates, passes (not seconds)
+
+ private:
+  void find_candidates();
+  const world::World* w_;
+  CacheSettings settings_;
+  std::vector<int> steps_;
+  size_t pass_ = 0;
+  std::vector<RecordCandidate> candidates_;
+};
+
 // With `cluster` (HOST:PORT) the record tasks run on that polatsk cluster too (its nodes rebuild the
 // scene, scene/remote.h): the same records as on this machine alone.
 // `estimator`, when given, answers the gather rays (else one is made from the settings).
@@ -200,8 +240,16 @@ class IrradianceCacheIntegrator : public Integrator {
  public:
   IrradianceCacheIntegrator() = default;
   IrradianceCacheIntegrator(const world::World& w, IrradianceCache cache, CacheSettings s);
-  // Reads the cache named by integrator.indirect.file, or bakes one.
+  // Reads the cache named by integrator.indirect.file (when given); baking it (and shooting the
+  // photons of a "photons" estimator without a file) are the preparation passes.
   void attach(const world::World& w) override;
+  std::optional<PreparationPass> next_pass() const override;
+  std::vector<uint8_t> run_pass_task(const world::World& w, uint32_t task) const override;
+  void finish_pass(const world::World& w, std::vector<std::vector<uint8_t>> results, int threads) override;
+  // Before a shooting round: its (map, first batch); before a placement pass: its number and
+  // candidates; before the tiles: the records. With photons shot here, those too (after shooting).
+  std::vector<uint8_t> prepared_state() const override;
+  void restore_prepared_state(const world::World& w, const uint8_t* data, size_t size) override;
   void render_tile(const world::World& w, const Tile& tile, TileOutput& out) const override;
   // The light of its camera paths from a query's ray, with this cache (after attach()).
   std::unique_ptr<RadianceQuery> radiance_query(const world::World& w) const override;
@@ -209,9 +257,17 @@ class IrradianceCacheIntegrator : public Integrator {
   const IrradianceCache& cache() const { return cache_; }
 
  private:
+  void set_shot_photons(const world::World& w, std::vector<photons::Photon> global);
+  enum class Stage : uint32_t { shooting = 0, baking = 1, tiles = 2 };
   IrradianceCache cache_;
   CacheSettings settings_;
-  std::unique_ptr<TerminalEstimator> fallback_;
+  std::unique_ptr<TerminalEstimator> fallback_;  // also the baking passes' estimator
+  bool made_ = false;                            // made with its cache
+  bool cache_file_ = false;                      // the records come from integrator.indirect.file
+  Stage stage_ = Stage::tiles;
+  std::unique_ptr<photon::Shooting> shooting_;
+  std::vector<photons::Photon> shot_;  // the photons a "photons" estimator shot here (empty: none)
+  std::unique_ptr<Baking> baking_;
 };
 
 }  // namespace nytr::integrators::irrcache

@@ -5,12 +5,14 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/check.h"
 #include "core/error.h"
 #include "core/file.h"
 #include "core/log.h"
 #include "film/film.h"
 #include "integrators/irrcache/irradiance_cache.h"
 #include "integrators/photon/photon_path.h"
+#include "integrators/prepared_state.h"
 #include "integrators/primary_hit.h"
 #include "polatsk/pool.h"
 #include "sampling/warps.h"
@@ -45,6 +47,72 @@ std::vector<Photon> shoot_batch(const world::World& w, int map, uint32_t batch, 
     });
   }
   return out;
+}
+
+std::vector<uint8_t> shoot_batch_bytes(const world::World& w, int map, uint32_t batch, const ShootSettings& s) {
+  uint64_t rays = 0;
+  std::vector<Photon> ph = shoot_batch(w, map, batch, s, rays);
+  std::vector<uint8_t> out(8 + ph.size() * sizeof(Photon));
+  std::memcpy(out.data(), &rays, 8);
+  if (!ph.empty()) std::memcpy(out.data() + 8, ph.data(), ph.size() * sizeof(Photon));
+  return out;
+}
+
+Shooting::Shooting(const ShootSettings& s) : settings_(s) { start_map(0); }
+
+uint64_t Shooting::target() const { return map_ == 0 ? settings_.global_photons : settings_.caustic_photons; }
+
+// A map whose count is 0 is done at once (no round): on to the next.
+void Shooting::start_map(int map) {
+  map_ = map;
+  used_ = 0;
+  (map_ == 0 ? global : caustic).clear();
+  while (map_ < 2 && target() == 0) finish_map(0);
+}
+
+void Shooting::finish_map(int threads) {
+  std::vector<Photon>& dest = map_ == 0 ? global : caustic;
+  const uint64_t emitted = used_ * settings_.paths_per_batch;
+  (map_ == 0 ? stats.emitted_global : stats.emitted_caustic) = emitted;
+  // Each path carried the light's flux over its densities: the map's photons share it out over
+  // every path emitted for the map (stored or not).
+  const float inv = 1.f / float(std::max<uint64_t>(1, emitted));
+  for (Photon& ph : dest)
+    for (float& c : ph.power) c *= inv;
+  stats.batches += used_;
+  photons::build_kdtree(dest, threads);
+  ++map_;
+  used_ = 0;
+}
+
+void Shooting::add_round(const std::vector<std::vector<uint8_t>>& results, int threads) {
+  NYTR_CHECK(!done() && results.size() == kBatchesPerRound);
+  std::vector<Photon>& dest = map_ == 0 ? global : caustic;
+  const uint64_t target = this->target();
+  // A scene that stores nothing in a map (no caustics) stops after emitting 64 paths per photon asked.
+  const uint64_t max_batches = std::max<uint64_t>(1, 64 * target / settings_.paths_per_batch + 1);
+  bool full = false;
+  for (uint32_t b = 0; b < kBatchesPerRound && !full; ++b) {  // batch order: any thread count
+    const std::vector<uint8_t>& bytes = results[b];
+    if (bytes.size() < 8) throw RuntimeError("photons.batch: malformed result (" + std::to_string(bytes.size()) + " bytes)");
+    uint64_t rays;
+    std::memcpy(&rays, bytes.data(), 8);
+    const std::vector<Photon> ph = polatsk::result_as_vector<Photon>(std::span(bytes).subspan(8));
+    dest.insert(dest.end(), ph.begin(), ph.end());
+    stats.rays += rays;
+    ++used_;
+    full = dest.size() >= target || used_ >= max_batches;
+  }
+  if (full) {
+    finish_map(threads);
+    if (map_ < 2) start_map(map_);
+  }
+}
+
+void Shooting::restore_round(int map, uint64_t first_batch) {
+  if (map < 0 || map > 2) throw RuntimeError("photon shooting: no map " + std::to_string(map));
+  map_ = map;
+  used_ = first_batch;
 }
 
 namespace {
@@ -82,12 +150,7 @@ std::vector<uint8_t> batch_task(polatsk::TaskContext& ctx, const polatsk::TaskAr
   BatchArgs a = args.as<BatchArgs>();
   auto job = ctx.blobs().materialise<ShootJob>(
       a.job, [&ctx](const polatsk::BlobStore::Bytes& bytes) { return rebuild_job(ctx.blobs(), bytes); });
-  uint64_t rays = 0;
-  std::vector<Photon> ph = shoot_batch(*job->world, int(a.map), a.batch, job->settings, rays);
-  std::vector<uint8_t> out(8 + ph.size() * sizeof(Photon));
-  std::memcpy(out.data(), &rays, 8);
-  if (!ph.empty()) std::memcpy(out.data() + 8, ph.data(), ph.size() * sizeof(Photon));
-  return out;
+  return shoot_batch_bytes(*job->world, int(a.map), a.batch, job->settings);
 }
 
 void register_tasks() {
@@ -97,8 +160,6 @@ void register_tasks() {
   }();
   (void)once;
 }
-
-constexpr uint32_t kBatchesPerRound = 16;
 
 }  // namespace
 
@@ -118,49 +179,28 @@ void shoot(const world::World& w, const ShootSettings& s, int threads, std::vect
   job->world = &w;
   job->settings = s;
   pool->blobs().put_materialised<ShootJob>(id, job);
-  ShootStats st;
-  for (int map = 0; map < 2; ++map) {
-    std::vector<Photon>& dest = map == 0 ? *global : *caustic;
-    dest.clear();
-    const uint64_t target = map == 0 ? s.global_photons : s.caustic_photons;
-    // A scene that stores nothing in a map (no caustics) stops after emitting 64 paths per photon asked.
-    const uint64_t max_batches = std::max<uint64_t>(1, 64 * target / s.paths_per_batch + 1);
-    uint64_t used = 0;
-    bool done = target == 0;
-    while (!done) {
-      std::vector<polatsk::Task> tasks;
-      for (uint32_t b = 0; b < kBatchesPerRound; ++b)
-        tasks.push_back({"photons.batch", polatsk::TaskArgs::of(BatchArgs{id, uint32_t(map), uint32_t(used + b)})});
-      std::vector<std::vector<Photon>> results(kBatchesPerRound);
-      std::vector<uint64_t> batch_rays(kBatchesPerRound);
-      polatsk::RunStatus status = pool->run(
-          std::move(tasks),
-          [&](polatsk::TaskId tid, std::vector<uint8_t> bytes) {
-            std::memcpy(&batch_rays[tid], bytes.data(), 8);
-            results[tid] = polatsk::result_as_vector<Photon>(std::span(bytes).subspan(8));
-          },
-          [&](double f, const std::string&) {
-            const double frac = std::min(1.0, (double(dest.size()) + f) / double(std::max<uint64_t>(1, target)));
-            return progress ? progress(0.5 * map + 0.5 * frac, "photons") : true;
-          });
-      if (status == polatsk::RunStatus::cancelled) throw polatsk::Cancelled();
-      for (uint32_t b = 0; b < kBatchesPerRound && !done; ++b) {  // batch order: any thread count
-        dest.insert(dest.end(), results[b].begin(), results[b].end());
-        st.rays += batch_rays[b];
-        ++used;
-        done = dest.size() >= target || used >= max_batches;
-      }
-    }
-    const uint64_t emitted = used * s.paths_per_batch;
-    (map == 0 ? st.emitted_global : st.emitted_caustic) = emitted;
-    // Each path carried the light's flux over its densities: the map's photons share it out over
-    // every path emitted for the map (stored or not).
-    const float inv = 1.f / float(std::max<uint64_t>(1, emitted));
-    for (Photon& ph : dest)
-      for (float& c : ph.power) c *= inv;
-    st.batches += used;
-    photons::build_kdtree(dest, threads);
+  Shooting shooting(s);
+  while (!shooting.done()) {
+    const int map = shooting.map();
+    const uint64_t first = shooting.first_batch();
+    std::vector<polatsk::Task> tasks;
+    for (uint32_t b = 0; b < Shooting::kBatchesPerRound; ++b)
+      tasks.push_back({"photons.batch", polatsk::TaskArgs::of(BatchArgs{id, uint32_t(map), uint32_t(first + b)})});
+    std::vector<std::vector<uint8_t>> results(Shooting::kBatchesPerRound);
+    const size_t stored = (map == 0 ? shooting.global : shooting.caustic).size();
+    const uint64_t target = shooting.target();
+    polatsk::RunStatus status = pool->run(
+        std::move(tasks), [&](polatsk::TaskId tid, std::vector<uint8_t> bytes) { results[tid] = std::move(bytes); },
+        [&](double f, const std::string&) {
+          const double frac = std::min(1.0, (double(stored) + f) / double(std::max<uint64_t>(1, target)));
+          return progress ? progress(0.5 * map + 0.5 * frac, "photons") : true;
+        });
+    if (status == polatsk::RunStatus::cancelled) throw polatsk::Cancelled();
+    shooting.add_round(results, threads);
   }
+  *global = std::move(shooting.global);
+  *caustic = std::move(shooting.caustic);
+  ShootStats st = shooting.stats;
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (stats) *stats = st;
 }
@@ -231,9 +271,9 @@ struct IrradianceArgs {
 // One record: the photon's surface found again along its incoming ray (it was stored where a ray
 // arriving along -wi hit; the segment from p + ε wi back to p is the end of that ray, so its first
 // hit is the photon's surface), the normal on the photon's side, and the irradiance there.
-bool irradiance_record(const IrradianceJob& job, size_t i, Photon* out) {
-  const world::World& w = *job.world;
-  const Photon& ph = job.global[i];
+bool irradiance_record(const world::World& w, const PhotonTree& global, size_t i, int k, float max_radius, bool cone,
+                       Photon* out) {
+  const Photon& ph = global[i];
   const Vec3 p = ph.position(), wi = ph.direction();
   const float eps = 1e-4f * std::max(1e-3f, w.lights.scene_radius());
   intersect::Ray ray{p + eps * wi, -wi, 0.f, 2.f * eps};
@@ -242,7 +282,7 @@ bool irradiance_record(const IrradianceJob& job, size_t i, Photon* out) {
   const world::SurfaceInteraction si = w.interaction(ray, hit);
   const Vec3 ng = glm::dot(si.Ng, wi) < 0.f ? -si.Ng : si.Ng;
   const Vec3 n = glm::dot(si.N, ng) < 0.f ? -si.N : si.N;
-  const Color E = irradiance_estimate(job.global, p, n, ng, job.k, job.max_radius, job.cone);
+  const Color E = irradiance_estimate(global, p, n, ng, k, max_radius, cone);
   if (!is_finite(E)) return false;
   *out = Photon{{p.x, p.y, p.z}, 0u, {E.r, E.g, E.b}, {n.x, n.y, n.z}};
   return true;
@@ -254,13 +294,8 @@ std::vector<uint8_t> irradiance_task(polatsk::TaskContext& ctx, const polatsk::T
       a.job, [](const polatsk::BlobStore::Bytes&) -> std::shared_ptr<const IrradianceJob> {
         throw RuntimeError("photons.irradiance: the task runs in the process that holds the photons");
       });
-  std::vector<Photon> out;
-  Photon rec;
-  for (uint64_t i = a.begin; i < a.end; i += uint64_t(job->stride))
-    if (irradiance_record(*job, size_t(i), &rec)) out.push_back(rec);
-  std::vector<uint8_t> bytes(out.size() * sizeof(Photon));
-  if (!out.empty()) std::memcpy(bytes.data(), out.data(), bytes.size());
-  return bytes;
+  return polatsk::result_of_span<Photon>(
+      irradiance_records(*job->world, job->global, a.begin, a.end, job->stride, job->k, job->max_radius, job->cone));
 }
 
 void register_irradiance_task() {
@@ -273,6 +308,22 @@ void register_irradiance_task() {
 
 }  // namespace
 
+std::vector<std::pair<uint64_t, uint64_t>> irradiance_ranges(uint64_t n, int stride) {
+  const uint64_t chunk = uint64_t(std::max(1, stride)) * 1024;
+  std::vector<std::pair<uint64_t, uint64_t>> ranges;
+  for (uint64_t b = 0; b < n; b += chunk) ranges.emplace_back(b, std::min<uint64_t>(b + chunk, n));
+  return ranges;
+}
+
+std::vector<Photon> irradiance_records(const world::World& w, const PhotonTree& global, uint64_t begin, uint64_t end,
+                                       int stride, int k, float max_radius, bool cone) {
+  std::vector<Photon> out;
+  Photon rec;
+  for (uint64_t i = begin; i < end && i < global.size(); i += uint64_t(std::max(1, stride)))
+    if (irradiance_record(w, global, size_t(i), k, max_radius, cone, &rec)) out.push_back(rec);
+  return out;
+}
+
 std::vector<Photon> precompute_irradiance(const world::World& w, const PhotonTree& global, int stride, int k,
                                           float max_radius, bool cone, int threads) {
   register_irradiance_task();
@@ -283,19 +334,16 @@ std::vector<Photon> precompute_irradiance(const world::World& w, const PhotonTre
   polatsk::BlobId id = pool->blobs().put(identity.data(), identity.size());
   auto job = std::make_shared<IrradianceJob>(IrradianceJob{&w, global, std::max(1, stride), k, max_radius, cone});
   pool->blobs().put_materialised<IrradianceJob>(id, job);
-  // Ranges of a whole number of strides, so the records are the same for any range size too.
-  const uint64_t chunk = uint64_t(job->stride) * 1024;
   std::vector<polatsk::Task> tasks;
-  for (uint64_t b = 0; b < global.size(); b += chunk)
-    tasks.push_back({"photons.irradiance",
-                     polatsk::TaskArgs::of(IrradianceArgs{id, b, std::min<uint64_t>(b + chunk, global.size())})});
+  for (auto [b, e] : irradiance_ranges(global.size(), job->stride))
+    tasks.push_back({"photons.irradiance", polatsk::TaskArgs::of(IrradianceArgs{id, b, e})});
   std::vector<std::vector<Photon>> results(tasks.size());
   polatsk::RunStatus status = pool->run(std::move(tasks), [&](polatsk::TaskId tid, std::vector<uint8_t> bytes) {
     results[tid] = polatsk::result_as_vector<Photon>(bytes);
   });
   if (status == polatsk::RunStatus::cancelled) throw polatsk::Cancelled();
   for (const auto& r : results) records.insert(records.end(), r.begin(), r.end());  // photon order
-  photons::build_kdtree(records, 0);
+  photons::build_kdtree(records, threads);
   return records;
 }
 
@@ -348,23 +396,140 @@ void PhotonMapIntegrator::attach(const world::World& w) {
     file_->require_scene(irrcache::scene_key(w));
     global_ = file_->global();
     caustic_ = file_->caustic();
+    stage_ = settings_.precomputed_irradiance && global_.size() > 0 ? Stage::irradiance : Stage::tiles;
   } else {
-    ShootStats st;
-    shoot(w, settings_.shoot, 0, &global_store_, &caustic_store_, &st);
-    global_ = PhotonTree(global_store_.data(), global_store_.size());
-    caustic_ = PhotonTree(caustic_store_.data(), caustic_store_.size());
+    shooting_ = std::make_unique<Shooting>(settings_.shoot);
+    stage_ = Stage::shooting;
+  }
+}
+
+std::optional<PreparationPass> PhotonMapIntegrator::next_pass() const {
+  switch (stage_) {
+    case Stage::shooting:
+      return PreparationPass{shooting_->map() == 0 ? "photons (global)" : "photons (caustic)",
+                             Shooting::kBatchesPerRound};
+    case Stage::irradiance:
+      return PreparationPass{"precomputed irradiance",
+                             uint32_t(irradiance_ranges(global_.size(), settings_.irradiance_stride).size())};
+    case Stage::tiles:
+      break;
+  }
+  return std::nullopt;
+}
+
+std::vector<uint8_t> PhotonMapIntegrator::run_pass_task(const world::World& w, uint32_t task) const {
+  if (stage_ == Stage::shooting)
+    return shoot_batch_bytes(w, shooting_->map(), uint32_t(shooting_->first_batch() + task), settings_.shoot);
+  NYTR_CHECK(stage_ == Stage::irradiance);
+  const auto ranges = irradiance_ranges(global_.size(), settings_.irradiance_stride);
+  NYTR_CHECK(task < ranges.size());
+  return polatsk::result_of_span<Photon>(irradiance_records(w, global_, ranges[task].first, ranges[task].second,
+                                                            settings_.irradiance_stride, settings_.k, max_radius_,
+                                                            settings_.cone));
+}
+
+void PhotonMapIntegrator::finish_pass(const world::World& w, std::vector<std::vector<uint8_t>> results, int threads) {
+  (void)w;
+  if (stage_ == Stage::shooting) {
+    shooting_->add_round(results, threads);
+    if (!shooting_->done()) return;
+    set_maps(std::move(shooting_->global), std::move(shooting_->caustic));
+    shooting_.reset();
     log::info("photons shot in the preparation pass: " + std::to_string(global_.size()) + " global, " +
               std::to_string(caustic_.size()) + " caustic");
+    stage_ = settings_.precomputed_irradiance && global_.size() > 0 ? Stage::irradiance : Stage::tiles;
+    return;
   }
-  prepare_irradiance(w);
+  NYTR_CHECK(stage_ == Stage::irradiance);
+  std::vector<Photon> records;
+  for (const auto& r : results) {  // photon order
+    const std::vector<Photon> part = polatsk::result_as_vector<Photon>(r);
+    records.insert(records.end(), part.begin(), part.end());
+  }
+  photons::build_kdtree(records, threads);
+  set_records(std::move(records));
+  log::info("precomputed irradiance at " + std::to_string(irradiance_.size()) + " photon positions");
+  stage_ = Stage::tiles;
+}
+
+void PhotonMapIntegrator::set_maps(std::vector<Photon> global, std::vector<Photon> caustic) {
+  global_store_ = std::move(global);
+  caustic_store_ = std::move(caustic);
+  global_ = PhotonTree(global_store_.data(), global_store_.size());
+  caustic_ = PhotonTree(caustic_store_.data(), caustic_store_.size());
+}
+
+void PhotonMapIntegrator::set_records(std::vector<Photon> records) {
+  irradiance_store_ = std::move(records);
+  irradiance_ = PhotonTree(irradiance_store_.data(), irradiance_store_.size());
+}
+
+namespace {
+
+constexpr char kStateMagic[4] = {'N', 'Y', 'P', 'M'};
+constexpr uint32_t kStateVersion = 1;
+
+std::vector<Photon> tree_photons(const PhotonTree& t) {
+  std::vector<Photon> v(t.size());
+  for (size_t i = 0; i < t.size(); ++i) v[i] = t[i];
+  return v;
+}
+
+}  // namespace
+
+std::vector<uint8_t> PhotonMapIntegrator::prepared_state() const {
+  state::Writer out(kStateMagic, kStateVersion);
+  out.put(uint32_t(stage_));
+  out.put(uint8_t(file_ ? 1 : 0));
+  if (stage_ == Stage::shooting) {
+    out.put(uint32_t(shooting_->map()));
+    out.put(shooting_->first_batch());
+  } else {
+    if (!file_) out.put_vector(tree_photons(global_));
+    if (stage_ == Stage::tiles) {
+      if (!file_) out.put_vector(tree_photons(caustic_));
+      out.put_vector(tree_photons(irradiance_));
+    }
+  }
+  return out.finish();
+}
+
+void PhotonMapIntegrator::restore_prepared_state(const world::World& w, const uint8_t* data, size_t size) {
+  (void)w;
+  state::Reader in(data, size, "photon_map prepared state", kStateMagic, kStateVersion);
+  const uint32_t stage = in.get<uint32_t>("stage");
+  const bool from_file = in.get<uint8_t>("file") != 0;
+  if (stage > uint32_t(Stage::tiles)) in.fail("unknown stage " + std::to_string(stage));
+  if (from_file != bool(file_))
+    in.fail(from_file ? "made with a photon file, and this scene names none" : "made without the scene's photon file");
+  if (from_file && stage == uint32_t(Stage::shooting)) in.fail("a shooting stage with a photon file");
+  stage_ = Stage(stage);
+  if (stage_ == Stage::shooting) {
+    const uint32_t map = in.get<uint32_t>("map");
+    const uint64_t first = in.get<uint64_t>("first batch");
+    if (map > 1) in.fail("no photon map " + std::to_string(map));
+    if (!shooting_) shooting_ = std::make_unique<Shooting>(settings_.shoot);
+    shooting_->restore_round(int(map), first);
+  } else {
+    shooting_.reset();
+    std::vector<Photon> global = from_file ? std::vector<Photon>{} : in.get_vector<Photon>("global map");
+    std::vector<Photon> caustic;
+    std::vector<Photon> records;
+    if (stage_ == Stage::tiles) {
+      if (!from_file) caustic = in.get_vector<Photon>("caustic map");
+      records = in.get_vector<Photon>("irradiance records");
+    }
+    if (!from_file) set_maps(std::move(global), std::move(caustic));
+    set_records(std::move(records));
+  }
+  in.expect_end();
 }
 
 void PhotonMapIntegrator::prepare_irradiance(const world::World& w) {
   if (!settings_.precomputed_irradiance) return;
   auto t0 = std::chrono::steady_clock::now();
-  irradiance_store_ = precompute_irradiance(w, global_, settings_.irradiance_stride, settings_.k, max_radius_,
-                                            settings_.cone, settings_.threads);
-  irradiance_ = PhotonTree(irradiance_store_.data(), irradiance_store_.size());
+  set_records(precompute_irradiance(w, global_, settings_.irradiance_stride, settings_.k, max_radius_, settings_.cone,
+                                    settings_.threads));
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   log::info("precomputed irradiance at " + std::to_string(irradiance_.size()) + " photon positions in " +
             std::to_string(secs) + " s");
@@ -372,11 +537,10 @@ void PhotonMapIntegrator::prepare_irradiance(const world::World& w) {
 
 PhotonMapIntegrator::PhotonMapIntegrator(const world::World& w, std::vector<Photon> global, std::vector<Photon> caustic,
                                          PhotonMapSettings s)
-    : settings_(std::move(s)), global_store_(std::move(global)), caustic_store_(std::move(caustic)) {
+    : settings_(std::move(s)) {
   attached_ = true;
   max_radius_ = default_radius(w, settings_.max_radius);
-  global_ = PhotonTree(global_store_.data(), global_store_.size());
-  caustic_ = PhotonTree(caustic_store_.data(), caustic_store_.size());
+  set_maps(std::move(global), std::move(caustic));
   prepare_irradiance(w);
 }
 

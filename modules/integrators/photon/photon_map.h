@@ -6,8 +6,11 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/progress.h"
@@ -37,6 +40,40 @@ struct ShootStats {
 // One batch of photon paths (task "photons.batch"): map 0 = global (a photon at every non-specular
 // hit), 1 = caustic (at the first non-specular hit after one or more specular bounces, paths L S+ D).
 std::vector<Photon> shoot_batch(const world::World& w, int map, uint32_t batch, const ShootSettings& s, uint64_t& rays);
+
+// shoot_batch's result as a task's bytes: u64 rays, then the photons (task "photons.batch", and the
+// photon_map integrator's shooting passes).
+std::vector<uint8_t> shoot_batch_bytes(const world::World& w, int map, uint32_t batch, const ShootSettings& s);
+
+// The rounds of shooting, as a state machine that shoot() and the photon_map integrator's
+// preparation passes both drive: each round is kBatchesPerRound batches (map(), batches
+// first_batch() ...) whose results, in batch order, go to add_round(); whole batches are kept until
+// the map holds its count, then the map's flux is shared out over its emitted paths and the map
+// made a kd-tree (global, then caustic). Which round comes next depends only on (map, first batch):
+// that pair is all a round's tasks need.
+class Shooting {
+ public:
+  static constexpr uint32_t kBatchesPerRound = 16;
+  explicit Shooting(const ShootSettings& s);
+  bool done() const { return map_ >= 2; }
+  int map() const { return map_; }
+  uint64_t first_batch() const { return used_; }
+  uint64_t target() const;  // the current map's count
+  // `threads` builds the kd-tree (the same bytes for any count). RuntimeError for a malformed result.
+  void add_round(const std::vector<std::vector<uint8_t>>& results, int threads);
+  // Sets (map, first batch) of the next round, for a process that runs a round's tasks only (it has
+  // none of the photons kept so far).
+  void restore_round(int map, uint64_t first_batch);
+  std::vector<Photon> global, caustic;
+  ShootStats stats;  // emitted, rays, batches (not seconds)
+
+ private:
+  void start_map(int map);
+  void finish_map(int threads);
+  ShootSettings settings_;
+  int map_ = 0;
+  uint64_t used_ = 0;
+};
 
 // Shoots both maps as batches of polatsk tasks in rounds of a fixed number of batches, keeping whole
 // batches in batch order until each map holds its count: the same photons for any thread count.
@@ -71,6 +108,12 @@ Color irradiance_estimate(const PhotonTree& tree, const Vec3& p, const Vec3& n, 
 // `wi` = the unit normal on the side the photons arrived from. Each record is a pure function of
 // (world, map, index), computed as polatsk tasks "photons.irradiance" over ranges of photons and
 // concatenated in photon order: the same records for any thread count.
+// Task ranges of precompute_irradiance over a map of n photons: [begin, end) pairs of a whole
+// number of strides (so the records are the same for any range size), and the records of one range
+// (each `stride`-th photon from begin).
+std::vector<std::pair<uint64_t, uint64_t>> irradiance_ranges(uint64_t n, int stride);
+std::vector<Photon> irradiance_records(const world::World& w, const PhotonTree& global, uint64_t begin, uint64_t end,
+                                       int stride, int k, float max_radius, bool cone);
 std::vector<Photon> precompute_irradiance(const world::World& w, const PhotonTree& global, int stride, int k,
                                           float max_radius, bool cone, int threads);
 
@@ -97,8 +140,17 @@ class PhotonMapIntegrator : public Integrator {
   PhotonMapIntegrator() = default;
   PhotonMapIntegrator(const world::World& w, std::vector<Photon> global, std::vector<Photon> caustic,
                       PhotonMapSettings s);
-  // Reads integrator.photons, or shoots the photons.
+  // Reads integrator.photons (when given); the shooting and the precomputed irradiance are the
+  // preparation passes.
   void attach(const world::World& w) override;
+  // Rounds of photon shooting (no "photons" file), then the precomputed irradiance records.
+  std::optional<PreparationPass> next_pass() const override;
+  std::vector<uint8_t> run_pass_task(const world::World& w, uint32_t task) const override;
+  void finish_pass(const world::World& w, std::vector<std::vector<uint8_t>> results, int threads) override;
+  // Before a shooting round: its (map, first batch); before the records: the global map (unless
+  // read from the file); before the tiles: both maps (unless from the file) and the records.
+  std::vector<uint8_t> prepared_state() const override;
+  void restore_prepared_state(const world::World& w, const uint8_t* data, size_t size) override;
   void render_tile(const world::World& w, const Tile& tile, TileOutput& out) const override;
   std::string name() const override { return "photon_map"; }
 
@@ -109,7 +161,12 @@ class PhotonMapIntegrator : public Integrator {
   // found, the k-nearest density estimate otherwise.
   Color global_radiance(const world::SurfaceInteraction& si, const Vec3& wo, const pbs::BSDF& b) const;
   void prepare_irradiance(const world::World& w);
+  void set_maps(std::vector<Photon> global, std::vector<Photon> caustic);
+  void set_records(std::vector<Photon> records);
+  enum class Stage : uint32_t { shooting = 0, irradiance = 1, tiles = 2 };
   PhotonMapSettings settings_;
+  Stage stage_ = Stage::tiles;
+  std::unique_ptr<Shooting> shooting_;
   std::unique_ptr<photons::PhotonMapFile> file_;
   std::vector<Photon> global_store_, caustic_store_;
   PhotonTree global_, caustic_;

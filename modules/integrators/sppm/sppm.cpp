@@ -10,6 +10,7 @@
 #include "film/film.h"
 #include "integrators/direct.h"
 #include "integrators/photon/photon_path.h"
+#include "integrators/prepared_state.h"
 #include "pbs/material.h"
 #include "sampling/sampler.h"
 #include "scene/params.h"
@@ -122,23 +123,116 @@ void SppmIntegrator::attach(const world::World& w) {
   grid_.reset();
   rays_ = 0;
   passes_done_ = 0;
+  photons_next_ = false;
 }
 
-std::vector<PreparationPass> SppmIntegrator::preparation_passes() {
-  std::vector<PreparationPass> passes;
+std::optional<PreparationPass> SppmIntegrator::next_pass() const {
+  if (passes_done_ >= settings_.passes) return std::nullopt;
+  const std::string label = "sppm pass " + std::to_string(passes_done_ + 1) + "/" + std::to_string(settings_.passes);
+  if (!photons_next_) return PreparationPass{label + ": visible points", uint32_t(tiles_x_ * tiles_y_)};
   const uint32_t batches = uint32_t((uint64_t(settings_.photons_per_pass) + kPathsPerBatch - 1) / kPathsPerBatch);
-  for (int p = 0; p < settings_.passes; ++p) {
-    const std::string label = "sppm pass " + std::to_string(p + 1) + "/" + std::to_string(settings_.passes);
-    passes.push_back(
-        {label + ": visible points", uint32_t(tiles_x_ * tiles_y_),
-         [this, p](const world::World& w, uint32_t t) { return visible_task(w, uint32_t(p), t); },
-         [this](const world::World& w, std::vector<std::vector<uint8_t>> r) { visible_finish(w, std::move(r)); }});
-    passes.push_back(
-        {label + ": photons", batches,
-         [this, p](const world::World& w, uint32_t t) { return photon_task(w, uint32_t(p), t); },
-         [this](const world::World&, std::vector<std::vector<uint8_t>> r) { photon_finish(std::move(r)); }});
+  return PreparationPass{label + ": photons", batches};
+}
+
+std::vector<uint8_t> SppmIntegrator::run_pass_task(const world::World& w, uint32_t task) const {
+  NYTR_CHECK(passes_done_ < settings_.passes);
+  return photons_next_ ? photon_task(w, uint32_t(passes_done_), task) : visible_task(w, uint32_t(passes_done_), task);
+}
+
+void SppmIntegrator::finish_pass(const world::World& w, std::vector<std::vector<uint8_t>> results, int threads) {
+  (void)threads;
+  if (photons_next_) {
+    photon_finish(std::move(results));
+  } else {
+    visible_finish(w, std::move(results));
   }
-  return passes;
+  photons_next_ = !photons_next_;
+}
+
+namespace {
+
+constexpr char kStateMagic[4] = {'N', 'Y', 'S', 'P'};
+constexpr uint32_t kStateVersion = 1;
+enum class Stage : uint32_t { visible = 0, photons = 1, tiles = 2 };
+
+}  // namespace
+
+std::vector<uint8_t> SppmIntegrator::prepared_state() const {
+  state::Writer out(kStateMagic, kStateVersion);
+  const Stage stage = passes_done_ >= settings_.passes ? Stage::tiles : photons_next_ ? Stage::photons : Stage::visible;
+  out.put(uint32_t(stage));
+  out.put(uint32_t(passes_done_));
+  out.put(uint32_t(width_));
+  out.put(uint32_t(height_));
+  if (stage == Stage::photons) {
+    std::vector<uint32_t> index;
+    std::vector<VisiblePoint> points;
+    for (size_t i = 0; i < points_.size(); ++i)
+      if (points_[i].valid) {
+        index.push_back(uint32_t(i));
+        points.push_back(points_[i]);
+      }
+    std::vector<float> R(pixels_.size());
+    for (size_t i = 0; i < pixels_.size(); ++i) R[i] = pixels_[i].R;
+    out.put_vector(index);
+    out.put_vector(points);
+    out.put_vector(R);
+  } else if (stage == Stage::tiles) {
+    out.put_vector(pixels_);
+    out.put_vector(first_);
+    out.put_vector(alpha_sum_);
+    out.put(rays_);
+  }
+  return out.finish();
+}
+
+void SppmIntegrator::restore_prepared_state(const world::World& w, const uint8_t* data, size_t size) {
+  (void)w;
+  state::Reader in(data, size, "sppm prepared state", kStateMagic, kStateVersion);
+  const uint32_t stage = in.get<uint32_t>("stage");
+  const uint32_t done = in.get<uint32_t>("passes done");
+  const uint32_t width = in.get<uint32_t>("width"), height = in.get<uint32_t>("height");
+  if (stage > uint32_t(Stage::tiles)) in.fail("unknown stage " + std::to_string(stage));
+  if (width != uint32_t(width_) || height != uint32_t(height_))
+    in.fail("made for a " + std::to_string(width) + " x " + std::to_string(height) + " film, not " +
+            std::to_string(width_) + " x " + std::to_string(height_));
+  if ((stage == uint32_t(Stage::tiles)) != (done == uint32_t(settings_.passes)) || done > uint32_t(settings_.passes))
+    in.fail(std::to_string(done) + " passes done at stage " + std::to_string(stage) + " of " +
+            std::to_string(settings_.passes) + " passes");
+  const size_t n = pixels_.size();
+  passes_done_ = int(done);
+  photons_next_ = stage == uint32_t(Stage::photons);
+  if (stage == uint32_t(Stage::photons)) {
+    const std::vector<uint32_t> index = in.get_vector<uint32_t>("visible point pixels", n);
+    std::vector<VisiblePoint> points = in.get_vector<VisiblePoint>("visible points", n);
+    const std::vector<float> R = in.get_vector<float>("radii", n);
+    if (points.size() != index.size()) in.fail("visible points and their pixels differ in number");
+    if (R.size() != n) in.fail("radii for " + std::to_string(R.size()) + " pixels, not " + std::to_string(n));
+    for (size_t k = 0; k < index.size(); ++k) {
+      if (index[k] >= n || (k > 0 && index[k] <= index[k - 1])) in.fail("visible point pixels out of order or range");
+      if (points[k].bsdf.lobe_count() < 0 || points[k].bsdf.lobe_count() > pbs::BSDF::kMaxLobes)
+        in.fail("a visible point's BSDF has " + std::to_string(points[k].bsdf.lobe_count()) + " lobes");
+      points[k].valid = true;
+      points_[index[k]] = points[k];
+    }
+    for (size_t i = 0; i < n; ++i) {
+      if (!(R[i] > 0.f) || !std::isfinite(R[i])) in.fail("radius " + std::to_string(R[i]) + " of pixel " + std::to_string(i));
+      pixels_[i].R = R[i];
+    }
+    build_grid();
+  } else if (stage == uint32_t(Stage::tiles)) {
+    std::vector<PixelState> px = in.get_vector<PixelState>("pixels", n);
+    std::vector<FirstHit> first = in.get_vector<FirstHit>("first hits", n);
+    std::vector<float> alpha = in.get_vector<float>("alpha", n);
+    if (px.size() != n || first.size() != n || alpha.size() != n) in.fail("pixel data for another film size");
+    for (const PixelState& p : px)
+      if (!(p.R > 0.f) || !std::isfinite(p.R)) in.fail("a pixel radius of " + std::to_string(p.R));
+    pixels_ = std::move(px);
+    first_ = std::move(first);
+    alpha_sum_ = std::move(alpha);
+    rays_ = in.get<uint64_t>("rays");
+  }
+  in.expect_end();
 }
 
 // Camera paths of one tile: the pass's sample of each pixel through specular lobes to its first
@@ -234,7 +328,11 @@ void SppmIntegrator::visible_finish(const world::World&, std::vector<std::vector
       if (passes_done_ == 0) first_[o.pixel] = FirstHit{o.hit, o.depth, o.P, o.N, o.albedo, o.object_id, o.material_id};
     }
   }
-  // The grid of this pass's visible points.
+  build_grid();
+}
+
+// The grid of this pass's visible points.
+void SppmIntegrator::build_grid() {
   auto g = std::make_shared<Grid>();
   Bounds3 b;
   float r_max = 0.f;

@@ -71,7 +71,15 @@ class SppmIntegrator : public Integrator {
   SppmIntegrator(SppmSettings s, const scene::FilterDesc& filter);
   std::string name() const override { return "sppm"; }
   void attach(const world::World& w) override;
-  std::vector<PreparationPass> preparation_passes() override;
+  // Pass 2p: the visible points of pass p; pass 2p + 1: its photons.
+  std::optional<PreparationPass> next_pass() const override;
+  std::vector<uint8_t> run_pass_task(const world::World& w, uint32_t task) const override;
+  void finish_pass(const world::World& w, std::vector<std::vector<uint8_t>> results, int threads) override;
+  // Before a visible-point pass: the pass number; before a photon pass: also the visible points and
+  // every pixel's radius (the grid is rebuilt from them); before the tiles: every pixel's sums, the
+  // first pass's primary hits and the ray count.
+  std::vector<uint8_t> prepared_state() const override;
+  void restore_prepared_state(const world::World& w, const uint8_t* data, size_t size) override;
   void render_tile(const world::World& w, const Tile& tile, TileOutput& out) const override;
 
   const SppmSettings& settings() const { return settings_; }
@@ -81,6 +89,7 @@ class SppmIntegrator : public Integrator {
   struct Grid;  // the visible points of one pass, hashed by cell
   std::vector<uint8_t> visible_task(const world::World& w, uint32_t pass, uint32_t task) const;
   void visible_finish(const world::World& w, std::vector<std::vector<uint8_t>> results);
+  void build_grid();
   std::vector<uint8_t> photon_task(const world::World& w, uint32_t pass, uint32_t task) const;
   void photon_finish(std::vector<std::vector<uint8_t>> results);
 
@@ -102,6 +111,7 @@ class SppmIntegrator : public Integrator {
   std::vector<float> alpha_sum_;
   uint64_t rays_ = 0;
   int passes_done_ = 0;
+  bool photons_next_ = false;  // the visible points of pass passes_done_ are made, its photons not
 };
 
 }  // namespace nytr::integrators::sppm
