@@ -48,7 +48,9 @@ case_() {
   timeout 300 "$bin/nytr-render" "${args[@]}" --threads 1 -o "$out/$name-cluster.exr" \
     --cluster "127.0.0.1:$a" -v 2> "$out/$name.log" || fail "$name through the cluster failed"
   grep -q "rendering on this machine only" "$out/$name.log" && fail "$name fell back to a local render"
-  grep -Eq "tcp://127.0.0.1:[0-9]+: [1-9][0-9]* results" "$out/$name.log" || fail "no $name task ran on a node"
+  # A preparation batch (its per-node lines name the task) in which a node returned results.
+  grep -Eq "tcp://127.0.0.1:[0-9]+: [1-9][0-9]* results.*per unit of render\.prepare" "$out/$name.log" ||
+    fail "no $name preparation task ran on a node"
   for other in t2 cluster; do
     "$bin/nytr-idiff" "$out/$name-$other.exr" "$out/$name-t1.exr" --fail 0 > "$out/idiff.log" 2>&1 ||
       fail "$name: $other differs from --threads 1: $(cat "$out/idiff.log")"
