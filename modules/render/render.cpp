@@ -249,6 +249,8 @@ RenderStats render(const world::World& world, film::Film& film, const RenderOpti
     std::lock_guard lock(job->workers_mutex);
     stats.preparation_threads = int(job->prepare_workers.size());
   }
+  stats.preparation_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats.preparation_cpu_seconds = process_cpu_seconds() - cpu_start;
   if (!stats.cancelled) publish_state();
 
   const int W = world.desc.film.width, H = world.desc.film.height, T = std::max(8, options.tile_size);
@@ -321,6 +323,9 @@ std::vector<film::Film::Attribute> header(const world::World& w, const RenderSta
       {"nytr/load_seconds", s.load_seconds},
       {"nytr/render_seconds", s.render_seconds},
       {"nytr/render_cpu_seconds", s.render_cpu_seconds},
+      {"nytr/preparation_seconds", s.preparation_seconds},
+      {"nytr/preparation_cpu_seconds", s.preparation_cpu_seconds},
+      {"nytr/preparation_passes", s.preparation_passes},
       {"nytr/camera_samples", double(s.camera_samples)},
       {"nytr/rays", double(s.rays)},
       {"nytr/light_paths", double(s.light_paths)},

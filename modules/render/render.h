@@ -45,6 +45,9 @@ struct RenderStats {
   uint64_t preparation_tasks = 0;
   int preparation_threads = 0;
   uint64_t state_bytes = 0;
+  // Wall and process CPU seconds from the start of render() to the end of the last pass (attach()
+  // included), part of render_seconds / render_cpu_seconds (EXR nytr/preparation_seconds, ...).
+  double preparation_seconds = 0, preparation_cpu_seconds = 0;
   bool cancelled = false;  // interrupted: the film holds whole tiles only
 };
 

@@ -76,7 +76,7 @@ void check_determinism(const std::vector<std::string>& sets, const std::vector<s
     // The header too, except what legitimately depends on the run (timings, thread count).
     for (const auto& [key, value] : ref.attributes) {
       if (key == "nytr/threads" || key == "nytr/render_seconds" || key == "nytr/render_cpu_seconds" ||
-          key == "nytr/load_seconds")
+          key == "nytr/load_seconds" || key == "nytr/preparation_seconds" || key == "nytr/preparation_cpu_seconds")
         continue;
       auto it = im.attributes.find(key);
       ASSERT_NE(it, im.attributes.end()) << key;
