@@ -83,7 +83,8 @@ class Reader {
   std::vector<T> get_vector(const char* what, uint64_t max_count = UINT64_MAX) {
     static_assert(std::is_trivially_copyable_v<T>);
     const uint64_t n = get<uint64_t>(what);
-    if (n > max_count) fail(std::string(what) + ": " + std::to_string(n) + " entries, at most " + std::to_string(max_count));
+    if (n > max_count)
+      fail(std::string(what) + ": " + std::to_string(n) + " entries, at most " + std::to_string(max_count));
     if (n > (size_ - pos_) / sizeof(T)) truncated(what, size_t(n) * sizeof(T));
     std::vector<T> v(static_cast<size_t>(n));
     if (n > 0) std::memcpy(static_cast<void*>(v.data()), data_ + pos_, size_t(n) * sizeof(T));

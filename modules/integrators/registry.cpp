@@ -122,7 +122,8 @@ void Integrator::restore_prepared_state(const world::World& world, const uint8_t
   (void)world;
   (void)data;
   if (size != 0)
-    throw RuntimeError(name() + ": prepared state of " + std::to_string(size) + " bytes for an integrator that keeps none");
+    throw RuntimeError(name() + ": prepared state of " + std::to_string(size) +
+                       " bytes for an integrator that keeps none");
 }
 
 std::string integrator_names() {

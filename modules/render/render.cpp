@@ -52,7 +52,7 @@ struct PrepareArgs {
 // What a render task needs, materialised once per process from the world blob.
 struct RenderJob {
   const world::World* world;
-  std::unique_ptr<world::World> owned;  // on a cluster node: the world rebuilt from the blob
+  std::unique_ptr<world::World> owned;                  // on a cluster node: the world rebuilt from the blob
   std::shared_ptr<integrators::Integrator> integrator;  // attached (the tool's own: prepared as well)
   film::FilmLayout layout;
   int layers = 0;  // the integrator's extra layers

@@ -146,7 +146,8 @@ std::unique_ptr<world::World> prepared_scene(const ScratchDir& dir, const char* 
   write_text(dir / "s.json", std::string(R"({
     "camera": {"position": [278, 273, -800], "look_at": [278, 273, 0], "fov": 39.3},
     "film": {"width": 24, "height": 16, "spp": 1},
-    "integrator": )") + integrator + R"(,
+    "integrator": )") + integrator +
+                                 R"(,
     "objects": [{"geometry": "cornell.nyg"}]})");
   return world::build_world(scene::load_scene(dir / "s.json", {}));
 }

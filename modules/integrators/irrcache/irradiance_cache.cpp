@@ -773,9 +773,9 @@ std::optional<PreparationPass> IrradianceCacheIntegrator::next_pass() const {
     case Stage::shooting:
       return PreparationPass{"photons (final gathering)", photon::Shooting::kBatchesPerRound};
     case Stage::baking:
-      return PreparationPass{"irradiance cache pass " + std::to_string(baking_->pass() + 1) + "/" +
-                                 std::to_string(baking_->passes()),
-                             uint32_t(baking_->candidates().size())};
+      return PreparationPass{
+          "irradiance cache pass " + std::to_string(baking_->pass() + 1) + "/" + std::to_string(baking_->passes()),
+          uint32_t(baking_->candidates().size())};
     case Stage::tiles:
       break;
   }
@@ -864,7 +864,8 @@ void IrradianceCacheIntegrator::restore_prepared_state(const world::World& w, co
     return;
   }
   std::vector<photons::Photon> shot = in.get_vector<photons::Photon>("photons");
-  if (shot.empty() == shoots) in.fail(shoots ? "no photons for the final gathering" : "photons for an estimator that reads none");
+  if (shot.empty() == shoots)
+    in.fail(shoots ? "no photons for the final gathering" : "photons for an estimator that reads none");
   if (shoots) {
     shooting_.reset();
     set_shot_photons(w, std::move(shot));

@@ -94,7 +94,8 @@ void Shooting::add_round(const std::vector<std::vector<uint8_t>>& results, int t
   bool full = false;
   for (uint32_t b = 0; b < kBatchesPerRound && !full; ++b) {  // batch order: any thread count
     const std::vector<uint8_t>& bytes = results[b];
-    if (bytes.size() < 8) throw RuntimeError("photons.batch: malformed result (" + std::to_string(bytes.size()) + " bytes)");
+    if (bytes.size() < 8)
+      throw RuntimeError("photons.batch: malformed result (" + std::to_string(bytes.size()) + " bytes)");
     uint64_t rays;
     std::memcpy(&rays, bytes.data(), 8);
     const std::vector<Photon> ph = polatsk::result_as_vector<Photon>(std::span(bytes).subspan(8));

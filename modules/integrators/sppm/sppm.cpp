@@ -216,7 +216,8 @@ void SppmIntegrator::restore_prepared_state(const world::World& w, const uint8_t
       points_[index[k]] = points[k];
     }
     for (size_t i = 0; i < n; ++i) {
-      if (!(R[i] > 0.f) || !std::isfinite(R[i])) in.fail("radius " + std::to_string(R[i]) + " of pixel " + std::to_string(i));
+      if (!(R[i] > 0.f) || !std::isfinite(R[i]))
+        in.fail("radius " + std::to_string(R[i]) + " of pixel " + std::to_string(i));
       pixels_[i].R = R[i];
     }
     build_grid();
