@@ -129,7 +129,7 @@ struct PhotonMapSettings {
   bool cone = true;
   bool precomputed_irradiance = false;  // gather hits answered from precompute_irradiance's records
   int irradiance_stride = 4;            // every n-th global photon gets a record
-  int threads = 0;                      // preparation-pass threads (0: all cores); not a scene key
+  int threads = 0;  // threads of the records made by the constructor (0: all cores); not a scene key
   ShootSettings shoot;
 };
 PhotonMapSettings parse_photon_map_settings(const nlohmann::json& block, const std::string& file,

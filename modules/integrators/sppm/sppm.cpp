@@ -216,7 +216,7 @@ void SppmIntegrator::restore_prepared_state(const world::World& w, const uint8_t
       points_[index[k]] = points[k];
     }
     for (size_t i = 0; i < n; ++i) {
-      if (!(R[i] > 0.f) || !std::isfinite(R[i]))
+      if (!(R[i] >= 0.f) || !std::isfinite(R[i]))
         in.fail("radius " + std::to_string(R[i]) + " of pixel " + std::to_string(i));
       pixels_[i].R = R[i];
     }
@@ -227,7 +227,7 @@ void SppmIntegrator::restore_prepared_state(const world::World& w, const uint8_t
     std::vector<float> alpha = in.get_vector<float>("alpha", n);
     if (px.size() != n || first.size() != n || alpha.size() != n) in.fail("pixel data for another film size");
     for (const PixelState& p : px)
-      if (!(p.R > 0.f) || !std::isfinite(p.R)) in.fail("a pixel radius of " + std::to_string(p.R));
+      if (!(p.R >= 0.f) || !std::isfinite(p.R)) in.fail("a pixel radius of " + std::to_string(p.R));
     pixels_ = std::move(px);
     first_ = std::move(first);
     alpha_sum_ = std::move(alpha);
