@@ -139,6 +139,8 @@ const Prepared kPrepared[] = {
                             "global_photons": 8000}})"},
 };
 
+void PrintTo(const Prepared& p, std::ostream* os) { *os << p.name; }
+
 class PreparedState : public ::testing::TestWithParam<Prepared> {};
 
 std::unique_ptr<world::World> prepared_scene(const ScratchDir& dir, const char* integrator) {
