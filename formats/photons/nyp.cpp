@@ -98,9 +98,10 @@ void range(const Photon* p, size_t n, size_t node, const Vec3& x, float r2,
   }
 }
 
-uint64_t content_hash(const std::vector<Photon>& g, const std::vector<Photon>& c) {
+uint64_t content_hash(const std::vector<Photon>& g, const std::vector<Photon>& c, const std::vector<Photon>& r) {
   uint64_t h = hash_bytes(g.data(), g.size() * sizeof(Photon));
-  return hash_bytes(c.data(), c.size() * sizeof(Photon), h);
+  h = hash_bytes(c.data(), c.size() * sizeof(Photon), h);
+  return hash_bytes(r.data(), r.size() * sizeof(Photon), h);
 }
 
 // Every photon a valid record, every node inside the box its ancestors' planes leave it (so the
@@ -190,16 +191,18 @@ void PhotonTree::within(const Vec3& x, float r2, const std::function<void(uint32
 }
 
 std::vector<uint8_t> encode_photon_map(const std::vector<Photon>& global, const std::vector<Photon>& caustic,
-                                       const PhotonMapInfo& info) {
+                                       const PhotonMapInfo& info, const std::vector<Photon>& irradiance) {
   nlohmann::json meta = {{"scene", info.scene},
                          {"scene_key", info.scene_key},
                          {"settings", info.settings},
                          {"emitted_global", info.emitted_global},
                          {"emitted_caustic", info.emitted_caustic},
                          {"tool_version", version_string()},
-                         {"content_hash", hash_hex(content_hash(global, caustic))}};
+                         {"content_hash", hash_hex(content_hash(global, caustic, irradiance))}};
+  if (!info.irradiance.is_null()) meta["irradiance"] = info.irradiance;
   std::vector<uint8_t> out = formats::encode_record_file(
-      kMagic, kFormatVersion, sizeof(Photon), {{global.data(), global.size()}, {caustic.data(), caustic.size()}}, meta);
+      kMagic, kFormatVersion, sizeof(Photon),
+      {{global.data(), global.size()}, {caustic.data(), caustic.size()}, {irradiance.data(), irradiance.size()}}, meta);
   try {
     (void)PhotonMapFile::from_memory(out.data(), out.size(), "<photon map being written>");
   } catch (const InputError& e) {
@@ -209,9 +212,9 @@ std::vector<uint8_t> encode_photon_map(const std::vector<Photon>& global, const 
 }
 
 void write_photon_map(const std::string& path, const std::vector<Photon>& global, const std::vector<Photon>& caustic,
-                      const PhotonMapInfo& info) {
+                      const PhotonMapInfo& info, const std::vector<Photon>& irradiance) {
   AtomicOutput output(path);
-  std::vector<uint8_t> bytes = encode_photon_map(global, caustic, info);
+  std::vector<uint8_t> bytes = encode_photon_map(global, caustic, info, irradiance);
   {
     std::ofstream f(output.temp_path(), std::ios::binary | std::ios::trunc);
     if (!f) throw OutputError(path, std::string("cannot create temporary file: ") + std::strerror(errno));
@@ -247,7 +250,7 @@ void PhotonMapFile::validate() {
   size_ = file_->size();
   formats::ByteValidator v{path_, b};
   formats::RecordFileLayout L =
-      formats::validate_record_file(v, size_, kMagic, ".nyp", kFormatVersion, 2, sizeof(Photon));
+      formats::validate_record_file(v, size_, kMagic, ".nyp", kFormatVersion, 3, sizeof(Photon));
   version_ = L.version;
   formats::check_record_metadata(v, L);
   const nlohmann::json& m = L.metadata;
@@ -264,20 +267,47 @@ void PhotonMapFile::validate() {
   // path is not.
   if ((L.counts[0] > 0 && info_.emitted_global == 0) || (L.counts[1] > 0 && info_.emitted_caustic == 0))
     v.fail(L.metadata_offset, "metadata", "photons are stored but no paths were emitted for their map");
-  const char* names[2] = {"global photons", "caustic photons"};
-  const Photon* arrays[2];
-  for (int i = 0; i < 2; ++i) {
+  // The irradiance records' settings: required with records, checked whenever present.
+  if (m.contains("irradiance")) {
+    const nlohmann::json& r = m["irradiance"];
+    auto bad = [&](const std::string& what) { v.fail(L.metadata_offset, "metadata", "/irradiance" + what); };
+    if (!r.is_object()) bad(": expected an object");
+    for (const char* key : {"stride", "k"})
+      if (!r.contains(key) || !r[key].is_number_unsigned() || r[key].get<uint64_t>() < 1 ||
+          r[key].get<uint64_t>() > (uint64_t(1) << 20))
+        bad(std::string("/") + key + ": expected an integer from 1 to 2^20");
+    if (!r.contains("max_radius") || !r["max_radius"].is_number() || !(r["max_radius"].get<double>() > 0.0) ||
+        !std::isfinite(r["max_radius"].get<double>()))
+      bad("/max_radius: expected a positive number");
+    if (!r.contains("density_filter") || !r["density_filter"].is_string() ||
+        (r["density_filter"] != "cone" && r["density_filter"] != "box"))
+      bad("/density_filter: expected \"cone\" or \"box\"");
+    info_.irradiance = r;
+  } else if (L.counts[2] > 0) {
+    v.fail(L.metadata_offset, "metadata", "/irradiance: irradiance records without the settings they were made with");
+  }
+  if (L.counts[2] > L.counts[0])
+    v.fail(L.offsets[2], "irradiance records", "more irradiance records than global photons (one per photon at most)");
+  const char* names[3] = {"global photons", "caustic photons", "irradiance records"};
+  const Photon* arrays[3];
+  for (int i = 0; i < 3; ++i) {
     arrays[i] = reinterpret_cast<const Photon*>(b + L.offsets[i]);
     check_tree(v, arrays[i], L.counts[i], L.offsets[i], names[i]);
   }
+  // A record's flags hold its split axis only (no bounce count).
+  for (uint64_t i = 0; i < L.counts[2]; ++i)
+    if (arrays[2][i].flags & ~3u)
+      v.fail(L.offsets[2] + i * sizeof(Photon) + 12, names[2], "record " + std::to_string(i) + ": bounce bits set");
   uint64_t h = hash_bytes(arrays[0], L.counts[0] * sizeof(Photon));
   h = hash_bytes(arrays[1], L.counts[1] * sizeof(Photon), h);
+  h = hash_bytes(arrays[2], L.counts[2] * sizeof(Photon), h);
   if (hash_hex(h) != m["content_hash"].get<std::string>())
     v.fail(L.offsets[0], "global photons",
            "the photons' content hash " + hash_hex(h) + " differs from the recorded " +
                m["content_hash"].get<std::string>() + " (corrupted file)");
   global_ = PhotonTree(arrays[0], L.counts[0]);
   caustic_ = PhotonTree(arrays[1], L.counts[1]);
+  irradiance_ = PhotonTree(arrays[2], L.counts[2]);
 }
 
 void PhotonMapFile::require_scene(const std::string& scene_key) const {

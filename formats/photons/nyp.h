@@ -15,7 +15,7 @@
 
 namespace nytr::photons {
 
-inline constexpr uint32_t kFormatVersion = 1;
+inline constexpr uint32_t kFormatVersion = 2;
 
 // One photon, 40 bytes, as stored in the file (little-endian floats). `flags` bits 0-1 are the
 // split axis of the kd-tree node the photon is (0 x, 1 y, 2 z, 3 a leaf); bits 8-15 the number of
@@ -75,15 +75,19 @@ struct PhotonMapInfo {
   nlohmann::json settings = nlohmann::json::object();  // shooting settings (counts, seed, depth, ...)
   uint64_t emitted_global = 0, emitted_caustic = 0;    // paths emitted for each map
   std::string tool_version;                            // filled by the writer
+  // With irradiance records (Christensen 1999, photon_map's precomputed_irradiance): what they were
+  // computed with, {"stride", "k", "max_radius", "density_filter"}; null without records.
+  nlohmann::json irradiance;
 };
 
-// Writes the two maps (each already a kd-tree: build_kdtree) through AtomicOutput. RuntimeError
+// Writes the two maps and the irradiance records (each already a kd-tree: build_kdtree; the records
+// need info.irradiance) through AtomicOutput. RuntimeError
 // when the data breaks a rule of the format (the writer never writes a file the reader refuses),
 // OutputError when the file cannot be written.
 void write_photon_map(const std::string& path, const std::vector<Photon>& global, const std::vector<Photon>& caustic,
-                      const PhotonMapInfo& info);
+                      const PhotonMapInfo& info, const std::vector<Photon>& irradiance = {});
 std::vector<uint8_t> encode_photon_map(const std::vector<Photon>& global, const std::vector<Photon>& caustic,
-                                       const PhotonMapInfo& info);
+                                       const PhotonMapInfo& info, const std::vector<Photon>& irradiance = {});
 
 class PhotonMapFile {
  public:
@@ -96,6 +100,9 @@ class PhotonMapFile {
 
   PhotonTree global() const { return global_; }
   PhotonTree caustic() const { return caustic_; }
+  // The irradiance records (photon layout: position, power = irradiance E in W/m², wi = the unit
+  // normal), empty when the file has none; info().irradiance says what they were made with.
+  PhotonTree irradiance() const { return irradiance_; }
   const PhotonMapInfo& info() const { return info_; }
   const std::string& path() const { return path_; }
   uint64_t file_size() const { return size_; }
@@ -110,7 +117,7 @@ class PhotonMapFile {
   std::string path_;
   uint64_t size_ = 0;
   uint32_t version_ = 0;
-  PhotonTree global_, caustic_;
+  PhotonTree global_, caustic_, irradiance_;
   PhotonMapInfo info_;
 };
 

@@ -17,7 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     PhotonMapFile f = PhotonMapFile::from_memory(data, size, "fuzz.nyp");
     // What the reader promised: the queries over each tree agree with a linear scan.
     std::vector<Neighbour> knn;
-    for (PhotonTree t : {f.global(), f.caustic()}) {
+    for (PhotonTree t : {f.global(), f.caustic(), f.irradiance()}) {
       if (t.size() == 0) continue;
       const nytr::Vec3 x = t[t.size() / 2].position() + nytr::Vec3(0.01f, -0.02f, 0.03f);
       size_t brute = 0;

@@ -44,6 +44,19 @@ std::vector<std::vector<uint8_t>> make_seeds() {
     PhotonMapInfo info{"seed.json", "0123456789abcdef", {{"photons", n}}, n, n, ""};
     seeds.push_back(encode_photon_map(g, c, info));
   }
+  // With irradiance records (version 2's third array): every other global photon, its normal.
+  std::vector<Photon> g, r;
+  for (size_t i = 0; i < 16; ++i) {
+    Vec3 d = glm::normalize(Vec3(u(rng), u(rng), u(rng)) + Vec3(0.f, 2.f, 0.f));
+    g.push_back(Photon{{u(rng), 0.f, u(rng)}, 1u << 8, {0.1f, 0.1f, 0.1f}, {d.x, d.y, d.z}});
+    if (i % 2 == 0)
+      r.push_back(Photon{{g.back().p[0], g.back().p[1], g.back().p[2]}, 0u, {0.5f, 0.4f, 0.3f}, {0.f, 1.f, 0.f}});
+  }
+  build_kdtree(g);
+  build_kdtree(r);
+  PhotonMapInfo info{"seed.json", "0123456789abcdef", {{"photons", 16}}, 16, 0, ""};
+  info.irradiance = {{"stride", 2}, {"k", 8}, {"max_radius", 0.5}, {"density_filter", "box"}};
+  seeds.push_back(encode_photon_map(g, {}, info, r));
   return seeds;
 }
 
@@ -61,7 +74,7 @@ TEST(NypFuzzCorpus, CommittedSeedsOpen) {
   int n = 0;
   for (const auto& e : fs::directory_iterator(corpus_dir())) {
     PhotonMapFile f = PhotonMapFile::open(e.path().string());
-    EXPECT_GT(f.global().size() + f.caustic().size(), 0u);
+    EXPECT_GT(f.global().size() + f.caustic().size() + f.irradiance().size(), 0u);
     ++n;
   }
   EXPECT_GE(n, 3);

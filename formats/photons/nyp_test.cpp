@@ -177,7 +177,8 @@ TEST(Nyp, RefusesDamagedFiles) {
     return b;
   };
   expect_refused(with(0, 0x1234), "a bad magic number");
-  expect_refused(with(8, 2), "another version");
+  expect_refused(with(8, 1), "version 1 (no irradiance records)");
+  expect_refused(with(8, 3), "another version");
   expect_refused(with(28, 44), "another record size");
   expect_refused(std::vector<uint8_t>(good.begin(), good.end() - 1), "a truncation");
   expect_refused(std::vector<uint8_t>(good.begin(), good.begin() + 40), "a truncated header");
@@ -202,16 +203,18 @@ TEST(Nyp, RefusesArraysThatAreNotAKdTree) {
   PhotonMapInfo info = sample_info();
   EXPECT_THROW(encode_photon_map(g, {}, info), RuntimeError);  // the writer refuses it
   // The same bytes written around the writer's check are refused by the reader.
-  nlohmann::json meta = {{"scene", "s"},
-                         {"scene_key", "00000000deadbeef"},
-                         {"settings", nlohmann::json::object()},
-                         {"emitted_global", 30},
-                         {"emitted_caustic", 0},
-                         {"tool_version", "t"},
-                         {"content_hash", hash_hex(hash_bytes(g.data(), g.size() * sizeof(Photon)))}};
+  nlohmann::json meta = {
+      {"scene", "s"},
+      {"scene_key", "00000000deadbeef"},
+      {"settings", nlohmann::json::object()},
+      {"emitted_global", 30},
+      {"emitted_caustic", 0},
+      {"tool_version", "t"},
+      {"content_hash",
+       hash_hex(hash_bytes(nullptr, 0, hash_bytes(nullptr, 0, hash_bytes(g.data(), g.size() * sizeof(Photon)))))}};
   const uint8_t magic[8] = {0x89, 'N', 'Y', 'P', '\r', '\n', 0x1a, '\n'};
-  std::vector<uint8_t> b =
-      formats::encode_record_file(magic, 1, sizeof(Photon), {{g.data(), g.size()}, {nullptr, 0}}, meta);
+  std::vector<uint8_t> b = formats::encode_record_file(magic, kFormatVersion, sizeof(Photon),
+                                                       {{g.data(), g.size()}, {nullptr, 0}, {nullptr, 0}}, meta);
   expect_refused(b, "a broken kd-tree");
   PhotonMapInfo ok = info;
   std::swap(g[1], g[2]);
@@ -222,4 +225,44 @@ TEST(Nyp, UnwritableOutputIsAnOutputError) {
   std::vector<Photon> g = random_photons(3, 4);
   build_kdtree(g);
   EXPECT_THROW(write_photon_map("/nonexistent-dir/x.nyp", g, {}, sample_info()), OutputError);
+}
+
+// Christensen's irradiance records (version 2): written, read back in place, and refused without
+// their settings, with bad settings, with bounce bits, or more of them than global photons.
+TEST(Nyp, IrradianceRecordsRoundTripAndAreChecked) {
+  std::vector<Photon> g = random_photons(60, 5), r = random_photons(12, 6);
+  for (Photon& p : r) p.flags = 0;
+  build_kdtree(g);
+  build_kdtree(r);
+  PhotonMapInfo info = sample_info();
+  info.irradiance = {{"stride", 4}, {"k", 50}, {"max_radius", 0.25}, {"density_filter", "cone"}};
+  const std::vector<uint8_t> good = encode_photon_map(g, {}, info, r);
+  PhotonMapFile f = PhotonMapFile::from_memory(good.data(), good.size());
+  ASSERT_EQ(f.irradiance().size(), 12u);
+  EXPECT_EQ(std::memcmp(f.irradiance().data(), r.data(), r.size() * sizeof(Photon)), 0);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(f.irradiance().data()) % 64, 0u);
+  EXPECT_EQ(f.info().irradiance["k"], 50);
+  EXPECT_EQ(f.version(), 2u);
+  // Without records the settings are optional and the array empty.
+  const std::vector<uint8_t> none = encode_photon_map(g, {}, sample_info());
+  EXPECT_EQ(PhotonMapFile::from_memory(none.data(), none.size()).irradiance().size(), 0u);
+
+  EXPECT_THROW(encode_photon_map(g, {}, sample_info(), r), RuntimeError) << "records without their settings";
+  for (const auto& [key, value] : std::vector<std::pair<std::string, nlohmann::json>>{
+           {"stride", 0}, {"k", -1}, {"max_radius", 0}, {"density_filter", "gauss"}}) {
+    PhotonMapInfo bad = info;
+    bad.irradiance[key] = value;
+    EXPECT_THROW(encode_photon_map(g, {}, bad, r), RuntimeError) << key << " = " << value.dump();
+  }
+  std::vector<Photon> bounced = r;
+  bounced[0].flags |= 1u << 8;
+  EXPECT_THROW(encode_photon_map(g, {}, info, bounced), RuntimeError) << "a record with bounce bits";
+  std::vector<Photon> few = random_photons(5, 7);
+  build_kdtree(few);
+  EXPECT_THROW(encode_photon_map(few, {}, info, r), RuntimeError) << "more records than photons";
+  // A flipped bit in a record's irradiance: the content hash.
+  const uint64_t records = formats::load_u64(good.data() + 64 + 2 * 16);
+  std::vector<uint8_t> b = good;
+  b[records + 17] ^= 0x10;
+  expect_refused(b, "a corrupted record");
 }

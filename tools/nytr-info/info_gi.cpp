@@ -38,6 +38,14 @@ void print_photon_info(const std::string& path, std::ostream& out, const InfoOpt
   out << path << ": nytr photon map (.nyp) version " << f.version() << ", " << f.file_size() << " bytes\n";
   print_map(out, "global map ", f.global(), f.info().emitted_global);
   print_map(out, "caustic map", f.caustic(), f.info().emitted_caustic);
+  if (f.irradiance().size() || !f.info().irradiance.is_null()) {
+    Color sum(0.f);
+    for (size_t i = 0; i < f.irradiance().size(); ++i) sum += f.irradiance()[i].flux();
+    out << "  irradiance records: " << f.irradiance().size() << " (Christensen 1999; " << f.info().irradiance.dump()
+        << ")";
+    if (f.irradiance().size()) out << ", mean irradiance " << vec3(sum / float(f.irradiance().size())) << " W/m2";
+    out << "\n";
+  }
   out << "  scene:     " << f.info().scene << " (key " << f.info().scene_key << ")\n";
   out << "  settings:  " << f.info().settings.dump() << "\n";
   out << "  made by:   " << f.info().tool_version << "\n";

@@ -23,11 +23,25 @@ TEST(InfoGi, PrintsAPhotonMap) {
   std::ostringstream out;
   tools::print_info(p.string(), out);
   const std::string s = out.str();
-  EXPECT_NE(s.find("photon map (.nyp) version 1"), std::string::npos) << s;
+  EXPECT_NE(s.find("photon map (.nyp) version 2"), std::string::npos) << s;
   EXPECT_NE(s.find("5 photons from 40 emitted paths"), std::string::npos) << s;
   EXPECT_NE(s.find("0 photons from 80 emitted paths"), std::string::npos) << s;
   EXPECT_NE(s.find("total power (2.5, 1.25, 0.625) W"), std::string::npos) << s;
   EXPECT_NE(s.find("box.json (key 0123456789abcdef)"), std::string::npos) << s;
+  EXPECT_EQ(s.find("irradiance records"), std::string::npos) << s;  // none stored
+  // With Christensen's irradiance records (nytr-photons --irradiance): their count, settings, mean.
+  std::vector<photons::Photon> r = {{{0.f, 0.f, 1.f}, 0u, {1.f, 2.f, 3.f}, {0.f, 1.f, 0.f}},
+                                    {{2.f, 0.f, 1.f}, 0u, {3.f, 2.f, 1.f}, {0.f, 1.f, 0.f}}};
+  photons::build_kdtree(r);
+  photons::PhotonMapInfo info{"box.json", "0123456789abcdef", {{"global_photons", 5}}, 40, 80, ""};
+  info.irradiance = {{"stride", 2}, {"k", 3}, {"max_radius", 0.5}, {"density_filter", "box"}};
+  photons::write_photon_map(p.string(), g, {}, info, r);
+  std::ostringstream with;
+  tools::print_info(p.string(), with);
+  EXPECT_NE(with.str().find("irradiance records: 2 (Christensen 1999; {\"density_filter\":\"box\",\"k\":3,"),
+            std::string::npos)
+      << with.str();
+  EXPECT_NE(with.str().find("mean irradiance (2, 2, 2) W/m2"), std::string::npos) << with.str();
   // A truncated copy is refused.
   fs::resize_file(p, fs::file_size(p) - 1);
   std::ostringstream bad;

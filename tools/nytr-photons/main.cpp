@@ -19,6 +19,10 @@ int main(int argc, char** argv) {
   app.add_option("--caustic-photons", cmd.caustic_photons, "Photons to store in the caustic map (100000; 0: none)")
       ->check(CLI::Range(int64_t(0), int64_t(1) << 30));
   app.add_option("--seed", cmd.seed, "Sampler seed (the scene's by default)")->check(CLI::NonNegativeNumber);
+  app.add_flag("--irradiance", cmd.irradiance,
+               "Also store Christensen's precomputed irradiance records, made with the settings of the scene's "
+               "photon_map integrator block (irradiance_stride, k, max_radius, density_filter; their defaults "
+               "otherwise): photon_map with precomputed_irradiance reads them instead of computing them");
   polatsk::add_cluster_options(app, cmd.cluster);
   return nytr::run_tool("nytr-photons", app, argc, argv, common, [&]() -> int {
     if (cmd.input.empty()) throw nytr::UsageError("no input given (a scene .json); see --help");

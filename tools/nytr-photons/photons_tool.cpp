@@ -50,7 +50,26 @@ int run_photons(const PhotonsCommand& cmd) {
   info.settings["seed"] = world->desc.seed;
   info.emitted_global = st.emitted_global;
   info.emitted_caustic = st.emitted_caustic;
-  photons::write_photon_map(cmd.output, global, caustic, info);
+  std::vector<photons::Photon> records;
+  double records_seconds = 0;
+  if (cmd.irradiance) {
+    // The settings photon_map reads from the scene's integrator block, so that it finds them equal.
+    const nlohmann::json& d = world->desc.document;
+    const bool pm = d.contains("integrator") && d["integrator"].is_object() &&
+                    d["integrator"].value("type", std::string()) == "photon_map";
+    const integrators::photon::PhotonMapSettings ps = integrators::photon::parse_photon_map_settings(
+        pm ? d["integrator"] : nlohmann::json(), world->desc.file, "/integrator");
+    const float radius = integrators::photon::default_max_radius(*world, ps.max_radius);
+    auto r0 = std::chrono::steady_clock::now();
+    const photons::PhotonTree tree(global.data(), global.size());
+    records = integrators::photon::precompute_irradiance(*world, tree, ps.irradiance_stride, ps.k, radius, ps.cone,
+                                                         cmd.threads);
+    records_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
+    info.irradiance = integrators::photon::irradiance_settings_json(ps, radius);
+  }
+  photons::write_photon_map(cmd.output, global, caustic, info, records);
+  if (cmd.irradiance)
+    log::info(std::to_string(records.size()) + " irradiance records in " + std::to_string(records_seconds) + " s");
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   char line[320];
   std::snprintf(line, sizeof line,

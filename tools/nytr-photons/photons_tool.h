@@ -14,6 +14,7 @@ struct PhotonsCommand {
   std::string output;  // .nyp
   std::optional<uint64_t> photons, caustic_photons;
   std::optional<int64_t> seed;
+  bool irradiance = false;  // --irradiance: the precomputed irradiance records too
   std::vector<std::string> sets;
   int threads = 0;
   std::string cluster;  // --cluster HOST:PORT: the photon batches run on that polatsk cluster too

@@ -377,11 +377,14 @@ PhotonMapSettings parse_photon_map_settings(const nlohmann::json& block, const s
   return s;  // unknown keys of the integrator block are reported by the scene parser
 }
 
-namespace {
+float default_max_radius(const world::World& w, float r) { return r > 0.f ? r : 0.05f * w.lights.scene_radius(); }
 
-float default_radius(const world::World& w, float r) { return r > 0.f ? r : 0.05f * w.lights.scene_radius(); }
-
-}  // namespace
+nlohmann::json irradiance_settings_json(const PhotonMapSettings& s, float max_radius) {
+  return {{"stride", s.irradiance_stride},
+          {"k", s.k},
+          {"max_radius", double(max_radius)},
+          {"density_filter", s.cone ? "cone" : "box"}};
+}
 
 void PhotonMapIntegrator::attach(const world::World& w) {
   if (attached_) return;  // made with its photons
@@ -390,7 +393,7 @@ void PhotonMapIntegrator::attach(const world::World& w) {
   static const nlohmann::json none;
   auto it = d.find("integrator");
   settings_ = parse_photon_map_settings(it == d.end() ? none : *it, w.desc.file, "/integrator");
-  max_radius_ = default_radius(w, settings_.max_radius);
+  max_radius_ = default_max_radius(w, settings_.max_radius);
   if (!settings_.file.empty()) {
     const std::string path = resolve_path(w.desc.base_dir, settings_.file);
     file_ = std::make_unique<photons::PhotonMapFile>(photons::PhotonMapFile::open(path));
@@ -398,6 +401,17 @@ void PhotonMapIntegrator::attach(const world::World& w) {
     global_ = file_->global();
     caustic_ = file_->caustic();
     stage_ = settings_.precomputed_irradiance && global_.size() > 0 ? Stage::irradiance : Stage::tiles;
+    // Records the file holds, made with these settings, need no pass (nytr-photons --irradiance).
+    if (stage_ == Stage::irradiance && file_->irradiance().size() > 0) {
+      if (file_->info().irradiance == irradiance_settings_json(settings_, max_radius_)) {
+        irradiance_ = file_->irradiance();
+        stage_ = Stage::tiles;
+        log::debug("precomputed irradiance: " + std::to_string(irradiance_.size()) + " records read from " + path);
+      } else {
+        log::info("the irradiance records of " + path + " were made with " + file_->info().irradiance.dump() +
+                  ", not " + irradiance_settings_json(settings_, max_radius_).dump() + ": computing them");
+      }
+    }
   } else {
     shooting_ = std::make_unique<Shooting>(settings_.shoot);
     stage_ = Stage::shooting;
@@ -540,7 +554,7 @@ PhotonMapIntegrator::PhotonMapIntegrator(const world::World& w, std::vector<Phot
                                          PhotonMapSettings s)
     : settings_(std::move(s)) {
   attached_ = true;
-  max_radius_ = default_radius(w, settings_.max_radius);
+  max_radius_ = default_max_radius(w, settings_.max_radius);
   set_maps(std::move(global), std::move(caustic));
   prepare_irradiance(w);
 }

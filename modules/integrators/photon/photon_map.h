@@ -135,6 +135,12 @@ struct PhotonMapSettings {
 PhotonMapSettings parse_photon_map_settings(const nlohmann::json& block, const std::string& file,
                                             const std::string& path);
 
+// The gather radius photon_map uses: `max_radius`, or 1/20 of the scene's bounding radius for 0.
+float default_max_radius(const world::World& w, float max_radius);
+// What a .nyp's irradiance records were made with (its metadata "irradiance"): stride, k, the
+// radius used and the filter.
+nlohmann::json irradiance_settings_json(const PhotonMapSettings& s, float max_radius);
+
 class PhotonMapIntegrator : public Integrator {
  public:
   PhotonMapIntegrator() = default;
