@@ -152,7 +152,7 @@ void SppmIntegrator::finish_pass(const world::World& w, std::vector<std::vector<
 namespace {
 
 constexpr char kStateMagic[4] = {'N', 'Y', 'S', 'P'};
-constexpr uint32_t kStateVersion = 1;
+constexpr uint32_t kStateVersion = 2;
 enum class Stage : uint32_t { visible = 0, photons = 1, tiles = 2 };
 
 }  // namespace
@@ -165,17 +165,10 @@ std::vector<uint8_t> SppmIntegrator::prepared_state() const {
   out.put(uint32_t(width_));
   out.put(uint32_t(height_));
   if (stage == Stage::photons) {
-    std::vector<uint32_t> index;
-    std::vector<VisiblePoint> points;
-    for (size_t i = 0; i < points_.size(); ++i)
-      if (points_[i].valid) {
-        index.push_back(uint32_t(i));
-        points.push_back(points_[i]);
-      }
+    // The radii only: the visible points are a pure function of (world, pass), which the restoring
+    // process traces again (one camera path per pixel) rather than receive (568 bytes a pixel).
     std::vector<float> R(pixels_.size());
     for (size_t i = 0; i < pixels_.size(); ++i) R[i] = pixels_[i].R;
-    out.put_vector(index);
-    out.put_vector(points);
     out.put_vector(R);
   } else if (stage == Stage::tiles) {
     out.put_vector(pixels_);
@@ -187,7 +180,6 @@ std::vector<uint8_t> SppmIntegrator::prepared_state() const {
 }
 
 void SppmIntegrator::restore_prepared_state(const world::World& w, const uint8_t* data, size_t size) {
-  (void)w;
   state::Reader in(data, size, "sppm prepared state", kStateMagic, kStateVersion);
   const uint32_t stage = in.get<uint32_t>("stage");
   const uint32_t done = in.get<uint32_t>("passes done");
@@ -203,24 +195,22 @@ void SppmIntegrator::restore_prepared_state(const world::World& w, const uint8_t
   passes_done_ = int(done);
   photons_next_ = stage == uint32_t(Stage::photons);
   if (stage == uint32_t(Stage::photons)) {
-    const std::vector<uint32_t> index = in.get_vector<uint32_t>("visible point pixels", n);
-    std::vector<VisiblePoint> points = in.get_vector<VisiblePoint>("visible points", n);
     const std::vector<float> R = in.get_vector<float>("radii", n);
-    if (points.size() != index.size()) in.fail("visible points and their pixels differ in number");
     if (R.size() != n) in.fail("radii for " + std::to_string(R.size()) + " pixels, not " + std::to_string(n));
-    for (size_t k = 0; k < index.size(); ++k) {
-      if (index[k] >= n || (k > 0 && index[k] <= index[k - 1])) in.fail("visible point pixels out of order or range");
-      if (points[k].bsdf.lobe_count() < 0 || points[k].bsdf.lobe_count() > pbs::BSDF::kMaxLobes)
-        in.fail("a visible point's BSDF has " + std::to_string(points[k].bsdf.lobe_count()) + " lobes");
-      points[k].valid = true;
-      points_[index[k]] = points[k];
-    }
     for (size_t i = 0; i < n; ++i) {
       if (!(R[i] >= 0.f) || !std::isfinite(R[i]))
         in.fail("radius " + std::to_string(R[i]) + " of pixel " + std::to_string(i));
       pixels_[i].R = R[i];
     }
+    in.expect_end();
+    // This pass's visible points, traced again as its visible-point tasks traced them.
+    for (VisiblePoint& vp : points_) vp.valid = false;
+    for (uint32_t t = 0; t < uint32_t(tiles_x_ * tiles_y_); ++t) {
+      uint64_t head = 0;
+      for (const VisibleOut& o : from_bytes<VisibleOut>(visible_task(w, done, t), &head)) points_[o.pixel] = o.vp;
+    }
     build_grid();
+    return;
   } else if (stage == uint32_t(Stage::tiles)) {
     std::vector<PixelState> px = in.get_vector<PixelState>("pixels", n);
     std::vector<FirstHit> first = in.get_vector<FirstHit>("first hits", n);

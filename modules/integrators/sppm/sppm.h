@@ -75,9 +75,10 @@ class SppmIntegrator : public Integrator {
   std::optional<PreparationPass> next_pass() const override;
   std::vector<uint8_t> run_pass_task(const world::World& w, uint32_t task) const override;
   void finish_pass(const world::World& w, std::vector<std::vector<uint8_t>> results, int threads) override;
-  // Before a visible-point pass: the pass number; before a photon pass: also the visible points and
-  // every pixel's radius (the grid is rebuilt from them); before the tiles: every pixel's sums, the
-  // first pass's primary hits and the ray count.
+  // Before a visible-point pass: the pass number; before a photon pass: also every pixel's radius
+  // (the restoring process traces the pass's visible points again, a pure function of the pass,
+  // and builds the grid); before the tiles: every pixel's sums, the first pass's primary hits and
+  // the ray count.
   std::vector<uint8_t> prepared_state() const override;
   void restore_prepared_state(const world::World& w, const uint8_t* data, size_t size) override;
   void render_tile(const world::World& w, const Tile& tile, TileOutput& out) const override;
