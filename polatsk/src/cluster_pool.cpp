@@ -100,9 +100,6 @@ class ClusterPool final : public Pool {
     nodes_.push_back(std::move(local));
     predictor_.set_speed(0, nodes_[0].speed);
 
-    wake_ = zmq::socket_t(ctx_, zmq::socket_type::pull);
-    wake_endpoint_ = "inproc://polatsk-cluster-wake";
-    wake_.bind(wake_endpoint_);
     for (int i = 0; i < (local_work_ ? threads : 0); ++i)
       workers_.emplace_back([this, i, threads] { work(i, threads); });
 
@@ -218,7 +215,7 @@ class ClusterPool final : public Pool {
   }
 
   void poll(int timeout_ms) {
-    std::vector<zmq::pollitem_t> items{{wake_.handle(), 0, ZMQ_POLLIN, 0}};
+    std::vector<zmq::pollitem_t> items{wake_.item()};
     std::vector<int> which{-1};
     for (size_t i = 1; i < nodes_.size(); ++i)
       if (nodes_[i].sock && !nodes_[i].banned) {
@@ -388,9 +385,7 @@ class ClusterPool final : public Pool {
   }
 
   void drain_local() {
-    zmq::message_t m;
-    while (wake_.recv(m, zmq::recv_flags::dontwait)) {
-    }
+    wake_.clear();
     std::vector<LocalDone> done;
     {
       std::lock_guard lock(local_mutex_);
@@ -593,9 +588,6 @@ class ClusterPool final : public Pool {
   }
 
   void work(int index, int threads) {
-    zmq::socket_t wake(ctx_, zmq::socket_type::push);
-    wake.set(zmq::sockopt::linger, 0);
-    wake.connect(wake_endpoint_);
     for (;;) {
       LocalJob j;
       {
@@ -626,7 +618,7 @@ class ClusterPool final : public Pool {
         --local_running_;
       }
       local_cv_.notify_all();
-      if (first) wake.send(zmq::str_buffer("w"), zmq::send_flags::dontwait);
+      if (first) wake_.notify();
     }
   }
 
@@ -650,8 +642,7 @@ class ClusterPool final : public Pool {
   std::shared_ptr<BlobStore> blobs_;
   std::mt19937_64 rng_;
   zmq::context_t ctx_;
-  zmq::socket_t wake_;
-  std::string wake_endpoint_;
+  net::Wakeup wake_;              // a local task finished
   std::vector<NodeState> nodes_;  // [0] = this process
   std::map<int, Clock::time_point> dead_since_;
   placement::Predictor predictor_;
@@ -737,10 +728,14 @@ RunStatus ClusterPool::run(std::vector<Task> tasks, ResultFn on_result, nytr::Pr
     poll(pending_.empty() ? 5 : 1);
   }
 
-  // Stop every copy still out: nodes drop the batch's queued tasks, local copies see the flag.
+  // Stop every copy still out: nodes drop the batch's queued tasks, local copies see the flag. A node
+  // that returned everything it was given over its current connection holds nothing of the batch
+  // (tasks sent over an earlier connection were released when it was dropped, and a node's cancel
+  // only reaches tasks of the connection it arrives on), so it gets no cancel: on the single-call
+  // path that is one message fewer per call for the node to receive and handle.
   cancel_->store(true);
   for (size_t i = 1; i < nodes_.size(); ++i)
-    if (nodes_[i].sock && !nodes_[i].banned) {
+    if (nodes_[i].sock && !nodes_[i].banned && !nodes_[i].given.empty()) {
       Header c{Type::cancel};
       c.a = batch_;
       counters_.bytes_out += net::send(*nodes_[i].sock, "", c);

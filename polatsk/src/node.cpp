@@ -95,7 +95,7 @@ struct Peer {
   std::unique_ptr<zmq::socket_t> out;
 };
 
-thread_local zmq::socket_t* tl_wake = nullptr;
+thread_local net::Wakeup* tl_wake = nullptr;
 thread_local const std::string* tl_route = nullptr;
 thread_local bool tl_inline = false;
 
@@ -155,9 +155,6 @@ class Node {
     } catch (const zmq::error_t& e) {
       throw nytr::RuntimeError("polatsk-node: cannot listen on " + self_ + ": " + e.what());
     }
-    wake_ = zmq::socket_t(ctx_, zmq::socket_type::pull);
-    wake_endpoint_ = "inproc://polatsk-node-wake";
-    wake_.bind(wake_endpoint_);
     blobs_.set_fetcher([this](BlobId id) { return fetch(id); });
 
     nytr::log::info(
@@ -171,7 +168,7 @@ class Node {
     InterruptGuard guard;
     auto next_gossip = Clock::now();
     while (!interrupt_requested()) {
-      std::vector<zmq::pollitem_t> items = {{router_.handle(), 0, ZMQ_POLLIN, 0}, {wake_.handle(), 0, ZMQ_POLLIN, 0}};
+      std::vector<zmq::pollitem_t> items = {{router_.handle(), 0, ZMQ_POLLIN, 0}, wake_.item()};
       if (zap_) items.push_back({zap_->handle(), 0, ZMQ_POLLIN, 0});
       auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_gossip - Clock::now());
       net::poll(items.data(), items.size(), std::max(std::chrono::milliseconds(0), wait));
@@ -439,10 +436,7 @@ class Node {
   }
 
   void work(int index) {
-    zmq::socket_t wake(ctx_, zmq::socket_type::push);
-    wake.set(zmq::sockopt::linger, 0);
-    wake.connect(wake_endpoint_);
-    tl_wake = &wake;
+    tl_wake = &wake_;
     for (;;) {
       Job j;
       {
@@ -463,7 +457,7 @@ class Node {
         --running_;
         load_.store(int(queue_.size()) + running_);
       }
-      if (first) wake.send(zmq::str_buffer("w"), zmq::send_flags::dontwait);
+      if (first) wake_.notify();
     }
     tl_wake = nullptr;
   }
@@ -476,7 +470,7 @@ class Node {
       std::lock_guard lock(mutex_);
       fetch_requests_.push_back({*tl_route, id, wait});
     }
-    tl_wake->send(zmq::str_buffer("f"), zmq::send_flags::dontwait);
+    tl_wake->notify();
     std::unique_lock lock(wait->mutex);
     if (!wait->cv.wait_for(lock, std::chrono::duration<double>(kFetchTimeout), [&] { return wait->finished; }))
       throw NodeFault("blob " + id.hex() + " did not arrive within " + std::to_string(int(kFetchTimeout)) + " s");
@@ -510,9 +504,7 @@ class Node {
   }
 
   void drain_wake() {
-    zmq::message_t m;
-    while (wake_.recv(m, zmq::recv_flags::dontwait)) {
-    }
+    wake_.clear();
     std::vector<Outgoing> out;
     std::vector<FetchRequest> requests;
     {
@@ -604,13 +596,14 @@ class Node {
   }
 
   NodeOptions options_;
-  std::string self_, wake_endpoint_;
+  std::string self_;
   std::vector<std::string> seeds_;
   net::Keys keys_;
   int threads_ = 1;
   double speed_ = 1;
   zmq::context_t ctx_;
-  zmq::socket_t router_, wake_;
+  zmq::socket_t router_;
+  net::Wakeup wake_;  // a worker finished a task or wants a blob
   std::unique_ptr<zmq::socket_t> zap_;
   std::vector<std::unique_ptr<zmq::socket_t>> seed_sockets_;
   std::map<std::string, Peer> peers_;

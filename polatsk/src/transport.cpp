@@ -1,9 +1,13 @@
 #include "transport.h"
 
+#include <sys/eventfd.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -180,6 +184,23 @@ double calibrate() {
   sink = x;
   (void)sink;
   return double(iterations) / seconds_since(start) / 1e6;
+}
+
+Wakeup::Wakeup() : fd_(eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {
+  if (fd_ < 0) throw nytr::RuntimeError(std::string("polatsk: eventfd failed: ") + std::strerror(errno));
+}
+
+Wakeup::~Wakeup() { ::close(fd_); }
+
+void Wakeup::notify() {
+  uint64_t one = 1;
+  // Only fails when the counter would overflow, and then the poller is woken already.
+  [[maybe_unused]] ssize_t n = ::write(fd_, &one, sizeof one);
+}
+
+void Wakeup::clear() {
+  uint64_t count;
+  [[maybe_unused]] ssize_t n = ::read(fd_, &count, sizeof count);
 }
 
 int poll(zmq::pollitem_t* items, size_t count, std::chrono::milliseconds timeout) {

@@ -67,6 +67,24 @@ inline size_t send(zmq::socket_t& s, const std::string& route, const wire::Heade
 
 std::span<const uint8_t> bytes_of(const std::string& s);
 
+// Wakes the thread that polls the sockets from another thread of the same process (a task finished,
+// a blob is wanted). An eventfd polled beside the ZeroMQ sockets as a plain file descriptor: zmq_poll
+// checks every ZeroMQ socket it is given twice per call, at two system calls each, which an inproc
+// socket for this purpose cost on every wait of the latency path.
+class Wakeup {
+ public:
+  Wakeup();
+  ~Wakeup();
+  Wakeup(const Wakeup&) = delete;
+  Wakeup& operator=(const Wakeup&) = delete;
+  void notify();  // any thread
+  void clear();   // the polling thread, before it looks at what it was woken for
+  zmq::pollitem_t item() const { return {nullptr, fd_, ZMQ_POLLIN, 0}; }
+
+ private:
+  int fd_ = -1;
+};
+
 // zmq::poll that treats a signal (EINTR: SIGINT/SIGTERM while waiting) as "nothing ready"; the
 // caller then sees interrupt_requested().
 int poll(zmq::pollitem_t* items, size_t count, std::chrono::milliseconds timeout);
