@@ -238,6 +238,9 @@ class ClusterPool final : public Pool {
         return;
       }
       handle(i, r.message);
+      // The batch's last result is in: return to the caller now. Reading on until the socket is empty
+      // would cost two system calls on the single-call path, and zmq_poll reports what is left.
+      if (running_ && done_ == state_.size()) return;
     }
   }
 

@@ -265,6 +265,7 @@ class Node {
   }
 
   void drain_router() {
+    bool tried_inline = false;
     for (int n = 0; n < 10000; ++n) {
       net::Received r = net::receive(router_, true);
       if (!r.ok) {
@@ -273,6 +274,10 @@ class Node {
         continue;
       }
       handle(r.message);
+      if (!tried_inline && arrived_.size() == 1) {
+        tried_inline = true;
+        run_inline();
+      }
     }
   }
 
@@ -365,27 +370,31 @@ class Node {
     arrived_.push_back(std::move(j));
   }
 
-  // The tasks of one drain of the socket. A single fine task on an idle node runs right here (no
-  // hand-over to a worker and back: the seed's latency case); anything else goes to the workers.
-  void start_arrived() {
-    if (arrived_.empty()) return;
-    bool idle;
+  // The first task of a drain of the socket, when it is fine and the node idle, runs right here and
+  // its result leaves before the socket is read on (no hand-over to a worker and back, and the read
+  // that finds the socket empty comes after the reply: the seed's latency case). The workers are
+  // idle meanwhile, so no more tasks run at once than the node has threads.
+  void run_inline() {
+    if (!arrived_[0].fine) return;
     {
       std::lock_guard lock(mutex_);
-      idle = queue_.empty() && running_ == 0;
+      if (!queue_.empty() || running_ != 0) return;
     }
-    if (arrived_.size() == 1 && arrived_[0].fine && idle) {
-      Job j = std::move(arrived_[0]);
-      arrived_.clear();
-      tl_inline = true;
-      Outgoing out = execute(j, 0);
-      tl_inline = false;
-      if (!out.needs_worker) {
-        reply(out.route, out.header, out.bytes);
-        return;
-      }
-      arrived_.push_back(std::move(j));  // it needs a blob: fetching waits for this thread
+    Job j = std::move(arrived_[0]);
+    arrived_.clear();
+    tl_inline = true;
+    Outgoing out = execute(j, 0);
+    tl_inline = false;
+    if (!out.needs_worker) {
+      reply(out.route, out.header, out.bytes);
+      return;
     }
+    arrived_.push_back(std::move(j));  // it needs a blob: fetching waits for this thread
+  }
+
+  // The other tasks of one drain of the socket go to the workers.
+  void start_arrived() {
+    if (arrived_.empty()) return;
     {
       std::lock_guard lock(mutex_);
       for (auto& j : arrived_) queue_.push_back(std::move(j));
