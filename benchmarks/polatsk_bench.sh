@@ -2,16 +2,20 @@
 # polatsk cluster benchmarks, all on loopback, each figure a ratio against a baseline run in this
 # script (benchmarks/README.md, "polatsk"):
 #   1. the seed's experiment: mean time of a remote sin() call, single-call latency and pipelined
-#      throughput, polatsk vs a plain ZeroMQ REQ/REP loop vs gRPC unary calls (sync and async);
+#      throughput, polatsk vs a plain ZeroMQ REQ/REP loop vs gRPC unary calls (sync and async), with
+#      two floors: a DEALER/ROUTER ping-pong on polatsk's sockets and a bare TCP socket pair;
 #   2. bytes on the wire per fine task;
 #   3. tile-render scaling of nytr-render --cluster with 1, 2 and 4 node processes, and with one of
 #      two nodes slowed to a quarter of its speed.
-# Usage: benchmarks/polatsk_bench.sh [BIN_DIR]   (default build/bin). CALLS=N to change the sample.
+# Usage: benchmarks/polatsk_bench.sh [BIN_DIR]   (default build/bin). CALLS=N to change the sample;
+# COMPARE_BIN=DIR adds another build's polatsk-node and polatsk-batch (e.g. before a change) to the
+# rounds of part 1; SKIP_RENDER=1 stops after part 2.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${1:-$root/build/bin}"
 calls="${CALLS:-5000}"
 pipelined="${PIPELINED:-200000}"
+cmp="${COMPARE_BIN:-}"
 out="$(mktemp -d)"
 pids=()
 cleanup() {
@@ -27,35 +31,66 @@ field() { awk -v k="$1" '{for (i = 1; i < NF; ++i) if ($i == k) print $(i + 1)}'
 ratio() { echo "scale=2; $1 / $2" | bc; }
 now() { date +%s.%N; }
 
-echo "== 1. remote sin(): $calls single calls, $pipelined pipelined (server pinned to core 1, client to core 0)"
+echo "== 1. remote sin(): $calls single calls, $pipelined pipelined (servers pinned to core 1, clients to core 0)"
+echo "(load at the start: $(cut -d' ' -f1-3 /proc/loadavg))"
 pin 1 "$bin/polatsk-node" --listen "127.0.0.1:$base" --threads 1 -q &
 pids+=($!)
 pin 1 "$bin/polatsk_rpc_bench" zmq-server $((base + 1)) &
 pids+=($!)
 pin 1 "$bin/polatsk_rpc_bench" grpc-server $((base + 2)) &
 pids+=($!)
+pin 1 "$bin/polatsk_rpc_bench" router-server $((base + 3)) &
+pids+=($!)
+pin 1 "$bin/polatsk_rpc_bench" tcp-server $((base + 4)) &
+pids+=($!)
+if [[ -n "$cmp" ]]; then
+  pin 1 "$cmp/polatsk-node" --listen "127.0.0.1:$((base + 5))" --threads 1 -q &
+  pids+=($!)
+fi
 sleep 1
 median() { tr ' ' '\n' <<< "$*" | sed '/^$/d' | sort -g | awk '{v[NR] = $1} END {print v[int((NR + 1) / 2)]}'; }
 rounds="${ROUNDS:-3}"
-PL="" PT="" ZL="" GL="" GT=""
+PL="" PT="" CL="" CT="" ZL="" DL="" TL="" GL="" GT=""
+batch() {  # batch BIN_DIR PORT TASKS BATCHES [-v]: one polatsk-batch run of remote sin() calls
+  pin 0 "$1/polatsk-batch" --kind sin --tasks "$3" --batches "$4" --no-local --cluster "127.0.0.1:$2" "${@:5}"
+}
 for round in $(seq 1 "$rounds"); do  # alternating rounds; the machine is shared, medians are printed
-  p_lat="$(pin 0 "$bin/polatsk-batch" --kind sin --tasks 1 --batches "$calls" --no-local --cluster "127.0.0.1:$base")"
-  p_thr="$(pin 0 "$bin/polatsk-batch" --kind sin --tasks "$pipelined" --no-local --cluster "127.0.0.1:$base" -v 2> "$out/bytes.log")"
+  p_lat="$(batch "$bin" "$base" 1 "$calls")"
   z_lat="$(pin 0 "$bin/polatsk_rpc_bench" zmq-client $((base + 1)) "$calls")"
+  d_lat="$(pin 0 "$bin/polatsk_rpc_bench" dealer-client $((base + 3)) "$calls")"
+  t_lat="$(pin 0 "$bin/polatsk_rpc_bench" tcp-client $((base + 4)) "$calls")"
   g_lat="$(pin 0 "$bin/polatsk_rpc_bench" grpc-client $((base + 2)) "$calls" 1)"
+  p_thr="$(batch "$bin" "$base" "$pipelined" 1 -v 2> "$out/bytes.log")"
   g_thr="$(pin 0 "$bin/polatsk_rpc_bench" grpc-client $((base + 2)) "$((pipelined / 4))" 256)"
   PL+=" $(field per_task_us "$p_lat")" PT+=" $(field tasks_per_s "$p_thr")" ZL+=" $(field per_call_us "$z_lat")"
+  DL+=" $(field per_call_us "$d_lat")" TL+=" $(field per_call_us "$t_lat")"
   GL+=" $(field per_call_us "$g_lat")" GT+=" $(field calls_per_s "$g_thr")"
-  echo "round $round: polatsk $(field per_task_us "$p_lat") us, $(field tasks_per_s "$p_thr")/s; REQ/REP $(field per_call_us "$z_lat") us; gRPC $(field per_call_us "$g_lat") us, $(field calls_per_s "$g_thr")/s"
+  line="round $round: polatsk $(field per_task_us "$p_lat") us, $(field tasks_per_s "$p_thr")/s;"
+  if [[ -n "$cmp" ]]; then
+    c_lat="$(batch "$cmp" $((base + 5)) 1 "$calls")"
+    c_thr="$(batch "$cmp" $((base + 5)) "$pipelined" 1)"
+    CL+=" $(field per_task_us "$c_lat")" CT+=" $(field tasks_per_s "$c_thr")"
+    line+=" compared build $(field per_task_us "$c_lat") us, $(field tasks_per_s "$c_thr")/s;"
+  fi
+  line+=" REQ/REP $(field per_call_us "$z_lat") us; DEALER/ROUTER $(field per_call_us "$d_lat") us;"
+  echo "$line TCP $(field per_call_us "$t_lat") us; gRPC $(field per_call_us "$g_lat") us, $(field calls_per_s "$g_thr")/s"
 done
-pl=$(median $PL) pt=$(median $PT) zl=$(median $ZL) gl=$(median $GL) gt=$(median $GT)
+pl=$(median $PL) pt=$(median $PT) zl=$(median $ZL) dl=$(median $DL) tl=$(median $TL) gl=$(median $GL) gt=$(median $GT)
 echo "medians of $rounds rounds:"
-printf "%-34s %12s %14s\n" "" "latency (us)" "pipelined (/s)"
-printf "%-34s %12.1f %14.0f\n" "polatsk (batch of 1 / of $pipelined)" "$pl" "$pt"
-printf "%-34s %12.1f %14s\n" "ZeroMQ REQ/REP loop" "$zl" "-"
-printf "%-34s %12.1f %14.0f\n" "gRPC unary (sync / async, 256)" "$gl" "$gt"
+printf "%-40s %12s %14s\n" "" "latency (us)" "pipelined (/s)"
+printf "%-40s %12.1f %14.0f\n" "polatsk (batch of 1 / of $pipelined)" "$pl" "$pt"
+if [[ -n "$cmp" ]]; then
+  cl=$(median $CL) ct=$(median $CT)
+  printf "%-40s %12.1f %14.0f\n" "polatsk, compared build ($cmp)" "$cl" "$ct"
+fi
+printf "%-40s %12.1f %14s\n" "ZeroMQ REQ/REP loop" "$zl" "-"
+printf "%-40s %12.1f %14s\n" "ZeroMQ DEALER/ROUTER, zmq_poll (floor)" "$dl" "-"
+printf "%-40s %12.1f %14s\n" "TCP socket pair, no library (floor)" "$tl" "-"
+printf "%-40s %12.1f %14.0f\n" "gRPC unary (sync / async, 256)" "$gl" "$gt"
 echo "polatsk vs gRPC: latency $(ratio "$gl" "$pl")x faster, pipelined $(ratio "$pt" "$gt")x the throughput (goal 1.38x)"
 echo "polatsk vs ZeroMQ REQ/REP: latency $(ratio "$zl" "$pl")x, pipelined $(ratio "$pt" "$(echo "1000000 / $zl" | bc -l)")x"
+echo "polatsk vs the DEALER/ROUTER floor: latency $(ratio "$dl" "$pl")x; that floor vs gRPC: $(ratio "$gl" "$dl")x"
+[[ -n "$cmp" ]] && echo "polatsk vs the compared build: latency $(ratio "$cl" "$pl")x faster, pipelined $(ratio "$pt" "$ct")x"
 
 echo "== 2. bytes on the wire per fine task (ZeroMQ message bytes, TCP/IP headers not counted)"
 bo=$(grep -o "[0-9]* B out" "$out/bytes.log" | tail -1 | awk '{print $1}')
@@ -65,6 +100,10 @@ echo "node -> client: $(ratio "$bi" "$pipelined") B per task (32 B header + 8 B 
 for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
 wait 2>/dev/null || true
 pids=()
+if [[ -n "${SKIP_RENDER:-}" ]]; then
+  echo "(machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg))"
+  exit 0
+fi
 
 echo "== 3. tile-render scaling: nytr-render --cluster, client --threads 1, nodes --threads 1"
 "$bin/nytr-mesh" "$root/pipelines/scenes/cornell-box/cornell-box.obj" -o "$out/cornell.nyg" -q

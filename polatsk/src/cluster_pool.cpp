@@ -65,6 +65,7 @@ struct NodeState {
   int inflight = 0;
   std::unordered_set<TaskId> given;  // tasks of the current batch it holds
   uint64_t results = 0;              // results delivered from it in the current batch
+  bool quiet = false;                // the last operation on sock was a receive that found it empty (net::WaitItem)
 };
 
 struct Holder {
@@ -171,18 +172,26 @@ class ClusterPool final : public Pool {
     s.sock->connect(s.address);
     s.connected = s.heard = Clock::now();
     s.alive = false;
+    s.quiet = false;
+  }
+
+  // Every message to a node goes through here: a send may process the socket's pending commands
+  // (ZeroMQ does so about once a millisecond), after which its descriptor no longer signals them.
+  size_t send_to(NodeState& s, const Header& h, std::span<const std::span<const uint8_t>> frames = {}) {
+    s.quiet = false;
+    return net::send(*s.sock, "", h, frames);
   }
 
   void ping(NodeState& s) {
     if (!s.sock || s.banned) return;
     Header h{Type::ping};
     h.a = ++ping_seq_;
-    counters_.bytes_out += net::send(*s.sock, "", h);
+    counters_.bytes_out += send_to(s, h);
     s.pinged = Clock::now();
   }
 
   void ask_members(NodeState& s) {
-    if (s.sock) counters_.bytes_out += net::send(*s.sock, "", Header{Type::hello});
+    if (s.sock) counters_.bytes_out += send_to(s, Header{Type::hello});
   }
 
   // Drops a node for the rest of the pool's life (garbage) or until it answers again (silence).
@@ -215,26 +224,28 @@ class ClusterPool final : public Pool {
   }
 
   void poll(int timeout_ms) {
-    std::vector<zmq::pollitem_t> items{wake_.item()};
-    std::vector<int> which{-1};
+    wait_items_.assign(1, {wake_.item(), false});
+    wait_which_.assign(1, -1);
     for (size_t i = 1; i < nodes_.size(); ++i)
       if (nodes_[i].sock && !nodes_[i].banned) {
-        items.push_back({nodes_[i].sock->handle(), 0, ZMQ_POLLIN, 0});
-        which.push_back(int(i));
+        wait_items_.push_back({{nodes_[i].sock->handle(), 0, ZMQ_POLLIN, 0}, nodes_[i].quiet});
+        wait_which_.push_back(int(i));
       }
-    net::poll(items.data(), items.size(), std::chrono::milliseconds(timeout_ms));
-    if (items[0].revents & ZMQ_POLLIN) drain_local();
-    for (size_t k = 1; k < items.size(); ++k)
-      if (items[k].revents & ZMQ_POLLIN) drain_node(which[k]);
+    net::wait(wait_items_, std::chrono::milliseconds(timeout_ms));
+    if (wait_items_[0].item.revents & ZMQ_POLLIN) drain_local();
+    for (size_t k = 1; k < wait_items_.size(); ++k)
+      if (wait_items_[k].item.revents & ZMQ_POLLIN) drain_node(wait_which_[k]);
   }
 
   void drain_node(int i) {
+    nodes_[i].quiet = false;
     for (int n = 0; n < 4096; ++n) {
       if (!nodes_[i].sock) return;
       net::Received r = net::receive(*nodes_[i].sock, false);
       counters_.bytes_in += r.bytes;
       if (!r.ok) {
-        if (!r.error.empty()) drop(i, "sent a bad message (" + r.error + ")", true);
+        if (!r.error.empty()) return drop(i, "sent a bad message (" + r.error + ")", true);
+        nodes_[i].quiet = true;
         return;
       }
       handle(i, r.message);
@@ -319,14 +330,14 @@ class ClusterPool final : public Pool {
     c.b = h.b;
     if (!blobs_->contains(id)) {
       c.c = 1;
-      counters_.bytes_out += net::send(*nodes_[i].sock, "", c);
+      counters_.bytes_out += send_to(nodes_[i], c);
       return;
     }
     BlobStore::BytesPtr bytes = blobs_->get(id);
     uint64_t total = bytes->size();
     if (h.b > total) {
       c.c = 1;
-      counters_.bytes_out += net::send(*nodes_[i].sock, "", c);
+      counters_.bytes_out += send_to(nodes_[i], c);
       return;
     }
     size_t n = std::min<uint64_t>(wire::kBlobChunk, total - h.b);
@@ -334,7 +345,7 @@ class ClusterPool final : public Pool {
     std::memcpy(tot, &total, 8);
     std::span<const uint8_t> frames[] = {std::span<const uint8_t>(tot, 8),
                                          std::span<const uint8_t>(bytes->data() + h.b, n)};
-    counters_.bytes_out += net::send(*nodes_[i].sock, "", c, frames);
+    counters_.bytes_out += send_to(nodes_[i], c, frames);
   }
 
   void on_remote_result(int i, net::Message& m) {
@@ -466,7 +477,7 @@ class ClusterPool final : public Pool {
       h.b = t;
       h.c = uint32_t(state_[t].holders.size());
       std::span<const uint8_t> frames[] = {net::bytes_of(task.name), task.args.bytes()};
-      size_t sent = net::send(*s.sock, "", h, frames);
+      size_t sent = send_to(s, h, frames);
       if (sent == 0) {
         drop(i, "cannot take more messages (not connected)", false);
         return;
@@ -645,8 +656,10 @@ class ClusterPool final : public Pool {
   std::shared_ptr<BlobStore> blobs_;
   std::mt19937_64 rng_;
   zmq::context_t ctx_;
-  net::Wakeup wake_;              // a local task finished
-  std::vector<NodeState> nodes_;  // [0] = this process
+  net::Wakeup wake_;                       // a local task finished
+  std::vector<NodeState> nodes_;           // [0] = this process
+  std::vector<net::WaitItem> wait_items_;  // poll()'s, kept to spare an allocation per wait
+  std::vector<int> wait_which_;
   std::map<int, Clock::time_point> dead_since_;
   placement::Predictor predictor_;
   uint64_t ping_seq_ = 0;
@@ -741,7 +754,7 @@ RunStatus ClusterPool::run(std::vector<Task> tasks, ResultFn on_result, nytr::Pr
     if (nodes_[i].sock && !nodes_[i].banned && !nodes_[i].given.empty()) {
       Header c{Type::cancel};
       c.a = batch_;
-      counters_.bytes_out += net::send(*nodes_[i].sock, "", c);
+      counters_.bytes_out += send_to(nodes_[i], c);
     }
   {
     std::unique_lock lock(local_mutex_);

@@ -168,13 +168,13 @@ class Node {
     InterruptGuard guard;
     auto next_gossip = Clock::now();
     while (!interrupt_requested()) {
-      std::vector<zmq::pollitem_t> items = {{router_.handle(), 0, ZMQ_POLLIN, 0}, wake_.item()};
-      if (zap_) items.push_back({zap_->handle(), 0, ZMQ_POLLIN, 0});
+      std::vector<net::WaitItem> items = {{{router_.handle(), 0, ZMQ_POLLIN, 0}, router_quiet_}, {wake_.item()}};
+      if (zap_) items.push_back({{zap_->handle(), 0, ZMQ_POLLIN, 0}});
       auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_gossip - Clock::now());
-      net::poll(items.data(), items.size(), std::max(std::chrono::milliseconds(0), wait));
-      if (items[0].revents & ZMQ_POLLIN) drain_router_and_start();
-      if (items[1].revents & ZMQ_POLLIN) drain_wake();
-      if (zap_ && (items[2].revents & ZMQ_POLLIN)) answer_zap();
+      net::wait(items, std::max(std::chrono::milliseconds(0), wait));
+      if (items[0].item.revents & ZMQ_POLLIN) drain_router_and_start();
+      if (items[1].item.revents & ZMQ_POLLIN) drain_wake();
+      if (zap_ && (items[2].item.revents & ZMQ_POLLIN)) answer_zap();
       if (Clock::now() >= next_gossip) {
         gossip_round();
         next_gossip = Clock::now() + std::chrono::milliseconds(int(kGossipEvery * 1000));
@@ -266,10 +266,14 @@ class Node {
 
   void drain_router() {
     bool tried_inline = false;
+    router_quiet_ = false;
     for (int n = 0; n < 10000; ++n) {
       net::Received r = net::receive(router_, true);
       if (!r.ok) {
-        if (r.error.empty()) return;
+        if (r.error.empty()) {
+          router_quiet_ = true;
+          return;
+        }
         refuse(r.message.route, r.error);
         continue;
       }
@@ -288,6 +292,12 @@ class Node {
 
   void reply(const std::string& route, Header h, std::span<const uint8_t> bytes) {
     std::span<const uint8_t> frames[] = {bytes};
+    send_router(route, h, frames);
+  }
+
+  // Every message on router_ goes through here (see ClusterPool::send_to).
+  void send_router(const std::string& route, const Header& h, std::span<const std::span<const uint8_t>> frames = {}) {
+    router_quiet_ = false;
     net::send(router_, route, h, frames);
   }
 
@@ -326,7 +336,7 @@ class Node {
         p.a = h.a;
         p.b = uint64_t(load_.load());
         p.c = uint32_t(threads_);
-        net::send(router_, m.route, p);
+        send_router(m.route, p);
         return;
       }
       case Type::blob_chunk:
@@ -509,7 +519,7 @@ class Node {
     g.a = hash;
     g.b = f.data.size();
     f.last = Clock::now();
-    net::send(router_, f.route, g);
+    send_router(f.route, g);
   }
 
   void drain_wake() {
@@ -612,7 +622,8 @@ class Node {
   double speed_ = 1;
   zmq::context_t ctx_;
   zmq::socket_t router_;
-  net::Wakeup wake_;  // a worker finished a task or wants a blob
+  bool router_quiet_ = false;  // its last operation was a receive that found it empty (net::WaitItem)
+  net::Wakeup wake_;           // a worker finished a task or wants a blob
   std::unique_ptr<zmq::socket_t> zap_;
   std::vector<std::unique_ptr<zmq::socket_t>> seed_sockets_;
   std::map<std::string, Peer> peers_;

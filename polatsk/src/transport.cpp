@@ -1,5 +1,6 @@
 #include "transport.h"
 
+#include <poll.h>
 #include <sys/eventfd.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -201,6 +202,44 @@ void Wakeup::notify() {
 void Wakeup::clear() {
   uint64_t count;
   [[maybe_unused]] ssize_t n = ::read(fd_, &count, sizeof count);
+}
+
+int wait(std::span<WaitItem> items, std::chrono::milliseconds timeout) {
+  int ready = 0;
+  for (WaitItem& w : items) {
+    w.item.revents = 0;
+    if (!w.item.socket || w.quiet) continue;
+    int events = 0;
+    size_t size = sizeof events;
+    // A failure (the context ends, a signal) reports the socket ready: its receive says why.
+    if (zmq_getsockopt(w.item.socket, ZMQ_EVENTS, &events, &size) != 0 || (events & ZMQ_POLLIN)) {
+      w.item.revents = ZMQ_POLLIN;
+      ++ready;
+    }
+  }
+  std::vector<pollfd> fds;
+  fds.reserve(items.size());
+  for (const WaitItem& w : items) {
+    if (ready && w.item.socket) continue;  // only the plain descriptors, without waiting
+    int fd = w.item.fd;
+    if (w.item.socket) {
+      size_t size = sizeof fd;
+      if (zmq_getsockopt(w.item.socket, ZMQ_FD, &fd, &size) != 0) fd = -1;
+    }
+    fds.push_back({fd, POLLIN, 0});
+  }
+  if (fds.empty()) return ready;
+  int rc = ::poll(fds.data(), fds.size(), ready ? 0 : int(timeout.count()));
+  if (rc <= 0) return ready;  // timeout or EINTR
+  size_t k = 0;
+  for (WaitItem& w : items) {
+    if (ready && w.item.socket) continue;
+    if (fds[k++].revents & (POLLIN | POLLERR | POLLHUP)) {
+      w.item.revents = ZMQ_POLLIN;
+      ++ready;
+    }
+  }
+  return ready;
 }
 
 int poll(zmq::pollitem_t* items, size_t count, std::chrono::milliseconds timeout) {

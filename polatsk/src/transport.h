@@ -85,6 +85,21 @@ class Wakeup {
   int fd_ = -1;
 };
 
+// zmq_poll without the checks it repeats on every call, which the latency path pays at two system
+// calls each on a virtual machine (about 1.5 us apiece on the benchmark's). zmq_poll first polls every
+// descriptor without waiting, then asks each ZeroMQ socket for its events, before it waits. Here a
+// socket marked `quiet` (its last operation was a receive that found it empty, which processed all
+// its pending commands) is not asked at all: its ZMQ_FD turns readable when anything arrives. Other
+// ZeroMQ sockets are asked once (ZMQ_EVENTS); if one holds a message, the call returns at once (the
+// plain descriptors are looked at too, without waiting). A ZeroMQ socket reported ready may hold
+// nothing (its descriptor signals every command, not only messages): the caller reads it until it is
+// empty, or leaves it un-quiet so that it is asked next time. EINTR counts as nothing ready.
+struct WaitItem {
+  zmq::pollitem_t item;  // socket, or a plain fd with socket null; revents set on return
+  bool quiet = false;
+};
+int wait(std::span<WaitItem> items, std::chrono::milliseconds timeout);
+
 // zmq::poll that treats a signal (EINTR: SIGINT/SIGTERM while waiting) as "nothing ready"; the
 // caller then sees interrupt_requested().
 int poll(zmq::pollitem_t* items, size_t count, std::chrono::milliseconds timeout);
