@@ -33,6 +33,7 @@ now() { date +%s.%N; }
 
 echo "== 1. remote sin(): $calls single calls, $pipelined pipelined (servers pinned to core 1, clients to core 0)"
 echo "(load at the start: $(cut -d' ' -f1-3 /proc/loadavg))"
+[[ -n "$cmp" ]] && echo "(COMPARE_BIN: $cmp)"
 pin 1 "$bin/polatsk-node" --listen "127.0.0.1:$base" --threads 1 -q &
 pids+=($!)
 pin 1 "$bin/polatsk_rpc_bench" zmq-server $((base + 1)) &
@@ -81,7 +82,7 @@ printf "%-40s %12s %14s\n" "" "latency (us)" "pipelined (/s)"
 printf "%-40s %12.1f %14.0f\n" "polatsk (batch of 1 / of $pipelined)" "$pl" "$pt"
 if [[ -n "$cmp" ]]; then
   cl=$(median $CL) ct=$(median $CT)
-  printf "%-40s %12.1f %14.0f\n" "polatsk, compared build ($cmp)" "$cl" "$ct"
+  printf "%-40s %12.1f %14.0f\n" "polatsk, COMPARE_BIN build" "$cl" "$ct"
 fi
 printf "%-40s %12.1f %14s\n" "ZeroMQ REQ/REP loop" "$zl" "-"
 printf "%-40s %12.1f %14s\n" "ZeroMQ DEALER/ROUTER, zmq_poll (floor)" "$dl" "-"
