@@ -57,19 +57,20 @@ batch() {  # batch BIN_DIR PORT TASKS BATCHES [-v]: one polatsk-batch run of rem
 }
 for round in $(seq 1 "$rounds"); do  # alternating rounds; the machine is shared, medians are printed
   p_lat="$(batch "$bin" "$base" 1 "$calls")"
+  # The compared build right after this one's, latency then throughput, so a load change hits both.
+  [[ -n "$cmp" ]] && c_lat="$(batch "$cmp" $((base + 5)) 1 "$calls")"
   z_lat="$(pin 0 "$bin/polatsk_rpc_bench" zmq-client $((base + 1)) "$calls")"
   d_lat="$(pin 0 "$bin/polatsk_rpc_bench" dealer-client $((base + 3)) "$calls")"
   t_lat="$(pin 0 "$bin/polatsk_rpc_bench" tcp-client $((base + 4)) "$calls")"
   g_lat="$(pin 0 "$bin/polatsk_rpc_bench" grpc-client $((base + 2)) "$calls" 1)"
   p_thr="$(batch "$bin" "$base" "$pipelined" 1 -v 2> "$out/bytes.log")"
+  [[ -n "$cmp" ]] && c_thr="$(batch "$cmp" $((base + 5)) "$pipelined" 1)"
   g_thr="$(pin 0 "$bin/polatsk_rpc_bench" grpc-client $((base + 2)) "$((pipelined / 4))" 256)"
   PL+=" $(field per_task_us "$p_lat")" PT+=" $(field tasks_per_s "$p_thr")" ZL+=" $(field per_call_us "$z_lat")"
   DL+=" $(field per_call_us "$d_lat")" TL+=" $(field per_call_us "$t_lat")"
   GL+=" $(field per_call_us "$g_lat")" GT+=" $(field calls_per_s "$g_thr")"
   line="round $round: polatsk $(field per_task_us "$p_lat") us, $(field tasks_per_s "$p_thr")/s;"
   if [[ -n "$cmp" ]]; then
-    c_lat="$(batch "$cmp" $((base + 5)) 1 "$calls")"
-    c_thr="$(batch "$cmp" $((base + 5)) "$pipelined" 1)"
     CL+=" $(field per_task_us "$c_lat")" CT+=" $(field tasks_per_s "$c_thr")"
     line+=" compared build $(field per_task_us "$c_lat") us, $(field tasks_per_s "$c_thr")/s;"
   fi
