@@ -95,7 +95,7 @@ struct Peer {
   std::unique_ptr<zmq::socket_t> out;
 };
 
-thread_local zmq::socket_t* tl_wake = nullptr;
+thread_local net::Wakeup* tl_wake = nullptr;
 thread_local const std::string* tl_route = nullptr;
 thread_local bool tl_inline = false;
 
@@ -155,9 +155,6 @@ class Node {
     } catch (const zmq::error_t& e) {
       throw nytr::RuntimeError("polatsk-node: cannot listen on " + self_ + ": " + e.what());
     }
-    wake_ = zmq::socket_t(ctx_, zmq::socket_type::pull);
-    wake_endpoint_ = "inproc://polatsk-node-wake";
-    wake_.bind(wake_endpoint_);
     blobs_.set_fetcher([this](BlobId id) { return fetch(id); });
 
     nytr::log::info(
@@ -171,13 +168,13 @@ class Node {
     InterruptGuard guard;
     auto next_gossip = Clock::now();
     while (!interrupt_requested()) {
-      std::vector<zmq::pollitem_t> items = {{router_.handle(), 0, ZMQ_POLLIN, 0}, {wake_.handle(), 0, ZMQ_POLLIN, 0}};
-      if (zap_) items.push_back({zap_->handle(), 0, ZMQ_POLLIN, 0});
+      std::vector<net::WaitItem> items = {{{router_.handle(), 0, ZMQ_POLLIN, 0}, router_quiet_}, {wake_.item()}};
+      if (zap_) items.push_back({{zap_->handle(), 0, ZMQ_POLLIN, 0}});
       auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_gossip - Clock::now());
-      net::poll(items.data(), items.size(), std::max(std::chrono::milliseconds(0), wait));
-      if (items[0].revents & ZMQ_POLLIN) drain_router_and_start();
-      if (items[1].revents & ZMQ_POLLIN) drain_wake();
-      if (zap_ && (items[2].revents & ZMQ_POLLIN)) answer_zap();
+      net::wait(items, std::max(std::chrono::milliseconds(0), wait));
+      if (items[0].item.revents & ZMQ_POLLIN) drain_router_and_start();
+      if (items[1].item.revents & ZMQ_POLLIN) drain_wake();
+      if (zap_ && (items[2].item.revents & ZMQ_POLLIN)) answer_zap();
       if (Clock::now() >= next_gossip) {
         gossip_round();
         next_gossip = Clock::now() + std::chrono::milliseconds(int(kGossipEvery * 1000));
@@ -268,14 +265,23 @@ class Node {
   }
 
   void drain_router() {
+    bool tried_inline = false;
+    router_quiet_ = false;
     for (int n = 0; n < 10000; ++n) {
       net::Received r = net::receive(router_, true);
       if (!r.ok) {
-        if (r.error.empty()) return;
+        if (r.error.empty()) {
+          router_quiet_ = true;
+          return;
+        }
         refuse(r.message.route, r.error);
         continue;
       }
       handle(r.message);
+      if (!tried_inline && arrived_.size() == 1) {
+        tried_inline = true;
+        run_inline();
+      }
     }
   }
 
@@ -286,6 +292,12 @@ class Node {
 
   void reply(const std::string& route, Header h, std::span<const uint8_t> bytes) {
     std::span<const uint8_t> frames[] = {bytes};
+    send_router(route, h, frames);
+  }
+
+  // Every message on router_ goes through here (see ClusterPool::send_to).
+  void send_router(const std::string& route, const Header& h, std::span<const std::span<const uint8_t>> frames = {}) {
+    router_quiet_ = false;
     net::send(router_, route, h, frames);
   }
 
@@ -324,7 +336,7 @@ class Node {
         p.a = h.a;
         p.b = uint64_t(load_.load());
         p.c = uint32_t(threads_);
-        net::send(router_, m.route, p);
+        send_router(m.route, p);
         return;
       }
       case Type::blob_chunk:
@@ -368,27 +380,31 @@ class Node {
     arrived_.push_back(std::move(j));
   }
 
-  // The tasks of one drain of the socket. A single fine task on an idle node runs right here (no
-  // hand-over to a worker and back: the seed's latency case); anything else goes to the workers.
-  void start_arrived() {
-    if (arrived_.empty()) return;
-    bool idle;
+  // The first task of a drain of the socket, when it is fine and the node idle, runs right here and
+  // its result leaves before the socket is read on (no hand-over to a worker and back, and the read
+  // that finds the socket empty comes after the reply: the seed's latency case). The workers are
+  // idle meanwhile, so no more tasks run at once than the node has threads.
+  void run_inline() {
+    if (!arrived_[0].fine) return;
     {
       std::lock_guard lock(mutex_);
-      idle = queue_.empty() && running_ == 0;
+      if (!queue_.empty() || running_ != 0) return;
     }
-    if (arrived_.size() == 1 && arrived_[0].fine && idle) {
-      Job j = std::move(arrived_[0]);
-      arrived_.clear();
-      tl_inline = true;
-      Outgoing out = execute(j, 0);
-      tl_inline = false;
-      if (!out.needs_worker) {
-        reply(out.route, out.header, out.bytes);
-        return;
-      }
-      arrived_.push_back(std::move(j));  // it needs a blob: fetching waits for this thread
+    Job j = std::move(arrived_[0]);
+    arrived_.clear();
+    tl_inline = true;
+    Outgoing out = execute(j, 0);
+    tl_inline = false;
+    if (!out.needs_worker) {
+      reply(out.route, out.header, out.bytes);
+      return;
     }
+    arrived_.push_back(std::move(j));  // it needs a blob: fetching waits for this thread
+  }
+
+  // The other tasks of one drain of the socket go to the workers.
+  void start_arrived() {
+    if (arrived_.empty()) return;
     {
       std::lock_guard lock(mutex_);
       for (auto& j : arrived_) queue_.push_back(std::move(j));
@@ -439,10 +455,7 @@ class Node {
   }
 
   void work(int index) {
-    zmq::socket_t wake(ctx_, zmq::socket_type::push);
-    wake.set(zmq::sockopt::linger, 0);
-    wake.connect(wake_endpoint_);
-    tl_wake = &wake;
+    tl_wake = &wake_;
     for (;;) {
       Job j;
       {
@@ -463,7 +476,7 @@ class Node {
         --running_;
         load_.store(int(queue_.size()) + running_);
       }
-      if (first) wake.send(zmq::str_buffer("w"), zmq::send_flags::dontwait);
+      if (first) wake_.notify();
     }
     tl_wake = nullptr;
   }
@@ -476,7 +489,7 @@ class Node {
       std::lock_guard lock(mutex_);
       fetch_requests_.push_back({*tl_route, id, wait});
     }
-    tl_wake->send(zmq::str_buffer("f"), zmq::send_flags::dontwait);
+    tl_wake->notify();
     std::unique_lock lock(wait->mutex);
     if (!wait->cv.wait_for(lock, std::chrono::duration<double>(kFetchTimeout), [&] { return wait->finished; }))
       throw NodeFault("blob " + id.hex() + " did not arrive within " + std::to_string(int(kFetchTimeout)) + " s");
@@ -506,13 +519,11 @@ class Node {
     g.a = hash;
     g.b = f.data.size();
     f.last = Clock::now();
-    net::send(router_, f.route, g);
+    send_router(f.route, g);
   }
 
   void drain_wake() {
-    zmq::message_t m;
-    while (wake_.recv(m, zmq::recv_flags::dontwait)) {
-    }
+    wake_.clear();
     std::vector<Outgoing> out;
     std::vector<FetchRequest> requests;
     {
@@ -604,13 +615,15 @@ class Node {
   }
 
   NodeOptions options_;
-  std::string self_, wake_endpoint_;
+  std::string self_;
   std::vector<std::string> seeds_;
   net::Keys keys_;
   int threads_ = 1;
   double speed_ = 1;
   zmq::context_t ctx_;
-  zmq::socket_t router_, wake_;
+  zmq::socket_t router_;
+  bool router_quiet_ = false;  // its last operation was a receive that found it empty (net::WaitItem)
+  net::Wakeup wake_;           // a worker finished a task or wants a blob
   std::unique_ptr<zmq::socket_t> zap_;
   std::vector<std::unique_ptr<zmq::socket_t>> seed_sockets_;
   std::map<std::string, Peer> peers_;

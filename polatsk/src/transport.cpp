@@ -1,9 +1,14 @@
 #include "transport.h"
 
+#include <poll.h>
+#include <sys/eventfd.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -180,6 +185,61 @@ double calibrate() {
   sink = x;
   (void)sink;
   return double(iterations) / seconds_since(start) / 1e6;
+}
+
+Wakeup::Wakeup() : fd_(eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {
+  if (fd_ < 0) throw nytr::RuntimeError(std::string("polatsk: eventfd failed: ") + std::strerror(errno));
+}
+
+Wakeup::~Wakeup() { ::close(fd_); }
+
+void Wakeup::notify() {
+  uint64_t one = 1;
+  // Only fails when the counter would overflow, and then the poller is woken already.
+  [[maybe_unused]] ssize_t n = ::write(fd_, &one, sizeof one);
+}
+
+void Wakeup::clear() {
+  uint64_t count;
+  [[maybe_unused]] ssize_t n = ::read(fd_, &count, sizeof count);
+}
+
+int wait(std::span<WaitItem> items, std::chrono::milliseconds timeout) {
+  int ready = 0;
+  for (WaitItem& w : items) {
+    w.item.revents = 0;
+    if (!w.item.socket || w.quiet) continue;
+    int events = 0;
+    size_t size = sizeof events;
+    // A failure (the context ends, a signal) reports the socket ready: its receive says why.
+    if (zmq_getsockopt(w.item.socket, ZMQ_EVENTS, &events, &size) != 0 || (events & ZMQ_POLLIN)) {
+      w.item.revents = ZMQ_POLLIN;
+      ++ready;
+    }
+  }
+  std::vector<pollfd> fds;
+  fds.reserve(items.size());
+  for (const WaitItem& w : items) {
+    if (ready && w.item.socket) continue;  // only the plain descriptors, without waiting
+    int fd = w.item.fd;
+    if (w.item.socket) {
+      size_t size = sizeof fd;
+      if (zmq_getsockopt(w.item.socket, ZMQ_FD, &fd, &size) != 0) fd = -1;
+    }
+    fds.push_back({fd, POLLIN, 0});
+  }
+  if (fds.empty()) return ready;
+  int rc = ::poll(fds.data(), fds.size(), ready ? 0 : int(timeout.count()));
+  if (rc <= 0) return ready;  // timeout or EINTR
+  size_t k = 0;
+  for (WaitItem& w : items) {
+    if (ready && w.item.socket) continue;
+    if (fds[k++].revents & (POLLIN | POLLERR | POLLHUP)) {
+      w.item.revents = ZMQ_POLLIN;
+      ++ready;
+    }
+  }
+  return ready;
 }
 
 int poll(zmq::pollitem_t* items, size_t count, std::chrono::milliseconds timeout) {
