@@ -37,9 +37,12 @@ class Writer {
     put(uint64_t(v.size()));
     if (!v.empty()) put_bytes(v.data(), v.size() * sizeof(T));
   }
+  // Grown, then copied into (as wire::Writer: GCC 12 misreads vector::insert of a few bytes).
   void put_bytes(const void* data, size_t n) {
-    const auto* p = static_cast<const uint8_t*>(data);
-    bytes_.insert(bytes_.end(), p, p + n);
+    if (n == 0) return;
+    const size_t at = bytes_.size();
+    bytes_.resize(at + n);
+    std::memcpy(bytes_.data() + at, data, n);
   }
   // The bytes with their checksum appended.
   std::vector<uint8_t> finish() {

@@ -21,12 +21,14 @@ class Writer {
   std::vector<uint8_t> bytes;
   template <class T>
   void put(const T& v) {
-    const auto* p = reinterpret_cast<const uint8_t*>(&v);
-    bytes.insert(bytes.end(), p, p + sizeof(T));
+    put_bytes(&v, sizeof(T));
   }
+  // Grown, then copied into: GCC 12's -Wstringop-overflow misreads vector::insert of a few bytes.
   void put_bytes(const void* data, size_t n) {
-    const auto* p = static_cast<const uint8_t*>(data);
-    bytes.insert(bytes.end(), p, p + n);
+    if (n == 0) return;
+    const size_t at = bytes.size();
+    bytes.resize(at + n);
+    std::memcpy(bytes.data() + at, data, n);
   }
   // Appends the checksum of everything written so far.
   void finish() { put(hash_bytes(bytes.data(), bytes.size())); }
