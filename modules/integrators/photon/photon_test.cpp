@@ -78,6 +78,53 @@ TEST(PhotonMap, RadianceEstimateMatchesTheClosedForm) {
   }
 }
 
+// The estimate is consistent: with k growing as √N, the mean squared relative error over the plane
+// against the closed form falls as the photon count N grows (noise ∝ 1/k, bias ∝ r⁴ ∝ k²/N²). For
+// Poisson counts it would halve per 4× photons; the photons leave the light by a stratified
+// sampler, so at small k their count noise is well under Poisson's and the falls are smaller
+// (measured 0.0044, 0.0033, 0.0024, 0.0016 for 5k .. 320k). 196 points away from the edges
+// (where the disc is cut off) make each MSE good to about 10 %: every 4× step must lower it, and
+// the whole 64× must at least halve it.
+TEST(PhotonMap, RadianceEstimateConvergesAsPhotonsGrow) {
+  ScratchDir dir;
+  auto w = plane_scene(dir);
+  pbs::BSDF bsdf(Frame(Vec3(0, 1, 0)), Vec3(0, 1, 0));
+  pbs::Lobe lobe;
+  lobe.type = pbs::LobeType::lambert;
+  lobe.lambert.R = Color(float(kRho));
+  bsdf.add(lobe, Color(1.f));
+  std::vector<double> mse;
+  for (uint32_t n : {5000u, 20000u, 80000u, 320000u}) {
+    ShootSettings s;
+    s.global_photons = n;
+    s.caustic_photons = 0;
+    std::vector<Photon> g, c;
+    ShootStats st;
+    shoot(*w, s, 0, &g, &c, &st);
+    PhotonTree tree(g.data(), g.size());
+    const int k = int(std::lround(0.5 * std::sqrt(double(n))));
+    double sum = 0, bias_sum = 0;
+    int points = 0;
+    for (int i = 0; i < 14; ++i)
+      for (int j = 0; j < 14; ++j) {
+        const float x = -1.3f + 2.6f * float(i) / 13.f, z = -1.3f + 2.6f * float(j) / 13.f;
+        const Vec3 p(x, 0.f, z);
+        const double d2 = double(x) * x + double(z) * z + kH * kH;
+        const double truth = kRho / kPi * kI * (kH / std::sqrt(d2)) / d2;
+        const double est =
+            radiance_estimate(tree, p, Vec3(0, 1, 0), glm::normalize(Vec3(0, 1, -1)), bsdf, k, 10.f, false).r;
+        sum += (est - truth) * (est - truth) / (truth * truth);
+        bias_sum += (est - truth) / truth;
+        ++points;
+      }
+    mse.push_back(sum / points);
+    std::printf("[photon convergence] %u photons, k = %d: relative MSE %.4g, mean relative error %.4g\n", n, k,
+                mse.back(), bias_sum / points);
+  }
+  for (size_t i = 1; i < mse.size(); ++i) EXPECT_LT(mse[i], mse[i - 1]) << "step " << i;
+  EXPECT_LT(mse.back(), mse.front() / 2.0);
+}
+
 // The photons stored at their first hit carry the power the light sends into the plane's solid
 // angle, Ω = 4 asin(a² / (a² + h²)) for a square of half side a seen from height h over its centre.
 TEST(PhotonMap, FirstBouncePowerIsTheLightsPowerThroughThePlane) {
