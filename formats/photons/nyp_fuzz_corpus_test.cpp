@@ -41,7 +41,7 @@ std::vector<std::vector<uint8_t>> make_seeds() {
     }
     build_kdtree(g);
     build_kdtree(c);
-    PhotonMapInfo info{"seed.json", "0123456789abcdef", {{"photons", n}}, n, n, ""};
+    PhotonMapInfo info{"seed.json", "0123456789abcdef", {{"photons", n}}, n, n, "", nullptr};
     seeds.push_back(encode_photon_map(g, c, info));
   }
   // With irradiance records (version 2's third array): every other global photon, its normal.
@@ -54,7 +54,7 @@ std::vector<std::vector<uint8_t>> make_seeds() {
   }
   build_kdtree(g);
   build_kdtree(r);
-  PhotonMapInfo info{"seed.json", "0123456789abcdef", {{"photons", 16}}, 16, 0, ""};
+  PhotonMapInfo info{"seed.json", "0123456789abcdef", {{"photons", 16}}, 16, 0, "", nullptr};
   info.irradiance = {{"stride", 2}, {"k", 8}, {"max_radius", 0.5}, {"density_filter", "box"}};
   seeds.push_back(encode_photon_map(g, {}, info, r));
   return seeds;

@@ -32,7 +32,7 @@ std::vector<Photon> random_photons(size_t n, uint32_t seed) {
   return out;
 }
 
-PhotonMapInfo sample_info() { return {"scene.json", "00000000deadbeef", {{"photons", 100}}, 500, 900, ""}; }
+PhotonMapInfo sample_info() { return {"scene.json", "00000000deadbeef", {{"photons", 100}}, 500, 900, "", nullptr}; }
 
 fs::path temp(const std::string& name) {
   return fs::temp_directory_path() / ("nyp_test_" + std::to_string(::getpid()) + "_" + name);

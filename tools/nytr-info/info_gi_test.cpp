@@ -19,7 +19,8 @@ TEST(InfoGi, PrintsAPhotonMap) {
   for (int i = 0; i < 5; ++i) g.push_back({{float(i), 0.f, 1.f}, 2u << 8, {0.5f, 0.25f, 0.125f}, {0.f, 1.f, 0.f}});
   photons::build_kdtree(g);
   const fs::path p = fs::temp_directory_path() / ("info_gi_" + std::to_string(::getpid()) + ".nyp");
-  photons::write_photon_map(p.string(), g, {}, {"box.json", "0123456789abcdef", {{"global_photons", 5}}, 40, 80, ""});
+  photons::write_photon_map(p.string(), g, {},
+                            {"box.json", "0123456789abcdef", {{"global_photons", 5}}, 40, 80, "", nullptr});
   std::ostringstream out;
   tools::print_info(p.string(), out);
   const std::string s = out.str();
@@ -33,7 +34,7 @@ TEST(InfoGi, PrintsAPhotonMap) {
   std::vector<photons::Photon> r = {{{0.f, 0.f, 1.f}, 0u, {1.f, 2.f, 3.f}, {0.f, 1.f, 0.f}},
                                     {{2.f, 0.f, 1.f}, 0u, {3.f, 2.f, 1.f}, {0.f, 1.f, 0.f}}};
   photons::build_kdtree(r);
-  photons::PhotonMapInfo info{"box.json", "0123456789abcdef", {{"global_photons", 5}}, 40, 80, ""};
+  photons::PhotonMapInfo info{"box.json", "0123456789abcdef", {{"global_photons", 5}}, 40, 80, "", nullptr};
   info.irradiance = {{"stride", 2}, {"k", 3}, {"max_radius", 0.5}, {"density_filter", "box"}};
   photons::write_photon_map(p.string(), g, {}, info, r);
   std::ostringstream with;
