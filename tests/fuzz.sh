@@ -15,7 +15,8 @@
 # reproducer is build-fuzz/findings/<target>-crash-* (rerun: build-fuzz/bin/<target> FILE).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-fuzz="${NYTR_FUZZ_DIR:-$root/build-fuzz}"
+# Absolute: the runs below change directory, and a relative NYTR_FUZZ_DIR is the caller's.
+fuzz="$(realpath -m "${NYTR_FUZZ_DIR:-$root/build-fuzz}")"
 jobs="${NYTR_FUZZ_JOBS:-$(nproc)}"
 generator=()
 command -v ninja >/dev/null && generator=(-G Ninja)
