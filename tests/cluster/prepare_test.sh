@@ -7,19 +7,8 @@
 # Usage: prepare_test.sh SOURCE_DIR BIN_DIR
 set -euo pipefail
 root="$1" bin="$2"
-out="$(mktemp -d)"
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$out"
-}
-trap cleanup EXIT
-fail() {
-  echo "FAIL: $*" >&2
-  for f in "$out"/*.log; do echo "== $f" >&2; tail -n 20 "$f" >&2; done
-  exit 1
-}
+# shellcheck source=lib.sh
+source "$root/tests/cluster/lib.sh"
 
 base=$((24000 + ($$ % 1500) * 10))
 a=$((base + 1)) b=$((base + 2))
