@@ -124,6 +124,7 @@ class Bdpt : public Integrator {
   const world::World& w = paths.world();
   Contribution c;
   const Vertex* sampled_ptr = nullptr;
+  float pdf_at_pt = -1.f, pdf_at_qs = -1.f;  // the BSDF densities f gave at the joined surfaces
   sampled.delta = false;
   sampled.pdf_rev = 0.f;
   if (s == 0) {
@@ -151,8 +152,8 @@ class Bdpt : public Integrator {
     sampled.distant = sampled.delta_light = false;
     sampled.pdf_fwd = 0.f;
     sampled.beta = Color(ws->Wi / ws->pdf);
-    Color f =
-        qs.type == VertexType::surface ? paths.f(qs, ws->wi, pbs::TransportMode::importance) : paths.Le(qs, ws->wi);
+    Color f = qs.type == VertexType::surface ? paths.f(qs, ws->wi, pbs::TransportMode::importance, &pdf_at_qs)
+                                             : paths.Le(qs, ws->wi);
     if (is_black(f)) return c;
     const float cos = qs.type == VertexType::surface ? std::abs(glm::dot(ws->wi, qs.ns))
                       : qs.has_surface_normal()      ? std::abs(glm::dot(ws->wi, qs.ng))
@@ -193,7 +194,7 @@ class Bdpt : public Integrator {
     }
     sampled.beta = li_s->L / (pmf * li_s->pdf);
     sampled.pdf_fwd = paths.pdf_light_origin(sampled);
-    Color f = paths.f(pt, li_s->wi, pbs::TransportMode::radiance);
+    Color f = paths.f(pt, li_s->wi, pbs::TransportMode::radiance, &pdf_at_pt);
     c.L = pt.beta * f * sampled.beta * std::abs(glm::dot(li_s->wi, pt.ns));
     if (is_black(c.L)) return Contribution{};
     ++rays;
@@ -210,8 +211,8 @@ class Bdpt : public Integrator {
     float d2 = glm::dot(d, d);
     if (!(d2 > 0.f)) return c;
     Vec3 wn = d / std::sqrt(d2);  // from pt towards qs
-    Color fq = paths.f(qs, -wn, pbs::TransportMode::importance);
-    Color fp = paths.f(pt, wn, pbs::TransportMode::radiance);
+    Color fq = paths.f(qs, -wn, pbs::TransportMode::importance, &pdf_at_qs);
+    Color fp = paths.f(pt, wn, pbs::TransportMode::radiance, &pdf_at_pt);
     const float g = std::abs(glm::dot(wn, qs.ns)) * std::abs(glm::dot(wn, pt.ns)) / d2;
     c.L = qs.beta * fq * fp * pt.beta * g;
     if (is_black(c.L) || !paths.visible(qs, pt, rays)) return Contribution{};
@@ -220,7 +221,7 @@ class Bdpt : public Integrator {
   if (s > 0) c.light = s == 1 ? (sampled_ptr ? sampled_ptr->light : light[0].light) : light[0].light;
   // A strategy taken n < 1 times per camera sample: its estimate is f / (n p) when it is taken.
   if (!counts_.all_one()) c.L *= 1.f / counts_.of(s, t);
-  c.weight = bdpt::mis_weight(paths, light, camera, sampled_ptr, s, t, counts_);
+  c.weight = bdpt::mis_weight(paths, light, camera, sampled_ptr, s, t, counts_, pdf_at_pt, pdf_at_qs);
   c.unweighted = c.L;
   c.L *= c.weight;
   return c;

@@ -83,9 +83,10 @@ float Paths::pdf(const Vertex& cur, const Vertex* prev, const Vertex& next, bool
   return convert(cur.bsdf.pdf(wp, wn), cur, next, next_delta);
 }
 
-Color Paths::f(const Vertex& v, const Vec3& wi, pbs::TransportMode mode) const {
+Color Paths::f(const Vertex& v, const Vec3& wi, pbs::TransportMode mode, float* pdf) const {
+  if (pdf) *pdf = 0.f;
   if (v.type != VertexType::surface || !v.has_bsdf) return Color(0.f);
-  Color f = v.bsdf.f(v.wo, wi, mode);
+  Color f = pdf ? v.bsdf.f_pdf(v.wo, wi, pdf, mode) : v.bsdf.f(v.wo, wi, mode);
   if (mode == pbs::TransportMode::importance) {
     // Veach §5.3: the adjoint of shading normals, |wo·ns| |wi·ng| / (|wo·ng| |wi·ns|).
     float num = std::abs(glm::dot(v.wo, v.ns)) * std::abs(glm::dot(wi, v.ng));
@@ -184,7 +185,6 @@ bool Paths::visible(const Vertex& a, const Vertex& b, uint64_t& rays) const {
     v.wo = -ray.d;
     v.beta = beta;
     v.pdf_fwd = convert(pdf, from, v);
-    v.pdf_fwd_psa = convert(pdf, from, v, true);
     const pbs::CompiledMaterial& mat = *v.si.material;
     const float footprint = cone_width + cone_spread * hit.t;
     pbs::ShadingPoint sp;
@@ -220,6 +220,8 @@ bool Paths::visible(const Vertex& a, const Vertex& b, uint64_t& rays) const {
     float pdf_fwd = bs->pdf;
     if (bs->is_specular()) {
       cur.delta = true;
+      // The step into a vertex left by a delta lobe counts in projected solid angle (mis_weight).
+      cur.pdf_fwd_psa = convert(pdf, path[path.size() - 2], cur, true);
       pdf_fwd = pdf_rev = 0.f;
     }
     beta *= bs->weight;
@@ -266,7 +268,9 @@ int Paths::camera_subpath(const intersect::Ray& ray, sampling::Sampler& sampler,
   c.pdf_fwd = pp;
   path.push_back(c);
   walk(ray, Color(1.f), pd, sampler, ws, path, rec, rays);
-  if (path.size() > 1) path[1].pdf_fwd = pdf_camera(path[1]);
+  // The walk converted the perspective camera's direction density to z1's area density already;
+  // an orthographic camera's is a density on its image plane, which pdf_camera projects.
+  if (path.size() > 1 && w_.camera.orthographic) path[1].pdf_fwd = pdf_camera(path[1]);
   return int(path.size());
 }
 
@@ -316,7 +320,7 @@ int Paths::light_subpath(sampling::Sampler& sampler, const WalkSettings& ws, std
 }
 
 float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera,
-                 const Vertex* sampled, int s, int t, const StrategyCounts& counts) {
+                 const Vertex* sampled, int s, int t, const StrategyCounts& counts, float pdf_at_pt, float pdf_at_qs) {
   // Paths of no scattering come from s = 0 alone: (1, 1), a light point joined to the camera, is not
   // a strategy (as in pbrt-v3), so a light seen directly is the camera subpath's.
   if (s + t == 2) return 1.f;
@@ -359,11 +363,14 @@ float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std
   const Vertex* qs_prev = s > 1 ? &light[size_t(s - 2)] : nullptr;
   const Vertex* pt_prev = t > 1 ? &camera[size_t(t - 2)] : nullptr;
   // The densities of the connection vertices and their predecessors, had the other side made them.
-  if (pt) cam[t - 1].rev = s > 0 ? paths.pdf(*qs, qs_prev, *pt) : paths.pdf_light_origin(*pt);
+  if (pt)
+    cam[t - 1].rev = s == 0           ? paths.pdf_light_origin(*pt)
+                     : pdf_at_qs >= 0 ? paths.convert(pdf_at_qs, *qs, *pt)
+                                      : paths.pdf(*qs, qs_prev, *pt);
   if (pt_prev)
     cam[t - 2].rev =
         s > 0 ? paths.pdf(*pt, qs, *pt_prev, pt_prev->delta) : paths.pdf_light(*pt, *pt_prev, pt_prev->delta);
-  if (qs) lig[s - 1].rev = paths.pdf(*pt, pt_prev, *qs);
+  if (qs) lig[s - 1].rev = pdf_at_pt >= 0 ? paths.convert(pdf_at_pt, *pt, *qs) : paths.pdf(*pt, pt_prev, *qs);
   if (qs_prev) lig[s - 2].rev = paths.pdf(*qs, pt, *qs_prev, qs_prev->delta);
   // The light end: a delta light cannot be hit by a camera subpath (s = 0).
   const Vertex* light_end = s == 1 ? qs : (s > 1 ? &light[0] : nullptr);

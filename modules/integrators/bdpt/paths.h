@@ -90,7 +90,9 @@ class Paths {
   float pdf_camera(const Vertex& next) const;
   // f at a surface vertex from direction wo to wi (world), with the shading-normal correction
   // for the light response (Veach 1997 §5.3) in importance mode.
-  Color f(const Vertex& v, const Vec3& wi, pbs::TransportMode mode) const;
+  // With `pdf`: also the solid-angle density of sampling wi from wo there (what pdf() gives for
+  // the vertex's own predecessor), from the same lobe evaluation.
+  Color f(const Vertex& v, const Vec3& wi, pbs::TransportMode mode, float* pdf = nullptr) const;
   // Emission of a (finite) light vertex towards direction dir (radiance; point and spot: intensity).
   Color Le(const Vertex& v, const Vec3& dir) const;
   // Whether the straight segment between two vertices is unoccluded (traces one ray).
@@ -158,7 +160,10 @@ struct StrategyCounts {
   float of(int s, int t) const { return s <= 1 ? 1.f : (t == 1 ? light_paths : light_paths * connections); }
   bool all_one() const { return light_paths == 1.f && connections == 1.f; }
 };
+// `pdf_at_pt` / `pdf_at_qs`, when not negative: the solid-angle BSDF densities at the connection's
+// surface vertices towards each other, from their own predecessors (connect() has them from f).
 float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera,
-                 const Vertex* sampled, int s, int t, const StrategyCounts& counts = {});
+                 const Vertex* sampled, int s, int t, const StrategyCounts& counts = {}, float pdf_at_pt = -1.f,
+                 float pdf_at_qs = -1.f);
 
 }  // namespace nytr::integrators::bdpt
