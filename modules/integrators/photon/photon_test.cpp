@@ -40,6 +40,16 @@ std::unique_ptr<world::World> plane_scene(const ScratchDir& dir, const std::stri
       scene::parse_scene(scene::parse_json_text(text, dir / "scene.json"), dir / "scene.json", dir.path()));
 }
 
+// The plane's BSDF: a Lambert lobe of albedo kRho facing +y.
+pbs::BSDF plane_bsdf() {
+  pbs::BSDF bsdf(Frame(Vec3(0, 1, 0)), Vec3(0, 1, 0));
+  pbs::Lobe lobe;
+  lobe.type = pbs::LobeType::lambert;
+  lobe.lambert.R = Color(float(kRho));
+  bsdf.add(lobe, Color(1.f));
+  return bsdf;
+}
+
 }  // namespace
 
 // L(P) = ρ/π · I cosθ / d² for the photons that arrive directly (the plane sees nothing else). A
@@ -58,11 +68,7 @@ TEST(PhotonMap, RadianceEstimateMatchesTheClosedForm) {
   EXPECT_TRUE(c.empty());
   PhotonTree tree(g.data(), g.size());
   const int k = 400;
-  pbs::BSDF bsdf(Frame(Vec3(0, 1, 0)), Vec3(0, 1, 0));
-  pbs::Lobe lobe;
-  lobe.type = pbs::LobeType::lambert;
-  lobe.lambert.R = Color(float(kRho));
-  bsdf.add(lobe, Color(1.f));
+  const pbs::BSDF bsdf = plane_bsdf();
   for (float x : {0.f, 0.3f, -0.5f, 0.8f}) {
     const Vec3 p(x, 0.f, 0.2f);
     const double d2 = double(x) * x + 0.04 + kH * kH, cos_t = kH / std::sqrt(d2);
@@ -88,11 +94,7 @@ TEST(PhotonMap, RadianceEstimateMatchesTheClosedForm) {
 TEST(PhotonMap, RadianceEstimateConvergesAsPhotonsGrow) {
   ScratchDir dir;
   auto w = plane_scene(dir);
-  pbs::BSDF bsdf(Frame(Vec3(0, 1, 0)), Vec3(0, 1, 0));
-  pbs::Lobe lobe;
-  lobe.type = pbs::LobeType::lambert;
-  lobe.lambert.R = Color(float(kRho));
-  bsdf.add(lobe, Color(1.f));
+  const pbs::BSDF bsdf = plane_bsdf();
   std::vector<double> mse;
   for (uint32_t n : {5000u, 20000u, 80000u, 320000u}) {
     ShootSettings s;
@@ -262,11 +264,7 @@ TEST(PhotonMap, PrecomputedIrradianceMatchesTheDensityEstimate) {
   // surface, and every photon on it arrived from above).
   EXPECT_EQ(irr.size(), (g.size() + 3) / 4);
   PhotonTree records(irr.data(), irr.size());
-  pbs::BSDF bsdf(Frame(Vec3(0, 1, 0)), Vec3(0, 1, 0));
-  pbs::Lobe lobe;
-  lobe.type = pbs::LobeType::lambert;
-  lobe.lambert.R = Color(float(kRho));
-  bsdf.add(lobe, Color(1.f));
+  const pbs::BSDF bsdf = plane_bsdf();
   const Vec3 wo = glm::normalize(Vec3(0, 1, -1));
   for (size_t i = 0; i < irr.size(); i += irr.size() / 16) {
     const Photon& r = irr[i];
