@@ -4,7 +4,7 @@
 # twice: the photon_map integrator over the photons and the irrcache integrator over the cache, and
 # nytr-effect --live (path C live) over the same cache.
 #
-#   pipelines/gi.sh [SCENE_DIR] [OUT_DIR] [SIZE] [SPP]
+# Usage: pipelines/gi.sh [-h|--help] [SCENE_DIR|SCENE.json] [OUT_DIR] [SIZE] [SPP]
 #
 # Defaults: pipelines/scenes/cornell-gi (the Cornell box) at 256x256, 16 spp into out/gi/:
 # cornell-box.nyg, cornell-gi.nyp, cornell-gi.nyi, cornell-gi-photon_map.exr/.png,
@@ -17,15 +17,15 @@
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-scene_dir="${1:-$root/pipelines/scenes/cornell-gi}"
-out="${2:-$root/out/gi}"
-size="${3:-256x256}"
-spp="${4:-16}"
-bin="${NYTR_BIN:-$root/build/bin}"
 tag=gi
-
 # shellcheck source=lib.sh
 source "$root/pipelines/lib.sh"
+positional 4 "$@"
+scene_dir="${args[0]:-$root/pipelines/scenes/cornell-gi}"
+out="${args[1]:-$root/out/gi}"
+size="${args[2]:-256x256}"
+spp="${args[3]:-16}"
+bin="${NYTR_BIN:-$root/build/bin}"
 scene_folder
 
 # The Cornell scene borrows the Cornell box's OBJ.

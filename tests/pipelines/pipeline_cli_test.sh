@@ -13,7 +13,7 @@ export NYTR_BIN="$bin"
 fail() { echo "FAIL: $*"; exit 1; }
 
 # 1. --help and unknown options, for every script.
-for s in path-a path-b path-c retune gallery contact-sheet geodata pt-vs-bdpt; do
+for s in path-a path-b path-c retune gallery contact-sheet geodata pt-vs-bdpt gi; do
   script="$root/pipelines/$s.sh"
   out="$("$script" --help)" || fail "$s.sh --help exited $?"
   grep -q "Usage: pipelines/$s.sh" <<< "$out" || fail "$s.sh --help prints no usage line"
