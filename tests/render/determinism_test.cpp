@@ -95,6 +95,12 @@ TEST(Determinism, BidirectionalWithStrategyLayersAndAWideFilter) {
                     {"strategy.s0t2.R", "strategy.s2t1.G", "strategy.s1t3.B", "strategy.longer.R"});
 }
 
+// Light subpaths and inner joins for a part of the camera samples only: the choice is a sampler
+// dimension, so it is the same for any thread count and tile size.
+TEST(Determinism, BidirectionalWithFewerLightPaths) {
+  check_determinism({"integrator.type=bdpt", "integrator.light_paths=0.3", "integrator.connections=0.5"}, {});
+}
+
 TEST(Determinism, WhittedAndPtWithSeveralLightSamples) {
   check_determinism({"integrator.type=whitted", "integrator.light_samples=2"}, {});
   check_determinism({"integrator.light_samples=3", "integrator.direct=light", "integrator.filter=mitchell"}, {});
