@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <string>
 
 #include "core/check.h"
@@ -259,18 +260,36 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
   const bool breakdown = film.layout().effect_channels;
   out.splats.set_image(W, H, int(groups.size()), int(layers_.size()), breakdown);
 
+  // A pixel's camera rays, kCameraBatch at a time, are traced together as the path tracer's are
+  // (they start at one point and nearly coincide); the position in the pixel is a sampler
+  // dimension of its own, so computing it ahead of the rest of its sample changes nothing.
+  constexpr uint32_t kCameraBatch = 16;
+  intersect::Ray camera_rays[kCameraBatch];
+  intersect::Hit camera_hits[kCameraBatch];
+  uint8_t camera_found[kCameraBatch];
+  float filter_weights[kCameraBatch];
+
   for (int y = tile.y0; y < tile.y1; ++y)
     for (int x = tile.x0; x < tile.x1; ++x)
       for (uint32_t si = tile.sample_begin; si < tile.sample_end; ++si) {
+        const uint32_t b = (si - tile.sample_begin) % kCameraBatch;
+        if (b == 0) {
+          const uint32_t n = std::min(kCameraBatch, tile.sample_end - si);
+          for (uint32_t k = 0; k < n; ++k) {
+            sampler.start(IVec2(x, y), si + k);
+            camera_rays[k] = w.camera.generate(filter_.sample_film(x, y, sampler.get_pixel_2d(), &filter_weights[k]));
+          }
+          w.intersector->intersect_coherent(std::span(camera_rays, n), std::span(camera_hits, n),
+                                            std::span(camera_found, n));
+        }
         ctx.pixel_x = x;
         ctx.pixel_y = y;
         ctx.sample = int(si);
         sampler.start(IVec2(x, y), si);
-        float fw = 1.f;
-        const Vec2 film_pos = filter_.sample_film(x, y, sampler.get_pixel_2d(), &fw);
-        const intersect::Ray ray = w.camera.generate(film_pos);
+        const float fw = filter_weights[b];
         film::SampleRecord rec;
-        paths.camera_subpath(ray, sampler, cam_ws, camera, &rec, rays);
+        paths.camera_subpath(camera_rays[b], sampler, cam_ws, camera, &rec, rays, &camera_hits[b],
+                             camera_found[b] != 0);
         // With light_paths or connections below 1, whether this sample takes them (StrategyCounts).
         bool traces_light = true, joins_inner = true;
         if (!counts_.all_one()) {

@@ -149,7 +149,7 @@ bool Paths::visible(const Vertex& a, const Vertex& b, uint64_t& rays) const {
 
 [[gnu::flatten]] void Paths::walk(intersect::Ray ray, Color beta, float pdf, sampling::Sampler& sampler,
                                   const WalkSettings& ws, std::vector<Vertex>& path, film::SampleRecord* rec,
-                                  uint64_t& rays) const {
+                                  uint64_t& rays, const intersect::Hit* first, bool first_found) const {
   const bool importance = ws.mode == pbs::TransportMode::importance;
   const float beta0 = max_component(beta);
   const float inv_beta0 = beta0 > 0.f ? 1.f / beta0 : 1.f;
@@ -160,7 +160,9 @@ bool Paths::visible(const Vertex& a, const Vertex& b, uint64_t& rays) const {
     const int bounce = int(path.size()) - 1;  // scattering events before this vertex
     intersect::Hit hit;
     ++rays;
-    if (!w_.intersector->intersect(ray, hit)) {
+    const bool found = first ? (hit = *first, first_found) : w_.intersector->intersect(ray, hit);
+    first = nullptr;
+    if (!found) {
       if (!importance && !escaped.empty()) {
         path.emplace_back();
         Vertex& v = path.back();
@@ -255,7 +257,8 @@ bool Paths::visible(const Vertex& a, const Vertex& b, uint64_t& rays) const {
 }
 
 int Paths::camera_subpath(const intersect::Ray& ray, sampling::Sampler& sampler, const WalkSettings& ws,
-                          std::vector<Vertex>& path, film::SampleRecord* rec, uint64_t& rays) const {
+                          std::vector<Vertex>& path, film::SampleRecord* rec, uint64_t& rays,
+                          const intersect::Hit* first, bool first_found) const {
   path.clear();
   if (ws.max_vertices <= 0) return 0;
   Vertex c;
@@ -267,7 +270,7 @@ int Paths::camera_subpath(const intersect::Ray& ray, sampling::Sampler& sampler,
   w_.camera.pdf_We(ray, &pp, &pd);
   c.pdf_fwd = pp;
   path.push_back(c);
-  walk(ray, Color(1.f), pd, sampler, ws, path, rec, rays);
+  walk(ray, Color(1.f), pd, sampler, ws, path, rec, rays, first, first_found);
   // The walk converted the perspective camera's direction density to z1's area density already;
   // an orthographic camera's is a density on its image plane, which pdf_camera projects.
   if (path.size() > 1 && w_.camera.orthographic) path[1].pdf_fwd = pdf_camera(path[1]);

@@ -64,8 +64,11 @@ class Paths {
 
   // The camera subpath for a camera ray through film position `film` (pixels): z0 the camera, then
   // the random walk; the first hit's data goes to `rec`. Returns the vertex count.
+  // With `first`: the camera ray's intersection already traced (`first_found`: whether it hit), as
+  // Intersector::intersect_coherent gives it for a pixel's batch of camera rays.
   int camera_subpath(const intersect::Ray& ray, sampling::Sampler& sampler, const WalkSettings& ws,
-                     std::vector<Vertex>& path, film::SampleRecord* rec, uint64_t& rays) const;
+                     std::vector<Vertex>& path, film::SampleRecord* rec, uint64_t& rays,
+                     const intersect::Hit* first = nullptr, bool first_found = false) const;
   // The light subpath: y0 chosen by power and sampled by LightSet::sample_Le, then the random walk
   // with the light response. Returns the vertex count (0 when no light emits).
   int light_subpath(sampling::Sampler& sampler, const WalkSettings& ws, std::vector<Vertex>& path,
@@ -100,7 +103,8 @@ class Paths {
 
  private:
   void walk(intersect::Ray ray, Color beta, float pdf, sampling::Sampler& sampler, const WalkSettings& ws,
-            std::vector<Vertex>& path, film::SampleRecord* rec, uint64_t& rays) const;
+            std::vector<Vertex>& path, film::SampleRecord* rec, uint64_t& rays, const intersect::Hit* first = nullptr,
+            bool first_found = false) const;
   const world::World& w_;
 };
 
