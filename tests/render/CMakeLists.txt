@@ -14,4 +14,5 @@ nytr_integration_test(render_terrain_texture_test SOURCES terrain_texture_test.c
 nytr_integration_test(render_breakdown_test SOURCES breakdown_test.cpp)
 nytr_integration_test(render_light_query_test SOURCES light_query_test.cpp LIBS nytr::integrators nytr::world nytr::scene)
 nytr_integration_test(render_bdpt_test SOURCES bdpt_test.cpp)
+nytr_integration_test(render_bdpt_mis_test SOURCES bdpt_mis_test.cpp LIBS nytr::integrators nytr::world nytr::scene)
 nytr_integration_test(render_prepare_test SOURCES prepare_test.cpp LIBS nytr::render nytr::integrators nytr::world nytr::scene)

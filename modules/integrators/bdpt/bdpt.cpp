@@ -290,6 +290,7 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
         film::SampleRecord rec;
         paths.camera_subpath(camera_rays[b], sampler, cam_ws, camera, &rec, rays, &camera_hits[b],
                              camera_found[b] != 0);
+        bdpt::accumulate_mis_sums(camera, true, counts_);
         // With light_paths or connections below 1, whether this sample takes them (StrategyCounts).
         bool traces_light = true, joins_inner = true;
         if (!counts_.all_one()) {
@@ -301,6 +302,7 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
         if (traces_light) {
           aux.start(IVec2(x, y), si, kLightDimensions);
           paths.light_subpath(aux, light_ws, light, rays);
+          bdpt::accumulate_mis_sums(light, false, counts_);
           ++out.stats.light_paths;
         }
 

@@ -322,88 +322,91 @@ int Paths::light_subpath(sampling::Sampler& sampler, const WalkSettings& ws, std
   return int(path.size());
 }
 
+namespace {
+
+// The power heuristic's ratio of densities squared; a density of 0 (a delta vertex's) counts as 1.
+inline float remap(float f) { return f != 0.f ? f * f : 1.f; }
+// A vertex's forward density as the ratios read it: a vertex left by a delta lobe (not the join
+// itself) in projected solid angle (see paths.h).
+inline float fwd_of(const Vertex& v, bool delta) { return delta ? v.pdf_fwd_psa : v.pdf_fwd; }
+
+}  // namespace
+
+void accumulate_mis_sums(std::vector<Vertex>& path, bool camera_side, const StrategyCounts& counts) {
+  const bool counted = !counts.all_one();
+  // The counts of the strategies a prefix holds: camera side, (s' >= 3, t' = k), taken light_paths
+  // times when t' = 1 and light_paths * connections times otherwise; light side, (s' = k, t' >= 4),
+  // once for s' <= 1 and light_paths * connections times otherwise (StrategyCounts::of).
+  const float joined = counts.light_paths * counts.connections;
+  float sum = 0.f;
+  for (size_t k = camera_side ? 1 : 0; k < path.size(); ++k) {
+    Vertex& v = path[k];
+    const bool before_delta = k > 0 ? path[k - 1].delta : v.delta_light;
+    float n = 1.f;
+    if (counted) n = camera_side ? (k == 1 ? counts.light_paths : joined) : (k <= 1 ? 1.f : joined);
+    const float term = v.delta || before_delta ? 0.f : n * n;
+    sum = remap(v.pdf_rev) / remap(fwd_of(v, v.delta)) * (term + sum);
+    v.mis_sum = sum;
+  }
+  if (camera_side && !path.empty()) path[0].mis_sum = 0.f;
+}
+
 float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera,
                  const Vertex* sampled, int s, int t, const StrategyCounts& counts, float pdf_at_pt, float pdf_at_qs) {
   // Paths of no scattering come from s = 0 alone: (1, 1), a light point joined to the camera, is not
   // a strategy (as in pbrt-v3), so a light seen directly is the camera subpath's.
   if (s + t == 2) return 1.f;
-  // Scratch copies of what the ratios read: forward and reverse densities and the delta flags.
-  struct D {
-    float fwd, rev;
-    bool delta;
-  };
-  // On the stack for the usual lengths (a thread_local vector cost a TLS look-up and a resize per
-  // weight); the rare longer paths use a heap copy.
-  constexpr int kStack = 32;
-  D cam_stack[kStack], lig_stack[kStack];
-  std::vector<D> cam_heap, lig_heap;
-  D* cam = cam_stack;
-  D* lig = lig_stack;
-  if (t > kStack) {
-    cam_heap.resize(size_t(t));
-    cam = cam_heap.data();
-  }
-  if (s > kStack) {
-    lig_heap.resize(size_t(s));
-    lig = lig_heap.data();
-  }
-  const Vertex* qs_end = s == 1 && sampled ? sampled : (s > 0 ? &light[size_t(s - 1)] : nullptr);
-  const Vertex* pt_end = t == 1 && sampled ? sampled : (t > 0 ? &camera[size_t(t - 1)] : nullptr);
-  // The connection vertices are not delta in this path (their densities stay areal); the others
-  // left by a delta lobe take the step into them in projected solid angle (see paths.h).
-  for (int i = 0; i < t; ++i) {
-    const Vertex& v = i == t - 1 ? *pt_end : camera[size_t(i)];
-    const bool delta = i < t - 1 && v.delta;
-    cam[i] = {delta ? v.pdf_fwd_psa : v.pdf_fwd, v.pdf_rev, delta};
-  }
-  for (int i = 0; i < s; ++i) {
-    const Vertex& v = i == s - 1 ? *qs_end : light[size_t(i)];
-    const bool delta = i < s - 1 && v.delta;
-    lig[i] = {delta ? v.pdf_fwd_psa : v.pdf_fwd, v.pdf_rev, delta};
-  }
-  const Vertex* qs = qs_end;
-  const Vertex* pt = pt_end;
+  const Vertex* qs = s == 1 && sampled ? sampled : (s > 0 ? &light[size_t(s - 1)] : nullptr);
+  const Vertex* pt = t == 1 && sampled ? sampled : (t > 0 ? &camera[size_t(t - 1)] : nullptr);
   const Vertex* qs_prev = s > 1 ? &light[size_t(s - 2)] : nullptr;
   const Vertex* pt_prev = t > 1 ? &camera[size_t(t - 2)] : nullptr;
-  // The densities of the connection vertices and their predecessors, had the other side made them.
-  if (pt)
-    cam[t - 1].rev = s == 0           ? paths.pdf_light_origin(*pt)
-                     : pdf_at_qs >= 0 ? paths.convert(pdf_at_qs, *qs, *pt)
-                                      : paths.pdf(*qs, qs_prev, *pt);
-  if (pt_prev)
-    cam[t - 2].rev =
-        s > 0 ? paths.pdf(*pt, qs, *pt_prev, pt_prev->delta) : paths.pdf_light(*pt, *pt_prev, pt_prev->delta);
-  if (qs) lig[s - 1].rev = pdf_at_pt >= 0 ? paths.convert(pdf_at_pt, *pt, *qs) : paths.pdf(*pt, pt_prev, *qs);
-  if (qs_prev) lig[s - 2].rev = paths.pdf(*qs, pt, *qs_prev, qs_prev->delta);
-  // The light end: a delta light cannot be hit by a camera subpath (s = 0).
-  const Vertex* light_end = s == 1 ? qs : (s > 1 ? &light[0] : nullptr);
-  const bool end_delta = light_end && light_end->delta_light;
-
-  auto remap = [](float f) { return f != 0.f ? f * f : 1.f; };
-  // Each strategy's ratio times its count's, relative to this strategy's (1 when all counts are).
   const bool counted = !counts.all_one();
-  const float inv_n = counted ? 1.f / counts.of(s, t) : 1.f;
-  auto count_ratio = [&](int ss, int tt) {
-    const float r = counts.of(ss, tt) * inv_n;
-    return r * r;
+  auto n2 = [&](int ss, int tt) {
+    const float n = counted ? counts.of(ss, tt) : 1.f;
+    return n * n;
   };
-  float sum = 0.f, ri = 1.f;
-  for (int i = t - 1; i > 0; --i) {
-    // Strategy (s + t - i, i).
-    ri *= remap(cam[i].rev) / remap(cam[i].fwd);
-    if (cam[i].delta || cam[i - 1].delta) continue;
-    if (i == 1 && s + t - 1 == 1) continue;  // (1, 1)
-    sum += counted ? ri * count_ratio(s + t - i, i) : ri;
+
+  // Camera side: strategies (s + t - i, i) for i = t - 1 down to 1. The two vertices at the join
+  // take the reverse densities the other side gives them; the rest is camera[t - 3].mis_sum.
+  float cam_sum = 0.f;
+  if (t >= 2) {
+    float inner = 0.f;  // the terms i <= t - 2, before the ratio of z_{t-1}
+    if (t >= 3) {
+      // z_{t-2}'s reverse density: sampled from z_{t-1}, reached from the other side's end.
+      const float rev =
+          s > 0 ? paths.pdf(*pt, qs, *pt_prev, pt_prev->delta) : paths.pdf_light(*pt, *pt_prev, pt_prev->delta);
+      const bool valid = !(pt_prev->delta || camera[size_t(t - 3)].delta);
+      inner = remap(rev) / remap(fwd_of(*pt_prev, pt_prev->delta)) *
+              ((valid ? n2(s + 2, t - 2) : 0.f) + camera[size_t(t - 3)].mis_sum);
+    }
+    // z_{t-1}'s reverse density: the other side's end sampling it (s = 0: the light choosing it).
+    const float rev = s == 0           ? paths.pdf_light_origin(*pt)
+                      : pdf_at_qs >= 0 ? paths.convert(pdf_at_qs, *qs, *pt)
+                                       : paths.pdf(*qs, qs_prev, *pt);
+    // (1, 1) is not a strategy.
+    const bool valid = !pt_prev->delta && !(s == 0 && t == 2);
+    cam_sum = remap(rev) / remap(pt->pdf_fwd) * ((valid ? n2(s + 1, t - 1) : 0.f) + inner);
   }
-  ri = 1.f;
-  for (int i = s - 1; i >= 0; --i) {
-    // Strategy (i, s + t - i).
-    ri *= remap(lig[i].rev) / remap(lig[i].fwd);
-    const bool delta_light_vertex = i > 0 ? lig[i - 1].delta : end_delta;
-    if (lig[i].delta || delta_light_vertex) continue;
-    sum += counted ? ri * count_ratio(i, s + t - i) : ri;
+
+  // Light side: strategies (i, s + t - i) for i = s - 1 down to 0, the same way.
+  float light_sum = 0.f;
+  if (s >= 1) {
+    // The light end: a delta light cannot be hit by a camera subpath (s = 0).
+    const bool end_delta = (s == 1 ? qs : &light[0])->delta_light;
+    float inner = 0.f;
+    if (s >= 2) {
+      const float rev = paths.pdf(*qs, pt, *qs_prev, qs_prev->delta);
+      const bool before_delta = s >= 3 ? light[size_t(s - 3)].delta : end_delta;
+      const bool valid = !(qs_prev->delta || before_delta);
+      inner = remap(rev) / remap(fwd_of(*qs_prev, qs_prev->delta)) *
+              ((valid ? n2(s - 2, t + 2) : 0.f) + (s >= 3 ? light[size_t(s - 3)].mis_sum : 0.f));
+    }
+    const float rev = pdf_at_pt >= 0 ? paths.convert(pdf_at_pt, *pt, *qs) : paths.pdf(*pt, pt_prev, *qs);
+    const bool valid = !(s >= 2 ? qs_prev->delta : end_delta);
+    light_sum = remap(rev) / remap(qs->pdf_fwd) * ((valid ? n2(s - 1, t + 1) : 0.f) + inner);
   }
-  return 1.f / (1.f + sum);
+  const float sum = cam_sum + light_sum;
+  return 1.f / (1.f + (counted ? sum / n2(s, t) : sum));
 }
 
 }  // namespace nytr::integrators::bdpt

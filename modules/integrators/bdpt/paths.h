@@ -33,6 +33,9 @@ struct Vertex {
   // pdf_fwd as a projected-solid-angle density at the previous vertex: what the MIS ratios use when
   // this vertex is left by a delta lobe (see mis_weight). pdf_rev of a delta vertex is stored so.
   float pdf_fwd_psa = 0.f;
+  // The part of the MIS weights' sum of density ratios that every strategy ending beyond this vertex
+  // shares (accumulate_mis_sums; mis_weight says which).
+  float mis_sum = 0.f;
   int light = -1;  // light vertices: the light; surfaces: the emitting triangle's light (-1: none)
   Color Le{0.f};   // camera-subpath surfaces on an emitter: the emission towards wo
   Vec2 uv{0.f};    // light vertices on triangles: the surface uv
@@ -164,8 +167,20 @@ struct StrategyCounts {
   float of(int s, int t) const { return s <= 1 ? 1.f : (t == 1 ? light_paths : light_paths * connections); }
   bool all_one() const { return light_paths == 1.f && connections == 1.f; }
 };
+// The recursive form. Strategy (s, t)'s weight is 1 / (1 + Σ_i c_i Π r_j): one term per other
+// strategy that makes the same path, the product of the ratios r_j = (p_rev / p_fwd)² of the
+// vertices between the two joins, times the squared ratio of their counts. Every ratio but those of
+// the two vertices at each side of the join (whose reverse densities the join sets) is the
+// subpath's own, and so is the count of every strategy that joins three or more vertices further
+// in, so each subpath carries those sums in `mis_sum` (prefix sums, Veach 1997 §10.2 and the
+// running quantities of Georgiev et al. 2012, "Implementing vertex connection and merging"), and
+// a weight costs O(1) instead of a walk over both subpaths. accumulate_mis_sums fills them for a
+// camera subpath (`camera_side`, from z0) or a light subpath (from y0), with the counts the weights
+// will use; mis_weight reads them.
+void accumulate_mis_sums(std::vector<Vertex>& path, bool camera_side, const StrategyCounts& counts = {});
 // `pdf_at_pt` / `pdf_at_qs`, when not negative: the solid-angle BSDF densities at the connection's
 // surface vertices towards each other, from their own predecessors (connect() has them from f).
+// Both subpaths' `mis_sum` must be accumulate_mis_sums' with the same counts.
 float mis_weight(const Paths& paths, const std::vector<Vertex>& light, const std::vector<Vertex>& camera,
                  const Vertex* sampled, int s, int t, const StrategyCounts& counts = {}, float pdf_at_pt = -1.f,
                  float pdf_at_qs = -1.f);
