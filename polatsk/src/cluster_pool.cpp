@@ -232,6 +232,7 @@ class ClusterPool final : public Pool {
         wait_which_.push_back(int(i));
       }
     net::wait(wait_items_, std::chrono::milliseconds(timeout_ms));
+    listened_ = Clock::now();
     if (wait_items_[0].item.revents & ZMQ_POLLIN) drain_local();
     for (size_t k = 1; k < wait_items_.size(); ++k)
       if (wait_items_[k].item.revents & ZMQ_POLLIN) drain_node(wait_which_[k]);
@@ -535,7 +536,8 @@ class ClusterPool final : public Pool {
             free_in = 1e30;
             for (TaskId g : s.given)
               for (const Holder& h : state_[g].holders)
-                if (h.node == int(i)) free_in = std::min(free_in, std::max(0.0, p - net::seconds_since(h.start)));
+                if (h.node == int(i))
+                  free_in = std::min(free_in, p >= 0 ? placement::time_left(p, net::seconds_since(h.start)) : 0.0);
             if (free_in > 1e29) free_in = 0;
           }
           c.push_back({int(i), std::max(free_slots, 0), int(s.threads), free_in, p});
@@ -631,7 +633,6 @@ class ClusterPool final : public Pool {
         local_done_.push_back(std::move(d));
         --local_running_;
       }
-      local_cv_.notify_all();
       if (first) wake_.notify();
     }
   }
@@ -649,6 +650,30 @@ class ClusterPool final : public Pool {
     workers_.clear();
   }
 
+  // A batch is over when run() returns (as a Ray get() or a Dask gather): no copy of its tasks still
+  // runs on this process's threads, where it may read the caller's state (a speculative copy of a
+  // straggler, or the original of a task a node's copy finished first). Queued copies are dropped,
+  // running ones see the cancel flag (tasks that poll it stop at once), the others are waited for.
+  // The sockets are served meanwhile: pongs keep the nodes alive through a long wait, and results of
+  // this batch that arrive now are counted as duplicates.
+  void wait_local_copies() {
+    auto start = Clock::now();
+    int waited = 0;
+    for (;;) {
+      {
+        std::lock_guard lock(local_mutex_);
+        std::erase_if(local_queue_, [&](const LocalJob& j) { return j.batch == batch_; });
+        if (local_running_ == 0) break;
+        waited = std::max(waited, local_running_);
+      }
+      housekeeping();
+      poll(5);
+    }
+    drain_local();
+    counters_.local_wait = net::seconds_since(start);
+    counters_.local_waited = uint64_t(waited);
+  }
+
   void log_batch(size_t n, double seconds);
 
   std::string seed_;
@@ -664,6 +689,7 @@ class ClusterPool final : public Pool {
   placement::Predictor predictor_;
   uint64_t ping_seq_ = 0;
   Clock::time_point members_asked_{};
+  Clock::time_point listened_{};  // the last time poll() read the sockets
   bool members_heard_ = false;
   bool local_work_ = true;
   ClusterCounters counters_;
@@ -728,6 +754,14 @@ RunStatus ClusterPool::run(std::vector<Task> tasks, ResultFn on_result, nytr::Pr
     s.results = 0;
   }
   running_ = true;
+  // Between batches nobody reads the sockets (nor pings), so a node's silence since then says nothing:
+  // it is counted from now, and a ping asks each node to speak (a dead one is dropped 2 s into the batch).
+  if (net::seconds_since(listened_) > kPingEvery)
+    for (size_t i = 1; i < nodes_.size(); ++i)
+      if (nodes_[i].sock && !nodes_[i].banned && nodes_[i].alive) {
+        nodes_[i].heard = Clock::now();
+        ping(nodes_[i]);
+      }
 
   auto last_spec = Clock::now();
   while (done_ < n && !stop_ && !error_) {
@@ -756,12 +790,7 @@ RunStatus ClusterPool::run(std::vector<Task> tasks, ResultFn on_result, nytr::Pr
       c.a = batch_;
       counters_.bytes_out += send_to(nodes_[i], c);
     }
-  {
-    std::unique_lock lock(local_mutex_);
-    std::erase_if(local_queue_, [&](const LocalJob& j) { return j.batch == batch_; });
-    // A failed batch rethrows once none of its tasks runs here any more (as the local backend).
-    if (error_) local_cv_.wait(lock, [&] { return local_running_ == 0; });
-  }
+  wait_local_copies();
   running_ = false;
   log_batch(n, net::seconds_since(start));
   tasks_ = nullptr;
@@ -781,7 +810,10 @@ void ClusterPool::log_batch(size_t n, double seconds) {
                    ", speculative " + std::to_string(c.speculative) + ", duplicates dropped " +
                    std::to_string(c.duplicates) + ", late dropped " + std::to_string(c.late) + ", nodes dropped " +
                    std::to_string(c.dropped_nodes) + ", " + std::to_string(c.bytes_out) + " B out, " +
-                   std::to_string(c.bytes_in) + " B in");
+                   std::to_string(c.bytes_in) + " B in" +
+                   (c.local_waited ? "; waited " + std::to_string(fmt_ms(c.local_wait)).substr(0, 6) + " ms for " +
+                                         std::to_string(c.local_waited) + " local copies to end"
+                                   : ""));
   const std::string& name = n > 0 && tasks_ ? (*tasks_)[0].name : std::string();
   for (size_t i = 0; i < nodes_.size(); ++i) {
     const NodeState& s = nodes_[i];

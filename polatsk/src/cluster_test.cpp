@@ -1,12 +1,23 @@
 // Unit tests of the cluster backend's parts that need no second process: the wire header, the
 // member list, endpoints, keys and the placement policies. The multi-process tests are in
 // tests/cluster.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <filesystem>
+#include <mutex>
 #include <random>
+#include <thread>
 
 #include "core/error.h"
+#include "core/log.h"
 #include "placement.h"
 #include "polatsk/builtin.h"
 #include "polatsk/node.h"
@@ -169,6 +180,19 @@ TEST(Placement, CoarseWaitsForAFastNodeNearTheEnd) {
   EXPECT_EQ(placement::pick_coarse(none_free, 5), -1);
 }
 
+TEST(Placement, AnOverdueSlotDoesNotLookAboutToFree) {
+  EXPECT_DOUBLE_EQ(placement::time_left(1.0, 0.25), 0.75);
+  EXPECT_DOUBLE_EQ(placement::time_left(1.0, 1.0), 0.0);
+  EXPECT_DOUBLE_EQ(placement::time_left(1.0, 3.0), 2.0);  // overran by 2 s: expect 2 s more
+  // Node 0 predicted 15 ms a task, but its only slot has run one for 100 ms; node 1 is free at 20 ms
+  // a task. The last task goes to node 1 rather than waiting for a slot that was due 85 ms ago.
+  double left = placement::time_left(0.015, 0.100);
+  std::vector<placement::CoarseCandidate> c = {{0, 0, 1, left, 0.015}, {1, 1, 1, 0.0, 0.020}};
+  EXPECT_EQ(placement::pick_coarse(c, 1), 1);
+  c[0].slot_free_in = 0.0;  // as if that slot were about to free: the task would wait for it
+  EXPECT_EQ(placement::pick_coarse(c, 1), -1);
+}
+
 TEST(Placement, SpeculatesOnStragglersOnly) {
   std::vector<placement::RunningCopy> r = {
       {10, 1, 0.5, 1.0, 1},  // half done, 0.5 s left
@@ -180,6 +204,172 @@ TEST(Placement, SpeculatesOnStragglersOnly) {
   EXPECT_EQ(placement::pick_speculative(r, 0.2), 0);  // task 11 already has two copies
   std::vector<placement::RunningCopy> stalled = {{12, 3, 5.0, 1.0, 1}};
   EXPECT_EQ(placement::pick_speculative(stalled, -1), 0);  // 5x over its prediction: copy it anyway
+}
+
+// --- A real node in a child process (fork), for what the pool does around its own threads. ---
+
+// A free loopback port: bound to port 0 and released (another process may take it in between; the
+// child then fails to listen and the pool reports no answer).
+int free_port() {
+  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  socklen_t len = sizeof a;
+  EXPECT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  EXPECT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len), 0);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+// "test.linger" runs `remote_ms` on a node and `local_ms` on the test's own process, where it also
+// records how many copies started and ended: the result does not depend on where it ran.
+struct LingerArgs {
+  uint32_t local_ms = 0, remote_ms = 0;
+  uint32_t polls_cancel = 0;  // 1: sleeps in 1 ms steps and stops when the batch is cancelled
+  uint32_t value = 0;
+};
+bool g_in_client = false;  // false in the forked node
+std::atomic<int> g_local_started{0}, g_local_ended{0};
+
+std::vector<uint8_t> linger_task(TaskContext& ctx, const TaskArgs& args) {
+  LingerArgs a = args.as<LingerArgs>();
+  if (g_in_client) ++g_local_started;
+  auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(g_in_client ? a.local_ms : a.remote_ms);
+  while (std::chrono::steady_clock::now() < until) {
+    if (a.polls_cancel && ctx.cancelled()) {
+      if (g_in_client) ++g_local_ended;
+      ctx.throw_if_cancelled();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(a.polls_cancel ? 1 : 5));
+  }
+  if (g_in_client) ++g_local_ended;
+  return result_of(uint64_t(a.value) * 3 + 1);
+}
+
+class ForkedNode {
+ public:
+  explicit ForkedNode(int threads) {
+    static const bool registered = register_task("test.linger", linger_task, Grain::coarse);
+    (void)registered;
+    address = "127.0.0.1:" + std::to_string(free_port());
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      g_in_client = false;
+      nytr::log::set_level(nytr::log::Level::quiet);
+      NodeOptions o;
+      o.listen = address;
+      o.threads = threads;
+      int code = 3;
+      try {
+        code = run_node(o);
+      } catch (...) {
+      }
+      ::_exit(code);
+    }
+    g_in_client = true;
+  }
+  ~ForkedNode() {
+    g_in_client = false;
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      int status = 0;
+      ::waitpid(pid_, &status, 0);
+    }
+  }
+  std::string address;
+
+ private:
+  pid_t pid_ = -1;
+};
+
+std::vector<Task> linger_batch(int n, LingerArgs a) {
+  std::vector<Task> tasks;
+  for (int i = 0; i < n; ++i) {
+    a.value = uint32_t(i);
+    tasks.push_back({"test.linger", TaskArgs::of(a)});
+  }
+  return tasks;
+}
+
+// The pool's two local threads take the first two tasks (nothing is learned yet), which last 1.5 s
+// here and 20 ms on the node: the node finishes the others, copies these two once they overran their
+// prediction threefold, and the batch is decided in a fraction of a second while the local copies
+// sleep on. They ignore cancellation, so run() must wait for them: a batch is over when run()
+// returns.
+TEST(ClusterPool, RunReturnsOnlyWhenNoLocalCopyRuns) {
+  ForkedNode node(2);
+  auto pool = make_pool({.threads = 2, .cluster = node.address});
+  g_local_started = 0;
+  g_local_ended = 0;
+  std::vector<uint64_t> got(8, 0);
+  int started_at_end = -1, ended_at_end = -1;
+  auto t0 = std::chrono::steady_clock::now();
+  RunStatus st = pool->run(linger_batch(8, {1500, 20, 0, 0}),
+                           [&](TaskId id, std::vector<uint8_t> r) { got[id] = result_as<uint64_t>(r); }, {});
+  started_at_end = g_local_started.load();
+  ended_at_end = g_local_ended.load();
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(st, RunStatus::completed);
+  for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], i * 3 + 1) << i;
+  ASSERT_GE(started_at_end, 1) << "no task ran locally: the test shows nothing";
+  EXPECT_EQ(ended_at_end, started_at_end) << "run() returned after " << seconds << " s while "
+                                          << started_at_end - ended_at_end << " local copies still ran";
+  EXPECT_GE(seconds, 1.4);
+
+  // The next batch starts on a clean pool: every node still in use (no warning about silence).
+  int warnings = nytr::log::warning_count();
+  g_local_started = 0;
+  g_local_ended = 0;
+  std::fill(got.begin(), got.end(), 0);
+  st = pool->run(linger_batch(8, {20, 20, 0, 0}),
+                 [&](TaskId id, std::vector<uint8_t> r) { got[id] = result_as<uint64_t>(r); }, {});
+  EXPECT_EQ(st, RunStatus::completed);
+  EXPECT_EQ(g_local_ended.load(), g_local_started.load());
+  for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], i * 3 + 1) << i;
+  EXPECT_EQ(nytr::log::warning_count(), warnings);
+}
+
+// The same with copies that poll the cancel flag: they stop when the batch is decided, so run()
+// returns long before their 3 s are up, and still only after they ended.
+TEST(ClusterPool, LocalCopiesThatPollCancellationStopAtOnce) {
+  ForkedNode node(2);
+  auto pool = make_pool({.threads = 2, .cluster = node.address});
+  g_local_started = 0;
+  g_local_ended = 0;
+  std::vector<uint64_t> got(8, 0);
+  auto t0 = std::chrono::steady_clock::now();
+  RunStatus st = pool->run(linger_batch(8, {3000, 20, 1, 0}),
+                           [&](TaskId id, std::vector<uint8_t> r) { got[id] = result_as<uint64_t>(r); }, {});
+  int started = g_local_started.load(), ended = g_local_ended.load();
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(st, RunStatus::completed);
+  for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], i * 3 + 1) << i;
+  ASSERT_GE(started, 1);
+  EXPECT_EQ(ended, started);
+  EXPECT_LT(seconds, 2.5);
+}
+
+// Silence between batches says nothing about a node (nobody reads its socket then): a pause longer
+// than the 2 s a node may stay silent mid-batch must not drop the cluster.
+TEST(ClusterPool, APauseBetweenBatchesKeepsTheNodes) {
+  ForkedNode node(2);
+  auto pool = make_pool({.threads = 1, .cluster = node.address});
+  int warnings = nytr::log::warning_count();
+  for (int round = 0; round < 2; ++round) {
+    if (round == 1) std::this_thread::sleep_for(std::chrono::milliseconds(2600));
+    g_local_started = 0;
+    g_local_ended = 0;
+    std::vector<uint64_t> got(12, 0);
+    // 100 ms here, 10 ms on the node: the node does most of the batch unless it was dropped.
+    RunStatus st = pool->run(linger_batch(12, {100, 10, 1, 0}),
+                             [&](TaskId id, std::vector<uint8_t> r) { got[id] = result_as<uint64_t>(r); }, {});
+    EXPECT_EQ(st, RunStatus::completed);
+    for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], i * 3 + 1) << i;
+    EXPECT_LE(g_local_ended.load(), 4) << "round " << round << ": the node did little of the batch";
+  }
+  EXPECT_EQ(nytr::log::warning_count(), warnings);
 }
 
 TEST(Registry, GrainIsDeclaredAtRegistration) {

@@ -1,6 +1,7 @@
 #include "placement.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace polatsk::placement {
@@ -52,6 +53,8 @@ int pick_fine(std::span<const FineCandidate> candidates, std::mt19937_64& rng) {
     if (it->weight > 0) return it->node;
   return candidates.back().node;
 }
+
+double time_left(double predicted, double elapsed) { return std::abs(predicted - elapsed); }
 
 int pick_coarse(std::span<const CoarseCandidate> candidates, size_t pending) {
   // A free node with no prediction learns one now.

@@ -52,6 +52,12 @@ struct CoarseCandidate {
   double slot_free_in;  // seconds until its earliest busy slot frees (0 with free slots)
   double predicted;     // predicted run time of the task there; < 0 = unknown
 };
+// Expected seconds left of a task predicted to take `predicted` (>= 0) that has run `elapsed`: the
+// prediction's remainder, or once the task has overrun it by x (the prediction failed: a stalled or
+// slowed node, or a task far dearer than its name's mean), another x. A slot held by an overdue task
+// must not look about to free, or a coarse task would wait for it instead of going to a free node.
+double time_left(double predicted, double elapsed);
+
 // The node to give the next of `pending` waiting coarse tasks to now, or -1 to keep it waiting
 // (a faster node would finish it sooner even after the tasks queued before it). A node with a free
 // slot and an unknown prediction is chosen first (its run time is learned from it).
