@@ -3,8 +3,10 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <thread>
 
 #include "core/error.h"
+#include "core/file.h"
 #include "polatsk/task.h"
 
 namespace polatsk {
@@ -37,6 +39,17 @@ std::vector<uint8_t> spin_task(TaskContext& ctx, const TaskArgs& args) {
   return spin_result(a);
 }
 
+std::vector<uint8_t> blob_task(TaskContext& ctx, const TaskArgs& args) {
+  BlobArgs a = args.as<BlobArgs>();
+  BlobStore::BytesPtr bytes = ctx.blobs().get(a.blob);  // held until the task ends
+  auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(a.millis);
+  while (std::chrono::steady_clock::now() < until) {
+    ctx.throw_if_cancelled();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return result_of(nytr::hash_bytes(bytes->data(), bytes->size(), a.seed));
+}
+
 }  // namespace
 
 std::vector<uint8_t> spin_result(const SpinArgs& a) {
@@ -57,6 +70,7 @@ void register_builtin_tasks() {
   static const bool once = [] {
     register_task("polatsk.sin", sin_task, Grain::fine);
     register_task("polatsk.spin", spin_task, Grain::coarse);
+    register_task("polatsk.blob", blob_task, Grain::coarse);
     return true;
   }();
   (void)once;

@@ -2,6 +2,8 @@
 // the member list with heartbeat counters (polatsk/README.md, "Membership").
 #include "polatsk/node.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -32,6 +34,7 @@ using wire::Type;
 constexpr double kGossipEvery = 0.2;  // seconds between gossip rounds (heartbeat)
 constexpr double kFailAfter = 2.0;    // a member whose heartbeat has not grown this long is dropped
 constexpr double kFetchTimeout = 60.0;
+constexpr long long kMaxBlobCacheMb = 1ll << 30;  // 1 PiB: anything larger is a typo
 
 // A failure of this node rather than of the task (a blob that cannot be fetched, a task it does not
 // link): the client re-issues the task elsewhere instead of failing the batch.
@@ -120,6 +123,11 @@ class Node {
     if (o.speed_fraction <= 0 || o.speed_fraction > 1)
       throw nytr::UsageError("--speed must be in (0, 1], got " + std::to_string(o.speed_fraction));
     if (o.threads < 0) throw nytr::UsageError("--threads must be 0 (all cores) or more");
+    if (o.blob_cache_mb < 0 || o.blob_cache_mb > kMaxBlobCacheMb)
+      throw nytr::UsageError("--blob-cache must be 1.." + std::to_string(kMaxBlobCacheMb) + " MiB, got " +
+                             std::to_string(o.blob_cache_mb));
+    blob_cache_mb_ = o.blob_cache_mb > 0 ? o.blob_cache_mb : default_blob_cache_mb();
+    blobs_.set_capacity(size_t(blob_cache_mb_) << 20);
     threads_ = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     speed_ = net::calibrate() * o.speed_fraction;
   }
@@ -159,6 +167,7 @@ class Node {
 
     nytr::log::info(
         "listening on " + self_ + ", " + std::to_string(threads_) + " threads, speed " + std::to_string(speed_) +
+        ", blob cache " + std::to_string(blob_cache_mb_) + " MiB" +
         (keys_.enabled() ? ", CURVE keys from " + keys_.dir : ", no keys: loopback only, traffic not encrypted"));
     if (!seeds_.empty()) nytr::log::info("joining through " + seeds_.front());
     for (const auto& s : seeds_) seed_sockets_.push_back(connect(s));
@@ -397,6 +406,7 @@ class Node {
     tl_inline = false;
     if (!out.needs_worker) {
       reply(out.route, out.header, out.bytes);
+      blobs_.trim();
       return;
     }
     arrived_.push_back(std::move(j));  // it needs a blob: fetching waits for this thread
@@ -468,6 +478,7 @@ class Node {
         load_.store(int(queue_.size()) + running_);
       }
       Outgoing out = execute(j, index);
+      blobs_.trim();  // the task may have left the blob cache over its bound with blobs no one holds now
       bool first;
       {
         std::lock_guard lock(mutex_);
@@ -620,6 +631,7 @@ class Node {
   net::Keys keys_;
   int threads_ = 1;
   double speed_ = 1;
+  long long blob_cache_mb_ = 0;
   zmq::context_t ctx_;
   zmq::socket_t router_;
   bool router_quiet_ = false;  // its last operation was a receive that found it empty (net::WaitItem)
@@ -649,6 +661,12 @@ class Node {
 };
 
 }  // namespace
+
+long long default_blob_cache_mb() {
+  long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  long long mb = pages > 0 && page > 0 ? (long long)(pages)*page / 4 / (1 << 20) : 0;
+  return std::max(mb, 256ll);
+}
 
 int run_node(const NodeOptions& options) {
   Node node(options);

@@ -465,6 +465,140 @@ TEST(polatsk_blobs, FailedBuildCachesNothing) {
   EXPECT_THROW(store.materialise<Scene>(polatsk::BlobId{1}, build), nytr::RuntimeError);  // no such blob
 }
 
+namespace {
+std::vector<uint8_t> blob_of(uint8_t tag, size_t size) { return std::vector<uint8_t>(size, tag); }
+}  // namespace
+
+TEST(polatsk_blobs, UnboundedByDefault) {
+  polatsk::BlobStore store;
+  EXPECT_EQ(store.capacity(), 0u);
+  for (uint8_t k = 0; k < 50; ++k) store.put(blob_of(k, 1000));
+  EXPECT_EQ(store.count(), 50u);
+  EXPECT_EQ(store.trim(), 0u);
+  EXPECT_EQ(store.evictions(), 0u);
+}
+
+TEST(polatsk_blobs, BoundEvictsLeastRecentlyUsedFirst) {
+  polatsk::BlobStore store;
+  store.set_capacity(250);
+  auto a = store.put(blob_of(1, 100));
+  auto b = store.put(blob_of(2, 100));
+  EXPECT_EQ(store.total_bytes(), 200u);
+  auto c = store.put(blob_of(3, 100));  // 300 > 250: a, the oldest, goes
+  EXPECT_FALSE(store.contains(a));
+  EXPECT_TRUE(store.contains(b));
+  EXPECT_TRUE(store.contains(c));
+  EXPECT_EQ(store.total_bytes(), 200u);
+  (void)store.get(b);  // b is now the most recent: c is the oldest
+  auto d = store.put(blob_of(4, 100));
+  EXPECT_FALSE(store.contains(c));
+  EXPECT_TRUE(store.contains(b));
+  EXPECT_TRUE(store.contains(d));
+  // Using an object built from a blob counts as using the blob.
+  auto n = store.materialise<size_t>(
+      d, [](const std::vector<uint8_t>& bytes) { return std::make_shared<const size_t>(bytes.size()); });
+  n.reset();
+  (void)store.materialise<size_t>(b, [](const std::vector<uint8_t>& bytes) {
+    return std::make_shared<const size_t>(bytes.size());
+  });  // builds from b (a get: b most recent)
+  (void)store.materialise<size_t>(d, [](const std::vector<uint8_t>&) -> std::shared_ptr<const size_t> {
+    ADD_FAILURE() << "rebuilt";
+    return nullptr;
+  });  // already built: only a touch, d most recent
+  auto e = store.put(blob_of(5, 100));
+  EXPECT_FALSE(store.contains(b));
+  EXPECT_FALSE(store.has_materialised(b, typeid(size_t)));  // its objects went with it
+  EXPECT_TRUE(store.contains(d));
+  EXPECT_TRUE(store.has_materialised(d, typeid(size_t)));
+  EXPECT_TRUE(store.contains(e));
+  EXPECT_EQ(store.evictions(), 3u);
+  // Lowering the bound trims at once, oldest first.
+  store.set_capacity(100);
+  EXPECT_FALSE(store.contains(d));
+  EXPECT_TRUE(store.contains(e));
+  EXPECT_EQ(store.total_bytes(), 100u);
+}
+
+TEST(polatsk_blobs, BlobsInUseAreNeverEvicted) {
+  polatsk::BlobStore store;
+  store.set_capacity(150);
+  auto a = store.put(blob_of(1, 100));
+  polatsk::BlobStore::BytesPtr held = store.get(a);  // a running task holds the bytes of a
+  auto b = store.put(blob_of(2, 100));               // over the bound, but a is in use and b is new
+  EXPECT_TRUE(store.contains(a));
+  EXPECT_TRUE(store.contains(b));
+  EXPECT_EQ(store.total_bytes(), 200u);
+  auto c = store.put(blob_of(3, 100));  // b goes, not a (older, but held)
+  EXPECT_TRUE(store.contains(a));
+  EXPECT_FALSE(store.contains(b));
+  EXPECT_TRUE(store.contains(c));
+  // An object built from a blob held by a task keeps the blob too.
+  auto object = store.materialise<size_t>(
+      c, [](const std::vector<uint8_t>& bytes) { return std::make_shared<const size_t>(bytes.size()); });
+  auto d = store.put(blob_of(4, 100));  // a held, c's object held: the new blob is the only one over
+  EXPECT_TRUE(store.contains(a));
+  EXPECT_TRUE(store.contains(c));
+  EXPECT_TRUE(store.contains(d));
+  EXPECT_EQ(store.total_bytes(), 300u);
+  // Released, they go at the next trim, least recently used first: a (held longest, used least
+  // recently), then c; d, the most recent, fits.
+  held.reset();
+  object.reset();
+  EXPECT_EQ(store.trim(), 200u);
+  EXPECT_FALSE(store.contains(a));
+  EXPECT_FALSE(store.contains(c));
+  EXPECT_TRUE(store.contains(d));
+  EXPECT_EQ(store.trim(), 0u);  // fits: nothing to do
+}
+
+TEST(polatsk_blobs, EvictedBlobIsFetchedAgain) {
+  polatsk::BlobStore client, node;
+  node.set_capacity(1000);
+  std::vector<polatsk::BlobId> ids;
+  for (uint8_t k = 0; k < 3; ++k) ids.push_back(client.put(blob_of(k, 600)));
+  std::map<uint64_t, int> fetches;
+  node.set_fetcher([&](polatsk::BlobId want) {  // a copy, as one that came over the network
+    ++fetches[want.hash];
+    return std::make_shared<const std::vector<uint8_t>>(*client.get(want));
+  });
+  for (int round = 0; round < 2; ++round)
+    for (uint8_t k = 0; k < 3; ++k) {
+      auto bytes = node.get(ids[k]);  // each get of another blob evicts the one before
+      EXPECT_EQ(*bytes, blob_of(k, 600));
+    }
+  for (auto id : ids) EXPECT_EQ(fetches[id.hash], 2) << id.hex();
+  EXPECT_EQ(node.count(), 1u);
+  EXPECT_EQ(node.evictions(), 5u);
+}
+
+TEST(polatsk_blobs, EvictionIsSafeUnderConcurrentUse) {
+  polatsk::BlobStore client, node;
+  node.set_capacity(3000);
+  std::vector<polatsk::BlobId> ids;
+  for (uint8_t k = 0; k < 8; ++k) ids.push_back(client.put(blob_of(k, 1000)));
+  node.set_fetcher(
+      [&](polatsk::BlobId want) { return std::make_shared<const std::vector<uint8_t>>(*client.get(want)); });
+  std::vector<std::thread> threads;
+  std::atomic<int> wrong{0};
+  for (int t = 0; t < 8; ++t)
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 300; ++i) {
+        size_t k = size_t(t * 31 + i * 7) % ids.size();
+        {
+          auto object = node.materialise<size_t>(ids[k], [](const std::vector<uint8_t>& bytes) {
+            return std::make_shared<const size_t>(size_t(bytes[0]) * 100000 + bytes.size());
+          });
+          if (*object != k * 100000 + 1000) ++wrong;
+        }
+        node.trim();  // as a node does when a task ends
+      }
+    });
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(wrong.load(), 0);
+  EXPECT_LE(node.total_bytes(), 3000u);
+  EXPECT_GT(node.evictions(), 0u);
+}
+
 // --- interrupts --------------------------------------------------------------------------------
 
 namespace {

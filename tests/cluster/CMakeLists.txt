@@ -17,3 +17,7 @@ set_tests_properties(cluster.slurm PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 # Integrators with preparation passes (sppm, photon_map, irrcache) through the cluster.
 add_test(NAME cluster.prepare COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/prepare_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(cluster.prepare PROPERTIES TIMEOUT 600)
+
+# The node's blob cache bound (--blob-cache): eviction, re-fetch, usage errors.
+add_test(NAME cluster.blob_cache COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blob_cache_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(cluster.blob_cache PROPERTIES TIMEOUT 120)

@@ -5,6 +5,7 @@
 //   polatsk-batch --kind spin --tasks 64 --micros 20000 [--cluster 127.0.0.1:7000] [-v]
 //   polatsk-batch --kind sin --tasks 200000 --batches 3          # pipelined throughput
 //   polatsk-batch --kind sin --tasks 1 --batches 2000            # single-call latency
+//   polatsk-batch --kind blob --tasks 12 --blobs 3 --blob-kb 600  # task i reads blob i % 3
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
@@ -25,7 +26,12 @@ int main(int argc, char** argv) {
   bool no_local = false;
   polatsk::add_cluster_options(app, cluster);
   app.add_flag("--no-local", no_local, "With --cluster: this process runs no task itself (remote calls only)");
-  app.add_option("--kind", kind, "sin (fine) or spin (coarse)")->check(CLI::IsMember({"sin", "spin"}));
+  int blobs = 1, blob_kb = 64;
+  app.add_option("--kind", kind, "sin (fine), spin (coarse) or blob (coarse, reads a blob)")
+      ->check(CLI::IsMember({"sin", "spin", "blob"}));
+  app.add_option("--blobs", blobs, "blob: distinct blobs, task i reads blob i % N (holding it --micros / 1000 ms)")
+      ->check(CLI::Range(1, 4096));
+  app.add_option("--blob-kb", blob_kb, "blob: KiB per blob")->check(CLI::Range(1, 1 << 20));
   app.add_option("--tasks", tasks, "Tasks per batch")->check(CLI::Range(1, 10000000));
   app.add_option("--batches", batches, "Batches run one after the other")->check(CLI::Range(1, 1000000));
   app.add_option("--micros", micros, "spin: CPU microseconds per task")->check(CLI::Range(0, 100000000));
@@ -35,6 +41,14 @@ int main(int argc, char** argv) {
     polatsk::register_builtin_tasks();
     auto pool = polatsk::make_pool(
         {.threads = common.threads, .cluster = cluster, .blobs = nullptr, .keys = {}, .local_work = !no_local});
+    std::vector<polatsk::BlobId> ids;
+    if (kind == "blob")
+      for (int k = 0; k < blobs; ++k) {
+        std::vector<uint8_t> data(size_t(blob_kb) << 10);
+        uint64_t z = uint64_t(k) * 0x9e3779b97f4a7c15ull + 1;
+        for (auto& c : data) c = uint8_t((z = z * 6364136223846793005ull + 1442695040888963407ull) >> 56);
+        ids.push_back(pool->blobs().put(std::move(data)));
+      }
     uint64_t digest = 0;
     auto start = std::chrono::steady_clock::now();
     for (int b = 0; b < batches; ++b) {
@@ -43,6 +57,11 @@ int main(int argc, char** argv) {
       for (int i = 0; i < tasks; ++i) {
         if (kind == "sin")
           list.push_back({"polatsk.sin", polatsk::TaskArgs::of(polatsk::SinArgs{0.001 * i + b, uint32_t(rounds)}), 0});
+        else if (kind == "blob")
+          list.push_back({"polatsk.blob",
+                          polatsk::TaskArgs::of(polatsk::BlobArgs{ids[size_t(i % blobs)], uint64_t(i) + uint64_t(b),
+                                                                  uint32_t(micros / 1000)}),
+                          float(micros)});
         else
           list.push_back({"polatsk.spin",
                           polatsk::TaskArgs::of(

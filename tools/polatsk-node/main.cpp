@@ -26,6 +26,13 @@ int main(int argc, char** argv) {
   app.add_option("--speed", node.speed_fraction,
                  "Run every task at this fraction of full speed (emulates a slow PC for tests and benchmarks)")
       ->check(CLI::Range(0.01, 1.0));
+  app.add_option("--blob-cache", node.blob_cache_mb,
+                 "Bound on the node's blob cache, in MiB (a whole number >= 1): past it the least recently used "
+                 "blobs no running task holds are dropped, and fetched again from the client when a task asks "
+                 "again (default: a quarter of this machine's RAM, " +
+                     std::to_string(polatsk::default_blob_cache_mb()) + " MiB here)")
+      ->type_name("MB")
+      ->check(CLI::Range(1ll, 1ll << 30));
   app.add_option("--status", status, "Print the member list as the node at HOST:PORT sees it, then exit");
   app.add_option("--make-keys", make_keys, "Write a new cluster key directory, then exit")->type_name("DIR");
   return nytr::run_tool("polatsk-node", app, argc, argv, common, [&]() -> int {

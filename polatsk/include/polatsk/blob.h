@@ -51,6 +51,21 @@ class BlobStore {
   size_t count() const;
   size_t total_bytes() const;
 
+  // A bound on the bytes of blobs held (0, the default, is none: a tool's store keeps what it put).
+  // Past it the least recently used blobs (get, put, materialise) that nothing outside the store
+  // holds — no task holds their bytes or an object built from them — are dropped with their objects,
+  // each with a line at -v; a later get() fetches a dropped blob again through the fetcher. A blob in
+  // use is never dropped: while blobs in use alone exceed the bound, the store holds more than it
+  // (bytes held anywhere else count as in use: dropping them would free nothing).
+  // Objects count nothing towards the bound (their size is unknown), only the bytes they came from.
+  void set_capacity(size_t bytes);
+  size_t capacity() const;
+  // Drops unused blobs until the store fits its bound (put and get do it when they add a blob; call
+  // it when a task ends, which may leave a blob unused). Cheap when the store fits. Returns the bytes
+  // dropped.
+  size_t trim();
+  size_t evictions() const;  // blobs dropped by the bound so far
+
   // The object of type T built from blob `id`, built by `build(bytes)` at most once per store even
   // when many threads ask at the same time (the others wait for the first). A build that throws
   // caches nothing; the exception goes to the caller and a later call tries again. An object is

@@ -18,10 +18,18 @@ struct NodeOptions {
   // Runs every task this much slower (1 = full speed, 0.25 = a quarter: each task is followed by a
   // pause of three times its run time). Emulates a slow PC in tests and benchmarks.
   double speed_fraction = 1.0;
+  // Bound on the blob cache in MiB (--blob-cache MB): past it, the least recently used blobs no
+  // running task holds are dropped, and fetched again from the client when asked again. 0 = the
+  // default, default_blob_cache_mb().
+  long long blob_cache_mb = 0;
 };
 
+// A quarter of this machine's physical memory, in MiB (at least 256).
+long long default_blob_cache_mb();
+
 // Runs the node until SIGINT/SIGTERM; returns the exit code. Throws nytr::UsageError for a bad
-// address, or for a non-loopback one without keys; nytr::InputError for unreadable keys.
+// address, a non-loopback one without keys, or a negative blob_cache_mb; nytr::InputError for
+// unreadable keys.
 int run_node(const NodeOptions& options);
 
 struct NodeStatus {
