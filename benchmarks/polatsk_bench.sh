@@ -8,8 +8,9 @@
 #   3. tile-render scaling of nytr-render --cluster with 1, 2 and 4 node processes, and with one of
 #      two nodes slowed to a quarter of its speed.
 # Usage: benchmarks/polatsk_bench.sh [BIN_DIR]   (default build/bin). CALLS=N to change the sample;
+# SIZE=WxH and SPP=N the scaling render (320x240, 128 spp: about 6 s locally);
 # COMPARE_BIN=DIR adds another build's polatsk-node and polatsk-batch (e.g. before a change) to the
-# rounds of part 1; SKIP_RENDER=1 stops after part 2.
+# rounds of part 1; SKIP_RENDER=1 stops after part 2, SKIP_RPC=1 runs part 3 only.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${1:-$root/build/bin}"
@@ -31,6 +32,7 @@ field() { awk -v k="$1" '{for (i = 1; i < NF; ++i) if ($i == k) print $(i + 1)}'
 ratio() { echo "scale=2; $1 / $2" | bc; }
 now() { date +%s.%N; }
 
+if [[ -z "${SKIP_RPC:-}" ]]; then  # parts 1 and 2
 echo "== 1. remote sin(): $calls single calls, $pipelined pipelined (servers pinned to core 1, clients to core 0)"
 echo "(load at the start: $(cut -d' ' -f1-3 /proc/loadavg))"
 [[ -n "$cmp" ]] && echo "(COMPARE_BIN: $cmp)"
@@ -102,15 +104,19 @@ echo "node -> client: $(ratio "$bi" "$pipelined") B per task (32 B header + 8 B 
 for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
 wait 2>/dev/null || true
 pids=()
+fi  # SKIP_RPC
 if [[ -n "${SKIP_RENDER:-}" ]]; then
   echo "(machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg))"
   exit 0
 fi
 
 echo "== 3. tile-render scaling: nytr-render --cluster, client --threads 1, nodes --threads 1"
+echo "(load at the start: $(cut -d' ' -f1-3 /proc/loadavg); $(nproc) cores shared by the client and every node)"
 "$bin/nytr-mesh" "$root/pipelines/scenes/cornell-box/cornell-box.obj" -o "$out/cornell.nyg" -q
-cam=(--camera-pos 278,273,-800 --camera-look 278,273,0 --camera-up 0,1,0 --fov 39.3077 --size 160x120
-  --spp "${SPP:-16}" --tile-size 16 --threads 1 --no-preview -q)
+# Long enough (about 6 s locally on one thread) that connecting to the cluster and loading the scene
+# are a small share of the makespan: 300 tiles of about 20 ms.
+cam=(--camera-pos 278,273,-800 --camera-look 278,273,0 --camera-up 0,1,0 --fov 39.3077 --size "${SIZE:-320x240}"
+  --spp "${SPP:-128}" --tile-size 16 --threads 1 --no-preview -q)
 render() {  # render LABEL [cluster address]: prints the wall time of the whole tool process
   local t0 t1
   t0=$(now)
