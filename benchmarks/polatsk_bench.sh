@@ -8,7 +8,7 @@
 #   3. tile-render scaling of nytr-render --cluster with 1, 2 and 4 node processes, and with one of
 #      two nodes slowed to a quarter of its speed.
 # Usage: benchmarks/polatsk_bench.sh [BIN_DIR]   (default build/bin). CALLS=N to change the sample;
-# SIZE=WxH and SPP=N the scaling render (320x240, 128 spp: about 6 s locally);
+# SIZE=WxH and SPP=N the scaling render (320x240, 128 spp: about 6 s locally), RENDER_ROUNDS=N its rounds;
 # COMPARE_BIN=DIR adds another build's polatsk-node and polatsk-batch (e.g. before a change) to the
 # rounds of part 1; SKIP_RENDER=1 stops after part 2, SKIP_RPC=1 runs part 3 only.
 set -euo pipefail
@@ -31,6 +31,7 @@ pin() { if command -v taskset > /dev/null && [[ $(nproc) -gt 1 ]]; then exec tas
 field() { awk -v k="$1" '{for (i = 1; i < NF; ++i) if ($i == k) print $(i + 1)}' <<< "$2"; }
 ratio() { echo "scale=2; $1 / $2" | bc; }
 now() { date +%s.%N; }
+median() { tr ' ' '\n' <<< "$*" | sed '/^$/d' | sort -g | awk '{v[NR] = $1} END {print v[int((NR + 1) / 2)]}'; }
 
 if [[ -z "${SKIP_RPC:-}" ]]; then  # parts 1 and 2
 echo "== 1. remote sin(): $calls single calls, $pipelined pipelined (servers pinned to core 1, clients to core 0)"
@@ -51,7 +52,6 @@ if [[ -n "$cmp" ]]; then
   pids+=($!)
 fi
 sleep 1
-median() { tr ' ' '\n' <<< "$*" | sed '/^$/d' | sort -g | awk '{v[NR] = $1} END {print v[int((NR + 1) / 2)]}'; }
 rounds="${ROUNDS:-3}"
 PL="" PT="" CL="" CT="" ZL="" DL="" TL="" GL="" GT=""
 batch() {  # batch BIN_DIR PORT TASKS BATCHES [-v]: one polatsk-batch run of remote sin() calls
@@ -146,23 +146,39 @@ stop_nodes() {
   pids=()
   sleep 0.5
 }
-t_local=$(render local)
+check() {  # check LABEL: the cluster image must equal the local one
+  "$bin/nytr-idiff" "$out/$1.exr" "$out/local.exr" --fail 0 > /dev/null || echo "WARNING: the $1 render differs"
+}
+# Alternating rounds (RENDER_ROUNDS, default 1), medians printed: a load change hits every case.
+TL="" T1="" T2="" T4="" TS=""
+for round in $(seq 1 "${RENDER_ROUNDS:-1}"); do
+  tl=$(render local)
+  TL+=" $tl"
+  line="round $round: local $(printf %.2f "$tl") s"
+  for n in 1 2 4; do
+    start_nodes "$n"
+    t=$(render "n$n" "127.0.0.1:$((base + 10))")
+    check "n$n"
+    stop_nodes
+    eval "T$n+=\" $t\""
+    line+=", $n node(s) $(printf %.2f "$t") s"
+  done
+  start_nodes 2 0.25
+  ts=$(render slow "127.0.0.1:$((base + 10))")
+  check slow
+  stop_nodes
+  TS+=" $ts"
+  echo "$line, 2 nodes one at 1/4 speed $(printf %.2f "$ts") s"
+done
+t_local=$(median $TL) t_two=$(median $T2) t_slow=$(median $TS)
+echo "medians of ${RENDER_ROUNDS:-1} round(s):"
 printf "%-38s %8.2f s\n" "local, 1 thread (baseline)" "$t_local"
 for n in 1 2 4; do
-  start_nodes "$n"
-  t=$(render "n$n" "127.0.0.1:$((base + 10))")
-  "$bin/nytr-idiff" "$out/n$n.exr" "$out/local.exr" --fail 0 > /dev/null || echo "WARNING: $n-node render differs"
+  eval "t=\$(median \$T$n)"
   printf "%-38s %8.2f s  speed-up %sx\n" "cluster, $n node process(es) + client" "$t" "$(ratio "$t_local" "$t")"
-  stop_nodes
 done
-start_nodes 2 1
-t_two=$(render two "127.0.0.1:$((base + 10))")
-stop_nodes
-start_nodes 2 0.25
-t_slow=$(render slow "127.0.0.1:$((base + 10))")
-stop_nodes
-printf "%-38s %8.2f s\n" "2 nodes + client, all full speed" "$t_two"
-printf "%-38s %8.2f s  (%sx the full-speed makespan)\n" "2 nodes + client, one at 1/4 speed" "$t_slow" "$(ratio "$t_slow" "$t_two")"
+printf "%-38s %8.2f s  (%sx the full-speed makespan of 2 nodes + client)\n" "2 nodes + client, one at 1/4 speed" \
+  "$t_slow" "$(ratio "$t_slow" "$t_two")"
 # Capacity 3 -> 2.25 workers: a slow node that only takes its own share stretches the makespan by at
 # most 3 / 2.25 = 1.33x.
 echo "bound if the slow node only costs its own share: 1.33x"
