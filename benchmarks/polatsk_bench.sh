@@ -116,14 +116,14 @@ echo "(load at the start: $(cut -d' ' -f1-3 /proc/loadavg); $(nproc) cores share
 # Long enough (about 6 s locally on one thread) that connecting to the cluster and loading the scene
 # are a small share of the makespan: 300 tiles of about 20 ms.
 cam=(--camera-pos 278,273,-800 --camera-look 278,273,0 --camera-up 0,1,0 --fov 39.3077 --size "${SIZE:-320x240}"
-  --spp "${SPP:-128}" --tile-size 16 --threads 1 --no-preview -q)
+  --spp "${SPP:-128}" --tile-size 16 --threads 1 --no-preview)
 render() {  # render LABEL [cluster address]: prints the wall time of the whole tool process
   local t0 t1
   t0=$(now)
-  if [[ -n "${2:-}" ]]; then
-    "$bin/nytr-render" "$out/cornell.nyg" "${cam[@]}" -o "$out/$1.exr" --cluster "$2"
+  if [[ -n "${2:-}" ]]; then  # -v: the batch's log says how many tiles each process rendered
+    "$bin/nytr-render" "$out/cornell.nyg" "${cam[@]}" -o "$out/$1.exr" --cluster "$2" -v 2> "$out/$1.log"
   else
-    "$bin/nytr-render" "$out/cornell.nyg" "${cam[@]}" -o "$out/$1.exr"
+    "$bin/nytr-render" "$out/cornell.nyg" "${cam[@]}" -o "$out/$1.exr" -q
   fi
   t1=$(now)
   echo "$t1 - $t0" | bc
@@ -168,7 +168,11 @@ for round in $(seq 1 "${RENDER_ROUNDS:-1}"); do
   check slow
   stop_nodes
   TS+=" $ts"
-  echo "$line, 2 nodes one at 1/4 speed $(printf %.2f "$ts") s"
+  # Tiles delivered by the slowed node (the last one started), against its share of the capacity.
+  slow_tiles=$(grep -Eo "127.0.0.1:$((base + 11)): [0-9]+ results" "$out/slow.log" | tail -1 | awk '{print $2}')
+  all_tiles=$(grep -Eo "batch of [0-9]+ tasks" "$out/slow.log" | tail -1 | awk '{print $3}')
+  echo "$line, 2 nodes one at 1/4 speed $(printf %.2f "$ts") s (the slow node rendered ${slow_tiles:-?} of" \
+    "${all_tiles:-?} tiles; its share of the capacity: 0.25 / 2.25 = 11 %)"
 done
 t_local=$(median $TL) t_two=$(median $T2) t_slow=$(median $TS)
 echo "medians of ${RENDER_ROUNDS:-1} round(s):"
