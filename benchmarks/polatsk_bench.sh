@@ -150,7 +150,7 @@ check() {  # check LABEL: the cluster image must equal the local one
   "$bin/nytr-idiff" "$out/$1.exr" "$out/local.exr" --fail 0 > /dev/null || echo "WARNING: the $1 render differs"
 }
 # Alternating rounds (RENDER_ROUNDS, default 1), medians printed: a load change hits every case.
-TL="" T1="" T2="" T4="" TS=""
+TL="" T1="" T2="" T4="" TS="" S1="" S2="" S4="" SS=""
 for round in $(seq 1 "${RENDER_ROUNDS:-1}"); do
   tl=$(render local)
   TL+=" $tl"
@@ -160,14 +160,14 @@ for round in $(seq 1 "${RENDER_ROUNDS:-1}"); do
     t=$(render "n$n" "127.0.0.1:$((base + 10))")
     check "n$n"
     stop_nodes
-    eval "T$n+=\" $t\""
+    eval "T$n+=\" $t\" S$n+=\" $(ratio "$tl" "$t")\""
     line+=", $n node(s) $(printf %.2f "$t") s"
   done
   start_nodes 2 0.25
   ts=$(render slow "127.0.0.1:$((base + 10))")
   check slow
   stop_nodes
-  TS+=" $ts"
+  TS+=" $ts" SS+=" $(ratio "$ts" "$(echo "$T2" | awk '{print $NF}')")"
   # Tiles delivered by the slowed node (the last one started), against its share of the capacity.
   slow_tiles=$(grep -Eo "127.0.0.1:$((base + 11)): [0-9]+ results" "$out/slow.log" | tail -1 | awk '{print $2}')
   all_tiles=$(grep -Eo "batch of [0-9]+ tasks" "$out/slow.log" | tail -1 | awk '{print $3}')
@@ -175,14 +175,16 @@ for round in $(seq 1 "${RENDER_ROUNDS:-1}"); do
     "${all_tiles:-?} tiles; its share of the capacity: 0.25 / 2.25 = 11 %)"
 done
 t_local=$(median $TL) t_two=$(median $T2) t_slow=$(median $TS)
-echo "medians of ${RENDER_ROUNDS:-1} round(s):"
+# Ratios are taken within a round (the load of the shared machine drifts between rounds), then their
+# median printed beside the median times.
+echo "medians of ${RENDER_ROUNDS:-1} round(s) (times; ratios within each round):"
 printf "%-38s %8.2f s\n" "local, 1 thread (baseline)" "$t_local"
 for n in 1 2 4; do
-  eval "t=\$(median \$T$n)"
-  printf "%-38s %8.2f s  speed-up %sx\n" "cluster, $n node process(es) + client" "$t" "$(ratio "$t_local" "$t")"
+  eval "t=\$(median \$T$n) r=\$(median \$S$n)"
+  printf "%-38s %8.2f s  speed-up %sx\n" "cluster, $n node process(es) + client" "$t" "$r"
 done
 printf "%-38s %8.2f s  (%sx the full-speed makespan of 2 nodes + client)\n" "2 nodes + client, one at 1/4 speed" \
-  "$t_slow" "$(ratio "$t_slow" "$t_two")"
+  "$t_slow" "$(median $SS)"
 # Capacity 3 -> 2.25 workers: a slow node that only takes its own share stretches the makespan by at
 # most 3 / 2.25 = 1.33x.
 echo "bound if the slow node only costs its own share: 1.33x"
