@@ -6,6 +6,7 @@
 #include <list>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <unordered_map>
 
 #include "core/error.h"
@@ -100,8 +101,9 @@ struct BlobStore::Impl {
     BlobId id;
     size_t size;
   };
-  // Least recently used first, unused blobs only, until the store fits its bound; mutex held.
-  std::vector<Evicted> trim_locked() {
+  // Least recently used first, unused blobs only, until the store fits its bound; mutex held. `keep`
+  // (the blob just put or fetched) stays whatever holds it.
+  std::vector<Evicted> trim_locked(std::optional<BlobId> keep = std::nullopt) {
     std::vector<Evicted> out;
     if (capacity == 0) return out;
     auto next = lru.end();  // the candidate is the one before it
@@ -109,7 +111,7 @@ struct BlobStore::Impl {
       auto candidate = std::prev(next);
       BlobId id = *candidate;
       const Entry& e = bytes.at(id);
-      if (in_use_locked(id, e)) {
+      if (id == keep || in_use_locked(id, e)) {
         next = candidate;
         continue;
       }
@@ -146,8 +148,8 @@ BlobId BlobStore::put(BytesPtr bytes) {
   size_t held, bound;
   {
     std::lock_guard lock(impl_->mutex);
-    impl_->insert_locked(id, bytes);  // the caller holds `bytes`: the new blob is in use
-    evicted = impl_->trim_locked();
+    impl_->insert_locked(id, bytes);
+    evicted = impl_->trim_locked(id);
     held = impl_->total, bound = impl_->capacity;
   }
   impl_->report(evicted, held, bound);
@@ -174,7 +176,7 @@ BlobStore::BytesPtr BlobStore::get(BlobId id) const {
       {
         std::lock_guard lock(impl_->mutex);
         b = impl_->insert_locked(id, std::move(b));
-        evicted = impl_->trim_locked();
+        evicted = impl_->trim_locked(id);
         held = impl_->total, bound = impl_->capacity;
       }
       impl_->report(evicted, held, bound);

@@ -549,6 +549,18 @@ TEST(polatsk_blobs, BlobsInUseAreNeverEvicted) {
   EXPECT_FALSE(store.contains(c));
   EXPECT_TRUE(store.contains(d));
   EXPECT_EQ(store.trim(), 0u);  // fits: nothing to do
+  // Putting bytes the store already holds keeps them, even when they are the only ones that could go.
+  auto held_d = store.get(d);
+  auto e = store.put(blob_of(5, 100));
+  auto held_e = store.get(e);
+  held_d.reset();  // over the bound now, with d unused and e in use
+  EXPECT_EQ(store.total_bytes(), 200u);
+  EXPECT_EQ(store.put(blob_of(4, 100)), d);
+  EXPECT_TRUE(store.contains(d));
+  EXPECT_TRUE(store.contains(e));
+  held_e.reset();
+  EXPECT_EQ(store.trim(), 100u);  // e, used less recently than d
+  EXPECT_TRUE(store.contains(d));
 }
 
 TEST(polatsk_blobs, EvictedBlobIsFetchedAgain) {
