@@ -64,8 +64,9 @@ class Pool {
   // Runs one batch; task i gets TaskId i. Every task name is resolved before anything runs (an
   // unknown name throws, listing the registered ones). `progress` is called serially with the
   // fraction of tasks done and the label "tasks"; returning false cancels. Cancellation stops
-  // scheduling; tasks already running finish (their results are delivered) or throw Cancelled
-  // (dropped). When a task or on_result throws, the batch stops the same way and, once no task is
+  // scheduling; tasks already running in this process finish (their results are delivered) or
+  // throw Cancelled (dropped); on the cluster backend, tasks running on other nodes are cancelled
+  // and a result they send afterwards is dropped. When a task or on_result throws, the batch stops the same way and, once no task is
   // running, the first exception is rethrown (a nytr::Error keeps its type and exit code).
   // A batch is over when run() returns, whatever its status: no task of it (nor a speculative copy
   // of one, on the cluster backend) still runs in this process, so the caller may change what the
