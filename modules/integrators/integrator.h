@@ -72,6 +72,9 @@ struct TileOutput {
 struct PreparationPass {
   std::string name;  // in logs and progress ("photons")
   uint32_t tasks = 0;
+  // The expected run time of one task, in units the integrator keeps the same over all its passes
+  // (a cluster learns seconds per unit per node and places the tasks by it: polatsk::Task::cost).
+  float task_cost = 1.f;
 };
 
 // The life cycle (modules/integrators/README.md): made from its settings; attach(world); then, as
@@ -83,7 +86,8 @@ struct PreparationPass {
 // the tiles the render driver takes prepared_state() on its own machine, publishes the bytes as a
 // blob (content-hashed: it crosses the network once per node), and names it in the tasks'
 // arguments; a node restores it with restore_prepared_state() into an integrator it made from the
-// same scene and attached, and runs the tasks with that. So:
+// same scene and attached, and runs the tasks with that (the tool's own process runs its share on
+// this integrator, and calls finish_pass only once none of them runs). So:
 // * prepared_state() holds everything the next pass's tasks (or, when next_pass() is empty, the
 //   tiles and extra_layers()) read of what earlier passes made, and what next_pass() depends on:
 //   an integrator restored from it returns the same next_pass() and its run_pass_task / render_tile

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <condition_variable>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -64,6 +65,24 @@ struct RenderJob {
   // The threads of this process that ran preparation tasks (RenderStats::preparation_threads).
   mutable std::mutex workers_mutex;
   mutable std::set<int> prepare_workers;
+  // On the tool's process: the preparation pass whose batch is running (-1: none) and how many of its
+  // tasks run here. Those run on `integrator` itself, which finish_pass changes only once none does.
+  mutable std::mutex pass_mutex;
+  mutable std::condition_variable pass_cv;
+  mutable int64_t open_pass = -1;
+  mutable int local_running = 0;
+
+  void open(uint32_t pass) const {
+    std::lock_guard lock(pass_mutex);
+    open_pass = pass;
+  }
+  // After the batch: no task of it starts here any more, and the ones still running (speculative
+  // copies that outlived the batch on a cluster) have finished.
+  void close() const {
+    std::unique_lock lock(pass_mutex);
+    open_pass = -1;
+    pass_cv.wait(lock, [&] { return local_running == 0; });
+  }
 };
 
 // The world blob of a cluster render: the scene (scene/remote.h) and the film layout.
@@ -99,12 +118,12 @@ std::shared_ptr<const RenderJob> job_of(polatsk::TaskContext& ctx, polatsk::Blob
       });
 }
 
-// The integrator in prepared state `state`: the job's own for 0, else one made from the scene,
-// attached and restored from the state's bytes (on every process of a cluster, the tool's too: its
-// own integrator changes in the next finish_pass while copies of a pass's tasks may still run).
+// The integrator in prepared state `state`: the job's own for 0 and on the tool's process (which
+// published the state from it; prepare_task keeps finish_pass from changing it under a running
+// task), else one made from the scene, attached and restored from the state's bytes.
 std::shared_ptr<const integrators::Integrator> prepared_integrator(polatsk::TaskContext& ctx, const RenderJob& job,
                                                                    polatsk::BlobId state) {
-  if (state.hash == 0) return job.integrator;
+  if (state.hash == 0 || !job.owned) return job.integrator;
   std::lock_guard lock(job.state_mutex);
   if (job.state_integrator && job.state_id == state) return job.state_integrator;
   polatsk::BlobStore::BytesPtr bytes = ctx.blobs().get(state);
@@ -160,6 +179,21 @@ std::vector<uint8_t> render_tile_task(polatsk::TaskContext& ctx, const polatsk::
 std::vector<uint8_t> prepare_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
   PrepareArgs a = args.as<PrepareArgs>();
   auto job = job_of(ctx, a.world);
+  struct Running {  // on the tool's process: counted while it runs, refused once its batch is over
+    const RenderJob* job = nullptr;
+    ~Running() {
+      if (!job) return;
+      std::lock_guard lock(job->pass_mutex);
+      --job->local_running;
+      job->pass_cv.notify_all();
+    }
+  } running;
+  if (!job->owned) {
+    std::lock_guard lock(job->pass_mutex);
+    if (job->open_pass != int64_t(a.pass)) throw polatsk::Cancelled();  // a copy that outlived its batch
+    ++job->local_running;
+    running.job = job.get();
+  }
   auto integrator = prepared_integrator(ctx, *job, a.state);
   std::optional<integrators::PreparationPass> pass = integrator->next_pass();
   if (!pass || a.task >= pass->tasks)
@@ -232,11 +266,19 @@ RenderStats render(const world::World& world, film::Film& film, const RenderOpti
     publish_state();
     std::vector<polatsk::Task> tasks;
     for (uint32_t t = 0; t < pass->tasks; ++t)
-      tasks.push_back({"render.prepare", polatsk::TaskArgs::of(PrepareArgs{id, state, p, t}), 1.f});
+      tasks.push_back({"render.prepare", polatsk::TaskArgs::of(PrepareArgs{id, state, p, t}), pass->task_cost});
     std::vector<std::vector<uint8_t>> results(pass->tasks);
-    polatsk::RunStatus st = pool->run(
-        std::move(tasks), [&](polatsk::TaskId t, std::vector<uint8_t> r) { results[size_t(t)] = std::move(r); },
-        [&](double f, const std::string&) { return progress ? progress(f, pass->name) : true; });
+    job->open(p);
+    polatsk::RunStatus st = polatsk::RunStatus::cancelled;
+    try {
+      st = pool->run(
+          std::move(tasks), [&](polatsk::TaskId t, std::vector<uint8_t> r) { results[size_t(t)] = std::move(r); },
+          [&](double f, const std::string&) { return progress ? progress(f, pass->name) : true; });
+    } catch (...) {
+      job->close();
+      throw;
+    }
+    job->close();
     if (st == polatsk::RunStatus::cancelled) {
       stats.cancelled = true;
       break;

@@ -7,6 +7,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "core/parallel.h"
 #include "film/film.h"
 #include "integrators/direct.h"
 #include "integrators/photon/photon_path.h"
@@ -24,6 +25,10 @@ namespace {
 constexpr int kTile = 16;                  // pixels per side of a visible-point task
 constexpr uint32_t kPathsPerBatch = 4096;  // photon paths per photon task
 constexpr int kPhotonRow = -16;            // photon paths of pass p use sampler row -16 - p
+// Task costs in camera paths (PreparationPass::task_cost): a photon path, with the visible points
+// its hits gather into, took about 1.5 times a camera path with its light sample (the Cornell box
+// with a glass sphere, 128 x 128, 50000 paths a pass).
+constexpr float kPhotonPathCost = 1.5f;
 
 // One pixel's result of a visible-point task (copied as bytes: every member is trivially copyable).
 struct VisibleOut {
@@ -129,9 +134,10 @@ void SppmIntegrator::attach(const world::World& w) {
 std::optional<PreparationPass> SppmIntegrator::next_pass() const {
   if (passes_done_ >= settings_.passes) return std::nullopt;
   const std::string label = "sppm pass " + std::to_string(passes_done_ + 1) + "/" + std::to_string(settings_.passes);
-  if (!photons_next_) return PreparationPass{label + ": visible points", uint32_t(tiles_x_ * tiles_y_)};
+  if (!photons_next_)
+    return PreparationPass{label + ": visible points", uint32_t(tiles_x_ * tiles_y_), float(kTile * kTile)};
   const uint32_t batches = uint32_t((uint64_t(settings_.photons_per_pass) + kPathsPerBatch - 1) / kPathsPerBatch);
-  return PreparationPass{label + ": photons", batches};
+  return PreparationPass{label + ": photons", batches, kPhotonPathCost * float(kPathsPerBatch)};
 }
 
 std::vector<uint8_t> SppmIntegrator::run_pass_task(const world::World& w, uint32_t task) const {
@@ -140,13 +146,13 @@ std::vector<uint8_t> SppmIntegrator::run_pass_task(const world::World& w, uint32
 }
 
 void SppmIntegrator::finish_pass(const world::World& w, std::vector<std::vector<uint8_t>> results, int threads) {
-  (void)threads;
   if (photons_next_) {
     photon_finish(std::move(results));
+    if (passes_done_ < settings_.passes) trace_visible(w, threads);
   } else {
-    visible_finish(w, std::move(results));
+    visible_finish(std::move(results));
+    photons_next_ = true;
   }
-  photons_next_ = !photons_next_;
 }
 
 namespace {
@@ -188,7 +194,8 @@ void SppmIntegrator::restore_prepared_state(const world::World& w, const uint8_t
   if (width != uint32_t(width_) || height != uint32_t(height_))
     in.fail("made for a " + std::to_string(width) + " x " + std::to_string(height) + " film, not " +
             std::to_string(width_) + " x " + std::to_string(height_));
-  if ((stage == uint32_t(Stage::tiles)) != (done == uint32_t(settings_.passes)) || done > uint32_t(settings_.passes))
+  if ((stage == uint32_t(Stage::tiles)) != (done == uint32_t(settings_.passes)) || done > uint32_t(settings_.passes) ||
+      (stage == uint32_t(Stage::visible) && done != 0))
     in.fail(std::to_string(done) + " passes done at stage " + std::to_string(stage) + " of " +
             std::to_string(settings_.passes) + " passes");
   const size_t n = pixels_.size();
@@ -203,7 +210,8 @@ void SppmIntegrator::restore_prepared_state(const world::World& w, const uint8_t
       pixels_[i].R = R[i];
     }
     in.expect_end();
-    // This pass's visible points, traced again as its visible-point tasks traced them.
+    // This pass's visible points, traced again as the renderer traced them (one thread: a task
+    // runs this, on a process whose other threads have tasks of their own).
     for (VisiblePoint& vp : points_) vp.valid = false;
     for (uint32_t t = 0; t < uint32_t(tiles_x_ * tiles_y_); ++t) {
       uint64_t head = 0;
@@ -305,7 +313,7 @@ std::vector<uint8_t> SppmIntegrator::visible_task(const world::World& w, uint32_
   return to_bytes(out, 0);
 }
 
-void SppmIntegrator::visible_finish(const world::World&, std::vector<std::vector<uint8_t>> results) {
+void SppmIntegrator::visible_finish(std::vector<std::vector<uint8_t>> results) {
   for (VisiblePoint& vp : points_) vp.valid = false;
   for (const std::vector<uint8_t>& r : results) {
     uint64_t head = 0;
@@ -320,6 +328,20 @@ void SppmIntegrator::visible_finish(const world::World&, std::vector<std::vector
     }
   }
   build_grid();
+}
+
+// The visible points of pass passes_done_ (after the first), traced here rather than as a pass of
+// tasks: every process that runs the pass's photon tasks needs all of them, and traces them itself
+// from the radii (restore_prepared_state), so tasks would only send them back to this process
+// (about 640 bytes a pixel). Tiles in parallel on `threads`, merged in tile order as the tasks'
+// results are.
+void SppmIntegrator::trace_visible(const world::World& w, int threads) {
+  const int tiles = tiles_x_ * tiles_y_;
+  std::vector<std::vector<uint8_t>> results(static_cast<size_t>(tiles));
+  parallel_chunks(tiles, 1, threads, [&](int begin, int end) {
+    for (int t = begin; t < end; ++t) results[size_t(t)] = visible_task(w, uint32_t(passes_done_), uint32_t(t));
+  });
+  visible_finish(std::move(results));
 }
 
 // The grid of this pass's visible points.

@@ -12,11 +12,14 @@
 //                                    radius shrinks as R² ← R² (N + αM) / (N + M)
 // and the shared keys (max_depth bounds camera and photon paths; filter is the pixel filter).
 //
-// Each pass (two preparation passes of the integrator frame, integrator.h):
+// Each pass (a preparation pass of the integrator frame, integrator.h, and a part of the previous
+// one's finish):
 //  1. visible points: one camera sample per pixel (dimension `pass` of the pixel's sampler), traced
 //     through specular lobes to its first hit with a non-specular lobe; emission seen on the way and
 //     direct light at that point (one light sample, the direct-lighting module, integrators/direct.h)
-//     are summed into the pixel. A tile of pixels is one polatsk task.
+//     are summed into the pixel. The first pass's are a preparation pass (a tile of pixels is one
+//     polatsk task); the others are traced in the previous pass's finish_pass (tiles in parallel),
+//     since every process that runs photon tasks traces them again anyway.
 //  2. photons: `photons_per_pass` paths from the lights (photon/photon_path.h), batches of 4096 as
 //     polatsk tasks whose samples depend only on (seed, pass, batch, path). Every hit after the first
 //     (the first is direct light, counted by step 1) adds f(wo, wi) Φ to each visible point within
@@ -71,7 +74,7 @@ class SppmIntegrator : public Integrator {
   SppmIntegrator(SppmSettings s, const scene::FilterDesc& filter);
   std::string name() const override { return "sppm"; }
   void attach(const world::World& w) override;
-  // Pass 2p: the visible points of pass p; pass 2p + 1: its photons.
+  // The visible points of the first pass, then the photons of each pass.
   std::optional<PreparationPass> next_pass() const override;
   std::vector<uint8_t> run_pass_task(const world::World& w, uint32_t task) const override;
   void finish_pass(const world::World& w, std::vector<std::vector<uint8_t>> results, int threads) override;
@@ -89,7 +92,8 @@ class SppmIntegrator : public Integrator {
  private:
   struct Grid;  // the visible points of one pass, hashed by cell
   std::vector<uint8_t> visible_task(const world::World& w, uint32_t pass, uint32_t task) const;
-  void visible_finish(const world::World& w, std::vector<std::vector<uint8_t>> results);
+  void visible_finish(std::vector<std::vector<uint8_t>> results);
+  void trace_visible(const world::World& w, int threads);
   void build_grid();
   std::vector<uint8_t> photon_task(const world::World& w, uint32_t pass, uint32_t task) const;
   void photon_finish(std::vector<std::vector<uint8_t>> results);
