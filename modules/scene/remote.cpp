@@ -14,7 +14,9 @@
 namespace nytr::scene {
 namespace {
 
-bool names_a_file(const std::string& key) { return key == "file" || key == "geometry"; }
+// The keys whose strings name files (formats/scene/SPEC.md): textures', lights' and caches' "file",
+// objects' "geometry", and the photon maps (.nyp) of photon_map and of irrcache's photon estimator.
+bool names_a_file(const std::string& key) { return key == "file" || key == "geometry" || key == "photons"; }
 
 void collect_files(const nlohmann::json& j, const std::string& base_dir, std::vector<std::string>& out) {
   if (j.is_object()) {
@@ -107,9 +109,15 @@ RemoteScene rebuild_remote_scene(polatsk::BlobStore& blobs, const polatsk::BlobS
     to[it.key()] = cached_file(blobs, polatsk::BlobId::from_hex(it->get<std::string>()), it.key(), task);
   }
   const std::string base_dir = j["base_dir"].get<std::string>();
-  nlohmann::json document = j["document"];
+  const nlohmann::json& tool_document = j["document"];
+  nlohmann::json document = tool_document;
   rewrite_files(document, base_dir, to);
-  RemoteScene r{parse_scene(std::move(document), j["file"].get<std::string>(), base_dir), j["extra"]};
+  RemoteScene r{parse_scene(document, j["file"].get<std::string>(), base_dir), j["extra"]};
+  // The document as the tool has it, but for the integrator block, whose files (photon maps, caches)
+  // the integrator opens itself: the key a .nyp or .nyi is checked against (irrcache::scene_key)
+  // reads the other blocks, file names included, and must be the tool's.
+  r.desc.document = tool_document;
+  if (document.contains("integrator")) r.desc.document["integrator"] = document["integrator"];
   if (tool_trees && j.contains("material_trees")) {
     nlohmann::json trees = j["material_trees"];
     rewrite_files(trees, base_dir, to);

@@ -29,7 +29,7 @@ struct RemoteScene {
 RemoteScene rebuild_remote_scene(polatsk::BlobStore& blobs, const polatsk::BlobStore::Bytes& bytes,
                                  const std::string& task, bool tool_trees = true);
 
-// Every "file" and "geometry" string of a scene document that names an existing regular file,
+// Every "file", "geometry" and "photons" string of a scene document that names an existing regular file,
 // resolved against base_dir, in the document's order (its keys sorted) without repeats.
 std::vector<std::string> scene_files(const nlohmann::json& document, const std::string& base_dir);
 

@@ -23,6 +23,7 @@ struct Folder {
     dir = mkdtemp(templ.data());
     std::ofstream(dir / "box.nyg") << "geometry bytes";
     std::ofstream(dir / "wood.png") << "texture bytes";
+    std::ofstream(dir / "maps.nyp") << "photon bytes";
   }
   ~Folder() { fs::remove_all(dir); }
 };
@@ -31,6 +32,7 @@ nlohmann::json document() {
   return nlohmann::json::parse(R"({
     "camera": {"position": [0, 1, 5], "look_at": [0, 1, 0], "fov": 45},
     "film": {"width": 8, "height": 4},
+    "integrator": {"type": "photon_map", "photons": "maps.nyp"},
     "objects": [{"geometry": "box.nyg", "material": "m"}, {"geometry": "box.nyg"}, {"geometry": "absent.nyg"}],
     "materials": {"m": {"nodes": {"t": {"type": "image_texture", "file": "wood.png"},
                                   "d": {"type": "lambert", "color": "t"}}, "output": "d"}}
@@ -42,9 +44,10 @@ nlohmann::json document() {
 TEST(RemoteScene, ListsEveryFileOnceAndOnlyThoseThatExist) {
   Folder f;
   auto files = scene::scene_files(document(), f.dir.string());
-  ASSERT_EQ(files.size(), 2u);
-  EXPECT_EQ(fs::path(files[0]).filename(), "wood.png");  // "materials" sorts before "objects"
-  EXPECT_EQ(fs::path(files[1]).filename(), "box.nyg");
+  ASSERT_EQ(files.size(), 3u);
+  EXPECT_EQ(fs::path(files[0]).filename(), "maps.nyp");  // "integrator" sorts first
+  EXPECT_EQ(fs::path(files[1]).filename(), "wood.png");  // then "materials", then "objects"
+  EXPECT_EQ(fs::path(files[2]).filename(), "box.nyg");
 }
 
 TEST(RemoteScene, ANodeRebuildsTheSceneFromCachedCopiesOfItsFiles) {
@@ -62,14 +65,24 @@ TEST(RemoteScene, ANodeRebuildsTheSceneFromCachedCopiesOfItsFiles) {
   scene::RemoteScene r =
       scene::rebuild_remote_scene(node, polatsk::BlobStore::Bytes(blob.begin(), blob.end()), "test.task");
   EXPECT_EQ(r.extra["spp"], 7);
-  const std::string geometry = r.desc.document["objects"][0]["geometry"].get<std::string>();
-  EXPECT_EQ(geometry, r.desc.document["objects"][1]["geometry"].get<std::string>());
+  auto text_of = [](const std::string& path) {
+    std::ifstream in(path);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  ASSERT_EQ(r.desc.objects.size(), 3u);
+  const std::string geometry = r.desc.objects[0].geometry;
+  EXPECT_EQ(geometry, r.desc.objects[1].geometry);
   EXPECT_EQ(fs::path(geometry).parent_path().parent_path().parent_path(), cache.dir);
-  std::ifstream in(geometry);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_EQ(text, "geometry bytes");
-  EXPECT_EQ(r.desc.document["objects"][2]["geometry"], "absent.nyg");  // left for the world's own error
+  EXPECT_EQ(text_of(geometry), "geometry bytes");
+  EXPECT_EQ(fs::path(r.desc.objects[2].geometry).filename(), "absent.nyg");  // left for the world's own error
   EXPECT_EQ(r.desc.film.width, 8);
+  // The document keeps the tool's file names (photon maps and caches are checked against a key of
+  // it), but for the integrator block, whose files the integrator opens from it: the cached copy.
+  EXPECT_EQ(r.desc.document["objects"], desc.document["objects"]);
+  EXPECT_EQ(r.desc.document["materials"], desc.document["materials"]);
+  const std::string photons = r.desc.document["integrator"]["photons"].get<std::string>();
+  EXPECT_EQ(fs::path(photons).parent_path().parent_path().parent_path(), cache.dir);
+  EXPECT_EQ(text_of(photons), "photon bytes");
   ::unsetenv("TMPDIR");
 }
 

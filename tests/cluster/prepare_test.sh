@@ -4,6 +4,8 @@
 # photons with precomputed irradiance, and irrcache baking its cache (path and photon estimators)
 # render the same pixels with --threads 1, --threads 2 and --cluster, the nodes run preparation
 # tasks (their prepared state fetched as blobs), and nytr-render never falls back to this machine.
+# Then photon_map and irrcache reading a .nyp that the scene names by a path relative to the tool's
+# working directory: the nodes, run in another one, get the file as a blob.
 # Usage: prepare_test.sh SOURCE_DIR BIN_DIR
 set -euo pipefail
 root="$1" bin="$2"
@@ -12,10 +14,12 @@ source "$root/tests/cluster/lib.sh"
 
 base=$((24000 + ($$ % 1500) * 10))
 a=$((base + 1)) b=$((base + 2))
-"$bin/polatsk-node" --listen "127.0.0.1:$a" --threads 1 > "$out/node-a.log" 2>&1 &
+mkdir -p "$out/nodes" "$out/client"  # the nodes' working directory, and the tool's in the last cases
+(cd "$out/nodes" && exec "$bin/polatsk-node" --listen "127.0.0.1:$a" --threads 1 > "$out/node-a.log" 2>&1) &
 pids+=($!)
 sleep 0.3
-"$bin/polatsk-node" --listen "127.0.0.1:$b" --join "127.0.0.1:$a" --threads 1 > "$out/node-b.log" 2>&1 &
+(cd "$out/nodes" && exec "$bin/polatsk-node" --listen "127.0.0.1:$b" --join "127.0.0.1:$a" --threads 1 \
+  > "$out/node-b.log" 2>&1) &
 pids+=($!)
 for _ in $(seq 1 50); do
   n="$(timeout 10 "$bin/polatsk-node" --status "127.0.0.1:$a" 2>/dev/null | tail -n +2 | wc -l)"
@@ -53,4 +57,28 @@ case_ irrcache '{"type": "irrcache", "indirect": {"type": "irradiance_cache", "a
   "coarse_step_px": 16, "fine_step_px": 4}}'
 case_ irrcache-photons '{"type": "irrcache", "indirect": {"type": "irradiance_cache", "accuracy": 0.5,
   "theta_samples": 4, "coarse_step_px": 16, "fine_step_px": 4, "estimator": "photons", "global_photons": 20000}}'
+
+# file_case NAME INTEGRATOR_JSON: run in $out/client, where the scene names gi.nyp (and its geometry)
+# by relative paths; the nodes' working directory has neither. The render through the cluster is
+# the local one bit for bit, and a node rendered tiles with the photons it got as a blob.
+cp "$out/gi.json" "$out/cornell-box.nyg" "$out/client/"
+(cd "$out/client" && "$bin/nytr-photons" -q gi.json -o gi.nyp --photons 20000 --caustic-photons 2000) ||
+  fail "nytr-photons"
+[[ ! -e "$out/nodes/gi.nyp" ]] || fail "the nodes' directory holds gi.nyp"
+file_case() {
+  local name="$1" integ="$2"
+  local args=(gi.json --set "integrator=$integ" --tile-size 16 --no-preview --threads 1)
+  (cd "$out/client" && timeout 300 "$bin/nytr-render" -q "${args[@]}" -o "$name-t1.exr") || fail "$name locally"
+  (cd "$out/client" && timeout 300 "$bin/nytr-render" "${args[@]}" -o "$name-cluster.exr" --cluster "127.0.0.1:$a" \
+    -v 2> "$out/$name.log") || fail "$name through the cluster failed"
+  grep -q "failed on tcp://" "$out/$name.log" && fail "$name: a task failed on a node"
+  grep -Eq "tcp://127.0.0.1:[0-9]+: [1-9][0-9]* results.*per unit of render\.tile" "$out/$name.log" ||
+    fail "no $name tile ran on a node"
+  "$bin/nytr-idiff" "$out/client/$name-cluster.exr" "$out/client/$name-t1.exr" --fail 0 > "$out/idiff.log" 2>&1 ||
+    fail "$name: the cluster render differs from the local one: $(cat "$out/idiff.log")"
+  echo "ok: $name reads its photons file on the nodes, bit-identical"
+}
+file_case photon_map-file '{"type": "photon_map", "photons": "gi.nyp", "gather_rays": 4}'
+file_case irrcache-file '{"type": "irrcache", "indirect": {"type": "irradiance_cache", "accuracy": 0.5,
+  "theta_samples": 4, "coarse_step_px": 16, "fine_step_px": 4, "photons": "gi.nyp"}}'
 echo "prepare cluster tests ok"
