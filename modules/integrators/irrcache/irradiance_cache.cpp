@@ -771,7 +771,7 @@ void IrradianceCacheIntegrator::set_shot_photons(const world::World& w, std::vec
 std::optional<PreparationPass> IrradianceCacheIntegrator::next_pass() const {
   switch (stage_) {
     case Stage::shooting:
-      return PreparationPass{"photons (final gathering)", photon::Shooting::kBatchesPerRound};
+      return PreparationPass{"photons (final gathering)", shooting_->round_batches()};
     case Stage::baking:
       return PreparationPass{
           "irradiance cache pass " + std::to_string(baking_->pass() + 1) + "/" + std::to_string(baking_->passes()),
@@ -825,7 +825,7 @@ void IrradianceCacheIntegrator::finish_pass(const world::World& w, std::vector<s
 namespace {
 
 constexpr char kStateMagic[4] = {'N', 'Y', 'I', 'C'};
-constexpr uint32_t kStateVersion = 1;
+constexpr uint32_t kStateVersion = 2;
 static_assert(std::is_trivially_copyable_v<RecordCandidate>);
 
 }  // namespace
@@ -836,6 +836,7 @@ std::vector<uint8_t> IrradianceCacheIntegrator::prepared_state() const {
   if (stage_ == Stage::shooting) {
     out.put(uint32_t(shooting_->map()));
     out.put(shooting_->first_batch());
+    out.put(shooting_->round_batches());
     return out.finish();
   }
   out.put_vector(shot_);
@@ -857,8 +858,11 @@ void IrradianceCacheIntegrator::restore_prepared_state(const world::World& w, co
     if (!shoots) in.fail("a shooting stage for an estimator that shoots no photons");
     const uint32_t map = in.get<uint32_t>("map");
     const uint64_t first = in.get<uint64_t>("first batch");
+    const uint32_t batches = in.get<uint32_t>("round batches");
     if (map != 0) in.fail("no photon map " + std::to_string(map) + " for final gathering");
-    shooting_->restore_round(int(map), first);
+    if (batches < 1 || batches > photon::Shooting::kMaxBatchesPerRound)
+      in.fail("a round of " + std::to_string(batches) + " batches");
+    shooting_->restore_round(int(map), first, batches);
     stage_ = Stage::shooting;
     in.expect_end();
     return;

@@ -66,6 +66,7 @@ uint64_t Shooting::target() const { return map_ == 0 ? settings_.global_photons 
 void Shooting::start_map(int map) {
   map_ = map;
   used_ = 0;
+  round_ = kBatchesPerRound;
   (map_ == 0 ? global : caustic).clear();
   while (map_ < 2 && target() == 0) finish_map(0);
 }
@@ -86,13 +87,13 @@ void Shooting::finish_map(int threads) {
 }
 
 void Shooting::add_round(const std::vector<std::vector<uint8_t>>& results, int threads) {
-  NYTR_CHECK(!done() && results.size() == kBatchesPerRound);
+  NYTR_CHECK(!done() && results.size() == round_);
   std::vector<Photon>& dest = map_ == 0 ? global : caustic;
   const uint64_t target = this->target();
   // A scene that stores nothing in a map (no caustics) stops after emitting 64 paths per photon asked.
   const uint64_t max_batches = std::max<uint64_t>(1, 64 * target / settings_.paths_per_batch + 1);
   bool full = false;
-  for (uint32_t b = 0; b < kBatchesPerRound && !full; ++b) {  // batch order: any thread count
+  for (uint32_t b = 0; b < round_ && !full; ++b) {  // batch order: any thread count
     const std::vector<uint8_t>& bytes = results[b];
     if (bytes.size() < 8)
       throw RuntimeError("photons.batch: malformed result (" + std::to_string(bytes.size()) + " bytes)");
@@ -107,13 +108,24 @@ void Shooting::add_round(const std::vector<std::vector<uint8_t>>& results, int t
   if (full) {
     finish_map(threads);
     if (map_ < 2) start_map(map_);
+    return;
   }
+  // The next round: the batches the yield so far says are still needed, 10 % more (one round short
+  // would cost a whole barrier), at least the first round's count; four times the batches so far
+  // while none stored anything.
+  const uint64_t kept = dest.size();
+  const double need = kept > 0 ? 1.1 * double(target - kept) * double(used_) / double(kept) + 1.0 : 4.0 * double(used_);
+  const double most = double(std::min<uint64_t>(kMaxBatchesPerRound, max_batches - used_));
+  round_ = uint32_t(std::max(1.0, std::min(most, std::max(double(kBatchesPerRound), std::ceil(need)))));
 }
 
-void Shooting::restore_round(int map, uint64_t first_batch) {
+void Shooting::restore_round(int map, uint64_t first_batch, uint32_t batches) {
   if (map < 0 || map > 2) throw RuntimeError("photon shooting: no map " + std::to_string(map));
+  if (batches < 1 || batches > kMaxBatchesPerRound)
+    throw RuntimeError("photon shooting: a round of " + std::to_string(batches) + " batches");
   map_ = map;
   used_ = first_batch;
+  round_ = batches;
 }
 
 namespace {
@@ -185,9 +197,10 @@ void shoot(const world::World& w, const ShootSettings& s, int threads, std::vect
     const int map = shooting.map();
     const uint64_t first = shooting.first_batch();
     std::vector<polatsk::Task> tasks;
-    for (uint32_t b = 0; b < Shooting::kBatchesPerRound; ++b)
-      tasks.push_back({"photons.batch", polatsk::TaskArgs::of(BatchArgs{id, uint32_t(map), uint32_t(first + b)})});
-    std::vector<std::vector<uint8_t>> results(Shooting::kBatchesPerRound);
+    for (uint32_t b = 0; b < shooting.round_batches(); ++b)
+      tasks.push_back({"photons.batch", polatsk::TaskArgs::of(BatchArgs{id, uint32_t(map), uint32_t(first + b)}),
+                       float(s.paths_per_batch)});
+    std::vector<std::vector<uint8_t>> results(shooting.round_batches());
     const size_t stored = (map == 0 ? shooting.global : shooting.caustic).size();
     const uint64_t target = shooting.target();
     polatsk::RunStatus status = pool->run(
@@ -422,10 +435,11 @@ std::optional<PreparationPass> PhotonMapIntegrator::next_pass() const {
   switch (stage_) {
     case Stage::shooting:
       return PreparationPass{shooting_->map() == 0 ? "photons (global)" : "photons (caustic)",
-                             Shooting::kBatchesPerRound};
+                             shooting_->round_batches(), float(settings_.shoot.paths_per_batch)};
     case Stage::irradiance:
+      // A record (a ray and a k-nearest search) costs about what a photon path does.
       return PreparationPass{"precomputed irradiance",
-                             uint32_t(irradiance_ranges(global_.size(), settings_.irradiance_stride).size())};
+                             uint32_t(irradiance_ranges(global_.size(), settings_.irradiance_stride).size()), 1024.f};
     case Stage::tiles:
       break;
   }
@@ -482,7 +496,7 @@ void PhotonMapIntegrator::set_records(std::vector<Photon> records) {
 namespace {
 
 constexpr char kStateMagic[4] = {'N', 'Y', 'P', 'M'};
-constexpr uint32_t kStateVersion = 1;
+constexpr uint32_t kStateVersion = 2;
 
 std::vector<Photon> tree_photons(const PhotonTree& t) {
   std::vector<Photon> v(t.size());
@@ -499,6 +513,7 @@ std::vector<uint8_t> PhotonMapIntegrator::prepared_state() const {
   if (stage_ == Stage::shooting) {
     out.put(uint32_t(shooting_->map()));
     out.put(shooting_->first_batch());
+    out.put(shooting_->round_batches());
   } else {
     if (!file_) out.put_vector(tree_photons(global_));
     if (stage_ == Stage::tiles) {
@@ -522,9 +537,12 @@ void PhotonMapIntegrator::restore_prepared_state(const world::World& w, const ui
   if (stage_ == Stage::shooting) {
     const uint32_t map = in.get<uint32_t>("map");
     const uint64_t first = in.get<uint64_t>("first batch");
+    const uint32_t batches = in.get<uint32_t>("round batches");
     if (map > 1) in.fail("no photon map " + std::to_string(map));
+    if (batches < 1 || batches > Shooting::kMaxBatchesPerRound)
+      in.fail("a round of " + std::to_string(batches) + " batches");
     if (!shooting_) shooting_ = std::make_unique<Shooting>(settings_.shoot);
-    shooting_->restore_round(int(map), first);
+    shooting_->restore_round(int(map), first, batches);
   } else {
     shooting_.reset();
     std::vector<Photon> global = from_file ? std::vector<Photon>{} : in.get_vector<Photon>("global map");

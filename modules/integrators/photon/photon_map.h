@@ -46,24 +46,29 @@ std::vector<Photon> shoot_batch(const world::World& w, int map, uint32_t batch, 
 std::vector<uint8_t> shoot_batch_bytes(const world::World& w, int map, uint32_t batch, const ShootSettings& s);
 
 // The rounds of shooting, as a state machine that shoot() and the photon_map integrator's
-// preparation passes both drive: each round is kBatchesPerRound batches (map(), batches
+// preparation passes both drive: each round is round_batches() batches (map(), batches
 // first_batch() ...) whose results, in batch order, go to add_round(); whole batches are kept until
 // the map holds its count, then the map's flux is shared out over its emitted paths and the map
-// made a kd-tree (global, then caustic). Which round comes next depends only on (map, first batch):
-// that pair is all a round's tasks need.
+// made a kd-tree (global, then caustic). The kept batches are the first ones in batch order whatever
+// the rounds' sizes, so the size only sets how many rounds (batches of tasks, each a barrier) the
+// map takes: the first round has kBatchesPerRound, each later one as many as the yield so far says
+// the map still needs (a scene with few caustic paths takes a few large rounds, not dozens of small
+// ones). (map, first batch, round size) is all a round's tasks need.
 class Shooting {
  public:
   static constexpr uint32_t kBatchesPerRound = 16;
+  static constexpr uint32_t kMaxBatchesPerRound = 1024;
   explicit Shooting(const ShootSettings& s);
   bool done() const { return map_ >= 2; }
   int map() const { return map_; }
   uint64_t first_batch() const { return used_; }
+  uint32_t round_batches() const { return round_; }
   uint64_t target() const;  // the current map's count
   // `threads` builds the kd-tree (the same bytes for any count). RuntimeError for a malformed result.
   void add_round(const std::vector<std::vector<uint8_t>>& results, int threads);
-  // Sets (map, first batch) of the next round, for a process that runs a round's tasks only (it has
-  // none of the photons kept so far).
-  void restore_round(int map, uint64_t first_batch);
+  // Sets (map, first batch, batches) of the next round, for a process that runs a round's tasks only
+  // (it has none of the photons kept so far). RuntimeError for values out of range.
+  void restore_round(int map, uint64_t first_batch, uint32_t batches);
   std::vector<Photon> global, caustic;
   ShootStats stats;  // emitted, rays, batches (not seconds)
 
@@ -73,6 +78,7 @@ class Shooting {
   ShootSettings settings_;
   int map_ = 0;
   uint64_t used_ = 0;
+  uint32_t round_ = kBatchesPerRound;
 };
 
 // Shoots both maps as batches of polatsk tasks in rounds of a fixed number of batches, keeping whole
