@@ -4,6 +4,7 @@
 #
 #   benchmarks/cluster_gi.sh [--size N] [--rounds R] [--threads N] [--node-threads N]
 #                            [--integrators "sppm photon_map irrcache pt"] [--out DIR]
+#                            [--baseline BIN_DIR]
 #
 # The caustic scene pipelines/scenes/cornell-glass at --size x --size (default 128). Each
 # integrator renders with `nytr-render --threads N` (default 2) on this machine, then the same
@@ -15,6 +16,9 @@
 # Every figure is a whole process: wall seconds, and CPU seconds (user + system) of nytr-render and,
 # for cluster runs, of the two nodes too (from /proc/PID/stat before and after). Each cluster image
 # is checked bit for bit against the local one (nytr-idiff --fail 0).
+# With --baseline, another build's binaries (nytr-render and polatsk-node of an earlier commit) run
+# the same renders beside this build's, with two nodes of their own, alternating with them: a
+# before/after comparison made at the same time on the same machine.
 # From each cluster run's -v log: the batches, the seconds spent in them, bytes to and from the
 # nodes, the share of results this process computed itself, speculative copies.
 # Output: one line per run, then per integrator the median walls and the ratio cluster / local
@@ -31,6 +35,7 @@ node_threads=1
 integrators="sppm photon_map irrcache pt"
 out="$root/out/cluster-gi"
 bin="${NYTR_BIN:-$root/build/bin}"
+baseline=""
 
 usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; }
 die_usage() { echo "cluster_gi.sh: $*" >&2; usage >&2; exit 2; }
@@ -42,6 +47,7 @@ while [[ $# -gt 0 ]]; do
     --node-threads) node_threads="${2:?}"; shift 2 ;;
     --integrators) integrators="${2:?}"; shift 2 ;;
     --out) out="${2:?}"; shift 2 ;;
+    --baseline) baseline="${2:?}"; shift 2 ;;
     -h | --help) usage; exit 0 ;;
     *) die_usage "unknown argument $1" ;;
   esac
@@ -68,39 +74,56 @@ spp() { case "$1" in sppm) echo 1 ;; pt) echo 128 ;; irrcache) echo 16 ;; *) ech
 cp "$root/pipelines/scenes/cornell-glass/scene.json" "$out/glass.json"
 
 base=$((26000 + ($$ % 1000) * 4))
-a=$((base + 1)) b=$((base + 2))
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
   wait 2> /dev/null || true
 }
 trap cleanup EXIT
-"$bin/polatsk-node" --listen "127.0.0.1:$a" --threads "$node_threads" -q > "$out/node-a.log" 2>&1 &
-pids+=($!)
-sleep 0.3
-"$bin/polatsk-node" --listen "127.0.0.1:$b" --join "127.0.0.1:$a" --threads "$node_threads" -q > "$out/node-b.log" 2>&1 &
-pids+=($!)
-n=0
-for _ in $(seq 1 50); do
-  n="$(timeout 10 "$bin/polatsk-node" --status "127.0.0.1:$a" 2> /dev/null | tail -n +2 | wc -l)"
-  [[ "$n" -ge 2 ]] && break
-  sleep 0.2
-done
-[[ "$n" -ge 2 ]] || { echo "cluster_gi.sh: the nodes do not see each other" >&2; exit 1; }
+declare -A node_pids  # build -> the pids of its two nodes
+start_nodes() {       # start_nodes BUILD BIN PORT: two nodes on PORT and PORT + 1
+  local build="$1" nb="$2" pa="$3" n=0
+  "$nb/polatsk-node" --listen "127.0.0.1:$pa" --threads "$node_threads" -q > "$out/node-$build-a.log" 2>&1 &
+  pids+=($!)
+  node_pids[$build]="$!"
+  sleep 0.3
+  "$nb/polatsk-node" --listen "127.0.0.1:$((pa + 1))" --join "127.0.0.1:$pa" --threads "$node_threads" -q \
+    > "$out/node-$build-b.log" 2>&1 &
+  pids+=($!)
+  node_pids[$build]+=" $!"
+  for _ in $(seq 1 50); do
+    n="$(timeout 10 "$nb/polatsk-node" --status "127.0.0.1:$pa" 2> /dev/null | tail -n +2 | wc -l)"
+    [[ "$n" -ge 2 ]] && return 0
+    sleep 0.2
+  done
+  echo "cluster_gi.sh: the nodes of $build do not see each other" >&2
+  exit 1
+}
+declare -A bins ports
+builds="new"
+bins[new]="$bin"
+ports[new]=$((base + 1))
+start_nodes new "$bin" "${ports[new]}"
+if [[ -n "$baseline" ]]; then
+  builds="baseline new"
+  bins[baseline]="$baseline"
+  ports[baseline]=$((base + 3))
+  start_nodes baseline "$baseline" "${ports[baseline]}"
+fi
 
 tck="$(getconf CLK_TCK)"
-node_cpu() {  # CPU seconds of both nodes so far
+node_cpu() {  # node_cpu BUILD: CPU seconds of its nodes so far
   local s=0 p
-  for p in "${pids[@]}"; do s=$((s + $(awk '{print $14 + $15}' "/proc/$p/stat"))); done
+  for p in ${node_pids[$1]}; do s=$((s + $(awk '{print $14 + $15}' "/proc/$p/stat"))); done
   echo "scale=3; $s / $tck" | bc
 }
 
-# run NAME INTEGRATOR [--cluster ADDR]: prints "wall cpu".
+# run NAME INTEGRATOR BIN [--cluster ADDR]: prints "wall cpu".
 run() {
-  local name="$1" integ="$2"
-  shift 2
+  local name="$1" integ="$2" rb="$3"
+  shift 3
   local log="$out/$name.log"
-  /usr/bin/time -f "%e %U %S" -o "$out/$name.time" "$bin/nytr-render" "$out/glass.json" --size "${size}x$size" \
+  /usr/bin/time -f "%e %U %S" -o "$out/$name.time" "$rb/nytr-render" "$out/glass.json" --size "${size}x$size" \
     --spp "$(spp "$integ")" --set "$(settings "$integ")" --threads "$threads" --no-preview -o "$out/$name.exr" -v \
     "$@" 2> "$log" || { echo "cluster_gi.sh: $name failed (see $log)" >&2; exit 1; }
   awk '{printf "%s %.2f\n", $1, $2 + $3}' "$out/$name.time"
@@ -133,29 +156,38 @@ echo "# cornell-glass ${size}x$size, nytr-render --threads $threads; cluster: 2 
 echo "# machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
 for r in $(seq 1 "$rounds"); do
   for integ in $integrators; do
-    read -r w c <<< "$(run "$integ-local-$r" "$integ")"
-    walls[$integ.local]+="$w "
-    printf "%-11s round %d  local    wall %6.2f s  cpu %6.2f s\n" "$integ" "$r" "$w" "$c"
-    n0="$(node_cpu)"
-    read -r w c <<< "$(run "$integ-cluster-$r" "$integ" --cluster "127.0.0.1:$a")"
-    nc="$(echo "$(node_cpu) - $n0" | bc)"
-    walls[$integ.cluster]+="$w "
-    same="same bits"
-    if ! "$bin/nytr-idiff" "$out/$integ-cluster-$r.exr" "$out/$integ-local-$r.exr" --fail 0 > "$out/idiff.log" 2>&1; then
-      same="DIFFERS from local"
-      fail=1
-    fi
-    grep -q "rendering on this machine only" "$out/$integ-cluster-$r.log" && same="$same, FELL BACK to local"
-    printf "%-11s round %d  cluster  wall %6.2f s  cpu %6.2f s + nodes %5.2f s  %s; %s\n" "$integ" "$r" "$w" "$c" "$nc" \
-      "$same" "$(log_summary "$out/$integ-cluster-$r.log")"
+    for build in $builds; do
+      rb="${bins[$build]}"
+      tag="$integ-$build"
+      [[ -n "$baseline" ]] || tag="$integ"
+      read -r w c <<< "$(run "$tag-local-$r" "$integ" "$rb")"
+      walls[$tag.local]+="$w "
+      printf "%-20s round %d  local    wall %6.2f s  cpu %6.2f s\n" "$tag" "$r" "$w" "$c"
+      n0="$(node_cpu "$build")"
+      read -r w c <<< "$(run "$tag-cluster-$r" "$integ" "$rb" --cluster "127.0.0.1:${ports[$build]}")"
+      nc="$(echo "$(node_cpu "$build") - $n0" | bc)"
+      walls[$tag.cluster]+="$w "
+      same="same bits"
+      if ! "$bin/nytr-idiff" "$out/$tag-cluster-$r.exr" "$out/$tag-local-$r.exr" --fail 0 > "$out/idiff.log" 2>&1; then
+        same="DIFFERS from local"
+        fail=1
+      fi
+      grep -q "rendering on this machine only" "$out/$tag-cluster-$r.log" && same="$same, FELL BACK to local"
+      printf "%-20s round %d  cluster  wall %6.2f s  cpu %6.2f s + nodes %5.2f s  %s; %s\n" "$tag" "$r" "$w" "$c" \
+        "$nc" "$same" "$(log_summary "$out/$tag-cluster-$r.log")"
+    done
   done
 done
 median() { tr ' ' '\n' | grep . | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
 echo "# medians over $rounds rounds (wall seconds)"
 for integ in $integrators; do
-  l="$(median <<< "${walls[$integ.local]}")"
-  c="$(median <<< "${walls[$integ.cluster]}")"
-  printf "%-11s local %6.2f s  cluster %6.2f s  cluster/local %s\n" "$integ" "$l" "$c" "$(echo "scale=2; $c / $l" | bc)"
+  for build in $builds; do
+    tag="$integ-$build"
+    [[ -n "$baseline" ]] || tag="$integ"
+    l="$(median <<< "${walls[$tag.local]}")"
+    c="$(median <<< "${walls[$tag.cluster]}")"
+    printf "%-20s local %6.2f s  cluster %6.2f s  cluster/local %s\n" "$tag" "$l" "$c" "$(echo "scale=2; $c / $l" | bc)"
+  done
 done
 echo "# machine at the end: load $(cut -d' ' -f1-3 /proc/loadavg)"
 exit "$fail"
