@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <tuple>
 
 #include "core/error.h"
@@ -143,6 +144,44 @@ TEST(Sppm, SettingsAreCheckedWithTheirJsonPath) {
       EXPECT_NE(std::string(e.what()).find("/integrator/" + key), std::string::npos) << e.what();
     }
   }
+}
+
+// A cluster node restores each photon pass's state (the radii) and traces the pass's visible points
+// again on one thread; the renderer traced them in the previous finish_pass on its threads. Both
+// must give every photon task the same bytes, and the restored tiles state the same tiles.
+TEST(Sppm, RestoredStateRunsTheSameTasks) {
+  ScratchDir dir;
+  auto w = caustic_scene(dir, 20);
+  const SppmSettings s = small(3, 9000);
+  SppmIntegrator integ(s, scene::FilterDesc{});
+  integ.attach(*w);
+  int photon_passes = 0;
+  while (std::optional<PreparationPass> pass = integ.next_pass()) {
+    std::vector<std::vector<uint8_t>> results;
+    for (uint32_t t = 0; t < pass->tasks; ++t) results.push_back(integ.run_pass_task(*w, t));
+    SppmIntegrator restored(s, scene::FilterDesc{});
+    restored.attach(*w);
+    const std::vector<uint8_t> state = integ.prepared_state();
+    restored.restore_prepared_state(*w, state.data(), state.size());
+    ASSERT_EQ(restored.next_pass()->name, pass->name);
+    ASSERT_EQ(restored.next_pass()->tasks, pass->tasks);
+    for (uint32_t t = 0; t < pass->tasks; ++t) EXPECT_EQ(restored.run_pass_task(*w, t), results[t]) << pass->name;
+    if (pass->name.find("photons") != std::string::npos) ++photon_passes;
+    integ.finish_pass(*w, std::move(results), 2);
+  }
+  EXPECT_EQ(photon_passes, 3);
+  const std::vector<uint8_t> state = integ.prepared_state();
+  SppmIntegrator restored(s, scene::FilterDesc{});
+  restored.attach(*w);
+  restored.restore_prepared_state(*w, state.data(), state.size());
+  EXPECT_FALSE(restored.next_pass());
+  for (const SppmIntegrator* i : {&integ, &restored}) EXPECT_EQ(i->pixels().size(), 400u);
+  auto fields = [](const PixelState& p) {
+    return std::tuple(p.emission.x, p.emission.y, p.emission.z, p.direct.x, p.direct.y, p.direct.z, p.tau.x, p.tau.y,
+                      p.tau.z, p.N, p.R);
+  };
+  for (size_t k = 0; k < integ.pixels().size(); ++k)
+    EXPECT_EQ(fields(integ.pixels()[k]), fields(restored.pixels()[k])) << "pixel " << k;
 }
 
 // The passes' tasks run in any order on any thread; what they return is combined in task order, so
