@@ -4,7 +4,7 @@
 #
 #   benchmarks/cluster_gi.sh [--size N] [--rounds R] [--threads N] [--node-threads N]
 #                            [--integrators "sppm photon_map irrcache pt"] [--out DIR]
-#                            [--baseline BIN_DIR]
+#                            [--baseline BIN_DIR] [--node-speed F]
 #
 # The caustic scene pipelines/scenes/cornell-glass at --size x --size (default 128). Each
 # integrator renders with `nytr-render --threads N` (default 2) on this machine, then the same
@@ -16,6 +16,9 @@
 # Every figure is a whole process: wall seconds, and CPU seconds (user + system) of nytr-render and,
 # for cluster runs, of the two nodes too (from /proc/PID/stat before and after). Each cluster image
 # is checked bit for bit against the local one (nytr-idiff --fail 0).
+# --node-speed F (0.01-1, default 1) runs every node's tasks at that fraction of full speed
+# (polatsk-node --speed): slow PCs, against which the tool's own threads must keep the render from
+# becoming slower than local.
 # With --baseline, another build's binaries (nytr-render and polatsk-node of an earlier commit) run
 # the same renders beside this build's, with two nodes of their own, alternating with them: a
 # before/after comparison made at the same time on the same machine.
@@ -36,6 +39,7 @@ integrators="sppm photon_map irrcache pt"
 out="$root/out/cluster-gi"
 bin="${NYTR_BIN:-$root/build/bin}"
 baseline=""
+node_speed=1
 
 usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; }
 die_usage() { echo "cluster_gi.sh: $*" >&2; usage >&2; exit 2; }
@@ -48,6 +52,7 @@ while [[ $# -gt 0 ]]; do
     --integrators) integrators="${2:?}"; shift 2 ;;
     --out) out="${2:?}"; shift 2 ;;
     --baseline) baseline="${2:?}"; shift 2 ;;
+    --node-speed) node_speed="${2:?}"; shift 2 ;;
     -h | --help) usage; exit 0 ;;
     *) die_usage "unknown argument $1" ;;
   esac
@@ -83,12 +88,13 @@ trap cleanup EXIT
 declare -A node_pids  # build -> the pids of its two nodes
 start_nodes() {       # start_nodes BUILD BIN PORT: two nodes on PORT and PORT + 1
   local build="$1" nb="$2" pa="$3" n=0
-  "$nb/polatsk-node" --listen "127.0.0.1:$pa" --threads "$node_threads" -q > "$out/node-$build-a.log" 2>&1 &
+  "$nb/polatsk-node" --listen "127.0.0.1:$pa" --threads "$node_threads" --speed "$node_speed" -q \
+    > "$out/node-$build-a.log" 2>&1 &
   pids+=($!)
   node_pids[$build]="$!"
   sleep 0.3
-  "$nb/polatsk-node" --listen "127.0.0.1:$((pa + 1))" --join "127.0.0.1:$pa" --threads "$node_threads" -q \
-    > "$out/node-$build-b.log" 2>&1 &
+  "$nb/polatsk-node" --listen "127.0.0.1:$((pa + 1))" --join "127.0.0.1:$pa" --threads "$node_threads" \
+    --speed "$node_speed" -q > "$out/node-$build-b.log" 2>&1 &
   pids+=($!)
   node_pids[$build]+=" $!"
   for _ in $(seq 1 50); do
@@ -152,7 +158,7 @@ log_summary() {
 
 declare -A walls
 fail=0
-echo "# cornell-glass ${size}x$size, nytr-render --threads $threads; cluster: 2 nodes x $node_threads thread(s) + this process"
+echo "# cornell-glass ${size}x$size, nytr-render --threads $threads; cluster: 2 nodes x $node_threads thread(s) at speed $node_speed + this process"
 echo "# machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
 for r in $(seq 1 "$rounds"); do
   for integ in $integrators; do
