@@ -109,15 +109,9 @@ RemoteScene rebuild_remote_scene(polatsk::BlobStore& blobs, const polatsk::BlobS
     to[it.key()] = cached_file(blobs, polatsk::BlobId::from_hex(it->get<std::string>()), it.key(), task);
   }
   const std::string base_dir = j["base_dir"].get<std::string>();
-  const nlohmann::json& tool_document = j["document"];
-  nlohmann::json document = tool_document;
+  nlohmann::json document = j["document"];
   rewrite_files(document, base_dir, to);
-  RemoteScene r{parse_scene(document, j["file"].get<std::string>(), base_dir), j["extra"]};
-  // The document as the tool has it, but for the integrator block, whose files (photon maps, caches)
-  // the integrator opens itself: the key a .nyp or .nyi is checked against (irrcache::scene_key)
-  // reads the other blocks, file names included, and must be the tool's.
-  r.desc.document = tool_document;
-  if (document.contains("integrator")) r.desc.document["integrator"] = document["integrator"];
+  RemoteScene r{parse_scene(std::move(document), j["file"].get<std::string>(), base_dir), j["extra"]};
   if (tool_trees && j.contains("material_trees")) {
     nlohmann::json trees = j["material_trees"];
     rewrite_files(trees, base_dir, to);

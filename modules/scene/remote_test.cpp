@@ -76,10 +76,13 @@ TEST(RemoteScene, ANodeRebuildsTheSceneFromCachedCopiesOfItsFiles) {
   EXPECT_EQ(text_of(geometry), "geometry bytes");
   EXPECT_EQ(fs::path(r.desc.objects[2].geometry).filename(), "absent.nyg");  // left for the world's own error
   EXPECT_EQ(r.desc.film.width, 8);
-  // The document keeps the tool's file names (photon maps and caches are checked against a key of
-  // it), but for the integrator block, whose files the integrator opens from it: the cached copy.
-  EXPECT_EQ(r.desc.document["objects"], desc.document["objects"]);
-  EXPECT_EQ(r.desc.document["materials"], desc.document["materials"]);
+  // The document names the cached copies, the integrator's photon maps too (photon_map opens them).
+  EXPECT_EQ(r.desc.document["objects"][0]["geometry"], geometry);
+  EXPECT_EQ(fs::path(r.desc.document["materials"]["m"]["nodes"]["t"]["file"].get<std::string>())
+                .parent_path()
+                .parent_path()
+                .parent_path(),
+            cache.dir);
   const std::string photons = r.desc.document["integrator"]["photons"].get<std::string>();
   EXPECT_EQ(fs::path(photons).parent_path().parent_path().parent_path(), cache.dir);
   EXPECT_EQ(text_of(photons), "photon bytes");

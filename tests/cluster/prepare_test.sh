@@ -58,22 +58,28 @@ case_ irrcache '{"type": "irrcache", "indirect": {"type": "irradiance_cache", "a
 case_ irrcache-photons '{"type": "irrcache", "indirect": {"type": "irradiance_cache", "accuracy": 0.5,
   "theta_samples": 4, "coarse_step_px": 16, "fine_step_px": 4, "estimator": "photons", "global_photons": 20000}}'
 
-# file_case NAME INTEGRATOR_JSON: run in $out/client, where the scene names gi.nyp (and its geometry)
-# by relative paths; the nodes' working directory has neither. The render through the cluster is
-# the local one bit for bit, and a node rendered tiles with the photons it got as a blob.
-cp "$out/gi.json" "$out/cornell-box.nyg" "$out/client/"
+# file_case NAME INTEGRATOR_JSON: run in $out/client, where the scene names gi.nyp (and its geometry
+# and a texture) by relative paths; the nodes' working directory has none of them. The render through
+# the cluster is the local one bit for bit, and a node rendered tiles with the photons it got as a
+# blob (checked against the key of the scene it rebuilt, whose files have other names there).
+cp "$out/cornell-box.nyg" "$root/pipelines/scenes/gallery/textures/label.png" "$out/client/"
+printf '%s' '{"camera": {"position": [278, 273, -800], "look_at": [278, 273, 0], "up": [0, 1, 0], "fov": 39.3077},
+  "film": {"width": 48, "height": 48, "spp": 2}, "objects": [{"geometry": "cornell-box.nyg"}],
+  "materials": {"red": {"nodes": {"t": {"type": "image_texture", "file": "label.png"},
+                                  "d": {"type": "lambert", "color": "t"}}, "output": "d"}}}' > "$out/client/gi.json"
 (cd "$out/client" && "$bin/nytr-photons" -q gi.json -o gi.nyp --photons 20000 --caustic-photons 2000) ||
   fail "nytr-photons"
 [[ ! -e "$out/nodes/gi.nyp" ]] || fail "the nodes' directory holds gi.nyp"
 file_case() {
   local name="$1" integ="$2"
-  local args=(gi.json --set "integrator=$integ" --tile-size 16 --no-preview --threads 1)
+  # 64 spp in 36 tiles: work left for the nodes once they have fetched the files and built the world.
+  local args=(gi.json --set "integrator=$integ" --spp 64 --tile-size 8 --no-preview --threads 1)
   (cd "$out/client" && timeout 300 "$bin/nytr-render" -q "${args[@]}" -o "$name-t1.exr") || fail "$name locally"
   (cd "$out/client" && timeout 300 "$bin/nytr-render" "${args[@]}" -o "$name-cluster.exr" --cluster "127.0.0.1:$a" \
     -v 2> "$out/$name.log") || fail "$name through the cluster failed"
-  grep -q "failed on tcp://" "$out/$name.log" && fail "$name: a task failed on a node"
+  grep -q "failed on tcp://" "$out/$name.log" && fail "$name: a task failed on a node: $(grep "failed on" "$out/$name.log")"
   grep -Eq "tcp://127.0.0.1:[0-9]+: [1-9][0-9]* results.*per unit of render\.tile" "$out/$name.log" ||
-    fail "no $name tile ran on a node"
+    fail "no $name tile ran on a node: $(grep -v 'rendering:' "$out/$name.log")"
   "$bin/nytr-idiff" "$out/client/$name-cluster.exr" "$out/client/$name-t1.exr" --fail 0 > "$out/idiff.log" 2>&1 ||
     fail "$name: the cluster render differs from the local one: $(cat "$out/idiff.log")"
   echo "ok: $name reads its photons file on the nodes, bit-identical"

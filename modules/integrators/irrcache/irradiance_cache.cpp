@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <mutex>
 #include <set>
 
@@ -699,6 +700,29 @@ nlohmann::json light_part(const world::World& w, const scene::MaterialDesc& m) {
   return out;
 }
 
+// The files of the key's document by what they hold, not where: a geometry by nothing (its hash is
+// in the key already), any other file (a texture, a light's) by the xxHash64 of its bytes, so that a
+// cluster node, whose copies of the files live in its cache under other names (scene/remote.h),
+// finds the key the tool made the file with. A string that names no file is kept.
+void files_by_content(nlohmann::json& j, const std::string& base_dir) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (it.key() == "geometry" && it->is_string()) {
+        *it = "";
+      } else if (it.key() == "file" && it->is_string()) {
+        const std::string path = resolve_path(base_dir, it->get<std::string>());
+        if (!std::filesystem::is_regular_file(path)) continue;
+        const std::vector<uint8_t> bytes = read_file_bytes(path);
+        *it = "xxh64:" + hash_hex(hash_bytes(bytes.data(), bytes.size()));
+      } else {
+        files_by_content(*it, base_dir);
+      }
+    }
+  } else if (j.is_array()) {
+    for (auto& v : j) files_by_content(v, base_dir);
+  }
+}
+
 }  // namespace
 
 std::string scene_key(const world::World& w) {
@@ -709,6 +733,7 @@ std::string scene_key(const world::World& w) {
   // nytr-effect draws, so re-tuning them keeps the photons and the cache), in their document form.
   if (d.contains("materials") && d["materials"].is_object())
     for (const auto& [name, m] : w.desc.materials) d["materials"][name] = light_part(w, m);
+  files_by_content(d, w.desc.base_dir);
   std::string s = d.dump();
   for (const auto& g : w.geometry_files) s += "|" + g->source_hash();
   for (const auto& h : w.heightmap_files) s += "|" + h->source_hash();

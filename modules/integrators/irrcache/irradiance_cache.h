@@ -224,7 +224,9 @@ std::vector<Record> bake(const world::World& w, const CacheSettings& s, int thre
 // The key of what indirect irradiance depends on: the scene document without camera, film,
 // integrator and seed, each material by the nodes its light depends on (those reachable from its
 // output below any effect nodes: re-tuned effects keep the key), and the hashes of the geometry it
-// loads. Records of a cache or photons of a map made for another key are refused (exit 3).
+// loads; the document's other files (textures, lights' files) count by the hash of their bytes, not
+// their names, so a cluster node's cached copies give the same key. Records of a cache or photons of
+// a map made for another key are refused (exit 3).
 std::string scene_key(const world::World& w);
 
 // The estimator named in the settings ("path" or "photons"); UsageError listing the names for
