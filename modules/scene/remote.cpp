@@ -14,7 +14,9 @@
 namespace nytr::scene {
 namespace {
 
-bool names_a_file(const std::string& key) { return key == "file" || key == "geometry"; }
+// The keys whose strings name files (formats/scene/SPEC.md): textures', lights' and caches' "file",
+// objects' "geometry", and the photon maps (.nyp) of photon_map and of irrcache's photon estimator.
+bool names_a_file(const std::string& key) { return key == "file" || key == "geometry" || key == "photons"; }
 
 void collect_files(const nlohmann::json& j, const std::string& base_dir, std::vector<std::string>& out) {
   if (j.is_object()) {
