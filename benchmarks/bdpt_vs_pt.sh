@@ -1,18 +1,18 @@
 #!/usr/bin/env bash
 # Bidirectional vs unidirectional path tracing: time x MSE against a converged reference.
 #
-#   benchmarks/bdpt_vs_pt.sh [--size N] [--ref-spp N] [--threads N] [--out DIR] [--spp N] [--pt-spp "A B"]
+#   benchmarks/bdpt_vs_pt.sh [--size N] [--ref-spp N] [--threads N] [--out DIR] [--spp "A B"] [--pt-spp "A B"]
 #                            [--seeds K] [--tuned "KEY=V .."] [--no-cycles]
 #   benchmarks/bdpt_vs_pt.sh --before BIN_DIR [--rounds N]      (pt's throughput, A/B)
 #
 # 1. The caustic scene (pipelines/scenes/cornell-glass: the Cornell box with a glass sphere for the
 #    short block and a 60 mm ceiling light): a reference, the mean of two bdpt renders at --ref-spp
-#    (default 2048; seeds 7 and 8, independent of the compared renders' seeds 0 .. K-1), whose own
+#    (default 4096; seeds 7 and 8, independent of the compared renders' seeds 0 .. K-1), whose own
 #    MSE (a quarter of the two renders' mean squared difference) is subtracted from every score.
 #    Then, each over --seeds K seeds (default 4; the caustic region's error is heavy-tailed, a few
 #    specular-diffuse-specular fireflies, so one render's MSE is no measure): pt at each of --pt-spp
-#    (default "64 256"), bdpt with pbrt's settings and bdpt with --tuned settings (default
-#    "light_paths=0.1"; see modules/integrators/README.md) at --spp (default 64), and Blender's
+#    (default "64 256 1024"), bdpt with pbrt's settings and bdpt with --tuned settings (default
+#    "light_paths=0.05"; see modules/integrators/README.md) at each of --spp (default "64 256"), and Blender's
 #    Cycles (CPU path tracing, benchmarks/cycles_cornell.py with the sphere's material as a sharp
 #    Glass BSDF of index 1.5, the same camera, box filter, no clamping, no denoising, its seed the
 #    render's; skipped by --no-cycles or when `blender` is missing) at each of --pt-spp. For each:
@@ -21,7 +21,9 @@
 #    includes its scene sync and BVH build), the mean MSE of R,G,B against the reference over the
 #    whole image and over the caustic region (the floor under the sphere: pixels x 52-76 %, y 86-95 %
 #    of the image: the caustic, the shadow around it and the sphere's lower rim), and the efficiency
-#    1 / (time x MSE). The ratios: each bdpt against the better of pt's (and of Cycles') spp.
+#    1 / (time x MSE). The ratios: each bdpt's best spp against pt's (and Cycles') best spp: with
+#    low-discrepancy samples error x time is not constant in the sample count (it falls as
+#    stratification resolves the light's edges), so each renderer is scored at its own best.
 # 2. The plain Cornell box (pipelines/scenes/cornell-box) at 64x64 against
 #    tests/render/ref/cornell-64.exr (pt, 16384 spp): the same figures, whole image, at 256 spp.
 # 3. With --before BIN_DIR: pt on the plain Cornell box (256x256, 256 spp) by BIN_DIR/nytr-render
@@ -38,11 +40,11 @@ root="$(cd "$here/.." && pwd)"
 cd "$root"
 
 size=128
-ref_spp=2048
-bdpt_spp=64
-pt_spps="64 256"
+ref_spp=4096
+bdpt_spps="64 256"
+pt_spps="64 256 1024"
 seeds=4
-tuned="light_paths=0.1"
+tuned="light_paths=0.05"
 threads="$(nproc)"
 out=out/bdpt-bench
 before=""
@@ -57,7 +59,7 @@ while [[ $# -gt 0 ]]; do
   case "$1" in
     --size) size="${2:?}"; shift 2 ;;
     --ref-spp) ref_spp="${2:?}"; shift 2 ;;
-    --spp) bdpt_spp="${2:?}"; shift 2 ;;
+    --spp) bdpt_spps="${2:?}"; shift 2 ;;
     --pt-spp) pt_spps="${2:?}"; shift 2 ;;
     --seeds) seeds="${2:?}"; shift 2 ;;
     --tuned) tuned="${2:?}"; shift 2 ;;
@@ -183,10 +185,12 @@ for spp in $pt_spps; do
   lines=$(render_seeds pt "$spp" "$ref" "$caustic" "$out/glass.json" --integrator pt) || exit 1
   score pt "$spp" glass <<< "$lines"
 done
-lines=$(render_seeds bdpt "$bdpt_spp" "$ref" "$caustic" "$out/glass.json" --integrator bdpt) || exit 1
-score bdpt "$bdpt_spp" glass <<< "$lines"
-lines=$(render_seeds bdpt-tuned "$bdpt_spp" "$ref" "$caustic" "$out/glass.json" --integrator bdpt "${tuned_sets[@]}") || exit 1
-score "bdpt-tuned" "$bdpt_spp" glass <<< "$lines"
+for spp in $bdpt_spps; do
+  lines=$(render_seeds bdpt "$spp" "$ref" "$caustic" "$out/glass.json" --integrator bdpt) || exit 1
+  score bdpt "$spp" glass <<< "$lines"
+  lines=$(render_seeds bdpt-tuned "$spp" "$ref" "$caustic" "$out/glass.json" --integrator bdpt "${tuned_sets[@]}") || exit 1
+  score "bdpt-tuned" "$spp" glass <<< "$lines"
+done
 if [[ $cycles -eq 1 ]]; then
   for spp in $pt_spps; do
     lines=$(cycles_seeds pipelines/scenes/cornell-glass/cornell-glass.obj "$spp" "$ref" "$caustic" --glass glass --ior 1.5) || exit 1
@@ -194,8 +198,9 @@ if [[ $cycles -eq 1 ]]; then
   done
 fi
 for b in bdpt bdpt-tuned; do
-  echo "glass efficiency ratio $b/pt (pt's best of $pt_spps spp): whole $(calc "${eff_w[$b-$bdpt_spp]} / $(best pt "$pt_spps" w)"), caustic $(calc "${eff_c[$b-$bdpt_spp]} / $(best pt "$pt_spps" c)")"
-  [[ $cycles -eq 1 ]] && echo "glass efficiency ratio $b/cycles (Cycles' best): whole $(calc "${eff_w[$b-$bdpt_spp]} / $(best cycles "$pt_spps" w)"), caustic $(calc "${eff_c[$b-$bdpt_spp]} / $(best cycles "$pt_spps" c)")"
+  bw=$(best "$b" "$bdpt_spps" w) bc=$(best "$b" "$bdpt_spps" c)
+  echo "glass efficiency ratio $b/pt (best of $bdpt_spps spp against pt's best of $pt_spps): whole $(calc "$bw / $(best pt "$pt_spps" w)"), caustic $(calc "$bc / $(best pt "$pt_spps" c)")"
+  [[ $cycles -eq 1 ]] && echo "glass efficiency ratio $b/cycles (Cycles' best): whole $(calc "$bw / $(best cycles "$pt_spps" w)"), caustic $(calc "$bc / $(best cycles "$pt_spps" c)")"
 done
 
 # ---- 2. plain Cornell box against the test reference

@@ -6,9 +6,9 @@
 #
 # Arguments:
 #   OUT_DIR     where the outputs go (default: out/pt-vs-bdpt)
-#   BDPT_SPP    bdpt's samples per pixel (default: 96)
+#   BDPT_SPP    bdpt's samples per pixel (default: 256)
 #   SIZE        image size WxH (default: 160x160)
-# bdpt renders first, with "light_paths": 0.1 (a light subpath for one camera sample in ten: on this
+# bdpt renders first, with "light_paths": 0.05 (a light subpath for one camera sample in 20: on this
 # scene the camera's own noise dominates, modules/integrators/README.md); then pt renders a 16-spp
 # pilot, and at the spp that gives it the CPU seconds bdpt took (whole nytr-render processes, all
 # threads; corrected once by its own seconds per sample when it missed them by over 5 %).
@@ -28,7 +28,7 @@ source "$root/pipelines/lib.sh"
 tag=pt-vs-bdpt
 positional 3 "$@"
 out="${args[0]:-out/pt-vs-bdpt}"
-spp="${args[1]:-96}"
+spp="${args[1]:-256}"
 size="${args[2]:-160x160}"
 [[ "$spp" =~ ^[1-9][0-9]*$ ]] || { echo "$tag: BDPT_SPP must be a positive integer, got '$spp'" >&2; exit 2; }
 [[ "$size" =~ ^[1-9][0-9]*x[1-9][0-9]*$ ]] || { echo "$tag: SIZE must be WxH, got '$size'" >&2; exit 2; }
@@ -50,7 +50,7 @@ render() {  # render NAME ARGS...: OUT_DIR/NAME.exr, its log OUT_DIR/NAME.log
     -o "$out/$name.exr" "$@" 2> "$out/$name.log" || { cat "$out/$name.log" >&2; return 1; }
 }
 
-render bdpt --integrator bdpt --set integrator.light_paths=0.1 --spp "$spp"
+render bdpt --integrator bdpt --set integrator.light_paths=0.05 --spp "$spp"
 bdpt_cpu="$(cpu_of "$out/bdpt.log")"
 render pt-pilot --integrator pt --spp 16
 pt_spp="$(awk -v b="$bdpt_cpu" -v p="$(cpu_of "$out/pt-pilot.log")" 'BEGIN { n = int(16 * b / p + 0.5); print n < 1 ? 1 : n }')"
