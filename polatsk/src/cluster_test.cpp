@@ -204,6 +204,12 @@ TEST(Placement, SpeculatesOnStragglersOnly) {
   EXPECT_EQ(placement::pick_speculative(r, 0.2), 0);  // task 11 already has two copies
   std::vector<placement::RunningCopy> stalled = {{12, 3, 5.0, 1.0, 1}};
   EXPECT_EQ(placement::pick_speculative(stalled, -1), 0);  // 5x over its prediction: copy it anyway
+  // A node's first task of the name has no prediction: copied once it has run longer than a whole
+  // copy here would take, not before, and not when this node's time is unknown too.
+  std::vector<placement::RunningCopy> first = {{13, 4, 0.8, -1.0, 1}};
+  EXPECT_EQ(placement::pick_speculative(first, 0.5), 0);
+  EXPECT_EQ(placement::pick_speculative(first, 1.0), -1);
+  EXPECT_EQ(placement::pick_speculative(first, -1), -1);
 }
 
 // --- A real node in a child process (fork), for what the pool does around its own threads. ---

@@ -91,8 +91,13 @@ int pick_speculative(std::span<const RunningCopy> running, double predicted_here
     bool stalled = r.predicted >= 0 && r.elapsed > overrun * r.predicted + 0.05;
     double remaining = r.predicted >= 0 ? std::max(r.predicted - r.elapsed, 0.0) : -1;
     bool faster = predicted_here >= 0 && remaining >= 0 && predicted_here < remaining;
-    if (!stalled && !faster) continue;
-    double key = stalled ? 1e30 + r.elapsed : remaining;
+    // No prediction there (the node's first task of this name, the one its speed is learned from):
+    // once it has run longer than a whole copy here would take, that node is slower than this one
+    // for it, and the copy is the better bet (Spark's rule for stragglers, against this node's own
+    // measured time instead of the batch's median).
+    bool outrun = r.predicted < 0 && predicted_here >= 0 && r.elapsed > predicted_here + 0.01;
+    if (!stalled && !faster && !outrun) continue;
+    double key = stalled ? 1e30 + r.elapsed : (outrun ? r.elapsed : remaining);
     if (key > latest) latest = key, pick = int(i);
   }
   return pick;

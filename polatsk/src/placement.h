@@ -72,7 +72,9 @@ struct RunningCopy {
 };
 // Among running tasks, the one to copy to an idle node whose predicted run time for it is
 // `predicted_here` (< 0 unknown): the copy must be expected to finish before the original, or the
-// original must have overrun its prediction by `overrun` times (a stalled node). At most
+// original must have overrun its prediction by `overrun` times (a stalled node), or, with no
+// prediction for the original (its node's first task of the name), have run longer than
+// `predicted_here` already (that node is slower than this one). At most
 // `max_copies` copies of a task run at once. Returns the index into `running`, or -1.
 int pick_speculative(std::span<const RunningCopy> running, double predicted_here, int max_copies = 2,
                      double overrun = 3.0);
