@@ -206,6 +206,11 @@ TEST(Placement, SpeculatesOnStragglersOnly) {
   EXPECT_EQ(placement::pick_speculative(stalled, -1), 0);  // 5x over its prediction: copy it anyway
   // A node's first task of the name has no prediction: copied once it has run longer than a whole
   // copy here would take, not before, and not when this node's time is unknown too.
+  // Past its prediction (0.35 s of a predicted 0.2 s): as long again left, so a 0.05 s copy is
+  // taken and a 0.2 s one is not.
+  std::vector<placement::RunningCopy> overdue = {{14, 5, 0.35, 0.2, 1}};
+  EXPECT_EQ(placement::pick_speculative(overdue, 0.05), 0);
+  EXPECT_EQ(placement::pick_speculative(overdue, 0.2), -1);
   std::vector<placement::RunningCopy> first = {{13, 4, 0.8, -1.0, 1}};
   EXPECT_EQ(placement::pick_speculative(first, 0.5), 0);
   EXPECT_EQ(placement::pick_speculative(first, 1.0), -1);

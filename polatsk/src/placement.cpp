@@ -89,7 +89,10 @@ int pick_speculative(std::span<const RunningCopy> running, double predicted_here
     const RunningCopy& r = running[i];
     if (r.copies >= max_copies) continue;
     bool stalled = r.predicted >= 0 && r.elapsed > overrun * r.predicted + 0.05;
-    double remaining = r.predicted >= 0 ? std::max(r.predicted - r.elapsed, 0.0) : -1;
+    // An original past its prediction is not about to end: time_left gives it as long again as it
+    // has overrun (a slow node whose speed the prediction took from its calibration, or a task
+    // dearer than its name's mean), so a faster idle node still copies it.
+    double remaining = r.predicted >= 0 ? time_left(r.predicted, r.elapsed) : -1;
     bool faster = predicted_here >= 0 && remaining >= 0 && predicted_here < remaining;
     // No prediction there (the node's first task of this name, the one its speed is learned from):
     // once it has run longer than a whole copy here would take, that node is slower than this one

@@ -71,7 +71,8 @@ struct RunningCopy {
   int copies;        // copies of the task running now
 };
 // Among running tasks, the one to copy to an idle node whose predicted run time for it is
-// `predicted_here` (< 0 unknown): the copy must be expected to finish before the original, or the
+// `predicted_here` (< 0 unknown): the copy must be expected to finish before the original (whose
+// time left is time_left's), or the
 // original must have overrun its prediction by `overrun` times (a stalled node), or, with no
 // prediction for the original (its node's first task of the name), have run longer than
 // `predicted_here` already (that node is slower than this one). At most
