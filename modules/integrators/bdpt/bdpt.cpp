@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <span>
 #include <string>
 
 #include "core/check.h"
 #include "film/film.h"
 #include "integrators/bdpt/paths.h"
+#include "integrators/camera_batch.h"
 #include "integrators/direct.h"
 #include "integrators/filter.h"
 #include "integrators/splat.h"
@@ -260,36 +260,19 @@ void Bdpt::render_tile(const world::World& w, const Tile& tile, TileOutput& out)
   const bool breakdown = film.layout().effect_channels;
   out.splats.set_image(W, H, int(groups.size()), int(layers_.size()), breakdown);
 
-  // A pixel's camera rays, kCameraBatch at a time, are traced together as the path tracer's are
-  // (they start at one point and nearly coincide); the position in the pixel is a sampler
-  // dimension of its own, so computing it ahead of the rest of its sample changes nothing.
-  constexpr uint32_t kCameraBatch = 16;
-  intersect::Ray camera_rays[kCameraBatch];
-  intersect::Hit camera_hits[kCameraBatch];
-  uint8_t camera_found[kCameraBatch];
-  float filter_weights[kCameraBatch];
+  CameraBatch batch;  // a pixel's camera rays, traced together as pt's are
 
   for (int y = tile.y0; y < tile.y1; ++y)
     for (int x = tile.x0; x < tile.x1; ++x)
       for (uint32_t si = tile.sample_begin; si < tile.sample_end; ++si) {
-        const uint32_t b = (si - tile.sample_begin) % kCameraBatch;
-        if (b == 0) {
-          const uint32_t n = std::min(kCameraBatch, tile.sample_end - si);
-          for (uint32_t k = 0; k < n; ++k) {
-            sampler.start(IVec2(x, y), si + k);
-            camera_rays[k] = w.camera.generate(filter_.sample_film(x, y, sampler.get_pixel_2d(), &filter_weights[k]));
-          }
-          w.intersector->intersect_coherent(std::span(camera_rays, n), std::span(camera_hits, n),
-                                            std::span(camera_found, n));
-        }
+        const uint32_t b = batch.next(w, filter_, sampler, x, y, si, tile.sample_begin, tile.sample_end);
         ctx.pixel_x = x;
         ctx.pixel_y = y;
         ctx.sample = int(si);
         sampler.start(IVec2(x, y), si);
-        const float fw = filter_weights[b];
+        const float fw = batch.filter_weights[b];
         film::SampleRecord rec;
-        paths.camera_subpath(camera_rays[b], sampler, cam_ws, camera, &rec, rays, &camera_hits[b],
-                             camera_found[b] != 0);
+        paths.camera_subpath(batch.rays[b], sampler, cam_ws, camera, &rec, rays, &batch.hits[b], batch.found[b] != 0);
         bdpt::accumulate_mis_sums(camera, true, counts_);
         // With light_paths or connections below 1, whether this sample takes them (StrategyCounts).
         bool traces_light = true, joins_inner = true;

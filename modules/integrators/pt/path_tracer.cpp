@@ -5,6 +5,7 @@
 
 #include "core/check.h"
 #include "film/film.h"
+#include "integrators/camera_batch.h"
 #include "integrators/direct.h"
 #include "integrators/filter.h"
 #include "integrators/indirect.h"
@@ -323,28 +324,12 @@ void PathTracer::render_tile(const world::World& w, const Tile& tile, TileOutput
   uint64_t rays = 0, nonfinite = 0;
   const bool breakdown = film.layout().effect_channels;
 
-  // A pixel's camera rays, kCameraBatch at a time, are traced together (they start at one point
-  // and nearly coincide), then each path goes on alone. The position in the pixel is a dimension of
-  // its own, so computing it ahead of the rest of its sample changes nothing.
-  constexpr uint32_t kCameraBatch = 16;
-  intersect::Ray camera_rays[kCameraBatch];
-  intersect::Hit camera_hits[kCameraBatch];
-  uint8_t camera_found[kCameraBatch];
-  float filter_weights[kCameraBatch];
+  CameraBatch batch;  // a pixel's camera rays, traced together
 
   for (int y = tile.y0; y < tile.y1; ++y) {
     for (int x = tile.x0; x < tile.x1; ++x) {
       for (uint32_t s = tile.sample_begin; s < tile.sample_end; ++s) {
-        const uint32_t b = (s - tile.sample_begin) % kCameraBatch;
-        if (b == 0) {
-          const uint32_t n = std::min(kCameraBatch, tile.sample_end - s);
-          for (uint32_t k = 0; k < n; ++k) {
-            sampler.start(IVec2(x, y), s + k);
-            camera_rays[k] = w.camera.generate(filter_.sample_film(x, y, sampler.get_pixel_2d(), &filter_weights[k]));
-          }
-          w.intersector->intersect_coherent(std::span(camera_rays, n), std::span(camera_hits, n),
-                                            std::span(camera_found, n));
-        }
+        const uint32_t b = batch.next(w, filter_, sampler, x, y, s, tile.sample_begin, tile.sample_end);
         ctx.pixel_x = x;
         ctx.pixel_y = y;
         ctx.sample = int(s);
@@ -357,13 +342,13 @@ void PathTracer::render_tile(const world::World& w, const Tile& tile, TileOutput
           acc.fx = &fx;
           rec.fx = &fx;
         }
-        trace_path(w, camera_rays[b], w.camera.cone_width(), w.camera.cone_spread(), sampler, acc, rec, rays, settings_,
-                   &camera_hits[b], camera_found[b] != 0);
+        trace_path(w, batch.rays[b], w.camera.cone_width(), w.camera.cone_spread(), sampler, acc, rec, rays, settings_,
+                   &batch.hits[b], batch.found[b] != 0);
         rec.L = acc.L;
         rec.emission = acc.emission;
         rec.direct = acc.direct;
         rec.indirect = acc.indirect;
-        if (const float fw = filter_weights[b]; fw != 1.f) {
+        if (const float fw = batch.filter_weights[b]; fw != 1.f) {
           // A filter with negative lobes: the sample's radiance carries the sign and normalisation.
           for (Color* c : {&rec.L, &rec.emission, &rec.direct, &rec.indirect}) *c *= fw;
           for (Color& g : groups) g *= fw;
