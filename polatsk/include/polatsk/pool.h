@@ -66,11 +66,11 @@ class Pool {
   // fraction of tasks done and the label "tasks"; returning false cancels. Cancellation stops
   // scheduling; tasks already running in this process finish (their results are delivered) or
   // throw Cancelled (dropped); on the cluster backend, tasks running on other nodes are cancelled
-  // and a result they send afterwards is dropped. When a task or on_result throws, the batch stops the same way and, once no task is
-  // running, the first exception is rethrown (a nytr::Error keeps its type and exit code).
-  // A batch is over when run() returns, whatever its status: no task of it (nor a speculative copy
-  // of one, on the cluster backend) still runs in this process, so the caller may change what the
-  // tasks read. Copies on other cluster nodes are cancelled and their results dropped.
+  // and a result they send afterwards is dropped. When a task or on_result throws, the batch stops
+  // the same way and, once no task is running, the first exception is rethrown (a nytr::Error keeps
+  // its type and exit code). A batch is over when run() returns, whatever its status: no task of
+  // it (nor a speculative copy of one, on the cluster backend) still runs in this process, so the
+  // caller may change what the tasks read.
   [[nodiscard]] virtual RunStatus run(std::vector<Task> tasks, ResultFn on_result, nytr::ProgressFn progress = {}) = 0;
 
   // Threads that run tasks at once (local), or the sum over the cluster's nodes.
