@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <condition_variable>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -65,24 +64,6 @@ struct RenderJob {
   // The threads of this process that ran preparation tasks (RenderStats::preparation_threads).
   mutable std::mutex workers_mutex;
   mutable std::set<int> prepare_workers;
-  // On the tool's process: the preparation pass whose batch is running (-1: none) and how many of its
-  // tasks run here. Those run on `integrator` itself, which finish_pass changes only once none does.
-  mutable std::mutex pass_mutex;
-  mutable std::condition_variable pass_cv;
-  mutable int64_t open_pass = -1;
-  mutable int local_running = 0;
-
-  void open(uint32_t pass) const {
-    std::lock_guard lock(pass_mutex);
-    open_pass = pass;
-  }
-  // After the batch: no task of it starts here any more, and the ones still running (speculative
-  // copies that outlived the batch on a cluster) have finished.
-  void close() const {
-    std::unique_lock lock(pass_mutex);
-    open_pass = -1;
-    pass_cv.wait(lock, [&] { return local_running == 0; });
-  }
 };
 
 // The world blob of a cluster render: the scene (scene/remote.h) and the film layout.
@@ -119,8 +100,9 @@ std::shared_ptr<const RenderJob> job_of(polatsk::TaskContext& ctx, polatsk::Blob
 }
 
 // The integrator in prepared state `state`: the job's own for 0 and on the tool's process (which
-// published the state from it; prepare_task keeps finish_pass from changing it under a running
-// task), else one made from the scene, attached and restored from the state's bytes.
+// published the state from it; finish_pass changes it only after the pass's batch, and a batch is
+// over when polatsk's run() returns: no copy of its tasks still runs here), else one made from the
+// scene, attached and restored from the state's bytes.
 std::shared_ptr<const integrators::Integrator> prepared_integrator(polatsk::TaskContext& ctx, const RenderJob& job,
                                                                    polatsk::BlobId state) {
   if (state.hash == 0 || !job.owned) return job.integrator;
@@ -179,21 +161,6 @@ std::vector<uint8_t> render_tile_task(polatsk::TaskContext& ctx, const polatsk::
 std::vector<uint8_t> prepare_task(polatsk::TaskContext& ctx, const polatsk::TaskArgs& args) {
   PrepareArgs a = args.as<PrepareArgs>();
   auto job = job_of(ctx, a.world);
-  struct Running {  // on the tool's process: counted while it runs, refused once its batch is over
-    const RenderJob* job = nullptr;
-    ~Running() {
-      if (!job) return;
-      std::lock_guard lock(job->pass_mutex);
-      --job->local_running;
-      job->pass_cv.notify_all();
-    }
-  } running;
-  if (!job->owned) {
-    std::lock_guard lock(job->pass_mutex);
-    if (job->open_pass != int64_t(a.pass)) throw polatsk::Cancelled();  // a copy that outlived its batch
-    ++job->local_running;
-    running.job = job.get();
-  }
   auto integrator = prepared_integrator(ctx, *job, a.state);
   std::optional<integrators::PreparationPass> pass = integrator->next_pass();
   if (!pass || a.task >= pass->tasks)
@@ -268,17 +235,9 @@ RenderStats render(const world::World& world, film::Film& film, const RenderOpti
     for (uint32_t t = 0; t < pass->tasks; ++t)
       tasks.push_back({"render.prepare", polatsk::TaskArgs::of(PrepareArgs{id, state, p, t}), pass->task_cost});
     std::vector<std::vector<uint8_t>> results(pass->tasks);
-    job->open(p);
-    polatsk::RunStatus st = polatsk::RunStatus::cancelled;
-    try {
-      st = pool->run(
-          std::move(tasks), [&](polatsk::TaskId t, std::vector<uint8_t> r) { results[size_t(t)] = std::move(r); },
-          [&](double f, const std::string&) { return progress ? progress(f, pass->name) : true; });
-    } catch (...) {
-      job->close();
-      throw;
-    }
-    job->close();
+    polatsk::RunStatus st = pool->run(
+        std::move(tasks), [&](polatsk::TaskId t, std::vector<uint8_t> r) { results[size_t(t)] = std::move(r); },
+        [&](double f, const std::string&) { return progress ? progress(f, pass->name) : true; });
     if (st == polatsk::RunStatus::cancelled) {
       stats.cancelled = true;
       break;
