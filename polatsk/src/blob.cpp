@@ -123,6 +123,21 @@ struct BlobStore::Impl {
     return out;
   }
 
+  // insert_locked then trim_locked under the mutex, the evictions reported after it; returns the
+  // stored bytes (the ones already there when the blob was).
+  BytesPtr insert_and_trim(BlobId id, BytesPtr b) {
+    std::vector<Evicted> evicted;
+    size_t held, bound;
+    {
+      std::lock_guard lock(mutex);
+      b = insert_locked(id, std::move(b));
+      evicted = trim_locked(id);
+      held = total, bound = capacity;
+    }
+    report(evicted, held, bound);
+    return b;
+  }
+
   void report(const std::vector<Evicted>& evicted, size_t held, size_t bound) const {
     for (const auto& e : evicted)
       nytr::log::debug("polatsk: blob " + e.id.hex() + " evicted (" + std::to_string(e.size) +
@@ -144,15 +159,7 @@ BlobId BlobStore::put(const void* data, size_t size) {
 BlobId BlobStore::put(BytesPtr bytes) {
   if (!bytes) bytes = std::make_shared<const Bytes>();
   BlobId id = BlobId::of(bytes->data(), bytes->size());
-  std::vector<Impl::Evicted> evicted;
-  size_t held, bound;
-  {
-    std::lock_guard lock(impl_->mutex);
-    impl_->insert_locked(id, bytes);
-    evicted = impl_->trim_locked(id);
-    held = impl_->total, bound = impl_->capacity;
-  }
-  impl_->report(evicted, held, bound);
+  impl_->insert_and_trim(id, std::move(bytes));
   return id;
 }
 
@@ -171,16 +178,7 @@ BlobStore::BytesPtr BlobStore::get(BlobId id) const {
     if (BytesPtr b = fetch(id)) {
       if (BlobId::of(b->data(), b->size()) != id)
         throw nytr::RuntimeError("polatsk: blob " + id.hex() + " arrived with the wrong content");
-      std::vector<Impl::Evicted> evicted;
-      size_t held, bound;
-      {
-        std::lock_guard lock(impl_->mutex);
-        b = impl_->insert_locked(id, std::move(b));
-        evicted = impl_->trim_locked(id);
-        held = impl_->total, bound = impl_->capacity;
-      }
-      impl_->report(evicted, held, bound);
-      return b;
+      return impl_->insert_and_trim(id, std::move(b));
     }
   }
   throw nytr::RuntimeError("polatsk: unknown blob " + id.hex() + " (it was never put into this store)");
