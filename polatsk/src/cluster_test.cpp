@@ -304,26 +304,31 @@ std::vector<Task> linger_batch(int n, LingerArgs a) {
   return tasks;
 }
 
+// Runs a batch of n linger tasks with the local start and end counts reset, and checks every
+// task's result (its value times 3 plus 1).
+RunStatus run_linger(Pool& pool, int n, LingerArgs a) {
+  g_local_started = 0;
+  g_local_ended = 0;
+  std::vector<uint64_t> got(size_t(n), 0);
+  RunStatus st =
+      pool.run(linger_batch(n, a), [&](TaskId id, std::vector<uint8_t> r) { got[id] = result_as<uint64_t>(r); }, {});
+  for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], i * 3 + 1) << i;
+  return st;
+}
+
 // The pool's two local threads take the first two tasks (nothing is learned yet), which last 1.5 s
 // here and 20 ms on the node: the node finishes the others, copies these two once they overran their
-// prediction threefold, and the batch is decided in a fraction of a second while the local copies
+// prediction, and the batch is decided in a fraction of a second while the local copies
 // sleep on. They ignore cancellation, so run() must wait for them: a batch is over when run()
 // returns.
 TEST(ClusterPool, RunReturnsOnlyWhenNoLocalCopyRuns) {
   ForkedNode node(2);
   auto pool = make_pool({.threads = 2, .cluster = node.address});
-  g_local_started = 0;
-  g_local_ended = 0;
-  std::vector<uint64_t> got(8, 0);
-  int started_at_end = -1, ended_at_end = -1;
   auto t0 = std::chrono::steady_clock::now();
-  RunStatus st = pool->run(linger_batch(8, {1500, 20, 0, 0}),
-                           [&](TaskId id, std::vector<uint8_t> r) { got[id] = result_as<uint64_t>(r); }, {});
-  started_at_end = g_local_started.load();
-  ended_at_end = g_local_ended.load();
+  RunStatus st = run_linger(*pool, 8, {1500, 20, 0, 0});
+  const int started_at_end = g_local_started.load(), ended_at_end = g_local_ended.load();
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(st, RunStatus::completed);
-  for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], i * 3 + 1) << i;
   ASSERT_GE(started_at_end, 1) << "no task ran locally: the test shows nothing";
   EXPECT_EQ(ended_at_end, started_at_end) << "run() returned after " << seconds << " s while "
                                           << started_at_end - ended_at_end << " local copies still ran";
@@ -331,14 +336,9 @@ TEST(ClusterPool, RunReturnsOnlyWhenNoLocalCopyRuns) {
 
   // The next batch starts on a clean pool: every node still in use (no warning about silence).
   int warnings = nytr::log::warning_count();
-  g_local_started = 0;
-  g_local_ended = 0;
-  std::fill(got.begin(), got.end(), 0);
-  st = pool->run(linger_batch(8, {20, 20, 0, 0}),
-                 [&](TaskId id, std::vector<uint8_t> r) { got[id] = result_as<uint64_t>(r); }, {});
+  st = run_linger(*pool, 8, {20, 20, 0, 0});
   EXPECT_EQ(st, RunStatus::completed);
   EXPECT_EQ(g_local_ended.load(), g_local_started.load());
-  for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], i * 3 + 1) << i;
   EXPECT_EQ(nytr::log::warning_count(), warnings);
 }
 
@@ -347,16 +347,11 @@ TEST(ClusterPool, RunReturnsOnlyWhenNoLocalCopyRuns) {
 TEST(ClusterPool, LocalCopiesThatPollCancellationStopAtOnce) {
   ForkedNode node(2);
   auto pool = make_pool({.threads = 2, .cluster = node.address});
-  g_local_started = 0;
-  g_local_ended = 0;
-  std::vector<uint64_t> got(8, 0);
   auto t0 = std::chrono::steady_clock::now();
-  RunStatus st = pool->run(linger_batch(8, {3000, 20, 1, 0}),
-                           [&](TaskId id, std::vector<uint8_t> r) { got[id] = result_as<uint64_t>(r); }, {});
+  RunStatus st = run_linger(*pool, 8, {3000, 20, 1, 0});
   int started = g_local_started.load(), ended = g_local_ended.load();
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(st, RunStatus::completed);
-  for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], i * 3 + 1) << i;
   ASSERT_GE(started, 1);
   EXPECT_EQ(ended, started);
   EXPECT_LT(seconds, 2.5);
@@ -370,14 +365,9 @@ TEST(ClusterPool, APauseBetweenBatchesKeepsTheNodes) {
   int warnings = nytr::log::warning_count();
   for (int round = 0; round < 2; ++round) {
     if (round == 1) std::this_thread::sleep_for(std::chrono::milliseconds(2600));
-    g_local_started = 0;
-    g_local_ended = 0;
-    std::vector<uint64_t> got(12, 0);
     // 100 ms here, 10 ms on the node: the node does most of the batch unless it was dropped.
-    RunStatus st = pool->run(linger_batch(12, {100, 10, 1, 0}),
-                             [&](TaskId id, std::vector<uint8_t> r) { got[id] = result_as<uint64_t>(r); }, {});
+    RunStatus st = run_linger(*pool, 12, {100, 10, 1, 0});
     EXPECT_EQ(st, RunStatus::completed);
-    for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], i * 3 + 1) << i;
     EXPECT_LE(g_local_ended.load(), 4) << "round " << round << ": the node did little of the batch";
   }
   EXPECT_EQ(nytr::log::warning_count(), warnings);
