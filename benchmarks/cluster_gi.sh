@@ -4,7 +4,7 @@
 #
 #   benchmarks/cluster_gi.sh [--size N] [--rounds R] [--threads N] [--node-threads N]
 #                            [--integrators "sppm photon_map irrcache pt"] [--out DIR]
-#                            [--baseline BIN_DIR] [--node-speed F]
+#                            [--baseline BIN_DIR] [--node-speed F] [--pin]
 #
 # The caustic scene pipelines/scenes/cornell-glass at --size x --size (default 128). Each
 # integrator renders with `nytr-render --threads N` (default 2) on this machine, then the same
@@ -19,6 +19,9 @@
 # --node-speed F (0.01-1, default 1) runs every node's tasks at that fraction of full speed
 # (polatsk-node --speed): slow PCs, against which the tool's own threads must keep the render from
 # becoming slower than local.
+# --pin runs nytr-render (local and cluster alike) on core 0 and the nodes on the other cores
+# (taskset), so the nodes take no CPU from the tool's process, as on separate machines; use it with
+# --threads 1 on a 2-core machine.
 # With --baseline, another build's binaries (nytr-render and polatsk-node of an earlier commit) run
 # the same renders beside this build's, with two nodes of their own, alternating with them: a
 # before/after comparison made at the same time on the same machine.
@@ -40,6 +43,8 @@ out="$root/out/cluster-gi"
 bin="${NYTR_BIN:-$root/build/bin}"
 baseline=""
 node_speed=1
+pin_tool=()
+pin_nodes=()
 
 usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; }
 die_usage() { echo "cluster_gi.sh: $*" >&2; usage >&2; exit 2; }
@@ -53,6 +58,12 @@ while [[ $# -gt 0 ]]; do
     --out) out="${2:?}"; shift 2 ;;
     --baseline) baseline="${2:?}"; shift 2 ;;
     --node-speed) node_speed="${2:?}"; shift 2 ;;
+    --pin)
+      [[ "$(nproc)" -ge 2 ]] || die_usage "--pin needs at least 2 cores"
+      pin_tool=(taskset -c 0)
+      pin_nodes=(taskset -c "1-$(($(nproc) - 1))")
+      shift
+      ;;
     -h | --help) usage; exit 0 ;;
     *) die_usage "unknown argument $1" ;;
   esac
@@ -88,12 +99,12 @@ trap cleanup EXIT
 declare -A node_pids  # build -> the pids of its two nodes
 start_nodes() {       # start_nodes BUILD BIN PORT: two nodes on PORT and PORT + 1
   local build="$1" nb="$2" pa="$3" n=0
-  "$nb/polatsk-node" --listen "127.0.0.1:$pa" --threads "$node_threads" --speed "$node_speed" -q \
+  "${pin_nodes[@]}" "$nb/polatsk-node" --listen "127.0.0.1:$pa" --threads "$node_threads" --speed "$node_speed" -q \
     > "$out/node-$build-a.log" 2>&1 &
   pids+=($!)
   node_pids[$build]="$!"
   sleep 0.3
-  "$nb/polatsk-node" --listen "127.0.0.1:$((pa + 1))" --join "127.0.0.1:$pa" --threads "$node_threads" \
+  "${pin_nodes[@]}" "$nb/polatsk-node" --listen "127.0.0.1:$((pa + 1))" --join "127.0.0.1:$pa" --threads "$node_threads" \
     --speed "$node_speed" -q > "$out/node-$build-b.log" 2>&1 &
   pids+=($!)
   node_pids[$build]+=" $!"
@@ -129,7 +140,7 @@ run() {
   local name="$1" integ="$2" rb="$3"
   shift 3
   local log="$out/$name.log"
-  /usr/bin/time -f "%e %U %S" -o "$out/$name.time" "$rb/nytr-render" "$out/glass.json" --size "${size}x$size" \
+  /usr/bin/time -f "%e %U %S" -o "$out/$name.time" "${pin_tool[@]}" "$rb/nytr-render" "$out/glass.json" --size "${size}x$size" \
     --spp "$(spp "$integ")" --set "$(settings "$integ")" --threads "$threads" --no-preview -o "$out/$name.exr" -v \
     "$@" 2> "$log" || { echo "cluster_gi.sh: $name failed (see $log)" >&2; exit 1; }
   awk '{printf "%s %.2f\n", $1, $2 + $3}' "$out/$name.time"
@@ -158,7 +169,7 @@ log_summary() {
 
 declare -A walls
 fail=0
-echo "# cornell-glass ${size}x$size, nytr-render --threads $threads; cluster: 2 nodes x $node_threads thread(s) at speed $node_speed + this process"
+echo "# cornell-glass ${size}x$size, nytr-render --threads $threads; cluster: 2 nodes x $node_threads thread(s) at speed $node_speed + this process${pin_tool[*]:+; pinned: nytr-render on core 0, nodes on the others}"
 echo "# machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
 for r in $(seq 1 "$rounds"); do
   for integ in $integrators; do

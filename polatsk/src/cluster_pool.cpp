@@ -29,6 +29,7 @@ using wire::Header;
 using wire::Type;
 
 constexpr double kPingEvery = 0.25;    // seconds between pings to each node
+constexpr int kCloseLinger = 200;      // milliseconds the last messages may take to leave at the end
 constexpr double kDeadAfter = 2.0;     // a node silent this long is dropped and its tasks re-issued
 constexpr double kMembersEvery = 0.5;  // seconds between membership refreshes
 constexpr double kSeedTimeout = 3.0;   // the first node must answer within this
@@ -648,6 +649,11 @@ class ClusterPool final : public Pool {
     for (auto& t : workers_)
       if (t.joinable()) t.join();
     workers_.clear();
+    // The last batch's cancels may still be queued: give them a moment to leave, so the nodes free
+    // the threads that ran or waited for this process's tasks now rather than when they notice its
+    // silence (the context's end waits at most this long for a node that does not take them).
+    for (auto& s : nodes_)
+      if (s.sock) s.sock->set(zmq::sockopt::linger, kCloseLinger);
   }
 
   // A batch is over when run() returns (as a Ray get() or a Dask gather): no copy of its tasks still

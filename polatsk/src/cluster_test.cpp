@@ -13,6 +13,7 @@
 #include <chrono>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -259,10 +260,18 @@ std::vector<uint8_t> linger_task(TaskContext& ctx, const TaskArgs& args) {
   return result_of(uint64_t(a.value) * 3 + 1);
 }
 
+// "test.fetch" asks for the blob its argument names, which its client (a bare socket in the test)
+// never serves: the task holds a node thread until the fetch ends.
+std::vector<uint8_t> fetch_task(TaskContext& ctx, const TaskArgs& args) {
+  auto bytes = ctx.blobs().get(BlobId{args.as<uint64_t>()});
+  return result_of(uint64_t(bytes->size()));
+}
+
 class ForkedNode {
  public:
   explicit ForkedNode(int threads) {
-    static const bool registered = register_task("test.linger", linger_task, Grain::coarse);
+    static const bool registered = register_task("test.linger", linger_task, Grain::coarse) &&
+                                   register_task("test.fetch", fetch_task, Grain::coarse);
     (void)registered;
     address = "127.0.0.1:" + std::to_string(free_port());
     pid_ = ::fork();
@@ -371,6 +380,104 @@ TEST(ClusterPool, APauseBetweenBatchesKeepsTheNodes) {
     EXPECT_LE(g_local_ended.load(), 4) << "round " << round << ": the node did little of the batch";
   }
   EXPECT_EQ(nytr::log::warning_count(), warnings);
+}
+
+// A client as the wire protocol sees it: one DEALER socket to one node.
+class BareClient {
+ public:
+  explicit BareClient(const std::string& address) : sock_(ctx_, zmq::socket_type::dealer) {
+    sock_.set(zmq::sockopt::linger, 0);
+    sock_.connect("tcp://" + address);
+  }
+  void send(wire::Header h, std::span<const std::span<const uint8_t>> frames = {}) {
+    ASSERT_GT(net::send(sock_, "", h, frames), 0u);
+  }
+  // Sends task `task` of batch 1: "test.fetch" of a blob nobody serves.
+  void send_fetch_task(uint64_t task) {
+    wire::Header h{wire::Type::task};
+    h.a = 1;
+    h.b = task;
+    TaskArgs args = TaskArgs::of(uint64_t(0x5eed0000u + task));
+    std::string name = "test.fetch";
+    std::span<const uint8_t> frames[] = {net::bytes_of(name), args.bytes()};
+    send(h, frames);
+  }
+  // The next message of `type` within `seconds` (others are skipped), or nothing.
+  std::optional<net::Message> wait_for(wire::Type type, double seconds) {
+    auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < until) {
+      net::Received r = net::receive(sock_, false);
+      if (r.ok && r.message.header.type == type) return std::move(r.message);
+      if (!r.ok) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return std::nullopt;
+  }
+  zmq::context_t ctx_;
+  zmq::socket_t sock_;
+};
+
+std::string message_text(const net::Message& m) {
+  auto f = m.frames.empty() ? std::span<const uint8_t>() : m.frame(0);
+  return std::string(reinterpret_cast<const char*>(f.data()), f.size());
+}
+
+// A node's thread that waits for a blob of a cancelled batch is free at once (before, the wait ran
+// its whole minute while the node took no other work on that thread).
+TEST(ClusterNode, ACancelledTaskStopsWaitingForItsBlob) {
+  ForkedNode node(1);
+  BareClient client(node.address);
+  client.send(wire::Header{wire::Type::hello});
+  ASSERT_TRUE(client.wait_for(wire::Type::members, 5)) << "the node does not answer";
+  client.send_fetch_task(0);
+  ASSERT_TRUE(client.wait_for(wire::Type::blob_get, 5)) << "the task did not ask for its blob";
+  auto t0 = std::chrono::steady_clock::now();
+  wire::Header c{wire::Type::cancel};
+  c.a = 1;
+  client.send(c);
+  auto failure = client.wait_for(wire::Type::failure, 5);
+  ASSERT_TRUE(failure) << "the task still waits for its blob after the cancel";
+  EXPECT_EQ(failure->header.flags, 2) << "not reported as cancelled: " << message_text(*failure);
+  EXPECT_EQ(failure->header.b, 0u);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+}
+
+// A client that falls silent (killed, stopped, or gone without its cancel arriving) loses the fetch
+// after the 2 s a member may be silent, and the thread runs other clients' tasks again.
+TEST(ClusterNode, AFetchFromASilentClientFailsWithinSeconds) {
+  ForkedNode node(1);
+  BareClient client(node.address);
+  client.send(wire::Header{wire::Type::hello});
+  ASSERT_TRUE(client.wait_for(wire::Type::members, 5));
+  client.send_fetch_task(0);
+  ASSERT_TRUE(client.wait_for(wire::Type::blob_get, 5));
+  auto t0 = std::chrono::steady_clock::now();
+  auto failure = client.wait_for(wire::Type::failure, 8);
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(failure) << "the fetch still waits after 8 s";
+  EXPECT_EQ(failure->header.flags, 1) << "not reported as a fault of the node";
+  EXPECT_NE(message_text(*failure).find("sent nothing"), std::string::npos) << message_text(*failure);
+  EXPECT_GE(seconds, 1.5);
+  EXPECT_LT(seconds, 4.0);
+
+  // The node's one thread serves a pool at once.
+  auto pool = make_pool({.threads = 1, .cluster = node.address});
+  RunStatus st = run_linger(*pool, 12, {100, 10, 1, 0});
+  EXPECT_EQ(st, RunStatus::completed);
+  EXPECT_LE(g_local_ended.load(), 4) << "the node did little of the batch";
+}
+
+// While the client answers, a slow fetch is not given up: a client that pings keeps its task waiting.
+TEST(ClusterNode, AFetchFromAClientThatPingsWaits) {
+  ForkedNode node(1);
+  BareClient client(node.address);
+  client.send(wire::Header{wire::Type::hello});
+  ASSERT_TRUE(client.wait_for(wire::Type::members, 5));
+  client.send_fetch_task(0);
+  ASSERT_TRUE(client.wait_for(wire::Type::blob_get, 5));
+  for (int i = 0; i < 14; ++i) {  // 3.5 s of pings, longer than the 2 s of silence allowed
+    client.send(wire::Header{wire::Type::ping});
+    ASSERT_FALSE(client.wait_for(wire::Type::failure, 0.25)) << "gave up after " << (i + 1) * 0.25 << " s";
+  }
 }
 
 TEST(Registry, GrainIsDeclaredAtRegistration) {

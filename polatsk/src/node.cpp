@@ -31,9 +31,10 @@ using net::Clock;
 using wire::Header;
 using wire::Type;
 
-constexpr double kGossipEvery = 0.2;  // seconds between gossip rounds (heartbeat)
-constexpr double kFailAfter = 2.0;    // a member whose heartbeat has not grown this long is dropped
-constexpr double kFetchTimeout = 60.0;
+constexpr double kGossipEvery = 0.2;    // seconds between gossip rounds (heartbeat)
+constexpr double kFailAfter = 2.0;      // a member whose heartbeat has not grown this long is dropped
+constexpr double kFetchTimeout = 60.0;  // a blob chunk asked for and not answered in this long fails its tasks
+constexpr double kForgetRoute = 60.0;   // a connection silent this long is forgotten (heard_)
 constexpr long long kMaxBlobCacheMb = 1ll << 30;  // 1 PiB: anything larger is a typo
 
 // A failure of this node rather than of the task (a blob that cannot be fetched, a task it does not
@@ -82,13 +83,14 @@ struct FetchRequest {
   std::string route;
   BlobId id;
   std::shared_ptr<FetchWait> wait;
+  std::shared_ptr<std::atomic<bool>> cancel;  // of the task that waits
 };
 
 struct Fetching {
   std::string route;
   std::vector<uint8_t> data;
   uint64_t total = 0;
-  std::vector<std::shared_ptr<FetchWait>> waits;
+  std::vector<FetchRequest> waits;
   Clock::time_point last;
 };
 
@@ -100,6 +102,7 @@ struct Peer {
 
 thread_local net::Wakeup* tl_wake = nullptr;
 thread_local const std::string* tl_route = nullptr;
+thread_local const std::shared_ptr<std::atomic<bool>>* tl_cancel = nullptr;
 thread_local bool tl_inline = false;
 
 class Node {
@@ -185,6 +188,7 @@ class Node {
       if (items[1].item.revents & ZMQ_POLLIN) drain_wake();
       if (zap_ && (items[2].item.revents & ZMQ_POLLIN)) answer_zap();
       if (Clock::now() >= next_gossip) {
+        abandon_silent_fetches();
         gossip_round();
         next_gossip = Clock::now() + std::chrono::milliseconds(int(kGossipEvery * 1000));
       }
@@ -313,6 +317,7 @@ class Node {
   void handle(net::Message& m) {
     const Header& h = m.header;
     if (refused_.count(m.route)) return;
+    heard_[m.route] = Clock::now();
     switch (h.type) {
       case Type::hello:
       case Type::status: {
@@ -333,11 +338,14 @@ class Node {
       case Type::task:
         return accept_task(m);
       case Type::cancel: {
-        std::lock_guard lock(mutex_);
-        auto key = std::make_pair(m.route, h.a);
-        if (auto it = cancels_.find(key); it != cancels_.end()) it->second->store(true);
-        std::erase_if(queue_, [&](const Job& j) { return j.route == m.route && j.batch == h.a; });
-        load_.store(int(queue_.size()) + running_);
+        {
+          std::lock_guard lock(mutex_);
+          auto key = std::make_pair(m.route, h.a);
+          if (auto it = cancels_.find(key); it != cancels_.end()) it->second->store(true);
+          std::erase_if(queue_, [&](const Job& j) { return j.route == m.route && j.batch == h.a; });
+          load_.store(int(queue_.size()) + running_);
+        }
+        abandon_fetches([](const FetchRequest& r) { return r.cancel->load(); }, "the task was cancelled");
         return;
       }
       case Type::ping: {
@@ -431,6 +439,7 @@ class Node {
     out.header.a = j.batch;
     out.header.b = j.task;
     tl_route = &j.route;
+    tl_cancel = &j.cancel;
     auto start = Clock::now();
     try {
       if (j.cancel->load()) throw Cancelled();
@@ -461,6 +470,7 @@ class Node {
       out.bytes.assign(msg.begin(), msg.end());
     }
     tl_route = nullptr;
+    tl_cancel = nullptr;
     return out;
   }
 
@@ -494,16 +504,17 @@ class Node {
 
   BlobStore::BytesPtr fetch(BlobId id) {
     if (tl_inline) throw NeedsWorker{};
-    if (!tl_route || !tl_wake) throw NodeFault("blob " + id.hex() + " is not on this node");
+    if (!tl_route || !tl_wake || !tl_cancel) throw NodeFault("blob " + id.hex() + " is not on this node");
     auto wait = std::make_shared<FetchWait>();
     {
       std::lock_guard lock(mutex_);
-      fetch_requests_.push_back({*tl_route, id, wait});
+      fetch_requests_.push_back({*tl_route, id, wait, *tl_cancel});
     }
     tl_wake->notify();
     std::unique_lock lock(wait->mutex);
     if (!wait->cv.wait_for(lock, std::chrono::duration<double>(kFetchTimeout), [&] { return wait->finished; }))
       throw NodeFault("blob " + id.hex() + " did not arrive within " + std::to_string(int(kFetchTimeout)) + " s");
+    if ((*tl_cancel)->load()) throw Cancelled();
     if (!wait->bytes) throw NodeFault("blob " + id.hex() + ": " + wait->error);
     return wait->bytes;
   }
@@ -517,12 +528,49 @@ class Node {
   }
 
   void fail_fetches(const std::string& why) {
-    for (auto& [id, f] : fetching_)
-      for (auto& w : f.waits) finish(w, nullptr, why);
-    fetching_.clear();
+    abandon_fetches([](const FetchRequest&) { return true; }, why);
+  }
+
+  // Ends the waits that `which` picks with `why` (main thread). A blob whose waits are all gone is
+  // no longer fetched: chunks that still arrive for it are ignored as unasked.
+  template <class Which>
+  void abandon_fetches(Which which, const std::string& why) {
+    for (auto it = fetching_.begin(); it != fetching_.end();) {
+      std::erase_if(it->second.waits, [&](const FetchRequest& r) {
+        if (!which(r)) return false;
+        finish(r.wait, nullptr, why);
+        return true;
+      });
+      it = it->second.waits.empty() ? fetching_.erase(it) : std::next(it);
+    }
     std::lock_guard lock(mutex_);
-    for (auto& r : fetch_requests_) finish(r.wait, nullptr, why);
-    fetch_requests_.clear();
+    std::erase_if(fetch_requests_, [&](const FetchRequest& r) {
+      if (!which(r)) return false;
+      finish(r.wait, nullptr, why);
+      return true;
+    });
+  }
+
+  // Fetches from a client that has sent nothing for kFailAfter fail: it pings every node it uses
+  // several times a second while a batch runs, and cancels its tasks when the batch ends, so its
+  // silence means it stopped or died. The task fails as a fault of this node (its client, if alive,
+  // re-issues it), and the thread it held is free for other clients' work.
+  // A blob that other clients' tasks wait for too is fetched again from one of them.
+  void abandon_silent_fetches() {
+    auto silent = [&](const std::string& route) {
+      auto it = heard_.find(route);
+      return it == heard_.end() || net::seconds_since(it->second) > kFailAfter;
+    };
+    abandon_fetches([&](const FetchRequest& r) { return silent(r.route); },
+                    "its client sent nothing for " + std::to_string(int(kFailAfter)) + " s");
+    for (auto& [hash, f] : fetching_)
+      if (silent(f.route)) {
+        f.route = f.waits.front().route;
+        f.data.clear();
+        request_chunk(hash, f);
+      }
+    for (auto it = heard_.begin(); it != heard_.end();)
+      it = net::seconds_since(it->second) > kForgetRoute ? heard_.erase(it) : std::next(it);
   }
 
   void request_chunk(uint64_t hash, Fetching& f) {
@@ -548,8 +596,12 @@ class Node {
         finish(r.wait, blobs_.get(r.id), "");
         continue;
       }
+      if (r.cancel->load()) {
+        finish(r.wait, nullptr, "the task was cancelled");
+        continue;
+      }
       auto [it, fresh] = fetching_.try_emplace(r.id.hash);
-      it->second.waits.push_back(r.wait);
+      it->second.waits.push_back(r);
       if (fresh) {
         it->second.route = r.route;
         request_chunk(r.id.hash, it->second);
@@ -558,7 +610,7 @@ class Node {
     // A fetch whose client stopped answering fails its tasks (the client re-issues them elsewhere).
     for (auto it = fetching_.begin(); it != fetching_.end();) {
       if (net::seconds_since(it->second.last) > kFetchTimeout) {
-        for (auto& w : it->second.waits) finish(w, nullptr, "no answer from the client");
+        for (auto& w : it->second.waits) finish(w.wait, nullptr, "no answer from the client");
         it = fetching_.erase(it);
       } else {
         ++it;
@@ -572,7 +624,7 @@ class Node {
     if (it == fetching_.end() || it->second.route != m.route) return;  // late or unasked: ignore
     Fetching& f = it->second;
     if (h.c == 1) {
-      for (auto& w : f.waits) finish(w, nullptr, "the client does not hold it");
+      for (auto& w : f.waits) finish(w.wait, nullptr, "the client does not hold it");
       fetching_.erase(it);
       return;
     }
@@ -591,12 +643,12 @@ class Node {
     auto data = std::make_shared<const BlobStore::Bytes>(std::move(f.data));
     fetching_.erase(it);
     if (BlobId::of(data->data(), data->size()) != id) {
-      for (auto& w : waits) finish(w, nullptr, "arrived with the wrong content hash");
+      for (auto& w : waits) finish(w.wait, nullptr, "arrived with the wrong content hash");
       return;
     }
     blobs_.put(data);
     nytr::log::debug("blob " + id.hex() + " fetched (" + std::to_string(data->size()) + " bytes)");
-    for (auto& w : waits) finish(w, data, "");
+    for (auto& w : waits) finish(w.wait, data, "");
   }
 
   void answer_zap() {
@@ -655,6 +707,7 @@ class Node {
   std::vector<Job> arrived_;  // main thread only
   std::vector<FetchRequest> fetch_requests_;
   std::map<uint64_t, Fetching> fetching_;
+  std::map<std::string, Clock::time_point> heard_;  // route -> when it last sent a message (main thread)
   std::atomic<int> load_{0};
   std::atomic<uint64_t> done_{0};
   std::vector<std::thread> workers_;
