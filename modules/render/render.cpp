@@ -106,6 +106,7 @@ std::shared_ptr<const RenderJob> job_of(polatsk::TaskContext& ctx, polatsk::Blob
 std::shared_ptr<const integrators::Integrator> prepared_integrator(polatsk::TaskContext& ctx, const RenderJob& job,
                                                                    polatsk::BlobId state) {
   if (state.hash == 0 || !job.owned) return job.integrator;
+  polatsk::SetupScope setup;  // restoring is the node's, once per state; waiting for another thread's too
   std::lock_guard lock(job.state_mutex);
   if (job.state_integrator && job.state_id == state) return job.state_integrator;
   polatsk::BlobStore::BytesPtr bytes = ctx.blobs().get(state);

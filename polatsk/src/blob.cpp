@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/file.h"
 #include "core/log.h"
+#include "polatsk/task.h"
 
 namespace polatsk {
 
@@ -175,6 +176,7 @@ BlobStore::BytesPtr BlobStore::get(BlobId id) const {
     fetch = impl_->fetch;
   }
   if (fetch) {
+    SetupScope setup;
     if (BytesPtr b = fetch(id)) {
       if (BlobId::of(b->data(), b->size()) != id)
         throw nytr::RuntimeError("polatsk: blob " + id.hex() + " arrived with the wrong content");
@@ -260,6 +262,7 @@ void BlobStore::set_fetcher(FetchFn fetch) {
 }
 
 std::shared_ptr<const void> BlobStore::materialise_erased(BlobId id, std::type_index type, const BuildFn& build) {
+  SetupScope setup;  // waiting for another thread's build is setup too
   std::shared_ptr<Slot> s = impl_->slot(id, type);
   std::lock_guard lock(s->mutex);
   if (s->object) {

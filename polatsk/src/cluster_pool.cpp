@@ -617,6 +617,7 @@ class ClusterPool final : public Pool {
       }
       LocalDone d{j.batch, j.task, {}, 0, nullptr, false};
       auto start = Clock::now();
+      SetupScope::take_thread_seconds();
       try {
         if (j.cancel->load()) throw Cancelled();
         TaskContext ctx(j.task, index, threads, *blobs_, *j.cancel);
@@ -626,7 +627,8 @@ class ClusterPool final : public Pool {
       } catch (...) {
         d.error = std::current_exception();
       }
-      d.seconds = net::seconds_since(start);
+      d.seconds =
+          std::max(0.0, net::seconds_since(start) - SetupScope::take_thread_seconds());  // what placement learns
       bool first;
       {
         std::lock_guard lock(local_mutex_);

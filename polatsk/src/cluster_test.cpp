@@ -267,11 +267,27 @@ std::vector<uint8_t> fetch_task(TaskContext& ctx, const TaskArgs& args) {
   return result_of(uint64_t(bytes->size()));
 }
 
+// "test.setup" sets up for 300 ms (in a SetupScope) the first time it runs in a node process, then
+// runs 10 ms there; on the test's own process it runs 40 ms and counts its runs.
+std::atomic<int> g_setup_local_runs{0};
+std::vector<uint8_t> setup_task(TaskContext&, const TaskArgs& args) {
+  static std::once_flag once;
+  if (!g_in_client)
+    std::call_once(once, [] {
+      SetupScope setup;
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    });
+  if (g_in_client) ++g_setup_local_runs;
+  std::this_thread::sleep_for(std::chrono::milliseconds(g_in_client ? 40 : 10));
+  return result_of(args.as<uint32_t>() + 7);
+}
+
 class ForkedNode {
  public:
   explicit ForkedNode(int threads) {
     static const bool registered = register_task("test.linger", linger_task, Grain::coarse) &&
-                                   register_task("test.fetch", fetch_task, Grain::coarse);
+                                   register_task("test.fetch", fetch_task, Grain::coarse) &&
+                                   register_task("test.setup", setup_task, Grain::coarse);
     (void)registered;
     address = "127.0.0.1:" + std::to_string(free_port());
     pid_ = ::fork();
@@ -478,6 +494,48 @@ TEST(ClusterNode, AFetchFromAClientThatPingsWaits) {
     client.send(wire::Header{wire::Type::ping});
     ASSERT_FALSE(client.wait_for(wire::Type::failure, 0.25)) << "gave up after " << (i + 1) * 0.25 << " s";
   }
+}
+
+// A node's first task builds what the later ones reuse: placement learns the node's speed from the
+// run time without that setup, so the fast node takes most of the next batch (before, it was
+// learned at 31 times its speed and given nothing more).
+TEST(ClusterPool, SetupIsNotLearnedAsRunTime) {
+  ForkedNode node(1);
+  auto pool = make_pool({.threads = 1, .cluster = node.address});
+  auto run_batch = [&](uint32_t n) {
+    std::vector<Task> tasks;
+    for (uint32_t i = 0; i < n; ++i) tasks.push_back({"test.setup", TaskArgs::of(i), 1.0f});
+    std::vector<uint32_t> got(tasks.size(), 0);
+    g_setup_local_runs = 0;
+    EXPECT_EQ(pool->run(tasks, [&](TaskId id, std::vector<uint8_t> r) { got[id] = result_as<uint32_t>(r); }, {}),
+              RunStatus::completed);
+    for (uint32_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], i + 7);
+  };
+  run_batch(8);  // the node sets up in its first task, which ends before this process has done the rest
+  // 6 tasks take this process 240 ms, less than the 310 ms the setup would have been learned as.
+  // Learned right, the node (10 ms a task) takes 4 or 5 of them.
+  run_batch(6);
+  EXPECT_LE(g_setup_local_runs.load(), 3) << "the node was given little: its setup was learned as its speed";
+}
+
+// Setup scopes nest and only the outermost counts; reading the count resets it.
+TEST(SetupScope, CountsTheOutermostScopeOnce) {
+  SetupScope::take_thread_seconds();
+  {
+    SetupScope outer;
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    {
+      SetupScope inner;
+      std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    }
+  }
+  double s = SetupScope::take_thread_seconds();
+  EXPECT_GE(s, 0.058);
+  EXPECT_LT(s, 0.5);
+  EXPECT_EQ(SetupScope::take_thread_seconds(), 0.0);
+  double other = -1;
+  std::thread([&] { other = SetupScope::take_thread_seconds(); }).join();
+  EXPECT_EQ(other, 0.0) << "the count is per thread";
 }
 
 TEST(Registry, GrainIsDeclaredAtRegistration) {

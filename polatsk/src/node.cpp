@@ -441,6 +441,7 @@ class Node {
     tl_route = &j.route;
     tl_cancel = &j.cancel;
     auto start = Clock::now();
+    SetupScope::take_thread_seconds();
     try {
       if (j.cancel->load()) throw Cancelled();
       TaskContext ctx(j.task, index, threads_, blobs_, *j.cancel);
@@ -448,8 +449,10 @@ class Node {
       double seconds = net::seconds_since(start);
       if (options_.speed_fraction < 1)
         std::this_thread::sleep_for(std::chrono::duration<double>(seconds * (1 / options_.speed_fraction - 1)));
+      // The run time placement learns from: without the setup (SetupScope), slowed as the rest.
+      double setup = SetupScope::take_thread_seconds() / options_.speed_fraction;
       out.header.type = Type::result;
-      out.header.c = uint32_t(std::min(net::seconds_since(start) * 1e6, 4e9));
+      out.header.c = uint32_t(std::clamp((net::seconds_since(start) - setup) * 1e6, 0.0, 4e9));
       ++done_;
     } catch (const NeedsWorker&) {
       out.needs_worker = true;

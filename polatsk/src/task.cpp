@@ -1,5 +1,6 @@
 #include "polatsk/task.h"
 
+#include <chrono>
 #include <map>
 #include <shared_mutex>
 
@@ -33,6 +34,33 @@ void throw_result_size_mismatch(size_t have, size_t want, bool array) {
 
 void TaskContext::throw_if_cancelled() const {
   if (cancelled()) throw Cancelled();
+}
+
+namespace {
+struct SetupClock {
+  int depth = 0;
+  int64_t ns = 0;
+};
+thread_local SetupClock tl_setup;
+int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+}  // namespace
+
+SetupScope::SetupScope() {
+  if (tl_setup.depth++ == 0) start_ns_ = now_ns();
+}
+
+SetupScope::~SetupScope() {
+  --tl_setup.depth;
+  if (start_ns_ >= 0) tl_setup.ns += now_ns() - start_ns_;
+}
+
+double SetupScope::take_thread_seconds() {
+  double s = double(tl_setup.ns) * 1e-9;
+  tl_setup.ns = 0;
+  return s;
 }
 
 namespace {

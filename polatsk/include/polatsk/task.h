@@ -116,6 +116,27 @@ class TaskContext {
   const std::atomic<bool>* cancel_;
 };
 
+// Time a task spends setting up what later tasks on the same process reuse (fetching a blob,
+// building an object from one with BlobStore::materialise, restoring a cached state) is set apart
+// from its run time: a cluster learns each node's speed from run times alone, so the node's first
+// task of a scene, which builds it, does not make that node look slow for the rest of the render.
+// BlobStore counts its fetches and builds itself; a task marks other such work with a SetupScope.
+// Scopes nest: only the outermost counts.
+class SetupScope {
+ public:
+  SetupScope();
+  ~SetupScope();
+  SetupScope(const SetupScope&) = delete;
+  SetupScope& operator=(const SetupScope&) = delete;
+
+  // Seconds of setup the calling thread counted since its last call (a backend reads it after a
+  // task and subtracts it from the task's measured run time).
+  static double take_thread_seconds();
+
+ private:
+  int64_t start_ns_ = -1;  // -1: an inner scope
+};
+
 // A task function. It may throw any nytr::Error (the batch stops and run() rethrows it) or
 // polatsk::Cancelled. It must be a pure function of its arguments and blobs: a cluster may run a
 // task twice and keep either result.
