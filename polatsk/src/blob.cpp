@@ -239,6 +239,14 @@ size_t BlobStore::count() const {
   return impl_->bytes.size();
 }
 
+std::vector<BlobId> BlobStore::ids() const {
+  std::lock_guard lock(impl_->mutex);
+  std::vector<BlobId> out;
+  out.reserve(impl_->bytes.size());
+  for (const auto& [id, e] : impl_->bytes) out.push_back(id);
+  return out;
+}
+
 size_t BlobStore::total_bytes() const {
   std::lock_guard lock(impl_->mutex);
   return impl_->total;

@@ -9,9 +9,12 @@
 #include <cstring>
 #include <deque>
 #include <exception>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <thread>
+#include <tuple>
 #include <unordered_set>
 
 #include "core/error.h"
@@ -64,14 +67,19 @@ struct NodeState {
   uint32_t threads = 0;
   double speed = 0;
   int inflight = 0;
-  std::unordered_set<TaskId> given;  // tasks of the current batch it holds
-  uint64_t results = 0;              // results delivered from it in the current batch
-  bool quiet = false;                // the last operation on sock was a receive that found it empty (net::WaitItem)
+  std::unordered_set<TaskId> given;      // tasks of the current batch it holds
+  uint64_t results = 0;                  // results delivered from it in the current batch
+  bool warm = false;                     // has returned a result of the current batch
+  bool needs_setup = false;              // this process holds blobs it has not fetched (at the batch's start)
+  std::unordered_set<uint64_t> fetched;  // blobs it asked this process for
+  bool quiet = false;                    // the last operation on sock was a receive that found it empty (net::WaitItem)
 };
 
 struct Holder {
   int node;
   Clock::time_point start;
+  double extra = 0;   // seconds of a cold start predicted beyond the run time
+  bool cold = false;  // given before its node delivered a result of the batch (placement::Predictor::cold)
 };
 
 struct TaskState {
@@ -327,6 +335,7 @@ class ClusterPool final : public Pool {
 
   void serve_blob(int i, const Header& h) {
     BlobId id{h.a};
+    nodes_[i].fetched.insert(h.a);
     Header c{Type::blob_chunk};
     c.a = h.a;
     c.b = h.b;
@@ -354,6 +363,7 @@ class ClusterPool final : public Pool {
     const Header& h = m.header;
     if (!running_ || h.a != batch_) {
       ++counters_.late;  // a result of an earlier batch
+      learn_late_cold_start(i, h);
       return;
     }
     NodeState& s = nodes_[i];
@@ -362,7 +372,11 @@ class ClusterPool final : public Pool {
       return drop(i, "sent a result for task " + std::to_string(t) + ", which it was not given", true);
     s.given.erase(t);
     --s.inflight;
+    slot_freed_ = true;
     TaskState& ts = state_[t];
+    std::optional<Holder> held;
+    for (const Holder& x : ts.holders)
+      if (x.node == i) held = x;
     std::erase_if(ts.holders, [i](const Holder& x) { return x.node == i; });
     if (h.type == Type::failure) {
       std::string msg = m.frames.empty() ? std::string() : m.frames[0].to_string();
@@ -390,11 +404,14 @@ class ClusterPool final : public Pool {
       return;
     }
     if (m.frames.size() != 1) return drop(i, "sent a result without its frame", true);
+    const std::string& name = (*tasks_)[t].name;
+    if (held && held->cold) predictor_.observe_cold(i, name, net::seconds_since(held->start) - double(h.c) * 1e-6);
+    s.warm = true;
     if (ts.done) {
       ++counters_.duplicates;
       return;
     }
-    predictor_.observe(i, (*tasks_)[t].name, (*tasks_)[t].cost, double(h.c) * 1e-6);
+    predictor_.observe(i, name, (*tasks_)[t].cost, double(h.c) * 1e-6);
     auto bytes = m.frame(0);
     deliver(t, std::vector<uint8_t>(bytes.begin(), bytes.end()));
     ++s.results;
@@ -412,6 +429,7 @@ class ClusterPool final : public Pool {
       NodeState& s = nodes_[0];
       s.given.erase(d.task);
       --s.inflight;
+      slot_freed_ = true;
       TaskState& ts = state_[d.task];
       std::erase_if(ts.holders, [](const Holder& x) { return x.node == 0; });
       if (d.cancelled) {
@@ -489,10 +507,24 @@ class ClusterPool final : public Pool {
     ++counters_.sent;
     s.given.insert(t);
     ++s.inflight;
-    state_[t].holders.push_back({i, Clock::now()});
+    bool cold = i != 0 && !s.warm && s.needs_setup;
+    state_[t].holders.push_back({i, Clock::now(), cold ? predictor_.cold(i, task.name) : 0.0, cold});
   }
 
   double predict(int i, TaskId t) const { return predictor_.predict(i, (*tasks_)[t].name, (*tasks_)[t].cost); }
+  // The prediction for task t given to node i now: a node that has returned nothing of the batch
+  // yet, with blobs here it has not fetched, first sets up what the batch's tasks share there.
+  double predict_start(int i, TaskId t) const {
+    double p = predict(i, t);
+    const NodeState& s = nodes_[size_t(i)];
+    if (p >= 0 && i != 0 && !s.warm && s.needs_setup) p += predictor_.cold(i, (*tasks_)[t].name);
+    return p;
+  }
+  // The prediction a running copy was given, its cold start included.
+  double predict_held(const Holder& h, TaskId t) const {
+    double p = predict(h.node, t);
+    return p >= 0 ? p + h.extra : p;
+  }
 
   void dispatch() {
     while (!local_pending_.empty() && nodes_[0].inflight < credit(0) && !stop_ && !error_) {
@@ -530,15 +562,17 @@ class ClusterPool final : public Pool {
         for (size_t i = 0; i < nodes_.size(); ++i) {
           if (!usable(int(i))) continue;
           const NodeState& s = nodes_[i];
-          double p = predict(int(i), t);
+          double p = predict_start(int(i), t);
           int free_slots = int(s.threads) - s.inflight;
           double free_in = 0;
           if (free_slots <= 0) {
             free_in = 1e30;
             for (TaskId g : s.given)
               for (const Holder& h : state_[g].holders)
-                if (h.node == int(i))
-                  free_in = std::min(free_in, p >= 0 ? placement::time_left(p, net::seconds_since(h.start)) : 0.0);
+                if (h.node == int(i)) {
+                  double q = predict_held(h, g);
+                  free_in = std::min(free_in, q >= 0 ? placement::time_left(q, net::seconds_since(h.start)) : 0.0);
+                }
             if (free_in > 1e29) free_in = 0;
           }
           c.push_back({int(i), std::max(free_slots, 0), int(s.threads), free_in, p});
@@ -566,11 +600,11 @@ class ClusterPool final : public Pool {
           if (here) continue;
           for (const Holder& h : ts.holders)
             if (h.node == int(j))
-              running.push_back({t, int(j), net::seconds_since(h.start), predict(int(j), t), int(ts.holders.size())});
+              running.push_back({t, int(j), net::seconds_since(h.start), predict_held(h, t), int(ts.holders.size())});
         }
       }
       if (running.empty()) continue;
-      int k = placement::pick_speculative(running, predict(int(i), running.front().task));
+      int k = placement::pick_speculative(running, predict_start(int(i), running.front().task));
       if (k < 0) continue;
       TaskId t = running[size_t(k)].task;
       nytr::log::debug("polatsk: speculative copy of task " + std::to_string(t) + " on " + nodes_[i].address +
@@ -579,6 +613,31 @@ class ClusterPool final : public Pool {
       ++counters_.speculative;
       assign(t, int(i));
     }
+  }
+
+  // A node's first task of the batch that is still out when the batch ends has taken at least this
+  // long beyond its run time: a lower bound, learned as the figure (else a node whose first tasks
+  // always lose the race would never be learned from, and its halving figure would keep inviting
+  // more). Results of the batch that come later are dropped unread.
+  // Such a task's result, if it comes while a later batch runs (a cold start is mostly building,
+  // which does not stop on the cancel), gives the whole figure.
+  void learn_unfinished_cold_starts() {
+    unfinished_cold_.clear();
+    for (size_t i = 1; i < nodes_.size(); ++i)
+      for (TaskId t : nodes_[i].given)
+        for (const Holder& h : state_[t].holders) {
+          double p = predict(int(i), t);
+          if (h.node != int(i) || !h.cold || p < 0) continue;
+          predictor_.observe_cold(int(i), (*tasks_)[t].name, net::seconds_since(h.start) - p);
+          unfinished_cold_[{int(i), batch_, t}] = {h.start, (*tasks_)[t].name};
+        }
+  }
+  void learn_late_cold_start(int i, const Header& h) {
+    auto it = unfinished_cold_.find({i, h.a, h.b});
+    if (it == unfinished_cold_.end()) return;
+    if (h.type == Type::result)
+      predictor_.observe_cold(i, it->second.name, net::seconds_since(it->second.start) - double(h.c) * 1e-6);
+    unfinished_cold_.erase(it);
   }
 
   void housekeeping() {
@@ -695,6 +754,12 @@ class ClusterPool final : public Pool {
   std::vector<int> wait_which_;
   std::map<int, Clock::time_point> dead_since_;
   placement::Predictor predictor_;
+  struct UnfinishedCold {
+    Clock::time_point start;
+    std::string name;
+  };
+  std::map<std::tuple<int, uint64_t, TaskId>, UnfinishedCold> unfinished_cold_;  // of the last batch
+  bool slot_freed_ = false;  // a slot freed since speculation was last looked at
   uint64_t ping_seq_ = 0;
   Clock::time_point members_asked_{};
   Clock::time_point listened_{};  // the last time poll() read the sockets
@@ -760,7 +825,16 @@ RunStatus ClusterPool::run(std::vector<Task> tasks, ResultFn on_result, nytr::Pr
     s.given.clear();
     s.inflight = 0;
     s.results = 0;
+    s.warm = false;
   }
+  // A node that has fetched every blob this process holds has nothing to set up for the batch (its
+  // tasks find what they build cached): a cold start is expected only where new blobs wait, such
+  // as the state of each pass of a preparation.
+  std::vector<BlobId> held = blobs_->ids();
+  for (size_t i = 1; i < nodes_.size(); ++i)
+    nodes_[i].needs_setup =
+        std::any_of(held.begin(), held.end(), [&](BlobId b) { return !nodes_[i].fetched.count(b.hash); });
+  predictor_.new_batch();
   running_ = true;
   // Between batches nobody reads the sockets (nor pings), so a node's silence since then says nothing:
   // it is counted from now, and a ping asks each node to speak (a dead one is dropped 2 s into the batch).
@@ -779,11 +853,18 @@ RunStatus ClusterPool::run(std::vector<Task> tasks, ResultFn on_result, nytr::Pr
     }
     housekeeping();
     dispatch();
-    if (net::seconds_since(last_spec) > 0.005) {
+    // Speculation is looked at every 5 ms, and in a coarse batch at once when a slot frees with
+    // nothing left to give out (this process's thread would otherwise idle until the next look).
+    // A fine batch's nodes hold hundreds of queued tasks each, which would all look overdue to a
+    // look at every freed slot: there the pace stays, and the nodes' queues drain on their own.
+    if ((slot_freed_ && grain_ == Grain::coarse) || net::seconds_since(last_spec) > 0.005) {
+      slot_freed_ = false;
       speculate();
       last_spec = Clock::now();
     }
-    poll(pending_.empty() ? 5 : 1);
+    // Results and local completions wake the wait at once; the timeout only paces speculation and
+    // the re-look at tasks held back for a faster node (a slot that frees wakes it too).
+    poll(5);
   }
 
   // Stop every copy still out: nodes drop the batch's queued tasks, local copies see the flag. A node
@@ -792,6 +873,7 @@ RunStatus ClusterPool::run(std::vector<Task> tasks, ResultFn on_result, nytr::Pr
   // only reaches tasks of the connection it arrives on), so it gets no cancel: on the single-call
   // path that is one message fewer per call for the node to receive and handle.
   cancel_->store(true);
+  learn_unfinished_cold_starts();
   for (size_t i = 1; i < nodes_.size(); ++i)
     if (nodes_[i].sock && !nodes_[i].banned && !nodes_[i].given.empty()) {
       Header c{Type::cancel};
@@ -826,13 +908,15 @@ void ClusterPool::log_batch(size_t n, double seconds) {
   for (size_t i = 0; i < nodes_.size(); ++i) {
     const NodeState& s = nodes_[i];
     double p = predictor_.predict(int(i), name, 0);
+    double cold = predictor_.cold(int(i), name);
     nytr::log::debug("polatsk:   " + s.address +
                      (s.banned  ? " (banned)"
                       : s.alive ? ""
                                 : " (gone)") +
                      ": " + std::to_string(s.results) + " results, " + std::to_string(s.threads) + " threads, speed " +
                      std::to_string(s.speed).substr(0, 6) +
-                     (p >= 0 ? ", learned " + std::to_string(p * 1e3).substr(0, 7) + " ms per unit of " + name : ""));
+                     (p >= 0 ? ", learned " + std::to_string(p * 1e3).substr(0, 7) + " ms per unit of " + name : "") +
+                     (cold > 0 ? ", cold start " + std::to_string(cold * 1e3).substr(0, 6) + " ms" : ""));
   }
 }
 

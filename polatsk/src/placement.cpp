@@ -32,7 +32,38 @@ double Predictor::predict(int node, const std::string& name, double cost) const 
 
 void Predictor::forget(int node) {
   std::erase_if(rate_, [node](const auto& kv) { return kv.first.first == node; });
+  std::erase_if(cold_, [node](const auto& kv) { return kv.first.first == node; });
   speed_.erase(node);
+}
+
+void Predictor::observe_cold(int node, const std::string& name, double seconds) {
+  // Several first tasks of one batch (a node with several threads) wait for the same setup: the
+  // batch's figure is the largest of them, folded in at the next new_batch().
+  Cold& c = cold_[{node, name}];
+  c.batch = c.seen ? std::max(c.batch, seconds) : std::max(seconds, 0.0);
+  c.seen = true;
+}
+
+double Predictor::cold(int node, const std::string& name) const {
+  auto it = cold_.find({node, name});
+  if (it == cold_.end()) return 0.0;
+  const Cold& c = it->second;
+  return c.learned ? c.seconds : c.batch;
+}
+
+// A figure not renewed for a batch shrinks by this: a node whose cold start looked too dear for
+// three or four batches in a row is tried again.
+constexpr double kColdDecay = 0.75;
+
+void Predictor::new_batch() {
+  for (auto& [key, c] : cold_) {
+    if (c.seen)
+      c.seconds = c.learned ? (1 - alpha_) * c.seconds + alpha_ * c.batch : c.batch;
+    else
+      c.seconds *= kColdDecay;
+    c.learned = true;
+    c.seen = false;
+  }
 }
 
 int pick_fine(std::span<const FineCandidate> candidates, std::mt19937_64& rng) {

@@ -31,9 +31,27 @@ class Predictor {
   void set_speed(int node, double speed) { speed_[node] = speed; }
   void forget(int node);
 
+  // A node's first tasks of a batch wait for what the batch's tasks share there (the blobs they
+  // fetch, the objects and states built from them; SetupScope) and for the round trip: `seconds`
+  // is how much longer such a task took, as the client saw it, than the run time the node
+  // reported. Learned per (node, name) like run times; 0 until seen. The figure of a node that
+  // got no first task for a batch (its last figure made it look too dear) shrinks by a quarter at
+  // each new_batch(), so it is tried again and its figure renewed: a scene built once is dearer
+  // than a pass's state restored each time, and only the latter recurs.
+  void observe_cold(int node, const std::string& name, double seconds);
+  double cold(int node, const std::string& name) const;
+  void new_batch();
+
  private:
+  struct Cold {
+    double seconds = 0;    // learned over the batches before this one
+    double batch = 0;      // the largest seen in this batch
+    bool seen = false;     // observed in this batch
+    bool learned = false;  // `seconds` holds a figure
+  };
   double alpha_;
   std::map<std::pair<int, std::string>, double> rate_;  // seconds per cost unit
+  std::map<std::pair<int, std::string>, Cold> cold_;
   std::map<int, double> speed_;
 };
 

@@ -373,6 +373,21 @@ TEST(polatsk_blobs, PutGet) {
   EXPECT_EQ(store.total_bytes(), 1u);
 }
 
+TEST(polatsk_blobs, IdsListWhatIsHeld) {
+  polatsk::BlobStore store;
+  EXPECT_TRUE(store.ids().empty());
+  auto a = store.put(std::vector<uint8_t>{1, 2});
+  auto b = store.put(std::vector<uint8_t>{3});
+  store.put(std::vector<uint8_t>{1, 2});
+  auto ids = store.ids();
+  std::sort(ids.begin(), ids.end());
+  std::vector<polatsk::BlobId> want{a, b};
+  std::sort(want.begin(), want.end());
+  EXPECT_EQ(ids, want);
+  store.erase(a);
+  EXPECT_EQ(store.ids(), std::vector<polatsk::BlobId>{b});
+}
+
 TEST(polatsk_blobs, FetcherFillsMissesAndIsVerified) {
   polatsk::BlobStore remote, local;
   auto id = remote.put(std::vector<uint8_t>{4, 5, 6});

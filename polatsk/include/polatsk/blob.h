@@ -50,6 +50,7 @@ class BlobStore {
   void erase(BlobId id);
   size_t count() const;
   size_t total_bytes() const;
+  std::vector<BlobId> ids() const;  // of the blobs held, in no order
 
   // A bound on the bytes of blobs held (0, the default, is none: a tool's store keeps what it put).
   // Past it the least recently used blobs (get, put, materialise) that nothing outside the store
