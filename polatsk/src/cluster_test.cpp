@@ -168,6 +168,31 @@ TEST(Placement, PredictorLearnsPerNodeAndName) {
   EXPECT_LT(p.predict(2, "tile", 100), 0);
 }
 
+// A cold start is 0 until seen; within a batch the largest first task counts; new_batch() folds it
+// in by the smoothing, and a batch without one shrinks it by a quarter (so the node is tried again).
+TEST(Placement, ColdStartIsLearnedPerBatchAndFadesUnseen) {
+  placement::Predictor p(0.5);
+  EXPECT_EQ(p.cold(1, "t"), 0.0);
+  p.observe_cold(1, "t", 0.040);
+  p.observe_cold(1, "t", 0.100);  // a second thread's first task waited longer
+  p.observe_cold(1, "t", 0.060);
+  EXPECT_DOUBLE_EQ(p.cold(1, "t"), 0.100);
+  p.new_batch();
+  EXPECT_DOUBLE_EQ(p.cold(1, "t"), 0.100);
+  p.observe_cold(1, "t", 0.020);
+  p.new_batch();
+  EXPECT_DOUBLE_EQ(p.cold(1, "t"), 0.060);  // (0.100 + 0.020) / 2
+  p.new_batch();                            // not seen
+  EXPECT_DOUBLE_EQ(p.cold(1, "t"), 0.045);
+  p.observe_cold(1, "t", -0.010);  // a result faster than its reported run: no negative figure
+  p.new_batch();
+  EXPECT_DOUBLE_EQ(p.cold(1, "t"), 0.0225);
+  EXPECT_EQ(p.cold(2, "t"), 0.0);
+  EXPECT_EQ(p.cold(1, "u"), 0.0);
+  p.forget(1);
+  EXPECT_EQ(p.cold(1, "t"), 0.0);
+}
+
 TEST(Placement, CoarseWaitsForAFastNodeNearTheEnd) {
   // Node 0: 4 slots, 1 s per task, all busy, one frees in 0.2 s. Node 1: free, 4 s per task.
   std::vector<placement::CoarseCandidate> c = {{0, 0, 4, 0.2, 1.0}, {1, 1, 1, 0.0, 4.0}};
