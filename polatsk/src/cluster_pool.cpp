@@ -9,6 +9,7 @@
 #include <cstring>
 #include <deque>
 #include <exception>
+#include <future>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -100,15 +101,16 @@ class ClusterPool final : public Pool {
       throw nytr::UsageError("--cluster " + o.cluster +
                              ": without keys (--cluster-keys DIR) the cluster is reachable on loopback only");
     batch_ = rng_() & 0xffffffff00000000ull;
+    // This process's speed is measured while the cluster answers (the handshake below is mostly
+    // waiting): 10 ms of its CPU, not 30 ms of its wall time before every batch of a tool.
+    std::future<double> speed = std::async(std::launch::async, [] { return net::calibrate(0.01); });
     int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     NodeState local;
     local.address = "local";
     local.alive = o.local_work;
     local_work_ = o.local_work;
     local.threads = uint32_t(threads);
-    local.speed = net::calibrate();
     nodes_.push_back(std::move(local));
-    predictor_.set_speed(0, nodes_[0].speed);
 
     for (int i = 0; i < (local_work_ ? threads : 0); ++i)
       workers_.emplace_back([this, i, threads] { work(i, threads); });
@@ -141,6 +143,8 @@ class ClusterPool final : public Pool {
       if (all || net::seconds_since(settle) > 0.5) break;
       poll(5);
     }
+    nodes_[0].speed = speed.get();
+    predictor_.set_speed(0, nodes_[0].speed);
     nytr::log::debug("polatsk: " + describe() + (keys_.enabled() ? ", CURVE" : ", no keys (loopback only)"));
   }
 

@@ -173,12 +173,12 @@ size_t send(zmq::socket_t& s, const std::string& route, wire::Header h,
   return head.size() + total + route.size();
 }
 
-double calibrate() {
+double calibrate(double seconds) {
   auto start = Clock::now();
   volatile double sink = 0;
   double x = 0.5;
   long iterations = 0;
-  while (seconds_since(start) < 0.03) {
+  while (seconds_since(start) < seconds) {
     for (int i = 0; i < 10000; ++i) x = std::sin(x) + 0.5;
     iterations += 10000;
   }

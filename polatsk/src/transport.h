@@ -104,8 +104,8 @@ int wait(std::span<WaitItem> items, std::chrono::milliseconds timeout);
 // caller then sees interrupt_requested().
 int poll(zmq::pollitem_t* items, size_t count, std::chrono::milliseconds timeout);
 
-// Work units per second of one thread (millions of sin() calls per second, measured for 30 ms): the
+// Work units per second of one thread (millions of sin() calls per second, measured for `seconds`): the
 // speed a node reports before it has run any task.
-double calibrate();
+double calibrate(double seconds = 0.03);
 
 }  // namespace polatsk::net
