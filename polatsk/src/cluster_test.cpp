@@ -208,7 +208,10 @@ TEST(Placement, CoarseWaitsForAFastNodeNearTheEnd) {
 
 TEST(Placement, AnOverdueSlotDoesNotLookAboutToFree) {
   EXPECT_DOUBLE_EQ(placement::time_left(1.0, 0.25), 0.75);
-  EXPECT_DOUBLE_EQ(placement::time_left(1.0, 1.0), 0.0);
+  // At its predicted end a task is not sure to end at once: a quarter of its prediction, at least.
+  EXPECT_DOUBLE_EQ(placement::time_left(1.0, 1.0), 0.25);
+  EXPECT_DOUBLE_EQ(placement::time_left(1.0, 0.9), 0.25);
+  EXPECT_DOUBLE_EQ(placement::time_left(1.0, 1.5), 0.5);
   EXPECT_DOUBLE_EQ(placement::time_left(1.0, 3.0), 2.0);  // overran by 2 s: expect 2 s more
   // Node 0 predicted 15 ms a task, but its only slot has run one for 100 ms; node 1 is free at 20 ms
   // a task. The last task goes to node 1 rather than waiting for a slot that was due 85 ms ago.

@@ -85,7 +85,14 @@ int pick_fine(std::span<const FineCandidate> candidates, std::mt19937_64& rng) {
   return candidates.back().node;
 }
 
-double time_left(double predicted, double elapsed) { return std::abs(predicted - elapsed); }
+// A prediction is not exact: around its predicted end a task is not about to end any more surely
+// than a quarter of its prediction away (without the floor, a straggler looked 0 s from done at
+// its predicted end, and an idle node waited for it through a window as wide as two copies).
+constexpr double kLeftFloor = 0.25;
+
+double time_left(double predicted, double elapsed) {
+  return std::max(std::abs(predicted - elapsed), kLeftFloor * predicted);
+}
 
 int pick_coarse(std::span<const CoarseCandidate> candidates, size_t pending) {
   // A free node with no prediction learns one now.

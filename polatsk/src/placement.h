@@ -72,7 +72,8 @@ struct CoarseCandidate {
 };
 // Expected seconds left of a task predicted to take `predicted` (>= 0) that has run `elapsed`: the
 // prediction's remainder, or once the task has overrun it by x (the prediction failed: a stalled or
-// slowed node, or a task far dearer than its name's mean), another x. A slot held by an overdue task
+// slowed node, or a task far dearer than its name's mean), another x; never less than a quarter of
+// the prediction (near its predicted end a task is not sure to end at once). A slot held by an overdue task
 // must not look about to free, or a coarse task would wait for it instead of going to a free node.
 double time_left(double predicted, double elapsed);
 
