@@ -465,15 +465,23 @@ std::string message_text(const net::Message& m) {
   return std::string(reinterpret_cast<const char*>(f.data()), f.size());
 }
 
+// A one-thread node whose thread runs a task of batch 1 that waits for a blob the bare client
+// never serves.
+class ClusterNode : public testing::Test {
+ protected:
+  void SetUp() override {
+    client.send(wire::Header{wire::Type::hello});
+    ASSERT_TRUE(client.wait_for(wire::Type::members, 5)) << "the node does not answer";
+    client.send_fetch_task(0);
+    ASSERT_TRUE(client.wait_for(wire::Type::blob_get, 5)) << "the task did not ask for its blob";
+  }
+  ForkedNode node{1};
+  BareClient client{node.address};
+};
+
 // A node's thread that waits for a blob of a cancelled batch is free at once (before, the wait ran
 // its whole minute while the node took no other work on that thread).
-TEST(ClusterNode, ACancelledTaskStopsWaitingForItsBlob) {
-  ForkedNode node(1);
-  BareClient client(node.address);
-  client.send(wire::Header{wire::Type::hello});
-  ASSERT_TRUE(client.wait_for(wire::Type::members, 5)) << "the node does not answer";
-  client.send_fetch_task(0);
-  ASSERT_TRUE(client.wait_for(wire::Type::blob_get, 5)) << "the task did not ask for its blob";
+TEST_F(ClusterNode, ACancelledTaskStopsWaitingForItsBlob) {
   auto t0 = std::chrono::steady_clock::now();
   wire::Header c{wire::Type::cancel};
   c.a = 1;
@@ -487,13 +495,7 @@ TEST(ClusterNode, ACancelledTaskStopsWaitingForItsBlob) {
 
 // A client that falls silent (killed, stopped, or gone without its cancel arriving) loses the fetch
 // after the 2 s a member may be silent, and the thread runs other clients' tasks again.
-TEST(ClusterNode, AFetchFromASilentClientFailsWithinSeconds) {
-  ForkedNode node(1);
-  BareClient client(node.address);
-  client.send(wire::Header{wire::Type::hello});
-  ASSERT_TRUE(client.wait_for(wire::Type::members, 5));
-  client.send_fetch_task(0);
-  ASSERT_TRUE(client.wait_for(wire::Type::blob_get, 5));
+TEST_F(ClusterNode, AFetchFromASilentClientFailsWithinSeconds) {
   auto t0 = std::chrono::steady_clock::now();
   auto failure = client.wait_for(wire::Type::failure, 8);
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -511,13 +513,7 @@ TEST(ClusterNode, AFetchFromASilentClientFailsWithinSeconds) {
 }
 
 // While the client answers, a slow fetch is not given up: a client that pings keeps its task waiting.
-TEST(ClusterNode, AFetchFromAClientThatPingsWaits) {
-  ForkedNode node(1);
-  BareClient client(node.address);
-  client.send(wire::Header{wire::Type::hello});
-  ASSERT_TRUE(client.wait_for(wire::Type::members, 5));
-  client.send_fetch_task(0);
-  ASSERT_TRUE(client.wait_for(wire::Type::blob_get, 5));
+TEST_F(ClusterNode, AFetchFromAClientThatPingsWaits) {
   for (int i = 0; i < 14; ++i) {  // 3.5 s of pings, longer than the 2 s of silence allowed
     client.send(wire::Header{wire::Type::ping});
     ASSERT_FALSE(client.wait_for(wire::Type::failure, 0.25)) << "gave up after " << (i + 1) * 0.25 << " s";
