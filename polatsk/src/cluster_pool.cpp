@@ -503,7 +503,14 @@ class ClusterPool final : public Pool {
       std::span<const uint8_t> frames[] = {net::bytes_of(task.name), task.args.bytes()};
       size_t sent = send_to(s, h, frames);
       if (sent == 0) {
+        // The node went away since it last spoke (often between batches, when nobody reads its
+        // socket). The task was taken off the queue to be sent: unless another copy runs, it goes
+        // back, or the batch would wait for it forever.
         drop(i, "cannot take more messages (not connected)", false);
+        if (!state_[t].done && state_[t].holders.empty()) {
+          pending_.push_front(t);
+          ++counters_.reissued;
+        }
         return;
       }
       counters_.bytes_out += sent;

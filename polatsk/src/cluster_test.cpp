@@ -11,7 +11,10 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <future>
 #include <mutex>
 #include <optional>
 #include <random>
@@ -408,6 +411,23 @@ TEST(ClusterPool, LocalCopiesThatPollCancellationStopAtOnce) {
   ASSERT_GE(started, 1);
   EXPECT_EQ(ended, started);
   EXPECT_LT(seconds, 2.5);
+}
+
+// A node that dies between batches is found gone when the next batch's first task cannot be sent
+// to it. That task goes back to the queue (it was lost, and the batch waited for it forever).
+TEST(ClusterPool, ANodeGoneBetweenBatchesLosesNoTask) {
+  auto node = std::make_unique<ForkedNode>(1);
+  auto pool = make_pool({.threads = 1, .cluster = node->address});
+  EXPECT_EQ(run_linger(*pool, 12, {100, 10, 1, 0}), RunStatus::completed);
+  node.reset();  // SIGTERM, waited for: its connection closes
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  auto done = std::async(std::launch::async, [&] { return run_linger(*pool, 6, {10, 10, 1, 0}); });
+  if (done.wait_for(std::chrono::seconds(20)) != std::future_status::ready) {
+    ADD_FAILURE() << "the batch after the node's death did not finish in 20 s";
+    std::fflush(nullptr);
+    std::_Exit(1);  // the pool's thread is stuck in run(): nothing to join
+  }
+  EXPECT_EQ(done.get(), RunStatus::completed);
 }
 
 // Silence between batches says nothing about a node (nobody reads its socket then): a pause longer
