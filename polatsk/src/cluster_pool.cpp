@@ -102,7 +102,7 @@ class ClusterPool final : public Pool {
                              ": without keys (--cluster-keys DIR) the cluster is reachable on loopback only");
     batch_ = rng_() & 0xffffffff00000000ull;
     // This process's speed is measured while the cluster answers (the handshake below is mostly
-    // waiting): 10 ms of its CPU, not 30 ms of its wall time before every batch of a tool.
+    // waiting): 10 ms beside the handshake, not 30 ms before it.
     std::future<double> speed = std::async(std::launch::async, [] { return net::calibrate(0.01); });
     int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     NodeState local;
@@ -216,6 +216,7 @@ class ClusterPool final : public Pool {
     s.alive = false;
     s.banned = ban;
     s.sock.reset();
+    s.fetched.clear();  // it may come back as another process, with another cache
     release_all(i);
     if (!ban) dead_since_[i] = Clock::now();
   }
@@ -501,7 +502,7 @@ class ClusterPool final : public Pool {
       h.b = t;
       h.c = uint32_t(state_[t].holders.size());
       std::span<const uint8_t> frames[] = {net::bytes_of(task.name), task.args.bytes()};
-      size_t sent = send_to(s, h, frames);
+      size_t sent = s.sock ? send_to(s, h, frames) : 0;
       if (sent == 0) {
         // The node went away since it last spoke (often between batches, when nobody reads its
         // socket). The task was taken off the queue to be sent: unless another copy runs, it goes
@@ -518,7 +519,8 @@ class ClusterPool final : public Pool {
     ++counters_.sent;
     s.given.insert(t);
     ++s.inflight;
-    bool cold = i != 0 && !s.warm && s.needs_setup;
+    // Fine tasks queue by the hundred on a node: their wait there is not a cold start.
+    bool cold = grain_ == Grain::coarse && i != 0 && !s.warm && s.needs_setup;
     state_[t].holders.push_back({i, Clock::now(), cold ? predictor_.cold(i, task.name) : 0.0, cold});
   }
 
@@ -593,6 +595,8 @@ class ClusterPool final : public Pool {
       if (pick < 0) break;
       pending_.pop_front();
       assign(t, pick);
+      // A send that failed dropped the node (and put the task back): it leaves the fine draw.
+      if (!usable(pick)) std::erase_if(fine, [pick](const placement::FineCandidate& c) { return c.node == pick; });
     }
   }
 
@@ -845,7 +849,10 @@ RunStatus ClusterPool::run(std::vector<Task> tasks, ResultFn on_result, nytr::Pr
   for (size_t i = 1; i < nodes_.size(); ++i)
     nodes_[i].needs_setup =
         std::any_of(held.begin(), held.end(), [&](BlobId b) { return !nodes_[i].fetched.count(b.hash); });
-  predictor_.new_batch();
+  std::vector<std::string> names;  // the batch's task names (nearly always one)
+  for (const Task& task : *tasks_)
+    if (std::find(names.begin(), names.end(), task.name) == names.end()) names.push_back(task.name);
+  predictor_.new_batch(names);
   running_ = true;
   // Between batches nobody reads the sockets (nor pings), so a node's silence since then says nothing:
   // it is counted from now, and a ping asks each node to speak (a dead one is dropped 2 s into the batch).

@@ -175,21 +175,27 @@ TEST(Placement, PredictorLearnsPerNodeAndName) {
 // in by the smoothing, and a batch without one shrinks it by a quarter (so the node is tried again).
 TEST(Placement, ColdStartIsLearnedPerBatchAndFadesUnseen) {
   placement::Predictor p(0.5);
+  const std::vector<std::string> t = {"t"}, u = {"u"};
+  p.new_batch(t);
   EXPECT_EQ(p.cold(1, "t"), 0.0);
   p.observe_cold(1, "t", 0.040);
   p.observe_cold(1, "t", 0.100);  // a second thread's first task waited longer
   p.observe_cold(1, "t", 0.060);
   EXPECT_DOUBLE_EQ(p.cold(1, "t"), 0.100);
-  p.new_batch();
+  p.new_batch(t);
   EXPECT_DOUBLE_EQ(p.cold(1, "t"), 0.100);
   p.observe_cold(1, "t", 0.020);
-  p.new_batch();
+  p.new_batch(t);
   EXPECT_DOUBLE_EQ(p.cold(1, "t"), 0.060);  // (0.100 + 0.020) / 2
-  p.new_batch();                            // not seen
+  p.new_batch(t);                           // a batch of "t" that did not renew it
   EXPECT_DOUBLE_EQ(p.cold(1, "t"), 0.045);
   p.observe_cold(1, "t", -0.010);  // a result faster than its reported run: no negative figure
-  p.new_batch();
+  p.new_batch(u);
   EXPECT_DOUBLE_EQ(p.cold(1, "t"), 0.0225);
+  p.new_batch(t);  // the batch of "u" could not renew "t": no shrinking
+  EXPECT_DOUBLE_EQ(p.cold(1, "t"), 0.0225);
+  p.new_batch(t);
+  EXPECT_DOUBLE_EQ(p.cold(1, "t"), 0.016875);
   EXPECT_EQ(p.cold(2, "t"), 0.0);
   EXPECT_EQ(p.cold(1, "u"), 0.0);
   p.forget(1);
@@ -426,6 +432,32 @@ TEST(ClusterPool, ANodeGoneBetweenBatchesLosesNoTask) {
     ADD_FAILURE() << "the batch after the node's death did not finish in 20 s";
     std::fflush(nullptr);
     std::_Exit(1);  // the pool's thread is stuck in run(): nothing to join
+  }
+  EXPECT_EQ(done.get(), RunStatus::completed);
+}
+
+// The same for a fine batch, whose tasks are drawn among the nodes once per pass of the queue: the
+// node dropped at the failed send leaves the draw (it was drawn again, and its reset socket used).
+TEST(ClusterPool, ANodeGoneBetweenFineBatchesLosesNoTask) {
+  register_builtin_tasks();
+  auto node = std::make_unique<ForkedNode>(1);
+  auto pool = make_pool({.threads = 1, .cluster = node->address});
+  auto run_sin = [&](int n) {
+    std::vector<Task> tasks;
+    for (int i = 0; i < n; ++i) tasks.push_back({"polatsk.sin", TaskArgs::of(SinArgs{0.001 * i, 50})});
+    std::vector<double> got(size_t(n), -1.0);
+    RunStatus st = pool->run(tasks, [&](TaskId id, std::vector<uint8_t> r) { got[id] = result_as<double>(r); }, {});
+    for (int i = 0; i < n; ++i) EXPECT_GE(got[size_t(i)], 0.0) << i;
+    return st;
+  };
+  EXPECT_EQ(run_sin(2000), RunStatus::completed);
+  node.reset();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  auto done = std::async(std::launch::async, [&] { return run_sin(2000); });
+  if (done.wait_for(std::chrono::seconds(20)) != std::future_status::ready) {
+    ADD_FAILURE() << "the fine batch after the node's death did not finish in 20 s";
+    std::fflush(nullptr);
+    std::_Exit(1);
   }
   EXPECT_EQ(done.get(), RunStatus::completed);
 }

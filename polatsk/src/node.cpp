@@ -511,6 +511,8 @@ class Node {
     auto wait = std::make_shared<FetchWait>();
     {
       std::lock_guard lock(mutex_);
+      // Once the node stops, nobody serves the request (fail_fetches has run): fail now, not in 60 s.
+      if (stopping_) throw NodeFault("blob " + id.hex() + ": the node is stopping");
       fetch_requests_.push_back({*tl_route, id, wait, *tl_cancel});
     }
     tl_wake->notify();

@@ -55,15 +55,19 @@ double Predictor::cold(int node, const std::string& name) const {
 // three or four batches in a row is tried again.
 constexpr double kColdDecay = 0.75;
 
-void Predictor::new_batch() {
+void Predictor::new_batch(std::span<const std::string> names) {
+  // The batch that ended folds in what it saw; of its own names, the figures it did not renew
+  // shrink (a batch of another name could not have renewed them).
   for (auto& [key, c] : cold_) {
+    bool in_last = std::find(last_names_.begin(), last_names_.end(), key.second) != last_names_.end();
     if (c.seen)
       c.seconds = c.learned ? (1 - alpha_) * c.seconds + alpha_ * c.batch : c.batch;
-    else
+    else if (in_last)
       c.seconds *= kColdDecay;
-    c.learned = true;
+    c.learned = c.learned || c.seen;
     c.seen = false;
   }
+  last_names_.assign(names.begin(), names.end());
 }
 
 int pick_fine(std::span<const FineCandidate> candidates, std::mt19937_64& rng) {

@@ -35,12 +35,13 @@ class Predictor {
   // fetch, the objects and states built from them; SetupScope) and for the round trip: `seconds`
   // is how much longer such a task took, as the client saw it, than the run time the node
   // reported. Learned per (node, name) like run times; 0 until seen. The figure of a node that
-  // got no first task for a batch (its last figure made it look too dear) shrinks by a quarter at
-  // each new_batch(), so it is tried again and its figure renewed: a scene built once is dearer
-  // than a pass's state restored each time, and only the latter recurs.
+  // got no first task in a batch of that name (its last figure made it look too dear) shrinks by a
+  // quarter when that batch ends (at the next new_batch()), so it is tried again and its figure
+  // renewed: a scene built once is dearer than a pass's state restored each time, and only the
+  // latter recurs.
   void observe_cold(int node, const std::string& name, double seconds);
   double cold(int node, const std::string& name) const;
-  void new_batch();
+  void new_batch(std::span<const std::string> names);  // the names of the batch that starts
 
  private:
   struct Cold {
@@ -52,6 +53,7 @@ class Predictor {
   double alpha_;
   std::map<std::pair<int, std::string>, double> rate_;  // seconds per cost unit
   std::map<std::pair<int, std::string>, Cold> cold_;
+  std::vector<std::string> last_names_;  // of the batch running since the last new_batch()
   std::map<int, double> speed_;
 };
 

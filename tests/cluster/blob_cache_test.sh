@@ -8,7 +8,7 @@ root="$1" bin="$2"
 # shellcheck source=lib.sh
 source "$root/tests/cluster/lib.sh"
 
-p=$((23000 + ($$ % 2000)))
+p=$((22000 + ($$ % 500) * 2))  # 22000-22999
 batch() { timeout 120 "$bin/polatsk-batch" "$@"; }
 digest() { awk '{print $2}' <<< "$1"; }
 

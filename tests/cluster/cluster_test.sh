@@ -10,7 +10,10 @@ root="$1" bin="$2"
 # shellcheck source=lib.sh
 source "$root/tests/cluster/lib.sh"
 
-base=$((20000 + ($$ % 2000) * 10))
+# Each cluster script has ports of its own (cluster 20000-21999, blob cache 22000-22999, prepare
+# 23000-24999, slurm 25000-31999), all below the ephemeral ports (32768-60999) from which every
+# outgoing connection and the unit tests' free_port() draw.
+base=$((20000 + ($$ % 200) * 10))
 port() { echo $((base + $1)); }
 node() {  # node NAME PORT [extra args...]: starts a polatsk-node in the background
   local name="$1" p="$2"

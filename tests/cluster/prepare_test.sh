@@ -12,7 +12,7 @@ root="$1" bin="$2"
 # shellcheck source=lib.sh
 source "$root/tests/cluster/lib.sh"
 
-base=$((24000 + ($$ % 1500) * 10))
+base=$((23000 + ($$ % 200) * 10))  # 23000-24999
 a=$((base + 1)) b=$((base + 2))
 mkdir -p "$out/nodes" "$out/client"  # the nodes' working directory, and the tool's in the last cases
 (cd "$out/nodes" && exec "$bin/polatsk-node" --listen "127.0.0.1:$a" --threads 1 > "$out/node-a.log" 2>&1) &

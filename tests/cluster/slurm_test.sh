@@ -25,7 +25,7 @@ cleanup() {
 }
 trap cleanup EXIT
 host="$(hostname -s)"
-ports=$((30000 + ($$ % 300) * 100))
+ports=$((25000 + ($$ % 70) * 100))  # 25000-31999
 
 mungekey -c -k "$dir/munge.key" > /dev/null 2>&1 || skip "mungekey cannot make a key"
 chmod 600 "$dir/munge.key"
