@@ -32,11 +32,12 @@ using net::Clock;
 using wire::Header;
 using wire::Type;
 
-constexpr double kPingEvery = 0.25;    // seconds between pings to each node
-constexpr int kCloseLinger = 200;      // milliseconds the last messages may take to leave at the end
-constexpr double kDeadAfter = 2.0;     // a node silent this long is dropped and its tasks re-issued
-constexpr double kMembersEvery = 0.5;  // seconds between membership refreshes
-constexpr double kSeedTimeout = 3.0;   // the first node must answer within this
+constexpr double kPingEvery = 0.25;     // seconds between pings to each node
+constexpr int kCloseLinger = 200;       // milliseconds the last messages may take to leave at the end
+constexpr double kDeadAfter = 2.0;      // a node silent this long is dropped and its tasks re-issued
+constexpr double kMembersEvery = 0.5;   // seconds between membership refreshes
+constexpr double kSeedTimeout = 3.0;    // the first node must answer within this
+constexpr double kNoNodeTimeout = 6.0;  // without local work: a batch with no usable node this long fails
 constexpr int kFineDepth =
     512;  // fine tasks in flight per remote thread: hides the round trip (64: 141k sin() tasks/s, 512: 238k)
 
@@ -864,12 +865,28 @@ RunStatus ClusterPool::run(std::vector<Task> tasks, ResultFn on_result, nytr::Pr
       }
 
   auto last_spec = Clock::now();
+  auto some_node = Clock::now();  // last seen with a node to run tasks on
   while (done_ < n && !stop_ && !error_) {
     if (interrupt_requested()) {
       stop_ = true;
       break;
     }
     housekeeping();
+    // Without local work nothing runs while every node is gone: after kNoNodeTimeout the batch
+    // fails rather than wait for a node that may never come back.
+    if (!local_work_) {
+      bool any = false;
+      for (size_t i = 1; i < nodes_.size(); ++i) any = any || usable(int(i));
+      if (any) {
+        some_node = Clock::now();
+      } else if (net::seconds_since(some_node) > kNoNodeTimeout) {
+        error_ = std::make_exception_ptr(nytr::RuntimeError(
+            "polatsk: no node of the cluster " + seed_ + " has been usable for " + std::to_string(int(kNoNodeTimeout)) +
+            " s; " + std::to_string(n - done_) + " of the batch's " + std::to_string(n) +
+            " tasks did not run (this process runs none itself)"));
+        break;
+      }
+    }
     dispatch();
     // Speculation is looked at every 5 ms, and in a coarse batch at once when a slot frees with
     // nothing left to give out (this process's thread would otherwise idle until the next look).

@@ -462,6 +462,36 @@ TEST(ClusterPool, ANodeGoneBetweenFineBatchesLosesNoTask) {
   EXPECT_EQ(done.get(), RunStatus::completed);
 }
 
+// A pool that runs no task itself fails a batch whose every node is gone, after a bounded wait,
+// with an error that says so (it waited for a node without end).
+TEST(ClusterPool, WithoutLocalWorkABatchWithNoNodeFails) {
+  auto node = std::make_unique<ForkedNode>(1);
+  auto pool = make_pool({.threads = 1, .cluster = node->address, .local_work = false});
+  EXPECT_EQ(run_linger(*pool, 4, {10, 10, 0, 0}), RunStatus::completed);
+  node.reset();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  auto t0 = std::chrono::steady_clock::now();
+  auto done = std::async(std::launch::async, [&] {
+    try {
+      pool->run(linger_batch(4, {10, 10, 0, 0}), [](TaskId, std::vector<uint8_t>) {}, {});
+    } catch (const nytr::RuntimeError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  });
+  if (done.wait_for(std::chrono::seconds(20)) != std::future_status::ready) {
+    ADD_FAILURE() << "a batch with no node left did not end in 20 s";
+    std::fflush(nullptr);
+    std::_Exit(1);
+  }
+  std::string what = done.get();
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_NE(what.find("no node of the cluster"), std::string::npos) << what;
+  EXPECT_NE(what.find("4 of the batch's 4 tasks"), std::string::npos) << what;
+  EXPECT_GE(seconds, 5.0);
+  EXPECT_LT(seconds, 12.0);
+}
+
 // Silence between batches says nothing about a node (nobody reads its socket then): a pause longer
 // than the 2 s a node may stay silent mid-batch must not drop the cluster.
 TEST(ClusterPool, APauseBetweenBatchesKeepsTheNodes) {
