@@ -473,11 +473,11 @@ TEST(ClusterPool, WithoutLocalWorkABatchWithNoNodeFails) {
   auto t0 = std::chrono::steady_clock::now();
   auto done = std::async(std::launch::async, [&] {
     try {
-      pool->run(linger_batch(4, {10, 10, 0, 0}), [](TaskId, std::vector<uint8_t>) {}, {});
+      RunStatus st = pool->run(linger_batch(4, {10, 10, 0, 0}), [](TaskId, std::vector<uint8_t>) {}, {});
+      return std::string("no error, status ") + (st == RunStatus::completed ? "completed" : "cancelled");
     } catch (const nytr::RuntimeError& e) {
       return std::string(e.what());
     }
-    return std::string("no error");
   });
   if (done.wait_for(std::chrono::seconds(20)) != std::future_status::ready) {
     ADD_FAILURE() << "a batch with no node left did not end in 20 s";
