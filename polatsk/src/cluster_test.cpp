@@ -419,6 +419,19 @@ TEST(ClusterPool, LocalCopiesThatPollCancellationStopAtOnce) {
   EXPECT_LT(seconds, 2.5);
 }
 
+// Runs f on a thread of its own and returns its result, or fails the test and ends the process
+// when it has not returned within 20 s (a pool's run() stuck waiting: there is nothing to join).
+template <class F>
+auto within_20_s(F f, const char* what) {
+  auto done = std::async(std::launch::async, std::move(f));
+  if (done.wait_for(std::chrono::seconds(20)) != std::future_status::ready) {
+    ADD_FAILURE() << what << " did not end in 20 s";
+    std::fflush(nullptr);
+    std::_Exit(1);
+  }
+  return done.get();
+}
+
 // A node that dies between batches is found gone when the next batch's first task cannot be sent
 // to it. That task goes back to the queue (it was lost, and the batch waited for it forever).
 TEST(ClusterPool, ANodeGoneBetweenBatchesLosesNoTask) {
@@ -427,13 +440,12 @@ TEST(ClusterPool, ANodeGoneBetweenBatchesLosesNoTask) {
   EXPECT_EQ(run_linger(*pool, 12, {100, 10, 1, 0}), RunStatus::completed);
   node.reset();  // SIGTERM, waited for: its connection closes
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  auto done = std::async(std::launch::async, [&] { return run_linger(*pool, 6, {10, 10, 1, 0}); });
-  if (done.wait_for(std::chrono::seconds(20)) != std::future_status::ready) {
-    ADD_FAILURE() << "the batch after the node's death did not finish in 20 s";
-    std::fflush(nullptr);
-    std::_Exit(1);  // the pool's thread is stuck in run(): nothing to join
-  }
-  EXPECT_EQ(done.get(), RunStatus::completed);
+  EXPECT_EQ(within_20_s(
+                [&] {
+                  return run_linger(*pool, 6, {10, 10, 1, 0});
+                },
+                "the batch after the node's death"),
+            RunStatus::completed);
 }
 
 // The same for a fine batch, whose tasks are drawn among the nodes once per pass of the queue: the
@@ -453,13 +465,7 @@ TEST(ClusterPool, ANodeGoneBetweenFineBatchesLosesNoTask) {
   EXPECT_EQ(run_sin(2000), RunStatus::completed);
   node.reset();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  auto done = std::async(std::launch::async, [&] { return run_sin(2000); });
-  if (done.wait_for(std::chrono::seconds(20)) != std::future_status::ready) {
-    ADD_FAILURE() << "the fine batch after the node's death did not finish in 20 s";
-    std::fflush(nullptr);
-    std::_Exit(1);
-  }
-  EXPECT_EQ(done.get(), RunStatus::completed);
+  EXPECT_EQ(within_20_s([&] { return run_sin(2000); }, "the fine batch after the node's death"), RunStatus::completed);
 }
 
 // A pool that runs no task itself fails a batch whose every node is gone, after a bounded wait,
@@ -471,20 +477,16 @@ TEST(ClusterPool, WithoutLocalWorkABatchWithNoNodeFails) {
   node.reset();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   auto t0 = std::chrono::steady_clock::now();
-  auto done = std::async(std::launch::async, [&] {
-    try {
-      RunStatus st = pool->run(linger_batch(4, {10, 10, 0, 0}), [](TaskId, std::vector<uint8_t>) {}, {});
-      return std::string("no error, status ") + (st == RunStatus::completed ? "completed" : "cancelled");
-    } catch (const nytr::RuntimeError& e) {
-      return std::string(e.what());
-    }
-  });
-  if (done.wait_for(std::chrono::seconds(20)) != std::future_status::ready) {
-    ADD_FAILURE() << "a batch with no node left did not end in 20 s";
-    std::fflush(nullptr);
-    std::_Exit(1);
-  }
-  std::string what = done.get();
+  std::string what = within_20_s(
+      [&] {
+        try {
+          RunStatus st = pool->run(linger_batch(4, {10, 10, 0, 0}), [](TaskId, std::vector<uint8_t>) {}, {});
+          return std::string("no error, status ") + (st == RunStatus::completed ? "completed" : "cancelled");
+        } catch (const nytr::RuntimeError& e) {
+          return std::string(e.what());
+        }
+      },
+      "a batch with no node left");
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_NE(what.find("no node of the cluster"), std::string::npos) << what;
   EXPECT_NE(what.find("4 of the batch's 4 tasks"), std::string::npos) << what;

@@ -540,20 +540,17 @@ class Node {
   // no longer fetched: chunks that still arrive for it are ignored as unasked.
   template <class Which>
   void abandon_fetches(Which which, const std::string& why) {
-    for (auto it = fetching_.begin(); it != fetching_.end();) {
-      std::erase_if(it->second.waits, [&](const FetchRequest& r) {
-        if (!which(r)) return false;
-        finish(r.wait, nullptr, why);
-        return true;
-      });
-      it = it->second.waits.empty() ? fetching_.erase(it) : std::next(it);
-    }
-    std::lock_guard lock(mutex_);
-    std::erase_if(fetch_requests_, [&](const FetchRequest& r) {
+    auto ends = [&](const FetchRequest& r) {
       if (!which(r)) return false;
       finish(r.wait, nullptr, why);
       return true;
-    });
+    };
+    for (auto it = fetching_.begin(); it != fetching_.end();) {
+      std::erase_if(it->second.waits, ends);
+      it = it->second.waits.empty() ? fetching_.erase(it) : std::next(it);
+    }
+    std::lock_guard lock(mutex_);
+    std::erase_if(fetch_requests_, ends);
   }
 
   // Fetches from a client that has sent nothing for kFailAfter fail: it pings every node it uses
